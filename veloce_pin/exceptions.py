@@ -1,0 +1,41 @@
+"""Exceptions of veloce_pin.
+
+Every error names what was wrong: the file, key, chain, frame, column or row. All inherit from
+:class:`VelocePinError`, so a caller can catch the package's errors in one clause.
+"""
+
+
+class VelocePinError(Exception):
+    """Base class of every error raised by veloce_pin."""
+
+
+class ParameterError(VelocePinError, ValueError):
+    """A parameter file or override is wrong: unknown key, missing key, wrong shape, non-physical value."""
+
+
+class UnreachablePoseError(VelocePinError, ValueError):
+    """The inverse kinematics has no real solution for a chain (the pose is outside the workspace)."""
+
+
+class ConvergenceError(VelocePinError, RuntimeError):
+    """An iterative solver (forward kinematics, loop-closure assembly) did not converge."""
+
+
+class SingularityError(VelocePinError, ValueError):
+    """A configuration is singular or too badly conditioned for the requested computation."""
+
+
+class ModelError(VelocePinError, ValueError):
+    """A URDF, closure file or Pinocchio model is inconsistent (missing frame, joint or link)."""
+
+
+class LogFormatError(VelocePinError, ValueError):
+    """A log file is malformed: missing column, NaN, non-increasing time (names the column and row)."""
+
+
+class SimulationError(VelocePinError, RuntimeError):
+    """A simulation diverged or produced a non-finite state."""
+
+
+class PlantFileError(ParameterError):
+    """A plant (truth) file has an unknown key, a wrong length or a non-physical value."""

@@ -1,0 +1,202 @@
+"""VELOCE kinematics (Sec. II-B): closed-form IK, Newton FK, the inverse Jacobian J_m of eq. (1).
+
+Frames and conventions (base frame: z up, gravity along -z, origin at the centre of the circle
+of actuator axes):
+
+* chain i (1..4) has azimuth theta_i; ``u_i = (cos theta_i, sin theta_i, 0)`` points outward,
+  ``t_i = e_z x u_i`` is the direction of the actuator axis, through ``B_i = R u_i``;
+* the rear arm turns by q_i about t_i; q_i > 0 raises it (so that eq. (4) reads
+  +m_a r_a g cos q): elbow ``E_i = B_i + L_a (cos q_i u_i + sin q_i e_z)``;
+* X = [x, y, z, alpha]: (x, y, z) [m] is the centre of the upper plate half, alpha [rad] the tool
+  rotation. Both halves stay level and do not turn (the parallelograms hold them); the lower half
+  sits at ``p + (-e0 + k alpha) e_z`` with k = lead / (2 pi) (the screw) and e0 the offset;
+* chain i's parallelogram lower edge is centred at ``P_i = p_half(i) + r_p u_i``; both rods of a
+  parallelogram satisfy the same equation ``|P_i - E_i| = L_f``.
+
+All functions broadcast over leading dimensions: X of shape (..., 4) gives q of shape (..., 4).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .exceptions import ConvergenceError, UnreachablePoseError
+from .params import VeloceParams
+
+E_Z = np.array([0.0, 0.0, 1.0])
+
+
+def chain_frames(p: VeloceParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(u, t, B): outward unit vectors u_i, axis directions t_i, axis points B_i [m]; each (4, 3)."""
+    th = np.deg2rad(p.geometry.actuator_azimuth_deg)
+    u = np.stack([np.cos(th), np.sin(th), np.zeros(4)], axis=1)
+    t = np.cross(E_Z, u)
+    return u, t, p.geometry.base_radius_m * u
+
+
+def _selector(p: VeloceParams) -> np.ndarray:
+    """S_i (4, 3, 4): dP_i/dX. Rows of the lower-half chains have k in the (z, alpha) slot."""
+    S = np.zeros((4, 3, 4))
+    S[:, :, :3] = np.eye(3)
+    S[p.lower_half_mask, 2, 3] = p.screw_k_m_rad
+    return S
+
+
+def attachment_points(p: VeloceParams, X: np.ndarray) -> np.ndarray:
+    """P_i [m], shape (..., 4, 3): centres of the parallelograms' lower edges for pose X."""
+    X = np.asarray(X, dtype=float)
+    u, _, _ = chain_frames(p)
+    g = p.geometry
+    pos = X[..., None, :3] + g.plate_radius_m * u  # (..., 4, 3)
+    dz = (-g.plate_half_offset_m + p.screw_k_m_rad * X[..., 3])[..., None]  # (..., 1)
+    pos = pos.copy()
+    pos[..., 2] = pos[..., 2] + np.where(p.lower_half_mask, dz, 0.0)
+    return pos
+
+
+def elbow_points(p: VeloceParams, q: np.ndarray) -> np.ndarray:
+    """E_i [m], shape (..., 4, 3): centres of the parallelograms' upper edges for joint angles q."""
+    q = np.asarray(q, dtype=float)
+    u, _, B = chain_frames(p)
+    La = p.geometry.rear_arm_length_m
+    return B + La * (np.cos(q)[..., None] * u + np.sin(q)[..., None] * E_Z)
+
+
+def _elbow_derivs(p: VeloceParams, q: np.ndarray):
+    """dE/dq and d2E/dq2, each (..., 4, 3)."""
+    u, _, _ = chain_frames(p)
+    La = p.geometry.rear_arm_length_m
+    c, s = np.cos(q)[..., None], np.sin(q)[..., None]
+    return La * (-s * u + c * E_Z), -La * (c * u + s * E_Z)
+
+
+def inverse_kinematics(p: VeloceParams, X: np.ndarray) -> np.ndarray:
+    """Closed-form IK: q [rad] (..., 4) for X = [x, y, z, alpha] (..., 4) (elbows out).
+
+    For chain i, with D = P_i - B_i, a = D.u_i, b = D.e_z, c = D.t_i, the rod equation
+    |P_i - E_i|^2 = L_f^2 becomes a cos q + b sin q = K, K = (|D|^2 + L_a^2 - L_f^2) / (2 L_a),
+    so q = atan2(b, a) + acos(K / sqrt(a^2 + b^2)).
+    Raises :class:`UnreachablePoseError` naming the chain when |K| > sqrt(a^2 + b^2).
+    """
+    X = np.asarray(X, dtype=float)
+    if X.shape[-1] != 4:
+        raise ValueError(f"X must have 4 components [x, y, z, alpha], got shape {X.shape}")
+    if not np.all(np.isfinite(X)):
+        raise UnreachablePoseError("pose X contains NaN or inf")
+    u, t, B = chain_frames(p)
+    g = p.geometry
+    D = attachment_points(p, X) - B
+    a = np.sum(D * u, axis=-1)
+    b = D[..., 2]
+    K = (np.sum(D * D, axis=-1) + g.rear_arm_length_m ** 2 - g.forearm_length_m ** 2) / (2 * g.rear_arm_length_m)
+    rho = np.hypot(a, b)
+    ratio = K / rho
+    bad = np.abs(ratio) > 1.0
+    if np.any(bad):
+        idx = np.argwhere(bad)[0]
+        chain = int(idx[-1]) + 1
+        raise UnreachablePoseError(
+            f"pose X = {np.round(np.atleast_2d(X)[tuple(idx[:-1])] if X.ndim > 1 else X, 6).tolist()} is unreachable "
+            f"for chain {chain}: the forearm (L_f = {g.forearm_length_m} m) cannot reach the plate (|K|/rho = {abs(ratio[tuple(idx)]):.4f} > 1)")
+    return np.arctan2(b, a) + np.arccos(ratio)
+
+
+def inverse_jacobian(p: VeloceParams, X: np.ndarray, q: np.ndarray | None = None) -> np.ndarray:
+    """J_m of eq. (1), q' = J_m X', shape (..., 4, 4) [rad/m in columns x, y, z; rad/rad in alpha].
+
+    Row i: J_i = w_i^T S_i / (w_i . E'_i), with w_i = P_i - E_i and S_i = dP_i/dX.
+    """
+    q = inverse_kinematics(p, X) if q is None else q
+    w = attachment_points(p, X) - elbow_points(p, q)
+    dE, _ = _elbow_derivs(p, q)
+    s = np.sum(w * dE, axis=-1)  # (..., 4)
+    rows = np.einsum("...ik,ikj->...ij", w, _selector(p))
+    return rows / s[..., None]
+
+
+def joint_motion(p: VeloceParams, X, Xd, Xdd):
+    """(q, q', q'', J_m, J_m') from a Cartesian reference (X, X', X''), closed form (no iteration).
+
+    Differentiating w_i . P'_i = (w_i . E'_i) q'_i once more gives
+    q''_i = [w'_i . P'_i + w_i . P''_i - (w'_i . E'_i + w_i . E''_i q'_i) q'_i] / (w_i . E'_i),
+    with w'_i = P'_i - E'_i q'_i; and J_m' row i = (w'^T S_i - J_i s'_i) / s_i, s'_i = w'_i.E'_i + w_i.E''_i q'_i.
+    Units: q [rad], q' [rad/s], q'' [rad/s^2]; J_m' [rad/(m s)] and [1/s].
+    """
+    X, Xd, Xdd = (np.asarray(a, dtype=float) for a in (X, Xd, Xdd))
+    q = inverse_kinematics(p, X)
+    S = _selector(p)
+    w = attachment_points(p, X) - elbow_points(p, q)
+    dE, ddE = _elbow_derivs(p, q)
+    s = np.sum(w * dE, axis=-1)
+    rows = np.einsum("...ik,ikj->...ij", w, S)
+    J = rows / s[..., None]
+    qd = np.einsum("...ij,...j->...i", J, Xd)
+    Pd = np.einsum("ikj,...j->...ik", S, Xd)
+    Pdd = np.einsum("ikj,...j->...ik", S, Xdd)
+    wd = Pd - dE * qd[..., None]
+    sd = np.sum(wd * dE, axis=-1) + np.sum(w * ddE, axis=-1) * qd
+    qdd = (np.sum(wd * Pd, axis=-1) + np.sum(w * Pdd, axis=-1) - sd * qd) / s
+    Jd = (np.einsum("...ik,ikj->...ij", wd, S) - J * sd[..., None]) / s[..., None]
+    return q, qd, qdd, J, Jd
+
+
+def forward_kinematics(p: VeloceParams, q: np.ndarray, X0: np.ndarray | None = None, *,
+                       tol_m: float = 1e-13, max_iter: int = 50) -> np.ndarray:
+    """Forward kinematics q [rad] (4,) -> X (4,) by Newton on the 4 rod equations.
+
+    f_i(X) = |P_i(X) - E_i(q_i)|^2 - L_f^2 = 0, df_i/dX = 2 w_i^T S_i. Starts from X0 (default:
+    the reference home pose); raises :class:`ConvergenceError` when |f| does not fall below
+    ``tol_m`` [m^2 ... scaled as m] within ``max_iter`` iterations or the Jacobian is singular.
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape != (4,) or not np.all(np.isfinite(q)):
+        raise ValueError(f"q must be 4 finite joint angles [rad], got {q!r}")
+    X = home_pose(p) if X0 is None else np.array(X0, dtype=float)
+    E = elbow_points(p, q)
+    S = _selector(p)
+    Lf = p.geometry.forearm_length_m
+    res = np.inf
+    for it in range(max_iter):
+        w = attachment_points(p, X) - E
+        f = np.sum(w * w, axis=-1) - Lf ** 2
+        res = np.max(np.abs(f)) / (2 * Lf)  # ~ length error [m]
+        if res < tol_m:
+            return X
+        A = 2 * np.einsum("ik,ikj->ij", w, S)
+        try:
+            step = np.linalg.solve(A, f)
+        except np.linalg.LinAlgError:
+            raise ConvergenceError(f"forward kinematics: singular Jacobian at iteration {it} for q = {q.tolist()}") from None
+        # damped step: never more than 5 cm / 0.5 rad at once
+        scale = max(1.0, np.max(np.abs(step[:3])) / 0.05, abs(step[3]) / 0.5)
+        X = X - step / scale
+        if not np.all(np.isfinite(X)):
+            break
+    raise ConvergenceError(f"forward kinematics did not converge for q = {q.tolist()} rad (residual {res:.3g} m after {max_iter} iterations)")
+
+
+def home_pose(p: VeloceParams) -> np.ndarray:
+    """A well-conditioned pose in the middle of the workspace [m, m, m, rad] (used as FK start).
+
+    Height ASSUMED: z = -0.55 m, where the rods make about 60 deg with the horizontal for the
+    default geometry; it scales with L_a + L_f for other geometries.
+    """
+    g = p.geometry
+    return np.array([0.0, 0.0, -0.55 * (g.rear_arm_length_m + g.forearm_length_m), 0.0])
+
+
+def condition_number(p: VeloceParams, X: np.ndarray) -> np.ndarray:
+    """2-norm condition number of J_m with alpha expressed as the screw height k alpha [m].
+
+    J_m mixes rad/m and rad/rad; scaling the alpha column by 1/k makes it homogeneous
+    (all columns rad/m). Large values (> ~1e3) mean a near-singular pose.
+    """
+    J = inverse_jacobian(p, X)
+    Jh = J.copy()
+    Jh[..., :, 3] /= p.screw_k_m_rad
+    return np.linalg.cond(Jh)
+
+
+def is_near_singular(p: VeloceParams, X: np.ndarray, cond_max: float = 1e3) -> np.ndarray:
+    """True where :func:`condition_number` exceeds ``cond_max``."""
+    return condition_number(p, X) > cond_max

@@ -1,0 +1,124 @@
+"""The paper's dynamic models in numpy: the simplified model (7), Gamma^1 of eq. (9), Gamma^2 of eq. (11).
+
+This is the numeric reference implementation; :mod:`veloce_pin.symbolic` builds the same
+equations in CasADi and a test holds the two equal. The full closed-chain rigid-body model
+(Pinocchio) lives in :mod:`veloce_pin.closed_chain`; a test holds (7) equal to it when the
+forearm rods are point masses (assumption 2 of the paper, made exact).
+
+Model (7):   M(q) q'' + C(q, q') q' + G(q) = Gamma
+  M = I_a + J_m^-T M_tp J_m^-1,   C = -J_m^-T M_tp J_m^-1 J_m' J_m^-1,
+  G = J_m^-T M_tp [0, 0, g, 0]^T + m_a r_a g cos(q)                                eqs. (2)-(7)
+Gamma^1 = M'(q) q'' + C q' + G + B q',   M' = M + J                                 eq. (9)
+Gamma^2 = Gamma^1 + F(q'),   F = F_c sign(q') + F_v q' + D                          eqs. (10)-(11)
+
+Two conventions for J in M' (eq. (9)):
+* ``"consistent"``: J = rotor inertia only (0.0041 kg m^2), because M(q) already holds the rear
+  arm's inertia through I_a (eq. (5));
+* ``"as-published"``: J = 0.0126 kg m^2 (rotor + rear arm, Sec. V-A), which counts the rear-arm
+  inertia 0.0085 kg m^2 a second time.
+The gravity first moment m_a r_a of eq. (4) is always the consistent m_ra r_ra + (m_fa/2) L_a
+(the literal (m_ra + m_fa/2) r_ra is available as ``VeloceParams.arm_first_moment_as_written_kgm``
+for audits only).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from .kinematics import joint_motion
+from .params import VeloceParams
+
+Convention = Literal["consistent", "as-published"]
+CONVENTIONS: tuple[str, ...] = ("consistent", "as-published")
+
+
+def actuator_inertia_kgm2(p: VeloceParams, convention: Convention) -> float:
+    """J of eqs. (8)-(9) in the chosen convention [kg m^2] (see module docstring)."""
+    if convention == "consistent":
+        return p.actuator.rotor_inertia_kgm2
+    if convention == "as-published":
+        return p.actuator.total_inertia_as_published_kgm2
+    raise ValueError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
+
+
+def sign_coulomb(p: VeloceParams, qd: np.ndarray) -> np.ndarray:
+    """sign(q') of eq. (10): exact ``np.sign`` (sign(0) = 0) when ``friction.coulomb_smoothing_rad_s``
+    is 0 (default), else tanh(q' / width). The generated C uses the same choice."""
+    w = p.friction.coulomb_smoothing_rad_s
+    return np.sign(qd) if w == 0 else np.tanh(np.asarray(qd) / w)
+
+
+def friction_torque(p: VeloceParams, qd: np.ndarray) -> np.ndarray:
+    """F(q') of eq. (10) [N m]: F_c sign(q') + F_v q' + D, per joint (broadcasts over (..., 4))."""
+    f = p.friction
+    return f.coulomb_Nm * sign_coulomb(p, qd) + f.viscous_Nms_rad * qd + f.offset_Nm
+
+
+def mass_matrix(p: VeloceParams, J: np.ndarray) -> np.ndarray:
+    """M(q) of eq. (7) [kg m^2] from J_m (..., 4, 4): I_a + J_m^-T M_tp J_m^-1."""
+    Jinv = np.linalg.inv(J)
+    return p.arm_inertia_kgm2 * np.eye(4) + np.swapaxes(Jinv, -1, -2) @ p.plate_mass_matrix @ Jinv
+
+
+def coriolis_matrix(p: VeloceParams, J: np.ndarray, Jd: np.ndarray) -> np.ndarray:
+    """C(q, q') of eq. (7) [kg m^2/s]: -J_m^-T M_tp J_m^-1 J_m' J_m^-1."""
+    Jinv = np.linalg.inv(J)
+    return -np.swapaxes(Jinv, -1, -2) @ p.plate_mass_matrix @ Jinv @ Jd @ Jinv
+
+
+def gravity_vector(p: VeloceParams, q: np.ndarray, J: np.ndarray) -> np.ndarray:
+    """G(q) of eq. (7) [N m]: Gamma_Gtp of eq. (2) + Gamma_Ga of eq. (4)."""
+    g = p.inertia.gravity_m_s2
+    wrench = p.plate_mass_matrix @ np.array([0.0, 0.0, g, 0.0])
+    G_tp = np.linalg.solve(np.swapaxes(J, -1, -2), np.broadcast_to(wrench, np.shape(q))[..., None])[..., 0]
+    return G_tp + p.arm_first_moment_kgm * g * np.cos(q)
+
+
+def mcg(p: VeloceParams, X, Xd):
+    """(q, q', M, C, G) of model (7) at the Cartesian state (X, X')."""
+    q, qd, _, J, Jd = joint_motion(p, X, Xd, np.zeros_like(np.asarray(X, dtype=float)))
+    return q, qd, mass_matrix(p, J), coriolis_matrix(p, J, Jd), gravity_vector(p, q, J)
+
+
+def gamma(p: VeloceParams, X, Xd, Xdd) -> np.ndarray:
+    """Gamma of eq. (7) [N m] (..., 4) from a Cartesian reference, in the joint-space form M q'' + C q' + G."""
+    q, qd, qdd, J, Jd = joint_motion(p, X, Xd, Xdd)
+    M, C, G = mass_matrix(p, J), coriolis_matrix(p, J, Jd), gravity_vector(p, q, J)
+    return np.einsum("...ij,...j->...i", M, qdd) + np.einsum("...ij,...j->...i", C, qd) + G
+
+
+def gamma_cartesian(p: VeloceParams, X, Xd, Xdd) -> np.ndarray:
+    """Gamma of eq. (6) [N m]: J_m^-T M_tp (X'' + [0,0,g,0]) + I_a q'' + m_a r_a g cos q.
+
+    Same model as :func:`gamma` written in the Cartesian form of eq. (6); needs no J_m'.
+    """
+    q, _, qdd, J, _ = joint_motion(p, X, Xd, Xdd)
+    acc = np.asarray(Xdd, dtype=float) + np.array([0.0, 0.0, p.inertia.gravity_m_s2, 0.0])
+    plate = np.linalg.solve(np.swapaxes(J, -1, -2), np.einsum("ij,...j->...i", p.plate_mass_matrix, acc)[..., None])[..., 0]
+    return plate + p.arm_inertia_kgm2 * qdd + p.arm_first_moment_kgm * p.inertia.gravity_m_s2 * np.cos(q)
+
+
+def gamma1(p: VeloceParams, X, Xd, Xdd, convention: Convention = "consistent") -> np.ndarray:
+    """Gamma^1 of eq. (9) [N m]: Gamma + J q'' + B q' (actuator dynamics, eq. (8))."""
+    _, qd, qdd, _, _ = joint_motion(p, X, Xd, Xdd)
+    return gamma_cartesian(p, X, Xd, Xdd) + actuator_inertia_kgm2(p, convention) * qdd + p.actuator.damping_Nms_rad * qd
+
+
+def gamma2(p: VeloceParams, X, Xd, Xdd, convention: Convention = "consistent") -> np.ndarray:
+    """Gamma^2 of eq. (11) [N m]: Gamma^1 + F(q') (friction of eq. (10))."""
+    _, qd, _, _, _ = joint_motion(p, X, Xd, Xdd)
+    return gamma1(p, X, Xd, Xdd, convention) + friction_torque(p, qd)
+
+
+def feedforward(p: VeloceParams, model: str, X, Xd, Xdd, convention: Convention = "consistent") -> np.ndarray:
+    """Feedforward torque [N m] of the controller ``model``: ``"gamma"`` (PDFF, eq. (12)),
+    ``"gamma1"`` (Ex-PDFF I, eq. (13)) or ``"gamma2"`` (Ex-PDFF II, eq. (14))."""
+    if model == "gamma":
+        return gamma_cartesian(p, X, Xd, Xdd)
+    if model == "gamma1":
+        return gamma1(p, X, Xd, Xdd, convention)
+    if model == "gamma2":
+        return gamma2(p, X, Xd, Xdd, convention)
+    raise ValueError(f"unknown feedforward model {model!r}; use 'gamma', 'gamma1' or 'gamma2'")
