@@ -1,0 +1,86 @@
+"""``veloce-pin diagnose LOG``: find, in physical words, what the nominal model misses.
+
+LOG is a CSV in the project schema (:mod:`veloce_pin.logs`), a CSV with other column names read
+through ``--map MAP.yaml``, or a folder in the Panda gaz2019 format (detected). The nominal model
+is a URDF robot (``--urdf FILE [--lock JOINT[=VALUE] ...]``, Pinocchio rnea) or the VELOCE
+closed-chain model (``--model consistent|as-published|PARAMS_FILE``).
+
+Example (the real Panda log)::
+
+    veloce-pin diagnose ../shared/data/panda-gaz2019 --urdf panda_description/urdf/panda.urdf \\
+        --lock panda_finger_joint1 panda_finger_joint2 --out out/panda
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import time
+
+from ..exceptions import VelocePinError
+
+NAME = "diagnose"
+HELP = "name the effects a nominal model misses in a measured log, add them, and show the held-out residual shrink"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("log", metavar="LOG", help="log CSV (project schema), or a Panda gaz2019 folder")
+    p.add_argument("--urdf", metavar="FILE", help="nominal model from a URDF (path, or relative to example-robot-data "
+                                                  "robots/, e.g. panda_description/urdf/panda.urdf)")
+    p.add_argument("--lock", metavar="JOINT[=VALUE]", nargs="+", default=[],
+                   help="URDF joints to lock (at 0 or VALUE rad/m)")
+    p.add_argument("--model", metavar="consistent|as-published|PARAMS_FILE",
+                   help="VELOCE closed-chain nominal model (needs veloce_pin.diagnosis.veloce_model)")
+    p.add_argument("--map", metavar="MAP", help="JSON/YAML column mapping for a CSV with other column names")
+    p.add_argument("--heldout-fraction", type=float, default=0.3,
+                   help="held-out part = the LAST fraction of the log duration (default 0.3)")
+    p.add_argument("--window-ms", type=float, default=50.0,
+                   help="local-polynomial filter window [ms] (default 50)")
+    p.add_argument("--effects", nargs="+", metavar="NAME",
+                   help="restrict the per-joint candidates to these effect names")
+    p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
+    p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
+
+
+def _veloce_model(spec: str):
+    try:
+        mod = importlib.import_module("veloce_pin.diagnosis.veloce_model")
+    except ModuleNotFoundError as exc:
+        if exc.name and exc.name.startswith("veloce_pin.diagnosis.veloce_model"):
+            raise VelocePinError("the VELOCE nominal model is not available yet (module "
+                                 "veloce_pin.diagnosis.veloce_model is absent); use --urdf FILE for a URDF robot") from None
+        raise
+    if not hasattr(mod, "load_nominal_model"):
+        raise VelocePinError("veloce_pin.diagnosis.veloce_model has no load_nominal_model(spec)")
+    return mod.load_nominal_model(spec)
+
+
+def run(args) -> int:
+    from ..diagnosis.effects import default_joint_effects
+    from ..diagnosis.engine import diagnose
+    from ..diagnosis.report import text_summary, write_outputs
+    from ..logs import load_any
+
+    t0 = time.perf_counter()
+    if args.urdf and args.model:
+        raise VelocePinError("give either --urdf FILE or --model, not both")
+    if args.urdf:
+        from ..diagnosis.urdf_model import UrdfModel
+        model = UrdfModel(args.urdf, lock=args.lock)
+    else:
+        if args.lock:
+            raise VelocePinError("--lock needs --urdf")
+        model = _veloce_model(args.model or "consistent")
+    log = load_any(args.log, mapping=args.map)
+    joint_effects = default_joint_effects(include=args.effects) if args.effects else None
+    res = diagnose(log, model, joint_effects=joint_effects, heldout_fraction=args.heldout_fraction,
+                   window_s=args.window_ms * 1e-3)
+    if args.out:
+        write_outputs(res, args.out)
+    res.elapsed_s = time.perf_counter() - t0
+    if args.json:
+        print(json.dumps(res.to_json(), indent=2))
+    else:
+        print(text_summary(res))
+        print(f"(wall time {res.elapsed_s:.1f} s{', outputs in ' + args.out if args.out else ''})")
+    return 0

@@ -1,0 +1,16 @@
+"""Model-discrepancy diagnosis: which physical effects does a nominal model miss in a log?
+
+Plug-in API (generic, no VELOCE dependency):
+
+* a nominal model: any object with ``name``, ``joint_names``, ``nominal_torque(sig) -> (N, n)``
+  [N m] and ``model_effects() -> list[Effect]`` (e.g. :class:`urdf_model.UrdfModel`);
+* candidate effects: :mod:`effects` (``Effect``, ``ColumnEffect``, ``BlockEffect``, the library);
+* the workflow :func:`engine.diagnose` and the selection engine :func:`engine.select_effects`;
+* output: :mod:`report` (text, YAML, figures) and ``DiagnosisResult.to_json()``.
+"""
+
+from .effects import BlockEffect, ColumnEffect, Effect, Signals, default_joint_effects
+from .engine import DiagnosisResult, SelectionCriteria, diagnose, prepare_signals, select_effects, split_heldout
+
+__all__ = ["Effect", "ColumnEffect", "BlockEffect", "Signals", "default_joint_effects", "DiagnosisResult",
+           "SelectionCriteria", "diagnose", "prepare_signals", "select_effects", "split_heldout"]

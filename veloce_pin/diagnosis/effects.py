@@ -1,0 +1,317 @@
+"""The generic effect library: candidate physical effects a nominal model may miss.
+
+An effect is linear in its parameters theta: its torque contribution is ``A(signals) @ theta``.
+
+* A **per-joint** effect (``per_joint = True``) acts on one joint j at a time; ``columns(sig, j)``
+  returns the (N, k) regressor of joint j's torque [N m per unit of parameter]. The engine tries it
+  on every joint separately and reports the joints where it is selected.
+* A **block** effect (``per_joint = False``) acts on all joints jointly; ``block(sig)`` returns
+  (N, n, k) (rigid-body parameters, a payload, ...).
+
+Every effect carries ``name``, ``meaning`` (the physical words for the report), ``param_names``
+and ``param_units``, and ``flags(values, stderr)`` returns the non-physical findings (a negative
+viscous coefficient, ...). Effects with hyper-parameters chosen from a grid (Stribeck velocity,
+ripple period) are generated as one effect object per grid value, sharing the same ``name``; the
+engine treats them as mutually exclusive variants and reports the value picked in ``hyper``.
+
+Model-specific effects (the VELOCE ``payload_mass`` or ``gravity_moment``) are built with
+:class:`ColumnEffect` / :class:`BlockEffect` from any function of the signals; the engine does not
+know where the columns come from.
+
+Sign convention: all torques are joint torques [N m] on the side of the measured torque, so a
+friction effect of coefficient F_c > 0 adds F_c * sign(dq) to the torque the motor must deliver.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Signals:
+    """Consistently filtered signals the effects and the nominal model are evaluated on.
+
+    t_s (N,) [s]; q_rad, dq_rad_s, ddq_rad_s2, tau_Nm: (N, n) in rad, rad/s, rad/s^2, N m.
+    ``tau_Nm`` is the measured torque after the same zero-phase filter as the velocity.
+    """
+
+    t_s: np.ndarray
+    q_rad: np.ndarray
+    dq_rad_s: np.ndarray
+    ddq_rad_s2: np.ndarray
+    tau_Nm: np.ndarray
+    method: str = ""
+    tau_nominal_Nm: np.ndarray | None = None  # (N, n) nominal model torque, set by the workflow
+
+    def with_nominal(self, tau_nominal_Nm: np.ndarray) -> "Signals":
+        return Signals(self.t_s, self.q_rad, self.dq_rad_s, self.ddq_rad_s2, self.tau_Nm, self.method,
+                       np.asarray(tau_nominal_Nm, dtype=float))
+
+    @property
+    def n_joints(self) -> int:
+        return self.q_rad.shape[1]
+
+    @property
+    def n_samples(self) -> int:
+        return self.t_s.size
+
+    def take(self, idx) -> "Signals":
+        """Samples ``idx`` (slice, index or boolean array) as new Signals."""
+        return Signals(self.t_s[idx], self.q_rad[idx], self.dq_rad_s[idx], self.ddq_rad_s2[idx],
+                       self.tau_Nm[idx], self.method,
+                       None if self.tau_nominal_Nm is None else self.tau_nominal_Nm[idx])
+
+
+class Effect:
+    """Base class (see the module doc). Subclasses set the attributes and ``columns`` or ``block``."""
+
+    name: str = "effect"
+    meaning: str = ""
+    param_names: tuple[str, ...] = ()
+    param_units: tuple[str, ...] = ()
+    per_joint: bool = True
+    hyper: dict = {}
+
+    @property
+    def n_params(self) -> int:
+        return len(self.param_names)
+
+    def columns(self, sig: Signals, joint: int) -> np.ndarray:  # pragma: no cover - abstract
+        """(N, k) regressor of joint ``joint`` (0-based) torque [N m per parameter unit]."""
+        raise NotImplementedError
+
+    def block(self, sig: Signals) -> np.ndarray:
+        """(N, n, k) regressor on all joints (block effects), zero elsewhere for per-joint ones."""
+        raise NotImplementedError
+
+    def flags(self, values: np.ndarray, stderr: np.ndarray, joint: int | None = None) -> list[str]:
+        """Non-physical findings for identified ``values`` (empty list if none)."""
+        return []
+
+    def describe(self) -> str:
+        h = ", ".join(f"{k}={v:g}" for k, v in self.hyper.items())
+        return f"{self.name}" + (f" ({h})" if h else "")
+
+
+def _neg_flags(effect: Effect, values, stderr, which: Sequence[int], joint) -> list[str]:
+    out = []
+    for i in which:
+        if values[i] < 0:
+            sig = "significant" if values[i] < -2 * stderr[i] else "within 2 standard errors of 0"
+            where = f" on joint {joint + 1}" if joint is not None else ""
+            out.append(f"{effect.name}{where}: {effect.param_names[i]} = {values[i]:.4g} {effect.param_units[i]} "
+                       f"< 0 is non-physical ({sig})")
+    return out
+
+
+class CoulombFriction(Effect):
+    """Coulomb (dry) friction: tau_f = F_c * tanh(dq / eps).
+
+    ``eps_rad_s`` [rad/s] smooths the sign function (tanh(dq/eps) = sign(dq) within 0.5 % for
+    |dq| > 3 eps); default 0.02 rad/s, about the noise level of a filtered encoder velocity.
+    F_c [N m] must be >= 0.
+    """
+
+    name = "coulomb_friction"
+    param_names = ("F_c",)
+    param_units = ("N m",)
+
+    def __init__(self, eps_rad_s: float = 0.02):
+        self.eps_rad_s = float(eps_rad_s)
+        self.hyper = {"eps_rad_s": self.eps_rad_s}
+        self.meaning = f"dry friction of the joint/transmission, F_c tanh(dq/{self.eps_rad_s:g} rad/s)"
+
+    def columns(self, sig, joint):
+        return np.tanh(sig.dq_rad_s[:, joint] / self.eps_rad_s)[:, None]
+
+    def flags(self, values, stderr, joint=None):
+        return _neg_flags(self, values, stderr, [0], joint)
+
+
+class ViscousFriction(Effect):
+    """Viscous friction: tau_f = F_v * dq, F_v [N m s/rad] >= 0.
+
+    Its column (dq) coincides with a rotor/actuator damping term: the log cannot tell them apart,
+    the identified F_v is the sum of both.
+    """
+
+    name = "viscous_friction"
+    meaning = "viscous friction F_v dq (same column as rotor/actuator damping: identified together)"
+    param_names = ("F_v",)
+    param_units = ("N m s/rad",)
+
+    def columns(self, sig, joint):
+        return sig.dq_rad_s[:, joint][:, None]
+
+    def flags(self, values, stderr, joint=None):
+        return _neg_flags(self, values, stderr, [0], joint)
+
+
+class TorqueOffset(Effect):
+    """Constant torque offset tau_0 [N m] (sensor bias, asymmetric friction, unmodelled static load)."""
+
+    name = "torque_offset"
+    meaning = "constant torque offset (sensor bias or asymmetric friction)"
+    param_names = ("tau_0",)
+    param_units = ("N m",)
+
+    def columns(self, sig, joint):
+        return np.ones((sig.n_samples, 1))
+
+
+class StribeckFriction(Effect):
+    """Stribeck term: tau_f = F_s * exp(-(dq / v_s)^2) * tanh(dq / eps).
+
+    Added to Coulomb friction it gives the static friction F_c + F_s at low speed decaying to F_c
+    above v_s. v_s [rad/s] is a hyper-parameter picked from a grid (one effect object per value).
+    F_s [N m] >= 0 for the classical Stribeck dip; a negative value is flagged.
+    """
+
+    name = "stribeck_friction"
+    param_names = ("F_s",)
+    param_units = ("N m",)
+
+    def __init__(self, vs_rad_s: float, eps_rad_s: float = 0.02):
+        self.vs_rad_s = float(vs_rad_s)
+        self.eps_rad_s = float(eps_rad_s)
+        self.hyper = {"vs_rad_s": self.vs_rad_s}
+        self.meaning = f"Stribeck (static friction excess) F_s exp(-(dq/{self.vs_rad_s:g} rad/s)^2) sign(dq)"
+
+    def columns(self, sig, joint):
+        dq = sig.dq_rad_s[:, joint]
+        return (np.exp(-(dq / self.vs_rad_s) ** 2) * np.tanh(dq / self.eps_rad_s))[:, None]
+
+    def flags(self, values, stderr, joint=None):
+        return _neg_flags(self, values, stderr, [0], joint)
+
+
+class ActuatorInertia(Effect):
+    """Rotor/actuator inertia reflected at the joint: tau = I_a * ddq, I_a [kg m^2] >= 0."""
+
+    name = "actuator_inertia"
+    meaning = "rotor (actuator) inertia reflected at the joint, I_a ddq"
+    param_names = ("I_a",)
+    param_units = ("kg m^2",)
+
+    def columns(self, sig, joint):
+        return sig.ddq_rad_s2[:, joint][:, None]
+
+    def flags(self, values, stderr, joint=None):
+        return _neg_flags(self, values, stderr, [0], joint)
+
+
+class TorqueGain(Effect):
+    """Torque-constant (gain) error of joint j: tau_measured = (1 + g) tau_model.
+
+    Regressor: the NOMINAL model torque tau_nominal (``sig.tau_nominal_Nm``), so r = g tau_nominal,
+    g [-] the relative gain error. Not the measured torque itself: that column contains the
+    residual it is meant to explain (a fit with g = 1 and the rigid-body parameters cancelling the
+    nominal model reproduces any log exactly). With the nominal column, a gain error is, as it
+    must be, collinear with a uniform scaling of the rigid-body parameters: once
+    ``rigid_body_parameters`` is selected the engine rejects it as not identifiable.
+    1 + g <= 0 is non-physical.
+    """
+
+    name = "torque_gain"
+    meaning = "torque constant / gear-ratio error, residual proportional to the nominal model torque"
+    param_names = ("g",)
+    param_units = ("1",)
+
+    def columns(self, sig, joint):
+        if sig.tau_nominal_Nm is None:
+            from ..exceptions import VelocePinError
+            raise VelocePinError("torque_gain needs the nominal model torque in Signals.tau_nominal_Nm "
+                                 "(use Signals.with_nominal)")
+        return sig.tau_nominal_Nm[:, joint][:, None]
+
+    def flags(self, values, stderr, joint=None):
+        if 1 + values[0] <= 0:
+            return [f"torque_gain on joint {joint + 1}: 1 + g = {1 + values[0]:.3g} <= 0 is non-physical"]
+        return []
+
+
+class PositionRipple(Effect):
+    """Position-dependent ripple (cogging, gear eccentricity): a sin(2 pi q / P) + b cos(2 pi q / P).
+
+    The period P [rad] is a hyper-parameter picked from a grid. Amplitude sqrt(a^2 + b^2) [N m].
+    """
+
+    name = "position_ripple"
+    param_names = ("a_sin", "b_cos")
+    param_units = ("N m", "N m")
+
+    def __init__(self, period_rad: float):
+        self.period_rad = float(period_rad)
+        self.hyper = {"period_rad": self.period_rad}
+        self.meaning = f"position ripple of period {self.period_rad:.4g} rad (cogging / transmission)"
+
+    def columns(self, sig, joint):
+        ph = 2 * np.pi * sig.q_rad[:, joint] / self.period_rad
+        return np.column_stack([np.sin(ph), np.cos(ph)])
+
+
+class ColumnEffect(Effect):
+    """A per-joint effect from any function ``fn(sig, joint) -> (N, k)`` (model-specific columns)."""
+
+    def __init__(self, name: str, meaning: str, param_names: Sequence[str], param_units: Sequence[str],
+                 fn: Callable[[Signals, int], np.ndarray], nonnegative: Sequence[int] = (), hyper: dict | None = None):
+        self.name, self.meaning = name, meaning
+        self.param_names, self.param_units = tuple(param_names), tuple(param_units)
+        self._fn, self._nonneg = fn, tuple(nonnegative)
+        self.hyper = dict(hyper or {})
+
+    def columns(self, sig, joint):
+        return np.asarray(self._fn(sig, joint), dtype=float).reshape(sig.n_samples, -1)
+
+    def flags(self, values, stderr, joint=None):
+        return _neg_flags(self, values, stderr, self._nonneg, joint)
+
+
+class BlockEffect(Effect):
+    """A block effect on all joints from ``fn(sig) -> (N, n, k)`` (payload, gravity moment, ...)."""
+
+    per_joint = False
+
+    def __init__(self, name: str, meaning: str, param_names: Sequence[str], param_units: Sequence[str],
+                 fn: Callable[[Signals], np.ndarray], nonnegative: Sequence[int] = (), hyper: dict | None = None):
+        self.name, self.meaning = name, meaning
+        self.param_names, self.param_units = tuple(param_names), tuple(param_units)
+        self._fn, self._nonneg = fn, tuple(nonnegative)
+        self.hyper = dict(hyper or {})
+
+    def block(self, sig):
+        return np.asarray(self._fn(sig), dtype=float)
+
+    def flags(self, values, stderr, joint=None):
+        return _neg_flags(self, values, stderr, self._nonneg, joint)
+
+
+STRIBECK_VS_GRID_RAD_S = (0.02, 0.05, 0.1, 0.2, 0.4)
+RIPPLE_PERIOD_GRID_RAD = (2 * np.pi, np.pi, 2 * np.pi / 3, np.pi / 2)
+
+
+def default_joint_effects(eps_rad_s: float = 0.02, stribeck_grid=STRIBECK_VS_GRID_RAD_S,
+                          ripple_grid=RIPPLE_PERIOD_GRID_RAD, include=None) -> list[Effect]:
+    """The generic per-joint candidates: Coulomb, viscous, offset, Stribeck (grid over v_s),
+    actuator inertia, torque gain, position ripple (grid over the period). ``include``: names to keep."""
+    effs: list[Effect] = [CoulombFriction(eps_rad_s), ViscousFriction(), TorqueOffset()]
+    effs += [StribeckFriction(v, eps_rad_s) for v in stribeck_grid]
+    effs += [ActuatorInertia(), TorqueGain()]
+    effs += [PositionRipple(p) for p in ripple_grid]
+    if include is not None:
+        include = set(include)
+        unknown = include - {e.name for e in effs}
+        if unknown:
+            from ..exceptions import VelocePinError
+            raise VelocePinError(f"unknown effect name(s) {sorted(unknown)}; known: {sorted({e.name for e in effs})}")
+        effs = [e for e in effs if e.name in include]
+    return effs
+
+
+__all__ = ["Signals", "Effect", "CoulombFriction", "ViscousFriction", "TorqueOffset", "StribeckFriction",
+           "ActuatorInertia", "TorqueGain", "PositionRipple", "ColumnEffect", "BlockEffect",
+           "default_joint_effects", "STRIBECK_VS_GRID_RAD_S", "RIPPLE_PERIOD_GRID_RAD"]
+

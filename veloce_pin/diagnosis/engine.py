@@ -1,0 +1,534 @@
+"""Generic model-discrepancy engine: greedy forward selection of physical effects, judged on a
+held-out part of the log.
+
+Inputs: the per-joint residual r = tau_measured - tau_nominal (N, n) [N m] on consistently filtered
+signals, a split of the samples into a FIT part and a HELD-OUT part, and a list of candidate
+effects (:mod:`veloce_pin.diagnosis.effects`). A per-joint effect becomes one candidate per joint; a
+block effect (e.g. ``rigid_body_parameters``) is one candidate acting on all joints.
+
+Fitting (weighted least squares, fit part only). With the selected columns A (stacked over the
+joints) and per-joint weights w_j = 1 / sigma_j^2 (sigma_j^2 = the current fit-part residual
+variance of joint j, refreshed after every accepted effect, so joints with small torques count),
+
+    theta = argmin sum_j w_j || r_j - A_j theta ||^2 = (A^T W A)^-1 A^T W r.
+
+Everything is computed from per-joint Gram matrices G_j = A_j^T A_j, b_j = A_j^T r_j built once
+per part, so each trial fit is a small solve (columns are scaled to unit diagonal first).
+
+Selection, one effect at a time. At each step every remaining candidate is fitted JOINTLY with the
+effects already selected; candidates are ranked by the weighted held-out sum of squares they leave, and
+the best-ranked one that passes all of the following is accepted:
+
+1. held-out improvement: the held-out RMS of the joints it acts on (weighted sum over all joints for
+   a block effect) falls by at least ``min_heldout_rel_improvement`` (default 2 %), and the
+   weighted held-out sum of squares over all joints falls;
+2. significance on the fit part: F = ((S0 - S1)/k) / (S1/(N_eff - p)) with p-value < ``alpha``
+   (default 1e-3), where S are weighted fit-part sums of squares, k the candidate's parameters,
+   p all parameters, and N_eff = n * T_fit / tau_c the number of effectively independent residuals
+   (T_fit the fit duration [s], tau_c the decorrelation time [s], default the filter window:
+   filtered 1 kHz samples are not independent, and counting them all would make any column
+   "significant");
+3. identifiability: after scaling the columns to unit norm, the part of the candidate's columns not
+   explained by the selected columns keeps a squared relative norm (smallest eigenvalue of the Schur
+   complement) above ``rank_tol`` = 1e-8 (otherwise it is reported as
+   collinear, e.g. actuator inertia of joint 1 with the rigid-body base parameters).
+
+Selection stops when no candidate passes. Variants of one effect (same ``name``, different
+grid hyper-parameter) are mutually exclusive on a joint. A log without hidden effect names none:
+a column fitted to noise does not lower the held-out error.
+
+Standard errors: cov(theta) = (A^T W A)^-1 * s^2 * N_rows / N_eff, with s^2 = S / (N_rows - p) the
+weighted residual variance (about 1); the factor N_rows / N_eff inflates the white-noise formula
+for the correlation of filtered samples. They remain approximate (model error is not noise).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+from scipy import stats
+
+from ..exceptions import VelocePinError
+from .effects import Effect, Signals
+
+
+@dataclass
+class SelectionCriteria:
+    """Acceptance thresholds of the forward selection (see the module doc)."""
+
+    min_heldout_rel_improvement: float = 0.02
+    alpha: float = 1e-3
+    decorrelation_time_s: float = 0.05
+    rank_tol: float = 1e-8
+    max_steps: int = 80
+
+
+@dataclass
+class Candidate:
+    effect: Effect
+    joints: tuple[int, ...]  # 0-based joints the effect acts on
+    cols: np.ndarray  # global column indices
+
+    @property
+    def label(self) -> str:
+        j = ",".join(str(k + 1) for k in self.joints)
+        return f"{self.effect.describe()} on joint{'s' if len(self.joints) > 1 else ''} {j}"
+
+
+@dataclass
+class Step:
+    """One accepted (or the final rejected) candidate."""
+
+    candidate: Candidate
+    accepted: bool
+    heldout_rms_before_Nm: np.ndarray  # (n,)
+    heldout_rms_after_Nm: np.ndarray  # (n,)
+    heldout_rel_improvement: float
+    f_pvalue: float
+    reason: str = ""
+
+
+@dataclass
+class Selection:
+    """Result of :func:`select_effects`."""
+
+    candidates: list[Candidate]
+    selected: list[Candidate]
+    steps: list[Step]
+    rejected: Step | None
+    theta: list[np.ndarray]  # per selected candidate, final joint fit
+    stderr: list[np.ndarray]
+    flags: list[list[str]]
+    correction_Nm: np.ndarray  # (N, n) torque added by the selected effects, all samples
+    weights: np.ndarray  # (n,) final 1/sigma_j^2 [1/(N m)^2]
+    n_eff: float
+    skipped: list[str] = field(default_factory=list)
+
+
+class _Design:
+    """All candidate columns and their per-joint Gram matrices on the fit and held-out parts."""
+
+    def __init__(self, residual, sig: Signals, fit_idx, held_idx, effects: Sequence[Effect]):
+        N, n = residual.shape
+        self.n = n
+        self.candidates: list[Candidate] = []
+        per_joint_blocks: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n)]
+        k0 = 0
+        for eff in effects:
+            if eff.per_joint:
+                for j in range(n):
+                    C = np.asarray(eff.columns(sig, j), dtype=float)
+                    if C.ndim == 1:
+                        C = C[:, None]
+                    if C.shape != (N, eff.n_params):
+                        raise VelocePinError(f"effect '{eff.name}' gave columns of shape {C.shape} on joint {j + 1}, "
+                                             f"expected ({N}, {eff.n_params})")
+                    if not np.all(np.isfinite(C)):
+                        raise VelocePinError(f"effect '{eff.describe()}' has non-finite regressor values on joint {j + 1}")
+                    cols = np.arange(k0, k0 + eff.n_params)
+                    k0 += eff.n_params
+                    self.candidates.append(Candidate(eff, (j,), cols))
+                    per_joint_blocks[j].append((cols, C))
+            else:
+                B = np.asarray(eff.block(sig), dtype=float)
+                if B.shape != (N, n, eff.n_params):
+                    raise VelocePinError(f"effect '{eff.name}' gave a block of shape {B.shape}, "
+                                         f"expected ({N}, {n}, {eff.n_params})")
+                if not np.all(np.isfinite(B)):
+                    raise VelocePinError(f"effect '{eff.describe()}' has non-finite regressor values")
+                cols = np.arange(k0, k0 + eff.n_params)
+                k0 += eff.n_params
+                acts = tuple(j for j in range(n) if np.any(B[:, j, :] != 0))
+                self.candidates.append(Candidate(eff, acts or tuple(range(n)), cols))
+                for j in range(n):
+                    per_joint_blocks[j].append((cols, B[:, j, :]))
+        self.K = k0
+        K = k0
+        self.touch = []
+        self.M = []
+        for j in range(n):
+            if per_joint_blocks[j]:
+                T = np.concatenate([c for c, _ in per_joint_blocks[j]])
+                M = np.column_stack([m for _, m in per_joint_blocks[j]])
+            else:
+                T, M = np.zeros(0, int), np.zeros((N, 0))
+            self.touch.append(T)
+            self.M.append(M)
+        self.parts = {}
+        for part, idx in (("fit", fit_idx), ("held", held_idx)):
+            G = np.zeros((n, K, K))
+            b = np.zeros((n, K))
+            rr = np.zeros(n)
+            for j in range(n):
+                T, Mj = self.touch[j], self.M[j][idx]
+                rj = residual[idx, j]
+                G[j][np.ix_(T, T)] = Mj.T @ Mj
+                b[j, T] = Mj.T @ rj
+                rr[j] = rj @ rj
+            self.parts[part] = (G, b, rr, int(np.size(residual[idx, 0])))
+
+    def correction(self, cand: Candidate, theta) -> np.ndarray:
+        """(N, n) torque of a candidate with parameters theta."""
+        N = self.M[0].shape[0]
+        out = np.zeros((N, self.n))
+        for j in range(self.n):
+            pos = np.flatnonzero(np.isin(self.touch[j], cand.cols))
+            if pos.size:
+                # touch[j] lists cand.cols in order
+                out[:, j] = self.M[j][:, pos] @ theta
+        return out
+
+
+def _fit(design: _Design, cols: np.ndarray, w: np.ndarray):
+    """Weighted LS on the fit part; returns theta, per-joint SSE on fit and held-out, the scaled
+    normal matrix and its scaling."""
+    Gf, bf, rrf, _ = design.parts["fit"]
+    Gh, bh, rrh, _ = design.parts["held"]
+    ix = np.ix_(cols, cols)
+    Gfs = Gf[:, cols][:, :, cols]
+    G = np.einsum("j,jab->ab", w, Gfs)
+    b = w @ bf[:, cols]
+    d = np.sqrt(np.clip(np.diag(G), 1e-300, None))
+    Gs = G / np.outer(d, d)
+    try:
+        ths = np.linalg.solve(Gs, b / d)
+    except np.linalg.LinAlgError:
+        ths = np.linalg.lstsq(Gs, b / d, rcond=None)[0]
+    th = ths / d
+    sse_f = rrf - 2 * bf[:, cols] @ th + np.einsum("a,jab,b->j", th, Gfs, th)
+    Ghs = Gh[:, cols][:, :, cols]
+    sse_h = rrh - 2 * bh[:, cols] @ th + np.einsum("a,jab,b->j", th, Ghs, th)
+    del ix
+    return th, np.maximum(sse_f, 0.0), np.maximum(sse_h, 0.0), Gs, d
+
+
+def _identifiable(design: _Design, sel_cols: np.ndarray, cand_cols: np.ndarray, w, tol) -> bool:
+    """Scaled Schur complement test: the part of the candidate's (unit-scaled) columns orthogonal
+    to the selected columns must keep a squared relative norm (eigenvalue) above ``tol``."""
+    Gf = design.parts["fit"][0]
+    cols = np.concatenate([sel_cols, cand_cols])
+    G = np.einsum("j,jab->ab", w, Gf[:, cols][:, :, cols])
+    d = np.sqrt(np.diag(G))
+    if np.any(d <= 0):
+        return False
+    Gs = G / np.outer(d, d)
+    m = sel_cols.size
+    Gcc = Gs[m:, m:]
+    if m:
+        Gss, Gsc = Gs[:m, :m], Gs[:m, m:]
+        Sc = Gcc - Gsc.T @ np.linalg.lstsq(Gss, Gsc, rcond=1e-12)[0]
+    else:
+        Sc = Gcc
+    ev = np.linalg.eigvalsh(0.5 * (Sc + Sc.T))
+    return bool(ev[0] > tol)
+
+
+def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
+                   effects: Sequence[Effect], criteria: SelectionCriteria | None = None) -> Selection:
+    """Greedy forward selection of ``effects`` explaining ``residual_Nm`` (module doc).
+
+    Parameters
+    ----------
+    residual_Nm : (N, n) tau_measured - tau_nominal [N m] on the samples of ``sig``.
+    sig : the filtered signals (the effects' regressors are built from them).
+    fit_idx, heldout_idx : integer indices of the fit and held-out samples (disjoint).
+    effects : candidate effects (per-joint ones are tried on every joint).
+    """
+    crit = criteria or SelectionCriteria()
+    r = np.asarray(residual_Nm, dtype=float)
+    if r.ndim != 2 or r.shape != sig.q_rad.shape:
+        raise VelocePinError(f"residual shape {r.shape} does not match the signals {sig.q_rad.shape}")
+    if not np.all(np.isfinite(r)):
+        i, j = np.argwhere(~np.isfinite(r))[0]
+        raise VelocePinError(f"the residual is non-finite at sample {i}, joint {j + 1}")
+    fit_idx, heldout_idx = np.asarray(fit_idx), np.asarray(heldout_idx)
+    if fit_idx.size < 10 or heldout_idx.size < 10:
+        raise VelocePinError(f"too few samples: {fit_idx.size} to fit, {heldout_idx.size} held out")
+    n = r.shape[1]
+    design = _Design(r, sig, fit_idx, heldout_idx, effects)
+    _, _, rrf, Nf = design.parts["fit"]
+    _, _, rrh, Nh = design.parts["held"]
+    T_fit = float(np.sum(np.diff(sig.t_s)[np.clip(fit_idx, 0, sig.n_samples - 2)]))
+    n_eff = n * max(T_fit / crit.decorrelation_time_s, 1.0)
+    n_eff = min(n_eff, float(n * Nf))
+
+    selected: list[Candidate] = []
+    steps: list[Step] = []
+    skipped: list[str] = []
+    sel_cols = np.zeros(0, int)
+    sse_f_cur, sse_h_cur = rrf.copy(), rrh.copy()
+    w = 1.0 / np.maximum(sse_f_cur / Nf, 1e-12)
+    rejected = None
+    excluded: set[int] = set()
+    for _step in range(crit.max_steps):
+        trials = []
+        for ci, cand in enumerate(design.candidates):
+            if ci in excluded:
+                continue
+            cols = np.concatenate([sel_cols, cand.cols])
+            if not _identifiable(design, sel_cols, cand.cols, w, crit.rank_tol):
+                excluded.add(ci)
+                skipped.append(f"{cand.label}: not identifiable (collinear with the selected effects or zero)")
+                continue
+            th, sse_f, sse_h, _, _ = _fit(design, cols, w)
+            trials.append((float(w @ sse_h), ci, cand, sse_f, sse_h))
+        if not trials:
+            break
+        trials.sort(key=lambda x: x[0])
+        st = None
+        first_fail = None
+        for score, ci, cand, sse_f, sse_h in trials:
+            J = list(cand.joints)
+            if len(J) == 1:
+                rel = 1.0 - np.sqrt(sse_h[J[0]] / max(sse_h_cur[J[0]], 1e-300))
+            else:
+                rel = 1.0 - np.sqrt((w @ sse_h) / max(w @ sse_h_cur, 1e-300))
+            S0, S1 = float(w @ sse_f_cur), float(w @ sse_f)
+            k = cand.effect.n_params
+            p = sel_cols.size + k
+            dof = n_eff - p
+            if dof > 0 and S1 > 0:
+                F = ((S0 - S1) / k) / (S1 / dof)
+                pval = float(stats.f.sf(F, k, dof)) if F > 0 else 1.0
+            else:
+                pval = 1.0
+            reasons = []
+            if rel < crit.min_heldout_rel_improvement:
+                reasons.append(f"held-out RMS reduction {100 * rel:.2f} % < {100 * crit.min_heldout_rel_improvement:.1f} %")
+            if score >= w @ sse_h_cur:
+                reasons.append("weighted held-out sum of squares does not fall")
+            if pval >= crit.alpha:
+                reasons.append(f"F-test p = {pval:.3g} >= {crit.alpha:g} (N_eff = {n_eff:.0f})")
+            trial = Step(cand, not reasons, np.sqrt(sse_h_cur / Nh), np.sqrt(sse_h / Nh), float(rel), pval,
+                         "; ".join(reasons))
+            if not reasons:
+                st = trial
+                break
+            if first_fail is None:
+                first_fail = trial
+        if st is None:
+            rejected = first_fail
+            break
+        cand, sse_f, sse_h = st.candidate, None, None
+        for score, ci, c2, sf, sh in trials:
+            if c2 is cand:
+                sse_f, sse_h = sf, sh
+                break
+        steps.append(st)
+        selected.append(cand)
+        sel_cols = np.concatenate([sel_cols, cand.cols])
+        for cj, other in enumerate(design.candidates):
+            if other.effect.name == cand.effect.name and set(other.joints) & set(cand.joints):
+                excluded.add(cj)
+        sse_f_cur, sse_h_cur = sse_f, sse_h
+        w = 1.0 / np.maximum(sse_f_cur / Nf, 1e-12)
+
+    # Final joint fit with refreshed weights, covariance, flags, correction.
+    N = r.shape[0]
+    theta, stderr, flags = [], [], []
+    correction = np.zeros((N, n))
+    if selected:
+        th, sse_f, _, Gs, d = _fit(design, sel_cols, w)
+        w_fin = 1.0 / np.maximum(sse_f / Nf, 1e-12)
+        th, sse_f, _, Gs, d = _fit(design, sel_cols, w_fin)
+        w = w_fin
+        p = sel_cols.size
+        s2 = float(w @ sse_f) / max(n * Nf - p, 1)
+        inflate = n * Nf / n_eff
+        cov = np.linalg.pinv(Gs) / np.outer(d, d) * s2 * inflate
+        se_all = np.sqrt(np.clip(np.diag(cov), 0, None))
+        pos = 0
+        for cand in selected:
+            k = cand.cols.size
+            t_c, s_c = th[pos:pos + k], se_all[pos:pos + k]
+            pos += k
+            theta.append(t_c)
+            stderr.append(s_c)
+            jj = cand.joints[0] if len(cand.joints) == 1 else None
+            flags.append(cand.effect.flags(t_c, s_c, jj))
+            correction += design.correction(cand, t_c)
+    return Selection(design.candidates, selected, steps, rejected, theta, stderr, flags, correction, w, n_eff,
+                     skipped)
+
+
+__all__ = ["SelectionCriteria", "Candidate", "Step", "Selection", "select_effects"]
+
+
+# =============================================================================================
+# The workflow: log -> filtered signals -> nominal residual -> selection -> result
+# =============================================================================================
+def prepare_signals(log, window_s: float = 0.05, degree: int = 3, trim: bool = True) -> tuple[Signals, np.ndarray]:
+    """Consistently filtered signals from a :class:`veloce_pin.logs.Log`.
+
+    Local polynomial fits on the actual (non-uniform) time stamps (:mod:`veloce_pin.filtering`),
+    all with the SAME window ``window_s`` [s], degree and kernel:
+
+    * q_f = smoothed q;
+    * if the log has measured velocities: dq_f = smoothed measured dq and ddq = its 1st derivative;
+      otherwise dq_f, ddq = 1st and 2nd derivatives of the q fit;
+    * tau_f = smoothed measured torque (same operator as dq_f, so that tau_f and the model evaluated
+      on the filtered motion see the same low-pass).
+
+    With ``trim``, half a window is dropped at both ends (one-sided fits there). Returns the
+    signals and the indices of the kept samples in the log.
+    """
+    from ..filtering import describe_local_polynomial, local_polynomial, smooth
+
+    t = log.t_s
+    fq = local_polynomial(t, log.q_rad, window_s, degree)
+    if log.dq_rad_s is not None:
+        fv = local_polynomial(t, log.dq_rad_s, window_s, degree, second_derivative=False)
+        dq, ddq = fv.y, fv.dy
+        src = "measured velocity smoothed, acceleration = derivative of its local fit"
+    else:
+        dq, ddq = fq.dy, fq.ddy
+        src = "velocity and acceleration = 1st and 2nd derivatives of the local fit of q"
+    tau = smooth(t, log.tau_Nm, window_s, degree)
+    keep = np.arange(t.size)
+    if trim:
+        keep = np.flatnonzero((t >= t[0] + 0.5 * window_s) & (t <= t[-1] - 0.5 * window_s))
+    method = (describe_local_polynomial(window_s, degree) + f"; {src}; torque smoothed by the same operator"
+              + (f"; {0.5 * window_s * 1e3:.0f} ms trimmed at both ends" if trim else ""))
+    sig = Signals(t[keep], fq.y[keep], dq[keep], ddq[keep], tau[keep], method)
+    return sig, keep
+
+
+def split_heldout(t_s: np.ndarray, heldout_fraction: float = 0.3, gap_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Fit = the first (1 - f) of the DURATION, held-out = the last f; ``gap_s`` [s] before the
+    held-out start is left out of both (filtered samples across the boundary share data)."""
+    if not 0.0 < heldout_fraction < 1.0:
+        raise VelocePinError(f"heldout_fraction must be in (0, 1), got {heldout_fraction}")
+    t0, t1 = t_s[0], t_s[-1]
+    tc = t1 - heldout_fraction * (t1 - t0)
+    fit = np.flatnonzero(t_s < tc - gap_s)
+    held = np.flatnonzero(t_s >= tc)
+    return fit, held
+
+
+@dataclass
+class DiagnosisResult:
+    """Everything the report and the JSON need (see :meth:`to_json`)."""
+
+    model_name: str
+    joint_names: list[str]
+    signals: Signals
+    fit_idx: np.ndarray
+    heldout_idx: np.ndarray
+    residual_before_Nm: np.ndarray  # (N, n) tau_f - tau_nominal
+    residual_after_Nm: np.ndarray  # (N, n) after the selected effects
+    selection: Selection
+    heldout_fraction: float
+    elapsed_s: float = 0.0
+
+    def rms(self, which: str = "before", part: str = "held") -> np.ndarray:
+        r = self.residual_before_Nm if which == "before" else self.residual_after_Nm
+        idx = self.heldout_idx if part == "held" else self.fit_idx
+        return np.sqrt(np.mean(r[idx] ** 2, axis=0))
+
+    def effects_by_joint(self) -> dict[str, list[str]]:
+        out = {str(j + 1): [] for j in range(len(self.joint_names))}
+        for c in self.selection.selected:
+            for j in c.joints:
+                out[str(j + 1)].append(c.effect.name)
+        return out
+
+    def verdict(self) -> str:
+        b, a = self.rms("before").sum(), self.rms("after").sum()
+        if not self.selection.selected:
+            return (f"No effect improves the held-out fit significantly: the nominal model explains the log "
+                    f"(held-out residual RMS summed over joints {b:.3g} N m).")
+        names = []
+        for c in self.selection.selected:
+            names.append(c.label)
+        nflag = sum(len(f) for f in self.selection.flags)
+        return (f"{len(names)} effect(s) added ({'; '.join(names)}); summed held-out residual RMS "
+                f"{b:.3g} -> {a:.3g} N m ({100 * (1 - a / b):.0f} % lower)"
+                + (f"; {nflag} non-physical value(s) flagged." if nflag else "; no non-physical value flagged."))
+
+    def to_json(self) -> dict:
+        """The diagnosis JSON schema shared with the VELOCE command (issue 5)."""
+        sel = self.selection
+        effects = []
+        for st, cand, th, se, fl in zip(sel.steps, sel.selected, sel.theta, sel.stderr, sel.flags):
+            effects.append({
+                "name": cand.effect.name,
+                "joints": [j + 1 for j in cand.joints],
+                "meaning": cand.effect.meaning,
+                "hyper": dict(cand.effect.hyper),
+                "parameters": {p: float(v) for p, v in zip(cand.effect.param_names, th)},
+                "stderr": {p: float(v) for p, v in zip(cand.effect.param_names, se)},
+                "units": {p: u for p, u in zip(cand.effect.param_names, cand.effect.param_units)},
+                "flags": list(fl),
+                "heldout_rms_before_Nm": [float(x) for x in st.heldout_rms_before_Nm],
+                "heldout_rms_after_Nm": [float(x) for x in st.heldout_rms_after_Nm],
+                "heldout_rel_improvement": st.heldout_rel_improvement,
+                "f_test_pvalue": st.f_pvalue,
+            })
+        rej = sel.rejected
+        return {
+            "model": self.model_name,
+            "joints": list(self.joint_names),
+            "effects": effects,
+            "effects_by_joint": self.effects_by_joint(),
+            "residual_rms_before_Nm": [float(x) for x in self.rms("before")],
+            "residual_rms_after_Nm": [float(x) for x in self.rms("after")],
+            "residual_rms_before_fit_part_Nm": [float(x) for x in self.rms("before", "fit")],
+            "residual_rms_after_fit_part_Nm": [float(x) for x in self.rms("after", "fit")],
+            "simulation_gap_before": None,
+            "simulation_gap_after": None,
+            "verdict": self.verdict(),
+            "first_rejected": None if rej is None else {"candidate": rej.candidate.label, "reason": rej.reason},
+            "method": {
+                "signals": self.signals.method,
+                "heldout": f"last {100 * self.heldout_fraction:.0f} % of the log duration "
+                           f"({self.heldout_idx.size} samples), fit on the first part ({self.fit_idx.size} samples)",
+                "selection": "greedy forward selection, weighted least squares on the fit part; accept if the held-out "
+                             "RMS of the acted joints falls by >= threshold and an F-test on the fit part with "
+                             f"N_eff = {sel.n_eff:.0f} effective residuals is significant",
+                "stderr": "from (A^T W A)^-1 scaled by the residual variance and N_rows/N_eff (correlated samples)",
+            },
+            "elapsed_s": self.elapsed_s,
+        }
+
+
+def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
+             heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
+             criteria: SelectionCriteria | None = None) -> DiagnosisResult:
+    """Run the whole model-discrepancy workflow on ``log`` with any nominal ``model``.
+
+    ``model`` must provide ``name`` (str), ``joint_names`` (n names in log order),
+    ``nominal_torque(sig) -> (N, n)`` [N m] and ``model_effects() -> list[Effect]`` (its own
+    candidates, e.g. rigid-body parameters). ``joint_effects`` defaults to
+    :func:`veloce_pin.diagnosis.effects.default_joint_effects`; ``extra_effects`` are appended.
+    """
+    import time
+
+    from .effects import default_joint_effects
+
+    t0 = time.perf_counter()
+    n = log.n_joints
+    if len(model.joint_names) != n:
+        from ..exceptions import ModelError
+        raise ModelError(f"the log has {n} joints but the model '{model.name}' has {len(model.joint_names)} "
+                         f"({', '.join(model.joint_names)})")
+    crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)
+    sig, _ = prepare_signals(log, window_s, degree)
+    tau_nom = np.asarray(model.nominal_torque(sig), dtype=float)
+    if tau_nom.shape != sig.q_rad.shape or not np.all(np.isfinite(tau_nom)):
+        raise VelocePinError(f"the nominal model '{model.name}' returned a torque of shape {tau_nom.shape} "
+                             f"or with NaN/inf; expected finite ({sig.n_samples}, {n})")
+    sig = sig.with_nominal(tau_nom)
+    r = sig.tau_Nm - tau_nom
+    fit, held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s)
+    effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
+    effects += list(extra_effects)
+    sel = select_effects(r, sig, fit, held, effects, crit)
+    res = DiagnosisResult(model.name, list(model.joint_names), sig, fit, held, r, r - sel.correction_Nm, sel,
+                          heldout_fraction)
+    res.elapsed_s = time.perf_counter() - t0
+    return res
+
+
+__all__ += ["prepare_signals", "split_heldout", "DiagnosisResult", "diagnose"]

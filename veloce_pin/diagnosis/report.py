@@ -1,0 +1,171 @@
+"""Text summary, augmented-model YAML and figures of a diagnosis (matplotlib, Agg backend).
+
+Figures:
+* ``diagnosis_before_after.png``: per-joint held-out residual RMS [N m] before/after (bars), and
+  the held-out residual over time [s] per joint before/after;
+* ``diagnosis_locate.png``: the nominal residual [N m] against joint velocity [rad/s], position
+  [rad] and time [s] per joint (where the discrepancy lives: a step at dq = 0 is Coulomb friction,
+  a slope in dq viscous friction, a pattern in q gravity/inertial parameters or ripple).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .engine import DiagnosisResult
+
+
+def text_summary(res: DiagnosisResult) -> str:
+    """Human-readable report: method, effects added (with parameters +- standard errors), flags,
+    per-joint held-out RMS before/after."""
+    j = res.to_json()
+    L = [f"Model-discrepancy diagnosis: {res.model_name}", ""]
+    L.append(f"Signals: {j['method']['signals']}.")
+    L.append(f"Held-out: {j['method']['heldout']}.")
+    L.append(f"Selection: {j['method']['selection']}.")
+    L.append(f"Standard errors: {j['method']['stderr']}.")
+    L.append("")
+    if not j["effects"]:
+        L.append("No effect named.")
+    for k, e in enumerate(j["effects"], 1):
+        hyper = ", ".join(f"{a}={b:g}" for a, b in e["hyper"].items())
+        L.append(f"{k:2d}. {e['name']}{' (' + hyper + ')' if hyper else ''} on joint(s) "
+                 f"{', '.join(map(str, e['joints']))}: {e['meaning']}")
+        L.append(f"    held-out improvement {100 * e['heldout_rel_improvement']:.1f} % on the acted joint(s), "
+                 f"F-test p = {e['f_test_pvalue']:.2g}")
+        if len(e["parameters"]) <= 4:
+            for p, v in e["parameters"].items():
+                L.append(f"    {p} = {v:.5g} +- {e['stderr'][p]:.2g} {e['units'][p]}")
+        else:
+            L.append(f"    {len(e['parameters'])} parameters (see the JSON / YAML output)")
+        for f in e["flags"]:
+            L.append(f"    FLAG: {f}")
+    L.append("")
+    L.append("Per-joint held-out residual RMS [N m]:")
+    L.append("  joint   before    after")
+    for i, (b, a) in enumerate(zip(j["residual_rms_before_Nm"], j["residual_rms_after_Nm"]), 1):
+        L.append(f"  {i:5d} {b:8.3f} {a:8.3f}")
+    L.append(f"  {'sum':>5s} {sum(j['residual_rms_before_Nm']):8.3f} {sum(j['residual_rms_after_Nm']):8.3f}")
+    L.append("")
+    L.append("Effects per joint: " + "; ".join(f"{k}: {', '.join(v) or '-'}" for k, v in j["effects_by_joint"].items()))
+    if j["first_rejected"]:
+        L.append(f"Stopped: next candidate {j['first_rejected']['candidate']} rejected ({j['first_rejected']['reason']}).")
+    L.append(f"Verdict: {j['verdict']}")
+    return "\n".join(L)
+
+
+def augmented_model(res: DiagnosisResult) -> dict:
+    """The identified effects per joint (YAML-ready), plus the rigid-body base parameters."""
+    out = {"nominal_model": res.model_name, "joints": {}, "block_effects": []}
+    for jn_i, jn in enumerate(res.joint_names):
+        out["joints"][f"{jn_i + 1}:{jn}"] = []
+    sel = res.selection
+    for cand, th, se, fl in zip(sel.selected, sel.theta, sel.stderr, sel.flags):
+        e = cand.effect
+        item = {"effect": e.name, "meaning": e.meaning, "hyper": {k: float(v) for k, v in e.hyper.items()},
+                "parameters": {p: {"value": float(v), "stderr": float(s), "unit": u}
+                               for p, v, s, u in zip(e.param_names, th, se, e.param_units)},
+                "flags": list(fl)}
+        if len(cand.joints) == 1 and e.per_joint:
+            j = cand.joints[0]
+            out["joints"][f"{j + 1}:{res.joint_names[j]}"].append(item)
+        else:
+            base = getattr(e, "base", None)
+            if base is not None:
+                item["base_parameters"] = [
+                    {"name": n, "expression": x, "urdf": float(b0), "delta": float(d), "stderr": float(s),
+                     "identified": float(b0 + d), "unit": u}
+                    for n, x, b0, d, s, u in zip(base.names, base.expressions, base.beta_nominal, th, se, base.units)]
+                del item["parameters"]
+            item["joints"] = [j + 1 for j in cand.joints]
+            out["block_effects"].append(item)
+    return out
+
+
+def _save(fig, path: Path) -> Path:
+    tmp = path.with_name("." + path.name + ".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, path)
+    return path
+
+
+def figures(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
+    """Write the two figures (module doc) to ``out_dir``; returns their paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    n = len(res.joint_names)
+    sig, held = res.signals, res.heldout_idx
+    b, a = res.rms("before"), res.rms("after")
+    fig = plt.figure(figsize=(12, 2.0 + 1.6 * n))
+    gs = fig.add_gridspec(n + 1, 1, height_ratios=[2.2] + [1] * n)
+    ax = fig.add_subplot(gs[0])
+    x = np.arange(1, n + 1)
+    ax.bar(x - 0.2, b, 0.4, label=f"nominal ({b.sum():.2f} N m summed)")
+    ax.bar(x + 0.2, a, 0.4, label=f"with the effects added ({a.sum():.2f} N m summed)")
+    ax.set_xticks(x)
+    ax.set_xlabel("joint")
+    ax.set_ylabel("held-out residual RMS [N m]")
+    ax.set_title(f"{res.model_name}: held-out residual (last {100 * res.heldout_fraction:.0f} % of the log)")
+    ax.legend()
+    t = sig.t_s[held]
+    for j in range(n):
+        axj = fig.add_subplot(gs[j + 1])
+        axj.plot(t, res.residual_before_Nm[held, j], lw=0.6, label="nominal")
+        axj.plot(t, res.residual_after_Nm[held, j], lw=0.6, label="augmented")
+        axj.set_ylabel(f"j{j + 1} [N m]")
+        if j == 0:
+            axj.legend(loc="upper right", fontsize=7)
+    axj.set_xlabel("time [s]")
+    fig.tight_layout()
+    p1 = _save(fig, out / "diagnosis_before_after.png")
+    plt.close(fig)
+
+    fig, axes = plt.subplots(n, 3, figsize=(12, 1.7 * n), squeeze=False)
+    step = max(1, sig.n_samples // 4000)  # plotted points only (decimated for the figure)
+    r = res.residual_before_Nm[::step]
+    for j in range(n):
+        for k, (xv, lab) in enumerate(((sig.dq_rad_s[::step, j], "dq [rad/s]"), (sig.q_rad[::step, j], "q [rad]"),
+                                       (sig.t_s[::step], "t [s]"))):
+            axes[j, k].plot(xv, r[:, j], ".", ms=1)
+            if j == n - 1:
+                axes[j, k].set_xlabel(lab)
+        axes[j, 0].set_ylabel(f"j{j + 1} r [N m]")
+    fig.suptitle(f"{res.model_name}: nominal residual tau - tau_nominal, located against velocity, position, time")
+    fig.tight_layout()
+    p2 = _save(fig, out / "diagnosis_locate.png")
+    plt.close(fig)
+    return [p1, p2]
+
+
+def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
+    """JSON, text summary, augmented-model YAML and figures in ``out_dir`` (atomic writes)."""
+    import yaml
+
+    from ..logs import _atomic_write_text
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    p = out / "diagnosis.json"
+    _atomic_write_text(p, json.dumps(res.to_json(), indent=2) + "\n")
+    paths.append(p)
+    p = out / "diagnosis.txt"
+    _atomic_write_text(p, text_summary(res) + "\n")
+    paths.append(p)
+    p = out / "augmented_model.yaml"
+    _atomic_write_text(p, yaml.safe_dump(augmented_model(res), sort_keys=False, width=120))
+    paths.append(p)
+    paths += figures(res, out)
+    return paths
+
+
+__all__ = ["text_summary", "augmented_model", "figures", "write_outputs"]

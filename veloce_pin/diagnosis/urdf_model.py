@@ -1,0 +1,292 @@
+"""Generic nominal model of any serial or tree robot from a URDF, and its rigid-body-parameter effect.
+
+Nominal torque: Pinocchio's recursive Newton-Euler, tau = M(q) ddq + C(q, dq) dq + g(q) [N m].
+
+Rigid-body parameters. Pinocchio's joint torque regressor Y(q, dq, ddq) (n x 10 nb) is linear in
+the standard inertial parameters of every body, pi_i = [m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy,
+I_xz, I_yz, I_zz] (pin 4 ordering = ``Inertia.toDynamicParameters()``; kg, kg m, kg m^2, the
+inertia about the JOINT frame origin, not the centre of mass), so tau = Y pi. Many columns are
+zero or linearly dependent (a body's rotation about its own joint axis only, regrouping along
+the chain). A rank-revealing QR with column pivoting of Y stacked over random samples
+(W P = Q R) splits the columns into r independent ones (P[:r]) and dependent ones; with
+K = R11^-1 R12,
+
+    Y pi = Y_b beta,   beta = pi_indep + K pi_dep,   Y_b = Y[:, P[:r]],
+
+beta are the base parameters (each written out as its regrouped combination of standard
+parameters by :attr:`BaseParameters.expressions`). The effect ``rigid_body_parameters`` has
+the columns Y_b and identifies delta_beta = beta_true - beta_URDF.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg import qr
+
+from ..exceptions import ModelError
+from .effects import Effect, Signals
+
+PARAM_KINDS = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
+PARAM_UNITS = ("kg", "kg m", "kg m", "kg m", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2")
+_POSITIVE_KINDS = {"m", "I_xx", "I_yy", "I_zz"}
+
+
+def example_robot_data_dir() -> Path:
+    """``<site-packages>/cmeel.prefix/share/example-robot-data/robots`` (no Python module ships)."""
+    import site
+    import sysconfig
+
+    roots = list(site.getsitepackages()) + [sysconfig.get_paths()["purelib"]]
+    for r in roots:
+        p = Path(r) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+        if p.is_dir():
+            return p
+    raise ModelError("example-robot-data robots folder not found under site-packages/cmeel.prefix")
+
+
+def resolve_urdf(path: str | os.PathLike) -> Path:
+    """An existing URDF path, or a path relative to the example-robot-data robots folder
+    (e.g. ``panda_description/urdf/panda.urdf``)."""
+    p = Path(path)
+    if p.is_file():
+        return p
+    try:
+        q = example_robot_data_dir() / p
+    except ModelError:
+        q = None
+    if q is not None and q.is_file():
+        return q
+    raise ModelError(f"URDF file '{path}' not found (also looked under the example-robot-data robots folder)")
+
+
+@dataclass(frozen=True)
+class BaseParameters:
+    """Base (identifiable) inertial parameters: beta = pi[indep] + K @ pi[dep]."""
+
+    indep: np.ndarray  # (r,) indices into the 10 nb standard parameters
+    dep: np.ndarray  # (d,)
+    K: np.ndarray  # (r, d)
+    standard_names: list[str]
+    names: list[str]  # r names
+    units: list[str]
+    expressions: list[str]
+    beta_nominal: np.ndarray  # (r,) of the URDF
+    positive: np.ndarray  # (r,) bool: combination of m / I_diag with positive coefficients only
+
+    @property
+    def n_base(self) -> int:
+        return int(self.indep.size)
+
+    def from_standard(self, pi: np.ndarray) -> np.ndarray:
+        return pi[self.indep] + self.K @ pi[self.dep]
+
+
+class UrdfModel:
+    """Nominal model of a URDF robot (Pinocchio rnea) with locked joints.
+
+    Parameters
+    ----------
+    urdf : path of the URDF (or relative to the example-robot-data robots folder).
+    lock : joint names to lock, each ``"name"`` (locked at 0 rad / m) or ``"name=value"``.
+
+    The log's joint k (1-based) is the model's k-th remaining 1-dof joint (``joint_names``).
+    """
+
+    def __init__(self, urdf: str | os.PathLike, lock: Sequence[str] = ()):
+        self.urdf_path = resolve_urdf(urdf)
+        try:
+            full = pin.buildModelFromUrdf(str(self.urdf_path))
+        except Exception as exc:  # urdfdom parse errors
+            raise ModelError(f"{self.urdf_path}: cannot build a Pinocchio model: {exc}") from exc
+        q0 = pin.neutral(full)
+        lock_ids = []
+        for item in lock:
+            name, _, val = str(item).partition("=")
+            name = name.strip()
+            if not full.existJointName(name):
+                known = [n for n in full.names[1:]]
+                raise ModelError(f"{self.urdf_path}: no joint named '{name}' to lock (joints: {', '.join(known)})")
+            jid = full.getJointId(name)
+            if val:
+                try:
+                    v = float(val)
+                except ValueError:
+                    raise ModelError(f"lock value of joint '{name}' is not a number: '{val}'") from None
+                j = full.joints[jid]
+                if j.nq != 1:
+                    raise ModelError(f"joint '{name}' has {j.nq} configuration coordinates; only 1-dof joints can be "
+                                     f"locked at a value")
+                q0[j.idx_q] = v
+            lock_ids.append(jid)
+        self.model = pin.buildReducedModel(full, lock_ids, q0) if lock_ids else full
+        self.data = self.model.createData()
+        self.joint_names = list(self.model.names[1:])
+        self.name = self.model.name or self.urdf_path.stem
+        self._qmap = []
+        for jid in range(1, self.model.njoints):
+            j = self.model.joints[jid]
+            if j.nv != 1 or j.nq not in (1, 2):
+                raise ModelError(f"{self.urdf_path}: joint '{self.model.names[jid]}' is not a 1-dof joint "
+                                 f"(nq={j.nq}, nv={j.nv}); lock it or use a serial/tree robot of 1-dof joints")
+            self._qmap.append((j.idx_q, j.nq))
+        self.n = self.model.nv
+        self._cache_key = None
+        self._cache = None
+        self._base: BaseParameters | None = None
+
+    # -- configuration -------------------------------------------------------------------------
+    def config(self, q_rad: np.ndarray) -> np.ndarray:
+        """Pinocchio configuration from the n joint coordinates (continuous joints -> cos, sin)."""
+        qc = np.empty(self.model.nq)
+        for k, (iq, nq) in enumerate(self._qmap):
+            if nq == 1:
+                qc[iq] = q_rad[k]
+            else:
+                qc[iq], qc[iq + 1] = np.cos(q_rad[k]), np.sin(q_rad[k])
+        return qc
+
+    def _check(self, q):
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        if q.shape[1] != self.n:
+            raise ModelError(f"{self.urdf_path.name}: the log has {q.shape[1]} joints, the model has {self.n} "
+                             f"({', '.join(self.joint_names)}); lock the extra joints with --lock")
+        return q
+
+    # -- dynamics ------------------------------------------------------------------------------
+    def rnea(self, q_rad, dq_rad_s, ddq_rad_s2) -> np.ndarray:
+        """(N, n) joint torques [N m] of the URDF's rigid-body model."""
+        q = self._check(q_rad)
+        dq, ddq = np.atleast_2d(dq_rad_s), np.atleast_2d(ddq_rad_s2)
+        out = np.empty((q.shape[0], self.n))
+        for i in range(q.shape[0]):
+            out[i] = pin.rnea(self.model, self.data, self.config(q[i]), dq[i], ddq[i])
+        return out
+
+    def standard_parameters(self) -> np.ndarray:
+        """(10 nb,) URDF inertial parameters in Pinocchio's ordering (module doc)."""
+        return np.concatenate([self.model.inertias[i].toDynamicParameters() for i in range(1, self.model.njoints)])
+
+    def standard_names(self) -> list[str]:
+        return [f"{k}[{jn}]" for jn in self.joint_names for k in PARAM_KINDS]
+
+    def regressor(self, q_rad, dq_rad_s, ddq_rad_s2) -> np.ndarray:
+        """(N, n, 10 nb) joint torque regressor: tau = Y @ pi."""
+        q = self._check(q_rad)
+        Y = np.empty((q.shape[0], self.n, 10 * self.n))
+        for i in range(q.shape[0]):
+            Y[i] = pin.computeJointTorqueRegressor(self.model, self.data, self.config(q[i]), dq_rad_s[i], ddq_rad_s2[i])
+        return Y
+
+    def base_parameters(self, n_samples: int = 100, seed: int = 0, tol: float = 1e-8) -> BaseParameters:
+        """Base parameters from a pivoted QR of the regressor on random samples (module doc).
+
+        Samples: q uniform within the joint limits (or [-pi, pi] rad where unbounded), dq ~ N(0, 2 rad/s),
+        ddq ~ N(0, 5 rad/s^2). Column j is dependent if |R_jj| <= tol * |R_00|.
+        """
+        if self._base is not None:
+            return self._base
+        rng = np.random.default_rng(seed)
+        lo = np.empty(self.n)
+        hi = np.empty(self.n)
+        for k, (iq, nq) in enumerate(self._qmap):
+            a, b = self.model.lowerPositionLimit[iq], self.model.upperPositionLimit[iq]
+            ok = nq == 1 and np.isfinite(a) and np.isfinite(b) and b > a and b - a < 100
+            lo[k], hi[k] = (a, b) if ok else (-np.pi, np.pi)
+        q = lo + (hi - lo) * rng.random((n_samples, self.n))
+        dq = 2.0 * rng.standard_normal((n_samples, self.n))
+        ddq = 5.0 * rng.standard_normal((n_samples, self.n))
+        W = self.regressor(q, dq, ddq).reshape(-1, 10 * self.n)
+        _, R, P = qr(W, mode="economic", pivoting=True)
+        dR = np.abs(np.diag(R))
+        r = int(np.sum(dR > tol * dR[0]))
+        indep, dep = P[:r], P[r:]
+        K = np.linalg.solve(R[:r, :r], R[:r, r:])
+        K[np.abs(K) < 1e-10] = 0.0
+        order = np.argsort(indep)  # keep the standard ordering for readability
+        indep, K = indep[order], K[order]
+        std_names = self.standard_names()
+        pi0 = self.standard_parameters()
+        names, units, expr, positive = [], [], [], []
+        for a in range(r):
+            names.append(f"beta{a + 1:02d}:{std_names[indep[a]]}")
+            units.append(PARAM_UNITS[indep[a] % 10])
+            terms = [std_names[indep[a]]]
+            pos = PARAM_KINDS[indep[a] % 10] in _POSITIVE_KINDS
+            for b in np.flatnonzero(K[a]):
+                c = K[a, b]
+                terms.append(f"{'+' if c > 0 else '-'} {abs(c):.6g} {std_names[dep[b]]}")
+                pos = pos and c > 0 and PARAM_KINDS[dep[b] % 10] in _POSITIVE_KINDS
+            expr.append(" ".join(terms))
+            positive.append(pos)
+        beta0 = pi0[indep] + K @ pi0[dep]
+        self._base = BaseParameters(indep, dep, K, std_names, names, units, expr, beta0, np.array(positive))
+        return self._base
+
+    def _evaluate(self, sig: Signals):
+        """rnea and base regressor on ``sig``, computed once per sample and cached."""
+        if self._cache_key is sig:
+            return self._cache
+        q = self._check(sig.q_rad)
+        bp = self.base_parameters()
+        N = q.shape[0]
+        tau = np.empty((N, self.n))
+        Yb = np.empty((N, self.n, bp.n_base))
+        m, d = self.model, self.data
+        for i in range(N):
+            qc = self.config(q[i])
+            Y = pin.computeJointTorqueRegressor(m, d, qc, sig.dq_rad_s[i], sig.ddq_rad_s2[i])
+            Yb[i] = Y[:, bp.indep]
+            tau[i] = pin.rnea(m, d, qc, sig.dq_rad_s[i], sig.ddq_rad_s2[i])
+        self._cache_key, self._cache = sig, (tau, Yb)
+        return self._cache
+
+    # -- NominalModel protocol ------------------------------------------------------------------
+    def nominal_torque(self, sig: Signals) -> np.ndarray:
+        """(N, n) rnea torque [N m] on the filtered signals."""
+        return self._evaluate(sig)[0]
+
+    def model_effects(self) -> list[Effect]:
+        """Model-specific candidate effects: ``rigid_body_parameters``."""
+        return [RigidBodyParameters(self)]
+
+    def describe(self) -> str:
+        return f"URDF {self.urdf_path} (Pinocchio rnea), joints {', '.join(self.joint_names)}"
+
+
+class RigidBodyParameters(Effect):
+    """Errors of the URDF link inertial parameters, as base parameters delta_beta (module doc)."""
+
+    name = "rigid_body_parameters"
+    per_joint = False
+
+    def __init__(self, model: UrdfModel):
+        self.model = model
+        bp = model.base_parameters()
+        self.base = bp
+        self.param_names = tuple(bp.names)
+        self.param_units = tuple(bp.units)
+        self.hyper = {}
+        self.meaning = (f"errors in the link inertial parameters (masses, centres of mass, inertias) of the URDF, "
+                        f"identified as {bp.n_base} base-parameter corrections delta_beta")
+
+    def block(self, sig: Signals) -> np.ndarray:
+        return self.model._evaluate(sig)[1]
+
+    def flags(self, values, stderr, joint=None) -> list[str]:
+        out = []
+        beta = self.base.beta_nominal + values
+        for a in np.flatnonzero(self.base.positive & (beta <= 0)):
+            out.append(f"rigid_body_parameters: {self.base.names[a]} = {beta[a]:.4g} {self.base.units[a]} "
+                       f"(URDF {self.base.beta_nominal[a]:.4g} + delta {values[a]:.4g} +- {stderr[a]:.2g}) <= 0, but "
+                       f"it is a positive combination of masses / diagonal inertias: {self.base.expressions[a]}")
+        return out
+
+
+__all__ = ["UrdfModel", "RigidBodyParameters", "BaseParameters", "example_robot_data_dir", "resolve_urdf",
+           "PARAM_KINDS", "PARAM_UNITS"]

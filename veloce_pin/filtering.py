@@ -1,0 +1,185 @@
+"""Smoothing and derivatives on NON-UNIFORM time stamps.
+
+Local polynomial regression (a Savitzky-Golay filter generalised to the actual time stamps)
+---------------------------------------------------------------------------------------------
+For each sample i, fit by least squares a polynomial of degree p in tau = t_j - t_i,
+
+    y(t_j) ~ c0 + c1 tau + c2 tau^2 + ... + cp tau^p,
+
+on all samples j with |t_j - t_i| <= h/2, where h = ``window_s`` [s] is the window width. Then
+
+    y_hat(t_i) = c0,   y_hat'(t_i) = c1,   y_hat''(t_i) = 2 c2.
+
+Nothing assumes a constant step: the design matrix uses the true time stamps. Near the two ends
+of the log the window is truncated (one-sided fit: unbiased for a degree-p polynomial, noisier).
+For uniform sampling and a uniform kernel this is exactly the Savitzky-Golay filter. An optional
+tricube kernel w = (1 - |2 tau/h|^3)^3 gives a smoother frequency response (fewer side lobes).
+
+Frequency response (uniform kernel, p = 2 or 3, uniform step): -3 dB at about f_c ~ 0.9 (p+1) / h
+hertz for the smoothed value (h = 0.05 s -> about 50 Hz for p = 2); derivatives have a
+correspondingly band-limited differentiator response. The filter is symmetric in the interior,
+hence zero-phase: no time lag between the smoothed signals and the true ones.
+
+Zero-phase low-pass for torque
+------------------------------
+To keep the residual tau - tau_model consistent, the measured torque must see the SAME filter as
+the signals the model is evaluated on. :func:`smooth` applies the identical local-polynomial
+operator (same window, degree, kernel) to torque that :func:`local_polynomial` applies to q (or
+dq); in the diagnosis the torque is smoothed with the same operator used for the velocity.
+:func:`butterworth_zero_phase` is also provided (forward-backward Butterworth on a uniform
+resampling of the signal at the median step, then linear interpolation back to the original
+stamps) for users who prefer a classical cutoff in hertz.
+
+Everything is vectorised: the windows are gathered into an (N, K) index array (K = the largest
+number of samples in a window), the normal equations (N, p+1, p+1) are solved in one batch.
+20 000 samples x 7 channels with h = 0.05 s take a few tens of milliseconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exceptions import VelocePinError
+
+
+@dataclass(frozen=True)
+class LocalPolyResult:
+    """Smoothed signal ``y`` and its derivatives ``dy`` [unit/s] and ``ddy`` [unit/s^2] (all (N, m))."""
+
+    y: np.ndarray
+    dy: np.ndarray
+    ddy: np.ndarray | None
+
+
+def _check_time(t: np.ndarray) -> None:
+    if t.ndim != 1 or t.size < 2:
+        raise VelocePinError(f"time stamps must be a 1-D array of >= 2 samples, got shape {t.shape}")
+    if not np.all(np.isfinite(t)):
+        raise VelocePinError(f"time stamps contain NaN/inf (first at index {int(np.argmax(~np.isfinite(t)))})")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        k = int(np.argmax(dt <= 0))
+        raise VelocePinError(f"time stamps are not strictly increasing at index {k + 1}")
+
+
+def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, kernel: str,
+               n_deriv: int) -> list[np.ndarray]:
+    t = np.asarray(t_s, dtype=float)
+    _check_time(t)
+    Y = np.asarray(y, dtype=float)
+    squeeze = Y.ndim == 1
+    if squeeze:
+        Y = Y[:, None]
+    if Y.shape[0] != t.size:
+        raise VelocePinError(f"signal has {Y.shape[0]} samples but there are {t.size} time stamps")
+    if not np.all(np.isfinite(Y)):
+        r, c = np.argwhere(~np.isfinite(Y))[0]
+        raise VelocePinError(f"signal has a non-finite value at sample {r}, channel {c}")
+    if degree < n_deriv or degree < 0:
+        raise VelocePinError(f"polynomial degree {degree} cannot give derivative order {n_deriv}")
+    if not window_s > 0:
+        raise VelocePinError(f"window_s must be > 0 s, got {window_s}")
+    half = 0.5 * window_s
+    N = t.size
+    lo = np.searchsorted(t, t - half, side="left")
+    hi = np.searchsorted(t, t + half, side="right")  # exclusive
+    count = hi - lo
+    if count.min() < degree + 1:
+        i = int(np.argmin(count))
+        raise VelocePinError(
+            f"window of {window_s} s holds only {count[i]} samples around t = {t[i]:.6g} s; a degree-{degree} "
+            f"fit needs >= {degree + 1}: widen the window")
+    P = degree + 1
+    m = Y.shape[1]
+    derivs = [np.empty((N, m)) for _ in range(n_deriv + 1)]
+    chunk = 4096  # bounds the (chunk, K, m) gather to a few tens of MB
+    for s0 in range(0, N, chunk):
+        s1 = min(N, s0 + chunk)
+        lo_c, hi_c = lo[s0:s1], hi[s0:s1]
+        K = int((hi_c - lo_c).max())
+        idx = lo_c[:, None] + np.arange(K)[None, :]
+        valid = idx < hi_c[:, None]
+        idx = np.minimum(idx, N - 1)
+        tau = (t[idx] - t[s0:s1, None]) / half  # scaled to [-1, 1] for conditioning
+        if kernel == "uniform":
+            w = valid.astype(float)
+        elif kernel == "tricube":
+            w = np.where(valid, np.maximum((1.0 - np.clip(np.abs(tau), 0, 1) ** 3) ** 3, 1e-6), 0.0)
+        else:
+            raise VelocePinError(f"unknown kernel '{kernel}' (uniform or tricube)")
+        powers = tau[:, :, None] ** np.arange(P)[None, None, :]  # (n, K, P)
+        Wp = powers * w[:, :, None]
+        A = np.einsum("nkp,nkq->npq", Wp, powers)  # (n, P, P)
+        B = np.einsum("nkp,nkm->npm", Wp, Y[idx])  # (n, P, m)
+        C = np.linalg.solve(A, B)  # coefficients in scaled time
+        fact = 1.0
+        for d in range(n_deriv + 1):
+            if d > 0:
+                fact *= d
+            derivs[d][s0:s1] = C[:, d, :] * fact / half ** d
+    out = [v[:, 0] if squeeze else v for v in derivs]
+    return out
+
+
+def local_polynomial(t_s, y, window_s: float = 0.05, degree: int = 3, kernel: str = "uniform",
+                     second_derivative: bool = True) -> LocalPolyResult:
+    """Local polynomial smoothing and differentiation on the actual time stamps (module doc).
+
+    Parameters
+    ----------
+    t_s : (N,) strictly increasing time stamps [s] (non-uniform allowed).
+    y : (N,) or (N, m) signal (any unit U).
+    window_s : window width h [s] (samples with |t_j - t_i| <= h/2 are used).
+    degree : polynomial degree p (>= 2 for a second derivative).
+    kernel : "uniform" (Savitzky-Golay) or "tricube".
+
+    Returns y_hat [U], dy_hat [U/s], ddy_hat [U/s^2] (None unless ``second_derivative``).
+    """
+    nd = 2 if second_derivative else 1
+    res = _local_fit(t_s, y, window_s, degree, kernel, nd)
+    return LocalPolyResult(y=res[0], dy=res[1], ddy=res[2] if second_derivative else None)
+
+
+def smooth(t_s, y, window_s: float = 0.05, degree: int = 3, kernel: str = "uniform") -> np.ndarray:
+    """Zero-phase local-polynomial low-pass of ``y`` (same operator as :func:`local_polynomial`)."""
+    return _local_fit(t_s, y, window_s, degree, kernel, 0)[0]
+
+
+def butterworth_zero_phase(t_s, y, cutoff_hz: float, order: int = 4) -> np.ndarray:
+    """Zero-phase Butterworth low-pass for non-uniform stamps.
+
+    Method: linear interpolation onto a uniform grid with the median step dt_med, forward-backward
+    ``scipy.signal.sosfiltfilt`` (order ``order``, cutoff ``cutoff_hz`` [Hz]; the forward-backward
+    pass doubles the order and gives zero phase), linear interpolation back to the given stamps.
+    """
+    from scipy.signal import butter, sosfiltfilt
+
+    t = np.asarray(t_s, dtype=float)
+    _check_time(t)
+    Y = np.asarray(y, dtype=float)
+    squeeze = Y.ndim == 1
+    if squeeze:
+        Y = Y[:, None]
+    dt = float(np.median(np.diff(t)))
+    fs = 1.0 / dt
+    if not 0 < cutoff_hz < 0.5 * fs:
+        raise VelocePinError(f"cutoff {cutoff_hz} Hz must be in (0, Nyquist = {0.5 * fs:.4g} Hz)")
+    n = int(np.floor((t[-1] - t[0]) / dt)) + 1
+    tu = t[0] + dt * np.arange(n)
+    Yu = np.column_stack([np.interp(tu, t, Y[:, k]) for k in range(Y.shape[1])])
+    sos = butter(order, cutoff_hz, btype="low", fs=fs, output="sos")
+    Fu = sosfiltfilt(sos, Yu, axis=0)
+    F = np.column_stack([np.interp(t, tu, Fu[:, k]) for k in range(Y.shape[1])])
+    return F[:, 0] if squeeze else F
+
+
+def describe_local_polynomial(window_s: float, degree: int, kernel: str = "uniform") -> str:
+    """One sentence stating the method (for reports)."""
+    return (f"local polynomial least squares (degree {degree}, {kernel} kernel, window {window_s * 1e3:.0f} ms) "
+            f"fitted on the actual non-uniform time stamps; value, 1st and 2nd derivatives from the "
+            f"polynomial coefficients; zero-phase in the interior, one-sided (truncated window) at the ends")
+
+
+__all__ = ["LocalPolyResult", "local_polynomial", "smooth", "butterworth_zero_phase", "describe_local_polynomial"]
