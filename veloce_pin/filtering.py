@@ -123,6 +123,51 @@ def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, ker
     return out
 
 
+def smoothing_matrix(t_s, window_s: float = 0.05, degree: int = 3, kernel: str = "uniform", deriv: int = 0):
+    """The local-polynomial operator as a sparse (N, N) matrix L_d: ``L_d @ y`` equals the d-th
+    derivative output of :func:`local_polynomial` (d = 0: :func:`smooth`) for any y.
+
+    Row i holds the weights e_d^T (P^T W P)^-1 P^T W of the window of sample i, so applying the same
+    filter to many columns (torque and every regressor column) costs one sparse product.
+    """
+    from scipy.sparse import csr_matrix
+
+    t = np.asarray(t_s, dtype=float)
+    _check_time(t)
+    if degree < deriv:
+        raise VelocePinError(f"polynomial degree {degree} cannot give derivative order {deriv}")
+    half = 0.5 * window_s
+    N = t.size
+    lo = np.searchsorted(t, t - half, side="left")
+    hi = np.searchsorted(t, t + half, side="right")
+    if (hi - lo).min() < degree + 1:
+        raise VelocePinError(f"window of {window_s} s holds fewer than {degree + 1} samples somewhere: widen it")
+    K = int((hi - lo).max())
+    idx = lo[:, None] + np.arange(K)[None, :]
+    valid = idx < hi[:, None]
+    idx = np.minimum(idx, N - 1)
+    tau = (t[idx] - t[:, None]) / half
+    if kernel == "uniform":
+        w = valid.astype(float)
+    elif kernel == "tricube":
+        w = np.where(valid, np.maximum((1.0 - np.clip(np.abs(tau), 0, 1) ** 3) ** 3, 1e-6), 0.0)
+    else:
+        raise VelocePinError(f"unknown kernel '{kernel}' (uniform or tricube)")
+    P = degree + 1
+    powers = tau[:, :, None] ** np.arange(P)[None, None, :]
+    Wp = powers * w[:, :, None]
+    A = np.einsum("nkp,nkq->npq", Wp, powers)
+    e = np.zeros(P)
+    e[deriv] = 1.0
+    z = np.linalg.solve(A, np.broadcast_to(e, (N, P))[:, :, None])[:, :, 0]  # A^-1 e_d (A symmetric)
+    weights = np.einsum("np,nkp->nk", z, Wp)
+    fact = float(np.prod(np.arange(1, deriv + 1))) if deriv else 1.0
+    weights *= fact / half ** deriv
+    weights[~valid] = 0.0
+    rows = np.repeat(np.arange(N), K)
+    return csr_matrix((weights.ravel(), (rows, idx.ravel())), shape=(N, N))
+
+
 def local_polynomial(t_s, y, window_s: float = 0.05, degree: int = 3, kernel: str = "uniform",
                      second_derivative: bool = True) -> LocalPolyResult:
     """Local polynomial smoothing and differentiation on the actual time stamps (module doc).
@@ -182,4 +227,4 @@ def describe_local_polynomial(window_s: float, degree: int, kernel: str = "unifo
             f"polynomial coefficients; zero-phase in the interior, one-sided (truncated window) at the ends")
 
 
-__all__ = ["LocalPolyResult", "local_polynomial", "smooth", "butterworth_zero_phase", "describe_local_polynomial"]
+__all__ = ["smoothing_matrix", "LocalPolyResult", "local_polynomial", "smooth", "butterworth_zero_phase", "describe_local_polynomial"]

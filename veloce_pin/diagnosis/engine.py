@@ -21,7 +21,10 @@ the best-ranked one that passes all of the following is accepted:
 
 1. held-out improvement: the held-out RMS of the joints it acts on (weighted sum over all joints for
    a block effect) falls by at least ``min_heldout_rel_improvement`` (default 2 %), and the
-   weighted held-out sum of squares over all joints falls;
+   weighted held-out sum of squares over all joints falls, and the held-out RMS (mean over the
+   acted joints) falls by at least ``min_heldout_abs_improvement_Nm`` (default 2 mN m: below that
+   an "improvement" is at the level of acceleration-estimation noise, e.g. a torque-gain column
+   correlating with the noise of the nominal torque);
 2. significance on the fit part: F = ((S0 - S1)/k) / (S1/(N_eff - p)) with p-value < ``alpha``
    (default 1e-3), where S are weighted fit-part sums of squares, k the candidate's parameters,
    p all parameters, and N_eff = n * T_fit / tau_c the number of effectively independent residuals
@@ -59,6 +62,7 @@ class SelectionCriteria:
     """Acceptance thresholds of the forward selection (see the module doc)."""
 
     min_heldout_rel_improvement: float = 0.02
+    min_heldout_abs_improvement_Nm: float = 0.002
     alpha: float = 1e-3
     decorrelation_time_s: float = 0.05
     rank_tol: float = 1e-8
@@ -110,8 +114,9 @@ class Selection:
 class _Design:
     """All candidate columns and their per-joint Gram matrices on the fit and held-out parts."""
 
-    def __init__(self, residual, sig: Signals, fit_idx, held_idx, effects: Sequence[Effect]):
+    def __init__(self, residual, sig: Signals, fit_idx, held_idx, effects: Sequence[Effect], column_filter=None):
         N, n = residual.shape
+        filt = column_filter if column_filter is not None else (lambda X: X)
         self.n = n
         self.candidates: list[Candidate] = []
         per_joint_blocks: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n)]
@@ -127,6 +132,7 @@ class _Design:
                                              f"expected ({N}, {eff.n_params})")
                     if not np.all(np.isfinite(C)):
                         raise VelocePinError(f"effect '{eff.describe()}' has non-finite regressor values on joint {j + 1}")
+                    C = np.asarray(filt(C), dtype=float).reshape(N, -1)
                     cols = np.arange(k0, k0 + eff.n_params)
                     k0 += eff.n_params
                     self.candidates.append(Candidate(eff, (j,), cols))
@@ -138,6 +144,7 @@ class _Design:
                                          f"expected ({N}, {n}, {eff.n_params})")
                 if not np.all(np.isfinite(B)):
                     raise VelocePinError(f"effect '{eff.describe()}' has non-finite regressor values")
+                B = np.asarray(filt(B.reshape(N, -1)), dtype=float).reshape(B.shape)
                 cols = np.arange(k0, k0 + eff.n_params)
                 k0 += eff.n_params
                 acts = tuple(j for j in range(n) if np.any(B[:, j, :] != 0))
@@ -226,7 +233,8 @@ def _identifiable(design: _Design, sel_cols: np.ndarray, cand_cols: np.ndarray, 
 
 
 def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
-                   effects: Sequence[Effect], criteria: SelectionCriteria | None = None) -> Selection:
+                   effects: Sequence[Effect], criteria: SelectionCriteria | None = None,
+                   column_filter=None) -> Selection:
     """Greedy forward selection of ``effects`` explaining ``residual_Nm`` (module doc).
 
     Parameters
@@ -235,6 +243,8 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
     sig : the filtered signals (the effects' regressors are built from them).
     fit_idx, heldout_idx : integer indices of the fit and held-out samples (disjoint).
     effects : candidate effects (per-joint ones are tried on every joint).
+    column_filter : optional linear filter ``(N, m) -> (N, m)`` applied to every regressor column
+        (the same low-pass as the torque in the residual: "parallel filtering").
     """
     crit = criteria or SelectionCriteria()
     r = np.asarray(residual_Nm, dtype=float)
@@ -247,7 +257,7 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
     if fit_idx.size < 10 or heldout_idx.size < 10:
         raise VelocePinError(f"too few samples: {fit_idx.size} to fit, {heldout_idx.size} held out")
     n = r.shape[1]
-    design = _Design(r, sig, fit_idx, heldout_idx, effects)
+    design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter)
     _, _, rrf, Nf = design.parts["fit"]
     _, _, rrh, Nh = design.parts["held"]
     T_fit = float(np.sum(np.diff(sig.t_s)[np.clip(fit_idx, 0, sig.n_samples - 2)]))
@@ -297,6 +307,10 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
             reasons = []
             if rel < crit.min_heldout_rel_improvement:
                 reasons.append(f"held-out RMS reduction {100 * rel:.2f} % < {100 * crit.min_heldout_rel_improvement:.1f} %")
+            abs_gain = float(np.sqrt(np.mean(sse_h_cur[J]) / Nh) - np.sqrt(np.mean(sse_h[J]) / Nh))
+            if abs_gain < crit.min_heldout_abs_improvement_Nm:
+                reasons.append(f"held-out RMS reduction {abs_gain * 1e3:.2f} mN m < "
+                               f"{crit.min_heldout_abs_improvement_Nm * 1e3:.1f} mN m")
             if score >= w @ sse_h_cur:
                 reasons.append("weighted held-out sum of squares does not fall")
             if pval >= crit.alpha:
@@ -395,15 +409,17 @@ def prepare_signals(log, window_s: float = 0.05, degree: int = 3, trim: bool = T
     return sig, keep
 
 
-def split_heldout(t_s: np.ndarray, heldout_fraction: float = 0.3, gap_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def split_heldout(t_s: np.ndarray, heldout_fraction: float = 0.3, gap_s: float = 0.0,
+                  edge_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Fit = the first (1 - f) of the DURATION, held-out = the last f; ``gap_s`` [s] before the
-    held-out start is left out of both (filtered samples across the boundary share data)."""
+    held-out start is left out of both (filtered samples across the boundary share data), and
+    ``edge_s`` [s] at both ends of the log (one-sided filter windows)."""
     if not 0.0 < heldout_fraction < 1.0:
         raise VelocePinError(f"heldout_fraction must be in (0, 1), got {heldout_fraction}")
     t0, t1 = t_s[0], t_s[-1]
     tc = t1 - heldout_fraction * (t1 - t0)
-    fit = np.flatnonzero(t_s < tc - gap_s)
-    held = np.flatnonzero(t_s >= tc)
+    fit = np.flatnonzero((t_s < tc - gap_s) & (t_s >= t0 + edge_s))
+    held = np.flatnonzero((t_s >= tc) & (t_s <= t1 - edge_s))
     return fit, held
 
 
@@ -514,17 +530,29 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         raise ModelError(f"the log has {n} joints but the model '{model.name}' has {len(model.joint_names)} "
                          f"({', '.join(model.joint_names)})")
     crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)
-    sig, _ = prepare_signals(log, window_s, degree)
-    tau_nom = np.asarray(model.nominal_torque(sig), dtype=float)
-    if tau_nom.shape != sig.q_rad.shape or not np.all(np.isfinite(tau_nom)):
-        raise VelocePinError(f"the nominal model '{model.name}' returned a torque of shape {tau_nom.shape} "
+    from ..filtering import smoothing_matrix
+
+    sig, _ = prepare_signals(log, window_s, degree, trim=False)
+    L = smoothing_matrix(sig.t_s, window_s, degree)
+
+    def column_filter(X):
+        return L @ X
+
+    tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
+    if tau_nom_raw.shape != sig.q_rad.shape or not np.all(np.isfinite(tau_nom_raw)):
+        raise VelocePinError(f"the nominal model '{model.name}' returned a torque of shape {tau_nom_raw.shape} "
                              f"or with NaN/inf; expected finite ({sig.n_samples}, {n})")
-    sig = sig.with_nominal(tau_nom)
+    tau_nom = column_filter(tau_nom_raw)
+    sig = sig.with_nominal(tau_nom_raw)
+    sig = Signals(sig.t_s, sig.q_rad, sig.dq_rad_s, sig.ddq_rad_s2, sig.tau_Nm,
+                  sig.method + "; parallel filtering: the nominal torque and every effect column are passed through "
+                  "the same local-polynomial smoother as the measured torque; half a window excluded at both ends",
+                  sig.tau_nominal_Nm)
     r = sig.tau_Nm - tau_nom
-    fit, held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s)
+    fit, held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
     effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
     effects += list(extra_effects)
-    sel = select_effects(r, sig, fit, held, effects, crit)
+    sel = select_effects(r, sig, fit, held, effects, crit, column_filter=column_filter)
     res = DiagnosisResult(model.name, list(model.joint_names), sig, fit, held, r, r - sel.correction_Nm, sel,
                           heldout_fraction)
     res.elapsed_s = time.perf_counter() - t0

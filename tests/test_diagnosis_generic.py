@@ -1,0 +1,162 @@
+"""Generic diagnosis: engine on synthetic data, UR5 simulated log with a known hidden effect,
+no-hidden-effect log names nothing, bad inputs give clear errors."""
+import json
+
+import numpy as np
+import pytest
+
+from veloce_pin.cli import main
+from veloce_pin.diagnosis import diagnose
+from veloce_pin.diagnosis.urdf_model import UrdfModel
+from veloce_pin.exceptions import ModelError
+from veloce_pin.logs import Log, write_log
+
+EPS = 0.02  # rad/s, the library's Coulomb smoothing (truth written in the library's form)
+
+
+class ZeroModel:
+    """A nominal model predicting no torque (no Pinocchio): the engine does not depend on one."""
+
+    name = "zero"
+
+    def __init__(self, n):
+        self.joint_names = [f"j{k + 1}" for k in range(n)]
+
+    def nominal_torque(self, sig):
+        return np.zeros_like(sig.q_rad)
+
+    def model_effects(self):
+        return []
+
+
+def _excitation(n, T=20.0, seed=0, base_hz=0.15, amp=0.6):
+    """Fourier-series joint trajectory (5 harmonics) on jittered time stamps (1 ms +- 0.3 ms)."""
+    rng = np.random.default_rng(seed)
+    N = int(T * 1000)
+    t = np.cumsum(1e-3 + rng.uniform(-3e-4, 3e-4, N))
+    t -= t[0]
+    q, dq, ddq = (np.zeros((N, n)) for _ in range(3))
+    for i in range(5):
+        w = 2 * np.pi * base_hz * (i + 1)
+        a, b = rng.normal(0, amp, n) / (i + 1), rng.normal(0, amp, n) / (i + 1)
+        s, c = np.sin(w * t)[:, None], np.cos(w * t)[:, None]
+        q += a * s + b * c
+        dq += w * (a * c - b * s)
+        ddq += -w * w * (a * s + b * c)
+    return rng, t, q, dq, ddq
+
+
+def test_engine_synthetic_offset_and_friction():
+    n = 3
+    rng, t, q, dq, ddq = _excitation(n, T=15.0, seed=2)
+    tau = np.zeros_like(q)
+    tau[:, 0] += 0.4  # offset on joint 1
+    tau[:, 2] += 0.8 * np.tanh(dq[:, 2] / EPS)  # Coulomb on joint 3
+    tau += rng.normal(0, 0.02, tau.shape)
+    res = diagnose(Log(t, q, tau, dq_rad_s=dq), ZeroModel(n))
+    named = {(e["name"], tuple(e["joints"])) for e in res.to_json()["effects"]}
+    assert named == {("torque_offset", (1,)), ("coulomb_friction", (3,))}
+    by = {(e["name"], e["joints"][0]): e for e in res.to_json()["effects"]}
+    assert abs(by["torque_offset", 1]["parameters"]["tau_0"] - 0.4) < 0.01
+    assert abs(by["coulomb_friction", 3]["parameters"]["F_c"] - 0.8) < 0.016
+    assert all(s > 0 for e in by.values() for s in e["stderr"].values())
+
+
+def test_negative_viscous_is_flagged():
+    n = 1
+    rng, t, q, dq, ddq = _excitation(n, T=10.0, seed=3)
+    tau = -0.5 * dq + rng.normal(0, 0.02, dq.shape)
+    res = diagnose(Log(t, q, tau, dq_rad_s=dq), ZeroModel(n))
+    e = res.to_json()["effects"][0]
+    assert e["name"] == "viscous_friction" and abs(e["parameters"]["F_v"] + 0.5) < 0.01
+    assert any("non-physical" in f for f in e["flags"])
+
+
+def _ur5_log(hidden, seed=0):
+    m = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    rng, t, q, dq, ddq = _excitation(m.n, seed=seed)
+    tau = m.rnea(q, dq, ddq)
+    if hidden:
+        for j, (Fc, Fv) in HIDDEN.items():
+            tau[:, j] += Fc * np.tanh(dq[:, j] / EPS) + Fv * dq[:, j]
+    tau += rng.normal(0, 0.05, tau.shape)  # N m, torque noise
+    q_meas = q + rng.normal(0, 1e-5, q.shape)  # rad, encoder noise; no measured velocity
+    return Log(t, q_meas, tau), m
+
+
+HIDDEN = {1: (1.5, 0.8), 3: (0.6, 0.3)}  # 0-based joints 2 and 4: (F_c [N m], F_v [N m s/rad])
+
+
+def test_ur5_hidden_friction_named_exactly_and_recovered():
+    log, m = _ur5_log(hidden=True)
+    res = diagnose(log, m)
+    j = res.to_json()
+    named = sorted((e["name"], tuple(e["joints"])) for e in j["effects"])
+    assert named == sorted([("coulomb_friction", (2,)), ("viscous_friction", (2,)),
+                            ("coulomb_friction", (4,)), ("viscous_friction", (4,))])
+    for e in j["effects"]:
+        Fc, Fv = HIDDEN[e["joints"][0] - 1]
+        truth = Fc if e["name"] == "coulomb_friction" else Fv
+        (val,), (se,) = e["parameters"].values(), e["stderr"].values()
+        assert abs(val - truth) < 0.01 * truth  # within 1 %
+        assert abs(val - truth) < 4 * se + 1e-3
+    assert j["residual_rms_after_Nm"][1] < 0.05 * j["residual_rms_before_Nm"][1]
+
+
+def test_ur5_no_hidden_effect_names_nothing():
+    log, m = _ur5_log(hidden=False)
+    j = diagnose(log, m).to_json()
+    assert j["effects"] == []
+    assert j["residual_rms_after_Nm"] == j["residual_rms_before_Nm"]
+    assert "No effect" in j["verdict"]
+
+
+def test_ur5_payload_named_as_rigid_body_parameters():
+    import pinocchio as pin
+
+    m_true = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    last = m_true.model.njoints - 1
+    m_true.model.inertias[last] += pin.Inertia(2.0, np.array([0.0, 0.0, 0.05]), np.diag([1e-3, 1e-3, 1e-3]))
+    m_true.data = m_true.model.createData()
+    rng, t, q, dq, ddq = _excitation(m_true.n, seed=5)
+    tau = m_true.rnea(q, dq, ddq) + rng.normal(0, 0.05, q.shape)
+    res = diagnose(Log(t, q, tau, dq_rad_s=dq), UrdfModel("ur_description/urdf/ur5_robot.urdf"))
+    j = res.to_json()
+    assert [e["name"] for e in j["effects"]] == ["rigid_body_parameters"]
+    assert sum(j["residual_rms_after_Nm"]) < 0.2 * sum(j["residual_rms_before_Nm"])
+
+
+def test_bad_inputs_cli(tmp_path, capsys):
+    p = tmp_path / "bad.csv"
+    p.write_text("t_s,q1_rad,tau1_Nm\n0,1,3\n0.1,1,3\n0.05,1,3\n")
+    assert main(["diagnose", str(p), "--urdf", "ur_description/urdf/ur5_robot.urdf"]) == 2
+    assert "data row 3" in capsys.readouterr().err
+    p.write_text("t_s,q1_rad\n0,1\n0.1,1\n")
+    assert main(["diagnose", str(p), "--urdf", "ur_description/urdf/ur5_robot.urdf"]) == 2
+    assert "missing column 'tau1_Nm'" in capsys.readouterr().err
+    assert main(["diagnose", str(p), "--urdf", "ur_description/urdf/ur5_robot.urdf", "--lock", "no_such_joint"]) == 2
+    assert "no_such_joint" in capsys.readouterr().err
+    assert main(["diagnose", str(p), "--model", "consistent"]) == 2
+    assert "VELOCE nominal model is not available" in capsys.readouterr().err
+    with pytest.raises(ModelError, match="nothing.urdf"):
+        UrdfModel("nothing.urdf")
+
+
+def test_joint_count_mismatch_and_cli_json(tmp_path, capsys):
+    n = 6
+    rng, t, q, dq, ddq = _excitation(n, T=6.0, seed=7)
+    m = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    log = Log(t, q, m.rnea(q, dq, ddq) + rng.normal(0, 0.05, q.shape))
+    p = write_log(tmp_path / "ur5.csv", log)
+    assert main(["diagnose", str(p), "--urdf", "ur_description/urdf/ur5_robot.urdf", "--json",
+                 "--out", str(tmp_path / "out")]) == 0
+    j = json.loads(capsys.readouterr().out)
+    assert set(j) >= {"effects", "residual_rms_before_Nm", "residual_rms_after_Nm", "simulation_gap_before",
+                      "simulation_gap_after", "verdict"}
+    assert j["simulation_gap_before"] is None and len(j["residual_rms_after_Nm"]) == 6
+    for f in ("diagnosis.json", "diagnosis.txt", "augmented_model.yaml", "diagnosis_before_after.png",
+              "diagnosis_locate.png"):
+        assert (tmp_path / "out" / f).stat().st_size > 0
+    p3 = write_log(tmp_path / "three.csv", Log(t, q[:, :3], q[:, :3]))
+    assert main(["diagnose", str(p3), "--urdf", "ur_description/urdf/ur5_robot.urdf"]) == 2
+    assert "3 joints" in capsys.readouterr().err
