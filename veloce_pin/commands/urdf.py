@@ -1,0 +1,22 @@
+"""``veloce-pin urdf --out DIR``: write veloce.urdf and veloce_closures.yaml from the parameters."""
+
+from __future__ import annotations
+
+NAME = "urdf"
+HELP = "write the URDF tree (veloce.urdf) and its loop-closure file (veloce_closures.yaml) from the parameters"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--out", metavar="DIR", default="urdf", help="output folder (default: urdf)")
+    p.add_argument("--params", metavar="FILE", help="parameter file (YAML/TOML); default: the toolkit's defaults")
+    p.add_argument("--forearm", choices=["uniform-rod", "point-mass"], default="uniform-rod",
+                   help="rod inertias written in the URDF (default uniform-rod; the loader can switch)")
+
+
+def run(args) -> int:
+    from ..params import resolve_params
+    from ..urdf import write_urdf
+
+    for path in write_urdf(resolve_params(args.params), args.out, forearm=args.forearm):
+        print(path)
+    return 0

@@ -1,0 +1,148 @@
+"""Model (7) of the paper against the full closed-chain rigid-body dynamics (Pinocchio).
+
+Gamma of eq. (7) (:func:`veloce_pin.models.gamma`, the paper's simplified model under assumption 2)
+is compared with the exact closed-chain inverse dynamics tau_full = G^T rnea(q, v, a)
+(:func:`veloce_pin.closed_chain.inverse_dynamics`, no rotor armature: eq. (7) has no actuator term)
+on two sets of samples:
+
+* the reference trajectory of the chosen scenario (:func:`veloce_pin.trajectories.reference_trajectory`,
+  with the scenario's payload, :func:`~veloce_pin.trajectories.scenario_params`);
+* ``n_random`` random reachable states (:func:`random_reachable_states`).
+
+With point-mass rods the two models are the same Lagrangian and agree to rounding; with uniform rods
+the gap is the error of assumption 2. Errors (per joint j, over the samples s):
+``max_abs_err_Nm[j] = max_s |tau_full - tau_7|``, ``rms_abs_err_Nm[j]`` (RMS over s),
+``max_rel_err = max_{s,j} |tau_full - tau_7| / max_{s,j} |tau_full|``, and the per-joint percentages
+``max_rel_pct[j] = 100 max_s|err| / max_s|tau_full|`` and ``rms_rel_pct[j] = 100 rms(err) / rms(tau_full)``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import closed_chain as cc
+from . import kinematics as kin
+from . import models
+from .exceptions import UnreachablePoseError
+from .params import VeloceParams, default_params
+from .trajectories import reference_trajectory, scenario_params
+
+#: Default size of the random-state box and of the random rates (see :func:`random_reachable_states`).
+RANDOM_DEFAULTS = dict(box_m=0.1, alpha_rad=0.5, speed_m_s=1.0, acc_m_s2=10.0, alpha_rate_rad_s=5.0,
+                       alpha_acc_rad_s2=50.0, cond_max=50.0)
+
+
+def random_reachable_states(p: VeloceParams, n: int, seed: int = 0, box_m: float = 0.1, alpha_rad: float = 0.5,
+                            speed_m_s: float = 1.0, acc_m_s2: float = 10.0, alpha_rate_rad_s: float = 5.0,
+                            alpha_acc_rad_s2: float = 50.0, cond_max: float = 50.0):
+    """(X, Xd, Xdd), each (n, 4): random reachable, well-conditioned states around the home pose.
+
+    X uniform in home_pose +- [box_m, box_m, box_m, alpha_rad] [m, rad], rejected when unreachable
+    or when the condition number of J_m (kinematics.condition_number) exceeds ``cond_max``.
+    Translational rates: normal per component with RMS norm ``speed_m_s`` [m/s] / ``acc_m_s2``
+    [m/s^2]; tool rates normal with std ``alpha_rate_rad_s`` [rad/s] / ``alpha_acc_rad_s2`` [rad/s^2].
+    """
+    rng = np.random.default_rng(seed)
+    X0 = kin.home_pose(p)
+    out, tries = [], 0
+    while len(out) < n:
+        tries += 1
+        if tries > 100 * n + 1000:
+            raise UnreachablePoseError(f"random_reachable_states: only {len(out)} of {n} reachable poses in {tries} draws "
+                                       f"(box {box_m} m, alpha {alpha_rad} rad, cond_max {cond_max})")
+        X = X0 + rng.uniform(-1, 1, 4) * [box_m, box_m, box_m, alpha_rad]
+        try:
+            if kin.condition_number(p, X) > cond_max:
+                continue
+        except UnreachablePoseError:
+            continue
+        out.append(X)
+    X = np.array(out)
+    s3 = np.sqrt(3.0)
+    Xd = rng.normal(size=(n, 4)) * [speed_m_s / s3, speed_m_s / s3, speed_m_s / s3, alpha_rate_rad_s]
+    Xdd = rng.normal(size=(n, 4)) * [acc_m_s2 / s3, acc_m_s2 / s3, acc_m_s2 / s3, alpha_acc_rad_s2]
+    return X, Xd, Xdd
+
+
+def full_inverse_dynamics(robot: cc.VeloceRobot, X, Xd, Xdd, ws: cc.Workspace | None = None):
+    """tau_full (n, 4) [N m] of the closed chain at the Cartesian states, and the mean cost per sample [us]."""
+    ws = cc.make_workspace(robot) if ws is None else ws
+    X, Xd, Xdd = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (X, Xd, Xdd))
+    qa, qd, qdd, _, _ = kin.joint_motion(robot.params, X, Xd, Xdd)
+    out = np.empty((len(X), 4))
+    t_id = 0.0
+    for k in range(len(X)):
+        q = cc.configuration_from_pose(robot, X[k], qa[k], ws)
+        t0 = time.perf_counter()
+        out[k] = cc.inverse_dynamics(robot, ws, q, qd[k], qdd[k])
+        t_id += time.perf_counter() - t0
+    return out, 1e6 * t_id / max(len(X), 1)
+
+
+def error_stats(tau_full: np.ndarray, tau_7: np.ndarray) -> dict:
+    """Error figures (see module docstring) of tau_7 against tau_full, both (n, 4) [N m]."""
+    err = tau_full - tau_7
+    if not (np.all(np.isfinite(err))):
+        raise ValueError("non-finite torques in the comparison")
+    abs_err = np.abs(err)
+    scale = float(np.max(np.abs(tau_full)))
+    max_full_j = np.max(np.abs(tau_full), axis=0)
+    rms_full_j = np.sqrt(np.mean(tau_full ** 2, axis=0))
+    rms_err_j = np.sqrt(np.mean(err ** 2, axis=0))
+    return {
+        "n_samples": int(len(err)),
+        "max_abs_err_Nm": float(abs_err.max()),
+        "rms_abs_err_Nm": float(np.sqrt(np.mean(err ** 2))),
+        "max_rel_err": float(abs_err.max() / scale),
+        "max_abs_tau_full_Nm": scale,
+        "per_joint": {
+            "max_abs_err_Nm": abs_err.max(axis=0).tolist(),
+            "rms_abs_err_Nm": rms_err_j.tolist(),
+            "max_abs_tau_full_Nm": max_full_j.tolist(),
+            "rms_tau_full_Nm": rms_full_j.tolist(),
+            "max_rel_pct": (100 * abs_err.max(axis=0) / max_full_j).tolist(),
+            "rms_rel_pct": (100 * rms_err_j / rms_full_j).tolist(),
+        },
+    }
+
+
+def compare_models(params: VeloceParams | None = None, forearm: str = "point-mass", scenario: int = 1,
+                   n_random: int = 200, seed: int = 0, trajectory_stride: int = 1) -> dict:
+    """Compare Gamma of eq. (7) with the full closed-chain inverse dynamics; returns a JSON-able dict.
+
+    Top-level error keys (``max_abs_err_Nm``, ``rms_abs_err_Nm``, ``max_rel_err``, ``per_joint``)
+    are over all samples (trajectory + random); ``sets`` holds the same for each set alone.
+    ``cost_per_sample_us``: mean wall time of one :func:`closed_chain.inverse_dynamics` call.
+    """
+    p0 = default_params() if params is None else params
+    p = scenario_params(p0, scenario)
+    if trajectory_stride < 1:
+        raise ValueError(f"trajectory_stride must be >= 1, got {trajectory_stride}")
+    if n_random < 0:
+        raise ValueError(f"n_random must be >= 0, got {n_random}")
+    robot = cc.load_robot(p, forearm=forearm)
+    ws = cc.make_workspace(robot)
+    traj = reference_trajectory(p, scenario)
+    sl = slice(None, None, trajectory_stride)
+    sets = {"trajectory": (traj.X[sl], traj.Xd[sl], traj.Xdd[sl])}
+    if n_random:
+        sets["random"] = random_reachable_states(p, n_random, seed)
+    results, fulls, sevens, costs = {}, [], [], []
+    for name, (X, Xd, Xdd) in sets.items():
+        tf, cost = full_inverse_dynamics(robot, X, Xd, Xdd, ws)
+        t7 = models.gamma(p, X, Xd, Xdd)
+        results[name] = error_stats(tf, t7)
+        fulls.append(tf); sevens.append(t7); costs.append((cost, len(X)))
+    out = error_stats(np.vstack(fulls), np.vstack(sevens))
+    out["sets"] = results
+    out["cost_per_sample_us"] = sum(c * n for c, n in costs) / sum(n for _, n in costs)
+    out["settings"] = {
+        "forearm": forearm, "scenario": scenario, "payload_kg": p.inertia.payload_kg, "n_random": n_random,
+        "seed": seed, "trajectory_samples": int(len(sets["trajectory"][0])), "trajectory_stride": trajectory_stride,
+        "random_state_ranges": RANDOM_DEFAULTS, "params": str(p.origin),
+        "model_7": "veloce_pin.models.gamma (eq. (7)), consistent I_a and m_a r_a",
+        "full_model": "veloce_pin.closed_chain.inverse_dynamics, tau = G^T rnea, no rotor armature",
+    }
+    return out
