@@ -1,0 +1,198 @@
+"""Generated C (veloce_pin.codegen, committed in codegen/): equal to the generator's output, strict
+C99 build, no allocation and no mutable global state, equal to Python to <= 1e-12 relative, clean
+under AddressSanitizer + UndefinedBehaviorSanitizer."""
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from veloce_pin import codegen, models, regressors as R, symbolic
+from veloce_pin.params import default_params
+
+TOL = 1e-12
+pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
+
+
+def rel_err(a, b):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    ax = tuple(range(1, a.ndim))
+    return float(np.max(np.max(np.abs(a - b), axis=ax) / np.max(np.abs(b), axis=ax)))
+
+
+@pytest.fixture(scope="module")
+def p():
+    return default_params()
+
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory, p):
+    out = tmp_path_factory.mktemp("gen")
+    return codegen.generate(out, p)
+
+
+@pytest.fixture(scope="module")
+def lib(tmp_path_factory):
+    """The COMMITTED codegen/ sources, compiled with the exact strict flags of the issue."""
+    build = tmp_path_factory.mktemp("build")
+    path = codegen.compile_shared(codegen.committed_dir(), build)
+    return codegen.CLibrary(path)
+
+
+def test_committed_codegen_equals_generated(generated):
+    committed = codegen.committed_dir()
+    for name in generated.files:
+        new = (generated.out_dir / name).read_text()
+        assert (committed / name).exists(), f"codegen/{name} missing: run `veloce-pin codegen --out codegen`"
+        assert (committed / name).read_text() == new, (
+            f"codegen/{name} differs from the generator's output: run `veloce-pin codegen --out codegen` "
+            "(the output also depends on the CasADi version named in veloce_pin_casadi.c)")
+
+
+def test_generation_is_deterministic(tmp_path, p, generated):
+    again = codegen.generate(tmp_path, p)
+    for name in again.files:
+        assert (tmp_path / name).read_bytes() == (generated.out_dir / name).read_bytes(), name
+
+
+def test_no_allocation_and_no_mutable_globals(lib):
+    """nm of the strict-flag objects: no malloc family, no writable data (.data/.bss) symbols."""
+    objs = sorted(lib.path.parent.glob("*.o"))
+    assert len(objs) == 2
+    for o in objs:
+        out = subprocess.run(["nm", str(o)], capture_output=True, text=True, check=True).stdout
+        syms = [line.split() for line in out.splitlines() if line.strip()]
+        undefined = {s[-1] for s in syms if s[-2] == "U"}
+        assert not undefined & {"malloc", "calloc", "realloc", "free", "alloca"}, (o.name, undefined)
+        assert undefined <= {"sqrt", "tanh", "fmin", "fmax", "sin", "cos", "atan2", "acos",
+                             "vpcg_gamma_ff", "vpcg_gamma1_ff", "vpcg_gamma2_ff", "vpcg_friction_regressor",
+                             "vpcg_regressor"}, (o.name, undefined)
+        writable = [s for s in syms if s[-2] in "DdBbGgSsCc"]
+        assert not writable, (o.name, writable)
+
+
+def test_c_equals_python_on_1000_random_inputs(lib, p):
+    X, Xd, Xdd = R.exciting_samples(p, 1000, seed=2024)
+    n = len(X)
+    refs = {"veloce_gamma_ff": models.gamma_cartesian(p, X, Xd, Xdd),
+            "veloce_gamma1_ff": models.gamma1(p, X, Xd, Xdd, "consistent"),
+            "veloce_gamma2_ff": models.gamma2(p, X, Xd, Xdd, "consistent")}
+    funcs = codegen.casadi_functions(p)
+    cas = {"veloce_gamma_ff": symbolic.evaluate(funcs["gamma_ff"], X, Xd, Xdd)[0],
+           "veloce_gamma1_ff": symbolic.evaluate(funcs["gamma1_ff"], X, Xd, Xdd)[0],
+           "veloce_gamma2_ff": symbolic.evaluate(funcs["gamma2_ff"], X, Xd, Xdd)[0]}
+    for cname, ref in refs.items():
+        out = np.empty((n, 4))
+        for k in range(n):
+            rc, out[k] = lib.call(cname, X[k], Xd[k], Xdd[k])
+            assert rc == 0, (cname, k)
+        assert rel_err(out, ref) <= TOL, cname            # C vs numpy models
+        assert rel_err(out, cas[cname]) <= TOL, cname     # C vs the CasADi evaluation
+    Y = np.empty((n, 4 * R.N_THETA))
+    A = np.empty((n, 12))
+    for k in range(n):
+        rc, Y[k] = lib.call("veloce_regressor", X[k], Xd[k], Xdd[k])
+        assert rc == 0
+        rc, A[k] = lib.call("veloce_friction_regressor", X[k], Xd[k])
+        assert rc == 0
+    Y = Y.reshape(n, 4, R.N_THETA)
+    Ypy, _ = symbolic.evaluate(R.regressor_function(p), X, Xd, Xdd)
+    assert rel_err(Y, Ypy) <= TOL
+    theta = lib.theta_default()
+    assert np.array_equal(theta, R.theta_from_params(p, "consistent"))
+    assert [lib.theta_name(i) for i in range(R.N_THETA)] == list(R.THETA_NAMES) and lib.theta_name(32) is None
+    assert rel_err(Y @ theta, refs["veloce_gamma2_ff"]) <= TOL
+    Apy, _ = symbolic.evaluate(R.friction_regressor_function(p), X, Xd)
+    assert rel_err(A.reshape(n, 4, 3), Apy) <= TOL
+
+
+def test_c_reports_unreachable_and_nonfinite(lib):
+    z = np.zeros(4)
+    rc, tau = lib.call("veloce_gamma2_ff", np.array([0.0, 0.0, -5.0, 0.0]), z, z)
+    assert rc == 1
+    rc, _ = lib.call("veloce_regressor", np.array([np.nan, 0.0, -0.55, 0.0]), z, z)
+    assert rc == 1
+    rc, _ = lib.call("veloce_gamma_ff", np.array([0.0, 0.0, -0.55, 0.0]), np.array([np.inf, 0, 0, 0]), z)
+    assert rc == 2
+
+
+def test_makefile_builds_and_example_runs(tmp_path):
+    src = tmp_path / "cg"
+    shutil.copytree(codegen.committed_dir(), src)
+    r = subprocess.run(["make", "-s", "-C", str(src), "example"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = subprocess.run([str(src / "example")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "unreachable pose: rc=1" in r.stdout
+
+
+STRESS_C = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <math.h>
+#include "veloce_pin.h"
+/* usage: stress N inputs.bin refs.bin ; inputs: N x (X, Xd, Xdd); refs: N x (gamma, gamma1, gamma2) */
+static double relerr(const double *a, const double *b, int n) {
+  double e = 0.0, m = 0.0; int i;
+  for (i = 0; i < n; ++i) { if (fabs(a[i] - b[i]) > e) e = fabs(a[i] - b[i]); if (fabs(b[i]) > m) m = fabs(b[i]); }
+  return e / m;
+}
+int main(int argc, char **argv) {
+  int n, k, i, j, bad = 0;
+  double *in, *ref, err[5] = {0, 0, 0, 0, 0}, tau[3][4], A[12], Y[4 * VELOCE_N_THETA], th[VELOCE_N_THETA], yt[4], fr[4], fd[4];
+  FILE *f;
+  if (argc != 4) return 2;
+  n = atoi(argv[1]);
+  in = malloc(sizeof(double) * 12 * (size_t)n); ref = malloc(sizeof(double) * 12 * (size_t)n);
+  if (!in || !ref) return 3;
+  f = fopen(argv[2], "rb"); if (!f || fread(in, sizeof(double), 12 * (size_t)n, f) != 12 * (size_t)n) return 4; fclose(f);
+  f = fopen(argv[3], "rb"); if (!f || fread(ref, sizeof(double), 12 * (size_t)n, f) != 12 * (size_t)n) return 5; fclose(f);
+  veloce_theta_default(th);
+  for (k = 0; k < n; ++k) {
+    const double *X = in + 12 * k, *Xd = X + 4, *Xdd = X + 8;
+    bad |= veloce_gamma_ff(X, Xd, Xdd, tau[0]);
+    bad |= veloce_gamma1_ff(X, Xd, Xdd, tau[1]);
+    bad |= veloce_gamma2_ff(X, Xd, Xdd, tau[2]);
+    bad |= veloce_friction_regressor(X, Xd, A);
+    bad |= veloce_regressor(X, Xd, Xdd, Y);
+    for (i = 0; i < 3; ++i) { double e = relerr(tau[i], ref + 12 * k + 4 * i, 4); if (e > err[i]) err[i] = e; }
+    for (i = 0; i < 4; ++i) {
+      yt[i] = 0.0;
+      for (j = 0; j < VELOCE_N_THETA; ++j) yt[i] += Y[i * VELOCE_N_THETA + j] * th[j];
+      /* theta layout: fc_j at 20 + j, fv_j at 24 + j, d_j at 28 + j; friction = Gamma^2 - Gamma^1 */
+      fr[i] = A[3 * i] * th[20 + i] + A[3 * i + 1] * th[24 + i] + A[3 * i + 2] * th[28 + i];
+      fd[i] = tau[2][i] - tau[1][i];
+    }
+    { double e = relerr(yt, tau[2], 4); if (e > err[3]) err[3] = e; }
+    { double e = relerr(fr, fd, 4); if (e > err[4]) err[4] = e; }
+  }
+  printf("%d %.3e %.3e %.3e %.3e %.3e\n", bad, err[0], err[1], err[2], err[3], err[4]);
+  free(in); free(ref);
+  return bad;
+}
+"""
+
+
+@pytest.mark.slow
+def test_sanitizers_on_1e5_inputs(tmp_path, p):
+    n = 100_000
+    X, Xd, Xdd = R.exciting_samples(p, n, seed=77)
+    np.ascontiguousarray(np.hstack([X, Xd, Xdd])).tofile(tmp_path / "in.bin")
+    refs = np.hstack([models.gamma_cartesian(p, X, Xd, Xdd), models.gamma1(p, X, Xd, Xdd), models.gamma2(p, X, Xd, Xdd)])
+    np.ascontiguousarray(refs).tofile(tmp_path / "ref.bin")
+    (tmp_path / "stress.c").write_text(STRESS_C)
+    exe = codegen.compile_program(codegen.committed_dir(), tmp_path / "stress.c", tmp_path / "stress",
+                                  extra_flags=("-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+                                               "-fno-omit-frame-pointer"))
+    r = subprocess.run([str(exe), str(n), str(tmp_path / "in.bin"), str(tmp_path / "ref.bin")],
+                       capture_output=True, text=True, timeout=600,
+                       env={"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0", "UBSAN_OPTIONS": "print_stacktrace=1",
+                            "PATH": "/usr/bin:/bin"})
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "runtime error" not in r.stderr and "AddressSanitizer" not in r.stderr and "LeakSanitizer" not in r.stderr, r.stderr
+    fields = r.stdout.split()
+    assert fields[0] == "0"
+    errs = [float(v) for v in fields[1:]]
+    assert max(errs) <= TOL, errs
