@@ -350,6 +350,8 @@ class Workspace:
         self.last_X = kin.home_pose(robot.params)
         self.tau = np.zeros(robot.nv)
         self.zeros_v = np.zeros(robot.nv)
+        self._jac_cache = None  # (q, gap, J) of the last closure Jacobian
+        self._maps_cache = None  # (G, J_p solver, J) at that q
 
 
 def make_workspace(robot: VeloceRobot, **kw) -> Workspace:
@@ -421,15 +423,21 @@ def closure_gap_m(robot: VeloceRobot, ws: Workspace, q: np.ndarray) -> float:
 
 def closure_jacobian(robot: VeloceRobot, ws: Workspace, q: np.ndarray) -> np.ndarray:
     """(24, 28): d(p1 - p2)/dq of the 8 closure pairs, LOCAL_WORLD_ALIGNED position rows (3 per pair)."""
-    _, Jf = _frames_and_jacobian(robot, ws, np.asarray(q, dtype=float), True)
-    n = len(robot.frame1_ids)
-    return (Jf[:n] - Jf[n:]).reshape(3 * n, robot.nv)
+    return _gap_and_jac(robot, ws, np.asarray(q, dtype=float))[1].copy()
 
 
 def _gap_and_jac(robot, ws, q):
+    """(gap (24,), J (24, nv)) at q; the last result is cached in ``ws`` (keyed by the values of q),
+    so that assemble -> forward/inverse dynamics at the same q computes the Jacobian once."""
+    c = ws._jac_cache
+    if c is not None and np.array_equal(c[0], q):
+        return c[1], c[2]
     P, Jf = _frames_and_jacobian(robot, ws, q, True)
     n = len(robot.frame1_ids)
-    return (P[:n] - P[n:]).reshape(-1), (Jf[:n] - Jf[n:]).reshape(3 * n, robot.nv)
+    e, J = (P[:n] - P[n:]).reshape(-1), (Jf[:n] - Jf[n:]).reshape(3 * n, robot.nv)
+    ws._jac_cache = (np.array(q, dtype=float), e, J)
+    ws._maps_cache = None
+    return e, J
 
 
 def _newton_passive(robot, ws, q, tol_m, max_iter=20):
@@ -457,8 +465,9 @@ def configuration_from_pose(robot: VeloceRobot, X: np.ndarray, q_a: np.ndarray |
     q_a = kin.inverse_kinematics(robot.params, X) if q_a is None else np.asarray(q_a, dtype=float)
     ws = make_workspace(robot) if ws is None else ws
     q = analytic_configuration(robot, X, q_a)
-    if closure_gap_m(robot, ws, q) > tol_m:
-        q, _ = _newton_passive(robot, ws, q, tol_m)
+    e, _ = _gap_and_jac(robot, ws, q)  # also caches J for the dynamics at this q
+    if np.max(np.abs(e)) > tol_m / math.sqrt(3.0):
+        q, _ = _newton_passive(robot, ws, q, tol_m / math.sqrt(3.0))
     return q
 
 
@@ -507,19 +516,23 @@ class _PassiveSolver:
 
 
 def _kinematic_maps(robot, ws, q):
-    """(G (nv, 4), solver of J_p, J) at q."""
-    J = closure_jacobian(robot, ws, q)
+    """(G (nv, 4), solver of J_p, J) at q (cached in ``ws`` for the last q)."""
+    _, J = _gap_and_jac(robot, ws, q)
+    if ws._maps_cache is not None:
+        return ws._maps_cache
     Jp, Ja = J[:, robot.passive_v], J[:, robot.actuated_v]
     sol = _PassiveSolver(Jp)
     G = np.zeros((robot.nv, 4))
     G[robot.actuated_v] = np.eye(4)
     G[robot.passive_v] = -sol.solve(Ja)
-    return G, sol, J
+    G.setflags(write=False)
+    ws._maps_cache = (G, sol, J)
+    return ws._maps_cache
 
 
 def velocity_map(robot: VeloceRobot, ws: Workspace, q: np.ndarray) -> np.ndarray:
     """G (28, 4) with v = G v_a and J G = 0 (J: :func:`closure_jacobian`)."""
-    return _kinematic_maps(robot, ws, np.asarray(q, dtype=float))[0]
+    return _kinematic_maps(robot, ws, np.asarray(q, dtype=float))[0].copy()
 
 
 def closure_drift(robot: VeloceRobot, ws: Workspace, q: np.ndarray, v: np.ndarray) -> np.ndarray:
