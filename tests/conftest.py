@@ -1,5 +1,7 @@
 import os
 
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as veloce_pin/__init__.py: tiny matrices only
+
 import numpy as np
 import pytest
 

@@ -28,18 +28,26 @@ E_Z = np.array([0.0, 0.0, 1.0])
 
 def chain_frames(p: VeloceParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(u, t, B): outward unit vectors u_i, axis directions t_i, axis points B_i [m]; each (4, 3)."""
-    th = np.deg2rad(p.geometry.actuator_azimuth_deg)
-    u = np.stack([np.cos(th), np.sin(th), np.zeros(4)], axis=1)
-    t = np.cross(E_Z, u)
-    return u, t, p.geometry.base_radius_m * u
+    def build():
+        th = np.deg2rad(p.geometry.actuator_azimuth_deg)
+        u = np.stack([np.cos(th), np.sin(th), np.zeros(4)], axis=1)
+        t = np.cross(E_Z, u)
+        out = (u, t, p.geometry.base_radius_m * u)
+        for a in out:
+            a.setflags(write=False)
+        return out
+    return p.cached("chain_frames", build)
 
 
 def _selector(p: VeloceParams) -> np.ndarray:
     """S_i (4, 3, 4): dP_i/dX. Rows of the lower-half chains have k in the (z, alpha) slot."""
-    S = np.zeros((4, 3, 4))
-    S[:, :, :3] = np.eye(3)
-    S[p.lower_half_mask, 2, 3] = p.screw_k_m_rad
-    return S
+    def build():
+        S = np.zeros((4, 3, 4))
+        S[:, :, :3] = np.eye(3)
+        S[p.lower_half_mask, 2, 3] = p.screw_k_m_rad
+        S.setflags(write=False)
+        return S
+    return p.cached("selector", build)
 
 
 def attachment_points(p: VeloceParams, X: np.ndarray) -> np.ndarray:
@@ -200,3 +208,61 @@ def condition_number(p: VeloceParams, X: np.ndarray) -> np.ndarray:
 def is_near_singular(p: VeloceParams, X: np.ndarray, cond_max: float = 1e3) -> np.ndarray:
     """True where :func:`condition_number` exceeds ``cond_max``."""
     return condition_number(p, X) > cond_max
+
+
+def forward_kinematics_batch(p: VeloceParams, q: np.ndarray, X0: np.ndarray, *, tol_m: float = 1e-12,
+                             max_iter: int = 30) -> np.ndarray:
+    """Vectorised Newton FK for many samples at once: q (N, 4) [rad], initial guesses X0 (N, 4).
+
+    Same equations as :func:`forward_kinematics`; meant for guesses close to the solution (e.g. the
+    reference pose of a tracking run). Raises :class:`ConvergenceError` naming the first sample
+    that did not converge.
+    """
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    X = np.array(np.broadcast_to(X0, q.shape), dtype=float)
+    E = elbow_points(p, q)
+    S = _selector(p)
+    Lf = p.geometry.forearm_length_m
+    for _ in range(max_iter):
+        w = attachment_points(p, X) - E
+        f = np.sum(w * w, axis=-1) - Lf ** 2
+        res = np.max(np.abs(f), axis=-1) / (2 * Lf)
+        if np.all(res < tol_m):
+            return X
+        A = 2 * np.einsum("nik,ikj->nij", w, S)
+        step = np.linalg.solve(A, f[..., None])[..., 0]
+        scale = np.maximum(1.0, np.maximum(np.max(np.abs(step[:, :3]), axis=1) / 0.05, np.abs(step[:, 3]) / 0.5))
+        X = X - step / scale[:, None]
+    bad = int(np.argmax(~(res < tol_m)))
+    raise ConvergenceError(f"forward kinematics did not converge for sample {bad} (q = {q[bad].tolist()} rad, residual {res[bad]:.3g} m)")
+
+
+def forward_kinematics_path(p: VeloceParams, q: np.ndarray, X0: np.ndarray | None = None) -> np.ndarray:
+    """FK along a joint path q (N, 4) [rad] -> X (N, 4).
+
+    ``X0`` may be one pose (4,) (each sample then warm-starts from the previous solution) or
+    guesses for every sample (N, 4) (then one vectorised Newton solve, :func:`forward_kinematics_batch`).
+    """
+    q = np.asarray(q, dtype=float)
+    if X0 is not None and np.ndim(X0) == 2:
+        return forward_kinematics_batch(p, q, X0)
+    X = np.empty_like(q)
+    guess = home_pose(p) if X0 is None else np.asarray(X0, dtype=float)
+    for i, qi in enumerate(q):
+        guess = forward_kinematics(p, qi, guess, tol_m=1e-12)
+        X[i] = guess
+    return X
+
+
+def cartesian_motion(p: VeloceParams, q, qd, qdd, X0: np.ndarray | None = None):
+    """(X, X', X'') from joint motion (q, q', q'') (N, 4): FK, X' = J_m^-1 q', X'' = J_m^-1 (q'' - J_m' X').
+
+    The inverse of :func:`joint_motion` (used to evaluate the Cartesian-form models on measured data).
+    """
+    q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (q, qd, qdd))
+    X = forward_kinematics_path(p, q, X0)
+    J = inverse_jacobian(p, X, q)
+    Xd = np.linalg.solve(J, qd[..., None])[..., 0]
+    _, _, _, J, Jd = joint_motion(p, X, Xd, np.zeros_like(X))
+    Xdd = np.linalg.solve(J, (qdd - np.einsum("nij,nj->ni", Jd, Xd))[..., None])[..., 0]
+    return X, Xd, Xdd

@@ -143,6 +143,13 @@ class VeloceParams:
         for sec in SPEC:
             object.__setattr__(self, sec, _Section(sec, raw[sec]))
 
+    def cached(self, name: str, build):
+        """Memoise a quantity derived from these (immutable) parameters, e.g. kinematic frames."""
+        cache = self.__dict__.setdefault("_derived_cache", {})
+        if name not in cache:
+            cache[name] = build()
+        return cache[name]
+
     # ---- serialisation -------------------------------------------------------------------
     def to_dict(self) -> dict[str, dict[str, Any]]:
         return copy.deepcopy(self._raw)

@@ -1,0 +1,70 @@
+"""Controllers of eqs. (12)-(14): PD with computed feedforward from the REFERENCE trajectory.
+
+    tau = Gamma_ff(q_d, q_d', q_d'') + K_p e + K_v e',   e = q_d - q                      (12)-(14)
+
+Gamma_ff is Gamma of eq. (7) (standard PDFF), Gamma^1 of eq. (9) (Ex-PDFF I) or Gamma^2 of
+eq. (11) (Ex-PDFF II). As the paper notes, the feedforward depends on the reference only, so it is
+computed off-line for the whole trajectory (:func:`feedforward_table`) and read per period.
+``"pd"`` is the plain PD of the friction-identification run (Sec. V-B, step 1).
+
+Velocity estimation (documented choice): e' = q_d' - v_hat with v_hat the backward difference
+of two successive encoder readings, (q_k - q_{k-1}) / T_s, unfiltered (one count per period is
+2 pi / 20000 / 1 ms = 0.31 rad/s; this quantisation noise is what K_v sees on the real robot).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import models
+from .kinematics import joint_motion
+from .params import VeloceParams
+from .trajectories import Trajectory
+
+#: controller name -> feedforward model of :func:`veloce_pin.models.feedforward` (None: no feedforward).
+CONTROLLERS: dict[str, str | None] = {"pd": None, "pdff": "gamma", "ex-pdff-1": "gamma1", "ex-pdff-2": "gamma2"}
+LABELS = {"pd": "PD", "pdff": "Standard PDFF", "ex-pdff-1": "Ex-PDFF I", "ex-pdff-2": "Ex-PDFF II"}
+
+
+@dataclass(frozen=True)
+class JointReference:
+    """Joint reference from a Cartesian one (closed-form IK): q_d [rad], q_d' [rad/s], q_d'' [rad/s^2]."""
+
+    t_s: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+def joint_reference(p: VeloceParams, traj: Trajectory) -> JointReference:
+    q, qd, qdd, _, _ = joint_motion(p, traj.X, traj.Xd, traj.Xdd)
+    return JointReference(traj.t_s, q, qd, qdd)
+
+
+def feedforward_table(p: VeloceParams, controller: str, traj: Trajectory, convention: str = "consistent") -> np.ndarray:
+    """Gamma_ff [N m] (N, 4) along the reference for ``controller`` (zeros for ``"pd"``)."""
+    if controller not in CONTROLLERS:
+        raise ValueError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
+    model = CONTROLLERS[controller]
+    if model is None:
+        return np.zeros((len(traj.t_s), 4))
+    return models.feedforward(p, model, traj.X, traj.Xd, traj.Xdd, convention)
+
+
+class PDFeedforward:
+    """The discrete controller of eqs. (12)-(14); one instance per run (holds the last reading)."""
+
+    def __init__(self, kp_Nm_rad: float, kv_Nms_rad: float, period_s: float, ref: JointReference, ff_Nm: np.ndarray):
+        self.kp, self.kv, self.T = float(kp_Nm_rad), float(kv_Nms_rad), float(period_s)
+        self.ref, self.ff = ref, np.asarray(ff_Nm, dtype=float)
+        self._q_prev: np.ndarray | None = None
+
+    def __call__(self, k: int, q_meas: np.ndarray) -> np.ndarray:
+        """Torque command [N m] at sample k from the encoder reading q_meas [rad]."""
+        v_hat = np.zeros(4) if self._q_prev is None else (q_meas - self._q_prev) / self.T
+        self._q_prev = q_meas.copy()
+        e = self.ref.q[k] - q_meas
+        ed = self.ref.qd[k] - v_hat
+        return self.ff[k] + self.kp * e + self.kv * ed

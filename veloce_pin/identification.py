@@ -1,0 +1,143 @@
+"""Friction identification of Sec. V-B, steps 1-7 (eqs. (17)-(18)).
+
+1. run a plain PD on the reference (``experiment.run("pd", ...)``);
+2. take the commanded torque tau and the measured (encoder) q from the log;
+3. estimate q' and q'' from q: local cubic polynomial fitted on the actual time stamps over a
+   window of ``window_s`` (default 0.03 s, zero phase; :mod:`veloce_pin.filtering`); the torque is
+   smoothed by the same operator so that both sides of (17) see the same filter;
+4. H = M'(q) q'' + C(q, q') q' + G(q) + B q' (Gamma^1 of eq. (9), i.e. (11) without friction),
+   evaluated in the Cartesian form of eq. (6) at the pose X = FK(q);
+5. Y = tau - H = F_c sign(q') + F_v q' + D                                                  (17)
+6. stack over the N samples, per joint i: Y_i = A_i [f_c, f_v, d]^T, A_i = [sign(q'), q', 1]   (18)
+7. least squares X = (A^T A)^-1 A^T Y (solved by ``numpy.linalg.lstsq``), with standard errors
+   sigma_hat^2 diag((A^T A)^-1), sigma_hat^2 = |r|^2 / (N - 3), and the condition number of A.
+
+Samples with |q'| < ``v_min_rad_s`` (default 0.05 rad/s) are left out: near rest the sign of the
+estimated velocity is decided by encoder noise and the true friction is static, so they carry no
+information on (f_c, f_v, d) but bias them. Because B q' is in H, f_v is the viscous coefficient
+alone; were B left out of H, the estimate would be f_v + B (they share the column q').
+Estimates with f_v < 0 or f_c < 0 are flagged ``non_physical`` (Table I's joint III case).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import models
+from .filtering import local_polynomial, smooth
+from .kinematics import cartesian_motion
+from .logs import Log
+from .params import VeloceParams, default_params
+
+DEFAULT_WINDOW_S = 0.03
+DEFAULT_V_MIN_RAD_S = 0.05
+
+
+@dataclass(frozen=True)
+class FrictionEstimate:
+    """Per joint (arrays of 4): f_c [N m], f_v [N m s/rad], d [N m], their standard errors, flags."""
+
+    fc_Nm: np.ndarray
+    fv_Nms_rad: np.ndarray
+    d_Nm: np.ndarray
+    stderr: np.ndarray            # (4, 3): standard errors of (f_c, f_v, d)
+    condition_number: np.ndarray  # (4,): cond(A_i) of eq. (18)
+    n_samples: np.ndarray         # (4,): samples used per joint
+    residual_rms_Nm: np.ndarray   # (4,)
+    non_physical: list            # per joint: list of flagged names, e.g. ["fv < 0"]
+    settings: dict
+
+    def to_dict(self) -> dict:
+        joints = []
+        for i in range(4):
+            joints.append({"joint": i + 1, "fc": float(self.fc_Nm[i]), "fv": float(self.fv_Nms_rad[i]), "d": float(self.d_Nm[i]),
+                           "stderr": {"fc": float(self.stderr[i, 0]), "fv": float(self.stderr[i, 1]), "d": float(self.stderr[i, 2])},
+                           "condition_number": float(self.condition_number[i]), "n_samples": int(self.n_samples[i]),
+                           "residual_rms_Nm": float(self.residual_rms_Nm[i]), "non_physical": list(self.non_physical[i])})
+        return {"joints": joints, "units": {"fc": "N m", "fv": "N m s/rad", "d": "N m"}, "settings": self.settings}
+
+    def as_params(self, p: VeloceParams) -> VeloceParams:
+        """``p`` with its friction replaced by these estimates (used by Ex-PDFF II, as the paper did).
+
+        Non-physical values (f_c < 0, f_v < 0) are NOT passed on: they are set to 0 (see
+        :func:`params_with_friction`) and stay visible in :attr:`non_physical`.
+        """
+        return params_with_friction(p, self.fc_Nm, self.fv_Nms_rad, self.d_Nm)
+
+
+def params_with_friction(p: VeloceParams, fc, fv, d) -> VeloceParams:
+    """``p`` with friction (f_c, f_v, d) per joint; negative f_c / f_v are non-physical and set to 0
+    (the flags of :class:`FrictionEstimate` report them)."""
+    fc = np.maximum(np.asarray(fc, dtype=float), 0.0)
+    fv = np.maximum(np.asarray(fv, dtype=float), 0.0)
+    return p.with_overrides({"friction": {"coulomb_Nm": fc.tolist(), "viscous_Nms_rad": fv.tolist(),
+                                          "offset_Nm": np.asarray(d, dtype=float).tolist()}}, origin="identified friction")
+
+
+def joint_derivatives(log: Log, window_s: float = DEFAULT_WINDOW_S):
+    """(q_hat, q'_hat, q''_hat, tau_hat) from the log by the local-polynomial filter (step 3)."""
+    lp = local_polynomial(log.t_s, log.q_rad, window_s=window_s, degree=3)
+    tau = smooth(log.t_s, log.tau_Nm, window_s=window_s, degree=3)
+    return lp.y, lp.dy, lp.ddy, tau
+
+
+def rigid_and_actuator_torque(p: VeloceParams, q, qd, qdd, convention: str = "consistent", X0=None) -> np.ndarray:
+    """H of step 4 [N m] (N, 4): Gamma^1 of eq. (9) at the measured motion."""
+    X, Xd, Xdd = cartesian_motion(p, q, qd, qdd, X0)
+    return models.gamma1(p, X, Xd, Xdd, convention)
+
+
+def friction_regressor(qd: np.ndarray) -> np.ndarray:
+    """A_i of eq. (18) for one joint: columns [sign(q'), q', 1] (N, 3)."""
+    qd = np.asarray(qd, dtype=float)
+    return np.column_stack([np.sign(qd), qd, np.ones_like(qd)])
+
+
+def least_squares(A: np.ndarray, y: np.ndarray):
+    """(theta, stderr, cond, residual rms) of y = A theta by least squares (step 7)."""
+    theta, *_ = np.linalg.lstsq(A, y, rcond=None)
+    r = y - A @ theta
+    dof = max(len(y) - A.shape[1], 1)
+    sigma2 = float(r @ r) / dof
+    cov = sigma2 * np.linalg.pinv(A.T @ A)
+    return theta, np.sqrt(np.diag(cov)), float(np.linalg.cond(A)), float(np.sqrt(np.mean(r ** 2)))
+
+
+def identify_friction(log: Log, model_params: VeloceParams | None = None, convention: str = "consistent",
+                      window_s: float = DEFAULT_WINDOW_S, v_min_rad_s: float = DEFAULT_V_MIN_RAD_S,
+                      trim_s: float | None = None) -> FrictionEstimate:
+    """Identify (f_c, f_v, d) per joint from a log (steps 2-7; see the module doc).
+
+    ``model_params`` is the model used for H (default: the toolkit's parameters; for a scenario
+    with payload pass the scenario's parameters). ``trim_s`` (default: one window) is cut at both
+    ends, where the filter is one-sided.
+    """
+    p = default_params() if model_params is None else model_params
+    if log.n_joints != 4:
+        raise ValueError(f"friction identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
+    q, qd, qdd, tau = joint_derivatives(log, window_s)
+    X0 = None if log.x_ref is None else log.x_ref[0]
+    H = rigid_and_actuator_torque(p, q, qd, qdd, convention, X0)
+    Y = tau - H
+    trim = window_s if trim_s is None else trim_s
+    keep_t = (log.t_s >= log.t_s[0] + trim) & (log.t_s <= log.t_s[-1] - trim)
+    est = np.zeros((4, 3)); se = np.zeros((4, 3)); cond = np.zeros(4); n = np.zeros(4, int); rms = np.zeros(4)
+    flags = []
+    for i in range(4):
+        m = keep_t & (np.abs(qd[:, i]) >= v_min_rad_s)
+        if m.sum() < 10:
+            raise ValueError(f"joint {i + 1}: only {int(m.sum())} samples with |q'| >= {v_min_rad_s} rad/s; the trajectory does not move it")
+        est[i], se[i], cond[i], rms[i] = least_squares(friction_regressor(qd[m, i]), Y[m, i])
+        n[i] = int(m.sum())
+        f = []
+        if est[i, 0] < 0:
+            f.append("fc < 0")
+        if est[i, 1] < 0:
+            f.append("fv < 0")
+        flags.append(f)
+    settings = {"window_s": window_s, "v_min_rad_s": v_min_rad_s, "trim_s": trim, "convention": convention,
+                "derivatives": f"local cubic polynomial on the time stamps, window {window_s} s (zero phase)",
+                "H": "Gamma^1 of eq. (9) incl. B q' (so fv excludes the rotor damping B)", "model_params": p.origin}
+    return FrictionEstimate(est[:, 0], est[:, 1], est[:, 2], se, cond, n, rms, flags, settings)
