@@ -196,3 +196,28 @@ def test_sanitizers_on_1e5_inputs(tmp_path, p):
     assert fields[0] == "0"
     errs = [float(v) for v in fields[1:]]
     assert max(errs) <= TOL, errs
+
+
+def test_codegen_command_writes_the_sources(tmp_path, generated):
+    from veloce_pin.cli import main
+    assert main(["codegen", "--out", str(tmp_path / "cg")]) == 0
+    for name in generated.files:
+        assert (tmp_path / "cg" / name).read_text() == (generated.out_dir / name).read_text(), name
+
+
+def test_bench_command_json_has_the_required_fields(capsys):
+    """Runs the benchmark quickly (few repeats): checks its fields and sanity, not speed targets."""
+    import json
+    from veloce_pin.cli import main
+    assert main(["bench", "--json", "--repeats", "3", "--samples", "64"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    for key in ("c_gamma_ff_ns", "c_gamma1_ff_ns", "c_gamma2_ff_ns", "c_friction_regressor_ns", "c_regressor_ns",
+                "python_casadi_us", "numpy_us", "pinocchio_full_id_us", "ratio_full_id_over_c_gamma2_ff", "machine",
+                "n_instructions"):
+        assert key in res, key
+    assert all(res[k] > 0 for k in ("c_gamma2_ff_ns", "c_regressor_ns", "python_casadi_us", "numpy_us"))
+    assert res["machine"]["cpu_model"] and res["machine"]["gcc"]
+    assert res["n_instructions"]["gamma2_ff"] > 0 and res["n_instructions"]["regressor"] > 0
+    if res["pinocchio_full_id_us"] is None:
+        pytest.fail(f"full closed-chain ID not benchmarked: {res.get('pinocchio_full_id_error')}")
+    assert res["ratio_full_id_over_c_gamma2_ff"] == pytest.approx(res["pinocchio_full_id_us"] * 1e3 / res["c_gamma2_ff_ns"])
