@@ -221,3 +221,51 @@ def test_bench_command_json_has_the_required_fields(capsys):
     if res["pinocchio_full_id_us"] is None:
         pytest.fail(f"full closed-chain ID not benchmarked: {res.get('pinocchio_full_id_error')}")
     assert res["ratio_full_id_over_c_gamma2_ff"] == pytest.approx(res["pinocchio_full_id_us"] * 1e3 / res["c_gamma2_ff_ns"])
+
+
+THREADS_C = r"""#define _POSIX_C_SOURCE 200112L
+#include <pthread.h>
+#include <stdio.h>
+#include <string.h>
+#include "veloce_pin.h"
+#define NS 4000
+#define NT 4
+static double in[NS][12];
+static double out_serial[NS][4], out_thr[NT][NS][4];
+static void *work(void *arg) {
+  int t = *(int *)arg, k, rep;
+  double Y[4 * VELOCE_N_THETA];
+  for (rep = 0; rep < 5; ++rep)
+    for (k = 0; k < NS; ++k) {
+      veloce_gamma2_ff(in[k], in[k] + 4, in[k] + 8, out_thr[t][k]);
+      veloce_regressor(in[k], in[k] + 4, in[k] + 8, Y);
+    }
+  return NULL;
+}
+int main(void) {
+  const double home[4] = VELOCE_HOME_POSE_INIT;
+  pthread_t th[NT]; int ids[NT], k, j, t, bad = 0;
+  unsigned long long s = 12345;
+  for (k = 0; k < NS; ++k) for (j = 0; j < 12; ++j) {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    in[k][j] = (j < 4 ? home[j] : 0.0) + ((double)(s >> 11) / 4503599627370496.0 - 1.0) * (j < 3 ? 0.05 : j < 4 ? 0.3 : j < 8 ? 1.0 : 10.0);
+  }
+  for (k = 0; k < NS; ++k) bad |= veloce_gamma2_ff(in[k], in[k] + 4, in[k] + 8, out_serial[k]);
+  for (t = 0; t < NT; ++t) { ids[t] = t; pthread_create(&th[t], NULL, work, &ids[t]); }
+  for (t = 0; t < NT; ++t) pthread_join(th[t], NULL);
+  for (t = 0; t < NT; ++t) if (memcmp(out_thr[t], out_serial, sizeof out_serial)) bad |= 4;
+  printf("%d\n", bad);
+  return bad;
+}
+"""
+
+
+def test_concurrent_calls_from_threads_under_thread_sanitizer(tmp_path):
+    """4 threads call gamma2_ff and the regressor on shared read-only inputs: results equal the serial
+    ones bit for bit, and ThreadSanitizer reports no data race (reentrancy, no shared mutable state)."""
+    (tmp_path / "threads.c").write_text(THREADS_C)
+    exe = codegen.compile_program(codegen.committed_dir(), tmp_path / "threads.c", tmp_path / "threads",
+                                  extra_flags=("-g", "-fsanitize=thread", "-pthread"))
+    r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and r.stdout.strip() == "0", r.stdout + r.stderr
+    assert "ThreadSanitizer" not in r.stderr, r.stderr

@@ -36,7 +36,8 @@ import numpy as np
 from . import kinematics
 from .models import CONVENTIONS
 from .params import VeloceParams, default_params
-from .regressors import N_THETA, THETA, friction_regressor_function, regressor_function, theta_from_params
+from .regressors import (N_THETA, THETA, base_parameters, friction_regressor_function, regressor_function,
+                         theta_from_params)
 from .symbolic import FORMULATIONS, feedforward_functions
 
 #: The exact strict flags of the issue; every build of the generated code uses them.
@@ -83,11 +84,18 @@ def casadi_functions(p: VeloceParams, convention: str = "consistent", formulatio
     return funcs
 
 
-def _patch(src: str) -> str:
-    """Insert ``(void)`` casts for the unused work arguments of the generated functions (-Wextra)."""
-    src = re.sub(r"(static int casadi_f\d+\(const casadi_real\*\* arg, casadi_real\*\* res, casadi_int\* iw, "
-                 r"casadi_real\* w, int mem\) \{\n)", r"\1  (void)iw; (void)w; (void)mem;\n", src)
-    src = re.sub(r"(void \w+_release\(int mem\) \{\n)", r"\1  (void)mem;\n", src)
+def _patch(src: str, n_functions: int) -> str:
+    """Insert ``(void)`` casts for the unused work arguments of the generated functions (-Wextra).
+
+    Raises RuntimeError when the generated code does not have the expected shape (another CasADi
+    version), rather than emitting code that might not compile.
+    """
+    src, n1 = re.subn(r"(static int casadi_f\d+\(const casadi_real\*\* arg, casadi_real\*\* res, casadi_int\* iw, "
+                      r"casadi_real\* w, int mem\) \{\n)", r"\1  (void)iw; (void)w; (void)mem;\n", src)
+    src, n2 = re.subn(r"(void \w+_release\(int mem\) \{\n)", r"\1  (void)mem;\n", src)
+    if n1 != n_functions or n2 != n_functions:
+        raise RuntimeError(f"CasADi {ca.__version__} generated code of an unexpected shape ({n1} function bodies and "
+                           f"{n2} release functions patched, {n_functions} expected); update codegen._patch")
     return src
 
 
@@ -124,7 +132,7 @@ def generate(out_dir: str | os.PathLike, p: VeloceParams | None = None, *, conve
         cg.generate(tmp + os.sep)
         for ext in (".c", ".h"):
             with open(os.path.join(tmp, CASADI_BASENAME + ext)) as fh:
-                texts[CASADI_BASENAME + ext] = _patch(fh.read()) if ext == ".c" else fh.read()
+                texts[CASADI_BASENAME + ext] = _patch(fh.read(), len(renamed)) if ext == ".c" else fh.read()
     sizes = {k: {"sz_arg": int(f.sz_arg()), "sz_res": int(f.sz_res()), "sz_iw": int(f.sz_iw()), "sz_w": int(f.sz_w())}
              for k, f in renamed.items()}
     ninstr = {k: int(f.n_instructions()) for k, f in renamed.items()}
@@ -132,7 +140,7 @@ def generate(out_dir: str | os.PathLike, p: VeloceParams | None = None, *, conve
     texts["veloce_pin.c"] = _wrapper(p, convention, sizes)
     if include_support:
         texts["Makefile"] = _MAKEFILE
-        texts["README.md"] = _readme(p, convention, formulation, ninstr)
+        texts["README.md"] = _readme(p, convention, formulation, ninstr, base_parameters(p))
         texts["example.c"] = _EXAMPLE_C
         texts["bench.c"] = _BENCH_C
         texts[".gitignore"] = "# build products of the Makefile\n*.o\n*.a\n*.so\nexample\nexample_asan\nbench\n"
@@ -484,7 +492,7 @@ int main(int argc, char **argv) {
 """
 
 
-def _readme(p: VeloceParams, convention: str, formulation: str, ninstr: dict) -> str:
+def _readme(p: VeloceParams, convention: str, formulation: str, ninstr: dict, base) -> str:
     home = kinematics.home_pose(p)
     rows = "\n".join(f"| `{_signature(c, ins, out, n)}` | {doc} |" for c, _, ins, out, n, doc in _API)
     theta_rows = "\n".join(f"| {i} | `{n}` | {u} | {d} |" for i, (n, u, d) in enumerate(THETA))
@@ -560,8 +568,12 @@ from any number of threads without locks. Stack use is a few kB at most (regress
 | --- | --- | --- | --- |
 {theta_rows}
 
-Non-separable from data (one shared column each): `m_up` and `payload`; `I_a_j` and `J_j`;
-`B_j` and `fv_j` (j = 1..4). 32 parameters, 23 base parameters (`veloce_pin.regressors.base_parameters`).
+Base parameters, found numerically (`veloce_pin.regressors.base_parameters`: QR with column pivoting
+of Y stacked over 400 random exciting samples): {base.rank} of {N_THETA}. Non-separable from data
+(one shared column each): {"; ".join(" and ".join(f"`{n}`" for n in g) for g in base.non_separable)}.
+Base-parameter combinations (tau = Y[:, independent] beta):
+
+{chr(10).join(f"{i + 1}. `{c}`" for i, c in enumerate(base.combinations))}
 
 ## Size of the CasADi functions (`n_instructions`)
 
