@@ -269,3 +269,17 @@ def test_concurrent_calls_from_threads_under_thread_sanitizer(tmp_path):
     r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0 and r.stdout.strip() == "0", r.stdout + r.stderr
     assert "ThreadSanitizer" not in r.stderr, r.stderr
+
+
+def test_regenerated_for_other_parameters_and_convention(tmp_path, p):
+    """Regeneration for another robot: smoothed Coulomb sign (tanh, width baked in), payload, as-published J."""
+    q = p.with_overrides({"friction": {"coulomb_smoothing_rad_s": 0.05}, "inertia": {"payload_kg": 0.2}})
+    codegen.generate(tmp_path / "src", q, convention="as-published", include_support=False)
+    text = (tmp_path / "src" / "veloce_pin_casadi.c").read_text()
+    assert "tanh(" in text
+    lib = codegen.CLibrary(codegen.compile_shared(tmp_path / "src", tmp_path / "build"))
+    X, Xd, Xdd = R.exciting_samples(q, 200, seed=8)
+    ref = models.gamma2(q, X, Xd, Xdd, "as-published")
+    out = np.array([lib.call("veloce_gamma2_ff", X[k], Xd[k], Xdd[k])[1] for k in range(len(X))])
+    assert rel_err(out, ref) <= TOL
+    assert np.array_equal(lib.theta_default(), R.theta_from_params(q, "as-published"))
