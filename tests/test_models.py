@@ -24,8 +24,8 @@ def test_energy_balance_along_trajectory(params):
     q, qd, _, _, _ = K.joint_motion(p, tr.X, tr.Xd, tr.Xdd)
     tau = M.gamma(p, tr.X, tr.Xd, tr.Xdd)
     Mtp, g = p.plate_mass_matrix, p.inertia.gravity_m_s2
-    E = (0.5 * p.arm_inertia_kgm2 * np.sum(qd ** 2, 1) + 0.5 * np.einsum("ni,ij,nj->n", tr.Xd, Mtp, tr.Xd)
-         + g * (tr.X @ Mtp[2]) + p.arm_first_moment_kgm * g * np.sum(np.sin(q), 1))
+    E = (0.5 * np.sum(p.arm_inertia_kgm2 * qd ** 2, 1) + 0.5 * np.einsum("ni,ij,nj->n", tr.Xd, Mtp, tr.Xd)
+         + g * (tr.X @ Mtp[2]) + g * np.sum(p.arm_first_moment_kgm * np.sin(q), 1))
     power = np.sum(tau * qd, 1)
     dE = np.gradient(E, tr.t_s)
     assert np.max(np.abs(power - dE)[2:-2]) <= 1e-4 * np.max(np.abs(power))

@@ -51,15 +51,24 @@ def sign_coulomb(p: VeloceParams, qd: np.ndarray) -> np.ndarray:
 
 
 def friction_torque(p: VeloceParams, qd: np.ndarray) -> np.ndarray:
-    """F(q') of eq. (10) [N m]: F_c sign(q') + F_v q' + D, per joint (broadcasts over (..., 4))."""
+    """F(q') of eq. (10) [N m]: F_c sign(q') + F_v q' + D, per joint (broadcasts over (..., 4)),
+    plus the Stribeck term (f_s - f_c) exp(-(q'/v_s)^2) sign(q') (zero by default)."""
     f = p.friction
-    return f.coulomb_Nm * sign_coulomb(p, qd) + f.viscous_Nms_rad * qd + f.offset_Nm
+    sgn = sign_coulomb(p, qd)
+    stribeck = f.stribeck_extra_Nm * np.exp(-(np.asarray(qd) / f.stribeck_velocity_rad_s) ** 2) * sgn
+    return f.coulomb_Nm * sgn + f.viscous_Nms_rad * qd + f.offset_Nm + stribeck
+
+
+def ripple_torque(p: VeloceParams, q: np.ndarray) -> np.ndarray:
+    """Position ripple (cogging) A sin(2 pi q / P) [N m] per joint (zero by default)."""
+    t = p.model_terms
+    return t.ripple_amplitude_Nm * np.sin(2 * np.pi * np.asarray(q) / t.ripple_period_rad)
 
 
 def mass_matrix(p: VeloceParams, J: np.ndarray) -> np.ndarray:
     """M(q) of eq. (7) [kg m^2] from J_m (..., 4, 4): I_a + J_m^-T M_tp J_m^-1."""
     Jinv = np.linalg.inv(J)
-    return p.arm_inertia_kgm2 * np.eye(4) + np.swapaxes(Jinv, -1, -2) @ p.plate_mass_matrix @ Jinv
+    return np.diag(p.arm_inertia_kgm2) + np.swapaxes(Jinv, -1, -2) @ p.plate_mass_matrix @ Jinv
 
 
 def coriolis_matrix(p: VeloceParams, J: np.ndarray, Jd: np.ndarray) -> np.ndarray:
@@ -107,18 +116,25 @@ def gamma1(p: VeloceParams, X, Xd, Xdd, convention: Convention = "consistent") -
 
 
 def gamma2(p: VeloceParams, X, Xd, Xdd, convention: Convention = "consistent") -> np.ndarray:
-    """Gamma^2 of eq. (11) [N m]: Gamma^1 + F(q') (friction of eq. (10))."""
-    _, qd, _, _, _ = joint_motion(p, X, Xd, Xdd)
-    return gamma1(p, X, Xd, Xdd, convention) + friction_torque(p, qd)
+    """Gamma^2 of eq. (11) [N m]: Gamma^1 + F(q') (friction of eq. (10)) + ripple(q).
+
+    The Stribeck and ripple terms come from ``params`` and are zero by default (then this is
+    exactly eq. (11)); diagnosis may set them.
+    """
+    q, qd, _, _, _ = joint_motion(p, X, Xd, Xdd)
+    return gamma1(p, X, Xd, Xdd, convention) + friction_torque(p, qd) + ripple_torque(p, q)
 
 
 def feedforward(p: VeloceParams, model: str, X, Xd, Xdd, convention: Convention = "consistent") -> np.ndarray:
-    """Feedforward torque [N m] of the controller ``model``: ``"gamma"`` (PDFF, eq. (12)),
-    ``"gamma1"`` (Ex-PDFF I, eq. (13)) or ``"gamma2"`` (Ex-PDFF II, eq. (14))."""
+    """Feedforward torque COMMAND [N m] of the controller ``model``: ``"gamma"`` (PDFF, eq. (12)),
+    ``"gamma1"`` (Ex-PDFF I, eq. (13)) or ``"gamma2"`` (Ex-PDFF II, eq. (14)), divided by the
+    drive torque gain ``model_terms.torque_gain`` (1 by default)."""
     if model == "gamma":
-        return gamma_cartesian(p, X, Xd, Xdd)
-    if model == "gamma1":
-        return gamma1(p, X, Xd, Xdd, convention)
-    if model == "gamma2":
-        return gamma2(p, X, Xd, Xdd, convention)
-    raise ValueError(f"unknown feedforward model {model!r}; use 'gamma', 'gamma1' or 'gamma2'")
+        tau = gamma_cartesian(p, X, Xd, Xdd)
+    elif model == "gamma1":
+        tau = gamma1(p, X, Xd, Xdd, convention)
+    elif model == "gamma2":
+        tau = gamma2(p, X, Xd, Xdd, convention)
+    else:
+        raise ValueError(f"unknown feedforward model {model!r}; use 'gamma', 'gamma1' or 'gamma2'")
+    return tau / p.model_terms.torque_gain

@@ -11,8 +11,12 @@ Layout of a parameter file (sections and keys of :data:`SPEC`)::
     geometry:  {base_radius_m: 0.2, ...}
     inertia:   {rear_arm_mass_kg: 0.28, ...}
     actuator:  {rotor_inertia_kgm2: 0.0041, ...}
-    friction:  {coulomb_Nm: [..4..], viscous_Nms_rad: [..4..], offset_Nm: [..4..]}
+    friction:  {coulomb_Nm: [..4..], viscous_Nms_rad: [..4..], offset_Nm: [..4..], ...}
     control:   {kp_Nm_rad: 4000, ...}
+    model_terms: {arm_inertia_extra_kgm2: [..4..], ...}   # per-joint terms found by identification / diagnosis
+
+With ``model_terms`` and the Stribeck entries at their defaults (zeros, unit gain) the models are
+exactly the paper's (7), (9), (11); identification and diagnosis write their findings there.
 
 Joints / chains are numbered 1..4 in messages (the paper's I..IV); arrays are 0-based.
 """
@@ -87,6 +91,15 @@ SPEC: dict[str, dict[str, Entry]] = {
         "viscous_Nms_rad": Entry([0.1198, 0.2252, 0.2354, 0.3269], "N m s/rad", "published: Table I, except joint III: ASSUMED +0.2354 (Table I's -0.2354 is non-physical)", "f_v of eq. (10) per joint", per_joint=True, nonnegative=True),
         "offset_Nm": Entry([0.1811, -0.5834, 0.3194, -0.5891], "N m", "published: Table I", "zero drift d of eq. (10) per joint", per_joint=True),
         "coulomb_smoothing_rad_s": Entry(0.0, "rad/s", "ASSUMED: exact sign by default", "0: sign(qdot) exactly (sign(0) = 0); > 0: tanh(qdot / width) in feedforward and C", nonnegative=True),
+        "stribeck_extra_Nm": Entry([0.0, 0.0, 0.0, 0.0], "N m", "ASSUMED: 0 (not in eq. (10)); set by diagnosis", "f_s - f_c: static friction above Coulomb, (f_s - f_c) exp(-(qdot/v_s)^2) sign(qdot)", per_joint=True),
+        "stribeck_velocity_rad_s": Entry([0.1, 0.1, 0.1, 0.1], "rad/s", "ASSUMED: not published", "Stribeck velocity v_s", per_joint=True, positive=True),
+    },
+    "model_terms": {
+        "arm_inertia_extra_kgm2": Entry([0.0, 0.0, 0.0, 0.0], "kg m^2", "ASSUMED: 0; set by identification / diagnosis", "per-joint addition to I_a of eq. (5) (inseparable from the rotor inertia J)", per_joint=True),
+        "arm_first_moment_extra_kgm": Entry([0.0, 0.0, 0.0, 0.0], "kg m", "ASSUMED: 0; set by identification / diagnosis", "per-joint addition to m_a r_a of eq. (4)", per_joint=True),
+        "torque_gain": Entry([1.0, 1.0, 1.0, 1.0], "-", "ASSUMED: 1 (ideal drive); set by diagnosis", "drive torque gain k: applied = k x commanded; the feedforward commands Gamma / k", per_joint=True, positive=True),
+        "ripple_amplitude_Nm": Entry([0.0, 0.0, 0.0, 0.0], "N m", "ASSUMED: 0; set by diagnosis", "position ripple (cogging) A sin(2 pi q / P) added to Gamma^2", per_joint=True),
+        "ripple_period_rad": Entry([0.12566370614359174] * 4, "rad", "ASSUMED: 2 pi / 50", "ripple period P", per_joint=True, positive=True),
     },
     "control": {
         "kp_Nm_rad": Entry(4000.0, "N m/rad", "published: Sec. V", "proportional gain K_p of eqs. (12)-(14)", positive=True),
@@ -200,20 +213,29 @@ class VeloceParams:
         return m
 
     @property
-    def arm_inertia_kgm2(self) -> float:
-        """I_a of eq. (5), consistent: rear arm about its axis + half of each rod at the elbow [kg m^2].
+    def arm_inertia_kgm2(self) -> np.ndarray:
+        """I_a of eq. (5) per joint (4,), consistent: rear arm about its axis + half of each rod at
+        the elbow [kg m^2], plus ``model_terms.arm_inertia_extra_kgm2``.
 
         With point-mass rods, half of each rod's mass sits at its upper sphere, at the distance
         L_a from the actuator axis: I_a = I_ra + m_rod * L_a^2 (2 rods x m_rod/2).
         """
         g, i = self.geometry, self.inertia
-        return i.rear_arm_inertia_kgm2 + i.forearm_rod_mass_kg * g.rear_arm_length_m ** 2
+        return i.rear_arm_inertia_kgm2 + i.forearm_rod_mass_kg * g.rear_arm_length_m ** 2 + self.model_terms.arm_inertia_extra_kgm2
 
     @property
-    def arm_first_moment_kgm(self) -> float:
-        """m_a r_a of eq. (4), consistent: m_ra r_ra + (m_forearm / 2) L_a [kg m]."""
+    def arm_first_moment_kgm(self) -> np.ndarray:
+        """m_a r_a of eq. (4) per joint (4,), consistent: m_ra r_ra + (m_forearm / 2) L_a [kg m],
+        plus ``model_terms.arm_first_moment_extra_kgm``."""
         g, i = self.geometry, self.inertia
-        return i.rear_arm_mass_kg * i.rear_arm_com_m + i.forearm_rod_mass_kg * g.rear_arm_length_m
+        return i.rear_arm_mass_kg * i.rear_arm_com_m + i.forearm_rod_mass_kg * g.rear_arm_length_m + self.model_terms.arm_first_moment_extra_kgm
+
+    @property
+    def has_model_terms(self) -> bool:
+        """True if any model-side term beyond the paper's (7)-(11) is non-default (no rigid-body twin in the URDF)."""
+        d = defaults_dict()
+        return self._raw["model_terms"] != d["model_terms"] or any(
+            self._raw["friction"][k] != d["friction"][k] for k in ("stribeck_extra_Nm",))
 
     @property
     def arm_first_moment_as_written_kgm(self) -> float:

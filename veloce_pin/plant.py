@@ -168,6 +168,10 @@ def plant_config(raw: Mapping[str, Any] | None = None, source: str = "plant", ba
         params = base.with_overrides(raw.get("parameters", {}), origin=f"{source}: parameters")
     except Exception as exc:  # ParameterError names the key
         raise PlantFileError(str(exc)) from None
+    if params.has_model_terms:
+        raise PlantFileError(f"{source}: 'parameters.model_terms' and 'parameters.friction.stribeck_*' are model-side terms "
+                             "with no rigid-body twin in the URDF; give the plant's truth with the plant file's own keys "
+                             "(friction, actuator, ripple, payload_kg) or with inertia / geometry overrides")
     full = _merge(default_plant_dict(params), raw)
     if full["forearm"] not in FOREARMS:
         raise PlantFileError(f"{source}: 'forearm' must be one of {FOREARMS}, got {full['forearm']!r}")
