@@ -160,3 +160,60 @@ def test_unreachable_pose_raises_naming_the_chain(model):
 def test_bad_shapes_are_rejected(model):
     with pytest.raises(ValueError, match="Xd"):
         symbolic.evaluate(model.gamma2_ff, np.zeros(4), np.zeros(3), np.zeros(4))
+
+
+MODEL_TERMS = {"model_terms": {"arm_inertia_extra_kgm2": [0.001, -0.0005, 0.002, 0.0],
+                               "arm_first_moment_extra_kgm": [0.003, 0.0, -0.002, 0.001],
+                               "torque_gain": [0.9, 1.0, 1.1, 0.95],
+                               "ripple_amplitude_Nm": [0.2, 0.0, 0.1, 0.3],
+                               "ripple_period_rad": [0.1, 0.2, 0.15, 0.12566370614359174]},
+               "friction": {"stribeck_extra_Nm": [0.15, 0.0, 0.3, 0.05], "stribeck_velocity_rad_s": [0.1, 0.2, 0.05, 0.3],
+                            "coulomb_smoothing_rad_s": 0.02}}
+
+
+@pytest.mark.parametrize("formulation", ["algebraic", "trig"])
+def test_model_terms_and_stribeck_equal_numpy(p, samples, formulation):
+    """Non-default model terms (I_a / m_a r_a extras, torque gain, ripple) and Stribeck: CasADi == numpy
+    (Gamma^2 of eq. (11) + Stribeck + ripple; *_ff = models.feedforward, i.e. divided by the gain)."""
+    q = p.with_overrides(MODEL_TERMS)
+    X, Xd, Xdd = samples
+    Xd = Xd * 0.1  # many joint speeds comparable to the Stribeck velocities (0.05..0.3 rad/s)
+    m = symbolic.build_model(q, "consistent", ff_formulation=formulation)
+    (tau2,) = symbolic.evaluate(m.gamma2, X, Xd, Xdd)
+    ref2 = models.gamma2(q, X, Xd, Xdd)
+    assert rel_err(tau2, ref2) <= TOL
+    # the Stribeck and ripple terms are really there (not silently dropped)
+    plain = q.with_overrides({"model_terms": {"ripple_amplitude_Nm": [0.0] * 4}, "friction": {"stribeck_extra_Nm": [0.0] * 4}})
+    assert np.max(np.abs(ref2 - models.gamma2(plain, X, Xd, Xdd))) > 0.1
+    for name, model in (("gamma_ff", "gamma"), ("gamma1_ff", "gamma1"), ("gamma2_ff", "gamma2")):
+        tau, _ = symbolic.evaluate(getattr(m, name), X, Xd, Xdd)
+        assert rel_err(tau, models.feedforward(q, model, X, Xd, Xdd)) <= TOL, name
+
+
+def test_regressor_with_model_terms_is_gamma2_minus_fixed_terms(p, samples):
+    """Y theta = Gamma^2 - Stribeck - ripple (the terms not linear in theta); torque gain not in theta."""
+    from veloce_pin import regressors as R
+    q = p.with_overrides(MODEL_TERMS)
+    X, Xd, Xdd = samples
+    Y, _ = symbolic.evaluate(R.regressor_function(q), X, Xd, Xdd)
+    qq, qd, _, _, _ = kinematics.joint_motion(q, X, Xd, Xdd)
+    nofric = q.with_overrides({"friction": {"coulomb_Nm": [0.0] * 4, "viscous_Nms_rad": [0.0] * 4, "offset_Nm": [0.0] * 4}})
+    fixed = models.friction_torque(nofric, qd) + models.ripple_torque(q, qq)
+    assert rel_err(np.einsum("nij,j->ni", Y, R.theta_from_params(q)), models.gamma2(q, X, Xd, Xdd) - fixed) <= TOL
+
+
+def test_regenerated_c_with_model_terms_equals_numpy(tmp_path, p):
+    """C exported for an identified / diagnosed model (model terms + Stribeck) is the numpy model."""
+    import shutil
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not installed")
+    from veloce_pin import codegen, regressors as R
+    q = p.with_overrides(MODEL_TERMS)
+    codegen.generate(tmp_path / "src", q, include_support=False)
+    lib = codegen.CLibrary(codegen.compile_shared(tmp_path / "src", tmp_path / "build"))
+    X, Xd, Xdd = R.exciting_samples(q, 200, seed=8)
+    Xd = Xd * 0.1
+    for cname, model in (("veloce_gamma_ff", "gamma"), ("veloce_gamma1_ff", "gamma1"), ("veloce_gamma2_ff", "gamma2")):
+        ref = models.feedforward(q, model, X, Xd, Xdd)
+        out = np.array([lib.call(cname, X[k], Xd[k], Xdd[k])[1] for k in range(len(X))])
+        assert rel_err(out, ref) <= TOL, cname

@@ -30,6 +30,17 @@ sign with sign(0) = 0, written as (q' > 0) - (q' < 0) (C: ``(0.<x)-(x<0.)``, bra
 to :func:`veloce_pin.models.sign_coulomb` for every finite q'); > 0 gives tanh(q' / width) with
 the width baked in, as in numpy.
 
+Model terms beyond the paper (from ``params``, zero / unit by default, then the expressions and
+the generated C are exactly the paper's): Gamma^2 adds the Stribeck term
+(f_s - f_c) exp(-(q'/v_s)^2) sign(q') (``friction.stribeck_extra_Nm``, ``stribeck_velocity_rad_s``)
+and the position ripple A sin(2 pi q / P) (``model_terms.ripple_*``), as
+:func:`veloce_pin.models.gamma2`; the ``*_ff`` functions return the torque COMMAND
+Gamma / k (``model_terms.torque_gain`` k), as :func:`veloce_pin.models.feedforward`. A term is
+written into the expressions only for the joints where it is not at its default (so the default
+C is unchanged). These terms are not linear in any parameter of the regressor
+(:mod:`veloce_pin.regressors`): its Y theta is Gamma^2 minus the Stribeck and ripple terms, and
+the torque gain (a divisor) is not in theta.
+
 All parameters are baked into the expressions as constants. Every function is a
 ``casadi.Function`` with named inputs ``X`` [m, m, m, rad], ``Xd`` [m/s, m/s, m/s, rad/s],
 ``Xdd`` [m/s^2, m/s^2, m/s^2, rad/s^2] and named outputs (``q`` [rad], ``qd`` [rad/s],
@@ -246,7 +257,8 @@ def gamma_terms(p: VeloceParams, kin: KinematicExpressions, Xdd: ca.SX, coeffs: 
 
     ``coeffs`` maps :data:`COEFFICIENT_KEYS` to floats / arrays or SX symbols (the model is linear
     in them): Gamma = diag(s) R^-T M_tp (X'' + [0, 0, g, 0]) + I_a q'' + m_a r_a g cos q, using
-    J_m^-T = diag(s) R^-T; Gamma^1 = Gamma + J q'' + B q'; Gamma^2 = Gamma^1 + f_c sign(q') + f_v q' + d.
+    J_m^-T = diag(s) R^-T; Gamma^1 = Gamma + J q'' + B q'; Gamma^2 = Gamma^1 + f_c sign(q') + f_v q' + d
+    + Stribeck + ripple (module doc; the last two are constants w.r.t. ``coeffs``).
     """
     gacc = float(p.inertia.gravity_m_s2)
     k = float(p.screw_k_m_rad)
@@ -257,11 +269,18 @@ def gamma_terms(p: VeloceParams, kin: KinematicExpressions, Xdd: ca.SX, coeffs: 
     y = ca.mtimes(Rinv.T, wrench)  # R^-T M_tp (X'' + g)
     I_a, J, mra, B = (_as_vec(coeffs[n]) for n in ("I_a", "J", "mra", "B"))
     fc, fv, d = (_as_vec(coeffs[n]) for n in ("fc", "fv", "d"))
+    f, mt = p.friction, p.model_terms
     g0, g1, g2 = [], [], []
     for i in range(4):
         t0 = kin.s[i] * y[i] + I_a[i] * kin.qdd[i] + mra[i] * gacc * kin.cos_q[i]
         t1 = t0 + J[i] * kin.qdd[i] + B[i] * kin.qd[i]
         t2 = t1 + fc[i] * _sign(p, kin.qd[i]) + fv[i] * kin.qd[i] + d[i]
+        if float(f.stribeck_extra_Nm[i]) != 0.0:  # Stribeck (not in eq. (10)); skipped at 0: default C unchanged
+            vs = float(f.stribeck_velocity_rad_s[i])
+            t2 = t2 + float(f.stribeck_extra_Nm[i]) * ca.exp(-(kin.qd[i] / vs) ** 2) * _sign(p, kin.qd[i])
+        if float(mt.ripple_amplitude_Nm[i]) != 0.0:  # position ripple A sin(2 pi q / P) [N m]
+            qi = kin.q[i] if kin.q is not None else ca.atan2(kin.sin_q[i], kin.cos_q[i])
+            t2 = t2 + float(mt.ripple_amplitude_Nm[i]) * ca.sin(2.0 * np.pi / float(mt.ripple_period_rad[i]) * qi)
         g0.append(t0)
         g1.append(t1)
         g2.append(t2)
@@ -371,11 +390,16 @@ def reach_expression(kin: KinematicExpressions) -> ca.SX:
 def feedforward_functions(p: VeloceParams, convention: str = "consistent", *, formulation: str = "algebraic",
                           cse: bool = True) -> dict[str, ca.Function]:
     """The feedforward functions exported to C: ``gamma_ff`` (eq. (6)/(7)), ``gamma1_ff`` (eq. (9)),
-    ``gamma2_ff`` (eq. (11)); each (X, Xd, Xdd) -> (tau [N m] 4x1, reach [-] 4x1)."""
+    ``gamma2_ff`` (eq. (11)); each (X, Xd, Xdd) -> (tau [N m] 4x1, reach [-] 4x1). tau is the torque
+    COMMAND, Gamma divided by ``model_terms.torque_gain`` (= :func:`veloce_pin.models.feedforward`)."""
     coeffs = coefficients_from_params(p, convention)
     X, Xd, Xdd = _symbols()
     kin = kinematic_expressions(p, X, Xd, Xdd, formulation=formulation, with_q=False)
     terms = gamma_terms(p, kin, Xdd, coeffs)
+    gain = np.asarray(p.model_terms.torque_gain, dtype=float)
+    if np.any(gain != 1.0):  # torque COMMAND = Gamma / k (models.feedforward); skipped at k = 1
+        terms = {n: ca.vertcat(*[v[i] / float(gain[i]) if gain[i] != 1.0 else v[i] for i in range(4)])
+                 for n, v in terms.items()}
     reach = reach_expression(kin)
     opts = {"cse": bool(cse)}
     return {f"{n}_ff": ca.Function(f"{n}_ff", [X, Xd, Xdd], [ca.densify(terms[n]), reach],
