@@ -120,3 +120,77 @@ def scenario_params(p: VeloceParams, scenario: int) -> VeloceParams:
         raise ValueError(f"unknown scenario {scenario!r}; use 1 or 2")
     return p.with_overrides({"inertia": {"payload_kg": p.inertia.payload_kg + SCENARIOS[scenario]["payload_kg"]}},
                             origin=f"scenario {scenario} payload")
+
+
+#: Columns of a trajectory CSV file (units in the names).
+TRAJECTORY_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "alpha_rad",
+                      "dx_m_s", "dy_m_s", "dz_m_s", "dalpha_rad_s",
+                      "ddx_m_s2", "ddy_m_s2", "ddz_m_s2", "ddalpha_rad_s2")
+
+
+def write_trajectory_csv(path, traj: Trajectory) -> None:
+    """Write a trajectory as CSV (header :data:`TRAJECTORY_COLUMNS`), atomically; ``meta`` as a
+    first comment line ``# {json}``."""
+    import json
+    import os
+
+    path = os.fspath(path)
+    data = np.column_stack([traj.t_s, traj.X, traj.Xd, traj.Xdd])
+    tmp = f"{path}.tmp{os.getpid()}"
+    with open(tmp, "w") as fh:
+        fh.write("# " + json.dumps(traj.meta, default=str) + "\n")
+        fh.write(",".join(TRAJECTORY_COLUMNS) + "\n")
+        np.savetxt(fh, data, delimiter=",", fmt="%.17g")
+    os.replace(tmp, path)
+
+
+def read_trajectory_csv(path) -> Trajectory:
+    """Read a trajectory CSV (:func:`write_trajectory_csv`). Errors name the file, column and row:
+    missing columns, NaN / inf values, non-increasing time."""
+    import json
+    import os
+
+    from .exceptions import LogFormatError
+
+    path = os.fspath(path)
+    meta: dict = {}
+    try:
+        with open(path) as fh:
+            lines = fh.read().splitlines()
+    except OSError as exc:
+        raise LogFormatError(f"{path}: cannot read trajectory file ({exc.strerror})") from None
+    body = [ln for ln in lines if ln.strip()]
+    if body and body[0].startswith("#"):
+        try:
+            meta = json.loads(body[0][1:].strip())
+        except json.JSONDecodeError:
+            meta = {}
+        body = body[1:]
+    if not body:
+        raise LogFormatError(f"{path}: empty trajectory file")
+    header = [h.strip() for h in body[0].split(",")]
+    missing = [c for c in TRAJECTORY_COLUMNS if c not in header]
+    if missing:
+        raise LogFormatError(f"{path}: missing column(s) {', '.join(missing)} (expected {', '.join(TRAJECTORY_COLUMNS)})")
+    idx = [header.index(c) for c in TRAJECTORY_COLUMNS]
+    rows = []
+    for r, ln in enumerate(body[1:], start=1):
+        parts = ln.split(",")
+        if len(parts) != len(header):
+            raise LogFormatError(f"{path}: data row {r} has {len(parts)} fields, the header has {len(header)}")
+        try:
+            vals = [float(parts[i]) for i in idx]
+        except ValueError:
+            raise LogFormatError(f"{path}: data row {r}: a value is not a number") from None
+        for c, v in zip(TRAJECTORY_COLUMNS, vals):
+            if not np.isfinite(v):
+                raise LogFormatError(f"{path}: column '{c}', data row {r}: value is {v}")
+        rows.append(vals)
+    if len(rows) < 2:
+        raise LogFormatError(f"{path}: needs at least 2 samples")
+    a = np.array(rows)
+    bad = np.nonzero(np.diff(a[:, 0]) <= 0)[0]
+    if bad.size:
+        raise LogFormatError(f"{path}: column 't_s' is not increasing at data row {int(bad[0]) + 2}")
+    meta.setdefault("source", path)
+    return Trajectory(a[:, 0], a[:, 1:5], a[:, 5:9], a[:, 9:13], meta=meta)

@@ -1,0 +1,102 @@
+import numpy as np
+import pytest
+import yaml
+
+from veloce_pin import closed_chain as cc
+from veloce_pin.exceptions import PlantFileError, SimulationError
+from veloce_pin.kinematics import home_pose
+from veloce_pin.plant import Plant, joint_disturbance_torque, load_plant_file, plant_config
+
+
+def test_default_truth_is_the_toolkit_parameters(params):
+    cfg = load_plant_file(None)
+    np.testing.assert_array_equal(cfg.coulomb_Nm, params.friction.coulomb_Nm)
+    np.testing.assert_array_equal(cfg.rotor_inertia_kgm2, [params.actuator.rotor_inertia_kgm2] * 4)
+    assert cfg.forearm == "uniform-rod" and cfg.encoder_counts_per_rev == 20000
+    assert cfg.params.inertia.payload_kg == 0.0
+
+
+def test_plant_file_and_payload(tmp_path):
+    f = tmp_path / "plant.yaml"
+    f.write_text(yaml.safe_dump({"payload_kg": 0.2, "forearm": "point-mass", "friction": {"coulomb": [0.1, 0.2, 0.3, 0.4]},
+                                 "parameters": {"inertia": {"rear_arm_mass_kg": 0.3}}}))
+    cfg = load_plant_file(f)
+    assert cfg.params.inertia.payload_kg == pytest.approx(0.2)
+    assert cfg.params.inertia.rear_arm_mass_kg == 0.3
+    np.testing.assert_array_equal(cfg.coulomb_Nm, [0.1, 0.2, 0.3, 0.4])
+    assert cfg.with_payload(0.2).params.inertia.payload_kg == pytest.approx(0.4)
+
+
+@pytest.mark.parametrize("raw, words", [
+    ({"frcition": {}}, ["unknown key 'frcition'"]),
+    ({"friction": {"coulomb": [0.1, 0.2]}}, ["friction.coulomb", "list of 4"]),
+    ({"friction": {"stribeck": {"velocity": [0.1, 0.1, 0.0, 0.1]}}}, ["friction.stribeck.velocity", "joint 3"]),
+    ({"actuator": {"damping": [0.0, -1.0, 0.0, 0.0]}}, ["actuator.damping", "joint 2", "non-physical"]),
+    ({"noise": {"encoder_counts_per_rev": 2.5}}, ["noise.encoder_counts_per_rev", "integer"]),
+    ({"forearm": "rubber"}, ["forearm"]),
+    ({"parameters": {"inertia": {"plate_upper_mass_kg": -1}}}, ["inertia.plate_upper_mass_kg"]),
+    ({"parameters": {"model_terms": {"torque_gain": [1, 1, 2, 1]}}}, ["model-side"]),
+])
+def test_bad_plant_files_name_the_key(tmp_path, raw, words):
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump(raw))
+    with pytest.raises(PlantFileError) as exc:
+        load_plant_file(f)
+    for w in words:
+        assert w in str(exc.value)
+    assert str(f) in str(exc.value)
+
+
+def test_friction_model_and_regularised_sign():
+    cfg = plant_config({"friction": {"stribeck": {"static": [1.0, 1.0, 1.0, 1.0], "velocity": [0.1] * 4}},
+                        "actuator": {"damping": [0.0] * 4}, "ripple": {"amplitude": [0.5, 0, 0, 0], "period": [0.1] * 4}})
+    v = np.array([0.5, -0.5, 1e-6, 0.0])
+    q = np.array([0.025, 0.0, 0.0, 0.0])
+    tau = joint_disturbance_torque(cfg, q, v)
+    fc, fv, d = cfg.coulomb_Nm, cfg.viscous_Nms_rad, cfg.offset_Nm
+    expect = (fc + (1.0 - fc) * np.exp(-(v / 0.1) ** 2)) * np.tanh(v / 0.01) + fv * v + d
+    expect[0] += 0.5 * np.sin(2 * np.pi * 0.025 / 0.1)
+    np.testing.assert_allclose(tau, expect, rtol=1e-14)
+    assert abs(tau[3] - d[3]) < 1e-15  # at rest only the offset
+
+
+def test_energy_is_conserved_without_friction_and_torque():
+    """Passive plant (no friction, no damping, zero torque) falling from rest under gravity:
+    the Pinocchio energy (incl. rotor armature) stays constant -- an independent check of the
+    constrained integration and of the projection."""
+    cfg = plant_config({"friction": {"coulomb": [0] * 4, "viscous": [0] * 4, "offset": [0] * 4, "stribeck": {"static": [0] * 4}},
+                        "actuator": {"damping": [0] * 4}, "noise": {"encoder_counts_per_rev": 0}, "integrator": {"substeps": 4}})
+    pl = Plant(cfg)
+    s = pl.initial_state(home_pose(cfg.params) + [0.01, -0.02, 0.0, 0.2])
+    E0 = cc.kinetic_energy_J(pl.robot, pl.ws, s.q, s.v) + cc.potential_energy_J(pl.robot, pl.ws, s.q)
+    Es = []
+    for _ in range(150):
+        s, _, _ = pl.step(s, np.zeros(4), 1e-3)
+        Es.append(cc.kinetic_energy_J(pl.robot, pl.ws, s.q, s.v) + cc.potential_energy_J(pl.robot, pl.ws, s.q))
+    KE = cc.kinetic_energy_J(pl.robot, pl.ws, s.q, s.v)
+    assert KE > 0.05  # it really fell [J]
+    assert np.max(np.abs(np.array(Es) - E0)) <= 1e-6 * KE
+    assert pl.max_drift_m <= 1e-9 and pl.max_closure_gap_m <= 1e-12
+
+
+def test_encoder_quantisation():
+    pl = Plant(plant_config({}))
+    s = pl.initial_state(home_pose(pl.cfg.params))
+    qm = pl.measure(s)
+    res = 2 * np.pi / 20000
+    np.testing.assert_allclose(qm / res, np.round(qm / res), atol=1e-9)
+    assert np.max(np.abs(qm - pl.joint_positions(s))) <= res / 2 + 1e-15
+
+
+def test_divergence_is_reported_not_nan():
+    pl = Plant(plant_config({}))
+    s = pl.initial_state(home_pose(pl.cfg.params))
+    with pytest.raises(SimulationError, match="non-finite commanded torque"):
+        pl.step(s, np.array([np.nan, 0, 0, 0]), 1e-3)
+
+
+def test_saturation_is_reported():
+    pl = Plant(plant_config({}))
+    s = pl.initial_state(home_pose(pl.cfg.params))
+    _, applied, sat = pl.step(s, np.array([500.0, 0, 0, 0]), 1e-3)
+    assert sat and applied[0] == pytest.approx(127.0)

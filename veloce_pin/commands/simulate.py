@@ -1,0 +1,48 @@
+"""``veloce-pin simulate``: one run of the plant with a controller of eqs. (12)-(14)."""
+
+from __future__ import annotations
+
+import json
+
+NAME = "simulate"
+HELP = "simulate PD / PDFF / Ex-PDFF I / Ex-PDFF II on the closed-chain plant; print RMSET / RMSER, write the log"
+
+
+def add_arguments(p):
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--scenario", type=int, choices=(1, 2), default=None, help="reference of scenario 1 (T = 0.5 s) or 2 (T = 0.15 s, 0.2 kg payload); default 1")
+    src.add_argument("--trajectory", metavar="TRAJ.csv", help="a trajectory file (e.g. from `veloce-pin excite`), no scenario payload")
+    p.add_argument("--controller", choices=("pd", "pdff", "ex-pdff-1", "ex-pdff-2"), default="ex-pdff-2")
+    p.add_argument("--plant", metavar="PLANT.yaml", help="plant truth file (default: the built-in VELOCE truth)")
+    p.add_argument("--model", metavar="PARAMS.yaml", help="controller's parameter file (default: the toolkit's parameters)")
+    p.add_argument("--model-convention", choices=("consistent", "as-published"), default="consistent")
+    p.add_argument("--out", metavar="LOG.csv", help="write the log (CSV + LOG.csv.json sidecar with the settings)")
+    p.add_argument("--json", action="store_true", help="print a JSON object instead of text")
+
+
+def run(args) -> int:
+    from ..experiment import run as run_experiment
+    from ..logs import write_log
+    from ..params import load_params
+    from ..progress import ProgressBar
+    from ..trajectories import read_trajectory_csv
+
+    model = load_params(args.model) if args.model else None
+    traj = read_trajectory_csv(args.trajectory) if args.trajectory else None
+    scenario = None if traj is not None else (args.scenario or 1)
+    label = f"{args.controller} " + (f"scenario {scenario}" if traj is None else "trajectory")
+    with ProgressBar(label) as bar:
+        res = run_experiment(args.controller, scenario=scenario, trajectory=traj, plant=args.plant,
+                             model_params=model, convention=args.model_convention, progress=bar)
+    if args.out:
+        write_log(args.out, res.log)
+    out = res.summary()
+    out["log"] = args.out
+    if args.json:
+        print(json.dumps(out, indent=2, default=str))
+    else:
+        print(f"{label}: RMSET = {res.rmset_cm:.5f} cm, RMSER = {res.rmser_deg:.4f} deg, "
+              f"max |tau| = {res.max_abs_torque_Nm:.2f} N m{' (SATURATED)' if res.saturated else ''}, "
+              f"closure gap <= {res.max_closure_gap_m:.1e} m, {res.sim_s:.2f} s simulated in {res.wall_s:.2f} s"
+              + (f"; log: {args.out}" if args.out else ""))
+    return 0
