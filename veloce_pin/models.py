@@ -98,21 +98,30 @@ def gamma(p: VeloceParams, X, Xd, Xdd) -> np.ndarray:
     return np.einsum("...ij,...j->...i", M, qdd) + np.einsum("...ij,...j->...i", C, qd) + G
 
 
+def _gamma_cartesian_from(p: VeloceParams, q, qdd, J, Xdd) -> np.ndarray:
+    acc = np.asarray(Xdd, dtype=float) + np.array([0.0, 0.0, p.inertia.gravity_m_s2, 0.0])
+    plate = np.linalg.solve(np.swapaxes(J, -1, -2), np.einsum("ij,...j->...i", p.plate_mass_matrix, acc)[..., None])[..., 0]
+    return plate + p.arm_inertia_kgm2 * qdd + p.arm_first_moment_kgm * p.inertia.gravity_m_s2 * np.cos(q)
+
+
+def _actuator_torque(p: VeloceParams, qd, qdd, convention: Convention) -> np.ndarray:
+    """J q'' + B q' of eq. (8) [N m]."""
+    return actuator_inertia_kgm2(p, convention) * qdd + p.actuator.damping_Nms_rad * qd
+
+
 def gamma_cartesian(p: VeloceParams, X, Xd, Xdd) -> np.ndarray:
     """Gamma of eq. (6) [N m]: J_m^-T M_tp (X'' + [0,0,g,0]) + I_a q'' + m_a r_a g cos q.
 
     Same model as :func:`gamma` written in the Cartesian form of eq. (6); needs no J_m'.
     """
     q, _, qdd, J, _ = joint_motion(p, X, Xd, Xdd)
-    acc = np.asarray(Xdd, dtype=float) + np.array([0.0, 0.0, p.inertia.gravity_m_s2, 0.0])
-    plate = np.linalg.solve(np.swapaxes(J, -1, -2), np.einsum("ij,...j->...i", p.plate_mass_matrix, acc)[..., None])[..., 0]
-    return plate + p.arm_inertia_kgm2 * qdd + p.arm_first_moment_kgm * p.inertia.gravity_m_s2 * np.cos(q)
+    return _gamma_cartesian_from(p, q, qdd, J, Xdd)
 
 
 def gamma1(p: VeloceParams, X, Xd, Xdd, convention: Convention = "consistent") -> np.ndarray:
     """Gamma^1 of eq. (9) [N m]: Gamma + J q'' + B q' (actuator dynamics, eq. (8))."""
-    _, qd, qdd, _, _ = joint_motion(p, X, Xd, Xdd)
-    return gamma_cartesian(p, X, Xd, Xdd) + actuator_inertia_kgm2(p, convention) * qdd + p.actuator.damping_Nms_rad * qd
+    q, qd, qdd, J, _ = joint_motion(p, X, Xd, Xdd)
+    return _gamma_cartesian_from(p, q, qdd, J, Xdd) + _actuator_torque(p, qd, qdd, convention)
 
 
 def gamma2(p: VeloceParams, X, Xd, Xdd, convention: Convention = "consistent") -> np.ndarray:
@@ -121,8 +130,9 @@ def gamma2(p: VeloceParams, X, Xd, Xdd, convention: Convention = "consistent") -
     The Stribeck and ripple terms come from ``params`` and are zero by default (then this is
     exactly eq. (11)); diagnosis may set them.
     """
-    q, qd, _, _, _ = joint_motion(p, X, Xd, Xdd)
-    return gamma1(p, X, Xd, Xdd, convention) + friction_torque(p, qd) + ripple_torque(p, q)
+    q, qd, qdd, J, _ = joint_motion(p, X, Xd, Xdd)
+    return (_gamma_cartesian_from(p, q, qdd, J, Xdd) + _actuator_torque(p, qd, qdd, convention)
+            + friction_torque(p, qd) + ripple_torque(p, q))
 
 
 def feedforward(p: VeloceParams, model: str, X, Xd, Xdd, convention: Convention = "consistent") -> np.ndarray:
