@@ -1,0 +1,38 @@
+"""``veloce-pin draw [--pose x y z alpha] --out FILE.png [--frames]``: 3-D drawing of the robot.
+
+Drawn from the Pinocchio closed-chain model's frame placements (:mod:`veloce_pin.drawing`).
+An unreachable pose is reported as one line on stderr with exit code 2 (the package's
+UnreachablePoseError, naming the chain); no file is written then.
+"""
+
+from __future__ import annotations
+
+NAME = "draw"
+HELP = "draw the robot in 3-D (base, actuators, rear arms, parallelograms, plate halves, tool) to a PNG"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--pose", nargs=4, type=float, metavar=("X_M", "Y_M", "Z_M", "ALPHA_RAD"), default=None,
+                   help="platform pose: x, y, z of the upper plate half [m] and tool angle alpha [rad] "
+                        "(default: the home pose 0 0 -0.55 0)")
+    p.add_argument("--out", metavar="FILE.png", required=True, help="output PNG file (written atomically)")
+    p.add_argument("--frames", action="store_true", help="label the main frame names of the model")
+    p.add_argument("--params", metavar="FILE", help="parameter file (YAML/TOML); default: the toolkit's defaults")
+    p.add_argument("--dpi", type=int, default=100, help="resolution of the PNG (default 100)")
+
+
+def run(args) -> int:
+    from ..drawing import save_drawing
+    from ..params import resolve_params
+
+    import sys
+
+    if args.dpi <= 0:
+        print(f"veloce-pin draw: error: --dpi must be positive, got {args.dpi}", file=sys.stderr)
+        return 2
+    if not args.out.lower().endswith(".png"):
+        print(f"veloce-pin draw: error: --out {args.out}: the drawing is written as PNG; give a file name ending in .png",
+              file=sys.stderr)
+        return 2
+    print(save_drawing(args.out, args.pose, params=resolve_params(args.params), frames=args.frames, dpi=args.dpi))
+    return 0
