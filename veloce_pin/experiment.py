@@ -67,12 +67,15 @@ def rms_errors(error: np.ndarray) -> tuple[float, float]:
 
 def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | None = None,
         plant: PlantConfig | str | None = None, model_params: VeloceParams | None = None,
-        convention: str = "consistent", progress: Callable[[float], None] | None = None) -> RunResult:
+        convention: str = "consistent", progress: Callable[[float], None] | None = None,
+        plant_factory: Callable[[PlantConfig], Plant] | None = None) -> RunResult:
     """Simulate ``controller`` (``pd``, ``pdff``, ``ex-pdff-1``, ``ex-pdff-2``) on a scenario's
     reference (or on ``trajectory``, e.g. an exciting one, with no scenario payload).
 
     ``model_params``: the controller's model (e.g. with identified friction); ``plant``: a plant
     file path or config (default: built-in truth). ``progress(fraction)`` is called now and then.
+    ``plant_factory(cfg)`` builds the simulated robot (default :class:`Plant`; e.g. a subclass that
+    adds a model-side torque term, as the diagnosis replay of a model does).
     """
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
@@ -93,7 +96,7 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
     ff = feedforward_table(p_ctrl, controller, traj, convention)
     ctrl = PDFeedforward(p_ctrl.control.kp_Nm_rad, p_ctrl.control.kv_Nms_rad, dt, ref, ff)
 
-    sim = Plant(cfg)
+    sim = (Plant if plant_factory is None else plant_factory)(cfg)
     state = sim.initial_state(traj.X[0])
     N = len(traj.t_s)
     q_meas = np.empty((N, 4)); tau_cmd = np.empty((N, 4))

@@ -38,6 +38,8 @@ def add_arguments(p) -> None:
                    help="local-polynomial filter window [ms] (default 50)")
     p.add_argument("--effects", nargs="+", metavar="NAME",
                    help="restrict the per-joint candidates to these effect names")
+    p.add_argument("--no-simulate", action="store_true",
+                   help="VELOCE: skip the simulation gap (replay of the log's controller on the nominal / augmented model)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
     p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
 
@@ -70,7 +72,7 @@ def run(args) -> int:
     else:
         if args.lock:
             raise VelocePinError("--lock needs --urdf")
-        model = _veloce_model(args.model or "consistent")
+        return _run_veloce(args, t0)
     log = load_any(args.log, mapping=args.map)
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
     res = diagnose(log, model, joint_effects=joint_effects, heldout_fraction=args.heldout_fraction,
@@ -83,4 +85,38 @@ def run(args) -> int:
     else:
         print(text_summary(res))
         print(f"(wall time {res.elapsed_s:.1f} s{', outputs in ' + args.out if args.out else ''})")
+    return 0
+
+
+def _run_veloce(args, t0) -> int:
+    """``--model consistent|as-published|PARAMS_FILE``: the VELOCE workflow
+    (:func:`veloce_pin.diagnosis.veloce_model.run_diagnosis`), incl. the simulation gap and the
+    augmented parameter file ``augmented_params.yaml`` in ``--out``."""
+    from ..diagnosis.report import text_summary
+    from ..logs import load_any
+
+    model = _veloce_model(args.model or "consistent")
+    mod = importlib.import_module("veloce_pin.diagnosis.veloce_model")
+    log = load_any(args.log, mapping=args.map)
+    d = mod.run_diagnosis(log, model, simulate=not args.no_simulate, include=args.effects,
+                          heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3)
+    if args.out:
+        d.write_outputs(args.out)
+    d.elapsed_s = time.perf_counter() - t0
+    j = d.to_json()
+    if args.json:
+        print(json.dumps(j, indent=2))
+    else:
+        print(text_summary(d.result))
+        for key in ("simulation_gap_before", "simulation_gap_after"):
+            g = j[key]
+            if g and g.get("available"):
+                print(f"{key}: RMSET model {1e4 * g['rmset_cm']:.2f} um vs measured {1e4 * g['measured_rmset_cm']:.2f} um; "
+                      f"commanded-torque RMS gap per joint {', '.join(f'{x:.3f}' for x in g['torque_rms_gap_Nm'])} N m")
+            elif g:
+                print(f"{key}: not computed ({g.get('reason')})")
+        for n in j["augmented_parameters"]["notes"]:
+            print(f"note: {n}")
+        print(f"Verdict: {j['verdict']}")
+        print(f"(wall time {d.elapsed_s:.1f} s{', outputs in ' + args.out + ' (augmented_params.yaml loads with --model)' if args.out else ''})")
     return 0

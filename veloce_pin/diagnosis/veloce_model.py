@@ -1,0 +1,780 @@
+"""The VELOCE nominal model for the diagnosis engine (issue 5), its effect library, the augmented
+parameter file, the simulation gap and the "locate" figure.
+
+Nominal torque (what the drive must be commanded to produce the measured motion)::
+
+    tau_nom = Gamma^2(q, q', q'') / k,   Gamma^2 = Gamma^1 of eq. (9) + F(q') of eq. (10) + ripple(q)   (11)
+
+evaluated on the engine's filtered signals (:func:`veloce_pin.diagnosis.engine.prepare_signals`:
+local cubic fits of the measured q on the time stamps, window 50 ms by default): Gamma^1 =
+:func:`veloce_pin.identification.rigid_and_actuator_torque` (Cartesian form (6) at X = FK(q),
+:func:`veloce_pin.kinematics.cartesian_motion`), F and ripple = :func:`veloce_pin.models.friction_torque`
+and :func:`veloce_pin.models.ripple_torque`, k = ``model_terms.torque_gain``.
+
+One documented deviation from eq. (10): on MEASURED velocities the Coulomb sign(q') is evaluated as
+tanh(q' / 0.02 rad/s) (:data:`COULOMB_EPS_RAD_S`, the library's ``coulomb_friction`` width, or the
+parameter file's ``coulomb_smoothing_rad_s`` if larger). Below ~0.02 rad/s the sign of a filtered
+encoder velocity is decided by quantisation noise, and the plant's friction is itself regularised
+(tanh(v / 0.01 rad/s)); with the exact sign the diagnosis of a log from the DEFAULT plant named a
+spurious negative Stribeck term on joints 1, 2, 4 (measured: F_s = -0.69, -1.48, -1.15 N m on
+scenario 1); with the tanh it names nothing.
+
+Effect library (:func:`veloce_joint_effects` + :meth:`VeloceModel.model_effects`), each a regressor
+of the COMMANDED torque with its physical meaning and units:
+
+* ``coulomb_friction`` F_c [N m], ``viscous_friction`` F_v [N m s/rad] (column q': viscous friction
+  or rotor damping B, the log cannot tell them apart; reported as their sum),
+  ``torque_offset`` tau_0 [N m], ``stribeck_friction`` F_s [N m] (v_s [rad/s] from a grid),
+  ``actuator_inertia`` I_a [kg m^2] (column q''), ``torque_gain`` g [-] (tau_cmd = (1 + g) tau_nom,
+  i.e. the drive gain k_new = k / (1 + g)) -- the generic ones of :mod:`.effects`;
+* ``position_ripple`` a, b [N m]: a sin(2 pi q / P) + b cos(2 pi q / P) with the period P picked from
+  :data:`RIPPLE_PERIOD_GRID_RAD` = 2 pi / N, N = 10 ... 100 (cogging of a direct-drive motor). The
+  generic long periods (2 pi ... pi / 2) are NOT offered: over the +-0.2 rad the joints travel they
+  are smooth functions of q that compete with ``gravity_moment`` and ``torque_offset``;
+* ``payload_mass`` m [kg] (one parameter, all joints): d tau / d m_payload = J_m^-T [x'', y'', z'' + g, 0] / k,
+  obtained as the difference of two evaluations of Gamma of eq. (6) with the payload 1 kg apart
+  (exact: Gamma is linear in the payload mass);
+* ``gravity_moment`` delta(m_a r_a) [kg m] per joint: column g cos(q_i) / k (error of the first
+  moment of eq. (4)).
+
+:func:`augmented_params` turns a :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` into a
+:class:`~veloce_pin.params.VeloceParams` (friction, Stribeck, ``model_terms``, ``inertia.payload_kg``)
+that every other command loads (``--model FILE``); :func:`simulation_gap` replays the log's controller
+and reference on the model (see its doc); :func:`run_diagnosis` does everything and
+:func:`diagnosis_case_for_report` is the case of ``veloce-pin reproduce``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .. import kinematics as K
+from .. import models
+from ..exceptions import ModelError, VelocePinError
+from ..identification import rigid_and_actuator_torque
+from ..params import VeloceParams, default_params, load_params
+from .effects import (STRIBECK_VS_GRID_RAD_S, ActuatorInertia, BlockEffect, ColumnEffect, CoulombFriction, Effect,
+                      PositionRipple, Signals, StribeckFriction, TorqueGain, TorqueOffset, ViscousFriction)
+from .engine import DiagnosisResult, SelectionCriteria, diagnose
+
+#: Width [rad/s] of tanh(q'/eps) replacing sign(q') on measured velocities (module doc).
+COULOMB_EPS_RAD_S = 0.02
+#: Ripple periods [rad] tried: 2 pi / N (N = cogging periods per turn).
+RIPPLE_PERIODS_PER_REV = (10, 20, 30, 40, 50, 60, 80, 100)
+RIPPLE_PERIOD_GRID_RAD = tuple(2 * math.pi / n for n in RIPPLE_PERIODS_PER_REV)
+JOINT_NAMES = ("I", "II", "III", "IV")
+MODEL_SPECS = ("consistent", "as-published")
+#: |velocity| below which a sample counts as "at rest" in the locate statistics [rad/s].
+REST_SPEED_RAD_S = 0.02
+
+
+class VeloceViscous(ViscousFriction):
+    """``viscous_friction`` with the VELOCE wording: F_v q' and the rotor damping B of eq. (8) share the column."""
+
+    meaning = "viscous friction or rotor damping B (same column q'): F_v q', identified as their sum"
+
+
+def veloce_joint_effects(eps_rad_s: float = COULOMB_EPS_RAD_S, ripple_grid: Sequence[float] = RIPPLE_PERIOD_GRID_RAD,
+                         stribeck_grid: Sequence[float] = STRIBECK_VS_GRID_RAD_S, include=None) -> list[Effect]:
+    """Per-joint candidates for VELOCE (module doc); ``include``: names to keep."""
+    effs: list[Effect] = [CoulombFriction(eps_rad_s), VeloceViscous(), TorqueOffset()]
+    effs += [StribeckFriction(v, eps_rad_s) for v in stribeck_grid]
+    effs += [ActuatorInertia(), TorqueGain()]
+    effs += [PositionRipple(p) for p in ripple_grid]
+    if include is not None:
+        known = {e.name for e in effs} | {"payload_mass", "gravity_moment"}
+        unknown = set(include) - known
+        if unknown:
+            raise VelocePinError(f"unknown effect name(s) {sorted(unknown)}; known: {sorted(known)}")
+        effs = [e for e in effs if e.name in set(include)]
+    return effs
+
+
+class VeloceModel:
+    """Nominal model Gamma^2 / k of the VELOCE for :func:`veloce_pin.diagnosis.engine.diagnose`.
+
+    ``params``: the model's parameters (a scenario's payload must already be in them, see
+    :meth:`for_log`); ``convention``: J of eq. (9), ``"consistent"`` or ``"as-published"``.
+    """
+
+    def __init__(self, params: VeloceParams, convention: str = "consistent", name: str | None = None,
+                 eps_rad_s: float = COULOMB_EPS_RAD_S, base_params: VeloceParams | None = None):
+        if convention not in models.CONVENTIONS:
+            raise ModelError(f"unknown model convention {convention!r}; use one of {models.CONVENTIONS}")
+        self.params = params
+        self.base_params = params if base_params is None else base_params  # without a scenario payload
+        self.convention = convention
+        self.eps_rad_s = max(float(eps_rad_s), float(params.friction.coulomb_smoothing_rad_s))
+        self.joint_names = list(JOINT_NAMES)
+        self.name = name or f"VELOCE Gamma^2 of eq. (11), {convention} convention ({params.origin})"
+        self._key = None
+        self._cache = None
+
+    def for_log(self, log) -> "VeloceModel":
+        """The model with the payload of the log's scenario (``log.meta['scenario']``) added: a
+        scenario's payload is known to the model (Sec. V-D). Other logs: the model itself."""
+        from ..trajectories import SCENARIOS, scenario_params
+
+        sc = (log.meta or {}).get("scenario")
+        if sc in SCENARIOS and SCENARIOS[sc]["payload_kg"]:
+            return VeloceModel(scenario_params(self.base_params, sc), self.convention, self.name + f" + scenario {sc} payload",
+                               self.eps_rad_s, base_params=self.base_params)
+        return self
+
+    # -- evaluation (cached per Signals: the engine calls with the same q array several times) --
+    def _evaluate(self, sig: Signals):
+        if self._key is not None and self._key[0] is sig.q_rad and self._key[1] is sig.dq_rad_s:
+            return self._cache
+        p = self.params
+        q, qd, qdd = sig.q_rad, sig.dq_rad_s, sig.ddq_rad_s2
+        if q.shape[1] != 4:
+            raise ModelError(f"the VELOCE model has 4 joints, the log has {q.shape[1]}")
+        X, Xd, Xdd = K.cartesian_motion(p, q, qd, qdd, K.home_pose(p))
+        H = models.gamma1(p, X, Xd, Xdd, self.convention)  # = identification.rigid_and_actuator_torque
+        f = p.friction
+        sgn = np.tanh(qd / self.eps_rad_s)
+        F = (f.coulomb_Nm * sgn + f.viscous_Nms_rad * qd + f.offset_Nm
+             + f.stribeck_extra_Nm * np.exp(-(qd / f.stribeck_velocity_rad_s) ** 2) * sgn)
+        k = p.model_terms.torque_gain
+        tau = (H + F + models.ripple_torque(p, q)) / k
+        p1 = p.with_overrides({"inertia": {"payload_kg": p.inertia.payload_kg + 1.0}}, origin="+1 kg payload (column)")
+        dpay = (models.gamma_cartesian(p1, X, Xd, Xdd) - models.gamma_cartesian(p, X, Xd, Xdd)) / k
+        self._key, self._cache = (sig.q_rad, sig.dq_rad_s), (tau, dpay, X)
+        return self._cache
+
+    def nominal_torque(self, sig: Signals) -> np.ndarray:
+        """(N, 4) commanded torque Gamma^2 / k of eq. (11) [N m] at the filtered measured motion."""
+        return self._evaluate(sig)[0]
+
+    def model_effects(self) -> list[Effect]:
+        """VELOCE-specific candidates: ``payload_mass`` (block) and ``gravity_moment`` (per joint)."""
+        g = self.params.inertia.gravity_m_s2
+        k = self.params.model_terms.torque_gain
+        payload = BlockEffect("payload_mass", "unknown point mass on the tool (payload), torque J_m^-T [X'' + g e_z, 0] m",
+                              ("m",), ("kg",), lambda sig: self._evaluate(sig)[1][:, :, None], nonnegative=())
+        grav = ColumnEffect("gravity_moment", "error of the rear-arm gravity first moment m_a r_a of eq. (4), "
+                            "torque delta(m_a r_a) g cos(q)", ("delta_ma_ra",), ("kg m",),
+                            lambda sig, j: (g * np.cos(sig.q_rad[:, j]) / k[j])[:, None])
+        return [payload, grav]
+
+    def joint_effects(self, include=None) -> list[Effect]:
+        return veloce_joint_effects(self.eps_rad_s, include=include)
+
+    def describe(self) -> str:
+        return self.name
+
+
+def load_nominal_model(spec: str | os.PathLike | VeloceParams | None = "consistent") -> VeloceModel:
+    """``"consistent"`` (the toolkit's default parameters = the default plant's truth, J = rotor inertia),
+    ``"as-published"`` (same parameters, J = 0.0126 kg m^2 of Sec. V-A) or a parameter file path
+    (consistent convention) / :class:`VeloceParams`."""
+    if spec is None or spec == "consistent":
+        return VeloceModel(default_params(), "consistent", "VELOCE default parameters, consistent convention")
+    if spec == "as-published":
+        return VeloceModel(default_params(), "as-published", "VELOCE default parameters, as-published convention (J = 0.0126)")
+    if isinstance(spec, VeloceParams):
+        return VeloceModel(spec, "consistent")
+    if not os.path.isfile(os.fspath(spec)):
+        raise ModelError(f"--model: '{spec}' is neither 'consistent', 'as-published' nor an existing parameter file")
+    return VeloceModel(load_params(spec), "consistent", f"VELOCE parameters from {spec}, consistent convention")
+
+
+# =============================================================================================
+# Augmented model
+# =============================================================================================
+@dataclass
+class Augmentation:
+    """Augmented parameters and the notes on what could not be represented exactly."""
+
+    params: VeloceParams
+    changes: list[dict] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+def augmented_params(res: DiagnosisResult, model: VeloceModel) -> Augmentation:
+    """The nominal parameters (without a scenario payload) plus the selected effects (module doc).
+
+    Command-side parameters (fitted on tau_cmd) are converted to the Gamma side with the final drive
+    gain k_new = k / (1 + g) (1 when ``torque_gain`` is not selected). Non-physical values are kept
+    (they are flagged in the diagnosis) except where the parameter file forbids them
+    (``viscous_Nms_rad``, ``coulomb_Nm`` >= 0, ``payload_kg`` >= 0: clipped, with a note).
+    """
+    base = model.base_params
+    d = base.to_dict()
+    f, mt = d["friction"], d["model_terms"]
+    notes: list[str] = []
+    changes: list[dict] = []
+    sel = res.selection
+    k_nom = np.array(mt["torque_gain"], dtype=float)
+    k_new = k_nom.copy()
+    for cand, th in zip(sel.selected, sel.theta):
+        if cand.effect.name == "torque_gain":
+            j = cand.joints[0]
+            k_new[j] = k_nom[j] / (1.0 + th[0])
+    for cand, th in zip(sel.selected, sel.theta):
+        e, name = cand.effect, cand.effect.name
+        if name == "payload_mass":
+            m = float(th[0])
+            new = d["inertia"]["payload_kg"] + m
+            if new < 0:
+                notes.append(f"payload_mass {m:.4g} kg would make inertia.payload_kg negative; clipped to 0")
+                new = 0.0
+            d["inertia"]["payload_kg"] = new
+            changes.append({"effect": name, "key": "inertia.payload_kg", "delta": m, "value": new})
+            continue
+        j = cand.joints[0]
+        s = k_new[j]
+        key, delta = None, None
+        if name == "coulomb_friction":
+            key, delta = "coulomb_Nm", s * th[0]
+            f[key][j] = f[key][j] + delta
+        elif name == "viscous_friction":
+            key, delta = "viscous_Nms_rad", s * th[0]
+            f[key][j] = f[key][j] + delta
+            notes.append(f"joint {j + 1}: viscous_friction {delta:.4g} N m s/rad is viscous friction or rotor damping B "
+                         "(same column q'); written to friction.viscous_Nms_rad")
+        elif name == "torque_offset":
+            key, delta = "offset_Nm", s * th[0]
+            f[key][j] = f[key][j] + delta
+        elif name == "stribeck_friction":
+            key, delta = "stribeck_extra_Nm", s * th[0]
+            vs = float(e.hyper["vs_rad_s"])
+            if f[key][j] != 0 and abs(f["stribeck_velocity_rad_s"][j] - vs) > 1e-12:
+                notes.append(f"joint {j + 1}: the nominal Stribeck velocity {f['stribeck_velocity_rad_s'][j]} rad/s is replaced "
+                             f"by {vs} rad/s")
+            f[key][j] = f[key][j] + delta
+            f["stribeck_velocity_rad_s"][j] = vs
+        elif name == "actuator_inertia":
+            key, delta = "arm_inertia_extra_kgm2", s * th[0]
+            mt[key][j] = mt[key][j] + delta
+        elif name == "gravity_moment":
+            key, delta = "arm_first_moment_extra_kgm", (k_new[j] / k_nom[j]) * th[0]
+            mt[key][j] = mt[key][j] + delta
+        elif name == "torque_gain":
+            key, delta = "torque_gain", k_new[j] - k_nom[j]
+            mt[key][j] = float(k_new[j])
+        elif name == "position_ripple":
+            P = float(e.hyper["period_rad"])
+            a, b = s * th[0], s * th[1]
+            if mt["ripple_amplitude_Nm"][j] != 0 and abs(mt["ripple_period_rad"][j] - P) > 1e-12:
+                notes.append(f"joint {j + 1}: the nominal ripple (period {mt['ripple_period_rad'][j]:.4g} rad) is replaced")
+                mt["ripple_amplitude_Nm"][j] = 0.0
+            key, delta = "ripple_amplitude_Nm", a
+            mt[key][j] = mt[key][j] + a
+            mt["ripple_period_rad"][j] = P
+            se_b = sel.stderr[sel.selected.index(cand)][1] * s
+            if abs(b) > 3 * se_b:
+                notes.append(f"joint {j + 1}: ripple cos part b = {b:.3g} N m (+- {se_b:.2g}) dropped: the parameter file's "
+                             "ripple A sin(2 pi q / P) has no phase")
+        else:
+            notes.append(f"effect {name} on joint {j + 1} has no place in the parameter file; not written")
+            continue
+        sec = "model_terms" if key in mt else "friction"
+        changes.append({"effect": name, "joint": j + 1, "key": f"{sec}.{key}", "delta": float(delta),
+                        "value": float((mt if sec == "model_terms" else f)[key][j])})
+    for key in ("coulomb_Nm", "viscous_Nms_rad"):
+        for j, v in enumerate(f[key]):
+            if v < 0:
+                notes.append(f"joint {j + 1}: friction.{key} = {v:.4g} < 0 is non-physical; written as 0")
+                f[key][j] = 0.0
+    for key in ("coulomb_Nm", "viscous_Nms_rad", "offset_Nm", "stribeck_extra_Nm", "stribeck_velocity_rad_s"):
+        f[key] = [float(x) for x in f[key]]
+    for key in mt:
+        mt[key] = [float(x) for x in mt[key]]
+    p = VeloceParams(d, origin=f"{base.origin} + diagnosis ({len(sel.selected)} effects)")
+    return Augmentation(p, changes, notes)
+
+
+# =============================================================================================
+# Simulation gap: replay the log's controller and reference on a model
+# =============================================================================================
+class ModelPlant:
+    """Factory of a :class:`veloce_pin.plant.Plant` that adds the per-joint first-moment extra
+    delta(m_a r_a) g cos(q) of ``model_terms.arm_first_moment_extra_kgm`` (no plant-file key has it)."""
+
+    def __init__(self, extra_first_moment_kgm: np.ndarray, g_m_s2: float):
+        self.extra = np.asarray(extra_first_moment_kgm, dtype=float)
+        self.g = float(g_m_s2)
+
+    def __call__(self, cfg):
+        from ..plant import Plant
+
+        extra, g = self.extra, self.g
+
+        class _P(Plant):
+            def acceleration(self, q, v, tau_applied):
+                return super().acceleration(q, v, tau_applied - extra * g * np.cos(q[self._ia]))
+
+        return _P(cfg)
+
+
+def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_counts_per_rev: int | None = None):
+    """A plant whose truth IS the model ``p`` (the "model" side of the simulation gap).
+
+    Point-mass forearms (assumption 2: then the closed-chain dynamics equal model (7) exactly,
+    tests/test_compare_models.py), rotor inertia = J of the convention + ``arm_inertia_extra_kgm2``
+    (same column q''), damping B, friction (f_c, f_v, d) and Stribeck static = f_c + (f_s - f_c)
+    (clipped at 0), v_s, drive gain k, ripple; the first-moment extra goes through
+    :class:`ModelPlant`. No torque noise; the encoder resolution of the log (quantisation is part of
+    the measured tracking error). The plant regularises sign(v) over 0.01 rad/s (plant default).
+    """
+    from ..params import defaults_dict
+    from ..plant import plant_config
+
+    d = p.to_dict()
+    dd = defaults_dict()
+    d["model_terms"] = dd["model_terms"]
+    d["friction"]["stribeck_extra_Nm"] = dd["friction"]["stribeck_extra_Nm"]
+    clean = VeloceParams(d, origin=f"{p.origin} (rigid body)")
+    f, mt = p.friction, p.model_terms
+    J = models.actuator_inertia_kgm2(p, convention) + mt.arm_inertia_extra_kgm2
+    notes = []
+    if np.any(J < 0):
+        notes.append(f"rotor inertia + arm_inertia_extra < 0 on joint(s) {list(np.flatnonzero(J < 0) + 1)}: clipped to 0")
+    static = f.coulomb_Nm + f.stribeck_extra_Nm
+    raw = {
+        "forearm": "point-mass",
+        "friction": {"coulomb": f.coulomb_Nm.tolist(), "viscous": f.viscous_Nms_rad.tolist(), "offset": f.offset_Nm.tolist(),
+                     "stribeck": {"static": np.maximum(static, 0).tolist(), "velocity": f.stribeck_velocity_rad_s.tolist()}},
+        "actuator": {"rotor_inertia": np.maximum(J, 0).tolist(), "damping": [p.actuator.damping_Nms_rad] * 4,
+                     "torque_gain": mt.torque_gain.tolist()},
+        "ripple": {"amplitude": mt.ripple_amplitude_Nm.tolist(), "period": mt.ripple_period_rad.tolist()},
+        "noise": {"torque_std": 0.0},
+    }
+    if encoder_counts_per_rev is not None:
+        raw["noise"]["encoder_counts_per_rev"] = int(encoder_counts_per_rev)
+    cfg = plant_config(raw, source=f"model {p.origin}", base=clean)
+    return cfg, ModelPlant(mt.arm_first_moment_extra_kgm, p.inertia.gravity_m_s2), notes
+
+
+def _log_reference(log):
+    """(scenario, trajectory) to replay from the log's meta: a scenario number, or waypoints of
+    :func:`veloce_pin.trajectories.point_to_point` in ``meta['trajectory']``. None if neither."""
+    from ..trajectories import SCENARIOS, point_to_point
+
+    meta = log.meta or {}
+    sc = meta.get("scenario")
+    if sc in SCENARIOS:
+        return sc, None
+    tm = meta.get("trajectory") or {}
+    if "waypoints" in tm and "segment_duration_s" in tm:
+        dt = float(tm.get("dt_s", log.t_s[1] - log.t_s[0]))
+        traj = point_to_point(np.asarray(tm["waypoints"], dtype=float), float(tm["segment_duration_s"]), dt,
+                              float(tm.get("rest_s", 0.0)))
+        traj.meta.update(tm)
+        return None, traj
+    return None, None
+
+
+def _measured_tracking(log, p: VeloceParams):
+    from ..experiment import rms_errors
+
+    X = K.forward_kinematics_path(p, log.q_rad, log.x_ref)
+    return rms_errors(log.x_ref - X)
+
+
+def simulation_gap(log, model_params: VeloceParams, convention: str = "consistent",
+                   controller_params: VeloceParams | None = None, window_s: float = 0.05) -> dict:
+    """Replay the log's controller (``meta['controller']``) on its reference (``meta['scenario']`` or
+    ``meta['trajectory']['waypoints']``) with the plant = the MODEL ``model_params``
+    (:func:`model_plant_config`) and compare with the measured log.
+
+    The controller is the one that ran: its feedforward model is ``controller_params`` (default:
+    ``model_params``; the diagnosis passes the NOMINAL model for both the before and after replays,
+    so only the simulated robot changes). Returned numbers:
+
+    * ``rmset_cm`` / ``rmser_deg`` of eqs. (15)-(16) of the replay and of the measured log (pose by FK
+      of the measured, quantised joints, both), and their differences (model - measured);
+    * ``joint_rms_gap_rad`` (4,): RMS over time of q_model(t) - q_measured(t) [rad] (1 encoder count
+      = 2 pi / 20000 = 3.1e-4 rad);
+    * ``torque_rms_gap_Nm`` (4,): RMS over time of the commanded torques' difference, both smoothed by
+      the diagnosis filter (window ``window_s``): where the feedback had to supply what the model lacks.
+
+    Returns ``{"available": False, "reason": ...}`` if the log does not say what to replay.
+    """
+    from ..control import CONTROLLERS
+    from ..experiment import run
+    from ..filtering import smooth
+
+    meta = log.meta or {}
+    ctrl = meta.get("controller")
+    if ctrl not in CONTROLLERS:
+        return {"available": False, "reason": "the log's meta has no controller (sidecar LOG.csv.json 'controller'): "
+                                              "nothing to replay"}
+    sc, traj = _log_reference(log)
+    if sc is None and traj is None:
+        return {"available": False, "reason": "the log's meta has neither a scenario nor trajectory waypoints: nothing to replay"}
+    if log.x_ref is None:
+        return {"available": False, "reason": "the log has no x_ref columns: the measured RMSET/RMSER cannot be computed"}
+    conv = meta.get("convention", convention)
+    cfg, factory, notes = model_plant_config(model_params, convention, meta.get("encoder_counts_per_rev"))
+    ctrl_p = model_params if controller_params is None else controller_params
+    t0 = time.perf_counter()
+    rr = run(ctrl, scenario=sc if traj is None else None, trajectory=traj, plant=cfg, model_params=ctrl_p,
+             convention=conv, plant_factory=factory)
+    if rr.log.n_samples != log.n_samples or np.max(np.abs(rr.log.t_s - log.t_s)) > 1e-9:
+        return {"available": False, "reason": f"the replay has {rr.log.n_samples} samples, the log {log.n_samples}: "
+                                              "the log is not a full run of its reference"}
+    p_track = ctrl_p if sc is None else __import__("veloce_pin.trajectories", fromlist=["x"]).scenario_params(ctrl_p, sc)
+    m_t, m_r = _measured_tracking(log, p_track)
+    dq = rr.log.q_rad - log.q_rad
+    tau_gap = smooth(log.t_s, rr.log.tau_Nm, window_s) - smooth(log.t_s, log.tau_Nm, window_s)
+    return {
+        "available": True,
+        "controller": ctrl, "scenario": sc, "plant": "the model (point-mass forearms, no torque noise)",
+        "rmset_cm": rr.rmset_cm, "rmser_deg": rr.rmser_deg,
+        "measured_rmset_cm": m_t, "measured_rmser_deg": m_r,
+        "rmset_gap_cm": rr.rmset_cm - m_t, "rmser_gap_deg": rr.rmser_deg - m_r,
+        "joint_rms_gap_rad": [float(x) for x in np.sqrt(np.mean(dq ** 2, axis=0))],
+        "torque_rms_gap_Nm": [float(x) for x in np.sqrt(np.mean(tau_gap ** 2, axis=0))],
+        "notes": notes, "wall_s": time.perf_counter() - t0,
+        "_q_model": rr.log.q_rad, "_tau_model": rr.log.tau_Nm,
+    }
+
+
+# =============================================================================================
+# Locate: where the residual lives (time segments, velocity, acceleration, position, reversals, rest)
+# =============================================================================================
+def segment_boundaries(log) -> np.ndarray:
+    """Segment start times [s] of a point-to-point reference from the log's meta (empty if unknown)."""
+    from ..trajectories import SCENARIOS, reference_waypoints
+
+    meta = log.meta or {}
+    tm = meta.get("trajectory") or {}
+    T = tm.get("segment_duration_s")
+    if T is None and meta.get("scenario") in SCENARIOS:
+        T = SCENARIOS[meta["scenario"]]["segment_duration_s"]
+    if T is None:
+        return np.zeros(0)
+    rest = float(tm.get("rest_s", 0.0))
+    n_seg = int(tm.get("n_segments", len(reference_waypoints(default_params())) - 1))
+    return rest + float(T) * np.arange(n_seg + 1)
+
+
+def locate(res: DiagnosisResult, log=None) -> dict:
+    """Per joint RMS of the nominal residual [N m] at rest (|q'| < 0.02 rad/s), within 20 ms of a
+    velocity reversal (sign change of the filtered q' between two samples beyond +-0.02 rad/s),
+    while moving, per velocity / acceleration / position tercile and per reference segment."""
+    sig, r = res.signals, res.residual_before_Nm
+    n = r.shape[1]
+    out = {"rest_speed_rad_s": REST_SPEED_RAD_S, "joints": []}
+    bounds = segment_boundaries(log) if log is not None else np.zeros(0)
+    for j in range(n):
+        v, a, q, rj = sig.dq_rad_s[:, j], sig.ddq_rad_s2[:, j], sig.q_rad[:, j], r[:, j]
+        rest = np.abs(v) < REST_SPEED_RAD_S
+        rev = _reversal_mask(sig.t_s, v)
+        mov = ~rest & ~rev
+
+        def rms(m):
+            return float(np.sqrt(np.mean(rj[m] ** 2))) if np.any(m) else None
+
+        def terc(x):
+            e = np.quantile(x, [0, 1 / 3, 2 / 3, 1])
+            return [rms((x >= e[k]) & (x <= e[k + 1])) for k in range(3)]
+
+        item = {"joint": j + 1, "rms_all_Nm": rms(np.ones_like(rest)), "rms_at_rest_Nm": rms(rest),
+                "rms_near_reversals_Nm": rms(rev), "rms_moving_Nm": rms(mov), "n_reversals": int(_reversals(v).size),
+                "rms_by_velocity_tercile_Nm": terc(v), "rms_by_acceleration_tercile_Nm": terc(a),
+                "rms_by_position_tercile_Nm": terc(q)}
+        if bounds.size > 1:
+            seg = []
+            for k in range(bounds.size - 1):
+                m = (sig.t_s >= bounds[k]) & (sig.t_s < bounds[k + 1])
+                seg.append(rms(m))
+            item["rms_by_segment_Nm"] = seg
+        out["joints"].append(item)
+    return out
+
+
+def _reversals(v: np.ndarray) -> np.ndarray:
+    """Indices where the filtered velocity changes sign between excursions beyond +-REST_SPEED."""
+    s = np.where(v > REST_SPEED_RAD_S, 1, np.where(v < -REST_SPEED_RAD_S, -1, 0))
+    nz = np.flatnonzero(s)
+    if nz.size < 2:
+        return np.zeros(0, int)
+    ch = np.flatnonzero(s[nz[1:]] != s[nz[:-1]])
+    return ((nz[ch] + nz[ch + 1]) // 2).astype(int)
+
+
+def _reversal_mask(t, v, half_s: float = 0.02) -> np.ndarray:
+    m = np.zeros(v.size, bool)
+    for i in _reversals(v):
+        m |= np.abs(t - t[i]) <= half_s
+    return m
+
+
+def locate_figure(res: DiagnosisResult, out_dir, log=None) -> Path:
+    """``diagnosis_locate_veloce.png``: per joint, the nominal residual [N m] against time (segment
+    boundaries as vertical lines, held-out part shaded), velocity, acceleration and position;
+    velocity reversals (red) and rest samples (grey) marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .report import _save
+
+    sig, r = res.signals, res.residual_before_Nm
+    n = r.shape[1]
+    bounds = segment_boundaries(log) if log is not None else np.zeros(0)
+    fig, axes = plt.subplots(n, 4, figsize=(15, 2.0 * n), squeeze=False)
+    step = max(1, sig.n_samples // 3000)
+    for j in range(n):
+        v = sig.dq_rad_s[:, j]
+        rest = np.abs(v) < REST_SPEED_RAD_S
+        rev = _reversal_mask(sig.t_s, v)
+        xs = ((sig.t_s, "t [s]"), (v, "q' [rad/s]"), (sig.ddq_rad_s2[:, j], "q'' [rad/s^2]"), (sig.q_rad[:, j], "q [rad]"))
+        for k, (x, lab) in enumerate(xs):
+            ax = axes[j, k]
+            ax.plot(x[::step], r[::step, j], ".", ms=1.2, color="C0", label="residual")
+            ax.plot(x[rest], r[rest, j], ".", ms=1.5, color="0.5", label=f"rest |q'| < {REST_SPEED_RAD_S} rad/s")
+            ax.plot(x[rev], r[rev, j], ".", ms=1.5, color="C3", label="velocity reversal (+-20 ms)")
+            if k == 0:
+                for b in bounds:
+                    ax.axvline(b, color="0.8", lw=0.5)
+                ax.axvspan(sig.t_s[res.heldout_idx[0]], sig.t_s[res.heldout_idx[-1]], color="C1", alpha=0.08)
+                ax.set_ylabel(f"joint {j + 1}\nr [N m]")
+            if j == n - 1:
+                ax.set_xlabel(lab)
+            if j == 0 and k == 0:
+                ax.legend(fontsize=6, loc="upper right", markerscale=4)
+    fig.suptitle(f"Where the residual tau_cmd - Gamma^2/k lives ({res.model_name}); held-out part shaded, "
+                 "segment boundaries grey", fontsize=9)
+    fig.tight_layout()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    p = _save(fig, out / "diagnosis_locate_veloce.png")
+    plt.close(fig)
+    return p
+
+
+def gap_figure(log, gap_before: dict, gap_after: dict, out_dir) -> Path | None:
+    """``diagnosis_simulation_gap.png``: per joint, the tracking error q_ref - q [rad] of the measured
+    log and of the replays on the nominal and on the augmented model, and the smoothed commanded
+    torques [N m]."""
+    if not (gap_before.get("available") and gap_after.get("available")) or log.q_ref_rad is None:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..filtering import smooth
+    from .report import _save
+
+    t = log.t_s
+    fig, axes = plt.subplots(4, 2, figsize=(13, 8), squeeze=False, sharex=True)
+    for j in range(4):
+        ax = axes[j, 0]
+        ax.plot(t, 1e3 * (log.q_ref_rad[:, j] - log.q_rad[:, j]), lw=0.6, color="k", label="measured")
+        ax.plot(t, 1e3 * (log.q_ref_rad[:, j] - gap_before["_q_model"][:, j]), lw=0.6, color="C0", label="nominal model")
+        ax.plot(t, 1e3 * (log.q_ref_rad[:, j] - gap_after["_q_model"][:, j]), lw=0.6, color="C2", label="augmented model")
+        ax.set_ylabel(f"joint {j + 1}\ne [mrad]")
+        ax = axes[j, 1]
+        ax.plot(t, smooth(t, log.tau_Nm[:, j], 0.05), lw=0.8, color="k")
+        ax.plot(t, smooth(t, gap_before["_tau_model"][:, j], 0.05), lw=0.8, color="C0")
+        ax.plot(t, smooth(t, gap_after["_tau_model"][:, j], 0.05), lw=0.8, color="C2")
+        ax.set_ylabel("tau_cmd [N m]")
+    axes[0, 0].legend(fontsize=7)
+    axes[0, 0].set_title("tracking error q_ref - q (encoder counts of 0.31 mrad)", fontsize=9)
+    axes[0, 1].set_title("commanded torque (smoothed, 50 ms)", fontsize=9)
+    axes[-1, 0].set_xlabel("t [s]")
+    axes[-1, 1].set_xlabel("t [s]")
+    fig.suptitle(f"Simulation gap: RMSET measured {gap_before['measured_rmset_cm'] * 1e4:.1f} um, nominal model "
+                 f"{gap_before['rmset_cm'] * 1e4:.1f} um, augmented {gap_after['rmset_cm'] * 1e4:.1f} um", fontsize=9)
+    fig.tight_layout()
+    p = _save(fig, Path(out_dir) / "diagnosis_simulation_gap.png")
+    plt.close(fig)
+    return p
+
+
+# =============================================================================================
+# The whole workflow
+# =============================================================================================
+@dataclass
+class VeloceDiagnosis:
+    """Result of :func:`run_diagnosis`: the engine result, the augmented model, the simulation gaps."""
+
+    result: DiagnosisResult
+    model: VeloceModel
+    augmentation: Augmentation
+    simulation_gap_before: dict | None
+    simulation_gap_after: dict | None
+    locate: dict
+    log: object = None
+    elapsed_s: float = 0.0
+
+    @property
+    def augmented_params(self) -> VeloceParams:
+        return self.augmentation.params
+
+    def effects(self) -> list[dict]:
+        return self.to_json()["effects"]
+
+    def to_json(self) -> dict:
+        """The issue-5 schema: ``effects`` (in the order added: name, joints, parameters, stderr,
+        heldout_rms_before_Nm, heldout_rms_after_Nm, ...), ``residual_rms_before_Nm`` /
+        ``residual_rms_after_Nm`` (held-out, per joint), ``simulation_gap_before`` / ``_after``,
+        ``verdict``, plus ``augmented_parameters``, ``locate``."""
+        j = self.result.to_json()
+
+        def clean(g):
+            return None if g is None else {k: v for k, v in g.items() if not k.startswith("_")}
+
+        j["simulation_gap_before"] = clean(self.simulation_gap_before)
+        j["simulation_gap_after"] = clean(self.simulation_gap_after)
+        j["augmented_parameters"] = {"changes": self.augmentation.changes, "notes": self.augmentation.notes}
+        j["locate"] = self.locate
+        j["verdict"] = self.verdict()
+        j["elapsed_s"] = self.elapsed_s
+        return j
+
+    def verdict(self) -> str:
+        v = self.result.verdict()
+        gb, ga = self.simulation_gap_before, self.simulation_gap_after
+        if gb and ga and gb.get("available") and ga.get("available"):
+            b = float(np.sqrt(np.mean(np.square(gb["torque_rms_gap_Nm"]))))
+            a = float(np.sqrt(np.mean(np.square(ga["torque_rms_gap_Nm"]))))
+            v += (f" Simulation gap (replay of the controller on the model vs the log): commanded-torque RMS gap "
+                  f"{b:.3g} -> {a:.3g} N m, RMSET model - measured {1e4 * gb['rmset_gap_cm']:+.2f} -> "
+                  f"{1e4 * ga['rmset_gap_cm']:+.2f} um.")
+        return v
+
+    def write_outputs(self, out_dir) -> list[Path]:
+        """diagnosis.json (this schema), diagnosis.txt, augmented_model.yaml (engine report),
+        augmented_params.yaml (a parameter file every command loads), the figures."""
+        from ..logs import _atomic_write_text
+        from .report import write_outputs
+
+        out = Path(out_dir)
+        paths = write_outputs(self.result, out)
+        _atomic_write_text(out / "diagnosis.json", json.dumps(self.to_json(), indent=2) + "\n")
+        pp = out / "augmented_params.yaml"
+        self.augmented_params.save(pp)
+        paths.append(pp)
+        paths.append(locate_figure(self.result, out, self.log))
+        if self.simulation_gap_before is not None and self.simulation_gap_after is not None:
+            g = gap_figure(self.log, self.simulation_gap_before, self.simulation_gap_after, out)
+            if g is not None:
+                paths.append(g)
+        return paths
+
+
+def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consistent", *, simulate: bool = True,
+                  include=None, heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
+                  criteria: SelectionCriteria | None = None, controller_params: VeloceParams | None = None) -> VeloceDiagnosis:
+    """Compare, locate, name, add, show the gap shrink (issue 5) on a VELOCE log.
+
+    ``model``: a :class:`VeloceModel` or a spec for :func:`load_nominal_model`. The scenario payload
+    of the log is added (:meth:`VeloceModel.for_log`). ``simulate``: replay the controller on the
+    nominal and on the augmented model (:func:`simulation_gap`, ~1-3 s per replay).
+    """
+    t0 = time.perf_counter()
+    if log.n_joints != 4:
+        raise ModelError(f"the VELOCE model has 4 joints, the log has {log.n_joints}")
+    nominal = model if isinstance(model, VeloceModel) else load_nominal_model(model)
+    m = nominal.for_log(log)
+    effects = veloce_joint_effects(m.eps_rad_s, include=include)
+    extra = [] if include is None else [e for e in m.model_effects() if e.name in set(include)]
+    res = diagnose(log, _Restricted(m, include), joint_effects=effects, heldout_fraction=heldout_fraction,
+                   window_s=window_s, degree=degree, criteria=criteria)
+    del extra
+    aug = augmented_params(res, m)
+    gb = ga = None
+    if simulate:
+        ctrl_p = nominal.base_params if controller_params is None else controller_params
+        gb = simulation_gap(log, nominal.base_params, m.convention, ctrl_p, window_s)
+        if gb.get("available"):
+            ga = simulation_gap(log, aug.params, m.convention, ctrl_p, window_s) if res.selection.selected else dict(gb)
+        else:
+            ga = dict(gb)
+    out = VeloceDiagnosis(res, m, aug, gb, ga, locate(res, log), log)
+    out.elapsed_s = time.perf_counter() - t0
+    return out
+
+
+class _Restricted:
+    """The model with its model effects restricted to ``include`` (None: all)."""
+
+    def __init__(self, m: VeloceModel, include):
+        self._m, self._inc = m, include
+        self.name, self.joint_names = m.name, m.joint_names
+
+    def nominal_torque(self, sig):
+        return self._m.nominal_torque(sig)
+
+    def model_effects(self):
+        effs = self._m.model_effects()
+        return effs if self._inc is None else [e for e in effs if e.name in set(self._inc)]
+
+
+# =============================================================================================
+# The case of `veloce-pin reproduce`
+# =============================================================================================
+def diagnosis_case_for_report(out_dir, scenario: int = 1, torque_std_Nm: float = 0.03, seed: int = 11) -> dict:
+    """The standard PDFF model (Gamma of eq. (7) + actuator, NO friction: f_c = f_v = d = 0) against the
+    friction-bearing default plant (Table I friction), on scenario ``scenario`` run with the
+    standard PDFF controller, torque noise ``torque_std_Nm`` [N m], encoder quantisation on.
+
+    Writes the log, the frictionless parameter file, the diagnosis outputs and figures into
+    ``out_dir``; returns the numbers, the figure paths and a markdown snippet (key ``markdown``).
+    """
+    from ..experiment import run
+    from ..logs import write_log
+    from ..plant import plant_config
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    p0 = default_params()
+    p_std = p0.with_overrides({"friction": {"coulomb_Nm": [0.0] * 4, "viscous_Nms_rad": [0.0] * 4, "offset_Nm": [0.0] * 4}},
+                              origin="standard PDFF model (no friction)")
+    p_std.save(out / "standard_model_params.yaml")
+    cfg = plant_config({"noise": {"torque_std": float(torque_std_Nm), "seed": int(seed)}},
+                       source="default plant (Table I friction) + torque noise")
+    rr = run("pdff", scenario=scenario, plant=cfg, model_params=p_std)
+    write_log(out / "friction_plant_log.csv", rr.log)
+    d = run_diagnosis(rr.log, VeloceModel(p_std, "consistent", "standard PDFF model (no friction)"))
+    paths = [str(x) for x in d.write_outputs(out)]
+    j = d.to_json()
+    truth = {"coulomb_friction": p0.friction.coulomb_Nm, "torque_offset": p0.friction.offset_Nm,
+             "viscous_friction": p0.friction.viscous_Nms_rad + p0.actuator.damping_Nms_rad * 0}
+    rows = []
+    for e in j["effects"]:
+        (pn, val), = list(e["parameters"].items())[:1]
+        jj = e["joints"][0]
+        tv = truth.get(e["name"])
+        rows.append(f"| {e['name']} | {jj} | {val:.4g} +- {e['stderr'][pn]:.2g} | "
+                    f"{'' if tv is None or len(e['joints']) != 1 else f'{tv[jj - 1]:.4g}'} |")
+    gb, ga = j["simulation_gap_before"], j["simulation_gap_after"]
+    b, a = j["residual_rms_before_Nm"], j["residual_rms_after_Nm"]
+    md = [f"### Diagnosis: standard PDFF model vs the friction-bearing plant (scenario {scenario})", "",
+          f"Log: PDFF on the default plant (Table I friction, encoder quantisation, torque noise {torque_std_Nm} N m); "
+          "nominal model = Gamma of eq. (7) + rotor inertia and damping, no friction.", "",
+          "| effect | joint | fitted | truth (Table I) |", "|---|---|---|---|", *rows, "",
+          "| joint | held-out residual RMS before [N m] | after [N m] |", "|---|---|---|",
+          *[f"| {k + 1} | {b[k]:.3f} | {a[k]:.3f} |" for k in range(4)], ""]
+    if gb and gb.get("available"):
+        md += [f"Simulation gap (replay of PDFF on the model vs the log): commanded-torque RMS gap per joint "
+               f"{', '.join(f'{x:.3f}' for x in gb['torque_rms_gap_Nm'])} N m before, "
+               f"{', '.join(f'{x:.3f}' for x in ga['torque_rms_gap_Nm'])} N m after; RMSET measured "
+               f"{1e4 * gb['measured_rmset_cm']:.2f} um, nominal model {1e4 * gb['rmset_cm']:.2f} um, augmented "
+               f"{1e4 * ga['rmset_cm']:.2f} um.", ""]
+    md += [f"Verdict: {j['verdict']}", ""]
+    figs = [x for x in paths if x.endswith(".png")]
+    md += [f"![{Path(f).stem}]({Path(f).name})" for f in figs]
+    return {"effects": j["effects"], "residual_rms_before_Nm": b, "residual_rms_after_Nm": a,
+            "simulation_gap_before": gb, "simulation_gap_after": ga, "verdict": j["verdict"], "figures": figs,
+            "files": paths, "markdown": "\n".join(md)}
+
+
+__all__ = ["COULOMB_EPS_RAD_S", "RIPPLE_PERIOD_GRID_RAD", "VeloceModel", "load_nominal_model", "veloce_joint_effects",
+           "augmented_params", "Augmentation", "model_plant_config", "simulation_gap", "locate", "locate_figure",
+           "gap_figure", "run_diagnosis", "VeloceDiagnosis", "diagnosis_case_for_report"]
