@@ -34,8 +34,15 @@ of the COMMANDED torque with its physical meaning and units:
 * ``payload_mass`` m [kg] (one parameter, all joints): d tau / d m_payload = J_m^-T [x'', y'', z'' + g, 0] / k,
   obtained as the difference of two evaluations of Gamma of eq. (6) with the payload 1 kg apart
   (exact: Gamma is linear in the payload mass);
-* ``gravity_moment`` delta(m_a r_a) [kg m] per joint: column g cos(q_i) / k (error of the first
-  moment of eq. (4)).
+* ``gravity_moment`` delta(m_a r_a) [kg m]: column g cos(q_i) / k (error of the first moment of
+  eq. (4)), offered twice, as mutually exclusive variants: per joint, and one delta common to the
+  four identical rear arms (``hyper = {"arms": 4}``, a wrong rear-arm mass or centre of mass). The
+  common variant is needed: a block candidate (``payload_mass``) improves all joints at once and
+  wins a greedy step against any single-joint candidate; with a wrong rear-arm mass hidden in the
+  log and only the per-joint variant offered, the engine named a NEGATIVE payload (-0.08 kg) first,
+  then gravity_moment on joints 4 and 2 and a spurious actuator inertia on joints 3 and 1.
+  Changing ``inertia.rear_arm_mass_kg`` changes m_a r_a only: the rear arm's inertia about its axis
+  is its own parameter (``rear_arm_inertia_kgm2``, published) in both the model and the URDF.
 
 :func:`augmented_params` turns a :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` into a
 :class:`~veloce_pin.params.VeloceParams` (friction, Stribeck, ``model_terms``, ``inertia.payload_kg``)
@@ -162,8 +169,12 @@ class VeloceModel:
                               ("m",), ("kg",), lambda sig: self._evaluate(sig)[1][:, :, None], nonnegative=())
         grav = ColumnEffect("gravity_moment", "error of the rear-arm gravity first moment m_a r_a of eq. (4), "
                             "torque delta(m_a r_a) g cos(q)", ("delta_ma_ra",), ("kg m",),
-                            lambda sig, j: (g * np.cos(sig.q_rad[:, j]) / k[j])[:, None])
-        return [payload, grav]
+                            lambda sig, j: (g * np.cos(sig.q_rad[:, j]) / k[j])[:, None], hyper={})
+        grav_all = BlockEffect("gravity_moment", "the same error of the gravity first moment m_a r_a of eq. (4) on all four "
+                               "(identical) rear arms, e.g. a wrong rear-arm mass: torque delta(m_a r_a) g cos(q_i)",
+                               ("delta_ma_ra",), ("kg m",),
+                               lambda sig: (g * np.cos(sig.q_rad) / k)[:, :, None], hyper={"arms": 4})
+        return [payload, grav_all, grav]
 
     def joint_effects(self, include=None) -> list[Effect]:
         return veloce_joint_effects(self.eps_rad_s, include=include)
@@ -229,6 +240,13 @@ def augmented_params(res: DiagnosisResult, model: VeloceModel) -> Augmentation:
                 new = 0.0
             d["inertia"]["payload_kg"] = new
             changes.append({"effect": name, "key": "inertia.payload_kg", "delta": m, "value": new})
+            continue
+        if name == "gravity_moment" and len(cand.joints) > 1:
+            for j in cand.joints:
+                delta = (k_new[j] / k_nom[j]) * th[0]
+                mt["arm_first_moment_extra_kgm"][j] = mt["arm_first_moment_extra_kgm"][j] + delta
+                changes.append({"effect": name, "joint": j + 1, "key": "model_terms.arm_first_moment_extra_kgm",
+                                "delta": float(delta), "value": float(mt["arm_first_moment_extra_kgm"][j])})
             continue
         j = cand.joints[0]
         s = k_new[j]
@@ -597,6 +615,32 @@ def gap_figure(log, gap_before: dict, gap_after: dict, out_dir) -> Path | None:
 
 
 # =============================================================================================
+# An exciting trajectory (richer than the scenario path)
+# =============================================================================================
+#: Waypoint offsets from the home pose [m, m, m, rad] of :func:`exciting_trajectory` (ASSUMED).
+EXCITING_OFFSETS = np.array([
+    [0, 0, 0, 0], [0.1, 0, 0.12, 0.4], [-0.1, 0.08, -0.15, -0.4], [0, -0.1, 0.15, 0.3], [0.1, 0.1, -0.12, 0],
+    [-0.1, -0.1, 0.1, -0.3], [0.08, -0.08, -0.15, 0.4], [-0.08, 0.1, 0.12, 0], [0, 0, -0.18, 0], [0.1, -0.1, 0.1, -0.4],
+    [-0.1, 0, -0.1, 0.3], [0.0, 0.1, 0.15, 0], [0.1, 0.05, -0.15, -0.3], [0, 0, 0, 0]])
+
+
+def exciting_trajectory(p: VeloceParams | None = None, segment_duration_s: float = 0.5, dt_s: float | None = None):
+    """13 quintic segments through :data:`EXCITING_OFFSETS` around the home pose (6.5 s at 0.5 s per
+    segment; condition numbers of J_m 2.6 - 4.0). The joints travel -0.7 ... +1.0 rad (std of cos q
+    about 0.08, against 0.005 - 0.018 on the scenario path, where g cos(q_i) is nearly a constant
+    and ``gravity_moment`` cannot be told from ``torque_offset``), q' RMS about 2.2 rad/s, q'' RMS
+    about 16 rad/s^2. The waypoints go into ``meta`` so that a log of it can be replayed."""
+    from ..trajectories import point_to_point
+
+    p = default_params() if p is None else p
+    W = K.home_pose(p) + EXCITING_OFFSETS
+    traj = point_to_point(W, segment_duration_s, p.control.period_s if dt_s is None else dt_s)
+    traj.meta.update({"waypoints": W.tolist(), "path": "exciting: 13 quintic segments, +-0.1 m, +-0.18 m in z, "
+                                                       "+-0.4 rad (ASSUMED, veloce_model.EXCITING_OFFSETS)"})
+    return traj
+
+
+# =============================================================================================
 # The whole workflow
 # =============================================================================================
 @dataclass
@@ -719,10 +763,15 @@ class _Restricted:
 # =============================================================================================
 # The case of `veloce-pin reproduce`
 # =============================================================================================
-def diagnosis_case_for_report(out_dir, scenario: int = 1, torque_std_Nm: float = 0.03, seed: int = 11) -> dict:
+def diagnosis_case_for_report(out_dir, scenario: int | str = "exciting", torque_std_Nm: float = 0.03, seed: int = 11) -> dict:
     """The standard PDFF model (Gamma of eq. (7) + actuator, NO friction: f_c = f_v = d = 0) against the
-    friction-bearing default plant (Table I friction), on scenario ``scenario`` run with the
-    standard PDFF controller, torque noise ``torque_std_Nm`` [N m], encoder quantisation on.
+    friction-bearing default plant (Table I friction), run with the standard PDFF controller on
+    ``scenario`` (1, 2, or ``"exciting"`` = :func:`exciting_trajectory`, default), torque noise
+    ``torque_std_Nm`` [N m], encoder quantisation on.
+
+    Why the exciting trajectory by default: on the scenario path cos(q_i) is nearly constant, so
+    a torque offset and a gravity-moment error have the same column; measured on scenario 1 the
+    diagnosis named Coulomb friction on all joints but the offsets of joints 2-4 as gravity_moment.
 
     Writes the log, the frictionless parameter file, the diagnosis outputs and figures into
     ``out_dir``; returns the numbers, the figure paths and a markdown snippet (key ``markdown``).
@@ -739,23 +788,27 @@ def diagnosis_case_for_report(out_dir, scenario: int = 1, torque_std_Nm: float =
     p_std.save(out / "standard_model_params.yaml")
     cfg = plant_config({"noise": {"torque_std": float(torque_std_Nm), "seed": int(seed)}},
                        source="default plant (Table I friction) + torque noise")
-    rr = run("pdff", scenario=scenario, plant=cfg, model_params=p_std)
+    if scenario == "exciting":
+        rr = run("pdff", trajectory=exciting_trajectory(p0), plant=cfg, model_params=p_std)
+    else:
+        rr = run("pdff", scenario=int(scenario), plant=cfg, model_params=p_std)
     write_log(out / "friction_plant_log.csv", rr.log)
     d = run_diagnosis(rr.log, VeloceModel(p_std, "consistent", "standard PDFF model (no friction)"))
     paths = [str(x) for x in d.write_outputs(out)]
     j = d.to_json()
     truth = {"coulomb_friction": p0.friction.coulomb_Nm, "torque_offset": p0.friction.offset_Nm,
-             "viscous_friction": p0.friction.viscous_Nms_rad + p0.actuator.damping_Nms_rad * 0}
+             "viscous_friction": p0.friction.viscous_Nms_rad}  # B stays in the standard model (Gamma^1 of eq. (9))
     rows = []
     for e in j["effects"]:
-        (pn, val), = list(e["parameters"].items())[:1]
-        jj = e["joints"][0]
         tv = truth.get(e["name"])
-        rows.append(f"| {e['name']} | {jj} | {val:.4g} +- {e['stderr'][pn]:.2g} | "
-                    f"{'' if tv is None or len(e['joints']) != 1 else f'{tv[jj - 1]:.4g}'} |")
+        for pn, val in e["parameters"].items():
+            js = ", ".join(map(str, e["joints"]))
+            t_txt = f"{tv[e['joints'][0] - 1]:.4g}" if tv is not None and len(e["joints"]) == 1 else "(none in the plant)"
+            rows.append(f"| {e['name']} | {js} | {pn} = {val:.4g} +- {e['stderr'][pn]:.2g} {e['units'][pn]} | {t_txt} |")
     gb, ga = j["simulation_gap_before"], j["simulation_gap_after"]
     b, a = j["residual_rms_before_Nm"], j["residual_rms_after_Nm"]
-    md = [f"### Diagnosis: standard PDFF model vs the friction-bearing plant (scenario {scenario})", "",
+    where = "the exciting trajectory" if scenario == "exciting" else f"scenario {scenario}"
+    md = [f"### Diagnosis: standard PDFF model vs the friction-bearing plant ({where})", "",
           f"Log: PDFF on the default plant (Table I friction, encoder quantisation, torque noise {torque_std_Nm} N m); "
           "nominal model = Gamma of eq. (7) + rotor inertia and damping, no friction.", "",
           "| effect | joint | fitted | truth (Table I) |", "|---|---|---|---|", *rows, "",
