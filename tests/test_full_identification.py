@@ -1,0 +1,182 @@
+"""Full base-parameter identification (veloce_pin.full_identification): the parameter-file mapping
+reproduces Y_b beta exactly, recovery on a simulated exciting log, physical bounds, the identify
+command, and the end-to-end case (identified model improves Ex-PDFF II on scenario 2)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from veloce_pin import experiment, models, plant
+from veloce_pin import full_identification as F
+from veloce_pin.excitation import design_exciting_trajectory
+from veloce_pin.logs import write_log
+from veloce_pin.params import default_params, load_params
+from veloce_pin.regressors import base_parameters, exciting_samples, regressor_function
+from veloce_pin.symbolic import evaluate
+
+
+@pytest.fixture(scope="module")
+def p():
+    return default_params()
+
+
+@pytest.fixture(scope="module")
+def base(p):
+    return base_parameters(p)
+
+
+@pytest.fixture(scope="module")
+def exciting(p):
+    return design_exciting_trajectory(p, 6.0, seed=0).trajectory
+
+
+def test_parameter_file_mapping_reproduces_y_beta(p, base, tmp_path):
+    """models.gamma2 with the written parameters == Y_b beta (to rounding), for a perturbed beta,
+    with a known payload taken out; and the file round-trips through load_params."""
+    rng = np.random.default_rng(3)
+    beta0 = F.nominal_beta(p, base)
+    beta = beta0 * (1 + 0.3 * rng.uniform(-1, 1, beta0.size))
+    lb, _ = F.physical_bounds(base, p)
+    beta = np.maximum(beta, lb)
+    beta[0] += 0.2  # identified with a known 0.2 kg payload on the tool
+    q = F.params_from_beta(p, base, beta, known_payload_kg=0.2)
+    assert q.inertia.payload_kg == 0.0
+    X, Xd, Xdd = exciting_samples(p, 300, seed=5)
+    Y, _ = evaluate(regressor_function(p), X, Xd, Xdd)
+    tau_beta = base.base_regressor(Y) @ beta
+    # the written file carries the known payload again when the scenario adds it
+    q_with = q.with_overrides({"inertia": {"payload_kg": 0.2}})
+    tau = models.gamma2(q_with, X, Xd, Xdd)
+    assert np.max(np.abs(tau - tau_beta)) <= 1e-12 * np.max(np.abs(tau_beta))
+    assert np.max(np.abs(F.nominal_beta(q_with, base) - beta)) <= 1e-14 * np.max(np.abs(beta)) + 1e-15
+    q.save(tmp_path / "id.yaml")
+    assert load_params(tmp_path / "id.yaml") == q
+
+
+def test_non_physical_estimates_are_refused(p, base):
+    beta = F.nominal_beta(p, base)
+    i = base.combinations.index("B_3 + fv_3")
+    bad = beta.copy(); bad[i] = -0.2
+    with pytest.raises(F.NonPhysicalEstimateError, match="joint 3.*f_v < 0.*physical"):
+        F.params_from_beta(p, base, bad, method="ols")
+    bad = beta.copy(); bad[0] = 0.1
+    with pytest.raises(F.NonPhysicalEstimateError, match="plate_upper_mass_kg"):
+        F.params_from_beta(p, base, bad)
+
+
+@pytest.fixture(scope="module")
+def noisy_run(p, exciting):
+    """Point-mass forearms (model structure exact), encoder quantisation 20000 counts/rev, 0.1 N m torque noise."""
+    cfg = plant.plant_config({"forearm": "point-mass", "noise": {"torque_std": 0.1, "seed": 1}})
+    return cfg, experiment.run("ex-pdff-2", trajectory=exciting, plant=cfg, model_params=p)
+
+
+@pytest.fixture(scope="module")
+def estimates(p, base, noisy_run):
+    _, run = noisy_run
+    sig = F.prepare_signals(run.log, p)
+    return {m: F.identify(run.log, p, m, base=base, signals=sig) for m in F.METHODS}
+
+
+def _z_and_rel(est, truth):
+    return (est.beta - truth) / est.stderr, (est.beta - truth) / np.abs(truth)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", F.METHODS)
+def test_recovery_within_3_stderr_and_2_percent(base, noisy_run, estimates, method):
+    cfg, _ = noisy_run
+    truth = base.beta(F.plant_theta(cfg))
+    est = estimates[method]
+    assert est.at_bound == []
+    z, rel = _z_and_rel(est, truth)
+    precise = est.stderr / np.abs(truth) < 0.005
+    assert precise.sum() >= 2  # the criterion is not vacuous (measured: fc_2, fc_4)
+    assert np.all(np.abs(rel[precise]) <= 0.02), [(n, r) for n, r, k in zip(est.names, rel, precise) if k]
+    others = [k for k, n in enumerate(est.names) if n != "I_tool"]
+    assert np.all(np.abs(z[others]) <= 3.0), sorted(zip(np.abs(z).round(2), est.names))[-3:]
+    # I_tool (1e-4 kg m^2, the smallest contribution: alpha'' is seen through the 8 mm/rad screw)
+    # is biased upward by the encoder quantisation: measured +18 % (z = 3.2) with quantisation
+    # alone, +6 % (z = 2.6) with torque noise alone. Reported, not hidden: see the strict xfail below.
+    k = est.names.index("I_tool")
+    assert 0.0 < rel[k] < 0.35
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="I_tool biased by encoder quantisation (~ +20 %, z ~ 3.5-4): known, reported")
+def test_i_tool_within_3_stderr(base, noisy_run, estimates):
+    cfg, _ = noisy_run
+    truth = base.beta(F.plant_theta(cfg))
+    z, _ = _z_and_rel(estimates["ols"], truth)
+    assert abs(z[base.combinations.index("I_tool")]) <= 3.0
+
+
+@pytest.mark.slow
+def test_stderr_correlation_and_residuals(estimates):
+    for est in estimates.values():
+        assert np.all(est.stderr > 0) and np.all(np.isfinite(est.stderr))
+        C = est.correlation
+        assert np.allclose(np.diag(C), 1.0) and np.allclose(C, C.T) and np.max(np.abs(C)) <= 1 + 1e-12
+        # residual RMS per joint: a few hundredths of a N m (0.1 N m white noise, filtered)
+        assert np.all(est.residual_rms_Nm < 0.08) and np.all(est.residual_rms_Nm > 0.005)
+        assert est.condition_number < 100
+    w = estimates["wls"].joint_weights
+    assert w.max() == 1.0 and np.all(w > 0.3)
+
+
+def test_physical_never_returns_non_physical_values(p, base):
+    """A log with the wrong friction sign everywhere: ols goes non-physical, physical stays in bounds."""
+    X, Xd, Xdd = exciting_samples(p, 400, seed=9)
+    Y, _ = evaluate(regressor_function(p), X, Xd, Xdd)
+    Yb = base.base_regressor(Y)
+    beta = F.nominal_beta(p, base)
+    for name in ("B_2 + fv_2", "fc_3", "m_low"):
+        beta[base.combinations.index(name)] *= -1.0
+    lb, ub = F.physical_bounds(base, p)
+    rng = np.random.default_rng(0)
+    tau = Yb @ beta + 0.01 * rng.standard_normal((400, 4))
+    A = Yb.reshape(-1, base.rank)
+    n = np.linalg.norm(A, axis=0)
+    x_ols, _ = F._solve(A / n, tau.ravel(), np.ones(A.shape[0]))
+    x_ph, active = F._solve(A / n, tau.ravel(), np.ones(A.shape[0]), lb * n, ub * n)
+    assert np.any(x_ols / n < lb - 1e-9)
+    assert np.all(x_ph / n >= lb - 1e-15)
+    assert {base.combinations[i] for i in np.flatnonzero(active)} >= {"B_2 + fv_2", "fc_3", "m_low"}
+
+
+def test_identify_command_writes_a_loadable_parameter_file(tmp_path, capsys, noisy_run, p):
+    from veloce_pin.cli import main
+    _, run = noisy_run
+    write_log(tmp_path / "log.csv", run.log)
+    out = tmp_path / "id.yaml"
+    rc = main(["identify", str(tmp_path / "log.csv"), "--method", "physical", "--out", str(out), "--json"])
+    assert rc == 0
+    d = json.loads(capsys.readouterr().out)
+    q = load_params(out)
+    assert len(d["parameters"]) == 23 and d["method"] == "physical" and d["non_physical"] == []
+    est = {r["name"]: r["estimate"] for r in d["parameters"]}
+    assert q.friction.coulomb_Nm[1] == pytest.approx(est["fc_2"], rel=1e-12)
+    assert q.friction.viscous_Nms_rad[3] + q.actuator.damping_Nms_rad == pytest.approx(est["B_4 + fv_4"], rel=1e-12)
+    assert sum(q.plate_masses_kg) == pytest.approx(est["m_up + payload"] + est["m_low"], rel=1e-12)
+
+
+@pytest.mark.slow
+def test_end_to_end_identified_model_beats_nominal_on_scenario_2(p, base, exciting):
+    """Truth != nominal: plate halves 25 % heavier, 0.15 kg unknown payload, friction 30 % off, uniform
+    rods (the model's point-mass forearm assumption is NOT exact). Identify (physical) from an exciting
+    run, then Ex-PDFF II on scenario 2 with the nominal and with the identified parameters."""
+    f = p.friction
+    cfg = plant.plant_config({"forearm": "uniform-rod", "payload_kg": 0.15, "noise": {"torque_std": 0.1, "seed": 5},
+                              "parameters": {"inertia": {"plate_upper_mass_kg": 0.25, "plate_lower_mass_kg": 0.25}},
+                              "friction": {"coulomb": (1.3 * f.coulomb_Nm).tolist(), "viscous": (1.3 * f.viscous_Nms_rad).tolist(),
+                                           "stribeck": {"static": (1.3 * f.coulomb_Nm).tolist(), "velocity": [0.1] * 4}}})
+    log = experiment.run("ex-pdff-2", trajectory=exciting, plant=cfg, model_params=p).log
+    est = F.identify(log, p, "physical", base=base)
+    p_id = est.as_params(p)
+    m_up, _ = p_id.plate_masses_kg
+    assert m_up == pytest.approx(p.plate_masses_kg[0] + 0.05 + 0.15, rel=0.05)  # heavier plate + payload found
+    nominal = experiment.run("ex-pdff-2", scenario=2, plant=cfg, model_params=p)
+    identified = experiment.run("ex-pdff-2", scenario=2, plant=cfg, model_params=p_id)
+    assert identified.rmset_cm < nominal.rmset_cm
+    assert identified.rmser_deg < nominal.rmser_deg

@@ -1,0 +1,485 @@
+"""Full dynamic identification of Gamma^2 (eq. (11)): the 23 base parameters from a log.
+
+Pipeline (:func:`identify`)
+---------------------------
+1. Signals (:func:`prepare_signals`): the MEASURED joint angles q (encoder) and the COMMANDED torque
+   tau of the log. q', q'' by :func:`veloce_pin.filtering.local_polynomial` (local polynomial of
+   degree 4 on the time stamps, window ``window_s`` = 0.1 s by default, -3 dB near
+   0.9 (p+1)/h = 45 Hz). Degree 4, not 3: the second derivative of a degree-3 (= degree-2) fit
+   attenuates a 1.5 Hz sine by 0.4 % for h = 0.05 s, which biases every inertia up by as much, while
+   degree 4 attenuates it by < 1e-5 (measured). The filter removes the quantisation noise of the
+   20000 counts/rev encoder, whose raw double difference would be ~300 rad/s^2. tau goes through the
+   SAME operator (both sides of tau = Y beta see the same filter); with ``torque_timing="zoh"``
+   (default: a command held by the drive over the next period) the torque acting around t_k is
+   taken as (tau_k-1 + tau_k) / 2 first (a half-period shift, measured to matter: max |z| 3.7 -> 1.7
+   on an exact simulated log). One window is trimmed at each end (one-sided fits).
+2. Decimation by ``decimation`` (default 10: 1 kHz -> 100 Hz, still > 20 x the signal bandwidth):
+   the filtered signals are band-limited, so the dropped samples carry little new information;
+   the residuals of neighbouring kept samples remain correlated (the window spans 5 of them),
+   which the HAC standard errors below account for.
+3. The pose X = FK(q) (Newton, started from the log's reference pose when present) and X', X''
+   (:func:`veloce_pin.kinematics.cartesian_motion`), then the full regressor Y (4 x 32) of
+   :func:`veloce_pin.regressors.regressor_function` at the measured motion (CasADi, mapped over the
+   samples) and its base columns Y_b (:func:`veloce_pin.regressors.base_parameters`, 23 columns):
+   m_up + payload, m_low, I_tool, per joint I_a + J, m_a r_a, B + f_v, f_c, d.
+   The Stribeck and ripple terms of the model (fixed, zero by default) are subtracted from tau
+   (they are not linear in theta); the torque gain (a divisor, not linear) multiplies tau (the
+   drive applies k tau).
+4. Rows (sample, joint) with |q'_j| < ``v_min_rad_s`` (0.05 rad/s) are left out: there the sign of
+   the ESTIMATED velocity is decided by the encoder noise while the plant's friction is smooth
+   through zero (tanh(v / 0.01 rad/s)), so sign(q') would be wrong half of the time. So are the rows
+   within +-window/2 of a sign change of q'_j (``exclude_reversals``): the filtered torque smears the
+   Coulomb jump 2 f_c over the whole window while sign(q') jumps at once (on an exact simulated log
+   this cut the residual RMS from 0.02-0.06 N m to 0.003 N m).
+5. Estimation on the stacked system A beta = y, columns scaled to unit norm for the solve:
+   ``ols``: least squares; ``wls``: rows of joint j weighted by 1 / sigma_j^2 (residual variance of
+   joint j), iterated to a fixed point (<= 20 passes, relative change < 1e-9); ``physical``: the WLS
+   weights, then bounded least squares (``scipy.optimize.lsq_linear``, method ``bvls``, an exact
+   active-set solver) with m_up + payload, m_low, I_tool, I_a + J >= 0, f_c >= 0 and
+   B + f_v >= B (the published rotor damping, so f_v >= 0); m_a r_a and d are free.
+6. Standard errors: sandwich covariance (A^T W A)^-1 S (A^T W A)^-1 with S the Newey-West (Bartlett)
+   estimate of the covariance of the per-sample scores sum_j w_j a_kj e_kj over
+   L = ceil(2 window / (decimation dt)) lags: valid for residuals correlated in time (filtering)
+   and across joints; the i.i.d. formula sigma^2 (A^T W A)^-1 is reported too (``stderr_iid``).
+   For ``physical`` the covariance is that of the free parameters; parameters at a bound get
+   stderr 0 and are listed in ``at_bound``. Correlation = cov / (se se^T).
+
+Writing a parameter file (:meth:`BaseEstimate.as_params`)
+-----------------------------------------------------------
+Each base parameter goes into ONE entry of :mod:`veloce_pin.params`, the rest of the nominal file
+kept, so that ``models.gamma2(p_identified)`` reproduces Y_b beta exactly (tested):
+
+* m_up + payload -> ``inertia.plate_upper_mass_kg`` = beta - tool_mass - payload_kg - n_up m_rod
+  (``VeloceParams.plate_masses_kg``); ``payload_kg`` stays the nominal (known) one, so an unknown
+  payload is absorbed into the plate and a scenario's own payload is added on top later;
+* m_low -> ``inertia.plate_lower_mass_kg`` = beta - n_low m_rod;  I_tool -> ``inertia.tool_inertia_kgm2``;
+* I_a + J -> ``model_terms.arm_inertia_extra_kgm2`` = beta - J(convention) - (I_ra + m_rod L_a^2):
+  J (the rotor) is kept nominal, the identified difference goes to the arm;
+* m_a r_a -> ``model_terms.arm_first_moment_extra_kgm`` = beta - (m_ra r_ra + m_rod L_a);
+* B + f_v -> ``friction.viscous_Nms_rad`` = beta - B (rotor damping kept nominal);
+* f_c -> ``friction.coulomb_Nm``; d -> ``friction.offset_Nm``.
+
+Non-physical values (f_c < 0, f_v < 0, a non-positive mass) cannot be written (the parameter file
+refuses them): :meth:`as_params` raises :class:`NonPhysicalEstimateError` naming the parameter,
+with ``ols``/``wls`` pointing at ``--method physical``. The torque gain is not identified (not
+linear in the parameters: it scales tau as a whole) and stays nominal.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.optimize
+
+from . import kinematics as K
+from . import models
+from .exceptions import ParameterError, VelocePinError
+from .filtering import local_polynomial, smooth
+from .logs import Log
+from .models import actuator_inertia_kgm2
+from .params import N_CHAINS, VeloceParams, default_params
+from .regressors import THETA_NAMES, THETA_UNITS, BaseParameters, base_parameters, regressor_function
+from .symbolic import evaluate
+
+METHODS = ("ols", "wls", "physical")
+DEFAULT_WINDOW_S = 0.1
+DEFAULT_DEGREE = 4
+DEFAULT_DECIMATION = 10
+DEFAULT_V_MIN_RAD_S = 0.05
+#: "zoh": tau is a command held over the following period (simulated / real drives); "sampled": tau
+#: is a torque measured at the time stamp.
+TORQUE_TIMINGS = ("zoh", "sampled")
+
+
+class NonPhysicalEstimateError(ParameterError):
+    """An estimate cannot be written as a parameter file (negative friction, non-positive mass)."""
+
+
+@dataclass(frozen=True)
+class Signals:
+    """Filtered, trimmed, decimated signals at n samples: t [s], q [rad], q' [rad/s], q'' [rad/s^2],
+    tau [N m] (filtered command) (n, 4), the Cartesian motion X, X', X'' (n, 4) and settings."""
+
+    t_s: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau: np.ndarray
+    X: np.ndarray
+    Xd: np.ndarray
+    Xdd: np.ndarray
+    settings: dict
+    near_reversal: np.ndarray | None = None  # (n, 4) bool: a sign change of q'_j within +-window/2
+
+
+def prepare_signals(log: Log, p: VeloceParams, *, window_s: float = DEFAULT_WINDOW_S, degree: int = DEFAULT_DEGREE,
+                    decimation: int = DEFAULT_DECIMATION, trim_s: float | None = None,
+                    torque_timing: str = "zoh") -> Signals:
+    """Steps 1-3 of the module doc (filtering, trimming, decimation, Cartesian motion)."""
+    if log.n_joints != N_CHAINS:
+        raise VelocePinError(f"full identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
+    if decimation < 1:
+        raise VelocePinError(f"decimation must be >= 1, got {decimation}")
+    if torque_timing not in TORQUE_TIMINGS:
+        raise VelocePinError(f"unknown torque timing {torque_timing!r}; use one of {', '.join(TORQUE_TIMINGS)}")
+    lp = local_polynomial(log.t_s, log.q_rad, window_s=window_s, degree=degree)
+    tau_raw = np.asarray(log.tau_Nm, dtype=float)
+    if torque_timing == "zoh":
+        # the command tau_k is held on [t_k, t_k+1): the torque acting around t_k is (tau_k-1 + tau_k) / 2
+        tau_raw = np.vstack([tau_raw[:1], 0.5 * (tau_raw[1:] + tau_raw[:-1])])
+    tau = smooth(log.t_s, tau_raw, window_s=window_s, degree=degree)
+    trim = window_s if trim_s is None else trim_s
+    keep = np.flatnonzero((log.t_s >= log.t_s[0] + trim) & (log.t_s <= log.t_s[-1] - trim))[::decimation]
+    if keep.size < 30:
+        raise VelocePinError(f"log too short: {keep.size} samples left after trimming {trim} s and decimating by {decimation}")
+    # rows near a velocity reversal: the filtered torque is smeared over +-window/2 around the
+    # Coulomb jump, the model's sign(q') is not (step 4 of the module doc)
+    sgn = np.sign(lp.dy)
+    flip = np.zeros(lp.dy.shape, dtype=bool)
+    flip[1:] = sgn[1:] != sgn[:-1]
+    cum = np.vstack([np.zeros((1, flip.shape[1])), np.cumsum(flip, axis=0)])
+    lo = np.searchsorted(log.t_s, log.t_s - 0.5 * window_s, side="left")
+    hi = np.searchsorted(log.t_s, log.t_s + 0.5 * window_s, side="right")
+    near_reversal = (cum[hi] - cum[lo + 1]) > 0
+    q, qd, qdd = lp.y[keep], lp.dy[keep], lp.ddy[keep]
+    X0 = log.x_ref[keep] if log.x_ref is not None else K.home_pose(p)
+    X, Xd, Xdd = K.cartesian_motion(p, q, qd, qdd, X0)
+    dt = float(np.median(np.diff(log.t_s)))
+    settings = {"window_s": window_s, "degree": degree, "decimation": decimation, "trim_s": trim,
+                "sample_period_s": dt, "decimated_period_s": dt * decimation, "torque_timing": torque_timing,
+                "filter": f"local polynomial degree {degree}, uniform kernel, window {window_s} s on the time stamps "
+                          "(q, q', q''); the same operator on tau (veloce_pin.filtering)"}
+    return Signals(log.t_s[keep], q, qd, qdd, tau[keep], X, Xd, Xdd, settings, near_reversal[keep])
+
+
+def fixed_model_terms(p: VeloceParams, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """Stribeck + ripple torque [N m] of the model ``p`` (not linear in theta; zero by default)."""
+    no_lin = p.with_overrides({"friction": {"coulomb_Nm": [0.0] * 4, "viscous_Nms_rad": [0.0] * 4, "offset_Nm": [0.0] * 4}},
+                              origin="fixed terms")
+    return models.friction_torque(no_lin, qd) + models.ripple_torque(p, q)
+
+
+def base_regressor_at(p: VeloceParams, base: BaseParameters, sig: Signals) -> np.ndarray:
+    """Y_b (n, 4, n_base) at the measured motion of ``sig``."""
+    Y, _ = evaluate(regressor_function(p), sig.X, sig.Xd, sig.Xdd)
+    return base.base_regressor(Y)
+
+
+def nominal_beta(p: VeloceParams, base: BaseParameters, convention: str = "consistent") -> np.ndarray:
+    from .regressors import theta_from_params
+    return base.beta(theta_from_params(p, convention))
+
+
+def base_names(base: BaseParameters) -> list[str]:
+    return list(base.combinations)
+
+
+def base_units(base: BaseParameters) -> list[str]:
+    return [THETA_UNITS[c] for c in base.independent]
+
+
+@dataclass
+class BaseEstimate:
+    """Identified base parameters (order and names of :class:`veloce_pin.regressors.BaseParameters`)."""
+
+    method: str
+    names: list
+    units: list
+    beta: np.ndarray
+    stderr: np.ndarray          # HAC sandwich (module doc)
+    stderr_iid: np.ndarray
+    correlation: np.ndarray
+    covariance: np.ndarray
+    nominal: np.ndarray         # beta of the model the identification started from
+    residual_rms_Nm: np.ndarray  # (4,) per joint, on the rows used
+    joint_weights: np.ndarray   # (4,) 1 / sigma_j^2 used (1 for ols)
+    at_bound: list
+    condition_number: float     # of the column-scaled stacked base regressor
+    n_rows: int
+    n_samples: int
+    base: BaseParameters = field(repr=False)
+    model_params: VeloceParams = field(repr=False)
+    convention: str = "consistent"
+    settings: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        rows = []
+        for i, n in enumerate(self.names):
+            rel = abs(self.stderr[i] / self.beta[i]) if self.beta[i] != 0 else math.inf
+            rows.append({"name": n, "unit": self.units[i], "estimate": float(self.beta[i]), "stderr": float(self.stderr[i]),
+                         "stderr_iid": float(self.stderr_iid[i]), "relative_stderr": float(rel) if math.isfinite(rel) else None,
+                         "nominal": float(self.nominal[i]), "at_bound": n in self.at_bound})
+        return {"method": self.method, "parameters": rows, "correlation": np.round(self.correlation, 6).tolist(),
+                "residual_rms_Nm": self.residual_rms_Nm.tolist(), "joint_weights": self.joint_weights.tolist(),
+                "condition_number": self.condition_number, "n_rows": self.n_rows, "n_samples": self.n_samples,
+                "convention": self.convention, "settings": self.settings,
+                "non_physical": self.non_physical()}
+
+    def non_physical(self) -> list[str]:
+        """Names of estimates outside the physical ranges of :func:`physical_bounds`."""
+        lb, ub = physical_bounds(self.base, self.model_params, self.convention)
+        return [self.names[i] for i in range(len(self.beta)) if self.beta[i] < lb[i] - 1e-12 or self.beta[i] > ub[i]]
+
+    def as_params(self, p: VeloceParams | None = None) -> VeloceParams:
+        """A parameter set with these estimates written in (module doc), from ``p`` (default: the model used).
+
+        The payload known during the identification (``model_params.inertia.payload_kg``, e.g. a
+        scenario's) is taken out of m_up + payload; the written file keeps ``p``'s own payload_kg."""
+        return params_from_beta(self.model_params if p is None else p, self.base, self.beta, self.convention,
+                                origin=f"identified ({self.method})", method=self.method,
+                                known_payload_kg=float(self.model_params.inertia.payload_kg))
+
+
+def physical_bounds(base: BaseParameters, p: VeloceParams, convention: str = "consistent"):
+    """(lb, ub) of the base parameters for ``physical`` (module doc, step 5)."""
+    lb = np.full(base.rank, -np.inf)
+    ub = np.full(base.rank, np.inf)
+    for r, c in enumerate(base.independent):
+        name = THETA_NAMES[c]
+        stem = name.rsplit("_", 1)[0] if name[-1].isdigit() else name
+        if stem in ("m_up", "m_low", "I_tool", "I_a", "fc"):
+            lb[r] = 0.0
+        elif stem == "B":
+            lb[r] = float(p.actuator.damping_Nms_rad)  # B + f_v >= B  <=>  f_v >= 0
+    return lb, ub
+
+
+def params_from_beta(p: VeloceParams, base: BaseParameters, beta: np.ndarray, convention: str = "consistent", *,
+                     origin: str = "identified", method: str = "", known_payload_kg: float | None = None) -> VeloceParams:
+    """Write base-parameter values into a parameter set (mapping of the module doc); ``known_payload_kg``
+    [kg] is the payload the identified m_up + payload contains knowingly (default: ``p``'s)."""
+    g, i = p.geometry, p.inertia
+    vals = {THETA_NAMES[c]: float(beta[r]) for r, c in enumerate(base.independent)}
+    expected = {"m_up", "m_low", "I_tool"} | {f"{n}_{j}" for n in ("I_a", "mra", "B", "fc", "d") for j in range(1, 5)}
+    if set(vals) != expected:
+        raise VelocePinError(f"unexpected base parameters {sorted(vals)}; the mapping to params.py expects {sorted(expected)}")
+    n_low = int(p.lower_half_mask.sum())
+    hint = " (use --method physical)" if method in ("ols", "wls") else ""
+
+    def need(cond, what):
+        if not cond:
+            raise NonPhysicalEstimateError(f"{origin}: {what}: cannot be written to a parameter file{hint}")
+
+    known = i.payload_kg if known_payload_kg is None else known_payload_kg
+    up = vals["m_up"] - i.tool_mass_kg - known - (N_CHAINS - n_low) * i.forearm_rod_mass_kg
+    low = vals["m_low"] - n_low * i.forearm_rod_mass_kg
+    need(up > 0, f"m_up + payload = {vals['m_up']:.6g} kg leaves plate_upper_mass_kg = {up:.6g} kg <= 0")
+    need(low > 0, f"m_low = {vals['m_low']:.6g} kg leaves plate_lower_mass_kg = {low:.6g} kg <= 0")
+    need(vals["I_tool"] > 0, f"I_tool = {vals['I_tool']:.6g} kg m^2 <= 0")
+    Jr = actuator_inertia_kgm2(p, convention)
+    Ia0 = i.rear_arm_inertia_kgm2 + i.forearm_rod_mass_kg * g.rear_arm_length_m ** 2
+    mra0 = i.rear_arm_mass_kg * i.rear_arm_com_m + i.forearm_rod_mass_kg * g.rear_arm_length_m
+    B = float(p.actuator.damping_Nms_rad)
+    Ia_extra, mra_extra, fv, fc, d = [], [], [], [], []
+    for j in range(1, 5):
+        Ia_extra.append(vals[f"I_a_{j}"] - Jr - Ia0)
+        mra_extra.append(vals[f"mra_{j}"] - mra0)
+        fv.append(vals[f"B_{j}"] - B)
+        fc.append(vals[f"fc_{j}"])
+        d.append(vals[f"d_{j}"])
+        need(fv[-1] >= 0, f"joint {j}: B + f_v = {vals[f'B_{j}']:.6g} N m s/rad < B = {B} gives f_v < 0")
+        need(fc[-1] >= 0, f"joint {j}: f_c = {fc[-1]:.6g} N m < 0")
+    over = {"inertia": {"plate_upper_mass_kg": up, "plate_lower_mass_kg": low, "tool_inertia_kgm2": vals["I_tool"]},
+            "model_terms": {"arm_inertia_extra_kgm2": Ia_extra, "arm_first_moment_extra_kgm": mra_extra},
+            "friction": {"viscous_Nms_rad": fv, "coulomb_Nm": fc, "offset_Nm": d}}
+    return p.with_overrides(over, origin=origin)
+
+
+# ---------------------------------------------------------------------------------------------
+# estimation
+# ---------------------------------------------------------------------------------------------
+def _hac_cov(A, e, w, sample, n_lags):
+    """Sandwich covariance with Newey-West scores per time sample (module doc, step 6)."""
+    Aw = A * w[:, None]
+    bread = np.linalg.pinv(A.T @ Aw)
+    ns = int(sample.max()) + 1
+    g = np.zeros((ns, A.shape[1]))
+    np.add.at(g, sample, Aw * e[:, None])
+    S = g.T @ g
+    for lag in range(1, n_lags + 1):
+        wl = 1.0 - lag / (n_lags + 1.0)
+        G = g[lag:].T @ g[:-lag]
+        S += wl * (G + G.T)
+    return bread @ S @ bread
+
+
+def _solve(As, y, w, lb=None, ub=None):
+    sw = np.sqrt(w)
+    if lb is None:
+        x, *_ = np.linalg.lstsq(As * sw[:, None], y * sw, rcond=None)
+        return x, np.zeros(As.shape[1], dtype=bool)
+    res = scipy.optimize.lsq_linear(As * sw[:, None], y * sw, bounds=(lb, ub), method="bvls", tol=1e-12,
+                                    lsmr_tol="auto", max_iter=2000)
+    if res.status < 0 or not np.all(np.isfinite(res.x)):
+        raise VelocePinError(f"bounded least squares failed: {res.message}")
+    return res.x, (res.active_mask != 0)
+
+
+def identify(log: Log, model_params: VeloceParams | None = None, method: str = "ols", *, convention: str = "consistent",
+             window_s: float = DEFAULT_WINDOW_S, degree: int = DEFAULT_DEGREE, decimation: int = DEFAULT_DECIMATION,
+             v_min_rad_s: float = DEFAULT_V_MIN_RAD_S, exclude_reversals: bool = True, torque_timing: str = "zoh",
+             base: BaseParameters | None = None, signals: Signals | None = None) -> BaseEstimate:
+    """Identify the base parameters of Gamma^2 (eq. (11)) from ``log`` (module doc).
+
+    ``model_params``: the model whose geometry, fixed terms and nominal values are used (default:
+    the toolkit's; give the scenario's parameters for a scenario log); ``method`` in :data:`METHODS`.
+    """
+    if method not in METHODS:
+        raise ValueError(f"unknown identification method {method!r}; use one of {', '.join(METHODS)}")
+    p = default_params() if model_params is None else model_params
+    base = base_parameters(p) if base is None else base
+    sig = (prepare_signals(log, p, window_s=window_s, degree=degree, decimation=decimation, torque_timing=torque_timing)
+           if signals is None else signals)
+    Yb = base_regressor_at(p, base, sig)  # (n, 4, nb)
+    y = sig.tau * p.model_terms.torque_gain - fixed_model_terms(p, sig.q, sig.qd)
+    n, _, nb = Yb.shape
+    rows = np.abs(sig.qd) >= v_min_rad_s
+    if exclude_reversals and sig.near_reversal is not None:
+        rows &= ~sig.near_reversal
+    rows = rows.ravel()
+    A = Yb.reshape(-1, nb)[rows]
+    yv = y.ravel()[rows]
+    joint = np.tile(np.arange(4), n)[rows]
+    sample = np.repeat(np.arange(n), 4)[rows]
+    for j in range(4):
+        if np.sum(joint == j) < nb:
+            raise VelocePinError(f"joint {j + 1}: only {int(np.sum(joint == j))} samples with |q'| >= {v_min_rad_s} rad/s; "
+                                 "the log does not excite it (use an exciting trajectory, `veloce-pin excite`)")
+    norms = np.linalg.norm(A, axis=0)
+    if np.any(norms == 0):
+        raise VelocePinError(f"base parameter(s) {[base.combinations[i] for i in np.flatnonzero(norms == 0)]} not excited by the log")
+    As = A / norms
+    cond = float(np.linalg.cond(As))
+    wj = np.ones(4)
+    xs, active = _solve(As, yv, wj[joint])
+    if method in ("wls", "physical"):
+        for _ in range(20):
+            r = yv - As @ xs
+            sig2 = np.array([np.mean(r[joint == j] ** 2) for j in range(4)])
+            wj_new = 1.0 / np.maximum(sig2, 1e-300)
+            wj_new /= wj_new.max()
+            xs_new, _ = _solve(As, yv, wj_new[joint])
+            done = np.max(np.abs(xs_new - xs)) <= 1e-9 * max(np.max(np.abs(xs)), 1e-300)
+            wj, xs = wj_new, xs_new
+            if done:
+                break
+    if method == "physical":
+        lb, ub = physical_bounds(base, p, convention)
+        xs, active = _solve(As, yv, wj[joint], lb * norms, ub * norms)
+    beta = xs / norms
+    e = yv - As @ xs
+    w = wj[joint]
+    free = ~active
+    n_lags = int(math.ceil(2 * window_s / sig.settings["decimated_period_s"]))
+    cov = np.zeros((nb, nb))
+    cov_iid = np.zeros((nb, nb))
+    if free.any():
+        Af = A[:, free]
+        cf = _hac_cov(Af, e, w, sample, n_lags)
+        cov[np.ix_(free, free)] = cf
+        dof = max(len(yv) - int(free.sum()), 1)
+        s2 = float(np.sum(w * e * e)) / dof
+        cov_iid[np.ix_(free, free)] = s2 * np.linalg.pinv(Af.T @ (Af * w[:, None]))
+    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    se_iid = np.sqrt(np.maximum(np.diag(cov_iid), 0.0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(se, se)
+    corr = np.where(np.outer(se, se) > 0, corr, 0.0)
+    np.fill_diagonal(corr, np.where(se > 0, 1.0, 0.0))
+    rms = np.array([math.sqrt(float(np.mean(e[joint == j] ** 2))) for j in range(4)])
+    settings = dict(sig.settings)
+    settings.update({"v_min_rad_s": v_min_rad_s, "exclude_reversals": exclude_reversals, "method": method, "hac_lags": n_lags, "model_params": p.origin,
+                     "solver": {"ols": "numpy.linalg.lstsq (column-scaled)", "wls": "iterated weighted lstsq",
+                                "physical": "scipy.optimize.lsq_linear bvls, WLS weights"}[method],
+                     "stderr": "HAC sandwich (Newey-West, Bartlett) over time samples; stderr_iid: sigma^2 (A^T W A)^-1"})
+    return BaseEstimate(method=method, names=base_names(base), units=base_units(base), beta=beta, stderr=se, stderr_iid=se_iid,
+                        correlation=corr, covariance=cov, nominal=nominal_beta(p, base, convention), residual_rms_Nm=rms,
+                        joint_weights=wj, at_bound=[base.combinations[i] for i in np.flatnonzero(active)],
+                        condition_number=cond, n_rows=int(len(yv)), n_samples=int(n), base=base, model_params=p,
+                        convention=convention, settings=settings)
+
+
+# ---------------------------------------------------------------------------------------------
+# truth of a simulated plant, validation
+# ---------------------------------------------------------------------------------------------
+def plant_theta(cfg) -> np.ndarray:
+    """theta (:data:`veloce_pin.regressors.THETA`) of a plant's truth (:class:`veloce_pin.plant.PlantConfig`):
+    rigid body from ``cfg.params`` (incl. its payload), J = the plant's rotor inertia, B its damping,
+    friction its f_c, f_v, d. Exact for Gamma^2 only with point-mass forearms and no Stribeck / ripple."""
+    from .symbolic import coefficients_from_params
+    c = coefficients_from_params(cfg.params, "consistent")
+    c = dict(c, J=cfg.rotor_inertia_kgm2, B=cfg.damping_Nms_rad, fc=cfg.coulomb_Nm, fv=cfg.viscous_Nms_rad, d=cfg.offset_Nm)
+    vals = [c["m_up"], c["payload"], c["m_low"], c["I_tool"]]
+    for n in ("I_a", "J", "mra", "B", "fc", "fv", "d"):
+        vals.extend(np.broadcast_to(np.asarray(c[n], dtype=float), (4,)).tolist())
+    return np.array(vals)
+
+
+def predicted_command(p: VeloceParams, sig: Signals, convention: str = "consistent") -> np.ndarray:
+    """Torque command [N m] the model ``p`` predicts at the measured motion: Gamma^2 / k (models.feedforward)."""
+    return models.feedforward(p, "gamma2", sig.X, sig.Xd, sig.Xdd, convention)
+
+
+def validate(log: Log, models_by_name: dict, p_geometry: VeloceParams | None = None, *, convention: str = "consistent",
+             window_s: float = 0.03, degree: int = DEFAULT_DEGREE, decimation: int = DEFAULT_DECIMATION,
+             figure: str | None = None) -> dict:
+    """Predicted (Gamma^2 / k of each parameter set at the measured motion) against measured
+    (filtered commanded) torque on ``log``: residual RMS per joint [N m] for each model, and an
+    optional figure (PNG/PDF/SVG, atomic). ``models_by_name``: e.g. {"nominal": p0, "identified": p1}."""
+    first = next(iter(models_by_name.values()))
+    p0 = first if p_geometry is None else p_geometry
+    sig = prepare_signals(log, p0, window_s=window_s, degree=degree, decimation=decimation)
+    out = {"n_samples": int(len(sig.t_s)), "settings": sig.settings, "models": {}}
+    preds = {}
+    for name, pm in models_by_name.items():
+        pred = predicted_command(pm, sig, convention)
+        r = sig.tau - pred
+        preds[name] = pred
+        out["models"][name] = {"residual_rms_Nm": np.sqrt(np.mean(r ** 2, axis=0)).tolist(),
+                               "residual_rms_total_Nm": float(np.sqrt(np.mean(r ** 2))),
+                               "measured_rms_Nm": np.sqrt(np.mean(sig.tau ** 2, axis=0)).tolist()}
+    if figure is not None:
+        _validation_figure(figure, sig, preds)
+        out["figure"] = os.fspath(figure)
+    return out
+
+
+def _validation_figure(path, sig: Signals, preds: dict) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    for j, ax in enumerate(axes):
+        ax.plot(sig.t_s, sig.tau[:, j], "k-", lw=1.2, label="measured (filtered command)")
+        for (name, pred), style in zip(preds.items(), ("C3--", "C0-", "C2:", "C1-.")):
+            rms = float(np.sqrt(np.mean((sig.tau[:, j] - pred[:, j]) ** 2)))
+            ax.plot(sig.t_s, pred[:, j], style, lw=1.0, label=f"{name} (residual RMS {rms:.3f} N m)")
+        ax.set_ylabel(f"tau {j + 1} [N m]")
+        ax.legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle("Validation: predicted Gamma^2 (eq. (11)) vs measured torque")
+    fig.tight_layout()
+    _atomic_savefig(fig, path)
+    plt.close(fig)
+
+
+def _atomic_savefig(fig, path) -> None:
+    path = os.fspath(path)
+    root, ext = os.path.splitext(path)
+    tmp = f"{root}.tmp{os.getpid()}{ext}"
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, path)
+
+
+def atomic_write_json(path, data) -> None:
+    path = os.fspath(path)
+    tmp = f"{path}.tmp{os.getpid()}"
+    with open(tmp, "w") as fh:
+        json.dump(data, fh, indent=2, default=float)
+        fh.write("\n")
+    os.replace(tmp, path)
