@@ -180,3 +180,25 @@ def test_end_to_end_identified_model_beats_nominal_on_scenario_2(p, base, exciti
     identified = experiment.run("ex-pdff-2", scenario=2, plant=cfg, model_params=p_id)
     assert identified.rmset_cm < nominal.rmset_cm
     assert identified.rmser_deg < nominal.rmser_deg
+
+
+@pytest.mark.slow
+def test_paper_problem_for_report(tmp_path):
+    """Item 4 (~45 s): condition numbers, the negative joint-III viscous estimate of eq. (18) on the
+    paper's path with a Stribeck-type joint, physical never negative; files written."""
+    d = F.paper_problem_for_report(tmp_path)
+    assert d["condition_numbers"]["paper path (scenario 1)"] > 5 * d["condition_numbers"]["exciting trajectory"]
+    strib = d["plants"]["Stribeck joint III (ASSUMED)"]["cases"]
+    c = strib["paper path (scenario 1)"]["eq18_vmin_0.05"]
+    assert c["fv"][2] < -3 * c["fv_stderr"][2]
+    o = strib["paper path (scenario 1)"]["base_ols"]
+    assert o["fv"][2] < -3 * o["fv_stderr"][2]
+    for plant_res in d["plants"].values():
+        for case in plant_res["cases"].values():
+            assert all(v >= -1e-12 for v in case["base_physical"]["fv"])
+    truth = d["plants"]["built-in truth"]["cases"]
+    for case in truth.values():  # eq. (10) friction: every method gives f_v > 0
+        for key in ("eq18_all_samples", "eq18_vmin_0.05", "base_ols"):
+            assert all(v > 0 for v in case[key]["fv"])
+    assert (tmp_path / "paper_problem.json").exists() and (tmp_path / "paper_problem.png").exists()
+    assert "| paper path (scenario 1) |" in d["markdown"]

@@ -483,3 +483,128 @@ def atomic_write_json(path, data) -> None:
         json.dump(data, fh, indent=2, default=float)
         fh.write("\n")
     os.replace(tmp, path)
+
+
+# ---------------------------------------------------------------------------------------------
+# item 4: the paper's friction problem, for the report of `veloce-pin reproduce`
+# ---------------------------------------------------------------------------------------------
+#: Plant with a Stribeck-type joint III (ASSUMED, to show the mechanism): static friction 0.6 N m
+#: decaying to f_c = 0.0584 N m over v_s = 1 rad/s. eq. (10) has no such term.
+STRIBECK_JOINT3 = {"static_Nm": 0.6, "velocity_rad_s": 1.0}
+
+
+def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int = 7, duration_s: float = 6.0) -> dict:
+    """Friction identification on the paper's reference path (scenario 1, PD run as Sec. V-B) and on
+    the optimised exciting trajectory, same plant, same noise (encoder 20000 counts/rev, torque noise
+    ``torque_std_Nm``): condition numbers, f_v estimates with standard errors and their sign, for
+    (a) eq. (18) with all samples (sign of the filtered noisy velocity), (b) eq. (18) without the
+    |q'| < 0.05 rad/s samples (:func:`veloce_pin.identification.identify_friction`), (c) the base
+    parameters by ``ols`` and (d) by ``physical``. Two plants: the built-in truth (eq. (10) friction)
+    and one with a Stribeck-type joint III (:data:`STRIBECK_JOINT3`, ASSUMED). Writes
+    ``paper_problem.json`` and ``paper_problem.png`` in ``out_dir``; returns numbers, paths and a
+    markdown snippet. About 40 s."""
+    from . import experiment, plant as plant_mod
+    from .excitation import design_exciting_trajectory, regressor_condition_number
+    from .identification import identify_friction
+
+    os.makedirs(out_dir, exist_ok=True)
+    p = default_params()
+    base = base_parameters(p)
+    design = design_exciting_trajectory(p, duration_s, seed=0)
+    from .trajectories import reference_trajectory
+    trajs = {"paper path (scenario 1)": reference_trajectory(p, 1), "exciting trajectory": design.trajectory}
+    conds = {"paper path (scenario 1)": design.reference_condition_number, "exciting trajectory": design.condition_number}
+    st = p.friction.coulomb_Nm.copy()
+    st[2] = STRIBECK_JOINT3["static_Nm"]
+    plants = {"built-in truth": {"noise": {"torque_std": torque_std_Nm, "seed": seed}},
+              "Stribeck joint III (ASSUMED)": {"noise": {"torque_std": torque_std_Nm, "seed": seed},
+                                               "friction": {"stribeck": {"static": st.tolist(),
+                                                                         "velocity": [0.1, 0.1, STRIBECK_JOINT3["velocity_rad_s"], 0.1]}}}}
+    results = {}
+    for pname, raw in plants.items():
+        cfg = plant_mod.plant_config(raw, source=pname)
+        true_fv = cfg.viscous_Nms_rad
+        results[pname] = {"true_fv_Nms_rad": true_fv.tolist(), "cases": {}}
+        for tname, traj in trajs.items():
+            log = experiment.run("pd", trajectory=traj, plant=cfg, model_params=p).log
+            case = {"base_regressor_condition_number": conds[tname]}
+            for label, vmin in (("eq18_all_samples", 0.0), ("eq18_vmin_0.05", 0.05)):
+                e = identify_friction(log, p, v_min_rad_s=vmin)
+                case[label] = {"fv": e.fv_Nms_rad.tolist(), "fv_stderr": e.stderr[:, 1].tolist(), "fc": e.fc_Nm.tolist(),
+                               "condition_number": e.condition_number.tolist(), "fv_physical": (e.fv_Nms_rad >= 0).tolist()}
+            sig = prepare_signals(log, p)
+            for m in ("ols", "physical"):
+                est = identify(log, p, m, base=base, signals=sig)
+                idx = [est.names.index(f"B_{j} + fv_{j}") for j in range(1, 5)]
+                fv = est.beta[idx] - p.actuator.damping_Nms_rad
+                case[f"base_{m}"] = {"fv": fv.tolist(), "fv_stderr": est.stderr[idx].tolist(),
+                                     "fv_physical": (fv >= -1e-12).tolist(), "at_bound": est.at_bound,
+                                     "condition_number": est.condition_number}
+            results[pname]["cases"][tname] = case
+    fig_path = os.path.join(os.fspath(out_dir), "paper_problem.png")
+    _paper_figure(fig_path, results)
+    out = {"condition_numbers": conds, "plants": results, "figure": fig_path,
+           "settings": {"torque_std_Nm": torque_std_Nm, "seed": seed, "encoder_counts_per_rev": 20000,
+                        "controller": "pd (Sec. V-B step 1)", "excitation": design.to_dict()}}
+    out["markdown"] = _paper_markdown(out)
+    json_path = os.path.join(os.fspath(out_dir), "paper_problem.json")
+    atomic_write_json(json_path, out)
+    out["json"] = json_path
+    return out
+
+
+_CASE_LABELS = (("eq18_all_samples", "eq. (18), all samples"), ("eq18_vmin_0.05", "eq. (18), abs(q') >= 0.05 rad/s"),
+                ("base_ols", "base params, ols"), ("base_physical", "base params, physical"))
+
+
+def _paper_markdown(out: dict) -> str:
+    L = ["### Why the paper's viscous estimate can come out negative", "",
+         f"Condition number of the column-scaled base regressor (23 base parameters): paper's path "
+         f"{out['condition_numbers']['paper path (scenario 1)']:.0f}, optimised exciting trajectory "
+         f"{out['condition_numbers']['exciting trajectory']:.0f}. Same plant noise for both "
+         f"(encoder 20000 counts/rev, {out['settings']['torque_std_Nm']} N m torque noise).", ""]
+    for pname, r in out["plants"].items():
+        L += [f"**Plant: {pname}** (true f_v = {', '.join(f'{v:.4f}' for v in r['true_fv_Nms_rad'])} N m s/rad)", "",
+              "| trajectory | method | f_v joint I | II | III | IV |", "|---|---|---|---|---|---|"]
+        for tname, case in r["cases"].items():
+            for key, label in _CASE_LABELS:
+                c = case[key]
+                cells = [f"{v:+.4f} ± {s:.4f}{'' if ok else ' **(<0)**'}" for v, s, ok in zip(c["fv"], c["fv_stderr"], c["fv_physical"])]
+                L.append(f"| {tname} | {label} | " + " | ".join(cells) + " |")
+        L.append("")
+    L += ["Reading: with eq. (10) friction, using every sample (sign of a noisy velocity near rest, where the "
+          "true friction is smooth) biases f_v UP, not down; dropping the slow samples recovers f_v on both paths. "
+          "The paper's negative joint-III value is reproduced when the joint's friction decreases with speed over "
+          "the path's low speeds (a Stribeck effect, not in eq. (10)): the straight line of eq. (18) then has a "
+          "negative slope. On the exciting trajectory (higher speeds) the joint-III estimates move to about 0 "
+          "within their standard errors, and `physical` never returns f_v < 0 (it sits at the bound); none "
+          "recovers the true f_v while the model lacks the Stribeck term.", ""]
+    return "\n".join(L)
+
+
+def _paper_figure(path, results: dict) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(results), figsize=(12, 4.2), sharey=True)
+    for ax, (pname, r) in zip(np.atleast_1d(axes), results.items()):
+        x = np.arange(4)
+        k = 0
+        n_bars = len(r["cases"]) * len(_CASE_LABELS)
+        width = 0.8 / n_bars
+        for tname, case in r["cases"].items():
+            for key, label in _CASE_LABELS:
+                c = case[key]
+                ax.bar(x - 0.4 + (k + 0.5) * width, c["fv"], width, yerr=2 * np.asarray(c["fv_stderr"]),
+                       label=f"{'paper' if 'paper' in tname else 'exciting'}: {label}", capsize=1)
+                k += 1
+        ax.plot(x, r["true_fv_Nms_rad"], "k_", ms=30, mew=2, label="true f_v")
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_xticks(x, ["I", "II", "III", "IV"])
+        ax.set_title(pname)
+        ax.set_ylabel("f_v [N m s/rad] (bars: +-2 stderr)")
+    np.atleast_1d(axes)[-1].legend(fontsize=6, loc="upper right")
+    fig.tight_layout()
+    _atomic_savefig(fig, path)
+    plt.close(fig)
