@@ -21,7 +21,6 @@ EXPECTED = ("01_kinematics_and_urdf", "02_model_validation", "03_extended_models
             "05_friction_identification", "06_discrepancy_workflow")
 
 
-@pytest.mark.skip(reason="notebooks 02-06 being written")
 def test_all_notebooks_present():
     names = [nb.stem for nb in NOTEBOOKS]
     missing = [n for n in EXPECTED if n not in names]
