@@ -51,33 +51,31 @@ def improvement_pct(base: float, new: float) -> float:
     return 100.0 * (base - new) / base
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+def _figure(**kw):
+    """A matplotlib Figure without pyplot (no backend switch, nothing left open in a notebook)."""
+    from matplotlib.figure import Figure
+    return Figure(**kw)
 
 
 def figure_reference_path(out: Path) -> Path:
     """Fig. 4: the desired trajectory in Cartesian space (3-D), coloured by the tool angle."""
-    plt = _plt()
     p = default_params()
     tr = reference_trajectory(p, 1)
-    fig = plt.figure(figsize=(6, 5))
+    fig = _figure(figsize=(6, 5))
     ax = fig.add_subplot(projection="3d")
     sc = ax.scatter(tr.X[:, 0] * 1e3, tr.X[:, 1] * 1e3, tr.X[:, 2] * 1e3, c=np.degrees(tr.X[:, 3]), s=2, cmap="viridis")
     fig.colorbar(sc, ax=ax, label="alpha [deg]", shrink=0.7)
     ax.set_xlabel("x [mm]"); ax.set_ylabel("y [mm]"); ax.set_zlabel("z [mm]")
     ax.set_title("Fig. 4 (simulated): reference path, 12 quintic segments of 51.9 mm")
     path = out / "fig4_reference_path.png"
-    fig.savefig(path, dpi=110, bbox_inches="tight"); plt.close(fig)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     return path
 
 
 def figure_tracking(runs: dict, scenario: int, out: Path, zoom: tuple[float, float] | None) -> Path:
     """Figs. 5/6 (scenario 1) and 8/9 (scenario 2): translational and rotational tracking errors."""
-    plt = _plt()
-    fig, axs = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    fig = _figure(figsize=(8, 5.5))
+    axs = fig.subplots(2, 1, sharex=True)
     for c in CONTROLLERS:
         r = runs[c]
         t = r.log.t_s
@@ -89,14 +87,14 @@ def figure_tracking(runs: dict, scenario: int, out: Path, zoom: tuple[float, flo
     n = {1: (5, 6), 2: (8, 9)}[scenario][0 if zoom is None else 1]
     axs[0].set_title(f"Fig. {n} (simulated): scenario {scenario}, platform tracking error" + (f", zoom {zoom[0]}-{zoom[1]} s" if zoom else ""))
     path = out / f"fig{n}_scenario{scenario}_tracking{'_zoom' if zoom else ''}.png"
-    fig.savefig(path, dpi=110, bbox_inches="tight"); plt.close(fig)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     return path
 
 
 def figure_torques(runs: dict, scenario: int, out: Path, peak_Nm: float) -> Path:
     """Figs. 7 / 10: control torques of the three controllers against the motor's peak torque."""
-    plt = _plt()
-    fig, axs = plt.subplots(4, 1, figsize=(8, 7), sharex=True)
+    fig = _figure(figsize=(8, 7))
+    axs = fig.subplots(4, 1, sharex=True)
     for c in CONTROLLERS:
         r = runs[c]
         for j in range(4):
@@ -111,7 +109,7 @@ def figure_torques(runs: dict, scenario: int, out: Path, peak_Nm: float) -> Path
     n = 7 if scenario == 1 else 10
     axs[0].set_title(f"Fig. {n} (simulated): scenario {scenario}, control torques (limit +-{peak_Nm:g} N m, red, off scale)")
     path = out / f"fig{n}_scenario{scenario}_torques.png"
-    fig.savefig(path, dpi=110, bbox_inches="tight"); plt.close(fig)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     return path
 
 
