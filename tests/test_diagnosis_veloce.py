@@ -25,7 +25,7 @@ two have nearly the same column; measured: a hidden offset on joint 2 was named 
 
 Known failures (strict xfail, measured, see the report): ``stribeck_friction`` is named on the right
 joints with the right v_s, but part of it is stiction at rest, no function of the velocity: F_s of
-joint 1 is 19 % low and the held-out RMS falls by 43 % / 29 % only; ``actuator_inertia`` of joint 3 is
+joint 1 is 19 % low and the held-out RMS falls by 42.6 % / 29.4 % only; ``actuator_inertia`` of joint 3 is
 10.3 % low (the model's point-mass rods carry more inertia than the plant's uniform rods).
 """
 import json
@@ -94,7 +94,7 @@ CASES = {
     "none_exciting": ({}, None, "exciting", {}, []),
 }
 KNOWN_FAILURES = {
-    "stribeck_friction": "stiction at rest is no function of the velocity: F_s of joint 1 19 % low, held-out shrink 43 % / 29 %",
+    "stribeck_friction": "stiction at rest is no function of the velocity: F_s of joint 1 19 % low, held-out shrink 42.6 % / 29.4 %",
     "actuator_inertia": "I_a of joint 3 10.3 % low: the model's point-mass rods carry more inertia than the plant's uniform rods",
 }
 

@@ -3,7 +3,15 @@
 LOG is a CSV in the project schema (:mod:`veloce_pin.logs`), a CSV with other column names read
 through ``--map MAP.yaml``, or a folder in the Panda gaz2019 format (detected). The nominal model
 is a URDF robot (``--urdf FILE [--lock JOINT[=VALUE] ...]``, Pinocchio rnea) or the VELOCE
-closed-chain model (``--model consistent|as-published|PARAMS_FILE``).
+closed-chain model (``--model consistent|as-published|PARAMS_FILE``,
+:mod:`veloce_pin.diagnosis.veloce_model`): Gamma^2 of eq. (11), the VELOCE effect library
+(incl. ``payload_mass``, ``gravity_moment``), the simulation gap (the log's controller replayed on
+the nominal and on the augmented model; ``--no-simulate`` skips it) and, with ``--out``, the
+augmented parameter file ``augmented_params.yaml`` that ``--model FILE`` of every command loads.
+
+Example (VELOCE)::
+
+    veloce-pin diagnose log.csv --model consistent --json --out out/diag
 
 Example (the real Panda log)::
 
@@ -117,6 +125,7 @@ def _run_veloce(args, t0) -> int:
                 print(f"{key}: not computed ({g.get('reason')})")
         for n in j["augmented_parameters"]["notes"]:
             print(f"note: {n}")
-        print(f"Verdict: {j['verdict']}")
+        if j["simulation_gap_before"] and j["simulation_gap_before"].get("available"):
+            print(f"Verdict with the simulation gap: {j['verdict']}")
         print(f"(wall time {d.elapsed_s:.1f} s{', outputs in ' + args.out + ' (augmented_params.yaml loads with --model)' if args.out else ''})")
     return 0

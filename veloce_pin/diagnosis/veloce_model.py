@@ -66,7 +66,6 @@ import numpy as np
 from .. import kinematics as K
 from .. import models
 from ..exceptions import ModelError, VelocePinError
-from ..identification import rigid_and_actuator_torque
 from ..params import VeloceParams, default_params, load_params
 from .effects import (STRIBECK_VS_GRID_RAD_S, ActuatorInertia, BlockEffect, ColumnEffect, CoulombFriction, Effect,
                       PositionRipple, Signals, StribeckFriction, TorqueGain, TorqueOffset, ViscousFriction)
@@ -145,7 +144,9 @@ class VeloceModel:
         if q.shape[1] != 4:
             raise ModelError(f"the VELOCE model has 4 joints, the log has {q.shape[1]}")
         X, Xd, Xdd = K.cartesian_motion(p, q, qd, qdd, K.home_pose(p))
-        H = models.gamma1(p, X, Xd, Xdd, self.convention)  # = identification.rigid_and_actuator_torque
+        # H = Gamma^1 of eq. (9): identification.rigid_and_actuator_torque is exactly cartesian_motion + gamma1;
+        # written out here because X, X', X'' are needed again for the payload column
+        H = models.gamma1(p, X, Xd, Xdd, self.convention)
         f = p.friction
         sgn = np.tanh(qd / self.eps_rad_s)
         F = (f.coulomb_Nm * sgn + f.viscous_Nms_rad * qd + f.offset_Nm
@@ -421,6 +422,7 @@ def simulation_gap(log, model_params: VeloceParams, convention: str = "consisten
     from ..control import CONTROLLERS
     from ..experiment import run
     from ..filtering import smooth
+    from ..trajectories import scenario_params
 
     meta = log.meta or {}
     ctrl = meta.get("controller")
@@ -441,7 +443,7 @@ def simulation_gap(log, model_params: VeloceParams, convention: str = "consisten
     if rr.log.n_samples != log.n_samples or np.max(np.abs(rr.log.t_s - log.t_s)) > 1e-9:
         return {"available": False, "reason": f"the replay has {rr.log.n_samples} samples, the log {log.n_samples}: "
                                               "the log is not a full run of its reference"}
-    p_track = ctrl_p if sc is None else __import__("veloce_pin.trajectories", fromlist=["x"]).scenario_params(ctrl_p, sc)
+    p_track = ctrl_p if sc is None else scenario_params(ctrl_p, sc)
     m_t, m_r = _measured_tracking(log, p_track)
     dq = rr.log.q_rad - log.q_rad
     tau_gap = smooth(log.t_s, rr.log.tau_Nm, window_s) - smooth(log.t_s, log.tau_Nm, window_s)
@@ -727,10 +729,8 @@ def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consiste
     nominal = model if isinstance(model, VeloceModel) else load_nominal_model(model)
     m = nominal.for_log(log)
     effects = veloce_joint_effects(m.eps_rad_s, include=include)
-    extra = [] if include is None else [e for e in m.model_effects() if e.name in set(include)]
     res = diagnose(log, _Restricted(m, include), joint_effects=effects, heldout_fraction=heldout_fraction,
                    window_s=window_s, degree=degree, criteria=criteria)
-    del extra
     aug = augmented_params(res, m)
     gb = ga = None
     if simulate:
