@@ -9,6 +9,7 @@ import pytest
 
 from veloce_pin import experiment, models, plant
 from veloce_pin import full_identification as F
+from veloce_pin.exceptions import VelocePinError
 from veloce_pin.excitation import design_exciting_trajectory
 from veloce_pin.logs import write_log
 from veloce_pin.params import default_params, load_params
@@ -76,7 +77,8 @@ def noisy_run(p, exciting):
 def estimates(p, base, noisy_run):
     _, run = noisy_run
     sig = F.prepare_signals(run.log, p)
-    return {m: F.identify(run.log, p, m, base=base, signals=sig) for m in F.METHODS}
+    zs = F.instrument_signals(run.log, p, sig)
+    return {m: F.identify(run.log, p, m, base=base, signals=sig, instruments=zs) for m in F.METHODS}
 
 
 def _z_and_rel(est, truth):
@@ -84,7 +86,7 @@ def _z_and_rel(est, truth):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("method", F.METHODS)
+@pytest.mark.parametrize("method", ("ols", "wls", "physical"))
 def test_recovery_within_3_stderr_and_2_percent(base, noisy_run, estimates, method):
     cfg, _ = noisy_run
     truth = base.beta(F.plant_theta(cfg))
@@ -97,19 +99,52 @@ def test_recovery_within_3_stderr_and_2_percent(base, noisy_run, estimates, meth
     others = [k for k, n in enumerate(est.names) if n != "I_tool"]
     assert np.all(np.abs(z[others]) <= 3.0), sorted(zip(np.abs(z).round(2), est.names))[-3:]
     # I_tool (1e-4 kg m^2, the smallest contribution: alpha'' is seen through the 8 mm/rad screw)
-    # is biased upward by the encoder quantisation: measured +18 % (z = 3.2) with quantisation
-    # alone, +6 % (z = 2.6) with torque noise alone. Reported, not hidden: see the strict xfail below.
+    # is biased upward by least squares on this closed-loop log: measured +27 % (z = 3.9-4.0) here,
+    # +16 % with quantisation alone, +6 % with torque noise alone, the same with the TRUE joint
+    # angles in the regressor (so not an errors-in-variables effect of the encoder): the commanded
+    # torque carries the loop's reaction to the noise (K_p x quantisation error: 1.1 N m RMS above
+    # 45 Hz), correlated with the motion it causes. The instrumental-variable methods remove it
+    # (test below); ols/wls/physical keep the bias, asserted here so that a change is noticed.
     k = est.names.index("I_tool")
     assert 0.0 < rel[k] < 0.35
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="I_tool biased by encoder quantisation (~ +20 %, z ~ 3.5-4): known, reported")
-def test_i_tool_within_3_stderr(base, noisy_run, estimates):
+@pytest.mark.parametrize("method", F.IV_METHODS)
+def test_iv_recovers_every_base_parameter(base, noisy_run, estimates, method):
+    """Issue 6's criterion, for EVERY base parameter including I_tool: within 3 standard errors,
+    and within 2 % where the relative standard error is below 0.5 % (instruments: the base
+    regressor on the reference motion q_ref, uncorrelated with the encoder and torque noise)."""
     cfg, _ = noisy_run
     truth = base.beta(F.plant_theta(cfg))
-    z, _ = _z_and_rel(estimates["ols"], truth)
-    assert abs(z[base.combinations.index("I_tool")]) <= 3.0
+    est = estimates[method]
+    assert est.at_bound == []
+    z, rel = _z_and_rel(est, truth)
+    precise = est.stderr / np.abs(truth) < 0.005
+    assert precise.sum() >= 2  # not vacuous (measured: B_4 + fv_4, fc_2, fc_4)
+    assert np.all(np.abs(rel[precise]) <= 0.02), [(n, r) for n, r, k in zip(est.names, rel, precise) if k]
+    assert np.all(np.abs(z) <= 3.0), sorted(zip(np.abs(z).round(2), est.names))[-3:]
+
+
+@pytest.mark.slow
+def test_physical_iv_equals_iv_when_no_bound_is_active(estimates):
+    """Two formulations of the same estimate: the IV normal equations (Z^T W A) beta = Z^T W y and the
+    bounded 2SLS (bvls on the projection of A on Z) with no active bound; same covariance."""
+    a, b = estimates["iv"], estimates["physical-iv"]
+    assert b.at_bound == []
+    assert np.allclose(a.beta, b.beta, rtol=1e-8, atol=0.0)
+    assert np.allclose(a.stderr, b.stderr, rtol=1e-6, atol=0.0)
+    assert np.allclose(a.joint_weights, b.joint_weights, rtol=1e-6)
+
+
+def test_iv_needs_the_reference_in_the_log(p, base, noisy_run):
+    _, run = noisy_run
+    log = run.log
+    bare = type(log)(t_s=log.t_s, q_rad=log.q_rad, tau_Nm=log.tau_Nm, x_ref=log.x_ref, meta=log.meta)
+    with pytest.raises(VelocePinError, match="qref1_rad"):
+        F.identify(bare, p, "iv", base=base)
+    with pytest.raises(ValueError, match="unknown identification method 'ivx'"):
+        F.identify(log, p, "ivx", base=base)
 
 
 @pytest.mark.slow
@@ -145,7 +180,7 @@ def test_physical_never_returns_non_physical_values(p, base):
     assert {base.combinations[i] for i in np.flatnonzero(active)} >= {"B_2 + fv_2", "fc_3", "m_low"}
 
 
-def test_identify_command_writes_a_loadable_parameter_file(tmp_path, capsys, noisy_run, p):
+def test_identify_command_writes_a_loadable_parameter_file(tmp_path, capsys, noisy_run, p, estimates):
     from veloce_pin.cli import main
     _, run = noisy_run
     write_log(tmp_path / "log.csv", run.log)
@@ -159,6 +194,13 @@ def test_identify_command_writes_a_loadable_parameter_file(tmp_path, capsys, noi
     assert q.friction.coulomb_Nm[1] == pytest.approx(est["fc_2"], rel=1e-12)
     assert q.friction.viscous_Nms_rad[3] + q.actuator.damping_Nms_rad == pytest.approx(est["B_4 + fv_4"], rel=1e-12)
     assert sum(q.plate_masses_kg) == pytest.approx(est["m_up + payload"] + est["m_low"], rel=1e-12)
+    # the instrumental-variable method from the command line (the CSV log carries qref1..4_rad)
+    rc = main(["identify", str(tmp_path / "log.csv"), "--method", "physical-iv", "--json"])
+    assert rc == 0
+    d_iv = json.loads(capsys.readouterr().out)
+    assert d_iv["method"] == "physical-iv" and d_iv["non_physical"] == [] and len(d_iv["parameters"]) == 23
+    est_iv = np.array([r["estimate"] for r in d_iv["parameters"]])
+    assert np.allclose(est_iv, estimates["physical-iv"].beta, rtol=1e-9, atol=0.0)  # CSV round trip is %.17g
 
 
 @pytest.mark.slow

@@ -37,12 +37,32 @@ Pipeline (:func:`identify`)
    weights, then bounded least squares (``scipy.optimize.lsq_linear``, method ``bvls``, an exact
    active-set solver) with m_up + payload, m_low, I_tool, I_a + J >= 0, f_c >= 0 and
    B + f_v >= B (the published rotor damping, so f_v >= 0); m_a r_a and d are free.
+5b. Instrumental variables (IDIM-IV, Janot, Gautier et al.): ``iv`` and ``physical-iv``. Why: the log's
+   torque is the COMMAND of a closed loop, tau = ff + K_p (q_d - q_meas) + K_v (...), so it carries
+   the loop's reaction to the noise (encoder quantisation: K_p = 4000 N m/rad x 1 count = 1.26 N m;
+   measured 1.1 N m RMS of command above 45 Hz; torque noise: the reaction to the motion it causes),
+   and the motion in the regressor carries the same noise-driven component. The equation error is
+   then correlated with A and least squares is biased, worst for the weakly excited I_tool
+   (measured on the exciting log with 20000 counts/rev + 0.1 N m: ols +27 %, z = 4.0; with the TRUE
+   joint angles in the regressor still +24 %, so it is not an errors-in-variables effect of the
+   encoder alone; exact data: +0.2 %). Instruments: Z = the base regressor on the REFERENCE motion
+   (the log's ``q_ref_rad`` through the same filter, trimming and decimation,
+   :func:`instrument_signals`), independent of both noises and strongly correlated with A (the
+   tracking error is ~0.07 mrad). ``iv``: beta = (Z^T W A)^-1 Z^T W y, W the joint weights
+   iterated on the residuals y - A beta as for ``wls``. ``physical-iv``: the same weights, then
+   bounded 2SLS: bvls (bounds of ``physical``) on the projection A_Z = Z (Z^T W Z)^-1 Z^T W A, which
+   equals ``iv`` when no bound is active (tested). Needs a log with the reference (qref1..4_rad).
 6. Standard errors: sandwich covariance (A^T W A)^-1 S (A^T W A)^-1 with S the Newey-West (Bartlett)
    estimate of the covariance of the per-sample scores sum_j w_j a_kj e_kj over
    L = ceil(2 window / (decimation dt)) lags: valid for residuals correlated in time (filtering)
    and across joints; the i.i.d. formula sigma^2 (A^T W A)^-1 is reported too (``stderr_iid``).
    For ``physical`` the covariance is that of the free parameters; parameters at a bound get
-   stderr 0 and are listed in ``at_bound``. Correlation = cov / (se se^T).
+   stderr 0 and are listed in ``at_bound``. Correlation = cov / (se se^T). For the IV methods the
+   same sandwich with A_Z in place of A and the residuals of A itself, i.e.
+   (Z^T W A)^-1 S_Z (A^T W Z)^-1, S_Z the Newey-West covariance of the scores of Z; ``stderr_iid``
+   = sigma^2 (Z^T W A)^-1 Z^T W Z (A^T W Z)^-1. Measured over 8 noise seeds (2..9) of the exciting
+   log: the IV HAC stderr is optimistic, scatter / mean stderr = 0.7-1.7 (I_tool 1.7, RMS z 1.17;
+   2 of 8 runs have one |z| slightly > 3), while ``stderr_iid`` covered every run (max |z| 2.8).
 
 Writing a parameter file (:meth:`BaseEstimate.as_params`)
 -----------------------------------------------------------
@@ -85,7 +105,9 @@ from .params import N_CHAINS, VeloceParams, default_params
 from .regressors import THETA_NAMES, THETA_UNITS, BaseParameters, base_parameters, regressor_function
 from .symbolic import evaluate
 
-METHODS = ("ols", "wls", "physical")
+METHODS = ("ols", "wls", "physical", "iv", "physical-iv")
+#: methods that need the instruments (the log's reference q_ref_rad, step 5b of the module doc)
+IV_METHODS = ("iv", "physical-iv")
 DEFAULT_WINDOW_S = 0.1
 DEFAULT_DEGREE = 4
 DEFAULT_DECIMATION = 10
@@ -154,6 +176,25 @@ def prepare_signals(log: Log, p: VeloceParams, *, window_s: float = DEFAULT_WIND
                 "filter": f"local polynomial degree {degree}, uniform kernel, window {window_s} s on the time stamps "
                           "(q, q', q''); the same operator on tau (veloce_pin.filtering)"}
     return Signals(log.t_s[keep], q, qd, qdd, tau[keep], X, Xd, Xdd, settings, near_reversal[keep])
+
+
+def instrument_signals(log: Log, p: VeloceParams, sig: Signals) -> Signals:
+    """Signals of the REFERENCE motion for the instruments of ``iv`` / ``physical-iv`` (step 5b of
+    the module doc): the log's ``q_ref_rad`` [rad] through the same filter, trimming and decimation
+    as ``sig`` (its settings), so that Z is sampled at the same time stamps as the regressor."""
+    if log.q_ref_rad is None:
+        raise VelocePinError("instrumental-variable identification needs the reference joint angles: the log has no "
+                             "columns qref1_rad..qref4_rad (q_ref_rad); use --method physical / ols / wls on this log")
+    if not np.all(np.isfinite(log.q_ref_rad)):
+        row = int(np.flatnonzero(~np.all(np.isfinite(log.q_ref_rad), axis=1))[0])
+        raise VelocePinError(f"the log's reference joint angles (qref1_rad..qref4_rad) are not finite at row {row}")
+    st = sig.settings
+    ref_log = Log(t_s=log.t_s, q_rad=log.q_ref_rad, tau_Nm=log.tau_Nm, q_ref_rad=log.q_ref_rad, x_ref=log.x_ref, meta=log.meta)
+    zs = prepare_signals(ref_log, p, window_s=st["window_s"], degree=st["degree"], decimation=st["decimation"],
+                         trim_s=st["trim_s"], torque_timing=st["torque_timing"])
+    if zs.t_s.shape != sig.t_s.shape or not np.array_equal(zs.t_s, sig.t_s):
+        raise VelocePinError("instrument signals are not sampled like the regressor (different log for the signals?)")
+    return zs
 
 
 def fixed_model_terms(p: VeloceParams, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -258,7 +299,8 @@ def params_from_beta(p: VeloceParams, base: BaseParameters, beta: np.ndarray, co
     if set(vals) != expected:
         raise VelocePinError(f"unexpected base parameters {sorted(vals)}; the mapping to params.py expects {sorted(expected)}")
     n_low = int(p.lower_half_mask.sum())
-    hint = " (use --method physical)" if method in ("ols", "wls") else ""
+    hint = {"ols": " (use --method physical)", "wls": " (use --method physical)",
+            "iv": " (use --method physical-iv)"}.get(method, "")
 
     def need(cond, what):
         if not cond:
@@ -322,11 +364,14 @@ def _solve(As, y, w, lb=None, ub=None):
 def identify(log: Log, model_params: VeloceParams | None = None, method: str = "ols", *, convention: str = "consistent",
              window_s: float = DEFAULT_WINDOW_S, degree: int = DEFAULT_DEGREE, decimation: int = DEFAULT_DECIMATION,
              v_min_rad_s: float = DEFAULT_V_MIN_RAD_S, exclude_reversals: bool = True, torque_timing: str = "zoh",
-             base: BaseParameters | None = None, signals: Signals | None = None) -> BaseEstimate:
+             base: BaseParameters | None = None, signals: Signals | None = None,
+             instruments: Signals | None = None) -> BaseEstimate:
     """Identify the base parameters of Gamma^2 (eq. (11)) from ``log`` (module doc).
 
     ``model_params``: the model whose geometry, fixed terms and nominal values are used (default:
     the toolkit's; give the scenario's parameters for a scenario log); ``method`` in :data:`METHODS`.
+    ``signals`` / ``instruments``: precomputed :func:`prepare_signals` / :func:`instrument_signals`
+    of the same log (the instruments are used by ``iv`` and ``physical-iv`` only).
     """
     if method not in METHODS:
         raise ValueError(f"unknown identification method {method!r}; use one of {', '.join(METHODS)}")
@@ -335,6 +380,12 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     sig = (prepare_signals(log, p, window_s=window_s, degree=degree, decimation=decimation, torque_timing=torque_timing)
            if signals is None else signals)
     Yb = base_regressor_at(p, base, sig)  # (n, 4, nb)
+    use_iv = method in IV_METHODS
+    if use_iv:
+        zsig = instrument_signals(log, p, sig) if instruments is None else instruments
+        if zsig.t_s.shape != sig.t_s.shape or not np.array_equal(zsig.t_s, sig.t_s):
+            raise VelocePinError("instruments and signals have different time stamps (prepared from different logs or settings)")
+        Zb = base_regressor_at(p, base, zsig)
     y = sig.tau * p.model_terms.torque_gain - fixed_model_terms(p, sig.q, sig.qd)
     n, _, nb = Yb.shape
     rows = np.abs(sig.qd) >= v_min_rad_s
@@ -354,22 +405,41 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
         raise VelocePinError(f"base parameter(s) {[base.combinations[i] for i in np.flatnonzero(norms == 0)]} not excited by the log")
     As = A / norms
     cond = float(np.linalg.cond(As))
+    if use_iv:
+        Zs = Zb.reshape(-1, nb)[rows]
+        zn = np.linalg.norm(Zs, axis=0)
+        if np.any(zn == 0):
+            raise VelocePinError(f"instrument column(s) {[base.combinations[i] for i in np.flatnonzero(zn == 0)]} "
+                                 "are zero on the reference motion")
+        Zs = Zs / zn
+
+    def solve(wrow, lb=None, ub=None):
+        """(x, active, As_eff): As_eff = the regressor the (bounded) least squares sees: As itself, or its
+        projection on the instruments Z (Z^T W Z)^-1 Z^T W As (2SLS: the IV estimate when unbounded)."""
+        if not use_iv:
+            return (*_solve(As, yv, wrow, lb, ub), As)
+        Ah = Zs @ np.linalg.solve(Zs.T @ (Zs * wrow[:, None]), Zs.T @ (As * wrow[:, None]))
+        if lb is None:  # exact IV normal equations (Z^T W As) x = Z^T W y
+            x = np.linalg.solve(Zs.T @ (As * wrow[:, None]), Zs.T @ (wrow * yv))
+            return x, np.zeros(nb, dtype=bool), Ah
+        return (*_solve(Ah, yv, wrow, lb, ub), Ah)
+
     wj = np.ones(4)
-    xs, active = _solve(As, yv, wj[joint])
-    if method in ("wls", "physical"):
+    xs, active, Aeff = solve(wj[joint])
+    if method in ("wls", "physical", "iv", "physical-iv"):
         for _ in range(20):
-            r = yv - As @ xs
+            r = yv - As @ xs  # residuals with the regressor itself (also for IV)
             sig2 = np.array([np.mean(r[joint == j] ** 2) for j in range(4)])
             wj_new = 1.0 / np.maximum(sig2, 1e-300)
             wj_new /= wj_new.max()
-            xs_new, _ = _solve(As, yv, wj_new[joint])
+            xs_new, _, Aeff = solve(wj_new[joint])
             done = np.max(np.abs(xs_new - xs)) <= 1e-9 * max(np.max(np.abs(xs)), 1e-300)
             wj, xs = wj_new, xs_new
             if done:
                 break
-    if method == "physical":
+    if method in ("physical", "physical-iv"):
         lb, ub = physical_bounds(base, p, convention)
-        xs, active = _solve(As, yv, wj[joint], lb * norms, ub * norms)
+        xs, active, Aeff = solve(wj[joint], lb * norms, ub * norms)
     beta = xs / norms
     e = yv - As @ xs
     w = wj[joint]
@@ -378,7 +448,9 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     cov = np.zeros((nb, nb))
     cov_iid = np.zeros((nb, nb))
     if free.any():
-        Af = A[:, free]
+        # the sandwich with the regressor the solver saw (for IV: the projection on Z, which gives
+        # (Z^T W A)^-1 S_Z (A^T W Z)^-1), unscaled, and the residuals of the regressor itself
+        Af = (Aeff * norms)[:, free]
         cf = _hac_cov(Af, e, w, sample, n_lags)
         cov[np.ix_(free, free)] = cf
         dof = max(len(yv) - int(free.sum()), 1)
@@ -394,7 +466,10 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     settings = dict(sig.settings)
     settings.update({"v_min_rad_s": v_min_rad_s, "exclude_reversals": exclude_reversals, "method": method, "hac_lags": n_lags, "model_params": p.origin,
                      "solver": {"ols": "numpy.linalg.lstsq (column-scaled)", "wls": "iterated weighted lstsq",
-                                "physical": "scipy.optimize.lsq_linear bvls, WLS weights"}[method],
+                                "physical": "scipy.optimize.lsq_linear bvls, WLS weights",
+                                "iv": "instrumental variables (Z = base regressor on the reference q_ref), iterated joint weights",
+                                "physical-iv": "bounded 2SLS: scipy.optimize.lsq_linear bvls on the projection of the "
+                                               "regressor on the reference instruments, IV weights"}[method],
                      "stderr": "HAC sandwich (Newey-West, Bartlett) over time samples; stderr_iid: sigma^2 (A^T W A)^-1"})
     return BaseEstimate(method=method, names=base_names(base), units=base_units(base), beta=beta, stderr=se, stderr_iid=se_iid,
                         correlation=corr, covariance=cov, nominal=nominal_beta(p, base, convention), residual_rms_Nm=rms,
