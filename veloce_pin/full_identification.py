@@ -63,6 +63,7 @@ Pipeline (:func:`identify`)
    = sigma^2 (Z^T W A)^-1 Z^T W Z (A^T W Z)^-1. Measured over 8 noise seeds (2..9) of the exciting
    log: the IV HAC stderr is optimistic, scatter / mean stderr = 0.7-1.7 (I_tool 1.7, RMS z 1.17;
    2 of 8 runs have one |z| slightly > 3), while ``stderr_iid`` covered every run (max |z| 2.8).
+   For the IV methods the reported ``stderr`` is therefore the larger of the two, per parameter.
 
 Writing a parameter file (:meth:`BaseEstimate.as_params`)
 -----------------------------------------------------------
@@ -458,6 +459,12 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
         cov_iid[np.ix_(free, free)] = s2 * np.linalg.pinv(Af.T @ (Af * w[:, None]))
     se = np.sqrt(np.maximum(np.diag(cov), 0.0))
     se_iid = np.sqrt(np.maximum(np.diag(cov_iid), 0.0))
+    if method in IV_METHODS:
+        # the IV HAC sandwich is optimistic (Monte Carlo over 8 noise seeds, module doc step 6):
+        # report the larger of the two estimates per parameter, and scale the covariance to match
+        scale = np.where(se > 0, np.maximum(se, se_iid) / np.where(se > 0, se, 1.0), 1.0)
+        se = np.maximum(se, se_iid)
+        cov = cov * np.outer(scale, scale)
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov / np.outer(se, se)
     corr = np.where(np.outer(se, se) > 0, corr, 0.0)

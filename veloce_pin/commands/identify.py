@@ -1,4 +1,4 @@
-"""``veloce-pin identify LOG.csv [--method ols|wls|physical] [--json] [--out PARAMS.yaml]``: the base
+"""``veloce-pin identify LOG.csv [--method ols|wls|physical|iv|physical-iv] [--json] [--out PARAMS.yaml]``: the base
 parameters of Gamma^2 (eq. (11)) from a log, see :mod:`veloce_pin.full_identification`."""
 
 from __future__ import annotations
@@ -15,7 +15,9 @@ def add_arguments(parser):
                                        METHODS, TORQUE_TIMINGS)
     parser.add_argument("log", metavar="LOG.csv", help="a VELOCE log (t_s, q1..4_rad, tau1..4_Nm), e.g. from `veloce-pin simulate`")
     parser.add_argument("--method", choices=METHODS, default="physical",
-                        help="ols, wls (joints weighted by 1/residual variance, iterated) or physical (bounded, default)")
+                        help="ols, wls (joints weighted by 1/residual variance, iterated), physical (bounded, default), "
+                             "iv / physical-iv (instrumental variables on the log's reference qref1..4_rad: no closed-loop "
+                             "noise bias; physical-iv is bounded)")
     parser.add_argument("--model", metavar="PARAMS.yaml", default=None,
                         help="model the log is identified against (geometry, nominal values; default: the defaults; "
                              "a scenario payload recorded in the log is added)")
