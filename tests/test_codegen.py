@@ -4,22 +4,18 @@ under AddressSanitizer + UndefinedBehaviorSanitizer."""
 
 import shutil
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from veloce_pin import codegen, models, regressors as R, symbolic
 from veloce_pin.params import default_params
+from conftest import rel_err
 
 TOL = 1e-12
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
 
 
-def rel_err(a, b):
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    ax = tuple(range(1, a.ndim))
-    return float(np.max(np.max(np.abs(a - b), axis=ax) / np.max(np.abs(b), axis=ax)))
 
 
 @pytest.fixture(scope="module")

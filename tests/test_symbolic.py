@@ -14,15 +14,11 @@ from veloce_pin import kinematics, models, symbolic
 from veloce_pin.exceptions import UnreachablePoseError
 from veloce_pin.params import default_params
 from veloce_pin.regressors import exciting_samples
+from conftest import rel_err
 
 TOL = 1e-12
 
 
-def rel_err(a, b):
-    """max over samples of |a - b|_inf / |b|_inf (a, b of shape (N, ...))."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    ax = tuple(range(1, a.ndim))
-    return float(np.max(np.max(np.abs(a - b), axis=ax) / np.max(np.abs(b), axis=ax)))
 
 
 @pytest.fixture(scope="module")

@@ -25,7 +25,6 @@ import numpy as np
 from . import closed_chain as cc
 from . import kinematics as kin
 from . import models
-from .exceptions import UnreachablePoseError
 from .params import VeloceParams, default_params
 from .trajectories import reference_trajectory, scenario_params
 
@@ -34,36 +33,14 @@ RANDOM_DEFAULTS = dict(box_m=0.1, alpha_rad=0.5, speed_m_s=1.0, acc_m_s2=10.0, a
                        alpha_acc_rad_s2=50.0, cond_max=50.0)
 
 
-def random_reachable_states(p: VeloceParams, n: int, seed: int = 0, box_m: float = 0.1, alpha_rad: float = 0.5,
-                            speed_m_s: float = 1.0, acc_m_s2: float = 10.0, alpha_rate_rad_s: float = 5.0,
-                            alpha_acc_rad_s2: float = 50.0, cond_max: float = 50.0):
-    """(X, Xd, Xdd), each (n, 4): random reachable, well-conditioned states around the home pose.
-
-    X uniform in home_pose +- [box_m, box_m, box_m, alpha_rad] [m, rad], rejected when unreachable
-    or when the condition number of J_m (kinematics.condition_number) exceeds ``cond_max``.
-    Translational rates: normal per component with RMS norm ``speed_m_s`` [m/s] / ``acc_m_s2``
-    [m/s^2]; tool rates normal with std ``alpha_rate_rad_s`` [rad/s] / ``alpha_acc_rad_s2`` [rad/s^2].
-    """
-    rng = np.random.default_rng(seed)
-    X0 = kin.home_pose(p)
-    out, tries = [], 0
-    while len(out) < n:
-        tries += 1
-        if tries > 100 * n + 1000:
-            raise UnreachablePoseError(f"random_reachable_states: only {len(out)} of {n} reachable poses in {tries} draws "
-                                       f"(box {box_m} m, alpha {alpha_rad} rad, cond_max {cond_max})")
-        X = X0 + rng.uniform(-1, 1, 4) * [box_m, box_m, box_m, alpha_rad]
-        try:
-            if kin.condition_number(p, X) > cond_max:
-                continue
-        except UnreachablePoseError:
-            continue
-        out.append(X)
-    X = np.array(out)
+def random_reachable_states(p: VeloceParams, n: int, seed: int = 0, **kw):
+    """Random states of the comparison: :func:`kinematics.random_reachable_states` with
+    :data:`RANDOM_DEFAULTS` (translational rates of RMS norm ``speed_m_s`` / ``acc_m_s2``)."""
+    o = {**RANDOM_DEFAULTS, **kw}
     s3 = np.sqrt(3.0)
-    Xd = rng.normal(size=(n, 4)) * [speed_m_s / s3, speed_m_s / s3, speed_m_s / s3, alpha_rate_rad_s]
-    Xdd = rng.normal(size=(n, 4)) * [acc_m_s2 / s3, acc_m_s2 / s3, acc_m_s2 / s3, alpha_acc_rad_s2]
-    return X, Xd, Xdd
+    return kin.random_reachable_states(p, n, seed, box_m=o["box_m"], alpha_rad=o["alpha_rad"], speed_m_s=o["speed_m_s"] / s3,
+                                       alpha_rate_rad_s=o["alpha_rate_rad_s"], acc_m_s2=o["acc_m_s2"] / s3,
+                                       alpha_acc_rad_s2=o["alpha_acc_rad_s2"], cond_max=o["cond_max"])
 
 
 def full_inverse_dynamics(robot: cc.VeloceRobot, X, Xd, Xdd, ws: cc.Workspace | None = None):

@@ -586,7 +586,7 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
     ``paper_problem.json`` and ``paper_problem.png`` in ``out_dir``; returns numbers, paths and a
     markdown snippet. About 40 s."""
     from . import experiment, plant as plant_mod
-    from .excitation import design_exciting_trajectory, regressor_condition_number
+    from .excitation import design_exciting_trajectory
     from .identification import identify_friction
 
     os.makedirs(out_dir, exist_ok=True)

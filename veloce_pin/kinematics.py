@@ -266,3 +266,42 @@ def cartesian_motion(p: VeloceParams, q, qd, qdd, X0: np.ndarray | None = None):
     _, _, _, J, Jd = joint_motion(p, X, Xd, np.zeros_like(X))
     Xdd = np.linalg.solve(J, (qdd - np.einsum("nij,nj->ni", Jd, Xd))[..., None])[..., 0]
     return X, Xd, Xdd
+
+
+def random_reachable_states(p: VeloceParams, n: int, seed: int = 0, *, box_m: float = 0.1, alpha_rad: float = 0.5,
+                            speed_m_s: float = 1.0, alpha_rate_rad_s: float = 1.0, acc_m_s2: float = 10.0,
+                            alpha_acc_rad_s2: float = 10.0, cond_max: float = 50.0):
+    """(X, X', X''), each (n, 4): random reachable, well-conditioned Cartesian states around :func:`home_pose`.
+
+    X uniform in home_pose +- [box_m, box_m, box_m, alpha_rad] [m, rad], drawn in batches and kept
+    when the IK is real and :func:`condition_number` < ``cond_max``; X' and X'' normal per component
+    with standard deviations ``speed_m_s`` [m/s] (x, y, z) / ``alpha_rate_rad_s`` [rad/s] and
+    ``acc_m_s2`` [m/s^2] / ``alpha_acc_rad_s2`` [rad/s^2]. Used by the tests, the model comparison
+    and the identification (the one sampler of the package).
+    """
+    rng = np.random.default_rng(seed)
+    half = np.array([box_m, box_m, box_m, alpha_rad])
+    keep = np.empty((0, 4))
+    draws = 0
+    while keep.shape[0] < n:
+        draws += 2 * n
+        if draws > 200 * n + 1000:
+            raise UnreachablePoseError(f"random_reachable_states: only {keep.shape[0]} of {n} reachable poses in {draws} draws "
+                                       f"(box {box_m} m, alpha {alpha_rad} rad, cond_max {cond_max})")
+        X = home_pose(p) + rng.uniform(-1.0, 1.0, (2 * n, 4)) * half
+        try:
+            inverse_kinematics(p, X)  # the whole batch at once (raises if any is unreachable)
+        except UnreachablePoseError:
+            ok = np.ones(len(X), dtype=bool)
+            for i, x in enumerate(X):
+                try:
+                    inverse_kinematics(p, x)
+                except UnreachablePoseError:
+                    ok[i] = False
+            X = X[ok]
+        if len(X):
+            X = X[condition_number(p, X) < cond_max]
+        keep = np.vstack([keep, X])
+    Xd = rng.standard_normal((n, 4)) * [speed_m_s, speed_m_s, speed_m_s, alpha_rate_rad_s]
+    Xdd = rng.standard_normal((n, 4)) * [acc_m_s2, acc_m_s2, acc_m_s2, alpha_acc_rad_s2]
+    return keep[:n], Xd, Xdd

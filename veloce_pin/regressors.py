@@ -32,7 +32,6 @@ import numpy as np
 import scipy.linalg
 
 from . import kinematics
-from .exceptions import UnreachablePoseError
 from .params import VeloceParams
 from .symbolic import (COEFFICIENT_KEYS, _sign, coefficients_from_params, evaluate, gamma_terms,
                        kinematic_expressions, reach_expression)
@@ -132,32 +131,10 @@ def friction_regressor_stack(qd_rad_s: np.ndarray, p: VeloceParams, joint: int) 
 # ---------------------------------------------------------------------------------------------
 def exciting_samples(p: VeloceParams, n: int, seed: int = 0, *, box_m: float = 0.1, box_rad: float = 0.5,
                      vel: float = 1.0, acc: float = 10.0, cond_max: float = 50.0):
-    """n random reachable samples (X, Xd, Xdd), each (n, 4), around :func:`kinematics.home_pose`.
-
-    X uniform in +-``box_m`` [m] (x, y, z) and +-``box_rad`` [rad] (alpha); kept when the IK is
-    reachable and :func:`kinematics.condition_number` < ``cond_max``; Xd ~ N(0, ``vel``) [m/s, rad/s],
-    Xdd ~ N(0, ``acc``) [m/s^2, rad/s^2].
-    """
-    rng = np.random.default_rng(seed)
-    home = kinematics.home_pose(p)
-    half = np.array([box_m, box_m, box_m, box_rad])
-    keep = np.empty((0, 4))
-    while keep.shape[0] < n:
-        X = home + rng.uniform(-1.0, 1.0, (2 * n, 4)) * half
-        try:
-            kinematics.inverse_kinematics(p, X)  # the whole batch at once (raises if any is unreachable)
-        except UnreachablePoseError:
-            ok = np.ones(len(X), dtype=bool)
-            for i, x in enumerate(X):
-                try:
-                    kinematics.inverse_kinematics(p, x)
-                except UnreachablePoseError:
-                    ok[i] = False
-            X = X[ok]
-        X = X[kinematics.condition_number(p, X) < cond_max]
-        keep = np.vstack([keep, X])
-    X = keep[:n]
-    return X, vel * rng.standard_normal((n, 4)), acc * rng.standard_normal((n, 4))
+    """n random reachable samples (X, Xd, Xdd) for the regressor: :func:`kinematics.random_reachable_states`
+    with X' ~ N(0, ``vel``) and X'' ~ N(0, ``acc``) on all four components [m/s, rad/s; m/s^2, rad/s^2]."""
+    return kinematics.random_reachable_states(p, n, seed, box_m=box_m, alpha_rad=box_rad, speed_m_s=vel,
+                                              alpha_rate_rad_s=vel, acc_m_s2=acc, alpha_acc_rad_s2=acc, cond_max=cond_max)
 
 
 @dataclass(frozen=True)

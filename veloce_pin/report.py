@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import math
 import os
 import time
 from pathlib import Path
@@ -33,7 +32,7 @@ from .control import LABELS
 from .identification import identify_friction
 from .params import TABLE_I, default_params
 from .plant import plant_config
-from .trajectories import SCENARIOS, reference_trajectory, scenario_params
+from .trajectories import reference_trajectory, scenario_params
 
 #: The paper's Tables II and III: (scenario, controller) -> (RMSET [cm], RMSER [deg]).
 PAPER_TABLES = {

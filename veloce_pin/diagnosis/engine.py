@@ -114,7 +114,8 @@ class Selection:
 class _Design:
     """All candidate columns and their per-joint Gram matrices on the fit and held-out parts."""
 
-    def __init__(self, residual, sig: Signals, fit_idx, held_idx, effects: Sequence[Effect], column_filter=None):
+    def __init__(self, residual, sig: Signals, fit_idx, held_idx, effects: Sequence[Effect], column_filter=None,
+                 sample_mask=None):
         N, n = residual.shape
         filt = column_filter if column_filter is not None else (lambda X: X)
         self.n = n
@@ -168,13 +169,16 @@ class _Design:
             G = np.zeros((n, K, K))
             b = np.zeros((n, K))
             rr = np.zeros(n)
+            cnt = np.zeros(n)
             for j in range(n):
-                T, Mj = self.touch[j], self.M[j][idx]
-                rj = residual[idx, j]
+                ij = idx if sample_mask is None else idx[sample_mask[idx, j]]
+                T, Mj = self.touch[j], self.M[j][ij]
+                rj = residual[ij, j]
                 G[j][np.ix_(T, T)] = Mj.T @ Mj
                 b[j, T] = Mj.T @ rj
                 rr[j] = rj @ rj
-            self.parts[part] = (G, b, rr, int(np.size(residual[idx, 0])))
+                cnt[j] = ij.size
+            self.parts[part] = (G, b, rr, cnt)  # cnt (n,): samples used per joint
 
     def correction(self, cand: Candidate, theta) -> np.ndarray:
         """(N, n) torque of a candidate with parameters theta."""
@@ -234,7 +238,7 @@ def _identifiable(design: _Design, sel_cols: np.ndarray, cand_cols: np.ndarray, 
 
 def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
                    effects: Sequence[Effect], criteria: SelectionCriteria | None = None,
-                   column_filter=None) -> Selection:
+                   column_filter=None, sample_mask: np.ndarray | None = None) -> Selection:
     """Greedy forward selection of ``effects`` explaining ``residual_Nm`` (module doc).
 
     Parameters
@@ -245,6 +249,9 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
     effects : candidate effects (per-joint ones are tried on every joint).
     column_filter : optional linear filter ``(N, m) -> (N, m)`` applied to every regressor column
         (the same low-pass as the torque in the residual: "parallel filtering").
+    sample_mask : optional (N, n) booleans, True where sample i of joint j is used; joint j's rows
+        where it is False are left out of BOTH the fit and the held-out sums (e.g. samples at rest,
+        :func:`diagnose` ``rest_speed_rad_s``). Every joint needs >= 10 used samples in each part.
     """
     crit = criteria or SelectionCriteria()
     r = np.asarray(residual_Nm, dtype=float)
@@ -257,12 +264,21 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
     if fit_idx.size < 10 or heldout_idx.size < 10:
         raise VelocePinError(f"too few samples: {fit_idx.size} to fit, {heldout_idx.size} held out")
     n = r.shape[1]
-    design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter)
+    if sample_mask is not None:
+        sample_mask = np.asarray(sample_mask, dtype=bool)
+        if sample_mask.shape != r.shape:
+            raise VelocePinError(f"sample_mask shape {sample_mask.shape} does not match the residual {r.shape}")
+        for part, idx in (("fit", fit_idx), ("held-out", heldout_idx)):
+            few = [j + 1 for j in range(n) if np.count_nonzero(sample_mask[idx, j]) < 10]
+            if few:
+                raise VelocePinError(f"sample_mask leaves fewer than 10 {part} samples on joint(s) {few}")
+    design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter, sample_mask)
     _, _, rrf, Nf = design.parts["fit"]
     _, _, rrh, Nh = design.parts["held"]
     T_fit = float(np.sum(np.diff(sig.t_s)[np.clip(fit_idx, 0, sig.n_samples - 2)]))
-    n_eff = n * max(T_fit / crit.decorrelation_time_s, 1.0)
-    n_eff = min(n_eff, float(n * Nf))
+    # effectively independent residuals: fit duration / tau_c per joint, times the joint's used fraction
+    n_eff = float(np.sum(Nf / fit_idx.size)) * max(T_fit / crit.decorrelation_time_s, 1.0)
+    n_eff = min(n_eff, float(np.sum(Nf)))
 
     selected: list[Candidate] = []
     steps: list[Step] = []
@@ -307,7 +323,7 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
             reasons = []
             if rel < crit.min_heldout_rel_improvement:
                 reasons.append(f"held-out RMS reduction {100 * rel:.2f} % < {100 * crit.min_heldout_rel_improvement:.1f} %")
-            abs_gain = float(np.sqrt(np.mean(sse_h_cur[J]) / Nh) - np.sqrt(np.mean(sse_h[J]) / Nh))
+            abs_gain = float(np.sqrt(np.mean(sse_h_cur[J] / Nh[J])) - np.sqrt(np.mean(sse_h[J] / Nh[J])))
             if abs_gain < crit.min_heldout_abs_improvement_Nm:
                 reasons.append(f"held-out RMS reduction {abs_gain * 1e3:.2f} mN m < "
                                f"{crit.min_heldout_abs_improvement_Nm * 1e3:.1f} mN m")
@@ -349,8 +365,8 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
         th, sse_f, _, Gs, d = _fit(design, sel_cols, w_fin)
         w = w_fin
         p = sel_cols.size
-        s2 = float(w @ sse_f) / max(n * Nf - p, 1)
-        inflate = n * Nf / n_eff
+        s2 = float(w @ sse_f) / max(float(np.sum(Nf)) - p, 1)
+        inflate = float(np.sum(Nf)) / n_eff
         cov = np.linalg.pinv(Gs) / np.outer(d, d) * s2 * inflate
         se_all = np.sqrt(np.clip(np.diag(cov), 0, None))
         pos = 0
@@ -437,11 +453,32 @@ class DiagnosisResult:
     selection: Selection
     heldout_fraction: float
     elapsed_s: float = 0.0
+    sample_mask: np.ndarray | None = None  # (N, n) True = used in fit and score (None: all samples)
+    rest_speed_rad_s: float | None = None  # |q'_f| below which samples were masked as "at rest" [rad/s]
 
-    def rms(self, which: str = "before", part: str = "held") -> np.ndarray:
+    def rms(self, which: str = "before", part: str = "held", at_rest: bool = False) -> np.ndarray:
+        """Per-joint residual RMS [N m] on the ``part`` ("held" or "fit") samples USED by the
+        selection (the sample mask), or, with ``at_rest``, on the masked-out ones (NaN if none)."""
         r = self.residual_before_Nm if which == "before" else self.residual_after_Nm
         idx = self.heldout_idx if part == "held" else self.fit_idx
-        return np.sqrt(np.mean(r[idx] ** 2, axis=0))
+        if self.sample_mask is None:
+            if at_rest:
+                return np.full(r.shape[1], np.nan)
+            return np.sqrt(np.mean(r[idx] ** 2, axis=0))
+        out = np.full(r.shape[1], np.nan)
+        for j in range(r.shape[1]):
+            m = self.sample_mask[idx, j] != at_rest
+            if np.any(m):
+                out[j] = np.sqrt(np.mean(r[idx[m], j] ** 2))
+        return out
+
+    def masked_fraction(self) -> np.ndarray:
+        """(n,) fraction of the fit + held-out samples left out per joint (0 without a mask)."""
+        n = self.residual_before_Nm.shape[1]
+        if self.sample_mask is None:
+            return np.zeros(n)
+        idx = np.concatenate([self.fit_idx, self.heldout_idx])
+        return 1.0 - np.mean(self.sample_mask[idx], axis=0)
 
     def effects_by_joint(self) -> dict[str, list[str]]:
         out = {str(j + 1): [] for j in range(len(self.joint_names))}
@@ -462,6 +499,21 @@ class DiagnosisResult:
         return (f"{len(names)} effect(s) added ({'; '.join(names)}); summed held-out residual RMS "
                 f"{b:.3g} -> {a:.3g} N m ({100 * (1 - a / b):.0f} % lower)"
                 + (f"; {nflag} non-physical value(s) flagged." if nflag else "; no non-physical value flagged."))
+
+    def _rest_json(self) -> dict | None:
+        if self.sample_mask is None:
+            return None
+
+        def lst(x):
+            return [None if not np.isfinite(v) else float(v) for v in x]
+
+        return {"rest_speed_rad_s": self.rest_speed_rad_s,
+                "meaning": "samples with |q'_f| below rest_speed_rad_s (filtered velocity, per joint) are left out of the "
+                           "fit AND of every held-out score: at rest friction is static (stiction balances the applied "
+                           "torque) and no velocity-based effect predicts it; their residual is reported here",
+                "masked_fraction": [float(x) for x in self.masked_fraction()],
+                "heldout_rms_at_rest_before_Nm": lst(self.rms("before", "held", at_rest=True)),
+                "heldout_rms_at_rest_after_Nm": lst(self.rms("after", "held", at_rest=True))}
 
     def to_json(self) -> dict:
         """The diagnosis JSON schema shared with the VELOCE command (issue 5)."""
@@ -496,6 +548,7 @@ class DiagnosisResult:
             "simulation_gap_after": None,
             "verdict": self.verdict(),
             "first_rejected": None if rej is None else {"candidate": rej.candidate.label, "reason": rej.reason},
+            "rest_mask": self._rest_json(),
             "method": {
                 "signals": self.signals.method,
                 "heldout": f"last {100 * self.heldout_fraction:.0f} % of the log duration "
@@ -511,13 +564,21 @@ class DiagnosisResult:
 
 def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
              heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
-             criteria: SelectionCriteria | None = None) -> DiagnosisResult:
+             criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None) -> DiagnosisResult:
     """Run the whole model-discrepancy workflow on ``log`` with any nominal ``model``.
 
     ``model`` must provide ``name`` (str), ``joint_names`` (n names in log order),
     ``nominal_torque(sig) -> (N, n)`` [N m] and ``model_effects() -> list[Effect]`` (its own
     candidates, e.g. rigid-body parameters). ``joint_effects`` defaults to
     :func:`veloce_pin.diagnosis.effects.default_joint_effects`; ``extra_effects`` are appended.
+
+    ``rest_speed_rad_s`` [rad/s] (default None: no mask): samples of joint j with |q'_f,j| below it
+    (filtered velocity) are left out of the fit and of every held-out score of joint j
+    (``select_effects`` ``sample_mask``), as friction identification leaves out near-zero velocities
+    (Sec. V-B, :mod:`veloce_pin.identification`): at rest the friction is static, it balances
+    whatever torque is applied and no function of the velocity predicts it. A joint with fewer than
+    10 moving samples in the fit or held-out part is not masked. The masked fraction and the
+    at-rest residual are reported (``DiagnosisResult.to_json()['rest_mask']``).
     """
     import time
 
@@ -552,9 +613,18 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     fit, held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
     effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
     effects += list(extra_effects)
-    sel = select_effects(r, sig, fit, held, effects, crit, column_filter=column_filter)
+    mask = None
+    if rest_speed_rad_s is not None:
+        if not float(rest_speed_rad_s) >= 0:
+            raise VelocePinError(f"rest_speed_rad_s must be >= 0 rad/s, got {rest_speed_rad_s}")
+        mask = np.abs(sig.dq_rad_s) >= float(rest_speed_rad_s)
+        for j in range(n):
+            if np.count_nonzero(mask[fit, j]) < 10 or np.count_nonzero(mask[held, j]) < 10:
+                mask[:, j] = True  # (nearly) never moving: keep all its samples rather than none
+    sel = select_effects(r, sig, fit, held, effects, crit, column_filter=column_filter, sample_mask=mask)
     res = DiagnosisResult(model.name, list(model.joint_names), sig, fit, held, r, r - sel.correction_Nm, sel,
-                          heldout_fraction)
+                          heldout_fraction, sample_mask=mask,
+                          rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s))
     res.elapsed_s = time.perf_counter() - t0
     return res
 

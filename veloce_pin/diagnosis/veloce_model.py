@@ -716,7 +716,8 @@ class VeloceDiagnosis:
 
 def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consistent", *, simulate: bool = True,
                   include=None, heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
-                  criteria: SelectionCriteria | None = None, controller_params: VeloceParams | None = None) -> VeloceDiagnosis:
+                  criteria: SelectionCriteria | None = None, controller_params: VeloceParams | None = None,
+                  rest_speed_rad_s: float | None = None) -> VeloceDiagnosis:
     """Compare, locate, name, add, show the gap shrink (issue 5) on a VELOCE log.
 
     ``model``: a :class:`VeloceModel` or a spec for :func:`load_nominal_model`. The scenario payload
@@ -730,7 +731,7 @@ def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consiste
     m = nominal.for_log(log)
     effects = veloce_joint_effects(m.eps_rad_s, include=include)
     res = diagnose(log, _Restricted(m, include), joint_effects=effects, heldout_fraction=heldout_fraction,
-                   window_s=window_s, degree=degree, criteria=criteria)
+                   window_s=window_s, degree=degree, criteria=criteria, rest_speed_rad_s=rest_speed_rad_s)
     aug = augmented_params(res, m)
     gb = ga = None
     if simulate:
