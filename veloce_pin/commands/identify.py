@@ -64,7 +64,7 @@ def run(args) -> int:
         print(json.dumps(d, indent=2))
         return status
     print(f"base-parameter identification ({est.method}) of {args.log}: {est.n_rows} rows, "
-          f"cond {est.condition_number:.1f}, residual RMS per joint {[round(v, 4) for v in est.residual_rms_Nm]} N m")
+          f"cond {est.condition_number:.1f}, residual RMS per joint {', '.join(f'{v:.4f}' for v in est.residual_rms_Nm)} N m")
     print(f"{'base parameter':<16} {'estimate':>12} {'stderr':>10} {'rel':>7} {'nominal':>12}  unit")
     for r in d["parameters"]:
         rel = "" if r["relative_stderr"] is None else f"{100 * r['relative_stderr']:.2f}%"
@@ -76,5 +76,5 @@ def run(args) -> int:
         print(f"wrote {d['out']}")
     if "validation" in d:
         for name, m in d["validation"]["models"].items():
-            print(f"validation {name}: residual RMS per joint {[round(v, 4) for v in m['residual_rms_Nm']]} N m")
+            print(f"validation {name}: residual RMS per joint {', '.join(f'{v:.4f}' for v in m['residual_rms_Nm'])} N m")
     return status
