@@ -275,8 +275,8 @@ def _markdown(audit, fest, results, figs, out, diag, paper_problem, wall, pd_run
                  f"{TABLE_I['coulomb_Nm'][i]}, {TABLE_I['viscous_Nms_rad'][i]}, {TABLE_I['offset_Nm'][i]} |")
     L += ["", "Ex-PDFF II below uses these identified values, as the paper did.", ""]
     # tables
-    for ctrl, name in (("ex-pdff-1", "II"), ("ex-pdff-2", "III")):
-        L += [f"## 3. Table {name}: control performance of {LABELS[ctrl]} (simulated vs published)", "",
+    for sec, ctrl, name in ((3, "ex-pdff-1", "II"), (4, "ex-pdff-2", "III")):
+        L += [f"## {sec}. Table {name}: control performance of {LABELS[ctrl]} (simulated vs published)", "",
               "| scenario | convention | control | RMSET [cm] | RMSER [deg] | paper RMSET [cm] | paper RMSER [deg] |",
               "|---|---|---|---|---|---|---|"]
         for sc in (1, 2):
@@ -291,7 +291,7 @@ def _markdown(audit, fest, results, figs, out, diag, paper_problem, wall, pd_run
           f"loop-closure gap <= {gap:.1e} m after projection, integrator drift per period <= {drift:.1e} m; "
           f"scenario 1 ran {min(rtf):.1f}-{max(rtf):.1f}x faster than real time.", ""]
     # honest comparison
-    L += ["## 4. Where the simulation agrees with the paper, and where not", "",
+    L += ["## 5. Where the simulation agrees with the paper, and where not", "",
           f"- Ordering, consistent convention: scenario 1: {_ordering(results, 1, 'consistent')}; "
           f"scenario 2: {_ordering(results, 2, 'consistent')}.",
           f"- Ordering, as-published convention: scenario 1: {_ordering(results, 1, 'as-published')}; "
@@ -317,13 +317,13 @@ def _markdown(audit, fest, results, figs, out, diag, paper_problem, wall, pd_run
           "already compensates most of J by accident (see `veloce_pin/control.py`).",
           "- The paper's path, duration and masses are not published; ours are assumptions, so only orders of "
           "magnitude and orderings can be compared, not digits.", ""]
-    L += ["## 5. Figures", "", f"![Fig. 4]({rel(figs['fig4'])})", ""]
+    L += ["## 6. Figures", "", f"![Fig. 4]({rel(figs['fig4'])})", ""]
     for sc in (1, 2):
         L += [f"![tracking S{sc}]({rel(figs[f's{sc}_tracking'])})", f"![zoom S{sc}]({rel(figs[f's{sc}_zoom'])})",
               f"![torques S{sc}]({rel(figs[f's{sc}_torques'])})", ""]
     if diag is not None:
-        L += ["## 6. Diagnosis case", "", diag.get("markdown", ""), ""]
+        L += ["## 7. Diagnosis case", "", diag.get("markdown", ""), ""]
     if paper_problem is not None:
-        L += ["## 7. Why the paper's Table I has a negative viscous coefficient", "", paper_problem.get("markdown", ""), ""]
+        L += ["## 8. Why the paper's Table I has a negative viscous coefficient", "", paper_problem.get("markdown", ""), ""]
     L += [f"_Report generated in {wall:.0f} s._", ""]
     return "\n".join(L)
