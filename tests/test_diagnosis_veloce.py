@@ -27,6 +27,11 @@ Known failures (strict xfail, measured, see the report): ``stribeck_friction`` i
 joints with the right v_s, but part of it is stiction at rest, no function of the velocity: F_s of
 joint 1 is 19 % low and the held-out RMS falls by 42.6 % / 29.4 % only; ``actuator_inertia`` of joint 3 is
 10.3 % low (the model's point-mass rods carry more inertia than the plant's uniform rods).
+
+Opt-in ``forearm_inertia`` (rod inertia neglected by assumption 2): with it offered, I_a of joints 2 and 3
+comes within 10 % on the same log and it is not named on a point-mass plant; it is not in the default
+library because it is named on the default uniform-rod plant too (see veloce_model's module doc). The
+rest-sample mask (``rest_speed_rad_s``) is an option, measured not to fix the Stribeck case.
 """
 import json
 import math
@@ -94,8 +99,12 @@ CASES = {
     "none_exciting": ({}, None, "exciting", {}, []),
 }
 KNOWN_FAILURES = {
-    "stribeck_friction": "stiction at rest is no function of the velocity: F_s of joint 1 19 % low, held-out shrink 42.6 % / 29.4 %",
-    "actuator_inertia": "I_a of joint 3 10.3 % low: the model's point-mass rods carry more inertia than the plant's uniform rods",
+    "stribeck_friction": "stiction at rest is no function of the velocity: F_s of joint 1 19 % low, held-out shrink 42.6 % / 29.4 %; "
+                         "masking rest samples (rest_speed_rad_s 0.01-0.05 rad/s) does not fix it (0.05: F_s -9 % / +4 %, "
+                         "shrink 30 % / 31 %, bounded by the noise floor)",
+    "actuator_inertia": "I_a of joint 3 10.3 % low: the model's point-mass rods carry more inertia than the plant's uniform rods "
+                        "(fixed with the opt-in forearm_inertia effect, test_forearm_inertia_opt_in_recovers_actuator_inertia; "
+                        "not in the default library because it is named on the default plant too)",
 }
 
 
@@ -307,3 +316,80 @@ def test_report_case(tmp_path):
     assert "Coulomb" in r["markdown"] or "coulomb_friction" in r["markdown"]
     for f in r["figures"]:
         assert (tmp_path / f.split("/")[-1]).stat().st_size > 0
+
+
+# ---------------------------------------------------------------------------------------------
+# Opt-in forearm_inertia (rod inertia neglected by assumption 2) and the rest-sample mask
+# ---------------------------------------------------------------------------------------------
+ALL_WITH_FOREARM = ["coulomb_friction", "viscous_friction", "torque_offset", "stribeck_friction", "actuator_inertia",
+                    "torque_gain", "position_ripple", "payload_mass", "gravity_moment", "forearm_inertia"]
+
+
+@pytest.mark.slow
+def test_forearm_inertia_opt_in_recovers_actuator_inertia(cache, tmp_path):
+    """With forearm_inertia offered, the uniform-rod plant's rod inertia is named (c near 1) and the
+    hidden I_a of joints 2 and 3 is recovered within 10 % (without it joint 3 is 10.3 % low: strict xfail above)."""
+    rr, pm = cache.run("actuator_inertia")
+    d = vm.run_diagnosis(rr.log, vm.VeloceModel(pm), simulate=False, include=ALL_WITH_FOREARM)
+    j = d.to_json()
+    assert _named(j) == set(CASES["actuator_inertia"][3]) | {("forearm_inertia", (1, 2, 3, 4))}
+    by = {(e["name"], tuple(e["joints"])): e["parameters"] for e in j["effects"]}
+    assert abs(by["forearm_inertia", (1, 2, 3, 4)]["c"] - 1.0) <= 0.10
+    b, a = np.array(j["residual_rms_before_Nm"]), np.array(j["residual_rms_after_Nm"])
+    for jj in (2, 3):
+        assert abs(by["actuator_inertia", (jj,)]["I_a"] - 0.01) <= 0.10 * 0.01
+        assert a[jj - 1] <= 0.5 * b[jj - 1]
+    assert any("forearm_inertia" in n for n in d.augmentation.notes)  # no parameter-file key: said, not written
+    # and not offered by default
+    assert "forearm_inertia" not in {e.name for e in vm._Restricted(vm.VeloceModel(pm), None).model_effects()}
+
+
+@pytest.mark.slow
+def test_forearm_inertia_not_named_on_point_mass_plant(tmp_path):
+    cfg = plant_config({"forearm": "point-mass", "actuator": {"rotor_inertia": [0.0041, 0.0141, 0.0141, 0.0041]},
+                        "noise": NOISE}, source="point-mass rods, hidden actuator inertia")
+    rr = experiment.run("ex-pdff-2", trajectory=vm.exciting_trajectory(P0), plant=cfg, model_params=P0)
+    j = vm.run_diagnosis(rr.log, vm.VeloceModel(P0), simulate=False, include=ALL_WITH_FOREARM).to_json()
+    assert _named(j) == set(CASES["actuator_inertia"][3])
+    by = {(e["name"], tuple(e["joints"])): e["parameters"] for e in j["effects"]}
+    for jj in (2, 3):
+        assert abs(by["actuator_inertia", (jj,)]["I_a"] - 0.01) <= 0.10 * 0.01
+
+
+def test_forearm_column_is_the_closed_chain_difference(params):
+    """Decimated + spline column against the exact per-sample difference of the two closed-chain inverse
+    dynamics, and zero for c = 0 (the model's own point-mass rods reproduce eq. (7))."""
+    from veloce_pin import closed_chain as cc
+    from veloce_pin.diagnosis.effects import Signals
+
+    traj = vm.exciting_trajectory(params)
+    sl = slice(1000, 1300)
+    q, qd, qdd, _, _ = K.joint_motion(params, traj.X[sl], traj.Xd[sl], traj.Xdd[sl])
+    sig = Signals(traj.t_s[sl], q, qd, qdd, np.zeros_like(q))
+    m = vm.VeloceModel(params)
+    col = m.forearm_column(sig)
+    exact = m.forearm_column(sig, decimation=1)
+    assert np.max(np.abs(exact)) > 0.05  # N m: the rod inertia matters on this path
+    assert np.max(np.abs(col - exact)) < 1e-3 * np.max(np.abs(exact))
+    rp = cc.load_robot(params, forearm="point-mass")
+    ws = cc.make_workspace(rp)
+    for i in (0, 150, 299):
+        tp = cc.inverse_dynamics(rp, ws, cc.configuration_from_pose(rp, traj.X[sl][i], q[i], ws), qd[i], qdd[i])
+        assert np.allclose(tp, models.gamma(params, traj.X[sl][i], traj.Xd[sl][i], traj.Xdd[sl][i]), atol=1e-8)
+
+
+@pytest.mark.slow
+def test_rest_mask_option_reports_and_does_not_false_alarm(cache):
+    """rest_speed_rad_s = 0.05 rad/s (the v_min of the Sec. V-B identification): rest samples out of fit and
+    score, their fraction and residual reported; no false alarm; Stribeck still named with its v_s."""
+    rr, pm = cache.run("none_scenario1")
+    j = vm.run_diagnosis(rr.log, vm.VeloceModel(pm), simulate=False, rest_speed_rad_s=0.05).to_json()
+    assert j["effects"] == []
+    rm = j["rest_mask"]
+    assert rm["rest_speed_rad_s"] == 0.05 and all(0.1 < f < 0.5 for f in rm["masked_fraction"])
+    assert all(x is not None and x > 0 for x in rm["heldout_rms_at_rest_before_Nm"])
+    rr, pm = cache.run("stribeck_friction")
+    j = vm.run_diagnosis(rr.log, vm.VeloceModel(pm), simulate=False, rest_speed_rad_s=0.05).to_json()
+    assert _named(j) == set(CASES["stribeck_friction"][3])
+    assert all(e["hyper"]["vs_rad_s"] == 0.1 for e in j["effects"])
+    assert j["rest_mask"]["heldout_rms_at_rest_before_Nm"][1] > 0.3  # N m: the stiction at rest is reported

@@ -40,6 +40,11 @@ Selection stops when no candidate passes. Variants of one effect (same ``name``,
 grid hyper-parameter) are mutually exclusive on a joint. A log without hidden effect names none:
 a column fitted to noise does not lower the held-out error.
 
+Rest mask (optional, ``diagnose(rest_speed_rad_s=...)``, ``select_effects(sample_mask=...)``): the
+rows of joint j flagged as not used (e.g. |q'_f,j| below a threshold: friction at rest is static and
+no velocity-based effect predicts it) are left out of joint j's fit AND held-out sums; counts, RMS and
+N_eff (scaled by each joint's used fraction) follow; the at-rest residual is reported separately.
+
 Standard errors: cov(theta) = (A^T W A)^-1 * s^2 * N_rows / N_eff, with s^2 = S / (N_rows - p) the
 weighted residual variance (about 1); the factor N_rows / N_eff inflates the white-noise formula
 for the correlation of filtered samples. They remain approximate (model error is not noise).

@@ -44,6 +44,24 @@ of the COMMANDED torque with its physical meaning and units:
   Changing ``inertia.rear_arm_mass_kg`` changes m_a r_a only: the rear arm's inertia about its axis
   is its own parameter (``rear_arm_inertia_kgm2``, published) in both the model and the URDF.
 
+* ``forearm_inertia`` c [-] (OPT-IN: offered only when named in ``include``, :data:`OPTIONAL_EFFECTS`):
+  the rotational inertia of the forearm rods, neglected by assumption 2 of the paper; column = full
+  closed-chain inverse dynamics with uniform rods minus with point-mass rods at the measured motion
+  (:meth:`VeloceModel.forearm_column`, every 10th sample + cubic spline; measured 0.28-0.34 s for the
+  6.5 s exciting log). Measured (exciting trajectory, noise on): on the default uniform-rod plant with
+  NOTHING else hidden it is named (c = 0.92, held-out RMS 0.076 -> 0.073 N m per joint), which is
+  physically right but breaks "nothing to find" for the default plant, hence opt-in; on the
+  hidden-actuator-inertia log it is named with c = 0.92 and brings I_a of joints 2 / 3 to +4.3 % / +3.1 %
+  of the truth (default library: -0.7 % / -10.3 %); on a point-mass plant it is not named.
+
+Rest samples (option ``rest_speed_rad_s`` of :func:`run_diagnosis`, default None = off): samples with
+|q'_f| below it leave the fit and the held-out score (:func:`veloce_pin.diagnosis.engine.diagnose`).
+Measured on the twelve hidden-effect logs at 0.01 ... 0.05 rad/s: no false alarm, all effects still
+named exactly, but the ``stribeck_friction`` case is not fixed (0.05 rad/s: F_s -9.2 % / +4.4 %, held-out
+shrink 30 % / 31 %; 0.02 rad/s: -14.6 % / -0.8 %, 53 % / 45 %; off: -19.3 % / -0.4 %, 42 % / 30 %): the
+mask removes the low-speed samples that carry the Stribeck torque together with the stiction, and the
+shrink is bounded by the ~0.08 N m noise floor. It is therefore not the default.
+
 :func:`augmented_params` turns a :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` into a
 :class:`~veloce_pin.params.VeloceParams` (friction, Stribeck, ``model_terms``, ``inertia.payload_kg``)
 that every other command loads (``--model FILE``); :func:`simulation_gap` replays the log's controller
@@ -80,6 +98,12 @@ JOINT_NAMES = ("I", "II", "III", "IV")
 MODEL_SPECS = ("consistent", "as-published")
 #: |velocity| below which a sample counts as "at rest" in the locate statistics [rad/s].
 REST_SPEED_RAD_S = 0.02
+#: Opt-in model effects (offered only when named in ``include``), see :meth:`VeloceModel.optional_effects`.
+OPTIONAL_EFFECTS = ("forearm_inertia",)
+#: Every FOREARM_DECIMATION-th filtered sample gets the two closed-chain inverse dynamics of the
+#: ``forearm_inertia`` column; the others by a cubic spline in time (the signals are already
+#: low-passed by the 50 ms local-polynomial filter, so 10 samples = 10 ms resolve them).
+FOREARM_DECIMATION = 10
 
 
 class VeloceViscous(ViscousFriction):
@@ -96,7 +120,7 @@ def veloce_joint_effects(eps_rad_s: float = COULOMB_EPS_RAD_S, ripple_grid: Sequ
     effs += [ActuatorInertia(), TorqueGain()]
     effs += [PositionRipple(p) for p in ripple_grid]
     if include is not None:
-        known = {e.name for e in effs} | {"payload_mass", "gravity_moment"}
+        known = {e.name for e in effs} | {"payload_mass", "gravity_moment"} | set(OPTIONAL_EFFECTS)
         unknown = set(include) - known
         if unknown:
             raise VelocePinError(f"unknown effect name(s) {sorted(unknown)}; known: {sorted(known)}")
@@ -123,6 +147,9 @@ class VeloceModel:
         self.name = name or f"VELOCE Gamma^2 of eq. (11), {convention} convention ({params.origin})"
         self._key = None
         self._cache = None
+        self._fkey = None
+        self._fcol = None
+        self.forearm_column_cost_s = None  # wall time [s] of the last forearm_inertia column
 
     def for_log(self, log) -> "VeloceModel":
         """The model with the payload of the log's scenario (``log.meta['scenario']``) added: a
@@ -176,6 +203,57 @@ class VeloceModel:
                                ("delta_ma_ra",), ("kg m",),
                                lambda sig: (g * np.cos(sig.q_rad) / k)[:, :, None], hyper={"arms": 4})
         return [payload, grav_all, grav]
+
+    def forearm_column(self, sig: Signals, decimation: int = FOREARM_DECIMATION) -> np.ndarray:
+        """(N, 4) column of ``forearm_inertia`` [N m per unit c]: tau_uniform - tau_point-mass of the FULL
+        closed-chain inverse dynamics (:func:`veloce_pin.closed_chain.inverse_dynamics`, no armature) at
+        the filtered measured motion (X = FK(q) of the model), divided by the drive gain k.
+
+        Rigid-body dynamics are linear in the inertia parameters and the two rod models differ only in
+        the rods' transverse inertia about their centre (m L^2 / 12 vs m L^2 / 4,
+        :func:`veloce_pin.urdf.rod_inertia_diag_kgm2`; same mass and centre), so this column times c is
+        exactly the torque of a transverse rod inertia I = I_pm + c (I_uniform - I_pm): c = 0 is
+        assumption 2 of the paper (model (7)), c = 1 uniform rods. Evaluated on every
+        ``decimation``-th sample (plus the last) and interpolated by a cubic spline in time."""
+        if self._fkey is not None and self._fkey[0] is sig.q_rad and self._fkey[1] is sig.dq_rad_s \
+                and self._fkey[2] == decimation:
+            return self._fcol
+        from scipy.interpolate import CubicSpline
+
+        from .. import closed_chain as cc
+
+        t0 = time.perf_counter()
+        X = self._evaluate(sig)[2]
+        p = self.params
+        ru, rp = cc.load_robot(p, forearm="uniform-rod"), cc.load_robot(p, forearm="point-mass")
+        wu, wp = cc.make_workspace(ru), cc.make_workspace(rp)
+        N = sig.n_samples
+        rows = np.unique(np.r_[np.arange(0, N, max(int(decimation), 1)), N - 1])
+        d = np.zeros((rows.size, 4))
+        for k, i in enumerate(rows):
+            qa, v, a = sig.q_rad[i], sig.dq_rad_s[i], sig.ddq_rad_s2[i]
+            tu = cc.inverse_dynamics(ru, wu, cc.configuration_from_pose(ru, X[i], qa, wu), v, a)
+            tp = cc.inverse_dynamics(rp, wp, cc.configuration_from_pose(rp, X[i], qa, wp), v, a)
+            d[k] = tu - tp
+        col = d if rows.size == N else CubicSpline(sig.t_s[rows], d, axis=0)(sig.t_s)
+        col = col / p.model_terms.torque_gain
+        self._fkey, self._fcol = (sig.q_rad, sig.dq_rad_s, decimation), col
+        self.forearm_column_cost_s = time.perf_counter() - t0
+        return col
+
+    def optional_effects(self) -> list[Effect]:
+        """Opt-in candidates (:data:`OPTIONAL_EFFECTS`, offered only when named in ``include``):
+
+        ``forearm_inertia`` c [-] (one parameter, all joints): rotational inertia of the forearm rods,
+        neglected by assumption 2 of the paper (point masses at the rod ends), column
+        :meth:`forearm_column`. NOT in the default library: on a log of the DEFAULT plant (uniform rods)
+        it is named although nothing else is hidden (measured on the exciting trajectory: c = 0.92,
+        held-out RMS 0.076 -> 0.073 N m per joint), and the default plant must show "nothing to find"
+        against the consistent model (issue 5)."""
+        fore = BlockEffect("forearm_inertia", "rotational inertia of the forearm rods, neglected by assumption 2 of the "
+                           "paper: torque of the rods' transverse inertia, c = 0 point masses at the ends (model (7)), "
+                           "c = 1 uniform rods", ("c",), ("1",), lambda sig: self.forearm_column(sig)[:, :, None])
+        return [fore]
 
     def joint_effects(self, include=None) -> list[Effect]:
         return veloce_joint_effects(self.eps_rad_s, include=include)
@@ -248,6 +326,11 @@ def augmented_params(res: DiagnosisResult, model: VeloceModel) -> Augmentation:
                 mt["arm_first_moment_extra_kgm"][j] = mt["arm_first_moment_extra_kgm"][j] + delta
                 changes.append({"effect": name, "joint": j + 1, "key": "model_terms.arm_first_moment_extra_kgm",
                                 "delta": float(delta), "value": float(mt["arm_first_moment_extra_kgm"][j])})
+            continue
+        if name == "forearm_inertia":
+            notes.append(f"forearm_inertia c = {th[0]:.4g} (0: point-mass rods of assumption 2, 1: uniform rods): the rods' "
+                         "inertia is a property of the closed-chain model (plant file 'forearm', closed_chain.load_robot "
+                         "forearm=...), model (7) and the parameter file have no term for it; not written")
             continue
         j = cand.joints[0]
         s = k_new[j]
@@ -721,7 +804,9 @@ def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consiste
     """Compare, locate, name, add, show the gap shrink (issue 5) on a VELOCE log.
 
     ``model``: a :class:`VeloceModel` or a spec for :func:`load_nominal_model`. The scenario payload
-    of the log is added (:meth:`VeloceModel.for_log`). ``simulate``: replay the controller on the
+    of the log is added (:meth:`VeloceModel.for_log`). ``include``: effect names to offer (None: the
+    default library; ``forearm_inertia`` only when named). ``rest_speed_rad_s`` [rad/s]: mask rest
+    samples out of fit and score (module doc; default None = off). ``simulate``: replay the controller on the
     nominal and on the augmented model (:func:`simulation_gap`, ~1-3 s per replay).
     """
     t0 = time.perf_counter()
@@ -758,7 +843,9 @@ class _Restricted:
 
     def model_effects(self):
         effs = self._m.model_effects()
-        return effs if self._inc is None else [e for e in effs if e.name in set(self._inc)]
+        if self._inc is None:
+            return effs
+        return [e for e in effs + self._m.optional_effects() if e.name in set(self._inc)]
 
 
 # =============================================================================================
@@ -831,4 +918,4 @@ def diagnosis_case_for_report(out_dir, scenario: int | str = "exciting", torque_
 
 __all__ = ["COULOMB_EPS_RAD_S", "RIPPLE_PERIOD_GRID_RAD", "VeloceModel", "load_nominal_model", "veloce_joint_effects",
            "augmented_params", "Augmentation", "model_plant_config", "simulation_gap", "locate", "locate_figure",
-           "gap_figure", "run_diagnosis", "VeloceDiagnosis", "diagnosis_case_for_report"]
+           "gap_figure", "run_diagnosis", "VeloceDiagnosis", "diagnosis_case_for_report", "OPTIONAL_EFFECTS"]
