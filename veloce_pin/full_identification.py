@@ -389,10 +389,7 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
         Zb = base_regressor_at(p, base, zsig)
     y = sig.tau * p.model_terms.torque_gain - fixed_model_terms(p, sig.q, sig.qd)
     n, _, nb = Yb.shape
-    rows = np.abs(sig.qd) >= v_min_rad_s
-    if exclude_reversals and sig.near_reversal is not None:
-        rows &= ~sig.near_reversal
-    rows = rows.ravel()
+    rows = _moving_rows(sig, v_min_rad_s, exclude_reversals).ravel()
     A = Yb.reshape(-1, nb)[rows]
     yv = y.ravel()[rows]
     joint = np.tile(np.arange(4), n)[rows]
@@ -506,22 +503,35 @@ def predicted_command(p: VeloceParams, sig: Signals, convention: str = "consiste
     return models.feedforward(p, "gamma2", sig.X, sig.Xd, sig.Xdd, convention)
 
 
+def _moving_rows(sig: Signals, v_min_rad_s: float, exclude_reversals: bool) -> np.ndarray:
+    """(n, 4) bool: the rows :func:`identify` fits, |q'| >= v_min and (optionally) away from reversals."""
+    rows = np.abs(sig.qd) >= v_min_rad_s
+    if exclude_reversals and sig.near_reversal is not None:
+        rows &= ~sig.near_reversal
+    return rows
+
+
 def validate(log: Log, models_by_name: dict, p_geometry: VeloceParams | None = None, *, convention: str = "consistent",
-             window_s: float = 0.03, degree: int = DEFAULT_DEGREE, decimation: int = DEFAULT_DECIMATION,
-             figure: str | None = None) -> dict:
+             window_s: float = DEFAULT_WINDOW_S, degree: int = DEFAULT_DEGREE, decimation: int = DEFAULT_DECIMATION,
+             v_min_rad_s: float = DEFAULT_V_MIN_RAD_S, figure: str | None = None) -> dict:
     """Predicted (Gamma^2 / k of each parameter set at the measured motion) against measured
-    (filtered commanded) torque on ``log``: residual RMS per joint [N m] for each model, and an
-    optional figure (PNG/PDF/SVG, atomic). ``models_by_name``: e.g. {"nominal": p0, "identified": p1}."""
+    (filtered commanded) torque on ``log``, with the identification's own filter: residual RMS per
+    joint [N m] for each model over ALL samples (``residual_rms_Nm``) and over the MOVING samples the
+    identification would fit (``residual_rms_moving_Nm``: |q'| >= v_min, away from velocity
+    reversals, where sign(q') of a filtered velocity is unreliable), and an optional figure
+    (PNG/PDF/SVG, atomic). ``models_by_name``: e.g. {"nominal": p0, "identified": p1}."""
     first = next(iter(models_by_name.values()))
     p0 = first if p_geometry is None else p_geometry
     sig = prepare_signals(log, p0, window_s=window_s, degree=degree, decimation=decimation)
-    out = {"n_samples": int(len(sig.t_s)), "settings": sig.settings, "models": {}}
+    moving = _moving_rows(sig, v_min_rad_s, True)
+    out = {"n_samples": int(len(sig.t_s)), "moving_fraction": moving.mean(axis=0).tolist(), "settings": sig.settings, "models": {}}
     preds = {}
     for name, pm in models_by_name.items():
         pred = predicted_command(pm, sig, convention)
         r = sig.tau - pred
         preds[name] = pred
         out["models"][name] = {"residual_rms_Nm": np.sqrt(np.mean(r ** 2, axis=0)).tolist(),
+                               "residual_rms_moving_Nm": [float(np.sqrt(np.mean(r[moving[:, j], j] ** 2))) for j in range(4)],
                                "residual_rms_total_Nm": float(np.sqrt(np.mean(r ** 2))),
                                "measured_rms_Nm": np.sqrt(np.mean(sig.tau ** 2, axis=0)).tolist()}
     if figure is not None:

@@ -76,5 +76,6 @@ def run(args) -> int:
         print(f"wrote {d['out']}")
     if "validation" in d:
         for name, m in d["validation"]["models"].items():
-            print(f"validation {name}: residual RMS per joint {', '.join(f'{v:.4f}' for v in m['residual_rms_Nm'])} N m")
+            print(f"validation {name}: residual RMS per joint {', '.join(f'{v:.4f}' for v in m['residual_rms_Nm'])} N m "
+                  f"(moving samples: {', '.join(f'{v:.4f}' for v in m['residual_rms_moving_Nm'])} N m)")
     return status
