@@ -152,7 +152,7 @@ def _check_finite_and_time(cols: Mapping[str, np.ndarray], source: str) -> None:
         k = int(np.argmax(dt <= 0))
         raise LogFormatError(
             f"{source}: column 't_s' is not strictly increasing at data row {k + 2} "
-            f"(t = {t[k + 1]!r} s after {t[k]!r} s at row {k + 1})")
+            f"(t = {float(t[k + 1]):.9g} s after {float(t[k]):.9g} s at row {k + 1})")
 
 
 def _atomic_write_text(path: Path, text: str) -> None:
