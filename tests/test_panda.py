@@ -39,6 +39,20 @@ def test_panda_heldout_residual_cut_by_60_percent(result):
     assert elapsed < 60.0
 
 
+def test_panda_raw_torque_heldout_residual_cut_by_60_percent(result):
+    """The same held-out residual on the RAW measured torque (issue 7 quotes raw figures: about 10.9 N m
+    summed for the URDF, 3.2 N m for a plain LS refit, 3.6 N m for the published Gaz et al. model);
+    model torque = nominal + selected effects on the filtered motion. Criterion stated before measuring:
+    the summed raw held-out RMS falls by >= 60 %, as the smoothed one."""
+    res, _ = result
+    j = res.to_json()
+    before, after = sum(j["residual_rms_raw_before_Nm"]), sum(j["residual_rms_raw_after_Nm"])
+    assert before >= sum(j["residual_rms_before_Nm"])  # the raw torque carries the noise the smoother removes
+    assert after <= 0.4 * before
+    print("raw held-out RMS per joint [N m]: before", [round(x, 3) for x in j["residual_rms_raw_before_Nm"]],
+          "after", [round(x, 3) for x in j["residual_rms_raw_after_Nm"]], f"sum {before:.3f} -> {after:.3f}")
+
+
 def test_panda_friction_named_on_joints_4_5_7(result):
     res, _ = result
     by_joint = res.effects_by_joint()

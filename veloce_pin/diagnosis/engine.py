@@ -114,6 +114,9 @@ class Selection:
     weights: np.ndarray  # (n,) final 1/sigma_j^2 [1/(N m)^2]
     n_eff: float
     skipped: list[str] = field(default_factory=list)
+    # (N, n) the same torque with UNFILTERED columns (effects evaluated on the filtered q, q', q'' but not
+    # passed through ``column_filter``): the model side of the raw-torque residual [N m]
+    correction_unfiltered_Nm: np.ndarray | None = None
 
 
 class _Design:
@@ -384,8 +387,25 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
             jj = cand.joints[0] if len(cand.joints) == 1 else None
             flags.append(cand.effect.flags(t_c, s_c, jj))
             correction += design.correction(cand, t_c)
+    correction_unf = correction if column_filter is None else _unfiltered_correction(sig, selected, theta, n)
     return Selection(design.candidates, selected, steps, rejected, theta, stderr, flags, correction, w, n_eff,
-                     skipped)
+                     skipped, correction_unf)
+
+
+def _unfiltered_correction(sig: Signals, selected: Sequence[Candidate], theta: Sequence[np.ndarray], n: int) -> np.ndarray:
+    """(N, n) torque [N m] of the selected effects with their fitted parameters, from the effects'
+    columns WITHOUT the column filter (the effects evaluated on the filtered q, q', q'' only)."""
+    out = np.zeros((sig.n_samples, n))
+    for cand, th in zip(selected, theta):
+        eff = cand.effect
+        if eff.per_joint:
+            for j in cand.joints:
+                C = np.asarray(eff.columns(sig, j), dtype=float).reshape(sig.n_samples, -1)
+                out[:, j] += C @ th
+        else:
+            B = np.asarray(eff.block(sig), dtype=float)
+            out += np.einsum("nja,a->nj", B, th)
+    return out
 
 
 __all__ = ["SelectionCriteria", "Candidate", "Step", "Selection", "select_effects"]
@@ -444,6 +464,11 @@ def split_heldout(t_s: np.ndarray, heldout_fraction: float = 0.3, gap_s: float =
     return fit, held
 
 
+def _num(x) -> float | None:
+    """float for JSON, None for NaN / inf."""
+    return float(x) if np.isfinite(x) else None
+
+
 @dataclass
 class DiagnosisResult:
     """Everything the report and the JSON need (see :meth:`to_json`)."""
@@ -460,11 +485,22 @@ class DiagnosisResult:
     elapsed_s: float = 0.0
     sample_mask: np.ndarray | None = None  # (N, n) True = used in fit and score (None: all samples)
     rest_speed_rad_s: float | None = None  # |q'_f| below which samples were masked as "at rest" [rad/s]
+    # (N, n) residual on the RAW (unfiltered) measured torque [N m]: tau_measured - tau_nominal (nominal
+    # evaluated on the filtered q, q', q'', not smoothed), and minus the selected effects' unfiltered torque.
+    # Reported only; the selection criterion stays the smoothed residual above.
+    residual_raw_before_Nm: np.ndarray | None = None
+    residual_raw_after_Nm: np.ndarray | None = None
 
-    def rms(self, which: str = "before", part: str = "held", at_rest: bool = False) -> np.ndarray:
+    def rms(self, which: str = "before", part: str = "held", at_rest: bool = False, raw: bool = False) -> np.ndarray:
         """Per-joint residual RMS [N m] on the ``part`` ("held" or "fit") samples USED by the
-        selection (the sample mask), or, with ``at_rest``, on the masked-out ones (NaN if none)."""
-        r = self.residual_before_Nm if which == "before" else self.residual_after_Nm
+        selection (the sample mask), or, with ``at_rest``, on the masked-out ones (NaN if none).
+        ``raw``: on the raw (unfiltered) measured torque instead of the smoothed one (NaN if not computed)."""
+        if raw:
+            r = self.residual_raw_before_Nm if which == "before" else self.residual_raw_after_Nm
+            if r is None:
+                return np.full(self.residual_before_Nm.shape[1], np.nan)
+        else:
+            r = self.residual_before_Nm if which == "before" else self.residual_after_Nm
         idx = self.heldout_idx if part == "held" else self.fit_idx
         if self.sample_mask is None:
             if at_rest:
@@ -549,6 +585,8 @@ class DiagnosisResult:
             "residual_rms_after_Nm": [float(x) for x in self.rms("after")],
             "residual_rms_before_fit_part_Nm": [float(x) for x in self.rms("before", "fit")],
             "residual_rms_after_fit_part_Nm": [float(x) for x in self.rms("after", "fit")],
+            "residual_rms_raw_before_Nm": [_num(x) for x in self.rms("before", raw=True)],
+            "residual_rms_raw_after_Nm": [_num(x) for x in self.rms("after", raw=True)],
             "simulation_gap_before": None,
             "simulation_gap_after": None,
             "verdict": self.verdict(),
@@ -561,6 +599,9 @@ class DiagnosisResult:
                 "selection": "greedy forward selection, weighted least squares on the fit part; accept if the held-out "
                              "RMS of the acted joints falls by >= threshold and an F-test on the fit part with "
                              f"N_eff = {sel.n_eff:.0f} effective residuals is significant",
+                "raw_residual": "residual_rms_raw_*: held-out RMS on the RAW (unfiltered) measured torque, model torque = "
+                                "nominal + selected effects evaluated on the filtered q, q', q'' (not smoothed); reported "
+                                "only, the selection uses the smoothed residual_rms_*",
                 "stderr": "from (A^T W A)^-1 scaled by the residual variance and N_rows/N_eff (correlated samples)",
             },
             "elapsed_s": self.elapsed_s,
@@ -627,9 +668,11 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
             if np.count_nonzero(mask[fit, j]) < 10 or np.count_nonzero(mask[held, j]) < 10:
                 mask[:, j] = True  # (nearly) never moving: keep all its samples rather than none
     sel = select_effects(r, sig, fit, held, effects, crit, column_filter=column_filter, sample_mask=mask)
+    r_raw = np.asarray(log.tau_Nm, dtype=float) - tau_nom_raw  # raw measured torque (trim=False: same samples)
     res = DiagnosisResult(model.name, list(model.joint_names), sig, fit, held, r, r - sel.correction_Nm, sel,
                           heldout_fraction, sample_mask=mask,
-                          rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s))
+                          rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s),
+                          residual_raw_before_Nm=r_raw, residual_raw_after_Nm=r_raw - sel.correction_unfiltered_Nm)
     res.elapsed_s = time.perf_counter() - t0
     return res
 

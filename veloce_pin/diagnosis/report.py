@@ -45,11 +45,15 @@ def text_summary(res: DiagnosisResult) -> str:
         for f in e["flags"]:
             L.append(f"    FLAG: {f}")
     L.append("")
-    L.append("Per-joint held-out residual RMS [N m]:")
-    L.append("  joint   before    after")
-    for i, (b, a) in enumerate(zip(j["residual_rms_before_Nm"], j["residual_rms_after_Nm"]), 1):
-        L.append(f"  {i:5d} {b:8.3f} {a:8.3f}")
-    L.append(f"  {'sum':>5s} {sum(j['residual_rms_before_Nm']):8.3f} {sum(j['residual_rms_after_Nm']):8.3f}")
+    L.append("Per-joint held-out residual RMS [N m], on the smoothed torque (selection criterion) and on the RAW "
+             "measured torque (model = nominal + effects on the filtered motion):")
+    L.append("  joint  smoothed: before    after   raw: before    after")
+    rb = [np.nan if x is None else x for x in j["residual_rms_raw_before_Nm"]]
+    ra = [np.nan if x is None else x for x in j["residual_rms_raw_after_Nm"]]
+    for i, (b, a, b2, a2) in enumerate(zip(j["residual_rms_before_Nm"], j["residual_rms_after_Nm"], rb, ra), 1):
+        L.append(f"  {i:5d} {b:16.3f} {a:8.3f} {b2:13.3f} {a2:8.3f}")
+    L.append(f"  {'sum':>5s} {sum(j['residual_rms_before_Nm']):16.3f} {sum(j['residual_rms_after_Nm']):8.3f} "
+             f"{sum(rb):13.3f} {sum(ra):8.3f}")
     L.append("")
     L.append("Effects per joint: " + "; ".join(f"{k}: {', '.join(v) or '-'}" for k, v in j["effects_by_joint"].items()))
     if j["first_rejected"]:
