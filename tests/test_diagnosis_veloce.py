@@ -23,9 +23,17 @@ and ``actuator_inertia`` (q' and q'' are small on scenario 1: 0.38 rad/s, 2.6 ra
 ``torque_offset`` and ``gravity_moment`` (on scenario 1 cos(q_i) varies by 0.5-1.8 % only, so the
 two have nearly the same column; measured: a hidden offset on joint 2 was named gravity_moment).
 
-Known failures (strict xfail, measured, see the report): ``stribeck_friction`` is named on the right
-joints with the right v_s, but part of it is stiction at rest, no function of the velocity: F_s of
-joint 1 is 19 % low and the held-out RMS falls by 42.6 % / 29.4 % only; ``actuator_inertia`` of joint 3 is
+``stribeck_friction``: on the low-speed trajectory of :func:`veloce_pin.diagnosis.veloce_model.low_speed_trajectory`
+(constant-velocity joint sweeps at 0.03-0.4 rad/s in both directions, 12.8 s): the rest-to-rest quintics of
+scenario 1 cross the Stribeck range (0.02-0.3 rad/s) only while accelerating or decelerating, and Stribeck
+friction is identified on slow steady motions. The scenario-1 log is kept as ``stribeck_friction_scenario1``
+(naming, v_s, the rest-mask test). The no-false-alarm test also runs on the low-speed trajectory.
+
+Known failures (strict xfail, measured, see the report): ``stribeck_friction`` on the low-speed trajectory is
+named exactly with the right v_s and the held-out RMS falls by 72.6 % / 64.9 %, but F_s of joint 1 is
+12.5 % low (0.437 N m, joint 2 0.468); on scenario 1 (``stribeck_friction_scenario1``) part of it is
+stiction at rest, no function of the velocity: F_s of joint 1 is 19 % low and the held-out RMS falls
+by 42.6 % / 29.4 % only; ``actuator_inertia`` of joint 3 is
 10.3 % low (the model's point-mass rods carry more inertia than the plant's uniform rods).
 
 Opt-in ``forearm_inertia`` (rod inertia neglected by assumption 2): with it offered, I_a of joints 2 and 3
@@ -67,6 +75,11 @@ CASES = {
         {("torque_offset", (2,)): {"tau_0": D0[1]}, ("torque_offset", (4,)): {"tau_0": D0[3]}},
         [(lambda p: p.friction.offset_Nm[1], D0[1]), (lambda p: p.friction.offset_Nm[3], D0[3])]),
     "stribeck_friction": (
+        {"friction": {"stribeck": {"static": [FC[0] + 0.5, FC[1] + 0.5, FC[2], FC[3]], "velocity": [0.1] * 4}}}, None,
+        "low_speed",
+        {("stribeck_friction", (1,)): {"F_s": 0.5}, ("stribeck_friction", (2,)): {"F_s": 0.5}},
+        [(lambda p: p.friction.stribeck_extra_Nm[0], 0.5), (lambda p: p.friction.stribeck_extra_Nm[1], 0.5)]),
+    "stribeck_friction_scenario1": (
         {"friction": {"stribeck": {"static": [FC[0] + 0.5, FC[1] + 0.5, FC[2], FC[3]], "velocity": [0.1] * 4}}}, None, 1,
         {("stribeck_friction", (1,)): {"F_s": 0.5}, ("stribeck_friction", (2,)): {"F_s": 0.5}},
         [(lambda p: p.friction.stribeck_extra_Nm[0], 0.5), (lambda p: p.friction.stribeck_extra_Nm[1], 0.5)]),
@@ -97,9 +110,14 @@ CASES = {
         [(lambda p: p.inertia.payload_kg, 0.3), (lambda p: p.friction.coulomb_Nm[1], FC[1])]),
     "none_scenario1": ({}, None, 1, {}, []),
     "none_exciting": ({}, None, "exciting", {}, []),
+    "none_low_speed": ({}, None, "low_speed", {}, []),
 }
 KNOWN_FAILURES = {
-    "stribeck_friction": "stiction at rest is no function of the velocity: F_s of joint 1 19 % low, held-out shrink 42.6 % / 29.4 %; "
+    "stribeck_friction": "on the low-speed trajectory (constant-velocity sweeps 0.03-0.4 rad/s): named exactly with v_s = 0.1, "
+                         "held-out shrink 72.6 % / 64.9 % (passes), but F_s = 0.437 / 0.468 N m, joint 1 12.5 % low (> 10 %); "
+                         "per speed band F_s(joint 1) = 0.43 at 0.03, 0.47 at 0.06, 0.52 at 0.1, 0.60 at 0.2 rad/s; "
+                         "levels (0.1, 0.4, 0.05, 0.2, 0.07) give the same 0.439",
+    "stribeck_friction_scenario1": "stiction at rest is no function of the velocity: F_s of joint 1 19 % low, held-out shrink 42.6 % / 29.4 %; "
                          "masking rest samples (rest_speed_rad_s 0.01-0.05 rad/s) does not fix it (0.05: F_s -9 % / +4 %, "
                          "shrink 30 % / 31 %, bounded by the noise floor)",
     "actuator_inertia": "I_a of joint 3 10.3 % low: the model's point-mass rods carry more inertia than the plant's uniform rods "
@@ -119,6 +137,8 @@ class _Cache:
             pm = P0.with_overrides(over, origin=f"model lacking {name}") if over else P0
             if traj == "exciting":
                 rr = experiment.run("ex-pdff-2", trajectory=vm.exciting_trajectory(P0), plant=cfg, model_params=pm)
+            elif traj == "low_speed":
+                rr = experiment.run("ex-pdff-2", trajectory=vm.low_speed_trajectory(P0), plant=cfg, model_params=pm)
             else:
                 rr = experiment.run("ex-pdff-2", scenario=traj, plant=cfg, model_params=pm)
             assert not rr.saturated
@@ -189,13 +209,14 @@ def test_ripple_period_and_phase(cache):
 
 
 @pytest.mark.slow
-def test_stribeck_velocity_from_the_grid(cache):
-    for e in cache.diagnosis("stribeck_friction").to_json()["effects"]:
+@pytest.mark.parametrize("name", ["stribeck_friction", "stribeck_friction_scenario1"])
+def test_stribeck_velocity_from_the_grid(cache, name):
+    for e in cache.diagnosis(name).to_json()["effects"]:
         assert e["hyper"]["vs_rad_s"] == 0.1
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["none_scenario1", "none_exciting"])
+@pytest.mark.parametrize("name", ["none_scenario1", "none_exciting", "none_low_speed"])
 def test_no_hidden_effect_no_false_alarm(cache, name):
     j = cache.diagnosis(name).to_json()
     assert j["effects"] == []
@@ -388,8 +409,28 @@ def test_rest_mask_option_reports_and_does_not_false_alarm(cache):
     rm = j["rest_mask"]
     assert rm["rest_speed_rad_s"] == 0.05 and all(0.1 < f < 0.5 for f in rm["masked_fraction"])
     assert all(x is not None and x > 0 for x in rm["heldout_rms_at_rest_before_Nm"])
-    rr, pm = cache.run("stribeck_friction")
+    rr, pm = cache.run("stribeck_friction_scenario1")
     j = vm.run_diagnosis(rr.log, vm.VeloceModel(pm), simulate=False, rest_speed_rad_s=0.05).to_json()
-    assert _named(j) == set(CASES["stribeck_friction"][3])
+    assert _named(j) == set(CASES["stribeck_friction_scenario1"][3])
     assert all(e["hyper"]["vs_rad_s"] == 0.1 for e in j["effects"])
     assert j["rest_mask"]["heldout_rms_at_rest_before_Nm"][1] > 0.3  # N m: the stiction at rest is reported
+
+
+def test_low_speed_trajectory_is_slow_steady_reachable_and_rest_to_rest(params):
+    """The Stribeck excitation: dt = the control period, rest at both ends at the home pose, joints 1-2 spend
+    seconds at 0.03-0.3 rad/s in EACH direction; X, X', X'' map back (kinematics.joint_motion, the inverse of
+    the cartesian_motion used to build it) to q', q'' consistent with finite differences of q."""
+    tr = vm.low_speed_trajectory(params)
+    dt = params.control.period_s
+    assert np.allclose(np.diff(tr.t_s), dt)
+    q, qd, qdd, J, _ = K.joint_motion(params, tr.X, tr.Xd, tr.Xdd)
+    q_home = K.inverse_kinematics(params, K.home_pose(params))
+    assert np.allclose(q[0], q_home, atol=1e-9) and np.allclose(q[-1], q_home, atol=1e-9)
+    assert np.max(np.abs(qd[[0, -1]])) < 1e-9 and np.max(np.abs(qdd[[0, -1]])) < 1e-9
+    for j in (0, 1):
+        for sgn in (1, -1):
+            steady = (sgn * qd[:, j] >= 0.03) & (sgn * qd[:, j] <= 0.3) & (np.abs(qdd[:, j]) < 0.05)
+            assert np.count_nonzero(steady) * dt >= 3.0  # s of steady low-speed motion per direction
+    assert np.max(np.abs(np.gradient(q, dt, axis=0) - qd)[2:-2]) < 1e-4
+    assert np.max(np.abs(np.gradient(qd, dt, axis=0) - qdd)[2:-2]) < 5e-3
+    assert max(K.condition_number(params, tr.X[::50])) < 3.0

@@ -62,6 +62,12 @@ shrink 30 % / 31 %; 0.02 rad/s: -14.6 % / -0.8 %, 53 % / 45 %; off: -19.3 % / -0
 mask removes the low-speed samples that carry the Stribeck torque together with the stiction, and the
 shrink is bounded by the ~0.08 N m noise floor. It is therefore not the default.
 
+Low-speed trajectory (:func:`low_speed_trajectory`): constant-velocity joint sweeps at 0.03-0.4 rad/s in both
+directions, where Stribeck friction is identified (the scenario path's rest-to-rest quintics cross that range
+only while accelerating or decelerating). Measured (hidden F_s = 0.5 N m, v_s = 0.1 rad/s on joints 1-2, torque
+noise 0.03 N m, seed 3): named exactly with v_s = 0.1, F_s = 0.437 / 0.468 N m (-12.5 % / -6.5 %; scenario 1:
+-19.3 % / -0.4 %), held-out shrink 72.6 % / 64.9 % (scenario 1: 42.6 % / 29.4 %); nothing hidden -> nothing named.
+
 :func:`augmented_params` turns a :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` into a
 :class:`~veloce_pin.params.VeloceParams` (friction, Stribeck, ``model_terms``, ``inertia.payload_kg``)
 that every other command loads (``--model FILE``); :func:`simulation_gap` replays the log's controller
@@ -725,6 +731,82 @@ def exciting_trajectory(p: VeloceParams | None = None, segment_duration_s: float
     return traj
 
 
+#: Joint-speed levels [rad/s] of :func:`low_speed_trajectory`, in the order run (ASSUMED): each is held in
+#: both directions; the order puts levels below, at and above the Stribeck velocities of interest
+#: (0.02 - 0.4 rad/s, :data:`~veloce_pin.diagnosis.effects.STRIBECK_VS_GRID_RAD_S`) in the fit part AND
+#: a low level in the last 30 % of the log (the engine's held-out part).
+LOW_SPEED_LEVELS_RAD_S = (0.1, 0.4, 0.03, 0.2, 0.06)
+#: Joint displacement [rad] per hold (hold time = this / level, clipped to LOW_SPEED_HOLD_S) (ASSUMED).
+LOW_SPEED_TRAVEL_RAD = 0.1
+LOW_SPEED_HOLD_S = (0.4, 1.5)
+#: Duration [s] of every velocity transition (quintic smoothstep in VELOCITY: continuous acceleration) (ASSUMED).
+LOW_SPEED_RAMP_S = 0.2
+#: Direction of each joint's schedule (joints 3, 4 mirrored so the plate does not only translate in z) (ASSUMED).
+LOW_SPEED_JOINT_SIGNS = (1.0, 1.0, -1.0, -1.0)
+
+
+def _velocity_ramp(x):
+    """Smoothstep s(x) = 10 x^3 - 15 x^4 + 6 x^5 on x in [0, 1], its integral and its derivative."""
+    return (10 * x ** 3 - 15 * x ** 4 + 6 * x ** 5, 2.5 * x ** 4 - 3 * x ** 5 + x ** 6, 30 * x ** 2 - 60 * x ** 3 + 30 * x ** 4)
+
+
+def low_speed_trajectory(p: VeloceParams | None = None, levels_rad_s: Sequence[float] = LOW_SPEED_LEVELS_RAD_S,
+                         dt_s: float | None = None):
+    """Slow constant-velocity joint sweeps for friction at low speed (Stribeck), rest to rest.
+
+    Why: the scenario path is rest-to-rest quintics, so the joints cross 0.02 - 0.3 rad/s only while
+    accelerating out of or decelerating into rest, and the Stribeck curve is barely sampled in steady
+    motion (issue 5: on scenario 1 F_s of joint 1 came out 19 % low). Stribeck friction is identified on
+    slow steady motions; this is such a motion.
+
+    Every joint runs the same schedule (signs :data:`LOW_SPEED_JOINT_SIGNS`): for each level v of
+    ``levels_rad_s`` [rad/s]: ramp 0 -> +v, hold, ramp +v -> -v (through zero in
+    :data:`LOW_SPEED_RAMP_S`), hold, ramp -v -> 0, with holds of LOW_SPEED_TRAVEL_RAD / v clipped to
+    LOW_SPEED_HOLD_S [s]; the two holds cancel, so each level returns to the home joint angles. The
+    ramps are smoothsteps in velocity (acceleration continuous, zero at their ends; peak
+    1.875 dv / T_ramp = 7.5 rad/s^2 for 0.4 -> -0.4 rad/s). The joint motion is defined exactly (analytic
+    q, q', q'') and mapped to X, X', X'' by :func:`veloce_pin.kinematics.cartesian_motion`; starts and
+    ends at rest at the home pose; sampled at the control period unless ``dt_s`` [s] is given.
+    Default: 12.8 s, 0 <= +-(q - q_home) <= 0.23 rad, condition number of J_m <= 2.8.
+    """
+    from ..trajectories import Trajectory
+
+    p = default_params() if p is None else p
+    dt = p.control.period_s if dt_s is None else float(dt_s)
+    segs = []  # (duration [s], v_start, v_end) of one joint's unit-sign schedule
+    for v in levels_rad_s:
+        v = float(v)
+        if not v > 0:
+            raise VelocePinError(f"low_speed_trajectory: speed levels must be > 0 rad/s, got {v}")
+        h = float(np.clip(LOW_SPEED_TRAVEL_RAD / v, *LOW_SPEED_HOLD_S))
+        segs += [(LOW_SPEED_RAMP_S, 0.0, v), (h, v, v), (LOW_SPEED_RAMP_S, v, -v), (h, -v, -v), (LOW_SPEED_RAMP_S, -v, 0.0)]
+    total = sum(s[0] for s in segs)
+    n = int(round(total / dt)) + 1
+    t = np.arange(n) * dt
+    pos, vel, acc = np.zeros(n), np.zeros(n), np.zeros(n)
+    t0, q0 = 0.0, 0.0
+    for T, va, vb in segs:
+        m = (t >= t0 - 1e-12) & (t <= t0 + T + 1e-12)
+        x = np.clip((t[m] - t0) / T, 0.0, 1.0)
+        sv, si, sd = _velocity_ramp(x)
+        vel[m] = va + (vb - va) * sv
+        pos[m] = q0 + va * T * x + (vb - va) * T * si
+        acc[m] = (vb - va) * sd / T
+        q0 += va * T + (vb - va) * T * 0.5  # integral of the smoothstep over [0, 1] = 1/2
+        t0 += T
+    sg = np.asarray(LOW_SPEED_JOINT_SIGNS)
+    X_home = K.home_pose(p)
+    q_home = K.inverse_kinematics(p, X_home)
+    q = q_home + pos[:, None] * sg
+    X, Xd, Xdd = K.cartesian_motion(p, q, vel[:, None] * sg, acc[:, None] * sg, X_home)
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(Xd)) and np.all(np.isfinite(Xdd))):
+        raise VelocePinError("low_speed_trajectory: the joint schedule leaves the workspace (non-finite X)")
+    return Trajectory(t, X, Xd, Xdd, meta={
+        "dt_s": dt, "levels_rad_s": [float(v) for v in levels_rad_s], "joint_signs": sg.tolist(),
+        "path": "low speed: constant-velocity joint sweeps in both directions at "
+                f"{', '.join(f'{v:g}' for v in levels_rad_s)} rad/s (ASSUMED, veloce_model.low_speed_trajectory)"})
+
+
 # =============================================================================================
 # The whole workflow
 # =============================================================================================
@@ -918,4 +1000,4 @@ def diagnosis_case_for_report(out_dir, scenario: int | str = "exciting", torque_
 
 __all__ = ["COULOMB_EPS_RAD_S", "RIPPLE_PERIOD_GRID_RAD", "VeloceModel", "load_nominal_model", "veloce_joint_effects",
            "augmented_params", "Augmentation", "model_plant_config", "simulation_gap", "locate", "locate_figure",
-           "gap_figure", "run_diagnosis", "VeloceDiagnosis", "diagnosis_case_for_report", "OPTIONAL_EFFECTS"]
+           "gap_figure", "run_diagnosis", "low_speed_trajectory", "exciting_trajectory", "VeloceDiagnosis", "diagnosis_case_for_report", "OPTIONAL_EFFECTS"]
