@@ -423,11 +423,12 @@ def closure_gap_m(robot: VeloceRobot, ws: Workspace, q: np.ndarray) -> float:
 
 def closure_jacobian(robot: VeloceRobot, ws: Workspace, q: np.ndarray) -> np.ndarray:
     """(24, 28): d(p1 - p2)/dq of the 8 closure pairs, LOCAL_WORLD_ALIGNED position rows (3 per pair)."""
-    return _gap_and_jac(robot, ws, np.asarray(q, dtype=float))[1].copy()
+    return closure_gap_and_jacobian(robot, ws, np.asarray(q, dtype=float))[1].copy()
 
 
-def _gap_and_jac(robot, ws, q):
-    """(gap (24,), J (24, nv)) at q; the last result is cached in ``ws`` (keyed by the values of q),
+def closure_gap_and_jacobian(robot: VeloceRobot, ws: Workspace, q: np.ndarray):
+    """(gap (24,) [m], J (24, nv)) at q: p1 - p2 of the 8 closure pairs and its LOCAL_WORLD_ALIGNED
+    position Jacobian from one forward pass; the last result is cached in ``ws`` (keyed by the values of q),
     so that assemble -> forward/inverse dynamics at the same q computes the Jacobian once."""
     c = ws._jac_cache
     if c is not None and np.array_equal(c[0], q):
@@ -443,14 +444,14 @@ def _gap_and_jac(robot, ws, q):
 def _newton_passive(robot, ws, q, tol_m, max_iter=20):
     gap = np.inf
     for _ in range(max_iter):
-        e, J = _gap_and_jac(robot, ws, q)
+        e, J = closure_gap_and_jacobian(robot, ws, q)
         gap = float(np.max(np.abs(e)))
         if gap <= tol_m:
             return q, gap
         dq, *_ = np.linalg.lstsq(J[:, robot.passive_v], e, rcond=None)
         q = q.copy()
         q[robot.passive_v] -= dq
-    e, _ = _gap_and_jac(robot, ws, q)
+    e, _ = closure_gap_and_jacobian(robot, ws, q)
     gap = float(np.max(np.abs(e)))
     if gap > tol_m:
         raise ConvergenceError(f"loop-closure assembly: gap {gap:.3g} m > {tol_m:.1g} m after {max_iter} Newton steps")
@@ -465,7 +466,7 @@ def configuration_from_pose(robot: VeloceRobot, X: np.ndarray, q_a: np.ndarray |
     q_a = kin.inverse_kinematics(robot.params, X) if q_a is None else np.asarray(q_a, dtype=float)
     ws = make_workspace(robot) if ws is None else ws
     q = analytic_configuration(robot, X, q_a)
-    e, _ = _gap_and_jac(robot, ws, q)  # also caches J for the dynamics at this q
+    e, _ = closure_gap_and_jacobian(robot, ws, q)  # also caches J for the dynamics at this q
     if np.max(np.abs(e)) > tol_m / math.sqrt(3.0):
         q, _ = _newton_passive(robot, ws, q, tol_m / math.sqrt(3.0))
     return q
@@ -517,7 +518,7 @@ class _PassiveSolver:
 
 def _kinematic_maps(robot, ws, q):
     """(G (nv, 4), solver of J_p, J) at q (cached in ``ws`` for the last q)."""
-    _, J = _gap_and_jac(robot, ws, q)
+    _, J = closure_gap_and_jacobian(robot, ws, q)
     if ws._maps_cache is not None:
         return ws._maps_cache
     Jp, Ja = J[:, robot.passive_v], J[:, robot.actuated_v]

@@ -64,14 +64,18 @@ def _check_time(t: np.ndarray) -> None:
         raise VelocePinError(f"time stamps are not strictly increasing at index {k + 1}")
 
 
-def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, kernel: str,
-               n_deriv: int) -> list[np.ndarray]:
+def _as_channels(t_s, y) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(t (N,), Y (N, m), squeeze): checked time stamps and the signal as columns (squeeze: y was 1-D)."""
     t = np.asarray(t_s, dtype=float)
     _check_time(t)
     Y = np.asarray(y, dtype=float)
     squeeze = Y.ndim == 1
-    if squeeze:
-        Y = Y[:, None]
+    return t, (Y[:, None] if squeeze else Y), squeeze
+
+
+def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, kernel: str,
+               n_deriv: int) -> list[np.ndarray]:
+    t, Y, squeeze = _as_channels(t_s, y)
     if Y.shape[0] != t.size:
         raise VelocePinError(f"signal has {Y.shape[0]} samples but there are {t.size} time stamps")
     if not np.all(np.isfinite(Y)):
@@ -201,12 +205,7 @@ def butterworth_zero_phase(t_s, y, cutoff_hz: float, order: int = 4) -> np.ndarr
     """
     from scipy.signal import butter, sosfiltfilt
 
-    t = np.asarray(t_s, dtype=float)
-    _check_time(t)
-    Y = np.asarray(y, dtype=float)
-    squeeze = Y.ndim == 1
-    if squeeze:
-        Y = Y[:, None]
+    t, Y, squeeze = _as_channels(t_s, y)
     dt = float(np.median(np.diff(t)))
     fs = 1.0 / dt
     if not 0 < cutoff_hz < 0.5 * fs:

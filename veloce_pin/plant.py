@@ -305,7 +305,7 @@ class Plant:
     def _project(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         """One Newton step on the passive coordinates (q_p -= J_p^-1 gap) and v = G v_a with the
         same factorisation; returns the gap before projection (the integrator's drift) [m]."""
-        e, J = cc._gap_and_jac(self.robot, self.ws, q)
+        e, J = cc.closure_gap_and_jacobian(self.robot, self.ws, q)
         drift = float(np.max(np.linalg.norm(e.reshape(-1, 3), axis=1)))
         lu = sla.lu_factor(J[:, self._ip], check_finite=False)
         q = q.copy(); v = v.copy()
