@@ -62,6 +62,38 @@ def test_engine_synthetic_offset_and_friction():
     assert all(s > 0 for e in by.values() for s in e["stderr"].values())
 
 
+def test_refit_and_with_parameters_are_consistent_with_the_selection():
+    """engine.refit of the selected candidates on the SAME log returns the selection's parameters (same design,
+    same weights); with_parameters(theta) with those parameters reproduces the effects' torque and residuals,
+    and a changed parameter moves the residual by exactly its filtered column."""
+    from veloce_pin.diagnosis import refit
+    from veloce_pin.exceptions import VelocePinError
+
+    n = 2
+    rng, t, q, dq, ddq = _excitation(n, T=12.0, seed=4)
+    tau = np.zeros_like(q)
+    tau[:, 1] += 0.6 * np.tanh(dq[:, 1] / EPS) + 0.2
+    tau += rng.normal(0, 0.02, tau.shape)
+    log = Log(t, q, tau, dq_rad_s=dq)
+    res = diagnose(log, ZeroModel(n))
+    sel = res.selection
+    assert {c.effect.name for c in sel.selected} == {"coulomb_friction", "torque_offset"}
+    th = refit(log, ZeroModel(n), sel.selected, sel.weights)
+    for a, b in zip(th, sel.theta):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
+    same = res.with_parameters(sel.theta, [None] * len(sel.theta))
+    np.testing.assert_allclose(same.residual_after_Nm, res.residual_after_Nm, atol=1e-9)
+    np.testing.assert_allclose(same.residual_raw_after_Nm, res.residual_raw_after_Nm, atol=1e-9)
+    k = [c.effect.name for c in sel.selected].index("torque_offset")
+    moved = [np.array(x) for x in sel.theta]
+    moved[k] = moved[k] + 0.1
+    r2 = res.with_parameters(moved, [None] * len(moved))
+    np.testing.assert_allclose(res.residual_after_Nm[:, 1] - r2.residual_after_Nm[:, 1], 0.1, atol=1e-9)
+    np.testing.assert_allclose(r2.residual_after_Nm[:, 0], res.residual_after_Nm[:, 0], atol=1e-12)
+    with pytest.raises(VelocePinError, match="finite"):
+        res.with_parameters([np.array([np.nan])] * len(moved), [None] * len(moved))
+
+
 def test_negative_viscous_is_flagged():
     n = 1
     rng, t, q, dq, ddq = _excitation(n, T=10.0, seed=3)

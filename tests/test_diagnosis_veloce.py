@@ -29,17 +29,15 @@ scenario 1 cross the Stribeck range (0.02-0.3 rad/s) only while accelerating or 
 friction is identified on slow steady motions. The scenario-1 log is kept as ``stribeck_friction_scenario1``
 (naming, v_s, the rest-mask test). The no-false-alarm test also runs on the low-speed trajectory.
 
-Known failures (strict xfail, measured, see the report): ``stribeck_friction`` on the low-speed trajectory is
-named exactly with the right v_s and the held-out RMS falls by 72.6 % / 64.9 %, but F_s of joint 1 is
-12.5 % low (0.437 N m, joint 2 0.468); on scenario 1 (``stribeck_friction_scenario1``) part of it is
-stiction at rest, no function of the velocity: F_s of joint 1 is 19 % low and the held-out RMS falls
-by 42.6 % / 29.4 % only; ``actuator_inertia`` of joint 3 is
-10.3 % low (the model's point-mass rods carry more inertia than the plant's uniform rods).
+Velocity-nonlinear parameters (Coulomb F_c, Stribeck F_s) are bias-corrected by simulation
+(veloce_model.simulation_bias_correction, default on). Measured before it: F_s of joint 1 12.5 % low on the
+low-speed log (LS on the 50 ms-filtered velocity while the true velocity chatters by ~0.025 rad/s); after:
++1.0 % / -1.5 %. The nominal model has the default plant's uniform-rod forearm inertia (``forearm``
+of VeloceModel); with the point-mass nominal of assumption 2, I_a of joint 3 came out 10.3 % low.
 
-Opt-in ``forearm_inertia`` (rod inertia neglected by assumption 2): with it offered, I_a of joints 2 and 3
-comes within 10 % on the same log and it is not named on a point-mass plant; it is not in the default
-library because it is named on the default uniform-rod plant too (see veloce_model's module doc). The
-rest-sample mask (``rest_speed_rad_s``) is an option, measured not to fix the Stribeck case.
+Known failure (strict xfail, measured): ``stribeck_friction_scenario1``: F_s is recovered (+1.9 % / +3.4 %)
+but the held-out RMS falls by 41 % / 29.5 % only (< 50 %): part of the residual is stiction at rest, no
+function of the velocity. The rest-sample mask (``rest_speed_rad_s``) is an option, measured not to fix it.
 """
 import json
 import math
@@ -113,16 +111,8 @@ CASES = {
     "none_low_speed": ({}, None, "low_speed", {}, []),
 }
 KNOWN_FAILURES = {
-    "stribeck_friction": "on the low-speed trajectory (constant-velocity sweeps 0.03-0.4 rad/s): named exactly with v_s = 0.1, "
-                         "held-out shrink 72.6 % / 64.9 % (passes), but F_s = 0.437 / 0.468 N m, joint 1 12.5 % low (> 10 %); "
-                         "per speed band F_s(joint 1) = 0.43 at 0.03, 0.47 at 0.06, 0.52 at 0.1, 0.60 at 0.2 rad/s; "
-                         "levels (0.1, 0.4, 0.05, 0.2, 0.07) give the same 0.439",
-    "stribeck_friction_scenario1": "stiction at rest is no function of the velocity: F_s of joint 1 19 % low, held-out shrink 42.6 % / 29.4 %; "
-                         "masking rest samples (rest_speed_rad_s 0.01-0.05 rad/s) does not fix it (0.05: F_s -9 % / +4 %, "
-                         "shrink 30 % / 31 %, bounded by the noise floor)",
-    "actuator_inertia": "I_a of joint 3 10.3 % low: the model's point-mass rods carry more inertia than the plant's uniform rods "
-                        "(fixed with the opt-in forearm_inertia effect, test_forearm_inertia_opt_in_recovers_actuator_inertia; "
-                        "not in the default library because it is named on the default plant too)",
+    "stribeck_friction_scenario1": "stiction at rest is no function of the velocity: F_s recovered (+1.9 % / +3.4 % "
+                                   "after the bias correction) but the held-out RMS falls by 41 % / 29.5 % only",
 }
 
 
@@ -202,6 +192,34 @@ def test_hidden_effect_recovered_and_residual_halved(cache, name, tmp_path):
 
 
 @pytest.mark.slow
+def test_simulation_bias_correction_of_velocity_nonlinear_friction(cache):
+    """Coulomb / Stribeck parameters are corrected by simulation (veloce_model.simulation_bias_correction):
+    the record says the LS value and the iterations; the iteration approaches the fixed point (the refit of
+    the last simulated log is at least twice closer to the measured log's LS value than the refit of the
+    first; measured 0.073 -> 0.005 N m on joint 1, 0.037 -> 0.012 N m on joint 2, where the refit's
+    sim-to-sim scatter is about 0.01 N m); the LS value is what bias_correction=False returns; effects linear
+    in their columns are not corrected."""
+    j = cache.diagnosis("stribeck_friction").to_json()
+    assert j["bias_correction"]["applied"] and j["bias_correction"]["iterations"] == 2
+    for e in j["effects"]:
+        co = e["correction"]
+        ls, delta = co["least_squares"]["F_s"], co["delta"]["F_s"]
+        assert e["parameters"]["F_s"] == pytest.approx(ls + delta, abs=1e-12)
+        first, last = (it["refit_on_simulation"]["F_s"] for it in (co["iterations"][0], co["iterations"][-1]))
+        assert first < ls and delta > 0  # the LS fit on the filtered velocity is low, in the simulation too
+        assert abs(last - ls) < 0.5 * abs(first - ls)  # the iteration moves toward the fixed point
+    rr, pm = cache.run("coulomb_friction")
+    j_on = cache.diagnosis("coulomb_friction").to_json()
+    j_off = vm.run_diagnosis(rr.log, vm.VeloceModel(pm), simulate=False, bias_correction=False).to_json()
+    assert j_off["bias_correction"]["applied"] is False
+    for a, b in zip(j_on["effects"], j_off["effects"]):
+        assert a["correction"]["least_squares"]["F_c"] == pytest.approx(b["parameters"]["F_c"], rel=1e-12)
+        assert b["correction"] is None
+    j_pay = cache.diagnosis("payload_mass").to_json()
+    assert all(e["correction"] is None for e in j_pay["effects"]) and not j_pay["bias_correction"]["applied"]
+
+
+@pytest.mark.slow
 def test_ripple_period_and_phase(cache):
     for e in cache.diagnosis("position_ripple").to_json()["effects"]:
         assert e["hyper"]["period_rad"] == pytest.approx(RIPPLE_P, rel=1e-12)
@@ -260,9 +278,14 @@ def test_payload_and_gravity_columns_independent(params):
     assert np.max(np.abs(B - ref)) < 1e-9
     G = effs["gravity_moment", True].columns(sig, 2)[:, 0]
     assert np.allclose(G, params.inertia.gravity_m_s2 * np.cos(q[:, 2]), atol=1e-12)
-    # nominal torque = Gamma^2 of eq. (11) at the motion (tanh Coulomb of width 0.02 rad/s)
+    # point-mass nominal = Gamma^2 of eq. (11) at the motion (tanh Coulomb of width 0.02 rad/s); the default
+    # nominal adds the uniform rods' inertia torque (forearm_column, checked against the closed chain below)
     p_t = params.with_overrides({"friction": {"coulomb_smoothing_rad_s": vm.COULOMB_EPS_RAD_S}})
-    assert np.max(np.abs(m.nominal_torque(sig) - models.gamma2(p_t, X, Xd, Xdd))) < 1e-8
+    g2 = models.gamma2(p_t, X, Xd, Xdd)
+    assert np.max(np.abs(vm.VeloceModel(params, forearm="point-mass").nominal_torque(sig) - g2)) < 1e-8
+    rod = m.forearm_column(sig)
+    assert np.max(np.abs(rod)) > 0.01  # N m
+    assert np.max(np.abs(m.nominal_torque(sig) - g2 - rod)) < 1e-8
 
 
 @pytest.mark.slow
@@ -347,11 +370,12 @@ ALL_WITH_FOREARM = ["coulomb_friction", "viscous_friction", "torque_offset", "st
 
 
 @pytest.mark.slow
-def test_forearm_inertia_opt_in_recovers_actuator_inertia(cache, tmp_path):
-    """With forearm_inertia offered, the uniform-rod plant's rod inertia is named (c near 1) and the
-    hidden I_a of joints 2 and 3 is recovered within 10 % (without it joint 3 is 10.3 % low: strict xfail above)."""
+def test_forearm_inertia_with_point_mass_nominal(cache, tmp_path):
+    """The point-mass nominal (``forearm="point-mass"``, assumption 2 of the paper) with forearm_inertia offered
+    on the uniform-rod plant: the rods' inertia is named (c within 10 % of 1) and the hidden I_a of joints 2 and
+    3 is recovered within 10 %; the parameter file has no key for c (said in a note, not written)."""
     rr, pm = cache.run("actuator_inertia")
-    d = vm.run_diagnosis(rr.log, vm.VeloceModel(pm), simulate=False, include=ALL_WITH_FOREARM)
+    d = vm.run_diagnosis(rr.log, vm.VeloceModel(pm, forearm="point-mass"), simulate=False, include=ALL_WITH_FOREARM)
     j = d.to_json()
     assert _named(j) == set(CASES["actuator_inertia"][3]) | {("forearm_inertia", (1, 2, 3, 4))}
     by = {(e["name"], tuple(e["joints"])): e["parameters"] for e in j["effects"]}
@@ -366,13 +390,16 @@ def test_forearm_inertia_opt_in_recovers_actuator_inertia(cache, tmp_path):
 
 
 @pytest.mark.slow
-def test_forearm_inertia_not_named_on_point_mass_plant(tmp_path):
+def test_forearm_inertia_named_on_point_mass_plant(tmp_path):
+    """The default (uniform-rod) nominal on a POINT-MASS plant with forearm_inertia offered: the rods' inertia
+    error is named with c within 10 % of -1 and the hidden I_a of joints 2 and 3 is recovered within 10 %."""
     cfg = plant_config({"forearm": "point-mass", "actuator": {"rotor_inertia": [0.0041, 0.0141, 0.0141, 0.0041]},
                         "noise": NOISE}, source="point-mass rods, hidden actuator inertia")
     rr = experiment.run("ex-pdff-2", trajectory=vm.exciting_trajectory(P0), plant=cfg, model_params=P0)
     j = vm.run_diagnosis(rr.log, vm.VeloceModel(P0), simulate=False, include=ALL_WITH_FOREARM).to_json()
-    assert _named(j) == set(CASES["actuator_inertia"][3])
+    assert _named(j) == set(CASES["actuator_inertia"][3]) | {("forearm_inertia", (1, 2, 3, 4))}
     by = {(e["name"], tuple(e["joints"])): e["parameters"] for e in j["effects"]}
+    assert abs(by["forearm_inertia", (1, 2, 3, 4)]["c"] + 1.0) <= 0.10
     for jj in (2, 3):
         assert abs(by["actuator_inertia", (jj,)]["I_a"] - 0.01) <= 0.10 * 0.01
 
@@ -434,3 +461,27 @@ def test_low_speed_trajectory_is_slow_steady_reachable_and_rest_to_rest(params):
     assert np.max(np.abs(np.gradient(q, dt, axis=0) - qd)[2:-2]) < 1e-4
     assert np.max(np.abs(np.gradient(qd, dt, axis=0) - qdd)[2:-2]) < 5e-3
     assert max(K.condition_number(params, tr.X[::50])) < 3.0
+
+
+def print_case_table():
+    """The per-effect figures of the closing note and the README: ``python3 tests/test_diagnosis_veloce.py``."""
+    import time
+
+    c = _Cache()
+    for name in CASES:
+        t0 = time.perf_counter()
+        j = c.diagnosis(name).to_json()
+        b, a = np.array(j["residual_rms_before_Nm"]), np.array(j["residual_rms_after_Nm"])
+        print(f"== {name} ({time.perf_counter() - t0:.1f} s; bias correction: "
+              f"{'applied' if j['bias_correction']['applied'] else 'not applied'})")
+        for e in j["effects"]:
+            tv = CASES[name][3].get((e["name"], tuple(e["joints"])), {})
+            ps = ", ".join(f"{k} = {v:.4g}" + (f" (truth {tv[k]:.4g}, {100 * (v - tv[k]) / abs(tv[k]):+.1f} %)" if k in tv else "")
+                           for k, v in e["parameters"].items())
+            ls = f"; least squares {e['correction']['least_squares']}" if e["correction"] else ""
+            print(f"   {e['name']} on joint(s) {e['joints']}: {ps}{ls}")
+        print(f"   held-out RMS [N m] before {np.round(b, 3)} after {np.round(a, 3)}; shrink {np.round(100 * (1 - a / b), 1)} %")
+
+
+if __name__ == "__main__":
+    print_case_table()

@@ -69,6 +69,9 @@ _SCHEMA: dict[str, Any] = {
     "parameters": dict,
 }
 FOREARMS = ("uniform-rod", "point-mass")
+#: The built-in truth's forearm rods (ASSUMED: uniform thin rods; the paper's model neglects their
+#: rotational inertia, assumption 2): also the rods of the diagnosis' nominal model (diagnosis.veloce_model).
+DEFAULT_FOREARM = "uniform-rod"
 
 
 def default_plant_dict(p: VeloceParams | None = None) -> dict[str, Any]:
@@ -77,7 +80,7 @@ def default_plant_dict(p: VeloceParams | None = None) -> dict[str, Any]:
     f, a = p.friction, p.actuator
     return {
         "payload_kg": 0.0,
-        "forearm": "uniform-rod",
+        "forearm": DEFAULT_FOREARM,
         "friction": {"coulomb": f.coulomb_Nm.tolist(), "viscous": f.viscous_Nms_rad.tolist(), "offset": f.offset_Nm.tolist(),
                      "stribeck": {"static": f.coulomb_Nm.tolist(), "velocity": [0.1] * 4},
                      "smoothing_rad_s": 0.01},

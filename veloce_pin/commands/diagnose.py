@@ -48,6 +48,8 @@ def add_arguments(p) -> None:
                    help="restrict the per-joint candidates to these effect names")
     p.add_argument("--no-simulate", action="store_true",
                    help="VELOCE: skip the simulation gap (replay of the log's controller on the nominal / augmented model)")
+    p.add_argument("--no-bias-correction", action="store_true",
+                   help="VELOCE: keep the least-squares Coulomb / Stribeck parameters (no simulation bias correction)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
     p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
 
@@ -107,7 +109,8 @@ def _run_veloce(args, t0) -> int:
     mod = importlib.import_module("veloce_pin.diagnosis.veloce_model")
     log = load_any(args.log, mapping=args.map)
     d = mod.run_diagnosis(log, model, simulate=not args.no_simulate, include=args.effects,
-                          heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3)
+                          heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3,
+                          bias_correction=not args.no_bias_correction)
     if args.out:
         d.write_outputs(args.out)
     d.elapsed_s = time.perf_counter() - t0

@@ -10,7 +10,7 @@ Plug-in API (generic, no VELOCE dependency):
 """
 
 from .effects import BlockEffect, ColumnEffect, Effect, Signals, default_joint_effects
-from .engine import DiagnosisResult, SelectionCriteria, diagnose, prepare_signals, select_effects, split_heldout
+from .engine import DiagnosisResult, SelectionCriteria, diagnose, prepare_signals, refit, select_effects, split_heldout
 
 __all__ = ["Effect", "ColumnEffect", "BlockEffect", "Signals", "default_joint_effects", "DiagnosisResult",
-           "SelectionCriteria", "diagnose", "prepare_signals", "select_effects", "split_heldout"]
+           "SelectionCriteria", "diagnose", "prepare_signals", "refit", "select_effects", "split_heldout"]

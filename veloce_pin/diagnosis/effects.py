@@ -74,6 +74,11 @@ class Effect:
     param_units: tuple[str, ...] = ()
     per_joint: bool = True
     hyper: dict = {}
+    #: True if the column is a NONLINEAR function of the velocity (Coulomb, Stribeck): fitted on the
+    #: filtered velocity it is biased when the true velocity fluctuates within the filter window
+    #: (the mean of f(v) is not f of the mean v); the VELOCE workflow corrects such parameters by
+    #: simulation (:func:`veloce_pin.diagnosis.veloce_model.simulation_bias_correction`).
+    velocity_nonlinear: bool = False
 
     @property
     def n_params(self) -> int:
@@ -118,6 +123,7 @@ class CoulombFriction(Effect):
     name = "coulomb_friction"
     param_names = ("F_c",)
     param_units = ("N m",)
+    velocity_nonlinear = True
 
     def __init__(self, eps_rad_s: float = 0.02):
         self.eps_rad_s = float(eps_rad_s)
@@ -173,6 +179,7 @@ class StribeckFriction(Effect):
     name = "stribeck_friction"
     param_names = ("F_s",)
     param_units = ("N m",)
+    velocity_nonlinear = True
 
     def __init__(self, vs_rad_s: float, eps_rad_s: float = 0.02):
         self.vs_rad_s = float(vs_rad_s)

@@ -490,6 +490,38 @@ class DiagnosisResult:
     # Reported only; the selection criterion stays the smoothed residual above.
     residual_raw_before_Nm: np.ndarray | None = None
     residual_raw_after_Nm: np.ndarray | None = None
+    window_s: float = 0.05  # filter window [s] and local-polynomial degree of the signals
+    degree: int = 3
+    # per selected candidate: None, or how its parameters were corrected after the LS fit
+    # (:meth:`with_parameters`, e.g. the simulation bias correction of the VELOCE workflow)
+    corrections: list | None = None
+
+    def with_parameters(self, theta: Sequence[np.ndarray], corrections: Sequence[dict | None]) -> "DiagnosisResult":
+        """The same result with the selected candidates' parameters replaced by ``theta`` (one array per
+        selected candidate): the effects' torque, the residuals after and the flags follow;
+        ``corrections`` (one dict or None per candidate) say what was changed and why. The selection
+        record (steps, their held-out RMS, stderr) is the LS fit's."""
+        from dataclasses import replace
+
+        from ..filtering import smoothing_matrix
+
+        sel = self.selection
+        if len(theta) != len(sel.selected) or len(corrections) != len(sel.selected):
+            raise VelocePinError(f"with_parameters: {len(theta)} parameter sets / {len(corrections)} notes for "
+                                 f"{len(sel.selected)} selected effects")
+        theta = [np.asarray(t, dtype=float) for t in theta]
+        for c, t in zip(sel.selected, theta):
+            if t.shape != (c.effect.n_params,) or not np.all(np.isfinite(t)):
+                raise VelocePinError(f"with_parameters: {c.label} needs {c.effect.n_params} finite values, got {t}")
+        n = self.residual_before_Nm.shape[1]
+        unf = _unfiltered_correction(self.signals, sel.selected, theta, n)
+        corr = smoothing_matrix(self.signals.t_s, self.window_s, self.degree) @ unf
+        flags = [c.effect.flags(t, s, c.joints[0] if len(c.joints) == 1 else None)
+                 for c, t, s in zip(sel.selected, theta, sel.stderr)]
+        sel2 = replace(sel, theta=theta, flags=flags, correction_Nm=corr, correction_unfiltered_Nm=unf)
+        raw_after = None if self.residual_raw_before_Nm is None else self.residual_raw_before_Nm - unf
+        return replace(self, selection=sel2, residual_after_Nm=self.residual_before_Nm - corr,
+                       residual_raw_after_Nm=raw_after, corrections=list(corrections))
 
     def rms(self, which: str = "before", part: str = "held", at_rest: bool = False, raw: bool = False) -> np.ndarray:
         """Per-joint residual RMS [N m] on the ``part`` ("held" or "fit") samples USED by the
@@ -560,7 +592,8 @@ class DiagnosisResult:
         """The diagnosis JSON schema shared with the VELOCE command (issue 5)."""
         sel = self.selection
         effects = []
-        for st, cand, th, se, fl in zip(sel.steps, sel.selected, sel.theta, sel.stderr, sel.flags):
+        corrs = self.corrections or [None] * len(sel.selected)
+        for st, cand, th, se, fl, co in zip(sel.steps, sel.selected, sel.theta, sel.stderr, sel.flags, corrs):
             effects.append({
                 "name": cand.effect.name,
                 "joints": [j + 1 for j in cand.joints],
@@ -574,6 +607,7 @@ class DiagnosisResult:
                 "heldout_rms_after_Nm": [float(x) for x in st.heldout_rms_after_Nm],
                 "heldout_rel_improvement": st.heldout_rel_improvement,
                 "f_test_pvalue": st.f_pvalue,
+                "correction": co,
             })
         rej = sel.rejected
         return {
@@ -631,50 +665,85 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     from .effects import default_joint_effects
 
     t0 = time.perf_counter()
-    n = log.n_joints
-    if len(model.joint_names) != n:
-        from ..exceptions import ModelError
-        raise ModelError(f"the log has {n} joints but the model '{model.name}' has {len(model.joint_names)} "
-                         f"({', '.join(model.joint_names)})")
+    pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
+    n, sig, r = pr.n, pr.sig, pr.residual
     crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)
-    from ..filtering import smoothing_matrix
-
-    sig, _ = prepare_signals(log, window_s, degree, trim=False)
-    L = smoothing_matrix(sig.t_s, window_s, degree)
-
-    def column_filter(X):
-        return L @ X
-
-    tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
-    if tau_nom_raw.shape != sig.q_rad.shape or not np.all(np.isfinite(tau_nom_raw)):
-        raise VelocePinError(f"the nominal model '{model.name}' returned a torque of shape {tau_nom_raw.shape} "
-                             f"or with NaN/inf; expected finite ({sig.n_samples}, {n})")
-    tau_nom = column_filter(tau_nom_raw)
-    sig = sig.with_nominal(tau_nom_raw)
-    sig = Signals(sig.t_s, sig.q_rad, sig.dq_rad_s, sig.ddq_rad_s2, sig.tau_Nm,
-                  sig.method + "; parallel filtering: the nominal torque and every effect column are passed through "
-                  "the same local-polynomial smoother as the measured torque; half a window excluded at both ends",
-                  sig.tau_nominal_Nm)
-    r = sig.tau_Nm - tau_nom
-    fit, held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
     effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
     effects += list(extra_effects)
-    mask = None
-    if rest_speed_rad_s is not None:
-        if not float(rest_speed_rad_s) >= 0:
-            raise VelocePinError(f"rest_speed_rad_s must be >= 0 rad/s, got {rest_speed_rad_s}")
-        mask = np.abs(sig.dq_rad_s) >= float(rest_speed_rad_s)
-        for j in range(n):
-            if np.count_nonzero(mask[fit, j]) < 10 or np.count_nonzero(mask[held, j]) < 10:
-                mask[:, j] = True  # (nearly) never moving: keep all its samples rather than none
-    sel = select_effects(r, sig, fit, held, effects, crit, column_filter=column_filter, sample_mask=mask)
-    r_raw = np.asarray(log.tau_Nm, dtype=float) - tau_nom_raw  # raw measured torque (trim=False: same samples)
-    res = DiagnosisResult(model.name, list(model.joint_names), sig, fit, held, r, r - sel.correction_Nm, sel,
-                          heldout_fraction, sample_mask=mask,
+    sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter, sample_mask=pr.mask)
+    res = DiagnosisResult(model.name, list(model.joint_names), sig, pr.fit, pr.held, r, r - sel.correction_Nm, sel,
+                          heldout_fraction, sample_mask=pr.mask,
                           rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s),
-                          residual_raw_before_Nm=r_raw, residual_raw_after_Nm=r_raw - sel.correction_unfiltered_Nm)
+                          residual_raw_before_Nm=pr.residual_raw,
+                          residual_raw_after_Nm=pr.residual_raw - sel.correction_unfiltered_Nm,
+                          window_s=float(window_s), degree=int(degree))
     res.elapsed_s = time.perf_counter() - t0
     return res
 
 
-__all__ += ["prepare_signals", "split_heldout", "DiagnosisResult", "diagnose"]
+class _Problem:
+    """Filtered signals, nominal residual, fit / held-out split and rest mask of one log (the common
+    set-up of :func:`diagnose` and :func:`refit`)."""
+
+    def __init__(self, log, model, window_s, degree, heldout_fraction, rest_speed_rad_s):
+        from ..filtering import smoothing_matrix
+
+        n = log.n_joints
+        if len(model.joint_names) != n:
+            from ..exceptions import ModelError
+            raise ModelError(f"the log has {n} joints but the model '{model.name}' has {len(model.joint_names)} "
+                             f"({', '.join(model.joint_names)})")
+        sig, _ = prepare_signals(log, window_s, degree, trim=False)
+        L = smoothing_matrix(sig.t_s, window_s, degree)
+        self.column_filter = lambda X: L @ X
+        tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
+        if tau_nom_raw.shape != sig.q_rad.shape or not np.all(np.isfinite(tau_nom_raw)):
+            raise VelocePinError(f"the nominal model '{model.name}' returned a torque of shape {tau_nom_raw.shape} "
+                                 f"or with NaN/inf; expected finite ({sig.n_samples}, {n})")
+        tau_nom = self.column_filter(tau_nom_raw)
+        sig = Signals(sig.t_s, sig.q_rad, sig.dq_rad_s, sig.ddq_rad_s2, sig.tau_Nm,
+                      sig.method + "; parallel filtering: the nominal torque and every effect column are passed through "
+                      "the same local-polynomial smoother as the measured torque; half a window excluded at both ends",
+                      tau_nom_raw)
+        self.n, self.sig = n, sig
+        self.residual = sig.tau_Nm - tau_nom
+        self.residual_raw = np.asarray(log.tau_Nm, dtype=float) - tau_nom_raw  # raw measured torque (same samples)
+        self.fit, self.held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
+        self.mask = None
+        if rest_speed_rad_s is not None:
+            if not float(rest_speed_rad_s) >= 0:
+                raise VelocePinError(f"rest_speed_rad_s must be >= 0 rad/s, got {rest_speed_rad_s}")
+            mask = np.abs(sig.dq_rad_s) >= float(rest_speed_rad_s)
+            for j in range(n):
+                if np.count_nonzero(mask[self.fit, j]) < 10 or np.count_nonzero(mask[self.held, j]) < 10:
+                    mask[:, j] = True  # (nearly) never moving: keep all its samples rather than none
+            self.mask = mask
+
+
+def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldout_fraction: float = 0.3,
+          window_s: float = 0.05, degree: int = 3, rest_speed_rad_s: float | None = None) -> list[np.ndarray]:
+    """Fit the GIVEN candidates (no selection) on another ``log`` with the same nominal ``model``,
+    filtering, split, rest mask and per-joint ``weights`` [1/(N m)^2]; the parameters per candidate
+    (the fit part only, as in :func:`select_effects`). Used to measure an estimator's bias on a
+    simulated log whose truth is known."""
+    pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
+    effects: list[Effect] = []
+    for c in selected:
+        if not any(c.effect is e for e in effects):
+            effects.append(c.effect)
+    design = _Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask)
+    cols = []
+    for c in selected:
+        match = [d for d in design.candidates if d.effect is c.effect and d.joints == c.joints]
+        if not match:
+            raise VelocePinError(f"refit: {c.label} does not act on the same joints in the new log")
+        cols.append(match[0].cols)
+    th = _fit(design, np.concatenate(cols), np.asarray(weights, dtype=float))[0]
+    out, pos = [], 0
+    for c in cols:
+        out.append(th[pos:pos + c.size])
+        pos += c.size
+    return out
+
+
+__all__ += ["prepare_signals", "split_heldout", "DiagnosisResult", "diagnose", "refit"]

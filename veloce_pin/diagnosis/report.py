@@ -40,6 +40,10 @@ def text_summary(res: DiagnosisResult) -> str:
         if len(e["parameters"]) <= 4:
             for p, v in e["parameters"].items():
                 L.append(f"    {p} = {v:.5g} +- {e['stderr'][p]:.2g} {e['units'][p]}")
+            co = e.get("correction")
+            if co:
+                L.append("    bias-corrected by simulation: least squares " +
+                         ", ".join(f"{p} = {v:.5g}" for p, v in co["least_squares"].items()) + f" ({co['method']})")
         else:
             L.append(f"    {len(e['parameters'])} parameters (see the JSON / YAML output)")
         for f in e["flags"]:

@@ -45,14 +45,21 @@ of the COMMANDED torque with its physical meaning and units:
   is its own parameter (``rear_arm_inertia_kgm2``, published) in both the model and the URDF.
 
 * ``forearm_inertia`` c [-] (OPT-IN: offered only when named in ``include``, :data:`OPTIONAL_EFFECTS`):
-  the rotational inertia of the forearm rods, neglected by assumption 2 of the paper; column = full
-  closed-chain inverse dynamics with uniform rods minus with point-mass rods at the measured motion
-  (:meth:`VeloceModel.forearm_column`, every 10th sample + cubic spline; measured 0.28-0.34 s for the
-  6.5 s exciting log). Measured (exciting trajectory, noise on): on the default uniform-rod plant with
-  NOTHING else hidden it is named (c = 0.92, held-out RMS 0.076 -> 0.073 N m per joint), which is
-  physically right but breaks "nothing to find" for the default plant, hence opt-in; on the
-  hidden-actuator-inertia log it is named with c = 0.92 and brings I_a of joints 2 / 3 to +4.3 % / +3.1 %
-  of the truth (default library: -0.7 % / -10.3 %); on a point-mass plant it is not named.
+  an error of the forearm rods' rotational inertia (:meth:`VeloceModel.optional_effects`).
+
+Forearm rods of the nominal model (``VeloceModel(forearm=...)``, default
+:data:`veloce_pin.plant.DEFAULT_FOREARM` = ``"uniform-rod"``, the default plant's rods): Gamma^2 of eq. (11)
+neglects the rods' rotational inertia (assumption 2: point masses at the rod ends); the default nominal adds
+it as the difference of the full closed-chain inverse dynamics with uniform and with point-mass rods at the
+measured motion (:meth:`VeloceModel.forearm_column`, every 10th sample + cubic spline; measured 0.28-0.34 s
+for the 6.5 s exciting log), so that "consistent" is the default plant's truth and a default-plant log has
+nothing to find. Measured with the point-mass nominal (the model of session 1): on the exciting trajectory
+the opt-in ``forearm_inertia`` was named on a default-plant log with nothing hidden (c = 0.92, held-out RMS
+0.076 -> 0.073 N m per joint), and a hidden actuator inertia of joint 3 came out 10.3 % low (the point-mass
+rods carry more inertia, m L^2 / 4 against m L^2 / 12); ``forearm="point-mass"`` keeps that model.
+
+Velocity-nonlinear parameters (Coulomb F_c, Stribeck F_s) are corrected for the bias of fitting them on the
+filtered velocity by simulation (:func:`simulation_bias_correction`, default on in :func:`run_diagnosis`).
 
 Rest samples (option ``rest_speed_rad_s`` of :func:`run_diagnosis`, default None = off): samples with
 |q'_f| below it leave the fit and the held-out score (:func:`veloce_pin.diagnosis.engine.diagnose`).
@@ -65,8 +72,10 @@ shrink is bounded by the ~0.08 N m noise floor. It is therefore not the default.
 Low-speed trajectory (:func:`low_speed_trajectory`): constant-velocity joint sweeps at 0.03-0.4 rad/s in both
 directions, where Stribeck friction is identified (the scenario path's rest-to-rest quintics cross that range
 only while accelerating or decelerating). Measured (hidden F_s = 0.5 N m, v_s = 0.1 rad/s on joints 1-2, torque
-noise 0.03 N m, seed 3): named exactly with v_s = 0.1, F_s = 0.437 / 0.468 N m (-12.5 % / -6.5 %; scenario 1:
--19.3 % / -0.4 %), held-out shrink 72.6 % / 64.9 % (scenario 1: 42.6 % / 29.4 %); nothing hidden -> nothing named.
+noise 0.03 N m, seed 3): named exactly with v_s = 0.1; F_s by least squares 0.437 / 0.468 N m (-12.5 % / -6.5 %;
+scenario 1: -19.3 % / -0.4 %), after the simulation bias correction 0.505 / 0.493 N m (+1.0 % / -1.5 %; scenario 1:
++1.9 % / +3.4 %); held-out shrink 72.4 % / 64.7 % (scenario 1: 41 % / 29.5 %, stiction at rest); nothing hidden ->
+nothing named.
 
 :func:`augmented_params` turns a :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` into a
 :class:`~veloce_pin.params.VeloceParams` (friction, Stribeck, ``model_terms``, ``inertia.payload_kg``)
@@ -93,7 +102,7 @@ from ..exceptions import ModelError, VelocePinError
 from ..params import VeloceParams, default_params, load_params
 from .effects import (STRIBECK_VS_GRID_RAD_S, ActuatorInertia, BlockEffect, ColumnEffect, CoulombFriction, Effect,
                       PositionRipple, Signals, StribeckFriction, TorqueGain, TorqueOffset, ViscousFriction)
-from .engine import DiagnosisResult, SelectionCriteria, diagnose
+from .engine import DiagnosisResult, SelectionCriteria, diagnose, refit
 
 #: Width [rad/s] of tanh(q'/eps) replacing sign(q') on measured velocities (module doc).
 COULOMB_EPS_RAD_S = 0.02
@@ -110,6 +119,8 @@ OPTIONAL_EFFECTS = ("forearm_inertia",)
 #: ``forearm_inertia`` column; the others by a cubic spline in time (the signals are already
 #: low-passed by the 50 ms local-polynomial filter, so 10 samples = 10 ms resolve them).
 FOREARM_DECIMATION = 10
+#: Fixed-point iterations of :func:`simulation_bias_correction` (one replay of the log on the model each).
+BIAS_CORRECTION_ITERATIONS = 2
 
 
 class VeloceViscous(ViscousFriction):
@@ -142,15 +153,24 @@ class VeloceModel:
     """
 
     def __init__(self, params: VeloceParams, convention: str = "consistent", name: str | None = None,
-                 eps_rad_s: float = COULOMB_EPS_RAD_S, base_params: VeloceParams | None = None):
+                 eps_rad_s: float = COULOMB_EPS_RAD_S, base_params: VeloceParams | None = None,
+                 forearm: str | None = None):
+        from ..plant import DEFAULT_FOREARM, FOREARMS
+
         if convention not in models.CONVENTIONS:
             raise ModelError(f"unknown model convention {convention!r}; use one of {models.CONVENTIONS}")
+        forearm = DEFAULT_FOREARM if forearm is None else forearm
+        if forearm not in FOREARMS:
+            raise ModelError(f"unknown forearm model {forearm!r}; use one of {FOREARMS}")
+        self.forearm = forearm
+        self._name0 = name or f"VELOCE Gamma^2 of eq. (11), {convention} convention ({params.origin})"
         self.params = params
         self.base_params = params if base_params is None else base_params  # without a scenario payload
         self.convention = convention
         self.eps_rad_s = max(float(eps_rad_s), float(params.friction.coulomb_smoothing_rad_s))
         self.joint_names = list(JOINT_NAMES)
-        self.name = name or f"VELOCE Gamma^2 of eq. (11), {convention} convention ({params.origin})"
+        self.name = self._name0 + \
+            (", + uniform-rod forearm inertia" if forearm == "uniform-rod" else ", point-mass forearms (assumption 2)")
         self._key = None
         self._cache = None
         self._fkey = None
@@ -164,8 +184,8 @@ class VeloceModel:
 
         sc = (log.meta or {}).get("scenario")
         if sc in SCENARIOS and SCENARIOS[sc]["payload_kg"]:
-            return VeloceModel(scenario_params(self.base_params, sc), self.convention, self.name + f" + scenario {sc} payload",
-                               self.eps_rad_s, base_params=self.base_params)
+            return VeloceModel(scenario_params(self.base_params, sc), self.convention, self._name0 + f" + scenario {sc} payload",
+                               self.eps_rad_s, base_params=self.base_params, forearm=self.forearm)
         return self
 
     # -- evaluation (cached per Signals: the engine calls with the same q array several times) --
@@ -192,8 +212,13 @@ class VeloceModel:
         return self._cache
 
     def nominal_torque(self, sig: Signals) -> np.ndarray:
-        """(N, 4) commanded torque Gamma^2 / k of eq. (11) [N m] at the filtered measured motion."""
-        return self._evaluate(sig)[0]
+        """(N, 4) commanded torque [N m] at the filtered measured motion: Gamma^2 / k of eq. (11), plus
+        with ``forearm = "uniform-rod"`` (default, the default plant's rods) the torque of the rods'
+        rotational inertia that assumption 2 neglects (:meth:`forearm_column`)."""
+        tau = self._evaluate(sig)[0]
+        if self.forearm == "uniform-rod":
+            tau = tau + self.forearm_column(sig)
+        return tau
 
     def model_effects(self) -> list[Effect]:
         """VELOCE-specific candidates: ``payload_mass`` (block) and ``gravity_moment`` (per joint)."""
@@ -250,15 +275,16 @@ class VeloceModel:
     def optional_effects(self) -> list[Effect]:
         """Opt-in candidates (:data:`OPTIONAL_EFFECTS`, offered only when named in ``include``):
 
-        ``forearm_inertia`` c [-] (one parameter, all joints): rotational inertia of the forearm rods,
-        neglected by assumption 2 of the paper (point masses at the rod ends), column
-        :meth:`forearm_column`. NOT in the default library: on a log of the DEFAULT plant (uniform rods)
-        it is named although nothing else is hidden (measured on the exciting trajectory: c = 0.92,
-        held-out RMS 0.076 -> 0.073 N m per joint), and the default plant must show "nothing to find"
-        against the consistent model (issue 5)."""
-        fore = BlockEffect("forearm_inertia", "rotational inertia of the forearm rods, neglected by assumption 2 of the "
-                           "paper: torque of the rods' transverse inertia, c = 0 point masses at the ends (model (7)), "
-                           "c = 1 uniform rods", ("c",), ("1",), lambda sig: self.forearm_column(sig)[:, :, None])
+        ``forearm_inertia`` c [-] (one parameter, all joints): an error of the forearm rods' rotational
+        inertia, column :meth:`forearm_column`: the rods' transverse inertia is I_nominal + c (I_uniform - I_pm),
+        i.e. c = -1 on a point-mass plant against the default (uniform-rod) nominal, c = +1 on a
+        uniform-rod plant against a point-mass nominal (``forearm="point-mass"``, assumption 2 of the paper).
+        Opt-in: the default nominal already has the default plant's rods."""
+        rods = "uniform rods" if self.forearm == "uniform-rod" else "point masses at the rod ends (assumption 2)"
+        fore = BlockEffect("forearm_inertia", f"error of the forearm rods' rotational inertia (nominal: {rods}): torque of "
+                           "c (I_uniform - I_point-mass) of the rods' transverse inertia, c = -1 point masses / +1 uniform "
+                           "rods relative to a uniform / point-mass nominal", ("c",), ("1",),
+                           lambda sig: self.forearm_column(sig)[:, :, None])
         return [fore]
 
     def joint_effects(self, include=None) -> list[Effect]:
@@ -424,11 +450,12 @@ class ModelPlant:
         return _P(cfg)
 
 
-def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_counts_per_rev: int | None = None):
+def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_counts_per_rev: int | None = None,
+                       forearm: str = "point-mass"):
     """A plant whose truth IS the model ``p`` (the "model" side of the simulation gap).
 
-    Point-mass forearms (assumption 2: then the closed-chain dynamics equal model (7) exactly,
-    tests/test_compare_models.py), rotor inertia = J of the convention + ``arm_inertia_extra_kgm2``
+    ``forearm``: the nominal model's rods (:attr:`VeloceModel.forearm`; with point-mass rods,
+    assumption 2, the closed-chain dynamics equal model (7) exactly, tests/test_compare_models.py), rotor inertia = J of the convention + ``arm_inertia_extra_kgm2``
     (same column q''), damping B, friction (f_c, f_v, d) and Stribeck static = f_c + (f_s - f_c)
     (clipped at 0), v_s, drive gain k, ripple; the first-moment extra goes through
     :class:`ModelPlant`. No torque noise; the encoder resolution of the log (quantisation is part of
@@ -449,7 +476,7 @@ def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_
         notes.append(f"rotor inertia + arm_inertia_extra < 0 on joint(s) {list(np.flatnonzero(J < 0) + 1)}: clipped to 0")
     static = f.coulomb_Nm + f.stribeck_extra_Nm
     raw = {
-        "forearm": "point-mass",
+        "forearm": forearm,
         "friction": {"coulomb": f.coulomb_Nm.tolist(), "viscous": f.viscous_Nms_rad.tolist(), "offset": f.offset_Nm.tolist(),
                      "stribeck": {"static": np.maximum(static, 0).tolist(), "velocity": f.stribeck_velocity_rad_s.tolist()}},
         "actuator": {"rotor_inertia": np.maximum(J, 0).tolist(), "damping": [p.actuator.damping_Nms_rad] * 4,
@@ -473,6 +500,11 @@ def _log_reference(log):
     if sc in SCENARIOS:
         return sc, None
     tm = meta.get("trajectory") or {}
+    if "levels_rad_s" in tm and "joint_signs" in tm:  # low_speed_trajectory
+        if list(tm["joint_signs"]) != list(LOW_SPEED_JOINT_SIGNS):
+            return None, None
+        traj = low_speed_trajectory(default_params(), tm["levels_rad_s"], float(tm.get("dt_s", log.t_s[1] - log.t_s[0])))
+        return None, traj
     if "waypoints" in tm and "segment_duration_s" in tm:
         dt = float(tm.get("dt_s", log.t_s[1] - log.t_s[0]))
         traj = point_to_point(np.asarray(tm["waypoints"], dtype=float), float(tm["segment_duration_s"]), dt,
@@ -489,8 +521,37 @@ def _measured_tracking(log, p: VeloceParams):
     return rms_errors(log.x_ref - X)
 
 
+def replay(log, model_params: VeloceParams, convention: str = "consistent",
+           controller_params: VeloceParams | None = None, forearm: str = "point-mass"):
+    """Run the log's controller (``meta['controller']``) on its reference (``meta['scenario']``, or the
+    trajectory in ``meta['trajectory']``: waypoints of a point-to-point path or the levels of
+    :func:`low_speed_trajectory`) with the plant = the MODEL ``model_params`` (:func:`model_plant_config`,
+    encoder resolution of the log) and the controller's feedforward model ``controller_params``
+    (default ``model_params``); ``forearm``: the model's rods. Returns (RunResult or None, scenario or
+    None, notes, reason if None)."""
+    from ..control import CONTROLLERS
+    from ..experiment import run
+
+    meta = log.meta or {}
+    ctrl = meta.get("controller")
+    if ctrl not in CONTROLLERS:
+        return None, None, [], ("the log's meta has no controller (sidecar LOG.csv.json 'controller'): nothing to replay")
+    sc, traj = _log_reference(log)
+    if sc is None and traj is None:
+        return None, None, [], "the log's meta has neither a scenario nor a trajectory to rebuild: nothing to replay"
+    cfg, factory, notes = model_plant_config(model_params, convention, meta.get("encoder_counts_per_rev"), forearm)
+    ctrl_p = model_params if controller_params is None else controller_params
+    rr = run(ctrl, scenario=sc if traj is None else None, trajectory=traj, plant=cfg, model_params=ctrl_p,
+             convention=meta.get("convention", convention), plant_factory=factory)
+    if rr.log.n_samples != log.n_samples or np.max(np.abs(rr.log.t_s - log.t_s)) > 1e-9:
+        return None, sc, notes, (f"the replay has {rr.log.n_samples} samples, the log {log.n_samples}: "
+                                 "the log is not a full run of its reference")
+    return rr, sc, notes, ""
+
+
 def simulation_gap(log, model_params: VeloceParams, convention: str = "consistent",
-                   controller_params: VeloceParams | None = None, window_s: float = 0.05) -> dict:
+                   controller_params: VeloceParams | None = None, window_s: float = 0.05,
+                   forearm: str = "point-mass") -> dict:
     """Replay the log's controller (``meta['controller']``) on its reference (``meta['scenario']`` or
     ``meta['trajectory']['waypoints']``) with the plant = the MODEL ``model_params``
     (:func:`model_plant_config`) and compare with the measured log.
@@ -508,37 +569,23 @@ def simulation_gap(log, model_params: VeloceParams, convention: str = "consisten
 
     Returns ``{"available": False, "reason": ...}`` if the log does not say what to replay.
     """
-    from ..control import CONTROLLERS
-    from ..experiment import run
     from ..filtering import smooth
     from ..trajectories import scenario_params
 
-    meta = log.meta or {}
-    ctrl = meta.get("controller")
-    if ctrl not in CONTROLLERS:
-        return {"available": False, "reason": "the log's meta has no controller (sidecar LOG.csv.json 'controller'): "
-                                              "nothing to replay"}
-    sc, traj = _log_reference(log)
-    if sc is None and traj is None:
-        return {"available": False, "reason": "the log's meta has neither a scenario nor trajectory waypoints: nothing to replay"}
     if log.x_ref is None:
         return {"available": False, "reason": "the log has no x_ref columns: the measured RMSET/RMSER cannot be computed"}
-    conv = meta.get("convention", convention)
-    cfg, factory, notes = model_plant_config(model_params, convention, meta.get("encoder_counts_per_rev"))
-    ctrl_p = model_params if controller_params is None else controller_params
     t0 = time.perf_counter()
-    rr = run(ctrl, scenario=sc if traj is None else None, trajectory=traj, plant=cfg, model_params=ctrl_p,
-             convention=conv, plant_factory=factory)
-    if rr.log.n_samples != log.n_samples or np.max(np.abs(rr.log.t_s - log.t_s)) > 1e-9:
-        return {"available": False, "reason": f"the replay has {rr.log.n_samples} samples, the log {log.n_samples}: "
-                                              "the log is not a full run of its reference"}
+    rr, sc, notes, why = replay(log, model_params, convention, controller_params, forearm)
+    if rr is None:
+        return {"available": False, "reason": why}
+    ctrl, ctrl_p = log.meta["controller"], model_params if controller_params is None else controller_params
     p_track = ctrl_p if sc is None else scenario_params(ctrl_p, sc)
     m_t, m_r = _measured_tracking(log, p_track)
     dq = rr.log.q_rad - log.q_rad
     tau_gap = smooth(log.t_s, rr.log.tau_Nm, window_s) - smooth(log.t_s, log.tau_Nm, window_s)
     return {
         "available": True,
-        "controller": ctrl, "scenario": sc, "plant": "the model (point-mass forearms, no torque noise)",
+        "controller": ctrl, "scenario": sc, "plant": f"the model ({forearm} forearms, no torque noise)",
         "rmset_cm": rr.rmset_cm, "rmser_deg": rr.rmser_deg,
         "measured_rmset_cm": m_t, "measured_rmser_deg": m_r,
         "rmset_gap_cm": rr.rmset_cm - m_t, "rmser_gap_deg": rr.rmser_deg - m_r,
@@ -547,6 +594,72 @@ def simulation_gap(log, model_params: VeloceParams, convention: str = "consisten
         "notes": notes, "wall_s": time.perf_counter() - t0,
         "_q_model": rr.log.q_rad, "_tau_model": rr.log.tau_Nm,
     }
+
+
+def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log, controller_params: VeloceParams | None = None,
+                               iterations: int = BIAS_CORRECTION_ITERATIONS) -> tuple[DiagnosisResult, dict]:
+    """Correct the parameters of the selected VELOCITY-NONLINEAR effects (``coulomb_friction``,
+    ``stribeck_friction``: ``Effect.velocity_nonlinear``) for the bias of fitting them on the filtered velocity.
+
+    Why: the columns are functions f(q'_f) of the 50 ms-filtered velocity, but the measured torque is the
+    filtered f(q') of the TRUE velocity, which fluctuates within the window: with the published gains
+    (K_p = 4000 N m/rad, K_v = 6 N m s/rad) a 20000-count encoder makes the PD chatter, true q' - q'_f has
+    a std of about 0.025 rad/s at every speed level of :func:`low_speed_trajectory`, and the mean of a
+    nonlinear f(q') is not f of the mean. Measured (hidden F_s = 0.5 N m on joints 1-2): the LS fit gives
+    0.437 / 0.468 N m; the same columns evaluated on the plant's TRUE velocity and filtered give
+    0.501 / 0.511 N m, so the filter-window fluctuation is the whole bias. A Gaussian-smoothed column
+    does not remove it (the fluctuation is not Gaussian: stick-slip at low speed; F_s moves by 25 %
+    between sigma = 0.015 and 0.025 rad/s).
+
+    Method (indirect inference, a fixed point on the estimator): theta_hat = the LS fit on the log. With
+    theta_0 = theta_hat, for k = 0 .. ``iterations`` - 1: replay the log's controller and reference on the
+    model augmented with theta_k (:func:`replay`: closed-chain plant with the model's parameters,
+    encoder resolution of the log, no torque noise), refit the SAME selected effects on the simulated log
+    (:func:`veloce_pin.diagnosis.engine.refit`: same nominal model, filter, split, weights) -> theta_sim,
+    and set theta_{k+1} = theta_k + (theta_hat - theta_sim) for the velocity-nonlinear effects: the
+    parameter whose simulated log gives the estimate the measured log gave. The other effects keep their
+    LS values. Cost: one replay per iteration (~6 s for the 12.8 s low-speed log on 1 core).
+
+    Returns the corrected result (:meth:`DiagnosisResult.with_parameters`, the JSON effect's
+    ``correction`` says what changed) and a summary; the input result if nothing is to be corrected or
+    the log cannot be replayed (the summary says why)."""
+    sel = res.selection
+    nl = [bool(getattr(c.effect, "velocity_nonlinear", False)) for c in sel.selected]
+    if not any(nl):
+        return res, {"applied": False, "reason": "no velocity-nonlinear effect selected"}
+    if int(iterations) < 1:
+        raise VelocePinError(f"simulation_bias_correction: iterations must be >= 1, got {iterations}")
+    ctrl_p = model.base_params if controller_params is None else controller_params
+    theta_hat = [np.array(t, dtype=float) for t in sel.theta]
+    theta_k = [t.copy() for t in theta_hat]
+    history = []
+    t0 = time.perf_counter()
+    for _ in range(int(iterations)):
+        aug = augmented_params(res.with_parameters(theta_k, [None] * len(theta_k)), model)
+        rr, _sc, _notes, why = replay(log, aug.params, model.convention, ctrl_p, model.forearm)
+        if rr is None:
+            return res, {"applied": False, "reason": why}
+        th_sim = refit(rr.log, model, sel.selected, sel.weights, res.heldout_fraction, res.window_s, res.degree,
+                       res.rest_speed_rad_s)
+        history.append((theta_k, th_sim))
+        theta_k = [tk + (th - ts) if f else th for tk, th, ts, f in zip(theta_k, theta_hat, th_sim, nl)]
+    notes = []
+    for c, f, th, tk in zip(sel.selected, nl, theta_hat, theta_k):
+        if not f:
+            notes.append(None)
+            continue
+        i = sel.selected.index(c)
+        pn = c.effect.param_names
+        notes.append({
+            "method": "simulation bias correction (fixed point theta <- theta + theta_LS - refit(replay(theta))), "
+                      f"{len(history)} iteration(s)",
+            "least_squares": {p: float(v) for p, v in zip(pn, th)},
+            "iterations": [{"simulated": {p: float(v) for p, v in zip(pn, h[0][i])},
+                            "refit_on_simulation": {p: float(v) for p, v in zip(pn, h[1][i])}} for h in history],
+            "delta": {p: float(v) for p, v in zip(pn, tk - th)}})
+    out = res.with_parameters(theta_k, notes)
+    return out, {"applied": True, "iterations": len(history), "wall_s": time.perf_counter() - t0,
+                 "effects": [c.label for c, f in zip(sel.selected, nl) if f]}
 
 
 # =============================================================================================
@@ -822,6 +935,7 @@ class VeloceDiagnosis:
     locate: dict
     log: object = None
     elapsed_s: float = 0.0
+    bias_correction: dict | None = None  # summary of :func:`simulation_bias_correction`
 
     @property
     def augmented_params(self) -> VeloceParams:
@@ -844,6 +958,7 @@ class VeloceDiagnosis:
         j["simulation_gap_after"] = clean(self.simulation_gap_after)
         j["augmented_parameters"] = {"changes": self.augmentation.changes, "notes": self.augmentation.notes}
         j["locate"] = self.locate
+        j["bias_correction"] = self.bias_correction
         j["verdict"] = self.verdict()
         j["elapsed_s"] = self.elapsed_s
         return j
@@ -882,14 +997,16 @@ class VeloceDiagnosis:
 def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consistent", *, simulate: bool = True,
                   include=None, heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
                   criteria: SelectionCriteria | None = None, controller_params: VeloceParams | None = None,
-                  rest_speed_rad_s: float | None = None) -> VeloceDiagnosis:
+                  rest_speed_rad_s: float | None = None, bias_correction: bool = True) -> VeloceDiagnosis:
     """Compare, locate, name, add, show the gap shrink (issue 5) on a VELOCE log.
 
     ``model``: a :class:`VeloceModel` or a spec for :func:`load_nominal_model`. The scenario payload
     of the log is added (:meth:`VeloceModel.for_log`). ``include``: effect names to offer (None: the
     default library; ``forearm_inertia`` only when named). ``rest_speed_rad_s`` [rad/s]: mask rest
     samples out of fit and score (module doc; default None = off). ``simulate``: replay the controller on the
-    nominal and on the augmented model (:func:`simulation_gap`, ~1-3 s per replay).
+    nominal and on the augmented model (:func:`simulation_gap`, ~1-3 s per replay). ``bias_correction``:
+    correct Coulomb / Stribeck parameters by simulation (:func:`simulation_bias_correction`; needs a
+    replayable log, otherwise skipped and said in the JSON ``bias_correction``).
     """
     t0 = time.perf_counter()
     if log.n_joints != 4:
@@ -899,16 +1016,19 @@ def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consiste
     effects = veloce_joint_effects(m.eps_rad_s, include=include)
     res = diagnose(log, _Restricted(m, include), joint_effects=effects, heldout_fraction=heldout_fraction,
                    window_s=window_s, degree=degree, criteria=criteria, rest_speed_rad_s=rest_speed_rad_s)
+    bias = {"applied": False, "reason": "off (bias_correction=False)"}
+    if bias_correction:
+        res, bias = simulation_bias_correction(res, m, log, controller_params)
     aug = augmented_params(res, m)
     gb = ga = None
     if simulate:
         ctrl_p = nominal.base_params if controller_params is None else controller_params
-        gb = simulation_gap(log, nominal.base_params, m.convention, ctrl_p, window_s)
+        gb = simulation_gap(log, nominal.base_params, m.convention, ctrl_p, window_s, m.forearm)
         if gb.get("available"):
-            ga = simulation_gap(log, aug.params, m.convention, ctrl_p, window_s) if res.selection.selected else dict(gb)
+            ga = simulation_gap(log, aug.params, m.convention, ctrl_p, window_s, m.forearm) if res.selection.selected else dict(gb)
         else:
             ga = dict(gb)
-    out = VeloceDiagnosis(res, m, aug, gb, ga, locate(res, log), log)
+    out = VeloceDiagnosis(res, m, aug, gb, ga, locate(res, log), log, bias_correction=bias)
     out.elapsed_s = time.perf_counter() - t0
     return out
 
@@ -934,7 +1054,8 @@ class _Restricted:
 # The case of `veloce-pin reproduce`
 # =============================================================================================
 def diagnosis_case_for_report(out_dir, scenario: int | str = "exciting", torque_std_Nm: float = 0.03, seed: int = 11) -> dict:
-    """The standard PDFF model (Gamma of eq. (7) + actuator, NO friction: f_c = f_v = d = 0) against the
+    """The standard PDFF model (Gamma of eq. (7) + actuator + the default plant's uniform-rod forearm inertia,
+    NO friction: f_c = f_v = d = 0) against the
     friction-bearing default plant (Table I friction), run with the standard PDFF controller on
     ``scenario`` (1, 2, or ``"exciting"`` = :func:`exciting_trajectory`, default), torque noise
     ``torque_std_Nm`` [N m], encoder quantisation on.
@@ -974,13 +1095,15 @@ def diagnosis_case_for_report(out_dir, scenario: int | str = "exciting", torque_
         for pn, val in e["parameters"].items():
             js = ", ".join(map(str, e["joints"]))
             t_txt = f"{tv[e['joints'][0] - 1]:.4g}" if tv is not None and len(e["joints"]) == 1 else "(none in the plant)"
-            rows.append(f"| {e['name']} | {js} | {pn} = {val:.4g} +- {e['stderr'][pn]:.2g} {e['units'][pn]} | {t_txt} |")
+            ls = f" (least squares {e['correction']['least_squares'][pn]:.4g})" if e.get("correction") else ""
+            rows.append(f"| {e['name']} | {js} | {pn} = {val:.4g} +- {e['stderr'][pn]:.2g} {e['units'][pn]}{ls} | {t_txt} |")
     gb, ga = j["simulation_gap_before"], j["simulation_gap_after"]
     b, a = j["residual_rms_before_Nm"], j["residual_rms_after_Nm"]
     where = "the exciting trajectory" if scenario == "exciting" else f"scenario {scenario}"
     md = [f"### Diagnosis: standard PDFF model vs the friction-bearing plant ({where})", "",
           f"Log: PDFF on the default plant (Table I friction, encoder quantisation, torque noise {torque_std_Nm} N m); "
-          "nominal model = Gamma of eq. (7) + rotor inertia and damping, no friction.", "",
+          "nominal model = Gamma of eq. (7) + rotor inertia and damping + the rods' rotational inertia (uniform rods, as the "
+          "plant), no friction; Coulomb friction bias-corrected by simulation (`simulation_bias_correction`).", "",
           "| effect | joint | fitted | truth (Table I) |", "|---|---|---|---|", *rows, "",
           "| joint | held-out residual RMS before [N m] | after [N m] |", "|---|---|---|",
           *[f"| {k + 1} | {b[k]:.3f} | {a[k]:.3f} |" for k in range(4)], ""]
