@@ -1,4 +1,4 @@
-nominal_model: standard PDFF model (no friction)
+nominal_model: standard PDFF model (no friction), + uniform-rod forearm inertia
 joints:
   1:I:
   - effect: coulomb_friction
@@ -7,8 +7,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.30776662824026646
-        stderr: 0.0144570689185537
+        value: 0.30210379483689676
+        stderr: 0.012932674060455614
         unit: N m
     flags: []
   - effect: torque_offset
@@ -16,8 +16,8 @@ joints:
     hyper: {}
     parameters:
       tau_0:
-        value: 0.1799480643049437
-        stderr: 0.009127410393585994
+        value: 0.18087256019466902
+        stderr: 0.008164990033683223
         unit: N m
     flags: []
   - effect: viscous_friction
@@ -25,8 +25,8 @@ joints:
     hyper: {}
     parameters:
       F_v:
-        value: 0.11720825964363724
-        stderr: 0.006373543271263633
+        value: 0.1205457974865576
+        stderr: 0.00570149856805889
         unit: N m s/rad
     flags: []
   2:II:
@@ -36,8 +36,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.8908011124363738
-        stderr: 0.015499964847538055
+        value: 0.8889010205160554
+        stderr: 0.01431465911058975
         unit: N m
     flags: []
   - effect: torque_offset
@@ -45,8 +45,8 @@ joints:
     hyper: {}
     parameters:
       tau_0:
-        value: -0.5831934299811247
-        stderr: 0.009959331538068007
+        value: -0.582061496163569
+        stderr: 0.00919772640383978
         unit: N m
     flags: []
   - effect: viscous_friction
@@ -54,8 +54,8 @@ joints:
     hyper: {}
     parameters:
       F_v:
-        value: 0.22367983753876702
-        stderr: 0.008320833383800793
+        value: 0.22719762915803798
+        stderr: 0.007684526679687424
         unit: N m s/rad
     flags: []
   3:III:
@@ -64,8 +64,8 @@ joints:
     hyper: {}
     parameters:
       F_v:
-        value: 0.2516431309519171
-        stderr: 0.003824572540678907
+        value: 0.23310560607252875
+        stderr: 0.004947006580161329
         unit: N m s/rad
     flags: []
   - effect: torque_offset
@@ -73,27 +73,8 @@ joints:
     hyper: {}
     parameters:
       tau_0:
-        value: 0.32182043314286185
-        stderr: 0.00942376905737481
-        unit: N m
-    flags: []
-  4:IV:
-  - effect: viscous_friction
-    meaning: 'viscous friction or rotor damping B (same column q''): F_v q'', identified as their sum'
-    hyper: {}
-    parameters:
-      F_v:
-        value: 0.32748823209478706
-        stderr: 0.005858324604378152
-        unit: N m s/rad
-    flags: []
-  - effect: torque_offset
-    meaning: constant torque offset (sensor bias or asymmetric friction)
-    hyper: {}
-    parameters:
-      tau_0:
-        value: -0.590545152891719
-        stderr: 0.009530727895399329
+        value: 0.3187539769417984
+        stderr: 0.00761156540219512
         unit: N m
     flags: []
   - effect: coulomb_friction
@@ -102,8 +83,37 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.7055842218704382
-        stderr: 0.015693142703068944
+        value: 0.0576533648347973
+        stderr: 0.012640974286291476
+        unit: N m
+    flags: []
+  4:IV:
+  - effect: viscous_friction
+    meaning: 'viscous friction or rotor damping B (same column q''): F_v q'', identified as their sum'
+    hyper: {}
+    parameters:
+      F_v:
+        value: 0.32778904861844455
+        stderr: 0.005349287301092789
+        unit: N m s/rad
+    flags: []
+  - effect: torque_offset
+    meaning: constant torque offset (sensor bias or asymmetric friction)
+    hyper: {}
+    parameters:
+      tau_0:
+        value: -0.5870721052007102
+        stderr: 0.008702590782171608
+        unit: N m
+    flags: []
+  - effect: coulomb_friction
+    meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
+    hyper:
+      eps_rad_s: 0.02
+    parameters:
+      F_c:
+        value: 0.7080487229105838
+        stderr: 0.014329545500607237
         unit: N m
     flags: []
 block_effects: []

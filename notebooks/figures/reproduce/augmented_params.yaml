@@ -30,9 +30,9 @@ actuator:
   max_speed_rpm: 550.0  # [rpm] published: Sec. V
   encoder_pulses_per_rev: 5000  # [pulses/rev] published: Sec. V
 friction:
-  coulomb_Nm: [0.30776662824026646, 0.8908011124363738, 0.0, 0.7055842218704382]  # [N m] published: Table I
-  viscous_Nms_rad: [0.11720825964363724, 0.22367983753876702, 0.2516431309519171, 0.32748823209478706]  # [N m s/rad] published: Table I, except joint III: ASSUMED +0.2354 (Table I's -0.2354 is non-physical)
-  offset_Nm: [0.1799480643049437, -0.5831934299811247, 0.32182043314286185, -0.590545152891719]  # [N m] published: Table I
+  coulomb_Nm: [0.30210379483689676, 0.8889010205160554, 0.0576533648347973, 0.7080487229105838]  # [N m] published: Table I
+  viscous_Nms_rad: [0.1205457974865576, 0.22719762915803798, 0.23310560607252875, 0.32778904861844455]  # [N m s/rad] published: Table I, except joint III: ASSUMED +0.2354 (Table I's -0.2354 is non-physical)
+  offset_Nm: [0.18087256019466902, -0.582061496163569, 0.3187539769417984, -0.5870721052007102]  # [N m] published: Table I
   coulomb_smoothing_rad_s: 0.0  # [rad/s] ASSUMED: exact sign by default
   stribeck_extra_Nm: [0.0, 0.0, 0.0, 0.0]  # [N m] ASSUMED: 0 (not in eq. (10)); set by diagnosis
   stribeck_velocity_rad_s: [0.1, 0.1, 0.1, 0.1]  # [rad/s] ASSUMED: not published
