@@ -666,7 +666,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
 
     t0 = time.perf_counter()
     pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
-    n, sig, r = pr.n, pr.sig, pr.residual
+    sig, r = pr.sig, pr.residual
     crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)
     effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
     effects += list(extra_effects)

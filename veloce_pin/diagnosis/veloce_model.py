@@ -451,18 +451,21 @@ class ModelPlant:
 
 
 def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_counts_per_rev: int | None = None,
-                       forearm: str = "point-mass"):
+                       forearm: str | None = None):
     """A plant whose truth IS the model ``p`` (the "model" side of the simulation gap).
 
-    ``forearm``: the nominal model's rods (:attr:`VeloceModel.forearm`; with point-mass rods,
-    assumption 2, the closed-chain dynamics equal model (7) exactly, tests/test_compare_models.py), rotor inertia = J of the convention + ``arm_inertia_extra_kgm2``
+    ``forearm``: the model's rods (:attr:`VeloceModel.forearm`, default :data:`veloce_pin.plant.DEFAULT_FOREARM`;
+    with point-mass rods, assumption 2, the closed-chain dynamics equal model (7) exactly,
+    tests/test_compare_models.py), rotor inertia = J of the convention + ``arm_inertia_extra_kgm2``
     (same column q''), damping B, friction (f_c, f_v, d) and Stribeck static = f_c + (f_s - f_c)
     (clipped at 0), v_s, drive gain k, ripple; the first-moment extra goes through
     :class:`ModelPlant`. No torque noise; the encoder resolution of the log (quantisation is part of
     the measured tracking error). The plant regularises sign(v) over 0.01 rad/s (plant default).
     """
     from ..params import defaults_dict
-    from ..plant import plant_config
+    from ..plant import DEFAULT_FOREARM, plant_config
+
+    forearm = DEFAULT_FOREARM if forearm is None else forearm
 
     d = p.to_dict()
     dd = defaults_dict()
@@ -522,12 +525,12 @@ def _measured_tracking(log, p: VeloceParams):
 
 
 def replay(log, model_params: VeloceParams, convention: str = "consistent",
-           controller_params: VeloceParams | None = None, forearm: str = "point-mass"):
+           controller_params: VeloceParams | None = None, forearm: str | None = None):
     """Run the log's controller (``meta['controller']``) on its reference (``meta['scenario']``, or the
     trajectory in ``meta['trajectory']``: waypoints of a point-to-point path or the levels of
     :func:`low_speed_trajectory`) with the plant = the MODEL ``model_params`` (:func:`model_plant_config`,
     encoder resolution of the log) and the controller's feedforward model ``controller_params``
-    (default ``model_params``); ``forearm``: the model's rods. Returns (RunResult or None, scenario or
+    (default ``model_params``); ``forearm``: the model's rods (:func:`model_plant_config`). Returns (RunResult or None, scenario or
     None, notes, reason if None)."""
     from ..control import CONTROLLERS
     from ..experiment import run
@@ -551,7 +554,7 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
 
 def simulation_gap(log, model_params: VeloceParams, convention: str = "consistent",
                    controller_params: VeloceParams | None = None, window_s: float = 0.05,
-                   forearm: str = "point-mass") -> dict:
+                   forearm: str | None = None) -> dict:
     """Replay the log's controller (``meta['controller']``) on its reference (``meta['scenario']`` or
     ``meta['trajectory']['waypoints']``) with the plant = the MODEL ``model_params``
     (:func:`model_plant_config`) and compare with the measured log.
@@ -578,14 +581,14 @@ def simulation_gap(log, model_params: VeloceParams, convention: str = "consisten
     rr, sc, notes, why = replay(log, model_params, convention, controller_params, forearm)
     if rr is None:
         return {"available": False, "reason": why}
-    ctrl, ctrl_p = log.meta["controller"], model_params if controller_params is None else controller_params
+    ctrl, ctrl_p = rr.settings["controller"], model_params if controller_params is None else controller_params
     p_track = ctrl_p if sc is None else scenario_params(ctrl_p, sc)
     m_t, m_r = _measured_tracking(log, p_track)
     dq = rr.log.q_rad - log.q_rad
     tau_gap = smooth(log.t_s, rr.log.tau_Nm, window_s) - smooth(log.t_s, log.tau_Nm, window_s)
     return {
         "available": True,
-        "controller": ctrl, "scenario": sc, "plant": f"the model ({forearm} forearms, no torque noise)",
+        "controller": ctrl, "scenario": sc, "plant": f"the model ({rr.settings['forearm']} forearms, no torque noise)",
         "rmset_cm": rr.rmset_cm, "rmser_deg": rr.rmser_deg,
         "measured_rmset_cm": m_t, "measured_rmser_deg": m_r,
         "rmset_gap_cm": rr.rmset_cm - m_t, "rmser_gap_deg": rr.rmser_deg - m_r,
@@ -644,11 +647,10 @@ def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log, co
         history.append((theta_k, th_sim))
         theta_k = [tk + (th - ts) if f else th for tk, th, ts, f in zip(theta_k, theta_hat, th_sim, nl)]
     notes = []
-    for c, f, th, tk in zip(sel.selected, nl, theta_hat, theta_k):
+    for i, (c, f, th, tk) in enumerate(zip(sel.selected, nl, theta_hat, theta_k)):
         if not f:
             notes.append(None)
             continue
-        i = sel.selected.index(c)
         pn = c.effect.param_names
         notes.append({
             "method": "simulation bias correction (fixed point theta <- theta + theta_LS - refit(replay(theta))), "
