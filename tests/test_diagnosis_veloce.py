@@ -326,6 +326,22 @@ def test_cli_model_json_out_and_augmented_file_closes_the_gap(cache, tmp_path, c
     print("as-published: I_a =", {k: round(v[0], 5) for k, v in I.items()}, "kg m^2 (double count 0.0085)")
 
 
+@pytest.mark.slow
+def test_cli_forearm_and_bias_correction_flags(cache, tmp_path, capsys):
+    """--forearm point-mass gives the paper's model (assumption 2): on the default uniform-rod plant the rods'
+    inertia is then found (forearm_inertia, c consistent with 1 within 3 standard errors); --no-bias-correction
+    keeps least squares."""
+    rr, _ = cache.run("none_exciting")
+    log = write_log(tmp_path / "log.csv", rr.log)
+    assert main(["diagnose", str(log), "--model", "consistent", "--forearm", "point-mass", "--effects", "forearm_inertia",
+                 "--json", "--no-simulate", "--no-bias-correction"]) == 0
+    j = json.loads(capsys.readouterr().out)
+    assert "point-mass forearms" in j["model"] and j["bias_correction"]["applied"] is False
+    assert [e["name"] for e in j["effects"]] == ["forearm_inertia"]
+    e = j["effects"][0]
+    assert abs(e["parameters"]["c"] - 1.0) <= 3 * e["stderr"]["c"] < 0.5  # measured c = 0.92 +- 0.09
+
+
 def test_bad_logs_name_column_and_row(tmp_path, capsys):
     p = tmp_path / "bad.csv"
     head = "t_s,q1_rad,q2_rad,q3_rad,q4_rad,tau1_Nm,tau2_Nm,tau3_Nm,tau4_Nm\n"

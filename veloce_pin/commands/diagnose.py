@@ -4,8 +4,10 @@ LOG is a CSV in the project schema (:mod:`veloce_pin.logs`), a CSV with other co
 through ``--map MAP.yaml``, or a folder in the Panda gaz2019 format (detected). The nominal model
 is a URDF robot (``--urdf FILE [--lock JOINT[=VALUE] ...]``, Pinocchio rnea) or the VELOCE
 closed-chain model (``--model consistent|as-published|PARAMS_FILE``,
-:mod:`veloce_pin.diagnosis.veloce_model`): Gamma^2 of eq. (11), the VELOCE effect library
-(incl. ``payload_mass``, ``gravity_moment``), the simulation gap (the log's controller replayed on
+:mod:`veloce_pin.diagnosis.veloce_model`): Gamma^2 of eq. (11) plus the rods' rotational inertia of the
+default plant (``--forearm point-mass``: without, assumption 2), the VELOCE effect library (incl.
+``payload_mass``, ``gravity_moment``), Coulomb / Stribeck parameters bias-corrected by simulation
+(``--no-bias-correction`` keeps least squares), the simulation gap (the log's controller replayed on
 the nominal and on the augmented model; ``--no-simulate`` skips it) and, with ``--out``, the
 augmented parameter file ``augmented_params.yaml`` that ``--model FILE`` of every command loads.
 
@@ -21,7 +23,6 @@ Example (the real Panda log)::
 
 from __future__ import annotations
 
-import importlib
 import json
 import time
 
@@ -48,23 +49,13 @@ def add_arguments(p) -> None:
                    help="restrict the per-joint candidates to these effect names")
     p.add_argument("--no-simulate", action="store_true",
                    help="VELOCE: skip the simulation gap (replay of the log's controller on the nominal / augmented model)")
+    p.add_argument("--forearm", choices=("uniform-rod", "point-mass"), default=None,
+                   help="VELOCE: the nominal's forearm rods (default uniform-rod, the default plant's; point-mass = "
+                        "assumption 2 of the paper, model (11) exactly)")
     p.add_argument("--no-bias-correction", action="store_true",
                    help="VELOCE: keep the least-squares Coulomb / Stribeck parameters (no simulation bias correction)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
     p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
-
-
-def _veloce_model(spec: str):
-    try:
-        mod = importlib.import_module("veloce_pin.diagnosis.veloce_model")
-    except ModuleNotFoundError as exc:
-        if exc.name and exc.name.startswith("veloce_pin.diagnosis.veloce_model"):
-            raise VelocePinError("the VELOCE nominal model is not available yet (module "
-                                 "veloce_pin.diagnosis.veloce_model is absent); use --urdf FILE for a URDF robot") from None
-        raise
-    if not hasattr(mod, "load_nominal_model"):
-        raise VelocePinError("veloce_pin.diagnosis.veloce_model has no load_nominal_model(spec)")
-    return mod.load_nominal_model(spec)
 
 
 def run(args) -> int:
@@ -105,8 +96,9 @@ def _run_veloce(args, t0) -> int:
     from ..diagnosis.report import text_summary
     from ..logs import load_any
 
-    model = _veloce_model(args.model or "consistent")
-    mod = importlib.import_module("veloce_pin.diagnosis.veloce_model")
+    from ..diagnosis import veloce_model as mod
+
+    model = mod.load_nominal_model(args.model or "consistent", forearm=args.forearm)
     log = load_any(args.log, mapping=args.map)
     d = mod.run_diagnosis(log, model, simulate=not args.no_simulate, include=args.effects,
                           heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3,

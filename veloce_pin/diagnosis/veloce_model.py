@@ -294,19 +294,21 @@ class VeloceModel:
         return self.name
 
 
-def load_nominal_model(spec: str | os.PathLike | VeloceParams | None = "consistent") -> VeloceModel:
+def load_nominal_model(spec: str | os.PathLike | VeloceParams | None = "consistent", forearm: str | None = None) -> VeloceModel:
     """``"consistent"`` (the toolkit's default parameters = the default plant's truth, J = rotor inertia),
     ``"as-published"`` (same parameters, J = 0.0126 kg m^2 of Sec. V-A) or a parameter file path
-    (consistent convention) / :class:`VeloceParams`."""
+    (consistent convention) / :class:`VeloceParams`; ``forearm``: the rods (:class:`VeloceModel`,
+    default the default plant's uniform rods)."""
     if spec is None or spec == "consistent":
-        return VeloceModel(default_params(), "consistent", "VELOCE default parameters, consistent convention")
+        return VeloceModel(default_params(), "consistent", "VELOCE default parameters, consistent convention", forearm=forearm)
     if spec == "as-published":
-        return VeloceModel(default_params(), "as-published", "VELOCE default parameters, as-published convention (J = 0.0126)")
+        return VeloceModel(default_params(), "as-published", "VELOCE default parameters, as-published convention (J = 0.0126)",
+                           forearm=forearm)
     if isinstance(spec, VeloceParams):
-        return VeloceModel(spec, "consistent")
+        return VeloceModel(spec, "consistent", forearm=forearm)
     if not os.path.isfile(os.fspath(spec)):
         raise ModelError(f"--model: '{spec}' is neither 'consistent', 'as-published' nor an existing parameter file")
-    return VeloceModel(load_params(spec), "consistent", f"VELOCE parameters from {spec}, consistent convention")
+    return VeloceModel(load_params(spec), "consistent", f"VELOCE parameters from {spec}, consistent convention", forearm=forearm)
 
 
 # =============================================================================================
