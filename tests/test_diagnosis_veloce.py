@@ -220,6 +220,44 @@ def test_simulation_bias_correction_of_velocity_nonlinear_friction(cache):
 
 
 @pytest.mark.slow
+def test_stribeck_bias_is_the_velocity_chatter_within_the_filter_window(cache):
+    """Independent check of the cause the bias correction removes: with the Stribeck column evaluated on the
+    plant's TRUE joint velocity (recorded by the simulation) and passed through the same filter as the
+    measured torque, least squares on the nominal residual (whole log, this column alone) recovers F_s within 5 %
+    (measured 0.501 / 0.511 N m), while the same fit with the column on the filtered velocity is lower
+    (0.449 / 0.467 N m; the engine's fit-part estimate 0.437 / 0.468)."""
+    from veloce_pin.filtering import smooth
+    from veloce_pin.plant import Plant
+
+    V = []
+
+    class Recording(Plant):
+        def step(self, s, tau, dt):
+            out = super().step(s, tau, dt)
+            V.append(out[0].v[self._ia].copy())
+            return out
+
+    plant, _, _, _, _ = CASES["stribeck_friction"]
+    cfg = plant_config({**plant, "noise": NOISE}, source="hidden stribeck_friction (recorded)")
+    rr = experiment.run("ex-pdff-2", trajectory=vm.low_speed_trajectory(P0), plant=cfg, model_params=P0,
+                        plant_factory=Recording)
+    rr0, _ = cache.run("stribeck_friction")
+    assert np.array_equal(rr.log.tau_Nm, rr0.log.tau_Nm)  # the same (deterministic) log as the test case
+    v_true = np.vstack([V[:1], np.asarray(V)])  # state after step k is sample k + 1; sample 0 at rest
+    res = vm.run_diagnosis(rr.log, vm.VeloceModel(P0), simulate=False, bias_correction=False).result
+    for j in (0, 1):
+        r = res.residual_before_Nm[:, j]
+        v = v_true[:, j]
+        col_true = smooth(rr.log.t_s, np.exp(-(v / 0.1) ** 2) * np.tanh(v / 0.01), 0.05, 3)
+        vf = res.signals.dq_rad_s[:, j]
+        col_f = smooth(rr.log.t_s, np.exp(-(vf / 0.1) ** 2) * np.tanh(vf / vm.COULOMB_EPS_RAD_S), 0.05, 3)
+        F_true, F_f = (col_true @ r) / (col_true @ col_true), (col_f @ r) / (col_f @ col_f)
+        print(f"joint {j + 1}: F_s on the true velocity {F_true:.4f}, on the filtered velocity {F_f:.4f}")
+        assert abs(F_true - 0.5) <= 0.05 * 0.5, f"joint {j + 1}: F_s on the true velocity {F_true:.4f}"
+        assert F_f < F_true - 0.01, f"joint {j + 1}: filtered-velocity column {F_f:.4f} vs true {F_true:.4f}"
+
+
+@pytest.mark.slow
 def test_ripple_period_and_phase(cache):
     for e in cache.diagnosis("position_ripple").to_json()["effects"]:
         assert e["hyper"]["period_rad"] == pytest.approx(RIPPLE_P, rel=1e-12)
