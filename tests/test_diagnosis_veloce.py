@@ -380,6 +380,19 @@ def test_cli_forearm_and_bias_correction_flags(cache, tmp_path, capsys):
     assert abs(e["parameters"]["c"] - 1.0) <= 3 * e["stderr"]["c"] < 0.5  # measured c = 0.92 +- 0.09
 
 
+@pytest.mark.slow
+def test_replay_that_diverges_is_reported_not_raised(cache):
+    """A non-physical model (Stribeck excess 1e4 N m) makes the replay fail (measured: forward kinematics of the
+    simulated motion stops converging at sample 1687); replay / simulation_gap say so instead of raising, so a
+    diagnosis keeps its least-squares values (simulation_bias_correction reports "applied": False)."""
+    rr, _ = cache.run("none_scenario1")
+    bad = P0.with_overrides({"friction": {"stribeck_extra_Nm": [1e4] * 4}}, origin="non-physical")
+    out, sc, _, why = vm.replay(rr.log, bad, "consistent", P0)
+    assert out is None and sc == 1 and "the replay on the model failed" in why
+    g = vm.simulation_gap(rr.log, bad, "consistent", P0)
+    assert g["available"] is False and "failed" in g["reason"]
+
+
 def test_bad_logs_name_column_and_row(tmp_path, capsys):
     p = tmp_path / "bad.csv"
     head = "t_s,q1_rad,q2_rad,q3_rad,q4_rad,tau1_Nm,tau2_Nm,tau3_Nm,tau4_Nm\n"

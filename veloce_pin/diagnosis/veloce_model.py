@@ -98,7 +98,8 @@ import numpy as np
 
 from .. import kinematics as K
 from .. import models
-from ..exceptions import ModelError, VelocePinError
+from ..exceptions import (ConvergenceError, ModelError, SimulationError, SingularityError, UnreachablePoseError,
+                          VelocePinError)
 from ..params import VeloceParams, default_params, load_params
 from .effects import (STRIBECK_VS_GRID_RAD_S, ActuatorInertia, BlockEffect, ColumnEffect, CoulombFriction, Effect,
                       PositionRipple, Signals, StribeckFriction, TorqueGain, TorqueOffset, ViscousFriction)
@@ -533,7 +534,8 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
     :func:`low_speed_trajectory`) with the plant = the MODEL ``model_params`` (:func:`model_plant_config`,
     encoder resolution of the log) and the controller's feedforward model ``controller_params``
     (default ``model_params``); ``forearm``: the model's rods (:func:`model_plant_config`). Returns (RunResult or None, scenario or
-    None, notes, reason if None)."""
+    None, notes, reason if None); a replay that fails numerically (divergence, FK not converging) is a reason, not an
+    exception."""
     from ..control import CONTROLLERS
     from ..experiment import run
 
@@ -546,8 +548,12 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
         return None, None, [], "the log's meta has neither a scenario nor a trajectory to rebuild: nothing to replay"
     cfg, factory, notes = model_plant_config(model_params, convention, meta.get("encoder_counts_per_rev"), forearm)
     ctrl_p = model_params if controller_params is None else controller_params
-    rr = run(ctrl, scenario=sc if traj is None else None, trajectory=traj, plant=cfg, model_params=ctrl_p,
-             convention=meta.get("convention", convention), plant_factory=factory)
+    try:
+        rr = run(ctrl, scenario=sc if traj is None else None, trajectory=traj, plant=cfg, model_params=ctrl_p,
+                 convention=meta.get("convention", convention), plant_factory=factory)
+    except (SimulationError, ConvergenceError, SingularityError, UnreachablePoseError) as exc:
+        # e.g. a non-physical augmented model whose simulation diverges or leaves the workspace
+        return None, sc, notes, f"the replay on the model failed: {type(exc).__name__}: {exc}"
     if rr.log.n_samples != log.n_samples or np.max(np.abs(rr.log.t_s - log.t_s)) > 1e-9:
         return None, sc, notes, (f"the replay has {rr.log.n_samples} samples, the log {log.n_samples}: "
                                  "the log is not a full run of its reference")
