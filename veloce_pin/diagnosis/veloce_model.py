@@ -496,9 +496,10 @@ def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_
     return cfg, ModelPlant(mt.arm_first_moment_extra_kgm, p.inertia.gravity_m_s2), notes
 
 
-def _log_reference(log):
-    """(scenario, trajectory) to replay from the log's meta: a scenario number, or waypoints of
-    :func:`veloce_pin.trajectories.point_to_point` in ``meta['trajectory']``. None if neither."""
+def _log_reference(log, p: VeloceParams):
+    """(scenario, trajectory) to replay from the log's meta: a scenario number, waypoints of
+    :func:`veloce_pin.trajectories.point_to_point` or the speed levels of :func:`low_speed_trajectory`
+    (rebuilt with the parameters ``p``, the controller's) in ``meta['trajectory']``. None if none."""
     from ..trajectories import SCENARIOS, point_to_point
 
     meta = log.meta or {}
@@ -509,7 +510,7 @@ def _log_reference(log):
     if "levels_rad_s" in tm and "joint_signs" in tm:  # low_speed_trajectory
         if list(tm["joint_signs"]) != list(LOW_SPEED_JOINT_SIGNS):
             return None, None
-        traj = low_speed_trajectory(default_params(), tm["levels_rad_s"], float(tm.get("dt_s", log.t_s[1] - log.t_s[0])))
+        traj = low_speed_trajectory(p, tm["levels_rad_s"], float(tm.get("dt_s", log.t_s[1] - log.t_s[0])))
         return None, traj
     if "waypoints" in tm and "segment_duration_s" in tm:
         dt = float(tm.get("dt_s", log.t_s[1] - log.t_s[0]))
@@ -543,11 +544,11 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
     ctrl = meta.get("controller")
     if ctrl not in CONTROLLERS:
         return None, None, [], ("the log's meta has no controller (sidecar LOG.csv.json 'controller'): nothing to replay")
-    sc, traj = _log_reference(log)
+    ctrl_p = model_params if controller_params is None else controller_params
+    sc, traj = _log_reference(log, ctrl_p)
     if sc is None and traj is None:
         return None, None, [], "the log's meta has neither a scenario nor a trajectory to rebuild: nothing to replay"
     cfg, factory, notes = model_plant_config(model_params, convention, meta.get("encoder_counts_per_rev"), forearm)
-    ctrl_p = model_params if controller_params is None else controller_params
     try:
         rr = run(ctrl, scenario=sc if traj is None else None, trajectory=traj, plant=cfg, model_params=ctrl_p,
                  convention=meta.get("convention", convention), plant_factory=factory)
