@@ -620,8 +620,10 @@ def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log, co
     nonlinear f(q') is not f of the mean. Measured (hidden F_s = 0.5 N m on joints 1-2): the LS fit gives
     0.437 / 0.468 N m; the same columns evaluated on the plant's TRUE velocity and filtered give
     0.501 / 0.511 N m, so the filter-window fluctuation is the whole bias. A Gaussian-smoothed column
-    does not remove it (the fluctuation is not Gaussian: stick-slip at low speed; F_s moves by 25 %
-    between sigma = 0.015 and 0.025 rad/s).
+    E[f(q'_f + n)], n ~ N(0, sigma^2), does not remove it: F_s moves by 25 % between sigma = 0.015 and
+    0.025 rad/s, the two joints want different sigma, and the fluctuation is not Gaussian (measured:
+    excess kurtosis -0.8 at 0.4 rad/s, an oscillation; at 0.03 rad/s 11 % of the samples below
+    0.005 rad/s against 7.6 % for a Gaussian of the same mean and std, sticking).
 
     Method (indirect inference, a fixed point on the estimator): theta_hat = the LS fit on the log. With
     theta_0 = theta_hat, for k = 0 .. ``iterations`` - 1: replay the log's controller and reference on the
