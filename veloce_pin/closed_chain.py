@@ -592,6 +592,13 @@ def inverse_dynamics_cartesian(robot: VeloceRobot, ws: Workspace, X, Xd, Xdd) ->
     return inverse_dynamics(robot, ws, q, qd, qdd)
 
 
+def tree_acceleration(robot: VeloceRobot, ws: Workspace, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Tree acceleration a (nv,) of ``pin.constraintDynamics`` with the closures as constraints, the joint
+    torques ``tau`` (nv,) [N m] and the workspace's proximal settings, at ANY state (q, v) (nq,), (nv,):
+    no projection, no checks (the plant's integrator calls it at unprojected RK4 stages)."""
+    return pin.constraintDynamics(robot.model, ws.data, q, v, tau, ws._cm_vec, ws._cd_vec, ws.settings)
+
+
 def forward_dynamics(robot: VeloceRobot, ws: Workspace, q: np.ndarray, v_a: np.ndarray, tau_a: np.ndarray,
                      method: str = "constraint") -> np.ndarray:
     """Actuated accelerations a_a (4,) [rad/s^2] for torques tau_a [N m] on an assembled state (q, v_a).
@@ -609,7 +616,7 @@ def forward_dynamics(robot: VeloceRobot, ws: Workspace, q: np.ndarray, v_a: np.n
         tau = ws.tau
         tau[:] = 0.0
         tau[robot.actuated_v] = tau_a
-        a = pin.constraintDynamics(model, data, q, v, tau, ws._cm_vec, ws._cd_vec, ws.settings)
+        a = tree_acceleration(robot, ws, q, v, tau)
         if not np.all(np.isfinite(a)):
             raise SingularityError(f"constraintDynamics returned non-finite accelerations at q = {q.tolist()}")
         return np.array(a[robot.actuated_v])

@@ -43,7 +43,6 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
-import pinocchio as pin
 import scipy.linalg as sla
 import yaml
 
@@ -259,15 +258,9 @@ class Plant:
         # the rotor inertia J_r of eq. (8) per joint, as Pinocchio armature (crba, rnea, aba and
         # constraintDynamics include model.armature in pin 4.1); this robot instance is the plant's own
         model.armature[self.robot.actuated_v] = cfg.rotor_inertia_kgm2
-        self.ws = cc.make_workspace(self.robot)
-        self._data = model.createData()
-        self._cms = pin.StdVec_RigidConstraintModel()
-        self._cds = pin.StdVec_RigidConstraintData()
-        for cm in self.robot.constraint_models:
-            self._cms.append(cm)
-            self._cds.append(cm.createData())
-        pin.initConstraintDynamics(model, self._data, self._cms, self._cds)
-        self._prox = pin.ProximalSettings(1e-12, 1e-12, 1e-10, 3)
+        self.ws = cc.make_workspace(self.robot)  # kinematics: closure gaps, projection, platform pose
+        # dynamics: its own Pinocchio data and constraint datas, looser proximal settings (3 iterations, 1e-12)
+        self._dyn = cc.make_workspace(self.robot, mu=1e-10, accuracy=1e-12, max_iter=3)
         self._ia = np.asarray(self.robot.actuated_v)
         self._ip = np.asarray(self.robot.passive_v)
         self._tau = np.zeros(model.nv)
@@ -303,7 +296,7 @@ class Plant:
         tau = self._tau
         tau[:] = 0.0
         tau[self._ia] = tau_applied - joint_disturbance_torque(self.cfg, q[self._ia], v[self._ia])
-        return pin.constraintDynamics(self.robot.model, self._data, q, v, tau, self._cms, self._cds, self._prox)
+        return cc.tree_acceleration(self.robot, self._dyn, q, v, tau)
 
     def _project(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         """One Newton step on the passive coordinates (q_p -= J_p^-1 gap) and v = G v_a with the
