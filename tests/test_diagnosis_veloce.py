@@ -393,6 +393,35 @@ def test_replay_that_diverges_is_reported_not_raised(cache):
     assert g["available"] is False and "failed" in g["reason"]
 
 
+@pytest.mark.slow
+def test_replay_from_the_logs_own_reference(cache):
+    """A log whose meta cannot rebuild its reference (e.g. a trajectory CSV without waypoints) is replayed from
+    its own x_ref with finite-difference derivatives. Against the exact rebuild on the exciting log: RMSET within
+    5 % (measured 2 %) and the smoothed commanded torques within 0.2 N m RMS (measured 0.11; the quantisation
+    chatter alone makes two exact replays whose models differ by 1e-9 kg payload differ by 0.05-0.06 N m)."""
+    import copy
+    import dataclasses
+
+    from veloce_pin.filtering import smooth
+
+    rr, pm = cache.run("none_exciting")
+    meta = copy.deepcopy(rr.log.meta)
+    del meta["trajectory"]["waypoints"]
+    log2 = dataclasses.replace(rr.log, meta=meta)
+    a, _, _, why_a = vm.replay(rr.log, pm, "consistent", pm)
+    b, _, _, why_b = vm.replay(log2, pm, "consistent", pm)
+    assert a is not None and b is not None, (why_a, why_b)
+    assert abs(b.rmset_cm - a.rmset_cm) <= 0.05 * a.rmset_cm
+    t = rr.log.t_s
+    gap = np.sqrt(np.mean((smooth(t, a.log.tau_Nm, 0.05) - smooth(t, b.log.tau_Nm, 0.05)) ** 2, axis=0))
+    assert np.all(gap < 0.2), gap
+    t_jitter = t.copy()
+    t_jitter[5] += 3e-4  # non-uniform sampling: the controller cannot be replayed on it
+    log3 = dataclasses.replace(log2, t_s=t_jitter)
+    out, _, _, why = vm.replay(log3, pm, "consistent", pm)
+    assert out is None and "nothing to replay" in why
+
+
 def test_bad_logs_name_column_and_row(tmp_path, capsys):
     p = tmp_path / "bad.csv"
     head = "t_s,q1_rad,q2_rad,q3_rad,q4_rad,tau1_Nm,tau2_Nm,tau3_Nm,tau4_Nm\n"

@@ -499,8 +499,9 @@ def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_
 def _log_reference(log, p: VeloceParams):
     """(scenario, trajectory) to replay from the log's meta: a scenario number, waypoints of
     :func:`veloce_pin.trajectories.point_to_point` or the speed levels of :func:`low_speed_trajectory`
-    (rebuilt with the parameters ``p``, the controller's) in ``meta['trajectory']``. None if none."""
-    from ..trajectories import SCENARIOS, point_to_point
+    (rebuilt with the parameters ``p``, the controller's) in ``meta['trajectory']``; otherwise the log's
+    own ``x_ref`` columns with finite-difference derivatives (uniform sampling only). None if none."""
+    from ..trajectories import SCENARIOS, Trajectory, point_to_point
 
     meta = log.meta or {}
     sc = meta.get("scenario")
@@ -518,6 +519,16 @@ def _log_reference(log, p: VeloceParams):
                               float(tm.get("rest_s", 0.0)))
         traj.meta.update(tm)
         return None, traj
+    if log.x_ref is not None and log.n_samples >= 3:
+        # any other reference: the log's own x_ref, differentiated (2nd-order finite differences on the
+        # time stamps); replayable only at a uniform sample period (the controller runs at one)
+        t = log.t_s
+        dts = np.diff(t)
+        if np.max(np.abs(dts - dts[0])) <= 1e-9:
+            Xd = np.gradient(log.x_ref, t, axis=0, edge_order=2)
+            Xdd = np.gradient(Xd, t, axis=0, edge_order=2)
+            return None, Trajectory(t, np.array(log.x_ref, dtype=float), Xd, Xdd,
+                                    meta={**tm, "rebuilt": "from the log's x_ref by finite differences"})
     return None, None
 
 
@@ -530,9 +541,9 @@ def _measured_tracking(log, p: VeloceParams):
 
 def replay(log, model_params: VeloceParams, convention: str = "consistent",
            controller_params: VeloceParams | None = None, forearm: str | None = None):
-    """Run the log's controller (``meta['controller']``) on its reference (``meta['scenario']``, or the
+    """Run the log's controller (``meta['controller']``) on its reference (``meta['scenario']``, the
     trajectory in ``meta['trajectory']``: waypoints of a point-to-point path or the levels of
-    :func:`low_speed_trajectory`) with the plant = the MODEL ``model_params`` (:func:`model_plant_config`,
+    :func:`low_speed_trajectory`, or else the log's own ``x_ref``, :func:`_log_reference`) with the plant = the MODEL ``model_params`` (:func:`model_plant_config`,
     encoder resolution of the log) and the controller's feedforward model ``controller_params``
     (default ``model_params``); ``forearm``: the model's rods (:func:`model_plant_config`). Returns (RunResult or None, scenario or
     None, notes, reason if None); a replay that fails numerically (divergence, FK not converging) is a reason, not an
@@ -564,9 +575,8 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
 def simulation_gap(log, model_params: VeloceParams, convention: str = "consistent",
                    controller_params: VeloceParams | None = None, window_s: float = 0.05,
                    forearm: str | None = None) -> dict:
-    """Replay the log's controller (``meta['controller']``) on its reference (``meta['scenario']`` or
-    ``meta['trajectory']['waypoints']``) with the plant = the MODEL ``model_params``
-    (:func:`model_plant_config`) and compare with the measured log.
+    """Replay the log's controller (``meta['controller']``) on its reference (:func:`replay`) with the
+    plant = the MODEL ``model_params`` (:func:`model_plant_config`) and compare with the measured log.
 
     The controller is the one that ran: its feedforward model is ``controller_params`` (default:
     ``model_params``; the diagnosis passes the NOMINAL model for both the before and after replays,
