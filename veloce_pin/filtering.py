@@ -73,6 +73,27 @@ def _as_channels(t_s, y) -> tuple[np.ndarray, np.ndarray, bool]:
     return t, (Y[:, None] if squeeze else Y), squeeze
 
 
+def _window_design(t: np.ndarray, lo: np.ndarray, hi: np.ndarray, t_c: np.ndarray, half: float, kernel: str,
+                   P: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The weighted local-polynomial design of the windows [lo, hi) around the centres t_c [s]:
+    sample indices idx (n, K) (clipped to N - 1 where not valid), valid (n, K), W P (n, K, P) and the
+    normal matrices A = P^T W P (n, P, P), in time scaled by ``half`` [s] to [-1, 1] for conditioning."""
+    K = int((hi - lo).max())
+    idx = lo[:, None] + np.arange(K)[None, :]
+    valid = idx < hi[:, None]
+    idx = np.minimum(idx, t.size - 1)
+    tau = (t[idx] - t_c[:, None]) / half
+    if kernel == "uniform":
+        w = valid.astype(float)
+    elif kernel == "tricube":
+        w = np.where(valid, np.maximum((1.0 - np.clip(np.abs(tau), 0, 1) ** 3) ** 3, 1e-6), 0.0)
+    else:
+        raise VelocePinError(f"unknown kernel '{kernel}' (uniform or tricube)")
+    powers = tau[:, :, None] ** np.arange(P)[None, None, :]  # (n, K, P)
+    Wp = powers * w[:, :, None]
+    return idx, valid, Wp, np.einsum("nkp,nkq->npq", Wp, powers)
+
+
 def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, kernel: str,
                n_deriv: int) -> list[np.ndarray]:
     t, Y, squeeze = _as_channels(t_s, y)
@@ -101,21 +122,7 @@ def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, ker
     chunk = 4096  # bounds the (chunk, K, m) gather to a few tens of MB
     for s0 in range(0, N, chunk):
         s1 = min(N, s0 + chunk)
-        lo_c, hi_c = lo[s0:s1], hi[s0:s1]
-        K = int((hi_c - lo_c).max())
-        idx = lo_c[:, None] + np.arange(K)[None, :]
-        valid = idx < hi_c[:, None]
-        idx = np.minimum(idx, N - 1)
-        tau = (t[idx] - t[s0:s1, None]) / half  # scaled to [-1, 1] for conditioning
-        if kernel == "uniform":
-            w = valid.astype(float)
-        elif kernel == "tricube":
-            w = np.where(valid, np.maximum((1.0 - np.clip(np.abs(tau), 0, 1) ** 3) ** 3, 1e-6), 0.0)
-        else:
-            raise VelocePinError(f"unknown kernel '{kernel}' (uniform or tricube)")
-        powers = tau[:, :, None] ** np.arange(P)[None, None, :]  # (n, K, P)
-        Wp = powers * w[:, :, None]
-        A = np.einsum("nkp,nkq->npq", Wp, powers)  # (n, P, P)
+        idx, _, Wp, A = _window_design(t, lo[s0:s1], hi[s0:s1], t[s0:s1], half, kernel, P)
         B = np.einsum("nkp,nkm->npm", Wp, Y[idx])  # (n, P, m)
         C = np.linalg.solve(A, B)  # coefficients in scaled time
         fact = 1.0
@@ -146,21 +153,9 @@ def smoothing_matrix(t_s, window_s: float = 0.05, degree: int = 3, kernel: str =
     hi = np.searchsorted(t, t + half, side="right")
     if (hi - lo).min() < degree + 1:
         raise VelocePinError(f"window of {window_s} s holds fewer than {degree + 1} samples somewhere: widen it")
-    K = int((hi - lo).max())
-    idx = lo[:, None] + np.arange(K)[None, :]
-    valid = idx < hi[:, None]
-    idx = np.minimum(idx, N - 1)
-    tau = (t[idx] - t[:, None]) / half
-    if kernel == "uniform":
-        w = valid.astype(float)
-    elif kernel == "tricube":
-        w = np.where(valid, np.maximum((1.0 - np.clip(np.abs(tau), 0, 1) ** 3) ** 3, 1e-6), 0.0)
-    else:
-        raise VelocePinError(f"unknown kernel '{kernel}' (uniform or tricube)")
     P = degree + 1
-    powers = tau[:, :, None] ** np.arange(P)[None, None, :]
-    Wp = powers * w[:, :, None]
-    A = np.einsum("nkp,nkq->npq", Wp, powers)
+    idx, valid, Wp, A = _window_design(t, lo, hi, t, half, kernel, P)
+    K = idx.shape[1]
     e = np.zeros(P)
     e[deriv] = 1.0
     z = np.linalg.solve(A, np.broadcast_to(e, (N, P))[:, :, None])[:, :, 0]  # A^-1 e_d (A symmetric)
