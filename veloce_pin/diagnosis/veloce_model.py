@@ -90,7 +90,7 @@ import json
 import math
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Sequence
 
@@ -659,7 +659,8 @@ def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log, co
     history = []
     t0 = time.perf_counter()
     for _ in range(int(iterations)):
-        aug = augmented_params(res.with_parameters(theta_k, [None] * len(theta_k)), model)
+        # augmented_params reads only the selection's parameters: no need to rebuild the residuals here
+        aug = augmented_params(replace(res, selection=replace(sel, theta=theta_k)), model)
         rr, _sc, _notes, why = replay(log, aug.params, model.convention, ctrl_p, model.forearm)
         if rr is None:
             return res, {"applied": False, "reason": why}
