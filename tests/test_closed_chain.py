@@ -4,10 +4,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from veloce_pin import closed_chain as cc
-from veloce_pin import kinematics as kin
-from veloce_pin import models
-from veloce_pin.comparison import random_reachable_states
+from veloce_pin.robot import closed_chain as cc
+from veloce_pin.robot import kinematics as kin
+from veloce_pin.dynamics import models
+from veloce_pin.reporting.audit import random_reachable_states
 
 
 @pytest.fixture(scope="module")
@@ -138,7 +138,7 @@ def test_inverse_dynamics_cartesian_equals_model7_point_mass(robots, params, sta
 
 def test_power_balance_along_trajectory(params):
     """tau_a . v_a = dE/dt (kinetic + potential of the tree) along scenario 2, central differences."""
-    from veloce_pin.trajectories import reference_trajectory
+    from veloce_pin.sim.trajectories import reference_trajectory
     traj = reference_trajectory(params, 2, dt_s=1e-4)
     r = cc.load_robot(params, "uniform-rod", rotor_inertia_kgm2=0.0041)
     ws = cc.make_workspace(r)

@@ -1,4 +1,4 @@
-"""Generated C (veloce_pin.codegen, committed in codegen/): equal to the generator's output, strict
+"""Generated C (veloce_pin.dynamics.codegen, committed in codegen/): equal to the generator's output, strict
 C99 build, no allocation and no mutable global state, equal to Python to <= 1e-12 relative, clean
 under AddressSanitizer + UndefinedBehaviorSanitizer."""
 
@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from veloce_pin import codegen, models, regressors as R, symbolic
+from veloce_pin.dynamics import codegen, models, regressors as R, symbolic
 from veloce_pin.params import default_params
 from conftest import rel_err
 

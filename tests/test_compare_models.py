@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from veloce_pin.comparison import compare_models
+from veloce_pin.reporting.audit import compare_models
 
 
 @pytest.mark.parametrize("scenario", [1, 2])
@@ -30,7 +30,8 @@ def test_uniform_rod_gap_is_nonzero_and_of_expected_order(params):
     assert all(1e-3 < x < 1.0 for x in pj["rms_abs_err_Nm"])  # N m
     assert all(0.5 < x < 30 for x in pj["max_rel_pct"])
     # rod inertia has no effect at rest: the gap is purely inertial
-    from veloce_pin import closed_chain as cc, kinematics as kin, models
+    from veloce_pin.robot import closed_chain as cc, kinematics as kin
+    from veloce_pin.dynamics import models
     robot = cc.load_robot(params, forearm="uniform-rod")
     ws = cc.make_workspace(robot)
     X = kin.home_pose(params) + [0.02, -0.03, 0.04, 0.2]

@@ -9,7 +9,7 @@ from veloce_pin.cli import main
 from veloce_pin.diagnosis import diagnose
 from veloce_pin.diagnosis.urdf_model import UrdfModel
 from veloce_pin.exceptions import ModelError
-from veloce_pin.logs import Log, write_log
+from veloce_pin.measurement.logs import Log, write_log
 
 EPS = 0.02  # rad/s, the library's Coulomb smoothing (truth written in the library's form)
 

@@ -45,12 +45,14 @@ import math
 import numpy as np
 import pytest
 
-from veloce_pin import experiment, kinematics as K, models
+from veloce_pin.sim import experiment
+from veloce_pin.robot import kinematics as K
+from veloce_pin.dynamics import models
 from veloce_pin.cli import main
 from veloce_pin.diagnosis import veloce_model as vm
-from veloce_pin.logs import write_log
+from veloce_pin.measurement.logs import write_log
 from veloce_pin.params import default_params, load_params
-from veloce_pin.plant import plant_config
+from veloce_pin.sim.plant import plant_config
 
 P0 = default_params()
 FC, FV, D0 = (P0.friction.coulomb_Nm.tolist(), P0.friction.viscous_Nms_rad.tolist(), P0.friction.offset_Nm.tolist())
@@ -226,8 +228,8 @@ def test_stribeck_bias_is_the_velocity_chatter_within_the_filter_window(cache):
     measured torque, least squares on the nominal residual (whole log, this column alone) recovers F_s within 5 %
     (measured 0.501 / 0.511 N m), while the same fit with the column on the filtered velocity is lower
     (0.449 / 0.467 N m; the engine's fit-part estimate 0.437 / 0.468)."""
-    from veloce_pin.filtering import smooth
-    from veloce_pin.plant import Plant
+    from veloce_pin.measurement.filtering import smooth
+    from veloce_pin.sim.plant import Plant
 
     V = []
 
@@ -402,7 +404,7 @@ def test_replay_from_the_logs_own_reference(cache):
     import copy
     import dataclasses
 
-    from veloce_pin.filtering import smooth
+    from veloce_pin.measurement.filtering import smooth
 
     rr, pm = cache.run("none_exciting")
     meta = copy.deepcopy(rr.log.meta)
@@ -503,7 +505,7 @@ def test_forearm_inertia_named_on_point_mass_plant(tmp_path):
 def test_forearm_column_is_the_closed_chain_difference(params):
     """Decimated + spline column against the exact per-sample difference of the two closed-chain inverse
     dynamics, and zero for c = 0 (the model's own point-mass rods reproduce eq. (7))."""
-    from veloce_pin import closed_chain as cc
+    from veloce_pin.robot import closed_chain as cc
     from veloce_pin.diagnosis.effects import Signals
 
     traj = vm.exciting_trajectory(params)

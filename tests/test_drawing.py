@@ -1,4 +1,4 @@
-"""The 3-D drawing (veloce_pin.drawing) and ``veloce-pin draw``: file written, something drawn, the
+"""The 3-D drawing (veloce_pin.robot.drawing) and ``veloce-pin draw``: file written, something drawn, the
 drawn points are the model's (independent check against kinematics.py), bad poses give clear errors."""
 
 import os
@@ -11,9 +11,9 @@ import matplotlib.image as mpimg  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from veloce_pin import closed_chain as cc  # noqa: E402
-from veloce_pin import drawing  # noqa: E402
-from veloce_pin import kinematics as kin  # noqa: E402
+from veloce_pin.robot import closed_chain as cc  # noqa: E402
+from veloce_pin.robot import drawing  # noqa: E402
+from veloce_pin.robot import kinematics as kin  # noqa: E402
 from veloce_pin.cli import main  # noqa: E402
 from veloce_pin.exceptions import UnreachablePoseError  # noqa: E402
 

@@ -1,12 +1,14 @@
-"""Exciting trajectory design (veloce_pin.excitation): rest at both ends, derivatives, constraints
+"""Exciting trajectory design (veloce_pin.identification.excitation): rest at both ends, derivatives, constraints
 re-checked on the fine grid, condition number of the base regressor against the paper's path."""
 
 import numpy as np
 import pytest
 
-from veloce_pin import excitation as E, kinematics as K, models
+from veloce_pin.identification import excitation as E
+from veloce_pin.robot import kinematics as K
+from veloce_pin.dynamics import models
 from veloce_pin.params import default_params
-from veloce_pin.trajectories import read_trajectory_csv, reference_trajectory
+from veloce_pin.sim.trajectories import read_trajectory_csv, reference_trajectory
 
 
 @pytest.fixture(scope="module")

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from veloce_pin import experiment
-from veloce_pin.logs import read_log, write_log
-from veloce_pin.plant import plant_config
+from veloce_pin.sim import experiment
+from veloce_pin.measurement.logs import read_log, write_log
+from veloce_pin.sim.plant import plant_config
 
 CONTROLLERS = ("pdff", "ex-pdff-1", "ex-pdff-2")
 EXACT_ENCODERS = {"noise": {"encoder_counts_per_rev": 0}}

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from veloce_pin.exceptions import VelocePinError
-from veloce_pin.filtering import butterworth_zero_phase, local_polynomial, smooth, smoothing_matrix
+from veloce_pin.measurement.filtering import butterworth_zero_phase, local_polynomial, smooth, smoothing_matrix
 
 
 def _stamps(N=20000, seed=0):

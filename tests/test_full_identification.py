@@ -1,4 +1,4 @@
-"""Full base-parameter identification (veloce_pin.full_identification): the parameter-file mapping
+"""Full base-parameter identification (veloce_pin.identification.base_parameters): the parameter-file mapping
 reproduces Y_b beta exactly, recovery on a simulated exciting log, physical bounds, the identify
 command, and the end-to-end case (identified model improves Ex-PDFF II on scenario 2)."""
 
@@ -7,14 +7,15 @@ import json
 import numpy as np
 import pytest
 
-from veloce_pin import experiment, models, plant
-from veloce_pin import full_identification as F
+from veloce_pin.sim import experiment, plant
+from veloce_pin.dynamics import models
+from veloce_pin.identification import base_parameters as F
 from veloce_pin.exceptions import VelocePinError
-from veloce_pin.excitation import design_exciting_trajectory
-from veloce_pin.logs import write_log
+from veloce_pin.identification.excitation import design_exciting_trajectory
+from veloce_pin.measurement.logs import write_log
 from veloce_pin.params import default_params, load_params
-from veloce_pin.regressors import base_parameters, exciting_samples, regressor_function
-from veloce_pin.symbolic import evaluate
+from veloce_pin.dynamics.regressors import base_parameters, exciting_samples, regressor_function
+from veloce_pin.dynamics.symbolic import evaluate
 
 
 @pytest.fixture(scope="module")

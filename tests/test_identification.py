@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from veloce_pin import experiment
-from veloce_pin.identification import friction_regressor, identify_friction, least_squares
-from veloce_pin.plant import plant_config
-from veloce_pin.trajectories import scenario_params
+from veloce_pin.sim import experiment
+from veloce_pin.identification.friction import friction_regressor, identify_friction, least_squares
+from veloce_pin.sim.plant import plant_config
+from veloce_pin.sim.trajectories import scenario_params
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from conftest import random_states
-from veloce_pin import kinematics as K
+from veloce_pin.robot import kinematics as K
 from veloce_pin.exceptions import ConvergenceError, UnreachablePoseError
 
 

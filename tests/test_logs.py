@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from veloce_pin.exceptions import LogFormatError
-from veloce_pin.logs import Log, load_any, load_panda_gaz2019, read_csv_mapped, read_log, write_log
+from veloce_pin.measurement.logs import Log, load_any, load_panda_gaz2019, read_csv_mapped, read_log, write_log
 
 
 def _log(n=3, N=50, extras=True):

@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 from conftest import random_states
-from veloce_pin import kinematics as K
-from veloce_pin import models as M
-from veloce_pin.trajectories import reference_trajectory, scenario_params
+from veloce_pin.robot import kinematics as K
+from veloce_pin.dynamics import models as M
+from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
 
 
 def test_joint_space_form_equals_cartesian_form(params):

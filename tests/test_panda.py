@@ -20,7 +20,7 @@ pytestmark = pytest.mark.skipif(not _folder().is_dir(),
 def result():
     from veloce_pin.diagnosis import diagnose
     from veloce_pin.diagnosis.urdf_model import UrdfModel
-    from veloce_pin.logs import load_panda_gaz2019
+    from veloce_pin.measurement.logs import load_panda_gaz2019
 
     t0 = time.perf_counter()
     log = load_panda_gaz2019(_folder())

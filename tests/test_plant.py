@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 import yaml
 
-from veloce_pin import closed_chain as cc
+from veloce_pin.robot import closed_chain as cc
 from veloce_pin.exceptions import PlantFileError, SimulationError
-from veloce_pin.kinematics import home_pose
-from veloce_pin.plant import Plant, joint_disturbance_torque, load_plant_file, plant_config
+from veloce_pin.robot.kinematics import home_pose
+from veloce_pin.sim.plant import Plant, joint_disturbance_torque, load_plant_file, plant_config
 
 
 def test_default_truth_is_the_toolkit_parameters(params):

@@ -1,10 +1,11 @@
-"""Identification regressors (veloce_pin.regressors): tau = Y theta reproduces Gamma^2 of eq. (11),
+"""Identification regressors (veloce_pin.dynamics.regressors): tau = Y theta reproduces Gamma^2 of eq. (11),
 the friction regressor of eq. (18), and the base parameters found by QR over exciting samples."""
 
 import numpy as np
 import pytest
 
-from veloce_pin import kinematics, models, regressors as R, symbolic
+from veloce_pin.robot import kinematics
+from veloce_pin.dynamics import models, regressors as R, symbolic
 from veloce_pin.params import default_params
 from conftest import rel_err
 

@@ -1,4 +1,4 @@
-"""CasADi SX models (veloce_pin.symbolic) equal the numpy models (veloce_pin.models, kinematics).
+"""CasADi SX models (veloce_pin.dynamics.symbolic) equal the numpy models (veloce_pin.dynamics.models, kinematics).
 
 Tolerance: <= 1e-12 relative (per sample, infinity norm of the error over the infinity norm of
 the numpy value) on random reachable states around the home pose (+-0.1 m, +-0.5 rad, condition
@@ -10,10 +10,11 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from veloce_pin import kinematics, models, symbolic
+from veloce_pin.robot import kinematics
+from veloce_pin.dynamics import models, symbolic
 from veloce_pin.exceptions import UnreachablePoseError
 from veloce_pin.params import default_params
-from veloce_pin.regressors import exciting_samples
+from veloce_pin.dynamics.regressors import exciting_samples
 from conftest import rel_err
 
 TOL = 1e-12
@@ -188,7 +189,7 @@ def test_model_terms_and_stribeck_equal_numpy(p, samples, formulation):
 
 def test_regressor_with_model_terms_is_gamma2_minus_fixed_terms(p, samples):
     """Y theta = Gamma^2 - Stribeck - ripple (the terms not linear in theta); torque gain not in theta."""
-    from veloce_pin import regressors as R
+    from veloce_pin.dynamics import regressors as R
     q = p.with_overrides(MODEL_TERMS)
     X, Xd, Xdd = samples
     Y, _ = symbolic.evaluate(R.regressor_function(q), X, Xd, Xdd)
@@ -203,7 +204,7 @@ def test_regenerated_c_with_model_terms_equals_numpy(tmp_path, p):
     import shutil
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
-    from veloce_pin import codegen, regressors as R
+    from veloce_pin.dynamics import codegen, regressors as R
     q = p.with_overrides(MODEL_TERMS)
     codegen.generate(tmp_path / "src", q, include_support=False)
     lib = codegen.CLibrary(codegen.compile_shared(tmp_path / "src", tmp_path / "build"))

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from veloce_pin import kinematics as K
-from veloce_pin.trajectories import SCENARIOS, reference_trajectory, scenario_params
+from veloce_pin.robot import kinematics as K
+from veloce_pin.sim.trajectories import SCENARIOS, reference_trajectory, scenario_params
 
 
 @pytest.mark.parametrize("scenario, acc", [(1, 1.2), (2, 13.3)])

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from veloce_pin import urdf as U
+from veloce_pin.robot import urdf as U
 from veloce_pin.exceptions import ModelError
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -61,7 +61,7 @@ def test_rod_inertia_modes():
 
 
 def test_loader_tree_structure(params):
-    from veloce_pin import closed_chain as cc
+    from veloce_pin.robot import closed_chain as cc
     r = cc.load_robot_files(URDF_PATH, CLOSURES_PATH, forearm="uniform-rod")
     m = r.model
     assert (m.nq, m.nv) == (28, 28)
@@ -80,7 +80,7 @@ def test_loader_tree_structure(params):
 
 
 def test_loader_errors(tmp_path, params):
-    from veloce_pin import closed_chain as cc
+    from veloce_pin.robot import closed_chain as cc
     c = U.closures_dict(params)
     c["loop_closures"][3]["frame2"] = "plate_nowhere_sphere"
     (tmp_path / "veloce_closures.yaml").write_text(yaml.safe_dump(c))

@@ -19,8 +19,8 @@ import os
 import pkgutil
 import sys
 
-from . import commands as _commands_pkg
-from .exceptions import VelocePinError
+from veloce_pin import commands as _commands_pkg
+from veloce_pin.exceptions import VelocePinError
 
 
 def _command_modules():

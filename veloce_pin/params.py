@@ -33,7 +33,7 @@ from typing import Any, Mapping
 import numpy as np
 import yaml
 
-from .exceptions import ParameterError
+from veloce_pin.exceptions import ParameterError
 
 PUBLISHED = "published"
 ASSUMED = "ASSUMED"

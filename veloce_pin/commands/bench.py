@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 import os
 
-from ..bench import format_markdown, format_text, run_benchmarks
-from ..params import resolve_params
+from veloce_pin.dynamics.bench import format_markdown, format_text, run_benchmarks
+from veloce_pin.params import resolve_params
 
 NAME = "bench"
 HELP = "benchmark C gamma_ff/gamma1_ff/gamma2_ff/regressors vs CasADi-from-Python, numpy and full Pinocchio ID"

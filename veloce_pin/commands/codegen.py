@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import json
 
-from ..codegen import generate
-from ..models import CONVENTIONS
-from ..params import resolve_params
-from ..symbolic import FORMULATIONS
+from veloce_pin.dynamics.codegen import generate
+from veloce_pin.dynamics.models import CONVENTIONS
+from veloce_pin.params import resolve_params
+from veloce_pin.dynamics.symbolic import FORMULATIONS
 
 NAME = "codegen"
 HELP = "write C99 code (gamma_ff, gamma1_ff, gamma2_ff, friction and full regressors) with Makefile, README, example, bench"

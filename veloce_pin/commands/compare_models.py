@@ -1,7 +1,7 @@
 """``veloce-pin compare-models``: Gamma of eq. (7) against the full closed-chain rigid-body dynamics.
 
 Along the scenario's reference trajectory and at random reachable states (see
-:mod:`veloce_pin.comparison`). With ``--forearm point-mass`` (assumption 2 of the paper, exact) the
+:mod:`veloce_pin.reporting.audit`). With ``--forearm point-mass`` (assumption 2 of the paper, exact) the
 two models agree to rounding; with ``--forearm uniform-rod`` the gap is the error of assumption 2.
 """
 
@@ -43,8 +43,8 @@ def _text(r: dict) -> str:
 
 
 def run(args) -> int:
-    from ..comparison import compare_models
-    from ..params import resolve_params
+    from veloce_pin.reporting.audit import compare_models
+    from veloce_pin.params import resolve_params
 
     r = compare_models(resolve_params(args.params), forearm=args.forearm, scenario=args.scenario,
                        n_random=args.n_random, seed=args.seed, trajectory_stride=args.stride)

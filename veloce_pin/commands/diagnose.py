@@ -1,6 +1,6 @@
 """``veloce-pin diagnose LOG``: find, in physical words, what the nominal model misses.
 
-LOG is a CSV in the project schema (:mod:`veloce_pin.logs`), a CSV with other column names read
+LOG is a CSV in the project schema (:mod:`veloce_pin.measurement.logs`), a CSV with other column names read
 through ``--map MAP.yaml``, or a folder in the Panda gaz2019 format (detected). The nominal model
 is a URDF robot (``--urdf FILE [--lock JOINT[=VALUE] ...]``, Pinocchio rnea) or the VELOCE
 closed-chain model (``--model consistent|as-published|PARAMS_FILE``,
@@ -26,7 +26,7 @@ from __future__ import annotations
 import json
 import time
 
-from ..exceptions import VelocePinError
+from veloce_pin.exceptions import VelocePinError
 
 NAME = "diagnose"
 HELP = "name the effects a nominal model misses in a measured log, add them, and show the held-out residual shrink"
@@ -59,16 +59,16 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ..diagnosis.effects import default_joint_effects
-    from ..diagnosis.engine import diagnose
-    from ..diagnosis.report import text_summary, write_outputs
-    from ..logs import load_any
+    from veloce_pin.diagnosis.effects import default_joint_effects
+    from veloce_pin.diagnosis.engine import diagnose
+    from veloce_pin.diagnosis.report import text_summary, write_outputs
+    from veloce_pin.measurement.logs import load_any
 
     t0 = time.perf_counter()
     if args.urdf and args.model:
         raise VelocePinError("give either --urdf FILE or --model, not both")
     if args.urdf:
-        from ..diagnosis.urdf_model import UrdfModel
+        from veloce_pin.diagnosis.urdf_model import UrdfModel
         model = UrdfModel(args.urdf, lock=args.lock)
     else:
         if args.lock:
@@ -93,10 +93,10 @@ def _run_veloce(args, t0) -> int:
     """``--model consistent|as-published|PARAMS_FILE``: the VELOCE workflow
     (:func:`veloce_pin.diagnosis.veloce_model.run_diagnosis`), incl. the simulation gap and the
     augmented parameter file ``augmented_params.yaml`` in ``--out``."""
-    from ..diagnosis.report import text_summary
-    from ..logs import load_any
+    from veloce_pin.diagnosis.report import text_summary
+    from veloce_pin.measurement.logs import load_any
 
-    from ..diagnosis import veloce_model as mod
+    from veloce_pin.diagnosis import veloce_model as mod
 
     model = mod.load_nominal_model(args.model or "consistent", forearm=args.forearm)
     log = load_any(args.log, mapping=args.map)

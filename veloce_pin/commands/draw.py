@@ -1,6 +1,6 @@
 """``veloce-pin draw [--pose x y z alpha] --out FILE.png [--frames]``: 3-D drawing of the robot.
 
-Drawn from the Pinocchio closed-chain model's frame placements (:mod:`veloce_pin.drawing`).
+Drawn from the Pinocchio closed-chain model's frame placements (:mod:`veloce_pin.robot.drawing`).
 An unreachable pose is reported as one line on stderr with exit code 2 (the package's
 UnreachablePoseError, naming the chain); no file is written then.
 """
@@ -22,8 +22,8 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ..drawing import save_drawing
-    from ..params import resolve_params
+    from veloce_pin.robot.drawing import save_drawing
+    from veloce_pin.params import resolve_params
 
     import sys
 

@@ -1,5 +1,5 @@
 """``veloce-pin excite [--duration S] --out TRAJ.csv``: design an exciting trajectory for the full
-identification of Gamma^2 (eq. (11)), see :mod:`veloce_pin.excitation`."""
+identification of Gamma^2 (eq. (11)), see :mod:`veloce_pin.identification.excitation`."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ HELP = "optimise a Fourier-series Cartesian trajectory so that the stacked base 
 
 
 def add_arguments(parser):
-    from ..excitation import DEFAULT_DURATION_S, DEFAULT_MAX_FREQUENCY_HZ
+    from veloce_pin.identification.excitation import DEFAULT_DURATION_S, DEFAULT_MAX_FREQUENCY_HZ
     parser.add_argument("--out", required=True, metavar="TRAJ.csv", help="trajectory CSV to write (veloce-pin simulate --trajectory)")
     parser.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, help=f"duration T [s] (default {DEFAULT_DURATION_S})")
     parser.add_argument("--max-frequency", type=float, default=DEFAULT_MAX_FREQUENCY_HZ,
@@ -22,9 +22,9 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from ..excitation import design_exciting_trajectory
-    from ..params import resolve_params
-    from ..trajectories import write_trajectory_csv
+    from veloce_pin.identification.excitation import design_exciting_trajectory
+    from veloce_pin.params import resolve_params
+    from veloce_pin.sim.trajectories import write_trajectory_csv
 
     p = resolve_params(args.params)
     res = design_exciting_trajectory(p, args.duration, max_frequency_hz=args.max_frequency, seed=args.seed,

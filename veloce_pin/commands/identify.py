@@ -1,5 +1,5 @@
 """``veloce-pin identify LOG.csv [--method ols|wls|physical|iv|physical-iv] [--json] [--out PARAMS.yaml]``: the base
-parameters of Gamma^2 (eq. (11)) from a log, see :mod:`veloce_pin.full_identification`."""
+parameters of Gamma^2 (eq. (11)) from a log, see :mod:`veloce_pin.identification.base_parameters`."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ HELP = "identify the 23 base parameters of Gamma^2 (inertial, actuator, friction
 
 
 def add_arguments(parser):
-    from ..full_identification import (DEFAULT_DECIMATION, DEFAULT_DEGREE, DEFAULT_V_MIN_RAD_S, DEFAULT_WINDOW_S,
+    from veloce_pin.identification.base_parameters import (DEFAULT_DECIMATION, DEFAULT_DEGREE, DEFAULT_V_MIN_RAD_S, DEFAULT_WINDOW_S,
                                        METHODS, TORQUE_TIMINGS)
     parser.add_argument("log", metavar="LOG.csv", help="a VELOCE log (t_s, q1..4_rad, tau1..4_Nm), e.g. from `veloce-pin simulate`")
     parser.add_argument("--method", choices=METHODS, default="physical",
@@ -33,10 +33,10 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from ..full_identification import NonPhysicalEstimateError, identify, validate
-    from ..logs import read_log
-    from ..params import resolve_params
-    from ..trajectories import scenario_params
+    from veloce_pin.identification.base_parameters import NonPhysicalEstimateError, identify, validate
+    from veloce_pin.measurement.logs import read_log
+    from veloce_pin.params import resolve_params
+    from veloce_pin.sim.trajectories import scenario_params
 
     log = read_log(args.log)
     p_user = resolve_params(args.model)

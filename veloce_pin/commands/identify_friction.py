@@ -19,10 +19,10 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from ..identification import DEFAULT_V_MIN_RAD_S, DEFAULT_WINDOW_S, identify_friction
-    from ..logs import read_log
-    from ..params import default_params, load_params
-    from ..trajectories import scenario_params
+    from veloce_pin.identification.friction import DEFAULT_V_MIN_RAD_S, DEFAULT_WINDOW_S, identify_friction
+    from veloce_pin.measurement.logs import read_log
+    from veloce_pin.params import default_params, load_params
+    from veloce_pin.sim.trajectories import scenario_params
 
     log = read_log(args.log)
     p = load_params(args.model) if args.model else default_params()

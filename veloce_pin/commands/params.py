@@ -15,7 +15,7 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from ..params import SPEC, default_params, load_params
+    from veloce_pin.params import SPEC, default_params, load_params
 
     p = load_params(args.params) if args.params else default_params()
     if args.write:

@@ -1,4 +1,4 @@
-"""``veloce-pin reproduce``: the toolkit's main job (see :mod:`veloce_pin.report`)."""
+"""``veloce-pin reproduce``: the toolkit's main job (see :mod:`veloce_pin.reporting.reproduce`)."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from ..progress import ProgressBar
-    from ..report import reproduce
+    from veloce_pin.progress import ProgressBar
+    from veloce_pin.reporting.reproduce import reproduce
 
     bars: dict = {}
 

@@ -21,11 +21,11 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from ..experiment import run as run_experiment
-    from ..logs import write_log
-    from ..params import load_params
-    from ..progress import ProgressBar
-    from ..trajectories import read_trajectory_csv
+    from veloce_pin.sim.experiment import run as run_experiment
+    from veloce_pin.measurement.logs import write_log
+    from veloce_pin.params import load_params
+    from veloce_pin.progress import ProgressBar
+    from veloce_pin.sim.trajectories import read_trajectory_csv
 
     model = load_params(args.model) if args.model else None
     traj = read_trajectory_csv(args.trajectory) if args.trajectory else None

@@ -14,8 +14,8 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ..params import resolve_params
-    from ..urdf import write_urdf
+    from veloce_pin.params import resolve_params
+    from veloce_pin.robot.urdf import write_urdf
 
     for path in write_urdf(resolve_params(args.params), args.out, forearm=args.forearm):
         print(path)

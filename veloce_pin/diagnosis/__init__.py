@@ -9,8 +9,8 @@ Plug-in API (generic, no VELOCE dependency):
 * output: :mod:`report` (text, YAML, figures) and ``DiagnosisResult.to_json()``.
 """
 
-from .effects import BlockEffect, ColumnEffect, Effect, Signals, default_joint_effects
-from .engine import DiagnosisResult, SelectionCriteria, diagnose, prepare_signals, refit, select_effects, split_heldout
+from veloce_pin.diagnosis.effects import BlockEffect, ColumnEffect, Effect, Signals, default_joint_effects
+from veloce_pin.diagnosis.engine import DiagnosisResult, SelectionCriteria, diagnose, prepare_signals, refit, select_effects, split_heldout
 
 __all__ = ["Effect", "ColumnEffect", "BlockEffect", "Signals", "default_joint_effects", "DiagnosisResult",
            "SelectionCriteria", "diagnose", "prepare_signals", "refit", "select_effects", "split_heldout"]

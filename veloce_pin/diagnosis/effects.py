@@ -229,7 +229,7 @@ class TorqueGain(Effect):
 
     def columns(self, sig, joint):
         if sig.tau_nominal_Nm is None:
-            from ..exceptions import VelocePinError
+            from veloce_pin.exceptions import VelocePinError
             raise VelocePinError("torque_gain needs the nominal model torque in Signals.tau_nominal_Nm "
                                  "(use Signals.with_nominal)")
         return sig.tau_nominal_Nm[:, joint][:, None]
@@ -312,7 +312,7 @@ def default_joint_effects(eps_rad_s: float = 0.02, stribeck_grid=STRIBECK_VS_GRI
         include = set(include)
         unknown = include - {e.name for e in effs}
         if unknown:
-            from ..exceptions import VelocePinError
+            from veloce_pin.exceptions import VelocePinError
             raise VelocePinError(f"unknown effect name(s) {sorted(unknown)}; known: {sorted({e.name for e in effs})}")
         effs = [e for e in effs if e.name in include]
     return effs

@@ -58,8 +58,8 @@ from typing import Sequence
 import numpy as np
 from scipy import stats
 
-from ..exceptions import VelocePinError
-from .effects import Effect, Signals
+from veloce_pin.exceptions import VelocePinError
+from veloce_pin.diagnosis.effects import Effect, Signals
 
 
 @dataclass
@@ -415,9 +415,9 @@ __all__ = ["SelectionCriteria", "Candidate", "Step", "Selection", "select_effect
 # The workflow: log -> filtered signals -> nominal residual -> selection -> result
 # =============================================================================================
 def prepare_signals(log, window_s: float = 0.05, degree: int = 3, trim: bool = True) -> tuple[Signals, np.ndarray]:
-    """Consistently filtered signals from a :class:`veloce_pin.logs.Log`.
+    """Consistently filtered signals from a :class:`veloce_pin.measurement.logs.Log`.
 
-    Local polynomial fits on the actual (non-uniform) time stamps (:mod:`veloce_pin.filtering`),
+    Local polynomial fits on the actual (non-uniform) time stamps (:mod:`veloce_pin.measurement.filtering`),
     all with the SAME window ``window_s`` [s], degree and kernel:
 
     * q_f = smoothed q;
@@ -429,7 +429,7 @@ def prepare_signals(log, window_s: float = 0.05, degree: int = 3, trim: bool = T
     With ``trim``, half a window is dropped at both ends (one-sided fits there). Returns the
     signals and the indices of the kept samples in the log.
     """
-    from ..filtering import describe_local_polynomial, local_polynomial, smooth
+    from veloce_pin.measurement.filtering import describe_local_polynomial, local_polynomial, smooth
 
     t = log.t_s
     fq = local_polynomial(t, log.q_rad, window_s, degree)
@@ -503,7 +503,7 @@ class DiagnosisResult:
         record (steps, their held-out RMS, stderr) is the LS fit's."""
         from dataclasses import replace
 
-        from ..filtering import smoothing_matrix
+        from veloce_pin.measurement.filtering import smoothing_matrix
 
         sel = self.selection
         if len(theta) != len(sel.selected) or len(corrections) != len(sel.selected):
@@ -655,14 +655,14 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     ``rest_speed_rad_s`` [rad/s] (default None: no mask): samples of joint j with |q'_f,j| below it
     (filtered velocity) are left out of the fit and of every held-out score of joint j
     (``select_effects`` ``sample_mask``), as friction identification leaves out near-zero velocities
-    (Sec. V-B, :mod:`veloce_pin.identification`): at rest the friction is static, it balances
+    (Sec. V-B, :mod:`veloce_pin.identification.friction`): at rest the friction is static, it balances
     whatever torque is applied and no function of the velocity predicts it. A joint with fewer than
     10 moving samples in the fit or held-out part is not masked. The masked fraction and the
     at-rest residual are reported (``DiagnosisResult.to_json()['rest_mask']``).
     """
     import time
 
-    from .effects import default_joint_effects
+    from veloce_pin.diagnosis.effects import default_joint_effects
 
     t0 = time.perf_counter()
     pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
@@ -686,11 +686,11 @@ class _Problem:
     set-up of :func:`diagnose` and :func:`refit`)."""
 
     def __init__(self, log, model, window_s, degree, heldout_fraction, rest_speed_rad_s):
-        from ..filtering import smoothing_matrix
+        from veloce_pin.measurement.filtering import smoothing_matrix
 
         n = log.n_joints
         if len(model.joint_names) != n:
-            from ..exceptions import ModelError
+            from veloce_pin.exceptions import ModelError
             raise ModelError(f"the log has {n} joints but the model '{model.name}' has {len(model.joint_names)} "
                              f"({', '.join(model.joint_names)})")
         sig, _ = prepare_signals(log, window_s, degree, trim=False)

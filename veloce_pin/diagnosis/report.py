@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .engine import DiagnosisResult
+from veloce_pin.diagnosis.engine import DiagnosisResult
 
 
 def text_summary(res: DiagnosisResult) -> str:
@@ -158,7 +158,7 @@ def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path
     """JSON, text summary, augmented-model YAML and figures in ``out_dir`` (atomic writes)."""
     import yaml
 
-    from ..logs import _atomic_write_text
+    from veloce_pin.measurement.logs import _atomic_write_text
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

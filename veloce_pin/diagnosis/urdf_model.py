@@ -29,8 +29,8 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import qr
 
-from ..exceptions import ModelError
-from .effects import Effect, Signals
+from veloce_pin.exceptions import ModelError
+from veloce_pin.diagnosis.effects import Effect, Signals
 
 PARAM_KINDS = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
 PARAM_UNITS = ("kg", "kg m", "kg m", "kg m", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2")

@@ -7,9 +7,9 @@ Nominal torque (what the drive must be commanded to produce the measured motion)
 
 evaluated on the engine's filtered signals (:func:`veloce_pin.diagnosis.engine.prepare_signals`:
 local cubic fits of the measured q on the time stamps, window 50 ms by default): Gamma^1 =
-:func:`veloce_pin.identification.rigid_and_actuator_torque` (Cartesian form (6) at X = FK(q),
-:func:`veloce_pin.kinematics.cartesian_motion`), F and ripple = :func:`veloce_pin.models.friction_torque`
-and :func:`veloce_pin.models.ripple_torque`, k = ``model_terms.torque_gain``.
+:func:`veloce_pin.identification.friction.rigid_and_actuator_torque` (Cartesian form (6) at X = FK(q),
+:func:`veloce_pin.robot.kinematics.cartesian_motion`), F and ripple = :func:`veloce_pin.dynamics.models.friction_torque`
+and :func:`veloce_pin.dynamics.models.ripple_torque`, k = ``model_terms.torque_gain``.
 
 One documented deviation from eq. (10): on MEASURED velocities the Coulomb sign(q') is evaluated as
 tanh(q' / 0.02 rad/s) (:data:`COULOMB_EPS_RAD_S`, the library's ``coulomb_friction`` width, or the
@@ -48,7 +48,7 @@ of the COMMANDED torque with its physical meaning and units:
   an error of the forearm rods' rotational inertia (:meth:`VeloceModel.optional_effects`).
 
 Forearm rods of the nominal model (``VeloceModel(forearm=...)``, default
-:data:`veloce_pin.plant.DEFAULT_FOREARM` = ``"uniform-rod"``, the default plant's rods): Gamma^2 of eq. (11)
+:data:`veloce_pin.sim.plant.DEFAULT_FOREARM` = ``"uniform-rod"``, the default plant's rods): Gamma^2 of eq. (11)
 neglects the rods' rotational inertia (assumption 2: point masses at the rod ends); the default nominal adds
 it as the difference of the full closed-chain inverse dynamics with uniform and with point-mass rods at the
 measured motion (:meth:`VeloceModel.forearm_column`, every 10th sample + cubic spline; measured 0.28-0.34 s
@@ -96,14 +96,14 @@ from typing import Sequence
 
 import numpy as np
 
-from .. import kinematics as K
-from .. import models
-from ..exceptions import (ConvergenceError, ModelError, SimulationError, SingularityError, UnreachablePoseError,
+from veloce_pin.robot import kinematics as K
+from veloce_pin.dynamics import models
+from veloce_pin.exceptions import (ConvergenceError, ModelError, SimulationError, SingularityError, UnreachablePoseError,
                           VelocePinError)
-from ..params import VeloceParams, default_params, load_params
-from .effects import (STRIBECK_VS_GRID_RAD_S, ActuatorInertia, BlockEffect, ColumnEffect, CoulombFriction, Effect,
+from veloce_pin.params import VeloceParams, default_params, load_params
+from veloce_pin.diagnosis.effects import (STRIBECK_VS_GRID_RAD_S, ActuatorInertia, BlockEffect, ColumnEffect, CoulombFriction, Effect,
                       PositionRipple, Signals, StribeckFriction, TorqueGain, TorqueOffset, ViscousFriction)
-from .engine import DiagnosisResult, SelectionCriteria, diagnose, refit
+from veloce_pin.diagnosis.engine import DiagnosisResult, SelectionCriteria, diagnose, refit
 
 #: Width [rad/s] of tanh(q'/eps) replacing sign(q') on measured velocities (module doc).
 COULOMB_EPS_RAD_S = 0.02
@@ -156,7 +156,7 @@ class VeloceModel:
     def __init__(self, params: VeloceParams, convention: str = "consistent", name: str | None = None,
                  eps_rad_s: float = COULOMB_EPS_RAD_S, base_params: VeloceParams | None = None,
                  forearm: str | None = None):
-        from ..plant import DEFAULT_FOREARM, FOREARMS
+        from veloce_pin.sim.plant import DEFAULT_FOREARM, FOREARMS
 
         if convention not in models.CONVENTIONS:
             raise ModelError(f"unknown model convention {convention!r}; use one of {models.CONVENTIONS}")
@@ -181,7 +181,7 @@ class VeloceModel:
     def for_log(self, log) -> "VeloceModel":
         """The model with the payload of the log's scenario (``log.meta['scenario']``) added: a
         scenario's payload is known to the model (Sec. V-D). Other logs: the model itself."""
-        from ..trajectories import SCENARIOS, scenario_params
+        from veloce_pin.sim.trajectories import SCENARIOS, scenario_params
 
         sc = (log.meta or {}).get("scenario")
         if sc in SCENARIOS and SCENARIOS[sc]["payload_kg"]:
@@ -238,12 +238,12 @@ class VeloceModel:
 
     def forearm_column(self, sig: Signals, decimation: int = FOREARM_DECIMATION) -> np.ndarray:
         """(N, 4) column of ``forearm_inertia`` [N m per unit c]: tau_uniform - tau_point-mass of the FULL
-        closed-chain inverse dynamics (:func:`veloce_pin.closed_chain.inverse_dynamics`, no armature) at
+        closed-chain inverse dynamics (:func:`veloce_pin.robot.closed_chain.inverse_dynamics`, no armature) at
         the filtered measured motion (X = FK(q) of the model), divided by the drive gain k.
 
         Rigid-body dynamics are linear in the inertia parameters and the two rod models differ only in
         the rods' transverse inertia about their centre (m L^2 / 12 vs m L^2 / 4,
-        :func:`veloce_pin.urdf.rod_inertia_diag_kgm2`; same mass and centre), so this column times c is
+        :func:`veloce_pin.robot.urdf.rod_inertia_diag_kgm2`; same mass and centre), so this column times c is
         exactly the torque of a transverse rod inertia I = I_pm + c (I_uniform - I_pm): c = 0 is
         assumption 2 of the paper (model (7)), c = 1 uniform rods. Evaluated on every
         ``decimation``-th sample (plus the last) and interpolated by a cubic spline in time."""
@@ -252,7 +252,7 @@ class VeloceModel:
             return self._fcol
         from scipy.interpolate import CubicSpline
 
-        from .. import closed_chain as cc
+        from veloce_pin.robot import closed_chain as cc
 
         t0 = time.perf_counter()
         X = self._evaluate(sig)[2]
@@ -434,7 +434,7 @@ def augmented_params(res: DiagnosisResult, model: VeloceModel) -> Augmentation:
 # Simulation gap: replay the log's controller and reference on a model
 # =============================================================================================
 class ModelPlant:
-    """Factory of a :class:`veloce_pin.plant.Plant` that adds the per-joint first-moment extra
+    """Factory of a :class:`veloce_pin.sim.plant.Plant` that adds the per-joint first-moment extra
     delta(m_a r_a) g cos(q) of ``model_terms.arm_first_moment_extra_kgm`` (no plant-file key has it)."""
 
     def __init__(self, extra_first_moment_kgm: np.ndarray, g_m_s2: float):
@@ -442,7 +442,7 @@ class ModelPlant:
         self.g = float(g_m_s2)
 
     def __call__(self, cfg):
-        from ..plant import Plant
+        from veloce_pin.sim.plant import Plant
 
         extra, g = self.extra, self.g
 
@@ -457,7 +457,7 @@ def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_
                        forearm: str | None = None):
     """A plant whose truth IS the model ``p`` (the "model" side of the simulation gap).
 
-    ``forearm``: the model's rods (:attr:`VeloceModel.forearm`, default :data:`veloce_pin.plant.DEFAULT_FOREARM`;
+    ``forearm``: the model's rods (:attr:`VeloceModel.forearm`, default :data:`veloce_pin.sim.plant.DEFAULT_FOREARM`;
     with point-mass rods, assumption 2, the closed-chain dynamics equal model (7) exactly,
     tests/test_compare_models.py), rotor inertia = J of the convention + ``arm_inertia_extra_kgm2``
     (same column q''), damping B, friction (f_c, f_v, d) and Stribeck static = f_c + (f_s - f_c)
@@ -465,8 +465,8 @@ def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_
     :class:`ModelPlant`. No torque noise; the encoder resolution of the log (quantisation is part of
     the measured tracking error). The plant regularises sign(v) over 0.01 rad/s (plant default).
     """
-    from ..params import defaults_dict
-    from ..plant import DEFAULT_FOREARM, plant_config
+    from veloce_pin.params import defaults_dict
+    from veloce_pin.sim.plant import DEFAULT_FOREARM, plant_config
 
     forearm = DEFAULT_FOREARM if forearm is None else forearm
 
@@ -498,10 +498,10 @@ def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_
 
 def _log_reference(log, p: VeloceParams):
     """(scenario, trajectory) to replay from the log's meta: a scenario number, waypoints of
-    :func:`veloce_pin.trajectories.point_to_point` or the speed levels of :func:`low_speed_trajectory`
+    :func:`veloce_pin.sim.trajectories.point_to_point` or the speed levels of :func:`low_speed_trajectory`
     (rebuilt with the parameters ``p``, the controller's) in ``meta['trajectory']``; otherwise the log's
     own ``x_ref`` columns with finite-difference derivatives (uniform sampling only). None if none."""
-    from ..trajectories import SCENARIOS, Trajectory, point_to_point
+    from veloce_pin.sim.trajectories import SCENARIOS, Trajectory, point_to_point
 
     meta = log.meta or {}
     sc = meta.get("scenario")
@@ -533,7 +533,7 @@ def _log_reference(log, p: VeloceParams):
 
 
 def _measured_tracking(log, p: VeloceParams):
-    from ..experiment import rms_errors
+    from veloce_pin.sim.experiment import rms_errors
 
     X = K.forward_kinematics_path(p, log.q_rad, log.x_ref)
     return rms_errors(log.x_ref - X)
@@ -548,8 +548,8 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
     (default ``model_params``); ``forearm``: the model's rods (:func:`model_plant_config`). Returns (RunResult or None, scenario or
     None, notes, reason if None); a replay that fails numerically (divergence, FK not converging) is a reason, not an
     exception."""
-    from ..control import CONTROLLERS
-    from ..experiment import run
+    from veloce_pin.sim.control import CONTROLLERS
+    from veloce_pin.sim.experiment import run
 
     meta = log.meta or {}
     ctrl = meta.get("controller")
@@ -591,8 +591,8 @@ def simulation_gap(log, model_params: VeloceParams, convention: str = "consisten
 
     Returns ``{"available": False, "reason": ...}`` if the log does not say what to replay.
     """
-    from ..filtering import smooth
-    from ..trajectories import scenario_params
+    from veloce_pin.measurement.filtering import smooth
+    from veloce_pin.sim.trajectories import scenario_params
 
     if log.x_ref is None:
         return {"available": False, "reason": "the log has no x_ref columns: the measured RMSET/RMSER cannot be computed"}
@@ -691,7 +691,7 @@ def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log, co
 # =============================================================================================
 def segment_boundaries(log) -> np.ndarray:
     """Segment start times [s] of a point-to-point reference from the log's meta (empty if unknown)."""
-    from ..trajectories import SCENARIOS, reference_waypoints
+    from veloce_pin.sim.trajectories import SCENARIOS, reference_waypoints
 
     meta = log.meta or {}
     tm = meta.get("trajectory") or {}
@@ -766,7 +766,7 @@ def locate_figure(res: DiagnosisResult, out_dir, log=None) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .report import _save
+    from veloce_pin.diagnosis.report import _save
 
     sig, r = res.signals, res.residual_before_Nm
     n = r.shape[1]
@@ -813,8 +813,8 @@ def gap_figure(log, gap_before: dict, gap_after: dict, out_dir) -> Path | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..filtering import smooth
-    from .report import _save
+    from veloce_pin.measurement.filtering import smooth
+    from veloce_pin.diagnosis.report import _save
 
     t = log.t_s
     fig, axes = plt.subplots(4, 2, figsize=(13, 8), squeeze=False, sharex=True)
@@ -858,7 +858,7 @@ def exciting_trajectory(p: VeloceParams | None = None, segment_duration_s: float
     about 0.08, against 0.005 - 0.018 on the scenario path, where g cos(q_i) is nearly a constant
     and ``gravity_moment`` cannot be told from ``torque_offset``), q' RMS about 2.2 rad/s, q'' RMS
     about 16 rad/s^2. The waypoints go into ``meta`` so that a log of it can be replayed."""
-    from ..trajectories import point_to_point
+    from veloce_pin.sim.trajectories import point_to_point
 
     p = default_params() if p is None else p
     W = K.home_pose(p) + EXCITING_OFFSETS
@@ -902,11 +902,11 @@ def low_speed_trajectory(p: VeloceParams | None = None, levels_rad_s: Sequence[f
     LOW_SPEED_HOLD_S [s]; the two holds cancel, so each level returns to the home joint angles. The
     ramps are smoothsteps in velocity (acceleration continuous, zero at their ends; peak
     1.875 dv / T_ramp = 7.5 rad/s^2 for 0.4 -> -0.4 rad/s). The joint motion is defined exactly (analytic
-    q, q', q'') and mapped to X, X', X'' by :func:`veloce_pin.kinematics.cartesian_motion`; starts and
+    q, q', q'') and mapped to X, X', X'' by :func:`veloce_pin.robot.kinematics.cartesian_motion`; starts and
     ends at rest at the home pose; sampled at the control period unless ``dt_s`` [s] is given.
     Default: 12.8 s, 0 <= +-(q - q_home) <= 0.23 rad, condition number of J_m <= 2.8.
     """
-    from ..trajectories import Trajectory
+    from veloce_pin.sim.trajectories import Trajectory
 
     p = default_params() if p is None else p
     dt = p.control.period_s if dt_s is None else float(dt_s)
@@ -1001,8 +1001,8 @@ class VeloceDiagnosis:
     def write_outputs(self, out_dir) -> list[Path]:
         """diagnosis.json (this schema), diagnosis.txt, augmented_model.yaml (engine report),
         augmented_params.yaml (a parameter file every command loads), the figures."""
-        from ..logs import _atomic_write_text
-        from .report import write_outputs
+        from veloce_pin.measurement.logs import _atomic_write_text
+        from veloce_pin.diagnosis.report import write_outputs
 
         out = Path(out_dir)
         paths = write_outputs(self.result, out)
@@ -1091,9 +1091,9 @@ def diagnosis_case_for_report(out_dir, scenario: int | str = "exciting", torque_
     Writes the log, the frictionless parameter file, the diagnosis outputs and figures into
     ``out_dir``; returns the numbers, the figure paths and a markdown snippet (key ``markdown``).
     """
-    from ..experiment import run
-    from ..logs import write_log
-    from ..plant import plant_config
+    from veloce_pin.sim.experiment import run
+    from veloce_pin.measurement.logs import write_log
+    from veloce_pin.sim.plant import plant_config
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

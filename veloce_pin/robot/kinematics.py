@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .exceptions import ConvergenceError, UnreachablePoseError
-from .params import VeloceParams
+from veloce_pin.exceptions import ConvergenceError, UnreachablePoseError
+from veloce_pin.params import VeloceParams
 
 E_Z = np.array([0.0, 0.0, 1.0])
 

@@ -1,7 +1,7 @@
 """Run one experiment: plant x controller on a reference -> log and the metrics (15)-(16).
 
 The controller's model (``model_params``, default: the toolkit's parameters) and the plant's
-truth (:class:`veloce_pin.plant.PlantConfig`) are separate. A scenario's own payload is carried
+truth (:class:`veloce_pin.sim.plant.PlantConfig`) are separate. A scenario's own payload is carried
 by the plant AND known to the controller's model (Sec. V-D); the plant file's ``payload_kg``
 is carried by the plant only.
 
@@ -23,13 +23,13 @@ from typing import Callable
 
 import numpy as np
 
-from . import kinematics as K
-from .control import CONTROLLERS, PDFeedforward, feedforward_table, joint_reference
-from .exceptions import SimulationError
-from .logs import Log
-from .params import VeloceParams, default_params
-from .plant import Plant, PlantConfig, load_plant_file
-from .trajectories import SCENARIOS, Trajectory, reference_trajectory, scenario_params
+from veloce_pin.robot import kinematics as K
+from veloce_pin.sim.control import CONTROLLERS, PDFeedforward, feedforward_table, joint_reference
+from veloce_pin.exceptions import SimulationError
+from veloce_pin.measurement.logs import Log
+from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.sim.plant import Plant, PlantConfig, load_plant_file
+from veloce_pin.sim.trajectories import SCENARIOS, Trajectory, reference_trajectory, scenario_params
 
 
 @dataclass

@@ -13,8 +13,8 @@ baked into Y):
   [N m] (eq. (10)).
 
 Y is built as the exact Jacobian d Gamma^2 / d theta of the SAME symbolic expression
-(:func:`veloce_pin.symbolic.gamma_terms`) that gives the feedforward, so tau = Y theta holds by
-construction (a test checks it numerically against the numpy :func:`veloce_pin.models.gamma2`).
+(:func:`veloce_pin.dynamics.symbolic.gamma_terms`) that gives the feedforward, so tau = Y theta holds by
+construction (a test checks it numerically against the numpy :func:`veloce_pin.dynamics.models.gamma2`).
 
 Base parameters (:func:`base_parameters`): the columns of Y stacked over random exciting samples
 are rank deficient; QR with column pivoting gives the rank and the independent columns, and
@@ -31,9 +31,9 @@ import casadi as ca
 import numpy as np
 import scipy.linalg
 
-from . import kinematics
-from .params import VeloceParams
-from .symbolic import (COEFFICIENT_KEYS, _sign, coefficients_from_params, evaluate, gamma_terms,
+from veloce_pin.robot import kinematics
+from veloce_pin.params import VeloceParams
+from veloce_pin.dynamics.symbolic import (COEFFICIENT_KEYS, _sign, coefficients_from_params, evaluate, gamma_terms,
                        kinematic_expressions, reach_expression)
 
 _GLOBAL = (("m_up", "kg", "upper plate group without payload (upper half + tool + rods/2 of upper-half chains)"),
@@ -83,7 +83,7 @@ def friction_regressor_function(p: VeloceParams, *, formulation: str = "algebrai
     """Friction regressor of eq. (18) for one sample: (X, Xd) -> (A, reach).
 
     A (4 x 3) row j = [sign(q'_j), q'_j, 1] multiplies [f_c, f_v, d] of joint j [N m, N m s/rad, N m];
-    sign as in :func:`veloce_pin.models.sign_coulomb`. With ``row_major`` the output is the 12-vector
+    sign as in :func:`veloce_pin.dynamics.models.sign_coulomb`. With ``row_major`` the output is the 12-vector
     A[j * 3 + c] (the C layout).
     """
     X, Xd = ca.SX.sym("X", 4), ca.SX.sym("Xd", 4)
@@ -116,7 +116,7 @@ def regressor_function(p: VeloceParams, *, formulation: str = "algebraic", cse: 
 
 def friction_regressor_stack(qd_rad_s: np.ndarray, p: VeloceParams, joint: int) -> np.ndarray:
     """The N x 3 matrix A of eq. (18) for joint ``joint`` (1..4) from joint velocities (N, 4) [rad/s]."""
-    from .models import sign_coulomb
+    from veloce_pin.dynamics.models import sign_coulomb
     qd = np.asarray(qd_rad_s, dtype=float)
     if qd.ndim != 2 or qd.shape[1] != 4:
         raise ValueError(f"qd must have shape (N, 4) [rad/s], got {qd.shape}")

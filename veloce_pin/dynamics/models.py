@@ -1,8 +1,8 @@
 """The paper's dynamic models in numpy: the simplified model (7), Gamma^1 of eq. (9), Gamma^2 of eq. (11).
 
-This is the numeric reference implementation; :mod:`veloce_pin.symbolic` builds the same
+This is the numeric reference implementation; :mod:`veloce_pin.dynamics.symbolic` builds the same
 equations in CasADi and a test holds the two equal. The full closed-chain rigid-body model
-(Pinocchio) lives in :mod:`veloce_pin.closed_chain`; a test holds (7) equal to it when the
+(Pinocchio) lives in :mod:`veloce_pin.robot.closed_chain`; a test holds (7) equal to it when the
 forearm rods are point masses (assumption 2 of the paper, made exact).
 
 Model (7):   M(q) q'' + C(q, q') q' + G(q) = Gamma
@@ -27,8 +27,8 @@ from typing import Literal
 
 import numpy as np
 
-from .kinematics import joint_motion
-from .params import VeloceParams
+from veloce_pin.robot.kinematics import joint_motion
+from veloce_pin.params import VeloceParams
 
 Convention = Literal["consistent", "as-published"]
 CONVENTIONS: tuple[str, ...] = ("consistent", "as-published")

@@ -1,6 +1,6 @@
 """Full closed-chain rigid-body dynamics of VELOCE in Pinocchio (checks model (7) of the paper).
 
-The URDF tree of :mod:`veloce_pin.urdf` (28 one-DOF joints: 4 actuators, 8 rods x 2 universal
+The URDF tree of :mod:`veloce_pin.robot.urdf` (28 one-DOF joints: 4 actuators, 8 rods x 2 universal
 angles, 6 plate coordinates, tool, nut) plus 8 point loop closures (24 rows) give a closed chain of
 mobility 4. With actuated velocities v_a (the motor rates q' of eq. (7)):
 
@@ -39,10 +39,10 @@ import pinocchio as pin
 import scipy.linalg as sla
 import yaml
 
-from . import kinematics as kin
-from .exceptions import ConvergenceError, ModelError, SingularityError
-from .params import VeloceParams, default_params
-from .urdf import CLOSURES_NAME, check_forearm, closures_dict, rod_inertia_diag_kgm2, urdf_text
+from veloce_pin.robot import kinematics as kin
+from veloce_pin.exceptions import ConvergenceError, ModelError, SingularityError
+from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot.urdf import CLOSURES_NAME, check_forearm, closures_dict, rod_inertia_diag_kgm2, urdf_text
 
 FD_METHODS = ("constraint", "reduced")
 
@@ -292,7 +292,7 @@ def _make_robot(p: VeloceParams, urdf_xml: str, closures: dict, forearm: str, ro
 def load_robot(params: VeloceParams | None = None, forearm: str = "point-mass", rotor_inertia_kgm2: float = 0.0) -> VeloceRobot:
     """Closed-chain robot built in memory from ``params`` (default parameters if None).
 
-    The URDF text is exactly :func:`veloce_pin.urdf.urdf_text` (the committed ``urdf/veloce.urdf``
+    The URDF text is exactly :func:`veloce_pin.robot.urdf.urdf_text` (the committed ``urdf/veloce.urdf``
     for default parameters, uniform rods); ``forearm`` selects the rod inertias ("point-mass":
     assumption 2 of the paper, exact; "uniform-rod"). ``rotor_inertia_kgm2`` [kg m^2] goes into
     ``model.armature`` of the actuated joints (0: the rotor is left to the plant).

@@ -3,7 +3,7 @@
 Steps (each a call into the package; nothing here computes physics):
 
 1. the model audit: simplified model (7) against the full closed-chain dynamics
-   (:func:`veloce_pin.comparison.compare_models`), point-mass and uniform-rod forearms, both scenarios;
+   (:func:`veloce_pin.reporting.audit.compare_models`), point-mass and uniform-rod forearms, both scenarios;
 2. the friction identification of Sec. V-B on a PD run of scenario 1 (with torque noise), against
    the plant's truth and the paper's Table I;
 3. the 2 x 3 experiments (PDFF, Ex-PDFF I, Ex-PDFF II; scenarios 1 and 2) in both model
@@ -12,7 +12,7 @@ Steps (each a call into the package; nothing here computes physics):
 4. figures like Figs. 4-10;
 5. optional sections provided by other modules when present: a diagnosis case
    (``veloce_pin.diagnosis.veloce_model.diagnosis_case_for_report``) and the paper's friction
-   identification problem explained (``veloce_pin.full_identification.paper_problem_for_report``).
+   identification problem explained (``veloce_pin.identification.base_parameters.paper_problem_for_report``).
 """
 
 from __future__ import annotations
@@ -26,13 +26,13 @@ from typing import Callable
 
 import numpy as np
 
-from . import experiment
-from .comparison import compare_models
-from .control import LABELS
-from .identification import identify_friction
-from .params import TABLE_I, default_params
-from .plant import plant_config
-from .trajectories import reference_trajectory, scenario_params
+from veloce_pin.sim import experiment
+from veloce_pin.reporting.audit import compare_models
+from veloce_pin.sim.control import LABELS
+from veloce_pin.identification.friction import identify_friction
+from veloce_pin.params import TABLE_I, default_params
+from veloce_pin.sim.plant import plant_config
+from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
 
 #: The paper's Tables II and III: (scenario, controller) -> (RMSET [cm], RMSER [deg]).
 PAPER_TABLES = {
@@ -195,7 +195,7 @@ def reproduce(out_dir: str | os.PathLike, progress: Callable[[str, float], None]
 
     # 5. optional sections -------------------------------------------------------------------
     diag = _optional_section("veloce_pin.diagnosis.veloce_model", "diagnosis_case_for_report", out, log)
-    paper_problem = _optional_section("veloce_pin.full_identification", "paper_problem_for_report", out, log)
+    paper_problem = _optional_section("veloce_pin.identification.base_parameters", "paper_problem_for_report", out, log)
 
     wall = time.perf_counter() - t_start
     md = _markdown(audit, fest, results, figs, out, diag, paper_problem, wall, pd_run)
@@ -226,8 +226,8 @@ def _ordering(results: dict, sc: int, conv: str) -> str:
 def torque_budget_Nm(scenario: int) -> dict:
     """RMS over the reference of scenario ``scenario`` [N m], mean over the joints, of the terms
     Ex-PDFF I adds (J q'', B q') and of the friction F(q') that only Ex-PDFF II compensates."""
-    from . import kinematics as K
-    from . import models
+    from veloce_pin.robot import kinematics as K
+    from veloce_pin.dynamics import models
     p = scenario_params(default_params(), scenario)
     tr = reference_trajectory(p, scenario)
     q, qd, qdd, _, _ = K.joint_motion(p, tr.X, tr.Xd, tr.Xdd)

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import VelocePinError
+from veloce_pin.exceptions import VelocePinError
 
 
 @dataclass(frozen=True)

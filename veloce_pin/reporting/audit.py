@@ -1,12 +1,12 @@
 """Model (7) of the paper against the full closed-chain rigid-body dynamics (Pinocchio).
 
-Gamma of eq. (7) (:func:`veloce_pin.models.gamma`, the paper's simplified model under assumption 2)
+Gamma of eq. (7) (:func:`veloce_pin.dynamics.models.gamma`, the paper's simplified model under assumption 2)
 is compared with the exact closed-chain inverse dynamics tau_full = G^T rnea(q, v, a)
-(:func:`veloce_pin.closed_chain.inverse_dynamics`, no rotor armature: eq. (7) has no actuator term)
+(:func:`veloce_pin.robot.closed_chain.inverse_dynamics`, no rotor armature: eq. (7) has no actuator term)
 on two sets of samples:
 
-* the reference trajectory of the chosen scenario (:func:`veloce_pin.trajectories.reference_trajectory`,
-  with the scenario's payload, :func:`~veloce_pin.trajectories.scenario_params`);
+* the reference trajectory of the chosen scenario (:func:`veloce_pin.sim.trajectories.reference_trajectory`,
+  with the scenario's payload, :func:`~veloce_pin.sim.trajectories.scenario_params`);
 * ``n_random`` random reachable states (:func:`random_reachable_states`).
 
 With point-mass rods the two models are the same Lagrangian and agree to rounding; with uniform rods
@@ -22,11 +22,11 @@ import time
 
 import numpy as np
 
-from . import closed_chain as cc
-from . import kinematics as kin
-from . import models
-from .params import VeloceParams, default_params
-from .trajectories import reference_trajectory, scenario_params
+from veloce_pin.robot import closed_chain as cc
+from veloce_pin.robot import kinematics as kin
+from veloce_pin.dynamics import models
+from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
 
 #: Default size of the random-state box and of the random rates (see :func:`random_reachable_states`).
 RANDOM_DEFAULTS = dict(box_m=0.1, alpha_rad=0.5, speed_m_s=1.0, acc_m_s2=10.0, alpha_rate_rad_s=5.0,
@@ -119,7 +119,7 @@ def compare_models(params: VeloceParams | None = None, forearm: str = "point-mas
         "forearm": forearm, "scenario": scenario, "payload_kg": p.inertia.payload_kg, "n_random": n_random,
         "seed": seed, "trajectory_samples": int(len(sets["trajectory"][0])), "trajectory_stride": trajectory_stride,
         "random_state_ranges": RANDOM_DEFAULTS, "params": str(p.origin),
-        "model_7": "veloce_pin.models.gamma (eq. (7)), consistent I_a and m_a r_a",
-        "full_model": "veloce_pin.closed_chain.inverse_dynamics, tau = G^T rnea, no rotor armature",
+        "model_7": "veloce_pin.dynamics.models.gamma (eq. (7)), consistent I_a and m_a r_a",
+        "full_model": "veloce_pin.robot.closed_chain.inverse_dynamics, tau = G^T rnea, no rotor armature",
     }
     return out

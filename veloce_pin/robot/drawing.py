@@ -1,10 +1,10 @@
 """3-D drawing of the VELOCE robot from the Pinocchio closed-chain model (matplotlib, Agg).
 
 The drawing is the model, not a re-derivation: the pose X = [x, y, z, alpha] is turned into the
-full configuration by :func:`veloce_pin.closed_chain.configuration_from_pose` (inverse kinematics
+full configuration by :func:`veloce_pin.robot.closed_chain.configuration_from_pose` (inverse kinematics
 of Sec. II-B, analytic passive coordinates, loop closures polished by Newton) and every point drawn
 is a frame placement ``data.oMf`` of the Pinocchio model built from the URDF of
-:mod:`veloce_pin.urdf`:
+:mod:`veloce_pin.robot.urdf`:
 
 * base: the circle through the actuator joint frames ``actuator_i`` (radius = their distance to
   the z axis, i.e. R of the model);
@@ -32,10 +32,10 @@ import tempfile
 import numpy as np
 import pinocchio as pin
 
-from . import closed_chain as cc
-from . import kinematics as kin
-from .exceptions import UnreachablePoseError
-from .params import VeloceParams, default_params
+from veloce_pin.robot import closed_chain as cc
+from veloce_pin.robot import kinematics as kin
+from veloce_pin.exceptions import UnreachablePoseError
+from veloce_pin.params import VeloceParams, default_params
 
 #: drawing-only sizes (not physical parameters): actuator segment length as a fraction of the
 #: base radius, and the number of points of the base circle
@@ -59,7 +59,7 @@ def _fid(model: pin.Model, name: str) -> int:
     for ftype in (pin.FrameType.BODY, pin.FrameType.JOINT):
         if model.existFrame(name, ftype):
             return model.getFrameId(name, ftype)
-    from .exceptions import ModelError
+    from veloce_pin.exceptions import ModelError
     raise ModelError(f"drawing: frame '{name}' is not a frame of the Pinocchio model")
 
 

@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .kinematics import home_pose
-from .params import VeloceParams
+from veloce_pin.robot.kinematics import home_pose
+from veloce_pin.params import VeloceParams
 
 #: Translational length of every segment [m] (ASSUMED from the published T / acceleration pairs).
 SEGMENT_LENGTH_M = 0.0519
@@ -150,7 +150,7 @@ def read_trajectory_csv(path) -> Trajectory:
     import json
     import os
 
-    from .exceptions import LogFormatError
+    from veloce_pin.exceptions import LogFormatError
 
     path = os.fspath(path)
     meta: dict = {}

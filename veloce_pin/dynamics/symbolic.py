@@ -1,12 +1,12 @@
-"""CasADi (SX) mirror of :mod:`veloce_pin.kinematics` and :mod:`veloce_pin.models`.
+"""CasADi (SX) mirror of :mod:`veloce_pin.robot.kinematics` and :mod:`veloce_pin.dynamics.models`.
 
 The pin wheel has no ``pinocchio.casadi``, so the expressions are built with CasADi itself, by
-following the numpy formulas line by line (same conventions as :mod:`veloce_pin.kinematics`):
+following the numpy formulas line by line (same conventions as :mod:`veloce_pin.robot.kinematics`):
 
 * inverse kinematics: for chain i, D = P_i - B_i, a = D.u_i, b = D.e_z,
   K = (|D|^2 + L_a^2 - L_f^2) / (2 L_a), q_i = atan2(b, a) + acos(K / rho), rho^2 = a^2 + b^2;
 * J_m of eq. (1) row i = w_i^T S_i / s_i with w_i = P_i - E_i, s_i = w_i . E'_i;
-* q' = J_m X' and the closed-form q'' of :func:`veloce_pin.kinematics.joint_motion`
+* q' = J_m X' and the closed-form q'' of :func:`veloce_pin.robot.kinematics.joint_motion`
   (no differentiation of q', no iteration);
 * M, C, G of eq. (7), Gamma of eq. (7) (joint-space form) and of eq. (6) (Cartesian form, needs
   no J_m'), Gamma^1 of eq. (9) (rotor inertia J and damping B, eq. (8)) and Gamma^2 of eq. (11)
@@ -22,23 +22,23 @@ Two **formulations** of the inverse kinematics give the same numbers (to roundin
 
 J_m^-T y is written with the explicit 4x4 inverse by 2x2 minors (:func:`inv4`), so the generated
 C has no loop and no pivoting. Two **conventions** for J of eq. (9) as in
-:mod:`veloce_pin.models`: ``"consistent"`` (rotor only) and ``"as-published"`` (J = 0.0126 kg m^2,
+:mod:`veloce_pin.dynamics.models`: ``"consistent"`` (rotor only) and ``"as-published"`` (J = 0.0126 kg m^2,
 counting the rear-arm inertia twice).
 
 Coulomb sign (eq. (10)): ``friction.coulomb_smoothing_rad_s`` = 0 (default) gives the exact
 sign with sign(0) = 0, written as (q' > 0) - (q' < 0) (C: ``(0.<x)-(x<0.)``, branch free, equal
-to :func:`veloce_pin.models.sign_coulomb` for every finite q'); > 0 gives tanh(q' / width) with
+to :func:`veloce_pin.dynamics.models.sign_coulomb` for every finite q'); > 0 gives tanh(q' / width) with
 the width baked in, as in numpy.
 
 Model terms beyond the paper (from ``params``, zero / unit by default, then the expressions and
 the generated C are exactly the paper's): Gamma^2 adds the Stribeck term
 (f_s - f_c) exp(-(q'/v_s)^2) sign(q') (``friction.stribeck_extra_Nm``, ``stribeck_velocity_rad_s``)
 and the position ripple A sin(2 pi q / P) (``model_terms.ripple_*``), as
-:func:`veloce_pin.models.gamma2`; the ``*_ff`` functions return the torque COMMAND
-Gamma / k (``model_terms.torque_gain`` k), as :func:`veloce_pin.models.feedforward`. A term is
+:func:`veloce_pin.dynamics.models.gamma2`; the ``*_ff`` functions return the torque COMMAND
+Gamma / k (``model_terms.torque_gain`` k), as :func:`veloce_pin.dynamics.models.feedforward`. A term is
 written into the expressions only for the joints where it is not at its default (so the default
 C is unchanged). These terms are not linear in any parameter of the regressor
-(:mod:`veloce_pin.regressors`): its Y theta is Gamma^2 minus the Stribeck and ripple terms, and
+(:mod:`veloce_pin.dynamics.regressors`): its Y theta is Gamma^2 minus the Stribeck and ripple terms, and
 the torque gain (a divisor) is not in theta.
 
 All parameters are baked into the expressions as constants. Every function is a
@@ -57,10 +57,10 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from .exceptions import UnreachablePoseError
-from .kinematics import chain_frames
-from .models import CONVENTIONS, actuator_inertia_kgm2
-from .params import VeloceParams
+from veloce_pin.exceptions import UnreachablePoseError
+from veloce_pin.robot.kinematics import chain_frames
+from veloce_pin.dynamics.models import CONVENTIONS, actuator_inertia_kgm2
+from veloce_pin.params import VeloceParams
 
 FORMULATIONS: tuple[str, ...] = ("algebraic", "trig")
 
@@ -136,7 +136,7 @@ def inv4(A: ca.SX) -> ca.SX:
 
 
 def _sign(p: VeloceParams, qd):
-    """sign(q') of eq. (10), the same choice as :func:`veloce_pin.models.sign_coulomb`."""
+    """sign(q') of eq. (10), the same choice as :func:`veloce_pin.dynamics.models.sign_coulomb`."""
     w = float(p.friction.coulomb_smoothing_rad_s)
     # exact sign written as (q' > 0) - (q' < 0): the same values as np.sign for finite q'
     # (sign(0) = 0), and branch-free comparisons in the generated C
@@ -177,7 +177,7 @@ class KinematicExpressions:
 
 def kinematic_expressions(p: VeloceParams, X: ca.SX, Xd: ca.SX, Xdd: ca.SX, *,
                           formulation: str = "trig", with_q: bool = True) -> KinematicExpressions:
-    """Closed-form (q, q', q'', J_m, J_m') of :func:`veloce_pin.kinematics.joint_motion` in SX."""
+    """Closed-form (q, q', q'', J_m, J_m') of :func:`veloce_pin.robot.kinematics.joint_motion` in SX."""
     if formulation not in FORMULATIONS:
         raise ValueError(f"unknown formulation {formulation!r}; use one of {FORMULATIONS}")
     u, _, B = chain_frames(p)
@@ -352,7 +352,7 @@ def build_model(p: VeloceParams, convention: str = "consistent", *, ff_formulati
                 cse: bool = True) -> SymbolicModel:
     """Build every CasADi function of the model for the parameters ``p`` (baked in as constants).
 
-    ``convention`` selects J of eq. (9) (see :mod:`veloce_pin.models`), ``ff_formulation`` the IK
+    ``convention`` selects J of eq. (9) (see :mod:`veloce_pin.dynamics.models`), ``ff_formulation`` the IK
     formulation of the ``*_ff`` functions (``"algebraic"``: sqrt only; ``"trig"``: atan2/acos/cos/sin),
     ``cse`` common-subexpression elimination in every function.
     """
@@ -391,7 +391,7 @@ def feedforward_functions(p: VeloceParams, convention: str = "consistent", *, fo
                           cse: bool = True) -> dict[str, ca.Function]:
     """The feedforward functions exported to C: ``gamma_ff`` (eq. (6)/(7)), ``gamma1_ff`` (eq. (9)),
     ``gamma2_ff`` (eq. (11)); each (X, Xd, Xdd) -> (tau [N m] 4x1, reach [-] 4x1). tau is the torque
-    COMMAND, Gamma divided by ``model_terms.torque_gain`` (= :func:`veloce_pin.models.feedforward`)."""
+    COMMAND, Gamma divided by ``model_terms.torque_gain`` (= :func:`veloce_pin.dynamics.models.feedforward`)."""
     coeffs = coefficients_from_params(p, convention)
     X, Xd, Xdd = _symbols()
     kin = kinematic_expressions(p, X, Xd, Xdd, formulation=formulation, with_q=False)

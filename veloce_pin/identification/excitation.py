@@ -13,7 +13,7 @@ Objective (D-optimality, scale free): maximise
 
     log det(W^T W) - sum_c log |w_c|^2  =  log det(D^-1 W^T W D^-1),   D = diag(|w_c|)
 
-where W is the BASE regressor (:func:`veloce_pin.regressors.base_parameters`, 23 columns)
+where W is the BASE regressor (:func:`veloce_pin.dynamics.regressors.base_parameters`, 23 columns)
 stacked over a time grid and w_c its columns. Column scaling by the column norms makes the
 criterion independent of the parameters' units (and of nominal values); by Hadamard's
 inequality it is <= 0, with equality iff the scaled columns are orthogonal (condition number 1).
@@ -23,7 +23,7 @@ The reported figure is the 2-norm condition number of the same column-scaled W
 Constraints on the grid (all from the model's own functions): reachability with margin
 (reach_i = 1 - K_i^2 / rho_i^2 >= ``reach_margin``, the IK's acos argument), the Frobenius
 condition number ||J_h||_F ||J_h^-1||_F <= ``cond_max`` of J_m with alpha as screw height (an upper
-bound of :func:`veloce_pin.kinematics.condition_number`, smooth), a box around the home pose,
+bound of :func:`veloce_pin.robot.kinematics.condition_number`, smooth), a box around the home pose,
 joint speed |q'| <= 550 rpm (``actuator.max_speed_rpm``) and |Gamma^2| <= ``torque_fraction`` x 127 N m
 (``actuator.peak_torque_Nm``; Gamma^2 of the nominal model, with headroom for the feedback).
 The solver is scipy's SLSQP with exact gradients: the regressor and the constraint functions and
@@ -42,12 +42,12 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-from . import kinematics as K
-from .params import VeloceParams, default_params
-from .regressors import base_parameters, regressor_function
-from .symbolic import (coefficients_from_params, evaluate, gamma_terms, inv4, kinematic_expressions,
+from veloce_pin.robot import kinematics as K
+from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.dynamics.regressors import base_parameters, regressor_function
+from veloce_pin.dynamics.symbolic import (coefficients_from_params, evaluate, gamma_terms, inv4, kinematic_expressions,
                        reach_expression)
-from .trajectories import Trajectory, reference_trajectory
+from veloce_pin.sim.trajectories import Trajectory, reference_trajectory
 
 DEFAULT_DURATION_S = 6.0
 DEFAULT_MAX_FREQUENCY_HZ = 1.5
@@ -334,7 +334,7 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
                                        "solver": "scipy SLSQP", "seed": seed})
     # re-check on the fine grid
     q, qd, _, _, _ = K.joint_motion(p, traj.X, traj.Xd, traj.Xdd)
-    from .models import gamma2
+    from veloce_pin.dynamics.models import gamma2
     tau = gamma2(p, traj.X, traj.Xd, traj.Xdd)
     fY_cheap = regressor_function(p)
     Yf, reach = evaluate(fY_cheap, traj.X[::10], traj.Xd[::10], traj.Xdd[::10])

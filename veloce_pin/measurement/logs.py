@@ -48,7 +48,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .exceptions import LogFormatError
+from veloce_pin.exceptions import LogFormatError
 
 X_REF_COLUMNS = ("x_ref_m", "y_ref_m", "z_ref_m", "alpha_ref_rad")
 

@@ -3,7 +3,7 @@
 Pipeline (:func:`identify`)
 ---------------------------
 1. Signals (:func:`prepare_signals`): the MEASURED joint angles q (encoder) and the COMMANDED torque
-   tau of the log. q', q'' by :func:`veloce_pin.filtering.local_polynomial` (local polynomial of
+   tau of the log. q', q'' by :func:`veloce_pin.measurement.filtering.local_polynomial` (local polynomial of
    degree 4 on the time stamps, window ``window_s`` = 0.1 s by default, -3 dB near
    0.9 (p+1)/h = 45 Hz). Degree 4, not 3: the second derivative of a degree-3 (= degree-2) fit
    attenuates a 1.5 Hz sine by 0.4 % for h = 0.05 s, which biases every inertia up by as much, while
@@ -18,9 +18,9 @@ Pipeline (:func:`identify`)
    the residuals of neighbouring kept samples remain correlated (the window spans 5 of them),
    which the HAC standard errors below account for.
 3. The pose X = FK(q) (Newton, started from the log's reference pose when present) and X', X''
-   (:func:`veloce_pin.kinematics.cartesian_motion`), then the full regressor Y (4 x 32) of
-   :func:`veloce_pin.regressors.regressor_function` at the measured motion (CasADi, mapped over the
-   samples) and its base columns Y_b (:func:`veloce_pin.regressors.base_parameters`, 23 columns):
+   (:func:`veloce_pin.robot.kinematics.cartesian_motion`), then the full regressor Y (4 x 32) of
+   :func:`veloce_pin.dynamics.regressors.regressor_function` at the measured motion (CasADi, mapped over the
+   samples) and its base columns Y_b (:func:`veloce_pin.dynamics.regressors.base_parameters`, 23 columns):
    m_up + payload, m_low, I_tool, per joint I_a + J, m_a r_a, B + f_v, f_c, d.
    The Stribeck and ripple terms of the model (fixed, zero by default) are subtracted from tau
    (they are not linear in theta); the torque gain (a divisor, not linear) multiplies tau (the
@@ -96,15 +96,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 
-from . import kinematics as K
-from . import models
-from .exceptions import ParameterError, VelocePinError
-from .filtering import local_polynomial, smooth
-from .logs import Log
-from .models import actuator_inertia_kgm2
-from .params import N_CHAINS, VeloceParams, default_params
-from .regressors import THETA_NAMES, THETA_UNITS, BaseParameters, base_parameters, regressor_function
-from .symbolic import evaluate
+from veloce_pin.robot import kinematics as K
+from veloce_pin.dynamics import models
+from veloce_pin.exceptions import ParameterError, VelocePinError
+from veloce_pin.measurement.filtering import local_polynomial, smooth
+from veloce_pin.measurement.logs import Log
+from veloce_pin.dynamics.models import actuator_inertia_kgm2
+from veloce_pin.params import N_CHAINS, VeloceParams, default_params
+from veloce_pin.dynamics.regressors import THETA_NAMES, THETA_UNITS, BaseParameters, base_parameters, regressor_function
+from veloce_pin.dynamics.symbolic import evaluate
 
 METHODS = ("ols", "wls", "physical", "iv", "physical-iv")
 #: methods that need the instruments (the log's reference q_ref_rad, step 5b of the module doc)
@@ -175,7 +175,7 @@ def prepare_signals(log: Log, p: VeloceParams, *, window_s: float = DEFAULT_WIND
     settings = {"window_s": window_s, "degree": degree, "decimation": decimation, "trim_s": trim,
                 "sample_period_s": dt, "decimated_period_s": dt * decimation, "torque_timing": torque_timing,
                 "filter": f"local polynomial degree {degree}, uniform kernel, window {window_s} s on the time stamps "
-                          "(q, q', q''); the same operator on tau (veloce_pin.filtering)"}
+                          "(q, q', q''); the same operator on tau (veloce_pin.measurement.filtering)"}
     return Signals(log.t_s[keep], q, qd, qdd, tau[keep], X, Xd, Xdd, settings, near_reversal[keep])
 
 
@@ -212,7 +212,7 @@ def base_regressor_at(p: VeloceParams, base: BaseParameters, sig: Signals) -> np
 
 
 def nominal_beta(p: VeloceParams, base: BaseParameters, convention: str = "consistent") -> np.ndarray:
-    from .regressors import theta_from_params
+    from veloce_pin.dynamics.regressors import theta_from_params
     return base.beta(theta_from_params(p, convention))
 
 
@@ -226,7 +226,7 @@ def base_units(base: BaseParameters) -> list[str]:
 
 @dataclass
 class BaseEstimate:
-    """Identified base parameters (order and names of :class:`veloce_pin.regressors.BaseParameters`)."""
+    """Identified base parameters (order and names of :class:`veloce_pin.dynamics.regressors.BaseParameters`)."""
 
     method: str
     names: list
@@ -486,10 +486,10 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
 # truth of a simulated plant, validation
 # ---------------------------------------------------------------------------------------------
 def plant_theta(cfg) -> np.ndarray:
-    """theta (:data:`veloce_pin.regressors.THETA`) of a plant's truth (:class:`veloce_pin.plant.PlantConfig`):
+    """theta (:data:`veloce_pin.dynamics.regressors.THETA`) of a plant's truth (:class:`veloce_pin.sim.plant.PlantConfig`):
     rigid body from ``cfg.params`` (incl. its payload), J = the plant's rotor inertia, B its damping,
     friction its f_c, f_v, d. Exact for Gamma^2 only with point-mass forearms and no Stribeck / ripple."""
-    from .symbolic import coefficients_from_params
+    from veloce_pin.dynamics.symbolic import coefficients_from_params
     c = coefficients_from_params(cfg.params, "consistent")
     c = dict(c, J=cfg.rotor_inertia_kgm2, B=cfg.damping_Nms_rad, fc=cfg.coulomb_Nm, fv=cfg.viscous_Nms_rad, d=cfg.offset_Nm)
     vals = [c["m_up"], c["payload"], c["m_low"], c["I_tool"]]
@@ -590,20 +590,21 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
     the optimised exciting trajectory, same plant, same noise (encoder 20000 counts/rev, torque noise
     ``torque_std_Nm``): condition numbers, f_v estimates with standard errors and their sign, for
     (a) eq. (18) with all samples (sign of the filtered noisy velocity), (b) eq. (18) without the
-    |q'| < 0.05 rad/s samples (:func:`veloce_pin.identification.identify_friction`), (c) the base
+    |q'| < 0.05 rad/s samples (:func:`veloce_pin.identification.friction.identify_friction`), (c) the base
     parameters by ``ols`` and (d) by ``physical``. Two plants: the built-in truth (eq. (10) friction)
     and one with a Stribeck-type joint III (:data:`STRIBECK_JOINT3`, ASSUMED). Writes
     ``paper_problem.json`` and ``paper_problem.png`` in ``out_dir``; returns numbers, paths and a
     markdown snippet. About 40 s."""
-    from . import experiment, plant as plant_mod
-    from .excitation import design_exciting_trajectory
-    from .identification import identify_friction
+    from veloce_pin.sim import experiment
+    from veloce_pin.sim import plant as plant_mod
+    from veloce_pin.identification.excitation import design_exciting_trajectory
+    from veloce_pin.identification.friction import identify_friction
 
     os.makedirs(out_dir, exist_ok=True)
     p = default_params()
     base = base_parameters(p)
     design = design_exciting_trajectory(p, duration_s, seed=0)
-    from .trajectories import reference_trajectory
+    from veloce_pin.sim.trajectories import reference_trajectory
     trajs = {"paper path (scenario 1)": reference_trajectory(p, 1), "exciting trajectory": design.trajectory}
     conds = {"paper path (scenario 1)": design.reference_condition_number, "exciting trajectory": design.condition_number}
     st = p.friction.coulomb_Nm.copy()

@@ -1,6 +1,6 @@
 """The simulated VELOCE: the "real robot" of the experiments.
 
-Full closed-chain rigid-body dynamics (URDF tree + 8 loop closures, :mod:`veloce_pin.closed_chain`)
+Full closed-chain rigid-body dynamics (URDF tree + 8 loop closures, :mod:`veloce_pin.robot.closed_chain`)
 integrated with Pinocchio's constrained forward dynamics, plus what a real drive adds:
 
 * actuator (eq. (8)): rotor inertia J_r (as Pinocchio ``armature`` on the actuated joints), rotor
@@ -46,10 +46,10 @@ import numpy as np
 import scipy.linalg as sla
 import yaml
 
-from . import closed_chain as cc
-from . import kinematics as K
-from .exceptions import PlantFileError, SimulationError
-from .params import VeloceParams, default_params
+from veloce_pin.robot import closed_chain as cc
+from veloce_pin.robot import kinematics as K
+from veloce_pin.exceptions import PlantFileError, SimulationError
+from veloce_pin.params import VeloceParams, default_params
 
 _PER_JOINT = {
     ("friction", "coulomb"), ("friction", "viscous"), ("friction", "offset"),

@@ -26,12 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import models
-from .kinematics import joint_motion
-from .params import VeloceParams
-from .trajectories import Trajectory
+from veloce_pin.dynamics import models
+from veloce_pin.robot.kinematics import joint_motion
+from veloce_pin.params import VeloceParams
+from veloce_pin.sim.trajectories import Trajectory
 
-#: controller name -> feedforward model of :func:`veloce_pin.models.feedforward` (None: no feedforward).
+#: controller name -> feedforward model of :func:`veloce_pin.dynamics.models.feedforward` (None: no feedforward).
 CONTROLLERS: dict[str, str | None] = {"pd": None, "pdff": "gamma", "ex-pdff-1": "gamma1", "ex-pdff-2": "gamma2"}
 LABELS = {"pd": "PD", "pdff": "Standard PDFF", "ex-pdff-1": "Ex-PDFF I", "ex-pdff-2": "Ex-PDFF II"}
 

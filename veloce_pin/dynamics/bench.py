@@ -5,9 +5,9 @@
   timed by ``codegen/bench.c`` (median ns per call over repeated runs, inputs varying, results
   consumed);
 * the CasADi function ``gamma2_ff`` called from Python on one sample (numpy in, DM out);
-* the numpy implementation :func:`veloce_pin.models.gamma2` on one sample;
+* the numpy implementation :func:`veloce_pin.dynamics.models.gamma2` on one sample;
 * the full closed-chain Pinocchio inverse dynamics
-  :func:`veloce_pin.closed_chain.inverse_dynamics_cartesian` on one sample (point-mass forearm);
+  :func:`veloce_pin.robot.closed_chain.inverse_dynamics_cartesian` on one sample (point-mass forearm);
 
 with the ratios, ``n_instructions`` of every CasADi function and the machine. Speed targets are
 checked here, never by timed unit tests. Optionally (``variants``) the C ``gamma2_ff`` of the
@@ -28,8 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import codegen, models, regressors, symbolic
-from .params import VeloceParams, default_params
+from veloce_pin.dynamics import codegen
+from veloce_pin.dynamics import models
+from veloce_pin.dynamics import regressors
+from veloce_pin.dynamics import symbolic
+from veloce_pin.params import VeloceParams, default_params
 
 
 def machine_info() -> dict:
@@ -106,7 +109,7 @@ def run_benchmarks(p: VeloceParams | None = None, *, repeats: int = 201, samples
     res["numpy_us"] = _median_us(lambda a, b, c_: models.gamma2(p, a, b, c_), py, python_repeats)
     res["pinocchio_full_id_us"] = None
     try:
-        from . import closed_chain
+        from veloce_pin.robot import closed_chain
         robot = closed_chain.load_robot(p, forearm="point-mass")
         ws = closed_chain.make_workspace(robot)
         pin_s = list(zip(X[:pinocchio_samples], Xd[:pinocchio_samples], Xdd[:pinocchio_samples]))

@@ -3,7 +3,7 @@
 1. run a plain PD on the reference (``experiment.run("pd", ...)``);
 2. take the commanded torque tau and the measured (encoder) q from the log;
 3. estimate q' and q'' from q: local cubic polynomial fitted on the actual time stamps over a
-   window of ``window_s`` (default 0.03 s, zero phase; :mod:`veloce_pin.filtering`); the torque is
+   window of ``window_s`` (default 0.03 s, zero phase; :mod:`veloce_pin.measurement.filtering`); the torque is
    smoothed by the same operator so that both sides of (17) see the same filter;
 4. H = M'(q) q'' + C(q, q') q' + G(q) + B q' (Gamma^1 of eq. (9), i.e. (11) without friction),
    evaluated in the Cartesian form of eq. (6) at the pose X = FK(q);
@@ -25,11 +25,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import models
-from .filtering import local_polynomial, smooth
-from .kinematics import cartesian_motion
-from .logs import Log
-from .params import VeloceParams, default_params
+from veloce_pin.dynamics import models
+from veloce_pin.measurement.filtering import local_polynomial, smooth
+from veloce_pin.robot.kinematics import cartesian_motion
+from veloce_pin.measurement.logs import Log
+from veloce_pin.params import VeloceParams, default_params
 
 DEFAULT_WINDOW_S = 0.03
 DEFAULT_V_MIN_RAD_S = 0.05
