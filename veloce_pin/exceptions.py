@@ -39,3 +39,19 @@ class SimulationError(VelocePinError, RuntimeError):
 
 class PlantFileError(ParameterError):
     """A plant (truth) file has an unknown key, a wrong length or a non-physical value."""
+
+
+class ArgumentError(VelocePinError, ValueError):
+    """A function or command argument has a value outside its domain (unknown name, wrong shape, out of range)."""
+
+
+class DataError(VelocePinError, ValueError):
+    """The data cannot support the requested computation: too few samples, no motion, non-finite values."""
+
+
+class CodegenError(VelocePinError, RuntimeError):
+    """Generating, compiling or running the C code failed (compiler missing, unexpected CasADi output)."""
+
+
+class InvariantError(VelocePinError, AssertionError):
+    """An internal consistency check failed (a bug, not bad input): the message says which invariant."""
