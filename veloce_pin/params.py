@@ -2,8 +2,7 @@
 
 Every number the toolkit uses about the robot lives in :data:`SPEC` below, with its unit and its
 source: ``published`` (the paper's table or section) or ``ASSUMED`` (the paper does not publish
-it; the value is a Par4/Heli4-class choice consistent with the published inertias, see
-``shared/notes/veloce-reference.md``). A user replaces any of them with a YAML or TOML file of
+it; the value is a Par4/Heli4-class choice consistent with the published inertias). A user replaces any of them with a YAML or TOML file of
 the same layout (``veloce-pin params --write FILE`` writes the defaults as a starting point).
 
 Layout of a parameter file (sections and keys of :data:`SPEC`)::
@@ -26,14 +25,15 @@ from __future__ import annotations
 import copy
 import math
 import os
-import tomllib
 from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
+import tomllib
 import yaml
 
 from veloce_pin.exceptions import ParameterError
+from veloce_pin.files import write_text
 
 PUBLISHED = "published"
 ASSUMED = "ASSUMED"
@@ -190,7 +190,7 @@ class VeloceParams:
             for key, e in entries.items():
                 val = self._raw[sec][key]
                 lines.append(f"  {key}: {yaml.safe_dump(val, default_flow_style=True).strip().removesuffix('...').strip()}  # [{e.unit}] {e.source}")
-        _atomic_write(path, "\n".join(lines) + "\n")
+        write_text(path, "\n".join(lines) + "\n")
 
     def __eq__(self, other):
         return isinstance(other, VeloceParams) and self._raw == other._raw
@@ -364,10 +364,3 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
     if g["forearm_length_m"] <= g["rear_arm_length_m"] * 0.5:
         raise ParameterError(f"{origin}: 'geometry.forearm_length_m' too short for the rear arm (non-physical geometry)")
 
-
-def _atomic_write(path: str | os.PathLike, text: str) -> None:
-    path = os.fspath(path)
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)

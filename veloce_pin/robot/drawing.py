@@ -27,15 +27,15 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 
 import numpy as np
 import pinocchio as pin
 
+from veloce_pin.exceptions import ArgumentError, UnreachablePoseError
+from veloce_pin.files import save_figure
+from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as kin
-from veloce_pin.exceptions import UnreachablePoseError
-from veloce_pin.params import VeloceParams, default_params
 
 #: drawing-only sizes (not physical parameters): actuator segment length as a fraction of the
 #: base radius, and the number of points of the base circle
@@ -202,7 +202,7 @@ def draw_robot(X=None, *, params: VeloceParams | None = None, robot: cc.VeloceRo
     elif focus == "plate":
         pts = np.concatenate([g["plate_upper"], g["plate_lower"], g["tool_axis"], g["lower_edges"].reshape(-1, 3)])
     else:
-        raise ValueError(f"draw_robot: focus must be 'robot' or 'plate', got {focus!r}")
+        raise ArgumentError(f"draw_robot: focus must be 'robot' or 'plate', got {focus!r}")
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     mid, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) * 1.05
     ax.set_xlim(mid[0] - half, mid[0] + half)
@@ -226,24 +226,16 @@ def save_drawing(path, X=None, *, params: VeloceParams | None = None, frames: bo
 
     The pose is checked before anything is written; returns the path.
     """
-    from matplotlib.figure import Figure  # no pyplot: no backend switch, no global figure
+    # no pyplot: no backend switch, no global figure
+    from matplotlib.figure import Figure
 
     path = os.fspath(path)
     if not path.lower().endswith(".png"):
-        raise ValueError(f"{path}: the drawing is written as PNG; give a file name ending in .png")
+        raise ArgumentError(f"{path}: the drawing is written as PNG; give a file name ending in .png")
     robot = cc.load_robot(default_params() if params is None else params)
     X = kin.home_pose(robot.params) if X is None else X
     robot_geometry(robot, X)  # raises UnreachablePoseError before any file is touched
     fig = Figure(figsize=(7, 6))
     draw_robot(X, robot=robot, ax=fig.add_subplot(projection="3d"), frames=frames)
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".draw", suffix=".png", dir=d)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi, format="png")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    save_figure(fig, path, dpi=dpi)
     return path

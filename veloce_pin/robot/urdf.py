@@ -16,7 +16,7 @@ files written side by side by :func:`write_urdf`:
              -> (fixed) plate_lower_sphere_i_{a,b}                 [chains on the lower half]
 
   Each rod's upper sphere is a universal joint made of two revolute joints (Pinocchio's
-  ``JointModelUniversal`` has wrong derivatives in 4.1, see shared/notes); the rod's spin about
+  ``JointModelUniversal`` of pin 4.1 has wrong derivatives); the rod's spin about
   its own axis is therefore not a coordinate, which is exact because a rod has no axial inertia.
   In the real motion the three plate rotations stay 0 and the nut angle is -alpha.
 
@@ -48,8 +48,10 @@ from typing import Any
 import numpy as np
 import yaml
 
-from veloce_pin.robot.kinematics import chain_frames
+from veloce_pin.exceptions import ArgumentError, ModelError
+from veloce_pin.files import write_text
 from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot.kinematics import chain_frames
 
 FOREARM_MODES: tuple[str, ...] = ("point-mass", "uniform-rod")
 URDF_NAME = "veloce.urdf"
@@ -61,7 +63,7 @@ def _f(x: float) -> str:
     """Deterministic float text (15 significant digits, no negative zero, tiny values -> 0)."""
     x = float(x)
     if not math.isfinite(x):
-        raise ValueError(f"non-finite number {x} in the URDF")
+        raise ModelError(f"non-finite number {x} in the URDF")
     if abs(x) < 1e-15:
         x = 0.0
     s = f"{x:.15g}"
@@ -74,7 +76,7 @@ def _v(xs) -> str:
 
 def check_forearm(forearm: str) -> str:
     if forearm not in FOREARM_MODES:
-        raise ValueError(f"unknown forearm mode {forearm!r}; use one of {FOREARM_MODES}")
+        raise ArgumentError(f"unknown forearm mode {forearm!r}; use one of {FOREARM_MODES}")
     return forearm
 
 
@@ -197,7 +199,7 @@ def urdf_text(p: VeloceParams | None = None, forearm: str = "uniform-rod") -> st
     L += _link("tool", (m.tool_mass_kg, (0, 0, -lt / 2), (it_tr, it_tr, m.tool_inertia_kgm2)))
     L += _joint("payload_joint", "fixed", "tool", "payload", xyz=(0, 0, -lt))
     L += _link("payload", (m.payload_kg, (0, 0, 0), (0.0, 0.0, 0.0)))
-    L += [f"  <!-- HELICAL joint (URDF has no such type): translation = pitch * angle along z,",
+    L += ["  <!-- HELICAL joint (URDF has no such type): translation = pitch * angle along z,",
           f"       pitch = {_f(-p.screw_k_m_rad)} m/rad (see {CLOSURES_NAME}); nut angle = -alpha in the real motion -->"]
     L += _joint("nut", "continuous", "tool", "plate_lower", xyz=(0, 0, -g.plate_half_offset_m), axis=(0, 0, 1))
     L += _link("plate_lower", (m.plate_lower_mass_kg, (0, 0, 0), disc(m.plate_lower_mass_kg)))
@@ -253,12 +255,6 @@ def closures_text(p: VeloceParams | None = None, forearm: str = "uniform-rod") -
     return head + yaml.safe_dump(closures_dict(p, forearm), sort_keys=False, default_flow_style=None, width=120)
 
 
-def _atomic_write(path: str, text: str) -> None:
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-
 
 def write_urdf(p: VeloceParams | None = None, out_dir: str | os.PathLike = "urdf", forearm: str = "uniform-rod") -> tuple[str, str]:
     """Write ``veloce.urdf`` and ``veloce_closures.yaml`` into ``out_dir`` (atomic); return the paths.
@@ -270,6 +266,6 @@ def write_urdf(p: VeloceParams | None = None, out_dir: str | os.PathLike = "urdf
     u_text, c_text = urdf_text(p, forearm), closures_text(p, forearm)
     os.makedirs(out_dir, exist_ok=True)
     up, cp = os.path.join(out_dir, URDF_NAME), os.path.join(out_dir, CLOSURES_NAME)
-    _atomic_write(up, u_text)
-    _atomic_write(cp, c_text)
+    write_text(up, u_text)
+    write_text(cp, c_text)
     return up, cp
