@@ -46,9 +46,7 @@ noise: {torque_std: 0.05, seed: 1}
 
 def _cli(root: Path, out: Path, *args: str, stdout: Path | None = None) -> None:
     env = dict(os.environ, PYTHONPATH=str(root), MPLBACKEND="Agg")
-    cmd = [sys.executable, "-c", "import sys
-    from veloce_pin.cli import main
-    sys.exit(main())", *args]
+    cmd = [sys.executable, "-c", "import sys\nfrom veloce_pin.cli import main\nsys.exit(main())", *args]
     t0 = time.perf_counter()
     res = subprocess.run(cmd, cwd=out, env=env, capture_output=True, text=True)
     if res.returncode != 0:

@@ -3,12 +3,21 @@
 Thin by design: each sub-command is a module in :mod:`veloce_pin.commands` that defines
 
 * ``NAME`` (the sub-command, e.g. ``"compare-models"``) and ``HELP`` (one line),
-* ``add_arguments(parser)`` (argparse options),
-* ``run(args) -> int`` (parse nothing, call the package, print text or JSON, return the exit code).
+* ``add_arguments(parser)`` (argparse options; imports nothing heavy, so that ``--help`` is fast:
+  defaults shown in help strings come from the light modules :mod:`veloce_pin.identification.settings`
+  and :mod:`veloce_pin.dynamics.settings`),
+* ``run(args) -> int`` (parse nothing, import and call the package, print text or JSON, return the exit code).
 
-Modules are discovered automatically, so adding a command never edits this file. Errors of the
-package (:class:`veloce_pin.exceptions.VelocePinError`) are printed as one clear line on stderr
-with exit code 2; no traceback for bad input.
+Modules are discovered automatically, so adding a command never edits this file.
+
+Errors:
+
+* bad input (an error of the package, :class:`veloce_pin.exceptions.VelocePinError`, or a file that
+  cannot be opened, :class:`OSError`) is printed as one line ``veloce-pin COMMAND: error: ...`` on
+  stderr, exit code 2;
+* any other exception is a bug: one line ``veloce-pin COMMAND: internal error: ...`` on stderr, exit code 1;
+* ``veloce-pin --debug COMMAND ...`` re-raises both instead (full traceback);
+* argparse's own usage errors exit with code 2 (usage, then one error line).
 """
 
 from __future__ import annotations
@@ -21,6 +30,8 @@ import sys
 
 from veloce_pin import commands as _commands_pkg
 from veloce_pin.exceptions import VelocePinError
+
+__all__ = ["build_parser", "main"]
 
 
 def _command_modules():
@@ -39,6 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="veloce-pin",
         description="Dynamics, identification and model-based control of the VELOCE parallel robot.",
     )
+    parser.add_argument("--debug", action="store_true",
+                        help="show the full traceback of an error instead of the one-line message")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for mod in _command_modules():
@@ -49,20 +62,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args._run(args) or 0)
-    except VelocePinError as exc:
-        print(f"veloce-pin {args.command}: error: {exc}", file=sys.stderr)
-        return 2
     except BrokenPipeError:  # output piped into `head` and closed: not an error
         try:
             sys.stdout = open(os.devnull, "w")
         except OSError:
             pass
         return 0
+    except (VelocePinError, OSError) as exc:
+        if args.debug:
+            raise
+        print(f"veloce-pin {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except Exception as exc:
+        if args.debug:
+            raise
+        print(f"veloce-pin {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
+              "(run with --debug for the traceback)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

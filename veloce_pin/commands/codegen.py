@@ -4,19 +4,21 @@ from __future__ import annotations
 
 import json
 
-from veloce_pin.dynamics.codegen import generate
-from veloce_pin.dynamics.models import CONVENTIONS
-from veloce_pin.params import resolve_params
-from veloce_pin.dynamics.symbolic import FORMULATIONS
+from veloce_pin.dynamics.settings import CONVENTIONS, FORMULATIONS
+
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
 
 NAME = "codegen"
-HELP = "write C99 code (gamma_ff, gamma1_ff, gamma2_ff, friction and full regressors) with Makefile, README, example, bench"
+HELP = ("write C99 code (gamma_ff, gamma1_ff, gamma2_ff, friction and full regressors) with Makefile, README, "
+        "example, bench")
 
 
 def add_arguments(parser):
     parser.add_argument("--out", default="codegen", help="output directory (created if needed; default: codegen)")
-    parser.add_argument("--params", default=None, help="parameter file (YAML/TOML) to bake in (default: the defaults)")
-    parser.add_argument("--convention", choices=CONVENTIONS, default="consistent", help="J of eq. (9) (default: consistent)")
+    parser.add_argument("--params", default=None,
+                        help="parameter file (YAML/TOML) to bake in (default: the defaults)")
+    parser.add_argument("--convention", choices=CONVENTIONS, default="consistent",
+                        help="J of eq. (9) (default: consistent)")
     parser.add_argument("--formulation", choices=FORMULATIONS, default="algebraic",
                         help="IK formulation: algebraic (sqrt only, default) or trig (atan2/acos/cos/sin)")
     parser.add_argument("--no-cse", action="store_true", help="disable common-subexpression elimination")
@@ -24,10 +26,14 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
+    from veloce_pin.dynamics.codegen import generate
+    from veloce_pin.params import resolve_params
+
     p = resolve_params(args.params)
     res = generate(args.out, p, convention=args.convention, formulation=args.formulation, cse=not args.no_cse)
     if args.json:
-        print(json.dumps({"out_dir": str(res.out_dir), "files": list(res.files), "n_instructions": res.n_instructions}, indent=2))
+        print(json.dumps({"out_dir": str(res.out_dir), "files": list(res.files),
+                          "n_instructions": res.n_instructions}, indent=2))
     else:
         print(f"wrote {len(res.files)} files to {res.out_dir}: {', '.join(res.files)}")
         for k, v in res.n_instructions.items():

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
 NAME = "compare-models"
 HELP = "compare the paper's model (7) with the full closed-chain Pinocchio dynamics (errors per joint, N m and %)"
 
@@ -16,7 +18,8 @@ HELP = "compare the paper's model (7) with the full closed-chain Pinocchio dynam
 def add_arguments(p) -> None:
     p.add_argument("--forearm", choices=["point-mass", "uniform-rod"], default="point-mass",
                    help="forearm rod model of the full dynamics (default point-mass)")
-    p.add_argument("--scenario", type=int, choices=[1, 2], default=1, help="reference trajectory / payload (default 1)")
+    p.add_argument("--scenario", type=int, choices=[1, 2], default=1,
+                   help="reference trajectory / payload (default 1)")
     p.add_argument("--params", metavar="FILE", help="parameter file (YAML/TOML); default: the toolkit's defaults")
     p.add_argument("--n-random", type=int, default=200, help="random reachable states (default 200)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -28,7 +31,8 @@ def _text(r: dict) -> str:
     s = r["settings"]
     pj = r["per_joint"]
     lines = [f"model (7) vs full closed-chain dynamics: forearm {s['forearm']}, scenario {s['scenario']} "
-             f"(payload {s['payload_kg']} kg), {s['trajectory_samples']} trajectory + {s['n_random']} random samples",
+             f"(payload {s['payload_kg']} kg), {s['trajectory_samples']} trajectory + {s['n_random']} "
+             "random samples",
              f"  max |tau_full - tau_7| = {r['max_abs_err_Nm']:.3e} N m, RMS {r['rms_abs_err_Nm']:.3e} N m, "
              f"max relative error {r['max_rel_err']:.3e} (of max |tau_full| = {r['max_abs_tau_full_Nm']:.4g} N m)",
              "  joint   max err [N m]   RMS err [N m]   max err [%]   RMS err [%]"]
@@ -38,13 +42,14 @@ def _text(r: dict) -> str:
     for name, st in r["sets"].items():
         lines.append(f"  {name:10s}: max {st['max_abs_err_Nm']:.3e} N m, RMS {st['rms_abs_err_Nm']:.3e} N m, "
                      f"max rel {st['max_rel_err']:.3e} ({st['n_samples']} samples)")
-    lines.append(f"  full closed-chain inverse dynamics: {r['cost_per_sample_us']:.0f} us per sample (Python + Pinocchio)")
+    lines.append(f"  full closed-chain inverse dynamics: {r['cost_per_sample_us']:.0f} us per sample "
+                 "(Python + Pinocchio)")
     return "\n".join(lines)
 
 
 def run(args) -> int:
-    from veloce_pin.reporting.audit import compare_models
     from veloce_pin.params import resolve_params
+    from veloce_pin.reporting.audit import compare_models
 
     r = compare_models(resolve_params(args.params), forearm=args.forearm, scenario=args.scenario,
                        n_random=args.n_random, seed=args.seed, trajectory_stride=args.stride)

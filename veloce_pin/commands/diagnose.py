@@ -17,7 +17,7 @@ Example (VELOCE)::
 
 Example (the real Panda log)::
 
-    veloce-pin diagnose ../shared/data/panda-gaz2019 --urdf panda_description/urdf/panda.urdf \\
+    veloce-pin diagnose PANDA_LOG_FOLDER --urdf panda_description/urdf/panda.urdf \\
         --lock panda_finger_joint1 panda_finger_joint2 --out out/panda
 """
 
@@ -26,7 +26,9 @@ from __future__ import annotations
 import json
 import time
 
-from veloce_pin.exceptions import VelocePinError
+from veloce_pin.exceptions import ArgumentError
+
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
 
 NAME = "diagnose"
 HELP = "name the effects a nominal model misses in a measured log, add them, and show the held-out residual shrink"
@@ -34,8 +36,9 @@ HELP = "name the effects a nominal model misses in a measured log, add them, and
 
 def add_arguments(p) -> None:
     p.add_argument("log", metavar="LOG", help="log CSV (project schema), or a Panda gaz2019 folder")
-    p.add_argument("--urdf", metavar="FILE", help="nominal model from a URDF (path, or relative to example-robot-data "
-                                                  "robots/, e.g. panda_description/urdf/panda.urdf)")
+    p.add_argument("--urdf", metavar="FILE",
+                   help="nominal model from a URDF (path, or relative to example-robot-data robots/, "
+                        "e.g. panda_description/urdf/panda.urdf)")
     p.add_argument("--lock", metavar="JOINT[=VALUE]", nargs="+", default=[],
                    help="URDF joints to lock (at 0 or VALUE rad/m)")
     p.add_argument("--model", metavar="consistent|as-published|PARAMS_FILE",
@@ -48,7 +51,8 @@ def add_arguments(p) -> None:
     p.add_argument("--effects", nargs="+", metavar="NAME",
                    help="restrict the per-joint candidates to these effect names")
     p.add_argument("--no-simulate", action="store_true",
-                   help="VELOCE: skip the simulation gap (replay of the log's controller on the nominal / augmented model)")
+                   help="VELOCE: skip the simulation gap (replay of the log's controller on the nominal / "
+                        "augmented model)")
     p.add_argument("--forearm", choices=("uniform-rod", "point-mass"), default=None,
                    help="VELOCE: the nominal's forearm rods (default uniform-rod, the default plant's; point-mass = "
                         "assumption 2 of the paper, model (11) exactly)")
@@ -66,13 +70,13 @@ def run(args) -> int:
 
     t0 = time.perf_counter()
     if args.urdf and args.model:
-        raise VelocePinError("give either --urdf FILE or --model, not both")
+        raise ArgumentError("give either --urdf FILE or --model, not both")
     if args.urdf:
         from veloce_pin.diagnosis.urdf_model import UrdfModel
         model = UrdfModel(args.urdf, lock=args.lock)
     else:
         if args.lock:
-            raise VelocePinError("--lock needs --urdf")
+            raise ArgumentError("--lock needs --urdf")
         return _run_veloce(args, t0)
     log = load_any(args.log, mapping=args.map)
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
@@ -114,13 +118,15 @@ def _run_veloce(args, t0) -> int:
         for key in ("simulation_gap_before", "simulation_gap_after"):
             g = j[key]
             if g and g.get("available"):
-                print(f"{key}: RMSET model {1e4 * g['rmset_cm']:.2f} um vs measured {1e4 * g['measured_rmset_cm']:.2f} um; "
-                      f"commanded-torque RMS gap per joint {', '.join(f'{x:.3f}' for x in g['torque_rms_gap_Nm'])} N m")
+                print(f"{key}: RMSET model {1e4 * g['rmset_cm']:.2f} um vs measured "
+                      f"{1e4 * g['measured_rmset_cm']:.2f} um; commanded-torque RMS gap per joint "
+                      f"{', '.join(f'{x:.3f}' for x in g['torque_rms_gap_Nm'])} N m")
             elif g:
                 print(f"{key}: not computed ({g.get('reason')})")
         for n in j["augmented_parameters"]["notes"]:
             print(f"note: {n}")
         if j["simulation_gap_before"] and j["simulation_gap_before"].get("available"):
             print(f"Verdict with the simulation gap: {j['verdict']}")
-        print(f"(wall time {d.elapsed_s:.1f} s{', outputs in ' + args.out + ' (augmented_params.yaml loads with --model)' if args.out else ''})")
+        where = f", outputs in {args.out} (augmented_params.yaml loads with --model)" if args.out else ""
+        print(f"(wall time {d.elapsed_s:.1f} s{where})")
     return 0

@@ -7,6 +7,10 @@ UnreachablePoseError, naming the chain); no file is written then.
 
 from __future__ import annotations
 
+from veloce_pin.exceptions import ArgumentError
+
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
 NAME = "draw"
 HELP = "draw the robot in 3-D (base, actuators, rear arms, parallelograms, plate halves, tool) to a PNG"
 
@@ -22,17 +26,13 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from veloce_pin.robot.drawing import save_drawing
-    from veloce_pin.params import resolve_params
-
-    import sys
-
     if args.dpi <= 0:
-        print(f"veloce-pin draw: error: --dpi must be positive, got {args.dpi}", file=sys.stderr)
-        return 2
+        raise ArgumentError(f"--dpi must be positive, got {args.dpi}")
     if not args.out.lower().endswith(".png"):
-        print(f"veloce-pin draw: error: --out {args.out}: the drawing is written as PNG; give a file name ending in .png",
-              file=sys.stderr)
-        return 2
+        raise ArgumentError(f"--out {args.out}: the drawing is written as PNG; give a file name ending in .png")
+
+    from veloce_pin.params import resolve_params
+    from veloce_pin.robot.drawing import save_drawing
+
     print(save_drawing(args.out, args.pose, params=resolve_params(args.params), frames=args.frames, dpi=args.dpi))
     return 0

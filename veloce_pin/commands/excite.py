@@ -5,17 +5,23 @@ from __future__ import annotations
 
 import json
 
+from veloce_pin.identification.settings import EXCITATION_DURATION_S, EXCITATION_MAX_FREQUENCY_HZ
+
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
 NAME = "excite"
 HELP = "optimise a Fourier-series Cartesian trajectory so that the stacked base regressor is well conditioned"
 
 
 def add_arguments(parser):
-    from veloce_pin.identification.excitation import DEFAULT_DURATION_S, DEFAULT_MAX_FREQUENCY_HZ
-    parser.add_argument("--out", required=True, metavar="TRAJ.csv", help="trajectory CSV to write (veloce-pin simulate --trajectory)")
-    parser.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, help=f"duration T [s] (default {DEFAULT_DURATION_S})")
-    parser.add_argument("--max-frequency", type=float, default=DEFAULT_MAX_FREQUENCY_HZ,
-                        help=f"highest harmonic [Hz] (default {DEFAULT_MAX_FREQUENCY_HZ}); H = round(f T) harmonics")
-    parser.add_argument("--params", default=None, help="parameter file (YAML/TOML) of the model (default: the defaults)")
+    parser.add_argument("--out", required=True, metavar="TRAJ.csv",
+                        help="trajectory CSV to write (veloce-pin simulate --trajectory)")
+    parser.add_argument("--duration", type=float, default=EXCITATION_DURATION_S,
+                        help=f"duration T [s] (default {EXCITATION_DURATION_S})")
+    parser.add_argument("--max-frequency", type=float, default=EXCITATION_MAX_FREQUENCY_HZ,
+                        help=f"highest harmonic [Hz] (default {EXCITATION_MAX_FREQUENCY_HZ}); H = round(f T) harmonics")
+    parser.add_argument("--params", default=None,
+                        help="parameter file (YAML/TOML) of the model (default: the defaults)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random starting point (default 0)")
     parser.add_argument("--max-iter", type=int, default=200, help="SLSQP iteration limit (default 200)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -4,36 +4,59 @@ parameters of Gamma^2 (eq. (11)) from a log, see :mod:`veloce_pin.identification
 from __future__ import annotations
 
 import json
-import sys
+
+from veloce_pin.exceptions import ArgumentError
+from veloce_pin.identification.settings import (
+    DEFAULT_DECIMATION,
+    DEFAULT_DEGREE,
+    DEFAULT_V_MIN_RAD_S,
+    DEFAULT_WINDOW_S,
+    METHODS,
+    TORQUE_TIMINGS,
+)
+
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
 
 NAME = "identify"
 HELP = "identify the 23 base parameters of Gamma^2 (inertial, actuator, friction) from a log; write a parameter file"
 
 
 def add_arguments(parser):
-    from veloce_pin.identification.base_parameters import (DEFAULT_DECIMATION, DEFAULT_DEGREE, DEFAULT_V_MIN_RAD_S, DEFAULT_WINDOW_S,
-                                       METHODS, TORQUE_TIMINGS)
-    parser.add_argument("log", metavar="LOG.csv", help="a VELOCE log (t_s, q1..4_rad, tau1..4_Nm), e.g. from `veloce-pin simulate`")
+    parser.add_argument("log", metavar="LOG.csv",
+                        help="a VELOCE log (t_s, q1..4_rad, tau1..4_Nm), e.g. from `veloce-pin simulate`")
     parser.add_argument("--method", choices=METHODS, default="physical",
-                        help="ols, wls (joints weighted by 1/residual variance, iterated), physical (bounded, default), "
-                             "iv / physical-iv (instrumental variables on the log's reference qref1..4_rad: no closed-loop "
-                             "noise bias; physical-iv is bounded)")
+                        help="ols, wls (joints weighted by 1/residual variance, iterated), physical (bounded, "
+                             "default), iv / physical-iv (instrumental variables on the log's reference "
+                             "qref1..4_rad: no closed-loop noise bias; physical-iv is bounded)")
     parser.add_argument("--model", metavar="PARAMS.yaml", default=None,
                         help="model the log is identified against (geometry, nominal values; default: the defaults; "
                              "a scenario payload recorded in the log is added)")
     parser.add_argument("--out", metavar="PARAMS.yaml", default=None, help="write the identified parameter file")
-    parser.add_argument("--window", type=float, default=DEFAULT_WINDOW_S, help=f"filter window [s] (default {DEFAULT_WINDOW_S})")
-    parser.add_argument("--degree", type=int, default=DEFAULT_DEGREE, help=f"local polynomial degree (default {DEFAULT_DEGREE})")
-    parser.add_argument("--decimation", type=int, default=DEFAULT_DECIMATION, help=f"keep every n-th sample (default {DEFAULT_DECIMATION})")
-    parser.add_argument("--v-min", type=float, default=DEFAULT_V_MIN_RAD_S, help=f"leave out rows with |q'| below [rad/s] (default {DEFAULT_V_MIN_RAD_S})")
-    parser.add_argument("--torque-timing", choices=TORQUE_TIMINGS, default="zoh", help="zoh: commanded torque held over the period (default)")
-    parser.add_argument("--validate", metavar="LOG2.csv", default=None, help="another log to validate on (nominal vs identified)")
+    parser.add_argument("--window", type=float, default=DEFAULT_WINDOW_S,
+                        help=f"filter window [s] (default {DEFAULT_WINDOW_S})")
+    parser.add_argument("--degree", type=int, default=DEFAULT_DEGREE,
+                        help=f"local polynomial degree (default {DEFAULT_DEGREE})")
+    parser.add_argument("--decimation", type=int, default=DEFAULT_DECIMATION,
+                        help=f"keep every n-th sample (default {DEFAULT_DECIMATION})")
+    parser.add_argument("--v-min", type=float, default=DEFAULT_V_MIN_RAD_S,
+                        help=f"leave out rows with |q'| below [rad/s] (default {DEFAULT_V_MIN_RAD_S})")
+    parser.add_argument("--torque-timing", choices=TORQUE_TIMINGS, default="zoh",
+                        help="zoh: commanded torque held over the period (default)")
+    parser.add_argument("--validate", metavar="LOG2.csv", default=None,
+                        help="another log to validate on (nominal vs identified)")
     parser.add_argument("--figure", metavar="FIG.png", default=None, help="validation figure (with --validate)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
+def _joined(values) -> str:
+    return ", ".join(f"{v:.4f}" for v in values)
+
+
 def run(args) -> int:
-    from veloce_pin.identification.base_parameters import NonPhysicalEstimateError, identify, validate
+    if args.figure and not args.validate:
+        raise ArgumentError("--figure needs --validate LOG2.csv (the figure shows the validation)")
+
+    from veloce_pin.identification.base_parameters import identify, validate
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import resolve_params
     from veloce_pin.sim.trajectories import scenario_params
@@ -44,13 +67,9 @@ def run(args) -> int:
     est = identify(log, p, args.method, window_s=args.window, degree=args.degree, decimation=args.decimation,
                    v_min_rad_s=args.v_min, torque_timing=args.torque_timing)
     d = est.to_dict()
-    status = 0
     if args.out or args.validate:
-        try:
-            p_id = est.as_params(p_user)  # the log's known scenario payload is taken out (file keeps the model's)
-        except NonPhysicalEstimateError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return 2
+        # NonPhysicalEstimateError (a ParameterError) ends the command with exit code 2 (veloce_pin.cli)
+        p_id = est.as_params(p_user)  # the log's known scenario payload is taken out (file keeps the model's)
         if args.out:
             p_id.save(args.out)
             d["out"] = args.out
@@ -62,20 +81,21 @@ def run(args) -> int:
             d["validation"] = validate(vlog, {"nominal": p_nom, "identified": p_v}, figure=args.figure)
     if args.json:
         print(json.dumps(d, indent=2))
-        return status
+        return 0
     print(f"base-parameter identification ({est.method}) of {args.log}: {est.n_rows} rows, "
-          f"cond {est.condition_number:.1f}, residual RMS per joint {', '.join(f'{v:.4f}' for v in est.residual_rms_Nm)} N m")
+          f"cond {est.condition_number:.1f}, residual RMS per joint {_joined(est.residual_rms_Nm)} N m")
     print(f"{'base parameter':<16} {'estimate':>12} {'stderr':>10} {'rel':>7} {'nominal':>12}  unit")
     for r in d["parameters"]:
         rel = "" if r["relative_stderr"] is None else f"{100 * r['relative_stderr']:.2f}%"
         flag = "  (at bound)" if r["at_bound"] else ""
-        print(f"{r['name']:<16} {r['estimate']:>12.6g} {r['stderr']:>10.3g} {rel:>7} {r['nominal']:>12.6g}  {r['unit']}{flag}")
+        print(f"{r['name']:<16} {r['estimate']:>12.6g} {r['stderr']:>10.3g} {rel:>7} {r['nominal']:>12.6g}  "
+              f"{r['unit']}{flag}")
     if d["non_physical"]:
         print(f"NON-PHYSICAL: {', '.join(d['non_physical'])} (use --method physical)")
     if "out" in d:
         print(f"wrote {d['out']}")
     if "validation" in d:
         for name, m in d["validation"]["models"].items():
-            print(f"validation {name}: residual RMS per joint {', '.join(f'{v:.4f}' for v in m['residual_rms_Nm'])} N m "
-                  f"(moving samples: {', '.join(f'{v:.4f}' for v in m['residual_rms_moving_Nm'])} N m)")
-    return status
+            print(f"validation {name}: residual RMS per joint {_joined(m['residual_rms_Nm'])} N m "
+                  f"(moving samples: {_joined(m['residual_rms_moving_Nm'])} N m)")
+    return 0

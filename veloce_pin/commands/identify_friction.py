@@ -4,22 +4,29 @@ from __future__ import annotations
 
 import json
 
+from veloce_pin.identification.settings import FRICTION_V_MIN_RAD_S, FRICTION_WINDOW_S
+
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
 NAME = "identify-friction"
 HELP = "identify f_c, f_v, d per joint from a PD run log (Sec. V-B, eqs. (17)-(18))"
 
 
 def add_arguments(p):
-    p.add_argument("log", metavar="LOG.csv", help="a VELOCE log (t_s, q1..4_rad, tau1..4_Nm; e.g. from `veloce-pin simulate --controller pd`)")
+    p.add_argument("log", metavar="LOG.csv",
+                   help="a VELOCE log (t_s, q1..4_rad, tau1..4_Nm; e.g. from `veloce-pin simulate --controller pd`)")
     p.add_argument("--model", metavar="PARAMS.yaml", help="model for H of step 4 (default: the toolkit's parameters; "
                    "the log's scenario payload, if recorded, is added)")
     p.add_argument("--model-convention", choices=("consistent", "as-published"), default="consistent")
-    p.add_argument("--window", type=float, default=None, help="derivative window [s] (default 0.03)")
-    p.add_argument("--v-min", type=float, default=None, help="leave out samples with |q'| below this [rad/s] (default 0.05)")
+    p.add_argument("--window", type=float, default=FRICTION_WINDOW_S,
+                   help=f"derivative window [s] (default {FRICTION_WINDOW_S})")
+    p.add_argument("--v-min", type=float, default=FRICTION_V_MIN_RAD_S,
+                   help=f"leave out samples with |q'| below this [rad/s] (default {FRICTION_V_MIN_RAD_S})")
     p.add_argument("--json", action="store_true")
 
 
 def run(args) -> int:
-    from veloce_pin.identification.friction import DEFAULT_V_MIN_RAD_S, DEFAULT_WINDOW_S, identify_friction
+    from veloce_pin.identification.friction import identify_friction
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import default_params, load_params
     from veloce_pin.sim.trajectories import scenario_params
@@ -28,9 +35,7 @@ def run(args) -> int:
     p = load_params(args.model) if args.model else default_params()
     if log.meta.get("scenario") in (1, 2):
         p = scenario_params(p, int(log.meta["scenario"]))
-    est = identify_friction(log, p, args.model_convention,
-                            window_s=DEFAULT_WINDOW_S if args.window is None else args.window,
-                            v_min_rad_s=DEFAULT_V_MIN_RAD_S if args.v_min is None else args.v_min)
+    est = identify_friction(log, p, args.model_convention, window_s=args.window, v_min_rad_s=args.v_min)
     d = est.to_dict()
     if args.json:
         print(json.dumps(d, indent=2))
@@ -41,5 +46,6 @@ def run(args) -> int:
         se = j["stderr"]
         print(f"{j['joint']:>5} {j['fc']:>9.4f} ± {se['fc']:<6.4f} {j['fv']:>9.4f} ± {se['fv']:<6.4f} "
               f"{j['d']:>9.4f} ± {se['d']:<6.4f} {j['condition_number']:>7.2f}  {', '.join(j['non_physical']) or '-'}")
-    print(f"settings: {d['settings']['derivatives']}; samples with |q'| < {d['settings']['v_min_rad_s']} rad/s left out")
+    s = d["settings"]
+    print(f"settings: {s['derivatives']}; samples with |q'| < {s['v_min_rad_s']} rad/s left out")
     return 0

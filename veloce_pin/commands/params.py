@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import json
 
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
 NAME = "params"
 HELP = "list the VELOCE parameters with units and sources, or write them as a YAML file to edit"
 
 
 def add_arguments(p):
-    p.add_argument("--write", metavar="FILE.yaml", help="write the parameters (default or --params) as an editable YAML file")
+    p.add_argument("--write", metavar="FILE.yaml",
+                   help="write the parameters (default or --params) as an editable YAML file")
     p.add_argument("--params", metavar="FILE", help="a parameter file to validate and show instead of the defaults")
     p.add_argument("--json", action="store_true")
 

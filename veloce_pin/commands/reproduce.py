@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import sys
 
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
 NAME = "reproduce"
-HELP = "run the model audit, friction identification and the 2 x 3 experiments; write DIR/report.md with Tables II-III and Figs. 4-10"
+HELP = ("run the model audit, friction identification and the 2 x 3 experiments; write DIR/report.md with "
+        "Tables II-III and Figs. 4-10")
 
 
 def add_arguments(p):

@@ -4,27 +4,37 @@ from __future__ import annotations
 
 import json
 
+from veloce_pin.dynamics.settings import CONVENTIONS
+
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
 NAME = "simulate"
 HELP = "simulate PD / PDFF / Ex-PDFF I / Ex-PDFF II on the closed-chain plant; print RMSET / RMSER, write the log"
+
+#: the controllers of eqs. (12)-(14) (:func:`veloce_pin.sim.experiment.run`)
+CONTROLLERS = ("pd", "pdff", "ex-pdff-1", "ex-pdff-2")
 
 
 def add_arguments(p):
     src = p.add_mutually_exclusive_group()
-    src.add_argument("--scenario", type=int, choices=(1, 2), default=None, help="reference of scenario 1 (T = 0.5 s) or 2 (T = 0.15 s, 0.2 kg payload); default 1")
-    src.add_argument("--trajectory", metavar="TRAJ.csv", help="a trajectory file (e.g. from `veloce-pin excite`), no scenario payload")
-    p.add_argument("--controller", choices=("pd", "pdff", "ex-pdff-1", "ex-pdff-2"), default="ex-pdff-2")
+    src.add_argument("--scenario", type=int, choices=(1, 2), default=None,
+                     help="reference of scenario 1 (T = 0.5 s) or 2 (T = 0.15 s, 0.2 kg payload); default 1")
+    src.add_argument("--trajectory", metavar="TRAJ.csv",
+                     help="a trajectory file (e.g. from `veloce-pin excite`), no scenario payload")
+    p.add_argument("--controller", choices=CONTROLLERS, default="ex-pdff-2")
     p.add_argument("--plant", metavar="PLANT.yaml", help="plant truth file (default: the built-in VELOCE truth)")
-    p.add_argument("--model", metavar="PARAMS.yaml", help="controller's parameter file (default: the toolkit's parameters)")
-    p.add_argument("--model-convention", choices=("consistent", "as-published"), default="consistent")
+    p.add_argument("--model", metavar="PARAMS.yaml",
+                   help="controller's parameter file (default: the toolkit's parameters)")
+    p.add_argument("--model-convention", choices=CONVENTIONS, default="consistent")
     p.add_argument("--out", metavar="LOG.csv", help="write the log (CSV + LOG.csv.json sidecar with the settings)")
     p.add_argument("--json", action="store_true", help="print a JSON object instead of text")
 
 
 def run(args) -> int:
-    from veloce_pin.sim.experiment import run as run_experiment
     from veloce_pin.measurement.logs import write_log
     from veloce_pin.params import load_params
     from veloce_pin.progress import ProgressBar
+    from veloce_pin.sim.experiment import run as run_experiment
     from veloce_pin.sim.trajectories import read_trajectory_csv
 
     model = load_params(args.model) if args.model else None

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
 NAME = "urdf"
 HELP = "write the URDF tree (veloce.urdf) and its loop-closure file (veloce_closures.yaml) from the parameters"
 

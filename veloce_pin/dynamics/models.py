@@ -29,9 +29,9 @@ import numpy as np
 
 from veloce_pin.robot.kinematics import joint_motion
 from veloce_pin.params import VeloceParams
+from veloce_pin.dynamics.settings import CONVENTIONS
 
 Convention = Literal["consistent", "as-published"]
-CONVENTIONS: tuple[str, ...] = ("consistent", "as-published")
 
 
 def actuator_inertia_kgm2(p: VeloceParams, convention: Convention) -> float:

@@ -105,17 +105,8 @@ from veloce_pin.dynamics.models import actuator_inertia_kgm2
 from veloce_pin.params import N_CHAINS, VeloceParams, default_params
 from veloce_pin.dynamics.regressors import THETA_NAMES, THETA_UNITS, BaseParameters, base_parameters, regressor_function
 from veloce_pin.dynamics.symbolic import evaluate
-
-METHODS = ("ols", "wls", "physical", "iv", "physical-iv")
-#: methods that need the instruments (the log's reference q_ref_rad, step 5b of the module doc)
-IV_METHODS = ("iv", "physical-iv")
-DEFAULT_WINDOW_S = 0.1
-DEFAULT_DEGREE = 4
-DEFAULT_DECIMATION = 10
-DEFAULT_V_MIN_RAD_S = 0.05
-#: "zoh": tau is a command held over the following period (simulated / real drives); "sampled": tau
-#: is a torque measured at the time stamp.
-TORQUE_TIMINGS = ("zoh", "sampled")
+from veloce_pin.identification.settings import (DEFAULT_DECIMATION, DEFAULT_DEGREE, DEFAULT_V_MIN_RAD_S,
+                                                DEFAULT_WINDOW_S, IV_METHODS, METHODS, TORQUE_TIMINGS)
 
 
 class NonPhysicalEstimateError(ParameterError):

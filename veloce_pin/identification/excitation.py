@@ -48,9 +48,9 @@ from veloce_pin.dynamics.regressors import base_parameters, regressor_function
 from veloce_pin.dynamics.symbolic import (coefficients_from_params, evaluate, gamma_terms, inv4, kinematic_expressions,
                        reach_expression)
 from veloce_pin.sim.trajectories import Trajectory, reference_trajectory
+from veloce_pin.identification.settings import EXCITATION_DURATION_S as DEFAULT_DURATION_S
+from veloce_pin.identification.settings import EXCITATION_MAX_FREQUENCY_HZ as DEFAULT_MAX_FREQUENCY_HZ
 
-DEFAULT_DURATION_S = 6.0
-DEFAULT_MAX_FREQUENCY_HZ = 1.5
 DEFAULT_BOX = (0.10, 0.10, 0.10, 1.0)  # |X - home| [m, m, m, rad]
 
 

@@ -30,9 +30,8 @@ from veloce_pin.measurement.filtering import local_polynomial, smooth
 from veloce_pin.robot.kinematics import cartesian_motion
 from veloce_pin.measurement.logs import Log
 from veloce_pin.params import VeloceParams, default_params
-
-DEFAULT_WINDOW_S = 0.03
-DEFAULT_V_MIN_RAD_S = 0.05
+from veloce_pin.identification.settings import FRICTION_V_MIN_RAD_S as DEFAULT_V_MIN_RAD_S
+from veloce_pin.identification.settings import FRICTION_WINDOW_S as DEFAULT_WINDOW_S
 
 
 @dataclass(frozen=True)
