@@ -187,7 +187,8 @@ def test_hidden_effect_named_exactly(cache, name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=KNOWN_FAILURES[n]))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
+                                                                          reason=KNOWN_FAILURES[n]))
                                   if n in KNOWN_FAILURES else n for n in EFFECTS])
 def test_hidden_effect_recovered_and_residual_halved(cache, name, tmp_path):
     _check_recovery(name, cache.diagnosis(name), tmp_path)
@@ -203,6 +204,7 @@ def test_simulation_bias_correction_of_velocity_nonlinear_friction(cache):
     in their columns are not corrected."""
     j = cache.diagnosis("stribeck_friction").to_json()
     assert j["bias_correction"]["applied"] and j["bias_correction"]["iterations"] == 2
+    assert j["effects"], "stribeck_friction: no effect named"
     for e in j["effects"]:
         co = e["correction"]
         ls, delta = co["least_squares"]["F_s"], co["delta"]["F_s"]
@@ -214,7 +216,8 @@ def test_simulation_bias_correction_of_velocity_nonlinear_friction(cache):
     j_on = cache.diagnosis("coulomb_friction").to_json()
     j_off = vm.run_diagnosis(rr.log, vm.VeloceModel(pm), simulate=False, bias_correction=False).to_json()
     assert j_off["bias_correction"]["applied"] is False
-    for a, b in zip(j_on["effects"], j_off["effects"]):
+    assert j_on["effects"], "coulomb_friction: no effect named"
+    for a, b in zip(j_on["effects"], j_off["effects"], strict=True):
         assert a["correction"]["least_squares"]["F_c"] == pytest.approx(b["parameters"]["F_c"], rel=1e-12)
         assert b["correction"] is None
     j_pay = cache.diagnosis("payload_mass").to_json()
@@ -261,7 +264,9 @@ def test_stribeck_bias_is_the_velocity_chatter_within_the_filter_window(cache):
 
 @pytest.mark.slow
 def test_ripple_period_and_phase(cache):
-    for e in cache.diagnosis("position_ripple").to_json()["effects"]:
+    effects = cache.diagnosis("position_ripple").to_json()["effects"]
+    assert effects, "position_ripple: no effect named"
+    for e in effects:
         assert e["hyper"]["period_rad"] == pytest.approx(RIPPLE_P, rel=1e-12)
         assert abs(e["parameters"]["b_cos"]) < 0.04  # 10 % of the amplitude: the plant's ripple is A sin(2 pi q / P)
 
@@ -269,7 +274,9 @@ def test_ripple_period_and_phase(cache):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["stribeck_friction", "stribeck_friction_scenario1"])
 def test_stribeck_velocity_from_the_grid(cache, name):
-    for e in cache.diagnosis(name).to_json()["effects"]:
+    effects = cache.diagnosis(name).to_json()["effects"]
+    assert effects, f"{name}: no effect named"
+    for e in effects:
         assert e["hyper"]["vs_rad_s"] == 0.1
 
 

@@ -3,11 +3,14 @@ re-checked on the fine grid, condition number of the base regressor against the 
 
 import numpy as np
 import pytest
+import scipy.linalg
 
-from veloce_pin.identification import excitation as E
-from veloce_pin.robot import kinematics as K
 from veloce_pin.dynamics import models
+from veloce_pin.dynamics import regressors as R
+from veloce_pin.dynamics.symbolic import evaluate
+from veloce_pin.identification import excitation as E
 from veloce_pin.params import default_params
+from veloce_pin.robot import kinematics as K
 from veloce_pin.sim.trajectories import read_trajectory_csv, reference_trajectory
 
 
@@ -20,6 +23,17 @@ def p():
 def design(p):
     # short design for the tests (4 s, 1.5 Hz -> 6 harmonics)
     return E.design_exciting_trajectory(p, 4.0, n_grid=120, max_iter=80, seed=1)
+
+
+def _reference_condition_number(p, traj, step=10):
+    """The figure E.regressor_condition_number reports, computed here by another route: the base columns of
+    the regressor Y stacked over every ``step``-th sample, scaled by an explicit diagonal matrix D^-1 of the
+    inverse column norms, and cond = sigma_max / sigma_min from scipy's singular values."""
+    base = R.base_parameters(p)
+    Y, _ = evaluate(R.regressor_function(p), traj.X[::step], traj.Xd[::step], traj.Xdd[::step])
+    W = np.asarray(Y)[..., list(base.independent)].reshape(-1, base.rank)
+    s = scipy.linalg.svdvals(W @ np.diag(1.0 / np.sqrt(np.sum(W * W, axis=0))))
+    return float(s[0] / s[-1])
 
 
 def test_null_space_gives_rest_at_both_ends(p):
@@ -61,8 +75,10 @@ def test_design_is_feasible_on_the_fine_grid(p, design):
     assert np.max(np.abs(models.gamma2(p, tr.X, tr.Xd, tr.Xdd))) <= 0.5 * p.actuator.peak_torque_Nm
     assert design.max_jm_condition_number <= 20.0
     assert design.min_reach_margin >= 0.05 - 1e-3
-    assert np.max(np.abs(tr.X - K.home_pose(p)), axis=0) == pytest.approx(np.max(np.abs(tr.X - K.home_pose(p)), axis=0))
-    assert np.all(np.max(np.abs(tr.X - K.home_pose(p)), axis=0) <= np.array(E.DEFAULT_BOX) * 1.01)
+    excursion = np.max(np.abs(tr.X - K.home_pose(p)), axis=0)  # per coordinate [m, m, m, rad]
+    assert design.solver["box"] == pytest.approx(list(E.DEFAULT_BOX))  # the box below is the one the solver used
+    assert np.all(excursion > 0)  # every coordinate is excited
+    assert np.all(excursion <= np.array(E.DEFAULT_BOX) * 1.01)
 
 
 def test_optimisation_improves_conditioning_and_beats_the_paper_path(p, design):
@@ -70,9 +86,9 @@ def test_optimisation_improves_conditioning_and_beats_the_paper_path(p, design):
     assert design.condition_number < 100.0
     # the paper's reference path (scenario 1) is far worse for the same 23 base parameters
     assert design.reference_condition_number > 5 * design.condition_number
-    again = E.regressor_condition_number(p, reference_trajectory(p, 1))
-    assert again == pytest.approx(design.reference_condition_number, rel=1e-12)
-    assert design.condition_number == pytest.approx(E.regressor_condition_number(p, design.trajectory), rel=1e-12)
+    reference = _reference_condition_number(p, reference_trajectory(p, 1))
+    assert design.reference_condition_number == pytest.approx(reference, rel=1e-12)
+    assert design.condition_number == pytest.approx(_reference_condition_number(p, design.trajectory), rel=1e-12)
 
 
 def test_scaled_condition_number_is_unit_free():
@@ -92,5 +108,5 @@ def test_excite_command_writes_a_readable_trajectory(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     tr = read_trajectory_csv(out)
     assert tr.duration_s == pytest.approx(2.0) and tr.X.shape == (2001, 4)
-    assert d["condition_number"] == pytest.approx(E.regressor_condition_number(default_params(), tr), rel=1e-6)
+    assert d["condition_number"] == pytest.approx(_reference_condition_number(default_params(), tr), rel=1e-6)
     assert d["reference_path_condition_number"] > d["condition_number"]

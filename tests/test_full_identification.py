@@ -89,6 +89,8 @@ def _z_and_rel(est, truth):
 @pytest.mark.slow
 @pytest.mark.parametrize("method", ("ols", "wls", "physical"))
 def test_recovery_within_3_stderr_and_2_percent(base, noisy_run, estimates, method):
+    """Every base parameter but I_tool within 3 standard errors (2 % where precise); I_tool biased upward
+    beyond 3 standard errors by the closed loop, and not by the instrumental-variable estimate."""
     cfg, _ = noisy_run
     truth = base.beta(F.plant_theta(cfg))
     est = estimates[method]
@@ -99,15 +101,17 @@ def test_recovery_within_3_stderr_and_2_percent(base, noisy_run, estimates, meth
     assert np.all(np.abs(rel[precise]) <= 0.02), [(n, r) for n, r, k in zip(est.names, rel, precise) if k]
     others = [k for k, n in enumerate(est.names) if n != "I_tool"]
     assert np.all(np.abs(z[others]) <= 3.0), sorted(zip(np.abs(z).round(2), est.names))[-3:]
-    # I_tool (1e-4 kg m^2, the smallest contribution: alpha'' is seen through the 8 mm/rad screw)
-    # is biased upward by least squares on this closed-loop log: measured +27 % (z = 3.9-4.0) here,
-    # +16 % with quantisation alone, +6 % with torque noise alone, the same with the TRUE joint
-    # angles in the regressor (so not an errors-in-variables effect of the encoder): the commanded
-    # torque carries the loop's reaction to the noise (K_p x quantisation error: 1.1 N m RMS above
-    # 45 Hz), correlated with the motion it causes. The instrumental-variable methods remove it
-    # (test below); ols/wls/physical keep the bias, asserted here so that a change is noticed.
+    # I_tool (the smallest contribution: alpha'' is seen through the 8 mm/rad screw) is biased upward by
+    # least squares on this closed-loop log, by quantisation and by torque noise, also with the TRUE joint
+    # angles in the regressor (so not an errors-in-variables effect of the encoder): the commanded torque
+    # carries the loop's reaction to the noise (K_p x quantisation error), correlated with the motion it
+    # causes. The physical statement: ols/wls/physical are biased upward beyond 3 standard errors (the
+    # acceptance bound of every other parameter), the instrumental-variable estimate of the same log is
+    # within 3 standard errors (the instruments, the reference motion, are uncorrelated with the noise).
     k = est.names.index("I_tool")
-    assert 0.0 < rel[k] < 0.35
+    assert z[k] > 3.0, f"{method}: I_tool = truth {rel[k]:+.1%} (z = {z[k]:.2f}), not biased upward beyond 3 stderr"
+    z_iv, _ = _z_and_rel(estimates["iv"], truth)
+    assert abs(z_iv[k]) <= 3.0, f"iv: I_tool z = {z_iv[k]:.2f}"
 
 
 @pytest.mark.slow

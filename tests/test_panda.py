@@ -30,13 +30,12 @@ def result():
 
 
 def test_panda_heldout_residual_cut_by_60_percent(result):
-    res, elapsed = result
+    res, _ = result  # (the wall time is not asserted: timing belongs in benchmarks)
     j = res.to_json()
     before, after = sum(j["residual_rms_before_Nm"]), sum(j["residual_rms_after_Nm"])
     assert before > 8.0  # the URDF really is off (about 10 N m summed)
     assert after <= 0.4 * before
     assert all(a < b for a, b in zip(j["residual_rms_after_Nm"], j["residual_rms_before_Nm"]))
-    assert elapsed < 60.0
 
 
 def test_panda_raw_torque_heldout_residual_cut_by_60_percent(result):

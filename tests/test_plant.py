@@ -48,16 +48,29 @@ def test_bad_plant_files_name_the_key(tmp_path, raw, words):
 
 
 def test_friction_model_and_regularised_sign():
-    cfg = plant_config({"friction": {"stribeck": {"static": [1.0, 1.0, 1.0, 1.0], "velocity": [0.1] * 4}},
-                        "actuator": {"damping": [0.0] * 4}, "ripple": {"amplitude": [0.5, 0, 0, 0], "period": [0.1] * 4}})
+    """F(v) = [f_c + (f_s - f_c) exp(-(v / v_s)^2)] tanh(v / eps) + f_v v + d, plus the ripple A sin(2 pi q / P),
+    against values worked out by hand (the module doc's law), for f_c = 0.5 N m, f_s = 1 N m, v_s = 0.1 rad/s,
+    eps = 0.01 rad/s, f_v = 0.2 N m s/rad, no damping, d = (0.1, -0.1, 0.05, 0.3) N m, A = 0.5 N m on joint 1
+    with P = 0.1 rad at q_1 = 0.025 rad (a quarter period: sin = 1):
+
+    * v = +0.5 rad/s: tanh(50) = 1 to 1e-43, exp(-25) = 1.3887943864964021e-11, so
+      F = 0.5 + 0.5 exp(-25) + 0.1 + 0.1 (+ 0.5 ripple) = 1.2 + 0.5 exp(-25);
+    * v = -0.5 rad/s: the odd part changes sign, F = -0.5 - 0.5 exp(-25) - 0.1 - 0.1 = -0.7 - 0.5 exp(-25);
+    * v = 1e-6 rad/s: tanh(1e-4) = 1e-4 - 1e-12 / 3 + O(1e-20), exp(-1e-10) = 1 - 1e-10 + O(1e-20), so
+      F = (1 - 5e-11)(1e-4 - 3.33e-13) + 2e-7 + 0.05 = 0.050100199999661666668 (the sign is regularised);
+    * v = 0: only the offset, F = d = 0.3.
+    """
+    cfg = plant_config({"friction": {"coulomb": [0.5] * 4, "viscous": [0.2] * 4, "offset": [0.1, -0.1, 0.05, 0.3],
+                                     "stribeck": {"static": [1.0] * 4, "velocity": [0.1] * 4}, "smoothing_rad_s": 0.01},
+                        "actuator": {"damping": [0.0] * 4},
+                        "ripple": {"amplitude": [0.5, 0, 0, 0], "period": [0.1] * 4}})
     v = np.array([0.5, -0.5, 1e-6, 0.0])
     q = np.array([0.025, 0.0, 0.0, 0.0])
     tau = joint_disturbance_torque(cfg, q, v)
-    fc, fv, d = cfg.coulomb_Nm, cfg.viscous_Nms_rad, cfg.offset_Nm
-    expect = (fc + (1.0 - fc) * np.exp(-(v / 0.1) ** 2)) * np.tanh(v / 0.01) + fv * v + d
-    expect[0] += 0.5 * np.sin(2 * np.pi * 0.025 / 0.1)
+    exp_m25 = 1.3887943864964021e-11  # exp(-25)
+    expect = np.array([1.2 + 0.5 * exp_m25, -0.7 - 0.5 * exp_m25, 0.050100199999661666668, 0.3])
     np.testing.assert_allclose(tau, expect, rtol=1e-14)
-    assert abs(tau[3] - d[3]) < 1e-15  # at rest only the offset
+    assert abs(tau[3] - 0.3) < 1e-15  # at rest only the offset
 
 
 def test_energy_is_conserved_without_friction_and_torque():
