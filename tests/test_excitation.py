@@ -62,6 +62,7 @@ def test_series_derivatives_against_finite_differences(p):
     assert np.max(np.abs((Xdp - Xdm) / (2 * h) - Xdd)) < 1e-7
 
 
+@pytest.mark.slow
 def test_design_is_feasible_on_the_fine_grid(p, design):
     tr = design.trajectory
     assert tr.t_s[1] - tr.t_s[0] == pytest.approx(p.control.period_s)
@@ -81,6 +82,7 @@ def test_design_is_feasible_on_the_fine_grid(p, design):
     assert np.all(excursion <= np.array(E.DEFAULT_BOX) * 1.01)
 
 
+@pytest.mark.slow
 def test_optimisation_improves_conditioning_and_beats_the_paper_path(p, design):
     assert design.condition_number < 0.5 * design.initial_condition_number
     assert design.condition_number < 100.0
@@ -99,6 +101,7 @@ def test_scaled_condition_number_is_unit_free():
     assert E.scaled_condition_number(W) == np.inf
 
 
+@pytest.mark.slow
 def test_excite_command_writes_a_readable_trajectory(tmp_path, capsys):
     from veloce_pin.cli import main
     out = tmp_path / "traj.csv"

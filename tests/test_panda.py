@@ -12,8 +12,9 @@ def _folder():
     return base / "panda-gaz2019"
 
 
-pytestmark = pytest.mark.skipif(not _folder().is_dir(),
-                                reason=f"real Panda log not found at {_folder()} (set VELOCE_PIN_SHARED_DATA)")
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(not _folder().is_dir(),
+                                 reason=f"real Panda log not found at {_folder()} (set VELOCE_PIN_SHARED_DATA)")]
 
 
 @pytest.fixture(scope="module")
