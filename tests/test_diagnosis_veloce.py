@@ -18,19 +18,19 @@ Tolerances, fixed before the results were seen:
   model is <= half that of the nominal model, and the RMSET gap shrinks.
 
 Trajectories: scenario 1 (the paper's path) where the effect is excitable on it; the exciting
-trajectory of :func:`veloce_pin.diagnosis.veloce_model.exciting_trajectory` for ``viscous_friction``
+trajectory of :func:`veloce_pin.sim.trajectories.exciting_trajectory` for ``viscous_friction``
 and ``actuator_inertia`` (q' and q'' are small on scenario 1: 0.38 rad/s, 2.6 rad/s^2 RMS), and for
 ``torque_offset`` and ``gravity_moment`` (on scenario 1 cos(q_i) varies by 0.5-1.8 % only, so the
 two have nearly the same column; measured: a hidden offset on joint 2 was named gravity_moment).
 
-``stribeck_friction``: on the low-speed trajectory of :func:`veloce_pin.diagnosis.veloce_model.low_speed_trajectory`
+``stribeck_friction``: on the low-speed trajectory of :func:`veloce_pin.sim.trajectories.low_speed_trajectory`
 (constant-velocity joint sweeps at 0.03-0.4 rad/s in both directions, 12.8 s): the rest-to-rest quintics of
 scenario 1 cross the Stribeck range (0.02-0.3 rad/s) only while accelerating or decelerating, and Stribeck
 friction is identified on slow steady motions. The scenario-1 log is kept as ``stribeck_friction_scenario1``
 (naming, v_s, the rest-mask test). The no-false-alarm test also runs on the low-speed trajectory.
 
 Velocity-nonlinear parameters (Coulomb F_c, Stribeck F_s) are bias-corrected by simulation
-(veloce_model.simulation_bias_correction, default on). Measured before it: F_s of joint 1 12.5 % low on the
+(diagnosis.veloce.replay.simulation_bias_correction, default on). Measured before it: F_s of joint 1 12.5 % low on the
 low-speed log (LS on the 50 ms-filtered velocity while the true velocity chatters by ~0.025 rad/s); after:
 +1.0 % / -1.5 %. The nominal model has the default plant's uniform-rod forearm inertia (``forearm``
 of VeloceModel); with the point-mass nominal of assumption 2, I_a of joint 3 came out 10.3 % low.
@@ -45,14 +45,17 @@ import math
 import numpy as np
 import pytest
 
-from veloce_pin.sim import experiment
-from veloce_pin.robot import kinematics as K
-from veloce_pin.dynamics import models
 from veloce_pin.cli import main
-from veloce_pin.diagnosis import veloce_model as vm
+from veloce_pin.diagnosis import veloce as vm
+from veloce_pin.diagnosis.veloce.workflow import _Restricted
+from veloce_pin.dynamics import models
 from veloce_pin.measurement.logs import write_log
 from veloce_pin.params import default_params, load_params
+from veloce_pin.reporting.cases import diagnosis_case_for_report
+from veloce_pin.robot import kinematics as K
+from veloce_pin.sim import experiment
 from veloce_pin.sim.plant import plant_config
+from veloce_pin.sim.trajectories import exciting_trajectory, low_speed_trajectory
 
 P0 = default_params()
 FC, FV, D0 = (P0.friction.coulomb_Nm.tolist(), P0.friction.viscous_Nms_rad.tolist(), P0.friction.offset_Nm.tolist())
@@ -128,9 +131,9 @@ class _Cache:
             cfg = plant_config({**plant, "noise": NOISE}, source=f"hidden {name}")
             pm = P0.with_overrides(over, origin=f"model lacking {name}") if over else P0
             if traj == "exciting":
-                rr = experiment.run("ex-pdff-2", trajectory=vm.exciting_trajectory(P0), plant=cfg, model_params=pm)
+                rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=pm)
             elif traj == "low_speed":
-                rr = experiment.run("ex-pdff-2", trajectory=vm.low_speed_trajectory(P0), plant=cfg, model_params=pm)
+                rr = experiment.run("ex-pdff-2", trajectory=low_speed_trajectory(P0), plant=cfg, model_params=pm)
             else:
                 rr = experiment.run("ex-pdff-2", scenario=traj, plant=cfg, model_params=pm)
             assert not rr.saturated
@@ -195,7 +198,7 @@ def test_hidden_effect_recovered_and_residual_halved(cache, name, tmp_path):
 
 @pytest.mark.slow
 def test_simulation_bias_correction_of_velocity_nonlinear_friction(cache):
-    """Coulomb / Stribeck parameters are corrected by simulation (veloce_model.simulation_bias_correction):
+    """Coulomb / Stribeck parameters are corrected by simulation (diagnosis.veloce.replay.simulation_bias_correction):
     the record says the LS value and the iterations; the iteration approaches the fixed point (the refit of
     the last simulated log is at least twice closer to the measured log's LS value than the refit of the
     first; measured 0.073 -> 0.005 N m on joint 1, 0.037 -> 0.012 N m on joint 2, where the refit's
@@ -236,12 +239,12 @@ def test_stribeck_bias_is_the_velocity_chatter_within_the_filter_window(cache):
     class Recording(Plant):
         def step(self, s, tau, dt):
             out = super().step(s, tau, dt)
-            V.append(out[0].v[self._ia].copy())
+            V.append(out[0].v[self.robot.actuated_v].copy())
             return out
 
     plant, _, _, _, _ = CASES["stribeck_friction"]
     cfg = plant_config({**plant, "noise": NOISE}, source="hidden stribeck_friction (recorded)")
-    rr = experiment.run("ex-pdff-2", trajectory=vm.low_speed_trajectory(P0), plant=cfg, model_params=P0,
+    rr = experiment.run("ex-pdff-2", trajectory=low_speed_trajectory(P0), plant=cfg, model_params=P0,
                         plant_factory=Recording)
     rr0, _ = cache.run("stribeck_friction")
     assert np.array_equal(rr.log.tau_Nm, rr0.log.tau_Nm)  # the same (deterministic) log as the test case
@@ -443,7 +446,7 @@ def test_bad_logs_name_column_and_row(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_report_case(tmp_path):
-    r = vm.diagnosis_case_for_report(tmp_path)
+    r = diagnosis_case_for_report(tmp_path)
     named = {(e["name"], tuple(e["joints"])) for e in r["effects"]}
     for jj in (1, 2, 4):  # Table I Coulomb of joint 3 (0.058 N m) is below the noise floor
         assert ("coulomb_friction", (jj,)) in named
@@ -484,7 +487,7 @@ def test_forearm_inertia_with_point_mass_nominal(cache, tmp_path):
         assert a[jj - 1] <= 0.5 * b[jj - 1]
     assert any("forearm_inertia" in n for n in d.augmentation.notes)  # no parameter-file key: said, not written
     # and not offered by default
-    assert "forearm_inertia" not in {e.name for e in vm._Restricted(vm.VeloceModel(pm), None).model_effects()}
+    assert "forearm_inertia" not in {e.name for e in _Restricted(vm.VeloceModel(pm), None).model_effects()}
 
 
 @pytest.mark.slow
@@ -493,7 +496,7 @@ def test_forearm_inertia_named_on_point_mass_plant(tmp_path):
     error is named with c within 10 % of -1 and the hidden I_a of joints 2 and 3 is recovered within 10 %."""
     cfg = plant_config({"forearm": "point-mass", "actuator": {"rotor_inertia": [0.0041, 0.0141, 0.0141, 0.0041]},
                         "noise": NOISE}, source="point-mass rods, hidden actuator inertia")
-    rr = experiment.run("ex-pdff-2", trajectory=vm.exciting_trajectory(P0), plant=cfg, model_params=P0)
+    rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=P0)
     j = vm.run_diagnosis(rr.log, vm.VeloceModel(P0), simulate=False, include=ALL_WITH_FOREARM).to_json()
     assert _named(j) == set(CASES["actuator_inertia"][3]) | {("forearm_inertia", (1, 2, 3, 4))}
     by = {(e["name"], tuple(e["joints"])): e["parameters"] for e in j["effects"]}
@@ -505,10 +508,10 @@ def test_forearm_inertia_named_on_point_mass_plant(tmp_path):
 def test_forearm_column_is_the_closed_chain_difference(params):
     """Decimated + spline column against the exact per-sample difference of the two closed-chain inverse
     dynamics, and zero for c = 0 (the model's own point-mass rods reproduce eq. (7))."""
-    from veloce_pin.robot import closed_chain as cc
     from veloce_pin.diagnosis.effects import Signals
+    from veloce_pin.robot import closed_chain as cc
 
-    traj = vm.exciting_trajectory(params)
+    traj = exciting_trajectory(params)
     sl = slice(1000, 1300)
     q, qd, qdd, _, _ = K.joint_motion(params, traj.X[sl], traj.Xd[sl], traj.Xdd[sl])
     sig = Signals(traj.t_s[sl], q, qd, qdd, np.zeros_like(q))
@@ -545,7 +548,7 @@ def test_low_speed_trajectory_is_slow_steady_reachable_and_rest_to_rest(params):
     """The Stribeck excitation: dt = the control period, rest at both ends at the home pose, joints 1-2 spend
     seconds at 0.03-0.3 rad/s in EACH direction; X, X', X'' map back (kinematics.joint_motion, the inverse of
     the cartesian_motion used to build it) to q', q'' consistent with finite differences of q."""
-    tr = vm.low_speed_trajectory(params)
+    tr = low_speed_trajectory(params)
     dt = params.control.period_s
     assert np.allclose(np.diff(tr.t_s), dt)
     q, qd, qdd, J, _ = K.joint_motion(params, tr.X, tr.Xd, tr.Xdd)

@@ -1,42 +1,57 @@
-"""A minimal text progress bar on stderr (no dependency): ``with ProgressBar("label") as bar: bar(0.5)``.
+"""Progress bar on stderr for the long simulations: ``with ProgressBar("label") as bar: bar(0.5)``.
 
-Drawn only when stderr is a terminal or when forced (``force=True``); otherwise silent, so logs and
-JSON on stdout stay clean.
+A small adapter over :mod:`tqdm` with the call interface of the package's long loops (a callable taking the
+fraction done, 0 ... 1, e.g. ``progress=`` of :func:`veloce_pin.sim.experiment.run`). Drawn only when the
+stream (default stderr) is a terminal or when forced (``force=True``); otherwise silent, so logs and JSON on
+stdout, and redirected stderr, stay clean. The bar closes itself when the fraction reaches 1 (or on leaving
+the ``with`` block).
 """
 
 from __future__ import annotations
 
 import sys
-import time
+
+from tqdm import tqdm
+
+__all__ = ["ProgressBar"]
+
+#: Resolution of the bar: the fraction is shown in steps of 1 / STEPS.
+STEPS = 1000
 
 
 class ProgressBar:
+    """``bar = ProgressBar(label)``; ``bar(fraction)`` updates it; usable as a context manager."""
+
     def __init__(self, label: str, width: int = 30, force: bool | None = None, stream=None):
-        self.label, self.width = label, width
+        self.label = label
         self.stream = sys.stderr if stream is None else stream
-        self.enabled = self.stream.isatty() if force is None else force
-        self._t0 = time.perf_counter()
-        self._last = -1.0
+        isatty = getattr(self.stream, "isatty", None)
+        self.enabled = (bool(isatty()) if callable(isatty) else False) if force is None else bool(force)
+        self._bar = tqdm(total=STEPS, desc=f"{label:<28s}", file=self.stream, disable=not self.enabled, leave=True,
+                         bar_format="{desc} [{bar:" + str(int(width)) + "}] {percentage:5.1f}% {elapsed}",
+                         ascii=" #", dynamic_ncols=False, mininterval=0.1)
+        self._closed = False
 
     def __call__(self, fraction: float) -> None:
-        if not self.enabled:
+        if not self.enabled or self._closed:
             return
-        f = min(max(float(fraction), 0.0), 1.0)
-        if f - self._last < 0.01 and f < 1.0:
-            return
-        self._last = f
-        n = int(round(f * self.width))
-        el = time.perf_counter() - self._t0
-        self.stream.write(f"\r{self.label:<28s} [{'#' * n}{'.' * (self.width - n)}] {100 * f:5.1f}% {el:6.1f} s")
-        self.stream.flush()
+        n = int(round(min(max(float(fraction), 0.0), 1.0) * STEPS))
+        if n > self._bar.n:
+            self._bar.update(n - self._bar.n)
+        if n >= STEPS:
+            self.close()
 
-    def __enter__(self):
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._bar.close()
+
+    def __enter__(self) -> "ProgressBar":
         self(0.0)
         return self
 
-    def __exit__(self, *exc):
-        if self.enabled:
+    def __exit__(self, *exc) -> bool:
+        if exc[0] is None:
             self(1.0)
-            self.stream.write("\n")
-            self.stream.flush()
+        self.close()
         return False

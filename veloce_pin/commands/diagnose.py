@@ -96,7 +96,7 @@ def _run_veloce(args, t0) -> int:
     from veloce_pin.diagnosis.report import text_summary
     from veloce_pin.measurement.logs import load_any
 
-    from veloce_pin.diagnosis import veloce_model as mod
+    from veloce_pin.diagnosis import veloce as mod
 
     model = mod.load_nominal_model(args.model or "consistent", forearm=args.forearm)
     log = load_any(args.log, mapping=args.map)

@@ -10,29 +10,39 @@ Steps (each a call into the package; nothing here computes physics):
    conventions, Ex-PDFF II with the IDENTIFIED friction as in the paper; Tables II and III beside
    the published numbers, improvements computed the paper's way, 100 (PDFF - Ex) / PDFF;
 4. figures like Figs. 4-10;
-5. optional sections provided by other modules when present: a diagnosis case
-   (``veloce_pin.diagnosis.veloce_model.diagnosis_case_for_report``) and the paper's friction
-   identification problem explained (``veloce_pin.identification.base_parameters.paper_problem_for_report``).
+5. a diagnosis case (:func:`veloce_pin.reporting.cases.diagnosis_case_for_report`) and the paper's friction
+   identification problem explained (:func:`veloce_pin.identification.base_parameters.paper_problem_for_report`).
+
+Files are written through :mod:`veloce_pin.files` (report.md, results.json, the figures).
 """
 
 from __future__ import annotations
 
-import importlib
 import json
 import os
 import time
 from pathlib import Path
 from typing import Callable
 
+import matplotlib
 import numpy as np
+from matplotlib.figure import Figure
 
-from veloce_pin.sim import experiment
-from veloce_pin.reporting.audit import compare_models
-from veloce_pin.sim.control import LABELS
+from veloce_pin.dynamics import models
+from veloce_pin.files import save_figure, write_text
+from veloce_pin.identification.base_parameters import paper_problem_for_report
 from veloce_pin.identification.friction import identify_friction
 from veloce_pin.params import TABLE_I, default_params
+from veloce_pin.reporting.audit import compare_models
+from veloce_pin.reporting.cases import diagnosis_case_for_report
+from veloce_pin.robot import kinematics as K
+from veloce_pin.sim import experiment
+from veloce_pin.sim.control import LABELS
 from veloce_pin.sim.plant import plant_config
 from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
+
+__all__ = ["PAPER_TABLES", "CONTROLLERS", "IDENTIFICATION_TORQUE_STD_NM", "improvement_pct", "figure_reference_path",
+           "figure_tracking", "figure_torques", "torque_budget_Nm", "reproduce"]
 
 #: The paper's Tables II and III: (scenario, controller) -> (RMSET [cm], RMSER [deg]).
 PAPER_TABLES = {
@@ -50,10 +60,15 @@ def improvement_pct(base: float, new: float) -> float:
     return 100.0 * (base - new) / base
 
 
-def _figure(**kw):
+def _figure(**kw) -> Figure:
     """A matplotlib Figure without pyplot (no backend switch, nothing left open in a notebook)."""
-    from matplotlib.figure import Figure
     return Figure(**kw)
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    """Save through :func:`veloce_pin.files.save_figure` (dpi 110) with a tight bounding box."""
+    with matplotlib.rc_context({"savefig.bbox": "tight"}):
+        return save_figure(fig, path, dpi=110)
 
 
 def figure_reference_path(out: Path) -> Path:
@@ -67,8 +82,7 @@ def figure_reference_path(out: Path) -> Path:
     ax.set_xlabel("x [mm]"); ax.set_ylabel("y [mm]"); ax.set_zlabel("z [mm]")
     ax.set_title("Fig. 4 (simulated): reference path, 12 quintic segments of 51.9 mm")
     path = out / "fig4_reference_path.png"
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    return path
+    return _save(fig, path)
 
 
 def figure_tracking(runs: dict, scenario: int, out: Path, zoom: tuple[float, float] | None) -> Path:
@@ -84,10 +98,10 @@ def figure_tracking(runs: dict, scenario: int, out: Path, zoom: tuple[float, flo
     axs[0].set_ylabel("|e_xyz| [mm]"); axs[1].set_ylabel("e_alpha [deg]"); axs[1].set_xlabel("t [s]")
     axs[0].legend(loc="upper right", fontsize=8)
     n = {1: (5, 6), 2: (8, 9)}[scenario][0 if zoom is None else 1]
-    axs[0].set_title(f"Fig. {n} (simulated): scenario {scenario}, platform tracking error" + (f", zoom {zoom[0]}-{zoom[1]} s" if zoom else ""))
+    axs[0].set_title(f"Fig. {n} (simulated): scenario {scenario}, platform tracking error"
+                     + (f", zoom {zoom[0]}-{zoom[1]} s" if zoom else ""))
     path = out / f"fig{n}_scenario{scenario}_tracking{'_zoom' if zoom else ''}.png"
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    return path
+    return _save(fig, path)
 
 
 def figure_torques(runs: dict, scenario: int, out: Path, peak_Nm: float) -> Path:
@@ -106,10 +120,10 @@ def figure_torques(runs: dict, scenario: int, out: Path, peak_Nm: float) -> Path
     axs[0].legend(loc="upper right", fontsize=7, ncol=3)
     axs[-1].set_xlabel("t [s]")
     n = 7 if scenario == 1 else 10
-    axs[0].set_title(f"Fig. {n} (simulated): scenario {scenario}, control torques (limit +-{peak_Nm:g} N m, red, off scale)")
+    axs[0].set_title(f"Fig. {n} (simulated): scenario {scenario}, control torques "
+                     f"(limit +-{peak_Nm:g} N m, red, off scale)")
     path = out / f"fig{n}_scenario{scenario}_torques.png"
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    return path
+    return _save(fig, path)
 
 
 def _table_rows(results: dict, scenario: int, ctrl: str) -> list[str]:
@@ -119,24 +133,15 @@ def _table_rows(results: dict, scenario: int, ctrl: str) -> list[str]:
         base = results[(scenario, "pdff", conv)]
         ex = results[(scenario, ctrl, conv)]
         pb, pe = PAPER_TABLES[(scenario, "pdff")], PAPER_TABLES[(scenario, ctrl)]
-        rows.append(f"| {scenario} | {conv} | Standard PDFF | {base['rmset_cm']:.5f} | {base['rmser_deg']:.4f} | {pb[0]:.4f} | {pb[1]:.4f} |")
-        rows.append(f"| | | {LABELS[ctrl]} | {ex['rmset_cm']:.5f} | {ex['rmser_deg']:.4f} | {pe[0]:.4f} | {pe[1]:.4f} |")
+        rows.append(f"| {scenario} | {conv} | Standard PDFF | {base['rmset_cm']:.5f} | {base['rmser_deg']:.4f} | "
+                    f"{pb[0]:.4f} | {pb[1]:.4f} |")
+        rows.append(f"| | | {LABELS[ctrl]} | {ex['rmset_cm']:.5f} | {ex['rmser_deg']:.4f} | {pe[0]:.4f} | "
+                    f"{pe[1]:.4f} |")
         rows.append(f"| | | Improvements | {improvement_pct(base['rmset_cm'], ex['rmset_cm']):.2f} % | "
-                    f"{improvement_pct(base['rmser_deg'], ex['rmser_deg']):.2f} % | {improvement_pct(pb[0], pe[0]):.2f} % | "
+                    f"{improvement_pct(base['rmser_deg'], ex['rmser_deg']):.2f} % | "
+                    f"{improvement_pct(pb[0], pe[0]):.2f} % | "
                     f"{improvement_pct(pb[1], pe[1]):.2f} % |")
     return rows
-
-
-def _optional_section(module: str, func: str, out: Path, log: Callable[[str], None]) -> dict | None:
-    try:
-        mod = importlib.import_module(module)
-    except ImportError:
-        return None
-    fn = getattr(mod, func, None)
-    if fn is None:
-        return None
-    log(f"{module}.{func} ...")
-    return fn(out)
 
 
 def reproduce(out_dir: str | os.PathLike, progress: Callable[[str, float], None] | None = None,
@@ -161,7 +166,8 @@ def reproduce(out_dir: str | os.PathLike, progress: Callable[[str, float], None]
 
     # 2. friction identification (Sec. V-B) ----------------------------------------------------
     log("friction identification: PD run, scenario 1 ...")
-    id_plant = plant_config({"noise": {"torque_std": IDENTIFICATION_TORQUE_STD_NM, "seed": 1}}, source="built-in truth + torque noise")
+    id_plant = plant_config({"noise": {"torque_std": IDENTIFICATION_TORQUE_STD_NM, "seed": 1}},
+                            source="built-in truth + torque noise")
     pd_run = experiment.run("pd", scenario=1, plant=id_plant, progress=prog("PD (identification)"))
     fest = identify_friction(pd_run.log, scenario_params(p, 1))
     p_identified = fest.as_params(p)
@@ -193,15 +199,18 @@ def reproduce(out_dir: str | os.PathLike, progress: Callable[[str, float], None]
         figs[f"s{sc}_zoom"] = figure_tracking(rs, sc, out, ZOOM_S[sc])
         figs[f"s{sc}_torques"] = figure_torques(rs, sc, out, peak)
 
-    # 5. optional sections -------------------------------------------------------------------
-    diag = _optional_section("veloce_pin.diagnosis.veloce_model", "diagnosis_case_for_report", out, log)
-    paper_problem = _optional_section("veloce_pin.identification.base_parameters", "paper_problem_for_report", out, log)
+    # 5. the diagnosis case and the paper's identification problem -----------------------------
+    log("veloce_pin.reporting.cases.diagnosis_case_for_report ...")
+    diag = diagnosis_case_for_report(out)
+    log("veloce_pin.identification.base_parameters.paper_problem_for_report ...")
+    paper_problem = paper_problem_for_report(out)
 
     wall = time.perf_counter() - t_start
     md = _markdown(audit, fest, results, figs, out, diag, paper_problem, wall, pd_run)
-    (out / "report.md").write_text(md)
+    write_text(out / "report.md", md)
     data = {
-        "model_comparison": {f"{k[0]}/scenario{k[1]}": {kk: v[kk] for kk in ("max_abs_err_Nm", "rms_abs_err_Nm", "max_rel_err", "per_joint")}
+        "model_comparison": {f"{k[0]}/scenario{k[1]}": {kk: v[kk] for kk in ("max_abs_err_Nm", "rms_abs_err_Nm",
+                                                                              "max_rel_err", "per_joint")}
                              for k, v in audit.items()},
         "friction_identification": fest.to_dict(),
         "experiments": {f"scenario{k[0]}/{k[1]}/{k[2]}": v for k, v in results.items()},
@@ -210,7 +219,7 @@ def reproduce(out_dir: str | os.PathLike, progress: Callable[[str, float], None]
         "paper_problem": None if paper_problem is None else {k: v for k, v in paper_problem.items() if k != "markdown"},
         "wall_s": wall,
     }
-    (out / "results.json").write_text(json.dumps(data, indent=2, default=str))
+    write_text(out / "results.json", json.dumps(data, indent=2, default=str))
     return data
 
 
@@ -226,8 +235,6 @@ def _ordering(results: dict, sc: int, conv: str) -> str:
 def torque_budget_Nm(scenario: int) -> dict:
     """RMS over the reference of scenario ``scenario`` [N m], mean over the joints, of the terms
     Ex-PDFF I adds (J q'', B q') and of the friction F(q') that only Ex-PDFF II compensates."""
-    from veloce_pin.robot import kinematics as K
-    from veloce_pin.dynamics import models
     p = scenario_params(default_params(), scenario)
     tr = reference_trajectory(p, scenario)
     q, qd, qdd, _, _ = K.joint_motion(p, tr.X, tr.Xd, tr.Xdd)
@@ -258,20 +265,23 @@ def _markdown(audit, fest, results, figs, out, diag, paper_problem, wall, pd_run
         L.append(f"| {forearm} | {sc} | {', '.join(f'{x:.3g}' for x in pj['max_abs_err_Nm'])} | "
                  f"{', '.join(f'{x:.3g}' for x in pj['rms_abs_err_Nm'])} | {a['max_rel_err']:.2e} |")
     L += ["", "With point-mass rods (the paper's assumption 2, made exact) the two models are the same "
-          "Lagrangian and agree to round-off; with uniform rods the rods' own rotational inertia is what (7) misses.", ""]
+          "Lagrangian and agree to round-off; with uniform rods the rods' own rotational inertia is what (7) "
+          "misses.", ""]
     # friction identification
     f = fest.to_dict()
     L += ["## 2. Friction identification (Sec. V-B, eqs. (17)-(18))", "",
           f"PD-only run of scenario 1 (torque noise {IDENTIFICATION_TORQUE_STD_NM} N m std, ASSUMED), "
           f"{f['settings']['derivatives']}; samples with |q'| < {f['settings']['v_min_rad_s']} rad/s left out.", "",
-          "| joint | f_c [N m] (truth) | f_v [N m s/rad] (truth) | d [N m] (truth) | cond(A) | flags | paper's Table I (f_c, f_v, d) |",
+          "| joint | f_c [N m] (truth) | f_v [N m s/rad] (truth) | d [N m] (truth) | cond(A) | flags | "
+          "paper's Table I (f_c, f_v, d) |",
           "|---|---|---|---|---|---|---|"]
     for j in f["joints"]:
         i = j["joint"] - 1
         s = j["stderr"]
         L.append(f"| {j['joint']} | {j['fc']:.4f} ± {s['fc']:.4f} ({p.friction.coulomb_Nm[i]:.4f}) | "
                  f"{j['fv']:.4f} ± {s['fv']:.4f} ({p.friction.viscous_Nms_rad[i]:.4f}) | {j['d']:.4f} ± {s['d']:.4f} "
-                 f"({p.friction.offset_Nm[i]:.4f}) | {j['condition_number']:.2f} | {', '.join(j['non_physical']) or '-'} | "
+                 f"({p.friction.offset_Nm[i]:.4f}) | {j['condition_number']:.2f} | "
+                 f"{', '.join(j['non_physical']) or '-'} | "
                  f"{TABLE_I['coulomb_Nm'][i]}, {TABLE_I['viscous_Nms_rad'][i]}, {TABLE_I['offset_Nm'][i]} |")
     L += ["", "Ex-PDFF II below uses these identified values, as the paper did.", ""]
     # tables
@@ -287,7 +297,8 @@ def _markdown(audit, fest, results, figs, out, diag, paper_problem, wall, pd_run
     gap = max(v["max_closure_gap_m"] for v in results.values())
     drift = max(v["max_integrator_drift_m"] for v in results.values())
     rtf = [results[(1, c, "consistent")]["real_time_factor"] for c in CONTROLLERS]
-    L += [f"Largest commanded torque {tq:.2f} N m (limit {p.actuator.peak_torque_Nm:g} N m; saturated runs: {', '.join(sat) or 'none'}); "
+    L += [f"Largest commanded torque {tq:.2f} N m (limit {p.actuator.peak_torque_Nm:g} N m; saturated runs: "
+          f"{', '.join(sat) or 'none'}); "
           f"loop-closure gap <= {gap:.1e} m after projection, integrator drift per period <= {drift:.1e} m; "
           f"scenario 1 ran {min(rtf):.1f}-{max(rtf):.1f}x faster than real time.", ""]
     # honest comparison
@@ -324,6 +335,7 @@ def _markdown(audit, fest, results, figs, out, diag, paper_problem, wall, pd_run
     if diag is not None:
         L += ["## 7. Diagnosis case", "", diag.get("markdown", ""), ""]
     if paper_problem is not None:
-        L += ["## 8. Why the paper's Table I has a negative viscous coefficient", "", paper_problem.get("markdown", ""), ""]
+        L += ["## 8. Why the paper's Table I has a negative viscous coefficient", "", paper_problem.get("markdown", ""),
+              ""]
     L += [f"_Report generated in {wall:.0f} s._", ""]
     return "\n".join(L)

@@ -18,8 +18,9 @@ mobility 4. With actuated velocities v_a (the motor rates q' of eq. (7)):
 Where J_p is rank deficient (a closure set with redundant rows, or a singular pose), the solves use
 a rank-revealing least squares (``numpy.linalg.lstsq``) instead of LU.
 
-Rotor inertia (eq. (8)'s J): ``load_robot(..., rotor_inertia_kgm2=J)`` sets ``model.armature`` on
-the 4 actuated joints. Checked on pin 4.1.0: ``rnea``, ``crba``, ``aba`` and ``constraintDynamics``
+Rotor inertia (eq. (8)'s J): ``load_robot(..., rotor_inertia_kgm2=J)`` (one value or one per actuated
+joint, [kg m^2]) sets ``model.armature`` on the 4 actuated joints when the robot is built (a built model is
+never written into afterwards). Checked on pin 4.1.0: ``rnea``, ``crba``, ``aba`` and ``constraintDynamics``
 all include ``model.armature`` (a tau += armature * a on the diagonal), so tau_a = G^T rnea includes
 J q'' and forward/inverse dynamics stay consistent (tests/test_closed_chain.py checks FD(ID) with
 armature).
@@ -33,16 +34,23 @@ import math
 import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
 import pinocchio as pin
 import scipy.linalg as sla
 import yaml
 
-from veloce_pin.robot import kinematics as kin
-from veloce_pin.exceptions import ConvergenceError, ModelError, SingularityError
+from veloce_pin.exceptions import ArgumentError, ConvergenceError, DataError, ModelError, SingularityError
 from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot import kinematics as kin
 from veloce_pin.robot.urdf import CLOSURES_NAME, check_forearm, closures_dict, rod_inertia_diag_kgm2, urdf_text
+
+__all__ = ["FD_METHODS", "VeloceRobot", "Workspace", "build_model", "load_robot", "load_robot_files", "make_workspace",
+           "analytic_configuration", "closure_gap_m", "closure_jacobian", "closure_gap_and_jacobian",
+           "configuration_from_pose", "assemble", "platform_pose", "velocity_map", "closure_drift", "full_motion",
+           "inverse_dynamics", "inverse_dynamics_cartesian", "tree_acceleration", "forward_dynamics",
+           "kinetic_energy_J", "potential_energy_J"]
 
 FD_METHODS = ("constraint", "reduced")
 
@@ -86,7 +94,8 @@ def _link_inertia(link, what: str) -> pin.Inertia:
     if iel is None:
         raise ModelError(f"{what}: <inertial> without <inertia>")
     I = np.zeros((3, 3))
-    for (r, c), key in zip([(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)], ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]):
+    for (r, c), key in zip([(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)],
+                           ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]):
         I[r, c] = I[c, r] = float(iel.get(key, "0"))
     if mass < 0 or not math.isfinite(mass):
         raise ModelError(f"{what}: negative or non-finite mass {mass}")
@@ -99,13 +108,17 @@ def _joint_model(jtype: str, axis: np.ndarray, helical_pitch: float | None, what
     unit = {(1, 0, 0): "X", (0, 1, 0): "Y", (0, 0, 1): "Z"}.get(tuple(np.round(ax, 15)))
     if helical_pitch is not None:
         if jtype not in ("revolute", "continuous"):
-            raise ModelError(f"{what}: a helical joint must be written as revolute/continuous in the URDF, got {jtype!r}")
-        return getattr(pin, f"JointModelH{unit}")(helical_pitch) if unit else pin.JointModelHelicalUnaligned(ax, helical_pitch)
+            raise ModelError(f"{what}: a helical joint must be written as revolute/continuous in the URDF, "
+                             f"got {jtype!r}")
+        if unit:
+            return getattr(pin, f"JointModelH{unit}")(helical_pitch)
+        return pin.JointModelHelicalUnaligned(ax, helical_pitch)
     if jtype in ("revolute", "continuous"):
         return getattr(pin, f"JointModelR{unit}")() if unit else pin.JointModelRevoluteUnaligned(ax)
     if jtype == "prismatic":
         return getattr(pin, f"JointModelP{unit}")() if unit else pin.JointModelPrismaticUnaligned(ax)
-    raise ModelError(f"{what}: unsupported joint type {jtype!r} (the VELOCE tree uses revolute, continuous, prismatic, fixed)")
+    raise ModelError(f"{what}: unsupported joint type {jtype!r} "
+                     "(the VELOCE tree uses revolute, continuous, prismatic, fixed)")
 
 
 def build_model(urdf_xml: str, closures: dict, source: str = "<urdf>") -> pin.Model:
@@ -207,7 +220,7 @@ class VeloceRobot:
     tool_frame_id: int = -1
     tool_point_frame_id: int = -1
     helical_pitch_m_rad: float = 0.0
-    rotor_inertia_kgm2: float = 0.0
+    rotor_inertia_kgm2: float | tuple = 0.0  # [kg m^2]: as given to load_robot, one value or 4 (actuated joints)
     closures: dict = field(default_factory=dict)
 
     @property
@@ -231,11 +244,13 @@ def _joint_v(model: pin.Model, name: str, source: str) -> int:
     return model.joints[model.getJointId(name)].idx_v
 
 
-def _make_robot(p: VeloceParams, urdf_xml: str, closures: dict, forearm: str, rotor_inertia_kgm2: float,
+def _make_robot(p: VeloceParams, urdf_xml: str, closures: dict, forearm: str, rotor_inertia_kgm2,
                 source: str) -> VeloceRobot:
     check_forearm(forearm)
-    if not (rotor_inertia_kgm2 >= 0 and math.isfinite(rotor_inertia_kgm2)):
-        raise ValueError(f"rotor_inertia_kgm2 must be finite and >= 0, got {rotor_inertia_kgm2}")
+    J = np.asarray(rotor_inertia_kgm2, dtype=float)
+    if J.shape not in ((), (4,)) or not (np.all(J >= 0) and np.all(np.isfinite(J))):
+        raise ArgumentError(f"rotor_inertia_kgm2 must be one or 4 finite values >= 0 [kg m^2], "
+                            f"got {rotor_inertia_kgm2}")
     model = build_model(urdf_xml, closures, source)
     if model.nq != model.nv:
         raise ModelError(f"{source}: nq = {model.nq} != nv = {model.nv} (the VELOCE tree uses 1-DOF joints only)")
@@ -253,8 +268,8 @@ def _make_robot(p: VeloceParams, urdf_xml: str, closures: dict, forearm: str, ro
     act = [_joint_v(model, n, source) for n in closures["actuated_joints"]]
     if len(act) != 4:
         raise ModelError(f"{source}: expected 4 actuated joints, got {closures['actuated_joints']}")
-    for v in act:
-        model.armature[v] = rotor_inertia_kgm2
+    for v, Jv in zip(act, np.broadcast_to(J, (4,))):
+        model.armature[v] = Jv
     names, f1, f2 = [], [], []
     for c in closures["loop_closures"]:
         if c.get("type", "point") != "point":
@@ -271,8 +286,10 @@ def _make_robot(p: VeloceParams, urdf_xml: str, closures: dict, forearm: str, ro
         cm.name = name
         cms.append(cm)
     passive = np.array(sorted(set(range(model.nv)) - set(act)))
-    rod_v = np.array([[[_joint_v(model, f"rod_{i + 1}_{r}_u{k}", source) for k in (1, 2)] for r in ("a", "b")] for i in range(4)])
-    plate_v = np.array([_joint_v(model, n, source) for n in ("plate_tx", "plate_ty", "plate_tz", "plate_rx", "plate_ry", "plate_rz")])
+    rod_v = np.array([[[_joint_v(model, f"rod_{i + 1}_{r}_u{k}", source) for k in (1, 2)] for r in ("a", "b")]
+                      for i in range(4)])
+    plate_v = np.array([_joint_v(model, n, source)
+                        for n in ("plate_tx", "plate_ty", "plate_tz", "plate_rx", "plate_ry", "plate_rz")])
     hel = closures.get("helical_joints", [{}])[0]
     robot = VeloceRobot(
         params=p, forearm=forearm, model=model, constraint_models=tuple(cms),
@@ -282,34 +299,38 @@ def _make_robot(p: VeloceParams, urdf_xml: str, closures: dict, forearm: str, ro
         plate_frame_id=_frame_id(model, closures.get("plate_frame", "plate_upper"), source),
         tool_frame_id=_frame_id(model, closures.get("tool_frame", "tool"), source),
         tool_point_frame_id=_frame_id(model, closures.get("tool_point", "payload"), source),
-        helical_pitch_m_rad=float(hel.get("pitch_m_rad", 0.0)), rotor_inertia_kgm2=float(rotor_inertia_kgm2),
+        helical_pitch_m_rad=float(hel.get("pitch_m_rad", 0.0)),
+        rotor_inertia_kgm2=float(J) if J.ndim == 0 else tuple(float(x) for x in J),
         closures=closures)
     for arr in (robot.actuated_v, robot.passive_v, robot.frame1_ids, robot.frame2_ids, robot.rod_v, robot.plate_v):
         arr.setflags(write=False)
     return robot
 
 
-def load_robot(params: VeloceParams | None = None, forearm: str = "point-mass", rotor_inertia_kgm2: float = 0.0) -> VeloceRobot:
+def load_robot(params: VeloceParams | None = None, forearm: str = "point-mass",
+               rotor_inertia_kgm2: float | Sequence[float] = 0.0) -> VeloceRobot:
     """Closed-chain robot built in memory from ``params`` (default parameters if None).
 
     The URDF text is exactly :func:`veloce_pin.robot.urdf.urdf_text` (the committed ``urdf/veloce.urdf``
     for default parameters, uniform rods); ``forearm`` selects the rod inertias ("point-mass":
-    assumption 2 of the paper, exact; "uniform-rod"). ``rotor_inertia_kgm2`` [kg m^2] goes into
-    ``model.armature`` of the actuated joints (0: the rotor is left to the plant).
+    assumption 2 of the paper, exact; "uniform-rod"). ``rotor_inertia_kgm2`` [kg m^2], one value for all or one
+    per actuated joint (I..IV), goes into ``model.armature`` of the actuated joints (0: no rotor inertia).
     """
     p = default_params() if params is None else params
     return _make_robot(p, urdf_text(p), closures_dict(p), forearm, rotor_inertia_kgm2, "<generated URDF>")
 
 
 def load_robot_files(urdf_path, closures_path=None, params: VeloceParams | None = None, forearm: str = "point-mass",
-                     rotor_inertia_kgm2: float = 0.0) -> VeloceRobot:
+                     rotor_inertia_kgm2: float | Sequence[float] = 0.0) -> VeloceRobot:
     """Closed-chain robot from a URDF file and its closure file (default: ``veloce_closures.yaml`` next to it).
 
     ``params`` (default parameters if None) are used for the analytic assembly (kinematics.py);
     they must describe the same robot as the files (:func:`assemble` then checks the closure gap).
     """
     urdf_path = os.fspath(urdf_path)
-    closures_path = os.path.join(os.path.dirname(urdf_path), CLOSURES_NAME) if closures_path is None else os.fspath(closures_path)
+    if closures_path is None:
+        closures_path = os.path.join(os.path.dirname(urdf_path), CLOSURES_NAME)
+    closures_path = os.fspath(closures_path)
     try:
         with open(urdf_path) as fh:
             xml = fh.read()
@@ -458,8 +479,8 @@ def _newton_passive(robot, ws, q, tol_m, max_iter=20):
     return q, gap
 
 
-def configuration_from_pose(robot: VeloceRobot, X: np.ndarray, q_a: np.ndarray | None = None, ws: Workspace | None = None,
-                            tol_m: float = 1e-12) -> np.ndarray:
+def configuration_from_pose(robot: VeloceRobot, X: np.ndarray, q_a: np.ndarray | None = None,
+                            ws: Workspace | None = None, tol_m: float = 1e-12) -> np.ndarray:
     """Full q (28,) from the pose X = [x, y, z, alpha] (IK of kinematics.py if q_a is None),
     analytic passive coordinates polished by Newton (on the passive coordinates) to ``tol_m`` [m]."""
     X = np.asarray(X, dtype=float)
@@ -559,9 +580,9 @@ def full_motion(robot: VeloceRobot, ws: Workspace, q: np.ndarray, v_a: np.ndarra
 def _check_state(name, x, n):
     x = np.asarray(x, dtype=float)
     if x.shape != (n,):
-        raise ValueError(f"{name} must have shape ({n},), got {x.shape}")
+        raise ArgumentError(f"{name} must have shape ({n},), got {x.shape}")
     if not np.all(np.isfinite(x)):
-        raise ValueError(f"{name} contains NaN or inf: {x}")
+        raise DataError(f"{name} contains NaN or inf: {x}")
     return x
 
 
@@ -628,7 +649,7 @@ def forward_dynamics(robot: VeloceRobot, ws: Workspace, q: np.ndarray, v_a: np.n
         M = np.triu(M) + np.triu(M, 1).T
         Mr = G.T @ M @ G
         return np.linalg.solve(Mr, tau_a - G.T @ h)
-    raise ValueError(f"unknown forward-dynamics method {method!r}; use one of {FD_METHODS}")
+    raise ArgumentError(f"unknown forward-dynamics method {method!r}; use one of {FD_METHODS}")
 
 
 def kinetic_energy_J(robot: VeloceRobot, ws: Workspace, q, v) -> float:

@@ -14,10 +14,9 @@ reference and the encoder reading go through the same operator. (One count per p
 
 Why not e' = q_d'(t_k) - (q_k - q_{k-1}) / T_s: the backward difference estimates the velocity at
 t_k - T_s/2, so that variant injects K_v (T_s/2) q'' = 6 x 0.0005 = 0.003 kg m^2 of spurious
-inertia feedforward -- 73 % of the rotor inertia that Ex-PDFF I adds on purpose. Measured on a
-friction-free plant with exact encoders (scenario 2): with that variant PDFF had RMSET 4.1 um and
-Ex-PDFF I 8.0 um (rotor inertia counted almost twice); with the error difference used here,
-PDFF 10.4 um and Ex-PDFF I 3.1 um, as physics expects.
+inertia feedforward -- 73 % of the rotor inertia 0.0041 kg m^2 that Ex-PDFF I adds on purpose: with it a
+plain PDFF already compensates most of J and Ex-PDFF I counts the rotor inertia almost twice. With the error
+difference used here the controllers compare as physics expects.
 """
 
 from __future__ import annotations
@@ -27,9 +26,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from veloce_pin.dynamics import models
-from veloce_pin.robot.kinematics import joint_motion
+from veloce_pin.exceptions import ArgumentError
 from veloce_pin.params import VeloceParams
+from veloce_pin.robot.kinematics import joint_motion
 from veloce_pin.sim.trajectories import Trajectory
+
+__all__ = ["CONTROLLERS", "LABELS", "JointReference", "joint_reference", "feedforward_table", "PDFeedforward"]
 
 #: controller name -> feedforward model of :func:`veloce_pin.dynamics.models.feedforward` (None: no feedforward).
 CONTROLLERS: dict[str, str | None] = {"pd": None, "pdff": "gamma", "ex-pdff-1": "gamma1", "ex-pdff-2": "gamma2"}
@@ -54,7 +56,7 @@ def joint_reference(p: VeloceParams, traj: Trajectory) -> JointReference:
 def feedforward_table(p: VeloceParams, controller: str, traj: Trajectory, convention: str = "consistent") -> np.ndarray:
     """Gamma_ff [N m] (N, 4) along the reference for ``controller`` (zeros for ``"pd"``)."""
     if controller not in CONTROLLERS:
-        raise ValueError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
+        raise ArgumentError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
     model = CONTROLLERS[controller]
     if model is None:
         return np.zeros((len(traj.t_s), 4))

@@ -23,13 +23,15 @@ from typing import Callable
 
 import numpy as np
 
-from veloce_pin.robot import kinematics as K
-from veloce_pin.sim.control import CONTROLLERS, PDFeedforward, feedforward_table, joint_reference
-from veloce_pin.exceptions import SimulationError
+from veloce_pin.exceptions import ArgumentError, SimulationError
 from veloce_pin.measurement.logs import Log
 from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot import kinematics as K
+from veloce_pin.sim.control import CONTROLLERS, PDFeedforward, feedforward_table, joint_reference
 from veloce_pin.sim.plant import Plant, PlantConfig, load_plant_file
 from veloce_pin.sim.trajectories import SCENARIOS, Trajectory, reference_trajectory, scenario_params
+
+__all__ = ["RunResult", "rms_errors", "run"]
 
 
 @dataclass
@@ -74,16 +76,17 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
 
     ``model_params``: the controller's model (e.g. with identified friction); ``plant``: a plant
     file path or config (default: built-in truth). ``progress(fraction)`` is called now and then.
-    ``plant_factory(cfg)`` builds the simulated robot (default :class:`Plant`; e.g. a subclass that
-    adds a model-side torque term, as the diagnosis replay of a model does).
+    ``plant_factory(cfg)`` builds the simulated robot (default :class:`Plant`; e.g.
+    ``lambda c: Plant(c, extra_torque=f)`` for a model-side joint torque term, as the diagnosis' replay of a
+    model does). ``progress`` is e.g. a :class:`veloce_pin.progress.ProgressBar`.
     """
     if controller not in CONTROLLERS:
-        raise ValueError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
+        raise ArgumentError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
     base = default_params() if model_params is None else model_params
     cfg = plant if isinstance(plant, PlantConfig) else load_plant_file(plant)
     if trajectory is None:
         if scenario not in SCENARIOS:
-            raise ValueError(f"unknown scenario {scenario!r}; use 1 or 2")
+            raise ArgumentError(f"unknown scenario {scenario!r}; use 1 or 2")
         p_ctrl = scenario_params(base, scenario)
         cfg = cfg.with_payload(SCENARIOS[scenario]["payload_kg"]) if SCENARIOS[scenario]["payload_kg"] else cfg
         traj = reference_trajectory(p_ctrl, scenario)
@@ -91,7 +94,7 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
         p_ctrl, traj = base, trajectory
     dt = p_ctrl.control.period_s
     if abs((traj.t_s[1] - traj.t_s[0]) - dt) > 1e-12:
-        raise ValueError(f"trajectory sampled every {traj.t_s[1] - traj.t_s[0]} s but the control period is {dt} s")
+        raise ArgumentError(f"trajectory sampled every {traj.t_s[1] - traj.t_s[0]} s but the control period is {dt} s")
     ref = joint_reference(p_ctrl, traj)
     ff = feedforward_table(p_ctrl, controller, traj, convention)
     ctrl = PDFeedforward(p_ctrl.control.kp_Nm_rad, p_ctrl.control.kv_Nms_rad, dt, ref, ff)

@@ -3,14 +3,21 @@
 Full closed-chain rigid-body dynamics (URDF tree + 8 loop closures, :mod:`veloce_pin.robot.closed_chain`)
 integrated with Pinocchio's constrained forward dynamics, plus what a real drive adds:
 
-* actuator (eq. (8)): rotor inertia J_r (as Pinocchio ``armature`` on the actuated joints), rotor
-  damping B, a torque gain k_tau (applied torque = k_tau x commanded torque);
-* friction per active joint (eq. (10) + optional Stribeck):
+* actuator (eq. (8)): rotor inertia J_r (Pinocchio ``armature`` of the actuated joints, built into the
+  robot by :func:`veloce_pin.robot.closed_chain.load_robot`), rotor damping B, a torque gain k_tau
+  (applied torque = k_tau x commanded torque);
+* friction per active joint (eq. (10) + optional Stribeck, THE law
+  :func:`veloce_pin.dynamics.friction.friction_torque` with f_x = f_s - f_c):
   F(v) = [f_c + (f_s - f_c) exp(-(v / v_s)^2)] sgn_eps(v) + f_v v + d,
   with sgn_eps(v) = tanh(v / eps): the discontinuity at v = 0 is regularised over eps [rad/s]
-  (``friction.smoothing_rad_s``, default 0.01 rad/s, ASSUMED), so the explicit integrator sees a
-  Lipschitz right-hand side; for |v| > 3 eps it equals the exact sign to better than 0.5 %;
-* position ripple (cogging): A sin(2 pi q / P) [N m], q in rad, P [rad];
+  (``friction.smoothing_rad_s``, default :data:`DEFAULT_SMOOTHING_RAD_S` = 0.01 rad/s, ASSUMED), so the
+  explicit integrator sees a Lipschitz right-hand side; for |v| > 3 eps it equals the exact sign to better
+  than 0.5 % (tanh 3 = 0.995);
+* position ripple (cogging): A sin(2 pi q / P) [N m], q in rad, P [rad]
+  (:func:`veloce_pin.dynamics.friction.ripple_torque`);
+* optional extra joint torques of the caller (``Plant(cfg, extra_torque=f)``, f(q_a, v_a) -> (4,) N m added
+  to the applied torque): terms a model has and no plant-file key describes (the diagnosis' replay of a
+  model adds its rear-arm first-moment error this way);
 * torque saturation at the peak torque (127 N m, reported when hit);
 * sensors: incremental encoders quantised to the nearest count (5000 pulses/rev x 4 quadrature =
   20000 counts/rev, ASSUMED x4), optional torque noise (added to the applied torque, N m std).
@@ -40,16 +47,21 @@ from __future__ import annotations
 import copy
 import os
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 import scipy.linalg as sla
 import yaml
 
-from veloce_pin.robot import closed_chain as cc
-from veloce_pin.robot import kinematics as K
+from veloce_pin.dynamics.friction import friction_torque, ripple_torque
 from veloce_pin.exceptions import PlantFileError, SimulationError
 from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot import closed_chain as cc
+from veloce_pin.robot import kinematics as K
+
+__all__ = ["FOREARMS", "DEFAULT_FOREARM", "DEFAULT_SMOOTHING_RAD_S", "ExtraTorque", "PlantConfig", "PlantState",
+           "Plant", "default_plant_dict", "plant_config", "load_plant_file", "joint_disturbance_torque",
+           "measured_pose"]
 
 _PER_JOINT = {
     ("friction", "coulomb"), ("friction", "viscous"), ("friction", "offset"),
@@ -69,8 +81,13 @@ _SCHEMA: dict[str, Any] = {
 }
 FOREARMS = ("uniform-rod", "point-mass")
 #: The built-in truth's forearm rods (ASSUMED: uniform thin rods; the paper's model neglects their
-#: rotational inertia, assumption 2): also the rods of the diagnosis' nominal model (diagnosis.veloce_model).
+#: rotational inertia, assumption 2): also the rods of the diagnosis' nominal model (diagnosis.veloce.nominal).
 DEFAULT_FOREARM = "uniform-rod"
+#: Width eps [rad/s] of the plant's tanh(v / eps) Coulomb sign (ASSUMED: regularises the integrator's right-hand side).
+DEFAULT_SMOOTHING_RAD_S = 0.01
+#: An extra joint torque of :class:`Plant`: f(q_a [rad] (4,), v_a [rad/s] (4,)) -> (4,) [N m], added to the
+#: applied torque.
+ExtraTorque = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 def default_plant_dict(p: VeloceParams | None = None) -> dict[str, Any]:
@@ -80,10 +97,12 @@ def default_plant_dict(p: VeloceParams | None = None) -> dict[str, Any]:
     return {
         "payload_kg": 0.0,
         "forearm": DEFAULT_FOREARM,
-        "friction": {"coulomb": f.coulomb_Nm.tolist(), "viscous": f.viscous_Nms_rad.tolist(), "offset": f.offset_Nm.tolist(),
+        "friction": {"coulomb": f.coulomb_Nm.tolist(), "viscous": f.viscous_Nms_rad.tolist(),
+                     "offset": f.offset_Nm.tolist(),
                      "stribeck": {"static": f.coulomb_Nm.tolist(), "velocity": [0.1] * 4},
-                     "smoothing_rad_s": 0.01},
-        "actuator": {"rotor_inertia": [a.rotor_inertia_kgm2] * 4, "damping": [a.damping_Nms_rad] * 4, "torque_gain": [1.0] * 4},
+                     "smoothing_rad_s": DEFAULT_SMOOTHING_RAD_S},
+        "actuator": {"rotor_inertia": [a.rotor_inertia_kgm2] * 4, "damping": [a.damping_Nms_rad] * 4,
+                     "torque_gain": [1.0] * 4},
         "ripple": {"amplitude": [0.0] * 4, "period": [2 * np.pi / 50] * 4},
         "noise": {"encoder_counts_per_rev": 4 * int(a.encoder_pulses_per_rev), "torque_std": 0.0, "seed": 0},
         "integrator": {"substeps": 2},
@@ -137,7 +156,8 @@ def _check(raw: Any, schema: Mapping[str, Any], path: tuple, source: str) -> Non
         elif path + (key,) in _PER_JOINT:
             if not isinstance(val, (list, tuple)) or len(val) != 4 or not all(
                     isinstance(x, (int, float)) and not isinstance(x, bool) and np.isfinite(x) for x in val):
-                raise PlantFileError(f"{source}: '{name}' must be a list of 4 finite numbers (joints I..IV), got {val!r}")
+                raise PlantFileError(f"{source}: '{name}' must be a list of 4 finite numbers (joints I..IV), "
+                                     f"got {val!r}")
         elif kind is float:
             if isinstance(val, bool) or not isinstance(val, (int, float)) or not np.isfinite(val):
                 raise PlantFileError(f"{source}: '{name}' must be a number, got {val!r}")
@@ -161,7 +181,8 @@ def _merge(base: dict, over: Mapping) -> dict:
     return out
 
 
-def plant_config(raw: Mapping[str, Any] | None = None, source: str = "plant", base: VeloceParams | None = None) -> PlantConfig:
+def plant_config(raw: Mapping[str, Any] | None = None, source: str = "plant",
+                 base: VeloceParams | None = None) -> PlantConfig:
     """Validate a (partial) plant dictionary and complete it with the built-in truth."""
     raw = {} if raw is None else raw
     _check(raw, _SCHEMA, (), source)
@@ -171,9 +192,9 @@ def plant_config(raw: Mapping[str, Any] | None = None, source: str = "plant", ba
     except Exception as exc:  # ParameterError names the key
         raise PlantFileError(str(exc)) from None
     if params.has_model_terms:
-        raise PlantFileError(f"{source}: 'parameters.model_terms' and 'parameters.friction.stribeck_*' are model-side terms "
-                             "with no rigid-body twin in the URDF; give the plant's truth with the plant file's own keys "
-                             "(friction, actuator, ripple, payload_kg) or with inertia / geometry overrides")
+        raise PlantFileError(f"{source}: 'parameters.model_terms' and 'parameters.friction.stribeck_*' are model-side "
+                             "terms with no rigid-body twin in the URDF; give the plant's truth with the plant file's "
+                             "own keys (friction, actuator, ripple, payload_kg) or with inertia / geometry overrides")
     full = _merge(default_plant_dict(params), raw)
     if full["forearm"] not in FOREARMS:
         raise PlantFileError(f"{source}: 'forearm' must be one of {FOREARMS}, got {full['forearm']!r}")
@@ -181,13 +202,13 @@ def plant_config(raw: Mapping[str, Any] | None = None, source: str = "plant", ba
         raise PlantFileError(f"{source}: 'payload_kg' must be >= 0, got {full['payload_kg']}")
     f, a, r, n = full["friction"], full["actuator"], full["ripple"], full["noise"]
     for name, vals in (("friction.coulomb", f["coulomb"]), ("friction.viscous", f["viscous"]),
-                       ("friction.stribeck.static", f["stribeck"]["static"]), ("actuator.rotor_inertia", a["rotor_inertia"]),
-                       ("actuator.damping", a["damping"])):
+                       ("friction.stribeck.static", f["stribeck"]["static"]),
+                       ("actuator.rotor_inertia", a["rotor_inertia"]), ("actuator.damping", a["damping"])):
         for j, v in enumerate(vals):
             if v < 0:
                 raise PlantFileError(f"{source}: '{name}' joint {j + 1} must be >= 0, got {v} (non-physical)")
-    for name, vals in (("friction.stribeck.velocity", f["stribeck"]["velocity"]), ("actuator.torque_gain", a["torque_gain"]),
-                       ("ripple.period", r["period"])):
+    for name, vals in (("friction.stribeck.velocity", f["stribeck"]["velocity"]),
+                       ("actuator.torque_gain", a["torque_gain"]), ("ripple.period", r["period"])):
         for j, v in enumerate(vals):
             if v <= 0:
                 raise PlantFileError(f"{source}: '{name}' joint {j + 1} must be > 0, got {v}")
@@ -204,9 +225,10 @@ def plant_config(raw: Mapping[str, Any] | None = None, source: str = "plant", ba
         params=truth, forearm=full["forearm"], coulomb_Nm=arr(f["coulomb"]), viscous_Nms_rad=arr(f["viscous"]),
         offset_Nm=arr(f["offset"]), stribeck_static_Nm=arr(f["stribeck"]["static"]),
         stribeck_velocity_rad_s=arr(f["stribeck"]["velocity"]), smoothing_rad_s=float(f["smoothing_rad_s"]),
-        rotor_inertia_kgm2=arr(a["rotor_inertia"]), damping_Nms_rad=arr(a["damping"]), torque_gain=arr(a["torque_gain"]),
-        ripple_amplitude_Nm=arr(r["amplitude"]), ripple_period_rad=arr(r["period"]),
-        encoder_counts_per_rev=int(n["encoder_counts_per_rev"]), torque_std_Nm=float(n["torque_std"]), seed=int(n["seed"]),
+        rotor_inertia_kgm2=arr(a["rotor_inertia"]), damping_Nms_rad=arr(a["damping"]),
+        torque_gain=arr(a["torque_gain"]), ripple_amplitude_Nm=arr(r["amplitude"]), ripple_period_rad=arr(r["period"]),
+        encoder_counts_per_rev=int(n["encoder_counts_per_rev"]), torque_std_Nm=float(n["torque_std"]),
+        seed=int(n["seed"]),
         substeps=int(full["integrator"]["substeps"]), extra_payload_kg=float(full["payload_kg"]), source=source,
         raw=copy.deepcopy(dict(raw)), base_params=base)
 
@@ -227,11 +249,14 @@ def load_plant_file(path: str | os.PathLike | None) -> PlantConfig:
 
 
 def joint_disturbance_torque(cfg: PlantConfig, q_a: np.ndarray, v_a: np.ndarray) -> np.ndarray:
-    """Torque the drive loses at the joints [N m]: B v + F(v) (friction + Stribeck) + ripple(q)."""
-    sgn = np.tanh(v_a / cfg.smoothing_rad_s)
-    stribeck = (cfg.stribeck_static_Nm - cfg.coulomb_Nm) * np.exp(-(v_a / cfg.stribeck_velocity_rad_s) ** 2)
-    friction = (cfg.coulomb_Nm + stribeck) * sgn + cfg.viscous_Nms_rad * v_a + cfg.offset_Nm
-    ripple = cfg.ripple_amplitude_Nm * np.sin(2 * np.pi * q_a / cfg.ripple_period_rad)
+    """Torque the drive loses at the joints [N m]: B v + F(v) (friction + Stribeck, eq. (10)) + ripple(q).
+
+    F is :func:`veloce_pin.dynamics.friction.friction_torque` with the static-friction excess
+    f_x = f_s - f_c and the plant's smoothing eps (``cfg.smoothing_rad_s``); q_a [rad], v_a [rad/s]."""
+    friction = friction_torque(v_a, cfg.coulomb_Nm, cfg.viscous_Nms_rad, cfg.offset_Nm,
+                               cfg.stribeck_static_Nm - cfg.coulomb_Nm, cfg.stribeck_velocity_rad_s,
+                               cfg.smoothing_rad_s)
+    ripple = ripple_torque(q_a, cfg.ripple_amplitude_Nm, cfg.ripple_period_rad)
     return cfg.damping_Nms_rad * v_a + friction + ripple
 
 
@@ -245,19 +270,21 @@ class PlantState:
 
 
 class Plant:
-    """The simulated robot: ``Plant(cfg)``, then :meth:`initial_state`, :meth:`step`, :meth:`measure`.
+    """The simulated robot: ``Plant(cfg, extra_torque=None)``, then :meth:`initial_state`, :meth:`step`,
+    :meth:`measure`.
 
-    The Pinocchio model is immutable once built; the integrator's scratch (Pinocchio data,
-    constraint data, random generator) lives on this object, one per simulation.
+    ``extra_torque``: an optional :data:`ExtraTorque` f(q_a, v_a) -> (4,) [N m] added to the applied joint
+    torque at every evaluation of the dynamics (module doc). The Pinocchio model is immutable once built
+    (the rotor inertia J_r of eq. (8) per joint is its armature, set when the robot is built); the
+    integrator's scratch (Pinocchio data, constraint data, random generator) lives on this object, one
+    per simulation.
     """
 
-    def __init__(self, cfg: PlantConfig):
+    def __init__(self, cfg: PlantConfig, extra_torque: ExtraTorque | None = None):
         self.cfg = cfg
-        self.robot = cc.load_robot(cfg.params, forearm=cfg.forearm)
+        self.extra_torque = extra_torque
+        self.robot = cc.load_robot(cfg.params, forearm=cfg.forearm, rotor_inertia_kgm2=cfg.rotor_inertia_kgm2)
         model = self.robot.model
-        # the rotor inertia J_r of eq. (8) per joint, as Pinocchio armature (crba, rnea, aba and
-        # constraintDynamics include model.armature in pin 4.1); this robot instance is the plant's own
-        model.armature[self.robot.actuated_v] = cfg.rotor_inertia_kgm2
         self.ws = cc.make_workspace(self.robot)  # kinematics: closure gaps, projection, platform pose
         # dynamics: its own Pinocchio data and constraint datas, looser proximal settings (3 iterations, 1e-12)
         self._dyn = cc.make_workspace(self.robot, mu=1e-10, accuracy=1e-12, max_iter=3)
@@ -292,10 +319,14 @@ class Plant:
     # --- dynamics --------------------------------------------------------------------------
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau_applied: np.ndarray) -> np.ndarray:
         """Tree acceleration a (nv,) from pin.constraintDynamics with the joint torques
-        tau_applied - (B v + F(v) + ripple(q)) on the actuated joints (closures as constraints)."""
+        tau_applied [+ extra_torque(q_a, v_a)] - (B v + F(v) + ripple(q)) on the actuated joints (closures as
+        constraints)."""
         tau = self._tau
         tau[:] = 0.0
-        tau[self._ia] = tau_applied - joint_disturbance_torque(self.cfg, q[self._ia], v[self._ia])
+        q_a, v_a = q[self._ia], v[self._ia]
+        if self.extra_torque is not None:
+            tau_applied = tau_applied + self.extra_torque(q_a, v_a)
+        tau[self._ia] = tau_applied - joint_disturbance_torque(self.cfg, q_a, v_a)
         return cc.tree_acceleration(self.robot, self._dyn, q, v, tau)
 
     def _project(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
@@ -340,7 +371,8 @@ class Plant:
         gap = cc.closure_gap_m(self.robot, self.ws, q)
         self.max_closure_gap_m = max(self.max_closure_gap_m, gap)
         if np.max(np.abs(v[self._ia])) > 100.0:  # rad/s, 20x the motor's 550 rpm
-            raise SimulationError(f"simulation diverged at t = {s.t_s:.4f} s: joint speed {np.max(np.abs(v[self._ia])):.1f} rad/s")
+            raise SimulationError(f"simulation diverged at t = {s.t_s:.4f} s: joint speed "
+                                  f"{np.max(np.abs(v[self._ia])):.1f} rad/s")
         return PlantState(q=q, v=v, t_s=s.t_s + dt_s), tau_app, sat
 
 

@@ -1,4 +1,4 @@
-"""Reference trajectories: quintic point-to-point segments through a pick-and-place path (Fig. 4).
+"""Reference trajectories: the scenarios' pick-and-place path (Fig. 4), an exciting path, a low-speed sweep.
 
 The paper does not publish its path (Fig. 4 only shows it). ASSUMED here: 12 straight segments of
 equal translational length D through a 3-D up/over/down pattern around the home pose, with the
@@ -10,17 +10,34 @@ Peak acceleration of a quintic is (10 / sqrt(3)) D / T^2 = 5.7735 D / T^2. The p
 (T = 0.5 s, 1.2 m/s^2) and (T = 0.15 s, 13.3 m/s^2) both give D = 52 mm, so both scenarios run
 the same path time-scaled (:data:`SEGMENT_LENGTH_M`). Positions, velocities and accelerations
 are analytic.
+
+Two more references (ASSUMED, not in the paper), used by the diagnosis and the identification:
+:func:`exciting_trajectory` (13 quintic segments of +-0.1 m, +-0.18 m in z, +-0.4 rad around the home
+pose: the joints travel far enough that g cos(q) varies) and :func:`low_speed_trajectory` (constant-velocity
+joint sweeps at 0.03-0.4 rad/s in both directions, where Stribeck friction is identified).
+Trajectory files (CSV) are written by :func:`write_trajectory_csv` through :func:`veloce_pin.files.write_atomic`.
 """
 
 from __future__ import annotations
 
+import json
 import math
+import os
 from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
 
+from veloce_pin.exceptions import ArgumentError, LogFormatError, UnreachablePoseError
+from veloce_pin.files import write_atomic
+from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot import kinematics as K
 from veloce_pin.robot.kinematics import home_pose
-from veloce_pin.params import VeloceParams
+
+__all__ = ["SCENARIOS", "Trajectory", "reference_waypoints", "quintic", "point_to_point", "reference_trajectory",
+           "scenario_params", "EXCITING_OFFSETS", "exciting_trajectory", "LOW_SPEED_LEVELS_RAD_S",
+           "LOW_SPEED_JOINT_SIGNS", "low_speed_trajectory", "TRAJECTORY_COLUMNS", "write_trajectory_csv",
+           "read_trajectory_csv"]
 
 #: Translational length of every segment [m] (ASSUMED from the published T / acceleration pairs).
 SEGMENT_LENGTH_M = 0.0519
@@ -54,7 +71,8 @@ class Trajectory:
         return float(np.max(np.linalg.norm(self.Xdd[:, :3], axis=1)))
 
 
-def reference_waypoints(p: VeloceParams, D: float = SEGMENT_LENGTH_M, rot: float = ROTATION_AMPLITUDE_RAD) -> np.ndarray:
+def reference_waypoints(p: VeloceParams, D: float = SEGMENT_LENGTH_M,
+                        rot: float = ROTATION_AMPLITUDE_RAD) -> np.ndarray:
     """Waypoints W_0..W_12 (13, 4) of the pick-and-place pattern around :func:`home_pose` (ASSUMED path).
 
     Pattern (offsets in units of D; alpha in units of ``rot``): up, across +x while turning to +rot,
@@ -101,13 +119,15 @@ def point_to_point(waypoints: np.ndarray, segment_duration_s: float, dt_s: float
     X[:] = W[k] + s[:, None] * delta
     Xd[:] = sd[:, None] * delta
     Xdd[:] = sdd[:, None] * delta
-    return Trajectory(t, X, Xd, Xdd, meta={"segment_duration_s": T, "dt_s": dt_s, "rest_s": rest_s, "n_segments": n_seg})
+    return Trajectory(t, X, Xd, Xdd,
+                      meta={"segment_duration_s": T, "dt_s": dt_s, "rest_s": rest_s, "n_segments": n_seg})
 
 
-def reference_trajectory(p: VeloceParams, scenario: int = 1, dt_s: float | None = None, rest_s: float = 0.0) -> Trajectory:
+def reference_trajectory(p: VeloceParams, scenario: int = 1, dt_s: float | None = None,
+                         rest_s: float = 0.0) -> Trajectory:
     """The reference path of scenario 1 (T = 0.5 s) or 2 (T = 0.15 s), sampled at the control period."""
     if scenario not in SCENARIOS:
-        raise ValueError(f"unknown scenario {scenario!r}; use 1 or 2")
+        raise ArgumentError(f"unknown scenario {scenario!r}; use 1 or 2")
     dt = p.control.period_s if dt_s is None else dt_s
     traj = point_to_point(reference_waypoints(p), SCENARIOS[scenario]["segment_duration_s"], dt, rest_s)
     traj.meta.update({"scenario": scenario, "path": "pick-and-place, 12 quintic segments of 51.9 mm (ASSUMED)"})
@@ -117,9 +137,109 @@ def reference_trajectory(p: VeloceParams, scenario: int = 1, dt_s: float | None 
 def scenario_params(p: VeloceParams, scenario: int) -> VeloceParams:
     """Parameters with the scenario's own payload on the tool (known to the controllers' model)."""
     if scenario not in SCENARIOS:
-        raise ValueError(f"unknown scenario {scenario!r}; use 1 or 2")
+        raise ArgumentError(f"unknown scenario {scenario!r}; use 1 or 2")
     return p.with_overrides({"inertia": {"payload_kg": p.inertia.payload_kg + SCENARIOS[scenario]["payload_kg"]}},
                             origin=f"scenario {scenario} payload")
+
+
+# ---------------------------------------------------------------------------------------------
+# Exciting and low-speed trajectories (richer than the scenario path; diagnosis and identification)
+# ---------------------------------------------------------------------------------------------
+#: Waypoint offsets from the home pose [m, m, m, rad] of :func:`exciting_trajectory` (ASSUMED).
+EXCITING_OFFSETS = np.array([
+    [0, 0, 0, 0], [0.1, 0, 0.12, 0.4], [-0.1, 0.08, -0.15, -0.4], [0, -0.1, 0.15, 0.3], [0.1, 0.1, -0.12, 0],
+    [-0.1, -0.1, 0.1, -0.3], [0.08, -0.08, -0.15, 0.4], [-0.08, 0.1, 0.12, 0], [0, 0, -0.18, 0], [0.1, -0.1, 0.1, -0.4],
+    [-0.1, 0, -0.1, 0.3], [0.0, 0.1, 0.15, 0], [0.1, 0.05, -0.15, -0.3], [0, 0, 0, 0]])
+
+
+def exciting_trajectory(p: VeloceParams | None = None, segment_duration_s: float = 0.5,
+                        dt_s: float | None = None) -> Trajectory:
+    """13 quintic segments through :data:`EXCITING_OFFSETS` around the home pose (6.5 s at 0.5 s per
+    segment; condition numbers of J_m 2.6 - 4.0). The joints travel -0.7 ... +1.0 rad (std of cos q
+    about 0.08, against 0.005 - 0.018 on the scenario path, where g cos(q_i) is nearly a constant
+    and ``gravity_moment`` cannot be told from ``torque_offset``), q' RMS about 2.2 rad/s, q'' RMS
+    about 16 rad/s^2. The waypoints go into ``meta`` so that a log of it can be replayed."""
+    p = default_params() if p is None else p
+    W = K.home_pose(p) + EXCITING_OFFSETS
+    traj = point_to_point(W, segment_duration_s, p.control.period_s if dt_s is None else dt_s)
+    traj.meta.update({"waypoints": W.tolist(), "path": "exciting: 13 quintic segments, +-0.1 m, +-0.18 m in z, "
+                                                       "+-0.4 rad (ASSUMED, trajectories.EXCITING_OFFSETS)"})
+    return traj
+
+
+#: Joint-speed levels [rad/s] of :func:`low_speed_trajectory`, in the order run (ASSUMED): each is held in
+#: both directions; the order puts levels below, at and above the Stribeck velocities of interest
+#: (0.02 - 0.4 rad/s, the diagnosis' ``STRIBECK_VS_GRID_RAD_S``) in the fit part AND
+#: a low level in the last 30 % of the log (the engine's held-out part).
+LOW_SPEED_LEVELS_RAD_S = (0.1, 0.4, 0.03, 0.2, 0.06)
+#: Joint displacement [rad] per hold (hold time = this / level, clipped to LOW_SPEED_HOLD_S) (ASSUMED).
+LOW_SPEED_TRAVEL_RAD = 0.1
+LOW_SPEED_HOLD_S = (0.4, 1.5)
+#: Duration [s] of every velocity transition (quintic smoothstep in VELOCITY: continuous acceleration) (ASSUMED).
+LOW_SPEED_RAMP_S = 0.2
+#: Direction of each joint's schedule (joints 3, 4 mirrored so the plate does not only translate in z) (ASSUMED).
+LOW_SPEED_JOINT_SIGNS = (1.0, 1.0, -1.0, -1.0)
+
+
+def _velocity_ramp(x):
+    """Smoothstep s(x) = 10 x^3 - 15 x^4 + 6 x^5 on x in [0, 1], its integral and its derivative."""
+    return (10 * x ** 3 - 15 * x ** 4 + 6 * x ** 5, 2.5 * x ** 4 - 3 * x ** 5 + x ** 6,
+            30 * x ** 2 - 60 * x ** 3 + 30 * x ** 4)
+
+
+def low_speed_trajectory(p: VeloceParams | None = None, levels_rad_s: Sequence[float] = LOW_SPEED_LEVELS_RAD_S,
+                         dt_s: float | None = None) -> Trajectory:
+    """Slow constant-velocity joint sweeps for friction at low speed (Stribeck), rest to rest.
+
+    Why: the scenario path is rest-to-rest quintics, so the joints cross 0.02 - 0.3 rad/s only while
+    accelerating out of or decelerating into rest, and the Stribeck curve is barely sampled in steady
+    motion. Stribeck friction is identified on slow steady motions; this is such a motion.
+
+    Every joint runs the same schedule (signs :data:`LOW_SPEED_JOINT_SIGNS`): for each level v of
+    ``levels_rad_s`` [rad/s]: ramp 0 -> +v, hold, ramp +v -> -v (through zero in
+    :data:`LOW_SPEED_RAMP_S`), hold, ramp -v -> 0, with holds of LOW_SPEED_TRAVEL_RAD / v clipped to
+    LOW_SPEED_HOLD_S [s]; the two holds cancel, so each level returns to the home joint angles. The
+    ramps are smoothsteps in velocity (acceleration continuous, zero at their ends; peak
+    1.875 dv / T_ramp = 7.5 rad/s^2 for 0.4 -> -0.4 rad/s). The joint motion is defined exactly (analytic
+    q, q', q'') and mapped to X, X', X'' by :func:`veloce_pin.robot.kinematics.cartesian_motion`; starts and
+    ends at rest at the home pose; sampled at the control period unless ``dt_s`` [s] is given.
+    Default: 12.8 s, 0 <= +-(q - q_home) <= 0.23 rad, condition number of J_m <= 2.8.
+    """
+    p = default_params() if p is None else p
+    dt = p.control.period_s if dt_s is None else float(dt_s)
+    segs = []  # (duration [s], v_start, v_end) of one joint's unit-sign schedule
+    for v in levels_rad_s:
+        v = float(v)
+        if not v > 0:
+            raise ArgumentError(f"low_speed_trajectory: speed levels must be > 0 rad/s, got {v}")
+        h = float(np.clip(LOW_SPEED_TRAVEL_RAD / v, *LOW_SPEED_HOLD_S))
+        segs += [(LOW_SPEED_RAMP_S, 0.0, v), (h, v, v), (LOW_SPEED_RAMP_S, v, -v), (h, -v, -v),
+                 (LOW_SPEED_RAMP_S, -v, 0.0)]
+    total = sum(s[0] for s in segs)
+    n = int(round(total / dt)) + 1
+    t = np.arange(n) * dt
+    pos, vel, acc = np.zeros(n), np.zeros(n), np.zeros(n)
+    t0, q0 = 0.0, 0.0
+    for T, va, vb in segs:
+        m = (t >= t0 - 1e-12) & (t <= t0 + T + 1e-12)
+        x = np.clip((t[m] - t0) / T, 0.0, 1.0)
+        sv, si, sd = _velocity_ramp(x)
+        vel[m] = va + (vb - va) * sv
+        pos[m] = q0 + va * T * x + (vb - va) * T * si
+        acc[m] = (vb - va) * sd / T
+        q0 += va * T + (vb - va) * T * 0.5  # integral of the smoothstep over [0, 1] = 1/2
+        t0 += T
+    sg = np.asarray(LOW_SPEED_JOINT_SIGNS)
+    X_home = K.home_pose(p)
+    q_home = K.inverse_kinematics(p, X_home)
+    q = q_home + pos[:, None] * sg
+    X, Xd, Xdd = K.cartesian_motion(p, q, vel[:, None] * sg, acc[:, None] * sg, X_home)
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(Xd)) and np.all(np.isfinite(Xdd))):
+        raise UnreachablePoseError("low_speed_trajectory: the joint schedule leaves the workspace (non-finite X)")
+    return Trajectory(t, X, Xd, Xdd, meta={
+        "dt_s": dt, "levels_rad_s": [float(v) for v in levels_rad_s], "joint_signs": sg.tolist(),
+        "path": "low speed: constant-velocity joint sweeps in both directions at "
+                f"{', '.join(f'{v:g}' for v in levels_rad_s)} rad/s (ASSUMED, trajectories.low_speed_trajectory)"})
 
 
 #: Columns of a trajectory CSV file (units in the names).
@@ -131,27 +251,19 @@ TRAJECTORY_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "alpha_rad",
 def write_trajectory_csv(path, traj: Trajectory) -> None:
     """Write a trajectory as CSV (header :data:`TRAJECTORY_COLUMNS`), atomically; ``meta`` as a
     first comment line ``# {json}``."""
-    import json
-    import os
-
-    path = os.fspath(path)
     data = np.column_stack([traj.t_s, traj.X, traj.Xd, traj.Xdd])
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as fh:
+
+    def write(fh):
         fh.write("# " + json.dumps(traj.meta, default=str) + "\n")
         fh.write(",".join(TRAJECTORY_COLUMNS) + "\n")
         np.savetxt(fh, data, delimiter=",", fmt="%.17g")
-    os.replace(tmp, path)
+
+    write_atomic(path, write)
 
 
 def read_trajectory_csv(path) -> Trajectory:
     """Read a trajectory CSV (:func:`write_trajectory_csv`). Errors name the file, column and row:
     missing columns, NaN / inf values, non-increasing time."""
-    import json
-    import os
-
-    from veloce_pin.exceptions import LogFormatError
-
     path = os.fspath(path)
     meta: dict = {}
     try:
@@ -171,7 +283,8 @@ def read_trajectory_csv(path) -> Trajectory:
     header = [h.strip() for h in body[0].split(",")]
     missing = [c for c in TRAJECTORY_COLUMNS if c not in header]
     if missing:
-        raise LogFormatError(f"{path}: missing column(s) {', '.join(missing)} (expected {', '.join(TRAJECTORY_COLUMNS)})")
+        raise LogFormatError(f"{path}: missing column(s) {', '.join(missing)} "
+                             f"(expected {', '.join(TRAJECTORY_COLUMNS)})")
     idx = [header.index(c) for c in TRAJECTORY_COLUMNS]
     rows = []
     for r, ln in enumerate(body[1:], start=1):
