@@ -4,10 +4,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from veloce_pin.dynamics import models
+from veloce_pin.exceptions import ArgumentError, DataError
+from veloce_pin.reporting.audit import random_reachable_states
 from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as kin
-from veloce_pin.dynamics import models
-from veloce_pin.reporting.audit import random_reachable_states
 
 
 @pytest.fixture(scope="module")
@@ -173,3 +174,15 @@ def test_bad_input_is_named(robots, params):
         cc.forward_dynamics(r, ws, q, np.zeros(4), np.zeros(4), method="magic")
     with pytest.raises(ValueError, match="forearm"):
         cc.load_robot(params, forearm="rubber")
+    with pytest.raises(ArgumentError, match="rotor_inertia_kgm2"):
+        cc.load_robot(params, rotor_inertia_kgm2=[0.004, 0.004])
+    with pytest.raises(ArgumentError, match="rotor_inertia_kgm2"):
+        cc.load_robot(params, rotor_inertia_kgm2=-1.0)
+    with pytest.raises(DataError, match="v_a"):
+        cc.inverse_dynamics(r, ws, q, np.array([0, np.nan, 0, 0]), np.zeros(4))
+    with pytest.raises(ArgumentError, match="method"):
+        cc.forward_dynamics(r, ws, q, np.zeros(4), np.zeros(4), method="magic")
+    J = (0.004, 0.005, 0.006, 0.007)
+    rJ = cc.load_robot(params, rotor_inertia_kgm2=J)
+    np.testing.assert_array_equal(rJ.model.armature[rJ.actuated_v], J)
+    assert rJ.rotor_inertia_kgm2 == J

@@ -2,10 +2,15 @@ import numpy as np
 import pytest
 import yaml
 
-from veloce_pin.robot import closed_chain as cc
 from veloce_pin.exceptions import PlantFileError, SimulationError
+from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot.kinematics import home_pose
-from veloce_pin.sim.plant import Plant, joint_disturbance_torque, load_plant_file, plant_config
+from veloce_pin.sim.plant import (
+    Plant,
+    joint_disturbance_torque,
+    load_plant_file,
+    plant_config,
+)
 
 
 def test_default_truth_is_the_toolkit_parameters(params):
@@ -100,3 +105,37 @@ def test_saturation_is_reported():
     s = pl.initial_state(home_pose(pl.cfg.params))
     _, applied, sat = pl.step(s, np.array([500.0, 0, 0, 0]), 1e-3)
     assert sat and applied[0] == pytest.approx(127.0)
+
+
+def test_rotor_inertia_is_built_into_the_robot_per_joint():
+    """The plant's robot is built with its per-joint rotor inertia as armature (closed_chain.load_robot), so nothing
+    writes into a built model; the values are exactly the plant file's."""
+    J = [0.0041, 0.005, 0.0045, 0.0041]
+    plant = Plant(plant_config({"actuator": {"rotor_inertia": J}}))
+    r = plant.robot
+    np.testing.assert_array_equal(r.model.armature[r.actuated_v], J)
+    assert np.all(r.model.armature[r.passive_v] == 0.0)
+    assert r.rotor_inertia_kgm2 == tuple(J)
+
+
+def test_extra_torque_hook_is_added_to_the_applied_torque():
+    """Plant(cfg, extra_torque=f): the dynamics see tau_applied + f(q_a, v_a), bitwise the same as passing that
+    torque directly; f is called with the actuated joint angles and rates."""
+    cfg = plant_config({})
+    seen = []
+
+    def extra(q_a, v_a):
+        seen.append((q_a.copy(), v_a.copy()))
+        return -(np.array([0.01, -0.02, 0.005, 0.0]) * 9.81 * np.cos(q_a))
+
+    hooked, plain = Plant(cfg, extra_torque=extra), Plant(cfg)
+    s = plain.initial_state(home_pose(cfg.params))
+    v = np.zeros(hooked.robot.nv)
+    v[hooked.robot.actuated_v] = [0.3, -0.2, 0.1, 0.4]
+    tau = np.array([0.5, -0.3, 0.2, 0.1])
+    a_hook = hooked.acceleration(s.q, v, tau)
+    q_a = s.q[hooked.robot.actuated_v]
+    np.testing.assert_array_equal(seen[0][0], q_a)
+    np.testing.assert_array_equal(seen[0][1], [0.3, -0.2, 0.1, 0.4])
+    a_plain = plain.acceleration(s.q, v, tau - np.array([0.01, -0.02, 0.005, 0.0]) * 9.81 * np.cos(q_a))
+    np.testing.assert_array_equal(a_hook, a_plain)

@@ -174,6 +174,7 @@ def exciting_trajectory(p: VeloceParams | None = None, segment_duration_s: float
 LOW_SPEED_LEVELS_RAD_S = (0.1, 0.4, 0.03, 0.2, 0.06)
 #: Joint displacement [rad] per hold (hold time = this / level, clipped to LOW_SPEED_HOLD_S) (ASSUMED).
 LOW_SPEED_TRAVEL_RAD = 0.1
+#: Shortest and longest hold [s] at one speed level (ASSUMED).
 LOW_SPEED_HOLD_S = (0.4, 1.5)
 #: Duration [s] of every velocity transition (quintic smoothstep in VELOCITY: continuous acceleration) (ASSUMED).
 LOW_SPEED_RAMP_S = 0.2
