@@ -251,7 +251,7 @@ def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log,
     (:func:`veloce_pin.diagnosis.engine.refit`: same nominal model, filter, split, weights) -> theta_sim,
     and set theta_{k+1} = theta_k + (theta_hat - theta_sim) for the velocity-nonlinear effects: the
     parameter whose simulated log gives the estimate the measured log gave. The other effects keep their
-    LS values. Cost: one replay per iteration; ``progress(fraction)`` follows each replay (:func:`replay`).
+    LS values. Cost: one replay per iteration; ``progress(fraction)`` follows the replays (0 ... 1 over all).
 
     Returns the corrected result (:meth:`DiagnosisResult.with_parameters`, the JSON effect's
     ``correction`` says what changed) and a summary; the input result if nothing is to be corrected or
@@ -267,10 +267,12 @@ def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log,
     theta_k = [t.copy() for t in theta_hat]
     history = []
     t0 = time.perf_counter()
-    for _ in range(int(iterations)):
+    n_it = int(iterations)
+    for it in range(n_it):
         # augmented_params reads only the selection's parameters: no need to rebuild the residuals here
         aug = augmented_params(replace(res, selection=replace(sel, theta=theta_k)), model)
-        rr, _sc, _notes, why = replay(log, aug.params, model.convention, ctrl_p, model.forearm, progress)
+        step = None if progress is None else (lambda f, it=it: progress((it + f) / n_it))
+        rr, _sc, _notes, why = replay(log, aug.params, model.convention, ctrl_p, model.forearm, step)
         if rr is None:
             return res, {"applied": False, "reason": why}
         th_sim = refit(rr.log, model, sel.selected, sel.weights, res.heldout_fraction, res.window_s, res.degree,

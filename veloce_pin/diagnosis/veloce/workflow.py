@@ -130,7 +130,8 @@ def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consiste
                    window_s=window_s, degree=degree, criteria=criteria, rest_speed_rad_s=rest_speed_rad_s)
     bias = {"applied": False, "reason": "off (bias_correction=False)"}
     if bias_correction:
-        with ProgressBar("replay: bias correction") as bar:
+        replays = any(getattr(c.effect, "velocity_nonlinear", False) for c in res.selection.selected)
+        with ProgressBar("replay: bias correction", force=None if replays else False) as bar:
             res, bias = simulation_bias_correction(res, m, log, controller_params, progress=bar)
     aug = augmented_params(res, m)
     gb = ga = None
