@@ -32,7 +32,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 PANDA = HERE.parent.parent / "shared" / "data" / "panda-gaz2019"
-IGNORED_KEYS = ("wall", "elapsed", "seconds_per", "_us", "_ns", "time_s", "duration_wall", "out_dir", "path",
+IGNORED_KEYS = ("wall", "elapsed", "real_time", "runtime", "seconds_per", "_us", "_ns", "time_s", "duration_wall", "out_dir", "path",
                 "log", "figure", "files")
 
 HIDDEN_PLANT = ("payload_kg: 0.3\nripple: {amplitude: [0.0, 0.3, 0.0, 0.0], period: [0.12566, 0.12566, 0.12566, 0.12566]}\n"
