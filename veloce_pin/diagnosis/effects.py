@@ -18,51 +18,32 @@ Model-specific effects (the VELOCE ``payload_mass`` or ``gravity_moment``) are b
 :class:`ColumnEffect` / :class:`BlockEffect` from any function of the signals; the engine does not
 know where the columns come from.
 
+The friction and ripple columns are those of the one law, :mod:`veloce_pin.dynamics.friction`
+(``coulomb_sign``, ``stribeck_shape``, ``ripple_columns``), with the diagnosis' Coulomb smoothing
+:data:`COULOMB_EPS_RAD_S`. :class:`Signals` is :class:`veloce_pin.measurement.signals.Signals`
+(re-exported here for effect plug-ins).
+
 Sign convention: all torques are joint torques [N m] on the side of the measured torque, so a
 friction effect of coefficient F_c > 0 adds F_c * sign(dq) to the torque the motor must deliver.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
 from typing import Callable, Sequence
 
 import numpy as np
 
+from veloce_pin.dynamics import friction
+from veloce_pin.exceptions import ArgumentError, DataError
+from veloce_pin.measurement.signals import Signals
 
-@dataclass(frozen=True)
-class Signals:
-    """Consistently filtered signals the effects and the nominal model are evaluated on.
-
-    t_s (N,) [s]; q_rad, dq_rad_s, ddq_rad_s2, tau_Nm: (N, n) in rad, rad/s, rad/s^2, N m.
-    ``tau_Nm`` is the measured torque after the same zero-phase filter as the velocity.
-    """
-
-    t_s: np.ndarray
-    q_rad: np.ndarray
-    dq_rad_s: np.ndarray
-    ddq_rad_s2: np.ndarray
-    tau_Nm: np.ndarray
-    method: str = ""
-    tau_nominal_Nm: np.ndarray | None = None  # (N, n) nominal model torque, set by the workflow
-
-    def with_nominal(self, tau_nominal_Nm: np.ndarray) -> "Signals":
-        return Signals(self.t_s, self.q_rad, self.dq_rad_s, self.ddq_rad_s2, self.tau_Nm, self.method,
-                       np.asarray(tau_nominal_Nm, dtype=float))
-
-    @property
-    def n_joints(self) -> int:
-        return self.q_rad.shape[1]
-
-    @property
-    def n_samples(self) -> int:
-        return self.t_s.size
-
-    def take(self, idx) -> "Signals":
-        """Samples ``idx`` (slice, index or boolean array) as new Signals."""
-        return Signals(self.t_s[idx], self.q_rad[idx], self.dq_rad_s[idx], self.ddq_rad_s2[idx],
-                       self.tau_Nm[idx], self.method,
-                       None if self.tau_nominal_Nm is None else self.tau_nominal_Nm[idx])
+#: Width eps [rad/s] of tanh(q' / eps) replacing sign(q') in the Coulomb and Stribeck columns, the one
+#: source for every diagnosis (generic and VELOCE). ASSUMPTION (not from the paper): about the noise
+#: level of a filtered encoder velocity; tanh(q'/eps) = sign(q') within 0.5 % for |q'| > 3 eps. The
+#: columns are evaluated on MEASURED (filtered) velocities, whose sign is unreliable near a reversal
+#: (a filtered velocity crosses zero smoothly), so the exact sign of the models is not used here.
+COULOMB_EPS_RAD_S = 0.02
 
 
 class Effect:
@@ -113,11 +94,10 @@ def _neg_flags(effect: Effect, values, stderr, which: Sequence[int], joint) -> l
 
 
 class CoulombFriction(Effect):
-    """Coulomb (dry) friction: tau_f = F_c * tanh(dq / eps).
+    """Coulomb (dry) friction: tau_f = F_c * tanh(dq / eps) (:func:`veloce_pin.dynamics.friction.coulomb_sign`).
 
     ``eps_rad_s`` [rad/s] smooths the sign function (tanh(dq/eps) = sign(dq) within 0.5 % for
-    |dq| > 3 eps); default 0.02 rad/s, about the noise level of a filtered encoder velocity.
-    F_c [N m] must be >= 0.
+    |dq| > 3 eps); default :data:`COULOMB_EPS_RAD_S`. F_c [N m] must be >= 0.
     """
 
     name = "coulomb_friction"
@@ -125,13 +105,13 @@ class CoulombFriction(Effect):
     param_units = ("N m",)
     velocity_nonlinear = True
 
-    def __init__(self, eps_rad_s: float = 0.02):
+    def __init__(self, eps_rad_s: float = COULOMB_EPS_RAD_S):
         self.eps_rad_s = float(eps_rad_s)
         self.hyper = {"eps_rad_s": self.eps_rad_s}
         self.meaning = f"dry friction of the joint/transmission, F_c tanh(dq/{self.eps_rad_s:g} rad/s)"
 
     def columns(self, sig, joint):
-        return np.tanh(sig.dq_rad_s[:, joint] / self.eps_rad_s)[:, None]
+        return friction.coulomb_sign(sig.dq_rad_s[:, joint], self.eps_rad_s)[:, None]
 
     def flags(self, values, stderr, joint=None):
         return _neg_flags(self, values, stderr, [0], joint)
@@ -169,7 +149,8 @@ class TorqueOffset(Effect):
 
 
 class StribeckFriction(Effect):
-    """Stribeck term: tau_f = F_s * exp(-(dq / v_s)^2) * tanh(dq / eps).
+    """Stribeck term: tau_f = F_s * exp(-(dq / v_s)^2) * tanh(dq / eps) (the Stribeck part of eq. (10)
+    extended, :func:`veloce_pin.dynamics.friction.stribeck_shape` times ``coulomb_sign``).
 
     Added to Coulomb friction it gives the static friction F_c + F_s at low speed decaying to F_c
     above v_s. v_s [rad/s] is a hyper-parameter picked from a grid (one effect object per value).
@@ -181,7 +162,7 @@ class StribeckFriction(Effect):
     param_units = ("N m",)
     velocity_nonlinear = True
 
-    def __init__(self, vs_rad_s: float, eps_rad_s: float = 0.02):
+    def __init__(self, vs_rad_s: float, eps_rad_s: float = COULOMB_EPS_RAD_S):
         self.vs_rad_s = float(vs_rad_s)
         self.eps_rad_s = float(eps_rad_s)
         self.hyper = {"vs_rad_s": self.vs_rad_s}
@@ -189,7 +170,7 @@ class StribeckFriction(Effect):
 
     def columns(self, sig, joint):
         dq = sig.dq_rad_s[:, joint]
-        return (np.exp(-(dq / self.vs_rad_s) ** 2) * np.tanh(dq / self.eps_rad_s))[:, None]
+        return (friction.stribeck_shape(dq, self.vs_rad_s) * friction.coulomb_sign(dq, self.eps_rad_s))[:, None]
 
     def flags(self, values, stderr, joint=None):
         return _neg_flags(self, values, stderr, [0], joint)
@@ -229,8 +210,7 @@ class TorqueGain(Effect):
 
     def columns(self, sig, joint):
         if sig.tau_nominal_Nm is None:
-            from veloce_pin.exceptions import VelocePinError
-            raise VelocePinError("torque_gain needs the nominal model torque in Signals.tau_nominal_Nm "
+            raise DataError("torque_gain needs the nominal model torque in Signals.tau_nominal_Nm "
                                  "(use Signals.with_nominal)")
         return sig.tau_nominal_Nm[:, joint][:, None]
 
@@ -243,7 +223,8 @@ class TorqueGain(Effect):
 class PositionRipple(Effect):
     """Position-dependent ripple (cogging, gear eccentricity): a sin(2 pi q / P) + b cos(2 pi q / P).
 
-    The period P [rad] is a hyper-parameter picked from a grid. Amplitude sqrt(a^2 + b^2) [N m].
+    The period P [rad] is a hyper-parameter picked from a grid (:func:`ripple_period_grid_rad`).
+    Amplitude sqrt(a^2 + b^2) [N m]; columns :func:`veloce_pin.dynamics.friction.ripple_columns`.
     """
 
     name = "position_ripple"
@@ -256,8 +237,7 @@ class PositionRipple(Effect):
         self.meaning = f"position ripple of period {self.period_rad:.4g} rad (cogging / transmission)"
 
     def columns(self, sig, joint):
-        ph = 2 * np.pi * sig.q_rad[:, joint] / self.period_rad
-        return np.column_stack([np.sin(ph), np.cos(ph)])
+        return friction.ripple_columns(sig.q_rad[:, joint], self.period_rad)
 
 
 class ColumnEffect(Effect):
@@ -296,11 +276,28 @@ class BlockEffect(Effect):
         return _neg_flags(self, values, stderr, self._nonneg, joint)
 
 
+#: Stribeck velocities v_s [rad/s] tried (ASSUMED grid, spanning the low-speed range of a joint).
 STRIBECK_VS_GRID_RAD_S = (0.02, 0.05, 0.1, 0.2, 0.4)
-RIPPLE_PERIOD_GRID_RAD = (2 * np.pi, np.pi, 2 * np.pi / 3, np.pi / 2)
+#: Ripple periods per revolution n of the generic library (any robot): P = 2 pi / n for n = 1..4, i.e.
+#: eccentricity-type errors of a gear or a link (ASSUMED grid).
+GENERIC_RIPPLE_PERIODS_PER_REV = (1, 2, 3, 4)
+#: Ripple periods per revolution of VELOCE's direct drives (cogging of the motor, ASSUMED grid): the
+#: VELOCE diagnosis uses ``ripple_period_grid_rad(VELOCE_RIPPLE_PERIODS_PER_REV)``.
+VELOCE_RIPPLE_PERIODS_PER_REV = (10, 20, 30, 40, 50, 60, 80, 100)
 
 
-def default_joint_effects(eps_rad_s: float = 0.02, stribeck_grid=STRIBECK_VS_GRID_RAD_S,
+def ripple_period_grid_rad(periods_per_rev: Sequence[int] = GENERIC_RIPPLE_PERIODS_PER_REV) -> tuple[float, ...]:
+    """The ripple periods P = 2 pi / n [rad] tried by :class:`PositionRipple`, one per n in ``periods_per_rev``
+    (ripple periods per joint revolution): :data:`GENERIC_RIPPLE_PERIODS_PER_REV` (default, any robot) or
+    :data:`VELOCE_RIPPLE_PERIODS_PER_REV` (VELOCE's direct drives)."""
+    return tuple(2 * math.pi / n for n in periods_per_rev)
+
+
+#: The generic ripple grid [rad] (2 pi, pi, 2 pi / 3, pi / 2).
+RIPPLE_PERIOD_GRID_RAD = ripple_period_grid_rad()
+
+
+def default_joint_effects(eps_rad_s: float = COULOMB_EPS_RAD_S, stribeck_grid=STRIBECK_VS_GRID_RAD_S,
                           ripple_grid=RIPPLE_PERIOD_GRID_RAD, include=None) -> list[Effect]:
     """The generic per-joint candidates: Coulomb, viscous, offset, Stribeck (grid over v_s),
     actuator inertia, torque gain, position ripple (grid over the period). ``include``: names to keep."""
@@ -312,13 +309,13 @@ def default_joint_effects(eps_rad_s: float = 0.02, stribeck_grid=STRIBECK_VS_GRI
         include = set(include)
         unknown = include - {e.name for e in effs}
         if unknown:
-            from veloce_pin.exceptions import VelocePinError
-            raise VelocePinError(f"unknown effect name(s) {sorted(unknown)}; known: {sorted({e.name for e in effs})}")
+            raise ArgumentError(f"unknown effect name(s) {sorted(unknown)}; known: {sorted({e.name for e in effs})}")
         effs = [e for e in effs if e.name in include]
     return effs
 
 
 __all__ = ["Signals", "Effect", "CoulombFriction", "ViscousFriction", "TorqueOffset", "StribeckFriction",
            "ActuatorInertia", "TorqueGain", "PositionRipple", "ColumnEffect", "BlockEffect",
-           "default_joint_effects", "STRIBECK_VS_GRID_RAD_S", "RIPPLE_PERIOD_GRID_RAD"]
+           "default_joint_effects", "ripple_period_grid_rad", "COULOMB_EPS_RAD_S", "STRIBECK_VS_GRID_RAD_S",
+           "GENERIC_RIPPLE_PERIODS_PER_REV", "VELOCE_RIPPLE_PERIODS_PER_REV", "RIPPLE_PERIOD_GRID_RAD"]
 

@@ -52,14 +52,17 @@ for the correlation of filtered samples. They remain approximate (model error is
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 import numpy as np
 from scipy import stats
 
-from veloce_pin.exceptions import VelocePinError
-from veloce_pin.diagnosis.effects import Effect, Signals
+from veloce_pin.diagnosis.effects import Effect
+from veloce_pin.exceptions import ArgumentError, DataError, ModelError
+from veloce_pin.measurement.filtering import smoothing_matrix
+from veloce_pin.measurement.signals import Signals
+from veloce_pin.measurement.signals import prepare_signals as _prepare_signals
 
 
 @dataclass
@@ -137,10 +140,10 @@ class _Design:
                     if C.ndim == 1:
                         C = C[:, None]
                     if C.shape != (N, eff.n_params):
-                        raise VelocePinError(f"effect '{eff.name}' gave columns of shape {C.shape} on joint {j + 1}, "
+                        raise ArgumentError(f"effect '{eff.name}' gave columns of shape {C.shape} on joint {j + 1}, "
                                              f"expected ({N}, {eff.n_params})")
                     if not np.all(np.isfinite(C)):
-                        raise VelocePinError(f"effect '{eff.describe()}' has non-finite regressor values on joint {j + 1}")
+                        raise DataError(f"effect '{eff.describe()}' has non-finite regressor values on joint {j + 1}")
                     C = np.asarray(filt(C), dtype=float).reshape(N, -1)
                     cols = np.arange(k0, k0 + eff.n_params)
                     k0 += eff.n_params
@@ -149,10 +152,10 @@ class _Design:
             else:
                 B = np.asarray(eff.block(sig), dtype=float)
                 if B.shape != (N, n, eff.n_params):
-                    raise VelocePinError(f"effect '{eff.name}' gave a block of shape {B.shape}, "
+                    raise ArgumentError(f"effect '{eff.name}' gave a block of shape {B.shape}, "
                                          f"expected ({N}, {n}, {eff.n_params})")
                 if not np.all(np.isfinite(B)):
-                    raise VelocePinError(f"effect '{eff.describe()}' has non-finite regressor values")
+                    raise DataError(f"effect '{eff.describe()}' has non-finite regressor values")
                 B = np.asarray(filt(B.reshape(N, -1)), dtype=float).reshape(B.shape)
                 cols = np.arange(k0, k0 + eff.n_params)
                 k0 += eff.n_params
@@ -264,22 +267,22 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
     crit = criteria or SelectionCriteria()
     r = np.asarray(residual_Nm, dtype=float)
     if r.ndim != 2 or r.shape != sig.q_rad.shape:
-        raise VelocePinError(f"residual shape {r.shape} does not match the signals {sig.q_rad.shape}")
+        raise ArgumentError(f"residual shape {r.shape} does not match the signals {sig.q_rad.shape}")
     if not np.all(np.isfinite(r)):
         i, j = np.argwhere(~np.isfinite(r))[0]
-        raise VelocePinError(f"the residual is non-finite at sample {i}, joint {j + 1}")
+        raise DataError(f"the residual is non-finite at sample {i}, joint {j + 1}")
     fit_idx, heldout_idx = np.asarray(fit_idx), np.asarray(heldout_idx)
     if fit_idx.size < 10 or heldout_idx.size < 10:
-        raise VelocePinError(f"too few samples: {fit_idx.size} to fit, {heldout_idx.size} held out")
+        raise DataError(f"too few samples: {fit_idx.size} to fit, {heldout_idx.size} held out")
     n = r.shape[1]
     if sample_mask is not None:
         sample_mask = np.asarray(sample_mask, dtype=bool)
         if sample_mask.shape != r.shape:
-            raise VelocePinError(f"sample_mask shape {sample_mask.shape} does not match the residual {r.shape}")
+            raise ArgumentError(f"sample_mask shape {sample_mask.shape} does not match the residual {r.shape}")
         for part, idx in (("fit", fit_idx), ("held-out", heldout_idx)):
             few = [j + 1 for j in range(n) if np.count_nonzero(sample_mask[idx, j]) < 10]
             if few:
-                raise VelocePinError(f"sample_mask leaves fewer than 10 {part} samples on joint(s) {few}")
+                raise DataError(f"sample_mask leaves fewer than 10 {part} samples on joint(s) {few}")
     design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter, sample_mask)
     _, _, rrf, Nf = design.parts["fit"]
     _, _, rrh, Nh = design.parts["held"]
@@ -415,39 +418,18 @@ __all__ = ["SelectionCriteria", "Candidate", "Step", "Selection", "select_effect
 # The workflow: log -> filtered signals -> nominal residual -> selection -> result
 # =============================================================================================
 def prepare_signals(log, window_s: float = 0.05, degree: int = 3, trim: bool = True) -> tuple[Signals, np.ndarray]:
-    """Consistently filtered signals from a :class:`veloce_pin.measurement.logs.Log`.
+    """The diagnosis' signals of a :class:`veloce_pin.measurement.logs.Log` and the indices of the kept samples.
 
-    Local polynomial fits on the actual (non-uniform) time stamps (:mod:`veloce_pin.measurement.filtering`),
-    all with the SAME window ``window_s`` [s], degree and kernel:
-
-    * q_f = smoothed q;
-    * if the log has measured velocities: dq_f = smoothed measured dq and ddq = its 1st derivative;
-      otherwise dq_f, ddq = 1st and 2nd derivatives of the q fit;
-    * tau_f = smoothed measured torque (same operator as dq_f, so that tau_f and the model evaluated
-      on the filtered motion see the same low-pass).
-
-    With ``trim``, half a window is dropped at both ends (one-sided fits there). Returns the
-    signals and the indices of the kept samples in the log.
+    A thin wrapper of :func:`veloce_pin.measurement.signals.prepare_signals` with the ``"diagnosis"``
+    preset: local polynomial fits on the actual time stamps, all with the SAME window ``window_s`` [s],
+    degree and kernel; q_f = smoothed q; with measured velocities dq_f = smoothed measured dq and
+    ddq = its 1st derivative, otherwise the 1st and 2nd derivatives of the q fit; tau_f = the measured
+    torque through the same operator. With ``trim``, half a window is dropped at both ends (one-sided
+    fits there).
     """
-    from veloce_pin.measurement.filtering import describe_local_polynomial, local_polynomial, smooth
-
-    t = log.t_s
-    fq = local_polynomial(t, log.q_rad, window_s, degree)
-    if log.dq_rad_s is not None:
-        fv = local_polynomial(t, log.dq_rad_s, window_s, degree, second_derivative=False)
-        dq, ddq = fv.y, fv.dy
-        src = "measured velocity smoothed, acceleration = derivative of its local fit"
-    else:
-        dq, ddq = fq.dy, fq.ddy
-        src = "velocity and acceleration = 1st and 2nd derivatives of the local fit of q"
-    tau = smooth(t, log.tau_Nm, window_s, degree)
-    keep = np.arange(t.size)
-    if trim:
-        keep = np.flatnonzero((t >= t[0] + 0.5 * window_s) & (t <= t[-1] - 0.5 * window_s))
-    method = (describe_local_polynomial(window_s, degree) + f"; {src}; torque smoothed by the same operator"
-              + (f"; {0.5 * window_s * 1e3:.0f} ms trimmed at both ends" if trim else ""))
-    sig = Signals(t[keep], fq.y[keep], dq[keep], ddq[keep], tau[keep], method)
-    return sig, keep
+    sig = _prepare_signals(log, "diagnosis", window_s=window_s, degree=degree,
+                            trim_s=None if trim else 0.0)
+    return sig, sig.index
 
 
 def split_heldout(t_s: np.ndarray, heldout_fraction: float = 0.3, gap_s: float = 0.0,
@@ -456,7 +438,7 @@ def split_heldout(t_s: np.ndarray, heldout_fraction: float = 0.3, gap_s: float =
     held-out start is left out of both (filtered samples across the boundary share data), and
     ``edge_s`` [s] at both ends of the log (one-sided filter windows)."""
     if not 0.0 < heldout_fraction < 1.0:
-        raise VelocePinError(f"heldout_fraction must be in (0, 1), got {heldout_fraction}")
+        raise ArgumentError(f"heldout_fraction must be in (0, 1), got {heldout_fraction}")
     t0, t1 = t_s[0], t_s[-1]
     tc = t1 - heldout_fraction * (t1 - t0)
     fit = np.flatnonzero((t_s < tc - gap_s) & (t_s >= t0 + edge_s))
@@ -501,18 +483,14 @@ class DiagnosisResult:
         selected candidate): the effects' torque, the residuals after and the flags follow;
         ``corrections`` (one dict or None per candidate) say what was changed and why. The selection
         record (steps, their held-out RMS, stderr) is the LS fit's."""
-        from dataclasses import replace
-
-        from veloce_pin.measurement.filtering import smoothing_matrix
-
         sel = self.selection
         if len(theta) != len(sel.selected) or len(corrections) != len(sel.selected):
-            raise VelocePinError(f"with_parameters: {len(theta)} parameter sets / {len(corrections)} notes for "
+            raise ArgumentError(f"with_parameters: {len(theta)} parameter sets / {len(corrections)} notes for "
                                  f"{len(sel.selected)} selected effects")
         theta = [np.asarray(t, dtype=float) for t in theta]
         for c, t in zip(sel.selected, theta):
             if t.shape != (c.effect.n_params,) or not np.all(np.isfinite(t)):
-                raise VelocePinError(f"with_parameters: {c.label} needs {c.effect.n_params} finite values, got {t}")
+                raise ArgumentError(f"with_parameters: {c.label} needs {c.effect.n_params} finite values, got {t}")
         n = self.residual_before_Nm.shape[1]
         unf = _unfiltered_correction(self.signals, sel.selected, theta, n)
         corr = smoothing_matrix(self.signals.t_s, self.window_s, self.degree) @ unf
@@ -589,7 +567,7 @@ class DiagnosisResult:
                 "heldout_rms_at_rest_after_Nm": lst(self.rms("after", "held", at_rest=True))}
 
     def to_json(self) -> dict:
-        """The diagnosis JSON schema shared with the VELOCE command (issue 5)."""
+        """The diagnosis JSON schema, shared with the VELOCE command."""
         sel = self.selection
         effects = []
         corrs = self.corrections or [None] * len(sel.selected)
@@ -686,11 +664,8 @@ class _Problem:
     set-up of :func:`diagnose` and :func:`refit`)."""
 
     def __init__(self, log, model, window_s, degree, heldout_fraction, rest_speed_rad_s):
-        from veloce_pin.measurement.filtering import smoothing_matrix
-
         n = log.n_joints
         if len(model.joint_names) != n:
-            from veloce_pin.exceptions import ModelError
             raise ModelError(f"the log has {n} joints but the model '{model.name}' has {len(model.joint_names)} "
                              f"({', '.join(model.joint_names)})")
         sig, _ = prepare_signals(log, window_s, degree, trim=False)
@@ -698,13 +673,12 @@ class _Problem:
         self.column_filter = lambda X: L @ X
         tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
         if tau_nom_raw.shape != sig.q_rad.shape or not np.all(np.isfinite(tau_nom_raw)):
-            raise VelocePinError(f"the nominal model '{model.name}' returned a torque of shape {tau_nom_raw.shape} "
+            raise ModelError(f"the nominal model '{model.name}' returned a torque of shape {tau_nom_raw.shape} "
                                  f"or with NaN/inf; expected finite ({sig.n_samples}, {n})")
         tau_nom = self.column_filter(tau_nom_raw)
-        sig = Signals(sig.t_s, sig.q_rad, sig.dq_rad_s, sig.ddq_rad_s2, sig.tau_Nm,
-                      sig.method + "; parallel filtering: the nominal torque and every effect column are passed through "
-                      "the same local-polynomial smoother as the measured torque; half a window excluded at both ends",
-                      tau_nom_raw)
+        sig = replace(sig, method=sig.method + "; parallel filtering: the nominal torque and every effect column are "
+                      "passed through the same local-polynomial smoother as the measured torque; half a window excluded "
+                      "at both ends", tau_nominal_Nm=tau_nom_raw)
         self.n, self.sig = n, sig
         self.residual = sig.tau_Nm - tau_nom
         self.residual_raw = np.asarray(log.tau_Nm, dtype=float) - tau_nom_raw  # raw measured torque (same samples)
@@ -712,7 +686,7 @@ class _Problem:
         self.mask = None
         if rest_speed_rad_s is not None:
             if not float(rest_speed_rad_s) >= 0:
-                raise VelocePinError(f"rest_speed_rad_s must be >= 0 rad/s, got {rest_speed_rad_s}")
+                raise ArgumentError(f"rest_speed_rad_s must be >= 0 rad/s, got {rest_speed_rad_s}")
             mask = np.abs(sig.dq_rad_s) >= float(rest_speed_rad_s)
             for j in range(n):
                 if np.count_nonzero(mask[self.fit, j]) < 10 or np.count_nonzero(mask[self.held, j]) < 10:
@@ -736,7 +710,7 @@ def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldou
     for c in selected:
         match = [d for d in design.candidates if d.effect is c.effect and d.joints == c.joints]
         if not match:
-            raise VelocePinError(f"refit: {c.label} does not act on the same joints in the new log")
+            raise ArgumentError(f"refit: {c.label} does not act on the same joints in the new log")
         cols.append(match[0].cols)
     th = _fit(design, np.concatenate(cols), np.asarray(weights, dtype=float))[0]
     out, pos = [], 0

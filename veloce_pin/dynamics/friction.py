@@ -9,7 +9,9 @@ Friction of eq. (10), extended by a Stribeck term (not in the paper; zero by def
 with f_c the Coulomb level [N m], f_x = f_s - f_c the static-friction excess above it [N m] (f_s is the
 static level the plant file calls ``friction.stribeck.static``), v_s the Stribeck velocity [rad/s], f_v the
 viscous coefficient [N m s/rad] and d a constant offset [N m]. Position ripple (cogging) of amplitude A [N m]
-and period P [rad]: A sin(2 pi q / P). The eq. (18) regressor of one joint is A_i = [sgn(q'), q', 1].
+and period P [rad]: A sin(phi), phi = 2 pi q / P (:func:`ripple_phase`); the linear-in-parameters form
+a sin(phi) + b cos(phi) has the columns of :func:`ripple_columns`. The eq. (18) regressor of one joint is
+A_i = [sgn(q'), q', 1] (:func:`friction_columns`).
 
 Who uses which ``smoothing_rad_s`` and why (the setting is the caller's, the law is this one):
 
@@ -28,7 +30,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["coulomb_sign", "stribeck_shape", "friction_torque", "friction_columns", "ripple_torque"]
+__all__ = ["coulomb_sign", "stribeck_shape", "friction_torque", "friction_columns", "ripple_phase", "ripple_torque",
+           "ripple_columns"]
 
 
 def coulomb_sign(qd, smoothing_rad_s: float = 0.0) -> np.ndarray:
@@ -57,6 +60,19 @@ def friction_columns(qd, smoothing_rad_s: float = 0.0) -> np.ndarray:
     return np.column_stack([coulomb_sign(qd, smoothing_rad_s), qd, np.ones_like(qd)])
 
 
+def ripple_phase(q, period_rad) -> np.ndarray:
+    """Ripple phase phi = 2 pi q / P [rad] of a joint angle q [rad] for the period P [rad]."""
+    return 2 * np.pi * np.asarray(q) / period_rad
+
+
 def ripple_torque(q, amplitude_Nm, period_rad) -> np.ndarray:
     """Position ripple (cogging) A sin(2 pi q / P) [N m]; q [rad], P [rad]."""
-    return amplitude_Nm * np.sin(2 * np.pi * np.asarray(q) / period_rad)
+    return amplitude_Nm * np.sin(ripple_phase(q, period_rad))
+
+
+def ripple_columns(q, period_rad) -> np.ndarray:
+    """Columns [sin(phi), cos(phi)] (N, 2) of a ripple a sin(phi) + b cos(phi) [N m] of unknown phase
+    (phi = :func:`ripple_phase`); amplitude sqrt(a^2 + b^2) [N m]. Used by the diagnosis, which does not
+    know where the cogging's zero lies."""
+    ph = ripple_phase(q, period_rad)
+    return np.column_stack([np.sin(ph), np.cos(ph)])

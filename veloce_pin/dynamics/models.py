@@ -10,6 +10,8 @@ Model (7):   M(q) q'' + C(q, q') q' + G(q) = Gamma
   G = J_m^-T M_tp [0, 0, g, 0]^T + m_a r_a g cos(q)                                eqs. (2)-(7)
 Gamma^1 = M'(q) q'' + C q' + G + B q',   M' = M + J                                 eq. (9)
 Gamma^2 = Gamma^1 + F(q'),   F = F_c sign(q') + F_v q' + D                          eqs. (10)-(11)
+(F and the optional ripple: the one law of :mod:`veloce_pin.dynamics.friction`, with the parameter file's
+coefficients and Coulomb smoothing.)
 
 Two conventions for J in M' (eq. (9)):
 * ``"consistent"``: J = rotor inertia only (0.0041 kg m^2), because M(q) already holds the rear
@@ -27,8 +29,14 @@ from typing import Literal
 
 import numpy as np
 
-from veloce_pin.robot.kinematics import joint_motion
+from veloce_pin.dynamics import friction
+from veloce_pin.exceptions import ArgumentError
 from veloce_pin.params import VeloceParams
+from veloce_pin.robot.kinematics import joint_motion
+
+__all__ = ["Convention", "CONVENTIONS", "actuator_inertia_kgm2", "sign_coulomb", "friction_torque", "ripple_torque",
+           "mass_matrix", "coriolis_matrix", "gravity_vector", "mcg", "gamma", "gamma_cartesian", "gamma1", "gamma2",
+           "feedforward"]
 
 Convention = Literal["consistent", "as-published"]
 CONVENTIONS: tuple[str, ...] = ("consistent", "as-published")
@@ -40,29 +48,30 @@ def actuator_inertia_kgm2(p: VeloceParams, convention: Convention) -> float:
         return p.actuator.rotor_inertia_kgm2
     if convention == "as-published":
         return p.actuator.total_inertia_as_published_kgm2
-    raise ValueError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
+    raise ArgumentError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
 
 
 def sign_coulomb(p: VeloceParams, qd: np.ndarray) -> np.ndarray:
-    """sign(q') of eq. (10): exact ``np.sign`` (sign(0) = 0) when ``friction.coulomb_smoothing_rad_s``
-    is 0 (default), else tanh(q' / width). The generated C uses the same choice."""
-    w = p.friction.coulomb_smoothing_rad_s
-    return np.sign(qd) if w == 0 else np.tanh(np.asarray(qd) / w)
+    """sign(q') of eq. (10) with the parameter file's ``friction.coulomb_smoothing_rad_s`` (0 by default:
+    exact ``np.sign``, sign(0) = 0; > 0: tanh(q' / width)), as the generated C:
+    :func:`veloce_pin.dynamics.friction.coulomb_sign` over ``p``."""
+    return friction.coulomb_sign(qd, p.friction.coulomb_smoothing_rad_s)
 
 
 def friction_torque(p: VeloceParams, qd: np.ndarray) -> np.ndarray:
-    """F(q') of eq. (10) [N m]: F_c sign(q') + F_v q' + D, per joint (broadcasts over (..., 4)),
-    plus the Stribeck term (f_s - f_c) exp(-(q'/v_s)^2) sign(q') (zero by default)."""
+    """F(q') of eq. (10) [N m] per joint (broadcasts over (..., 4)) with the friction of ``p``:
+    [F_c + (f_s - f_c) exp(-(q'/v_s)^2)] sign(q') + F_v q' + D (the Stribeck term is zero by default);
+    :func:`veloce_pin.dynamics.friction.friction_torque` over ``p``."""
     f = p.friction
-    sgn = sign_coulomb(p, qd)
-    stribeck = f.stribeck_extra_Nm * np.exp(-(np.asarray(qd) / f.stribeck_velocity_rad_s) ** 2) * sgn
-    return f.coulomb_Nm * sgn + f.viscous_Nms_rad * qd + f.offset_Nm + stribeck
+    return friction.friction_torque(qd, f.coulomb_Nm, f.viscous_Nms_rad, f.offset_Nm, f.stribeck_extra_Nm,
+                                    f.stribeck_velocity_rad_s, smoothing_rad_s=f.coulomb_smoothing_rad_s)
 
 
 def ripple_torque(p: VeloceParams, q: np.ndarray) -> np.ndarray:
-    """Position ripple (cogging) A sin(2 pi q / P) [N m] per joint (zero by default)."""
+    """Position ripple (cogging) A sin(2 pi q / P) [N m] per joint with the ``model_terms`` of ``p`` (zero by
+    default): :func:`veloce_pin.dynamics.friction.ripple_torque` over ``p``."""
     t = p.model_terms
-    return t.ripple_amplitude_Nm * np.sin(2 * np.pi * np.asarray(q) / t.ripple_period_rad)
+    return friction.ripple_torque(q, t.ripple_amplitude_Nm, t.ripple_period_rad)
 
 
 def mass_matrix(p: VeloceParams, J: np.ndarray) -> np.ndarray:
@@ -146,5 +155,5 @@ def feedforward(p: VeloceParams, model: str, X, Xd, Xdd, convention: Convention 
     elif model == "gamma2":
         tau = gamma2(p, X, Xd, Xdd, convention)
     else:
-        raise ValueError(f"unknown feedforward model {model!r}; use 'gamma', 'gamma1' or 'gamma2'")
+        raise ArgumentError(f"unknown feedforward model {model!r}; use 'gamma', 'gamma1' or 'gamma2'")
     return tau / p.model_terms.torque_gain

@@ -88,95 +88,65 @@ linear in the parameters: it scales tau as a whole) and stays nominal.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.optimize
 
-from veloce_pin.robot import kinematics as K
-from veloce_pin.dynamics import models
-from veloce_pin.exceptions import ParameterError, VelocePinError
-from veloce_pin.measurement.filtering import local_polynomial, smooth
-from veloce_pin.measurement.logs import Log
+from veloce_pin import files
+from veloce_pin.dynamics import friction, models
 from veloce_pin.dynamics.models import actuator_inertia_kgm2
-from veloce_pin.params import N_CHAINS, VeloceParams, default_params
 from veloce_pin.dynamics.regressors import THETA_NAMES, THETA_UNITS, BaseParameters, base_parameters, regressor_function
 from veloce_pin.dynamics.symbolic import evaluate
+from veloce_pin.exceptions import ArgumentError, ConvergenceError, DataError, InvariantError, ParameterError
+from veloce_pin.measurement.logs import Log
+from veloce_pin.measurement.signals import PRESETS, TORQUE_TIMINGS, Signals
+from veloce_pin.measurement.signals import prepare_signals as _pipeline
+from veloce_pin.params import N_CHAINS, VeloceParams, default_params
+from veloce_pin.robot import kinematics as K
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["METHODS", "IV_METHODS", "TORQUE_TIMINGS", "DEFAULT_WINDOW_S", "DEFAULT_DEGREE", "DEFAULT_DECIMATION",
+           "DEFAULT_V_MIN_RAD_S", "NonPhysicalEstimateError", "prepare_signals", "instrument_signals", "fixed_model_terms",
+           "base_regressor_at", "nominal_beta", "BaseEstimate", "physical_bounds", "params_from_beta", "identify",
+           "plant_theta", "predicted_command", "validate", "validation_figure", "paper_problem_for_report",
+           "paper_problem_figure", "STRIBECK_JOINT3"]
 
 METHODS = ("ols", "wls", "physical", "iv", "physical-iv")
 #: methods that need the instruments (the log's reference q_ref_rad, step 5b of the module doc)
 IV_METHODS = ("iv", "physical-iv")
-DEFAULT_WINDOW_S = 0.1
-DEFAULT_DEGREE = 4
-DEFAULT_DECIMATION = 10
+#: Filter window [s], polynomial degree and decimation of step 1-2: the ``"base-identification"`` signal preset.
+DEFAULT_WINDOW_S = PRESETS["base-identification"]["window_s"]
+DEFAULT_DEGREE = PRESETS["base-identification"]["degree"]
+DEFAULT_DECIMATION = PRESETS["base-identification"]["decimation"]
+#: |q'| [rad/s] below which rows are left out (step 4). ASSUMED, as for the friction identification.
 DEFAULT_V_MIN_RAD_S = 0.05
-#: "zoh": tau is a command held over the following period (simulated / real drives); "sampled": tau
-#: is a torque measured at the time stamp.
-TORQUE_TIMINGS = ("zoh", "sampled")
 
 
 class NonPhysicalEstimateError(ParameterError):
     """An estimate cannot be written as a parameter file (negative friction, non-positive mass)."""
 
 
-@dataclass(frozen=True)
-class Signals:
-    """Filtered, trimmed, decimated signals at n samples: t [s], q [rad], q' [rad/s], q'' [rad/s^2],
-    tau [N m] (filtered command) (n, 4), the Cartesian motion X, X', X'' (n, 4) and settings."""
-
-    t_s: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    tau: np.ndarray
-    X: np.ndarray
-    Xd: np.ndarray
-    Xdd: np.ndarray
-    settings: dict
-    near_reversal: np.ndarray | None = None  # (n, 4) bool: a sign change of q'_j within +-window/2
-
-
 def prepare_signals(log: Log, p: VeloceParams, *, window_s: float = DEFAULT_WINDOW_S, degree: int = DEFAULT_DEGREE,
                     decimation: int = DEFAULT_DECIMATION, trim_s: float | None = None,
                     torque_timing: str = "zoh") -> Signals:
-    """Steps 1-3 of the module doc (filtering, trimming, decimation, Cartesian motion)."""
+    """Steps 1-3 of the module doc: the ``"base-identification"`` pipeline of
+    :func:`veloce_pin.measurement.signals.prepare_signals` (filtering, zero-order-hold torque timing,
+    trimming of ``trim_s`` [s] (default one window), decimation, reversal flags), then the Cartesian
+    motion X = FK(q), X', X'' (:func:`veloce_pin.robot.kinematics.cartesian_motion`, Newton started
+    from the log's reference pose where present, else the home pose)."""
     if log.n_joints != N_CHAINS:
-        raise VelocePinError(f"full identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
-    if decimation < 1:
-        raise VelocePinError(f"decimation must be >= 1, got {decimation}")
-    if torque_timing not in TORQUE_TIMINGS:
-        raise VelocePinError(f"unknown torque timing {torque_timing!r}; use one of {', '.join(TORQUE_TIMINGS)}")
-    lp = local_polynomial(log.t_s, log.q_rad, window_s=window_s, degree=degree)
-    tau_raw = np.asarray(log.tau_Nm, dtype=float)
-    if torque_timing == "zoh":
-        # the command tau_k is held on [t_k, t_k+1): the torque acting around t_k is (tau_k-1 + tau_k) / 2
-        tau_raw = np.vstack([tau_raw[:1], 0.5 * (tau_raw[1:] + tau_raw[:-1])])
-    tau = smooth(log.t_s, tau_raw, window_s=window_s, degree=degree)
-    trim = window_s if trim_s is None else trim_s
-    keep = np.flatnonzero((log.t_s >= log.t_s[0] + trim) & (log.t_s <= log.t_s[-1] - trim))[::decimation]
-    if keep.size < 30:
-        raise VelocePinError(f"log too short: {keep.size} samples left after trimming {trim} s and decimating by {decimation}")
-    # rows near a velocity reversal: the filtered torque is smeared over +-window/2 around the
-    # Coulomb jump, the model's sign(q') is not (step 4 of the module doc)
-    sgn = np.sign(lp.dy)
-    flip = np.zeros(lp.dy.shape, dtype=bool)
-    flip[1:] = sgn[1:] != sgn[:-1]
-    cum = np.vstack([np.zeros((1, flip.shape[1])), np.cumsum(flip, axis=0)])
-    lo = np.searchsorted(log.t_s, log.t_s - 0.5 * window_s, side="left")
-    hi = np.searchsorted(log.t_s, log.t_s + 0.5 * window_s, side="right")
-    near_reversal = (cum[hi] - cum[lo + 1]) > 0
-    q, qd, qdd = lp.y[keep], lp.dy[keep], lp.ddy[keep]
-    X0 = log.x_ref[keep] if log.x_ref is not None else K.home_pose(p)
-    X, Xd, Xdd = K.cartesian_motion(p, q, qd, qdd, X0)
-    dt = float(np.median(np.diff(log.t_s)))
-    settings = {"window_s": window_s, "degree": degree, "decimation": decimation, "trim_s": trim,
-                "sample_period_s": dt, "decimated_period_s": dt * decimation, "torque_timing": torque_timing,
-                "filter": f"local polynomial degree {degree}, uniform kernel, window {window_s} s on the time stamps "
-                          "(q, q', q''); the same operator on tau (veloce_pin.measurement.filtering)"}
-    return Signals(log.t_s[keep], q, qd, qdd, tau[keep], X, Xd, Xdd, settings, near_reversal[keep])
+        raise ArgumentError(f"full identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
+    sig = _pipeline(log, "base-identification", window_s=window_s, degree=degree, decimation=decimation,
+                    trim_s=trim_s, torque_timing=torque_timing)
+    X0 = log.x_ref[sig.index] if log.x_ref is not None else K.home_pose(p)
+    X, Xd, Xdd = K.cartesian_motion(p, sig.q_rad, sig.dq_rad_s, sig.ddq_rad_s2, X0)
+    return sig.with_cartesian(X, Xd, Xdd)
 
 
 def instrument_signals(log: Log, p: VeloceParams, sig: Signals) -> Signals:
@@ -184,25 +154,27 @@ def instrument_signals(log: Log, p: VeloceParams, sig: Signals) -> Signals:
     the module doc): the log's ``q_ref_rad`` [rad] through the same filter, trimming and decimation
     as ``sig`` (its settings), so that Z is sampled at the same time stamps as the regressor."""
     if log.q_ref_rad is None:
-        raise VelocePinError("instrumental-variable identification needs the reference joint angles: the log has no "
+        raise DataError("instrumental-variable identification needs the reference joint angles: the log has no "
                              "columns qref1_rad..qref4_rad (q_ref_rad); use --method physical / ols / wls on this log")
     if not np.all(np.isfinite(log.q_ref_rad)):
         row = int(np.flatnonzero(~np.all(np.isfinite(log.q_ref_rad), axis=1))[0])
-        raise VelocePinError(f"the log's reference joint angles (qref1_rad..qref4_rad) are not finite at row {row}")
+        raise DataError(f"the log's reference joint angles (qref1_rad..qref4_rad) are not finite at row {row}")
     st = sig.settings
     ref_log = Log(t_s=log.t_s, q_rad=log.q_ref_rad, tau_Nm=log.tau_Nm, q_ref_rad=log.q_ref_rad, x_ref=log.x_ref, meta=log.meta)
     zs = prepare_signals(ref_log, p, window_s=st["window_s"], degree=st["degree"], decimation=st["decimation"],
                          trim_s=st["trim_s"], torque_timing=st["torque_timing"])
     if zs.t_s.shape != sig.t_s.shape or not np.array_equal(zs.t_s, sig.t_s):
-        raise VelocePinError("instrument signals are not sampled like the regressor (different log for the signals?)")
+        raise ArgumentError("instrument signals are not sampled like the regressor (different log for the signals?)")
     return zs
 
 
 def fixed_model_terms(p: VeloceParams, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-    """Stribeck + ripple torque [N m] of the model ``p`` (not linear in theta; zero by default)."""
-    no_lin = p.with_overrides({"friction": {"coulomb_Nm": [0.0] * 4, "viscous_Nms_rad": [0.0] * 4, "offset_Nm": [0.0] * 4}},
-                              origin="fixed terms")
-    return models.friction_torque(no_lin, qd) + models.ripple_torque(p, q)
+    """Stribeck + ripple torque [N m] of the model ``p`` (not linear in theta; zero by default): the law of
+    :mod:`veloce_pin.dynamics.friction` with f_c = f_v = d = 0 and ``p``'s Stribeck and ripple terms."""
+    f = p.friction
+    stribeck = friction.friction_torque(qd, 0.0, 0.0, 0.0, f.stribeck_extra_Nm, f.stribeck_velocity_rad_s,
+                                        smoothing_rad_s=f.coulomb_smoothing_rad_s)
+    return stribeck + models.ripple_torque(p, q)
 
 
 def base_regressor_at(p: VeloceParams, base: BaseParameters, sig: Signals) -> np.ndarray:
@@ -298,7 +270,7 @@ def params_from_beta(p: VeloceParams, base: BaseParameters, beta: np.ndarray, co
     vals = {THETA_NAMES[c]: float(beta[r]) for r, c in enumerate(base.independent)}
     expected = {"m_up", "m_low", "I_tool"} | {f"{n}_{j}" for n in ("I_a", "mra", "B", "fc", "d") for j in range(1, 5)}
     if set(vals) != expected:
-        raise VelocePinError(f"unexpected base parameters {sorted(vals)}; the mapping to params.py expects {sorted(expected)}")
+        raise InvariantError(f"unexpected base parameters {sorted(vals)}; the mapping to params.py expects {sorted(expected)}")
     n_low = int(p.lower_half_mask.sum())
     hint = {"ols": " (use --method physical)", "wls": " (use --method physical)",
             "iv": " (use --method physical-iv)"}.get(method, "")
@@ -358,7 +330,7 @@ def _solve(As, y, w, lb=None, ub=None):
     res = scipy.optimize.lsq_linear(As * sw[:, None], y * sw, bounds=(lb, ub), method="bvls", tol=1e-12,
                                     lsmr_tol="auto", max_iter=2000)
     if res.status < 0 or not np.all(np.isfinite(res.x)):
-        raise VelocePinError(f"bounded least squares failed: {res.message}")
+        raise ConvergenceError(f"bounded least squares failed: {res.message}")
     return res.x, (res.active_mask != 0)
 
 
@@ -375,7 +347,7 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     of the same log (the instruments are used by ``iv`` and ``physical-iv`` only).
     """
     if method not in METHODS:
-        raise ValueError(f"unknown identification method {method!r}; use one of {', '.join(METHODS)}")
+        raise ArgumentError(f"unknown identification method {method!r}; use one of {', '.join(METHODS)}")
     p = default_params() if model_params is None else model_params
     base = base_parameters(p) if base is None else base
     sig = (prepare_signals(log, p, window_s=window_s, degree=degree, decimation=decimation, torque_timing=torque_timing)
@@ -385,9 +357,9 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     if use_iv:
         zsig = instrument_signals(log, p, sig) if instruments is None else instruments
         if zsig.t_s.shape != sig.t_s.shape or not np.array_equal(zsig.t_s, sig.t_s):
-            raise VelocePinError("instruments and signals have different time stamps (prepared from different logs or settings)")
+            raise ArgumentError("instruments and signals have different time stamps (prepared from different logs or settings)")
         Zb = base_regressor_at(p, base, zsig)
-    y = sig.tau * p.model_terms.torque_gain - fixed_model_terms(p, sig.q, sig.qd)
+    y = sig.tau_Nm * p.model_terms.torque_gain - fixed_model_terms(p, sig.q_rad, sig.dq_rad_s)
     n, _, nb = Yb.shape
     rows = _moving_rows(sig, v_min_rad_s, exclude_reversals).ravel()
     A = Yb.reshape(-1, nb)[rows]
@@ -396,18 +368,18 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     sample = np.repeat(np.arange(n), 4)[rows]
     for j in range(4):
         if np.sum(joint == j) < nb:
-            raise VelocePinError(f"joint {j + 1}: only {int(np.sum(joint == j))} samples with |q'| >= {v_min_rad_s} rad/s; "
+            raise DataError(f"joint {j + 1}: only {int(np.sum(joint == j))} samples with |q'| >= {v_min_rad_s} rad/s; "
                                  "the log does not excite it (use an exciting trajectory, `veloce-pin excite`)")
     norms = np.linalg.norm(A, axis=0)
     if np.any(norms == 0):
-        raise VelocePinError(f"base parameter(s) {[base.combinations[i] for i in np.flatnonzero(norms == 0)]} not excited by the log")
+        raise DataError(f"base parameter(s) {[base.combinations[i] for i in np.flatnonzero(norms == 0)]} not excited by the log")
     As = A / norms
     cond = float(np.linalg.cond(As))
     if use_iv:
         Zs = Zb.reshape(-1, nb)[rows]
         zn = np.linalg.norm(Zs, axis=0)
         if np.any(zn == 0):
-            raise VelocePinError(f"instrument column(s) {[base.combinations[i] for i in np.flatnonzero(zn == 0)]} "
+            raise DataError(f"instrument column(s) {[base.combinations[i] for i in np.flatnonzero(zn == 0)]} "
                                  "are zero on the reference motion")
         Zs = Zs / zn
 
@@ -505,7 +477,7 @@ def predicted_command(p: VeloceParams, sig: Signals, convention: str = "consiste
 
 def _moving_rows(sig: Signals, v_min_rad_s: float, exclude_reversals: bool) -> np.ndarray:
     """(n, 4) bool: the rows :func:`identify` fits, |q'| >= v_min and (optionally) away from reversals."""
-    rows = np.abs(sig.qd) >= v_min_rad_s
+    rows = np.abs(sig.dq_rad_s) >= v_min_rad_s
     if exclude_reversals and sig.near_reversal is not None:
         rows &= ~sig.near_reversal
     return rows
@@ -528,57 +500,40 @@ def validate(log: Log, models_by_name: dict, p_geometry: VeloceParams | None = N
     preds = {}
     for name, pm in models_by_name.items():
         pred = predicted_command(pm, sig, convention)
-        r = sig.tau - pred
+        r = sig.tau_Nm - pred
         preds[name] = pred
         out["models"][name] = {"residual_rms_Nm": np.sqrt(np.mean(r ** 2, axis=0)).tolist(),
                                "residual_rms_moving_Nm": [float(np.sqrt(np.mean(r[moving[:, j], j] ** 2))) for j in range(4)],
                                "residual_rms_total_Nm": float(np.sqrt(np.mean(r ** 2))),
-                               "measured_rms_Nm": np.sqrt(np.mean(sig.tau ** 2, axis=0)).tolist()}
+                               "measured_rms_Nm": np.sqrt(np.mean(sig.tau_Nm ** 2, axis=0)).tolist()}
     if figure is not None:
-        _validation_figure(figure, sig, preds)
+        files.save_figure(validation_figure(sig, preds), figure)
         out["figure"] = os.fspath(figure)
     return out
 
 
-def _validation_figure(path, sig: Signals, preds: dict) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def validation_figure(sig: Signals, preds: dict) -> Figure:
+    """Measured (filtered command) against predicted torque [N m] per joint over time [s], for each model of
+    ``preds`` (name -> (n, 4) predicted command at the samples of ``sig``) with its residual RMS."""
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    fig = Figure(figsize=(9, 9))
+    axes = fig.subplots(4, 1, sharex=True)
     for j, ax in enumerate(axes):
-        ax.plot(sig.t_s, sig.tau[:, j], "k-", lw=1.2, label="measured (filtered command)")
+        ax.plot(sig.t_s, sig.tau_Nm[:, j], "k-", lw=1.2, label="measured (filtered command)")
         for (name, pred), style in zip(preds.items(), ("C3--", "C0-", "C2:", "C1-.")):
-            rms = float(np.sqrt(np.mean((sig.tau[:, j] - pred[:, j]) ** 2)))
+            rms = float(np.sqrt(np.mean((sig.tau_Nm[:, j] - pred[:, j]) ** 2)))
             ax.plot(sig.t_s, pred[:, j], style, lw=1.0, label=f"{name} (residual RMS {rms:.3f} N m)")
         ax.set_ylabel(f"tau {j + 1} [N m]")
         ax.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [s]")
     fig.suptitle("Validation: predicted Gamma^2 (eq. (11)) vs measured torque")
     fig.tight_layout()
-    _atomic_savefig(fig, path)
-    plt.close(fig)
-
-
-def _atomic_savefig(fig, path) -> None:
-    path = os.fspath(path)
-    root, ext = os.path.splitext(path)
-    tmp = f"{root}.tmp{os.getpid()}{ext}"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, path)
-
-
-def atomic_write_json(path, data) -> None:
-    path = os.fspath(path)
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=2, default=float)
-        fh.write("\n")
-    os.replace(tmp, path)
+    return fig
 
 
 # ---------------------------------------------------------------------------------------------
-# item 4: the paper's friction problem, for the report of `veloce-pin reproduce`
+# the paper's friction problem, for the report of `veloce-pin reproduce`
 # ---------------------------------------------------------------------------------------------
 #: Plant with a Stribeck-type joint III (ASSUMED, to show the mechanism): static friction 0.6 N m
 #: decaying to f_c = 0.0584 N m over v_s = 1 rad/s. eq. (10) has no such term.
@@ -635,13 +590,13 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
                                      "condition_number": est.condition_number}
             results[pname]["cases"][tname] = case
     fig_path = os.path.join(os.fspath(out_dir), "paper_problem.png")
-    _paper_figure(fig_path, results)
+    files.save_figure(paper_problem_figure(results), fig_path)
     out = {"condition_numbers": conds, "plants": results, "figure": fig_path,
            "settings": {"torque_std_Nm": torque_std_Nm, "seed": seed, "encoder_counts_per_rev": 20000,
                         "controller": "pd (Sec. V-B step 1)", "excitation": design.to_dict()}}
     out["markdown"] = _paper_markdown(out)
     json_path = os.path.join(os.fspath(out_dir), "paper_problem.json")
-    atomic_write_json(json_path, out)
+    files.write_json(json_path, out)
     out["json"] = json_path
     return out
 
@@ -675,12 +630,13 @@ def _paper_markdown(out: dict) -> str:
     return "\n".join(L)
 
 
-def _paper_figure(path, results: dict) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def paper_problem_figure(results: dict) -> Figure:
+    """f_v estimates [N m s/rad] (bars, +-2 stderr) per joint, case and trajectory against the true f_v, one
+    panel per plant (``results``: the ``plants`` entry of :func:`paper_problem_for_report`)."""
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(1, len(results), figsize=(12, 4.2), sharey=True)
+    fig = Figure(figsize=(12, 4.2))
+    axes = fig.subplots(1, len(results), sharey=True)
     for ax, (pname, r) in zip(np.atleast_1d(axes), results.items()):
         x = np.arange(4)
         k = 0
@@ -699,5 +655,4 @@ def _paper_figure(path, results: dict) -> None:
         ax.set_ylabel("f_v [N m s/rad] (bars: +-2 stderr)")
     np.atleast_1d(axes)[-1].legend(fontsize=6, loc="upper right")
     fig.tight_layout()
-    _atomic_savefig(fig, path)
-    plt.close(fig)
+    return fig

@@ -25,13 +25,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from veloce_pin.dynamics import models
-from veloce_pin.measurement.filtering import local_polynomial, smooth
-from veloce_pin.robot.kinematics import cartesian_motion
+from veloce_pin.dynamics import friction, models
+from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.measurement.logs import Log
+from veloce_pin.measurement.signals import PRESETS, prepare_signals
 from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot.kinematics import cartesian_motion
 
-DEFAULT_WINDOW_S = 0.03
+__all__ = ["DEFAULT_WINDOW_S", "DEFAULT_V_MIN_RAD_S", "FrictionEstimate", "params_with_friction", "joint_derivatives",
+           "rigid_and_actuator_torque", "friction_regressor", "least_squares", "identify_friction"]
+
+#: Window [s] of the local cubic fit of step 3 (the ``"friction-identification"`` signal preset).
+DEFAULT_WINDOW_S = PRESETS["friction-identification"]["window_s"]
+#: |q'| [rad/s] below which samples are left out (module doc). ASSUMED: above the velocity noise of a
+#: filtered 20000 counts/rev encoder.
 DEFAULT_V_MIN_RAD_S = 0.05
 
 
@@ -77,10 +84,11 @@ def params_with_friction(p: VeloceParams, fc, fv, d) -> VeloceParams:
 
 
 def joint_derivatives(log: Log, window_s: float = DEFAULT_WINDOW_S):
-    """(q_hat, q'_hat, q''_hat, tau_hat) from the log by the local-polynomial filter (step 3)."""
-    lp = local_polynomial(log.t_s, log.q_rad, window_s=window_s, degree=3)
-    tau = smooth(log.t_s, log.tau_Nm, window_s=window_s, degree=3)
-    return lp.y, lp.dy, lp.ddy, tau
+    """(q_hat [rad], q'_hat [rad/s], q''_hat [rad/s^2], tau_hat [N m]), each (N, 4), from the log by the
+    local cubic filter of step 3: :func:`veloce_pin.measurement.signals.prepare_signals` with the
+    ``"friction-identification"`` preset (all samples, sampled torque)."""
+    sig = prepare_signals(log, "friction-identification", window_s=window_s)
+    return sig.q_rad, sig.dq_rad_s, sig.ddq_rad_s2, sig.tau_Nm
 
 
 def rigid_and_actuator_torque(p: VeloceParams, q, qd, qdd, convention: str = "consistent", X0=None) -> np.ndarray:
@@ -90,9 +98,9 @@ def rigid_and_actuator_torque(p: VeloceParams, q, qd, qdd, convention: str = "co
 
 
 def friction_regressor(qd: np.ndarray) -> np.ndarray:
-    """A_i of eq. (18) for one joint: columns [sign(q'), q', 1] (N, 3)."""
-    qd = np.asarray(qd, dtype=float)
-    return np.column_stack([np.sign(qd), qd, np.ones_like(qd)])
+    """A_i of eq. (18) for one joint: columns [sign(q'), q', 1] (N, 3), exact sign (q' [rad/s] of a
+    well-moving joint): :func:`veloce_pin.dynamics.friction.friction_columns` with no smoothing."""
+    return friction.friction_columns(qd)
 
 
 def least_squares(A: np.ndarray, y: np.ndarray):
@@ -116,7 +124,7 @@ def identify_friction(log: Log, model_params: VeloceParams | None = None, conven
     """
     p = default_params() if model_params is None else model_params
     if log.n_joints != 4:
-        raise ValueError(f"friction identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
+        raise ArgumentError(f"friction identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
     q, qd, qdd, tau = joint_derivatives(log, window_s)
     X0 = None if log.x_ref is None else log.x_ref[0]
     H = rigid_and_actuator_torque(p, q, qd, qdd, convention, X0)
@@ -128,7 +136,7 @@ def identify_friction(log: Log, model_params: VeloceParams | None = None, conven
     for i in range(4):
         m = keep_t & (np.abs(qd[:, i]) >= v_min_rad_s)
         if m.sum() < 10:
-            raise ValueError(f"joint {i + 1}: only {int(m.sum())} samples with |q'| >= {v_min_rad_s} rad/s; the trajectory does not move it")
+            raise DataError(f"joint {i + 1}: only {int(m.sum())} samples with |q'| >= {v_min_rad_s} rad/s; the trajectory does not move it")
         est[i], se[i], cond[i], rms[i] = least_squares(friction_regressor(qd[m, i]), Y[m, i])
         n[i] = int(m.sum())
         f = []

@@ -1,0 +1,188 @@
+"""The one signal pipeline: a log -> consistently filtered, trimmed, decimated joint signals.
+
+Every estimator of the package (friction identification of Sec. V-B, base-parameter identification of
+eq. (11), the model-discrepancy diagnosis) evaluates its model on the SAME kind of signals, built here
+by :func:`prepare_signals`:
+
+1. q_f, q'_f, q''_f: the local polynomial of :func:`veloce_pin.measurement.filtering.local_polynomial`
+   (degree ``degree``, window ``window_s`` [s], uniform kernel, on the actual time stamps, zero phase)
+   of the measured q [rad]. With ``use_measured_velocity`` and a log that has measured velocities, q'_f
+   is the same smoother applied to the measured q' [rad/s] and q''_f the first derivative of that fit.
+2. tau_f [N m]: the measured (or commanded) torque through the SAME operator (both sides of
+   tau = model(q, q', q'') see the same low-pass). ``torque_timing``: ``"sampled"``, the torque is
+   taken at its time stamp; ``"zoh"``, the log holds a command applied by the drive over the
+   following period (zero-order hold), so the torque acting around t_k is (tau_k-1 + tau_k) / 2, a
+   half-period shift, taken before the filter.
+3. Trim: ``trim_s`` [s] cut at both ends (one-sided filter windows there): the samples kept are
+   t_0 + trim_s <= t <= t_end - trim_s.
+4. Decimation: every ``decimation``-th kept sample (the filtered signals are band-limited).
+5. Optionally (``reversal_flags``) ``near_reversal`` (n, joints): a sign change of q'_f within
+   +-window/2 of the sample (the filtered torque smears a Coulomb jump over the window while sign(q')
+   jumps at once).
+
+The named presets (:data:`PRESETS`) are the settings of the three estimators; any setting can be
+overridden by a keyword:
+
+* ``"friction-identification"`` (Sec. V-B step 3, :mod:`veloce_pin.identification.friction`): cubic,
+  0.03 s, sampled torque, nothing trimmed or decimated here (the estimator trims and leaves out slow
+  samples per joint itself);
+* ``"base-identification"`` (:mod:`veloce_pin.identification.base_parameters`): degree 4 (the second
+  derivative of a cubic fit attenuates the excitation's highest harmonic and biases every inertia up;
+  degree 4 does not), 0.1 s, zero-order-hold torque (the simulated and real drives hold the command),
+  one window trimmed, decimated by 10, reversal flags;
+* ``"diagnosis"`` (:mod:`veloce_pin.diagnosis.engine`): cubic, 0.05 s, sampled torque (a log of
+  measured torques), measured velocities when the log has them, half a window trimmed.
+
+The Cartesian motion X, X', X'' of VELOCE (X = FK(q), needs the robot's kinematics) is not computed
+here: :func:`veloce_pin.identification.base_parameters.prepare_signals` fills it with
+:meth:`Signals.with_cartesian`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from veloce_pin.exceptions import ArgumentError, DataError
+from veloce_pin.measurement.filtering import describe_local_polynomial, local_polynomial, smooth
+
+__all__ = ["Signals", "PRESETS", "TORQUE_TIMINGS", "prepare_signals"]
+
+#: "zoh": tau is a command held over the following period (simulated / real drives); "sampled": tau is
+#: a torque measured at the time stamp.
+TORQUE_TIMINGS = ("zoh", "sampled")
+
+#: Settings of the three estimators (module doc). ``trim_windows``: the trim in windows (trim_s =
+#: trim_windows * window_s unless ``trim_s`` is given); ``min_samples``: fewest samples left after
+#: trimming and decimation (0: no check).
+PRESETS: dict[str, dict] = {
+    "friction-identification": dict(window_s=0.03, degree=3, torque_timing="sampled", use_measured_velocity=False,
+                                    trim_windows=0.0, decimation=1, reversal_flags=False, min_samples=0),
+    "base-identification": dict(window_s=0.1, degree=4, torque_timing="zoh", use_measured_velocity=False,
+                                trim_windows=1.0, decimation=10, reversal_flags=True, min_samples=30),
+    "diagnosis": dict(window_s=0.05, degree=3, torque_timing="sampled", use_measured_velocity=True,
+                      trim_windows=0.5, decimation=1, reversal_flags=False, min_samples=0),
+}
+
+
+@dataclass(frozen=True)
+class Signals:
+    """Consistently filtered signals a model and its regressors are evaluated on.
+
+    t_s (N,) [s]; q_rad, dq_rad_s, ddq_rad_s2, tau_Nm: (N, n) in rad, rad/s, rad/s^2, N m, all through
+    the same zero-phase filter (module doc). Optional:
+
+    * ``method``: one-line description of the pipeline (for reports);
+    * ``tau_nominal_Nm`` (N, n) [N m]: a nominal model torque, set by the diagnosis workflow;
+    * ``X``, ``Xd``, ``Xdd`` (N, 4): VELOCE's Cartesian motion (x, y, z [m, m/s, m/s^2], alpha [rad,
+      rad/s, rad/s^2]), set by the identification (:meth:`with_cartesian`);
+    * ``near_reversal`` (N, n) bool: a sign change of q'_f within +-window/2;
+    * ``settings``: the pipeline's settings (window, degree, decimation, trim, sample periods, timing);
+    * ``index`` (N,): the indices of these samples in the log.
+    """
+
+    t_s: np.ndarray
+    q_rad: np.ndarray
+    dq_rad_s: np.ndarray
+    ddq_rad_s2: np.ndarray
+    tau_Nm: np.ndarray
+    method: str = ""
+    tau_nominal_Nm: np.ndarray | None = None
+    X: np.ndarray | None = None
+    Xd: np.ndarray | None = None
+    Xdd: np.ndarray | None = None
+    near_reversal: np.ndarray | None = None
+    settings: dict = field(default_factory=dict)
+    index: np.ndarray | None = None
+
+    def with_nominal(self, tau_nominal_Nm: np.ndarray) -> "Signals":
+        """The same signals with the nominal model torque ``tau_nominal_Nm`` (N, n) [N m]."""
+        return replace(self, tau_nominal_Nm=np.asarray(tau_nominal_Nm, dtype=float))
+
+    def with_cartesian(self, X: np.ndarray, Xd: np.ndarray, Xdd: np.ndarray) -> "Signals":
+        """The same signals with VELOCE's Cartesian motion X, X', X'' (N, 4) [m, rad and rates]."""
+        return replace(self, X=X, Xd=Xd, Xdd=Xdd)
+
+    @property
+    def n_joints(self) -> int:
+        return self.q_rad.shape[1]
+
+    @property
+    def n_samples(self) -> int:
+        return self.t_s.size
+
+    def take(self, idx) -> "Signals":
+        """Samples ``idx`` (slice, index or boolean array) as new Signals."""
+        def sub(a):
+            return None if a is None else a[idx]
+
+        return Signals(self.t_s[idx], self.q_rad[idx], self.dq_rad_s[idx], self.ddq_rad_s2[idx], self.tau_Nm[idx],
+                       self.method, sub(self.tau_nominal_Nm), sub(self.X), sub(self.Xd), sub(self.Xdd),
+                       sub(self.near_reversal), dict(self.settings), sub(self.index))
+
+
+def _near_reversal(t: np.ndarray, dq: np.ndarray, window_s: float) -> np.ndarray:
+    """(N, n) bool: a sign change of ``dq`` within +-window_s/2 of each sample (step 5 of the module doc)."""
+    sgn = np.sign(dq)
+    flip = np.zeros(dq.shape, dtype=bool)
+    flip[1:] = sgn[1:] != sgn[:-1]
+    cum = np.vstack([np.zeros((1, flip.shape[1])), np.cumsum(flip, axis=0)])
+    lo = np.searchsorted(t, t - 0.5 * window_s, side="left")
+    hi = np.searchsorted(t, t + 0.5 * window_s, side="right")
+    return (cum[hi] - cum[lo + 1]) > 0
+
+
+def prepare_signals(log, preset: str = "diagnosis", *, window_s: float | None = None, degree: int | None = None,
+                    torque_timing: str | None = None, use_measured_velocity: bool | None = None,
+                    trim_s: float | None = None, decimation: int | None = None, reversal_flags: bool | None = None,
+                    min_samples: int | None = None) -> Signals:
+    """Signals of ``log`` (a :class:`veloce_pin.measurement.logs.Log`) by the pipeline of the module doc.
+
+    ``preset``: a key of :data:`PRESETS`; the keywords override its settings (``None``: the preset's).
+    ``window_s`` [s] and ``degree`` of the local polynomial; ``torque_timing`` in :data:`TORQUE_TIMINGS`;
+    ``use_measured_velocity``: smooth the log's measured q' when it has one; ``trim_s`` [s] cut at both
+    ends (default: the preset's number of windows); ``decimation`` >= 1; ``reversal_flags``: fill
+    ``near_reversal``; ``min_samples``: raise :class:`DataError` if fewer samples are left.
+    """
+    if preset not in PRESETS:
+        raise ArgumentError(f"unknown signal preset {preset!r}; use one of {', '.join(PRESETS)}")
+    o = dict(PRESETS[preset])
+    for k, v in (("window_s", window_s), ("degree", degree), ("torque_timing", torque_timing),
+                 ("use_measured_velocity", use_measured_velocity), ("decimation", decimation),
+                 ("reversal_flags", reversal_flags), ("min_samples", min_samples)):
+        if v is not None:
+            o[k] = v
+    window_s, degree, decimation = o["window_s"], o["degree"], o["decimation"]
+    if decimation < 1:
+        raise ArgumentError(f"decimation must be >= 1, got {decimation}")
+    if o["torque_timing"] not in TORQUE_TIMINGS:
+        raise ArgumentError(f"unknown torque timing {o['torque_timing']!r}; use one of {', '.join(TORQUE_TIMINGS)}")
+    trim = o["trim_windows"] * window_s if trim_s is None else trim_s
+    t = log.t_s
+    fq = local_polynomial(t, log.q_rad, window_s=window_s, degree=degree)
+    if o["use_measured_velocity"] and log.dq_rad_s is not None:
+        fv = local_polynomial(t, log.dq_rad_s, window_s=window_s, degree=degree, second_derivative=False)
+        dq, ddq = fv.y, fv.dy
+        src = "measured velocity smoothed, acceleration = derivative of its local fit"
+    else:
+        dq, ddq = fq.dy, fq.ddy
+        src = "velocity and acceleration = 1st and 2nd derivatives of the local fit of q"
+    tau_raw = np.asarray(log.tau_Nm, dtype=float)
+    if o["torque_timing"] == "zoh":
+        # the command tau_k is held on [t_k, t_k+1): the torque acting around t_k is (tau_k-1 + tau_k) / 2
+        tau_raw = np.vstack([tau_raw[:1], 0.5 * (tau_raw[1:] + tau_raw[:-1])])
+    tau = smooth(t, tau_raw, window_s=window_s, degree=degree)
+    keep = np.flatnonzero((t >= t[0] + trim) & (t <= t[-1] - trim))[::decimation]
+    if keep.size < o["min_samples"]:
+        raise DataError(f"log too short: {keep.size} samples left after trimming {trim} s and decimating by {decimation}")
+    near = _near_reversal(t, dq, window_s)[keep] if o["reversal_flags"] else None
+    dt = float(np.median(np.diff(t)))
+    settings = {"window_s": window_s, "degree": degree, "decimation": decimation, "trim_s": trim,
+                "sample_period_s": dt, "decimated_period_s": dt * decimation, "torque_timing": o["torque_timing"],
+                "filter": f"local polynomial degree {degree}, uniform kernel, window {window_s} s on the time stamps "
+                          "(q, q', q''); the same operator on tau (veloce_pin.measurement.filtering)"}
+    method = (describe_local_polynomial(window_s, degree) + f"; {src}; torque smoothed by the same operator"
+              + (f"; {trim * 1e3:.0f} ms trimmed at both ends" if trim > 0 else ""))
+    return Signals(t[keep], fq.y[keep], dq[keep], ddq[keep], tau[keep], method, near_reversal=near,
+                   settings=settings, index=keep)
