@@ -1,4 +1,7 @@
-"""Text summary, augmented-model YAML and figures of a diagnosis (matplotlib, Agg backend).
+"""Text summary, augmented-model YAML and figures of a diagnosis.
+
+The figures are built as :class:`matplotlib.figure.Figure` (no pyplot, no backend selection) by
+:func:`before_after_figure` and :func:`locate_figure`; every file is written by :mod:`veloce_pin.files`.
 
 Figures:
 * ``diagnosis_before_after.png``: per-joint held-out residual RMS [N m] before/after (bars), and
@@ -13,10 +16,15 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from veloce_pin import files
 from veloce_pin.diagnosis.engine import DiagnosisResult
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 def text_summary(res: DiagnosisResult) -> str:
@@ -94,26 +102,18 @@ def augmented_model(res: DiagnosisResult) -> dict:
     return out
 
 
-def _save(fig, path: Path) -> Path:
-    tmp = path.with_name("." + path.name + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, path)
-    return path
+#: Private alias kept for diagnosis/veloce_model.py until it imports :func:`veloce_pin.files.save_figure`.
+_save = files.save_figure
 
 
-def figures(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
-    """Write the two figures (module doc) to ``out_dir``; returns their paths."""
-    import matplotlib
+def before_after_figure(res: DiagnosisResult) -> Figure:
+    """Per-joint held-out residual RMS [N m] before/after (bars) and the held-out residual over time [s]."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     n = len(res.joint_names)
     sig, held = res.signals, res.heldout_idx
     b, a = res.rms("before"), res.rms("after")
-    fig = plt.figure(figsize=(12, 2.0 + 1.6 * n))
+    fig = Figure(figsize=(12, 2.0 + 1.6 * n))
     gs = fig.add_gridspec(n + 1, 1, height_ratios=[2.2] + [1] * n)
     ax = fig.add_subplot(gs[0])
     x = np.arange(1, n + 1)
@@ -134,10 +134,17 @@ def figures(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
             axj.legend(loc="upper right", fontsize=7)
     axj.set_xlabel("time [s]")
     fig.tight_layout()
-    p1 = _save(fig, out / "diagnosis_before_after.png")
-    plt.close(fig)
+    return fig
 
-    fig, axes = plt.subplots(n, 3, figsize=(12, 1.7 * n), squeeze=False)
+
+def locate_figure(res: DiagnosisResult) -> Figure:
+    """The nominal residual [N m] against joint velocity [rad/s], position [rad] and time [s] per joint."""
+    from matplotlib.figure import Figure
+
+    n = len(res.joint_names)
+    sig = res.signals
+    fig = Figure(figsize=(12, 1.7 * n))
+    axes = fig.subplots(n, 3, squeeze=False)
     step = max(1, sig.n_samples // 4000)  # plotted points only (decimated for the figure)
     r = res.residual_before_Nm[::step]
     for j in range(n):
@@ -149,8 +156,14 @@ def figures(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
         axes[j, 0].set_ylabel(f"j{j + 1} r [N m]")
     fig.suptitle(f"{res.model_name}: nominal residual tau - tau_nominal, located against velocity, position, time")
     fig.tight_layout()
-    p2 = _save(fig, out / "diagnosis_locate.png")
-    plt.close(fig)
+    return fig
+
+
+def figures(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
+    """Write the two figures (module doc) to ``out_dir`` (:func:`veloce_pin.files.save_figure`); returns their paths."""
+    out = Path(out_dir)
+    p1 = files.save_figure(before_after_figure(res), out / "diagnosis_before_after.png")
+    p2 = files.save_figure(locate_figure(res), out / "diagnosis_locate.png")
     return [p1, p2]
 
 
@@ -158,22 +171,19 @@ def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path
     """JSON, text summary, augmented-model YAML and figures in ``out_dir`` (atomic writes)."""
     import yaml
 
-    from veloce_pin.measurement.logs import _atomic_write_text
-
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     paths = []
     p = out / "diagnosis.json"
-    _atomic_write_text(p, json.dumps(res.to_json(), indent=2) + "\n")
+    files.write_text(p, json.dumps(res.to_json(), indent=2) + "\n")
     paths.append(p)
     p = out / "diagnosis.txt"
-    _atomic_write_text(p, text_summary(res) + "\n")
+    files.write_text(p, text_summary(res) + "\n")
     paths.append(p)
     p = out / "augmented_model.yaml"
-    _atomic_write_text(p, yaml.safe_dump(augmented_model(res), sort_keys=False, width=120))
+    files.write_text(p, yaml.safe_dump(augmented_model(res), sort_keys=False, width=120))
     paths.append(p)
     paths += figures(res, out)
     return paths
 
 
-__all__ = ["text_summary", "augmented_model", "figures", "write_outputs"]
+__all__ = ["text_summary", "augmented_model", "before_after_figure", "locate_figure", "figures", "write_outputs"]

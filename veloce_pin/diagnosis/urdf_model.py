@@ -13,15 +13,14 @@ K = R11^-1 R12,
 
     Y pi = Y_b beta,   beta = pi_indep + K pi_dep,   Y_b = Y[:, P[:r]],
 
-beta are the base parameters (each written out as its regrouped combination of standard
-parameters by :attr:`BaseParameters.expressions`). The effect ``rigid_body_parameters`` has
+beta are the base parameters (:class:`veloce_pin.dynamics.base_params.BaseParameters`, each written
+out as its regrouped combination of standard parameters in ``expressions``). The effect ``rigid_body_parameters`` has
 the columns Y_b and identifies delta_beta = beta_true - beta_URDF.
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
@@ -29,8 +28,10 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import qr
 
+from veloce_pin.diagnosis.effects import Effect
+from veloce_pin.dynamics.base_params import BaseParameters
 from veloce_pin.exceptions import ModelError
-from veloce_pin.diagnosis.effects import Effect, Signals
+from veloce_pin.measurement.signals import Signals
 
 PARAM_KINDS = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
 PARAM_UNITS = ("kg", "kg m", "kg m", "kg m", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2")
@@ -63,28 +64,6 @@ def resolve_urdf(path: str | os.PathLike) -> Path:
     if q is not None and q.is_file():
         return q
     raise ModelError(f"URDF file '{path}' not found (also looked under the example-robot-data robots folder)")
-
-
-@dataclass(frozen=True)
-class BaseParameters:
-    """Base (identifiable) inertial parameters: beta = pi[indep] + K @ pi[dep]."""
-
-    indep: np.ndarray  # (r,) indices into the 10 nb standard parameters
-    dep: np.ndarray  # (d,)
-    K: np.ndarray  # (r, d)
-    standard_names: list[str]
-    names: list[str]  # r names
-    units: list[str]
-    expressions: list[str]
-    beta_nominal: np.ndarray  # (r,) of the URDF
-    positive: np.ndarray  # (r,) bool: combination of m / I_diag with positive coefficients only
-
-    @property
-    def n_base(self) -> int:
-        return int(self.indep.size)
-
-    def from_standard(self, pi: np.ndarray) -> np.ndarray:
-        return pi[self.indep] + self.K @ pi[self.dep]
 
 
 class UrdfModel:
@@ -188,6 +167,11 @@ class UrdfModel:
 
         Samples: q uniform within the joint limits (or [-pi, pi] rad where unbounded), dq ~ N(0, 2 rad/s),
         ddq ~ N(0, 5 rad/s^2). Column j is dependent if |R_jj| <= tol * |R_00|.
+
+        This is deliberately not :func:`veloce_pin.robot.kinematics.random_reachable_states` (the package's
+        sampler of VELOCE's Cartesian states): a serial or tree URDF robot has no closed chain, every joint
+        vector within the limits is a valid configuration, and the rank of the regressor only needs
+        generic (random) joint states, so they are drawn directly in joint space.
         """
         if self._base is not None:
             return self._base
@@ -225,7 +209,11 @@ class UrdfModel:
             expr.append(" ".join(terms))
             positive.append(pos)
         beta0 = pi0[indep] + K @ pi0[dep]
-        self._base = BaseParameters(indep, dep, K, std_names, names, units, expr, beta0, np.array(positive))
+        B = np.zeros((r, 10 * self.n))
+        B[np.arange(r), indep] = 1.0
+        B[:, dep] = K
+        self._base = BaseParameters(tuple(int(i) for i in indep), B, tuple(expr), tuple(names), tuple(units),
+                                    tuple(std_names), beta_nominal=beta0, positive=np.array(positive))
         return self._base
 
     def _evaluate(self, sig: Signals):

@@ -16,7 +16,7 @@ Y is built as the exact Jacobian d Gamma^2 / d theta of the SAME symbolic expres
 (:func:`veloce_pin.dynamics.symbolic.gamma_terms`) that gives the feedforward, so tau = Y theta holds by
 construction (a test checks it numerically against the numpy :func:`veloce_pin.dynamics.models.gamma2`).
 
-Base parameters (:func:`base_parameters`): the columns of Y stacked over random exciting samples
+Base parameters (:func:`base_parameters`, a :class:`veloce_pin.dynamics.base_params.BaseParameters`): the columns of Y stacked over random exciting samples
 are rank deficient; QR with column pivoting gives the rank and the independent columns, and
 R11^-1 R12 the combinations. Structurally (any data): ``B_j`` and ``fv_j`` share the column q'_j,
 ``I_a_j`` and ``J_j`` the column q''_j, and ``payload`` and ``m_up`` the same column (both
@@ -25,16 +25,28 @@ translate with the upper half): 32 parameters, 23 base parameters.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import casadi as ca
 import numpy as np
 import scipy.linalg
 
-from veloce_pin.robot import kinematics
+from veloce_pin.dynamics import friction
+from veloce_pin.dynamics.base_params import BaseParameters
+from veloce_pin.dynamics.symbolic import (
+    COEFFICIENT_KEYS,
+    _sign,
+    coefficients_from_params,
+    evaluate,
+    gamma_terms,
+    kinematic_expressions,
+    reach_expression,
+)
+from veloce_pin.exceptions import ArgumentError, InvariantError
 from veloce_pin.params import VeloceParams
-from veloce_pin.dynamics.symbolic import (COEFFICIENT_KEYS, _sign, coefficients_from_params, evaluate, gamma_terms,
-                       kinematic_expressions, reach_expression)
+from veloce_pin.robot import kinematics
+
+__all__ = ["THETA", "THETA_NAMES", "THETA_UNITS", "N_THETA", "FRICTION_COLUMNS", "FRICTION_PARAMS", "theta_from_params",
+           "friction_regressor_function", "regressor_function", "friction_regressor_stack", "exciting_samples",
+           "BaseParameters", "stacked_regressor", "base_parameters"]
 
 _GLOBAL = (("m_up", "kg", "upper plate group without payload (upper half + tool + rods/2 of upper-half chains)"),
            ("payload", "kg", "payload on the tool point"),
@@ -74,7 +86,8 @@ def _theta_symbols() -> tuple[ca.SX, dict[str, object]]:
     coeffs = {"m_up": th[0], "payload": th[1], "m_low": th[2], "I_tool": th[3]}
     for k, (n, _, _) in enumerate(_PER_JOINT):
         coeffs[n] = ca.vertcat(*[th[4 + 4 * k + j] for j in range(4)])
-    assert set(coeffs) == set(COEFFICIENT_KEYS)
+    if set(coeffs) != set(COEFFICIENT_KEYS):
+        raise InvariantError(f"theta layout {sorted(coeffs)} does not match the model coefficients {sorted(COEFFICIENT_KEYS)}")
     return th, coeffs
 
 
@@ -83,7 +96,7 @@ def friction_regressor_function(p: VeloceParams, *, formulation: str = "algebrai
     """Friction regressor of eq. (18) for one sample: (X, Xd) -> (A, reach).
 
     A (4 x 3) row j = [sign(q'_j), q'_j, 1] multiplies [f_c, f_v, d] of joint j [N m, N m s/rad, N m];
-    sign as in :func:`veloce_pin.dynamics.models.sign_coulomb`. With ``row_major`` the output is the 12-vector
+    sign as in :func:`veloce_pin.dynamics.friction.coulomb_sign` with the parameter file's smoothing. With ``row_major`` the output is the 12-vector
     A[j * 3 + c] (the C layout).
     """
     X, Xd = ca.SX.sym("X", 4), ca.SX.sym("Xd", 4)
@@ -108,22 +121,22 @@ def regressor_function(p: VeloceParams, *, formulation: str = "algebraic", cse: 
     tau = gamma_terms(p, kin, Xdd, coeffs)["gamma2"]
     Y = ca.densify(ca.jacobian(tau, th))
     if ca.depends_on(Y, th):
-        raise AssertionError("Gamma^2 is not linear in theta (regressor depends on theta)")
+        raise InvariantError("Gamma^2 is not linear in theta (regressor depends on theta)")
     out = ca.reshape(Y.T, 4 * N_THETA, 1) if row_major else Y
     return ca.Function("regressor", [X, Xd, Xdd], [out, reach_expression(kin)],
                        ["X", "Xd", "Xdd"], ["Y", "reach"], {"cse": bool(cse)})
 
 
 def friction_regressor_stack(qd_rad_s: np.ndarray, p: VeloceParams, joint: int) -> np.ndarray:
-    """The N x 3 matrix A of eq. (18) for joint ``joint`` (1..4) from joint velocities (N, 4) [rad/s]."""
-    from veloce_pin.dynamics.models import sign_coulomb
+    """The N x 3 matrix A of eq. (18) for joint ``joint`` (1..4) from joint velocities (N, 4) [rad/s]:
+    :func:`veloce_pin.dynamics.friction.friction_columns` with the parameter file's Coulomb smoothing
+    (``friction.coulomb_smoothing_rad_s``, 0 by default: the exact sign, as the generated C)."""
     qd = np.asarray(qd_rad_s, dtype=float)
     if qd.ndim != 2 or qd.shape[1] != 4:
-        raise ValueError(f"qd must have shape (N, 4) [rad/s], got {qd.shape}")
+        raise ArgumentError(f"qd must have shape (N, 4) [rad/s], got {qd.shape}")
     if joint not in (1, 2, 3, 4):
-        raise ValueError(f"joint must be 1..4, got {joint}")
-    v = qd[:, joint - 1]
-    return np.stack([sign_coulomb(p, v), v, np.ones_like(v)], axis=1)
+        raise ArgumentError(f"joint must be 1..4, got {joint}")
+    return friction.friction_columns(qd[:, joint - 1], p.friction.coulomb_smoothing_rad_s)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -135,35 +148,6 @@ def exciting_samples(p: VeloceParams, n: int, seed: int = 0, *, box_m: float = 0
     with X' ~ N(0, ``vel``) and X'' ~ N(0, ``acc``) on all four components [m/s, rad/s; m/s^2, rad/s^2]."""
     return kinematics.random_reachable_states(p, n, seed, box_m=box_m, alpha_rad=box_rad, speed_m_s=vel,
                                               alpha_rate_rad_s=vel, acc_m_s2=acc, alpha_acc_rad_s2=acc, cond_max=cond_max)
-
-
-@dataclass(frozen=True)
-class BaseParameters:
-    """Base (identifiable) parameters of theta found numerically.
-
-    ``rank``: number of base parameters; ``independent``: indices into :data:`THETA` of the
-    columns kept (in theta order); ``beta_matrix`` (rank x N_THETA): beta = beta_matrix @ theta;
-    ``combinations``: the base parameters written out (e.g. ``"I_a_1 + J_1"``);
-    ``non_separable``: groups of parameter names that data cannot separate;
-    ``unidentifiable``: parameters whose column is zero (none for this model);
-    ``singular_values``: of the column-scaled stacked regressor (for the record).
-    """
-
-    rank: int
-    independent: tuple[int, ...]
-    beta_matrix: np.ndarray
-    combinations: tuple[str, ...]
-    non_separable: tuple[tuple[str, ...], ...]
-    unidentifiable: tuple[str, ...]
-    singular_values: np.ndarray
-
-    def beta(self, theta: np.ndarray) -> np.ndarray:
-        """Base-parameter values beta = beta_matrix theta."""
-        return self.beta_matrix @ np.asarray(theta, dtype=float)
-
-    def base_regressor(self, Y: np.ndarray) -> np.ndarray:
-        """Y_b = Y[..., independent]: tau = Y_b beta for any theta."""
-        return np.asarray(Y)[..., list(self.independent)]
 
 
 def stacked_regressor(p: VeloceParams, n_samples: int = 400, seed: int = 0) -> np.ndarray:
@@ -207,7 +191,7 @@ def base_parameters(p: VeloceParams, n_samples: int = 400, seed: int = 0, rtol: 
         if sv[-1] > rtol * 10 * sv[0] * np.sqrt(len(trial)):
             kept = trial
     if len(kept) != rank:
-        raise AssertionError(f"base parameters: greedy selection kept {len(kept)} columns, pivoted QR rank {rank}")
+        raise InvariantError(f"base parameters: greedy selection kept {len(kept)} columns, pivoted QR rank {rank}")
     dep = [c for c in range(N_THETA) if c not in kept]
     Wb = W[:, kept]
     Kmat, *_ = np.linalg.lstsq(Wb, W[:, dep], rcond=None) if dep else (np.zeros((rank, 0)),)
@@ -225,6 +209,7 @@ def base_parameters(p: VeloceParams, n_samples: int = 400, seed: int = 0, rtol: 
         if len(terms) > 1:
             groups.append(tuple(THETA_NAMES[c] for c, _ in terms))
     sv_all = np.linalg.svd(Ws, compute_uv=False)
-    return BaseParameters(rank=rank, independent=tuple(kept), beta_matrix=B, combinations=tuple(combos),
-                          non_separable=tuple(groups), unidentifiable=tuple(THETA_NAMES[c] for c in np.flatnonzero(zero)),
-                          singular_values=sv_all)
+    return BaseParameters(independent=tuple(kept), beta_matrix=B, combinations=tuple(combos), names=tuple(combos),
+                          units=tuple(THETA_UNITS[c] for c in kept), standard_names=THETA_NAMES,
+                          non_separable=tuple(groups),
+                          unidentifiable=tuple(THETA_NAMES[c] for c in np.flatnonzero(zero)), singular_values=sv_all)

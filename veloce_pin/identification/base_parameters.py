@@ -2,17 +2,18 @@
 
 Pipeline (:func:`identify`)
 ---------------------------
-1. Signals (:func:`prepare_signals`): the MEASURED joint angles q (encoder) and the COMMANDED torque
-   tau of the log. q', q'' by :func:`veloce_pin.measurement.filtering.local_polynomial` (local polynomial of
-   degree 4 on the time stamps, window ``window_s`` = 0.1 s by default, -3 dB near
-   0.9 (p+1)/h = 45 Hz). Degree 4, not 3: the second derivative of a degree-3 (= degree-2) fit
-   attenuates a 1.5 Hz sine by 0.4 % for h = 0.05 s, which biases every inertia up by as much, while
-   degree 4 attenuates it by < 1e-5 (measured). The filter removes the quantisation noise of the
-   20000 counts/rev encoder, whose raw double difference would be ~300 rad/s^2. tau goes through the
-   SAME operator (both sides of tau = Y beta see the same filter); with ``torque_timing="zoh"``
-   (default: a command held by the drive over the next period) the torque acting around t_k is
-   taken as (tau_k-1 + tau_k) / 2 first (a half-period shift, measured to matter: max |z| 3.7 -> 1.7
-   on an exact simulated log). One window is trimmed at each end (one-sided fits).
+1. Signals (:func:`prepare_signals`, the ``"base-identification"`` preset of the one pipeline
+   :func:`veloce_pin.measurement.signals.prepare_signals`): the MEASURED joint angles q (encoder) and
+   the COMMANDED torque tau of the log. q', q'' by the local polynomial of degree 4 on the time stamps
+   (window ``window_s`` = 0.1 s by default, -3 dB near 0.9 (p+1)/h = 45 Hz). Degree 4, not 3: the
+   second derivative of a degree-3 (= degree-2) fit attenuates the excitation's highest harmonic
+   noticeably, which biases every inertia up by as much, while degree 4 keeps it unattenuated to
+   within rounding. The filter removes the quantisation noise of the 20000 counts/rev encoder, whose
+   raw double difference is orders of magnitude larger than q''. tau goes through the SAME operator
+   (both sides of tau = Y beta see the same filter); with ``torque_timing="zoh"`` (default: a
+   command held by the drive over the next period) the torque acting around t_k is taken as
+   (tau_k-1 + tau_k) / 2 first (a half-period shift, which would otherwise appear as a
+   systematic residual). One window is trimmed at each end (one-sided fits).
 2. Decimation by ``decimation`` (default 10: 1 kHz -> 100 Hz, still > 20 x the signal bandwidth):
    the filtered signals are band-limited, so the dropped samples carry little new information;
    the residuals of neighbouring kept samples remain correlated (the window spans 5 of them),
@@ -29,8 +30,8 @@ Pipeline (:func:`identify`)
    the ESTIMATED velocity is decided by the encoder noise while the plant's friction is smooth
    through zero (tanh(v / 0.01 rad/s)), so sign(q') would be wrong half of the time. So are the rows
    within +-window/2 of a sign change of q'_j (``exclude_reversals``): the filtered torque smears the
-   Coulomb jump 2 f_c over the whole window while sign(q') jumps at once (on an exact simulated log
-   this cut the residual RMS from 0.02-0.06 N m to 0.003 N m).
+   Coulomb jump 2 f_c over the whole window while sign(q') jumps at once, a systematic residual that
+   would bias f_c and every parameter correlated with it.
 5. Estimation on the stacked system A beta = y, columns scaled to unit norm for the solve:
    ``ols``: least squares; ``wls``: rows of joint j weighted by 1 / sigma_j^2 (residual variance of
    joint j), iterated to a fixed point (<= 20 passes, relative change < 1e-9); ``physical``: the WLS
@@ -40,12 +41,10 @@ Pipeline (:func:`identify`)
 5b. Instrumental variables (IDIM-IV, Janot, Gautier et al.): ``iv`` and ``physical-iv``. Why: the log's
    torque is the COMMAND of a closed loop, tau = ff + K_p (q_d - q_meas) + K_v (...), so it carries
    the loop's reaction to the noise (encoder quantisation: K_p = 4000 N m/rad x 1 count = 1.26 N m;
-   measured 1.1 N m RMS of command above 45 Hz; torque noise: the reaction to the motion it causes),
-   and the motion in the regressor carries the same noise-driven component. The equation error is
-   then correlated with A and least squares is biased, worst for the weakly excited I_tool
-   (measured on the exciting log with 20000 counts/rev + 0.1 N m: ols +27 %, z = 4.0; with the TRUE
-   joint angles in the regressor still +24 %, so it is not an errors-in-variables effect of the
-   encoder alone; exact data: +0.2 %). Instruments: Z = the base regressor on the REFERENCE motion
+   torque noise: the reaction to the motion it causes), and the motion in the regressor carries the
+   same noise-driven component. The equation error is then correlated with A and least squares is
+   biased, worst for the weakly excited I_tool; the bias remains with the TRUE joint angles in the
+   regressor, so it is not an errors-in-variables effect of the encoder alone. Instruments: Z = the base regressor on the REFERENCE motion
    (the log's ``q_ref_rad`` through the same filter, trimming and decimation,
    :func:`instrument_signals`), independent of both noises and strongly correlated with A (the
    tracking error is ~0.07 mrad). ``iv``: beta = (Z^T W A)^-1 Z^T W y, W the joint weights
@@ -60,10 +59,10 @@ Pipeline (:func:`identify`)
    stderr 0 and are listed in ``at_bound``. Correlation = cov / (se se^T). For the IV methods the
    same sandwich with A_Z in place of A and the residuals of A itself, i.e.
    (Z^T W A)^-1 S_Z (A^T W Z)^-1, S_Z the Newey-West covariance of the scores of Z; ``stderr_iid``
-   = sigma^2 (Z^T W A)^-1 Z^T W Z (A^T W Z)^-1. Measured over 8 noise seeds (2..9) of the exciting
-   log: the IV HAC stderr is optimistic, scatter / mean stderr = 0.7-1.7 (I_tool 1.7, RMS z 1.17;
-   2 of 8 runs have one |z| slightly > 3), while ``stderr_iid`` covered every run (max |z| 2.8).
-   For the IV methods the reported ``stderr`` is therefore the larger of the two, per parameter.
+   = sigma^2 (Z^T W A)^-1 Z^T W Z (A^T W Z)^-1. The IV HAC stderr is optimistic (the Newey-West
+   estimate of S_Z from one log underestimates the scatter of the estimates over noise realisations,
+   most for the weakly excited I_tool), while ``stderr_iid`` is not; for the IV methods the reported
+   ``stderr`` is therefore the larger of the two, per parameter.
 
 Writing a parameter file (:meth:`BaseEstimate.as_params`)
 -----------------------------------------------------------
@@ -429,7 +428,7 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     se = np.sqrt(np.maximum(np.diag(cov), 0.0))
     se_iid = np.sqrt(np.maximum(np.diag(cov_iid), 0.0))
     if method in IV_METHODS:
-        # the IV HAC sandwich is optimistic (Monte Carlo over 8 noise seeds, module doc step 6):
+        # the IV HAC sandwich is optimistic (module doc step 6):
         # report the larger of the two estimates per parameter, and scale the covariance to match
         scale = np.where(se > 0, np.maximum(se, se_iid) / np.where(se > 0, se, 1.0), 1.0)
         se = np.maximum(se, se_iid)
@@ -549,11 +548,11 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
     parameters by ``ols`` and (d) by ``physical``. Two plants: the built-in truth (eq. (10) friction)
     and one with a Stribeck-type joint III (:data:`STRIBECK_JOINT3`, ASSUMED). Writes
     ``paper_problem.json`` and ``paper_problem.png`` in ``out_dir``; returns numbers, paths and a
-    markdown snippet. About 40 s."""
-    from veloce_pin.sim import experiment
-    from veloce_pin.sim import plant as plant_mod
+    markdown snippet (four closed-loop simulations and their identifications)."""
     from veloce_pin.identification.excitation import design_exciting_trajectory
     from veloce_pin.identification.friction import identify_friction
+    from veloce_pin.sim import experiment
+    from veloce_pin.sim import plant as plant_mod
 
     os.makedirs(out_dir, exist_ok=True)
     p = default_params()

@@ -42,12 +42,23 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-from veloce_pin.robot import kinematics as K
-from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.dynamics.regressors import base_parameters, regressor_function
-from veloce_pin.dynamics.symbolic import (coefficients_from_params, evaluate, gamma_terms, inv4, kinematic_expressions,
-                       reach_expression)
+from veloce_pin.dynamics.symbolic import (
+    coefficients_from_params,
+    evaluate,
+    gamma_terms,
+    inv4,
+    kinematic_expressions,
+    reach_expression,
+)
+from veloce_pin.exceptions import ArgumentError, ConvergenceError
+from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot import kinematics as K
 from veloce_pin.sim.trajectories import Trajectory, reference_trajectory
+
+__all__ = ["DEFAULT_DURATION_S", "DEFAULT_MAX_FREQUENCY_HZ", "DEFAULT_BOX", "CONSTRAINT_NAMES", "FourierSeries", "basis",
+           "rest_null_space", "regressor_condition_number", "scaled_condition_number", "ExcitationResult",
+           "design_exciting_trajectory"]
 
 DEFAULT_DURATION_S = 6.0
 DEFAULT_MAX_FREQUENCY_HZ = 1.5
@@ -200,11 +211,17 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
 
     ``duration_s`` T [s]; H = max(2, round(``max_frequency_hz`` T)) harmonics; ``n_grid`` samples
     of the objective / constraint grid; ``seed`` of the random start (amplitudes ~1 cm / 0.05 rad).
+
+    The random start draws the free Fourier coefficients z ~ N(0, (0.01 m)^2) per translation and
+    N(0, (0.05 rad)^2) for alpha, not states with
+    :func:`veloce_pin.robot.kinematics.random_reachable_states` (the package's state sampler): the
+    optimisation variable is a whole trajectory (coefficients of a rest-to-rest Fourier series around the
+    home pose), and a small random one is feasible and breaks the symmetry of z = 0 (home at rest).
     """
     t_start = time.perf_counter()
     p = default_params() if p is None else p
     if not duration_s > 0:
-        raise ValueError(f"duration_s must be > 0 s, got {duration_s}")
+        raise ArgumentError(f"duration_s must be > 0 s, got {duration_s}")
     dt = p.control.period_s if dt_s is None else dt_s
     H = max(2, int(round(max_frequency_hz * duration_s)))
     N = rest_null_space(H)  # (2H, m)
@@ -280,7 +297,7 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
     X0, Xd0, Xdd0 = motion(z0)
     c0 = _cond_on(p, base, X0, Xd0, Xdd0)
     if not cons(z0).min() >= 0:
-        raise RuntimeError("excitation: the random starting point is not feasible (lower the start amplitude)")
+        raise ConvergenceError("excitation: the random starting point is not feasible (lower the start amplitude)")
     res = scipy.optimize.minimize(objective, z0, jac=True, method="SLSQP", callback=record,
                                   constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
                                   options={"maxiter": max_iter, "ftol": 1e-7})
@@ -325,7 +342,7 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
             continue
         break
     else:
-        raise RuntimeError("excitation: could not make the trajectory feasible on the fine grid")
+        raise ConvergenceError("excitation: could not make the trajectory feasible on the fine grid")
     Z = z.reshape(4, m).T
     coef = N @ Z  # (2H, 4)
     series = FourierSeries(duration_s=float(duration_s), home=home, a=coef[:H].T.copy(), b=coef[H:].T.copy())

@@ -25,14 +25,14 @@ Zero-phase low-pass for torque
 To keep the residual tau - tau_model consistent, the measured torque must see the SAME filter as
 the signals the model is evaluated on. :func:`smooth` applies the identical local-polynomial
 operator (same window, degree, kernel) to torque that :func:`local_polynomial` applies to q (or
-dq); in the diagnosis the torque is smoothed with the same operator used for the velocity.
+dq); in the diagnosis the torque is smoothed with the same operator used for the velocity (the one
+pipeline that does so for every estimator is :func:`veloce_pin.measurement.signals.prepare_signals`).
 :func:`butterworth_zero_phase` is also provided (forward-backward Butterworth on a uniform
 resampling of the signal at the median step, then linear interpolation back to the original
 stamps) for users who prefer a classical cutoff in hertz.
 
 Everything is vectorised: the windows are gathered into an (N, K) index array (K = the largest
 number of samples in a window), the normal equations (N, p+1, p+1) are solved in one batch.
-20 000 samples x 7 channels with h = 0.05 s take a few tens of milliseconds.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from veloce_pin.exceptions import VelocePinError
+from veloce_pin.exceptions import ArgumentError, DataError
 
 
 @dataclass(frozen=True)
@@ -55,13 +55,13 @@ class LocalPolyResult:
 
 def _check_time(t: np.ndarray) -> None:
     if t.ndim != 1 or t.size < 2:
-        raise VelocePinError(f"time stamps must be a 1-D array of >= 2 samples, got shape {t.shape}")
+        raise DataError(f"time stamps must be a 1-D array of >= 2 samples, got shape {t.shape}")
     if not np.all(np.isfinite(t)):
-        raise VelocePinError(f"time stamps contain NaN/inf (first at index {int(np.argmax(~np.isfinite(t)))})")
+        raise DataError(f"time stamps contain NaN/inf (first at index {int(np.argmax(~np.isfinite(t)))})")
     dt = np.diff(t)
     if np.any(dt <= 0):
         k = int(np.argmax(dt <= 0))
-        raise VelocePinError(f"time stamps are not strictly increasing at index {k + 1}")
+        raise DataError(f"time stamps are not strictly increasing at index {k + 1}")
 
 
 def _as_channels(t_s, y) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -88,7 +88,7 @@ def _window_design(t: np.ndarray, lo: np.ndarray, hi: np.ndarray, t_c: np.ndarra
     elif kernel == "tricube":
         w = np.where(valid, np.maximum((1.0 - np.clip(np.abs(tau), 0, 1) ** 3) ** 3, 1e-6), 0.0)
     else:
-        raise VelocePinError(f"unknown kernel '{kernel}' (uniform or tricube)")
+        raise ArgumentError(f"unknown kernel '{kernel}' (uniform or tricube)")
     powers = tau[:, :, None] ** np.arange(P)[None, None, :]  # (n, K, P)
     Wp = powers * w[:, :, None]
     return idx, valid, Wp, np.einsum("nkp,nkq->npq", Wp, powers)
@@ -98,14 +98,14 @@ def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, ker
                n_deriv: int) -> list[np.ndarray]:
     t, Y, squeeze = _as_channels(t_s, y)
     if Y.shape[0] != t.size:
-        raise VelocePinError(f"signal has {Y.shape[0]} samples but there are {t.size} time stamps")
+        raise ArgumentError(f"signal has {Y.shape[0]} samples but there are {t.size} time stamps")
     if not np.all(np.isfinite(Y)):
         r, c = np.argwhere(~np.isfinite(Y))[0]
-        raise VelocePinError(f"signal has a non-finite value at sample {r}, channel {c}")
+        raise DataError(f"signal has a non-finite value at sample {r}, channel {c}")
     if degree < n_deriv or degree < 0:
-        raise VelocePinError(f"polynomial degree {degree} cannot give derivative order {n_deriv}")
+        raise ArgumentError(f"polynomial degree {degree} cannot give derivative order {n_deriv}")
     if not window_s > 0:
-        raise VelocePinError(f"window_s must be > 0 s, got {window_s}")
+        raise ArgumentError(f"window_s must be > 0 s, got {window_s}")
     half = 0.5 * window_s
     N = t.size
     lo = np.searchsorted(t, t - half, side="left")
@@ -113,7 +113,7 @@ def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, ker
     count = hi - lo
     if count.min() < degree + 1:
         i = int(np.argmin(count))
-        raise VelocePinError(
+        raise DataError(
             f"window of {window_s} s holds only {count[i]} samples around t = {t[i]:.6g} s; a degree-{degree} "
             f"fit needs >= {degree + 1}: widen the window")
     P = degree + 1
@@ -146,13 +146,13 @@ def smoothing_matrix(t_s, window_s: float = 0.05, degree: int = 3, kernel: str =
     t = np.asarray(t_s, dtype=float)
     _check_time(t)
     if degree < deriv:
-        raise VelocePinError(f"polynomial degree {degree} cannot give derivative order {deriv}")
+        raise ArgumentError(f"polynomial degree {degree} cannot give derivative order {deriv}")
     half = 0.5 * window_s
     N = t.size
     lo = np.searchsorted(t, t - half, side="left")
     hi = np.searchsorted(t, t + half, side="right")
     if (hi - lo).min() < degree + 1:
-        raise VelocePinError(f"window of {window_s} s holds fewer than {degree + 1} samples somewhere: widen it")
+        raise DataError(f"window of {window_s} s holds fewer than {degree + 1} samples somewhere: widen it")
     P = degree + 1
     idx, valid, Wp, A = _window_design(t, lo, hi, t, half, kernel, P)
     K = idx.shape[1]
@@ -204,7 +204,7 @@ def butterworth_zero_phase(t_s, y, cutoff_hz: float, order: int = 4) -> np.ndarr
     dt = float(np.median(np.diff(t)))
     fs = 1.0 / dt
     if not 0 < cutoff_hz < 0.5 * fs:
-        raise VelocePinError(f"cutoff {cutoff_hz} Hz must be in (0, Nyquist = {0.5 * fs:.4g} Hz)")
+        raise ArgumentError(f"cutoff {cutoff_hz} Hz must be in (0, Nyquist = {0.5 * fs:.4g} Hz)")
     n = int(np.floor((t[-1] - t[0]) / dt)) + 1
     tu = t[0] + dt * np.arange(n)
     Yu = np.column_stack([np.interp(tu, t, Y[:, k]) for k in range(Y.shape[1])])

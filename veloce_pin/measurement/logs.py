@@ -14,7 +14,7 @@ CSV format (one header row, comma separated, one sample per row)::
 
 Joints are numbered from 1 and must be consecutive and complete for every group present. Column
 order does not matter. The settings go in a JSON sidecar ``LOG.csv.json`` next to the CSV (optional
-when reading). :func:`write_log` writes both atomically (temporary file + rename).
+when reading). :func:`write_log` writes both atomically (:mod:`veloce_pin.files`).
 
 Bring your own log
 ------------------
@@ -41,13 +41,13 @@ import csv
 import json
 import os
 import re
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
+from veloce_pin import files
 from veloce_pin.exceptions import LogFormatError
 
 X_REF_COLUMNS = ("x_ref_m", "y_ref_m", "z_ref_m", "alpha_ref_rad")
@@ -155,22 +155,8 @@ def _check_finite_and_time(cols: Mapping[str, np.ndarray], source: str) -> None:
             f"(t = {float(t[k + 1]):.9g} s after {float(t[k]):.9g} s at row {k + 1})")
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent))
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+#: Private alias kept for diagnosis/veloce_model.py until it imports :func:`veloce_pin.files.write_text`.
+_atomic_write_text = files.write_text
 
 
 def sidecar_path(path: str | os.PathLike) -> Path:
@@ -181,8 +167,8 @@ def sidecar_path(path: str | os.PathLike) -> Path:
 def write_log(path: str | os.PathLike, log: Log) -> Path:
     """Write ``log`` as CSV (17 significant digits: exact float round trip) plus the JSON sidecar.
 
-    Both files are written to a temporary file in the target folder then renamed, so a crash never
-    leaves a half-written log. Returns the CSV path.
+    Both files are written atomically (:func:`veloce_pin.files.write_text`: a temporary file in the
+    target folder, then renamed), so a crash never leaves a half-written log. Returns the CSV path.
     """
     path = Path(path)
     cols = log._columns()
@@ -195,8 +181,8 @@ def write_log(path: str | os.PathLike, log: Log) -> Path:
         meta_text = json.dumps(log.meta, indent=2, sort_keys=True, default=_json_default)
     except TypeError as exc:
         raise LogFormatError(f"{path}: meta is not JSON-serialisable: {exc}") from exc
-    _atomic_write_text(sidecar_path(path), meta_text + "\n")
-    _atomic_write_text(path, "\n".join(lines) + "\n")
+    files.write_text(sidecar_path(path), meta_text + "\n")
+    files.write_text(path, "\n".join(lines) + "\n")
     return path
 
 

@@ -22,11 +22,14 @@ import time
 
 import numpy as np
 
+from veloce_pin.dynamics import models
+from veloce_pin.exceptions import ArgumentError, DataError
+from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as kin
-from veloce_pin.dynamics import models
-from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
+
+__all__ = ["RANDOM_DEFAULTS", "random_reachable_states", "full_inverse_dynamics", "error_stats", "compare_models"]
 
 #: Default size of the random-state box and of the random rates (see :func:`random_reachable_states`).
 RANDOM_DEFAULTS = dict(box_m=0.1, alpha_rad=0.5, speed_m_s=1.0, acc_m_s2=10.0, alpha_rate_rad_s=5.0,
@@ -34,8 +37,11 @@ RANDOM_DEFAULTS = dict(box_m=0.1, alpha_rad=0.5, speed_m_s=1.0, acc_m_s2=10.0, a
 
 
 def random_reachable_states(p: VeloceParams, n: int, seed: int = 0, **kw):
-    """Random states of the comparison: :func:`kinematics.random_reachable_states` with
-    :data:`RANDOM_DEFAULTS` (translational rates of RMS norm ``speed_m_s`` / ``acc_m_s2``)."""
+    """Random states of the comparison: THE sampler :func:`veloce_pin.robot.kinematics.random_reachable_states`
+    with the comparison's settings as arguments, :data:`RANDOM_DEFAULTS` overridden by ``kw``. The only
+    difference is the scaling of the rates: here ``speed_m_s`` / ``acc_m_s2`` are the RMS NORMS of the
+    translational rate vectors (each of the 3 components gets sigma / sqrt(3)), and the rotation rates are
+    larger (5 rad/s, 50 rad/s^2), to exercise the screw (tool) inertia the model (7) audit compares."""
     o = {**RANDOM_DEFAULTS, **kw}
     s3 = np.sqrt(3.0)
     return kin.random_reachable_states(p, n, seed, box_m=o["box_m"], alpha_rad=o["alpha_rad"], speed_m_s=o["speed_m_s"] / s3,
@@ -62,7 +68,7 @@ def error_stats(tau_full: np.ndarray, tau_7: np.ndarray) -> dict:
     """Error figures (see module docstring) of tau_7 against tau_full, both (n, 4) [N m]."""
     err = tau_full - tau_7
     if not (np.all(np.isfinite(err))):
-        raise ValueError("non-finite torques in the comparison")
+        raise DataError("non-finite torques in the comparison")
     abs_err = np.abs(err)
     scale = float(np.max(np.abs(tau_full)))
     max_full_j = np.max(np.abs(tau_full), axis=0)
@@ -96,9 +102,9 @@ def compare_models(params: VeloceParams | None = None, forearm: str = "point-mas
     p0 = default_params() if params is None else params
     p = scenario_params(p0, scenario)
     if trajectory_stride < 1:
-        raise ValueError(f"trajectory_stride must be >= 1, got {trajectory_stride}")
+        raise ArgumentError(f"trajectory_stride must be >= 1, got {trajectory_stride}")
     if n_random < 0:
-        raise ValueError(f"n_random must be >= 0, got {n_random}")
+        raise ArgumentError(f"n_random must be >= 0, got {n_random}")
     robot = cc.load_robot(p, forearm=forearm)
     ws = cc.make_workspace(robot)
     traj = reference_trajectory(p, scenario)

@@ -20,8 +20,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from veloce_pin.exceptions import ConvergenceError, UnreachablePoseError
+from veloce_pin.exceptions import ArgumentError, ConvergenceError, UnreachablePoseError
 from veloce_pin.params import VeloceParams
+
+__all__ = ["chain_frames", "attachment_points", "elbow_points", "inverse_kinematics", "inverse_jacobian", "joint_motion",
+           "forward_kinematics", "home_pose", "condition_number", "is_near_singular", "forward_kinematics_batch",
+           "forward_kinematics_path", "cartesian_motion", "random_reachable_states"]
 
 E_Z = np.array([0.0, 0.0, 1.0])
 
@@ -88,7 +92,7 @@ def inverse_kinematics(p: VeloceParams, X: np.ndarray) -> np.ndarray:
     """
     X = np.asarray(X, dtype=float)
     if X.shape[-1] != 4:
-        raise ValueError(f"X must have 4 components [x, y, z, alpha], got shape {X.shape}")
+        raise ArgumentError(f"X must have 4 components [x, y, z, alpha], got shape {X.shape}")
     if not np.all(np.isfinite(X)):
         raise UnreachablePoseError("pose X contains NaN or inf")
     u, t, B = chain_frames(p)
@@ -158,7 +162,7 @@ def forward_kinematics(p: VeloceParams, q: np.ndarray, X0: np.ndarray | None = N
     """
     q = np.asarray(q, dtype=float)
     if q.shape != (4,) or not np.all(np.isfinite(q)):
-        raise ValueError(f"q must be 4 finite joint angles [rad], got {q!r}")
+        raise ArgumentError(f"q must be 4 finite joint angles [rad], got {q!r}")
     X = home_pose(p) if X0 is None else np.array(X0, dtype=float)
     E = elbow_points(p, q)
     S = _selector(p)
