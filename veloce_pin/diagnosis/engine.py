@@ -333,7 +333,8 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
                 pval = 1.0
             reasons = []
             if rel < crit.min_heldout_rel_improvement:
-                reasons.append(f"held-out RMS reduction {100 * rel:.2f} % < {100 * crit.min_heldout_rel_improvement:.1f} %")
+                reasons.append(f"held-out RMS reduction {100 * rel:.2f} % < "
+                               f"{100 * crit.min_heldout_rel_improvement:.1f} %")
             abs_gain = float(np.sqrt(np.mean(sse_h_cur[J] / Nh[J])) - np.sqrt(np.mean(sse_h[J] / Nh[J])))
             if abs_gain < crit.min_heldout_abs_improvement_Nm:
                 reasons.append(f"held-out RMS reduction {abs_gain * 1e3:.2f} mN m < "
@@ -395,7 +396,8 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
                      skipped, correction_unf)
 
 
-def _unfiltered_correction(sig: Signals, selected: Sequence[Candidate], theta: Sequence[np.ndarray], n: int) -> np.ndarray:
+def _unfiltered_correction(sig: Signals, selected: Sequence[Candidate], theta: Sequence[np.ndarray],
+                           n: int) -> np.ndarray:
     """(N, n) torque [N m] of the selected effects with their fitted parameters, from the effects'
     columns WITHOUT the column filter (the effects evaluated on the filtered q, q', q'' only)."""
     out = np.zeros((sig.n_samples, n))
@@ -559,7 +561,8 @@ class DiagnosisResult:
             return [None if not np.isfinite(v) else float(v) for v in x]
 
         return {"rest_speed_rad_s": self.rest_speed_rad_s,
-                "meaning": "samples with |q'_f| below rest_speed_rad_s (filtered velocity, per joint) are left out of the "
+                "meaning": "samples with |q'_f| below rest_speed_rad_s (filtered velocity, per joint) are left out of "
+                           "the "
                            "fit AND of every held-out score: at rest friction is static (stiction balances the applied "
                            "torque) and no velocity-based effect predicts it; their residual is reported here",
                 "masked_fraction": [float(x) for x in self.masked_fraction()],
@@ -611,9 +614,9 @@ class DiagnosisResult:
                 "selection": "greedy forward selection, weighted least squares on the fit part; accept if the held-out "
                              "RMS of the acted joints falls by >= threshold and an F-test on the fit part with "
                              f"N_eff = {sel.n_eff:.0f} effective residuals is significant",
-                "raw_residual": "residual_rms_raw_*: held-out RMS on the RAW (unfiltered) measured torque, model torque = "
-                                "nominal + selected effects evaluated on the filtered q, q', q'' (not smoothed); reported "
-                                "only, the selection uses the smoothed residual_rms_*",
+                "raw_residual": "residual_rms_raw_*: held-out RMS on the RAW (unfiltered) measured torque, model "
+                                "torque = nominal + selected effects evaluated on the filtered q, q', q'' (not "
+                                "smoothed); reported only, the selection uses the smoothed residual_rms_*",
                 "stderr": "from (A^T W A)^-1 scaled by the residual variance and N_rows/N_eff (correlated samples)",
             },
             "elapsed_s": self.elapsed_s,
@@ -677,8 +680,8 @@ class _Problem:
                                  f"or with NaN/inf; expected finite ({sig.n_samples}, {n})")
         tau_nom = self.column_filter(tau_nom_raw)
         sig = replace(sig, method=sig.method + "; parallel filtering: the nominal torque and every effect column are "
-                      "passed through the same local-polynomial smoother as the measured torque; half a window excluded "
-                      "at both ends", tau_nominal_Nm=tau_nom_raw)
+                      "passed through the same local-polynomial smoother as the measured torque; half a window "
+                      "excluded at both ends", tau_nominal_Nm=tau_nom_raw)
         self.n, self.sig = n, sig
         self.residual = sig.tau_Nm - tau_nom
         self.residual_raw = np.asarray(log.tau_Nm, dtype=float) - tau_nom_raw  # raw measured torque (same samples)

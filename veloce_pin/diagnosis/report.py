@@ -69,7 +69,8 @@ def text_summary(res: DiagnosisResult) -> str:
     L.append("")
     L.append("Effects per joint: " + "; ".join(f"{k}: {', '.join(v) or '-'}" for k, v in j["effects_by_joint"].items()))
     if j["first_rejected"]:
-        L.append(f"Stopped: next candidate {j['first_rejected']['candidate']} rejected ({j['first_rejected']['reason']}).")
+        rej = j["first_rejected"]
+        L.append(f"Stopped: next candidate {rej['candidate']} rejected ({rej['reason']}).")
     L.append(f"Verdict: {j['verdict']}")
     return "\n".join(L)
 

@@ -109,7 +109,8 @@ def gamma(p: VeloceParams, X, Xd, Xdd) -> np.ndarray:
 
 def _gamma_cartesian_from(p: VeloceParams, q, qdd, J, Xdd) -> np.ndarray:
     acc = np.asarray(Xdd, dtype=float) + np.array([0.0, 0.0, p.inertia.gravity_m_s2, 0.0])
-    plate = np.linalg.solve(np.swapaxes(J, -1, -2), np.einsum("ij,...j->...i", p.plate_mass_matrix, acc)[..., None])[..., 0]
+    wrench = np.einsum("ij,...j->...i", p.plate_mass_matrix, acc)
+    plate = np.linalg.solve(np.swapaxes(J, -1, -2), wrench[..., None])[..., 0]
     return plate + p.arm_inertia_kgm2 * qdd + p.arm_first_moment_kgm * p.inertia.gravity_m_s2 * np.cos(q)
 
 

@@ -16,7 +16,8 @@ Y is built as the exact Jacobian d Gamma^2 / d theta of the SAME symbolic expres
 (:func:`veloce_pin.dynamics.symbolic.gamma_terms`) that gives the feedforward, so tau = Y theta holds by
 construction (a test checks it numerically against the numpy :func:`veloce_pin.dynamics.models.gamma2`).
 
-Base parameters (:func:`base_parameters`, a :class:`veloce_pin.dynamics.base_params.BaseParameters`): the columns of Y stacked over random exciting samples
+Base parameters (:func:`base_parameters`, a :class:`veloce_pin.dynamics.base_params.BaseParameters`): the
+columns of Y stacked over random exciting samples
 are rank deficient; QR with column pivoting gives the rank and the independent columns, and
 R11^-1 R12 the combinations. Structurally (any data): ``B_j`` and ``fv_j`` share the column q'_j,
 ``I_a_j`` and ``J_j`` the column q''_j, and ``payload`` and ``m_up`` the same column (both
@@ -87,7 +88,8 @@ def _theta_symbols() -> tuple[ca.SX, dict[str, object]]:
     for k, (n, _, _) in enumerate(_PER_JOINT):
         coeffs[n] = ca.vertcat(*[th[4 + 4 * k + j] for j in range(4)])
     if set(coeffs) != set(COEFFICIENT_KEYS):
-        raise InvariantError(f"theta layout {sorted(coeffs)} does not match the model coefficients {sorted(COEFFICIENT_KEYS)}")
+        raise InvariantError(f"theta layout {sorted(coeffs)} does not match the model coefficients "
+                             f"{sorted(COEFFICIENT_KEYS)}")
     return th, coeffs
 
 
@@ -96,7 +98,8 @@ def friction_regressor_function(p: VeloceParams, *, formulation: str = "algebrai
     """Friction regressor of eq. (18) for one sample: (X, Xd) -> (A, reach).
 
     A (4 x 3) row j = [sign(q'_j), q'_j, 1] multiplies [f_c, f_v, d] of joint j [N m, N m s/rad, N m];
-    sign as in :func:`veloce_pin.dynamics.friction.coulomb_sign` with the parameter file's smoothing. With ``row_major`` the output is the 12-vector
+    sign as in :func:`veloce_pin.dynamics.friction.coulomb_sign` with the parameter file's smoothing. With
+    ``row_major`` the output is the 12-vector
     A[j * 3 + c] (the C layout).
     """
     X, Xd = ca.SX.sym("X", 4), ca.SX.sym("Xd", 4)
@@ -147,7 +150,8 @@ def exciting_samples(p: VeloceParams, n: int, seed: int = 0, *, box_m: float = 0
     """n random reachable samples (X, Xd, Xdd) for the regressor: :func:`kinematics.random_reachable_states`
     with X' ~ N(0, ``vel``) and X'' ~ N(0, ``acc``) on all four components [m/s, rad/s; m/s^2, rad/s^2]."""
     return kinematics.random_reachable_states(p, n, seed, box_m=box_m, alpha_rad=box_rad, speed_m_s=vel,
-                                              alpha_rate_rad_s=vel, acc_m_s2=acc, alpha_acc_rad_s2=acc, cond_max=cond_max)
+                                              alpha_rate_rad_s=vel, acc_m_s2=acc, alpha_acc_rad_s2=acc,
+                                              cond_max=cond_max)
 
 
 def stacked_regressor(p: VeloceParams, n_samples: int = 400, seed: int = 0) -> np.ndarray:

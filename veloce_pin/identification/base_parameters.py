@@ -44,7 +44,8 @@ Pipeline (:func:`identify`)
    torque noise: the reaction to the motion it causes), and the motion in the regressor carries the
    same noise-driven component. The equation error is then correlated with A and least squares is
    biased, worst for the weakly excited I_tool; the bias remains with the TRUE joint angles in the
-   regressor, so it is not an errors-in-variables effect of the encoder alone. Instruments: Z = the base regressor on the REFERENCE motion
+   regressor, so it is not an errors-in-variables effect of the encoder alone. Instruments: Z = the base
+   regressor on the REFERENCE motion
    (the log's ``q_ref_rad`` through the same filter, trimming and decimation,
    :func:`instrument_signals`), independent of both noises and strongly correlated with A (the
    tracking error is ~0.07 mrad). ``iv``: beta = (Z^T W A)^-1 Z^T W y, W the joint weights
@@ -111,7 +112,8 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["METHODS", "IV_METHODS", "TORQUE_TIMINGS", "DEFAULT_WINDOW_S", "DEFAULT_DEGREE", "DEFAULT_DECIMATION",
-           "DEFAULT_V_MIN_RAD_S", "NonPhysicalEstimateError", "prepare_signals", "instrument_signals", "fixed_model_terms",
+           "DEFAULT_V_MIN_RAD_S", "NonPhysicalEstimateError", "prepare_signals", "instrument_signals",
+           "fixed_model_terms",
            "base_regressor_at", "nominal_beta", "BaseEstimate", "physical_bounds", "params_from_beta", "identify",
            "plant_theta", "predicted_command", "validate", "validation_figure", "paper_problem_for_report",
            "paper_problem_figure", "STRIBECK_JOINT3"]
@@ -159,7 +161,8 @@ def instrument_signals(log: Log, p: VeloceParams, sig: Signals) -> Signals:
         row = int(np.flatnonzero(~np.all(np.isfinite(log.q_ref_rad), axis=1))[0])
         raise DataError(f"the log's reference joint angles (qref1_rad..qref4_rad) are not finite at row {row}")
     st = sig.settings
-    ref_log = Log(t_s=log.t_s, q_rad=log.q_ref_rad, tau_Nm=log.tau_Nm, q_ref_rad=log.q_ref_rad, x_ref=log.x_ref, meta=log.meta)
+    ref_log = Log(t_s=log.t_s, q_rad=log.q_ref_rad, tau_Nm=log.tau_Nm, q_ref_rad=log.q_ref_rad, x_ref=log.x_ref,
+                  meta=log.meta)
     zs = prepare_signals(ref_log, p, window_s=st["window_s"], degree=st["degree"], decimation=st["decimation"],
                          trim_s=st["trim_s"], torque_timing=st["torque_timing"])
     if zs.t_s.shape != sig.t_s.shape or not np.array_equal(zs.t_s, sig.t_s):
@@ -223,8 +226,10 @@ class BaseEstimate:
         rows = []
         for i, n in enumerate(self.names):
             rel = abs(self.stderr[i] / self.beta[i]) if self.beta[i] != 0 else math.inf
-            rows.append({"name": n, "unit": self.units[i], "estimate": float(self.beta[i]), "stderr": float(self.stderr[i]),
-                         "stderr_iid": float(self.stderr_iid[i]), "relative_stderr": float(rel) if math.isfinite(rel) else None,
+            rows.append({"name": n, "unit": self.units[i], "estimate": float(self.beta[i]),
+                         "stderr": float(self.stderr[i]),
+                         "stderr_iid": float(self.stderr_iid[i]),
+                         "relative_stderr": float(rel) if math.isfinite(rel) else None,
                          "nominal": float(self.nominal[i]), "at_bound": n in self.at_bound})
         return {"method": self.method, "parameters": rows, "correlation": np.round(self.correlation, 6).tolist(),
                 "residual_rms_Nm": self.residual_rms_Nm.tolist(), "joint_weights": self.joint_weights.tolist(),
@@ -262,14 +267,16 @@ def physical_bounds(base: BaseParameters, p: VeloceParams, convention: str = "co
 
 
 def params_from_beta(p: VeloceParams, base: BaseParameters, beta: np.ndarray, convention: str = "consistent", *,
-                     origin: str = "identified", method: str = "", known_payload_kg: float | None = None) -> VeloceParams:
+                     origin: str = "identified", method: str = "",
+                     known_payload_kg: float | None = None) -> VeloceParams:
     """Write base-parameter values into a parameter set (mapping of the module doc); ``known_payload_kg``
     [kg] is the payload the identified m_up + payload contains knowingly (default: ``p``'s)."""
     g, i = p.geometry, p.inertia
     vals = {THETA_NAMES[c]: float(beta[r]) for r, c in enumerate(base.independent)}
     expected = {"m_up", "m_low", "I_tool"} | {f"{n}_{j}" for n in ("I_a", "mra", "B", "fc", "d") for j in range(1, 5)}
     if set(vals) != expected:
-        raise InvariantError(f"unexpected base parameters {sorted(vals)}; the mapping to params.py expects {sorted(expected)}")
+        raise InvariantError(f"unexpected base parameters {sorted(vals)}; the mapping to params.py expects "
+                             f"{sorted(expected)}")
     n_low = int(p.lower_half_mask.sum())
     hint = {"ols": " (use --method physical)", "wls": " (use --method physical)",
             "iv": " (use --method physical-iv)"}.get(method, "")
@@ -356,7 +363,8 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     if use_iv:
         zsig = instrument_signals(log, p, sig) if instruments is None else instruments
         if zsig.t_s.shape != sig.t_s.shape or not np.array_equal(zsig.t_s, sig.t_s):
-            raise ArgumentError("instruments and signals have different time stamps (prepared from different logs or settings)")
+            raise ArgumentError("instruments and signals have different time stamps (prepared from different logs "
+                                "or settings)")
         Zb = base_regressor_at(p, base, zsig)
     y = sig.tau_Nm * p.model_terms.torque_gain - fixed_model_terms(p, sig.q_rad, sig.dq_rad_s)
     n, _, nb = Yb.shape
@@ -371,7 +379,8 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
                                  "the log does not excite it (use an exciting trajectory, `veloce-pin excite`)")
     norms = np.linalg.norm(A, axis=0)
     if np.any(norms == 0):
-        raise DataError(f"base parameter(s) {[base.combinations[i] for i in np.flatnonzero(norms == 0)]} not excited by the log")
+        raise DataError(f"base parameter(s) {[base.combinations[i] for i in np.flatnonzero(norms == 0)]} "
+                        "not excited by the log")
     As = A / norms
     cond = float(np.linalg.cond(As))
     if use_iv:
@@ -439,15 +448,20 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     np.fill_diagonal(corr, np.where(se > 0, 1.0, 0.0))
     rms = np.array([math.sqrt(float(np.mean(e[joint == j] ** 2))) for j in range(4)])
     settings = dict(sig.settings)
-    settings.update({"v_min_rad_s": v_min_rad_s, "exclude_reversals": exclude_reversals, "method": method, "hac_lags": n_lags, "model_params": p.origin,
+    settings.update({"v_min_rad_s": v_min_rad_s, "exclude_reversals": exclude_reversals, "method": method,
+                     "hac_lags": n_lags, "model_params": p.origin,
                      "solver": {"ols": "numpy.linalg.lstsq (column-scaled)", "wls": "iterated weighted lstsq",
                                 "physical": "scipy.optimize.lsq_linear bvls, WLS weights",
-                                "iv": "instrumental variables (Z = base regressor on the reference q_ref), iterated joint weights",
+                                "iv": "instrumental variables (Z = base regressor on the reference q_ref), "
+                                      "iterated joint weights",
                                 "physical-iv": "bounded 2SLS: scipy.optimize.lsq_linear bvls on the projection of the "
                                                "regressor on the reference instruments, IV weights"}[method],
-                     "stderr": "HAC sandwich (Newey-West, Bartlett) over time samples; stderr_iid: sigma^2 (A^T W A)^-1"})
-    return BaseEstimate(method=method, names=base_names(base), units=base_units(base), beta=beta, stderr=se, stderr_iid=se_iid,
-                        correlation=corr, covariance=cov, nominal=nominal_beta(p, base, convention), residual_rms_Nm=rms,
+                     "stderr": "HAC sandwich (Newey-West, Bartlett) over time samples; stderr_iid: "
+                               "sigma^2 (A^T W A)^-1"})
+    return BaseEstimate(method=method, names=base_names(base), units=base_units(base), beta=beta, stderr=se,
+                        stderr_iid=se_iid,
+                        correlation=corr, covariance=cov, nominal=nominal_beta(p, base, convention),
+                        residual_rms_Nm=rms,
                         joint_weights=wj, at_bound=[base.combinations[i] for i in np.flatnonzero(active)],
                         condition_number=cond, n_rows=int(len(yv)), n_samples=int(n), base=base, model_params=p,
                         convention=convention, settings=settings)
@@ -457,12 +471,14 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
 # truth of a simulated plant, validation
 # ---------------------------------------------------------------------------------------------
 def plant_theta(cfg) -> np.ndarray:
-    """theta (:data:`veloce_pin.dynamics.regressors.THETA`) of a plant's truth (:class:`veloce_pin.sim.plant.PlantConfig`):
+    """theta (:data:`veloce_pin.dynamics.regressors.THETA`) of a plant's truth
+    (:class:`veloce_pin.sim.plant.PlantConfig`):
     rigid body from ``cfg.params`` (incl. its payload), J = the plant's rotor inertia, B its damping,
     friction its f_c, f_v, d. Exact for Gamma^2 only with point-mass forearms and no Stribeck / ripple."""
     from veloce_pin.dynamics.symbolic import coefficients_from_params
     c = coefficients_from_params(cfg.params, "consistent")
-    c = dict(c, J=cfg.rotor_inertia_kgm2, B=cfg.damping_Nms_rad, fc=cfg.coulomb_Nm, fv=cfg.viscous_Nms_rad, d=cfg.offset_Nm)
+    c = dict(c, J=cfg.rotor_inertia_kgm2, B=cfg.damping_Nms_rad, fc=cfg.coulomb_Nm, fv=cfg.viscous_Nms_rad,
+             d=cfg.offset_Nm)
     vals = [c["m_up"], c["payload"], c["m_low"], c["I_tool"]]
     for n in ("I_a", "J", "mra", "B", "fc", "fv", "d"):
         vals.extend(np.broadcast_to(np.asarray(c[n], dtype=float), (4,)).tolist())
@@ -495,14 +511,16 @@ def validate(log: Log, models_by_name: dict, p_geometry: VeloceParams | None = N
     p0 = first if p_geometry is None else p_geometry
     sig = prepare_signals(log, p0, window_s=window_s, degree=degree, decimation=decimation)
     moving = _moving_rows(sig, v_min_rad_s, True)
-    out = {"n_samples": int(len(sig.t_s)), "moving_fraction": moving.mean(axis=0).tolist(), "settings": sig.settings, "models": {}}
+    out = {"n_samples": int(len(sig.t_s)), "moving_fraction": moving.mean(axis=0).tolist(), "settings": sig.settings,
+           "models": {}}
     preds = {}
     for name, pm in models_by_name.items():
         pred = predicted_command(pm, sig, convention)
         r = sig.tau_Nm - pred
         preds[name] = pred
         out["models"][name] = {"residual_rms_Nm": np.sqrt(np.mean(r ** 2, axis=0)).tolist(),
-                               "residual_rms_moving_Nm": [float(np.sqrt(np.mean(r[moving[:, j], j] ** 2))) for j in range(4)],
+                               "residual_rms_moving_Nm": [float(np.sqrt(np.mean(r[moving[:, j], j] ** 2)))
+                                                          for j in range(4)],
                                "residual_rms_total_Nm": float(np.sqrt(np.mean(r ** 2))),
                                "measured_rms_Nm": np.sqrt(np.mean(sig.tau_Nm ** 2, axis=0)).tolist()}
     if figure is not None:
@@ -560,13 +578,15 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
     design = design_exciting_trajectory(p, duration_s, seed=0)
     from veloce_pin.sim.trajectories import reference_trajectory
     trajs = {"paper path (scenario 1)": reference_trajectory(p, 1), "exciting trajectory": design.trajectory}
-    conds = {"paper path (scenario 1)": design.reference_condition_number, "exciting trajectory": design.condition_number}
+    conds = {"paper path (scenario 1)": design.reference_condition_number,
+             "exciting trajectory": design.condition_number}
     st = p.friction.coulomb_Nm.copy()
     st[2] = STRIBECK_JOINT3["static_Nm"]
     plants = {"built-in truth": {"noise": {"torque_std": torque_std_Nm, "seed": seed}},
               "Stribeck joint III (ASSUMED)": {"noise": {"torque_std": torque_std_Nm, "seed": seed},
-                                               "friction": {"stribeck": {"static": st.tolist(),
-                                                                         "velocity": [0.1, 0.1, STRIBECK_JOINT3["velocity_rad_s"], 0.1]}}}}
+                                               "friction": {"stribeck": {
+                                                   "static": st.tolist(),
+                                                   "velocity": [0.1, 0.1, STRIBECK_JOINT3["velocity_rad_s"], 0.1]}}}}
     results = {}
     for pname, raw in plants.items():
         cfg = plant_mod.plant_config(raw, source=pname)
@@ -577,8 +597,10 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
             case = {"base_regressor_condition_number": conds[tname]}
             for label, vmin in (("eq18_all_samples", 0.0), ("eq18_vmin_0.05", 0.05)):
                 e = identify_friction(log, p, v_min_rad_s=vmin)
-                case[label] = {"fv": e.fv_Nms_rad.tolist(), "fv_stderr": e.stderr[:, 1].tolist(), "fc": e.fc_Nm.tolist(),
-                               "condition_number": e.condition_number.tolist(), "fv_physical": (e.fv_Nms_rad >= 0).tolist()}
+                case[label] = {"fv": e.fv_Nms_rad.tolist(), "fv_stderr": e.stderr[:, 1].tolist(),
+                               "fc": e.fc_Nm.tolist(),
+                               "condition_number": e.condition_number.tolist(),
+                               "fv_physical": (e.fv_Nms_rad >= 0).tolist()}
             sig = prepare_signals(log, p)
             for m in ("ols", "physical"):
                 est = identify(log, p, m, base=base, signals=sig)
@@ -616,7 +638,8 @@ def _paper_markdown(out: dict) -> str:
         for tname, case in r["cases"].items():
             for key, label in _CASE_LABELS:
                 c = case[key]
-                cells = [f"{v:+.4f} ± {s:.4f}{'' if ok else ' **(<0)**'}" for v, s, ok in zip(c["fv"], c["fv_stderr"], c["fv_physical"])]
+                cells = [f"{v:+.4f} ± {s:.4f}{'' if ok else ' **(<0)**'}"
+                         for v, s, ok in zip(c["fv"], c["fv_stderr"], c["fv_physical"])]
                 L.append(f"| {tname} | {label} | " + " | ".join(cells) + " |")
         L.append("")
     L += ["Reading: with eq. (10) friction, using every sample (sign of a noisy velocity near rest, where the "

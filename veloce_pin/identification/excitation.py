@@ -56,8 +56,8 @@ from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 from veloce_pin.sim.trajectories import Trajectory, reference_trajectory
 
-__all__ = ["DEFAULT_DURATION_S", "DEFAULT_MAX_FREQUENCY_HZ", "DEFAULT_BOX", "CONSTRAINT_NAMES", "FourierSeries", "basis",
-           "rest_null_space", "regressor_condition_number", "scaled_condition_number", "ExcitationResult",
+__all__ = ["DEFAULT_DURATION_S", "DEFAULT_MAX_FREQUENCY_HZ", "DEFAULT_BOX", "CONSTRAINT_NAMES", "FourierSeries",
+           "basis", "rest_null_space", "regressor_condition_number", "scaled_condition_number", "ExcitationResult",
            "design_exciting_trajectory"]
 
 DEFAULT_DURATION_S = 6.0

@@ -59,10 +59,13 @@ class FrictionEstimate:
     def to_dict(self) -> dict:
         joints = []
         for i in range(4):
-            joints.append({"joint": i + 1, "fc": float(self.fc_Nm[i]), "fv": float(self.fv_Nms_rad[i]), "d": float(self.d_Nm[i]),
-                           "stderr": {"fc": float(self.stderr[i, 0]), "fv": float(self.stderr[i, 1]), "d": float(self.stderr[i, 2])},
+            joints.append({"joint": i + 1, "fc": float(self.fc_Nm[i]), "fv": float(self.fv_Nms_rad[i]),
+                           "d": float(self.d_Nm[i]),
+                           "stderr": {"fc": float(self.stderr[i, 0]), "fv": float(self.stderr[i, 1]),
+                                      "d": float(self.stderr[i, 2])},
                            "condition_number": float(self.condition_number[i]), "n_samples": int(self.n_samples[i]),
-                           "residual_rms_Nm": float(self.residual_rms_Nm[i]), "non_physical": list(self.non_physical[i])})
+                           "residual_rms_Nm": float(self.residual_rms_Nm[i]),
+                           "non_physical": list(self.non_physical[i])})
         return {"joints": joints, "units": {"fc": "N m", "fv": "N m s/rad", "d": "N m"}, "settings": self.settings}
 
     def as_params(self, p: VeloceParams) -> VeloceParams:
@@ -80,7 +83,8 @@ def params_with_friction(p: VeloceParams, fc, fv, d) -> VeloceParams:
     fc = np.maximum(np.asarray(fc, dtype=float), 0.0)
     fv = np.maximum(np.asarray(fv, dtype=float), 0.0)
     return p.with_overrides({"friction": {"coulomb_Nm": fc.tolist(), "viscous_Nms_rad": fv.tolist(),
-                                          "offset_Nm": np.asarray(d, dtype=float).tolist()}}, origin="identified friction")
+                                          "offset_Nm": np.asarray(d, dtype=float).tolist()}},
+                            origin="identified friction")
 
 
 def joint_derivatives(log: Log, window_s: float = DEFAULT_WINDOW_S):
@@ -136,7 +140,8 @@ def identify_friction(log: Log, model_params: VeloceParams | None = None, conven
     for i in range(4):
         m = keep_t & (np.abs(qd[:, i]) >= v_min_rad_s)
         if m.sum() < 10:
-            raise DataError(f"joint {i + 1}: only {int(m.sum())} samples with |q'| >= {v_min_rad_s} rad/s; the trajectory does not move it")
+            raise DataError(f"joint {i + 1}: only {int(m.sum())} samples with |q'| >= {v_min_rad_s} rad/s; "
+                            "the trajectory does not move it")
         est[i], se[i], cond[i], rms[i] = least_squares(friction_regressor(qd[m, i]), Y[m, i])
         n[i] = int(m.sum())
         f = []

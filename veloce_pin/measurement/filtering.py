@@ -221,4 +221,5 @@ def describe_local_polynomial(window_s: float, degree: int, kernel: str = "unifo
             f"polynomial coefficients; zero-phase in the interior, one-sided (truncated window) at the ends")
 
 
-__all__ = ["smoothing_matrix", "LocalPolyResult", "local_polynomial", "smooth", "butterworth_zero_phase", "describe_local_polynomial"]
+__all__ = ["smoothing_matrix", "LocalPolyResult", "local_polynomial", "smooth", "butterworth_zero_phase",
+           "describe_local_polynomial"]

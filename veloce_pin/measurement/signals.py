@@ -175,7 +175,8 @@ def prepare_signals(log, preset: str = "diagnosis", *, window_s: float | None = 
     tau = smooth(t, tau_raw, window_s=window_s, degree=degree)
     keep = np.flatnonzero((t >= t[0] + trim) & (t <= t[-1] - trim))[::decimation]
     if keep.size < o["min_samples"]:
-        raise DataError(f"log too short: {keep.size} samples left after trimming {trim} s and decimating by {decimation}")
+        raise DataError(f"log too short: {keep.size} samples left after trimming {trim} s and decimating by "
+                        f"{decimation}")
     near = _near_reversal(t, dq, window_s)[keep] if o["reversal_flags"] else None
     dt = float(np.median(np.diff(t)))
     settings = {"window_s": window_s, "degree": degree, "decimation": decimation, "trim_s": trim,

@@ -44,8 +44,9 @@ def random_reachable_states(p: VeloceParams, n: int, seed: int = 0, **kw):
     larger (5 rad/s, 50 rad/s^2), to exercise the screw (tool) inertia the model (7) audit compares."""
     o = {**RANDOM_DEFAULTS, **kw}
     s3 = np.sqrt(3.0)
-    return kin.random_reachable_states(p, n, seed, box_m=o["box_m"], alpha_rad=o["alpha_rad"], speed_m_s=o["speed_m_s"] / s3,
-                                       alpha_rate_rad_s=o["alpha_rate_rad_s"], acc_m_s2=o["acc_m_s2"] / s3,
+    return kin.random_reachable_states(p, n, seed, box_m=o["box_m"], alpha_rad=o["alpha_rad"],
+                                       speed_m_s=o["speed_m_s"] / s3, alpha_rate_rad_s=o["alpha_rate_rad_s"],
+                                       acc_m_s2=o["acc_m_s2"] / s3,
                                        alpha_acc_rad_s2=o["alpha_acc_rad_s2"], cond_max=o["cond_max"])
 
 

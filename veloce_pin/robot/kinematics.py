@@ -23,9 +23,9 @@ import numpy as np
 from veloce_pin.exceptions import ArgumentError, ConvergenceError, UnreachablePoseError
 from veloce_pin.params import VeloceParams
 
-__all__ = ["chain_frames", "attachment_points", "elbow_points", "inverse_kinematics", "inverse_jacobian", "joint_motion",
-           "forward_kinematics", "home_pose", "condition_number", "is_near_singular", "forward_kinematics_batch",
-           "forward_kinematics_path", "cartesian_motion", "random_reachable_states"]
+__all__ = ["chain_frames", "attachment_points", "elbow_points", "inverse_kinematics", "inverse_jacobian",
+           "joint_motion", "forward_kinematics", "home_pose", "condition_number", "is_near_singular",
+           "forward_kinematics_batch", "forward_kinematics_path", "cartesian_motion", "random_reachable_states"]
 
 E_Z = np.array([0.0, 0.0, 1.0])
 
@@ -109,7 +109,8 @@ def inverse_kinematics(p: VeloceParams, X: np.ndarray) -> np.ndarray:
         chain = int(idx[-1]) + 1
         raise UnreachablePoseError(
             f"pose X = {np.round(np.atleast_2d(X)[tuple(idx[:-1])] if X.ndim > 1 else X, 6).tolist()} is unreachable "
-            f"for chain {chain}: the forearm (L_f = {g.forearm_length_m} m) cannot reach the plate (|K|/rho = {abs(ratio[tuple(idx)]):.4f} > 1)")
+            f"for chain {chain}: the forearm (L_f = {g.forearm_length_m} m) cannot reach the plate "
+            f"(|K|/rho = {abs(ratio[tuple(idx)]):.4f} > 1)")
     return np.arctan2(b, a) + np.arccos(ratio)
 
 
@@ -178,13 +179,15 @@ def forward_kinematics(p: VeloceParams, q: np.ndarray, X0: np.ndarray | None = N
         try:
             step = np.linalg.solve(A, f)
         except np.linalg.LinAlgError:
-            raise ConvergenceError(f"forward kinematics: singular Jacobian at iteration {it} for q = {q.tolist()}") from None
+            raise ConvergenceError(f"forward kinematics: singular Jacobian at iteration {it} "
+                                   f"for q = {q.tolist()}") from None
         # damped step: never more than 5 cm / 0.5 rad at once
         scale = max(1.0, np.max(np.abs(step[:3])) / 0.05, abs(step[3]) / 0.5)
         X = X - step / scale
         if not np.all(np.isfinite(X)):
             break
-    raise ConvergenceError(f"forward kinematics did not converge for q = {q.tolist()} rad (residual {res:.3g} m after {max_iter} iterations)")
+    raise ConvergenceError(f"forward kinematics did not converge for q = {q.tolist()} rad (residual {res:.3g} m "
+                           f"after {max_iter} iterations)")
 
 
 def home_pose(p: VeloceParams) -> np.ndarray:
@@ -238,7 +241,8 @@ def forward_kinematics_batch(p: VeloceParams, q: np.ndarray, X0: np.ndarray, *, 
         scale = np.maximum(1.0, np.maximum(np.max(np.abs(step[:, :3]), axis=1) / 0.05, np.abs(step[:, 3]) / 0.5))
         X = X - step / scale[:, None]
     bad = int(np.argmax(~(res < tol_m)))
-    raise ConvergenceError(f"forward kinematics did not converge for sample {bad} (q = {q[bad].tolist()} rad, residual {res[bad]:.3g} m)")
+    raise ConvergenceError(f"forward kinematics did not converge for sample {bad} (q = {q[bad].tolist()} rad, "
+                           f"residual {res[bad]:.3g} m)")
 
 
 def forward_kinematics_path(p: VeloceParams, q: np.ndarray, X0: np.ndarray | None = None) -> np.ndarray:
@@ -290,7 +294,8 @@ def random_reachable_states(p: VeloceParams, n: int, seed: int = 0, *, box_m: fl
     while keep.shape[0] < n:
         draws += 2 * n
         if draws > 200 * n + 1000:
-            raise UnreachablePoseError(f"random_reachable_states: only {keep.shape[0]} of {n} reachable poses in {draws} draws "
+            raise UnreachablePoseError(f"random_reachable_states: only {keep.shape[0]} of {n} reachable poses in "
+                                       f"{draws} draws "
                                        f"(box {box_m} m, alpha {alpha_rad} rad, cond_max {cond_max})")
         X = home_pose(p) + rng.uniform(-1.0, 1.0, (2 * n, 4)) * half
         try:
