@@ -3,12 +3,14 @@
 1. run a plain PD on the reference (``experiment.run("pd", ...)``);
 2. take the commanded torque tau and the measured (encoder) q from the log;
 3. estimate q' and q'' from q: local cubic polynomial fitted on the actual time stamps over a
-   window of ``window_s`` (default 0.03 s, zero phase; :mod:`veloce_pin.measurement.filtering`); the torque is
-   smoothed by the same operator so that both sides of (17) see the same filter;
+   window of ``window_s`` (default 0.03 s, zero phase), the torque smoothed by the same operator so
+   that both sides of (17) see the same filter: the ``"friction-identification"`` preset of the one
+   signal pipeline :func:`veloce_pin.measurement.signals.prepare_signals`;
 4. H = M'(q) q'' + C(q, q') q' + G(q) + B q' (Gamma^1 of eq. (9), i.e. (11) without friction),
    evaluated in the Cartesian form of eq. (6) at the pose X = FK(q);
 5. Y = tau - H = F_c sign(q') + F_v q' + D                                                  (17)
 6. stack over the N samples, per joint i: Y_i = A_i [f_c, f_v, d]^T, A_i = [sign(q'), q', 1]   (18)
+   (:func:`veloce_pin.dynamics.friction.friction_columns`, the exact sign);
 7. least squares X = (A^T A)^-1 A^T Y (solved by ``numpy.linalg.lstsq``), with standard errors
    sigma_hat^2 diag((A^T A)^-1), sigma_hat^2 = |r|^2 / (N - 3), and the condition number of A.
 
