@@ -149,8 +149,8 @@ class TorqueOffset(Effect):
 
 
 class StribeckFriction(Effect):
-    """Stribeck term: tau_f = F_s * exp(-(dq / v_s)^2) * tanh(dq / eps) (the Stribeck part of eq. (10)
-    extended, :func:`veloce_pin.dynamics.friction.stribeck_shape` times ``coulomb_sign``).
+    """Stribeck term: tau_f = F_s * exp(-(dq / v_s)^2) * tanh(dq / eps) (the Stribeck extension of
+    eq. (10): :func:`veloce_pin.dynamics.friction.stribeck_shape` times ``coulomb_sign``).
 
     Added to Coulomb friction it gives the static friction F_c + F_s at low speed decaying to F_c
     above v_s. v_s [rad/s] is a hyper-parameter picked from a grid (one effect object per value).
@@ -211,7 +211,7 @@ class TorqueGain(Effect):
     def columns(self, sig, joint):
         if sig.tau_nominal_Nm is None:
             raise DataError("torque_gain needs the nominal model torque in Signals.tau_nominal_Nm "
-                                 "(use Signals.with_nominal)")
+                            "(use Signals.with_nominal)")
         return sig.tau_nominal_Nm[:, joint][:, None]
 
     def flags(self, values, stderr, joint=None):

@@ -429,8 +429,7 @@ def prepare_signals(log, window_s: float = 0.05, degree: int = 3, trim: bool = T
     torque through the same operator. With ``trim``, half a window is dropped at both ends (one-sided
     fits there).
     """
-    sig = _prepare_signals(log, "diagnosis", window_s=window_s, degree=degree,
-                            trim_s=None if trim else 0.0)
+    sig = _prepare_signals(log, "diagnosis", window_s=window_s, degree=degree, trim_s=None if trim else 0.0)
     return sig, sig.index
 
 
@@ -562,9 +561,8 @@ class DiagnosisResult:
 
         return {"rest_speed_rad_s": self.rest_speed_rad_s,
                 "meaning": "samples with |q'_f| below rest_speed_rad_s (filtered velocity, per joint) are left out of "
-                           "the "
-                           "fit AND of every held-out score: at rest friction is static (stiction balances the applied "
-                           "torque) and no velocity-based effect predicts it; their residual is reported here",
+                           "the fit AND of every held-out score: at rest friction is static (stiction balances the "
+                           "applied torque) and no velocity-based effect predicts it; their residual is reported here",
                 "masked_fraction": [float(x) for x in self.masked_fraction()],
                 "heldout_rms_at_rest_before_Nm": lst(self.rms("before", "held", at_rest=True)),
                 "heldout_rms_at_rest_after_Nm": lst(self.rms("after", "held", at_rest=True))}

@@ -14,7 +14,8 @@ K = R11^-1 R12,
     Y pi = Y_b beta,   beta = pi_indep + K pi_dep,   Y_b = Y[:, P[:r]],
 
 beta are the base parameters (:class:`veloce_pin.dynamics.base_params.BaseParameters`, each written
-out as its regrouped combination of standard parameters in ``expressions``). The effect ``rigid_body_parameters`` has
+out as its regrouped combination of standard parameters in ``expressions``). The effect
+``rigid_body_parameters`` has
 the columns Y_b and identifies delta_beta = beta_true - beta_URDF.
 """
 
