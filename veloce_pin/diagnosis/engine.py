@@ -141,7 +141,7 @@ class _Design:
                         C = C[:, None]
                     if C.shape != (N, eff.n_params):
                         raise ArgumentError(f"effect '{eff.name}' gave columns of shape {C.shape} on joint {j + 1}, "
-                                             f"expected ({N}, {eff.n_params})")
+                                            f"expected ({N}, {eff.n_params})")
                     if not np.all(np.isfinite(C)):
                         raise DataError(f"effect '{eff.describe()}' has non-finite regressor values on joint {j + 1}")
                     C = np.asarray(filt(C), dtype=float).reshape(N, -1)
@@ -153,7 +153,7 @@ class _Design:
                 B = np.asarray(eff.block(sig), dtype=float)
                 if B.shape != (N, n, eff.n_params):
                     raise ArgumentError(f"effect '{eff.name}' gave a block of shape {B.shape}, "
-                                         f"expected ({N}, {n}, {eff.n_params})")
+                                        f"expected ({N}, {n}, {eff.n_params})")
                 if not np.all(np.isfinite(B)):
                     raise DataError(f"effect '{eff.describe()}' has non-finite regressor values")
                 B = np.asarray(filt(B.reshape(N, -1)), dtype=float).reshape(B.shape)
@@ -487,7 +487,7 @@ class DiagnosisResult:
         sel = self.selection
         if len(theta) != len(sel.selected) or len(corrections) != len(sel.selected):
             raise ArgumentError(f"with_parameters: {len(theta)} parameter sets / {len(corrections)} notes for "
-                                 f"{len(sel.selected)} selected effects")
+                                f"{len(sel.selected)} selected effects")
         theta = [np.asarray(t, dtype=float) for t in theta]
         for c, t in zip(sel.selected, theta):
             if t.shape != (c.effect.n_params,) or not np.all(np.isfinite(t)):
@@ -675,7 +675,7 @@ class _Problem:
         tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
         if tau_nom_raw.shape != sig.q_rad.shape or not np.all(np.isfinite(tau_nom_raw)):
             raise ModelError(f"the nominal model '{model.name}' returned a torque of shape {tau_nom_raw.shape} "
-                                 f"or with NaN/inf; expected finite ({sig.n_samples}, {n})")
+                             f"or with NaN/inf; expected finite ({sig.n_samples}, {n})")
         tau_nom = self.column_filter(tau_nom_raw)
         sig = replace(sig, method=sig.method + "; parallel filtering: the nominal torque and every effect column are "
                       "passed through the same local-polynomial smoother as the measured torque; half a window "

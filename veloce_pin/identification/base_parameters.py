@@ -156,7 +156,7 @@ def instrument_signals(log: Log, p: VeloceParams, sig: Signals) -> Signals:
     as ``sig`` (its settings), so that Z is sampled at the same time stamps as the regressor."""
     if log.q_ref_rad is None:
         raise DataError("instrumental-variable identification needs the reference joint angles: the log has no "
-                             "columns qref1_rad..qref4_rad (q_ref_rad); use --method physical / ols / wls on this log")
+                        "columns qref1_rad..qref4_rad (q_ref_rad); use --method physical / ols / wls on this log")
     if not np.all(np.isfinite(log.q_ref_rad)):
         row = int(np.flatnonzero(~np.all(np.isfinite(log.q_ref_rad), axis=1))[0])
         raise DataError(f"the log's reference joint angles (qref1_rad..qref4_rad) are not finite at row {row}")
@@ -376,7 +376,7 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     for j in range(4):
         if np.sum(joint == j) < nb:
             raise DataError(f"joint {j + 1}: only {int(np.sum(joint == j))} samples with |q'| >= {v_min_rad_s} rad/s; "
-                                 "the log does not excite it (use an exciting trajectory, `veloce-pin excite`)")
+                            "the log does not excite it (use an exciting trajectory, `veloce-pin excite`)")
     norms = np.linalg.norm(A, axis=0)
     if np.any(norms == 0):
         raise DataError(f"base parameter(s) {[base.combinations[i] for i in np.flatnonzero(norms == 0)]} "
@@ -388,7 +388,7 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
         zn = np.linalg.norm(Zs, axis=0)
         if np.any(zn == 0):
             raise DataError(f"instrument column(s) {[base.combinations[i] for i in np.flatnonzero(zn == 0)]} "
-                                 "are zero on the reference motion")
+                            "are zero on the reference motion")
         Zs = Zs / zn
 
     def solve(wrow, lb=None, ub=None):
