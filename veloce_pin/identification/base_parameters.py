@@ -2,17 +2,18 @@
 
 Pipeline (:func:`identify`)
 ---------------------------
-1. Signals (:func:`prepare_signals`): the MEASURED joint angles q (encoder) and the COMMANDED torque
-   tau of the log. q', q'' by :func:`veloce_pin.measurement.filtering.local_polynomial` (local polynomial of
-   degree 4 on the time stamps, window ``window_s`` = 0.1 s by default, -3 dB near
-   0.9 (p+1)/h = 45 Hz). Degree 4, not 3: the second derivative of a degree-3 (= degree-2) fit
-   attenuates a 1.5 Hz sine by 0.4 % for h = 0.05 s, which biases every inertia up by as much, while
-   degree 4 attenuates it by < 1e-5 (measured). The filter removes the quantisation noise of the
-   20000 counts/rev encoder, whose raw double difference would be ~300 rad/s^2. tau goes through the
-   SAME operator (both sides of tau = Y beta see the same filter); with ``torque_timing="zoh"``
-   (default: a command held by the drive over the next period) the torque acting around t_k is
-   taken as (tau_k-1 + tau_k) / 2 first (a half-period shift, measured to matter: max |z| 3.7 -> 1.7
-   on an exact simulated log). One window is trimmed at each end (one-sided fits).
+1. Signals (:func:`prepare_signals`, the ``"base-identification"`` preset of the one pipeline
+   :func:`veloce_pin.measurement.signals.prepare_signals`): the MEASURED joint angles q (encoder) and
+   the COMMANDED torque tau of the log. q', q'' by the local polynomial of degree 4 on the time stamps
+   (window ``window_s`` = 0.1 s by default, -3 dB near 0.9 (p+1)/h = 45 Hz). Degree 4, not 3: the
+   second derivative of a degree-3 (= degree-2) fit attenuates the excitation's highest harmonic
+   noticeably, which biases every inertia up by as much, while degree 4 keeps it unattenuated to
+   within rounding. The filter removes the quantisation noise of the 20000 counts/rev encoder, whose
+   raw double difference is orders of magnitude larger than q''. tau goes through the SAME operator
+   (both sides of tau = Y beta see the same filter); with ``torque_timing="zoh"`` (default: a
+   command held by the drive over the next period) the torque acting around t_k is taken as
+   (tau_k-1 + tau_k) / 2 first (a half-period shift, which would otherwise appear as a
+   systematic residual). One window is trimmed at each end (one-sided fits).
 2. Decimation by ``decimation`` (default 10: 1 kHz -> 100 Hz, still > 20 x the signal bandwidth):
    the filtered signals are band-limited, so the dropped samples carry little new information;
    the residuals of neighbouring kept samples remain correlated (the window spans 5 of them),
@@ -29,8 +30,8 @@ Pipeline (:func:`identify`)
    the ESTIMATED velocity is decided by the encoder noise while the plant's friction is smooth
    through zero (tanh(v / 0.01 rad/s)), so sign(q') would be wrong half of the time. So are the rows
    within +-window/2 of a sign change of q'_j (``exclude_reversals``): the filtered torque smears the
-   Coulomb jump 2 f_c over the whole window while sign(q') jumps at once (on an exact simulated log
-   this cut the residual RMS from 0.02-0.06 N m to 0.003 N m).
+   Coulomb jump 2 f_c over the whole window while sign(q') jumps at once, a systematic residual that
+   would bias f_c and every parameter correlated with it.
 5. Estimation on the stacked system A beta = y, columns scaled to unit norm for the solve:
    ``ols``: least squares; ``wls``: rows of joint j weighted by 1 / sigma_j^2 (residual variance of
    joint j), iterated to a fixed point (<= 20 passes, relative change < 1e-9); ``physical``: the WLS
@@ -40,12 +41,11 @@ Pipeline (:func:`identify`)
 5b. Instrumental variables (IDIM-IV, Janot, Gautier et al.): ``iv`` and ``physical-iv``. Why: the log's
    torque is the COMMAND of a closed loop, tau = ff + K_p (q_d - q_meas) + K_v (...), so it carries
    the loop's reaction to the noise (encoder quantisation: K_p = 4000 N m/rad x 1 count = 1.26 N m;
-   measured 1.1 N m RMS of command above 45 Hz; torque noise: the reaction to the motion it causes),
-   and the motion in the regressor carries the same noise-driven component. The equation error is
-   then correlated with A and least squares is biased, worst for the weakly excited I_tool
-   (measured on the exciting log with 20000 counts/rev + 0.1 N m: ols +27 %, z = 4.0; with the TRUE
-   joint angles in the regressor still +24 %, so it is not an errors-in-variables effect of the
-   encoder alone; exact data: +0.2 %). Instruments: Z = the base regressor on the REFERENCE motion
+   torque noise: the reaction to the motion it causes), and the motion in the regressor carries the
+   same noise-driven component. The equation error is then correlated with A and least squares is
+   biased, worst for the weakly excited I_tool; the bias remains with the TRUE joint angles in the
+   regressor, so it is not an errors-in-variables effect of the encoder alone. Instruments: Z = the base
+   regressor on the REFERENCE motion
    (the log's ``q_ref_rad`` through the same filter, trimming and decimation,
    :func:`instrument_signals`), independent of both noises and strongly correlated with A (the
    tracking error is ~0.07 mrad). ``iv``: beta = (Z^T W A)^-1 Z^T W y, W the joint weights
@@ -60,10 +60,10 @@ Pipeline (:func:`identify`)
    stderr 0 and are listed in ``at_bound``. Correlation = cov / (se se^T). For the IV methods the
    same sandwich with A_Z in place of A and the residuals of A itself, i.e.
    (Z^T W A)^-1 S_Z (A^T W Z)^-1, S_Z the Newey-West covariance of the scores of Z; ``stderr_iid``
-   = sigma^2 (Z^T W A)^-1 Z^T W Z (A^T W Z)^-1. Measured over 8 noise seeds (2..9) of the exciting
-   log: the IV HAC stderr is optimistic, scatter / mean stderr = 0.7-1.7 (I_tool 1.7, RMS z 1.17;
-   2 of 8 runs have one |z| slightly > 3), while ``stderr_iid`` covered every run (max |z| 2.8).
-   For the IV methods the reported ``stderr`` is therefore the larger of the two, per parameter.
+   = sigma^2 (Z^T W A)^-1 Z^T W Z (A^T W Z)^-1. The IV HAC stderr is optimistic (the Newey-West
+   estimate of S_Z from one log underestimates the scatter of the estimates over noise realisations,
+   most for the weakly excited I_tool), while ``stderr_iid`` is not; for the IV methods the reported
+   ``stderr`` is therefore the larger of the two, per parameter.
 
 Writing a parameter file (:meth:`BaseEstimate.as_params`)
 -----------------------------------------------------------
@@ -88,86 +88,66 @@ linear in the parameters: it scales tau as a whole) and stays nominal.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.optimize
 
-from veloce_pin.robot import kinematics as K
-from veloce_pin.dynamics import models
-from veloce_pin.exceptions import ParameterError, VelocePinError
-from veloce_pin.measurement.filtering import local_polynomial, smooth
-from veloce_pin.measurement.logs import Log
+from veloce_pin import files
+from veloce_pin.dynamics import friction, models
 from veloce_pin.dynamics.models import actuator_inertia_kgm2
-from veloce_pin.params import N_CHAINS, VeloceParams, default_params
 from veloce_pin.dynamics.regressors import THETA_NAMES, THETA_UNITS, BaseParameters, base_parameters, regressor_function
 from veloce_pin.dynamics.symbolic import evaluate
-from veloce_pin.identification.settings import (DEFAULT_DECIMATION, DEFAULT_DEGREE, DEFAULT_V_MIN_RAD_S,
-                                                DEFAULT_WINDOW_S, IV_METHODS, METHODS, TORQUE_TIMINGS)
+from veloce_pin.exceptions import ArgumentError, ConvergenceError, DataError, InvariantError, ParameterError
+from veloce_pin.identification.settings import (
+    DEFAULT_DECIMATION,
+    DEFAULT_DEGREE,
+    DEFAULT_V_MIN_RAD_S,
+    DEFAULT_WINDOW_S,
+    IV_METHODS,
+    METHODS,
+    TORQUE_TIMINGS,
+)
+from veloce_pin.measurement.logs import Log
+from veloce_pin.measurement.signals import Signals
+from veloce_pin.measurement.signals import prepare_signals as _pipeline
+from veloce_pin.params import N_CHAINS, VeloceParams, default_params
+from veloce_pin.robot import kinematics as K
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["METHODS", "IV_METHODS", "TORQUE_TIMINGS", "DEFAULT_WINDOW_S", "DEFAULT_DEGREE", "DEFAULT_DECIMATION",
+           "DEFAULT_V_MIN_RAD_S", "NonPhysicalEstimateError", "prepare_signals", "instrument_signals",
+           "fixed_model_terms",
+           "base_regressor_at", "nominal_beta", "BaseEstimate", "physical_bounds", "params_from_beta", "identify",
+           "plant_theta", "predicted_command", "validate", "validation_figure", "paper_problem_for_report",
+           "paper_problem_figure", "STRIBECK_JOINT3"]
+
 
 
 class NonPhysicalEstimateError(ParameterError):
     """An estimate cannot be written as a parameter file (negative friction, non-positive mass)."""
 
 
-@dataclass(frozen=True)
-class Signals:
-    """Filtered, trimmed, decimated signals at n samples: t [s], q [rad], q' [rad/s], q'' [rad/s^2],
-    tau [N m] (filtered command) (n, 4), the Cartesian motion X, X', X'' (n, 4) and settings."""
-
-    t_s: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    tau: np.ndarray
-    X: np.ndarray
-    Xd: np.ndarray
-    Xdd: np.ndarray
-    settings: dict
-    near_reversal: np.ndarray | None = None  # (n, 4) bool: a sign change of q'_j within +-window/2
-
-
 def prepare_signals(log: Log, p: VeloceParams, *, window_s: float = DEFAULT_WINDOW_S, degree: int = DEFAULT_DEGREE,
                     decimation: int = DEFAULT_DECIMATION, trim_s: float | None = None,
                     torque_timing: str = "zoh") -> Signals:
-    """Steps 1-3 of the module doc (filtering, trimming, decimation, Cartesian motion)."""
+    """Steps 1-3 of the module doc: the ``"base-identification"`` pipeline of
+    :func:`veloce_pin.measurement.signals.prepare_signals` (filtering, zero-order-hold torque timing,
+    trimming of ``trim_s`` [s] (default one window), decimation, reversal flags), then the Cartesian
+    motion X = FK(q), X', X'' (:func:`veloce_pin.robot.kinematics.cartesian_motion`, Newton started
+    from the log's reference pose where present, else the home pose)."""
     if log.n_joints != N_CHAINS:
-        raise VelocePinError(f"full identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
-    if decimation < 1:
-        raise VelocePinError(f"decimation must be >= 1, got {decimation}")
-    if torque_timing not in TORQUE_TIMINGS:
-        raise VelocePinError(f"unknown torque timing {torque_timing!r}; use one of {', '.join(TORQUE_TIMINGS)}")
-    lp = local_polynomial(log.t_s, log.q_rad, window_s=window_s, degree=degree)
-    tau_raw = np.asarray(log.tau_Nm, dtype=float)
-    if torque_timing == "zoh":
-        # the command tau_k is held on [t_k, t_k+1): the torque acting around t_k is (tau_k-1 + tau_k) / 2
-        tau_raw = np.vstack([tau_raw[:1], 0.5 * (tau_raw[1:] + tau_raw[:-1])])
-    tau = smooth(log.t_s, tau_raw, window_s=window_s, degree=degree)
-    trim = window_s if trim_s is None else trim_s
-    keep = np.flatnonzero((log.t_s >= log.t_s[0] + trim) & (log.t_s <= log.t_s[-1] - trim))[::decimation]
-    if keep.size < 30:
-        raise VelocePinError(f"log too short: {keep.size} samples left after trimming {trim} s and decimating by {decimation}")
-    # rows near a velocity reversal: the filtered torque is smeared over +-window/2 around the
-    # Coulomb jump, the model's sign(q') is not (step 4 of the module doc)
-    sgn = np.sign(lp.dy)
-    flip = np.zeros(lp.dy.shape, dtype=bool)
-    flip[1:] = sgn[1:] != sgn[:-1]
-    cum = np.vstack([np.zeros((1, flip.shape[1])), np.cumsum(flip, axis=0)])
-    lo = np.searchsorted(log.t_s, log.t_s - 0.5 * window_s, side="left")
-    hi = np.searchsorted(log.t_s, log.t_s + 0.5 * window_s, side="right")
-    near_reversal = (cum[hi] - cum[lo + 1]) > 0
-    q, qd, qdd = lp.y[keep], lp.dy[keep], lp.ddy[keep]
-    X0 = log.x_ref[keep] if log.x_ref is not None else K.home_pose(p)
-    X, Xd, Xdd = K.cartesian_motion(p, q, qd, qdd, X0)
-    dt = float(np.median(np.diff(log.t_s)))
-    settings = {"window_s": window_s, "degree": degree, "decimation": decimation, "trim_s": trim,
-                "sample_period_s": dt, "decimated_period_s": dt * decimation, "torque_timing": torque_timing,
-                "filter": f"local polynomial degree {degree}, uniform kernel, window {window_s} s on the time stamps "
-                          "(q, q', q''); the same operator on tau (veloce_pin.measurement.filtering)"}
-    return Signals(log.t_s[keep], q, qd, qdd, tau[keep], X, Xd, Xdd, settings, near_reversal[keep])
+        raise ArgumentError(f"full identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
+    sig = _pipeline(log, "base-identification", window_s=window_s, degree=degree, decimation=decimation,
+                    trim_s=trim_s, torque_timing=torque_timing)
+    X0 = log.x_ref[sig.index] if log.x_ref is not None else K.home_pose(p)
+    X, Xd, Xdd = K.cartesian_motion(p, sig.q_rad, sig.dq_rad_s, sig.ddq_rad_s2, X0)
+    return sig.with_cartesian(X, Xd, Xdd)
 
 
 def instrument_signals(log: Log, p: VeloceParams, sig: Signals) -> Signals:
@@ -175,25 +155,28 @@ def instrument_signals(log: Log, p: VeloceParams, sig: Signals) -> Signals:
     the module doc): the log's ``q_ref_rad`` [rad] through the same filter, trimming and decimation
     as ``sig`` (its settings), so that Z is sampled at the same time stamps as the regressor."""
     if log.q_ref_rad is None:
-        raise VelocePinError("instrumental-variable identification needs the reference joint angles: the log has no "
-                             "columns qref1_rad..qref4_rad (q_ref_rad); use --method physical / ols / wls on this log")
+        raise DataError("instrumental-variable identification needs the reference joint angles: the log has no "
+                        "columns qref1_rad..qref4_rad (q_ref_rad); use --method physical / ols / wls on this log")
     if not np.all(np.isfinite(log.q_ref_rad)):
         row = int(np.flatnonzero(~np.all(np.isfinite(log.q_ref_rad), axis=1))[0])
-        raise VelocePinError(f"the log's reference joint angles (qref1_rad..qref4_rad) are not finite at row {row}")
+        raise DataError(f"the log's reference joint angles (qref1_rad..qref4_rad) are not finite at row {row}")
     st = sig.settings
-    ref_log = Log(t_s=log.t_s, q_rad=log.q_ref_rad, tau_Nm=log.tau_Nm, q_ref_rad=log.q_ref_rad, x_ref=log.x_ref, meta=log.meta)
+    ref_log = Log(t_s=log.t_s, q_rad=log.q_ref_rad, tau_Nm=log.tau_Nm, q_ref_rad=log.q_ref_rad, x_ref=log.x_ref,
+                  meta=log.meta)
     zs = prepare_signals(ref_log, p, window_s=st["window_s"], degree=st["degree"], decimation=st["decimation"],
                          trim_s=st["trim_s"], torque_timing=st["torque_timing"])
     if zs.t_s.shape != sig.t_s.shape or not np.array_equal(zs.t_s, sig.t_s):
-        raise VelocePinError("instrument signals are not sampled like the regressor (different log for the signals?)")
+        raise ArgumentError("instrument signals are not sampled like the regressor (different log for the signals?)")
     return zs
 
 
 def fixed_model_terms(p: VeloceParams, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-    """Stribeck + ripple torque [N m] of the model ``p`` (not linear in theta; zero by default)."""
-    no_lin = p.with_overrides({"friction": {"coulomb_Nm": [0.0] * 4, "viscous_Nms_rad": [0.0] * 4, "offset_Nm": [0.0] * 4}},
-                              origin="fixed terms")
-    return models.friction_torque(no_lin, qd) + models.ripple_torque(p, q)
+    """Stribeck + ripple torque [N m] of the model ``p`` (not linear in theta; zero by default): the law of
+    :mod:`veloce_pin.dynamics.friction` with f_c = f_v = d = 0 and ``p``'s Stribeck and ripple terms."""
+    f = p.friction
+    stribeck = friction.friction_torque(qd, 0.0, 0.0, 0.0, f.stribeck_extra_Nm, f.stribeck_velocity_rad_s,
+                                        smoothing_rad_s=f.coulomb_smoothing_rad_s)
+    return stribeck + models.ripple_torque(p, q)
 
 
 def base_regressor_at(p: VeloceParams, base: BaseParameters, sig: Signals) -> np.ndarray:
@@ -243,8 +226,10 @@ class BaseEstimate:
         rows = []
         for i, n in enumerate(self.names):
             rel = abs(self.stderr[i] / self.beta[i]) if self.beta[i] != 0 else math.inf
-            rows.append({"name": n, "unit": self.units[i], "estimate": float(self.beta[i]), "stderr": float(self.stderr[i]),
-                         "stderr_iid": float(self.stderr_iid[i]), "relative_stderr": float(rel) if math.isfinite(rel) else None,
+            rows.append({"name": n, "unit": self.units[i], "estimate": float(self.beta[i]),
+                         "stderr": float(self.stderr[i]),
+                         "stderr_iid": float(self.stderr_iid[i]),
+                         "relative_stderr": float(rel) if math.isfinite(rel) else None,
                          "nominal": float(self.nominal[i]), "at_bound": n in self.at_bound})
         return {"method": self.method, "parameters": rows, "correlation": np.round(self.correlation, 6).tolist(),
                 "residual_rms_Nm": self.residual_rms_Nm.tolist(), "joint_weights": self.joint_weights.tolist(),
@@ -282,14 +267,16 @@ def physical_bounds(base: BaseParameters, p: VeloceParams, convention: str = "co
 
 
 def params_from_beta(p: VeloceParams, base: BaseParameters, beta: np.ndarray, convention: str = "consistent", *,
-                     origin: str = "identified", method: str = "", known_payload_kg: float | None = None) -> VeloceParams:
+                     origin: str = "identified", method: str = "",
+                     known_payload_kg: float | None = None) -> VeloceParams:
     """Write base-parameter values into a parameter set (mapping of the module doc); ``known_payload_kg``
     [kg] is the payload the identified m_up + payload contains knowingly (default: ``p``'s)."""
     g, i = p.geometry, p.inertia
     vals = {THETA_NAMES[c]: float(beta[r]) for r, c in enumerate(base.independent)}
     expected = {"m_up", "m_low", "I_tool"} | {f"{n}_{j}" for n in ("I_a", "mra", "B", "fc", "d") for j in range(1, 5)}
     if set(vals) != expected:
-        raise VelocePinError(f"unexpected base parameters {sorted(vals)}; the mapping to params.py expects {sorted(expected)}")
+        raise InvariantError(f"unexpected base parameters {sorted(vals)}; the mapping to params.py expects "
+                             f"{sorted(expected)}")
     n_low = int(p.lower_half_mask.sum())
     hint = {"ols": " (use --method physical)", "wls": " (use --method physical)",
             "iv": " (use --method physical-iv)"}.get(method, "")
@@ -349,7 +336,7 @@ def _solve(As, y, w, lb=None, ub=None):
     res = scipy.optimize.lsq_linear(As * sw[:, None], y * sw, bounds=(lb, ub), method="bvls", tol=1e-12,
                                     lsmr_tol="auto", max_iter=2000)
     if res.status < 0 or not np.all(np.isfinite(res.x)):
-        raise VelocePinError(f"bounded least squares failed: {res.message}")
+        raise ConvergenceError(f"bounded least squares failed: {res.message}")
     return res.x, (res.active_mask != 0)
 
 
@@ -366,7 +353,7 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     of the same log (the instruments are used by ``iv`` and ``physical-iv`` only).
     """
     if method not in METHODS:
-        raise ValueError(f"unknown identification method {method!r}; use one of {', '.join(METHODS)}")
+        raise ArgumentError(f"unknown identification method {method!r}; use one of {', '.join(METHODS)}")
     p = default_params() if model_params is None else model_params
     base = base_parameters(p) if base is None else base
     sig = (prepare_signals(log, p, window_s=window_s, degree=degree, decimation=decimation, torque_timing=torque_timing)
@@ -376,9 +363,10 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     if use_iv:
         zsig = instrument_signals(log, p, sig) if instruments is None else instruments
         if zsig.t_s.shape != sig.t_s.shape or not np.array_equal(zsig.t_s, sig.t_s):
-            raise VelocePinError("instruments and signals have different time stamps (prepared from different logs or settings)")
+            raise ArgumentError("instruments and signals have different time stamps (prepared from different logs "
+                                "or settings)")
         Zb = base_regressor_at(p, base, zsig)
-    y = sig.tau * p.model_terms.torque_gain - fixed_model_terms(p, sig.q, sig.qd)
+    y = sig.tau_Nm * p.model_terms.torque_gain - fixed_model_terms(p, sig.q_rad, sig.dq_rad_s)
     n, _, nb = Yb.shape
     rows = _moving_rows(sig, v_min_rad_s, exclude_reversals).ravel()
     A = Yb.reshape(-1, nb)[rows]
@@ -387,19 +375,20 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     sample = np.repeat(np.arange(n), 4)[rows]
     for j in range(4):
         if np.sum(joint == j) < nb:
-            raise VelocePinError(f"joint {j + 1}: only {int(np.sum(joint == j))} samples with |q'| >= {v_min_rad_s} rad/s; "
-                                 "the log does not excite it (use an exciting trajectory, `veloce-pin excite`)")
+            raise DataError(f"joint {j + 1}: only {int(np.sum(joint == j))} samples with |q'| >= {v_min_rad_s} rad/s; "
+                            "the log does not excite it (use an exciting trajectory, `veloce-pin excite`)")
     norms = np.linalg.norm(A, axis=0)
     if np.any(norms == 0):
-        raise VelocePinError(f"base parameter(s) {[base.combinations[i] for i in np.flatnonzero(norms == 0)]} not excited by the log")
+        raise DataError(f"base parameter(s) {[base.combinations[i] for i in np.flatnonzero(norms == 0)]} "
+                        "not excited by the log")
     As = A / norms
     cond = float(np.linalg.cond(As))
     if use_iv:
         Zs = Zb.reshape(-1, nb)[rows]
         zn = np.linalg.norm(Zs, axis=0)
         if np.any(zn == 0):
-            raise VelocePinError(f"instrument column(s) {[base.combinations[i] for i in np.flatnonzero(zn == 0)]} "
-                                 "are zero on the reference motion")
+            raise DataError(f"instrument column(s) {[base.combinations[i] for i in np.flatnonzero(zn == 0)]} "
+                            "are zero on the reference motion")
         Zs = Zs / zn
 
     def solve(wrow, lb=None, ub=None):
@@ -448,7 +437,7 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     se = np.sqrt(np.maximum(np.diag(cov), 0.0))
     se_iid = np.sqrt(np.maximum(np.diag(cov_iid), 0.0))
     if method in IV_METHODS:
-        # the IV HAC sandwich is optimistic (Monte Carlo over 8 noise seeds, module doc step 6):
+        # the IV HAC sandwich is optimistic (module doc step 6):
         # report the larger of the two estimates per parameter, and scale the covariance to match
         scale = np.where(se > 0, np.maximum(se, se_iid) / np.where(se > 0, se, 1.0), 1.0)
         se = np.maximum(se, se_iid)
@@ -459,15 +448,20 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     np.fill_diagonal(corr, np.where(se > 0, 1.0, 0.0))
     rms = np.array([math.sqrt(float(np.mean(e[joint == j] ** 2))) for j in range(4)])
     settings = dict(sig.settings)
-    settings.update({"v_min_rad_s": v_min_rad_s, "exclude_reversals": exclude_reversals, "method": method, "hac_lags": n_lags, "model_params": p.origin,
+    settings.update({"v_min_rad_s": v_min_rad_s, "exclude_reversals": exclude_reversals, "method": method,
+                     "hac_lags": n_lags, "model_params": p.origin,
                      "solver": {"ols": "numpy.linalg.lstsq (column-scaled)", "wls": "iterated weighted lstsq",
                                 "physical": "scipy.optimize.lsq_linear bvls, WLS weights",
-                                "iv": "instrumental variables (Z = base regressor on the reference q_ref), iterated joint weights",
+                                "iv": "instrumental variables (Z = base regressor on the reference q_ref), "
+                                      "iterated joint weights",
                                 "physical-iv": "bounded 2SLS: scipy.optimize.lsq_linear bvls on the projection of the "
                                                "regressor on the reference instruments, IV weights"}[method],
-                     "stderr": "HAC sandwich (Newey-West, Bartlett) over time samples; stderr_iid: sigma^2 (A^T W A)^-1"})
-    return BaseEstimate(method=method, names=base_names(base), units=base_units(base), beta=beta, stderr=se, stderr_iid=se_iid,
-                        correlation=corr, covariance=cov, nominal=nominal_beta(p, base, convention), residual_rms_Nm=rms,
+                     "stderr": "HAC sandwich (Newey-West, Bartlett) over time samples; stderr_iid: "
+                               "sigma^2 (A^T W A)^-1"})
+    return BaseEstimate(method=method, names=base_names(base), units=base_units(base), beta=beta, stderr=se,
+                        stderr_iid=se_iid,
+                        correlation=corr, covariance=cov, nominal=nominal_beta(p, base, convention),
+                        residual_rms_Nm=rms,
                         joint_weights=wj, at_bound=[base.combinations[i] for i in np.flatnonzero(active)],
                         condition_number=cond, n_rows=int(len(yv)), n_samples=int(n), base=base, model_params=p,
                         convention=convention, settings=settings)
@@ -477,12 +471,14 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
 # truth of a simulated plant, validation
 # ---------------------------------------------------------------------------------------------
 def plant_theta(cfg) -> np.ndarray:
-    """theta (:data:`veloce_pin.dynamics.regressors.THETA`) of a plant's truth (:class:`veloce_pin.sim.plant.PlantConfig`):
+    """theta (:data:`veloce_pin.dynamics.regressors.THETA`) of a plant's truth
+    (:class:`veloce_pin.sim.plant.PlantConfig`):
     rigid body from ``cfg.params`` (incl. its payload), J = the plant's rotor inertia, B its damping,
     friction its f_c, f_v, d. Exact for Gamma^2 only with point-mass forearms and no Stribeck / ripple."""
     from veloce_pin.dynamics.symbolic import coefficients_from_params
     c = coefficients_from_params(cfg.params, "consistent")
-    c = dict(c, J=cfg.rotor_inertia_kgm2, B=cfg.damping_Nms_rad, fc=cfg.coulomb_Nm, fv=cfg.viscous_Nms_rad, d=cfg.offset_Nm)
+    c = dict(c, J=cfg.rotor_inertia_kgm2, B=cfg.damping_Nms_rad, fc=cfg.coulomb_Nm, fv=cfg.viscous_Nms_rad,
+             d=cfg.offset_Nm)
     vals = [c["m_up"], c["payload"], c["m_low"], c["I_tool"]]
     for n in ("I_a", "J", "mra", "B", "fc", "fv", "d"):
         vals.extend(np.broadcast_to(np.asarray(c[n], dtype=float), (4,)).tolist())
@@ -496,7 +492,7 @@ def predicted_command(p: VeloceParams, sig: Signals, convention: str = "consiste
 
 def _moving_rows(sig: Signals, v_min_rad_s: float, exclude_reversals: bool) -> np.ndarray:
     """(n, 4) bool: the rows :func:`identify` fits, |q'| >= v_min and (optionally) away from reversals."""
-    rows = np.abs(sig.qd) >= v_min_rad_s
+    rows = np.abs(sig.dq_rad_s) >= v_min_rad_s
     if exclude_reversals and sig.near_reversal is not None:
         rows &= ~sig.near_reversal
     return rows
@@ -515,61 +511,46 @@ def validate(log: Log, models_by_name: dict, p_geometry: VeloceParams | None = N
     p0 = first if p_geometry is None else p_geometry
     sig = prepare_signals(log, p0, window_s=window_s, degree=degree, decimation=decimation)
     moving = _moving_rows(sig, v_min_rad_s, True)
-    out = {"n_samples": int(len(sig.t_s)), "moving_fraction": moving.mean(axis=0).tolist(), "settings": sig.settings, "models": {}}
+    out = {"n_samples": int(len(sig.t_s)), "moving_fraction": moving.mean(axis=0).tolist(), "settings": sig.settings,
+           "models": {}}
     preds = {}
     for name, pm in models_by_name.items():
         pred = predicted_command(pm, sig, convention)
-        r = sig.tau - pred
+        r = sig.tau_Nm - pred
         preds[name] = pred
         out["models"][name] = {"residual_rms_Nm": np.sqrt(np.mean(r ** 2, axis=0)).tolist(),
-                               "residual_rms_moving_Nm": [float(np.sqrt(np.mean(r[moving[:, j], j] ** 2))) for j in range(4)],
+                               "residual_rms_moving_Nm": [float(np.sqrt(np.mean(r[moving[:, j], j] ** 2)))
+                                                          for j in range(4)],
                                "residual_rms_total_Nm": float(np.sqrt(np.mean(r ** 2))),
-                               "measured_rms_Nm": np.sqrt(np.mean(sig.tau ** 2, axis=0)).tolist()}
+                               "measured_rms_Nm": np.sqrt(np.mean(sig.tau_Nm ** 2, axis=0)).tolist()}
     if figure is not None:
-        _validation_figure(figure, sig, preds)
+        files.save_figure(validation_figure(sig, preds), figure)
         out["figure"] = os.fspath(figure)
     return out
 
 
-def _validation_figure(path, sig: Signals, preds: dict) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def validation_figure(sig: Signals, preds: dict) -> Figure:
+    """Measured (filtered command) against predicted torque [N m] per joint over time [s], for each model of
+    ``preds`` (name -> (n, 4) predicted command at the samples of ``sig``) with its residual RMS."""
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    fig = Figure(figsize=(9, 9))
+    axes = fig.subplots(4, 1, sharex=True)
     for j, ax in enumerate(axes):
-        ax.plot(sig.t_s, sig.tau[:, j], "k-", lw=1.2, label="measured (filtered command)")
+        ax.plot(sig.t_s, sig.tau_Nm[:, j], "k-", lw=1.2, label="measured (filtered command)")
         for (name, pred), style in zip(preds.items(), ("C3--", "C0-", "C2:", "C1-.")):
-            rms = float(np.sqrt(np.mean((sig.tau[:, j] - pred[:, j]) ** 2)))
+            rms = float(np.sqrt(np.mean((sig.tau_Nm[:, j] - pred[:, j]) ** 2)))
             ax.plot(sig.t_s, pred[:, j], style, lw=1.0, label=f"{name} (residual RMS {rms:.3f} N m)")
         ax.set_ylabel(f"tau {j + 1} [N m]")
         ax.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [s]")
     fig.suptitle("Validation: predicted Gamma^2 (eq. (11)) vs measured torque")
     fig.tight_layout()
-    _atomic_savefig(fig, path)
-    plt.close(fig)
-
-
-def _atomic_savefig(fig, path) -> None:
-    path = os.fspath(path)
-    root, ext = os.path.splitext(path)
-    tmp = f"{root}.tmp{os.getpid()}{ext}"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, path)
-
-
-def atomic_write_json(path, data) -> None:
-    path = os.fspath(path)
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=2, default=float)
-        fh.write("\n")
-    os.replace(tmp, path)
+    return fig
 
 
 # ---------------------------------------------------------------------------------------------
-# item 4: the paper's friction problem, for the report of `veloce-pin reproduce`
+# the paper's friction problem, for the report of `veloce-pin reproduce`
 # ---------------------------------------------------------------------------------------------
 #: Plant with a Stribeck-type joint III (ASSUMED, to show the mechanism): static friction 0.6 N m
 #: decaying to f_c = 0.0584 N m over v_s = 1 rad/s. eq. (10) has no such term.
@@ -585,11 +566,11 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
     parameters by ``ols`` and (d) by ``physical``. Two plants: the built-in truth (eq. (10) friction)
     and one with a Stribeck-type joint III (:data:`STRIBECK_JOINT3`, ASSUMED). Writes
     ``paper_problem.json`` and ``paper_problem.png`` in ``out_dir``; returns numbers, paths and a
-    markdown snippet. About 40 s."""
-    from veloce_pin.sim import experiment
-    from veloce_pin.sim import plant as plant_mod
+    markdown snippet (four closed-loop simulations and their identifications)."""
     from veloce_pin.identification.excitation import design_exciting_trajectory
     from veloce_pin.identification.friction import identify_friction
+    from veloce_pin.sim import experiment
+    from veloce_pin.sim import plant as plant_mod
 
     os.makedirs(out_dir, exist_ok=True)
     p = default_params()
@@ -597,13 +578,15 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
     design = design_exciting_trajectory(p, duration_s, seed=0)
     from veloce_pin.sim.trajectories import reference_trajectory
     trajs = {"paper path (scenario 1)": reference_trajectory(p, 1), "exciting trajectory": design.trajectory}
-    conds = {"paper path (scenario 1)": design.reference_condition_number, "exciting trajectory": design.condition_number}
+    conds = {"paper path (scenario 1)": design.reference_condition_number,
+             "exciting trajectory": design.condition_number}
     st = p.friction.coulomb_Nm.copy()
     st[2] = STRIBECK_JOINT3["static_Nm"]
     plants = {"built-in truth": {"noise": {"torque_std": torque_std_Nm, "seed": seed}},
               "Stribeck joint III (ASSUMED)": {"noise": {"torque_std": torque_std_Nm, "seed": seed},
-                                               "friction": {"stribeck": {"static": st.tolist(),
-                                                                         "velocity": [0.1, 0.1, STRIBECK_JOINT3["velocity_rad_s"], 0.1]}}}}
+                                               "friction": {"stribeck": {
+                                                   "static": st.tolist(),
+                                                   "velocity": [0.1, 0.1, STRIBECK_JOINT3["velocity_rad_s"], 0.1]}}}}
     results = {}
     for pname, raw in plants.items():
         cfg = plant_mod.plant_config(raw, source=pname)
@@ -614,8 +597,10 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
             case = {"base_regressor_condition_number": conds[tname]}
             for label, vmin in (("eq18_all_samples", 0.0), ("eq18_vmin_0.05", 0.05)):
                 e = identify_friction(log, p, v_min_rad_s=vmin)
-                case[label] = {"fv": e.fv_Nms_rad.tolist(), "fv_stderr": e.stderr[:, 1].tolist(), "fc": e.fc_Nm.tolist(),
-                               "condition_number": e.condition_number.tolist(), "fv_physical": (e.fv_Nms_rad >= 0).tolist()}
+                case[label] = {"fv": e.fv_Nms_rad.tolist(), "fv_stderr": e.stderr[:, 1].tolist(),
+                               "fc": e.fc_Nm.tolist(),
+                               "condition_number": e.condition_number.tolist(),
+                               "fv_physical": (e.fv_Nms_rad >= 0).tolist()}
             sig = prepare_signals(log, p)
             for m in ("ols", "physical"):
                 est = identify(log, p, m, base=base, signals=sig)
@@ -626,13 +611,13 @@ def paper_problem_for_report(out_dir, *, torque_std_Nm: float = 0.1, seed: int =
                                      "condition_number": est.condition_number}
             results[pname]["cases"][tname] = case
     fig_path = os.path.join(os.fspath(out_dir), "paper_problem.png")
-    _paper_figure(fig_path, results)
+    files.save_figure(paper_problem_figure(results), fig_path)
     out = {"condition_numbers": conds, "plants": results, "figure": fig_path,
            "settings": {"torque_std_Nm": torque_std_Nm, "seed": seed, "encoder_counts_per_rev": 20000,
                         "controller": "pd (Sec. V-B step 1)", "excitation": design.to_dict()}}
     out["markdown"] = _paper_markdown(out)
     json_path = os.path.join(os.fspath(out_dir), "paper_problem.json")
-    atomic_write_json(json_path, out)
+    files.write_json(json_path, out)
     out["json"] = json_path
     return out
 
@@ -653,7 +638,8 @@ def _paper_markdown(out: dict) -> str:
         for tname, case in r["cases"].items():
             for key, label in _CASE_LABELS:
                 c = case[key]
-                cells = [f"{v:+.4f} ± {s:.4f}{'' if ok else ' **(<0)**'}" for v, s, ok in zip(c["fv"], c["fv_stderr"], c["fv_physical"])]
+                cells = [f"{v:+.4f} ± {s:.4f}{'' if ok else ' **(<0)**'}"
+                         for v, s, ok in zip(c["fv"], c["fv_stderr"], c["fv_physical"])]
                 L.append(f"| {tname} | {label} | " + " | ".join(cells) + " |")
         L.append("")
     L += ["Reading: with eq. (10) friction, using every sample (sign of a noisy velocity near rest, where the "
@@ -666,12 +652,13 @@ def _paper_markdown(out: dict) -> str:
     return "\n".join(L)
 
 
-def _paper_figure(path, results: dict) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def paper_problem_figure(results: dict) -> Figure:
+    """f_v estimates [N m s/rad] (bars, +-2 stderr) per joint, case and trajectory against the true f_v, one
+    panel per plant (``results``: the ``plants`` entry of :func:`paper_problem_for_report`)."""
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(1, len(results), figsize=(12, 4.2), sharey=True)
+    fig = Figure(figsize=(12, 4.2))
+    axes = fig.subplots(1, len(results), sharey=True)
     for ax, (pname, r) in zip(np.atleast_1d(axes), results.items()):
         x = np.arange(4)
         k = 0
@@ -690,5 +677,4 @@ def _paper_figure(path, results: dict) -> None:
         ax.set_ylabel("f_v [N m s/rad] (bars: +-2 stderr)")
     np.atleast_1d(axes)[-1].legend(fontsize=6, loc="upper right")
     fig.tight_layout()
-    _atomic_savefig(fig, path)
-    plt.close(fig)
+    return fig

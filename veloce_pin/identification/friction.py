@@ -3,12 +3,14 @@
 1. run a plain PD on the reference (``experiment.run("pd", ...)``);
 2. take the commanded torque tau and the measured (encoder) q from the log;
 3. estimate q' and q'' from q: local cubic polynomial fitted on the actual time stamps over a
-   window of ``window_s`` (default 0.03 s, zero phase; :mod:`veloce_pin.measurement.filtering`); the torque is
-   smoothed by the same operator so that both sides of (17) see the same filter;
+   window of ``window_s`` (default 0.03 s, zero phase), the torque smoothed by the same operator so
+   that both sides of (17) see the same filter: the ``"friction-identification"`` preset of the one
+   signal pipeline :func:`veloce_pin.measurement.signals.prepare_signals`;
 4. H = M'(q) q'' + C(q, q') q' + G(q) + B q' (Gamma^1 of eq. (9), i.e. (11) without friction),
    evaluated in the Cartesian form of eq. (6) at the pose X = FK(q);
 5. Y = tau - H = F_c sign(q') + F_v q' + D                                                  (17)
 6. stack over the N samples, per joint i: Y_i = A_i [f_c, f_v, d]^T, A_i = [sign(q'), q', 1]   (18)
+   (:func:`veloce_pin.dynamics.friction.friction_columns`, the exact sign);
 7. least squares X = (A^T A)^-1 A^T Y (solved by ``numpy.linalg.lstsq``), with standard errors
    sigma_hat^2 diag((A^T A)^-1), sigma_hat^2 = |r|^2 / (N - 3), and the condition number of A.
 
@@ -25,13 +27,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from veloce_pin.dynamics import models
-from veloce_pin.measurement.filtering import local_polynomial, smooth
-from veloce_pin.robot.kinematics import cartesian_motion
-from veloce_pin.measurement.logs import Log
-from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.dynamics import friction, models
+from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.identification.settings import FRICTION_V_MIN_RAD_S as DEFAULT_V_MIN_RAD_S
 from veloce_pin.identification.settings import FRICTION_WINDOW_S as DEFAULT_WINDOW_S
+from veloce_pin.measurement.logs import Log
+from veloce_pin.measurement.signals import prepare_signals
+from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot.kinematics import cartesian_motion
+
+__all__ = ["DEFAULT_WINDOW_S", "DEFAULT_V_MIN_RAD_S", "FrictionEstimate", "params_with_friction", "joint_derivatives",
+           "rigid_and_actuator_torque", "friction_regressor", "least_squares", "identify_friction"]
+
 
 
 @dataclass(frozen=True)
@@ -51,10 +58,13 @@ class FrictionEstimate:
     def to_dict(self) -> dict:
         joints = []
         for i in range(4):
-            joints.append({"joint": i + 1, "fc": float(self.fc_Nm[i]), "fv": float(self.fv_Nms_rad[i]), "d": float(self.d_Nm[i]),
-                           "stderr": {"fc": float(self.stderr[i, 0]), "fv": float(self.stderr[i, 1]), "d": float(self.stderr[i, 2])},
+            joints.append({"joint": i + 1, "fc": float(self.fc_Nm[i]), "fv": float(self.fv_Nms_rad[i]),
+                           "d": float(self.d_Nm[i]),
+                           "stderr": {"fc": float(self.stderr[i, 0]), "fv": float(self.stderr[i, 1]),
+                                      "d": float(self.stderr[i, 2])},
                            "condition_number": float(self.condition_number[i]), "n_samples": int(self.n_samples[i]),
-                           "residual_rms_Nm": float(self.residual_rms_Nm[i]), "non_physical": list(self.non_physical[i])})
+                           "residual_rms_Nm": float(self.residual_rms_Nm[i]),
+                           "non_physical": list(self.non_physical[i])})
         return {"joints": joints, "units": {"fc": "N m", "fv": "N m s/rad", "d": "N m"}, "settings": self.settings}
 
     def as_params(self, p: VeloceParams) -> VeloceParams:
@@ -72,14 +82,16 @@ def params_with_friction(p: VeloceParams, fc, fv, d) -> VeloceParams:
     fc = np.maximum(np.asarray(fc, dtype=float), 0.0)
     fv = np.maximum(np.asarray(fv, dtype=float), 0.0)
     return p.with_overrides({"friction": {"coulomb_Nm": fc.tolist(), "viscous_Nms_rad": fv.tolist(),
-                                          "offset_Nm": np.asarray(d, dtype=float).tolist()}}, origin="identified friction")
+                                          "offset_Nm": np.asarray(d, dtype=float).tolist()}},
+                            origin="identified friction")
 
 
 def joint_derivatives(log: Log, window_s: float = DEFAULT_WINDOW_S):
-    """(q_hat, q'_hat, q''_hat, tau_hat) from the log by the local-polynomial filter (step 3)."""
-    lp = local_polynomial(log.t_s, log.q_rad, window_s=window_s, degree=3)
-    tau = smooth(log.t_s, log.tau_Nm, window_s=window_s, degree=3)
-    return lp.y, lp.dy, lp.ddy, tau
+    """(q_hat [rad], q'_hat [rad/s], q''_hat [rad/s^2], tau_hat [N m]), each (N, 4), from the log by the
+    local cubic filter of step 3: :func:`veloce_pin.measurement.signals.prepare_signals` with the
+    ``"friction-identification"`` preset (all samples, sampled torque)."""
+    sig = prepare_signals(log, "friction-identification", window_s=window_s)
+    return sig.q_rad, sig.dq_rad_s, sig.ddq_rad_s2, sig.tau_Nm
 
 
 def rigid_and_actuator_torque(p: VeloceParams, q, qd, qdd, convention: str = "consistent", X0=None) -> np.ndarray:
@@ -89,9 +101,9 @@ def rigid_and_actuator_torque(p: VeloceParams, q, qd, qdd, convention: str = "co
 
 
 def friction_regressor(qd: np.ndarray) -> np.ndarray:
-    """A_i of eq. (18) for one joint: columns [sign(q'), q', 1] (N, 3)."""
-    qd = np.asarray(qd, dtype=float)
-    return np.column_stack([np.sign(qd), qd, np.ones_like(qd)])
+    """A_i of eq. (18) for one joint: columns [sign(q'), q', 1] (N, 3), exact sign (q' [rad/s] of a
+    well-moving joint): :func:`veloce_pin.dynamics.friction.friction_columns` with no smoothing."""
+    return friction.friction_columns(qd)
 
 
 def least_squares(A: np.ndarray, y: np.ndarray):
@@ -115,7 +127,7 @@ def identify_friction(log: Log, model_params: VeloceParams | None = None, conven
     """
     p = default_params() if model_params is None else model_params
     if log.n_joints != 4:
-        raise ValueError(f"friction identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
+        raise ArgumentError(f"friction identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
     q, qd, qdd, tau = joint_derivatives(log, window_s)
     X0 = None if log.x_ref is None else log.x_ref[0]
     H = rigid_and_actuator_torque(p, q, qd, qdd, convention, X0)
@@ -127,7 +139,8 @@ def identify_friction(log: Log, model_params: VeloceParams | None = None, conven
     for i in range(4):
         m = keep_t & (np.abs(qd[:, i]) >= v_min_rad_s)
         if m.sum() < 10:
-            raise ValueError(f"joint {i + 1}: only {int(m.sum())} samples with |q'| >= {v_min_rad_s} rad/s; the trajectory does not move it")
+            raise DataError(f"joint {i + 1}: only {int(m.sum())} samples with |q'| >= {v_min_rad_s} rad/s; "
+                            "the trajectory does not move it")
         est[i], se[i], cond[i], rms[i] = least_squares(friction_regressor(qd[m, i]), Y[m, i])
         n[i] = int(m.sum())
         f = []
