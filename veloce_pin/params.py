@@ -2,8 +2,9 @@
 
 Every number the toolkit uses about the robot lives in :data:`SPEC` below, with its unit and its
 source: ``published`` (the paper's table or section) or ``ASSUMED`` (the paper does not publish
-it; the value is a Par4/Heli4-class choice consistent with the published inertias). A user replaces any of them with a YAML or TOML file of
-the same layout (``veloce-pin params --write FILE`` writes the defaults as a starting point).
+it; the value is a Par4/Heli4-class choice consistent with the published inertias). A user replaces any of
+them with a YAML or TOML file of the same layout (``veloce-pin params --write FILE`` writes the defaults as a
+starting point).
 
 Layout of a parameter file (sections and keys of :data:`SPEC`)::
 
@@ -55,55 +56,105 @@ class Entry:
 #: The parameter table: section -> key -> Entry. THE single source of truth.
 SPEC: dict[str, dict[str, Entry]] = {
     "geometry": {
-        "base_radius_m": Entry(0.20, "m", "ASSUMED: not published", "radius of the circle of the actuator axes (horizontal axes, tangent to the circle)", positive=True),
-        "actuator_azimuth_deg": Entry([0.0, 90.0, 180.0, 270.0], "deg", "ASSUMED: not published", "azimuth of chain i's vertical plane; rear arm i swings in it", per_joint=True),
-        "rear_arm_length_m": Entry(0.30, "m", "ASSUMED: not published", "actuator axis to elbow (centre of the parallelogram's upper edge)", positive=True),
-        "forearm_length_m": Entry(0.70, "m", "ASSUMED: not published", "length of each parallelogram rod, sphere centre to sphere centre", positive=True),
-        "forearm_spacing_m": Entry(0.06, "m", "ASSUMED: not published", "distance between the two rods of a parallelogram (along the actuator axis)", positive=True),
-        "plate_radius_m": Entry(0.06, "m", "ASSUMED: not published", "plate axis to the centre of chain i's lower parallelogram edge", positive=True),
-        "plate_half_offset_m": Entry(0.02, "m", "ASSUMED: not published", "height of the lower plate half below the upper one at alpha = 0", nonnegative=True),
-        "screw_lead_m": Entry(0.05, "m/turn", "ASSUMED: not published", "lead of the screw between the plate halves: alpha = 2 pi h / lead", positive=True),
-        "tool_length_m": Entry(0.05, "m", "ASSUMED: not published", "tool (and payload) point below the upper plate half, on the screw axis", nonnegative=True),
-        "lower_half_chains": Entry([2, 4], "-", "ASSUMED: per veloce-reference.md", "chains attached to the lower plate half (the others to the upper half)"),
+        "base_radius_m": Entry(0.20, "m", "ASSUMED: not published",
+                               "radius of the circle of the actuator axes (horizontal axes, tangent to the circle)",
+                               positive=True),
+        "actuator_azimuth_deg": Entry([0.0, 90.0, 180.0, 270.0], "deg", "ASSUMED: not published",
+                                      "azimuth of chain i's vertical plane; rear arm i swings in it", per_joint=True),
+        "rear_arm_length_m": Entry(0.30, "m", "ASSUMED: not published",
+                                   "actuator axis to elbow (centre of the parallelogram's upper edge)", positive=True),
+        "forearm_length_m": Entry(0.70, "m", "ASSUMED: not published",
+                                  "length of each parallelogram rod, sphere centre to sphere centre", positive=True),
+        "forearm_spacing_m": Entry(0.06, "m", "ASSUMED: not published",
+                                   "distance between the two rods of a parallelogram (along the actuator axis)",
+                                   positive=True),
+        "plate_radius_m": Entry(0.06, "m", "ASSUMED: not published",
+                                "plate axis to the centre of chain i's lower parallelogram edge", positive=True),
+        "plate_half_offset_m": Entry(0.02, "m", "ASSUMED: not published",
+                                     "height of the lower plate half below the upper one at alpha = 0",
+                                     nonnegative=True),
+        "screw_lead_m": Entry(0.05, "m/turn", "ASSUMED: not published",
+                              "lead of the screw between the plate halves: alpha = 2 pi h / lead", positive=True),
+        "tool_length_m": Entry(0.05, "m", "ASSUMED: not published",
+                               "tool (and payload) point below the upper plate half, on the screw axis",
+                               nonnegative=True),
+        "lower_half_chains": Entry([2, 4], "-", "ASSUMED: not published (Par4/Heli4-class choice)",
+                                   "chains attached to the lower plate half (the others to the upper half)"),
     },
     "inertia": {
-        "rear_arm_mass_kg": Entry(0.28, "kg", "ASSUMED: consistent with the published 0.0085 kg m^2", "mass of one rear arm", positive=True),
-        "rear_arm_com_m": Entry(0.15, "m", "ASSUMED: not published", "actuator axis to the rear arm's centre of mass (r_a of eq. (4))", nonnegative=True),
-        "rear_arm_inertia_kgm2": Entry(0.0085, "kg m^2", "published: Sec. V-A", "rear-arm inertia about the actuator axis (I_a of eq. (5))", positive=True),
-        "forearm_rod_mass_kg": Entry(0.05, "kg", "ASSUMED: not published", "mass of ONE parallelogram rod (two rods per chain)", positive=True),
-        "plate_upper_mass_kg": Entry(0.20, "kg", "ASSUMED: not published", "upper plate half (carries the tool's revolute bearing)", positive=True),
-        "plate_lower_mass_kg": Entry(0.20, "kg", "ASSUMED: not published", "lower plate half (the nut of the screw)", positive=True),
-        "tool_mass_kg": Entry(0.05, "kg", "ASSUMED: not published", "tool shaft (turns by alpha, moves with the upper half)", nonnegative=True),
-        "tool_inertia_kgm2": Entry(1.0e-4, "kg m^2", "ASSUMED: not published", "tool inertia about the screw axis", positive=True),
-        "payload_kg": Entry(0.0, "kg", "published: scenario 2 uses 0.2 kg (Sec. V-D); 0 by default", "payload on the tool point (a point mass on the axis)", nonnegative=True),
-        "gravity_m_s2": Entry(9.81, "m/s^2", "published: Sec. II-C", "gravity acceleration g (along -z of the base)", positive=True),
+        "rear_arm_mass_kg": Entry(0.28, "kg", "ASSUMED: consistent with the published 0.0085 kg m^2",
+                                  "mass of one rear arm", positive=True),
+        "rear_arm_com_m": Entry(0.15, "m", "ASSUMED: not published",
+                                "actuator axis to the rear arm's centre of mass (r_a of eq. (4))", nonnegative=True),
+        "rear_arm_inertia_kgm2": Entry(0.0085, "kg m^2", "published: Sec. V-A",
+                                       "rear-arm inertia about the actuator axis (I_a of eq. (5))", positive=True),
+        "forearm_rod_mass_kg": Entry(0.05, "kg", "ASSUMED: not published",
+                                     "mass of ONE parallelogram rod (two rods per chain)", positive=True),
+        "plate_upper_mass_kg": Entry(0.20, "kg", "ASSUMED: not published",
+                                     "upper plate half (carries the tool's revolute bearing)", positive=True),
+        "plate_lower_mass_kg": Entry(0.20, "kg", "ASSUMED: not published", "lower plate half (the nut of the screw)",
+                                     positive=True),
+        "tool_mass_kg": Entry(0.05, "kg", "ASSUMED: not published",
+                              "tool shaft (turns by alpha, moves with the upper half)", nonnegative=True),
+        "tool_inertia_kgm2": Entry(1.0e-4, "kg m^2", "ASSUMED: not published", "tool inertia about the screw axis",
+                                   positive=True),
+        "payload_kg": Entry(0.0, "kg", "published: scenario 2 uses 0.2 kg (Sec. V-D); 0 by default",
+                            "payload on the tool point (a point mass on the axis)", nonnegative=True),
+        "gravity_m_s2": Entry(9.81, "m/s^2", "published: Sec. II-C", "gravity acceleration g (along -z of the base)",
+                              positive=True),
     },
     "actuator": {
-        "rotor_inertia_kgm2": Entry(0.0041, "kg m^2", "published: Sec. V-A", "rotor inertia of one ETEL TMB0140-100-3RBS", positive=True),
-        "total_inertia_as_published_kgm2": Entry(0.0126, "kg m^2", "published: Sec. V-A (rotor + rear arm)", "J of eq. (8) as the paper uses it (counts the rear arm a second time)", positive=True),
-        "damping_Nms_rad": Entry(0.0024, "N m s/rad", "published: Sec. V-A", "rotor damping B of eq. (8)", nonnegative=True),
+        "rotor_inertia_kgm2": Entry(0.0041, "kg m^2", "published: Sec. V-A",
+                                    "rotor inertia of one ETEL TMB0140-100-3RBS", positive=True),
+        "total_inertia_as_published_kgm2": Entry(0.0126, "kg m^2", "published: Sec. V-A (rotor + rear arm)",
+                                                 "J of eq. (8) as the paper uses it (counts the rear arm twice)",
+                                                 positive=True),
+        "damping_Nms_rad": Entry(0.0024, "N m s/rad", "published: Sec. V-A", "rotor damping B of eq. (8)",
+                                 nonnegative=True),
         "peak_torque_Nm": Entry(127.0, "N m", "published: Sec. V", "peak motor torque (saturation)", positive=True),
         "max_speed_rpm": Entry(550.0, "rpm", "published: Sec. V", "maximum motor speed", positive=True),
-        "encoder_pulses_per_rev": Entry(5000, "pulses/rev", "published: Sec. V", "optical encoder resolution (x4 quadrature is ASSUMED in the plant)", positive=True),
+        "encoder_pulses_per_rev": Entry(5000, "pulses/rev", "published: Sec. V",
+                                        "optical encoder resolution (x4 quadrature is ASSUMED in the plant)",
+                                        positive=True),
     },
     "friction": {
-        "coulomb_Nm": Entry([0.3019, 0.8879, 0.0584, 0.7104], "N m", "published: Table I", "f_c of eq. (10) per joint", per_joint=True, nonnegative=True),
-        "viscous_Nms_rad": Entry([0.1198, 0.2252, 0.2354, 0.3269], "N m s/rad", "published: Table I, except joint III: ASSUMED +0.2354 (Table I's -0.2354 is non-physical)", "f_v of eq. (10) per joint", per_joint=True, nonnegative=True),
-        "offset_Nm": Entry([0.1811, -0.5834, 0.3194, -0.5891], "N m", "published: Table I", "zero drift d of eq. (10) per joint", per_joint=True),
-        "coulomb_smoothing_rad_s": Entry(0.0, "rad/s", "ASSUMED: exact sign by default", "0: sign(qdot) exactly (sign(0) = 0); > 0: tanh(qdot / width) in feedforward and C", nonnegative=True),
-        "stribeck_extra_Nm": Entry([0.0, 0.0, 0.0, 0.0], "N m", "ASSUMED: 0 (not in eq. (10)); set by diagnosis", "f_s - f_c: static friction above Coulomb, (f_s - f_c) exp(-(qdot/v_s)^2) sign(qdot)", per_joint=True),
-        "stribeck_velocity_rad_s": Entry([0.1, 0.1, 0.1, 0.1], "rad/s", "ASSUMED: not published", "Stribeck velocity v_s", per_joint=True, positive=True),
+        "coulomb_Nm": Entry([0.3019, 0.8879, 0.0584, 0.7104], "N m", "published: Table I", "f_c of eq. (10) per joint",
+                            per_joint=True, nonnegative=True),
+        "viscous_Nms_rad": Entry([0.1198, 0.2252, 0.2354, 0.3269], "N m s/rad",
+                                 "published: Table I, except joint III: ASSUMED +0.2354 (Table I's -0.2354 is "
+                                 "non-physical)", "f_v of eq. (10) per joint", per_joint=True, nonnegative=True),
+        "offset_Nm": Entry([0.1811, -0.5834, 0.3194, -0.5891], "N m", "published: Table I",
+                           "zero drift d of eq. (10) per joint", per_joint=True),
+        "coulomb_smoothing_rad_s": Entry(0.0, "rad/s", "ASSUMED: exact sign by default",
+                                         "0: sign(qdot) exactly (sign(0) = 0); > 0: tanh(qdot / width) in feedforward "
+                                         "and C", nonnegative=True),
+        "stribeck_extra_Nm": Entry([0.0, 0.0, 0.0, 0.0], "N m", "ASSUMED: 0 (not in eq. (10)); set by diagnosis",
+                                   "f_s - f_c: static friction above Coulomb, "
+                                   "(f_s - f_c) exp(-(qdot/v_s)^2) sign(qdot)",
+                                   per_joint=True),
+        "stribeck_velocity_rad_s": Entry([0.1, 0.1, 0.1, 0.1], "rad/s", "ASSUMED: not published",
+                                         "Stribeck velocity v_s", per_joint=True, positive=True),
     },
     "model_terms": {
-        "arm_inertia_extra_kgm2": Entry([0.0, 0.0, 0.0, 0.0], "kg m^2", "ASSUMED: 0; set by identification / diagnosis", "per-joint addition to I_a of eq. (5) (inseparable from the rotor inertia J)", per_joint=True),
-        "arm_first_moment_extra_kgm": Entry([0.0, 0.0, 0.0, 0.0], "kg m", "ASSUMED: 0; set by identification / diagnosis", "per-joint addition to m_a r_a of eq. (4)", per_joint=True),
-        "torque_gain": Entry([1.0, 1.0, 1.0, 1.0], "-", "ASSUMED: 1 (ideal drive); set by diagnosis", "drive torque gain k: applied = k x commanded; the feedforward commands Gamma / k", per_joint=True, positive=True),
-        "ripple_amplitude_Nm": Entry([0.0, 0.0, 0.0, 0.0], "N m", "ASSUMED: 0; set by diagnosis", "position ripple (cogging) A sin(2 pi q / P) added to Gamma^2", per_joint=True),
-        "ripple_period_rad": Entry([0.12566370614359174] * 4, "rad", "ASSUMED: 2 pi / 50", "ripple period P", per_joint=True, positive=True),
+        "arm_inertia_extra_kgm2": Entry([0.0, 0.0, 0.0, 0.0], "kg m^2", "ASSUMED: 0; set by identification / diagnosis",
+                                        "per-joint addition to I_a of eq. (5) (inseparable from the rotor inertia J)",
+                                        per_joint=True),
+        "arm_first_moment_extra_kgm": Entry([0.0, 0.0, 0.0, 0.0], "kg m",
+                                            "ASSUMED: 0; set by identification / diagnosis",
+                                            "per-joint addition to m_a r_a of eq. (4)", per_joint=True),
+        "torque_gain": Entry([1.0, 1.0, 1.0, 1.0], "-", "ASSUMED: 1 (ideal drive); set by diagnosis",
+                             "drive torque gain k: applied = k x commanded; the feedforward commands Gamma / k",
+                             per_joint=True, positive=True),
+        "ripple_amplitude_Nm": Entry([0.0, 0.0, 0.0, 0.0], "N m", "ASSUMED: 0; set by diagnosis",
+                                     "position ripple (cogging) A sin(2 pi q / P) added to Gamma^2", per_joint=True),
+        "ripple_period_rad": Entry([0.12566370614359174] * 4, "rad", "ASSUMED: 2 pi / 50", "ripple period P",
+                                   per_joint=True, positive=True),
     },
     "control": {
-        "kp_Nm_rad": Entry(4000.0, "N m/rad", "published: Sec. V", "proportional gain K_p of eqs. (12)-(14)", positive=True),
-        "kv_Nms_rad": Entry(6.0, "N m s/rad", "published: Sec. V", "derivative gain K_v of eqs. (12)-(14)", positive=True),
+        "kp_Nm_rad": Entry(4000.0, "N m/rad", "published: Sec. V", "proportional gain K_p of eqs. (12)-(14)",
+                           positive=True),
+        "kv_Nms_rad": Entry(6.0, "N m s/rad", "published: Sec. V", "derivative gain K_v of eqs. (12)-(14)",
+                            positive=True),
         "period_s": Entry(0.001, "s", "ASSUMED: not published", "control (sampling) period", positive=True),
     },
 }
@@ -189,7 +240,8 @@ class VeloceParams:
             lines.append(f"{sec}:")
             for key, e in entries.items():
                 val = self._raw[sec][key]
-                lines.append(f"  {key}: {yaml.safe_dump(val, default_flow_style=True).strip().removesuffix('...').strip()}  # [{e.unit}] {e.source}")
+                text = yaml.safe_dump(val, default_flow_style=True).strip().removesuffix('...').strip()
+                lines.append(f"  {key}: {text}  # [{e.unit}] {e.source}")
         write_text(path, "\n".join(lines) + "\n")
 
     def __eq__(self, other):
@@ -221,14 +273,16 @@ class VeloceParams:
         L_a from the actuator axis: I_a = I_ra + m_rod * L_a^2 (2 rods x m_rod/2).
         """
         g, i = self.geometry, self.inertia
-        return i.rear_arm_inertia_kgm2 + i.forearm_rod_mass_kg * g.rear_arm_length_m ** 2 + self.model_terms.arm_inertia_extra_kgm2
+        return (i.rear_arm_inertia_kgm2 + i.forearm_rod_mass_kg * g.rear_arm_length_m ** 2
+                + self.model_terms.arm_inertia_extra_kgm2)
 
     @property
     def arm_first_moment_kgm(self) -> np.ndarray:
         """m_a r_a of eq. (4) per joint (4,), consistent: m_ra r_ra + (m_forearm / 2) L_a [kg m],
         plus ``model_terms.arm_first_moment_extra_kgm``."""
         g, i = self.geometry, self.inertia
-        return i.rear_arm_mass_kg * i.rear_arm_com_m + i.forearm_rod_mass_kg * g.rear_arm_length_m + self.model_terms.arm_first_moment_extra_kgm
+        return (i.rear_arm_mass_kg * i.rear_arm_com_m + i.forearm_rod_mass_kg * g.rear_arm_length_m
+                + self.model_terms.arm_first_moment_extra_kgm)
 
     @property
     def has_model_terms(self) -> bool:
@@ -337,12 +391,15 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
                 raise ParameterError(f"{origin}: missing key '{name}' [{e.unit}]")
             val = raw[sec][key]
             if key == "lower_half_chains":
-                if (not isinstance(val, (list, tuple)) or len(val) != 2 or sorted(int(c) for c in val) not in ([1, 3], [2, 4])):
-                    raise ParameterError(f"{origin}: '{name}' must be [2, 4] or [1, 3] (opposite chains share a plate half), got {val!r}")
+                if (not isinstance(val, (list, tuple)) or len(val) != 2
+                        or sorted(int(c) for c in val) not in ([1, 3], [2, 4])):
+                    raise ParameterError(f"{origin}: '{name}' must be [2, 4] or [1, 3] (opposite chains share a plate "
+                                         f"half), got {val!r}")
                 continue
             vals = val if e.per_joint else [val]
             if e.per_joint and (not isinstance(val, (list, tuple)) or len(val) != N_CHAINS):
-                raise ParameterError(f"{origin}: '{name}' must be a list of {N_CHAINS} numbers (joints I..IV), got {val!r}")
+                raise ParameterError(f"{origin}: '{name}' must be a list of {N_CHAINS} numbers (joints I..IV), got "
+                                     f"{val!r}")
             for j, v in enumerate(vals):
                 where = f"'{name}'" + (f" joint {j + 1}" if e.per_joint else "")
                 if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -358,9 +415,12 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
     i_com = i["rear_arm_inertia_kgm2"] - i["rear_arm_mass_kg"] * i["rear_arm_com_m"] ** 2
     if i_com <= 0:
         raise ParameterError(
-            f"{origin}: 'inertia.rear_arm_inertia_kgm2' = {i['rear_arm_inertia_kgm2']} < rear_arm_mass_kg * rear_arm_com_m^2 = "
-            f"{i['rear_arm_mass_kg'] * i['rear_arm_com_m'] ** 2:.6g}: the inertia about the centre of mass would not be positive definite")
+            f"{origin}: 'inertia.rear_arm_inertia_kgm2' = {i['rear_arm_inertia_kgm2']} < rear_arm_mass_kg * "
+            f"rear_arm_com_m^2 = "
+            f"{i['rear_arm_mass_kg'] * i['rear_arm_com_m'] ** 2:.6g}: the inertia about the centre of mass would not "
+            f"be positive definite")
     g = raw["geometry"]
     if g["forearm_length_m"] <= g["rear_arm_length_m"] * 0.5:
-        raise ParameterError(f"{origin}: 'geometry.forearm_length_m' too short for the rear arm (non-physical geometry)")
+        raise ParameterError(f"{origin}: 'geometry.forearm_length_m' too short for the rear arm "
+                             "(non-physical geometry)")
 

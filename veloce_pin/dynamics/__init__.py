@@ -1,1 +1,1 @@
-"""Dynamic models: the friction law of eq. (10), the numpy models (7), (9), (11), their CasADi twins, regressors, C export."""
+"""Dynamic models: the friction law of eq. (10), the models (7), (9), (11) in numpy and CasADi, regressors, C."""

@@ -252,7 +252,8 @@ def _as_vec(v) -> list:
 # ---------------------------------------------------------------------------------------------
 # dynamics (linear in the coefficients; regressors.py differentiates these with respect to them)
 # ---------------------------------------------------------------------------------------------
-def gamma_terms(p: VeloceParams, kin: KinematicExpressions, Xdd: ca.SX, coeffs: Mapping[str, object]) -> dict[str, ca.SX]:
+def gamma_terms(p: VeloceParams, kin: KinematicExpressions, Xdd: ca.SX,
+                coeffs: Mapping[str, object]) -> dict[str, ca.SX]:
     """Gamma (eq. (6), Cartesian form), Gamma^1 (eq. (9)) and Gamma^2 (eq. (11)) as 4x1 SX [N m].
 
     ``coeffs`` maps :data:`COEFFICIENT_KEYS` to floats / arrays or SX symbols (the model is linear
@@ -298,7 +299,8 @@ def mcg_expressions(p: VeloceParams, kin: KinematicExpressions, coeffs: Mapping[
     A = ca.mtimes(ca.mtimes(Jinv.T, Mtp), Jinv)
     M = A + ca.diag(ca.vertcat(*I_a))
     C = -ca.mtimes(ca.mtimes(A, kin.Jmd), Jinv)
-    G = ca.mtimes(Jinv.T, ca.mtimes(Mtp, ca.vertcat(0, 0, gacc, 0))) + ca.vertcat(*[mra[i] * gacc * kin.cos_q[i] for i in range(4)])
+    G = (ca.mtimes(Jinv.T, ca.mtimes(Mtp, ca.vertcat(0, 0, gacc, 0)))
+         + ca.vertcat(*[mra[i] * gacc * kin.cos_q[i] for i in range(4)]))
     return M, C, G
 
 
@@ -369,7 +371,8 @@ def build_model(p: VeloceParams, convention: str = "consistent", *, ff_formulati
     # M, C, G do not depend on X'' (J_m' does not): build mcg without it
     f_mcg_full = ca.Function("mcg_full", [X, Xd, Xdd], [q, qd, M, C, G])
     Xs, Xds = ca.SX.sym("X", 4), ca.SX.sym("Xd", 4)
-    f_mcg = ca.Function("mcg", [Xs, Xds], f_mcg_full(Xs, Xds, ca.SX.zeros(4)), ["X", "Xd"], ["q", "qd", "M", "C", "G"], opts)
+    f_mcg = ca.Function("mcg", [Xs, Xds], f_mcg_full(Xs, Xds, ca.SX.zeros(4)), ["X", "Xd"], ["q", "qd", "M", "C", "G"],
+                        opts)
     tau_joint = ca.mtimes(M, qdd) + ca.mtimes(C, qd) + G
     f_gamma = ca.Function("gamma", [X, Xd, Xdd], [tau_joint], ["X", "Xd", "Xdd"], ["tau"], opts)
     terms = gamma_terms(p, kin, Xdd, coeffs)
@@ -422,7 +425,8 @@ def evaluate(f: ca.Function, *inputs: np.ndarray) -> list[np.ndarray]:
         raise ValueError(f"{f.name()} takes {f.n_in()} inputs ({', '.join(f.name_in())}), got {len(arrs)}")
     batch = arrs[0].ndim == 2
     for a, name in zip(arrs, f.name_in()):
-        if a.shape[-1] != 4 or a.ndim not in (1, 2) or (a.ndim == 2) != batch or (batch and a.shape[0] != arrs[0].shape[0]):
+        if (a.shape[-1] != 4 or a.ndim not in (1, 2) or (a.ndim == 2) != batch
+                or (batch and a.shape[0] != arrs[0].shape[0])):
             raise ValueError(f"{f.name()}: input {name} must have shape (4,) or (N, 4) like the others, got {a.shape}")
     n = arrs[0].shape[0] if batch else 1
     fm = f.map(n) if batch else f

@@ -1,1 +1,1 @@
-"""Identification: friction as in Sec. V-B of the paper, the base parameters of the full model, exciting trajectories."""
+"""Identification: friction as in Sec. V-B, the base parameters of the full model, exciting trajectories."""

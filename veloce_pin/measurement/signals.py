@@ -58,9 +58,9 @@ __all__ = ["Signals", "PRESETS", "TORQUE_TIMINGS", "prepare_signals"]
 
 
 #: Settings of the three estimators (module doc); the identification's numbers are defined in
-#: :mod:`veloce_pin.identification.settings`, which the command line reads without importing numpy. ``trim_windows``: the trim in windows (trim_s =
-#: trim_windows * window_s unless ``trim_s`` is given); ``min_samples``: fewest samples left after
-#: trimming and decimation (0: no check).
+#: :mod:`veloce_pin.identification.settings`, which the command line reads without importing numpy. ``trim_windows``:
+#: the trim in windows (trim_s = trim_windows * window_s unless ``trim_s`` is given); ``min_samples``: fewest samples
+#: left after trimming and decimation (0: no check).
 PRESETS: dict[str, dict] = {
     "friction-identification": dict(window_s=FRICTION_WINDOW_S, degree=3, torque_timing="sampled",
                                     use_measured_velocity=False, trim_windows=0.0, decimation=1,

@@ -1,1 +1,1 @@
-"""Reporting: ``veloce-pin reproduce`` (the paper's tables and figures) and the audit of model (7) against the full closed chain."""
+"""Reporting: ``veloce-pin reproduce`` (the paper's tables and figures) and the audit of (7) against the full chain."""

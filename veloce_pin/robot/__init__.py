@@ -1,1 +1,1 @@
-"""The robot: kinematics (IK, FK, J_m of eq. (1)), the URDF tree + loop closures, the closed chain in Pinocchio, drawing."""
+"""The robot: kinematics (IK, FK, J_m of eq. (1)), the URDF tree + loop closures in Pinocchio, drawing."""

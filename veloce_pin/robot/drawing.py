@@ -184,7 +184,8 @@ def draw_robot(X=None, *, params: VeloceParams | None = None, robot: cc.VeloceRo
         for r in range(2):
             _line(ax, g["rods"][i, r], color=ROD_COLOUR, lw=1.5, label="forearm rods" if (i == 0 and r == 0) else None)
         _line(ax, g["lower_edges"][i], color=ROD_COLOUR, lw=1.0, ls=":")
-    for key, colour, label in (("plate_upper", UPPER_COLOUR, "upper plate half"), ("plate_lower", LOWER_COLOUR, "lower plate half")):
+    for key, colour, label in (("plate_upper", UPPER_COLOUR, "upper plate half"),
+                               ("plate_lower", LOWER_COLOUR, "lower plate half")):
         P = g[key]
         if len(P) >= 3:
             poly = Poly3DCollection([P], facecolor=colour, edgecolor=colour, alpha=0.55, lw=1.5)
@@ -198,7 +199,8 @@ def draw_robot(X=None, *, params: VeloceParams | None = None, robot: cc.VeloceRo
             ax.text(P[0], P[1], P[2], " " + name, fontsize=7, color="black")
 
     if focus == "robot":
-        pts = np.concatenate([g["base_circle"], g["rods"].reshape(-1, 3), g["tool_axis"], g["actuator_axes"].reshape(-1, 3)])
+        pts = np.concatenate([g["base_circle"], g["rods"].reshape(-1, 3), g["tool_axis"],
+                              g["actuator_axes"].reshape(-1, 3)])
     elif focus == "plate":
         pts = np.concatenate([g["plate_upper"], g["plate_lower"], g["tool_axis"], g["lower_edges"].reshape(-1, 3)])
     else:
@@ -215,7 +217,8 @@ def draw_robot(X=None, *, params: VeloceParams | None = None, robot: cc.VeloceRo
     ax.view_init(elev=elev_deg, azim=azim_deg)
     Xv = np.asarray(X, dtype=float)
     ax.set_title(title if title is not None else
-                 f"VELOCE at x = {Xv[0]:.3f} m, y = {Xv[1]:.3f} m, z = {Xv[2]:.3f} m, alpha = {math.degrees(Xv[3]):.1f} deg",
+                 f"VELOCE at x = {Xv[0]:.3f} m, y = {Xv[1]:.3f} m, z = {Xv[2]:.3f} m, alpha = "
+                 f"{math.degrees(Xv[3]):.1f} deg",
                  fontsize=9)
     ax.legend(loc="upper left", fontsize=7)
     return fig, ax, g

@@ -1,2 +1,1 @@
-"""Simulation: the closed-chain plant, the controllers of eqs. (12)-(14), experiments and their metrics (15)-(16),
-trajectories."""
+"""Simulation: the plant, the controllers of eqs. (12)-(14), experiments and their metrics (15)-(16), trajectories."""
