@@ -168,7 +168,7 @@ def test_bad_inputs_cli(tmp_path, capsys):
     assert "missing column 'tau1_Nm'" in capsys.readouterr().err
     assert main(["diagnose", str(p), "--urdf", "ur_description/urdf/ur5_robot.urdf", "--lock", "no_such_joint"]) == 2
     assert "no_such_joint" in capsys.readouterr().err
-    assert main(["diagnose", str(p), "--model", "consistent"]) == 2  # the VELOCE model exists now (issue 5)
+    assert main(["diagnose", str(p), "--model", "consistent"]) == 2  # the VELOCE model exists
     assert "missing column 'tau1_Nm'" in capsys.readouterr().err
     with pytest.raises(ModelError, match="nothing.urdf"):
         UrdfModel("nothing.urdf")

@@ -1,4 +1,4 @@
-"""VELOCE model-discrepancy diagnosis (issue 5) on REAL simulated logs with hidden effects.
+"""VELOCE model-discrepancy diagnosis on REAL simulated logs with hidden effects.
 
 Every log is simulated by the plant of the experiments issue (full closed-chain dynamics, uniform
 forearm rods, Table I friction, encoder quantisation 20000 counts/rev, torque noise 0.03 N m,

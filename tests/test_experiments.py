@@ -1,4 +1,4 @@
-"""The paper's experiments in simulation (issue 4). Each scenario run is a real closed-chain simulation."""
+"""The paper's experiments in simulation. Each scenario run is a real closed-chain simulation."""
 
 import numpy as np
 import pytest

@@ -117,7 +117,7 @@ def test_recovery_within_3_stderr_and_2_percent(base, noisy_run, estimates, meth
 @pytest.mark.slow
 @pytest.mark.parametrize("method", F.IV_METHODS)
 def test_iv_recovers_every_base_parameter(base, noisy_run, estimates, method):
-    """Issue 6's criterion, for EVERY base parameter including I_tool: within 3 standard errors,
+    """The identification criterion, for EVERY base parameter including I_tool: within 3 standard errors,
     and within 2 % where the relative standard error is below 0.5 % (instruments: the base
     regressor on the reference motion q_ref, uncorrelated with the encoder and torque noise)."""
     cfg, _ = noisy_run

@@ -40,7 +40,7 @@ def test_panda_heldout_residual_cut_by_60_percent(result):
 
 
 def test_panda_raw_torque_heldout_residual_cut_by_60_percent(result):
-    """The same held-out residual on the RAW measured torque (issue 7 quotes raw figures: about 10.9 N m
+    """The same held-out residual on the RAW measured torque (reference raw figures: about 10.9 N m
     summed for the URDF, 3.2 N m for a plain LS refit, 3.6 N m for the published Gaz et al. model);
     model torque = nominal + selected effects on the filtered motion. Criterion stated before measuring:
     the summed raw held-out RMS falls by >= 60 %, as the smoothed one."""
