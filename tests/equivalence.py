@@ -12,11 +12,13 @@ checkout) and writes their outputs to ``OUT``; ``--compare BASE OUT`` then compa
 Usage::
 
     python3 tests/equivalence.py record OUT [--root PATH]      # run the cases with the package at PATH
-    python3 tests/equivalence.py compare BASE OUT [--rtol 1e-12]
+    python3 tests/equivalence.py compare BASE OUT [--rtol 1e-12] [--renamed OLD=NEW ...]
 
 ``compare`` reports, per file, whether it is identical, equal within ``rtol`` (open-loop numbers), or
 different (with the largest relative difference and its JSON path). Wall-clock keys (``*wall*``,
-``*_s`` timings of the run itself) are ignored.
+``*_s`` timings of the run itself) are ignored. ``--renamed OLD=NEW`` replaces a module path OLD by NEW in
+BASE's text before comparing (reports and generated headers name the module that wrote them; a moved module
+changes that text and nothing else): each replacement used is listed.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import argparse
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -105,8 +108,19 @@ def _diff(a, b, path: str, rtol: float, worst: list) -> bool:
     return True
 
 
-def compare(base: Path, out: Path, rtol: float) -> int:
+def _renamed(text: str, renames: list[tuple[str, str]], used: set) -> str:
+    for old, new in renames:
+        # whole dotted names only: "veloce_pin.codegen" must not match inside "veloce_pin.codegenX"
+        pattern = re.escape(old) + r"(?![\w])"
+        if re.search(pattern, text):
+            used.add(f"{old}={new}")
+            text = re.sub(pattern, new, text)
+    return text
+
+
+def compare(base: Path, out: Path, rtol: float, renames: list[tuple[str, str]] = ()) -> int:
     bad = 0
+    used: set = set()
     pairs = [("reproduce/results.json", "json"), ("diagnose_veloce.json", "json"), ("diagnose_panda.json", "json"),
              ("identify.json", "json"), ("excite.json", "json")]
     # the generated C, byte for byte (codegen's README names the generator's module: documentation, not code)
@@ -124,12 +138,16 @@ def compare(base: Path, out: Path, rtol: float) -> int:
         if fa.read_bytes() == fb.read_bytes():
             print(f"  {rel}: identical")
             continue
+        base_text = _renamed(fa.read_text(), list(renames), used)
+        if base_text == fb.read_text():
+            print(f"  {rel}: identical after the module renames")
+            continue
         if kind == "bytes":
             print(f"  {rel}: DIFFERENT bytes")
             bad += 1
             continue
         worst: list = []
-        ok = _diff(json.loads(fa.read_text()), json.loads(fb.read_text()), rel, rtol, worst)
+        ok = _diff(json.loads(base_text), json.loads(fb.read_text()), rel, rtol, worst)
         worst.sort(key=lambda w: -w[0])
         head = "; ".join(w[1] for w in worst[:3])
         n_diff = sum(1 for w in worst if w[0] > 0)
@@ -139,6 +157,8 @@ def compare(base: Path, out: Path, rtol: float) -> int:
             bad += 1
             n_out = sum(1 for w in worst if w[0] > rtol)
             print(f"  {rel}: DIFFERENT ({n_out} values beyond rtol; largest: {head})")
+    for r in sorted(used):
+        print(f"  renamed in the base's text: {r}")
     print("equivalent" if bad == 0 else f"{bad} file(s) differ")
     return 0 if bad == 0 else 1
 
@@ -153,11 +173,18 @@ def main() -> int:
     c.add_argument("base", type=Path)
     c.add_argument("out", type=Path)
     c.add_argument("--rtol", type=float, default=1e-12)
+    c.add_argument("--renamed", nargs="*", default=[], metavar="OLD=NEW", help="module paths renamed since BASE")
     a = ap.parse_args()
     if a.cmd == "record":
         record(a.out.resolve(), a.root.resolve())
         return 0
-    return compare(a.base, a.out, a.rtol)
+    renames = []
+    for r in a.renamed:
+        old, sep, new = r.partition("=")
+        if not sep or not old or not new:
+            ap.error(f"--renamed {r!r}: expected OLD=NEW")
+        renames.append((old, new))
+    return compare(a.base, a.out, a.rtol, renames)
 
 
 if __name__ == "__main__":
