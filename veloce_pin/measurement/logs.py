@@ -29,6 +29,33 @@ your columns, optionally with a scale factor and an offset (``schema = scale * y
 The mapping may be given as a dict or as a JSON/YAML file (``veloce-pin diagnose LOG --map MAP.yaml``).
 Schema columns not in the mapping are taken under their own name if the CSV has them.
 
+Column patterns (``q{i}: "pos_{i-1}"``, scale/offset per pattern) and short keys are described in
+:mod:`veloce_pin.measurement.mapping`.
+
+Logs as they come
+-----------------
+:func:`load_log` detects the format by content (:mod:`veloce_pin.measurement.readers`): the project
+CSV (or a mapped CSV), a FloBaRoID ``.npz``, a ROS 2 bag (``.db3`` folder / MCAP) or ROS 1 bag with
+``sensor_msgs/JointState`` (:mod:`veloce_pin.measurement.rosbag`), the Panda gaz2019 folder. A text
+file may start with a UTF-8 byte-order mark and use ``;`` or a tab as its separator. A file no
+reader takes gives one LogFormatError line naming it and the formats known.
+
+Segments
+--------
+A log may hold several runs (``Log.segments``: a list of (start, stop) sample ranges). A boundary is
+where the time step exceeds :data:`SEGMENT_GAP_STEPS` median steps (a pause between runs), where a
+file's time goes backwards (files concatenated with each run's own clock: the later run is re-timed
+to follow the earlier one after a gap, and the boundary kept), or where :func:`concatenate_logs`
+joined two logs. Filtering and derivatives never cross a boundary
+(:func:`veloce_pin.measurement.signals.prepare_signals`). A repeated time stamp (a zero step) is
+still an error: it is a broken log, not a seam.
+
+Scored joints
+-------------
+``Log.scored_joints`` (0-based joint indices, or None for all) is the ``--joints`` selection: a
+model that needs the full state (a URDF robot's rnea) still gets every joint's q, q', q''; only the
+scored / fitted joints are restricted (:attr:`Log.scored_joint_indices`).
+
 Real Panda log
 --------------
 :func:`load_panda_gaz2019` reads the separate-files format of the Franka Emika Panda excitation log
@@ -37,18 +64,19 @@ of Gaz et al. (2019): ``exciting_traj_{time,positions,velocity,torques}.txt[.gz]
 
 from __future__ import annotations
 
-import csv
 import json
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from veloce_pin import files
-from veloce_pin.exceptions import LogFormatError
+from veloce_pin.exceptions import ArgumentError, LogFormatError
+from veloce_pin.measurement.mapping import expand_mapping, load_mapping, parse_joint_selection
+from veloce_pin.measurement.readers import detect_format, read_flobaroid_npz, read_text, read_text_table
 
 X_REF_COLUMNS = ("x_ref_m", "y_ref_m", "z_ref_m", "alpha_ref_rad")
 
@@ -75,6 +103,10 @@ class Log:
     q_ref_rad : optional (N, n) reference joint positions [rad].
     x_ref : optional (N, 4) platform reference (x [m], y [m], z [m], alpha [rad]).
     meta : settings of the run (JSON-serialisable dict).
+    segment_starts : first sample of each segment (module doc), starting with 0; None: detected from
+        the time gaps (:func:`detect_segments`).
+    joint_names : optional names of the n joints, in column order (a ROS bag's JointState names).
+    scored_joints : optional 0-based indices of the joints to score / fit (``--joints``); None: all.
     """
 
     t_s: np.ndarray
@@ -84,6 +116,9 @@ class Log:
     q_ref_rad: np.ndarray | None = None
     x_ref: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
+    segment_starts: tuple[int, ...] | None = None
+    joint_names: tuple[str, ...] | None = None
+    scored_joints: tuple[int, ...] | None = None
 
     def __post_init__(self):
         t = np.asarray(self.t_s, dtype=float)
@@ -108,6 +143,20 @@ class Log:
             object.__setattr__(self, name, a)
         object.__setattr__(self, "meta", dict(self.meta or {}))
         _check_finite_and_time(self._columns(), source="log")
+        starts = detect_segments(t) if self.segment_starts is None else tuple(int(k) for k in self.segment_starts)
+        if not starts or starts[0] != 0 or any(b <= a for a, b in zip(starts, starts[1:])) or starts[-1] >= N:
+            raise LogFormatError(f"segment_starts must start at 0 and increase strictly below N={N}, got {starts}")
+        object.__setattr__(self, "segment_starts", starts)
+        if self.joint_names is not None:
+            names = tuple(str(x) for x in self.joint_names)
+            if len(names) != n:
+                raise LogFormatError(f"joint_names must name the {n} joints, got {len(names)}: {names}")
+            object.__setattr__(self, "joint_names", names)
+        if self.scored_joints is not None:
+            sel = tuple(sorted({int(j) for j in self.scored_joints}))
+            if not sel or sel[0] < 0 or sel[-1] >= n:
+                raise LogFormatError(f"scored_joints must be 0-based indices in 0..{n - 1}, got {self.scored_joints}")
+            object.__setattr__(self, "scored_joints", sel)
 
     @property
     def n_joints(self) -> int:
@@ -116,6 +165,33 @@ class Log:
     @property
     def n_samples(self) -> int:
         return self.t_s.size
+
+    @property
+    def segments(self) -> list[tuple[int, int]]:
+        """The segments as (start, stop) sample ranges (``log.t_s[start:stop]``), in time order."""
+        ends = self.segment_starts[1:] + (self.n_samples,)
+        return list(zip(self.segment_starts, ends))
+
+    @property
+    def n_segments(self) -> int:
+        return len(self.segment_starts)
+
+    @property
+    def segment_index(self) -> np.ndarray:
+        """(N,) int: the segment of each sample (0, 1, ...)."""
+        idx = np.zeros(self.n_samples, dtype=int)
+        for s in self.segment_starts[1:]:
+            idx[s:] += 1
+        return idx
+
+    @property
+    def scored_joint_indices(self) -> tuple[int, ...]:
+        """0-based indices of the joints to score / fit: ``scored_joints``, or every joint."""
+        return tuple(range(self.n_joints)) if self.scored_joints is None else self.scored_joints
+
+    def with_scored_joints(self, joints: Sequence[int] | None) -> "Log":
+        """The same log with ``scored_joints`` = ``joints`` (0-based indices; None: all)."""
+        return replace(self, scored_joints=None if joints is None else tuple(joints))
 
     def _columns(self) -> dict[str, np.ndarray]:
         """Schema column name -> (N,) array, in the canonical CSV order."""
@@ -135,7 +211,79 @@ class Log:
         """Samples ``start:stop`` as a new Log (same meta)."""
         kw = {a: (None if getattr(self, a) is None else getattr(self, a)[start:stop])
               for a in ("t_s", "q_rad", "tau_Nm", "dq_rad_s", "q_ref_rad", "x_ref")}
-        return Log(meta=dict(self.meta), **kw)
+        start, stop, _ = slice(start, stop).indices(self.n_samples)
+        starts = (0,) + tuple(k - start for k in self.segment_starts if start < k < stop)
+        return Log(meta=dict(self.meta), segment_starts=starts, joint_names=self.joint_names,
+                   scored_joints=self.scored_joints, **kw)
+
+
+#: ASSUMED: a time step longer than this many median steps is a pause between runs (a segment
+#: boundary). Real drives' jitter and an occasional lost sample stay well below it, while the pause
+#: between two runs is seconds; a gap longer than the filter window would otherwise be bridged by one
+#: local polynomial fitted across it.
+SEGMENT_GAP_STEPS = 20.0
+
+
+def detect_segments(t_s: np.ndarray, gap_steps: float = SEGMENT_GAP_STEPS) -> tuple[int, ...]:
+    """First sample of each segment of increasing time stamps ``t_s`` [s]: a new segment starts after
+    every step longer than ``gap_steps`` median steps (:data:`SEGMENT_GAP_STEPS`)."""
+    t = np.asarray(t_s, dtype=float)
+    dt = np.diff(t)
+    if dt.size == 0:
+        return (0,)
+    big = np.flatnonzero(dt > gap_steps * float(np.median(dt)))
+    return (0,) + tuple(int(k) + 1 for k in big)
+
+
+def _seam_gap_s(t_s: np.ndarray, gap_s: float | None) -> float:
+    """The time [s] put between two joined runs: ``gap_s``, or twice the detection threshold
+    (2 * SEGMENT_GAP_STEPS median steps of ``t_s``) so that the seam is found again after a CSV round trip."""
+    if gap_s is not None:
+        return float(gap_s)
+    dt = np.diff(t_s)
+    step = float(np.median(dt[dt > 0])) if (dt > 0).any() else 1.0
+    return 2.0 * SEGMENT_GAP_STEPS * step
+
+
+def concatenate_logs(logs: Sequence[Log], gap_s: float | None = None) -> Log:
+    """One Log of several runs, each a segment (their own segments kept): every run after the first is
+    re-timed to start ``gap_s`` [s] after the previous one's end (default: twice the gap detection
+    threshold, :data:`SEGMENT_GAP_STEPS`). The runs must have the same joints; optional signals (dq,
+    q_ref, x_ref) are kept when every run has them, dropped when none has, an error otherwise. The
+    meta is the first run's, with ``concatenated`` listing every run's meta and ``segment_t0_s``."""
+    logs = list(logs)
+    if not logs:
+        raise LogFormatError("concatenate_logs: no logs")
+    first = logs[0]
+    for k, lg in enumerate(logs[1:], start=2):
+        if lg.n_joints != first.n_joints:
+            raise LogFormatError(f"concatenate_logs: log {k} has {lg.n_joints} joints, log 1 has {first.n_joints}")
+        if lg.joint_names != first.joint_names:
+            raise LogFormatError(f"concatenate_logs: log {k} joints {lg.joint_names} differ from {first.joint_names}")
+    ts, starts, t0s = [], [], []
+    offset_n, end_t = 0, None
+    for lg in logs:
+        t = lg.t_s
+        if end_t is not None:
+            t = t - t[0] + end_t + _seam_gap_s(lg.t_s, gap_s)
+        t0s.append(float(t[0]))
+        ts.append(t)
+        starts.extend(s + offset_n for s in lg.segment_starts)
+        offset_n += lg.n_samples
+        end_t = float(t[-1])
+    kw = {}
+    for a in ("q_rad", "tau_Nm", "dq_rad_s", "q_ref_rad", "x_ref"):
+        have = [getattr(lg, a) is not None for lg in logs]
+        if all(have):
+            kw[a] = np.vstack([getattr(lg, a) for lg in logs])
+        elif any(have):
+            raise LogFormatError(f"concatenate_logs: {a} is in logs {[k + 1 for k, h in enumerate(have) if h]} "
+                                 f"only; every run must have it or none")
+    meta = dict(first.meta)
+    meta["concatenated"] = [dict(lg.meta) for lg in logs]
+    meta["segment_t0_s"] = t0s
+    return Log(t_s=np.concatenate(ts), meta=meta, segment_starts=tuple(starts), joint_names=first.joint_names,
+               scored_joints=first.scored_joints, **kw)
 
 
 def _check_finite_and_time(cols: Mapping[str, np.ndarray], source: str) -> None:
@@ -153,6 +301,22 @@ def _check_finite_and_time(cols: Mapping[str, np.ndarray], source: str) -> None:
         raise LogFormatError(
             f"{source}: column 't_s' is not strictly increasing at data row {k + 2} "
             f"(t = {float(t[k + 1]):.9g} s after {float(t[k]):.9g} s at row {k + 1})")
+
+
+def _split_time_resets(t: np.ndarray) -> tuple[np.ndarray, tuple[int, ...]]:
+    """Time stamps with every backward jump (runs concatenated, each with its own clock) re-timed so
+    that the later run follows the earlier one after a seam gap (:func:`_seam_gap_s`), and the first
+    sample of each such run. A zero step is left for :func:`_check_finite_and_time` to report."""
+    dt = np.diff(t)
+    resets = np.flatnonzero(dt < 0) + 1
+    if resets.size == 0:
+        return t, (0,)
+    t = t.copy()
+    bounds = list(resets) + [t.size]
+    seam = _seam_gap_s(t, None)
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        t[a:b] = t[a:b] - t[a] + t[a - 1] + seam
+    return t, (0,) + tuple(int(k) for k in resets)
 
 
 
@@ -192,26 +356,23 @@ def _json_default(o: Any):
 
 
 def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
-    """Read a headed CSV into name -> float column; errors name the column and 1-based data row."""
+    """Read a headed CSV into name -> float column; errors name the column and 1-based data row.
+
+    The text is decoded and split by :func:`veloce_pin.measurement.readers.read_text_table` (byte-order
+    mark stripped, separator ``,`` / ``;`` / tab sniffed, binary content refused in one line)."""
     if not path.is_file():
         raise LogFormatError(f"{path}: no such log file")
-    with open(path, newline="") as fh:
-        reader = csv.reader(fh)
-        try:
-            header = next(reader)
-        except StopIteration:
-            raise LogFormatError(f"{path}: empty file (no header row)") from None
-        header = [h.strip() for h in header]
-        if len(set(header)) != len(header):
-            dup = sorted({h for h in header if header.count(h) > 1})
-            raise LogFormatError(f"{path}: duplicate column(s) {dup} in the header")
-        rows = [r for r in reader if r and any(c.strip() for c in r)]
+    header, rows, sep = read_text_table(path)
+    if len(set(header)) != len(header):
+        dup = sorted({h for h in header if header.count(h) > 1})
+        raise LogFormatError(f"{path}: duplicate column(s) {dup} in the header")
     if not rows:
         raise LogFormatError(f"{path}: no data rows")
     m = len(header)
     for i, r in enumerate(rows):
         if len(r) != m:
-            raise LogFormatError(f"{path}: data row {i + 1} has {len(r)} fields, the header has {m}")
+            raise LogFormatError(f"{path}: data row {i + 1} has {len(r)} fields, the header has {m}"
+                                 f" (separator {sep!r})")
     cols: dict[str, np.ndarray] = {}
     for c, name in enumerate(header):
         vals = np.empty(len(rows))
@@ -220,7 +381,11 @@ def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
             try:
                 vals[i] = float(s)
             except ValueError:
-                raise LogFormatError(f"{path}: column '{name}', data row {i + 1}: '{s}' is not a number") from None
+                hint = ""
+                if sep == ";" and "," in s:
+                    hint = " (decimal comma? use '.' as the decimal point)"
+                raise LogFormatError(f"{path}: column '{name}', data row {i + 1}: '{s}' is not a number"
+                                     f"{hint}") from None
         cols[name] = vals
     return cols
 
@@ -244,7 +409,8 @@ def _joint_group(cols: Mapping[str, np.ndarray], attr: str, source: str) -> dict
     return found
 
 
-def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | None = None) -> Log:
+def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | None = None,
+                      joint_names: Sequence[str] | None = None) -> Log:
     if "t_s" not in cols:
         raise LogFormatError(f"{source}: missing column 't_s'")
     groups = {a: _joint_group(cols, a, source) for a in _GROUPS}
@@ -273,6 +439,14 @@ def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | 
             used[_GROUP_FMT[attr].format(j)] = g[j]
     for c in present:
         used[c] = cols[c]
+    t_s, starts = cols["t_s"], None
+    if np.isfinite(t_s).all():
+        t_s, resets = _split_time_resets(t_s)
+        if len(resets) > 1:
+            used["t_s"] = t_s
+            starts = tuple(sorted(set(detect_segments(t_s)) | set(resets)))
+            meta = dict(meta or {})
+            meta["time_reset_rows"] = [k + 1 for k in resets[1:]]
     _check_finite_and_time(used, source)
 
     def stack(attr):
@@ -280,8 +454,9 @@ def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | 
         return np.column_stack([g[j] for j in sorted(g)]) if g else None
 
     x_ref = np.column_stack([cols[c] for c in X_REF_COLUMNS]) if present else None
-    return Log(t_s=cols["t_s"], q_rad=stack("q_rad"), tau_Nm=stack("tau_Nm"), dq_rad_s=stack("dq_rad_s"),
-               q_ref_rad=stack("q_ref_rad"), x_ref=x_ref, meta=meta or {})
+    return Log(t_s=t_s, q_rad=stack("q_rad"), tau_Nm=stack("tau_Nm"), dq_rad_s=stack("dq_rad_s"),
+               q_ref_rad=stack("q_ref_rad"), x_ref=x_ref, meta=meta or {}, segment_starts=starts,
+               joint_names=None if joint_names is None else tuple(joint_names))
 
 
 def _read_sidecar(path: Path) -> dict:
@@ -289,7 +464,7 @@ def _read_sidecar(path: Path) -> dict:
     if not sc.is_file():
         return {}
     try:
-        meta = json.loads(sc.read_text())
+        meta = json.loads(read_text(sc, what="JSON sidecar"))
     except json.JSONDecodeError as exc:
         raise LogFormatError(f"{sc}: invalid JSON sidecar: {exc}") from exc
     if not isinstance(meta, dict):
@@ -308,52 +483,20 @@ def read_log(path: str | os.PathLike) -> Log:
     return _log_from_columns(cols, str(path), _read_sidecar(path))
 
 
-def load_mapping(mapping: Mapping[str, Any] | str | os.PathLike) -> dict[str, Any]:
-    """A column mapping as a dict, from a dict or from a JSON/YAML file (see the module doc)."""
-    if isinstance(mapping, Mapping):
-        return dict(mapping)
-    p = Path(mapping)
-    if not p.is_file():
-        raise LogFormatError(f"{p}: no such mapping file")
-    text = p.read_text()
-    try:
-        if p.suffix.lower() == ".json":
-            m = json.loads(text)
-        else:
-            import yaml
-            m = yaml.safe_load(text)
-    except Exception as exc:  # JSON or YAML syntax error
-        raise LogFormatError(f"{p}: cannot parse the column mapping: {exc}") from exc
-    if not isinstance(m, dict):
-        raise LogFormatError(f"{p}: the column mapping must be a mapping of schema column -> your column")
-    return m
-
-
 def read_csv_mapped(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.PathLike) -> Log:
     """Read a user CSV whose columns have other names/units, through ``mapping`` (module doc).
 
     Each entry ``schema_column: your_column`` or ``schema_column: {column, scale=1, offset=0}``
-    gives ``schema = scale * yours + offset``. Unmapped schema columns are read under their own name.
+    gives ``schema = scale * yours + offset``; patterns over the joints (``q{i}: "pos_{i-1}"``) are
+    expanded by :func:`veloce_pin.measurement.mapping.expand_mapping`. Unmapped schema columns are read
+    under their own name.
     """
     path = Path(path)
     m = load_mapping(mapping)
     raw = _read_csv_columns(path)
     cols: dict[str, np.ndarray] = {}
     taken = set()
-    for target, spec in m.items():
-        if isinstance(spec, str):
-            src, scale, offset = spec, 1.0, 0.0
-        elif isinstance(spec, Mapping) and "column" in spec:
-            src = spec["column"]
-            try:
-                scale = float(spec.get("scale", 1.0))
-                offset = float(spec.get("offset", 0.0))
-            except (TypeError, ValueError):
-                raise LogFormatError(f"mapping entry '{target}': scale/offset must be numbers") from None
-        else:
-            raise LogFormatError(f"mapping entry '{target}': expected a column name or {{column, scale, offset}}")
-        if src not in raw:
-            raise LogFormatError(f"{path}: missing column '{src}' (mapped to '{target}')")
+    for target, src, scale, offset in expand_mapping(m, list(raw), source=str(path)):
         cols[target] = scale * raw[src] + offset
         taken.add(src)
     for name, a in raw.items():
@@ -423,19 +566,49 @@ def load_panda_gaz2019(folder: str | os.PathLike, n_joints: int = 7) -> Log:
     return Log(t_s=arrays["t"], q_rad=arrays["q"], tau_Nm=arrays["tau"], dq_rad_s=arrays["dq"], meta=meta)
 
 
-def load_any(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.PathLike | None = None) -> Log:
-    """A folder in the Panda gaz2019 format, a mapped CSV (if ``mapping``), or a schema CSV."""
+def load_log(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.PathLike | None = None,
+             joints: Sequence[str] | str | None = None, topic: str | None = None,
+             joint_names: Sequence[str] | None = None) -> Log:
+    """Read a log in any known format, detected by content (module doc, "Logs as they come").
+
+    ``mapping``: a column mapping for a CSV with other column names (``--map``; CSV only).
+    ``topic``: the JointState topic of a ROS bag (``--topic``; needed when the bag has several).
+    ``joint_names``: the model's joint names (a URDF's), used to order a bag's joints by name and to
+    resolve joint names in ``joints``. ``joints``: the ``--joints`` selection
+    (:func:`veloce_pin.measurement.mapping.parse_joint_selection`), stored as ``Log.scored_joints``.
+    Every failure is one LogFormatError (or ArgumentError for a bad option) line.
+    """
     p = Path(path)
-    if p.is_dir():
-        if is_panda_gaz2019_folder(p):
-            return load_panda_gaz2019(p)
-        raise LogFormatError(f"{p}: a folder but not in the Panda gaz2019 format "
-                             f"(needs {', '.join(s + '.txt[.gz]' for s in _GAZ_FILES.values())})")
-    if mapping is not None:
-        return read_csv_mapped(p, mapping)
-    return read_log(p)
+    fmt = detect_format(p)
+    if mapping is not None and fmt != "text":
+        raise ArgumentError(f"--map applies to CSV logs; {p} is a {fmt} log")
+    if topic is not None and fmt not in ("rosbag2", "mcap", "sqlite", "rosbag1"):
+        raise ArgumentError(f"--topic applies to ROS bags; {p} is a {fmt} log")
+    if fmt == "panda-gaz2019":
+        log = load_panda_gaz2019(p)
+    elif fmt == "npz":
+        cols, meta = read_flobaroid_npz(p)
+        log = _log_from_columns(cols, str(p), meta)
+    elif fmt in ("rosbag2", "mcap", "sqlite", "rosbag1"):
+        from veloce_pin.measurement.rosbag import read_joint_state_bag
+
+        cols, meta = read_joint_state_bag(p, topic=topic, joint_names=joint_names)
+        log = _log_from_columns(cols, f"{p} ({meta['topic']})", meta, joint_names=meta["joint_names"])
+    elif mapping is not None:
+        log = read_csv_mapped(p, mapping)
+    else:
+        log = read_log(p)
+    if joints is not None:
+        names = joint_names if joint_names is not None else log.joint_names
+        log = log.with_scored_joints(parse_joint_selection(joints, log.n_joints, names))
+    return log
+
+
+def load_any(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.PathLike | None = None) -> Log:
+    """:func:`load_log` without the options (kept for existing callers)."""
+    return load_log(path, mapping=mapping)
 
 
 __all__ = ["Log", "write_log", "read_log", "read_csv_mapped", "load_mapping", "load_panda_gaz2019",
-           "is_panda_gaz2019_folder", "load_any", "sidecar_path", "X_REF_COLUMNS"]
-
+           "is_panda_gaz2019_folder", "load_any", "load_log", "concatenate_logs", "detect_segments",
+           "SEGMENT_GAP_STEPS", "sidecar_path", "X_REF_COLUMNS"]

@@ -1,0 +1,170 @@
+"""Column mappings (``--map``) and joint selections (``--joints``).
+
+A mapping takes schema columns (``t_s``, ``qK_rad``, ``tauK_Nm``, ``dqK_rad_s``, ``qrefK_rad``,
+``x_ref_m`` ...) from the columns of your CSV, ``schema = scale * yours + offset``. An entry is
+
+* per column: ``q1_rad: "pos_j1"`` or ``q1_rad: {column: "pos_j1_deg", scale: 0.017453292519943295,
+  offset: 0.0}``;
+* a pattern over the joints: a key holding ``{i}`` (the joint number, from 1), a column holding ``{i}``
+  or ``{i-1}`` / ``{i+2}`` (any integer shift), e.g. ``q{i}: "pos_{i-1}"`` or
+  ``tau{i}_Nm: {column: "effort_{i}", scale: -1.0}``. ``scale`` and ``offset`` are numbers or lists
+  with one number per joint. The pattern expands for i = 1, 2, ... as long as the column exists in the
+  CSV, or exactly up to the top-level ``n_joints: N`` when given (then a missing column is an error).
+
+Short keys are accepted: ``t`` (``t_s``), ``qK`` (``qK_rad``), ``dqK`` (``dqK_rad_s``), ``tauK``
+(``tauK_Nm``), ``qrefK`` (``qrefK_rad``). A per-column entry wins over a pattern for the same schema
+column.
+
+A joint selection (``--joints 1-6``, ``--joints 1 2 4``, ``--joints a1 a2`` with joint names) is
+resolved by :func:`parse_joint_selection` to 0-based joint indices.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from veloce_pin.exceptions import ArgumentError, LogFormatError
+
+__all__ = ["load_mapping", "expand_mapping", "parse_joint_selection", "MappedColumn"]
+
+MappedColumn = tuple[str, str, float, float]  # (schema column, your column, scale, offset)
+
+_SHORT = {"t": "t_s"}
+_SHORT_GROUPS = ((re.compile(r"^qref(\d+|\{i\})$"), "qref{}_rad"), (re.compile(r"^dq(\d+|\{i\})$"), "dq{}_rad_s"),
+                 (re.compile(r"^tau(\d+|\{i\})$"), "tau{}_Nm"), (re.compile(r"^q(\d+|\{i\})$"), "q{}_rad"))
+_SHIFT = re.compile(r"\{i\s*([+-]\s*\d+)?\}")
+
+
+def load_mapping(mapping: Mapping[str, Any] | str | os.PathLike) -> dict[str, Any]:
+    """A column mapping as a dict, from a dict or from a JSON/YAML file (module doc)."""
+    if isinstance(mapping, Mapping):
+        return dict(mapping)
+    p = Path(mapping)
+    if not p.is_file():
+        raise LogFormatError(f"{p}: no such mapping file")
+    from veloce_pin.measurement.readers import read_text
+
+    text = read_text(p, what="column mapping")
+    try:
+        if p.suffix.lower() == ".json":
+            m = json.loads(text)
+        else:
+            import yaml
+            m = yaml.safe_load(text)
+    except Exception as exc:  # JSON or YAML syntax error
+        msg = " ".join(str(exc).split())
+        raise LogFormatError(f"{p}: cannot parse the column mapping: {msg}") from exc
+    if not isinstance(m, dict):
+        raise LogFormatError(f"{p}: the column mapping must be a mapping of schema column -> your column")
+    return m
+
+
+def _canonical(key: str) -> str:
+    key = str(key).strip()
+    if key in _SHORT:
+        return _SHORT[key]
+    for pat, fmt in _SHORT_GROUPS:
+        m = pat.match(key)
+        if m:
+            return fmt.format(m.group(1))
+    return key
+
+
+def _spec(target: str, spec: Any) -> tuple[str, Any, Any]:
+    if isinstance(spec, str):
+        return spec, 1.0, 0.0
+    if isinstance(spec, Mapping) and "column" in spec and isinstance(spec["column"], str):
+        return spec["column"], spec.get("scale", 1.0), spec.get("offset", 0.0)
+    raise LogFormatError(f"mapping entry '{target}': expected a column name or {{column, scale, offset}}")
+
+
+def _number(target: str, what: str, v: Any, j: int | None) -> float:
+    if isinstance(v, (list, tuple)):
+        if j is None:
+            raise LogFormatError(f"mapping entry '{target}': a list of {what}s needs a pattern over the joints")
+        if j - 1 >= len(v):
+            raise LogFormatError(f"mapping entry '{target}': {len(v)} {what}s for joint {j}")
+        v = v[j - 1]
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        raise LogFormatError(f"mapping entry '{target}': scale/offset must be numbers") from None
+
+
+def _fill(template: str, i: int) -> str:
+    return _SHIFT.sub(lambda m: str(i + int(m.group(1).replace(" ", "") if m.group(1) else 0)), template)
+
+
+def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: str = "log") -> list[MappedColumn]:
+    """The mapping's entries as (schema column, your column, scale, offset), patterns expanded over
+    the joints against the CSV's ``columns`` (module doc). Missing columns raise LogFormatError."""
+    have = set(columns)
+    n_fixed = mapping.get("n_joints")
+    if n_fixed is not None and (not isinstance(n_fixed, int) or isinstance(n_fixed, bool) or n_fixed < 1):
+        raise LogFormatError(f"mapping entry 'n_joints': expected a positive integer, got {n_fixed!r}")
+    explicit: dict[str, MappedColumn] = {}
+    patterned: dict[str, MappedColumn] = {}
+    for key, spec in mapping.items():
+        if key == "n_joints":
+            continue
+        target = _canonical(key)
+        src, scale, offset = _spec(key, spec)
+        if "{i" not in target:
+            if _SHIFT.search(src):
+                raise LogFormatError(f"mapping entry '{key}': the column '{src}' has {{i}} but the key has not")
+            if src not in have:
+                raise LogFormatError(f"{source}: missing column '{src}' (mapped to '{target}')")
+            explicit[target] = (target, src, _number(key, "scale", scale, None), _number(key, "offset", offset, None))
+            continue
+        if not _SHIFT.search(src):
+            raise LogFormatError(f"mapping entry '{key}': a pattern key needs {{i}} (or {{i-1}}...) in its column")
+        i = 1
+        while n_fixed is None or i <= n_fixed:
+            col = _fill(src, i)
+            if col not in have:
+                if n_fixed is not None or i == 1:
+                    raise LogFormatError(f"{source}: missing column '{col}' (pattern '{key}: {src}', joint {i})")
+                break
+            tgt = _fill(target, i)
+            patterned[tgt] = (tgt, col, _number(key, "scale", scale, i), _number(key, "offset", offset, i))
+            i += 1
+    patterned.update(explicit)
+    return list(patterned.values())
+
+
+def parse_joint_selection(specs: Sequence[str] | str | None, n_joints: int,
+                          joint_names: Sequence[str] | None = None) -> tuple[int, ...] | None:
+    """0-based joint indices of a ``--joints`` selection, sorted, or None for all joints.
+
+    Each item is a 1-based joint number (``3``), a range (``1-6``), a comma list (``1,2,4``) or a joint
+    name from ``joint_names`` (the URDF's, or the log's). An unknown name, a number out of 1..n_joints
+    or an empty selection raises ArgumentError.
+    """
+    if specs is None:
+        return None
+    items = [specs] if isinstance(specs, str) else list(specs)
+    names = list(joint_names) if joint_names is not None else []
+    out: set[int] = set()
+    for item in items:
+        for tok in (x.strip() for x in str(item).split(",")):
+            if not tok:
+                continue
+            if tok in names:
+                out.add(names.index(tok))
+                continue
+            m = re.fullmatch(r"(\d+)(?:-(\d+))?", tok)
+            if not m:
+                known = f"; joint names: {', '.join(names)}" if names else ""
+                raise ArgumentError(f"--joints: '{tok}' is neither a joint number 1..{n_joints}, a range "
+                                    f"like 1-6, nor a joint name{known}")
+            a, b = int(m.group(1)), int(m.group(2) or m.group(1))
+            if not 1 <= a <= b <= n_joints:
+                raise ArgumentError(f"--joints: '{tok}' is outside the joints 1..{n_joints}")
+            out.update(range(a - 1, b))
+    if not out:
+        raise ArgumentError("--joints: empty joint selection")
+    return tuple(sorted(out))
