@@ -33,6 +33,13 @@ overridden by a keyword:
 * ``"diagnosis"`` (:mod:`veloce_pin.diagnosis.engine`): cubic, 0.05 s, sampled torque (a log of
   measured torques), measured velocities when the log has them, half a window trimmed.
 
+Segments: a log of several runs (:attr:`veloce_pin.measurement.logs.Log.segments`: a pause, a time
+reset, or logs joined by :func:`veloce_pin.measurement.logs.concatenate_logs`) goes through steps 1-5
+SEPARATELY per segment (each segment trimmed at both of its ends, decimated from its own first kept
+sample, reversal flags within it), so no filter window and no derivative spans a seam; the results
+are concatenated in time order and ``Signals.segment`` gives each sample's segment. A single-segment
+log takes exactly the single-run path.
+
 The Cartesian motion X, X', X'' of VELOCE (X = FK(q), needs the robot's kinematics) is not computed
 here: :func:`veloce_pin.identification.base_parameters.prepare_signals` fills it with
 :meth:`Signals.with_cartesian`.
@@ -58,9 +65,9 @@ __all__ = ["Signals", "PRESETS", "TORQUE_TIMINGS", "prepare_signals"]
 
 
 #: Settings of the three estimators (module doc); the identification's numbers are defined in
-#: :mod:`veloce_pin.identification.settings`, which the command line reads without importing numpy. ``trim_windows``: the trim in windows (trim_s =
-#: trim_windows * window_s unless ``trim_s`` is given); ``min_samples``: fewest samples left after
-#: trimming and decimation (0: no check).
+#: :mod:`veloce_pin.identification.settings`, which the command line reads without importing numpy.
+#: ``trim_windows``: the trim in windows (trim_s = trim_windows * window_s unless ``trim_s`` is given);
+#: ``min_samples``: fewest samples left after trimming and decimation (0: no check).
 PRESETS: dict[str, dict] = {
     "friction-identification": dict(window_s=FRICTION_WINDOW_S, degree=3, torque_timing="sampled",
                                     use_measured_velocity=False, trim_windows=0.0, decimation=1,
@@ -86,7 +93,8 @@ class Signals:
       rad/s, rad/s^2]), set by the identification (:meth:`with_cartesian`);
     * ``near_reversal`` (N, n) bool: a sign change of q'_f within +-window/2;
     * ``settings``: the pipeline's settings (window, degree, decimation, trim, sample periods, timing);
-    * ``index`` (N,): the indices of these samples in the log.
+    * ``index`` (N,): the indices of these samples in the log;
+    * ``segment`` (N,) int: the log segment of each sample (0 for a single-run log; module doc).
     """
 
     t_s: np.ndarray
@@ -102,6 +110,7 @@ class Signals:
     near_reversal: np.ndarray | None = None
     settings: dict = field(default_factory=dict)
     index: np.ndarray | None = None
+    segment: np.ndarray | None = None
 
     def with_nominal(self, tau_nominal_Nm: np.ndarray) -> "Signals":
         """The same signals with the nominal model torque ``tau_nominal_Nm`` (N, n) [N m]."""
@@ -126,7 +135,16 @@ class Signals:
 
         return Signals(self.t_s[idx], self.q_rad[idx], self.dq_rad_s[idx], self.ddq_rad_s2[idx], self.tau_Nm[idx],
                        self.method, sub(self.tau_nominal_Nm), sub(self.X), sub(self.Xd), sub(self.Xdd),
-                       sub(self.near_reversal), dict(self.settings), sub(self.index))
+                       sub(self.near_reversal), dict(self.settings), sub(self.index), sub(self.segment))
+
+    @property
+    def segments(self) -> list[tuple[int, int]]:
+        """(start, stop) ranges of these samples per segment (consecutive runs of ``segment``)."""
+        if self.segment is None or self.segment.size == 0:
+            return [(0, self.n_samples)]
+        cut = np.flatnonzero(np.diff(self.segment) != 0) + 1
+        bounds = [0, *cut.tolist(), self.n_samples]
+        return list(zip(bounds[:-1], bounds[1:]))
 
 
 def _near_reversal(t: np.ndarray, dq: np.ndarray, window_s: float) -> np.ndarray:
@@ -150,7 +168,8 @@ def prepare_signals(log, preset: str = "diagnosis", *, window_s: float | None = 
     ``window_s`` [s] and ``degree`` of the local polynomial; ``torque_timing`` in :data:`TORQUE_TIMINGS`;
     ``use_measured_velocity``: smooth the log's measured q' when it has one; ``trim_s`` [s] cut at both
     ends (default: the preset's number of windows); ``decimation`` >= 1; ``reversal_flags``: fill
-    ``near_reversal``; ``min_samples``: raise :class:`DataError` if fewer samples are left.
+    ``near_reversal``; ``min_samples``: raise :class:`DataError` if fewer samples are left (over all
+    segments). A log of several segments is processed segment by segment (module doc).
     """
     if preset not in PRESETS:
         raise ArgumentError(f"unknown signal preset {preset!r}; use one of {', '.join(PRESETS)}")
@@ -160,12 +179,49 @@ def prepare_signals(log, preset: str = "diagnosis", *, window_s: float | None = 
                  ("reversal_flags", reversal_flags), ("min_samples", min_samples)):
         if v is not None:
             o[k] = v
-    window_s, degree, decimation = o["window_s"], o["degree"], o["decimation"]
+    window_s, decimation = o["window_s"], o["decimation"]
     if decimation < 1:
         raise ArgumentError(f"decimation must be >= 1, got {decimation}")
     if o["torque_timing"] not in TORQUE_TIMINGS:
         raise ArgumentError(f"unknown torque timing {o['torque_timing']!r}; use one of {', '.join(TORQUE_TIMINGS)}")
     trim = o["trim_windows"] * window_s if trim_s is None else trim_s
+    segments = getattr(log, "segments", None)
+    if segments is not None and len(segments) > 1:
+        return _prepare_segments(log, segments, o, trim)
+    return _prepare_one(log, o, trim)
+
+
+def _prepare_segments(log, segments, o: dict, trim: float) -> Signals:
+    """Steps 1-5 per segment of ``log``, concatenated with the segment index (module doc)."""
+    parts = []
+    for k, (a, b) in enumerate(segments):
+        try:
+            parts.append(_prepare_one(log.slice(a, b), dict(o, min_samples=0), trim))
+        except DataError as exc:
+            raise DataError(f"segment {k + 1} (samples {a}..{b - 1}): {exc}") from None
+    n_kept = sum(p.n_samples for p in parts)
+    if n_kept < o["min_samples"]:
+        raise DataError(f"log too short: {n_kept} samples left in {len(segments)} segments after trimming {trim} s "
+                        f"at each segment's ends and decimating by {o['decimation']}")
+
+    def cat(attr):
+        vals = [getattr(p, attr) for p in parts]
+        return None if vals[0] is None else np.concatenate(vals)
+
+    dt = np.concatenate([np.diff(log.t_s[a:b]) for a, b in segments])
+    step = float(np.median(dt))
+    settings = dict(parts[0].settings, sample_period_s=step, decimated_period_s=step * o["decimation"],
+                    segments=[[int(a), int(b)] for a, b in segments])
+    index = np.concatenate([p.index + a for p, (a, _) in zip(parts, segments)])
+    segment = np.concatenate([np.full(p.n_samples, k, dtype=int) for k, p in enumerate(parts)])
+    method = parts[0].method + f"; {len(segments)} segments filtered separately"
+    return Signals(cat("t_s"), cat("q_rad"), cat("dq_rad_s"), cat("ddq_rad_s2"), cat("tau_Nm"), method,
+                   near_reversal=cat("near_reversal"), settings=settings, index=index, segment=segment)
+
+
+def _prepare_one(log, o: dict, trim: float) -> Signals:
+    """Steps 1-5 of the module doc on a single-run ``log``."""
+    window_s, degree, decimation = o["window_s"], o["degree"], o["decimation"]
     t = log.t_s
     fq = local_polynomial(t, log.q_rad, window_s=window_s, degree=degree)
     if o["use_measured_velocity"] and log.dq_rad_s is not None:
@@ -193,4 +249,4 @@ def prepare_signals(log, preset: str = "diagnosis", *, window_s: float | None = 
     method = (describe_local_polynomial(window_s, degree) + f"; {src}; torque smoothed by the same operator"
               + (f"; {trim * 1e3:.0f} ms trimmed at both ends" if trim > 0 else ""))
     return Signals(t[keep], fq.y[keep], dq[keep], ddq[keep], tau[keep], method, near_reversal=near,
-                   settings=settings, index=keep)
+                   settings=settings, index=keep, segment=np.zeros(keep.size, dtype=int))
