@@ -43,7 +43,12 @@ def add_arguments(p) -> None:
                    help="URDF joints to lock (at 0 or VALUE rad/m)")
     p.add_argument("--model", metavar="consistent|as-published|PARAMS_FILE",
                    help="VELOCE closed-chain nominal model (needs veloce_pin.diagnosis.veloce_model)")
-    p.add_argument("--map", metavar="MAP", help="JSON/YAML column mapping for a CSV with other column names")
+    p.add_argument("--map", metavar="MAP", help="JSON/YAML column mapping for a CSV with other column names "
+                                                "(per column, or patterns such as q{i}: pos_{i-1})")
+    p.add_argument("--joints", metavar="J", nargs="+",
+                   help="score / fit only these joints (numbers from 1, ranges 1-6, or joint names); the model "
+                        "still gets every joint's state")
+    p.add_argument("--topic", metavar="TOPIC", help="ROS bag: the sensor_msgs/JointState topic (when several)")
     p.add_argument("--heldout-fraction", type=float, default=0.3,
                    help="held-out part = the LAST fraction of the log duration (default 0.3)")
     p.add_argument("--window-ms", type=float, default=50.0,
@@ -66,7 +71,7 @@ def run(args) -> int:
     from veloce_pin.diagnosis.effects import default_joint_effects
     from veloce_pin.diagnosis.engine import diagnose
     from veloce_pin.diagnosis.report import text_summary, write_outputs
-    from veloce_pin.measurement.logs import load_any
+    from veloce_pin.measurement.logs import load_log
 
     t0 = time.perf_counter()
     if args.urdf and args.model:
@@ -78,7 +83,7 @@ def run(args) -> int:
         if args.lock:
             raise ArgumentError("--lock needs --urdf")
         return _run_veloce(args, t0)
-    log = load_any(args.log, mapping=args.map)
+    log = load_log(args.log, mapping=args.map, joints=args.joints, topic=args.topic, joint_names=model.joint_names)
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
     res = diagnose(log, model, joint_effects=joint_effects, heldout_fraction=args.heldout_fraction,
                    window_s=args.window_ms * 1e-3)
@@ -98,12 +103,12 @@ def _run_veloce(args, t0) -> int:
     (:func:`veloce_pin.diagnosis.veloce_model.run_diagnosis`), incl. the simulation gap and the
     augmented parameter file ``augmented_params.yaml`` in ``--out``."""
     from veloce_pin.diagnosis.report import text_summary
-    from veloce_pin.measurement.logs import load_any
+    from veloce_pin.measurement.logs import load_log
 
     from veloce_pin.diagnosis import veloce as mod
 
     model = mod.load_nominal_model(args.model or "consistent", forearm=args.forearm)
-    log = load_any(args.log, mapping=args.map)
+    log = load_log(args.log, mapping=args.map, joints=args.joints, topic=args.topic)
     d = mod.run_diagnosis(log, model, simulate=not args.no_simulate, include=args.effects,
                           heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3,
                           bias_correction=not args.no_bias_correction)

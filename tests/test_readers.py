@@ -1,0 +1,344 @@
+"""Logs as they come: format detection by content, robust text, FloBaRoID .npz, ROS 2 bags (sqlite3 and MCAP,
+written here with rosbags), mapping patterns, --joints, segments (gaps, time resets, concatenation) and the
+per-segment signal pipeline."""
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from veloce_pin.cli import main
+from veloce_pin.exceptions import ArgumentError, DataError, LogFormatError
+from veloce_pin.measurement.logs import (
+    SEGMENT_GAP_STEPS,
+    Log,
+    concatenate_logs,
+    detect_segments,
+    load_log,
+    read_csv_mapped,
+    write_log,
+)
+from veloce_pin.measurement.mapping import expand_mapping, parse_joint_selection
+from veloce_pin.measurement.readers import KNOWN_FORMATS, detect_format
+from veloce_pin.measurement.signals import PRESETS, prepare_signals
+
+HEAD = "t_s,q1_rad,q2_rad,tau1_Nm,tau2_Nm"
+ROWS = ["0,0.1,0.2,1,2", "0.001,0.11,0.21,1.5,2.5", "0.002,0.12,0.22,1.25,2.25"]
+
+
+def _kuka():
+    env = os.environ.get("VELOCE_PIN_SHARED_DATA")
+    base = Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
+    return base / "kuka-lwr4-flobaroid"
+
+
+def _one_line(exc_info):
+    msg = str(exc_info.value)
+    assert "\n" not in msg
+    return msg
+
+
+# ------------------------------------------------------------------------------------------- text robustness
+def test_bom_semicolon_and_tab_csv_read_like_the_plain_one(tmp_path):
+    plain = tmp_path / "plain.csv"
+    plain.write_text(HEAD + "\n" + "\n".join(ROWS) + "\n")
+    ref = load_log(plain)
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    semi = tmp_path / "semi.csv"
+    semi.write_text(plain.read_text().replace(",", ";"))
+    tab = tmp_path / "tab.csv"
+    tab.write_text(plain.read_text().replace(",", "\t"))
+    for p in (bom, semi, tab):
+        log = load_log(p)
+        for a in ("t_s", "q_rad", "tau_Nm"):
+            np.testing.assert_array_equal(getattr(log, a), getattr(ref, a))
+
+
+def test_blank_separated_and_decimal_comma_say_separator(tmp_path):
+    p = tmp_path / "blank.csv"
+    p.write_text(HEAD.replace(",", " ") + "\n" + "\n".join(r.replace(",", " ") for r in ROWS) + "\n")
+    with pytest.raises(LogFormatError) as ei:
+        load_log(p)
+    assert "separator ','" in _one_line(ei) and "blanks" in str(ei.value)
+    p.write_text(HEAD.replace(",", ";") + "\n0;0,1;0,2;1;2\n0,001;0,11;0,21;1;2\n")
+    with pytest.raises(LogFormatError, match="decimal comma"):
+        load_log(p)
+
+
+def test_binary_and_non_utf8_files_give_one_line_with_the_known_formats(tmp_path):
+    b = tmp_path / "blob.csv"
+    b.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(LogFormatError) as ei:
+        load_log(b)
+    msg = _one_line(ei)
+    assert str(b) in msg and "known formats" in msg and "FloBaRoID .npz" in msg and "ROS 2 bag" in msg
+    latin = tmp_path / "latin.csv"
+    latin.write_bytes((HEAD + "\n" + "\n".join(ROWS) + "\n# caf\xe9\n").encode("latin-1"))
+    with pytest.raises(LogFormatError) as ei:
+        load_log(latin)
+    assert "not UTF-8" in _one_line(ei) and KNOWN_FORMATS in str(ei.value)
+    zipjunk = tmp_path / "bad.npz"
+    zipjunk.write_bytes(b"PK\x03\x04" + b"\x00" * 60)
+    with pytest.raises(LogFormatError) as ei:
+        load_log(zipjunk)
+    assert "numpy .npz" in _one_line(ei)
+    with pytest.raises(LogFormatError, match="no such log file"):
+        load_log(tmp_path / "missing.csv")
+    (tmp_path / "folder").mkdir()
+    with pytest.raises(LogFormatError) as ei:
+        load_log(tmp_path / "folder")
+    assert "known formats" in _one_line(ei)
+
+
+def test_cli_binary_log_is_one_line(tmp_path, capsys):
+    b = tmp_path / "blob.bin"
+    b.write_bytes(bytes(range(256)))
+    assert main(["diagnose", str(b), "--model", "consistent"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "known formats" in err and str(b) in err
+
+
+# ------------------------------------------------------------------------------------------------- FloBaRoID npz
+def _npz(tmp_path, N=400, n=3, t0=1.46e9, name="m.npz", **extra):
+    rng = np.random.default_rng(2)
+    t = t0 + np.cumsum(rng.uniform(3.4e-3, 6.5e-3, N))
+    q = np.sin(t[:, None] - t0 + np.arange(n))
+    d = dict(times=t, positions=q, velocities=np.cos(t[:, None] - t0 + np.arange(n)),
+             accelerations=-q, torques=rng.normal(size=(N, n)), target_positions=q + 0.01)
+    d.update(extra)
+    p = tmp_path / name
+    with open(p, "wb") as fh:
+        np.savez(fh, **d)
+    return p, d
+
+
+def test_flobaroid_npz(tmp_path):
+    p, d = _npz(tmp_path)
+    assert detect_format(p) == "npz"
+    log = load_log(p)
+    assert log.t_s[0] == 0.0 and log.meta["t0_unix_s"] == d["times"][0] and log.meta["format"] == "flobaroid-npz"
+    np.testing.assert_allclose(log.t_s, d["times"] - d["times"][0], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(log.q_rad, d["positions"])
+    np.testing.assert_array_equal(log.dq_rad_s, d["velocities"])  # measured velocity is the Log's dq
+    np.testing.assert_array_equal(log.tau_Nm, d["torques"])
+    np.testing.assert_array_equal(log.q_ref_rad, d["target_positions"])
+    assert log.n_segments == 1
+    bad, _ = _npz(tmp_path, name="bad.npz")
+    with open(bad, "wb") as fh:
+        np.savez(fh, times=d["times"], positions=d["positions"])
+    with pytest.raises(LogFormatError, match=r"without key\(s\) \['torques'\]"):
+        load_log(bad)
+    with pytest.raises(ArgumentError, match="--map applies to CSV"):
+        load_log(p, mapping={"t_s": "x"})
+
+
+@pytest.mark.skipif(not _kuka().is_dir(), reason="shared KUKA data (../shared/data/kuka-lwr4-flobaroid) absent")
+def test_kuka_flobaroid_logs(tmp_path):
+    logs = [load_log(_kuka() / f"measurements_{k}.npz") for k in (1, 2)]
+    for log in logs:
+        assert log.q_rad.shape == (5027, 7) and log.dq_rad_s.shape == (5027, 7) and log.tau_Nm.shape == (5027, 7)
+        dt = np.diff(log.t_s)
+        assert 3.0e-3 < dt.min() < 3.5e-3 and abs(np.median(dt) - 5.0e-3) < 1e-5 and 6.5e-3 < dt.max() < 7.0e-3
+        assert abs(log.t_s[-1] - 25.13) < 0.01 and log.n_segments == 1
+    both = concatenate_logs(logs)
+    assert both.segments == [(0, 5027), (5027, 10054)]
+    # the raw epoch stamps of the two runs in one file: the real pause between them is a segment boundary
+    raw = [np.load(_kuka() / f"measurements_{k}.npz", allow_pickle=False) for k in (1, 2)]
+    p = tmp_path / "both.npz"
+    with open(p, "wb") as fh:
+        np.savez(fh, **{k: np.concatenate([r[k] for r in raw]) for k in ("times", "positions", "velocities",
+                                                                              "torques")})
+    joined = load_log(p)
+    assert joined.segments == [(0, 5027), (5027, 10054)]
+    sig = prepare_signals(joined, "diagnosis")
+    n1, n2 = (prepare_signals(lg, "diagnosis").n_samples for lg in logs)
+    assert sig.segments == [(0, n1), (n1, n1 + n2)] and 5010 < n1 < 5020  # 25 ms (~5 samples) trimmed per end
+
+
+# ------------------------------------------------------------------------------------------------- ROS 2 bags
+def _write_bag(path, storage, topics=("/joint_states",), names=("j1", "j2", "j3"), N=60, shuffle=True):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    JointState = ts.types["sensor_msgs/msg/JointState"]
+    Header = ts.types["std_msgs/msg/Header"]
+    Time = ts.types["builtin_interfaces/msg/Time"]
+    plugin = {"sqlite3": StoragePlugin.SQLITE3, "mcap": StoragePlugin.MCAP}[storage]
+    truth = {}
+    with Writer(path, version=8, storage_plugin=plugin) as w:
+        for topic in topics:
+            conn = w.add_connection(topic, JointState.__msgtype__, typestore=ts)
+            for k in range(N):
+                t_ns = 1_700_000_000_000_000_000 + k * 2_000_000 + (k % 3) * 100_000  # ~500 Hz, jittered
+                order = list(names)[::-1] if (shuffle and k % 2) else list(names)  # name order changes per message
+                q = {nm: 0.1 * (j + 1) + 1e-3 * k for j, nm in enumerate(names)}
+                dq = {nm: 0.5 * (j + 1) for j, nm in enumerate(names)}
+                tau = {nm: float(j + 1) + 0.01 * k for j, nm in enumerate(names)}
+                msg = JointState(header=Header(stamp=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id=""),
+                                 name=order, position=np.array([q[nm] for nm in order]),
+                                 velocity=np.array([dq[nm] for nm in order]),
+                                 effort=np.array([tau[nm] for nm in order]))
+                w.write(conn, t_ns, ts.serialize_cdr(msg, JointState.__msgtype__))
+                truth.setdefault(topic, []).append((t_ns, q, dq, tau))
+    return truth
+
+
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_ros2_bag_joint_state(tmp_path, storage):
+    bag = tmp_path / f"bag_{storage}"
+    truth = _write_bag(bag, storage)["/joint_states"]
+    assert detect_format(bag) == "rosbag2"
+    storage_file = next(f for f in bag.iterdir() if f.suffix in (".db3", ".mcap"))
+    assert detect_format(storage_file) == {"sqlite3": "sqlite", "mcap": "mcap"}[storage]
+    for src in (bag, storage_file):
+        log = load_log(src)
+        assert log.joint_names == ("j1", "j2", "j3") and log.n_samples == 60 and log.n_segments == 1
+        t = np.array([x[0] for x in truth], dtype=float) * 1e-9
+        np.testing.assert_allclose(log.t_s, t - t[0], rtol=0, atol=1e-6)
+        np.testing.assert_allclose(log.q_rad, [[x[1][nm] for nm in ("j1", "j2", "j3")] for x in truth], atol=1e-15)
+        np.testing.assert_allclose(log.tau_Nm, [[x[3][nm] for nm in ("j1", "j2", "j3")] for x in truth], atol=1e-15)
+        np.testing.assert_allclose(log.dq_rad_s[:, 2], 1.5, atol=1e-15)
+    # the URDF's joint order, not the message order; a name selection resolves against it
+    log = load_log(bag, joint_names=["j3", "j1", "j2"], joints=["j1"])
+    np.testing.assert_allclose(log.q_rad[:, 0], [x[1]["j3"] for x in truth], atol=1e-15)
+    assert log.joint_names == ("j3", "j1", "j2") and log.scored_joints == (1,)
+    with pytest.raises(LogFormatError, match=r"lacks joint\(s\) \['torso'\]"):
+        load_log(bag, joint_names=["j1", "torso"])
+
+
+def test_ros2_bag_several_topics(tmp_path):
+    bag = tmp_path / "two"
+    _write_bag(bag, "sqlite3", topics=("/arm/joint_states", "/gripper/joint_states"))
+    with pytest.raises(LogFormatError) as ei:
+        load_log(bag)
+    assert "/arm/joint_states, /gripper/joint_states" in _one_line(ei) and "--topic" in str(ei.value)
+    assert load_log(bag, topic="/gripper/joint_states").meta["topic"] == "/gripper/joint_states"
+    with pytest.raises(LogFormatError, match="no JointState topic '/nope'"):
+        load_log(bag, topic="/nope")
+    with pytest.raises(ArgumentError, match="--topic applies to ROS bags"):
+        load_log(Path(__file__), topic="/x")
+
+
+# ------------------------------------------------------------------------------------------------- mapping
+def test_mapping_patterns(tmp_path):
+    p = tmp_path / "arm.csv"
+    cols = ["time_ms"] + [f"pos_{j}" for j in range(3)] + [f"eff_{j + 1}" for j in range(3)] + ["extra"]
+    rows = [[k] + [10.0 * j + k for j in range(3)] + [j + 0.5 * k for j in range(3)] + [7] for k in range(4)]
+    p.write_text(",".join(cols) + "\n" + "\n".join(",".join(str(x) for x in r) for r in rows) + "\n")
+    m = {"t": {"column": "time_ms", "scale": 1e-3}, "q{i}": {"column": "pos_{i-1}", "scale": [1.0, 2.0, 3.0]},
+         "tau{i}_Nm": {"column": "eff_{i}", "scale": -1.0, "offset": 0.5}, "tau2_Nm": "extra"}
+    mp = tmp_path / "map.yaml"
+    mp.write_text("t: {column: time_ms, scale: 0.001}\nq{i}: {column: 'pos_{i-1}', scale: [1.0, 2.0, 3.0]}\n"
+                  "tau{i}_Nm: {column: 'eff_{i}', scale: -1.0, offset: 0.5}\ntau2_Nm: extra\n")
+    for mapping in (m, mp):
+        log = read_csv_mapped(p, mapping)
+        a = np.array(rows, dtype=float)
+        np.testing.assert_allclose(log.t_s, a[:, 0] * 1e-3, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(log.q_rad, a[:, 1:4] * [1.0, 2.0, 3.0], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(log.tau_Nm[:, [0, 2]], -a[:, [4, 6]] + 0.5, rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(log.tau_Nm[:, 1], 7.0)  # the per-column entry wins over the pattern
+    got = expand_mapping({"q{i}": "pos_{i-1}", "n_joints": 2}, cols)
+    assert [g[:2] for g in got] == [("q1_rad", "pos_0"), ("q2_rad", "pos_1")]
+    with pytest.raises(LogFormatError, match=r"missing column 'pos_3' \(pattern 'q\{i\}: pos_\{i-1\}', joint 4\)"):
+        expand_mapping({"q{i}": "pos_{i-1}", "n_joints": 4}, cols)
+    with pytest.raises(LogFormatError, match="missing column 'p_1'"):
+        expand_mapping({"q{i}": "p_{i}"}, cols)
+    with pytest.raises(LogFormatError, match=r"needs \{i\}"):
+        expand_mapping({"q{i}": "pos_0"}, cols)
+
+
+def test_joint_selection():
+    assert parse_joint_selection(None, 7) is None
+    assert parse_joint_selection(["2-7"], 7) == (1, 2, 3, 4, 5, 6)
+    assert parse_joint_selection(["1,3", "5"], 7) == (0, 2, 4)
+    assert parse_joint_selection(["a2", "1"], 3, ["a1", "a2", "a3"]) == (0, 1)
+    for bad, match in ((["0"], "outside"), (["8"], "outside"), (["torso"], "neither"), ([","], "empty")):
+        with pytest.raises(ArgumentError, match=match):
+            parse_joint_selection(bad, 7)
+
+
+def test_load_log_joints_keeps_the_full_state(tmp_path):
+    p = tmp_path / "a.csv"
+    p.write_text(HEAD + "\n" + "\n".join(ROWS) + "\n")
+    log = load_log(p, joints=["2"])
+    assert log.scored_joints == (1,) and log.scored_joint_indices == (1,) and log.q_rad.shape == (3, 2)
+    assert load_log(p).scored_joint_indices == (0, 1)
+    assert log.slice(0, 2).scored_joints == (1,)
+
+
+# ------------------------------------------------------------------------------------------------- segments
+def _run(N=1500, n=2, seed=0, dt=1e-3, q0=0.0):
+    rng = np.random.default_rng(seed)
+    t = np.cumsum(dt + rng.uniform(-0.2 * dt, 0.2 * dt, N))
+    w = 2 * np.pi * np.array([0.7, 1.1])[:n]
+    return Log(t, q0 + np.sin(w * t[:, None]), np.cos(w * t[:, None]) + rng.normal(0, 0.01, (N, n)),
+               dq_rad_s=w * np.cos(w * t[:, None]))
+
+
+def test_segments_from_gaps_and_time_resets(tmp_path):
+    t = np.r_[np.arange(100) * 1e-3, 0.099 + SEGMENT_GAP_STEPS * 1e-3 * 1.5 + np.arange(50) * 1e-3]
+    assert detect_segments(t) == (0, 100)
+    assert detect_segments(np.arange(100) * 1e-3) == (0,)
+    # two files concatenated with their own clocks: time goes back -> a new segment, re-timed after a gap
+    p = tmp_path / "cat.csv"
+    p.write_text(HEAD + "\n" + "\n".join(ROWS + ROWS) + "\n")
+    log = load_log(p)
+    assert log.segments == [(0, 3), (3, 6)] and log.meta["time_reset_rows"] == [4]
+    assert (np.diff(log.t_s) > 0).all() and np.diff(log.t_s)[2] > SEGMENT_GAP_STEPS * 1e-3
+    back = load_log(write_log(tmp_path / "back.csv", log))
+    assert back.segments == log.segments  # the seam gap is found again after a round trip
+    # a repeated stamp is still a broken log, not a seam
+    p.write_text(HEAD + "\n" + "\n".join(ROWS + [ROWS[-1]]) + "\n")
+    with pytest.raises(LogFormatError, match="'t_s' is not strictly increasing at data row 4"):
+        load_log(p)
+    with pytest.raises(LogFormatError, match="segment_starts"):
+        Log(np.arange(5.0), np.zeros((5, 1)), np.zeros((5, 1)), segment_starts=(0, 5))
+
+
+def test_concatenate_logs_keeps_boundaries():
+    a, b = _run(seed=1), _run(seed=2, N=900, q0=0.3)
+    ab = concatenate_logs([a, b])
+    assert ab.segments == [(0, 1500), (1500, 2400)] and ab.n_samples == 2400
+    np.testing.assert_array_equal(ab.q_rad[1500:], b.q_rad)
+    np.testing.assert_array_equal(ab.t_s[:1500], a.t_s)
+    np.testing.assert_allclose(np.diff(ab.t_s[1500:]), np.diff(b.t_s), rtol=0, atol=1e-12)
+    abc = concatenate_logs([ab, a], gap_s=5.0)
+    assert abc.segments == [(0, 1500), (1500, 2400), (2400, 3900)]
+    assert abs(abc.t_s[2400] - abc.t_s[2399] - 5.0) < 1e-12
+    assert list(ab.slice(1000, 2000).segments) == [(0, 500), (500, 1000)]
+    with pytest.raises(LogFormatError, match="joints"):
+        concatenate_logs([a, _run(n=1)])
+    with pytest.raises(LogFormatError, match="every run must have it"):
+        concatenate_logs([a, Log(b.t_s, b.q_rad, b.tau_Nm)])
+
+
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_prepare_signals_filters_each_segment_separately(preset):
+    a, b = _run(seed=1), _run(seed=2, N=1200, q0=0.3)  # a position jump of 0.3 rad at the seam
+    ab = concatenate_logs([a, b])
+    sig = prepare_signals(ab, preset)
+    sa, sb = prepare_signals(a, preset), prepare_signals(ab.slice(1500, 2700), preset)
+    assert (sig.segment == 0).sum() == sa.n_samples and (sig.segment == 1).sum() == sb.n_samples
+    assert sig.segments == [(0, sa.n_samples), (sa.n_samples, sa.n_samples + sb.n_samples)]
+    for f in ("q_rad", "dq_rad_s", "ddq_rad_s2", "tau_Nm"):
+        np.testing.assert_array_equal(getattr(sig, f), np.vstack([getattr(sa, f), getattr(sb, f)]))
+    np.testing.assert_array_equal(sig.index, np.r_[sa.index, sb.index + 1500])
+    np.testing.assert_array_equal(sig.t_s, ab.t_s[sig.index])
+    # the second run only re-timed: its signals match the run filtered alone to rounding of the shifted stamps
+    np.testing.assert_allclose(sb.ddq_rad_s2, prepare_signals(b, preset).ddq_rad_s2, rtol=1e-7, atol=1e-9)
+    if sa.near_reversal is not None:
+        np.testing.assert_array_equal(sig.near_reversal, np.vstack([sa.near_reversal, sb.near_reversal]))
+    # no acceleration spike at the seam: every |q''| stays within the single runs' range
+    assert np.abs(sig.ddq_rad_s2).max() <= max(np.abs(sa.ddq_rad_s2).max(), np.abs(sb.ddq_rad_s2).max())
+    assert sig.settings["segments"] == [[0, 1500], [1500, 2700]]
+    assert np.array_equal(sa.segment, np.zeros(sa.n_samples, dtype=int))
+
+
+def test_prepare_signals_short_segment():
+    ab = concatenate_logs([_run(seed=1), _run(seed=2, N=40)])
+    with pytest.raises(DataError, match="too short: .* in 2 segments"):
+        prepare_signals(ab, "base-identification", min_samples=200)
+    sig = prepare_signals(ab, "diagnosis")  # a 40 ms run is shorter than the 2 x 25 ms trimmed: nothing kept
+    assert (sig.segment == 1).sum() == 0 and sig.n_samples == prepare_signals(_run(seed=1), "diagnosis").n_samples
