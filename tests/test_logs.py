@@ -13,7 +13,8 @@ from veloce_pin.measurement.logs import Log, load_any, load_panda_gaz2019, read_
 def _log(n=3, N=50, extras=True):
     rng = np.random.default_rng(1)
     t = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, N))
-    kw = dict(dq_rad_s=rng.normal(size=(N, n)), q_ref_rad=rng.normal(size=(N, n)), x_ref=rng.normal(size=(N, 4))) if extras else {}
+    kw = dict(dq_rad_s=rng.normal(size=(N, n)), q_ref_rad=rng.normal(size=(N, n)),
+              x_ref=rng.normal(size=(N, 4))) if extras else {}
     return Log(t, rng.normal(size=(N, n)), rng.normal(size=(N, n)), meta={"kp": [1.0, 2.0], "seed": 3}, **kw)
 
 

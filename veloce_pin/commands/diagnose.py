@@ -102,10 +102,9 @@ def _run_veloce(args, t0) -> int:
     """``--model consistent|as-published|PARAMS_FILE``: the VELOCE workflow
     (:func:`veloce_pin.diagnosis.veloce_model.run_diagnosis`), incl. the simulation gap and the
     augmented parameter file ``augmented_params.yaml`` in ``--out``."""
+    from veloce_pin.diagnosis import veloce as mod
     from veloce_pin.diagnosis.report import text_summary
     from veloce_pin.measurement.logs import load_log
-
-    from veloce_pin.diagnosis import veloce as mod
 
     model = mod.load_nominal_model(args.model or "consistent", forearm=args.forearm)
     log = load_log(args.log, mapping=args.map, joints=args.joints, topic=args.topic)
