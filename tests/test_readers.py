@@ -195,8 +195,8 @@ def test_ros2_bag_joint_state(tmp_path, storage):
     for src in (bag, storage_file):
         log = load_log(src)
         assert log.joint_names == ("j1", "j2", "j3") and log.n_samples == 60 and log.n_segments == 1
-        t = np.array([x[0] for x in truth], dtype=float) * 1e-9
-        np.testing.assert_allclose(log.t_s, t - t[0], rtol=0, atol=1e-6)
+        t_ns = np.array([x[0] for x in truth])
+        np.testing.assert_allclose(log.t_s, (t_ns - t_ns[0]) * 1e-9, rtol=0, atol=1e-15)  # ns resolution kept
         np.testing.assert_allclose(log.q_rad, [[x[1][nm] for nm in ("j1", "j2", "j3")] for x in truth], atol=1e-15)
         np.testing.assert_allclose(log.tau_Nm, [[x[3][nm] for nm in ("j1", "j2", "j3")] for x in truth], atol=1e-15)
         np.testing.assert_allclose(log.dq_rad_s[:, 2], 1.5, atol=1e-15)
@@ -219,6 +219,29 @@ def test_ros2_bag_several_topics(tmp_path):
         load_log(bag, topic="/nope")
     with pytest.raises(ArgumentError, match="--topic applies to ROS bags"):
         load_log(Path(__file__), topic="/x")
+
+
+def test_ros1_bag_joint_state(tmp_path):
+    from rosbags.rosbag1 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS1_NOETIC)
+    JointState, Header = ts.types["sensor_msgs/msg/JointState"], ts.types["std_msgs/msg/Header"]
+    Time = ts.types["builtin_interfaces/msg/Time"]
+    p = tmp_path / "run.bag"
+    with Writer(p) as w:
+        conn = w.add_connection("/joint_states", JointState.__msgtype__, typestore=ts)
+        for k in range(20):
+            t_ns = 1_600_000_000_000_000_000 + k * 1_000_000
+            msg = JointState(header=Header(seq=k, stamp=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id=""),
+                             name=["a", "b"], position=np.array([k, 2.0 * k]), velocity=np.array([]),
+                             effort=np.array([0.5, 0.25]))
+            w.write(conn, t_ns, ts.serialize_ros1(msg, JointState.__msgtype__))
+    assert detect_format(p) == "rosbag1"
+    log = load_log(p)
+    assert log.joint_names == ("a", "b") and log.dq_rad_s is None  # no velocities in the messages
+    np.testing.assert_allclose(log.t_s, np.arange(20) * 1e-3, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(log.q_rad[:, 1], 2.0 * np.arange(20))
 
 
 # ------------------------------------------------------------------------------------------------- mapping

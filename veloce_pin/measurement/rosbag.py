@@ -4,7 +4,8 @@ Read with ``rosbags`` (pure Python, no ROS install): :func:`read_joint_state_bag
 columns for :class:`veloce_pin.measurement.logs.Log`:
 
 * time ``t_s`` [s]: the message header stamp (sec + nanosec * 1e-9) when it is set, else the bag's
-  receive time; re-based to start at 0 (the first stamp goes in the meta as ``t0_unix_s``);
+  receive time; re-based to start at 0 in integer nanoseconds before the conversion to float (a UNIX
+  epoch in float seconds only resolves about 0.2 us), the first stamp goes in the meta as ``t0_unix_s``;
 * ``position`` [rad] -> ``qK_rad``, ``velocity`` [rad/s] -> ``dqK_rad_s`` (when every message has
   one), ``effort`` [N m] -> ``tauK_Nm`` (required);
 * joint order by NAME: ``joint_names`` (the URDF's joint names, when known) else the first message's
@@ -88,8 +89,8 @@ def read_joint_state_bag(path: str | os.PathLike, topic: str | None = None,
                                      f"{position.size} positions and {effort.size} efforts (efforts are required)")
             has_vel = has_vel and velocity.size == len(names)
             stamp = msg.header.stamp
-            s = stamp.sec + stamp.nanosec * 1e-9 if (stamp.sec or stamp.nanosec) else t_ns * 1e-9
-            stamps.append(s)
+            stamps.append(int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec) if (stamp.sec or stamp.nanosec)
+                          else int(t_ns))
             pos.append(position[idx])
             eff.append(effort[idx])
             vel.append(velocity[idx] if has_vel else None)
@@ -97,14 +98,14 @@ def read_joint_state_bag(path: str | os.PathLike, topic: str | None = None,
         reader.close()
     if len(stamps) < 2:
         raise LogFormatError(f"{path}: {len(stamps)} JointState message(s) on {topic}, need at least 2")
-    t = np.asarray(stamps, dtype=float)
-    cols: dict[str, np.ndarray] = {"t_s": t - t[0]}
+    t_ns = np.asarray(stamps, dtype=np.int64)
+    cols: dict[str, np.ndarray] = {"t_s": (t_ns - t_ns[0]).astype(float) * 1e-9}
     groups = [("q{}_rad", np.vstack(pos)), ("tau{}_Nm", np.vstack(eff))]
     if has_vel:
         groups.append(("dq{}_rad_s", np.vstack(vel)))
     for fmt, a in groups:
         for j in range(a.shape[1]):
             cols[fmt.format(j + 1)] = a[:, j]
-    meta = {"format": "ros-bag", "file": str(path), "topic": topic, "t0_unix_s": float(t[0]),
+    meta = {"format": "ros-bag", "file": str(path), "topic": topic, "t0_unix_s": float(t_ns[0]) * 1e-9,
             "joint_names": list(order)}
     return cols, meta
