@@ -99,6 +99,17 @@ def test_cli_binary_log_is_one_line(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and "known formats" in err and str(b) in err
 
 
+def test_cli_joints_and_topic_errors_are_one_line(tmp_path, capsys):
+    p = tmp_path / "a.csv"
+    p.write_text("t_s,q1_rad,q2_rad,q3_rad,q4_rad,tau1_Nm,tau2_Nm,tau3_Nm,tau4_Nm\n0,0,0,0,0,1,1,1,1\n"
+                 "0.001,0,0,0,0,1,1,1,1\n")
+    assert main(["diagnose", str(p), "--model", "consistent", "--joints", "2-9"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "outside the joints 1..4" in err
+    assert main(["diagnose", str(p), "--model", "consistent", "--topic", "/js"]) == 2
+    assert "--topic applies to ROS bags" in capsys.readouterr().err
+
+
 # ------------------------------------------------------------------------------------------------- FloBaRoID npz
 def _npz(tmp_path, N=400, n=3, t0=1.46e9, name="m.npz", **extra):
     rng = np.random.default_rng(2)
@@ -356,6 +367,8 @@ def test_prepare_signals_filters_each_segment_separately(preset):
     # no acceleration spike at the seam: every |q''| stays within the single runs' range
     assert np.abs(sig.ddq_rad_s2).max() <= max(np.abs(sa.ddq_rad_s2).max(), np.abs(sb.ddq_rad_s2).max())
     assert sig.settings["segments"] == [[0, 1500], [1500, 2700]]
+    assert abs(ab.duration_s - (a.t_s[-1] - a.t_s[0] + b.t_s[-1] - b.t_s[0])) < 1e-9  # the seam gap not counted
+    assert abs(sig.duration_s - (sa.t_s[-1] - sa.t_s[0] + sb.t_s[-1] - sb.t_s[0])) < 1e-12
     assert np.array_equal(sa.segment, np.zeros(sa.n_samples, dtype=int))
 
 

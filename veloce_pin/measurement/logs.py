@@ -173,6 +173,12 @@ class Log:
         return list(zip(self.segment_starts, ends))
 
     @property
+    def duration_s(self) -> float:
+        """Time covered by the samples [s]: the sum over segments of (last - first stamp); pauses between
+        runs are not counted."""
+        return float(sum(self.t_s[b - 1] - self.t_s[a] for a, b in self.segments))
+
+    @property
     def n_segments(self) -> int:
         return len(self.segment_starts)
 

@@ -138,6 +138,12 @@ class Signals:
                        sub(self.near_reversal), dict(self.settings), sub(self.index), sub(self.segment))
 
     @property
+    def duration_s(self) -> float:
+        """Time covered by these samples [s]: the sum over segments of (last - first time stamp), so a
+        pause between runs is not counted as data (e.g. for an effective sample count)."""
+        return float(sum(self.t_s[b - 1] - self.t_s[a] for a, b in self.segments if b > a))
+
+    @property
     def segments(self) -> list[tuple[int, int]]:
         """(start, stop) ranges of these samples per segment (consecutive runs of ``segment``)."""
         if self.segment is None or self.segment.size == 0:
