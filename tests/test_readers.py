@@ -318,7 +318,9 @@ def test_segments_from_gaps_and_time_resets(tmp_path):
     # two files concatenated with their own clocks: time goes back -> a new segment, re-timed after a gap
     p = tmp_path / "cat.csv"
     p.write_text(HEAD + "\n" + "\n".join(ROWS + ROWS) + "\n")
-    log = load_log(p)
+    with pytest.raises(LogFormatError, match="not strictly increasing at data row 4.*time_resets='segment'"):
+        load_log(p)  # by default a backward time is a broken log
+    log = load_log(p, time_resets="segment")
     assert log.segments == [(0, 3), (3, 6)] and log.meta["time_reset_rows"] == [4]
     assert (np.diff(log.t_s) > 0).all() and np.diff(log.t_s)[2] > SEGMENT_GAP_STEPS * 1e-3
     back = load_log(write_log(tmp_path / "back.csv", log))
@@ -326,7 +328,9 @@ def test_segments_from_gaps_and_time_resets(tmp_path):
     # a repeated stamp is still a broken log, not a seam
     p.write_text(HEAD + "\n" + "\n".join(ROWS + [ROWS[-1]]) + "\n")
     with pytest.raises(LogFormatError, match="'t_s' is not strictly increasing at data row 4"):
-        load_log(p)
+        load_log(p, time_resets="segment")
+    with pytest.raises(ArgumentError, match="time_resets"):
+        load_log(p, time_resets="ignore")
     with pytest.raises(LogFormatError, match="segment_starts"):
         Log(np.arange(5.0), np.zeros((5, 1)), np.zeros((5, 1)), segment_starts=(0, 5))
 

@@ -43,10 +43,11 @@ reader takes gives one LogFormatError line naming it and the formats known.
 Segments
 --------
 A log may hold several runs (``Log.segments``: a list of (start, stop) sample ranges). A boundary is
-where the time step exceeds :data:`SEGMENT_GAP_STEPS` median steps (a pause between runs), where a
-file's time goes backwards (files concatenated with each run's own clock: the later run is re-timed
-to follow the earlier one after a gap, and the boundary kept), or where :func:`concatenate_logs`
-joined two logs. Filtering and derivatives never cross a boundary
+where the time step exceeds :data:`SEGMENT_GAP_STEPS` median steps (a pause between runs), where
+:func:`concatenate_logs` joined two logs, or, read with ``time_resets="segment"``, where a file's
+time goes backwards (runs concatenated with each run's own clock: the later run is re-timed to
+follow the earlier one after a gap, and the boundary kept; by default a backward time is an error,
+as a broken clock is more common than a deliberate concatenation). Filtering and derivatives never cross a boundary
 (:func:`veloce_pin.measurement.signals.prepare_signals`). A repeated time stamp (a zero step) is
 still an error: it is a broken log, not a seam.
 
@@ -229,6 +230,9 @@ class Log:
 #: local polynomial fitted across it.
 SEGMENT_GAP_STEPS = 20.0
 
+#: What a reader does with a time stamp before the previous one (:func:`load_log`).
+TIME_RESETS = ("error", "segment")
+
 
 def detect_segments(t_s: np.ndarray, gap_steps: float = SEGMENT_GAP_STEPS) -> tuple[int, ...]:
     """First sample of each segment of increasing time stamps ``t_s`` [s]: a new segment starts after
@@ -306,7 +310,9 @@ def _check_finite_and_time(cols: Mapping[str, np.ndarray], source: str) -> None:
         k = int(np.argmax(dt <= 0))
         raise LogFormatError(
             f"{source}: column 't_s' is not strictly increasing at data row {k + 2} "
-            f"(t = {float(t[k + 1]):.9g} s after {float(t[k]):.9g} s at row {k + 1})")
+            f"(t = {float(t[k + 1]):.9g} s after {float(t[k]):.9g} s at row {k + 1})"
+            + ("; runs concatenated with their own clocks? give them as separate logs, or read with "
+               "time_resets='segment'" if t[k + 1] < t[k] else ""))
 
 
 def _split_time_resets(t: np.ndarray) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -416,7 +422,7 @@ def _joint_group(cols: Mapping[str, np.ndarray], attr: str, source: str) -> dict
 
 
 def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | None = None,
-                      joint_names: Sequence[str] | None = None) -> Log:
+                      joint_names: Sequence[str] | None = None, time_resets: str = "error") -> Log:
     if "t_s" not in cols:
         raise LogFormatError(f"{source}: missing column 't_s'")
     groups = {a: _joint_group(cols, a, source) for a in _GROUPS}
@@ -446,7 +452,9 @@ def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | 
     for c in present:
         used[c] = cols[c]
     t_s, starts = cols["t_s"], None
-    if np.isfinite(t_s).all():
+    if time_resets not in TIME_RESETS:
+        raise ArgumentError(f"time_resets must be one of {', '.join(TIME_RESETS)}, got {time_resets!r}")
+    if time_resets == "segment" and np.isfinite(t_s).all():
         t_s, resets = _split_time_resets(t_s)
         if len(resets) > 1:
             used["t_s"] = t_s
@@ -478,7 +486,7 @@ def _read_sidecar(path: Path) -> dict:
     return meta
 
 
-def read_log(path: str | os.PathLike) -> Log:
+def read_log(path: str | os.PathLike, time_resets: str = "error") -> Log:
     """Read a CSV log in the project schema (and its ``.json`` sidecar if present).
 
     Raises LogFormatError for: missing columns, non-numeric or non-finite values (naming the column
@@ -486,10 +494,11 @@ def read_log(path: str | os.PathLike) -> Log:
     """
     path = Path(path)
     cols = _read_csv_columns(path)
-    return _log_from_columns(cols, str(path), _read_sidecar(path))
+    return _log_from_columns(cols, str(path), _read_sidecar(path), time_resets=time_resets)
 
 
-def read_csv_mapped(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.PathLike) -> Log:
+def read_csv_mapped(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.PathLike,
+                    time_resets: str = "error") -> Log:
     """Read a user CSV whose columns have other names/units, through ``mapping`` (module doc).
 
     Each entry ``schema_column: your_column`` or ``schema_column: {column, scale=1, offset=0}``
@@ -510,7 +519,7 @@ def read_csv_mapped(path: str | os.PathLike, mapping: Mapping[str, Any] | str | 
             cols[name] = a
     meta = _read_sidecar(path)
     meta.setdefault("column_mapping", {k: v for k, v in m.items()})
-    return _log_from_columns(cols, f"{path} (mapped)", meta)
+    return _log_from_columns(cols, f"{path} (mapped)", meta, time_resets=time_resets)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -574,7 +583,7 @@ def load_panda_gaz2019(folder: str | os.PathLike, n_joints: int = 7) -> Log:
 
 def load_log(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.PathLike | None = None,
              joints: Sequence[str] | str | None = None, topic: str | None = None,
-             joint_names: Sequence[str] | None = None) -> Log:
+             joint_names: Sequence[str] | None = None, time_resets: str = "error") -> Log:
     """Read a log in any known format, detected by content (module doc, "Logs as they come").
 
     ``mapping``: a column mapping for a CSV with other column names (``--map``; CSV only).
@@ -582,6 +591,9 @@ def load_log(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.Path
     ``joint_names``: the model's joint names (a URDF's), used to order a bag's joints by name and to
     resolve joint names in ``joints``. ``joints``: the ``--joints`` selection
     (:func:`veloce_pin.measurement.mapping.parse_joint_selection`), stored as ``Log.scored_joints``.
+    ``time_resets`` (:data:`TIME_RESETS`): ``"error"`` (default: a time stamp before the previous one is
+    an error naming the row, as for any broken log) or ``"segment"`` (runs concatenated in one file,
+    each with its own clock: every backward jump starts a segment, module doc).
     Every failure is one LogFormatError (or ArgumentError for a bad option) line.
     """
     p = Path(path)
@@ -594,16 +606,17 @@ def load_log(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.Path
         log = load_panda_gaz2019(p)
     elif fmt == "npz":
         cols, meta = read_flobaroid_npz(p)
-        log = _log_from_columns(cols, str(p), meta)
+        log = _log_from_columns(cols, str(p), meta, time_resets=time_resets)
     elif fmt in ("rosbag2", "mcap", "sqlite", "rosbag1"):
         from veloce_pin.measurement.rosbag import read_joint_state_bag
 
         cols, meta = read_joint_state_bag(p, topic=topic, joint_names=joint_names)
-        log = _log_from_columns(cols, f"{p} ({meta['topic']})", meta, joint_names=meta["joint_names"])
+        log = _log_from_columns(cols, f"{p} ({meta['topic']})", meta, joint_names=meta["joint_names"],
+                                time_resets=time_resets)
     elif mapping is not None:
-        log = read_csv_mapped(p, mapping)
+        log = read_csv_mapped(p, mapping, time_resets=time_resets)
     else:
-        log = read_log(p)
+        log = read_log(p, time_resets=time_resets)
     if joints is not None:
         names = joint_names if joint_names is not None else log.joint_names
         log = log.with_scored_joints(parse_joint_selection(joints, log.n_joints, names))
@@ -617,4 +630,4 @@ def load_any(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.Path
 
 __all__ = ["Log", "write_log", "read_log", "read_csv_mapped", "load_mapping", "load_panda_gaz2019",
            "is_panda_gaz2019_folder", "load_any", "load_log", "concatenate_logs", "detect_segments",
-           "SEGMENT_GAP_STEPS", "sidecar_path", "X_REF_COLUMNS"]
+           "SEGMENT_GAP_STEPS", "TIME_RESETS", "sidecar_path", "X_REF_COLUMNS"]
