@@ -283,6 +283,20 @@ def test_mapping_patterns(tmp_path):
         expand_mapping({"q{i}": "pos_0"}, cols)
 
 
+def test_seven_joint_arm_mapped_in_three_lines(tmp_path):
+    rng = np.random.default_rng(4)
+    a = np.column_stack([np.arange(50) * 4e-3, rng.normal(size=(50, 14))])
+    p = tmp_path / "arm.csv"
+    names = ["time"] + [f"pos_{j}" for j in range(7)] + [f"eff_{j}" for j in range(7)]
+    p.write_text(",".join(names) + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in a) + "\n")
+    mp = tmp_path / "map.yaml"
+    mp.write_text("t: time\nq{i}: pos_{i-1}\ntau{i}: eff_{i-1}\n")
+    log = load_log(p, mapping=mp)
+    assert log.n_joints == 7
+    np.testing.assert_array_equal(log.q_rad, a[:, 1:8])
+    np.testing.assert_array_equal(log.tau_Nm, a[:, 8:])
+
+
 def test_joint_selection():
     assert parse_joint_selection(None, 7) is None
     assert parse_joint_selection(["2-7"], 7) == (1, 2, 3, 4, 5, 6)
