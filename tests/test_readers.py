@@ -215,6 +215,7 @@ def test_ros2_bag_joint_state(tmp_path, storage):
     log = load_log(bag, joint_names=["j3", "j1", "j2"], joints=["j1"])
     np.testing.assert_allclose(log.q_rad[:, 0], [x[1]["j3"] for x in truth], atol=1e-15)
     assert log.joint_names == ("j3", "j1", "j2") and log.scored_joints == (1,)
+    assert load_log(write_log(tmp_path / f"{storage}.csv", log)).joint_names == ("j3", "j1", "j2")
     with pytest.raises(LogFormatError, match=r"lacks joint\(s\) \['torso'\]"):
         load_log(bag, joint_names=["j1", "torso"])
 

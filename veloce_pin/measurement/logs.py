@@ -468,6 +468,10 @@ def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | 
         return np.column_stack([g[j] for j in sorted(g)]) if g else None
 
     x_ref = np.column_stack([cols[c] for c in X_REF_COLUMNS]) if present else None
+    if joint_names is None:  # a log written from a bag keeps its joint names in the sidecar's meta
+        named = (meta or {}).get("joint_names")
+        if isinstance(named, list) and len(named) == n and all(isinstance(x, str) for x in named):
+            joint_names = named
     return Log(t_s=t_s, q_rad=stack("q_rad"), tau_Nm=stack("tau_Nm"), dq_rad_s=stack("dq_rad_s"),
                q_ref_rad=stack("q_ref_rad"), x_ref=x_ref, meta=meta or {}, segment_starts=starts,
                joint_names=None if joint_names is None else tuple(joint_names))
