@@ -1,1 +1,3 @@
-"""Measurements: the log schema with its readers and writers, filtering and derivatives on time stamps."""
+"""Measurements: the log schema (logs) with its readers (readers: format detection, text, FloBaRoID .npz;
+rosbag: ROS 1/2 bags and MCAP; mapping: --map and --joints), segments, filtering and derivatives on time
+stamps, and the one signal pipeline (signals)."""
