@@ -447,6 +447,42 @@ def split_heldout(t_s: np.ndarray, heldout_fraction: float = 0.3, gap_s: float =
     return fit, held
 
 
+#: Held-out motion closer than this to the fit part's counts as a repeat (ASSUMED): the RMS over the 2 n
+#: coordinates of (q, q'), each scaled by its standard deviation over the fit part, of the distance to the
+#: nearest fit sample. A periodic excitation's tail sits at the noise level of this distance; a different
+#: trajectory of the same joint ranges lies far above (in 2 n dimensions random states are rarely close).
+REPEAT_DISTANCE_THRESHOLD = 0.05
+
+
+def motion_overlap(sig: Signals, fit_idx: np.ndarray, held_idx: np.ndarray,
+                   threshold: float = REPEAT_DISTANCE_THRESHOLD, max_points: int = 20000) -> dict:
+    """How much of the held-out motion the fit part has already seen.
+
+    z = (q, q') (2 n coordinates [rad, rad/s]), each divided by its standard deviation over the fit
+    part (dimensionless). For every held-out sample i, d_i = min over fit samples k of
+    ||z_i - z_k|| / sqrt(2 n). ``repeats`` is True when the median d_i is below ``threshold``
+    (:data:`REPEAT_DISTANCE_THRESHOLD`): then the held-out part replays motion of the fit part (e.g.
+    the tail of a periodic excitation) and its score measures interpolation, not generalisation.
+    Both parts are decimated by a uniform stride to at most ``max_points`` samples (a cost cap).
+    """
+    from scipy.spatial import cKDTree
+
+    z = np.hstack([sig.q_rad, sig.dq_rad_s])
+    zf = z[fit_idx]
+    sd = np.std(zf, axis=0)
+    sd = np.where(sd > 0, sd, 1.0)
+    fi = fit_idx[::max(1, fit_idx.size // max_points)]
+    hi = held_idx[::max(1, held_idx.size // max_points)]
+    tree = cKDTree(z[fi] / sd)
+    d = tree.query(z[hi] / sd, k=1)[0] / np.sqrt(z.shape[1])
+    med = float(np.median(d))
+    return {"median_distance": med, "fraction_within_threshold": float(np.mean(d < threshold)),
+            "threshold": float(threshold), "repeats": bool(med < threshold),
+            "meaning": "nearest-neighbour distance of the held-out (q, q') trajectory to the fit part's, RMS over "
+                       "the coordinates each scaled by its fit-part standard deviation; below the threshold the "
+                       "held-out motion repeats the fit part and its score flatters"}
+
+
 def _num(x) -> float | None:
     """float for JSON, None for NaN / inf."""
     return float(x) if np.isfinite(x) else None
@@ -478,6 +514,12 @@ class DiagnosisResult:
     # per selected candidate: None, or how its parameters were corrected after the LS fit
     # (:meth:`with_parameters`, e.g. the simulation bias correction of the VELOCE workflow)
     corrections: list | None = None
+    # the logs as segments (:meth:`_Segments.info`), the held-out role ("tail": the last part of every fit
+    # log; "validation": separate logs) and how close the held-out motion comes to the fit part's
+    # (:func:`motion_overlap`)
+    segments: list | None = None
+    heldout_role: str = "tail"
+    heldout_overlap: dict | None = None
 
     def with_parameters(self, theta: Sequence[np.ndarray], corrections: Sequence[dict | None]) -> "DiagnosisResult":
         """The same result with the selected candidates' parameters replaced by ``theta`` (one array per
@@ -552,6 +594,28 @@ class DiagnosisResult:
                 f"{b:.3g} -> {a:.3g} N m ({100 * (1 - a / b):.0f} % lower)"
                 + (f"; {nflag} non-physical value(s) flagged." if nflag else "; no non-physical value flagged."))
 
+    def _heldout_text(self) -> str:
+        nseg = len(self.segments) if self.segments else 1
+        if self.heldout_role == "validation":
+            nv = sum(1 for g in self.segments if g["role"] == "validation")
+            return (f"{nv} validation log(s) ({self.heldout_idx.size} samples), fit on {nseg - nv} other log(s) "
+                    f"({self.fit_idx.size} samples)")
+        if nseg == 1:
+            return (f"last {100 * self.heldout_fraction:.0f} % of the log duration "
+                    f"({self.heldout_idx.size} samples), fit on the first part ({self.fit_idx.size} samples)")
+        return (f"last {100 * self.heldout_fraction:.0f} % of the duration of each of the {nseg} logs "
+                f"({self.heldout_idx.size} samples), fit on their first parts ({self.fit_idx.size} samples)")
+
+    def warnings(self) -> list[str]:
+        """One line per caveat of the score (a held-out part that repeats the fit part's motion)."""
+        ov = self.heldout_overlap
+        if not ov or not ov["repeats"]:
+            return []
+        what = "the validation log(s)" if self.heldout_role == "validation" else "the held-out tail"
+        return [f"WARNING: {what} repeat(s) motion of the fit part (median normalised nearest-neighbour distance "
+                f"{ov['median_distance']:.3g} < {ov['threshold']:g}): the held-out score flatters; validate on a "
+                f"log of a different trajectory (--validate)"]
+
     def _rest_json(self) -> dict | None:
         if self.sample_mask is None:
             return None
@@ -605,10 +669,13 @@ class DiagnosisResult:
             "verdict": self.verdict(),
             "first_rejected": None if rej is None else {"candidate": rej.candidate.label, "reason": rej.reason},
             "rest_mask": self._rest_json(),
+            "segments": self.segments,
+            "heldout_role": self.heldout_role,
+            "heldout_overlap": self.heldout_overlap,
+            "warnings": self.warnings(),
             "method": {
                 "signals": self.signals.method,
-                "heldout": f"last {100 * self.heldout_fraction:.0f} % of the log duration "
-                           f"({self.heldout_idx.size} samples), fit on the first part ({self.fit_idx.size} samples)",
+                "heldout": self._heldout_text(),
                 "selection": "greedy forward selection, weighted least squares on the fit part; accept if the held-out "
                              "RMS of the acted joints falls by >= threshold and an F-test on the fit part with "
                              f"N_eff = {sel.n_eff:.0f} effective residuals is significant",
@@ -623,8 +690,16 @@ class DiagnosisResult:
 
 def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
              heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
-             criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None) -> DiagnosisResult:
+             criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
+             validation=()) -> DiagnosisResult:
     """Run the whole model-discrepancy workflow on ``log`` with any nominal ``model``.
+
+    ``log``: one :class:`~veloce_pin.measurement.logs.Log` or a sequence of logs to FIT on;
+    ``validation``: logs to select and score on. Each log is a segment (filtered on its own, no
+    derivative, split or duration across a seam; the F-test's N_eff sums the fit durations of the
+    segments). Without ``validation`` the held-out part is the last ``heldout_fraction`` of every fit
+    log's duration; whether it replays motion of the fit part is measured (:func:`motion_overlap`) and
+    reported (``to_json()['heldout_overlap']``): a tail that repeats the fit part flatters the score.
 
     ``model`` must provide ``name`` (str), ``joint_names`` (n names in log order),
     ``nominal_torque(sig) -> (N, n)`` [N m] and ``model_effects() -> list[Effect]`` (its own
@@ -644,7 +719,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     from veloce_pin.diagnosis.effects import default_joint_effects
 
     t0 = time.perf_counter()
-    pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
+    pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s, validation)
     sig, r = pr.sig, pr.residual
     crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)
     effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
@@ -655,22 +730,112 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
                           rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s),
                           residual_raw_before_Nm=pr.residual_raw,
                           residual_raw_after_Nm=pr.residual_raw - sel.correction_unfiltered_Nm,
-                          window_s=float(window_s), degree=int(degree))
+                          window_s=float(window_s), degree=int(degree), segments=pr.segments.info(),
+                          heldout_role="validation" if pr.validation else "tail",
+                          heldout_overlap=motion_overlap(sig, pr.fit, pr.held))
     res.elapsed_s = time.perf_counter() - t0
     return res
 
 
-class _Problem:
-    """Filtered signals, nominal residual, fit / held-out split and rest mask of one log (the common
-    set-up of :func:`diagnose` and :func:`refit`)."""
+#: Time inserted between two concatenated segments [s] (ASSUMED, any value > the filter window works):
+#: each log's time stamps are shifted to start this long after the previous log's end, so the concatenated
+#: time axis stays increasing; no filter, derivative, split or duration ever spans the seam (module doc).
+SEGMENT_GAP_S = 1.0
 
-    def __init__(self, log, model, window_s, degree, heldout_fraction, rest_speed_rad_s):
-        n = log.n_joints
+
+def _as_logs(logs) -> list:
+    """A single log or a sequence of logs, as a list."""
+    if logs is None:
+        return []
+    if isinstance(logs, (list, tuple)):
+        return list(logs)
+    return [logs]
+
+
+def _concat_signals(sigs: Sequence[Signals], offsets: Sequence[float]) -> Signals:
+    """One Signals of several segments (per-log filtered), time stamps shifted by ``offsets`` [s]."""
+    if len(sigs) == 1 and offsets[0] == 0.0:
+        return sigs[0]
+
+    def cat(name):
+        vals = [getattr(s, name) for s in sigs]
+        return None if any(v is None for v in vals) else np.concatenate(vals)
+
+    t = np.concatenate([s.t_s + o for s, o in zip(sigs, offsets)])
+    index, k0 = [], 0
+    for s in sigs:
+        index.append(s.index + k0)
+        k0 += int(s.index[-1]) + 1 if s.index is not None and s.index.size else s.n_samples
+    settings = dict(sigs[0].settings)
+    settings["segments"] = len(sigs)
+    return Signals(t, cat("q_rad"), cat("dq_rad_s"), cat("ddq_rad_s2"), cat("tau_Nm"),
+                   sigs[0].method + f"; filtered per log ({len(sigs)} segments, nothing crosses a log boundary)",
+                   near_reversal=cat("near_reversal"), settings=settings,
+                   index=None if any(s.index is None for s in sigs) else np.concatenate(index))
+
+
+class _Segments:
+    """Per-log filtered signals of several logs, concatenated (roles ``"fit"`` / ``"validation"``).
+
+    Each log is a segment: its signals are filtered on its own (:func:`prepare_signals`), the
+    smoothing operator of the parallel filtering is block diagonal (one block per log), and the time
+    stamps of segment k > 0 are shifted to start :data:`SEGMENT_GAP_S` after segment k - 1's end.
+    With one log this is exactly the single-log set-up (same operator, same time stamps).
+    """
+
+    def __init__(self, logs, window_s, degree, roles: Sequence[str]):
+        from scipy.sparse import block_diag
+
+        sigs, Ls, offsets, raw = [], [], [], []
+        end = None
+        for log in logs:
+            s, _ = prepare_signals(log, window_s, degree, trim=False)
+            off = 0.0 if end is None else end + SEGMENT_GAP_S - float(s.t_s[0])
+            end = float(s.t_s[-1]) + off
+            sigs.append(s)
+            offsets.append(off)
+            Ls.append(smoothing_matrix(s.t_s, window_s, degree))
+            raw.append(np.asarray(log.tau_Nm, dtype=float))
+        self.sig = _concat_signals(sigs, offsets)
+        self.L = Ls[0] if len(Ls) == 1 else block_diag(Ls, format="csr")
+        self.tau_raw = raw[0] if len(raw) == 1 else np.concatenate(raw)
+        self.bounds = []
+        k0 = 0
+        for s, role in zip(sigs, roles):
+            self.bounds.append((k0, k0 + s.n_samples, role))
+            k0 += s.n_samples
+
+    def info(self) -> list[dict]:
+        """JSON description of the segments (sample ranges in the concatenated signals, roles, durations [s])."""
+        t = self.sig.t_s
+        return [{"segment": k + 1, "role": role, "samples": [int(a), int(b)], "duration_s": float(t[b - 1] - t[a])}
+                for k, (a, b, role) in enumerate(self.bounds)]
+
+
+class _Problem:
+    """Filtered signals, nominal residual, fit / held-out split and rest mask of the logs (the common
+    set-up of :func:`diagnose` and :func:`refit`).
+
+    ``log``: one log or a sequence of logs to FIT on; ``validation``: logs to select and score on (none:
+    the held-out part is the last ``heldout_fraction`` of the duration of every fit log). Each log is a
+    segment (:class:`_Segments`); half a window at both ends of every segment is left out of fit and
+    held-out parts (one-sided filter windows), and with a held-out tail a window before it too."""
+
+    def __init__(self, log, model, window_s, degree, heldout_fraction, rest_speed_rad_s, validation=()):
+        logs, vlogs = _as_logs(log), _as_logs(validation)
+        if not logs:
+            raise ArgumentError("no log to fit on")
+        n = logs[0].n_joints
+        for lg in logs + vlogs:
+            if lg.n_joints != n:
+                raise DataError(f"the logs have different joint counts ({n} and {lg.n_joints})")
         if len(model.joint_names) != n:
             raise ModelError(f"the log has {n} joints but the model '{model.name}' has {len(model.joint_names)} "
                              f"({', '.join(model.joint_names)})")
-        sig, _ = prepare_signals(log, window_s, degree, trim=False)
-        L = smoothing_matrix(sig.t_s, window_s, degree)
+        seg = _Segments(logs + vlogs, window_s, degree, ["fit"] * len(logs) + ["validation"] * len(vlogs))
+        self.segments = seg
+        sig = seg.sig
+        L = seg.L
         self.column_filter = lambda X: L @ X
         tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
         if tau_nom_raw.shape != sig.q_rad.shape or not np.all(np.isfinite(tau_nom_raw)):
@@ -682,8 +847,22 @@ class _Problem:
                       "excluded at both ends", tau_nominal_Nm=tau_nom_raw)
         self.n, self.sig = n, sig
         self.residual = sig.tau_Nm - tau_nom
-        self.residual_raw = np.asarray(log.tau_Nm, dtype=float) - tau_nom_raw  # raw measured torque (same samples)
-        self.fit, self.held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
+        self.residual_raw = seg.tau_raw - tau_nom_raw  # raw measured torque (same samples)
+        self.validation = bool(vlogs)
+        if len(logs) == 1 and not vlogs:
+            self.fit, self.held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
+        else:
+            fit, held = [], []
+            for a, b, role in seg.bounds:
+                if role == "fit" and not vlogs:
+                    f, h = split_heldout(sig.t_s[a:b], heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
+                else:  # the whole segment, but half a window at both ends
+                    ts = sig.t_s[a:b]
+                    f = h = np.flatnonzero((ts >= ts[0] + 0.5 * window_s) & (ts <= ts[-1] - 0.5 * window_s))
+                (fit if role == "fit" else held).append(f + a)
+                if role == "fit" and not vlogs:
+                    held.append(h + a)
+            self.fit, self.held = np.concatenate(fit), np.concatenate(held)
         self.mask = None
         if rest_speed_rad_s is not None:
             if not float(rest_speed_rad_s) >= 0:
@@ -696,12 +875,13 @@ class _Problem:
 
 
 def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldout_fraction: float = 0.3,
-          window_s: float = 0.05, degree: int = 3, rest_speed_rad_s: float | None = None) -> list[np.ndarray]:
+          window_s: float = 0.05, degree: int = 3, rest_speed_rad_s: float | None = None,
+          validation=()) -> list[np.ndarray]:
     """Fit the GIVEN candidates (no selection) on another ``log`` with the same nominal ``model``,
     filtering, split, rest mask and per-joint ``weights`` [1/(N m)^2]; the parameters per candidate
     (the fit part only, as in :func:`select_effects`). Used to measure an estimator's bias on a
     simulated log whose truth is known."""
-    pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
+    pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s, validation)
     effects: list[Effect] = []
     for c in selected:
         if not any(c.effect is e for e in effects):
@@ -721,4 +901,108 @@ def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldou
     return out
 
 
-__all__ += ["prepare_signals", "split_heldout", "DiagnosisResult", "diagnose", "refit"]
+__all__ += ["prepare_signals", "split_heldout", "motion_overlap", "DiagnosisResult", "diagnose", "refit",
+            "apply_model", "AppliedModel", "SEGMENT_GAP_S", "REPEAT_DISTANCE_THRESHOLD"]
+
+
+# =============================================================================================
+# Applying a diagnosed model to other logs (no refit)
+# =============================================================================================
+@dataclass
+class AppliedModel:
+    """Residuals of a nominal model and of the augmented model on logs they were NOT fitted on
+    (:func:`apply_model`); scored on ``idx`` (every sample but half a filter window at both ends of each log)."""
+
+    model_name: str
+    joint_names: list[str]
+    signals: Signals
+    idx: np.ndarray
+    residual_before_Nm: np.ndarray  # (N, n) smoothed torque - smoothed nominal torque [N m]
+    residual_after_Nm: np.ndarray  # (N, n) ... - smoothed augmented-model torque [N m]
+    residual_raw_before_Nm: np.ndarray  # (N, n) raw measured torque - nominal torque [N m]
+    residual_raw_after_Nm: np.ndarray  # (N, n) raw measured torque - augmented-model torque [N m]
+    segments: list
+    source: str = ""
+    effects: list = field(default_factory=list)  # labels of the applied effects
+
+    def rms(self, which: str = "before", raw: bool = False) -> np.ndarray:
+        """(n,) residual RMS [N m] on the scored samples."""
+        if raw:
+            r = self.residual_raw_before_Nm if which == "before" else self.residual_raw_after_Nm
+        else:
+            r = self.residual_before_Nm if which == "before" else self.residual_after_Nm
+        return np.sqrt(np.mean(r[self.idx] ** 2, axis=0))
+
+    def to_json(self) -> dict:
+        out = {"model": self.model_name, "joints": list(self.joint_names), "applied": self.source,
+               "effects": list(self.effects), "segments": self.segments, "samples": int(self.idx.size)}
+        for raw in (True, False):
+            for which in ("before", "after"):
+                x = self.rms(which, raw)
+                key = f"residual_rms{'_raw' if raw else ''}_{which}"
+                out[key + "_Nm"] = [float(v) for v in x]
+                out[key + "_sum_Nm"] = float(np.sum(x))
+        out["meaning"] = ("the diagnosed model applied WITHOUT refitting: residual RMS per joint of the nominal model "
+                          "(before) and of the nominal model + the written effects (after) on these logs, on the RAW "
+                          "measured torque (model evaluated on the filtered q, q', q'') and on the smoothed torque "
+                          "(parallel filtering, as the diagnosis); every sample but half a filter window at both ends "
+                          "of each log")
+        return out
+
+
+def _inner_samples(seg: _Segments, window_s: float) -> np.ndarray:
+    """Indices of every sample but half a window at both ends of each segment."""
+    out = []
+    for a, b, _ in seg.bounds:
+        ts = seg.sig.t_s[a:b]
+        out.append(a + np.flatnonzero((ts >= ts[0] + 0.5 * window_s) & (ts <= ts[-1] - 0.5 * window_s)))
+    return np.concatenate(out)
+
+
+def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.ndarray]] = (), after_model=None,
+                window_s: float = 0.05, degree: int = 3, source: str = "") -> AppliedModel:
+    """Evaluate a diagnosed model on ``log`` (one log or a sequence, each a segment) without refitting.
+
+    The nominal ``model`` (the :func:`diagnose` protocol) gives the "before" torque; the "after" torque
+    is either ``model``'s plus the ``effects`` (tuples (effect, 0-based joints, parameters) as
+    written by :func:`veloce_pin.diagnosis.report.augmented_model` and rebuilt by
+    :func:`veloce_pin.diagnosis.report.load_augmented_model`), or the torque of ``after_model`` (e.g.
+    the VELOCE model of an augmented parameter file). Signals, window [s] and degree as in
+    :func:`diagnose`; with the same log and the written model this reproduces the diagnosis'
+    residuals after (same filtering, same columns, same parameters).
+    """
+    logs = _as_logs(log)
+    if not logs:
+        raise ArgumentError("no log to apply the model to")
+    n = logs[0].n_joints
+    for m in (model, after_model):
+        if m is not None and len(m.joint_names) != n:
+            raise ModelError(f"the log has {n} joints but the model '{m.name}' has {len(m.joint_names)}")
+    seg = _Segments(logs, window_s, degree, ["apply"] * len(logs))
+    sig, L = seg.sig, seg.L
+    tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
+    raw_before = seg.tau_raw - tau_nom_raw
+    before = sig.tau_Nm - L @ tau_nom_raw
+    labels = []
+    if after_model is not None:
+        if effects:
+            raise ArgumentError("apply_model: give effects or after_model, not both")
+        tau_aft_raw = np.asarray(after_model.nominal_torque(sig), dtype=float)
+        raw_after = seg.tau_raw - tau_aft_raw
+        after = sig.tau_Nm - L @ tau_aft_raw
+        labels.append(f"model {after_model.name}")
+    else:
+        cands, theta = [], []
+        for eff, joints, th in effects:
+            th = np.asarray(th, dtype=float)
+            if th.shape != (eff.n_params,):
+                raise ArgumentError(f"apply_model: {eff.describe()} needs {eff.n_params} parameters, got {th.shape}")
+            c = Candidate(eff, tuple(int(j) for j in joints), np.arange(eff.n_params))
+            cands.append(c)
+            theta.append(th)
+            labels.append(c.label)
+        unf = _unfiltered_correction(sig, cands, theta, n)
+        raw_after = raw_before - unf
+        after = before - L @ unf
+    return AppliedModel(model.name, list(model.joint_names), sig, _inner_samples(seg, window_s), before, after,
+                        raw_before, raw_after, seg.info(), source, labels)

@@ -22,6 +22,7 @@ import numpy as np
 
 from veloce_pin import files
 from veloce_pin.diagnosis.engine import DiagnosisResult
+from veloce_pin.exceptions import ModelError
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -71,13 +72,39 @@ def text_summary(res: DiagnosisResult) -> str:
     if j["first_rejected"]:
         rej = j["first_rejected"]
         L.append(f"Stopped: next candidate {rej['candidate']} rejected ({rej['reason']}).")
+    for w in j.get("warnings") or []:
+        L.append(w)
     L.append(f"Verdict: {j['verdict']}")
     return "\n".join(L)
 
 
-def augmented_model(res: DiagnosisResult) -> dict:
-    """The identified effects per joint (YAML-ready), plus the rigid-body base parameters."""
-    out = {"nominal_model": res.model_name, "joints": {}, "block_effects": []}
+#: ``format`` key of the written model file (:func:`augmented_model`, :func:`load_augmented_model`).
+MODEL_FILE_FORMAT = "veloce_pin augmented model 1"
+
+
+def urdf_nominal_spec(urdf, lock=()) -> dict:
+    """The ``nominal`` entry of a URDF robot's model file: absolute path, SHA-256 of the file, locked joints."""
+    import hashlib
+
+    from veloce_pin.diagnosis.urdf_model import resolve_urdf
+
+    p = resolve_urdf(urdf).resolve()
+    return {"kind": "urdf", "urdf": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest(),
+            "lock": [str(x) for x in lock]}
+
+
+def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
+    """The complete diagnosed model (YAML-ready): the nominal model (``nominal``, e.g.
+    :func:`urdf_nominal_spec`: URDF path + hash + locks), the signal settings (filter window [s],
+    degree, rest speed [rad/s]), the identified effects per joint with their parameters and
+    hyper-parameters, and the block effects (the rigid-body base parameters: URDF value, correction,
+    identified value). :func:`load_augmented_model` rebuilds from it exactly the model the diagnosis
+    fitted; :func:`veloce_pin.diagnosis.engine.apply_model` evaluates it on other logs."""
+    out = {"format": MODEL_FILE_FORMAT, "nominal_model": res.model_name,
+           "nominal": dict(nominal) if nominal else {"kind": "unspecified", "name": res.model_name},
+           "signals": {"preset": "diagnosis", "window_s": float(res.window_s), "degree": int(res.degree),
+                       "rest_speed_rad_s": res.rest_speed_rad_s},
+           "joint_names": list(res.joint_names), "joints": {}, "block_effects": []}
     for jn_i, jn in enumerate(res.joint_names):
         out["joints"][f"{jn_i + 1}:{jn}"] = []
     sel = res.selection
@@ -87,6 +114,9 @@ def augmented_model(res: DiagnosisResult) -> dict:
                 "parameters": {p: {"value": float(v), "stderr": float(s), "unit": u}
                                for p, v, s, u in zip(e.param_names, th, se, e.param_units)},
                 "flags": list(fl)}
+        eps = getattr(e, "eps_rad_s", None)
+        if eps is not None and "eps_rad_s" not in e.hyper:
+            item["eps_rad_s"] = float(eps)  # the sign smoothing [rad/s] of a Stribeck column
         if len(cand.joints) == 1 and e.per_joint:
             j = cand.joints[0]
             out["joints"][f"{j + 1}:{res.joint_names[j]}"].append(item)
@@ -102,6 +132,77 @@ def augmented_model(res: DiagnosisResult) -> dict:
             out["block_effects"].append(item)
     return out
 
+
+def _per_joint_effect(item: dict):
+    """The library effect of a per-joint model-file item (name + hyper-parameters)."""
+    from veloce_pin.diagnosis import effects as fx
+
+    h, name = item.get("hyper") or {}, item["effect"]
+    eps = float(h.get("eps_rad_s", item.get("eps_rad_s", fx.COULOMB_EPS_RAD_S)))
+    build = {"coulomb_friction": lambda: fx.CoulombFriction(eps), "viscous_friction": fx.ViscousFriction,
+             "torque_offset": fx.TorqueOffset, "actuator_inertia": fx.ActuatorInertia, "torque_gain": fx.TorqueGain,
+             "stribeck_friction": lambda: fx.StribeckFriction(float(h["vs_rad_s"]), eps),
+             "position_ripple": lambda: fx.PositionRipple(float(h["period_rad"]))}
+    return build[name]() if name in build else None
+
+
+def _model_effect(model, item: dict):
+    """The nominal model's own effect (``model_effects()`` / ``optional_effects()``) of a model-file item."""
+    pool = list(model.model_effects()) + list(getattr(model, "optional_effects", lambda: [])())
+    h = {k: float(v) for k, v in (item.get("hyper") or {}).items()}
+    for e in pool:
+        if e.name == item["effect"] and {k: float(v) for k, v in e.hyper.items()} == h:
+            return e
+    raise ModelError(f"model file: effect '{item['effect']}' {h or ''} is neither in the effect library nor an effect "
+                     f"of the nominal model '{model.name}'")
+
+
+def load_augmented_model(path: str | os.PathLike, model) -> tuple[dict, list]:
+    """Read a model file written by :func:`write_outputs` (:func:`augmented_model`) and rebuild its
+    effects on the nominal ``model``: (the file's dict, [(effect, 0-based joints, parameters), ...]).
+
+    The parameters are the written values (no refit). A URDF model is checked against the file's
+    nominal entry (same joints; with a ``sha256``, the same URDF bytes): a different robot is an error."""
+    import yaml
+
+    p = Path(path)
+    try:
+        spec = yaml.safe_load(p.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ModelError(f"{p}: cannot read the model file: {exc}") from exc
+    if not isinstance(spec, dict) or spec.get("format") != MODEL_FILE_FORMAT:
+        raise ModelError(f"{p}: not a diagnosed model file (format '{MODEL_FILE_FORMAT}'); write one with "
+                         f"`veloce-pin diagnose ... --out DIR` (DIR/augmented_model.yaml)")
+    if list(spec.get("joint_names", [])) != list(model.joint_names):
+        raise ModelError(f"{p}: written for joints {spec.get('joint_names')}, the model has {list(model.joint_names)}")
+    nom = spec.get("nominal") or {}
+    upath = getattr(model, "urdf_path", None)
+    if nom.get("sha256") and upath is not None:
+        import hashlib
+
+        h = hashlib.sha256(Path(upath).read_bytes()).hexdigest()
+        if h != nom["sha256"]:
+            raise ModelError(f"{p}: written for the URDF {nom.get('urdf')} (sha256 {nom['sha256'][:12]}...), "
+                             f"but {upath} differs (sha256 {h[:12]}...)")
+    out = []
+    for key, items in (spec.get("joints") or {}).items():
+        j = int(str(key).split(":", 1)[0]) - 1
+        for item in items:
+            eff = _per_joint_effect(item) or _model_effect(model, item)
+            th = [float(item["parameters"][pn]["value"]) for pn in eff.param_names]
+            out.append((eff, (j,), np.array(th)))
+    for item in spec.get("block_effects") or []:
+        eff = _model_effect(model, item)
+        if "base_parameters" in item:
+            names = [b["name"] for b in item["base_parameters"]]
+            if names != list(eff.param_names):
+                raise ModelError(f"{p}: the written base parameters differ from the model's ({len(names)} vs "
+                                 f"{len(eff.param_names)}): another URDF or other locks")
+            th = [float(b["delta"]) for b in item["base_parameters"]]
+        else:
+            th = [float(item["parameters"][pn]["value"]) for pn in eff.param_names]
+        out.append((eff, tuple(int(j) - 1 for j in item["joints"]), np.array(th)))
+    return spec, out
 
 
 def before_after_figure(res: DiagnosisResult) -> Figure:
@@ -165,8 +266,9 @@ def figures(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
     return [p1, p2]
 
 
-def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
-    """JSON, text summary, augmented-model YAML and figures in ``out_dir`` (atomic writes)."""
+def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike, nominal: dict | None = None) -> list[Path]:
+    """JSON, text summary, augmented-model YAML (the complete model, :func:`augmented_model` with the
+    ``nominal`` entry) and figures in ``out_dir`` (atomic writes)."""
     import yaml
 
     out = Path(out_dir)
@@ -178,10 +280,11 @@ def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path
     files.write_text(p, text_summary(res) + "\n")
     paths.append(p)
     p = out / "augmented_model.yaml"
-    files.write_text(p, yaml.safe_dump(augmented_model(res), sort_keys=False, width=120))
+    files.write_text(p, yaml.safe_dump(augmented_model(res, nominal), sort_keys=False, width=120))
     paths.append(p)
     paths += figures(res, out)
     return paths
 
 
-__all__ = ["text_summary", "augmented_model", "before_after_figure", "locate_figure", "figures", "write_outputs"]
+__all__ = ["text_summary", "augmented_model", "load_augmented_model", "urdf_nominal_spec", "MODEL_FILE_FORMAT",
+           "before_after_figure", "locate_figure", "figures", "write_outputs"]
