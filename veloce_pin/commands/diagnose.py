@@ -35,7 +35,15 @@ HELP = "name the effects a nominal model misses in a measured log, add them, and
 
 
 def add_arguments(p) -> None:
-    p.add_argument("log", metavar="LOG", help="log CSV (project schema), or a Panda gaz2019 folder")
+    p.add_argument("log", metavar="LOG", nargs="+",
+                   help="log(s) to fit on: CSV (project schema) or a Panda gaz2019 folder; several logs are "
+                        "segments (filtered separately, nothing crosses a log boundary)")
+    p.add_argument("--validate", metavar="VLOG", nargs="+", default=[],
+                   help="logs to select and score on (default: the held-out tail of each LOG)")
+    p.add_argument("--apply", metavar="FILE",
+                   help="evaluate a diagnosed model on LOG(s) without refitting: DIR/augmented_model.yaml (with "
+                        "--urdf, or alone: the file names its URDF) or VELOCE's DIR/augmented_params.yaml (with "
+                        "--model)")
     p.add_argument("--urdf", metavar="FILE",
                    help="nominal model from a URDF (path, or relative to example-robot-data robots/, "
                         "e.g. panda_description/urdf/panda.urdf)")
@@ -65,25 +73,32 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from veloce_pin.diagnosis.effects import default_joint_effects
     from veloce_pin.diagnosis.engine import diagnose
-    from veloce_pin.diagnosis.report import text_summary, write_outputs
+    from veloce_pin.diagnosis.report import text_summary, urdf_nominal_spec, write_outputs
     from veloce_pin.measurement.logs import load_any
 
     t0 = time.perf_counter()
     if args.urdf and args.model:
         raise ArgumentError("give either --urdf FILE or --model, not both")
+    if args.apply and args.validate:
+        raise ArgumentError("--apply evaluates a written model (no fit): --validate does not apply")
+    if args.apply and not args.model:
+        return _run_apply_urdf(args)
     if args.urdf:
         from veloce_pin.diagnosis.urdf_model import UrdfModel
         model = UrdfModel(args.urdf, lock=args.lock)
     else:
         if args.lock:
             raise ArgumentError("--lock needs --urdf")
+        if not args.model and not args.urdf:
+            raise ArgumentError("give the nominal model: --urdf FILE or --model consistent|as-published|PARAMS_FILE")
         return _run_veloce(args, t0)
-    log = load_any(args.log, mapping=args.map)
+    logs = [load_any(p, mapping=args.map) for p in args.log]
+    vlogs = [load_any(p, mapping=args.map) for p in args.validate]
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
-    res = diagnose(log, model, joint_effects=joint_effects, heldout_fraction=args.heldout_fraction,
-                   window_s=args.window_ms * 1e-3)
+    res = diagnose(logs[0] if len(logs) == 1 else logs, model, joint_effects=joint_effects,
+                   heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3, validation=vlogs)
     if args.out:
-        write_outputs(res, args.out)
+        write_outputs(res, args.out, nominal=urdf_nominal_spec(args.urdf, args.lock))
     res.elapsed_s = time.perf_counter() - t0
     if args.json:
         print(json.dumps(res.to_json(), indent=2))
@@ -93,17 +108,66 @@ def run(args) -> int:
     return 0
 
 
+def _print_applied(a, as_json: bool) -> None:
+    j = a.to_json()
+    if as_json:
+        print(json.dumps(j, indent=2))
+        return
+    print(f"Diagnosed model {a.source} applied (no refit) to {len(a.segments)} log(s) of {a.model_name}, "
+          f"{j['samples']} samples")
+    print("  joint  raw: before    after   smoothed: before    after   [N m RMS]")
+    for i in range(len(a.joint_names)):
+        print(f"  {i + 1:5d} {j['residual_rms_raw_before_Nm'][i]:13.3f} {j['residual_rms_raw_after_Nm'][i]:8.3f} "
+              f"{j['residual_rms_before_Nm'][i]:18.3f} {j['residual_rms_after_Nm'][i]:8.3f}")
+    print(f"  {'sum':>5s} {j['residual_rms_raw_before_sum_Nm']:13.3f} {j['residual_rms_raw_after_sum_Nm']:8.3f} "
+          f"{j['residual_rms_before_sum_Nm']:18.3f} {j['residual_rms_after_sum_Nm']:8.3f}")
+
+
+def _run_apply_urdf(args) -> int:
+    """``--apply DIR/augmented_model.yaml``: the URDF (``--urdf`` or the file's) + the written effects on LOG(s)."""
+    import yaml
+
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.report import load_augmented_model
+    from veloce_pin.diagnosis.urdf_model import UrdfModel
+    from veloce_pin.exceptions import ModelError
+    from veloce_pin.measurement.logs import load_any
+
+    try:
+        with open(args.apply) as fh:
+            head = yaml.safe_load(fh)
+    except (OSError, yaml.YAMLError) as exc:
+        raise ArgumentError(f"--apply {args.apply}: cannot read it: {exc}") from exc
+    nom = (head or {}).get("nominal") or {} if isinstance(head, dict) else {}
+    if nom.get("kind") != "urdf":
+        raise ModelError(f"--apply {args.apply}: not a URDF robot's model file (a VELOCE augmented_params.yaml "
+                         f"applies with --model consistent --apply FILE)")
+    lock = args.lock if args.urdf else nom.get("lock", [])
+    model = UrdfModel(args.urdf or nom["urdf"], lock=lock)
+    spec, effects = load_augmented_model(args.apply, model)
+    sg = spec.get("signals") or {}
+    window_s = float(sg.get("window_s", args.window_ms * 1e-3))
+    logs = [load_any(p, mapping=args.map) for p in args.log]
+    a = apply_model(logs, model, effects, window_s=window_s, degree=int(sg.get("degree", 3)), source=str(args.apply))
+    _print_applied(a, args.json)
+    return 0
+
+
 def _run_veloce(args, t0) -> int:
     """``--model consistent|as-published|PARAMS_FILE``: the VELOCE workflow
     (:func:`veloce_pin.diagnosis.veloce_model.run_diagnosis`), incl. the simulation gap and the
     augmented parameter file ``augmented_params.yaml`` in ``--out``."""
+    from veloce_pin.diagnosis import veloce as mod
     from veloce_pin.diagnosis.report import text_summary
     from veloce_pin.measurement.logs import load_any
 
-    from veloce_pin.diagnosis import veloce as mod
-
     model = mod.load_nominal_model(args.model or "consistent", forearm=args.forearm)
-    log = load_any(args.log, mapping=args.map)
+    if args.apply:
+        return _run_apply_veloce(args, model)
+    if len(args.log) != 1 or args.validate:
+        raise ArgumentError("the VELOCE workflow diagnoses one LOG (its scenario payload and controller replay are "
+                            "per log); fit on several logs / --validate need --urdf")
+    log = load_any(args.log[0], mapping=args.map)
     d = mod.run_diagnosis(log, model, simulate=not args.no_simulate, include=args.effects,
                           heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3,
                           bias_correction=not args.no_bias_correction)
@@ -129,4 +193,23 @@ def _run_veloce(args, t0) -> int:
             print(f"Verdict with the simulation gap: {j['verdict']}")
         where = f", outputs in {args.out} (augmented_params.yaml loads with --model)" if args.out else ""
         print(f"(wall time {d.elapsed_s:.1f} s{where})")
+    return 0
+
+
+def _run_apply_veloce(args, nominal) -> int:
+    """``--model SPEC --apply DIR/augmented_params.yaml``: the VELOCE nominal model vs the augmented parameter file
+    on LOG(s), each with the scenario payload of its log (:meth:`VeloceModel.for_log`), no refit."""
+    from veloce_pin.diagnosis import veloce as mod
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.measurement.logs import load_any
+
+    aug = mod.load_nominal_model(args.apply, forearm=args.forearm)
+    logs = [load_any(p, mapping=args.map) for p in args.log]
+    payloads = {json.dumps(lg.meta.get("scenario"), default=str, sort_keys=True) for lg in logs}
+    if len(payloads) > 1:
+        raise ArgumentError("--apply with the VELOCE model: the logs are of different scenarios (payloads); apply one "
+                            "log at a time")
+    a = apply_model(logs, nominal.for_log(logs[0]), after_model=aug.for_log(logs[0]),
+                    window_s=args.window_ms * 1e-3, source=str(args.apply))
+    _print_applied(a, args.json)
     return 0

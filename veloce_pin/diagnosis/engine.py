@@ -981,6 +981,7 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
     seg = _Segments(logs, window_s, degree, ["apply"] * len(logs))
     sig, L = seg.sig, seg.L
     tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
+    sig = replace(sig, tau_nominal_Nm=tau_nom_raw)  # the torque_gain column (as in :func:`diagnose`)
     raw_before = seg.tau_raw - tau_nom_raw
     before = sig.tau_Nm - L @ tau_nom_raw
     labels = []
