@@ -1,0 +1,138 @@
+"""The real KUKA LWR4+ runs (FloBaRoID, two repeats of one excitation trajectory) diagnosed with the arm's URDF:
+fit on one run and apply the written model to the other, several logs, the held-out repeat warning.
+
+Criteria stated before measuring: fitted on one run (selected on the other run as the validation log) and
+applied to the other run, the summed per-joint raw residual RMS is <= 1.30 N m (the issue's acceptance
+bound), in both directions; the written model applied to the log it was diagnosed on reproduces the
+diagnosis' residuals after to 1e-9 N m; the held-out tail of a run is flagged as a repeat of its fit part.
+The .npz is read here with numpy (the CLI reader is :mod:`veloce_pin.measurement.logs`' business).
+"""
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+
+def _folder():
+    env = os.environ.get("VELOCE_PIN_SHARED_DATA")
+    base = Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
+    return base / "kuka-lwr4-flobaroid"
+
+
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(not (_folder() / "measurements_1.npz").is_file(),
+                                 reason=f"real KUKA LWR4+ runs not found at {_folder()} (set VELOCE_PIN_SHARED_DATA)")]
+
+BOUND_NM = 1.30
+
+
+def _load(k):
+    from veloce_pin.measurement.logs import Log
+
+    d = np.load(_folder() / f"measurements_{k}.npz")
+    return Log(d["times"] - d["times"][0], d["positions"], d["torques"], dq_rad_s=d["velocities"],
+               meta={"source": f"FloBaRoID KUKA LWR4+ measurements_{k}.npz"})
+
+
+@pytest.fixture(scope="module")
+def kuka():
+    from veloce_pin.diagnosis.urdf_model import UrdfModel
+
+    return {"model": UrdfModel(_folder() / "kuka_lwr4.urdf"), 1: _load(1), 2: _load(2)}
+
+
+def _fit_apply(kuka, fit, other, tmp, validate):
+    from veloce_pin.diagnosis import diagnose
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.report import load_augmented_model, urdf_nominal_spec, write_outputs
+
+    m = kuka["model"]
+    res = diagnose(kuka[fit], m, validation=[kuka[other]] if validate else ())
+    write_outputs(res, tmp, nominal=urdf_nominal_spec(m.urdf_path))
+    _, effects = load_augmented_model(tmp / "augmented_model.yaml", m)
+    return res, effects, apply_model(kuka[other], m, effects)
+
+
+@pytest.mark.parametrize("fit,other", [(1, 2), (2, 1)])
+def test_kuka_fit_on_one_run_applied_to_the_other(kuka, fit, other, tmp_path):
+    res, _, a = _fit_apply(kuka, fit, other, tmp_path, validate=True)
+    j = a.to_json()
+    print(f"fit on run {fit} (validated on run {other}), applied to run {other}: raw summed RMS "
+          f"{j['residual_rms_raw_before_sum_Nm']:.3f} -> {j['residual_rms_raw_after_sum_Nm']:.3f} N m, per joint",
+          [round(x, 3) for x in j["residual_rms_raw_after_Nm"]], "named", res.effects_by_joint())
+    assert j["residual_rms_raw_before_sum_Nm"] > 6.0  # the URDF really is off (about 6.9 N m)
+    assert j["residual_rms_raw_after_sum_Nm"] <= BOUND_NM
+    assert res.to_json()["heldout_role"] == "validation"
+    # the two runs are repeats of one trajectory: the validation log is flagged as such
+    assert res.heldout_overlap["repeats"] and res.warnings()
+
+
+def test_kuka_tail_route_applied_to_the_other_run(kuka, tmp_path):
+    """Fit and select on run 1 alone (held-out tail), applied to run 2: better than the URDF by far, and the
+    tail is flagged as a repeat of the fit part (a periodic excitation)."""
+    res, _, a = _fit_apply(kuka, 1, 2, tmp_path, validate=False)
+    j = a.to_json()
+    print(f"run 1 alone (tail), applied to run 2: raw summed RMS {j['residual_rms_raw_before_sum_Nm']:.3f} -> "
+          f"{j['residual_rms_raw_after_sum_Nm']:.3f} N m")
+    assert j["residual_rms_raw_after_sum_Nm"] <= 0.25 * j["residual_rms_raw_before_sum_Nm"]
+    jr = res.to_json()
+    assert jr["heldout_overlap"]["repeats"] and jr["heldout_role"] == "tail"
+    assert any("repeat" in w for w in jr["warnings"])
+
+
+def test_kuka_apply_on_the_same_log_reproduces_the_diagnosis(kuka, tmp_path):
+    res, _, _ = _fit_apply(kuka, 1, 2, tmp_path, validate=False)
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.report import load_augmented_model
+
+    _, effects = load_augmented_model(tmp_path / "augmented_model.yaml", kuka["model"])
+    a = apply_model(kuka[1], kuka["model"], effects)
+    idx = np.concatenate([res.fit_idx, res.heldout_idx])
+    assert np.max(np.abs(a.residual_after_Nm[idx] - res.residual_after_Nm[idx])) <= 1e-9
+    assert np.max(np.abs(a.residual_raw_after_Nm - res.residual_raw_after_Nm)) <= 1e-9
+    assert np.max(np.abs(a.residual_raw_before_Nm - res.residual_raw_before_Nm)) <= 1e-9
+
+
+def test_kuka_apply_through_the_cli(kuka, tmp_path, capsys):
+    """`diagnose LOG --urdf F --out D`, then `diagnose OTHER --urdf F --apply D/augmented_model.yaml --json`
+    (the logs written as project CSVs)."""
+    from veloce_pin.cli import main
+    from veloce_pin.measurement.logs import write_log
+
+    urdf = str(_folder() / "kuka_lwr4.urdf")
+    p1, p2 = tmp_path / "run1.csv", tmp_path / "run2.csv"
+    write_log(p1, kuka[1])
+    write_log(p2, kuka[2])
+    assert main(["diagnose", str(p1), "--urdf", urdf, "--validate", str(p2), "--out", str(tmp_path / "d"),
+                 "--json"]) == 0
+    jd = json.loads(capsys.readouterr().out)
+    assert main(["diagnose", str(p1), "--urdf", urdf, "--apply", str(tmp_path / "d" / "augmented_model.yaml"),
+                 "--json"]) == 0
+    ja = json.loads(capsys.readouterr().out)
+    for key in ("residual_rms_raw_before_Nm", "residual_rms_raw_after_Nm", "residual_rms_before_Nm",
+                "residual_rms_after_Nm"):
+        assert len(ja[key]) == 7 and abs(sum(ja[key]) - ja[key.replace("_Nm", "_sum_Nm")]) < 1e-12
+    assert ja["residual_rms_raw_after_sum_Nm"] < 0.3 * ja["residual_rms_raw_before_sum_Nm"]
+    assert main(["diagnose", str(p2), "--apply", str(tmp_path / "d" / "augmented_model.yaml"), "--json"]) == 0
+    jb = json.loads(capsys.readouterr().out)  # the file names its URDF: --urdf may be left out
+    assert abs(jb["residual_rms_raw_after_sum_Nm"] - sum(jd["residual_rms_raw_after_Nm"])) < 1e-6
+
+
+def test_kuka_multi_log_diagnosis(kuka):
+    """Both runs fitted together (two segments): the F-test's N_eff counts the two fit durations, not the gap
+    between the runs, and the held-out part is the tail of each run."""
+    from veloce_pin.diagnosis import diagnose
+
+    res = diagnose([kuka[1], kuka[2]], kuka["model"])
+    j = res.to_json()
+    assert [g["role"] for g in j["segments"]] == ["fit", "fit"]
+    t = res.signals.t_s
+    T_fit = float(np.sum(np.diff(t)[np.clip(res.fit_idx, 0, t.size - 2)]))
+    d1, d2 = (g["duration_s"] for g in j["segments"])
+    assert T_fit <= 0.7 * (d1 + d2) + 1e-9  # no gap counted
+    assert res.selection.n_eff <= 7 * (d1 + d2) / 0.05
+    assert res.heldout_idx.size > 0 and res.heldout_overlap["repeats"]
+    assert sum(j["residual_rms_raw_after_Nm"]) < 0.3 * sum(j["residual_rms_raw_before_Nm"])
+    print("two runs fitted together: named", res.effects_by_joint(), "N_eff", round(res.selection.n_eff))
