@@ -1,0 +1,65 @@
+"""Simulated VELOCE cross-trajectory test: a hidden effect diagnosed on the exciting trajectory and applied
+(without refitting, the augmented parameter file) to scenarios 1 and 2.
+
+The plant has Table I friction; the diagnosing model lacks the Coulomb friction of joints 2 and 4 (the
+controller uses that model, as in tests/test_diagnosis_veloce.py). Criterion stated before running: on each
+scenario's held-out samples, the ratio after / before of the residual RMS summed over joints 2 and 4 with the
+model diagnosed on the EXCITING trajectory is at most the ratio of a diagnosis on that scenario's own log
+plus 0.10 (it shrinks the residual as much, within 10 points of the before level).
+"""
+import numpy as np
+import pytest
+
+from veloce_pin.diagnosis import veloce as vm
+from veloce_pin.diagnosis.engine import apply_model
+from veloce_pin.params import default_params
+from veloce_pin.sim import experiment
+from veloce_pin.sim.plant import plant_config
+from veloce_pin.sim.trajectories import exciting_trajectory
+
+P0 = default_params()
+FC = P0.friction.coulomb_Nm.tolist()
+NOISE = {"torque_std": 0.03, "seed": 3}
+HIDDEN_JOINTS = [1, 3]  # 0-based: joints 2 and 4
+TOL = 0.10
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def runs():
+    pm = P0.with_overrides({"friction": {"coulomb_Nm": [FC[0], 0.0, FC[2], 0.0]}}, origin="model lacking Coulomb 2, 4")
+    cfg = plant_config({"noise": NOISE}, source="hidden Coulomb friction on joints 2 and 4")
+    out = {"pm": pm}
+    out["exciting"] = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=pm).log
+    for s in (1, 2):
+        out[s] = experiment.run("ex-pdff-2", scenario=s, plant=cfg, model_params=pm).log
+    return out
+
+
+@pytest.mark.parametrize("scenario", [1, 2])
+def test_diagnosed_on_exciting_applied_to_scenario(runs, scenario, tmp_path):
+    pm = runs["pm"]
+    d_exc = vm.run_diagnosis(runs["exciting"], vm.VeloceModel(pm), simulate=False)
+    named = {(e["name"], tuple(e["joints"])) for e in d_exc.to_json()["effects"]}
+    assert {("coulomb_friction", (2,)), ("coulomb_friction", (4,))} <= named
+    path = tmp_path / "augmented_params.yaml"
+    d_exc.augmented_params.save(path)
+    log = runs[scenario]
+    d_own = vm.run_diagnosis(log, vm.VeloceModel(pm), simulate=False)
+    res = d_own.result
+    nominal = vm.VeloceModel(pm).for_log(log)
+    aug = vm.load_nominal_model(path).for_log(log)
+    a = apply_model(log, nominal, after_model=aug, window_s=res.window_s, degree=res.degree)
+    held = res.heldout_idx
+    assert np.allclose(a.residual_before_Nm[held], res.residual_before_Nm[held], atol=1e-9)
+
+    def rms_sum(r):
+        return float(np.sum(np.sqrt(np.mean(r[held][:, HIDDEN_JOINTS] ** 2, axis=0))))
+
+    b = rms_sum(res.residual_before_Nm)
+    ratio_applied = rms_sum(a.residual_after_Nm) / b
+    ratio_own = rms_sum(res.residual_after_Nm) / b
+    print(f"scenario {scenario}: held-out RMS on joints 2+4 {b:.4f} N m; after / before: applied from the exciting "
+          f"trajectory {ratio_applied:.3f}, diagnosed on the scenario itself {ratio_own:.3f}")
+    assert ratio_applied <= ratio_own + TOL
