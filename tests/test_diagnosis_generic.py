@@ -192,3 +192,80 @@ def test_joint_count_mismatch_and_cli_json(tmp_path, capsys):
     p3 = write_log(tmp_path / "three.csv", Log(t, q[:, :3], q[:, :3]))
     assert main(["diagnose", str(p3), "--urdf", "ur_description/urdf/ur5_robot.urdf"]) == 2
     assert "3 joints" in capsys.readouterr().err
+
+
+def _offset_coulomb_log(seed, T=15.0, base_hz=0.15):
+    rng, t, q, dq, ddq = _excitation(3, T=T, seed=seed, base_hz=base_hz)
+    tau = np.zeros_like(q)
+    tau[:, 0] += 0.4
+    tau[:, 2] += 0.8 * np.tanh(dq[:, 2] / EPS)
+    tau += rng.normal(0, 0.02, tau.shape)
+    return Log(t, q, tau, dq_rad_s=dq)
+
+
+def test_heldout_repeat_warning_fires_on_a_periodic_tail_only():
+    """A Fourier excitation of period 1 / 0.15 Hz = 6.7 s over 20 s: its tail replays the fit part (warned);
+    the same series with a 50 s period over 20 s never repeats (no warning)."""
+    periodic = diagnose(_offset_coulomb_log(2, T=20.0, base_hz=0.15), ZeroModel(3))
+    fresh = diagnose(_offset_coulomb_log(2, T=20.0, base_hz=0.02), ZeroModel(3))
+    jp, jf = periodic.to_json(), fresh.to_json()
+    print("median normalised NN distance: periodic", jp["heldout_overlap"]["median_distance"],
+          "non-repeating", jf["heldout_overlap"]["median_distance"])
+    assert jp["heldout_overlap"]["repeats"] and len(jp["warnings"]) == 1
+    assert not jf["heldout_overlap"]["repeats"] and jf["warnings"] == []
+
+
+def test_several_logs_and_validation_logs():
+    """Two fit logs (segments) and a validation log of other motions: the same effects named, the validation log
+    is the held-out part, nothing filtered across a seam, and the written model applied to the validation log
+    (no refit) gives the diagnosis' held-out residuals."""
+    from veloce_pin.diagnosis.engine import apply_model
+
+    logs = [_offset_coulomb_log(s) for s in (2, 3)]
+    val = _offset_coulomb_log(4)
+    res = diagnose(logs, ZeroModel(3), validation=[val])
+    j = res.to_json()
+    named = {(e["name"], tuple(e["joints"])) for e in j["effects"]}
+    assert named == {("torque_offset", (1,)), ("coulomb_friction", (3,))}
+    assert [g["role"] for g in j["segments"]] == ["fit", "fit", "validation"]
+    a, b = j["segments"][2]["samples"]
+    assert res.heldout_idx.min() >= a and res.heldout_idx.max() < b
+    assert res.fit_idx.max() < a
+    # per-log filtering: the first log's signals are those of a diagnosis of that log alone
+    alone = diagnose(logs[0], ZeroModel(3))
+    n0 = alone.signals.n_samples
+    assert np.array_equal(res.signals.q_rad[:n0], alone.signals.q_rad)
+    assert np.array_equal(res.residual_before_Nm[:n0], alone.residual_before_Nm)
+    assert np.all(np.diff(res.signals.t_s) > 0)
+    effects = [(c.effect, c.joints, t) for c, t in zip(res.selection.selected, res.selection.theta)]
+    ap = apply_model(val, ZeroModel(3), effects)
+    h = res.heldout_idx - a
+    assert np.max(np.abs(ap.residual_after_Nm[h] - res.residual_after_Nm[res.heldout_idx])) < 1e-9
+
+
+def test_apply_cli_on_a_urdf_log(tmp_path, capsys):
+    """`diagnose LOG --urdf F --out D` writes the complete model; `diagnose LOG --urdf F --apply D/...` reproduces
+    the diagnosis' raw residuals after on the same log; a foreign file is refused with one line."""
+    import yaml
+
+    model = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    rng, t, q, dq, ddq = _excitation(6, T=12.0, seed=5, amp=0.4)
+    tau = model.rnea(q, dq, ddq) + 0.5 * np.tanh(dq / EPS) * (np.arange(6) == 1) + rng.normal(0, 0.02, q.shape)
+    p = tmp_path / "ur5.csv"
+    write_log(p, Log(t, q, tau, dq_rad_s=dq))
+    assert main(["diagnose", str(p), "--urdf", "ur_description/urdf/ur5_robot.urdf", "--out", str(tmp_path / "d"),
+                 "--json"]) == 0
+    jd = json.loads(capsys.readouterr().out)
+    spec = yaml.safe_load((tmp_path / "d" / "augmented_model.yaml").read_text())
+    assert spec["nominal"]["kind"] == "urdf" and len(spec["nominal"]["sha256"]) == 64
+    assert spec["signals"]["window_s"] == 0.05
+    assert main(["diagnose", str(p), "--urdf", "ur_description/urdf/ur5_robot.urdf", "--apply",
+                 str(tmp_path / "d" / "augmented_model.yaml"), "--json"]) == 0
+    ja = json.loads(capsys.readouterr().out)
+    assert ja["residual_rms_raw_after_sum_Nm"] < ja["residual_rms_raw_before_sum_Nm"]
+    assert jd["effects"]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("nominal: {kind: urdf, urdf: x}\n")
+    with pytest.raises(ModelError):
+        from veloce_pin.diagnosis.report import load_augmented_model
+        load_augmented_model(bad, model)

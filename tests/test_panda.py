@@ -68,3 +68,15 @@ def test_panda_parameters_have_stderr_and_flags_reported(result):
         assert set(e["stderr"]) == set(e["parameters"])
         assert all(s > 0 for s in e["stderr"].values())
         assert isinstance(e["flags"], list)
+
+
+def test_panda_raw_heldout_not_worse_than_before_the_multi_log_workflow(result):
+    """The single-log route is unchanged by the multi-log / validation workflow: the summed raw held-out RMS is not
+    worse than before that workflow (3.24 N m, i.e. 3.24122 N m; bound 3.2413 = that value rounded up)."""
+    res, _ = result
+    j = res.to_json()
+    after = sum(j["residual_rms_raw_after_Nm"])
+    ov = j["heldout_overlap"]["median_distance"]
+    print(f"Panda raw held-out summed RMS {after:.5f} N m; held-out overlap {ov:.3g}")
+    assert after <= 3.2413
+    assert j["heldout_role"] == "tail" and len(j["segments"]) == 1

@@ -89,8 +89,6 @@ def run(args) -> int:
     else:
         if args.lock:
             raise ArgumentError("--lock needs --urdf")
-        if not args.model and not args.urdf:
-            raise ArgumentError("give the nominal model: --urdf FILE or --model consistent|as-published|PARAMS_FILE")
         return _run_veloce(args, t0)
     logs = [load_any(p, mapping=args.map) for p in args.log]
     vlogs = [load_any(p, mapping=args.map) for p in args.validate]
