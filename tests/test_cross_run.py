@@ -7,6 +7,8 @@ scenario's held-out samples, the ratio after / before of the residual RMS summed
 model diagnosed on the EXCITING trajectory is at most the ratio of a diagnosis on that scenario's own log
 plus 0.10 (it shrinks the residual as much, within 10 points of the before level).
 """
+import json
+
 import numpy as np
 import pytest
 
@@ -37,14 +39,21 @@ def runs():
     return out
 
 
+@pytest.fixture(scope="module")
+def exciting_diagnosis(runs, tmp_path_factory):
+    """The diagnosis on the exciting trajectory and its augmented parameter file."""
+    d_exc = vm.run_diagnosis(runs["exciting"], vm.VeloceModel(runs["pm"]), simulate=False)
+    path = tmp_path_factory.mktemp("exciting") / "augmented_params.yaml"
+    d_exc.augmented_params.save(path)
+    return d_exc, path
+
+
 @pytest.mark.parametrize("scenario", [1, 2])
-def test_diagnosed_on_exciting_applied_to_scenario(runs, scenario, tmp_path):
+def test_diagnosed_on_exciting_applied_to_scenario(runs, exciting_diagnosis, scenario):
     pm = runs["pm"]
-    d_exc = vm.run_diagnosis(runs["exciting"], vm.VeloceModel(pm), simulate=False)
+    d_exc, path = exciting_diagnosis
     named = {(e["name"], tuple(e["joints"])) for e in d_exc.to_json()["effects"]}
     assert {("coulomb_friction", (2,)), ("coulomb_friction", (4,))} <= named
-    path = tmp_path / "augmented_params.yaml"
-    d_exc.augmented_params.save(path)
     log = runs[scenario]
     d_own = vm.run_diagnosis(log, vm.VeloceModel(pm), simulate=False)
     res = d_own.result
@@ -63,3 +72,23 @@ def test_diagnosed_on_exciting_applied_to_scenario(runs, scenario, tmp_path):
     print(f"scenario {scenario}: held-out RMS on joints 2+4 {b:.4f} N m; after / before: applied from the exciting "
           f"trajectory {ratio_applied:.3f}, diagnosed on the scenario itself {ratio_own:.3f}")
     assert ratio_applied <= ratio_own + TOL
+
+
+def test_apply_through_the_cli(runs, exciting_diagnosis, tmp_path, capsys):
+    """`diagnose LOG --model PARAMS --apply DIR/augmented_params.yaml --json` on scenario 1: the keys, and the same
+    figures as :func:`apply_model` (the log through its CSV)."""
+    from veloce_pin.cli import main
+    from veloce_pin.measurement.logs import write_log
+
+    _, path = exciting_diagnosis
+    model_file = tmp_path / "model_without_coulomb.yaml"
+    runs["pm"].save(model_file)
+    log_path = write_log(tmp_path / "s1.csv", runs[1])
+    assert main(["diagnose", str(log_path), "--model", str(model_file), "--apply", str(path), "--json"]) == 0
+    j = json.loads(capsys.readouterr().out)
+    for key in ("residual_rms_raw_before_Nm", "residual_rms_raw_after_Nm", "residual_rms_before_Nm",
+                "residual_rms_after_Nm"):
+        assert len(j[key]) == 4
+    b, a = np.array(j["residual_rms_raw_before_Nm"]), np.array(j["residual_rms_raw_after_Nm"])
+    print("scenario 1, raw RMS per joint before", b.round(4), "after", a.round(4))
+    assert np.all(a[HIDDEN_JOINTS] < 0.5 * b[HIDDEN_JOINTS])
