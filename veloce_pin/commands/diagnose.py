@@ -4,12 +4,25 @@ LOG is a CSV in the project schema (:mod:`veloce_pin.measurement.logs`), a CSV w
 through ``--map MAP.yaml``, or a folder in the Panda gaz2019 format (detected). The nominal model
 is a URDF robot (``--urdf FILE [--lock JOINT[=VALUE] ...]``, Pinocchio rnea) or the VELOCE
 closed-chain model (``--model consistent|as-published|PARAMS_FILE``,
-:mod:`veloce_pin.diagnosis.veloce_model`): Gamma^2 of eq. (11) plus the rods' rotational inertia of the
+:mod:`veloce_pin.diagnosis.veloce`): Gamma^2 of eq. (11) plus the rods' rotational inertia of the
 default plant (``--forearm point-mass``: without, assumption 2), the VELOCE effect library (incl.
 ``payload_mass``, ``gravity_moment``), Coulomb / Stribeck parameters bias-corrected by simulation
 (``--no-bias-correction`` keeps least squares), the simulation gap (the log's controller replayed on
 the nominal and on the augmented model; ``--no-simulate`` skips it) and, with ``--out``, the
 augmented parameter file ``augmented_params.yaml`` that ``--model FILE`` of every command loads.
+
+Several logs (``LOG [LOG ...]``) are fitted together, each a segment (filtered on its own, nothing crosses a
+log boundary); ``--validate VLOG ...`` selects and scores on other logs instead of the held-out tail of each LOG
+(the output warns when the held-out motion repeats the fit part's, e.g. the tail of a periodic excitation).
+``--apply FILE`` evaluates a written model on LOG(s) WITHOUT refitting and prints the residual RMS of the
+nominal and of the applied model (``residual_rms_raw_before_Nm`` / ``..._after_Nm``, smoothed ones likewise):
+``DIR/augmented_model.yaml`` of a URDF diagnosis (the file names its URDF, hash and locks; ``--urdf`` optional),
+or VELOCE's ``DIR/augmented_params.yaml`` with ``--model`` (the nominal it is compared with).
+
+Example (fit on run A, validate on run B, apply to run C)::
+
+    veloce-pin diagnose A.csv --urdf robot.urdf --validate B.csv --out out/diag
+    veloce-pin diagnose C.csv --urdf robot.urdf --apply out/diag/augmented_model.yaml --json
 
 Example (VELOCE)::
 
@@ -50,7 +63,7 @@ def add_arguments(p) -> None:
     p.add_argument("--lock", metavar="JOINT[=VALUE]", nargs="+", default=[],
                    help="URDF joints to lock (at 0 or VALUE rad/m)")
     p.add_argument("--model", metavar="consistent|as-published|PARAMS_FILE",
-                   help="VELOCE closed-chain nominal model (needs veloce_pin.diagnosis.veloce_model)")
+                   help="VELOCE closed-chain nominal model (needs veloce_pin.diagnosis.veloce)")
     p.add_argument("--map", metavar="MAP", help="JSON/YAML column mapping for a CSV with other column names")
     p.add_argument("--heldout-fraction", type=float, default=0.3,
                    help="held-out part = the LAST fraction of the log duration (default 0.3)")
@@ -153,7 +166,7 @@ def _run_apply_urdf(args) -> int:
 
 def _run_veloce(args, t0) -> int:
     """``--model consistent|as-published|PARAMS_FILE``: the VELOCE workflow
-    (:func:`veloce_pin.diagnosis.veloce_model.run_diagnosis`), incl. the simulation gap and the
+    (:func:`veloce_pin.diagnosis.veloce.run_diagnosis`), incl. the simulation gap and the
     augmented parameter file ``augmented_params.yaml`` in ``--out``."""
     from veloce_pin.diagnosis import veloce as mod
     from veloce_pin.diagnosis.report import text_summary

@@ -45,6 +45,18 @@ rows of joint j flagged as not used (e.g. |q'_f,j| below a threshold: friction a
 no velocity-based effect predicts it) are left out of joint j's fit AND held-out sums; counts, RMS and
 N_eff (scaled by each joint's used fraction) follow; the at-rest residual is reported separately.
 
+Several logs, roles (:func:`diagnose` ``log=[...]``, ``validation=[...]``). Each log is a SEGMENT: its
+signals are filtered on their own, the parallel filter is block diagonal (one block per log), half a window
+at both ends of every segment is left out, and the time stamps of segment k > 0 are shifted to start
+:data:`SEGMENT_GAP_S` after segment k - 1 ends, so T_fit (hence N_eff) sums the segments' fit durations and
+never counts a gap. The FIT logs give the fit part; the VALIDATION logs, when given, are the held-out part
+(selection and score), otherwise the last ``heldout_fraction`` of every fit log is. Whether the held-out
+motion repeats the fit part's is measured (:func:`motion_overlap`) and reported with a warning.
+
+Applying (:func:`apply_model`): a diagnosed model (nominal + effects with their written parameters, or
+another nominal model such as VELOCE's augmented parameters) evaluated on other logs without refitting:
+residual RMS before / after, raw and smoothed.
+
 Standard errors: cov(theta) = (A^T W A)^-1 * s^2 * N_rows / N_eff, with s^2 = S / (N_rows - p) the
 weighted residual variance (about 1); the factor N_rows / N_eff inflates the white-noise formula
 for the correlation of filtered samples. They remain approximate (model error is not noise).
