@@ -89,6 +89,11 @@ def test_apply_through_the_cli(runs, exciting_diagnosis, tmp_path, capsys):
     for key in ("residual_rms_raw_before_Nm", "residual_rms_raw_after_Nm", "residual_rms_before_Nm",
                 "residual_rms_after_Nm"):
         assert len(j[key]) == 4
-    b, a = np.array(j["residual_rms_raw_before_Nm"]), np.array(j["residual_rms_raw_after_Nm"])
-    print("scenario 1, raw RMS per joint before", b.round(4), "after", a.round(4))
+    b, a = np.array(j["residual_rms_before_Nm"]), np.array(j["residual_rms_after_Nm"])
+    print("scenario 1, smoothed RMS per joint before", b.round(4), "after", a.round(4), "; raw before",
+          np.round(j["residual_rms_raw_before_Nm"], 4), "after", np.round(j["residual_rms_raw_after_Nm"], 4))
     assert np.all(a[HIDDEN_JOINTS] < 0.5 * b[HIDDEN_JOINTS])
+    # the same figures as the library route on the in-memory log
+    nominal = vm.load_nominal_model(model_file).for_log(runs[1])
+    ap = apply_model(runs[1], nominal, after_model=vm.load_nominal_model(path).for_log(runs[1])).to_json()
+    assert np.allclose(ap["residual_rms_after_Nm"], a, rtol=1e-6)
