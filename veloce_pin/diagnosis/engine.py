@@ -623,8 +623,8 @@ class DiagnosisResult:
         ov = self.heldout_overlap
         if not ov or not ov["repeats"]:
             return []
-        what = "the validation log(s)" if self.heldout_role == "validation" else "the held-out tail"
-        return [f"WARNING: {what} repeat(s) motion of the fit part (median normalised nearest-neighbour distance "
+        what = "the validation log(s) repeat" if self.heldout_role == "validation" else "the held-out tail repeats"
+        return [f"WARNING: {what} motion of the fit part (median normalised nearest-neighbour distance "
                 f"{ov['median_distance']:.3g} < {ov['threshold']:g}): the held-out score flatters; validate on a "
                 f"log of a different trajectory (--validate)"]
 
