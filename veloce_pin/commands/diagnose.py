@@ -4,12 +4,25 @@ LOG is a CSV in the project schema (:mod:`veloce_pin.measurement.logs`), a CSV w
 through ``--map MAP.yaml``, or a folder in the Panda gaz2019 format (detected). The nominal model
 is a URDF robot (``--urdf FILE [--lock JOINT[=VALUE] ...]``, Pinocchio rnea) or the VELOCE
 closed-chain model (``--model consistent|as-published|PARAMS_FILE``,
-:mod:`veloce_pin.diagnosis.veloce_model`): Gamma^2 of eq. (11) plus the rods' rotational inertia of the
+:mod:`veloce_pin.diagnosis.veloce`): Gamma^2 of eq. (11) plus the rods' rotational inertia of the
 default plant (``--forearm point-mass``: without, assumption 2), the VELOCE effect library (incl.
 ``payload_mass``, ``gravity_moment``), Coulomb / Stribeck parameters bias-corrected by simulation
 (``--no-bias-correction`` keeps least squares), the simulation gap (the log's controller replayed on
 the nominal and on the augmented model; ``--no-simulate`` skips it) and, with ``--out``, the
 augmented parameter file ``augmented_params.yaml`` that ``--model FILE`` of every command loads.
+
+Several logs (``LOG [LOG ...]``) are fitted together, each a segment (filtered on its own, nothing crosses a
+log boundary); ``--validate VLOG ...`` selects and scores on other logs instead of the held-out tail of each LOG
+(the output warns when the held-out motion repeats the fit part's, e.g. the tail of a periodic excitation).
+``--apply FILE`` evaluates a written model on LOG(s) WITHOUT refitting and prints the residual RMS of the
+nominal and of the applied model (``residual_rms_raw_before_Nm`` / ``..._after_Nm``, smoothed ones likewise):
+``DIR/augmented_model.yaml`` of a URDF diagnosis (the file names its URDF, hash and locks; ``--urdf`` optional),
+or VELOCE's ``DIR/augmented_params.yaml`` with ``--model`` (the nominal it is compared with).
+
+Example (fit on run A, validate on run B, apply to run C)::
+
+    veloce-pin diagnose A.csv --urdf robot.urdf --validate B.csv --out out/diag
+    veloce-pin diagnose C.csv --urdf robot.urdf --apply out/diag/augmented_model.yaml --json
 
 Example (VELOCE)::
 
@@ -35,14 +48,22 @@ HELP = "name the effects a nominal model misses in a measured log, add them, and
 
 
 def add_arguments(p) -> None:
-    p.add_argument("log", metavar="LOG", help="log CSV (project schema), or a Panda gaz2019 folder")
+    p.add_argument("log", metavar="LOG", nargs="+",
+                   help="log(s) to fit on: CSV (project schema) or a Panda gaz2019 folder; several logs are "
+                        "segments (filtered separately, nothing crosses a log boundary)")
+    p.add_argument("--validate", metavar="VLOG", nargs="+", default=[],
+                   help="logs to select and score on (default: the held-out tail of each LOG)")
+    p.add_argument("--apply", metavar="FILE",
+                   help="evaluate a diagnosed model on LOG(s) without refitting: DIR/augmented_model.yaml (with "
+                        "--urdf, or alone: the file names its URDF) or VELOCE's DIR/augmented_params.yaml (with "
+                        "--model)")
     p.add_argument("--urdf", metavar="FILE",
                    help="nominal model from a URDF (path, or relative to example-robot-data robots/, "
                         "e.g. panda_description/urdf/panda.urdf)")
     p.add_argument("--lock", metavar="JOINT[=VALUE]", nargs="+", default=[],
                    help="URDF joints to lock (at 0 or VALUE rad/m)")
     p.add_argument("--model", metavar="consistent|as-published|PARAMS_FILE",
-                   help="VELOCE closed-chain nominal model (needs veloce_pin.diagnosis.veloce_model)")
+                   help="VELOCE closed-chain nominal model (needs veloce_pin.diagnosis.veloce)")
     p.add_argument("--map", metavar="MAP", help="JSON/YAML column mapping for a CSV with other column names "
                                                 "(per column, or patterns such as q{i}: pos_{i-1})")
     p.add_argument("--joints", metavar="J", nargs="+",
@@ -70,12 +91,15 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from veloce_pin.diagnosis.effects import default_joint_effects
     from veloce_pin.diagnosis.engine import diagnose
-    from veloce_pin.diagnosis.report import text_summary, write_outputs
-    from veloce_pin.measurement.logs import load_log
+    from veloce_pin.diagnosis.report import text_summary, urdf_nominal_spec, write_outputs
 
     t0 = time.perf_counter()
     if args.urdf and args.model:
         raise ArgumentError("give either --urdf FILE or --model, not both")
+    if args.apply and args.validate:
+        raise ArgumentError("--apply evaluates a written model (no fit): --validate does not apply")
+    if args.apply and not args.model:
+        return _run_apply_urdf(args)
     if args.urdf:
         from veloce_pin.diagnosis.urdf_model import UrdfModel
         model = UrdfModel(args.urdf, lock=args.lock)
@@ -83,12 +107,13 @@ def run(args) -> int:
         if args.lock:
             raise ArgumentError("--lock needs --urdf")
         return _run_veloce(args, t0)
-    log = load_log(args.log, mapping=args.map, joints=args.joints, topic=args.topic, joint_names=model.joint_names)
+    logs = [_load(args, p, model.joint_names) for p in args.log]
+    vlogs = [_load(args, p, model.joint_names) for p in args.validate]
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
-    res = diagnose(log, model, joint_effects=joint_effects, heldout_fraction=args.heldout_fraction,
-                   window_s=args.window_ms * 1e-3)
+    res = diagnose(logs[0] if len(logs) == 1 else logs, model, joint_effects=joint_effects,
+                   heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3, validation=vlogs)
     if args.out:
-        write_outputs(res, args.out)
+        write_outputs(res, args.out, nominal=urdf_nominal_spec(args.urdf, args.lock))
     res.elapsed_s = time.perf_counter() - t0
     if args.json:
         print(json.dumps(res.to_json(), indent=2))
@@ -98,16 +123,71 @@ def run(args) -> int:
     return 0
 
 
+def _load(args, path, joint_names=None):
+    """One log in any known format, with the command's ``--map``, ``--joints`` and ``--topic``."""
+    from veloce_pin.measurement.logs import load_log
+
+    return load_log(path, mapping=args.map, joints=args.joints, topic=args.topic, joint_names=joint_names)
+
+
+def _print_applied(a, as_json: bool) -> None:
+    j = a.to_json()
+    if as_json:
+        print(json.dumps(j, indent=2))
+        return
+    print(f"Diagnosed model {a.source} applied (no refit) to {len(a.segments)} log(s) of {a.model_name}, "
+          f"{j['samples']} samples")
+    print("  joint  raw: before    after   smoothed: before    after   [N m RMS]")
+    for i in range(len(a.joint_names)):
+        print(f"  {i + 1:5d} {j['residual_rms_raw_before_Nm'][i]:13.3f} {j['residual_rms_raw_after_Nm'][i]:8.3f} "
+              f"{j['residual_rms_before_Nm'][i]:18.3f} {j['residual_rms_after_Nm'][i]:8.3f}")
+    print(f"  {'sum':>5s} {j['residual_rms_raw_before_sum_Nm']:13.3f} {j['residual_rms_raw_after_sum_Nm']:8.3f} "
+          f"{j['residual_rms_before_sum_Nm']:18.3f} {j['residual_rms_after_sum_Nm']:8.3f}")
+
+
+def _run_apply_urdf(args) -> int:
+    """``--apply DIR/augmented_model.yaml``: the URDF (``--urdf`` or the file's) + the written effects on LOG(s)."""
+    import yaml
+
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.report import load_augmented_model
+    from veloce_pin.diagnosis.urdf_model import UrdfModel
+    from veloce_pin.exceptions import ModelError
+
+    try:
+        with open(args.apply) as fh:
+            head = yaml.safe_load(fh)
+    except (OSError, yaml.YAMLError) as exc:
+        raise ArgumentError(f"--apply {args.apply}: cannot read it: {exc}") from exc
+    nom = (head or {}).get("nominal") or {} if isinstance(head, dict) else {}
+    if nom.get("kind") != "urdf":
+        raise ModelError(f"--apply {args.apply}: not a URDF robot's model file (a VELOCE augmented_params.yaml "
+                         f"applies with --model consistent --apply FILE)")
+    lock = args.lock if args.urdf else nom.get("lock", [])
+    model = UrdfModel(args.urdf or nom["urdf"], lock=lock)
+    spec, effects = load_augmented_model(args.apply, model)
+    sg = spec.get("signals") or {}
+    window_s = float(sg.get("window_s", args.window_ms * 1e-3))
+    logs = [_load(args, p, model.joint_names) for p in args.log]
+    a = apply_model(logs, model, effects, window_s=window_s, degree=int(sg.get("degree", 3)), source=str(args.apply))
+    _print_applied(a, args.json)
+    return 0
+
+
 def _run_veloce(args, t0) -> int:
     """``--model consistent|as-published|PARAMS_FILE``: the VELOCE workflow
-    (:func:`veloce_pin.diagnosis.veloce_model.run_diagnosis`), incl. the simulation gap and the
+    (:func:`veloce_pin.diagnosis.veloce.run_diagnosis`), incl. the simulation gap and the
     augmented parameter file ``augmented_params.yaml`` in ``--out``."""
     from veloce_pin.diagnosis import veloce as mod
     from veloce_pin.diagnosis.report import text_summary
-    from veloce_pin.measurement.logs import load_log
 
     model = mod.load_nominal_model(args.model or "consistent", forearm=args.forearm)
-    log = load_log(args.log, mapping=args.map, joints=args.joints, topic=args.topic)
+    if args.apply:
+        return _run_apply_veloce(args, model)
+    if len(args.log) != 1 or args.validate:
+        raise ArgumentError("the VELOCE workflow diagnoses one LOG (its scenario payload and controller replay are "
+                            "per log); fit on several logs / --validate need --urdf")
+    log = _load(args, args.log[0])
     d = mod.run_diagnosis(log, model, simulate=not args.no_simulate, include=args.effects,
                           heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3,
                           bias_correction=not args.no_bias_correction)
@@ -133,4 +213,22 @@ def _run_veloce(args, t0) -> int:
             print(f"Verdict with the simulation gap: {j['verdict']}")
         where = f", outputs in {args.out} (augmented_params.yaml loads with --model)" if args.out else ""
         print(f"(wall time {d.elapsed_s:.1f} s{where})")
+    return 0
+
+
+def _run_apply_veloce(args, nominal) -> int:
+    """``--model SPEC --apply DIR/augmented_params.yaml``: the VELOCE nominal model vs the augmented parameter file
+    on LOG(s), each with the scenario payload of its log (:meth:`VeloceModel.for_log`), no refit."""
+    from veloce_pin.diagnosis import veloce as mod
+    from veloce_pin.diagnosis.engine import apply_model
+
+    aug = mod.load_nominal_model(args.apply, forearm=args.forearm)
+    logs = [_load(args, p) for p in args.log]
+    payloads = {json.dumps(lg.meta.get("scenario"), default=str, sort_keys=True) for lg in logs}
+    if len(payloads) > 1:
+        raise ArgumentError("--apply with the VELOCE model: the logs are of different scenarios (payloads); apply one "
+                            "log at a time")
+    a = apply_model(logs, nominal.for_log(logs[0]), after_model=aug.for_log(logs[0]),
+                    window_s=args.window_ms * 1e-3, source=str(args.apply))
+    _print_applied(a, args.json)
     return 0
