@@ -15,12 +15,27 @@ static int veloce_status(const double reach[4], const double *out, int n) {
   return VELOCE_OK;
 }
 
+/* 1 if the n values are all finite; else 0, and out[0..n_out) is filled with NaN. */
+static int veloce_inputs_finite(const double *x, int n, double *out, int n_out) {
+  int i;
+  for (i = 0; i < n; ++i) {
+    if (!isfinite(x[i])) {
+      for (i = 0; i < n_out; ++i) out[i] = NAN;
+      return 0;
+    }
+  }
+  return 1;
+}
+
 int veloce_gamma_ff(const double X[4], const double Xd[4], const double Xdd[4], double tau[4]) {
   const double *arg[3];
   double *res[2];
   int *iw = NULL;
   double w[70];
   double reach[4];
+  if (!veloce_inputs_finite(X, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xd, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xdd, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
   arg[0] = X;
   arg[1] = Xd;
   arg[2] = Xdd;
@@ -36,6 +51,9 @@ int veloce_gamma1_ff(const double X[4], const double Xd[4], const double Xdd[4],
   int *iw = NULL;
   double w[70];
   double reach[4];
+  if (!veloce_inputs_finite(X, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xd, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xdd, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
   arg[0] = X;
   arg[1] = Xd;
   arg[2] = Xdd;
@@ -51,6 +69,9 @@ int veloce_gamma2_ff(const double X[4], const double Xd[4], const double Xdd[4],
   int *iw = NULL;
   double w[70];
   double reach[4];
+  if (!veloce_inputs_finite(X, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xd, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xdd, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
   arg[0] = X;
   arg[1] = Xd;
   arg[2] = Xdd;
@@ -66,6 +87,8 @@ int veloce_friction_regressor(const double X[4], const double Xd[4], double A[12
   int *iw = NULL;
   double w[34];
   double reach[4];
+  if (!veloce_inputs_finite(X, 4, A, 12)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xd, 4, A, 12)) return VELOCE_ERR_NONFINITE;
   arg[0] = X;
   arg[1] = Xd;
   res[0] = A;
@@ -80,6 +103,9 @@ int veloce_regressor(const double X[4], const double Xd[4], const double Xdd[4],
   int *iw = NULL;
   double w[67];
   double reach[4];
+  if (!veloce_inputs_finite(X, 4, Y, 128)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xd, 4, Y, 128)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xdd, 4, Y, 128)) return VELOCE_ERR_NONFINITE;
   arg[0] = X;
   arg[1] = Xd;
   arg[2] = Xdd;

@@ -9,8 +9,9 @@
  *
  * All functions: closed form (no iteration, no loop over data), no malloc, no mutable global
  * state; reentrant and thread safe (each call works on its own stack). Inputs are read only.
- * Return: VELOCE_OK, or VELOCE_ERR_UNREACHABLE (a forearm cannot reach the plate: the outputs
- * then hold NaN), or VELOCE_ERR_NONFINITE (non-finite output: singular pose or bad input).
+ * Return: VELOCE_OK, or VELOCE_ERR_NONFINITE (an input is NaN or infinite, checked first: the
+ * outputs then hold NaN; or a non-finite output: singular pose), or VELOCE_ERR_UNREACHABLE (a
+ * forearm cannot reach the plate: the outputs then hold NaN).
  */
 #ifndef VELOCE_PIN_H
 #define VELOCE_PIN_H

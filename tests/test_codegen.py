@@ -108,10 +108,28 @@ def test_c_reports_unreachable_and_nonfinite(lib):
     z = np.zeros(4)
     rc, tau = lib.call("veloce_gamma2_ff", np.array([0.0, 0.0, -5.0, 0.0]), z, z)
     assert rc == 1
-    rc, _ = lib.call("veloce_regressor", np.array([np.nan, 0.0, -0.55, 0.0]), z, z)
-    assert rc == 1
+    rc, Y = lib.call("veloce_regressor", np.array([np.nan, 0.0, -0.55, 0.0]), z, z)
+    assert rc == 2 and np.isnan(Y).all()  # a NaN input is NONFINITE (checked first), not UNREACHABLE
     rc, _ = lib.call("veloce_gamma_ff", np.array([0.0, 0.0, -0.55, 0.0]), np.array([np.inf, 0, 0, 0]), z)
     assert rc == 2
+
+
+@pytest.mark.parametrize("name", ["veloce_gamma_ff", "veloce_gamma1_ff", "veloce_gamma2_ff",
+                                  "veloce_friction_regressor", "veloce_regressor"])
+@pytest.mark.parametrize("which", [0, 1, 2])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_c_nonfinite_input_is_nonfinite(lib, name, which, bad):
+    """Any NaN / infinite input (pose, velocity or acceleration) returns VELOCE_ERR_NONFINITE with NaN outputs."""
+    args = [np.array([0.0, 0.0, -0.55, 0.0]), np.zeros(4), np.zeros(4)]
+    if name == "veloce_friction_regressor":
+        args = args[:2]
+        if which == 2:
+            pytest.skip("the friction regressor takes no acceleration")
+    args[which] = args[which].copy()
+    args[which][which % 4] = bad
+    rc, out = lib.call(name, *args)
+    assert rc == 2
+    assert np.isnan(out).all()
 
 
 def test_makefile_builds_and_example_runs(tmp_path):

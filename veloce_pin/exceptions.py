@@ -55,3 +55,8 @@ class CodegenError(VelocePinError, RuntimeError):
 
 class InvariantError(VelocePinError, AssertionError):
     """An internal consistency check failed (a bug, not bad input): the message says which invariant."""
+
+
+class OutputError(VelocePinError, OSError):
+    """An output path cannot be written: read-only folder, a folder where a file is expected, a parent that is
+    a file, a non-empty folder the toolkit did not create (names the path and the reason)."""

@@ -5,17 +5,40 @@ renamed over the target with :func:`os.replace`, which is atomic on POSIX: a rea
 half-way, sees either the old complete file or the new complete one, never a truncated mix. The
 temporary file is removed if writing fails. The file gets the permissions a plain ``open(path, "w")``
 would give (0666 minus the process umask), not the 0600 of :func:`tempfile.mkstemp`.
+
+A run that writes several files (``reproduce``, ``diagnose --out``, ``codegen``, a log and its sidecar)
+writes them as one SET through :func:`output_folder`: the files go into a temporary sibling folder
+which is swapped with the target only when the run is complete, so an interrupted run leaves the old
+complete set or nothing new, never a mix of old and new files (see :func:`output_folder`).
+
+Output paths are checked before any work is done (:func:`check_output_file`, :func:`check_output_folder`):
+a read-only folder, a folder where a file is expected, a file where a folder is expected or a parent that
+is a file end the command at once with one line naming the path (:class:`OutputError`).
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import ctypes.util
+import errno
 import json
+import math
 import os
+import shutil
 import tempfile
+import threading
 from pathlib import Path
-from typing import IO, Callable
+from typing import IO, Callable, Iterable, Iterator
 
-__all__ = ["write_atomic", "write_text", "write_json", "save_figure"]
+from veloce_pin.exceptions import OutputError
+
+__all__ = ["write_atomic", "write_text", "write_json", "save_figure", "check_output_file", "check_output_folder",
+           "output_folder", "OutputError", "MARKER_NAME", "finite_json"]
+
+#: the file :func:`output_folder` puts into every folder it creates: the toolkit's claim on the folder and the
+#: list of the files of its set (so a later run replaces exactly those and keeps the user's own files)
+MARKER_NAME = ".veloce-pin-output.json"
 
 
 def _umask() -> int:
@@ -54,12 +77,284 @@ def write_text(path: str | os.PathLike, text: str) -> Path:
     return write_atomic(path, lambda fh: fh.write(text))
 
 
+def finite_json(data, path: str | os.PathLike = "output") -> None:
+    """Raise :class:`OutputError` if ``data`` holds a non-finite float (JSON has no NaN / Infinity).
+
+    Every JSON writer of the toolkit calls it: a NaN or an infinity in a result is a failed computation,
+    never a number to hand on (the message names the key path).
+    """
+    def walk(x, where):
+        if isinstance(x, dict):
+            for k, v in x.items():
+                walk(v, f"{where}.{k}")
+        elif isinstance(x, (list, tuple)):
+            for i, v in enumerate(x):
+                walk(v, f"{where}[{i}]")
+        else:
+            try:
+                bad = isinstance(x, (float, int)) and not isinstance(x, bool) and not math.isfinite(x)
+                if not bad and hasattr(x, "dtype") and getattr(x, "size", 0):
+                    import numpy as np
+                    if np.issubdtype(x.dtype, np.number) and not np.isfinite(x).all():
+                        bad = True
+            except (TypeError, OverflowError):
+                bad = False
+            if bad:
+                raise OutputError(f"{path}: {where.lstrip('.') or 'value'} is not finite ({x!r}); "
+                                  "JSON has no NaN / Infinity, the computation failed")
+    walk(data, "")
+
+
 def write_json(path: str | os.PathLike, data, *, default=float) -> Path:
-    """Write ``data`` as indented JSON plus a final newline, atomically; ``default`` converts numpy scalars."""
-    return write_text(path, json.dumps(data, indent=2, default=default) + "\n")
+    """Write ``data`` as indented JSON plus a final newline, atomically; ``default`` converts numpy scalars.
+
+    Non-finite numbers are refused (:func:`finite_json`): the file never holds ``NaN`` or ``Infinity``.
+    """
+    text = json.dumps(data, indent=2, default=default, allow_nan=True)
+    finite_json(json.loads(text), path)
+    return write_text(path, text + "\n")
 
 
 def save_figure(fig, path: str | os.PathLike, *, dpi: int = 110) -> Path:
     """Save a :class:`matplotlib.figure.Figure` atomically; the format follows the file's suffix (``.png``, ...)."""
     fmt = Path(path).suffix.lstrip(".") or "png"
     return write_atomic(path, lambda fh: fig.savefig(fh, dpi=dpi, format=fmt), binary=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# output paths: checked before any work is done
+# ---------------------------------------------------------------------------------------------
+def _check_parent(path: Path, what: str) -> None:
+    anc = path.parent
+    while anc != anc.parent and not anc.exists():
+        anc = anc.parent
+    if anc.exists() and not anc.is_dir():
+        raise OutputError(f"{what} {path}: {anc} is a file, not a folder")
+    if not os.access(anc, os.W_OK | os.X_OK):
+        raise OutputError(f"{what} {path}: folder {anc} is not writable")
+
+
+def check_output_file(path: str | os.PathLike, what: str = "output file") -> Path:
+    """Check that ``path`` can be written as a FILE; raise :class:`OutputError` (one line, naming it) if not.
+
+    Refused: an empty name, an existing folder, a parent that is a file, a read-only (or missing and not
+    creatable) parent folder, an existing file that is not writable. Creates nothing.
+    """
+    if path is None or os.fspath(path) == "":
+        raise OutputError(f"{what}: empty path")
+    p = Path(path)
+    if p.is_dir():
+        raise OutputError(f"{what} {p}: is an existing folder; give a file name")
+    if os.fspath(path).endswith(os.sep):
+        raise OutputError(f"{what} {p}: ends with '{os.sep}' (a folder); give a file name")
+    _check_parent(p, what)
+    if p.exists() and not os.access(p, os.W_OK):
+        raise OutputError(f"{what} {p}: the existing file is not writable")
+    return p
+
+
+def check_output_folder(path: str | os.PathLike, *, force: bool = False, what: str = "output folder") -> Path:
+    """Check that ``path`` can receive an output set (:func:`output_folder`); raise :class:`OutputError` if not.
+
+    Refused: an empty name, an existing file, a parent that is a file, a read-only parent (the set is
+    built in a sibling folder and renamed, so the PARENT must be writable), and, unless ``force``, a
+    non-empty folder that the toolkit did not create (no :data:`MARKER_NAME` in it): the user's own files
+    are not the toolkit's to replace. Creates nothing.
+    """
+    if path is None or os.fspath(path) == "":
+        raise OutputError(f"{what}: empty path")
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise OutputError(f"{what} {p}: is an existing file, not a folder")
+    if _is_active_stage(p):
+        return p
+    _check_parent(p.absolute(), what)
+    if p.is_dir():
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise OutputError(f"{what} {p}: the folder is not writable")
+        if not force and not (p / MARKER_NAME).is_file() and any(p.iterdir()):
+            raise OutputError(f"{what} {p}: the folder is not empty and was not written by veloce-pin "
+                              f"(no {MARKER_NAME}); choose an empty or new folder, or pass --force "
+                              "(the folder's other files are kept)")
+    return p
+
+
+# ---------------------------------------------------------------------------------------------
+# output sets: a staging sibling swapped with the target at the end
+# ---------------------------------------------------------------------------------------------
+_ACTIVE: set[str] = set()
+_ACTIVE_LOCK = threading.Lock()
+
+
+def _is_active_stage(path: Path) -> bool:
+    try:
+        a = os.path.realpath(path)
+    except OSError:
+        return False
+    with _ACTIVE_LOCK:
+        return any(a == s or a.startswith(s + os.sep) for s in _ACTIVE)
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Atomically swap two paths with Linux renameat2(RENAME_EXCHANGE); False where not available."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    r = fn(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange)
+    if r == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP if hasattr(errno, "ENOTSUP") else errno.EINVAL):
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+def _marker_files(folder: Path) -> set[str] | None:
+    try:
+        d = json.loads((folder / MARKER_NAME).read_text(encoding="utf-8"))
+        return set(d.get("files", []))
+    except (OSError, ValueError, AttributeError, TypeError):
+        return None
+
+
+def _copy_entry(src: Path, dst: Path) -> None:
+    if src.is_dir() and not src.is_symlink():
+        shutil.copytree(src, dst, symlinks=True)
+    elif src.is_symlink():
+        os.symlink(os.readlink(src), dst)
+    else:
+        try:
+            os.link(src, dst)
+        except OSError:
+            shutil.copy2(src, dst)
+
+
+def _remove_stale_stages(target: Path) -> None:
+    """Remove staging folders of killed runs (``.NAME.stage-PID-*`` whose process is gone)."""
+    prefix = f".{target.name}.stage-"
+    try:
+        entries = list(target.parent.iterdir())
+    except OSError:
+        return
+    for e in entries:
+        if not e.name.startswith(prefix):
+            continue
+        try:
+            pid = int(e.name[len(prefix):].split("-", 1)[0])
+            os.kill(pid, 0)
+            continue  # that run is still going
+        except ProcessLookupError:
+            pass
+        except (ValueError, PermissionError, OSError):
+            continue
+        shutil.rmtree(e, ignore_errors=True)
+
+
+class OutputFolder(os.PathLike):
+    """The staging folder of :func:`output_folder` (a path-like: write the run's files into it)."""
+
+    def __init__(self, stage: Path, target: Path):
+        self.stage, self.target = stage, target
+
+    def __fspath__(self) -> str:
+        return os.fspath(self.stage)
+
+    def __truediv__(self, other) -> Path:
+        return self.stage / other
+
+    def final(self, path: str | os.PathLike) -> Path:
+        """The path a file written at ``path`` (inside the stage) will have once the set is in place."""
+        return self.target / Path(path).relative_to(self.stage)
+
+
+@contextlib.contextmanager
+def output_folder(path: str | os.PathLike, *, force: bool = False, keep_existing: Iterable[str] = (),
+                  relocate: Iterable[str] = ()) -> Iterator[Path]:
+    """Write a SET of files atomically: yield a temporary sibling folder, swap it with ``path`` at the end.
+
+    Guarantees: while the run goes and if it is killed, ``path`` holds the previous complete set
+    untouched (or does not exist); at the end the new set appears as a whole, by one
+    ``renameat2(RENAME_EXCHANGE)`` on Linux (two renames elsewhere, with a moment where ``path`` is
+    absent but never mixed). On an exception the stage is removed and ``path`` is untouched. Staging
+    folders of killed runs are removed by the next run.
+
+    The user's files: a folder the toolkit did not create (no :data:`MARKER_NAME`) is refused when
+    non-empty, unless ``force`` (:func:`check_output_folder`). Every entry of the existing folder that
+    is not in the previous set's marker and not written by this run is carried over into the new set
+    (hard link or copy), so the user's own files are kept. ``keep_existing``: file names that are the
+    user's when they exist outside the previous set and differ from the new file (codegen's
+    ``README.md``, ``Makefile``, ``.gitignore``): the user's version is kept, the new one is dropped.
+    ``relocate``: suffixes of text files (e.g. ``.json``, ``.md``) in which the staging path is
+    replaced by the final path (writers that record the paths of their files). Nested use on the
+    stage itself (a writer called by a writer) yields the path unchanged.
+
+    The marker lists the files of the set (sorted, deterministic: regenerating gives the same bytes).
+    """
+    target = Path(path)
+    if _is_active_stage(target):
+        yield target
+        return
+    check_output_folder(target, force=force)
+    target = Path(os.path.abspath(target))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    _remove_stale_stages(target)
+    stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.stage-{os.getpid()}-", dir=str(target.parent)))
+    real = os.path.realpath(stage)
+    with _ACTIVE_LOCK:
+        _ACTIVE.add(real)
+    try:
+        rel_stage = Path(path).parent / stage.name
+        try:
+            yield OutputFolder(rel_stage if not Path(path).is_absolute() else stage, Path(path))
+        finally:
+            with _ACTIVE_LOCK:
+                _ACTIVE.discard(real)
+        _commit(stage, target, Path(path), rel_stage, tuple(keep_existing), tuple(relocate))
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+
+
+def _commit(stage: Path, target: Path, given: Path, rel_stage: Path, keep_existing: tuple, relocate: tuple) -> None:
+    produced = sorted(e.name for e in stage.iterdir() if e.name != MARKER_NAME)
+    if relocate:
+        pairs = [(os.fspath(stage), os.fspath(target))]
+        if not given.is_absolute():
+            pairs.insert(0, (os.fspath(rel_stage), os.fspath(given)))
+        for f in stage.rglob("*"):
+            if f.is_file() and f.suffix in relocate:
+                text = f.read_text(encoding="utf-8")
+                new = text
+                for a, b in pairs:
+                    new = new.replace(a, b)
+                if new != text:
+                    write_text(f, new)
+    if target.is_dir():
+        previous = _marker_files(target) or set()
+        for e in target.iterdir():
+            if e.name == MARKER_NAME or e.name in previous:
+                continue
+            dst = stage / e.name
+            if e.name in produced:
+                if e.name in keep_existing and e.is_file() and dst.is_file() and e.read_bytes() != dst.read_bytes():
+                    dst.unlink()
+                    produced.remove(e.name)
+                    _copy_entry(e, dst)
+                continue
+            _copy_entry(e, dst)
+    write_json(stage / MARKER_NAME, {"written_by": "veloce-pin", "files": produced})
+    os.chmod(stage, 0o777 & ~_umask())
+    if not target.exists():
+        os.rename(stage, target)
+        return
+    if _exchange(stage, target):
+        shutil.rmtree(stage, ignore_errors=True)  # the old set, now at the staging path
+        return
+    old = target.with_name(f".{target.name}.old-{os.getpid()}")
+    os.rename(target, old)
+    os.rename(stage, target)
+    shutil.rmtree(old, ignore_errors=True)

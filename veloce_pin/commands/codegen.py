@@ -22,15 +22,21 @@ def add_arguments(parser):
     parser.add_argument("--formulation", choices=FORMULATIONS, default="algebraic",
                         help="IK formulation: algebraic (sqrt only, default) or trig (atan2/acos/cos/sin)")
     parser.add_argument("--no-cse", action="store_true", help="disable common-subexpression elimination")
+    parser.add_argument("--force", action="store_true",
+                        help="write into a non-empty folder veloce-pin did not create (its other files, and its own "
+                             "README.md / Makefile / .gitignore, are kept)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def run(args) -> int:
     from veloce_pin.dynamics.codegen import generate
+    from veloce_pin.files import check_output_folder
     from veloce_pin.params import resolve_params
 
+    check_output_folder(args.out, force=args.force)
     p = resolve_params(args.params)
-    res = generate(args.out, p, convention=args.convention, formulation=args.formulation, cse=not args.no_cse)
+    res = generate(args.out, p, convention=args.convention, formulation=args.formulation, cse=not args.no_cse,
+                   force=args.force)
     if args.json:
         print(json.dumps({"out_dir": str(res.out_dir), "files": list(res.files),
                           "n_instructions": res.n_instructions}, indent=2))

@@ -165,14 +165,20 @@ def figures(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
     return [p1, p2]
 
 
-def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
-    """JSON, text summary, augmented-model YAML and figures in ``out_dir`` (atomic writes)."""
+def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike, *, force: bool = False) -> list[Path]:
+    """JSON, text summary, augmented-model YAML and figures in ``out_dir``, written as one set
+    (:func:`veloce_pin.files.output_folder`: all new files or the previous set; ``force`` accepts a non-empty
+    folder veloce-pin did not create, keeping its other files). Returns the final paths."""
+    with files.output_folder(out_dir, force=force) as out:
+        return [out.final(x) if hasattr(out, "final") else x for x in _write_outputs(res, Path(out))]
+
+
+def _write_outputs(res: DiagnosisResult, out: Path) -> list[Path]:
     import yaml
 
-    out = Path(out_dir)
     paths = []
     p = out / "diagnosis.json"
-    files.write_text(p, json.dumps(res.to_json(), indent=2) + "\n")
+    files.write_json(p, res.to_json(), default=None)
     paths.append(p)
     p = out / "diagnosis.txt"
     files.write_text(p, text_summary(res) + "\n")

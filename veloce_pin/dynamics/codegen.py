@@ -33,6 +33,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from veloce_pin import files
+from veloce_pin.exceptions import ArgumentError, CodegenError
 from veloce_pin.robot import kinematics
 from veloce_pin.dynamics.models import CONVENTIONS
 from veloce_pin.params import VeloceParams, default_params
@@ -43,6 +45,9 @@ from veloce_pin.dynamics.symbolic import FORMULATIONS, feedforward_functions
 #: The exact strict flags of the issue; every build of the generated code uses them.
 STRICT_CFLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic")
 CASADI_BASENAME = "veloce_pin_casadi"
+
+#: support files a user's folder may already hold with their own content: kept, never overwritten
+USER_FILES = ("README.md", "Makefile", ".gitignore")
 CG_PREFIX = "vpcg_"  # names of the CasADi-level functions (internal)
 SOURCES = (f"{CASADI_BASENAME}.c", "veloce_pin.c")
 
@@ -94,7 +99,7 @@ def _patch(src: str, n_functions: int) -> str:
                       r"casadi_real\* w, int mem\) \{\n)", r"\1  (void)iw; (void)w; (void)mem;\n", src)
     src, n2 = re.subn(r"(void \w+_release\(int mem\) \{\n)", r"\1  (void)mem;\n", src)
     if n1 != n_functions or n2 != n_functions:
-        raise RuntimeError(f"CasADi {ca.__version__} generated code of an unexpected shape ({n1} function bodies and "
+        raise CodegenError(f"CasADi {ca.__version__} generated code of an unexpected shape ({n1} function bodies and "
                            f"{n2} release functions patched, {n_functions} expected); update codegen._patch")
     return src
 
@@ -104,19 +109,23 @@ def _c_double(v: float) -> str:
 
 
 def generate(out_dir: str | os.PathLike, p: VeloceParams | None = None, *, convention: str = "consistent",
-             formulation: str = "algebraic", cse: bool = True, include_support: bool = True) -> GeneratedCode:
+             formulation: str = "algebraic", cse: bool = True, include_support: bool = True,
+             force: bool = False) -> GeneratedCode:
     """Write the C sources for ``p`` (default parameters) into ``out_dir`` (created if needed).
 
-    Every file is written atomically (temp file + rename). ``include_support`` also writes the
-    Makefile, README.md, example.c and bench.c. Returns the file names and the CasADi sizes.
+    The files are written as one set (:func:`veloce_pin.files.output_folder`: an interrupted run leaves
+    the previous sources or nothing new). A non-empty folder veloce-pin did not create is refused unless
+    ``force``; then its other files are kept and its own ``README.md``, ``Makefile`` and ``.gitignore``
+    are never overwritten (:data:`USER_FILES`). ``include_support`` also writes the Makefile, README.md,
+    example.c and bench.c. Returns the file names and the CasADi sizes.
     """
     p = default_params() if p is None else p
     if convention not in CONVENTIONS:
-        raise ValueError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
+        raise ArgumentError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
     if formulation not in FORMULATIONS:
-        raise ValueError(f"unknown formulation {formulation!r}; use one of {FORMULATIONS}")
+        raise ArgumentError(f"unknown formulation {formulation!r}; use one of {FORMULATIONS}")
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    files.check_output_folder(out, force=force)
     funcs = casadi_functions(p, convention, formulation, cse)
     texts: dict[str, str] = {}
     with tempfile.TemporaryDirectory(prefix="veloce_cg_") as tmp:
@@ -144,16 +153,10 @@ def generate(out_dir: str | os.PathLike, p: VeloceParams | None = None, *, conve
         texts["example.c"] = _EXAMPLE_C
         texts["bench.c"] = _BENCH_C
         texts[".gitignore"] = "# build products of the Makefile\n*.o\n*.a\n*.so\nexample\nexample_asan\nbench\n"
-    for name, text in texts.items():
-        _atomic_write(out / name, text)
+    with files.output_folder(out, force=force, keep_existing=USER_FILES) as stage:
+        for name, text in texts.items():
+            files.write_text(Path(stage) / name, text)
     return GeneratedCode(out_dir=out, files=tuple(sorted(texts)), n_instructions=ninstr, work_sizes=sizes)
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "w", newline="\n") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -178,8 +181,9 @@ def _header(p: VeloceParams, convention: str, formulation: str) -> str:
         " *",
         " * All functions: closed form (no iteration, no loop over data), no malloc, no mutable global",
         " * state; reentrant and thread safe (each call works on its own stack). Inputs are read only.",
-        " * Return: VELOCE_OK, or VELOCE_ERR_UNREACHABLE (a forearm cannot reach the plate: the outputs",
-        " * then hold NaN), or VELOCE_ERR_NONFINITE (non-finite output: singular pose or bad input).",
+        " * Return: VELOCE_OK, or VELOCE_ERR_NONFINITE (an input is NaN or infinite, checked first: the",
+        " * outputs then hold NaN; or a non-finite output: singular pose), or VELOCE_ERR_UNREACHABLE (a",
+        " * forearm cannot reach the plate: the outputs then hold NaN).",
         " */",
         "#ifndef VELOCE_PIN_H",
         "#define VELOCE_PIN_H",
@@ -245,6 +249,18 @@ def _wrapper(p: VeloceParams, convention: str, sizes: dict) -> str:
         "  return VELOCE_OK;",
         "}",
         "",
+        "/* 1 if the n values are all finite; else 0, and out[0..n_out) is filled with NaN. */",
+        "static int veloce_inputs_finite(const double *x, int n, double *out, int n_out) {",
+        "  int i;",
+        "  for (i = 0; i < n; ++i) {",
+        "    if (!isfinite(x[i])) {",
+        "      for (i = 0; i < n_out; ++i) out[i] = NAN;",
+        "      return 0;",
+        "    }",
+        "  }",
+        "  return 1;",
+        "}",
+        "",
     ]
     for cname, key, ins, out, n_out, _ in _API:
         sz = sizes[key]
@@ -254,6 +270,8 @@ def _wrapper(p: VeloceParams, convention: str, sizes: dict) -> str:
         lines.append(f"  int iw[{sz['sz_iw']}];" if sz["sz_iw"] > 0 else "  int *iw = NULL;")
         lines.append(f"  double w[{sz['sz_w']}];" if sz["sz_w"] > 0 else "  double *w = NULL;")
         lines.append("  double reach[4];")
+        for i in ins:
+            lines.append(f"  if (!veloce_inputs_finite({i}, 4, {out}, {n_out})) return VELOCE_ERR_NONFINITE;")
         for j, i in enumerate(ins):
             lines.append(f"  arg[{j}] = {i};")
         lines.append(f"  res[0] = {out};")
@@ -545,8 +563,8 @@ Also `void veloce_theta_default(double theta[VELOCE_N_THETA])`, `const char *vel
 `const char *veloce_theta_unit(int i)`.
 
 Return codes: `VELOCE_OK` (0); `VELOCE_ERR_UNREACHABLE` (1): a forearm cannot reach the plate (the
-outputs then hold NaN: do not use them); `VELOCE_ERR_NONFINITE` (2): a non-finite output (singular
-pose, or non-finite input).
+outputs then hold NaN: do not use them); `VELOCE_ERR_NONFINITE` (2): a NaN or infinite input (checked
+first; the outputs then hold NaN) or a non-finite output (singular pose).
 
 ### Input ranges
 
@@ -590,7 +608,7 @@ def compiler() -> str:
     """The C compiler (``$CC`` or gcc); raises RuntimeError when none is found."""
     cc = os.environ.get("CC", "gcc")
     if shutil.which(cc) is None:
-        raise RuntimeError(f"C compiler {cc!r} not found (set CC)")
+        raise CodegenError(f"C compiler {cc!r} not found (set CC)")
     return cc
 
 
@@ -620,7 +638,7 @@ def compile_program(src_dir: str | os.PathLike, main_c: str | os.PathLike, exe: 
 def _run(cmd: list[str]) -> None:
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
-        raise RuntimeError(f"command failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout}{r.stderr}")
+        raise CodegenError(f"command failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout}{r.stderr}")
 
 
 class CLibrary:
@@ -643,14 +661,14 @@ class CLibrary:
         """Call C function ``cname`` (e.g. ``"veloce_gamma2_ff"``) on one sample: (status, output)."""
         spec = {c: (ins, n) for c, _, ins, _, n, _ in _API}
         if cname not in spec:
-            raise ValueError(f"unknown C function {cname!r}; known: {', '.join(spec)}")
+            raise ArgumentError(f"unknown C function {cname!r}; known: {', '.join(spec)}")
         ins, n_out = spec[cname]
         if len(inputs) != len(ins):
-            raise ValueError(f"{cname} takes {len(ins)} inputs ({', '.join(ins)})")
+            raise ArgumentError(f"{cname} takes {len(ins)} inputs ({', '.join(ins)})")
         bufs = [np.ascontiguousarray(a, dtype=float) for a in inputs]
         for b, name in zip(bufs, ins):
             if b.shape != (4,):
-                raise ValueError(f"{cname}: input {name} must have shape (4,), got {b.shape}")
+                raise ArgumentError(f"{cname}: input {name} must have shape (4,), got {b.shape}")
         out = np.empty(n_out)
         dp = ctypes.POINTER(ctypes.c_double)
         rc = getattr(self._lib, cname)(*[b.ctypes.data_as(dp) for b in bufs], out.ctypes.data_as(dp))

@@ -29,7 +29,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from veloce_pin.dynamics import models
-from veloce_pin.files import save_figure, write_text
+from veloce_pin.files import finite_json, output_folder, save_figure, write_text
 from veloce_pin.identification.base_parameters import paper_problem_for_report
 from veloce_pin.identification.friction import identify_friction
 from veloce_pin.params import TABLE_I, default_params
@@ -145,13 +145,33 @@ def _table_rows(results: dict, scenario: int, ctrl: str) -> list[str]:
 
 
 def reproduce(out_dir: str | os.PathLike, progress: Callable[[str, float], None] | None = None,
-              log: Callable[[str], None] = lambda s: None) -> dict:
+              log: Callable[[str], None] = lambda s: None, *, force: bool = False) -> dict:
     """Run everything and write ``out_dir/report.md``, ``out_dir/results.json`` and the figures.
 
     ``progress(label, fraction)`` is called during the long simulations. Returns the results dict.
+    The files are written as one set (:func:`veloce_pin.files.output_folder`): a killed run leaves the
+    previous complete report or nothing new; ``force`` accepts a non-empty folder that veloce-pin did not
+    create (its other files are kept). The paths recorded in the JSON / Markdown files name ``out_dir``.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    with output_folder(out_dir, force=force, relocate=(".json", ".md")) as out:
+        data = _reproduce_into(Path(out), progress, log)
+    return _relocate(data, os.fspath(out), os.fspath(out.target))
+
+
+def _relocate(x, stage: str, final: str):
+    """``x`` with the staging folder's path replaced by the final one in every str / Path (types kept)."""
+    if isinstance(x, dict):
+        return {k: _relocate(v, stage, final) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return type(x)(_relocate(v, stage, final) for v in x)
+    if isinstance(x, str):
+        return x.replace(stage, final)
+    if isinstance(x, Path):
+        return Path(os.fspath(x).replace(stage, final))
+    return x
+
+
+def _reproduce_into(out: Path, progress, log) -> dict:
     t_start = time.perf_counter()
     p = default_params()
     prog = (lambda label: (lambda f: progress(label, f))) if progress else (lambda label: None)
@@ -219,7 +239,9 @@ def reproduce(out_dir: str | os.PathLike, progress: Callable[[str, float], None]
         "paper_problem": None if paper_problem is None else {k: v for k, v in paper_problem.items() if k != "markdown"},
         "wall_s": wall,
     }
-    write_text(out / "results.json", json.dumps(data, indent=2, default=str))
+    text = json.dumps(data, indent=2, default=str)
+    finite_json(json.loads(text), out / "results.json")
+    write_text(out / "results.json", text)
     return data
 
 

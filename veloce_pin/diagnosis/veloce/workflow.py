@@ -29,7 +29,7 @@ from veloce_pin.diagnosis.veloce.locate import GAP_FIGURE_NAME, LOCATE_FIGURE_NA
 from veloce_pin.diagnosis.veloce.nominal import VeloceModel, load_nominal_model, veloce_joint_effects
 from veloce_pin.diagnosis.veloce.replay import simulation_bias_correction, simulation_gap
 from veloce_pin.exceptions import ModelError
-from veloce_pin.files import save_figure, write_json
+from veloce_pin.files import output_folder, save_figure, write_json
 from veloce_pin.params import VeloceParams
 from veloce_pin.progress import ProgressBar
 
@@ -87,11 +87,14 @@ class VeloceDiagnosis:
                   f"{1e4 * ga['rmset_gap_cm']:+.2f} um.")
         return v
 
-    def write_outputs(self, out_dir) -> list[Path]:
+    def write_outputs(self, out_dir, *, force: bool = False) -> list[Path]:
         """diagnosis.json (this schema), diagnosis.txt, augmented_model.yaml (engine report),
         augmented_params.yaml (a parameter file every command loads), the figures (written through
-        :mod:`veloce_pin.files`)."""
-        out = Path(out_dir)
+        :mod:`veloce_pin.files` as one set, :func:`veloce_pin.files.output_folder`; returns the final paths)."""
+        with output_folder(out_dir, force=force) as out:
+            return [out.final(x) if hasattr(out, "final") else x for x in self._write_outputs(Path(out))]
+
+    def _write_outputs(self, out: Path) -> list[Path]:
         paths = write_outputs(self.result, out)
         write_json(out / "diagnosis.json", self.to_json())
         pp = out / "augmented_params.yaml"
