@@ -33,8 +33,8 @@ from typing import IO, Callable, Iterable, Iterator
 
 from veloce_pin.exceptions import OutputError
 
-__all__ = ["write_atomic", "write_text", "write_json", "save_figure", "check_output_file", "check_output_folder",
-           "output_folder", "OutputError", "MARKER_NAME", "finite_json"]
+__all__ = ["write_atomic", "write_text", "write_texts", "write_json", "save_figure", "check_output_file",
+           "check_output_folder", "output_folder", "OutputError", "MARKER_NAME", "finite_json"]
 
 #: the file :func:`output_folder` puts into every folder it creates: the toolkit's claim on the folder and the
 #: list of the files of its set (so a later run replaces exactly those and keeps the user's own files)
@@ -70,6 +70,38 @@ def write_atomic(path: str | os.PathLike, write: Callable[[IO], None], *, binary
             pass
         raise
     return path
+
+
+def write_texts(items: list[tuple[str | os.PathLike, str]]) -> list[Path]:
+    """Write several text files as a group: every temporary sibling is written and synced first, then all are
+    renamed into place one after the other, in the order given (no computation in between).
+
+    Used for a file and its companion (a log CSV and its ``.json`` sidecar, sidecar first, CSV last): if the
+    run fails or is killed while the contents are produced or written, none of the targets changes; the
+    last one (the CSV) appears only when the others are in place, so a new CSV always has its sidecar.
+    """
+    tmps: list[tuple[str, Path]] = []
+    try:
+        for path, text in items:
+            path = Path(path)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent))
+            tmps.append((tmp, path))
+            os.chmod(tmp, 0o666 & ~_umask())
+            with os.fdopen(fd, "w", newline="") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+        for tmp, path in tmps:
+            os.replace(tmp, path)
+    except BaseException:
+        for tmp, _ in tmps:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+        raise
+    return [path for _, path in tmps]
 
 
 def write_text(path: str | os.PathLike, text: str) -> Path:

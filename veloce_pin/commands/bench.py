@@ -36,9 +36,11 @@ def run(args) -> int:
             raise ArgumentError(f"{opt} must be in {lo}..{hi}, got {value}")
 
     from veloce_pin.dynamics.bench import format_markdown, format_text, run_benchmarks
-    from veloce_pin.files import write_text
+    from veloce_pin.files import check_output_file, write_text
     from veloce_pin.params import resolve_params
 
+    if args.write_md:
+        check_output_file(args.write_md, "--write-md")
     res = run_benchmarks(resolve_params(args.params), repeats=args.repeats, samples=args.samples,
                          variants=args.variants)
     if args.write_md:

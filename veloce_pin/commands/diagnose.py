@@ -60,15 +60,19 @@ def add_arguments(p) -> None:
                    help="VELOCE: keep the least-squares Coulomb / Stribeck parameters (no simulation bias correction)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
     p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
+    p.add_argument("--force", action="store_true", help="--out: accept a non-empty folder veloce-pin did not create")
 
 
 def run(args) -> int:
     from veloce_pin.diagnosis.effects import default_joint_effects
     from veloce_pin.diagnosis.engine import diagnose
     from veloce_pin.diagnosis.report import text_summary, write_outputs
+    from veloce_pin.files import check_output_folder
     from veloce_pin.measurement.logs import load_any
 
     t0 = time.perf_counter()
+    if args.out:  # refused before any work (veloce_pin.files.check_output_folder)
+        check_output_folder(args.out, force=args.force, what="--out")
     if args.urdf and args.model:
         raise ArgumentError("give either --urdf FILE or --model, not both")
     if args.urdf:
@@ -83,7 +87,7 @@ def run(args) -> int:
     res = diagnose(log, model, joint_effects=joint_effects, heldout_fraction=args.heldout_fraction,
                    window_s=args.window_ms * 1e-3)
     if args.out:
-        write_outputs(res, args.out)
+        write_outputs(res, args.out, force=args.force)
     res.elapsed_s = time.perf_counter() - t0
     if args.json:
         print(json.dumps(res.to_json(), indent=2))
@@ -108,7 +112,7 @@ def _run_veloce(args, t0) -> int:
                           heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3,
                           bias_correction=not args.no_bias_correction)
     if args.out:
-        d.write_outputs(args.out)
+        d.write_outputs(args.out, force=args.force)
     d.elapsed_s = time.perf_counter() - t0
     j = d.to_json()
     if args.json:

@@ -31,8 +31,10 @@ def run(args) -> int:
     if not args.out.lower().endswith(".png"):
         raise ArgumentError(f"--out {args.out}: the drawing is written as PNG; give a file name ending in .png")
 
+    from veloce_pin.files import check_output_file
     from veloce_pin.params import resolve_params
     from veloce_pin.robot.drawing import save_drawing
 
+    check_output_file(args.out, "--out")
     print(save_drawing(args.out, args.pose, params=resolve_params(args.params), frames=args.frames, dpi=args.dpi))
     return 0

@@ -28,10 +28,12 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
+    from veloce_pin.files import check_output_file
     from veloce_pin.identification.excitation import design_exciting_trajectory
     from veloce_pin.params import resolve_params
     from veloce_pin.sim.trajectories import write_trajectory_csv
 
+    check_output_file(args.out, "--out")
     p = resolve_params(args.params)
     res = design_exciting_trajectory(p, args.duration, max_frequency_hz=args.max_frequency, seed=args.seed,
                                      max_iter=args.max_iter)

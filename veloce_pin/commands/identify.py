@@ -56,11 +56,15 @@ def run(args) -> int:
     if args.figure and not args.validate:
         raise ArgumentError("--figure needs --validate LOG2.csv (the figure shows the validation)")
 
+    from veloce_pin.files import check_output_file
     from veloce_pin.identification.base_parameters import identify, validate
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import resolve_params
     from veloce_pin.sim.trajectories import scenario_params
 
+    for opt, path in (("--out", args.out), ("--figure", args.figure)):
+        if path:
+            check_output_file(path, opt)
     log = read_log(args.log)
     p_user = resolve_params(args.model)
     p = scenario_params(p_user, int(log.meta["scenario"])) if log.meta.get("scenario") in (1, 2) else p_user

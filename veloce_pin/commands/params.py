@@ -18,8 +18,11 @@ def add_arguments(p):
 
 
 def run(args) -> int:
+    from veloce_pin.files import check_output_file
     from veloce_pin.params import SPEC, default_params, load_params
 
+    if args.write:
+        check_output_file(args.write, "--write")
     p = load_params(args.params) if args.params else default_params()
     if args.write:
         p.save(args.write)

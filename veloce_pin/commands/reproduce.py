@@ -14,12 +14,16 @@ HELP = ("run the model audit, friction identification and the 2 x 3 experiments;
 def add_arguments(p):
     p.add_argument("--out", metavar="DIR", default="out/reproduce", help="output folder (default out/reproduce)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty folder veloce-pin did not create (its other files are kept)")
 
 
 def run(args) -> int:
+    from veloce_pin.files import check_output_folder
     from veloce_pin.progress import ProgressBar
     from veloce_pin.reporting.reproduce import reproduce
 
+    check_output_folder(args.out, force=args.force, what="--out")
     bars: dict = {}
 
     def progress(label, f):
@@ -36,7 +40,7 @@ def run(args) -> int:
         if not args.quiet:
             print(msg, file=sys.stderr)
 
-    data = reproduce(args.out, progress=progress, log=log)
+    data = reproduce(args.out, progress=progress, log=log, force=args.force)
     print(f"wrote {args.out}/report.md ({data['wall_s']:.0f} s)")
     for sc in (1, 2):
         for c in ("pdff", "ex-pdff-1", "ex-pdff-2"):

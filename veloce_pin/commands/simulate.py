@@ -31,12 +31,16 @@ def add_arguments(p):
 
 
 def run(args) -> int:
+    from veloce_pin.files import check_output_file
     from veloce_pin.measurement.logs import write_log
     from veloce_pin.params import load_params
     from veloce_pin.progress import ProgressBar
     from veloce_pin.sim.experiment import run as run_experiment
     from veloce_pin.sim.trajectories import read_trajectory_csv
 
+    if args.out:
+        check_output_file(args.out, "--out")
+        check_output_file(str(args.out) + ".json", "--out sidecar")
     model = load_params(args.model) if args.model else None
     traj = read_trajectory_csv(args.trajectory) if args.trajectory else None
     scenario = None if traj is not None else (args.scenario or 1)

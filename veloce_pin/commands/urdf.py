@@ -16,9 +16,11 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    from veloce_pin.files import check_output_folder
     from veloce_pin.params import resolve_params
     from veloce_pin.robot.urdf import write_urdf
 
+    check_output_folder(args.out, force=True, what="--out")  # two named files: the folder's others are kept
     for path in write_urdf(resolve_params(args.params), args.out, forearm=args.forearm):
         print(path)
     return 0

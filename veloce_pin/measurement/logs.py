@@ -164,8 +164,9 @@ def sidecar_path(path: str | os.PathLike) -> Path:
 def write_log(path: str | os.PathLike, log: Log) -> Path:
     """Write ``log`` as CSV (17 significant digits: exact float round trip) plus the JSON sidecar.
 
-    Both files are written atomically (:func:`veloce_pin.files.write_text`: a temporary file in the
-    target folder, then renamed), so a crash never leaves a half-written log. Returns the CSV path.
+    The pair is written as a group (:func:`veloce_pin.files.write_texts`: both temporary files complete,
+    then the sidecar renamed into place, the CSV last), so a crash never leaves a half-written log nor a
+    new CSV without its sidecar. Returns the CSV path.
     """
     path = Path(path)
     cols = log._columns()
@@ -178,8 +179,8 @@ def write_log(path: str | os.PathLike, log: Log) -> Path:
         meta_text = json.dumps(log.meta, indent=2, sort_keys=True, default=_json_default)
     except TypeError as exc:
         raise LogFormatError(f"{path}: meta is not JSON-serialisable: {exc}") from exc
-    files.write_text(sidecar_path(path), meta_text + "\n")
-    files.write_text(path, "\n".join(lines) + "\n")
+    files.finite_json(json.loads(meta_text), sidecar_path(path))
+    files.write_texts([(sidecar_path(path), meta_text + "\n"), (path, "\n".join(lines) + "\n")])
     return path
 
 
