@@ -48,9 +48,13 @@ def _text(r: dict) -> str:
 
 
 def run(args) -> int:
+    from veloce_pin.commands._validate import at_least
     from veloce_pin.params import resolve_params
     from veloce_pin.reporting.audit import compare_models
 
+    at_least("--n-random", args.n_random, 0)
+    at_least("--stride", args.stride, 1)
+    at_least("--seed", args.seed, 0)
     r = compare_models(resolve_params(args.params), forearm=args.forearm, scenario=args.scenario,
                        n_random=args.n_random, seed=args.seed, trajectory_stride=args.stride)
     print(json.dumps(r, indent=2) if args.json else _text(r))

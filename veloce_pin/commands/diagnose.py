@@ -26,6 +26,7 @@ from __future__ import annotations
 import json
 import time
 
+from veloce_pin.commands._validate import diagnose_args
 from veloce_pin.exceptions import ArgumentError
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -71,6 +72,7 @@ def run(args) -> int:
     from veloce_pin.measurement.logs import load_any
 
     t0 = time.perf_counter()
+    diagnose_args(args)
     if args.out:  # refused before any work (veloce_pin.files.check_output_folder)
         check_output_folder(args.out, force=args.force, what="--out")
     if args.urdf and args.model:

@@ -7,6 +7,8 @@ UnreachablePoseError, naming the chain); no file is written then.
 
 from __future__ import annotations
 
+import math
+
 from veloce_pin.exceptions import ArgumentError
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -28,6 +30,8 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     if args.dpi <= 0:
         raise ArgumentError(f"--dpi must be positive, got {args.dpi}")
+    if args.pose is not None and not all(math.isfinite(v) for v in args.pose):
+        raise ArgumentError(f"--pose must be 4 finite numbers (x, y, z [m], alpha [rad]), got {args.pose}")
     if not args.out.lower().endswith(".png"):
         raise ArgumentError(f"--out {args.out}: the drawing is written as PNG; give a file name ending in .png")
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+from veloce_pin.exceptions import ArgumentError
 from veloce_pin.identification.settings import EXCITATION_DURATION_S, EXCITATION_MAX_FREQUENCY_HZ
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -28,11 +29,20 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
+    from veloce_pin.commands._validate import at_least, positive
     from veloce_pin.files import check_output_file
     from veloce_pin.identification.excitation import design_exciting_trajectory
     from veloce_pin.params import resolve_params
     from veloce_pin.sim.trajectories import write_trajectory_csv
 
+    positive("--duration", args.duration, "s")
+    positive("--max-frequency", args.max_frequency, "Hz")
+    if round(args.max_frequency * args.duration) < 1:
+        raise ArgumentError(f"--max-frequency {args.max_frequency} Hz x --duration {args.duration} s gives "
+                            f"H = round(f T) = {round(args.max_frequency * args.duration)} harmonics; "
+                            "at least 1 is needed")
+    at_least("--max-iter", args.max_iter, 1)
+    at_least("--seed", args.seed, 0)
     check_output_file(args.out, "--out")
     p = resolve_params(args.params)
     res = design_exciting_trajectory(p, args.duration, max_frequency_hz=args.max_frequency, seed=args.seed,

@@ -56,12 +56,17 @@ def run(args) -> int:
     if args.figure and not args.validate:
         raise ArgumentError("--figure needs --validate LOG2.csv (the figure shows the validation)")
 
+    from veloce_pin.commands._validate import at_least, non_negative, positive
     from veloce_pin.files import check_output_file
     from veloce_pin.identification.base_parameters import identify, validate
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import resolve_params
     from veloce_pin.sim.trajectories import scenario_params
 
+    positive("--window", args.window, "s")
+    at_least("--degree", args.degree, 1)
+    at_least("--decimation", args.decimation, 1)
+    non_negative("--v-min", args.v_min, "rad/s")
     for opt, path in (("--out", args.out), ("--figure", args.figure)):
         if path:
             check_output_file(path, opt)

@@ -60,6 +60,7 @@ from scipy import stats
 
 from veloce_pin.diagnosis.effects import Effect
 from veloce_pin.exceptions import ArgumentError, DataError, ModelError
+from veloce_pin.measurement.checks import check_excitation
 from veloce_pin.measurement.filtering import smoothing_matrix
 from veloce_pin.measurement.signals import Signals
 from veloce_pin.measurement.signals import prepare_signals as _prepare_signals
@@ -644,6 +645,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     from veloce_pin.diagnosis.effects import default_joint_effects
 
     t0 = time.perf_counter()
+    check_excitation(log, n_joints=len(model.joint_names), window_s=window_s, source="diagnosis: log")
     pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
     sig, r = pr.sig, pr.residual
     crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)

@@ -1,0 +1,287 @@
+"""Bad and odd inputs for every sub-command: one line naming what is wrong, exit 2; never a traceback, never a
+confident wrong result, never a partial or overwritten output.
+
+``CORPUS`` is a table of (case id, command arguments, expected outcome, words of the one stderr line). The
+arguments may name ``{d}`` (a folder of prepared inputs: a short PD log, a log at rest, a log with absurd
+torques, a 7-joint log, a 10-row log, trajectories sampled every 10 ms or with 2 samples, bad parameter /
+plant / map / URDF files, a read-only folder). Run the table against another copy of the package with::
+
+    PYTHONPATH=/path/to/other/src python3 tests/test_bad_inputs.py
+
+which prints how many cases behave (the count the issue asks for, before and after a change).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+#: outcome "error": exit 2 with one stderr line holding every word; "ok": exit 0; "either": 0 or 2 (one line)
+ERROR, OK, EITHER = "error", "ok", "either"
+
+#: (id, args, outcome, words in the one stderr line (lower case), files that must NOT exist afterwards)
+CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]] = [
+    # --- output paths ------------------------------------------------------------------------------------
+    ("params-write-dir", ("params", "--write", "{d}/adir"), ERROR, ("adir", "folder"), ()),
+    ("params-write-readonly", ("params", "--write", "{d}/ro/p.yaml"), ERROR, ("not writable",), ("ro/p.yaml",)),
+    ("params-write-parent-file", ("params", "--write", "{d}/afile/p.yaml"), ERROR, ("afile", "is a file"), ()),
+    ("simulate-out-dir", ("simulate", "--out", "{d}/adir"), ERROR, ("adir", "folder"), ("adir.json",)),
+    ("simulate-out-readonly", ("simulate", "--out", "{d}/ro/x.csv"), ERROR, ("not writable",), ()),
+    ("excite-out-dir", ("excite", "--out", "{d}/adir", "--duration", "1", "--max-iter", "1"), ERROR,
+     ("adir", "folder"), ()),
+    ("excite-out-parent-file", ("excite", "--out", "{d}/afile/t.csv", "--duration", "1", "--max-iter", "1"), ERROR,
+     ("is a file",), ()),
+    ("draw-out-dir", ("draw", "--out", "{d}/adir.png"), ERROR, ("adir.png", "folder"), ()),
+    ("draw-out-readonly", ("draw", "--out", "{d}/ro/x.png"), ERROR, ("not writable",), ("ro/x.png",)),
+    ("urdf-out-file", ("urdf", "--out", "{d}/afile"), ERROR, ("afile", "file"), ()),
+    ("urdf-out-readonly", ("urdf", "--out", "{d}/ro/u"), ERROR, ("not writable",), ("ro/u",)),
+    ("codegen-out-file", ("codegen", "--out", "{d}/afile"), ERROR, ("afile", "file"), ()),
+    ("codegen-user-folder", ("codegen", "--out", "{d}/userdir"), ERROR, ("not empty", "--force"),
+     ("userdir/veloce_pin.c",)),
+    ("codegen-readonly", ("codegen", "--out", "{d}/ro/cg"), ERROR, ("not writable",), ("ro/cg",)),
+    ("reproduce-out-file", ("reproduce", "--out", "{d}/afile", "--quiet"), ERROR, ("afile", "file"), ()),
+    ("reproduce-user-folder", ("reproduce", "--out", "{d}/userdir", "--quiet"), ERROR, ("not empty",), ()),
+    ("reproduce-readonly", ("reproduce", "--out", "{d}/ro/r", "--quiet"), ERROR, ("not writable",), ()),
+    ("diagnose-out-file", ("diagnose", "{d}/pd.csv", "--out", "{d}/afile"), ERROR, ("afile", "file"), ()),
+    ("diagnose-out-user-folder", ("diagnose", "{d}/pd.csv", "--out", "{d}/userdir"), ERROR, ("not empty",), ()),
+    ("identify-out-dir", ("identify", "{d}/pd.csv", "--out", "{d}/adir"), ERROR, ("adir", "folder"), ()),
+    ("identify-figure-readonly", ("identify", "{d}/pd.csv", "--validate", "{d}/pd.csv", "--figure", "{d}/ro/f.png"),
+     ERROR, ("not writable",), ()),
+    ("bench-write-md-dir", ("bench", "--write-md", "{d}/adir"), ERROR, ("adir", "folder"), ()),
+    # --- degenerate data -----------------------------------------------------------------------------------
+    ("diagnose-at-rest", ("diagnose", "{d}/rest.csv", "--no-simulate"), ERROR, ("motion",), ()),
+    ("diagnose-huge-torque", ("diagnose", "{d}/huge.csv", "--no-simulate"), ERROR, ("tau", "n m"), ()),
+    ("diagnose-10-rows", ("diagnose", "{d}/ten.csv", "--no-simulate"), ERROR, ("samples",), ()),
+    ("diagnose-7-joints", ("diagnose", "{d}/seven.csv", "--no-simulate"), ERROR, ("4 joints", "7"), ()),
+    ("identify-friction-7-joints", ("identify-friction", "{d}/seven.csv"), ERROR, ("4", "7 joints"), ()),
+    ("identify-friction-at-rest", ("identify-friction", "{d}/rest.csv"), ERROR, ("motion",), ()),
+    ("identify-friction-10-rows", ("identify-friction", "{d}/ten.csv"), ERROR, ("samples",), ()),
+    ("identify-friction-huge", ("identify-friction", "{d}/huge.csv"), ERROR, ("tau", "n m"), ()),
+    ("identify-huge-torque", ("identify", "{d}/huge.csv"), ERROR, ("tau", "n m"), ()),
+    ("identify-at-rest", ("identify", "{d}/rest.csv"), ERROR, ("motion",), ()),
+    ("identify-10-rows", ("identify", "{d}/ten.csv"), ERROR, ("samples",), ()),
+    ("identify-7-joints", ("identify", "{d}/seven.csv"), ERROR, ("4", "7"), ()),
+    # --- odd arguments -------------------------------------------------------------------------------------
+    ("identify-friction-vmin-negative", ("identify-friction", "{d}/pd.csv", "--v-min", "-1"), ERROR,
+     ("--v-min",), ()),
+    ("identify-friction-window-zero", ("identify-friction", "{d}/pd.csv", "--window", "0"), ERROR, ("--window",), ()),
+    ("identify-window-negative", ("identify", "{d}/pd.csv", "--window", "-0.01"), ERROR, ("--window",), ()),
+    ("identify-decimation-zero", ("identify", "{d}/pd.csv", "--decimation", "0"), ERROR, ("--decimation",), ()),
+    ("identify-vmin-nan", ("identify", "{d}/pd.csv", "--v-min", "nan"), ERROR, ("--v-min",), ()),
+    ("excite-duration-zero", ("excite", "--out", "{d}/t0.csv", "--duration", "0"), ERROR, ("--duration",),
+     ("t0.csv",)),
+    ("excite-duration-inf", ("excite", "--out", "{d}/t0.csv", "--duration", "inf"), ERROR, ("--duration",),
+     ("t0.csv",)),
+    ("excite-max-frequency-zero", ("excite", "--out", "{d}/t0.csv", "--max-frequency", "0"), ERROR,
+     ("--max-frequency",), ("t0.csv",)),
+    ("excite-max-iter-zero", ("excite", "--out", "{d}/t0.csv", "--max-iter", "0"), ERROR, ("--max-iter",),
+     ("t0.csv",)),
+    ("simulate-traj-10ms", ("simulate", "--trajectory", "{d}/traj10ms.csv", "--controller", "pd"), ERROR,
+     ("0.01", "period"), ()),
+    ("simulate-traj-2-samples", ("simulate", "--trajectory", "{d}/traj2.csv", "--controller", "pd"), ERROR,
+     ("samples",), ()),
+    ("simulate-plant-seed-negative", ("simulate", "--plant", "{d}/seed.yaml"), ERROR, ("seed",), ()),
+    ("simulate-payload-100kg", ("simulate", "--plant", "{d}/payload100.yaml", "--controller", "pd"), EITHER,
+     ("saturat",), ()),
+    ("params-pulses-fraction", ("params", "--params", "{d}/pulses.yaml"), ERROR, ("encoder_pulses_per_rev",
+                                                                                  "integer"), ()),
+    ("params-section-not-mapping", ("params", "--params", "{d}/geom3.yaml"), ERROR, ("geometry", "mapping"), ()),
+    ("params-file-missing", ("params", "--params", "{d}/nope.yaml"), ERROR, ("nope.yaml",), ()),
+    ("params-binary", ("params", "--params", "{d}/binary.yaml"), ERROR, ("binary.yaml",), ()),
+    ("params-empty", ("params", "--params", "{d}/empty.yaml"), EITHER, (), ()),
+    ("params-list-top", ("params", "--params", "{d}/list.yaml"), ERROR, ("mapping",), ()),
+    ("params-nan-value", ("params", "--params", "{d}/nanval.yaml"), ERROR, ("rear_arm_length_m",), ()),
+    ("diagnose-lock-duplicate", ("diagnose", "{d}/pd.csv", "--urdf", "{d}/veloce.urdf", "--lock", "j1", "j1"), ERROR,
+     ("j1",), ()),
+    ("diagnose-urdf-1-joint", ("diagnose", "{d}/pd.csv", "--urdf", "{d}/one.urdf"), ERROR, ("joint",), ()),
+    ("diagnose-heldout-one", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "1"), ERROR, ("--heldout-fraction",),
+     ()),
+    ("diagnose-heldout-nan", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "nan"), ERROR, ("--heldout-fraction",),
+     ()),
+    ("diagnose-window-negative", ("diagnose", "{d}/pd.csv", "--window-ms", "-5"), ERROR, ("--window-ms",), ()),
+    ("diagnose-window-huge", ("diagnose", "{d}/ten.csv", "--window-ms", "1e9"), ERROR, (), ()),
+    ("diagnose-urdf-and-model", ("diagnose", "{d}/pd.csv", "--urdf", "x.urdf", "--model", "consistent"), ERROR,
+     ("--urdf",), ()),
+    ("diagnose-map-missing", ("diagnose", "{d}/pd.csv", "--map", "{d}/nomap.yaml"), ERROR, ("nomap.yaml",), ()),
+    ("diagnose-map-list", ("diagnose", "{d}/pd.csv", "--map", "{d}/list.yaml"), ERROR, ("mapping",), ()),
+    ("compare-n-random-negative", ("compare-models", "--n-random", "-1"), ERROR, ("--n-random",), ()),
+    ("compare-stride-zero", ("compare-models", "--stride", "0"), ERROR, ("--stride",), ()),
+    ("draw-pose-nan", ("draw", "--out", "{d}/n.png", "--pose", "nan", "0", "-0.55", "0"), ERROR, ("pose",),
+     ("n.png",)),
+    ("draw-pose-unreachable", ("draw", "--out", "{d}/u.png", "--pose", "0", "0", "-5", "0"), ERROR, ("reach",),
+     ("u.png",)),
+    ("draw-dpi-zero", ("draw", "--out", "{d}/z.png", "--dpi", "0"), ERROR, ("--dpi",), ("z.png",)),
+    ("bench-repeats-zero", ("bench", "--repeats", "0"), ERROR, ("--repeats",), ()),
+    ("simulate-log-missing", ("identify-friction", "{d}/missing.csv"), ERROR, ("missing.csv",), ()),
+    ("identify-log-is-folder", ("identify", "{d}/adir"), ERROR, ("adir",), ()),
+    ("identify-friction-log-binary", ("identify-friction", "{d}/binary.yaml"), EITHER, ("binary.yaml",), ()),
+]
+
+#: the slow cases (a full run before the check would refuse): only run with --runslow equivalents
+SLOW = {"reproduce-out-file", "reproduce-user-folder", "reproduce-readonly", "simulate-payload-100kg",
+        "bench-write-md-dir", "bench-repeats-zero"}
+
+
+def _write(path: Path, text: str) -> None:
+    path.write_text(textwrap.dedent(text))
+
+
+def prepare(d: Path) -> Path:
+    """Build the inputs of :data:`CORPUS` in ``d`` (uses the package on sys.path only through the CLI)."""
+    from veloce_pin.cli import main
+
+    d.mkdir(parents=True, exist_ok=True)
+    if not (d / "pd.csv").exists():
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            assert main(["simulate", "--controller", "pd", "--out", str(d / "pd.csv")]) == 0
+    header, *rows = (d / "pd.csv").read_text().splitlines()
+    cols = header.split(",")
+    a = np.array([[float(x) for x in r.split(",")] for r in rows])
+    side = (d / "pd.csv.json").read_text()
+
+    def save(name, arr, hdr=cols, meta=side):
+        (d / name).write_text(",".join(hdr) + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in arr)
+                              + "\n")
+        (d / (name + ".json")).write_text(meta)
+
+    rest = a.copy()
+    for k, c in enumerate(cols):
+        if c != "t_s":
+            rest[:, k] = a[0, k]
+    save("rest.csv", rest)
+    huge = a.copy()
+    for k, c in enumerate(cols):
+        if c.startswith("tau"):
+            huge[:, k] *= 1e300
+    save("huge.csv", huge)
+    save("ten.csv", a[:10])
+    n7 = ["t_s"] + [f"q{j}_rad" for j in range(1, 8)] + [f"tau{j}_Nm" for j in range(1, 8)]
+    q = np.column_stack([a[:, 1:5], a[:, 1:4]])
+    t = np.column_stack([a[:, 5:9], a[:, 5:8]])
+    save("seven.csv", np.column_stack([a[:, 0], q, t]), n7, "{}")
+    (d / "adir").mkdir(exist_ok=True)
+    (d / "adir.png").mkdir(exist_ok=True)
+    (d / "afile").write_text("x\n")
+    (d / "userdir").mkdir(exist_ok=True)
+    (d / "userdir" / "notes.txt").write_text("mine\n")
+    (d / "ro").mkdir(exist_ok=True)
+    os.chmod(d / "ro", 0o555)
+    if not (d / "traj.csv").exists():
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            assert main(["excite", "--duration", "1", "--max-iter", "2", "--out", str(d / "traj.csv")]) == 0
+    lines = (d / "traj.csv").read_text().splitlines()
+    (d / "traj10ms.csv").write_text("\n".join(lines[:2] + lines[2::10]) + "\n")
+    (d / "traj2.csv").write_text("\n".join(lines[:4]) + "\n")
+    _write(d / "seed.yaml", "noise: {seed: -1}\n")
+    _write(d / "payload100.yaml", "payload_kg: 100.0\n")
+    _write(d / "pulses.yaml", "actuator: {encoder_pulses_per_rev: 5000.5}\n")
+    _write(d / "geom3.yaml", "geometry: 3\n")
+    (d / "binary.yaml").write_bytes(b"\x89PNG\r\n\x1a\n\x00\xff\xfe binary")
+    (d / "empty.yaml").write_text("")
+    (d / "list.yaml").write_text("- 1\n- 2\n")
+    _write(d / "nanval.yaml", "geometry: {rear_arm_length_m: .nan}\n")
+    shutil.copy(Path(__file__).resolve().parents[1] / "urdf" / "veloce.urdf", d / "veloce.urdf")
+    _write(d / "one.urdf", """\
+        <robot name="one">
+          <link name="base"/>
+          <link name="arm"><inertial><mass value="1"/><origin xyz="0.1 0 0"/>
+            <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+          <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+            <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+        </robot>
+        """)
+    return d
+
+
+def run_case(args: tuple[str, ...], d: Path) -> tuple[int, str, str]:
+    """The case through ``veloce_pin.cli.main`` in this process: (exit code, stdout, stderr)."""
+    from veloce_pin.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    argv = [a.replace("{d}", str(d)) for a in args]
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            rc = main(argv)
+    except SystemExit as exc:  # argparse usage error
+        rc = exc.code if isinstance(exc.code, int) else 2
+    except BaseException as exc:  # a traceback escaping main
+        return 99, out.getvalue(), f"TRACEBACK {type(exc).__name__}: {exc}"
+    return rc, out.getvalue(), err.getvalue()
+
+
+def behaves(case, d: Path) -> tuple[bool, str]:
+    """(whether the case behaves, why not)."""
+    cid, args, outcome, words, absent = case
+    before = {p.name for p in d.iterdir()}
+    rc, out, err = run_case(args, d)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    last = lines[-1].lower() if lines else ""
+    for rel in absent:
+        if (d / rel).exists():
+            return False, f"{rel} was written"
+    leftovers = [p.name for p in d.iterdir() if p.name not in before and (".tmp" in p.name or ".stage-" in p.name)]
+    if leftovers:
+        return False, f"left {leftovers}"
+    if rc == 0:
+        return outcome in (OK, EITHER), "exit 0 (a result for a bad input)" if outcome == ERROR else ""
+    if rc != 2:
+        return False, f"exit {rc}: {last[:200]}"
+    if "internal error" in last or "traceback" in err.lower():
+        return False, f"internal error: {last[:200]}"
+    # argparse prints usage then one error line; the package prints exactly one line
+    if len(lines) != 1 and not (lines and lines[0].startswith("usage:")):
+        return False, f"{len(lines)} stderr lines"
+    if outcome == OK:
+        return False, f"exit 2: {last[:200]}"
+    missing = [w for w in words if w not in last]
+    if missing:
+        return False, f"line lacks {missing}: {last[:200]}"
+    return True, ""
+
+
+@pytest.fixture(scope="module")
+def corpus_dir(tmp_path_factory):
+    d = prepare(tmp_path_factory.mktemp("bad_inputs"))
+    yield d
+    os.chmod(d / "ro", 0o755)
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, id=c[0], marks=[pytest.mark.slow] if c[0] in SLOW else [])
+                                  for c in CORPUS])
+def test_corpus_case(case, corpus_dir):
+    if os.geteuid() == 0 and "readonly" in case[0]:
+        pytest.skip("root writes into read-only folders")
+    ok, why = behaves(case, corpus_dir)
+    assert ok, why
+
+
+def main(argv=None) -> int:  # pragma: no cover - the before/after count of the corpus
+    import tempfile
+    d = prepare(Path(tempfile.mkdtemp(prefix="bad_inputs_")))
+    cases = [c for c in CORPUS if ("--all" in (argv or sys.argv[1:]) or c[0] not in SLOW)
+             and not (os.geteuid() == 0 and "readonly" in c[0])]
+    n_ok = 0
+    for case in cases:
+        t0 = time.perf_counter()
+        ok, why = behaves(case, d)
+        n_ok += ok
+        print(f"{'ok ' if ok else 'BAD'} {case[0]:<36s} {time.perf_counter() - t0:6.1f} s  {why}", flush=True)
+    os.chmod(d / "ro", 0o755)
+    print(f"{n_ok} of {len(cases)} cases behave")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,61 @@
+"""Argument checks shared by the sub-commands: one :class:`ArgumentError` line naming the option and its domain.
+
+argparse checks types; these check domains (a positive duration, a fraction in (0, 1), no duplicate name).
+NaN is never inside a domain (every comparison with NaN is false, so each check is written to fail on it).
+"""
+
+from __future__ import annotations
+
+import math
+
+from veloce_pin.exceptions import ArgumentError
+
+__all__ = ["positive", "non_negative", "at_least", "fraction", "finite", "unique_names", "diagnose_args"]
+
+
+def finite(opt: str, value: float) -> float:
+    if not math.isfinite(value):
+        raise ArgumentError(f"{opt} must be a finite number, got {value}")
+    return value
+
+
+def positive(opt: str, value: float, unit: str = "") -> float:
+    if not (math.isfinite(value) and value > 0):
+        raise ArgumentError(f"{opt} must be a positive finite number{' [' + unit + ']' if unit else ''}, got {value}")
+    return value
+
+
+def non_negative(opt: str, value: float, unit: str = "") -> float:
+    if not (math.isfinite(value) and value >= 0):
+        raise ArgumentError(f"{opt} must be >= 0 and finite{' [' + unit + ']' if unit else ''}, got {value}")
+    return value
+
+
+def at_least(opt: str, value: int, lo: int) -> int:
+    if not value >= lo:
+        raise ArgumentError(f"{opt} must be >= {lo}, got {value}")
+    return value
+
+
+def fraction(opt: str, value: float) -> float:
+    """A fraction strictly between 0 and 1."""
+    if not (0.0 < value < 1.0):
+        raise ArgumentError(f"{opt} must be strictly between 0 and 1, got {value}")
+    return value
+
+
+def unique_names(opt: str, items) -> None:
+    """``NAME`` or ``NAME=VALUE`` items: each NAME once."""
+    seen = set()
+    for it in items:
+        name = str(it).split("=", 1)[0]
+        if name in seen:
+            raise ArgumentError(f"{opt}: joint {name!r} is given twice")
+        seen.add(name)
+
+
+def diagnose_args(args) -> None:
+    """The domains of ``veloce-pin diagnose``'s numeric options and of ``--lock``."""
+    fraction("--heldout-fraction", args.heldout_fraction)
+    positive("--window-ms", args.window_ms, "ms")
+    unique_names("--lock", args.lock or ())

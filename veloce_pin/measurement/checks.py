@@ -1,0 +1,83 @@
+"""Can a log support an identification or a diagnosis? Checks run before any fit, each with its bound.
+
+A fit on a log that does not excite the model returns numbers with tiny standard errors that mean nothing
+(a log at rest "identifies" any payload: the regressor's velocity and acceleration columns are zero and the
+gravity column is constant, so the least squares fit the noise). These checks refuse such data with one
+line naming the joint and the bound (:class:`veloce_pin.exceptions.DataError`):
+
+* the joint count must match the model's (:data:`n_joints` argument);
+* at least :data:`MIN_SAMPLES` samples, and more than one filter window (a local-polynomial filter of window
+  ``window_s`` needs ``degree + 1`` samples in a window and samples outside the trimmed ends);
+* every torque within :data:`MAX_ABS_TORQUE_NM` and every position within :data:`MAX_ABS_POSITION`: beyond
+  them the values are a unit or scaling error, and their squares overflow double precision in the normal
+  equations (|tau|^2 > 1e308 for |tau| > 1e154);
+* motion: the peak-to-peak position of a joint above :data:`MIN_JOINT_RANGE_RAD` counts it as moving;
+  ``require="any"`` (diagnosis: a model can be compared on the joints that move) or ``"all"``
+  (identification of per-joint friction: a joint that never moves has no velocity to fit).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from veloce_pin.exceptions import DataError
+
+__all__ = ["MIN_SAMPLES", "MAX_ABS_TORQUE_NM", "MAX_ABS_POSITION", "MIN_JOINT_RANGE_RAD", "check_excitation"]
+
+#: fewest samples of a log [-]: a 3rd-degree local polynomial per joint plus held-out data needs a few tens
+MIN_SAMPLES = 50
+
+#: largest credible joint torque / force magnitude [N m or N]. ASSUMED bound: no actuator of the robots this
+#: toolkit models (VELOCE peak 127 N m, industrial arms a few kN m) comes near it; a larger value is a unit or
+#: scaling error, and squared in the normal equations it loses all precision
+MAX_ABS_TORQUE_NM = 1e6
+
+#: largest credible joint position magnitude [rad or m]. ASSUMED bound: 1e4 rad is ~1600 turns; beyond it a
+#: position is an unwrapped counter in the wrong unit
+MAX_ABS_POSITION = 1e4
+
+#: smallest peak-to-peak joint motion that counts as motion [rad]. ASSUMED bound: 10 counts of VELOCE's encoder
+#: (5000 pulses/rev x 4 = 20000 counts/rev, 3.1e-4 rad a count); below it the joint is at rest up to quantisation
+MIN_JOINT_RANGE_RAD = 10 * 2 * np.pi / 20000
+
+
+def check_excitation(log, *, n_joints: int | None = None, window_s: float | None = None,
+                     require: str = "any", source: str = "log") -> None:
+    """Raise :class:`DataError` if ``log`` cannot support a fit (module doc); return None if it can.
+
+    ``log``: a :class:`veloce_pin.measurement.logs.Log` (``t_s`` [s], ``q_rad`` (N, n), ``tau_Nm`` (N, n)).
+    ``n_joints``: the model's joint count (None: not checked). ``window_s`` [s]: the filter window the
+    caller uses (None: not checked). ``require``: ``"any"`` or ``"all"`` joints must move.
+    """
+    t = np.asarray(log.t_s, dtype=float)
+    q = np.asarray(log.q_rad, dtype=float)
+    tau = np.asarray(log.tau_Nm, dtype=float)
+    if n_joints is not None and q.shape[1] != n_joints:
+        raise DataError(f"{source}: the model has {n_joints} joints, the log has {q.shape[1]} joints")
+    n = t.size
+    if n < MIN_SAMPLES:
+        raise DataError(f"{source}: only {n} samples; at least {MIN_SAMPLES} are needed (filter, fit, held-out part)")
+    if window_s is not None:
+        duration = float(t[-1] - t[0])
+        if not np.isfinite(window_s) or window_s <= 0:
+            raise DataError(f"{source}: filter window {window_s} s must be a positive number")
+        if 3 * window_s >= duration:
+            raise DataError(f"{source}: the log lasts {duration:.4g} s, too few samples for the filter window "
+                            f"{window_s:.4g} s (needs a duration above 3 windows: both trimmed ends and one inside)")
+    for name, a, bound, unit in (("tau", tau, MAX_ABS_TORQUE_NM, "N m"), ("q", q, MAX_ABS_POSITION, "rad")):
+        if not np.isfinite(a).all():
+            j = int(np.argwhere(~np.isfinite(a))[0][1])
+            raise DataError(f"{source}: {name}{j + 1} holds a non-finite value")
+        peak = np.abs(a).max(axis=0)
+        if (peak > bound).any():
+            j = int(np.argmax(peak > bound))
+            raise DataError(f"{source}: |{name}{j + 1}| reaches {peak[j]:.3g} {unit}, above the credible bound "
+                            f"{bound:.0e} {unit} (a unit or scaling error)")
+    moving = np.ptp(q, axis=0) > MIN_JOINT_RANGE_RAD
+    if require == "all" and not moving.all():
+        still = ", ".join(str(j + 1) for j in np.flatnonzero(~moving))
+        raise DataError(f"{source}: no motion of joint(s) {still} (peak-to-peak position <= "
+                        f"{MIN_JOINT_RANGE_RAD:.2g} rad); the log does not excite what is identified")
+    if require == "any" and not moving.any():
+        raise DataError(f"{source}: no motion (every joint's peak-to-peak position <= {MIN_JOINT_RANGE_RAD:.2g} "
+                        "rad): a log at rest cannot tell any effect from another")
