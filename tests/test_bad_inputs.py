@@ -100,6 +100,7 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("params-section-not-mapping", ("params", "--params", "{d}/geom3.yaml"), ERROR, ("geometry", "mapping"), ()),
     ("params-file-missing", ("params", "--params", "{d}/nope.yaml"), ERROR, ("nope.yaml",), ()),
     ("params-binary", ("params", "--params", "{d}/binary.yaml"), ERROR, ("binary.yaml",), ()),
+    ("params-chains-strings", ("params", "--params", "{d}/chains.yaml"), ERROR, ("lower_half_chains",), ()),
     ("params-empty", ("params", "--params", "{d}/empty.yaml"), EITHER, (), ()),
     ("params-list-top", ("params", "--params", "{d}/list.yaml"), ERROR, ("mapping",), ()),
     ("params-nan-value", ("params", "--params", "{d}/nanval.yaml"), ERROR, ("rear_arm_length_m",), ()),
@@ -186,12 +187,27 @@ def prepare(d: Path) -> Path:
     (d / "traj2.csv").write_text("\n".join(lines[:4]) + "\n")
     _write(d / "seed.yaml", "noise: {seed: -1}\n")
     _write(d / "payload100.yaml", "payload_kg: 100.0\n")
-    _write(d / "pulses.yaml", "actuator: {encoder_pulses_per_rev: 5000.5}\n")
-    _write(d / "geom3.yaml", "geometry: 3\n")
+    import yaml
+
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        assert main(["params", "--write", str(d / "model.yaml")]) == 0
+    full = yaml.safe_load((d / "model.yaml").read_text())
+
+    def params_file(name, sec, key, value):
+        raw = json.loads(json.dumps(full))
+        if key is None:
+            raw[sec] = value
+        else:
+            raw[sec][key] = value
+        (d / name).write_text(yaml.safe_dump(raw))
+
+    params_file("pulses.yaml", "actuator", "encoder_pulses_per_rev", 5000.5)
+    params_file("geom3.yaml", "geometry", None, 3)
+    params_file("nanval.yaml", "geometry", "rear_arm_length_m", float("nan"))
+    params_file("chains.yaml", "geometry", "lower_half_chains", ["a", "b"])
     (d / "binary.yaml").write_bytes(b"\x89PNG\r\n\x1a\n\x00\xff\xfe binary")
     (d / "empty.yaml").write_text("")
     (d / "list.yaml").write_text("- 1\n- 2\n")
-    _write(d / "nanval.yaml", "geometry: {rear_arm_length_m: .nan}\n")
     shutil.copy(Path(__file__).resolve().parents[1] / "urdf" / "veloce.urdf", d / "veloce.urdf")
     _write(d / "one.urdf", """\
         <robot name="one">

@@ -50,6 +50,7 @@ class Entry:
     per_joint: bool = False  # a list of 4 values, one per chain I..IV
     positive: bool = False  # must be > 0
     nonnegative: bool = False  # must be >= 0
+    integer: bool = False  # must be a whole number (a count)
 
 
 #: The parameter table: section -> key -> Entry. THE single source of truth.
@@ -84,7 +85,8 @@ SPEC: dict[str, dict[str, Entry]] = {
         "damping_Nms_rad": Entry(0.0024, "N m s/rad", "published: Sec. V-A", "rotor damping B of eq. (8)", nonnegative=True),
         "peak_torque_Nm": Entry(127.0, "N m", "published: Sec. V", "peak motor torque (saturation)", positive=True),
         "max_speed_rpm": Entry(550.0, "rpm", "published: Sec. V", "maximum motor speed", positive=True),
-        "encoder_pulses_per_rev": Entry(5000, "pulses/rev", "published: Sec. V", "optical encoder resolution (x4 quadrature is ASSUMED in the plant)", positive=True),
+        "encoder_pulses_per_rev": Entry(5000, "pulses/rev", "published: Sec. V", "optical encoder resolution (x4 quadrature is ASSUMED in the plant)", positive=True,
+                                        integer=True),
     },
     "friction": {
         "coulomb_Nm": Entry([0.3019, 0.8879, 0.0584, 0.7104], "N m", "published: Table I", "f_c of eq. (10) per joint", per_joint=True, nonnegative=True),
@@ -326,8 +328,10 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
         if sec not in SPEC:
             raise ParameterError(f"{origin}: unknown section '{sec}' (known: {', '.join(SPEC)})")
     for sec, entries in SPEC.items():
-        if sec not in raw or not isinstance(raw[sec], Mapping):
+        if sec not in raw:
             raise ParameterError(f"{origin}: missing section '{sec}'")
+        if not isinstance(raw[sec], Mapping):
+            raise ParameterError(f"{origin}: section '{sec}' must be a mapping of key: value, got {raw[sec]!r}")
         for key in raw[sec]:
             if key not in entries:
                 raise ParameterError(f"{origin}: unknown key '{sec}.{key}' (known: {', '.join(entries)})")
@@ -337,7 +341,9 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
                 raise ParameterError(f"{origin}: missing key '{name}' [{e.unit}]")
             val = raw[sec][key]
             if key == "lower_half_chains":
-                if (not isinstance(val, (list, tuple)) or len(val) != 2 or sorted(int(c) for c in val) not in ([1, 3], [2, 4])):
+                if (not isinstance(val, (list, tuple)) or len(val) != 2
+                        or not all(isinstance(c, int) and not isinstance(c, bool) for c in val)
+                        or sorted(val) not in ([1, 3], [2, 4])):
                     raise ParameterError(f"{origin}: '{name}' must be [2, 4] or [1, 3] (opposite chains share a plate half), got {val!r}")
                 continue
             vals = val if e.per_joint else [val]
@@ -349,6 +355,8 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
                     raise ParameterError(f"{origin}: {where} must be a number [{e.unit}], got {v!r}")
                 if not math.isfinite(v):
                     raise ParameterError(f"{origin}: {where} is not finite ({v})")
+                if e.integer and v != int(v):
+                    raise ParameterError(f"{origin}: {where} must be an integer [{e.unit}], got {v}")
                 if e.positive and v <= 0:
                     raise ParameterError(f"{origin}: {where} must be > 0 [{e.unit}], got {v} (non-physical)")
                 if e.nonnegative and v < 0:

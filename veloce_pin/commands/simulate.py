@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from veloce_pin.dynamics.settings import CONVENTIONS
+from veloce_pin.exceptions import DataError
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -36,13 +37,16 @@ def run(args) -> int:
     from veloce_pin.params import load_params
     from veloce_pin.progress import ProgressBar
     from veloce_pin.sim.experiment import run as run_experiment
-    from veloce_pin.sim.trajectories import read_trajectory_csv
+    from veloce_pin.sim.trajectories import MIN_TRAJECTORY_SAMPLES, read_trajectory_csv
 
     if args.out:
         check_output_file(args.out, "--out")
         check_output_file(str(args.out) + ".json", "--out sidecar")
     model = load_params(args.model) if args.model else None
     traj = read_trajectory_csv(args.trajectory) if args.trajectory else None
+    if traj is not None and len(traj.t_s) < MIN_TRAJECTORY_SAMPLES:
+        raise DataError(f"{args.trajectory}: only {len(traj.t_s)} samples ({traj.duration_s:.4g} s); a simulated "
+                        f"trajectory needs at least {MIN_TRAJECTORY_SAMPLES} samples at the control period")
     scenario = None if traj is not None else (args.scenario or 1)
     label = f"{args.controller} " + (f"scenario {scenario}" if traj is None else "trajectory")
     with ProgressBar(label) as bar:

@@ -216,6 +216,8 @@ def plant_config(raw: Mapping[str, Any] | None = None, source: str = "plant",
         raise PlantFileError(f"{source}: 'friction.smoothing_rad_s' must be > 0 (the plant regularises sign(v))")
     if n["encoder_counts_per_rev"] < 0 or n["torque_std"] < 0:
         raise PlantFileError(f"{source}: 'noise.encoder_counts_per_rev' and 'noise.torque_std' must be >= 0")
+    if not 0 <= n["seed"] < 2 ** 32:  # numpy's default_rng takes a non-negative seed
+        raise PlantFileError(f"{source}: 'noise.seed' must be an integer in 0 .. 2^32 - 1, got {n['seed']}")
     if full["integrator"]["substeps"] < 1:
         raise PlantFileError(f"{source}: 'integrator.substeps' must be >= 1")
     truth = params.with_overrides({"inertia": {"payload_kg": params.inertia.payload_kg + float(full["payload_kg"])}},

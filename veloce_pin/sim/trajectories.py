@@ -34,8 +34,8 @@ from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 from veloce_pin.robot.kinematics import home_pose
 
-__all__ = ["SCENARIOS", "Trajectory", "reference_waypoints", "quintic", "point_to_point", "reference_trajectory",
-           "scenario_params", "EXCITING_OFFSETS", "exciting_trajectory", "LOW_SPEED_LEVELS_RAD_S",
+__all__ = ["SCENARIOS", "MIN_TRAJECTORY_SAMPLES", "Trajectory", "reference_waypoints", "quintic", "point_to_point",
+           "reference_trajectory", "scenario_params", "EXCITING_OFFSETS", "exciting_trajectory", "LOW_SPEED_LEVELS_RAD_S",
            "LOW_SPEED_JOINT_SIGNS", "low_speed_trajectory", "TRAJECTORY_COLUMNS", "write_trajectory_csv",
            "read_trajectory_csv"]
 
@@ -54,6 +54,11 @@ SCENARIOS = {
 
 
 @dataclass(frozen=True)
+#: fewest samples of a trajectory a simulation accepts [-]. ASSUMED: 10 control periods; a shorter reference
+#: gives an RMSE over a few samples of the start transient, not a tracking figure
+MIN_TRAJECTORY_SAMPLES = 10
+
+
 class Trajectory:
     """A Cartesian reference sampled at ``t_s``: X [m, m, m, rad], Xd [m/s, rad/s], Xdd [m/s^2, rad/s^2]."""
 
