@@ -35,7 +35,8 @@ from veloce_pin.robot import kinematics as K
 from veloce_pin.robot.kinematics import home_pose
 
 __all__ = ["SCENARIOS", "MIN_TRAJECTORY_SAMPLES", "Trajectory", "reference_waypoints", "quintic", "point_to_point",
-           "reference_trajectory", "scenario_params", "EXCITING_OFFSETS", "exciting_trajectory", "LOW_SPEED_LEVELS_RAD_S",
+           "reference_trajectory", "scenario_params", "EXCITING_OFFSETS", "exciting_trajectory",
+           "LOW_SPEED_LEVELS_RAD_S",
            "LOW_SPEED_JOINT_SIGNS", "low_speed_trajectory", "TRAJECTORY_COLUMNS", "write_trajectory_csv",
            "read_trajectory_csv"]
 
