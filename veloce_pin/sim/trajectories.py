@@ -54,12 +54,12 @@ SCENARIOS = {
 }
 
 
-@dataclass(frozen=True)
 #: fewest samples of a trajectory a simulation accepts [-]. ASSUMED: 10 control periods; a shorter reference
 #: gives an RMSE over a few samples of the start transient, not a tracking figure
 MIN_TRAJECTORY_SAMPLES = 10
 
 
+@dataclass(frozen=True)
 class Trajectory:
     """A Cartesian reference sampled at ``t_s``: X [m, m, m, rad], Xd [m/s, rad/s], Xdd [m/s^2, rad/s^2]."""
 
