@@ -229,7 +229,7 @@ class UrdfModel:
         m, d = self.model, self.data
         for i in range(N):
             qc = self.config(q[i])
-            Y = pin.computeJointTorqueRegressor(m, d, qc, sig.dq_rad_s[i], sig.ddq_rad_s2[i])
+            Y = np.reshape(pin.computeJointTorqueRegressor(m, d, qc, sig.dq_rad_s[i], sig.ddq_rad_s2[i]), (m.nv, -1))
             Yb[i] = Y[:, bp.indep]
             tau[i] = pin.rnea(m, d, qc, sig.dq_rad_s[i], sig.ddq_rad_s2[i])
         self._cache_key, self._cache = sig, (tau, Yb)

@@ -46,7 +46,8 @@ from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as kin
 from veloce_pin.robot.urdf import CLOSURES_NAME, check_forearm, closures_dict, rod_inertia_diag_kgm2, urdf_text
 
-__all__ = ["FD_METHODS", "VeloceRobot", "Workspace", "build_model", "load_robot", "load_robot_files", "make_workspace",
+__all__ = ["FD_METHODS", "VeloceRobot", "Workspace", "check_closures", "build_model", "load_robot", "load_robot_files",
+           "make_workspace",
            "analytic_configuration", "closure_gap_m", "closure_jacobian", "closure_gap_and_jacobian",
            "configuration_from_pose", "assemble", "platform_pose", "velocity_map", "closure_drift", "full_motion",
            "inverse_dynamics", "inverse_dynamics_cartesian", "tree_acceleration", "forward_dynamics",
@@ -119,6 +120,60 @@ def _joint_model(jtype: str, axis: np.ndarray, helical_pitch: float | None, what
         return getattr(pin, f"JointModelP{unit}")() if unit else pin.JointModelPrismaticUnaligned(ax)
     raise ModelError(f"{what}: unsupported joint type {jtype!r} "
                      "(the VELOCE tree uses revolute, continuous, prismatic, fixed)")
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def check_closures(closures, source: str) -> None:
+    """Check the layout of a closure file (:func:`veloce_pin.robot.urdf.closures_dict`); :class:`ModelError`
+    naming the key if wrong. Required: ``actuated_joints`` (list of joint names), ``loop_closures`` (list of
+    mappings with ``name``, ``frame1``, ``frame2``); optional: ``helical_joints`` (mappings with ``joint`` and a
+    finite ``pitch_m_rad`` [m/rad]), ``gravity_m_s2`` (3 finite numbers), ``forearm_rods`` (``links``,
+    ``length_m`` > 0 [m], ``mode_in_urdf``), ``plate_frame`` / ``tool_frame`` / ``tool_point`` (frame names)."""
+    def names(key, val):
+        if not isinstance(val, list) or not all(isinstance(x, str) for x in val):
+            raise ModelError(f"{source}: '{key}' must be a list of names, got {val!r}")
+
+    if not isinstance(closures, dict):
+        raise ModelError(f"{source}: top level must be a mapping")
+    for key in ("actuated_joints", "loop_closures"):
+        if key not in closures:
+            raise ModelError(f"{source}: missing key '{key}'")
+    names("actuated_joints", closures["actuated_joints"])
+    lc = closures["loop_closures"]
+    if not isinstance(lc, list):
+        raise ModelError(f"{source}: 'loop_closures' must be a list of mappings, got {lc!r}")
+    for i, c in enumerate(lc):
+        if not isinstance(c, dict) or not all(isinstance(c.get(k), str) for k in ("name", "frame1", "frame2")):
+            raise ModelError(f"{source}: 'loop_closures' entry {i + 1} must be a mapping with the names 'name', "
+                             f"'frame1', 'frame2', got {c!r}")
+        if not isinstance(c.get("type", "point"), str):
+            raise ModelError(f"{source}: 'loop_closures' entry {i + 1}: 'type' must be a name")
+    hj = closures.get("helical_joints", [])
+    if hj is not None:
+        if not isinstance(hj, list):
+            raise ModelError(f"{source}: 'helical_joints' must be a list of mappings, got {hj!r}")
+        for i, h in enumerate(hj):
+            if not isinstance(h, dict) or not isinstance(h.get("joint"), str) or not _is_number(h.get("pitch_m_rad")):
+                raise ModelError(f"{source}: 'helical_joints' entry {i + 1} must be a mapping with a joint name "
+                                 f"'joint' and a finite 'pitch_m_rad' [m/rad], got {h!r}")
+    if "gravity_m_s2" in closures:
+        g = closures["gravity_m_s2"]
+        if not isinstance(g, list) or len(g) != 3 or not all(_is_number(x) for x in g):
+            raise ModelError(f"{source}: 'gravity_m_s2' must be 3 finite numbers [m/s^2], got {g!r}")
+    fr = closures.get("forearm_rods", {})
+    if not isinstance(fr, dict):
+        raise ModelError(f"{source}: 'forearm_rods' must be a mapping, got {fr!r}")
+    if "links" in fr:
+        names("forearm_rods.links", fr["links"])
+        if not (_is_number(fr.get("length_m")) and fr["length_m"] > 0):
+            raise ModelError(f"{source}: 'forearm_rods.length_m' must be a positive number [m], got "
+                             f"{fr.get('length_m')!r}")
+    for key in ("plate_frame", "tool_frame", "tool_point"):
+        if key in closures and not isinstance(closures[key], str):
+            raise ModelError(f"{source}: '{key}' must be a frame name, got {closures[key]!r}")
 
 
 def build_model(urdf_xml: str, closures: dict, source: str = "<urdf>") -> pin.Model:
@@ -336,18 +391,16 @@ def load_robot_files(urdf_path, closures_path=None, params: VeloceParams | None 
             xml = fh.read()
     except OSError as exc:
         raise ModelError(f"{urdf_path}: cannot read URDF ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise ModelError(f"{urdf_path}: not a text (UTF-8) URDF file") from None
     try:
         with open(closures_path) as fh:
             closures = yaml.safe_load(fh)
     except OSError as exc:
         raise ModelError(f"{closures_path}: cannot read closure file ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise ModelError(f"{closures_path}: not valid YAML: {exc}") from None
-    if not isinstance(closures, dict):
-        raise ModelError(f"{closures_path}: top level must be a mapping")
-    for key in ("actuated_joints", "loop_closures"):
-        if key not in closures:
-            raise ModelError(f"{closures_path}: missing key '{key}'")
+    check_closures(closures, closures_path)
     p = default_params() if params is None else params
     return _make_robot(p, xml, closures, forearm, rotor_inertia_kgm2, urdf_path)
 
