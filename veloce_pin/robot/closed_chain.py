@@ -345,7 +345,9 @@ def _make_robot(p: VeloceParams, urdf_xml: str, closures: dict, forearm: str, ro
                       for i in range(4)])
     plate_v = np.array([_joint_v(model, n, source)
                         for n in ("plate_tx", "plate_ty", "plate_tz", "plate_rx", "plate_ry", "plate_rz")])
-    hel = closures.get("helical_joints", [{}])[0]
+    hel = (closures.get("helical_joints") or [None])[0]
+    if hel is None:
+        raise ModelError(f"{source}: 'helical_joints' must give the screw joint 'nut' and its pitch_m_rad [m/rad]")
     robot = VeloceRobot(
         params=p, forearm=forearm, model=model, constraint_models=tuple(cms),
         actuated_v=np.array(act), passive_v=passive, closure_names=tuple(names),
