@@ -34,7 +34,7 @@ from typing import IO, Callable, Iterable, Iterator
 from veloce_pin.exceptions import OutputError
 
 __all__ = ["write_atomic", "write_text", "write_texts", "write_json", "save_figure", "check_output_file",
-           "check_output_folder", "output_folder", "OutputError", "MARKER_NAME", "finite_json"]
+           "check_output_folder", "output_folder", "OutputError", "MARKER_NAME", "finite_json", "json_text"]
 
 #: the file :func:`output_folder` puts into every folder it creates: the toolkit's claim on the folder and the
 #: list of the files of its set (so a later run replaces exactly those and keeps the user's own files)
@@ -135,6 +135,16 @@ def finite_json(data, path: str | os.PathLike = "output") -> None:
                 raise OutputError(f"{path}: {where.lstrip('.') or 'value'} is not finite ({x!r}); "
                                   "JSON has no NaN / Infinity, the computation failed")
     walk(data, "")
+
+
+def json_text(data, *, indent: int | None = 2, default=None, source: str = "JSON output") -> str:
+    """``json.dumps(data, indent=indent, default=default)``, refused (:func:`finite_json`) if it holds NaN / inf.
+
+    The commands print their ``--json`` results through it: the same text as ``json.dumps`` for finite data.
+    """
+    text = json.dumps(data, indent=indent, default=default)
+    finite_json(json.loads(text), source)
+    return text
 
 
 def write_json(path: str | os.PathLike, data, *, default=float) -> Path:

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import json
-
 from veloce_pin.exceptions import ArgumentError
+from veloce_pin.files import json_text
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -45,5 +44,5 @@ def run(args) -> int:
                          variants=args.variants)
     if args.write_md:
         write_text(args.write_md, format_markdown(res))
-    print(json.dumps(res, indent=2) if args.json else format_text(res))
+    print(json_text(res) if args.json else format_text(res))
     return 0

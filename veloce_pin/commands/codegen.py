@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import json
-
 from veloce_pin.dynamics.settings import CONVENTIONS, FORMULATIONS
+from veloce_pin.files import json_text
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -38,8 +37,8 @@ def run(args) -> int:
     res = generate(args.out, p, convention=args.convention, formulation=args.formulation, cse=not args.no_cse,
                    force=args.force)
     if args.json:
-        print(json.dumps({"out_dir": str(res.out_dir), "files": list(res.files),
-                          "n_instructions": res.n_instructions}, indent=2))
+        print(json_text({"out_dir": str(res.out_dir), "files": list(res.files),
+                          "n_instructions": res.n_instructions}))
     else:
         print(f"wrote {len(res.files)} files to {res.out_dir}: {', '.join(res.files)}")
         for k, v in res.n_instructions.items():

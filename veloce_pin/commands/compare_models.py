@@ -7,7 +7,7 @@ two models agree to rounding; with ``--forearm uniform-rod`` the gap is the erro
 
 from __future__ import annotations
 
-import json
+from veloce_pin.files import json_text
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -57,5 +57,5 @@ def run(args) -> int:
     at_least("--seed", args.seed, 0)
     r = compare_models(resolve_params(args.params), forearm=args.forearm, scenario=args.scenario,
                        n_random=args.n_random, seed=args.seed, trajectory_stride=args.stride)
-    print(json.dumps(r, indent=2) if args.json else _text(r))
+    print(json_text(r) if args.json else _text(r))
     return 0

@@ -3,9 +3,8 @@ identification of Gamma^2 (eq. (11)), see :mod:`veloce_pin.identification.excita
 
 from __future__ import annotations
 
-import json
-
 from veloce_pin.exceptions import ArgumentError
+from veloce_pin.files import json_text
 from veloce_pin.identification.settings import EXCITATION_DURATION_S, EXCITATION_MAX_FREQUENCY_HZ
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -50,7 +49,7 @@ def run(args) -> int:
     write_trajectory_csv(args.out, res.trajectory)
     d = dict(res.to_dict(), out=args.out)
     if args.json:
-        print(json.dumps(d, indent=2))
+        print(json_text(d))
         return 0
     print(f"wrote {args.out}: {res.series.duration_s} s, {res.series.n_harmonics} harmonics, "
           f"{len(res.trajectory.t_s)} samples")

@@ -3,9 +3,8 @@ parameters of Gamma^2 (eq. (11)) from a log, see :mod:`veloce_pin.identification
 
 from __future__ import annotations
 
-import json
-
 from veloce_pin.exceptions import ArgumentError
+from veloce_pin.files import json_text
 from veloce_pin.identification.settings import (
     DEFAULT_DECIMATION,
     DEFAULT_DEGREE,
@@ -89,7 +88,7 @@ def run(args) -> int:
                 p_nom, p_v = (scenario_params(x, int(vlog.meta["scenario"])) for x in (p_user, p_id))
             d["validation"] = validate(vlog, {"nominal": p_nom, "identified": p_v}, figure=args.figure)
     if args.json:
-        print(json.dumps(d, indent=2))
+        print(json_text(d))
         return 0
     print(f"base-parameter identification ({est.method}) of {args.log}: {est.n_rows} rows, "
           f"cond {est.condition_number:.1f}, residual RMS per joint {_joined(est.residual_rms_Nm)} N m")

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import json
-
+from veloce_pin.files import json_text
 from veloce_pin.identification.settings import FRICTION_V_MIN_RAD_S, FRICTION_WINDOW_S
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -41,7 +40,7 @@ def run(args) -> int:
     est = identify_friction(log, p, args.model_convention, window_s=args.window, v_min_rad_s=args.v_min)
     d = est.to_dict()
     if args.json:
-        print(json.dumps(d, indent=2))
+        print(json_text(d))
         return 0
     print(f"friction identification (Sec. V-B) of {args.log}")
     print(f"{'joint':>5} {'fc [N m]':>18} {'fv [N m s/rad]':>18} {'d [N m]':>18} {'cond':>7}  flags")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import json
+from veloce_pin.files import json_text
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -32,7 +32,7 @@ def run(args) -> int:
     rows = [{"key": f"{s}.{k}", "value": raw[s][k], "unit": e.unit, "source": e.source, "meaning": e.doc}
             for s, entries in SPEC.items() for k, e in entries.items()]
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(json_text(rows))
         return 0
     for r in rows:
         print(f"{r['key']:<44s} {str(r['value']):<34s} [{r['unit']}]  {r['source']}")

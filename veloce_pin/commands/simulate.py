@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import json
-
 from veloce_pin.dynamics.settings import CONVENTIONS
 from veloce_pin.exceptions import DataError
+from veloce_pin.files import json_text
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -57,7 +56,7 @@ def run(args) -> int:
     out = res.summary()
     out["log"] = args.out
     if args.json:
-        print(json.dumps(out, indent=2, default=str))
+        print(json_text(out, default=str))
     else:
         print(f"{label}: RMSET = {res.rmset_cm:.5f} cm, RMSER = {res.rmser_deg:.4f} deg, "
               f"max |tau| = {res.max_abs_torque_Nm:.2f} N m{' (SATURATED)' if res.saturated else ''}, "
