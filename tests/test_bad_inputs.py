@@ -93,8 +93,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("simulate-traj-2-samples", ("simulate", "--trajectory", "{d}/traj2.csv", "--controller", "pd"), ERROR,
      ("samples",), ()),
     ("simulate-plant-seed-negative", ("simulate", "--plant", "{d}/seed.yaml"), ERROR, ("seed",), ()),
-    ("simulate-payload-100kg", ("simulate", "--plant", "{d}/payload100.yaml", "--controller", "pd"), EITHER,
-     ("saturat",), ()),
+    ("simulate-payload-100kg", ("simulate", "--plant", "{d}/payload100.yaml", "--controller", "pd"), ERROR,
+     ("saturate", "127"), ()),
     ("params-pulses-fraction", ("params", "--params", "{d}/pulses.yaml"), ERROR, ("encoder_pulses_per_rev",
                                                                                   "integer"), ()),
     ("params-section-not-mapping", ("params", "--params", "{d}/geom3.yaml"), ERROR, ("geometry", "mapping"), ()),
@@ -132,7 +132,7 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
 ]
 
 #: the slow cases (a full run before the check would refuse): only run with --runslow equivalents
-SLOW = {"reproduce-out-file", "reproduce-user-folder", "reproduce-readonly", "simulate-payload-100kg",
+SLOW = {"reproduce-out-file", "reproduce-user-folder", "reproduce-readonly",
         "bench-write-md-dir", "bench-repeats-zero"}
 
 

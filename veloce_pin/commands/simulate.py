@@ -30,6 +30,34 @@ def add_arguments(p):
     p.add_argument("--json", action="store_true", help="print a JSON object instead of text")
 
 
+def check_holding_torque(plant, traj, scenario, model_params=None) -> None:
+    """Refuse a plant that cannot hold its load at the start pose: the gravity torque of Gamma (eq. (7), zero
+    velocity and acceleration) of the plant's truth (its payload and the scenario's) at the first reference pose
+    above the actuators' peak torque [N m] means the drives saturate from the first sample and the robot
+    drops the load; the run would end in a kinematics failure instead of a tracking result."""
+    import numpy as np
+
+    from veloce_pin.dynamics.models import gamma
+    from veloce_pin.params import default_params
+    from veloce_pin.sim.plant import load_plant_file
+    from veloce_pin.sim.trajectories import SCENARIOS, reference_trajectory, scenario_params
+
+    cfg = load_plant_file(plant)
+    if traj is None:
+        base = default_params() if model_params is None else model_params
+        traj = reference_trajectory(scenario_params(base, scenario), scenario)
+        if SCENARIOS[scenario]["payload_kg"]:
+            cfg = cfg.with_payload(SCENARIOS[scenario]["payload_kg"])
+    z = np.zeros(4)
+    tau = np.abs(gamma(cfg.params, traj.X[0], z, z))
+    peak = cfg.params.actuator.peak_torque_Nm
+    if (tau > peak).any():
+        j = int(np.argmax(tau))
+        raise DataError(f"plant {plant}: holding the start pose with {cfg.params.inertia.payload_kg:g} kg payload "
+                        f"needs |tau{j + 1}| = {tau[j]:.1f} N m, above the actuators' peak torque {peak:g} N m: "
+                        "the drives saturate and the robot cannot hold the load (not simulated)")
+
+
 def run(args) -> int:
     from veloce_pin.files import check_output_file
     from veloce_pin.measurement.logs import write_log
@@ -47,6 +75,8 @@ def run(args) -> int:
         raise DataError(f"{args.trajectory}: only {len(traj.t_s)} samples ({traj.duration_s:.4g} s); a simulated "
                         f"trajectory needs at least {MIN_TRAJECTORY_SAMPLES} samples at the control period")
     scenario = None if traj is not None else (args.scenario or 1)
+    if args.plant:
+        check_holding_torque(args.plant, traj, scenario, model)
     label = f"{args.controller} " + (f"scenario {scenario}" if traj is None else "trajectory")
     with ProgressBar(label) as bar:
         res = run_experiment(args.controller, scenario=scenario, trajectory=traj, plant=args.plant,
