@@ -126,6 +126,22 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("u.png",)),
     ("draw-dpi-zero", ("draw", "--out", "{d}/z.png", "--dpi", "0"), ERROR, ("--dpi",), ("z.png",)),
     ("bench-repeats-zero", ("bench", "--repeats", "0"), ERROR, ("--repeats",), ()),
+    ("diagnose-effect-unknown", ("diagnose", "{d}/pd.csv", "--effects", "nonsense", "--no-simulate"), ERROR,
+     ("nonsense",), ()),
+    ("diagnose-model-missing", ("diagnose", "{d}/pd.csv", "--model", "{d}/nope.yaml"), ERROR, ("nope.yaml",), ()),
+    ("diagnose-urdf-missing", ("diagnose", "{d}/pd.csv", "--urdf", "{d}/nope.urdf"), ERROR, ("nope.urdf",), ()),
+    ("simulate-model-bad-section", ("simulate", "--model", "{d}/geom3.yaml"), ERROR, ("geometry",), ()),
+    ("draw-params-fraction", ("draw", "--out", "{d}/p.png", "--params", "{d}/pulses.yaml"), ERROR,
+     ("integer",), ("p.png",)),
+    ("identify-validate-missing", ("identify", "{d}/pd.csv", "--validate", "{d}/missing.csv"), ERROR,
+     ("missing.csv",), ()),
+    ("identify-figure-without-validate", ("identify", "{d}/pd.csv", "--figure", "{d}/f.png"), ERROR, ("--validate",),
+     ("f.png",)),
+    ("simulate-sidecar-is-dir", ("simulate", "--out", "{d}/side.csv"), ERROR, ("side.csv.json", "folder"),
+     ("side.csv",)),
+    ("params-write-empty", ("params", "--write", ""), ERROR, ("empty",), ()),
+    ("params-write-trailing-slash", ("params", "--write", "{d}/newdir/"), ERROR, ("folder",), ("newdir",)),
+    ("urdf-out-under-file", ("urdf", "--out", "{d}/afile/u"), ERROR, ("is a file",), ()),
     ("simulate-log-missing", ("identify-friction", "{d}/missing.csv"), ERROR, ("missing.csv",), ()),
     ("identify-log-is-folder", ("identify", "{d}/adir"), ERROR, ("adir",), ()),
     ("identify-friction-log-binary", ("identify-friction", "{d}/binary.yaml"), EITHER, ("binary.yaml",), ()),
@@ -178,6 +194,7 @@ def prepare(d: Path) -> Path:
     (d / "adir").mkdir(exist_ok=True)
     (d / "adir.png").mkdir(exist_ok=True)
     (d / "afile").write_text("x\n")
+    (d / "side.csv.json").mkdir(exist_ok=True)
     (d / "userdir").mkdir(exist_ok=True)
     (d / "userdir" / "notes.txt").write_text("mine\n")
     (d / "ro").mkdir(exist_ok=True)

@@ -341,7 +341,8 @@ def output_folder(path: str | os.PathLike, *, force: bool = False, keep_existing
         yield target
         return
     check_output_folder(target, force=force)
-    target = Path(os.path.abspath(target))
+    # a symlink to a folder: the set replaces the folder it points to (the link stays)
+    target = Path(os.path.realpath(target) if target.is_symlink() else os.path.abspath(target))
     target.parent.mkdir(parents=True, exist_ok=True)
     _remove_stale_stages(target)
     stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.stage-{os.getpid()}-", dir=str(target.parent)))

@@ -21,7 +21,7 @@ def run(args) -> int:
     from veloce_pin.files import check_output_file
     from veloce_pin.params import SPEC, default_params, load_params
 
-    if args.write:
+    if args.write is not None:
         check_output_file(args.write, "--write")
     p = load_params(args.params) if args.params else default_params()
     if args.write:
