@@ -350,9 +350,10 @@ def output_folder(path: str | os.PathLike, *, force: bool = False, keep_existing
     with _ACTIVE_LOCK:
         _ACTIVE.add(real)
     try:
-        rel_stage = Path(path).parent / stage.name
+        same_parent = stage.parent == Path(os.path.abspath(path)).parent
+        rel_stage = Path(path).parent / stage.name if same_parent and not Path(path).is_absolute() else stage
         try:
-            yield OutputFolder(rel_stage if not Path(path).is_absolute() else stage, Path(path))
+            yield OutputFolder(rel_stage, Path(path))
         finally:
             with _ACTIVE_LOCK:
                 _ACTIVE.discard(real)
@@ -366,7 +367,7 @@ def _commit(stage: Path, target: Path, given: Path, rel_stage: Path, keep_existi
     produced = sorted(e.name for e in stage.iterdir() if e.name != MARKER_NAME)
     if relocate:
         pairs = [(os.fspath(stage), os.fspath(target))]
-        if not given.is_absolute():
+        if rel_stage != stage:
             pairs.insert(0, (os.fspath(rel_stage), os.fspath(given)))
         for f in stage.rglob("*"):
             if f.is_file() and f.suffix in relocate:
