@@ -10,7 +10,19 @@ import math
 
 from veloce_pin.exceptions import ArgumentError
 
-__all__ = ["positive", "non_negative", "at_least", "fraction", "finite", "unique_names", "diagnose_args"]
+__all__ = ["MAX_FILTER_DEGREE", "filter_degree", "positive", "non_negative", "at_least", "fraction", "finite",
+           "unique_names", "diagnose_args"]
+
+
+#: highest degree of the local-polynomial filter a command accepts [-]. ASSUMED bound: the noise gain of the
+#: filter's derivatives grows with the degree; above 7 the second derivative of a 1 kHz encoder signal is noise
+MAX_FILTER_DEGREE = 7
+
+
+def filter_degree(opt: str, value: int) -> int:
+    if not 1 <= value <= MAX_FILTER_DEGREE:
+        raise ArgumentError(f"{opt} must be in 1..{MAX_FILTER_DEGREE} (local polynomial degree), got {value}")
+    return value
 
 
 def finite(opt: str, value: float) -> float:

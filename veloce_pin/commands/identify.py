@@ -55,7 +55,7 @@ def run(args) -> int:
     if args.figure and not args.validate:
         raise ArgumentError("--figure needs --validate LOG2.csv (the figure shows the validation)")
 
-    from veloce_pin.commands._validate import at_least, non_negative, positive
+    from veloce_pin.commands._validate import at_least, filter_degree, non_negative, positive
     from veloce_pin.files import check_output_file
     from veloce_pin.identification.base_parameters import identify, validate
     from veloce_pin.measurement.logs import read_log
@@ -63,7 +63,7 @@ def run(args) -> int:
     from veloce_pin.sim.trajectories import scenario_params
 
     positive("--window", args.window, "s")
-    at_least("--degree", args.degree, 1)
+    filter_degree("--degree", args.degree)
     at_least("--decimation", args.decimation, 1)
     non_negative("--v-min", args.v_min, "rad/s")
     for opt, path in (("--out", args.out), ("--figure", args.figure)):
