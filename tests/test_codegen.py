@@ -7,10 +7,11 @@ import subprocess
 
 import numpy as np
 import pytest
-
-from veloce_pin.dynamics import codegen, models, regressors as R, symbolic
-from veloce_pin.params import default_params
 from conftest import rel_err
+
+from veloce_pin.dynamics import codegen, models, symbolic
+from veloce_pin.dynamics import regressors as R
+from veloce_pin.params import default_params
 
 TOL = 1e-12
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
@@ -222,6 +223,7 @@ def test_codegen_command_writes_the_sources(tmp_path, generated):
 def test_bench_command_json_has_the_required_fields(capsys):
     """Runs the benchmark quickly (few repeats): checks its fields and sanity, not speed targets."""
     import json
+
     from veloce_pin.cli import main
     assert main(["bench", "--json", "--repeats", "3", "--samples", "64"]) == 0
     res = json.loads(capsys.readouterr().out)

@@ -191,7 +191,8 @@ class VeloceParams:
             lines.append(f"{sec}:")
             for key, e in entries.items():
                 val = self._raw[sec][key]
-                lines.append(f"  {key}: {yaml.safe_dump(val, default_flow_style=True).strip().removesuffix('...').strip()}  # [{e.unit}] {e.source}")
+                flow = yaml.safe_dump(val, default_flow_style=True).strip().removesuffix('...').strip()
+                lines.append(f"  {key}: {flow}  # [{e.unit}] {e.source}")
         write_text(path, "\n".join(lines) + "\n")
 
     def __eq__(self, other):
@@ -223,14 +224,16 @@ class VeloceParams:
         L_a from the actuator axis: I_a = I_ra + m_rod * L_a^2 (2 rods x m_rod/2).
         """
         g, i = self.geometry, self.inertia
-        return i.rear_arm_inertia_kgm2 + i.forearm_rod_mass_kg * g.rear_arm_length_m ** 2 + self.model_terms.arm_inertia_extra_kgm2
+        return (i.rear_arm_inertia_kgm2 + i.forearm_rod_mass_kg * g.rear_arm_length_m ** 2
+                + self.model_terms.arm_inertia_extra_kgm2)
 
     @property
     def arm_first_moment_kgm(self) -> np.ndarray:
         """m_a r_a of eq. (4) per joint (4,), consistent: m_ra r_ra + (m_forearm / 2) L_a [kg m],
         plus ``model_terms.arm_first_moment_extra_kgm``."""
         g, i = self.geometry, self.inertia
-        return i.rear_arm_mass_kg * i.rear_arm_com_m + i.forearm_rod_mass_kg * g.rear_arm_length_m + self.model_terms.arm_first_moment_extra_kgm
+        return (i.rear_arm_mass_kg * i.rear_arm_com_m + i.forearm_rod_mass_kg * g.rear_arm_length_m
+                + self.model_terms.arm_first_moment_extra_kgm)
 
     @property
     def has_model_terms(self) -> bool:
@@ -344,11 +347,13 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
                 if (not isinstance(val, (list, tuple)) or len(val) != 2
                         or not all(isinstance(c, int) and not isinstance(c, bool) for c in val)
                         or sorted(val) not in ([1, 3], [2, 4])):
-                    raise ParameterError(f"{origin}: '{name}' must be [2, 4] or [1, 3] (opposite chains share a plate half), got {val!r}")
+                    raise ParameterError(f"{origin}: '{name}' must be [2, 4] or [1, 3] (opposite chains share a "
+                                         f"plate half), got {val!r}")
                 continue
             vals = val if e.per_joint else [val]
             if e.per_joint and (not isinstance(val, (list, tuple)) or len(val) != N_CHAINS):
-                raise ParameterError(f"{origin}: '{name}' must be a list of {N_CHAINS} numbers (joints I..IV), got {val!r}")
+                raise ParameterError(f"{origin}: '{name}' must be a list of {N_CHAINS} numbers (joints I..IV), "
+                                     f"got {val!r}")
             for j, v in enumerate(vals):
                 where = f"'{name}'" + (f" joint {j + 1}" if e.per_joint else "")
                 if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -366,9 +371,11 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
     i_com = i["rear_arm_inertia_kgm2"] - i["rear_arm_mass_kg"] * i["rear_arm_com_m"] ** 2
     if i_com <= 0:
         raise ParameterError(
-            f"{origin}: 'inertia.rear_arm_inertia_kgm2' = {i['rear_arm_inertia_kgm2']} < rear_arm_mass_kg * rear_arm_com_m^2 = "
-            f"{i['rear_arm_mass_kg'] * i['rear_arm_com_m'] ** 2:.6g}: the inertia about the centre of mass would not be positive definite")
+            f"{origin}: 'inertia.rear_arm_inertia_kgm2' = {i['rear_arm_inertia_kgm2']} < "
+            f"rear_arm_mass_kg * rear_arm_com_m^2 = {i['rear_arm_mass_kg'] * i['rear_arm_com_m'] ** 2:.6g}: "
+            "the inertia about the centre of mass would not be positive definite")
     g = raw["geometry"]
     if g["forearm_length_m"] <= g["rear_arm_length_m"] * 0.5:
-        raise ParameterError(f"{origin}: 'geometry.forearm_length_m' too short for the rear arm (non-physical geometry)")
+        raise ParameterError(f"{origin}: 'geometry.forearm_length_m' too short for the rear arm "
+                             "(non-physical geometry)")
 

@@ -34,13 +34,19 @@ import casadi as ca
 import numpy as np
 
 from veloce_pin import files
-from veloce_pin.exceptions import ArgumentError, CodegenError
-from veloce_pin.robot import kinematics
 from veloce_pin.dynamics.models import CONVENTIONS
-from veloce_pin.params import VeloceParams, default_params
-from veloce_pin.dynamics.regressors import (N_THETA, THETA, base_parameters, friction_regressor_function, regressor_function,
-                         theta_from_params)
+from veloce_pin.dynamics.regressors import (
+    N_THETA,
+    THETA,
+    base_parameters,
+    friction_regressor_function,
+    regressor_function,
+    theta_from_params,
+)
 from veloce_pin.dynamics.symbolic import FORMULATIONS, feedforward_functions
+from veloce_pin.exceptions import ArgumentError, CodegenError
+from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot import kinematics
 
 #: The exact strict flags of the issue; every build of the generated code uses them.
 STRICT_CFLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic")
@@ -196,7 +202,7 @@ def _header(p: VeloceParams, convention: str, formulation: str) -> str:
         "#define VELOCE_ERR_UNREACHABLE 1",
         "#define VELOCE_ERR_NONFINITE 2",
         "",
-        f"/* Number of parameters in theta (full regressor columns). */",
+        "/* Number of parameters in theta (full regressor columns). */",
         f"#define VELOCE_N_THETA {N_THETA}",
         f'#define VELOCE_CONVENTION "{convention}"',
         f'#define VELOCE_FORMULATION "{formulation}"',
@@ -242,7 +248,8 @@ def _wrapper(p: VeloceParams, convention: str, sizes: dict) -> str:
         "",
         "static int veloce_status(const double reach[4], const double *out, int n) {",
         "  int i;",
-        "  if (!(reach[0] >= 0.0 && reach[1] >= 0.0 && reach[2] >= 0.0 && reach[3] >= 0.0)) return VELOCE_ERR_UNREACHABLE;",
+        "  if (!(reach[0] >= 0.0 && reach[1] >= 0.0 && reach[2] >= 0.0 && reach[3] >= 0.0)) "
+        "return VELOCE_ERR_UNREACHABLE;",
         "  for (i = 0; i < n; ++i) {",
         "    if (!isfinite(out[i])) return VELOCE_ERR_NONFINITE;",
         "  }",
@@ -280,7 +287,7 @@ def _wrapper(p: VeloceParams, convention: str, sizes: dict) -> str:
         lines.append(f"  return veloce_status(reach, {out}, {n_out});")
         lines.append("}")
         lines.append("")
-    lines.append(f"static const double veloce_theta_values[VELOCE_N_THETA] = {{")
+    lines.append("static const double veloce_theta_values[VELOCE_N_THETA] = {")
     for (name, unit, _), v in zip(THETA, theta):
         lines.append(f"  {_c_double(v)}, /* {name} [{unit}] */")
     lines.append("};")
@@ -612,7 +619,8 @@ def compiler() -> str:
     return cc
 
 
-def compile_shared(src_dir: str | os.PathLike, build_dir: str | os.PathLike, *, extra_flags: tuple[str, ...] = ()) -> Path:
+def compile_shared(src_dir: str | os.PathLike, build_dir: str | os.PathLike, *,
+                   extra_flags: tuple[str, ...] = ()) -> Path:
     """Compile the generated sources with :data:`STRICT_CFLAGS` into ``build_dir/libveloce_pin.so``."""
     src, build = Path(src_dir), Path(build_dir)
     build.mkdir(parents=True, exist_ok=True)
