@@ -51,6 +51,7 @@ class Entry:
     per_joint: bool = False  # a list of 4 values, one per chain I..IV
     positive: bool = False  # must be > 0
     nonnegative: bool = False  # must be >= 0
+    integer: bool = False  # must be a whole number (a count)
 
 
 #: The parameter table: section -> key -> Entry. THE single source of truth.
@@ -115,7 +116,7 @@ SPEC: dict[str, dict[str, Entry]] = {
         "max_speed_rpm": Entry(550.0, "rpm", "published: Sec. V", "maximum motor speed", positive=True),
         "encoder_pulses_per_rev": Entry(5000, "pulses/rev", "published: Sec. V",
                                         "optical encoder resolution (x4 quadrature is ASSUMED in the plant)",
-                                        positive=True),
+                                        positive=True, integer=True),
     },
     "friction": {
         "coulomb_Nm": Entry([0.3019, 0.8879, 0.0584, 0.7104], "N m", "published: Table I", "f_c of eq. (10) per joint",
@@ -240,8 +241,8 @@ class VeloceParams:
             lines.append(f"{sec}:")
             for key, e in entries.items():
                 val = self._raw[sec][key]
-                text = yaml.safe_dump(val, default_flow_style=True).strip().removesuffix('...').strip()
-                lines.append(f"  {key}: {text}  # [{e.unit}] {e.source}")
+                flow = yaml.safe_dump(val, default_flow_style=True).strip().removesuffix('...').strip()
+                lines.append(f"  {key}: {flow}  # [{e.unit}] {e.source}")
         write_text(path, "\n".join(lines) + "\n")
 
     def __eq__(self, other):
@@ -380,8 +381,10 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
         if sec not in SPEC:
             raise ParameterError(f"{origin}: unknown section '{sec}' (known: {', '.join(SPEC)})")
     for sec, entries in SPEC.items():
-        if sec not in raw or not isinstance(raw[sec], Mapping):
+        if sec not in raw:
             raise ParameterError(f"{origin}: missing section '{sec}'")
+        if not isinstance(raw[sec], Mapping):
+            raise ParameterError(f"{origin}: section '{sec}' must be a mapping of key: value, got {raw[sec]!r}")
         for key in raw[sec]:
             if key not in entries:
                 raise ParameterError(f"{origin}: unknown key '{sec}.{key}' (known: {', '.join(entries)})")
@@ -392,20 +395,23 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
             val = raw[sec][key]
             if key == "lower_half_chains":
                 if (not isinstance(val, (list, tuple)) or len(val) != 2
-                        or sorted(int(c) for c in val) not in ([1, 3], [2, 4])):
-                    raise ParameterError(f"{origin}: '{name}' must be [2, 4] or [1, 3] (opposite chains share a plate "
-                                         f"half), got {val!r}")
+                        or not all(isinstance(c, int) and not isinstance(c, bool) for c in val)
+                        or sorted(val) not in ([1, 3], [2, 4])):
+                    raise ParameterError(f"{origin}: '{name}' must be [2, 4] or [1, 3] (opposite chains share a "
+                                         f"plate half), got {val!r}")
                 continue
             vals = val if e.per_joint else [val]
             if e.per_joint and (not isinstance(val, (list, tuple)) or len(val) != N_CHAINS):
-                raise ParameterError(f"{origin}: '{name}' must be a list of {N_CHAINS} numbers (joints I..IV), got "
-                                     f"{val!r}")
+                raise ParameterError(f"{origin}: '{name}' must be a list of {N_CHAINS} numbers (joints I..IV), "
+                                     f"got {val!r}")
             for j, v in enumerate(vals):
                 where = f"'{name}'" + (f" joint {j + 1}" if e.per_joint else "")
                 if isinstance(v, bool) or not isinstance(v, (int, float)):
                     raise ParameterError(f"{origin}: {where} must be a number [{e.unit}], got {v!r}")
                 if not math.isfinite(v):
                     raise ParameterError(f"{origin}: {where} is not finite ({v})")
+                if e.integer and v != int(v):
+                    raise ParameterError(f"{origin}: {where} must be an integer [{e.unit}], got {v}")
                 if e.positive and v <= 0:
                     raise ParameterError(f"{origin}: {where} must be > 0 [{e.unit}], got {v} (non-physical)")
                 if e.nonnegative and v < 0:
@@ -415,10 +421,9 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
     i_com = i["rear_arm_inertia_kgm2"] - i["rear_arm_mass_kg"] * i["rear_arm_com_m"] ** 2
     if i_com <= 0:
         raise ParameterError(
-            f"{origin}: 'inertia.rear_arm_inertia_kgm2' = {i['rear_arm_inertia_kgm2']} < rear_arm_mass_kg * "
-            f"rear_arm_com_m^2 = "
-            f"{i['rear_arm_mass_kg'] * i['rear_arm_com_m'] ** 2:.6g}: the inertia about the centre of mass would not "
-            f"be positive definite")
+            f"{origin}: 'inertia.rear_arm_inertia_kgm2' = {i['rear_arm_inertia_kgm2']} < "
+            f"rear_arm_mass_kg * rear_arm_com_m^2 = {i['rear_arm_mass_kg'] * i['rear_arm_com_m'] ** 2:.6g}: "
+            "the inertia about the centre of mass would not be positive definite")
     g = raw["geometry"]
     if g["forearm_length_m"] <= g["rear_arm_length_m"] * 0.5:
         raise ParameterError(f"{origin}: 'geometry.forearm_length_m' too short for the rear arm "

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import json
-
 from veloce_pin.exceptions import ArgumentError
+from veloce_pin.files import json_text
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -36,12 +35,14 @@ def run(args) -> int:
             raise ArgumentError(f"{opt} must be in {lo}..{hi}, got {value}")
 
     from veloce_pin.dynamics.bench import format_markdown, format_text, run_benchmarks
-    from veloce_pin.files import write_text
+    from veloce_pin.files import check_output_file, write_text
     from veloce_pin.params import resolve_params
 
+    if args.write_md:
+        check_output_file(args.write_md, "--write-md")
     res = run_benchmarks(resolve_params(args.params), repeats=args.repeats, samples=args.samples,
                          variants=args.variants)
     if args.write_md:
         write_text(args.write_md, format_markdown(res))
-    print(json.dumps(res, indent=2) if args.json else format_text(res))
+    print(json_text(res) if args.json else format_text(res))
     return 0

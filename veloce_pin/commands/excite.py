@@ -3,8 +3,8 @@ identification of Gamma^2 (eq. (11)), see :mod:`veloce_pin.identification.excita
 
 from __future__ import annotations
 
-import json
-
+from veloce_pin.exceptions import ArgumentError
+from veloce_pin.files import json_text
 from veloce_pin.identification.settings import EXCITATION_DURATION_S, EXCITATION_MAX_FREQUENCY_HZ
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -28,17 +28,28 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
+    from veloce_pin.commands._validate import at_least, positive
+    from veloce_pin.files import check_output_file
     from veloce_pin.identification.excitation import design_exciting_trajectory
     from veloce_pin.params import resolve_params
     from veloce_pin.sim.trajectories import write_trajectory_csv
 
+    positive("--duration", args.duration, "s")
+    positive("--max-frequency", args.max_frequency, "Hz")
+    if round(args.max_frequency * args.duration) < 1:
+        raise ArgumentError(f"--max-frequency {args.max_frequency} Hz x --duration {args.duration} s gives "
+                            f"H = round(f T) = {round(args.max_frequency * args.duration)} harmonics; "
+                            "at least 1 is needed")
+    at_least("--max-iter", args.max_iter, 1)
+    at_least("--seed", args.seed, 0)
+    check_output_file(args.out, "--out")
     p = resolve_params(args.params)
     res = design_exciting_trajectory(p, args.duration, max_frequency_hz=args.max_frequency, seed=args.seed,
                                      max_iter=args.max_iter)
     write_trajectory_csv(args.out, res.trajectory)
     d = dict(res.to_dict(), out=args.out)
     if args.json:
-        print(json.dumps(d, indent=2))
+        print(json_text(d))
         return 0
     print(f"wrote {args.out}: {res.series.duration_s} s, {res.series.n_harmonics} harmonics, "
           f"{len(res.trajectory.t_s)} samples")

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import json
-
+from veloce_pin.files import json_text
 from veloce_pin.identification.settings import FRICTION_V_MIN_RAD_S, FRICTION_WINDOW_S
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -26,11 +25,14 @@ def add_arguments(p):
 
 
 def run(args) -> int:
+    from veloce_pin.commands._validate import non_negative, positive
     from veloce_pin.identification.friction import identify_friction
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import default_params, load_params
     from veloce_pin.sim.trajectories import scenario_params
 
+    positive("--window", args.window, "s")
+    non_negative("--v-min", args.v_min, "rad/s")
     log = read_log(args.log)
     p = load_params(args.model) if args.model else default_params()
     if log.meta.get("scenario") in (1, 2):
@@ -38,7 +40,7 @@ def run(args) -> int:
     est = identify_friction(log, p, args.model_convention, window_s=args.window, v_min_rad_s=args.v_min)
     d = est.to_dict()
     if args.json:
-        print(json.dumps(d, indent=2))
+        print(json_text(d))
         return 0
     print(f"friction identification (Sec. V-B) of {args.log}")
     print(f"{'joint':>5} {'fc [N m]':>18} {'fv [N m s/rad]':>18} {'d [N m]':>18} {'cond':>7}  flags")

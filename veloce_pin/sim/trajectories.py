@@ -34,8 +34,9 @@ from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 from veloce_pin.robot.kinematics import home_pose
 
-__all__ = ["SCENARIOS", "Trajectory", "reference_waypoints", "quintic", "point_to_point", "reference_trajectory",
-           "scenario_params", "EXCITING_OFFSETS", "exciting_trajectory", "LOW_SPEED_LEVELS_RAD_S",
+__all__ = ["SCENARIOS", "MIN_TRAJECTORY_SAMPLES", "Trajectory", "reference_waypoints", "quintic", "point_to_point",
+           "reference_trajectory", "scenario_params", "EXCITING_OFFSETS", "exciting_trajectory",
+           "LOW_SPEED_LEVELS_RAD_S",
            "LOW_SPEED_JOINT_SIGNS", "low_speed_trajectory", "TRAJECTORY_COLUMNS", "write_trajectory_csv",
            "read_trajectory_csv"]
 
@@ -51,6 +52,11 @@ SCENARIOS = {
     1: {"segment_duration_s": 0.5, "payload_kg": 0.0, "published_peak_acc_m_s2": 1.2},
     2: {"segment_duration_s": 0.15, "payload_kg": 0.2, "published_peak_acc_m_s2": 13.3},
 }
+
+
+#: fewest samples of a trajectory a simulation accepts [-]. ASSUMED: 10 control periods; a shorter reference
+#: gives an RMSE over a few samples of the start transient, not a tracking figure
+MIN_TRAJECTORY_SAMPLES = 10
 
 
 @dataclass(frozen=True)
