@@ -293,15 +293,8 @@ def corpus_dir(tmp_path_factory):
     os.chmod(d / "ro", 0o755)
 
 
-#: cases of the log readers (non-UTF-8 log files), owned by the readers' change: expected to fail until it lands
-READER_CASES = {"identify-friction-log-binary"}
-
-
 def _marks(cid):
-    marks = [pytest.mark.slow] if cid in SLOW else []
-    if cid in READER_CASES:
-        marks.append(pytest.mark.xfail(reason="non-UTF-8 log files: the log readers' change", strict=False))
-    return marks
+    return [pytest.mark.slow] if cid in SLOW else []
 
 
 @pytest.mark.parametrize("case", [pytest.param(c, id=c[0], marks=_marks(c[0])) for c in CORPUS])
