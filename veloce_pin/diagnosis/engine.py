@@ -130,6 +130,7 @@ class _Design:
         N, n = residual.shape
         filt = column_filter if column_filter is not None else (lambda X: X)
         self.n = n
+        self.residual, self.sample_mask = residual, sample_mask  # kept for resampled Grams
         self.candidates: list[Candidate] = []
         per_joint_blocks: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n)]
         k0 = 0
@@ -284,13 +285,28 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
             if few:
                 raise DataError(f"sample_mask leaves fewer than 10 {part} samples on joint(s) {few}")
     design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter, sample_mask)
-    _, _, rrf, Nf = design.parts["fit"]
-    _, _, rrh, Nh = design.parts["held"]
+    n_eff = _effective_samples(design, sig, fit_idx, crit)
+    selected, steps, skipped, rejected, sel_cols, w = _forward_select(design, crit, n_eff)
+    return _final_selection(design, sig, selected, steps, skipped, rejected, sel_cols, w, n_eff, column_filter)
+
+
+def _effective_samples(design: _Design, sig: Signals, fit_idx: np.ndarray, crit: SelectionCriteria) -> float:
+    """N_eff of the F-test (module doc): fit duration / tau_c per joint, times the joint's used fraction."""
+    Nf = design.parts["fit"][3]
     T_fit = float(np.sum(np.diff(sig.t_s)[np.clip(fit_idx, 0, sig.n_samples - 2)]))
     # effectively independent residuals: fit duration / tau_c per joint, times the joint's used fraction
     n_eff = float(np.sum(Nf / fit_idx.size)) * max(T_fit / crit.decorrelation_time_s, 1.0)
-    n_eff = min(n_eff, float(np.sum(Nf)))
+    return min(n_eff, float(np.sum(Nf)))
 
+
+def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[int] | None = None):
+    """The greedy loop of :func:`select_effects` (module doc) on the Gram matrices ``design.parts``.
+
+    ``design`` needs only ``parts`` and ``candidates`` (so a resampled design, :mod:`veloce_pin.diagnosis.stability`,
+    re-selects without rebuilding any column); ``allowed``: indices of the candidates that may be tried (default
+    all). Returns (selected, steps, skipped, rejected, sel_cols, w)."""
+    _, _, rrf, Nf = design.parts["fit"]
+    _, _, rrh, Nh = design.parts["held"]
     selected: list[Candidate] = []
     steps: list[Step] = []
     skipped: list[str] = []
@@ -299,6 +315,8 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
     w = 1.0 / np.maximum(sse_f_cur / Nf, 1e-12)
     rejected = None
     excluded: set[int] = set()
+    if allowed is not None:
+        excluded = set(range(len(design.candidates))) - set(allowed)
     for _step in range(crit.max_steps):
         trials = []
         for ci, cand in enumerate(design.candidates):
@@ -367,8 +385,15 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
         sse_f_cur, sse_h_cur = sse_f, sse_h
         w = 1.0 / np.maximum(sse_f_cur / Nf, 1e-12)
 
-    # Final joint fit with refreshed weights, covariance, flags, correction.
-    N = r.shape[0]
+    return selected, steps, skipped, rejected, sel_cols, w
+
+
+def _final_selection(design: _Design, sig: Signals, selected, steps, skipped, rejected, sel_cols, w, n_eff,
+                     column_filter) -> Selection:
+    """Final joint fit of the ``selected`` candidates with refreshed weights: covariance, flags, correction."""
+    Nf = design.parts["fit"][3]
+    n = design.n
+    N = sig.n_samples
     theta, stderr, flags = [], [], []
     correction = np.zeros((N, n))
     if selected:
