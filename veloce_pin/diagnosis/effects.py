@@ -45,6 +45,11 @@ from veloce_pin.measurement.signals import Signals
 #: (a filtered velocity crosses zero smoothly), so the exact sign of the models is not used here.
 COULOMB_EPS_RAD_S = 0.02
 
+#: Smallest torque gain 1 + g [-] the physically consistent refit allows (:class:`TorqueGain`). ASSUMPTION: 1 + g
+#: must be > 0 (a drive delivering torque against its command is non-physical); below 0.1 (a drive delivering a
+#: tenth of its nominal torque constant) the log shows a broken or mis-configured drive, not a model error to fit.
+MIN_TORQUE_GAIN = 0.1
+
 
 class Effect:
     """Base class (see the module doc). Subclasses set the attributes and ``columns`` or ``block``."""
@@ -72,6 +77,15 @@ class Effect:
     def block(self, sig: Signals) -> np.ndarray:
         """(N, n, k) regressor on all joints (block effects), zero elsewhere for per-joint ones."""
         raise NotImplementedError
+
+    #: Physical lower bound of each parameter (None: no bound), in ``param_units``; the physically consistent
+    #: refit (:mod:`veloce_pin.diagnosis.physical`) constrains the parameters to them.
+    lower_bounds: tuple[float | None, ...] | None = None
+
+    def bounds(self) -> np.ndarray:
+        """(k,) lower bounds of the parameters (-inf where unbounded, see ``lower_bounds``)."""
+        lb = self.lower_bounds or (None,) * self.n_params
+        return np.array([-np.inf if v is None else float(v) for v in lb])
 
     def flags(self, values: np.ndarray, stderr: np.ndarray, joint: int | None = None) -> list[str]:
         """Non-physical findings for identified ``values`` (empty list if none)."""
@@ -103,6 +117,7 @@ class CoulombFriction(Effect):
     name = "coulomb_friction"
     param_names = ("F_c",)
     param_units = ("N m",)
+    lower_bounds = (0.0,)
     velocity_nonlinear = True
 
     def __init__(self, eps_rad_s: float = COULOMB_EPS_RAD_S):
@@ -128,6 +143,7 @@ class ViscousFriction(Effect):
     meaning = "viscous friction F_v dq (same column as rotor/actuator damping: identified together)"
     param_names = ("F_v",)
     param_units = ("N m s/rad",)
+    lower_bounds = (0.0,)
 
     def columns(self, sig, joint):
         return sig.dq_rad_s[:, joint][:, None]
@@ -160,6 +176,7 @@ class StribeckFriction(Effect):
     name = "stribeck_friction"
     param_names = ("F_s",)
     param_units = ("N m",)
+    lower_bounds = (0.0,)
     velocity_nonlinear = True
 
     def __init__(self, vs_rad_s: float, eps_rad_s: float = COULOMB_EPS_RAD_S):
@@ -183,6 +200,7 @@ class ActuatorInertia(Effect):
     meaning = "rotor (actuator) inertia reflected at the joint, I_a ddq"
     param_names = ("I_a",)
     param_units = ("kg m^2",)
+    lower_bounds = (0.0,)
 
     def columns(self, sig, joint):
         return sig.ddq_rad_s2[:, joint][:, None]
@@ -200,13 +218,14 @@ class TorqueGain(Effect):
     nominal model reproduces any log exactly). With the nominal column, a gain error is, as it
     must be, collinear with a uniform scaling of the rigid-body parameters: once
     ``rigid_body_parameters`` is selected the engine rejects it as not identifiable.
-    1 + g <= 0 is non-physical.
+    1 + g <= 0 is non-physical; the physically consistent refit keeps 1 + g >= :data:`MIN_TORQUE_GAIN`.
     """
 
     name = "torque_gain"
     meaning = "torque constant / gear-ratio error, residual proportional to the nominal model torque"
     param_names = ("g",)
     param_units = ("1",)
+    lower_bounds = (MIN_TORQUE_GAIN - 1.0,)  # 1 + g >= MIN_TORQUE_GAIN > 0
 
     def columns(self, sig, joint):
         if sig.tau_nominal_Nm is None:
@@ -248,6 +267,7 @@ class ColumnEffect(Effect):
         self.name, self.meaning = name, meaning
         self.param_names, self.param_units = tuple(param_names), tuple(param_units)
         self._fn, self._nonneg = fn, tuple(nonnegative)
+        self.lower_bounds = tuple(0.0 if i in self._nonneg else None for i in range(len(self.param_names)))
         self.hyper = dict(hyper or {})
 
     def columns(self, sig, joint):
@@ -267,6 +287,7 @@ class BlockEffect(Effect):
         self.name, self.meaning = name, meaning
         self.param_names, self.param_units = tuple(param_names), tuple(param_units)
         self._fn, self._nonneg = fn, tuple(nonnegative)
+        self.lower_bounds = tuple(0.0 if i in self._nonneg else None for i in range(len(self.param_names)))
         self.hyper = dict(hyper or {})
 
     def block(self, sig):
@@ -316,6 +337,7 @@ def default_joint_effects(eps_rad_s: float = COULOMB_EPS_RAD_S, stribeck_grid=ST
 
 __all__ = ["Signals", "Effect", "CoulombFriction", "ViscousFriction", "TorqueOffset", "StribeckFriction",
            "ActuatorInertia", "TorqueGain", "PositionRipple", "ColumnEffect", "BlockEffect",
-           "default_joint_effects", "ripple_period_grid_rad", "COULOMB_EPS_RAD_S", "STRIBECK_VS_GRID_RAD_S",
-           "GENERIC_RIPPLE_PERIODS_PER_REV", "VELOCE_RIPPLE_PERIODS_PER_REV", "RIPPLE_PERIOD_GRID_RAD"]
+           "default_joint_effects", "ripple_period_grid_rad", "COULOMB_EPS_RAD_S", "MIN_TORQUE_GAIN",
+           "STRIBECK_VS_GRID_RAD_S", "GENERIC_RIPPLE_PERIODS_PER_REV", "VELOCE_RIPPLE_PERIODS_PER_REV",
+           "RIPPLE_PERIOD_GRID_RAD"]
 
