@@ -299,12 +299,15 @@ def _effective_samples(design: _Design, sig: Signals, fit_idx: np.ndarray, crit:
     return min(n_eff, float(np.sum(Nf)))
 
 
-def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[int] | None = None):
+def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[int] | None = None,
+                    force: bool = False):
     """The greedy loop of :func:`select_effects` (module doc) on the Gram matrices ``design.parts``.
 
     ``design`` needs only ``parts`` and ``candidates`` (so a resampled design, :mod:`veloce_pin.diagnosis.stability`,
     re-selects without rebuilding any column); ``allowed``: indices of the candidates that may be tried (default
-    all). Returns (selected, steps, skipped, rejected, sel_cols, w)."""
+    all). ``force``: accept the best-ranked identifiable candidate at every step whatever the tests say (their
+    failures stay in the step's ``reason``): the ordering of effects already chosen elsewhere (the bootstrap vote).
+    Returns (selected, steps, skipped, rejected, sel_cols, w)."""
     _, _, rrf, Nf = design.parts["fit"]
     _, _, rrh, Nh = design.parts["held"]
     selected: list[Candidate] = []
@@ -363,8 +366,8 @@ def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[
                 reasons.append(f"F-test p = {pval:.3g} >= {crit.alpha:g} (N_eff = {n_eff:.0f})")
             trial = Step(cand, not reasons, np.sqrt(sse_h_cur / Nh), np.sqrt(sse_h / Nh), float(rel), pval,
                          "; ".join(reasons))
-            if not reasons:
-                st = trial
+            if not reasons or force:
+                st = trial if not reasons else replace(trial, accepted=True)
                 break
             if first_fail is None:
                 first_fail = trial
