@@ -40,14 +40,14 @@ from veloce_pin.measurement.signals import Signals
 #: residual (the 50 ms filter window), so resampled blocks are nearly independent, and short enough that a log of
 #: tens of seconds gives tens of blocks to resample.
 BOOTSTRAP_BLOCK_S = 1.0
-#: Number of bootstrap resamples. ASSUMPTION: 40 gives a selection frequency with a standard error of at most
-#: sqrt(0.25 / 40) = 0.08, enough to tell a frequency of 0.6 from a coin flip at 0.5 by more than one standard error.
-BOOTSTRAP_RESAMPLES = 40
+#: Number of bootstrap resamples. ASSUMPTION: 30 gives a selection frequency with a standard error of at most
+#: sqrt(0.25 / 30) = 0.09 at a cost of 30 re-selections (each as long as the plain selection loop).
+BOOTSTRAP_RESAMPLES = 30
 #: Seed of the resampling (a fixed seed: the same log gives the same named set).
 BOOTSTRAP_SEED = 0
 #: Smallest selection frequency of a named effect. ASSUMPTION (a majority with a margin): an effect selected in
 #: 50 % of the resamples is as likely absent as present; 0.6 asks for a clear majority while keeping effects a
-#: single resample may miss by chance (with 40 resamples the frequency's standard error is <= 0.08).
+#: single resample may miss by chance (with 30 resamples the frequency's standard error is <= 0.09).
 NAMING_THRESHOLD = 0.6
 
 
@@ -202,3 +202,55 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
 
 __all__ = ["Bootstrap", "StableSelection", "select_stable", "BOOTSTRAP_BLOCK_S", "BOOTSTRAP_RESAMPLES",
            "BOOTSTRAP_SEED", "NAMING_THRESHOLD"]
+
+
+def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
+                    heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
+                    criteria: engine.SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
+                    validation_logs: Sequence = (), bootstrap: Bootstrap | None = None, physical: bool = True):
+    """:func:`veloce_pin.diagnosis.engine.diagnose` with stable naming (:func:`select_stable`) and the physically
+    consistent refit (:func:`veloce_pin.diagnosis.physical.physical_refit`, lambda chosen on ``validation_logs``
+    when given, else on the held-out part).
+
+    Returns (result, extra): ``result`` a :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` of the named
+    effects with the constrained parameters (``corrections`` say so), ``extra`` the JSON keys to add to
+    ``result.to_json()``: ``selection_frequency``, ``bootstrap``, ``active_constraints``, ``physical_refit``,
+    ``active_constraint_lines`` (one text line each)."""
+    from veloce_pin.diagnosis.effects import default_joint_effects
+    from veloce_pin.diagnosis.physical import physical_refit
+
+    t0 = time.perf_counter()
+    pr = engine._Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
+    crit = criteria or engine.SelectionCriteria(decorrelation_time_s=window_s)
+    effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
+    effects += list(extra_effects)
+    st = select_stable(pr.residual, pr.sig, pr.fit, pr.held, effects, crit, pr.column_filter, pr.mask, bootstrap)
+    sel = st.selection
+    res = engine.DiagnosisResult(model.name, list(model.joint_names), pr.sig, pr.fit, pr.held, pr.residual,
+                                 pr.residual - sel.correction_Nm, sel, heldout_fraction, sample_mask=pr.mask,
+                                 rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s),
+                                 residual_raw_before_Nm=pr.residual_raw,
+                                 residual_raw_after_Nm=pr.residual_raw - sel.correction_unfiltered_Nm,
+                                 window_s=float(window_s), degree=int(degree))
+    extra = {"selection_frequency": st.frequency_json(), "bootstrap": st.method_json()}
+    if physical and sel.selected:
+        vdes = []
+        for vlog in validation_logs:
+            vp = engine._Problem(vlog, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
+            every = np.concatenate([vp.fit, vp.held])
+            vdes.append(engine._Design(vp.residual, vp.sig, every[:0], every, effects, vp.column_filter, vp.mask))
+        rb_model = model if hasattr(model, "standard_parameters") else None
+        pf = physical_refit(st.design, sel.selected, sel.theta, sel.weights, rb_model, vdes)
+        note = {"method": "physically consistent refit (diagnosis.physical)", "lambda": pf.lambda_chosen}
+        res = res.with_parameters(pf.theta, [dict(note) for _ in sel.selected])
+        extra.update(pf.to_json())
+        extra["active_constraint_lines"] = pf.lines()
+        extra["standard_parameters"] = None if pf.standard_parameters is None else [
+            float(v) for v in pf.standard_parameters]
+    else:
+        extra.update({"active_constraints": [], "active_constraint_lines": []})
+    res.elapsed_s = time.perf_counter() - t0
+    return res, extra
+
+
+__all__ += ["diagnose_stable"]
