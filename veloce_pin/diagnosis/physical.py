@@ -9,12 +9,10 @@ about the joint frame origin, :mod:`veloce_pin.diagnosis.urdf_model`) are realis
 
     J_i = [[Sigma, h], [h^T, m]],   Sigma = 1/2 tr(I) 1_3 - I   [kg, kg m, kg m^2]
 
-is positive definite (Wensing, Kim, Slotine 2017). The exact parametrisation of Rucker & Wensing (2022) is used:
-J_i = U U^T with U upper triangular with a positive diagonal, U_kk = exp(phi_kk), U_kl = phi_kl (k < l): 10 free
-numbers phi_i per link, one-to-one with the positive-definite J_i (log-Cholesky).
+is positive definite (Wensing, Kim, Slotine 2017), a linear matrix inequality in pi_i (J is linear in pi).
 
 Objective (scaled, per fit sample). With the selected columns A, per-joint weights w_j [1/(N m)^2] (the
-selection's), x = [delta_beta = B (pi(phi) - pi_URDF), e] (B the base-parameter matrix,
+selection's), x = [delta_beta = B (pi - pi_URDF), e] (B the base-parameter matrix,
 :class:`veloce_pin.dynamics.base_params.BaseParameters`; e the other effects' parameters),
 
     f = sum_j w_j ||r_j - A_j x||^2 / N_fit + lambda ||Q_r^T u||^2 + MU_NULL ||Q_n^T u||^2,
@@ -25,15 +23,18 @@ identify (the row space of B diag(s)) and Q_n of the others (its null space). Th
 (computed from the Gram matrices, no sample is revisited); the second regularises toward the URDF along the
 identified directions with the weight lambda chosen by validation; the third keeps the non-identifiable
 directions at the URDF (:data:`MU_NULL`). Bounds: each effect's ``bounds()``
-(:mod:`veloce_pin.diagnosis.effects`). Solved by :func:`scipy.optimize.least_squares` (trust region reflective,
-bounds on e, phi free).
+(:mod:`veloce_pin.diagnosis.effects`). f is a convex quadratic and the constraints convex (LMIs and bounds): it is
+solved exactly by a log-barrier interior point method, Newton steps on f - mu (sum_i log det J_i + sum_k
+log(e_k - lo_k)) with mu decreased geometrically (:data:`BARRIER_MU0` to :data:`BARRIER_MU_MIN`), the
+formulation of a conic solver without the dependency.
 
 Validation (choice of lambda). For each lambda of :data:`LAMBDA_GRID` the refit is scored by the weighted sum of
 squares sum_j w_j ||r_j - A_j x||^2 on the validation samples: the validation logs when given, else the held-out
 part of the fitted log; the lambda with the lowest score is kept.
 
-Active constraints. A bound of an effect's parameter is active when the solver ends on it; a link's
-positive-definiteness is active when the same problem solved WITHOUT the constraints (linear least squares) gives a
+Active constraints. A bound of an effect's parameter is active when the solver ends on it (the value is then set on
+the bound) or when the unconstrained solution violates it; a link's positive definiteness is active when its smallest
+eigenvalue ends at the boundary or the same problem solved WITHOUT the constraints (linear least squares) gives a
 pseudo-inertia with an eigenvalue <= 0 (or when the URDF's own is not positive definite).
 """
 
@@ -43,9 +44,6 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import least_squares
-
-from veloce_pin.exceptions import ConvergenceError
 
 #: Regularisation weights lambda [-] tried (per fit sample, on scaled parameter deviations u; module doc).
 #: ASSUMPTION: a geometric grid from "no regularisation" to a weight at which a 100 % change of a parameter costs
@@ -59,6 +57,16 @@ MU_NULL = 1e3
 LINK_LENGTH_SCALE_M = 0.1
 #: Mass floor [kg] of the parameter scale (a link the URDF gives a zero or tiny mass). ASSUMPTION.
 LINK_MASS_FLOOR_KG = 0.1
+#: Barrier weights mu [-] of the interior point method: start and end (divided by 10 in between). The end value
+#: bounds the sub-optimality by mu times the number of constraints, far below the per-sample data term (about 1).
+BARRIER_MU0 = 1e-2
+BARRIER_MU_MIN = 1e-12
+#: Newton iterations per barrier weight (at most).
+BARRIER_MAX_NEWTON = 60
+#: Slack [scaled parameter units] below which a bound is active (the barrier's end slack is ~ mu / multiplier).
+BOUND_ACTIVE_TOL = 1e-6
+#: Smallest-to-largest eigenvalue ratio of a pseudo-inertia below which its positive definiteness is active.
+PD_ACTIVE_TOL = 1e-6
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -81,25 +89,6 @@ def from_pseudo_inertia(J: np.ndarray) -> np.ndarray:
     inertia = np.trace(S) * np.eye(3) - S
     return np.array([J[3, 3], J[0, 3], J[1, 3], J[2, 3], inertia[0, 0], inertia[0, 1], inertia[1, 1],
                      inertia[0, 2], inertia[1, 2], inertia[2, 2]])
-
-
-_TRIU = np.triu_indices(4, 1)
-
-
-def pi_from_log_cholesky(phi10: np.ndarray) -> np.ndarray:
-    """Standard parameters of J = U U^T, U upper triangular, U_kk = exp(phi[k]) (k < 4), off-diagonal phi[4:]."""
-    U = np.zeros((4, 4))
-    U[np.arange(4), np.arange(4)] = np.exp(phi10[:4])
-    U[_TRIU] = phi10[4:]
-    return from_pseudo_inertia(U @ U.T)
-
-
-def log_cholesky_from_pi(pi10: np.ndarray) -> np.ndarray:
-    """Inverse of :func:`pi_from_log_cholesky` (J must be positive definite): U = P chol(P J P) P, P the
-    exchange matrix (reversing the order turns the lower Cholesky factor into the upper one)."""
-    P = np.eye(4)[::-1]
-    U = P @ np.linalg.cholesky(P @ pseudo_inertia(pi10) @ P) @ P
-    return np.concatenate([np.log(np.diag(U)), U[_TRIU]])
 
 
 def nearest_realisable(pi10: np.ndarray, rel_eig: float = 1e-6) -> np.ndarray:
@@ -126,6 +115,7 @@ def parameter_scale(pi: np.ndarray) -> np.ndarray:
 
 # ----------------------------------------------------------------------------------------------------------------
 # The refit
+# ----------------------------------------------------------------------------------------------------------------
 # ----------------------------------------------------------------------------------------------------------------
 @dataclass
 class PhysicalFit:
@@ -161,6 +151,70 @@ def _weighted(design, part: str, cols: np.ndarray, w: np.ndarray):
     return (np.einsum("j,jab->ab", w, G[:, cols][:, :, cols]), w @ b[:, cols], float(w @ rr), float(np.sum(cnt)))
 
 
+def _unit_pseudo_inertias() -> np.ndarray:
+    """(10, 4, 4) E_a = d J / d pi_a (J is linear in pi)."""
+    return np.array([pseudo_inertia(np.eye(10)[a]) for a in range(10)])
+
+
+def _barrier_newton(H, g, y0, links, lo_idx, lo, mu0=BARRIER_MU0, mu_min=BARRIER_MU_MIN):
+    """min y^T H y - 2 g^T y subject to J_i(y) > 0 (links: (index array of y, J_i at y = 0, (10,4,4) dJ/dy)) and
+    y[lo_idx] > lo, by a log-barrier interior point method: Newton steps on
+    y^T H y - 2 g^T y - mu (sum_i log det J_i + sum_k log(y_k - lo_k)), mu divided by 10 down to ``mu_min``."""
+    y = y0.copy()
+
+    def feasible_terms(y, mu, need_hess):
+        val, grad = 0.0, np.zeros_like(y)
+        hess = np.zeros((y.size, y.size)) if need_hess else None
+        for idx, J0, E in links:
+            J = J0 + np.tensordot(y[idx], E, axes=1)
+            try:
+                C = np.linalg.cholesky(J)
+            except np.linalg.LinAlgError:
+                return None
+            val -= mu * 2 * np.sum(np.log(np.diag(C)))
+            Ji = np.linalg.inv(J)
+            F = np.einsum("ij,ajk->aik", Ji, E)
+            grad[idx] -= mu * np.einsum("aii->a", F)
+            if need_hess:
+                hess[np.ix_(idx, idx)] += mu * np.einsum("aij,bji->ab", F, F)
+        sl = y[lo_idx] - lo
+        if np.any(sl <= 0):
+            return None
+        val -= mu * np.sum(np.log(sl))
+        grad[lo_idx] -= mu / sl
+        if need_hess:
+            hess[lo_idx, lo_idx] += mu / sl ** 2
+        return val, grad, hess
+
+    mu = mu0
+    while True:
+        for _ in range(BARRIER_MAX_NEWTON):
+            fb = feasible_terms(y, mu, True)
+            val = y @ H @ y - 2 * g @ y + fb[0]
+            grad = 2 * (H @ y - g) + fb[1]
+            Hess = 2 * H + fb[2]
+            try:
+                step = -np.linalg.solve(Hess, grad)
+            except np.linalg.LinAlgError:
+                step = -np.linalg.lstsq(Hess, grad, rcond=None)[0]
+            dec = float(-grad @ step)
+            if dec < 1e-12:
+                break
+            t = 1.0
+            while t > 1e-12:
+                yn = y + t * step
+                fn = feasible_terms(yn, mu, False)
+                if fn is not None and yn @ H @ yn - 2 * g @ yn + fn[0] <= val - 0.25 * t * dec:
+                    break
+                t *= 0.5
+            else:
+                break
+            y = yn
+        if mu <= mu_min:
+            return y
+        mu *= 0.1
+
+
 def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], weights: np.ndarray,
                    model=None, validation_designs: Sequence = (), lambdas: Sequence[float] = LAMBDA_GRID
                    ) -> PhysicalFit:
@@ -174,97 +228,64 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
     w = np.asarray(weights, dtype=float)
     cols = np.concatenate([c.cols for c in selected]) if selected else np.zeros(0, int)
     rb = [k for k, c in enumerate(selected) if c.effect.name == "rigid_body_parameters" and model is not None]
-    G, b, _, Nfit = _weighted(design, "fit", cols, w)
+    G, b, c0, Nfit = _weighted(design, "fit", cols, w)
     d = np.sqrt(np.clip(np.diag(G), 1e-300, None))
-    Gs = G / np.outer(d, d)
-    Lc = np.linalg.cholesky(Gs + 1e-10 * np.eye(cols.size))
-    z = np.linalg.solve(Lc, b / d)
-    sqN = np.sqrt(max(Nfit, 1.0))
+    Gs, bs = G / np.outer(d, d) / Nfit, b / d / Nfit  # data term per fit sample: xs^T Gs xs - 2 bs^T xs + c0 / N
     pos = np.cumsum([0] + [c.cols.size for c in selected])
-    # bounded effects: every parameter but the rigid body's
     eff_slots = [k for k in range(len(selected)) if k not in rb]
     e_idx = np.concatenate([np.arange(pos[k], pos[k + 1]) for k in eff_slots]) if eff_slots else np.zeros(0, int)
     lo = np.concatenate([selected[k].effect.bounds() for k in eff_slots]) if eff_slots else np.zeros(0)
-    e0 = np.concatenate([theta_ls[k] for k in eff_slots]) if eff_slots else np.zeros(0)
+    e_ls = np.concatenate([theta_ls[k] for k in eff_slots]) if eff_slots else np.zeros(0)
     notes, active = [], []
+    n_u = 0
     if rb:
-        k_rb = rb[0]
         bp = model.base_parameters()
         B = bp.beta_matrix
         pi0 = model.standard_parameters()
         n_links = pi0.size // 10
-        pi_start = pi0.copy()
+        s = parameter_scale(pi0)
+        n_u = pi0.size
+        _, sv, Vt = np.linalg.svd(B * s, full_matrices=True)
+        rank = int(np.sum(sv > 1e-10 * sv[0]))
+        Qr, Qn = Vt[:rank].T, Vt[rank:].T
+        rb_idx = np.arange(pos[rb[0]], pos[rb[0] + 1])
+        E = _unit_pseudo_inertias()
+        links, u0 = [], np.zeros(n_u)
         for i in range(n_links):
-            pi_start[10 * i:10 * i + 10] = nearest_realisable(pi0[10 * i:10 * i + 10])
-            if not np.allclose(pi_start[10 * i:10 * i + 10], pi0[10 * i:10 * i + 10]):
+            sl = slice(10 * i, 10 * i + 10)
+            start = nearest_realisable(pi0[sl])
+            if not np.allclose(start, pi0[sl]):
                 notes.append(f"URDF link of joint {model.joint_names[i]}: pseudo-inertia not positive definite, "
                              f"moved to the nearest realisable one")
                 active.append({"effect": "rigid_body_parameters", "joint": i + 1, "parameter": "pseudo_inertia",
                                "bound": "> 0 (URDF value not realisable)"})
-        s = parameter_scale(pi0)
-        Usv, sv, Vt = np.linalg.svd(B * s, full_matrices=True)
-        rank = int(np.sum(sv > 1e-10 * sv[0]))
-        Qr, Qn = Vt[:rank].T, Vt[rank:].T
-        phi0 = np.concatenate([log_cholesky_from_pi(pi_start[10 * i:10 * i + 10]) for i in range(n_links)])
-        rb_idx = np.arange(pos[k_rb], pos[k_rb + 1])
+            u0[sl] = (start - pi0[sl]) / s[sl]
+            links.append((np.arange(10 * i, 10 * i + 10), pseudo_inertia(pi0[sl]), E * s[sl, None, None]))
     else:
-        n_links, phi0, rb_idx = 0, np.zeros(0), np.zeros(0, int)
-    n_phi = phi0.size
+        links, u0, rb_idx, n_links = [], np.zeros(0), np.zeros(0, int), 0
+    # y = [u, es]: xs[rb] = d[rb] * (B s u), xs[e] = es (the effects' parameters scaled by their column norm)
+    T = np.zeros((cols.size, n_u + e_idx.size))
+    if rb:
+        T[np.ix_(rb_idx, np.arange(n_u))] = d[rb_idx, None] * (B * s)
+    T[e_idx, n_u + np.arange(e_idx.size)] = 1.0
+    H_data, g = T.T @ Gs @ T, T.T @ bs
+    lo_s = lo * d[e_idx]
+    fin = np.isfinite(lo_s)
+    lo_idx = n_u + np.flatnonzero(fin)
+    es0 = e_ls * d[e_idx]
+    margin = 1e-2 * np.maximum(1.0, np.abs(es0))
+    es0 = np.where(fin & (es0 < lo_s + margin), lo_s + margin, es0)
+    y0 = np.concatenate([u0, es0])
 
-    def unpack(v):
-        x = np.zeros(cols.size)
-        if n_phi:
-            pi = np.concatenate([pi_from_log_cholesky(v[10 * i:10 * i + 10]) for i in range(n_links)])
-            x[rb_idx] = B @ (pi - pi0)
-        else:
-            pi = None
-        x[e_idx] = v[n_phi:]
-        return x, pi
+    def H_of(lam):
+        H = H_data.copy()
+        if n_u:
+            H[:n_u, :n_u] += lam * (Qr @ Qr.T) + MU_NULL * (Qn @ Qn.T)
+        return H
 
-    def dpi_dphi(v):
-        Jp = np.zeros((10 * n_links, n_phi))
-        for i in range(n_links):
-            p = v[10 * i:10 * i + 10]
-            for a in range(10):
-                h = 1e-6 * max(1.0, abs(p[a]))
-                pp, pm = p.copy(), p.copy()
-                pp[a] += h
-                pm[a] -= h
-                Jp[10 * i:10 * i + 10, 10 * i + a] = (pi_from_log_cholesky(pp) - pi_from_log_cholesky(pm)) / (2 * h)
-        return Jp
-
-    def solve(lam):
-        def fun(v):
-            x, pi = unpack(v)
-            parts = [(Lc.T @ (d * x) - z) / sqN]
-            if n_phi:
-                u = (pi - pi0) / s
-                parts += [np.sqrt(lam) * (Qr.T @ u), np.sqrt(MU_NULL) * (Qn.T @ u)]
-            return np.concatenate(parts)
-
-        def jac(v):
-            A = (Lc.T * d) / sqN  # d r1 / d x
-            Jv = np.zeros((A.shape[0], n_phi + e_idx.size))
-            Jv[:, n_phi:] = A[:, e_idx]
-            if not n_phi:
-                return Jv
-            Jp = dpi_dphi(v)
-            Jv[:, :n_phi] = A[:, rb_idx] @ (B @ Jp)
-            Ju = Jp / s[:, None]
-            Jr = np.zeros((Qr.shape[1] + Qn.shape[1], Jv.shape[1]))
-            Jr[:Qr.shape[1], :n_phi] = np.sqrt(lam) * (Qr.T @ Ju)
-            Jr[Qr.shape[1]:, :n_phi] = np.sqrt(MU_NULL) * (Qn.T @ Ju)
-            return np.vstack([Jv, Jr])
-
-        v0 = np.concatenate([phi0, np.maximum(e0, lo)])
-        bl = np.concatenate([np.full(n_phi, -np.inf), lo])
-        # a start strictly inside the bounds (trf needs it)
-        v0[n_phi:] = np.where(np.isfinite(bl[n_phi:]), np.maximum(v0[n_phi:], bl[n_phi:] + 1e-9), v0[n_phi:])
-        res = least_squares(fun, v0, jac=jac, bounds=(bl, np.full(bl.size, np.inf)), method="trf", x_scale="jac",
-                            xtol=1e-12, ftol=1e-12, gtol=1e-10, max_nfev=500)
-        if res.status < 0:
-            raise ConvergenceError(f"physically consistent refit did not converge: {res.message}")
-        return res
+    def x_of(y):
+        x = T @ y / d
+        return x
 
     def score(x):
         out, n_tot = 0.0, 0.0
@@ -275,50 +296,43 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         return float(out / max(n_tot, 1.0))
 
     scores, best = {}, None
-    grid = list(lambdas) if n_phi else [0.0]
-    for lam in grid:
-        res = solve(lam)
-        x, pi = unpack(res.x)
-        scores[float(lam)] = score(x)
+    for lam in (list(lambdas) if n_u else [0.0]):
+        y = _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin])
+        scores[float(lam)] = score(x_of(y))
         if best is None or scores[float(lam)] < best[0]:
-            best = (scores[float(lam)], float(lam), res, x, pi)
-    _, lam, res, x, pi = best
-    # active bounds of the effects
-    for slot, k in enumerate(e_idx):
-        if res.active_mask[n_phi + slot] != 0 or x[k] <= lo[slot] + 1e-9 * max(1.0, abs(lo[slot])):
-            owner = int(np.searchsorted(pos, k, side="right") - 1)
+            best = (scores[float(lam)], float(lam), y)
+    _, lam, y = best
+    # effects on their bound: the barrier leaves them a vanishing slack; they are set on it and reported
+    slack = y[lo_idx] - lo_s[fin]
+    y_unc = np.linalg.lstsq(H_of(lam), g, rcond=None)[0]
+    for m_, k in enumerate(np.flatnonzero(fin)):
+        if slack[m_] <= BOUND_ACTIVE_TOL * max(1.0, abs(lo_s[k])) or y_unc[n_u + k] < lo_s[k]:
+            if slack[m_] <= BOUND_ACTIVE_TOL * max(1.0, abs(lo_s[k])):
+                y[n_u + k] = lo_s[k]
+            col = e_idx[k]
+            owner = int(np.searchsorted(pos, col, side="right") - 1)
             c = selected[owner]
-            a = k - pos[owner]
-            bound = lo[slot]
-            txt = f">= {bound:g}" if c.effect.name != "torque_gain" else f"1 + g >= {1 + bound:g}"
+            a = col - pos[owner]
+            txt = f">= {lo[k]:g}" if c.effect.name != "torque_gain" else f"1 + g >= {1 + lo[k]:g}"
             active.append({"effect": c.effect.name, "joint": c.joints[0] + 1 if len(c.joints) == 1 else None,
                            "parameter": c.effect.param_names[a], "bound": txt})
-    if n_phi:
-        # positive definiteness: active where the unconstrained problem (same lambda, linear) is not realisable
-        pi_unc = _unconstrained_pi(Lc, z, d, sqN, B, pi0, s, Qr, Qn, lam, rb_idx, e_idx, cols.size)
+    x = x_of(y)
+    pi = None
+    if n_u:
+        pi = pi0 + s * y[:n_u]
+        pi_unc = pi0 + s * y_unc[:n_u]
         for i in range(n_links):
-            ev = np.linalg.eigvalsh(pseudo_inertia(pi_unc[10 * i:10 * i + 10]))
-            if ev[0] <= 0 and not any(c["joint"] == i + 1 and c["parameter"] == "pseudo_inertia" for c in active):
+            ev_unc = np.linalg.eigvalsh(pseudo_inertia(pi_unc[10 * i:10 * i + 10]))[0]
+            ev = np.linalg.eigvalsh(pseudo_inertia(pi[10 * i:10 * i + 10]))
+            if (ev_unc <= 0 or ev[0] <= PD_ACTIVE_TOL * ev[-1]) and not any(
+                    c["joint"] == i + 1 and c["parameter"] == "pseudo_inertia" for c in active):
                 active.append({"effect": "rigid_body_parameters", "joint": i + 1, "parameter": "pseudo_inertia",
-                               "bound": f"> 0 (link of joint {model.joint_names[i]}; unconstrained fit: min "
-                                        f"eigenvalue {ev[0]:.3g})"})
+                               "bound": f"> 0 (link of joint {model.joint_names[i]}; without the constraint: "
+                                        f"smallest eigenvalue {ev_unc:.3g})"})
     theta = [x[pos[k]:pos[k + 1]].copy() for k in range(len(selected))]
     where = "the validation log(s)" if validation_designs else "the held-out part of the fitted log"
     return PhysicalFit(theta, active, lam, scores, where, pi, notes)
 
 
-def _unconstrained_pi(Lc, z, d, sqN, B, pi0, s, Qr, Qn, lam, rb_idx, e_idx, n_cols):
-    """pi of the same objective without bounds or positive definiteness (linear least squares in u, e)."""
-    A = (Lc.T * d) / sqN
-    n_pi, n_e = pi0.size, e_idx.size
-    top = np.hstack([A[:, rb_idx] @ (B * s), A[:, e_idx]])
-    reg = np.vstack([np.hstack([np.sqrt(lam) * Qr.T, np.zeros((Qr.shape[1], n_e))]),
-                     np.hstack([np.sqrt(MU_NULL) * Qn.T, np.zeros((Qn.shape[1], n_e))])])
-    rhs = np.concatenate([z / sqN, np.zeros(n_pi)])
-    sol = np.linalg.lstsq(np.vstack([top, reg]), rhs, rcond=None)[0]
-    return pi0 + s * sol[:n_pi]
-
-
-__all__ = ["PhysicalFit", "physical_refit", "pseudo_inertia", "from_pseudo_inertia", "pi_from_log_cholesky",
-           "log_cholesky_from_pi", "nearest_realisable", "parameter_scale", "LAMBDA_GRID", "MU_NULL",
-           "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]
+__all__ = ["PhysicalFit", "physical_refit", "pseudo_inertia", "from_pseudo_inertia", "nearest_realisable",
+           "parameter_scale", "LAMBDA_GRID", "MU_NULL", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]

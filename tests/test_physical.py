@@ -1,0 +1,80 @@
+"""Physically consistent refit (diagnosis/physical.py): pseudo-inertia and log-Cholesky maps, bounded effects with
+their active constraints reported, realisable links after a rigid-body refit."""
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from veloce_pin.diagnosis.physical import (from_pseudo_inertia, log_cholesky_from_pi, nearest_realisable,
+                                           pi_from_log_cholesky, pseudo_inertia)
+from veloce_pin.diagnosis.stability import Bootstrap, diagnose_stable
+from veloce_pin.measurement.logs import Log
+from tests.test_diagnosis_generic import ZeroModel, _excitation
+
+FAST = Bootstrap(n_resamples=6)
+
+
+def test_pseudo_inertia_matches_pinocchio_and_round_trips():
+    for seed in range(5):
+        pin.seed(seed)
+        rng = np.random.default_rng(seed)  # a realisable body: a solid ellipsoid, moved by a random placement
+        inertia = pin.SE3.Random().act(pin.Inertia.FromEllipsoid(*rng.uniform(0.1, 2.0, 4)))
+        p = inertia.toDynamicParameters()
+        J = pseudo_inertia(p)
+        np.testing.assert_allclose(J, inertia.toPseudoInertia().toMatrix(), atol=1e-12)
+        np.testing.assert_allclose(from_pseudo_inertia(J), p, atol=1e-12)
+        assert np.linalg.eigvalsh(J)[0] > 0
+        np.testing.assert_allclose(pi_from_log_cholesky(log_cholesky_from_pi(p)), p, atol=1e-10)
+
+
+def test_any_log_cholesky_vector_is_realisable_and_a_bad_link_is_projected():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        assert np.linalg.eigvalsh(pseudo_inertia(pi_from_log_cholesky(rng.normal(0, 2, 10))))[0] > 0
+    bad = np.array([1.0, 0, 0, 0, -0.1, 0, 0.1, 0, 0, 0.1])  # I_xx < 0
+    assert np.linalg.eigvalsh(pseudo_inertia(bad))[0] <= 0
+    assert np.linalg.eigvalsh(pseudo_inertia(nearest_realisable(bad)))[0] > 0
+
+
+def test_negative_viscous_is_constrained_to_zero_and_reported():
+    rng, t, q, dq, ddq = _excitation(1, T=10.0, seed=3)
+    tau = -0.5 * dq + 0.3 * np.tanh(dq / 0.02) + rng.normal(0, 0.02, dq.shape)
+    res, extra = diagnose_stable(Log(t, q, tau, dq_rad_s=dq), ZeroModel(1), bootstrap=FAST)
+    j = res.to_json()
+    by = {e["name"]: e for e in j["effects"]}
+    assert by["viscous_friction"]["parameters"]["F_v"] == pytest.approx(0.0, abs=1e-9)
+    assert by["coulomb_friction"]["parameters"]["F_c"] >= 0
+    assert {"effect": "viscous_friction", "joint": 1, "parameter": "F_v", "bound": ">= 0"} in extra["active_constraints"]
+    assert any("viscous_friction joint 1 F_v >= 0" in line for line in extra["active_constraint_lines"])
+    assert all(not e["flags"] for e in j["effects"])  # nothing non-physical is kept
+
+
+def test_torque_gain_is_kept_above_its_floor():
+    from veloce_pin.diagnosis.effects import MIN_TORQUE_GAIN, TorqueGain
+
+    assert TorqueGain().bounds()[0] == pytest.approx(MIN_TORQUE_GAIN - 1.0)
+    assert MIN_TORQUE_GAIN > 0
+
+
+@pytest.mark.slow
+def test_ur5_payload_refit_keeps_every_link_realisable():
+    from veloce_pin.diagnosis.urdf_model import UrdfModel
+
+    m_true = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    last = m_true.model.njoints - 1
+    m_true.model.inertias[last] += pin.Inertia(2.0, np.array([0.0, 0.0, 0.05]), np.diag([1e-3, 1e-3, 1e-3]))
+    m_true.data = m_true.model.createData()
+    rng, t, q, dq, ddq = _excitation(m_true.n, seed=5)
+    tau = m_true.rnea(q, dq, ddq) + rng.normal(0, 0.05, q.shape)
+    model = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    res, extra = diagnose_stable(Log(t, q, tau, dq_rad_s=dq), model, bootstrap=FAST)
+    j = res.to_json()
+    assert [e["name"] for e in j["effects"]] == ["rigid_body_parameters"]
+    assert sum(j["residual_rms_after_Nm"]) < 0.2 * sum(j["residual_rms_before_Nm"])
+    pi = np.asarray(extra["standard_parameters"])
+    for i in range(pi.size // 10):
+        assert np.linalg.eigvalsh(pseudo_inertia(pi[10 * i:10 * i + 10]))[0] > 0
+    assert not j["effects"][0]["flags"]
+    # delta_beta written is the base-parameter image of the realisable standard parameters
+    bp = model.base_parameters()
+    np.testing.assert_allclose(bp.beta(pi) - bp.beta_nominal, list(j["effects"][0]["parameters"].values()),
+                               rtol=1e-9, atol=1e-12)
