@@ -1,14 +1,13 @@
-"""Physically consistent refit (diagnosis/physical.py): pseudo-inertia and log-Cholesky maps, bounded effects with
-their active constraints reported, realisable links after a rigid-body refit."""
+"""Physically consistent refit (diagnosis/physical.py): pseudo-inertia map, the interior point solver, bounded
+effects with their active constraints reported, realisable links after a rigid-body refit."""
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from veloce_pin.diagnosis.physical import (from_pseudo_inertia, log_cholesky_from_pi, nearest_realisable,
-                                           pi_from_log_cholesky, pseudo_inertia)
+from tests.test_diagnosis_generic import ZeroModel, _excitation
+from veloce_pin.diagnosis.physical import _barrier_newton, from_pseudo_inertia, nearest_realisable, pseudo_inertia
 from veloce_pin.diagnosis.stability import Bootstrap, diagnose_stable
 from veloce_pin.measurement.logs import Log
-from tests.test_diagnosis_generic import ZeroModel, _excitation
 
 FAST = Bootstrap(n_resamples=6)
 
@@ -23,16 +22,33 @@ def test_pseudo_inertia_matches_pinocchio_and_round_trips():
         np.testing.assert_allclose(J, inertia.toPseudoInertia().toMatrix(), atol=1e-12)
         np.testing.assert_allclose(from_pseudo_inertia(J), p, atol=1e-12)
         assert np.linalg.eigvalsh(J)[0] > 0
-        np.testing.assert_allclose(pi_from_log_cholesky(log_cholesky_from_pi(p)), p, atol=1e-10)
 
 
-def test_any_log_cholesky_vector_is_realisable_and_a_bad_link_is_projected():
-    rng = np.random.default_rng(0)
-    for _ in range(20):
-        assert np.linalg.eigvalsh(pseudo_inertia(pi_from_log_cholesky(rng.normal(0, 2, 10))))[0] > 0
+def test_a_bad_link_is_projected_to_a_realisable_one():
     bad = np.array([1.0, 0, 0, 0, -0.1, 0, 0.1, 0, 0, 0.1])  # I_xx < 0
     assert np.linalg.eigvalsh(pseudo_inertia(bad))[0] <= 0
     assert np.linalg.eigvalsh(pseudo_inertia(nearest_realisable(bad)))[0] > 0
+
+
+def test_barrier_solver_bounds_and_lmi():
+    # min ||y - t||^2, y >= 0: the bounded least squares solution is max(t, 0)
+    t = np.array([1.0, -2.0, 0.5, -0.1])
+    y = _barrier_newton(np.eye(4), t, np.full(4, 1.0), [], np.arange(4), np.zeros(4))
+    np.testing.assert_allclose(y, np.maximum(t, 0), atol=1e-8)
+    # min ||pi - target||^2 over one link's parameters with its pseudo-inertia >= 0, target not realisable:
+    # the solution is realisable, on the boundary, and no feasible point nearby is better
+    E = np.array([pseudo_inertia(np.eye(10)[a]) for a in range(10)])
+    target = np.array([1.0, 0.0, 0.0, 0.0, -0.05, 0.0, 0.1, 0.0, 0.0, 0.1])
+    start = np.array([1.0, 0, 0, 0, 0.1, 0, 0.1, 0, 0, 0.1])
+    y = _barrier_newton(np.eye(10), target, start, [(np.arange(10), np.zeros((4, 4)), E)], np.zeros(0, int),
+                        np.zeros(0))
+    ev = np.linalg.eigvalsh(pseudo_inertia(y))
+    assert ev[0] >= -1e-10 and ev[0] < 1e-8 * ev[-1] + 1e-8
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        p = y + rng.normal(0, 1e-3, 10)
+        if np.linalg.eigvalsh(pseudo_inertia(p))[0] >= 0:
+            assert np.sum((p - target) ** 2) >= np.sum((y - target) ** 2) - 1e-9
 
 
 def test_negative_viscous_is_constrained_to_zero_and_reported():
@@ -43,7 +59,8 @@ def test_negative_viscous_is_constrained_to_zero_and_reported():
     by = {e["name"]: e for e in j["effects"]}
     assert by["viscous_friction"]["parameters"]["F_v"] == pytest.approx(0.0, abs=1e-9)
     assert by["coulomb_friction"]["parameters"]["F_c"] >= 0
-    assert {"effect": "viscous_friction", "joint": 1, "parameter": "F_v", "bound": ">= 0"} in extra["active_constraints"]
+    active = {"effect": "viscous_friction", "joint": 1, "parameter": "F_v", "bound": ">= 0"}
+    assert active in extra["active_constraints"]
     assert any("viscous_friction joint 1 F_v >= 0" in line for line in extra["active_constraint_lines"])
     assert all(not e["flags"] for e in j["effects"])  # nothing non-physical is kept
 

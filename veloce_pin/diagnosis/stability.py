@@ -102,7 +102,8 @@ def _blocks(t_s: np.ndarray, idx: np.ndarray, block_s: float) -> list[np.ndarray
     ids = np.floor((t_s[idx] - t_s[idx[0]]) / block_s).astype(int)
     out = [idx[ids == b] for b in np.unique(ids)]
     if len(out) > 1 and t_s[out[-1][-1]] - t_s[out[-1][0]] < 0.5 * block_s:
-        out[-2] = np.concatenate([out[-2], out.pop()])
+        tail = out.pop()
+        out[-1] = np.concatenate([out[-1], tail])
     return out
 
 
