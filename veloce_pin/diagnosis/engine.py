@@ -248,6 +248,33 @@ def _identifiable(design: _Design, sel_cols: np.ndarray, cand_cols: np.ndarray, 
     return bool(ev[0] > tol)
 
 
+class _IdentifiableCache:
+    """:func:`_identifiable` for all candidates of one step: the weighted, unit-scaled Gram matrix of all columns
+    and the pseudo-inverse of its selected block are computed once; the Schur complement of a candidate is then
+    Gcc - Gsc^T pinv(Gss) Gsc."""
+
+    def __init__(self, design, sel_cols: np.ndarray, w: np.ndarray):
+        G = np.einsum("j,jab->ab", w, design.parts["fit"][0])
+        self.d = np.sqrt(np.diag(G))
+        dd = np.where(self.d > 0, self.d, 1.0)
+        self.Gs = G / np.outer(dd, dd)
+        self.sel = sel_cols
+        self.P = None
+        if sel_cols.size:  # pseudo-inverse of the symmetric selected block (eigenvalues below 1e-12 x largest cut)
+            ev, V = np.linalg.eigh(self.Gs[np.ix_(sel_cols, sel_cols)])
+            keep = ev > 1e-12 * max(ev[-1], 1e-300)
+            self.P = (V[:, keep] / ev[keep]) @ V[:, keep].T
+
+    def test(self, cand_cols: np.ndarray, tol: float) -> bool:
+        if np.any(self.d[cand_cols] <= 0) or np.any(self.d[self.sel] <= 0):
+            return False
+        Sc = self.Gs[np.ix_(cand_cols, cand_cols)]
+        if self.P is not None:
+            Gsc = self.Gs[np.ix_(self.sel, cand_cols)]
+            Sc = Sc - Gsc.T @ self.P @ Gsc
+        return bool(np.linalg.eigvalsh(0.5 * (Sc + Sc.T))[0] > tol)
+
+
 def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
                    effects: Sequence[Effect], criteria: SelectionCriteria | None = None,
                    column_filter=None, sample_mask: np.ndarray | None = None) -> Selection:
@@ -300,13 +327,16 @@ def _effective_samples(design: _Design, sig: Signals, fit_idx: np.ndarray, crit:
 
 
 def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[int] | None = None,
-                    force: bool = False):
+                    force: bool = False, fast: bool = False):
     """The greedy loop of :func:`select_effects` (module doc) on the Gram matrices ``design.parts``.
 
     ``design`` needs only ``parts`` and ``candidates`` (so a resampled design, :mod:`veloce_pin.diagnosis.stability`,
     re-selects without rebuilding any column); ``allowed``: indices of the candidates that may be tried (default
     all). ``force``: accept the best-ranked identifiable candidate at every step whatever the tests say (their
     failures stay in the step's ``reason``): the ordering of effects already chosen elsewhere (the bootstrap vote).
+    ``fast``: the identifiability test with one pseudo-inverse of the selected block per step
+    (:class:`_IdentifiableCache`, the bootstrap's resamples) instead of one least-squares solve per candidate; the
+    same test, but not bitwise the same numbers, so the plain selection keeps :func:`_identifiable`.
     Returns (selected, steps, skipped, rejected, sel_cols, w)."""
     _, _, rrf, Nf = design.parts["fit"]
     _, _, rrh, Nh = design.parts["held"]
@@ -322,11 +352,14 @@ def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[
         excluded = set(range(len(design.candidates))) - set(allowed)
     for _step in range(crit.max_steps):
         trials = []
+        ident = _IdentifiableCache(design, sel_cols, w) if fast else None
         for ci, cand in enumerate(design.candidates):
             if ci in excluded:
                 continue
             cols = np.concatenate([sel_cols, cand.cols])
-            if not _identifiable(design, sel_cols, cand.cols, w, crit.rank_tol):
+            ok = (ident.test(cand.cols, crit.rank_tol) if fast
+                  else _identifiable(design, sel_cols, cand.cols, w, crit.rank_tol))
+            if not ok:
                 excluded.add(ci)
                 skipped.append(f"{cand.label}: not identifiable (collinear with the selected effects or zero)")
                 continue

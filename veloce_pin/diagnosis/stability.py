@@ -178,7 +178,7 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
         for p, g in grams.items():
             c = np.bincount(rng.integers(0, g.n_blocks, g.n_blocks), minlength=g.n_blocks).astype(float)
             parts[p] = g.part(c)
-        sel = engine._forward_select(_Resampled(parts, design.candidates), crit, n_eff)[0]
+        sel = engine._forward_select(_Resampled(parts, design.candidates), crit, n_eff, fast=True)[0]
         for c in sel:
             counts_by_key[_key(c)] = counts_by_key.get(_key(c), 0) + 1
             variant_counts[index[id(c)]] = variant_counts.get(index[id(c)], 0) + 1
