@@ -87,7 +87,7 @@ def test_ur5_payload_refit_keeps_every_link_realisable():
     j = res.to_json()
     assert [e["name"] for e in j["effects"]] == ["rigid_body_parameters"]
     assert sum(j["residual_rms_after_Nm"]) < 0.2 * sum(j["residual_rms_before_Nm"])
-    pi = np.asarray(extra["standard_parameters"])
+    pi = np.asarray(list(extra["standard_parameters"].values()))
     for i in range(pi.size // 10):
         assert np.linalg.eigvalsh(pseudo_inertia(pi[10 * i:10 * i + 10]))[0] > 0
     assert not j["effects"][0]["flags"]

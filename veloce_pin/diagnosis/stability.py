@@ -14,7 +14,8 @@ per-joint Gram matrices,
     G_j* = sum_b c_b A_jb^T A_jb,   b_j* = sum_b c_b A_jb^T r_jb,   (r^T r)_j* = sum_b c_b r_jb^T r_jb,
 
 so a resample costs no column evaluation: the candidate columns are built once, and the greedy selection alone
-is re-run on (G*, b*, r^T r*) with the same criteria and the same N_eff (the resample covers the same duration).
+is re-run on (G*, b*, r^T r*) with the same criteria and the same N_eff (the resample covers the same duration),
+its identifiability test with one pseudo-inverse per step (``engine._forward_select(fast=True)``).
 
 Frequency. For each (effect name, joints) — the grid variants of an effect (Stribeck velocity, ripple period) count
 as one effect — the selection frequency is the fraction of resamples that select it. Named: frequency
@@ -216,7 +217,8 @@ def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, e
     Returns (result, extra): ``result`` a :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` of the named
     effects with the constrained parameters (``corrections`` say so), ``extra`` the JSON keys to add to
     ``result.to_json()``: ``selection_frequency``, ``bootstrap``, ``active_constraints``, ``physical_refit``,
-    ``active_constraint_lines`` (one text line each)."""
+    ``active_constraint_lines`` (one text line each) and ``standard_parameters`` (the refitted link inertial
+    parameters by standard name [kg, kg m, kg m^2], None without a rigid-body refit)."""
     from veloce_pin.diagnosis.effects import default_joint_effects
     from veloce_pin.diagnosis.physical import physical_refit
 
@@ -246,8 +248,9 @@ def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, e
         res = res.with_parameters(pf.theta, [dict(note) for _ in sel.selected])
         extra.update(pf.to_json())
         extra["active_constraint_lines"] = pf.lines()
-        extra["standard_parameters"] = None if pf.standard_parameters is None else [
-            float(v) for v in pf.standard_parameters]
+        # the refitted link parameters (Pinocchio's ordering, model.standard_names()): what a written model uses
+        extra["standard_parameters"] = None if pf.standard_parameters is None else {
+            k: float(v) for k, v in zip(model.standard_names(), pf.standard_parameters)}
     else:
         extra.update({"active_constraints": [], "active_constraint_lines": []})
     res.elapsed_s = time.perf_counter() - t0
