@@ -19,9 +19,10 @@ its identifiability test with one pseudo-inverse per step (``engine._forward_sel
 
 Frequency. For each (effect name, joints) — the grid variants of an effect (Stribeck velocity, ripple period) count
 as one effect — the selection frequency is the fraction of resamples that select it. Named: frequency
->= :data:`NAMING_THRESHOLD`. The named effects (on each, the variant the resamples pick most often) are then fitted
-jointly on all fit samples, ordered greedily by their held-out score (:func:`engine._forward_select` with
-``force``), so the steps report what each adds.
+>= :data:`NAMING_THRESHOLD`; for a family of interchangeable laws (:data:`FAMILIES`) the frequency of any member
+counts too and names the canonical member. The named effects (on each, the variant the resamples pick most
+often) are then fitted jointly on all fit samples, ordered greedily by their held-out score
+(:func:`engine._forward_select` with ``force``), so the steps report what each adds.
 """
 
 from __future__ import annotations
@@ -50,6 +51,14 @@ BOOTSTRAP_SEED = 0
 #: 50 % of the resamples is as likely absent as present; 0.6 asks for a clear majority while keeping effects a
 #: single resample may miss by chance (with 30 resamples the frequency's standard error is <= 0.09).
 NAMING_THRESHOLD = 0.6
+#: Families of effects that explain the same physics with different laws, so that the resamples split their
+#: votes between the members: a family selected (any member) in a majority names its FIRST member, the canonical
+#: law, on those joints; any member in a majority on its own is named too. Dry friction: a Stribeck term is an
+#: excess over Coulomb friction at low speed (eq. (10) extended,
+#: :class:`~veloce_pin.diagnosis.effects.StribeckFriction`), and with v_s near the joint speeds its column is
+#: nearly the Coulomb one, so data pick either; the canonical representation of dry friction is Coulomb, Stribeck
+#: on top when it is itself in a majority.
+FAMILIES = {"dry_friction": ("coulomb_friction", "stribeck_friction")}
 
 
 @dataclass(frozen=True)
@@ -75,12 +84,16 @@ class StableSelection:
     n_blocks: tuple[int, int]  # blocks in the fit and held-out parts
     elapsed_s: float = 0.0
     variant_counts: dict[int, int] = field(default_factory=dict)  # candidate index -> resamples selecting it
+    family_frequency: dict[tuple[str, tuple[int, ...]], float] = field(default_factory=dict)  # FAMILIES
 
     def frequency_json(self) -> list[dict]:
         """``selection_frequency``: one entry per (effect, joints) selected at least once, most frequent first."""
         named = {(c.effect.name, c.joints) for c in self.named}
         rows = [{"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": float(f), "named": k in named}
                 for k, f in self.frequency.items()]
+        rows += [{"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": float(f),
+                  "named": (FAMILIES[k[0]][0], k[1]) in named, "family": list(FAMILIES[k[0]])}
+                 for k, f in self.family_frequency.items()]
         rows.sort(key=lambda r: (-r["frequency"], r["effect"], r["joints"]))
         return rows
 
@@ -172,6 +185,7 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
              for p, idx in (("fit", fit_idx), ("held", heldout_idx))}
     rng = np.random.default_rng(bs.seed)
     counts_by_key: dict[tuple, int] = {}
+    family_counts: dict[tuple, int] = {}
     variant_counts: dict[int, int] = {}
     index = {id(c): i for i, c in enumerate(design.candidates)}
     for _ in range(bs.n_resamples):
@@ -183,7 +197,11 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
         for c in sel:
             counts_by_key[_key(c)] = counts_by_key.get(_key(c), 0) + 1
             variant_counts[index[id(c)]] = variant_counts.get(index[id(c)], 0) + 1
+        for fam, members in FAMILIES.items():  # a family counts once per resample and joint set
+            for joints in {tuple(c.joints) for c in sel if c.effect.name in members}:
+                family_counts[(fam, joints)] = family_counts.get((fam, joints), 0) + 1
     frequency = {k: v / bs.n_resamples for k, v in counts_by_key.items()}
+    family_frequency = {k: v / bs.n_resamples for k, v in family_counts.items()}
     one_shot_keys = {_key(c): c for c in one_shot.selected}
     allowed = set()
     for k, f in frequency.items():
@@ -193,17 +211,23 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
         # the variant picked most often; a tie goes to the one-shot selection's variant, then to the grid order
         shot = one_shot_keys.get(k)
         allowed.add(max(variants, key=lambda i: (variant_counts.get(i, 0), design.candidates[i] is shot, -i)))
+    for (fam, joints), f in family_frequency.items():  # a family in a majority: its canonical member is named
+        canon = [i for i, c in enumerate(design.candidates) if _key(c) == (FAMILIES[fam][0], joints)]
+        if f >= bs.threshold and canon and not any(_key(design.candidates[i]) == _key(design.candidates[canon[0]])
+                                                   for i in allowed):
+            allowed.add(canon[0])
     selected, steps, skipped, rejected, sel_cols, w = engine._forward_select(design, crit, n_eff, allowed=allowed,
                                                                              force=True)
     selection = engine._final_selection(design, sig, selected, steps, skipped, None, sel_cols, w, n_eff,
                                         column_filter)
     selection.rejected = one_shot.rejected
     return StableSelection(selection, one_shot, frequency, list(selected), design, bs,
-                           (grams["fit"].n_blocks, grams["held"].n_blocks), time.perf_counter() - t0, variant_counts)
+                           (grams["fit"].n_blocks, grams["held"].n_blocks), time.perf_counter() - t0, variant_counts,
+                           family_frequency)
 
 
 __all__ = ["Bootstrap", "StableSelection", "select_stable", "BOOTSTRAP_BLOCK_S", "BOOTSTRAP_RESAMPLES",
-           "BOOTSTRAP_SEED", "NAMING_THRESHOLD"]
+           "BOOTSTRAP_SEED", "NAMING_THRESHOLD", "FAMILIES"]
 
 
 def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
