@@ -88,8 +88,9 @@ def test_ur5_payload_refit_keeps_every_link_realisable():
     assert [e["name"] for e in j["effects"]] == ["rigid_body_parameters"]
     assert sum(j["residual_rms_after_Nm"]) < 0.2 * sum(j["residual_rms_before_Nm"])
     pi = np.asarray(list(extra["standard_parameters"].values()))
-    for i in range(pi.size // 10):
-        assert np.linalg.eigvalsh(pseudo_inertia(pi[10 * i:10 * i + 10]))[0] > 0
+    for i in range(pi.size // 10):  # J >= 0 (Wensing et al.): on the boundary at most, to rounding
+        ev = np.linalg.eigvalsh(pseudo_inertia(pi[10 * i:10 * i + 10]))
+        assert ev[0] >= -1e-12 * ev[-1]
     assert not j["effects"][0]["flags"]
     # delta_beta written is the base-parameter image of the realisable standard parameters
     bp = model.base_parameters()

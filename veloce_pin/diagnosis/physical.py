@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
+from scipy.linalg import solve_triangular
 
 #: Regularisation weights lambda [-] tried (per fit sample, on scaled parameter deviations u; module doc).
 #: ASSUMPTION: a geometric grid from "no regularisation" to a weight at which a 100 % change of a parameter costs
@@ -172,7 +173,8 @@ def _barrier_newton(H, g, y0, links, lo_idx, lo, mu0=BARRIER_MU0, mu_min=BARRIER
             except np.linalg.LinAlgError:
                 return None
             val -= mu * 2 * np.sum(np.log(np.diag(C)))
-            Ji = np.linalg.inv(J)
+            Ci = solve_triangular(C, np.eye(4), lower=True)
+            Ji = Ci.T @ Ci  # J^-1 from its Cholesky factor
             F = np.einsum("ij,ajk->aik", Ji, E)
             grad[idx] -= mu * np.einsum("aii->a", F)
             if need_hess:
