@@ -82,3 +82,18 @@ def test_kuka_two_repeats_name_agreeing_sets():
     before, after = agreement(*one_shot), agreement(*named)
     print(f"joints whose named sets agree between the two runs: {before}/7 one-shot, {after}/7 bootstrap")
     assert after >= before
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["two_effects", "none_exciting"])
+def test_veloce_simulated_hidden_effects_named_by_the_vote(name):
+    """The simulated VELOCE cases of test_diagnosis_veloce.py through the stable naming: the hidden effects are
+    named (each in every resample), the nothing-hidden log names nothing."""
+    from tests.test_diagnosis_veloce import CASES, _Cache, _named
+    from veloce_pin.diagnosis.veloce import workflow
+
+    rr, pm = _Cache().run(name)
+    m = workflow.VeloceModel(pm).for_log(rr.log)
+    res, extra = diagnose_stable(rr.log, m, joint_effects=workflow.veloce_joint_effects(m.eps_rad_s), bootstrap=FAST)
+    assert _named(res.to_json()) == set(CASES[name][3])
+    assert all(r["frequency"] == 1.0 for r in extra["selection_frequency"] if r["named"])
