@@ -143,6 +143,7 @@ class _Design:
         N, n = residual.shape
         filt = column_filter if column_filter is not None else (lambda X: X)
         self.n = n
+        self.residual, self.sample_mask = residual, sample_mask  # kept for resampled Grams
         self.candidates: list[Candidate] = []
         per_joint_blocks: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n)]
         k0 = 0
@@ -260,6 +261,33 @@ def _identifiable(design: _Design, sel_cols: np.ndarray, cand_cols: np.ndarray, 
     return bool(ev[0] > tol)
 
 
+class _IdentifiableCache:
+    """:func:`_identifiable` for all candidates of one step: the weighted, unit-scaled Gram matrix of all columns
+    and the pseudo-inverse of its selected block are computed once; the Schur complement of a candidate is then
+    Gcc - Gsc^T pinv(Gss) Gsc."""
+
+    def __init__(self, design, sel_cols: np.ndarray, w: np.ndarray):
+        G = np.einsum("j,jab->ab", w, design.parts["fit"][0])
+        self.d = np.sqrt(np.diag(G))
+        dd = np.where(self.d > 0, self.d, 1.0)
+        self.Gs = G / np.outer(dd, dd)
+        self.sel = sel_cols
+        self.P = None
+        if sel_cols.size:  # pseudo-inverse of the symmetric selected block (eigenvalues below 1e-12 x largest cut)
+            ev, V = np.linalg.eigh(self.Gs[np.ix_(sel_cols, sel_cols)])
+            keep = ev > 1e-12 * max(ev[-1], 1e-300)
+            self.P = (V[:, keep] / ev[keep]) @ V[:, keep].T
+
+    def test(self, cand_cols: np.ndarray, tol: float) -> bool:
+        if np.any(self.d[cand_cols] <= 0) or np.any(self.d[self.sel] <= 0):
+            return False
+        Sc = self.Gs[np.ix_(cand_cols, cand_cols)]
+        if self.P is not None:
+            Gsc = self.Gs[np.ix_(self.sel, cand_cols)]
+            Sc = Sc - Gsc.T @ self.P @ Gsc
+        return bool(np.linalg.eigvalsh(0.5 * (Sc + Sc.T))[0] > tol)
+
+
 def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
                    effects: Sequence[Effect], criteria: SelectionCriteria | None = None,
                    column_filter=None, sample_mask: np.ndarray | None = None) -> Selection:
@@ -297,13 +325,34 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
             if few:
                 raise DataError(f"sample_mask leaves fewer than 10 {part} samples on joint(s) {few}")
     design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter, sample_mask)
-    _, _, rrf, Nf = design.parts["fit"]
-    _, _, rrh, Nh = design.parts["held"]
+    n_eff = _effective_samples(design, sig, fit_idx, crit)
+    selected, steps, skipped, rejected, sel_cols, w = _forward_select(design, crit, n_eff)
+    return _final_selection(design, sig, selected, steps, skipped, rejected, sel_cols, w, n_eff, column_filter)
+
+
+def _effective_samples(design: _Design, sig: Signals, fit_idx: np.ndarray, crit: SelectionCriteria) -> float:
+    """N_eff of the F-test (module doc): fit duration / tau_c per joint, times the joint's used fraction."""
+    Nf = design.parts["fit"][3]
     T_fit = float(np.sum(np.diff(sig.t_s)[np.clip(fit_idx, 0, sig.n_samples - 2)]))
     # effectively independent residuals: fit duration / tau_c per joint, times the joint's used fraction
     n_eff = float(np.sum(Nf / fit_idx.size)) * max(T_fit / crit.decorrelation_time_s, 1.0)
-    n_eff = min(n_eff, float(np.sum(Nf)))
+    return min(n_eff, float(np.sum(Nf)))
 
+
+def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[int] | None = None,
+                    force: bool = False, fast: bool = False):
+    """The greedy loop of :func:`select_effects` (module doc) on the Gram matrices ``design.parts``.
+
+    ``design`` needs only ``parts`` and ``candidates`` (so a resampled design, :mod:`veloce_pin.diagnosis.stability`,
+    re-selects without rebuilding any column); ``allowed``: indices of the candidates that may be tried (default
+    all). ``force``: accept the best-ranked identifiable candidate at every step whatever the tests say (their
+    failures stay in the step's ``reason``): the ordering of effects already chosen elsewhere (the bootstrap vote).
+    ``fast``: the identifiability test with one pseudo-inverse of the selected block per step
+    (:class:`_IdentifiableCache`, the bootstrap's resamples) instead of one least-squares solve per candidate; the
+    same test, but not bitwise the same numbers, so the plain selection keeps :func:`_identifiable`.
+    Returns (selected, steps, skipped, rejected, sel_cols, w)."""
+    _, _, rrf, Nf = design.parts["fit"]
+    _, _, rrh, Nh = design.parts["held"]
     selected: list[Candidate] = []
     steps: list[Step] = []
     skipped: list[str] = []
@@ -312,13 +361,18 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
     w = 1.0 / np.maximum(sse_f_cur / Nf, 1e-12)
     rejected = None
     excluded: set[int] = set()
+    if allowed is not None:
+        excluded = set(range(len(design.candidates))) - set(allowed)
     for _step in range(crit.max_steps):
         trials = []
+        ident = _IdentifiableCache(design, sel_cols, w) if fast else None
         for ci, cand in enumerate(design.candidates):
             if ci in excluded:
                 continue
             cols = np.concatenate([sel_cols, cand.cols])
-            if not _identifiable(design, sel_cols, cand.cols, w, crit.rank_tol):
+            ok = (ident.test(cand.cols, crit.rank_tol) if fast
+                  else _identifiable(design, sel_cols, cand.cols, w, crit.rank_tol))
+            if not ok:
                 excluded.add(ci)
                 skipped.append(f"{cand.label}: not identifiable (collinear with the selected effects or zero)")
                 continue
@@ -358,8 +412,8 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
                 reasons.append(f"F-test p = {pval:.3g} >= {crit.alpha:g} (N_eff = {n_eff:.0f})")
             trial = Step(cand, not reasons, np.sqrt(sse_h_cur / Nh), np.sqrt(sse_h / Nh), float(rel), pval,
                          "; ".join(reasons))
-            if not reasons:
-                st = trial
+            if not reasons or force:
+                st = trial if not reasons else replace(trial, accepted=True)
                 break
             if first_fail is None:
                 first_fail = trial
@@ -380,8 +434,15 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
         sse_f_cur, sse_h_cur = sse_f, sse_h
         w = 1.0 / np.maximum(sse_f_cur / Nf, 1e-12)
 
-    # Final joint fit with refreshed weights, covariance, flags, correction.
-    N = r.shape[0]
+    return selected, steps, skipped, rejected, sel_cols, w
+
+
+def _final_selection(design: _Design, sig: Signals, selected, steps, skipped, rejected, sel_cols, w, n_eff,
+                     column_filter) -> Selection:
+    """Final joint fit of the ``selected`` candidates with refreshed weights: covariance, flags, correction."""
+    Nf = design.parts["fit"][3]
+    n = design.n
+    N = sig.n_samples
     theta, stderr, flags = [], [], []
     correction = np.zeros((N, n))
     if selected:
