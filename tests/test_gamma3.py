@@ -1,0 +1,160 @@
+"""Gamma^3 = Gamma^2 + rod rotary inertia (veloce_pin.dynamics.rods): premise checked on the URDF and the
+closed chain's kinetic energy, equal to the full closed-chain dynamics with uniform rods, equal to Gamma^2
+with the rod term off, numpy == CasADi == symbolic Lagrange derivative."""
+
+import numpy as np
+import pytest
+
+from veloce_pin.dynamics import models, rods, symbolic
+from veloce_pin.exceptions import ArgumentError
+from veloce_pin.reporting.audit import full_inverse_dynamics, random_reachable_states
+from veloce_pin.robot import closed_chain as cc
+from veloce_pin.robot import kinematics as kin
+from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
+from conftest import rel_err
+
+TOL_FULL = 1e-9
+TOL_CASADI = 1e-12
+
+
+@pytest.fixture(scope="module")
+def states(params):
+    return random_reachable_states(params, 200, seed=3)
+
+
+@pytest.fixture(scope="module")
+def uniform_robot(params):
+    return cc.load_robot(params, forearm="uniform-rod")
+
+
+def test_urdf_rods_have_no_axial_inertia_and_the_universal_joint_no_inertia(params):
+    """The premise of Delta T: axial inertia 0 in both modes, transverse m L^2/12 vs m L^2/4, massless crosses."""
+    m, L = params.inertia.forearm_rod_mass_kg, params.geometry.forearm_length_m
+    for forearm, div in (("uniform-rod", 12.0), ("point-mass", 4.0)):
+        robot = cc.load_robot(params, forearm=forearm)
+        model = robot.model
+        for i in range(1, 5):
+            for r in ("a", "b"):
+                u1, u2 = model.getJointId(f"rod_{i}_{r}_u1"), model.getJointId(f"rod_{i}_{r}_u2")
+                assert model.inertias[u1].mass == 0.0 and np.all(model.inertias[u1].inertia == 0.0)
+                I = model.inertias[u2]
+                assert I.mass == pytest.approx(m, rel=1e-15)
+                Ic = np.asarray(I.inertia)  # about the centre of mass, rod along z
+                assert Ic[2, 2] == 0.0
+                assert Ic[0, 0] == pytest.approx(m * L * L / div, rel=1e-14)
+                assert Ic[1, 1] == pytest.approx(m * L * L / div, rel=1e-14)
+
+
+def test_kinetic_energy_difference_is_minus_m_over_12_sum_u_dot_squared(params, states):
+    """T_uniform - T_pointmass of the full tree = (1/2) mu sum_i |w_i'|^2 with mu = -2 m / 6 (8 rods)."""
+    X, Xd, _ = states
+    ru, rp = cc.load_robot(params, forearm="uniform-rod"), cc.load_robot(params, forearm="point-mass")
+    wu, wp = cc.make_workspace(ru), cc.make_workspace(rp)
+    mu = rods.rod_inertia_coefficient_kg(params)
+    assert mu == pytest.approx(-params.inertia.forearm_rod_mass_kg / 3.0, rel=1e-15)
+    q_all, qd_all, _, _, _ = kin.joint_motion(params, X, Xd, np.zeros_like(X))
+    S = kin._selector(params)
+    dE, _ = kin._elbow_derivs(params, q_all)
+    wd = np.einsum("ikj,...j->...ik", S, Xd) - dE * qd_all[..., None]
+    dT_pred = 0.5 * mu * np.sum(wd * wd, axis=(-1, -2))
+    for k in range(40):
+        qu = cc.configuration_from_pose(ru, X[k], q_all[k], wu)
+        qp = cc.configuration_from_pose(rp, X[k], q_all[k], wp)
+        Tu = cc.kinetic_energy_J(ru, wu, qu, cc.velocity_map(ru, wu, qu) @ qd_all[k])
+        Tp = cc.kinetic_energy_J(rp, wp, qp, cc.velocity_map(rp, wp, qp) @ qd_all[k])
+        assert Tu - Tp == pytest.approx(dT_pred[k], rel=1e-9, abs=1e-15 * Tp)
+
+
+@pytest.mark.parametrize("scenario", [1, 2])
+def test_gamma3_rigid_equals_full_closed_chain_on_the_scenario_trajectory(params, scenario):
+    p = scenario_params(params, scenario)
+    traj = reference_trajectory(p, scenario)
+    robot = cc.load_robot(p, forearm="uniform-rod")
+    tf, _ = full_inverse_dynamics(robot, traj.X, traj.Xd, traj.Xdd)
+    assert rel_err(rods.gamma3_rigid(p, traj.X, traj.Xd, traj.Xdd), tf) <= TOL_FULL
+    # the rod term is what Gamma misses: without it the error is of the order of per cent
+    assert rel_err(models.gamma_cartesian(p, traj.X, traj.Xd, traj.Xdd), tf) > 1e-3
+
+
+def test_gamma3_rigid_equals_full_closed_chain_on_random_states(params, states, uniform_robot):
+    X, Xd, Xdd = states
+    tf, _ = full_inverse_dynamics(uniform_robot, X, Xd, Xdd)
+    assert rel_err(rods.gamma3_rigid(params, X, Xd, Xdd), tf) <= TOL_FULL
+    # point-mass rods: the rod term is off and model (6) alone is exact
+    robot_pm = cc.load_robot(params, forearm="point-mass")
+    tf_pm, _ = full_inverse_dynamics(robot_pm, X[:50], Xd[:50], Xdd[:50])
+    assert rel_err(rods.gamma3_rigid(params, X[:50], Xd[:50], Xdd[:50], forearm="point-mass"), tf_pm) <= TOL_FULL
+
+
+def test_gamma3_equals_closed_chain_with_rotor_armature_plus_drive_terms(params, states):
+    """Gamma^3 (consistent J) = closed chain with armature J + B q' + friction (the non-rigid terms of Gamma^2)."""
+    X, Xd, Xdd = (a[:60] for a in states)
+    robot = cc.load_robot(params, forearm="uniform-rod", rotor_inertia_kgm2=params.actuator.rotor_inertia_kgm2)
+    tf, _ = full_inverse_dynamics(robot, X, Xd, Xdd)
+    _, qd, _, _, _ = kin.joint_motion(params, X, Xd, Xdd)
+    drive = params.actuator.damping_Nms_rad * qd + models.friction_torque(params, qd) + models.ripple_torque(
+        params, kin.inverse_kinematics(params, X))
+    assert rel_err(rods.gamma3(params, X, Xd, Xdd, "consistent"), tf + drive) <= TOL_FULL
+
+
+@pytest.mark.parametrize("convention", models.CONVENTIONS)
+def test_rod_term_off_is_gamma2_exactly(params, states, convention):
+    X, Xd, Xdd = states
+    assert np.array_equal(rods.gamma3(params, X, Xd, Xdd, convention, forearm="point-mass"),
+                          models.gamma2(params, X, Xd, Xdd, convention))
+    assert np.array_equal(rods.gamma3_rigid(params, X, Xd, Xdd, forearm="point-mass"),
+                          models.gamma_cartesian(params, X, Xd, Xdd))
+    assert np.array_equal(rods.rod_inertia_torque(params, X, Xd, Xdd, forearm="point-mass"), np.zeros_like(X))
+    # CasADi: the point-mass gamma3_ff is the gamma2_ff expression
+    f3 = rods.gamma3_ff_function(params, convention, forearm="point-mass")
+    f2 = symbolic.feedforward_functions(params, convention)["gamma2_ff"]
+    assert rel_err(symbolic.evaluate(f3, X, Xd, Xdd)[0], symbolic.evaluate(f2, X, Xd, Xdd)[0]) <= 1e-15
+    # Gamma^3 - Gamma^2 is the rod term, and it does not depend on the convention
+    d = rods.gamma3(params, X, Xd, Xdd, convention) - models.gamma2(params, X, Xd, Xdd, convention)
+    assert np.allclose(d, rods.rod_inertia_torque(params, X, Xd, Xdd), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("convention", models.CONVENTIONS)
+def test_numpy_equals_casadi(params, states, convention):
+    X, Xd, Xdd = states
+    ref = rods.gamma3(params, X, Xd, Xdd, convention)
+    for form in symbolic.FORMULATIONS:
+        assert rel_err(symbolic.evaluate(rods.gamma3_function(params, convention, formulation=form), X, Xd, Xdd)[0],
+                       ref) <= TOL_CASADI, form
+        tau, reach = symbolic.evaluate(rods.gamma3_ff_function(params, convention, formulation=form), X, Xd, Xdd)
+        assert rel_err(tau, ref) <= TOL_CASADI, form
+        assert np.all(reach >= 0)
+
+
+def test_numpy_equals_casadi_with_model_terms(params, states):
+    """Torque gain (the ff divides by it), Stribeck and ripple pass through Gamma^2 unchanged."""
+    q = params.with_overrides({"model_terms": {"torque_gain": [1.0, 0.9, 1.1, 1.0], "ripple_amplitude_Nm": [0.1, 0, 0, 0.2]},
+                               "friction": {"stribeck_extra_Nm": [0.2, 0.0, 0.1, 0.0]}})
+    X, Xd, Xdd = (a[:50] for a in states)
+    ref = rods.gamma3(q, X, Xd, Xdd)
+    assert rel_err(symbolic.evaluate(rods.gamma3_function(q), X, Xd, Xdd)[0], ref) <= TOL_CASADI
+    cmd = symbolic.evaluate(rods.gamma3_ff_function(q), X, Xd, Xdd)[0]
+    assert rel_err(cmd, ref / q.model_terms.torque_gain) <= TOL_CASADI
+
+
+def test_closed_form_equals_symbolic_lagrange_derivative(params, states):
+    X, Xd, Xdd = states
+    f = rods.rod_lagrange_function(params)
+    assert rel_err(symbolic.evaluate(f, X, Xd, Xdd)[0], rods.rod_inertia_torque(params, X, Xd, Xdd)) <= TOL_CASADI
+
+
+def test_rod_term_is_zero_at_rest_and_broadcasts(params):
+    X = kin.home_pose(params) + np.array([0.02, -0.03, 0.04, 0.2])
+    z = np.zeros(4)
+    assert np.max(np.abs(rods.rod_inertia_torque(params, X, z, z))) < 1e-15
+    Xs, Xds, Xdds = random_reachable_states(params, 5, seed=9)
+    one = np.array([rods.gamma3(params, Xs[k], Xds[k], Xdds[k]) for k in range(5)])
+    assert np.allclose(one, rods.gamma3(params, Xs, Xds, Xdds), rtol=1e-14, atol=0)
+
+
+def test_bad_forearm_name_raises_argument_error(params):
+    z = np.zeros(4)
+    with pytest.raises(ArgumentError, match="forearm"):
+        rods.gamma3(params, kin.home_pose(params), z, z, forearm="hollow")
+    with pytest.raises(ValueError):
+        rods.gamma3_ff_function(params, forearm="hollow")
