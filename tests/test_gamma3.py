@@ -4,6 +4,7 @@ with the rod term off, numpy == CasADi == symbolic Lagrange derivative."""
 
 import numpy as np
 import pytest
+from conftest import rel_err
 
 from veloce_pin.dynamics import models, rods, symbolic
 from veloce_pin.exceptions import ArgumentError
@@ -11,7 +12,6 @@ from veloce_pin.reporting.audit import full_inverse_dynamics, random_reachable_s
 from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as kin
 from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
-from conftest import rel_err
 
 TOL_FULL = 1e-9
 TOL_CASADI = 1e-12
@@ -128,7 +128,8 @@ def test_numpy_equals_casadi(params, states, convention):
 
 def test_numpy_equals_casadi_with_model_terms(params, states):
     """Torque gain (the ff divides by it), Stribeck and ripple pass through Gamma^2 unchanged."""
-    q = params.with_overrides({"model_terms": {"torque_gain": [1.0, 0.9, 1.1, 1.0], "ripple_amplitude_Nm": [0.1, 0, 0, 0.2]},
+    q = params.with_overrides({"model_terms": {"torque_gain": [1.0, 0.9, 1.1, 1.0],
+                                               "ripple_amplitude_Nm": [0.1, 0.0, 0.0, 0.2]},
                                "friction": {"stribeck_extra_Nm": [0.2, 0.0, 0.1, 0.0]}})
     X, Xd, Xdd = (a[:50] for a in states)
     ref = rods.gamma3(q, X, Xd, Xdd)
@@ -158,3 +159,23 @@ def test_bad_forearm_name_raises_argument_error(params):
         rods.gamma3(params, kin.home_pose(params), z, z, forearm="hollow")
     with pytest.raises(ValueError):
         rods.gamma3_ff_function(params, forearm="hollow")
+
+
+def test_compare_models_cli_gamma3_uniform_rod_json():
+    import json
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-m", "veloce_pin.cli", "compare-models", "--model", "gamma3", "--forearm",
+                          "uniform-rod", "--scenario", "2", "--n-random", "20", "--stride", "5", "--json"],
+                         capture_output=True, text=True, check=True)
+    r = json.loads(out.stdout)
+    assert r["max_rel_err"] <= TOL_FULL and r["sets"]["trajectory"]["max_rel_err"] <= TOL_FULL
+    assert r["max_abs_tau_full_Nm"] > 0.5 and "gamma3_rigid" in r["settings"]["model"]
+
+
+def test_compare_models_default_is_still_model_7(params):
+    from veloce_pin.reporting.audit import compare_models
+    r = compare_models(params, forearm="uniform-rod", scenario=2, n_random=5, trajectory_stride=50)
+    assert "model" not in r["settings"] and r["max_rel_err"] > 1e-3
+    with pytest.raises(ArgumentError, match="model"):
+        compare_models(params, model="gamma4", n_random=0, trajectory_stride=50)

@@ -21,13 +21,17 @@ def add_arguments(p) -> None:
     p.add_argument("--n-random", type=int, default=200, help="random reachable states (default 200)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--stride", type=int, default=1, help="use every STRIDE-th trajectory sample (default 1)")
+    p.add_argument("--model", choices=["gamma", "gamma3"], default="gamma",
+                   help="model held against the full dynamics: gamma (eq. (7), default) or gamma3 (eq. (6) + rod "
+                        "rotary inertia for --forearm, the rigid-body part of Gamma^3)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def _text(r: dict) -> str:
     s = r["settings"]
     pj = r["per_joint"]
-    lines = [f"model (7) vs full closed-chain dynamics: forearm {s['forearm']}, scenario {s['scenario']} "
+    name = "model (7)" if "model" not in s else "Gamma^3 (rigid part)"
+    lines = [f"{name} vs full closed-chain dynamics: forearm {s['forearm']}, scenario {s['scenario']} "
              f"(payload {s['payload_kg']} kg), {s['trajectory_samples']} trajectory + {s['n_random']} random samples",
              f"  max |tau_full - tau_7| = {r['max_abs_err_Nm']:.3e} N m, RMS {r['rms_abs_err_Nm']:.3e} N m, "
              f"max relative error {r['max_rel_err']:.3e} (of max |tau_full| = {r['max_abs_tau_full_Nm']:.4g} N m)",
@@ -47,6 +51,7 @@ def run(args) -> int:
     from veloce_pin.params import resolve_params
 
     r = compare_models(resolve_params(args.params), forearm=args.forearm, scenario=args.scenario,
-                       n_random=args.n_random, seed=args.seed, trajectory_stride=args.stride)
+                       n_random=args.n_random, seed=args.seed, trajectory_stride=args.stride,
+                       model=args.model)
     print(json.dumps(r, indent=2) if args.json else _text(r))
     return 0

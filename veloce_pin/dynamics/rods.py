@@ -56,8 +56,13 @@ import casadi as ca
 import numpy as np
 
 from veloce_pin.dynamics import models
-from veloce_pin.dynamics.symbolic import (coefficients_from_params, gamma_terms, inv4, kinematic_expressions,
-                                          reach_expression)
+from veloce_pin.dynamics.symbolic import (
+    coefficients_from_params,
+    gamma_terms,
+    inv4,
+    kinematic_expressions,
+    reach_expression,
+)
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.params import VeloceParams
 from veloce_pin.robot import kinematics as kin

@@ -24,9 +24,13 @@ import numpy as np
 
 from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as kin
-from veloce_pin.dynamics import models
+from veloce_pin.dynamics import models, rods
+from veloce_pin.exceptions import ArgumentError
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
+
+#: Models :func:`compare_models` can hold against the closed chain: eq. (7), and Gamma^3's rigid-body part.
+COMPARED_MODELS: tuple[str, ...] = ("gamma", "gamma3")
 
 #: Default size of the random-state box and of the random rates (see :func:`random_reachable_states`).
 RANDOM_DEFAULTS = dict(box_m=0.1, alpha_rad=0.5, speed_m_s=1.0, acc_m_s2=10.0, alpha_rate_rad_s=5.0,
@@ -86,8 +90,12 @@ def error_stats(tau_full: np.ndarray, tau_7: np.ndarray) -> dict:
 
 
 def compare_models(params: VeloceParams | None = None, forearm: str = "point-mass", scenario: int = 1,
-                   n_random: int = 200, seed: int = 0, trajectory_stride: int = 1) -> dict:
+                   n_random: int = 200, seed: int = 0, trajectory_stride: int = 1, model: str = "gamma") -> dict:
     """Compare Gamma of eq. (7) with the full closed-chain inverse dynamics; returns a JSON-able dict.
+
+    ``model``: ``"gamma"`` (default, eq. (7)) or ``"gamma3"``: the rigid-body part of Gamma^3,
+    Gamma of eq. (6) + the rod rotary inertia for the same ``forearm``
+    (:func:`veloce_pin.dynamics.rods.gamma3_rigid`; the settings then name it under ``"model"``).
 
     Top-level error keys (``max_abs_err_Nm``, ``rms_abs_err_Nm``, ``max_rel_err``, ``per_joint``)
     are over all samples (trajectory + random); ``sets`` holds the same for each set alone.
@@ -99,6 +107,8 @@ def compare_models(params: VeloceParams | None = None, forearm: str = "point-mas
         raise ValueError(f"trajectory_stride must be >= 1, got {trajectory_stride}")
     if n_random < 0:
         raise ValueError(f"n_random must be >= 0, got {n_random}")
+    if model not in COMPARED_MODELS:
+        raise ArgumentError(f"unknown model {model!r}; use one of {COMPARED_MODELS}")
     robot = cc.load_robot(p, forearm=forearm)
     ws = cc.make_workspace(robot)
     traj = reference_trajectory(p, scenario)
@@ -109,7 +119,7 @@ def compare_models(params: VeloceParams | None = None, forearm: str = "point-mas
     results, fulls, sevens, costs = {}, [], [], []
     for name, (X, Xd, Xdd) in sets.items():
         tf, cost = full_inverse_dynamics(robot, X, Xd, Xdd, ws)
-        t7 = models.gamma(p, X, Xd, Xdd)
+        t7 = models.gamma(p, X, Xd, Xdd) if model == "gamma" else rods.gamma3_rigid(p, X, Xd, Xdd, forearm)
         results[name] = error_stats(tf, t7)
         fulls.append(tf); sevens.append(t7); costs.append((cost, len(X)))
     out = error_stats(np.vstack(fulls), np.vstack(sevens))
@@ -122,4 +132,7 @@ def compare_models(params: VeloceParams | None = None, forearm: str = "point-mas
         "model_7": "veloce_pin.dynamics.models.gamma (eq. (7)), consistent I_a and m_a r_a",
         "full_model": "veloce_pin.robot.closed_chain.inverse_dynamics, tau = G^T rnea, no rotor armature",
     }
+    if model == "gamma3":
+        out["settings"]["model"] = ("veloce_pin.dynamics.rods.gamma3_rigid: Gamma of eq. (6) + rod rotary inertia "
+                                    f"({forearm}) (the rigid-body part of Gamma^3)")
     return out
