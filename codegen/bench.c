@@ -114,6 +114,7 @@ int main(int argc, char **argv) {
   printf(", \"c_gamma_ff_ns\": %.2f", time_ff(veloce_gamma_ff, reps, n));
   printf(", \"c_gamma1_ff_ns\": %.2f", time_ff(veloce_gamma1_ff, reps, n));
   printf(", \"c_gamma2_ff_ns\": %.2f", time_ff(veloce_gamma2_ff, reps, n));
+  printf(", \"c_gamma3_ff_ns\": %.2f", time_ff(veloce_gamma3_ff, reps, n));
   printf(", \"c_friction_regressor_ns\": %.2f", time_fric(reps, n));
   printf(", \"c_regressor_ns\": %.2f", time_reg(reps, n));
   printf(", \"sink\": %.6g}\n", (double)sink);

@@ -18,6 +18,9 @@ int main(void) {
   rc = veloce_gamma2_ff(X, Xd, Xdd, tau2);
   printf("gamma2_ff (eq. 11) rc=%d tau = [% .6f % .6f % .6f % .6f] N m\n", rc, tau2[0], tau2[1], tau2[2], tau2[3]);
   if (rc != VELOCE_OK) return 1;
+  rc = veloce_gamma3_ff(X, Xd, Xdd, tau);
+  printf("gamma3_ff (rods)   rc=%d tau = [% .6f % .6f % .6f % .6f] N m\n", rc, tau[0], tau[1], tau[2], tau[3]);
+  if (rc != VELOCE_OK) return 1;
 
   rc = veloce_friction_regressor(X, Xd, A);
   printf("friction regressor (eq. 18) rc=%d, joint 1: [sign %.0f, qd %.6f rad/s, %.0f]\n", rc, A[0], A[1], A[2]);

@@ -60,6 +60,21 @@ int veloce_gamma2_ff(const double X[4], const double Xd[4], const double Xdd[4],
   return veloce_status(reach, tau, 4);
 }
 
+int veloce_gamma3_ff(const double X[4], const double Xd[4], const double Xdd[4], double tau[4]) {
+  const double *arg[3];
+  double *res[2];
+  int *iw = NULL;
+  double w[92];
+  double reach[4];
+  arg[0] = X;
+  arg[1] = Xd;
+  arg[2] = Xdd;
+  res[0] = tau;
+  res[1] = reach;
+  (void)vpcg_gamma3_ff(arg, res, iw, w, 0);
+  return veloce_status(reach, tau, 4);
+}
+
 int veloce_friction_regressor(const double X[4], const double Xd[4], double A[12]) {
   const double *arg[2];
   double *res[2];

@@ -107,6 +107,24 @@ int vpcg_regressor_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define vpcg_regressor_SZ_RES 2
 #define vpcg_regressor_SZ_IW 0
 #define vpcg_regressor_SZ_W 0
+int vpcg_gamma3_ff(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int vpcg_gamma3_ff_checkout(void);
+void vpcg_gamma3_ff_release(int mem);
+void vpcg_gamma3_ff_incref(void);
+void vpcg_gamma3_ff_decref(void);
+casadi_int vpcg_gamma3_ff_n_in(void);
+casadi_int vpcg_gamma3_ff_n_out(void);
+casadi_real vpcg_gamma3_ff_default_in(casadi_int i);
+const char* vpcg_gamma3_ff_name_in(casadi_int i);
+const char* vpcg_gamma3_ff_name_out(casadi_int i);
+const casadi_int* vpcg_gamma3_ff_sparsity_in(casadi_int i);
+const casadi_int* vpcg_gamma3_ff_sparsity_out(casadi_int i);
+int vpcg_gamma3_ff_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int vpcg_gamma3_ff_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define vpcg_gamma3_ff_SZ_ARG 3
+#define vpcg_gamma3_ff_SZ_RES 2
+#define vpcg_gamma3_ff_SZ_IW 0
+#define vpcg_gamma3_ff_SZ_W 0
 void veloce_cg_casadi_version(int* major, int* minor, int* patch);
 int veloce_cg_casadi_int_size(void);
 int veloce_cg_casadi_real_size(void);

@@ -64,7 +64,7 @@ def test_no_allocation_and_no_mutable_globals(lib):
         assert not undefined & {"malloc", "calloc", "realloc", "free", "alloca"}, (o.name, undefined)
         assert undefined <= {"sqrt", "tanh", "fmin", "fmax", "sin", "cos", "atan2", "acos",
                              "vpcg_gamma_ff", "vpcg_gamma1_ff", "vpcg_gamma2_ff", "vpcg_friction_regressor",
-                             "vpcg_regressor"}, (o.name, undefined)
+                             "vpcg_regressor", "vpcg_gamma3_ff"}, (o.name, undefined)
         writable = [s for s in syms if s[-2] in "DdBbGgSsCc"]
         assert not writable, (o.name, writable)
 

@@ -179,3 +179,120 @@ def test_compare_models_default_is_still_model_7(params):
     assert "model" not in r["settings"] and r["max_rel_err"] > 1e-3
     with pytest.raises(ArgumentError, match="model"):
         compare_models(params, model="gamma4", n_random=0, trajectory_stride=50)
+
+
+# ---------------------------------------------------------------------------------------------
+# generated C: veloce_gamma3_ff (same API, error codes and sanitizer checks as the other functions)
+# ---------------------------------------------------------------------------------------------
+needs_gcc = pytest.mark.skipif(__import__("shutil").which("gcc") is None, reason="gcc not installed")
+
+
+@pytest.fixture(scope="module")
+def clib(tmp_path_factory):
+    from veloce_pin.dynamics import codegen
+    return codegen.CLibrary(codegen.compile_shared(codegen.committed_dir(), tmp_path_factory.mktemp("build3")))
+
+
+@needs_gcc
+def test_c_gamma3_ff_equals_python_on_1000_random_inputs(clib, params):
+    from veloce_pin.dynamics import codegen
+    from veloce_pin.dynamics import regressors as R
+    X, Xd, Xdd = R.exciting_samples(params, 1000, seed=2025)
+    out = np.empty((len(X), 4))
+    for k in range(len(X)):
+        rc, out[k] = clib.call("veloce_gamma3_ff", X[k], Xd[k], Xdd[k])
+        assert rc == 0, k
+    assert rel_err(out, rods.gamma3(params, X, Xd, Xdd, "consistent")) <= TOL_CASADI
+    cas = symbolic.evaluate(codegen.casadi_functions(params)["gamma3_ff"], X, Xd, Xdd)[0]
+    assert rel_err(out, cas) <= TOL_CASADI
+    g2 = np.array([clib.call("veloce_gamma2_ff", X[k], Xd[k], Xdd[k])[1] for k in range(len(X))])
+    assert np.max(np.abs(out - g2)) > 1e-3  # N m: the rod term is really in the C
+
+
+@needs_gcc
+def test_c_gamma3_ff_reports_unreachable_and_nonfinite(clib):
+    z = np.zeros(4)
+    rc, tau = clib.call("veloce_gamma3_ff", np.array([0.0, 0.0, -5.0, 0.0]), z, z)
+    assert rc == 1 and np.all(np.isnan(tau))
+    rc, _ = clib.call("veloce_gamma3_ff", np.array([np.nan, 0.0, -0.55, 0.0]), z, z)
+    assert rc == 1
+    rc, _ = clib.call("veloce_gamma3_ff", np.array([0.0, 0.0, -0.55, 0.0]), np.array([np.inf, 0, 0, 0]), z)
+    assert rc == 2
+
+
+STRESS3_C = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <math.h>
+#include "veloce_pin.h"
+/* usage: stress3 N inputs.bin refs.bin ; inputs: N x (X, Xd, Xdd); refs: N x gamma3 */
+int main(int argc, char **argv) {
+  int n, k, i, bad = 0;
+  double *in, *ref, err = 0.0, tau[4];
+  FILE *f;
+  if (argc != 4) return 2;
+  n = atoi(argv[1]);
+  in = malloc(sizeof(double) * 12 * (size_t)n); ref = malloc(sizeof(double) * 4 * (size_t)n);
+  if (!in || !ref) return 3;
+  f = fopen(argv[2], "rb");
+  if (!f || fread(in, sizeof(double), 12 * (size_t)n, f) != 12 * (size_t)n) return 4;
+  fclose(f);
+  f = fopen(argv[3], "rb");
+  if (!f || fread(ref, sizeof(double), 4 * (size_t)n, f) != 4 * (size_t)n) return 5;
+  fclose(f);
+  for (k = 0; k < n; ++k) {
+    const double *X = in + 12 * k;
+    double e = 0.0, m = 0.0;
+    bad |= veloce_gamma3_ff(X, X + 4, X + 8, tau);
+    for (i = 0; i < 4; ++i) {
+      if (fabs(tau[i] - ref[4 * k + i]) > e) e = fabs(tau[i] - ref[4 * k + i]);
+      if (fabs(ref[4 * k + i]) > m) m = fabs(ref[4 * k + i]);
+    }
+    if (e / m > err) err = e / m;
+  }
+  {
+    const double far[4] = {0.0, 0.0, -5.0, 0.0};
+    if (veloce_gamma3_ff(far, in + 4, in + 8, tau) != VELOCE_ERR_UNREACHABLE) bad |= 8;
+  }
+  printf("%d %.3e\n", bad, err);
+  free(in); free(ref);
+  return bad;
+}
+"""
+
+
+@needs_gcc
+def test_c_gamma3_ff_under_address_and_undefined_sanitizers(tmp_path, params):
+    import subprocess
+    n = 20_000
+    from veloce_pin.dynamics import codegen
+    from veloce_pin.dynamics import regressors as R
+    X, Xd, Xdd = R.exciting_samples(params, n, seed=78)
+    np.ascontiguousarray(np.hstack([X, Xd, Xdd])).tofile(tmp_path / "in.bin")
+    np.ascontiguousarray(rods.gamma3(params, X, Xd, Xdd)).tofile(tmp_path / "ref.bin")
+    (tmp_path / "stress3.c").write_text(STRESS3_C)
+    exe = codegen.compile_program(codegen.committed_dir(), tmp_path / "stress3.c", tmp_path / "stress3",
+                                  extra_flags=("-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+                                               "-fno-omit-frame-pointer"))
+    r = subprocess.run([str(exe), str(n), str(tmp_path / "in.bin"), str(tmp_path / "ref.bin")],
+                       capture_output=True, text=True, timeout=600,
+                       env={"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0", "UBSAN_OPTIONS": "print_stacktrace=1",
+                            "PATH": "/usr/bin:/bin"})
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "runtime error" not in r.stderr and "AddressSanitizer" not in r.stderr, r.stderr
+    bad, err = r.stdout.split()
+    assert bad == "0" and float(err) <= TOL_CASADI, r.stdout
+
+
+@needs_gcc
+def test_c_bench_times_gamma3_ff(tmp_path):
+    from veloce_pin.dynamics import bench, codegen
+    res = bench.run_c_bench(codegen.committed_dir(), tmp_path, repeats=3, samples=64)
+    assert res["c_gamma3_ff_ns"] > 0 and res["c_gamma2_ff_ns"] > 0
+    fake = {k: 1.0 for k in ("python_casadi_us", "numpy_us", "pinocchio_full_id_us", "ratio_python_casadi_over_c_gamma2_ff",
+                             "ratio_numpy_over_c_gamma2_ff", "ratio_full_id_over_c_gamma2_ff",
+                             "ratio_full_id_over_c_gamma3_ff")}
+    machine = {"cpu_model": "x", "cpu_count": 1, "platform": "p", "gcc": "g", "cflags": "f"}
+    text = bench.format_text({**fake, **res, "c_samples": 64, "c_repeats": 3, "n_instructions": {}, "targets_met": {},
+                              "machine": machine})
+    assert "gamma3_ff" in text

@@ -9,7 +9,8 @@ from veloce_pin.dynamics.bench import format_markdown, format_text, run_benchmar
 from veloce_pin.params import resolve_params
 
 NAME = "bench"
-HELP = "benchmark C gamma_ff/gamma1_ff/gamma2_ff/regressors vs CasADi-from-Python, numpy and full Pinocchio ID"
+HELP = ("benchmark C gamma_ff/gamma1_ff/gamma2_ff/gamma3_ff/regressors vs CasADi-from-Python, numpy and full "
+        "Pinocchio ID")
 
 
 def add_arguments(parser):

@@ -10,7 +10,8 @@ from veloce_pin.params import resolve_params
 from veloce_pin.dynamics.symbolic import FORMULATIONS
 
 NAME = "codegen"
-HELP = "write C99 code (gamma_ff, gamma1_ff, gamma2_ff, friction and full regressors) with Makefile, README, example, bench"
+HELP = ("write C99 code (gamma_ff, gamma1_ff, gamma2_ff, gamma3_ff, friction and full regressors) with Makefile, "
+        "README, example, bench")
 
 
 def add_arguments(parser):

@@ -1,7 +1,8 @@
 """Benchmarks of the feedforward implementations (``veloce-pin bench``), in ONE run:
 
 * the generated C (strict C99, ``-O2``, no ``-ffast-math``): ``gamma_ff``, ``gamma1_ff``,
-  ``gamma2_ff`` (Gamma^2 of eq. (11)), the friction regressor (eq. (18)) and the full regressor,
+  ``gamma2_ff`` (Gamma^2 of eq. (11)), ``gamma3_ff`` (Gamma^2 + rod rotary inertia,
+  :mod:`veloce_pin.dynamics.rods`), the friction regressor (eq. (18)) and the full regressor,
   timed by ``codegen/bench.c`` (median ns per call over repeated runs, inputs varying, results
   consumed);
 * the CasADi function ``gamma2_ff`` called from Python on one sample (numpy in, DM out);
@@ -31,6 +32,7 @@ import numpy as np
 from veloce_pin.dynamics import codegen
 from veloce_pin.dynamics import models
 from veloce_pin.dynamics import regressors
+from veloce_pin.dynamics import rods
 from veloce_pin.dynamics import symbolic
 from veloce_pin.params import VeloceParams, default_params
 
@@ -123,11 +125,14 @@ def run_benchmarks(p: VeloceParams | None = None, *, repeats: int = 201, samples
     res["ratio_numpy_over_c_gamma2_ff"] = res["numpy_us"] * 1e3 / c2
     res["ratio_full_id_over_c_gamma2_ff"] = (None if res["pinocchio_full_id_us"] is None
                                             else res["pinocchio_full_id_us"] * 1e3 / c2)
+    res["ratio_full_id_over_c_gamma3_ff"] = (None if res["pinocchio_full_id_us"] is None
+                                            else res["pinocchio_full_id_us"] * 1e3 / res["c_gamma3_ff_ns"])
     res["ratio_full_id_over_c_regressor"] = (None if res["pinocchio_full_id_us"] is None
                                             else res["pinocchio_full_id_us"] * 1e3 / res["c_regressor_ns"])
     funcs = dict(model.functions())
     funcs["friction_regressor"] = regressors.friction_regressor_function(p)
     funcs["regressor"] = regressors.regressor_function(p)
+    funcs["gamma3_ff"] = rods.gamma3_ff_function(p)
     res["n_instructions"] = symbolic.instruction_counts(funcs)
     res["targets"] = {"c_gamma2_ff_ns_required": 300.0, "c_gamma2_ff_ns_aim": 200.0, "c_regressor_ns": 1000.0,
                       "ratio_full_id_over_c_gamma2_ff_min": 300.0}
@@ -145,7 +150,7 @@ def format_text(res: dict) -> str:
     m = res["machine"]
     lines = [f"machine: {m['cpu_model']} ({m['cpu_count']} cores), {m['platform']}", f"compiler: {m['gcc']}  [{m['cflags']}]",
              f"C (median ns per call, {res['c_samples']} varying samples x {res['c_repeats']} runs):"]
-    for k in ("gamma_ff", "gamma1_ff", "gamma2_ff", "friction_regressor", "regressor"):
+    for k in ("gamma_ff", "gamma1_ff", "gamma2_ff", "gamma3_ff", "friction_regressor", "regressor"):
         lines.append(f"  {k:<20s} {res[f'c_{k}_ns']:9.1f} ns")
     for k, v in res.get("c_gamma2_ff_variants_ns", {}).items():
         lines.append(f"  gamma2_ff [{k:<14s}] {v:7.1f} ns")
@@ -155,7 +160,8 @@ def format_text(res: dict) -> str:
         lines.append(f"Pinocchio full closed-chain ID: not available ({res.get('pinocchio_full_id_error')})")
     else:
         lines.append(f"Pinocchio full closed-chain ID: {res['pinocchio_full_id_us']:9.2f} us  "
-                     f"({res['ratio_full_id_over_c_gamma2_ff']:.0f} x C gamma2_ff)")
+                     f"({res['ratio_full_id_over_c_gamma2_ff']:.0f} x C gamma2_ff, "
+                     f"{res['ratio_full_id_over_c_gamma3_ff']:.0f} x C gamma3_ff)")
     lines.append("n_instructions: " + ", ".join(f"{k} {v}" for k, v in res["n_instructions"].items()))
     lines.append("targets: " + ", ".join(f"{k} {'yes' if v else ('n/a' if v is None else 'NO')}" for k, v in res["targets_met"].items()))
     return "\n".join(lines)
@@ -164,13 +170,15 @@ def format_text(res: dict) -> str:
 def format_markdown(res: dict) -> str:
     """``codegen/BENCHMARKS.md``: the measured figures as tables."""
     m = res["machine"]
-    rows = [f"| C `{k}` | {res[f'c_{k}_ns']:.1f} ns |" for k in ("gamma_ff", "gamma1_ff", "gamma2_ff", "friction_regressor", "regressor")]
+    rows = [f"| C `{k}` | {res[f'c_{k}_ns']:.1f} ns |" for k in ("gamma_ff", "gamma1_ff", "gamma2_ff",
+                                                                     "gamma3_ff", "friction_regressor", "regressor")]
     rows += [f"| C `gamma2_ff`, {k} | {v:.1f} ns |" for k, v in res.get("c_gamma2_ff_variants_ns", {}).items()]
     rows.append(f"| CasADi `gamma2_ff` called from Python | {res['python_casadi_us']:.2f} us |")
     rows.append(f"| numpy `models.gamma2` (one sample) | {res['numpy_us']:.2f} us |")
     pid = res["pinocchio_full_id_us"]
     rows.append(f"| Pinocchio full closed-chain ID (one sample) | {'n/a' if pid is None else f'{pid:.1f} us'} |")
     ratio = res["ratio_full_id_over_c_gamma2_ff"]
+    ratio3 = res.get("ratio_full_id_over_c_gamma3_ff")
     instr = "\n".join(f"| `{k}` | {v} |" for k, v in res["n_instructions"].items())
     return f"""# Measured performance (`veloce-pin bench --write-md codegen/BENCHMARKS.md`)
 
@@ -185,6 +193,7 @@ Timings on a shared machine vary by some 10 %; rerun to compare.
 {chr(10).join(rows)}
 
 Ratios: Pinocchio full ID / C `gamma2_ff` = {'n/a' if ratio is None else f'{ratio:.0f}'};
+Pinocchio full ID / C `gamma3_ff` = {'n/a' if ratio3 is None else f'{ratio3:.0f}'};
 numpy / C = {res['ratio_numpy_over_c_gamma2_ff']:.0f}; CasADi-from-Python / C = {res['ratio_python_casadi_over_c_gamma2_ff']:.0f}.
 Targets: `gamma2_ff` <= 300 ns (required) / 200 ns (aim), regressor <= 1 us, >= 300 x faster than
 the full ID: {', '.join(f"{k}: {'yes' if v else ('n/a' if v is None else 'NO')}" for k, v in res['targets_met'].items())}.
