@@ -289,8 +289,9 @@ def test_c_bench_times_gamma3_ff(tmp_path):
     from veloce_pin.dynamics import bench, codegen
     res = bench.run_c_bench(codegen.committed_dir(), tmp_path, repeats=3, samples=64)
     assert res["c_gamma3_ff_ns"] > 0 and res["c_gamma2_ff_ns"] > 0
-    fake = {k: 1.0 for k in ("python_casadi_us", "numpy_us", "pinocchio_full_id_us", "ratio_python_casadi_over_c_gamma2_ff",
-                             "ratio_numpy_over_c_gamma2_ff", "ratio_full_id_over_c_gamma2_ff",
+    fake = {k: 1.0 for k in ("python_casadi_us", "numpy_us", "pinocchio_full_id_us",
+                             "ratio_python_casadi_over_c_gamma2_ff", "ratio_numpy_over_c_gamma2_ff",
+                             "ratio_full_id_over_c_gamma2_ff",
                              "ratio_full_id_over_c_gamma3_ff")}
     machine = {"cpu_model": "x", "cpu_count": 1, "platform": "p", "gcc": "g", "cflags": "f"}
     text = bench.format_text({**fake, **res, "c_samples": 64, "c_repeats": 3, "n_instructions": {}, "targets_met": {},
