@@ -297,3 +297,33 @@ def test_c_bench_times_gamma3_ff(tmp_path):
     text = bench.format_text({**fake, **res, "c_samples": 64, "c_repeats": 3, "n_instructions": {}, "targets_met": {},
                               "machine": machine})
     assert "gamma3_ff" in text
+
+
+# ---------------------------------------------------------------------------------------------
+# Ex-PDFF with Gamma^3 (model order 3)
+# ---------------------------------------------------------------------------------------------
+def test_feedforward_table_model_order_3_feeds_gamma3(params):
+    from veloce_pin.sim.control import feedforward_table
+    p = scenario_params(params, 2).with_overrides({"model_terms": {"torque_gain": [1.0, 0.95, 1.0, 1.05]}})
+    traj = reference_trajectory(p, 2)
+    for ctrl, model in (("pdff", "gamma"), ("ex-pdff-1", "gamma1"), ("ex-pdff-2", "gamma2")):
+        ff2 = feedforward_table(p, ctrl, traj)
+        assert np.array_equal(ff2, models.feedforward(p, model, traj.X, traj.Xd, traj.Xdd))  # default unchanged
+        ff3 = feedforward_table(p, ctrl, traj, model_order=3)
+        rod = rods.rod_inertia_torque(p, traj.X, traj.Xd, traj.Xdd) / p.model_terms.torque_gain
+        assert np.allclose(ff3 - ff2, rod, rtol=0, atol=1e-14)
+    assert rel_err(feedforward_table(p, "ex-pdff-2", traj, "as-published", model_order=3),
+                   rods.gamma3(p, traj.X, traj.Xd, traj.Xdd, "as-published") / p.model_terms.torque_gain) <= 1e-14
+    assert np.array_equal(feedforward_table(p, "pd", traj, model_order=3), np.zeros((len(traj.t_s), 4)))
+    with pytest.raises(ArgumentError, match="model order"):
+        feedforward_table(p, "ex-pdff-2", traj, model_order=4)
+
+
+def test_simulate_cli_model_order_3(tmp_path):
+    import json
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "veloce_pin.cli", "simulate", "--scenario", "2", "--controller",
+                        "ex-pdff-2", "--model-order", "3", "--json"], capture_output=True, text=True, check=True)
+    res = json.loads(r.stdout)
+    assert res["settings"]["model_order"] == 3 and 0 < res["rmset_cm"] < 0.05

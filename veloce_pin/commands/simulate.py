@@ -16,6 +16,8 @@ def add_arguments(p):
     p.add_argument("--plant", metavar="PLANT.yaml", help="plant truth file (default: the built-in VELOCE truth)")
     p.add_argument("--model", metavar="PARAMS.yaml", help="controller's parameter file (default: the toolkit's parameters)")
     p.add_argument("--model-convention", choices=("consistent", "as-published"), default="consistent")
+    p.add_argument("--model-order", type=int, choices=(2, 3), default=2,
+                   help="3: the feedforward adds the forearm rods' rotary inertia (Ex-PDFF II: Gamma^3); default 2")
     p.add_argument("--out", metavar="LOG.csv", help="write the log (CSV + LOG.csv.json sidecar with the settings)")
     p.add_argument("--json", action="store_true", help="print a JSON object instead of text")
 
@@ -33,7 +35,8 @@ def run(args) -> int:
     label = f"{args.controller} " + (f"scenario {scenario}" if traj is None else "trajectory")
     with ProgressBar(label) as bar:
         res = run_experiment(args.controller, scenario=scenario, trajectory=traj, plant=args.plant,
-                             model_params=model, convention=args.model_convention, progress=bar)
+                             model_params=model, convention=args.model_convention, progress=bar,
+                             model_order=args.model_order)
     if args.out:
         write_log(args.out, res.log)
     out = res.summary()

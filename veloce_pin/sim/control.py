@@ -26,13 +26,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from veloce_pin.dynamics import models
+from veloce_pin.dynamics import models, rods
+from veloce_pin.exceptions import ArgumentError
 from veloce_pin.robot.kinematics import joint_motion
 from veloce_pin.params import VeloceParams
 from veloce_pin.sim.trajectories import Trajectory
 
 #: controller name -> feedforward model of :func:`veloce_pin.dynamics.models.feedforward` (None: no feedforward).
 CONTROLLERS: dict[str, str | None] = {"pd": None, "pdff": "gamma", "ex-pdff-1": "gamma1", "ex-pdff-2": "gamma2"}
+#: 2: feedforward of the paper's models (7), (9), (11); 3: plus the forearm rods' rotary inertia (Gamma^3).
+MODEL_ORDERS: tuple[int, ...] = (2, 3)
 LABELS = {"pd": "PD", "pdff": "Standard PDFF", "ex-pdff-1": "Ex-PDFF I", "ex-pdff-2": "Ex-PDFF II"}
 
 
@@ -51,14 +54,25 @@ def joint_reference(p: VeloceParams, traj: Trajectory) -> JointReference:
     return JointReference(traj.t_s, q, qd, qdd)
 
 
-def feedforward_table(p: VeloceParams, controller: str, traj: Trajectory, convention: str = "consistent") -> np.ndarray:
-    """Gamma_ff [N m] (N, 4) along the reference for ``controller`` (zeros for ``"pd"``)."""
+def feedforward_table(p: VeloceParams, controller: str, traj: Trajectory, convention: str = "consistent",
+                      model_order: int = 2) -> np.ndarray:
+    """Gamma_ff [N m] (N, 4) along the reference for ``controller`` (zeros for ``"pd"``).
+
+    ``model_order`` 3 adds the rotary inertia of uniform forearm rods, tau_rod / k
+    (:func:`veloce_pin.dynamics.rods.rod_inertia_torque`), to the feedforward: Ex-PDFF II then feeds
+    Gamma^3 = Gamma^2 + tau_rod forward (Ex-PDFF I: Gamma^1 + tau_rod); 2 (default): the paper's models.
+    """
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
+    if model_order not in MODEL_ORDERS:
+        raise ArgumentError(f"unknown model order {model_order!r}; use one of {MODEL_ORDERS}")
     model = CONTROLLERS[controller]
     if model is None:
         return np.zeros((len(traj.t_s), 4))
-    return models.feedforward(p, model, traj.X, traj.Xd, traj.Xdd, convention)
+    ff = models.feedforward(p, model, traj.X, traj.Xd, traj.Xdd, convention)
+    if model_order == 3:
+        ff = ff + rods.rod_inertia_torque(p, traj.X, traj.Xd, traj.Xdd, "uniform-rod") / p.model_terms.torque_gain
+    return ff
 
 
 class PDFeedforward:

@@ -68,14 +68,15 @@ def rms_errors(error: np.ndarray) -> tuple[float, float]:
 def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | None = None,
         plant: PlantConfig | str | None = None, model_params: VeloceParams | None = None,
         convention: str = "consistent", progress: Callable[[float], None] | None = None,
-        plant_factory: Callable[[PlantConfig], Plant] | None = None) -> RunResult:
+        plant_factory: Callable[[PlantConfig], Plant] | None = None, model_order: int = 2) -> RunResult:
     """Simulate ``controller`` (``pd``, ``pdff``, ``ex-pdff-1``, ``ex-pdff-2``) on a scenario's
     reference (or on ``trajectory``, e.g. an exciting one, with no scenario payload).
 
     ``model_params``: the controller's model (e.g. with identified friction); ``plant``: a plant
     file path or config (default: built-in truth). ``progress(fraction)`` is called now and then.
     ``plant_factory(cfg)`` builds the simulated robot (default :class:`Plant`; e.g. a subclass that
-    adds a model-side torque term, as the diagnosis replay of a model does).
+    adds a model-side torque term, as the diagnosis replay of a model does). ``model_order`` 3: the
+    feedforward adds the forearm rods' rotary inertia (Gamma^3, :func:`veloce_pin.sim.control.feedforward_table`).
     """
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
@@ -93,7 +94,7 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
     if abs((traj.t_s[1] - traj.t_s[0]) - dt) > 1e-12:
         raise ValueError(f"trajectory sampled every {traj.t_s[1] - traj.t_s[0]} s but the control period is {dt} s")
     ref = joint_reference(p_ctrl, traj)
-    ff = feedforward_table(p_ctrl, controller, traj, convention)
+    ff = feedforward_table(p_ctrl, controller, traj, convention, model_order)
     ctrl = PDFeedforward(p_ctrl.control.kp_Nm_rad, p_ctrl.control.kv_Nms_rad, dt, ref, ff)
 
     sim = (Plant if plant_factory is None else plant_factory)(cfg)
@@ -126,6 +127,8 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
                 "plant_file": cfg.raw, "model_params": p_ctrl.origin, "forearm": cfg.forearm,
                 "encoder_counts_per_rev": cfg.encoder_counts_per_rev, "substeps": cfg.substeps,
                 "velocity_estimate": "backward difference of encoder readings, unfiltered"}
+    if model_order != 2:  # only when set: the default settings (and logs) stay as they were
+        settings["model_order"] = model_order
     log = Log(t_s=traj.t_s.copy(), q_rad=q_meas, tau_Nm=tau_cmd, q_ref_rad=ref.q, x_ref=traj.X.copy(),
               meta={"robot": "VELOCE", **settings})
     return RunResult(log=log, X_meas=X_meas, error=err, rmset_cm=rmset, rmser_deg=rmser,
