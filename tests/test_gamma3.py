@@ -327,3 +327,37 @@ def test_simulate_cli_model_order_3(tmp_path):
                         "ex-pdff-2", "--model-order", "3", "--json"], capture_output=True, text=True, check=True)
     res = json.loads(r.stdout)
     assert res["settings"]["model_order"] == 3 and 0 < res["rmset_cm"] < 0.05
+
+
+# ---------------------------------------------------------------------------------------------
+# regressor of Gamma^3 (rod parameter mu)
+# ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("convention", models.CONVENTIONS)
+def test_regressor3_times_theta3_is_gamma3(params, convention):
+    from veloce_pin.dynamics import regressors as R
+    X, Xd, Xdd = R.exciting_samples(params, 300, seed=5)
+    Y3, _ = symbolic.evaluate(rods.regressor3_function(params), X, Xd, Xdd)
+    assert Y3.shape == (300, 4, rods.N_THETA3) and rods.THETA3_NAMES[-1] == "mu_rod"
+    for forearm in rods.FOREARM_MODES:
+        th = rods.theta3_from_params(params, convention, forearm)
+        assert rel_err(Y3 @ th, rods.gamma3(params, X, Xd, Xdd, convention, forearm)) <= TOL_CASADI
+    Y2, _ = symbolic.evaluate(R.regressor_function(params), X, Xd, Xdd)
+    assert rel_err(Y3[..., :R.N_THETA], Y2) <= 1e-15
+
+
+def test_rod_parameter_is_identifiable_and_recovered_from_gamma3_torques(params):
+    """mu_rod adds one base parameter (its column is outside the span of Gamma^2's) and least squares
+    on Gamma^3 torques over the base columns returns it."""
+    from veloce_pin.dynamics import regressors as R
+    X, Xd, Xdd = R.exciting_samples(params, 400, seed=0)
+    Y3, _ = symbolic.evaluate(rods.regressor3_function(params), X, Xd, Xdd)
+    W = Y3.reshape(-1, rods.N_THETA3)
+    base = R.base_parameters(params)
+    Wb = np.column_stack([W[:, list(base.independent)], W[:, -1]])
+    sv = np.linalg.svd(Wb / np.linalg.norm(Wb, axis=0), compute_uv=False)
+    assert sv[-1] > 1e-6 * sv[0]  # rank base.rank + 1
+    tau = rods.gamma3(params, X, Xd, Xdd).reshape(-1)
+    sol, *_ = np.linalg.lstsq(Wb, tau, rcond=None)
+    mu = rods.rod_inertia_coefficient_kg(params)
+    assert sol[-1] == pytest.approx(mu, rel=1e-8)
+    assert np.allclose(sol[:-1], base.beta(R.theta_from_params(params)), rtol=1e-7, atol=1e-10)

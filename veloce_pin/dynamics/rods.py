@@ -56,6 +56,7 @@ import casadi as ca
 import numpy as np
 
 from veloce_pin.dynamics import models
+from veloce_pin.dynamics import regressors as R
 from veloce_pin.dynamics.symbolic import (
     coefficients_from_params,
     gamma_terms,
@@ -69,7 +70,8 @@ from veloce_pin.robot import kinematics as kin
 from veloce_pin.robot.urdf import FOREARM_MODES, ROD_TAGS
 
 __all__ = ["FOREARM_MODES", "rod_inertia_coefficient_kg", "rod_inertia_torque", "gamma3_rigid", "gamma3",
-           "rod_torque_expression", "gamma3_function", "gamma3_ff_function", "rod_lagrange_function"]
+           "rod_torque_expression", "gamma3_function", "gamma3_ff_function", "rod_lagrange_function",
+           "THETA3", "THETA3_NAMES", "N_THETA3", "theta3_from_params", "regressor3_function"]
 
 
 def _check_forearm(forearm: str) -> str:
@@ -223,3 +225,35 @@ def rod_lagrange_function(p: VeloceParams, forearm: str = "uniform-rod") -> ca.F
     F = ca.jtimes(dT_dXd, X, Xd) + ca.jtimes(dT_dXd, Xd, Xdd) - ca.gradient(T, X)
     tau = ca.mtimes(inv4(kin_x.Jm).T, F)
     return ca.Function("rod_lagrange", [X, Xd, Xdd], [tau], ["X", "Xd", "Xdd"], ["tau"])
+
+
+# ---------------------------------------------------------------------------------------------
+# identification regressor of Gamma^3 (theta of Gamma^2 + the rod parameter mu)
+# ---------------------------------------------------------------------------------------------
+#: theta of Gamma^3: :data:`veloce_pin.dynamics.regressors.THETA` followed by ``mu_rod`` [kg]
+#: (Delta T = (1/2) mu sum_i |w_i'|^2; -n_r m_rod / 6 for uniform rods, 0 for point masses).
+THETA3: tuple[tuple[str, str, str], ...] = R.THETA + (
+    ("mu_rod", "kg", "rod rotary-inertia parameter: -(rods per chain) m_rod / 6 for uniform rods, 0 for point masses"),)
+THETA3_NAMES: tuple[str, ...] = tuple(t[0] for t in THETA3)
+N_THETA3 = len(THETA3)
+
+
+def theta3_from_params(p: VeloceParams, convention: str = "consistent", forearm: str = "uniform-rod") -> np.ndarray:
+    """theta of Gamma^3 (:data:`THETA3` order, SI units): theta of Gamma^2, then mu_rod [kg]."""
+    return np.append(R.theta_from_params(p, convention), rod_inertia_coefficient_kg(p, forearm))
+
+
+def regressor3_function(p: VeloceParams, *, formulation: str = "algebraic", cse: bool = True) -> ca.Function:
+    """Regressor of Gamma^3: (X, Xd, Xdd) -> (Y3 4 x :data:`N_THETA3`, reach), Gamma^3 = Y3 theta3.
+
+    Columns 0..N_THETA-1 are the Gamma^2 regressor (:func:`veloce_pin.dynamics.regressors.regressor_function`,
+    the same expression differentiated), the last is tau_rod / mu (:func:`rod_torque_expression` with mu = 1)
+    [N m / kg]. Gamma^3 is linear in mu: the rod rotary inertia can be identified with the rest.
+    """
+    Y2f = R.regressor_function(p, formulation=formulation, cse=cse)
+    X, Xd, Xdd = ca.SX.sym("X", 4), ca.SX.sym("Xd", 4), ca.SX.sym("Xdd", 4)
+    kin_x = kinematic_expressions(p, X, Xd, Xdd, formulation=formulation, with_q=False)
+    Y2, reach = Y2f(X, Xd, Xdd)
+    Y3 = ca.horzcat(Y2, rod_torque_expression(p, kin_x, Xdd, 1.0))
+    return ca.Function("regressor3", [X, Xd, Xdd], [ca.densify(Y3), reach], ["X", "Xd", "Xdd"], ["Y", "reach"],
+                       {"cse": bool(cse)})
