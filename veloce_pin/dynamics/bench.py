@@ -29,12 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
-from veloce_pin.dynamics import codegen
-from veloce_pin.dynamics import models
-from veloce_pin.dynamics import regressors
-from veloce_pin.dynamics import rods
-from veloce_pin.dynamics import symbolic
+from veloce_pin.dynamics import codegen, models, regressors, rods, symbolic
+from veloce_pin.exceptions import CodegenError
 from veloce_pin.params import VeloceParams, default_params
+
+__all__ = ["machine_info", "run_c_bench", "run_benchmarks", "format_text", "format_markdown"]
 
 
 def machine_info() -> dict:
@@ -75,12 +74,13 @@ def _median_us(fn, samples, repeats: int) -> float:
     return float(statistics.median(times))
 
 
-def run_c_bench(src_dir: str | os.PathLike, build_dir: str | os.PathLike, repeats: int = 201, samples: int = 1024) -> dict:
+def run_c_bench(src_dir: str | os.PathLike, build_dir: str | os.PathLike, repeats: int = 201,
+                samples: int = 1024) -> dict:
     """Build ``bench.c`` of ``src_dir`` with the strict flags and run it; returns its JSON."""
     exe = codegen.compile_program(src_dir, Path(src_dir) / "bench.c", Path(build_dir) / "bench")
     r = subprocess.run([str(exe), str(repeats), str(samples)], capture_output=True, text=True, timeout=600)
     if r.returncode != 0:
-        raise RuntimeError(f"C benchmark failed ({r.returncode}): {r.stderr.strip()}")
+        raise CodegenError(f"C benchmark failed ({r.returncode}): {r.stderr.strip()}")
     return json.loads(r.stdout)
 
 
@@ -116,8 +116,9 @@ def run_benchmarks(p: VeloceParams | None = None, *, repeats: int = 201, samples
         ws = closed_chain.make_workspace(robot)
         pin_s = list(zip(X[:pinocchio_samples], Xd[:pinocchio_samples], Xdd[:pinocchio_samples]))
         closed_chain.inverse_dynamics_cartesian(robot, ws, *pin_s[0])  # warm-up (and fail early)
-        res["pinocchio_full_id_us"] = _median_us(lambda a, b, c_: closed_chain.inverse_dynamics_cartesian(robot, ws, a, b, c_),
-                                                 pin_s, max(3, python_repeats // 3))
+        res["pinocchio_full_id_us"] = _median_us(
+            lambda a, b, c_: closed_chain.inverse_dynamics_cartesian(robot, ws, a, b, c_), pin_s,
+            max(3, python_repeats // 3))
     except Exception as exc:  # noqa: BLE001 - reported, never fatal: the other figures stay valid
         res["pinocchio_full_id_error"] = f"{type(exc).__name__}: {exc}"
     c2 = res["c_gamma2_ff_ns"]
@@ -140,7 +141,8 @@ def run_benchmarks(p: VeloceParams | None = None, *, repeats: int = 201, samples
         "c_gamma2_ff_le_300ns": c2 <= 300.0,
         "c_gamma2_ff_le_200ns": c2 <= 200.0,
         "c_regressor_le_1us": res["c_regressor_ns"] <= 1000.0,
-        "full_id_ge_300x": None if res["ratio_full_id_over_c_gamma2_ff"] is None else res["ratio_full_id_over_c_gamma2_ff"] >= 300.0,
+        "full_id_ge_300x": (None if res["ratio_full_id_over_c_gamma2_ff"] is None
+                            else res["ratio_full_id_over_c_gamma2_ff"] >= 300.0),
     }
     return res
 
@@ -148,14 +150,17 @@ def run_benchmarks(p: VeloceParams | None = None, *, repeats: int = 201, samples
 def format_text(res: dict) -> str:
     """Human-readable report of :func:`run_benchmarks`."""
     m = res["machine"]
-    lines = [f"machine: {m['cpu_model']} ({m['cpu_count']} cores), {m['platform']}", f"compiler: {m['gcc']}  [{m['cflags']}]",
+    lines = [f"machine: {m['cpu_model']} ({m['cpu_count']} cores), {m['platform']}",
+             f"compiler: {m['gcc']}  [{m['cflags']}]",
              f"C (median ns per call, {res['c_samples']} varying samples x {res['c_repeats']} runs):"]
     for k in ("gamma_ff", "gamma1_ff", "gamma2_ff", "gamma3_ff", "friction_regressor", "regressor"):
         lines.append(f"  {k:<20s} {res[f'c_{k}_ns']:9.1f} ns")
     for k, v in res.get("c_gamma2_ff_variants_ns", {}).items():
         lines.append(f"  gamma2_ff [{k:<14s}] {v:7.1f} ns")
-    lines.append(f"CasADi gamma2_ff from Python: {res['python_casadi_us']:9.2f} us  ({res['ratio_python_casadi_over_c_gamma2_ff']:.0f} x C)")
-    lines.append(f"numpy models.gamma2:          {res['numpy_us']:9.2f} us  ({res['ratio_numpy_over_c_gamma2_ff']:.0f} x C)")
+    lines.append(f"CasADi gamma2_ff from Python: {res['python_casadi_us']:9.2f} us  "
+                 f"({res['ratio_python_casadi_over_c_gamma2_ff']:.0f} x C)")
+    lines.append(f"numpy models.gamma2:          {res['numpy_us']:9.2f} us  "
+                 f"({res['ratio_numpy_over_c_gamma2_ff']:.0f} x C)")
     if res["pinocchio_full_id_us"] is None:
         lines.append(f"Pinocchio full closed-chain ID: not available ({res.get('pinocchio_full_id_error')})")
     else:
@@ -163,7 +168,8 @@ def format_text(res: dict) -> str:
                      f"({res['ratio_full_id_over_c_gamma2_ff']:.0f} x C gamma2_ff, "
                      f"{res['ratio_full_id_over_c_gamma3_ff']:.0f} x C gamma3_ff)")
     lines.append("n_instructions: " + ", ".join(f"{k} {v}" for k, v in res["n_instructions"].items()))
-    lines.append("targets: " + ", ".join(f"{k} {'yes' if v else ('n/a' if v is None else 'NO')}" for k, v in res["targets_met"].items()))
+    lines.append("targets: " + ", ".join(f"{k} {'yes' if v else ('n/a' if v is None else 'NO')}"
+                                         for k, v in res["targets_met"].items()))
     return "\n".join(lines)
 
 
@@ -179,6 +185,8 @@ def format_markdown(res: dict) -> str:
     rows.append(f"| Pinocchio full closed-chain ID (one sample) | {'n/a' if pid is None else f'{pid:.1f} us'} |")
     ratio = res["ratio_full_id_over_c_gamma2_ff"]
     ratio3 = res.get("ratio_full_id_over_c_gamma3_ff")
+    ratio_py = res["ratio_python_casadi_over_c_gamma2_ff"]
+    met = ", ".join(f"{k}: {'yes' if v else ('n/a' if v is None else 'NO')}" for k, v in res["targets_met"].items())
     instr = "\n".join(f"| `{k}` | {v} |" for k, v in res["n_instructions"].items())
     return f"""# Measured performance (`veloce-pin bench --write-md codegen/BENCHMARKS.md`)
 
@@ -194,9 +202,9 @@ Timings on a shared machine vary by some 10 %; rerun to compare.
 
 Ratios: Pinocchio full ID / C `gamma2_ff` = {'n/a' if ratio is None else f'{ratio:.0f}'};
 Pinocchio full ID / C `gamma3_ff` = {'n/a' if ratio3 is None else f'{ratio3:.0f}'};
-numpy / C = {res['ratio_numpy_over_c_gamma2_ff']:.0f}; CasADi-from-Python / C = {res['ratio_python_casadi_over_c_gamma2_ff']:.0f}.
+numpy / C = {res['ratio_numpy_over_c_gamma2_ff']:.0f}; CasADi-from-Python / C = {ratio_py:.0f}.
 Targets: `gamma2_ff` <= 300 ns (required) / 200 ns (aim), regressor <= 1 us, >= 300 x faster than
-the full ID: {', '.join(f"{k}: {'yes' if v else ('n/a' if v is None else 'NO')}" for k, v in res['targets_met'].items())}.
+the full ID: {met}.
 
 | CasADi function | n_instructions |
 | --- | --- |

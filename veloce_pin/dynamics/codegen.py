@@ -34,15 +34,26 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from veloce_pin.robot import kinematics
 from veloce_pin.dynamics.models import CONVENTIONS
-from veloce_pin.params import VeloceParams, default_params
-from veloce_pin.dynamics.regressors import (N_THETA, THETA, base_parameters, friction_regressor_function, regressor_function,
-                         theta_from_params)
+from veloce_pin.dynamics.regressors import (
+    N_THETA,
+    THETA,
+    base_parameters,
+    friction_regressor_function,
+    regressor_function,
+    theta_from_params,
+)
 from veloce_pin.dynamics.rods import gamma3_ff_function
 from veloce_pin.dynamics.symbolic import FORMULATIONS, feedforward_functions
+from veloce_pin.exceptions import ArgumentError, CodegenError
+from veloce_pin.files import write_text
+from veloce_pin.params import VeloceParams, default_params
+from veloce_pin.robot import kinematics
 
-#: The exact strict flags of the issue; every build of the generated code uses them.
+__all__ = ["STRICT_CFLAGS", "GeneratedCode", "casadi_functions", "generate", "compiler", "compile_shared",
+           "compile_program", "CLibrary", "committed_dir"]
+
+#: The strict C99 flags; every build of the generated code uses them (tests, benchmark, Makefile).
 STRICT_CFLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic")
 CASADI_BASENAME = "veloce_pin_casadi"
 CG_PREFIX = "vpcg_"  # names of the CasADi-level functions (internal)
@@ -92,14 +103,14 @@ def casadi_functions(p: VeloceParams, convention: str = "consistent", formulatio
 def _patch(src: str, n_functions: int) -> str:
     """Insert ``(void)`` casts for the unused work arguments of the generated functions (-Wextra).
 
-    Raises RuntimeError when the generated code does not have the expected shape (another CasADi
+    Raises :class:`CodegenError` when the generated code does not have the expected shape (another CasADi
     version), rather than emitting code that might not compile.
     """
     src, n1 = re.subn(r"(static int casadi_f\d+\(const casadi_real\*\* arg, casadi_real\*\* res, casadi_int\* iw, "
                       r"casadi_real\* w, int mem\) \{\n)", r"\1  (void)iw; (void)w; (void)mem;\n", src)
     src, n2 = re.subn(r"(void \w+_release\(int mem\) \{\n)", r"\1  (void)mem;\n", src)
     if n1 != n_functions or n2 != n_functions:
-        raise RuntimeError(f"CasADi {ca.__version__} generated code of an unexpected shape ({n1} function bodies and "
+        raise CodegenError(f"CasADi {ca.__version__} generated code of an unexpected shape ({n1} function bodies and "
                            f"{n2} release functions patched, {n_functions} expected); update codegen._patch")
     return src
 
@@ -112,14 +123,14 @@ def generate(out_dir: str | os.PathLike, p: VeloceParams | None = None, *, conve
              formulation: str = "algebraic", cse: bool = True, include_support: bool = True) -> GeneratedCode:
     """Write the C sources for ``p`` (default parameters) into ``out_dir`` (created if needed).
 
-    Every file is written atomically (temp file + rename). ``include_support`` also writes the
+    Every file is written atomically through :func:`veloce_pin.files.write_text`. ``include_support`` also writes the
     Makefile, README.md, example.c and bench.c. Returns the file names and the CasADi sizes.
     """
     p = default_params() if p is None else p
     if convention not in CONVENTIONS:
-        raise ValueError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
+        raise ArgumentError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
     if formulation not in FORMULATIONS:
-        raise ValueError(f"unknown formulation {formulation!r}; use one of {FORMULATIONS}")
+        raise ArgumentError(f"unknown formulation {formulation!r}; use one of {FORMULATIONS}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     funcs = casadi_functions(p, convention, formulation, cse)
@@ -151,15 +162,8 @@ def generate(out_dir: str | os.PathLike, p: VeloceParams | None = None, *, conve
         texts["bench.c"] = _BENCH_C
         texts[".gitignore"] = "# build products of the Makefile\n*.o\n*.a\n*.so\nexample\nexample_asan\nbench\n"
     for name, text in texts.items():
-        _atomic_write(out / name, text)
+        write_text(out / name, text)
     return GeneratedCode(out_dir=out, files=tuple(sorted(texts)), n_instructions=ninstr, work_sizes=sizes)
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "w", newline="\n") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -199,7 +203,7 @@ def _header(p: VeloceParams, convention: str, formulation: str) -> str:
         "#define VELOCE_ERR_UNREACHABLE 1",
         "#define VELOCE_ERR_NONFINITE 2",
         "",
-        f"/* Number of parameters in theta (full regressor columns). */",
+        "/* Number of parameters in theta (full regressor columns). */",
         f"#define VELOCE_N_THETA {N_THETA}",
         f'#define VELOCE_CONVENTION "{convention}"',
         f'#define VELOCE_FORMULATION "{formulation}"',
@@ -245,7 +249,8 @@ def _wrapper(p: VeloceParams, convention: str, sizes: dict) -> str:
         "",
         "static int veloce_status(const double reach[4], const double *out, int n) {",
         "  int i;",
-        "  if (!(reach[0] >= 0.0 && reach[1] >= 0.0 && reach[2] >= 0.0 && reach[3] >= 0.0)) return VELOCE_ERR_UNREACHABLE;",
+        "  if (!(reach[0] >= 0.0 && reach[1] >= 0.0 && reach[2] >= 0.0 && reach[3] >= 0.0)) "
+        "return VELOCE_ERR_UNREACHABLE;",
         "  for (i = 0; i < n; ++i) {",
         "    if (!isfinite(out[i])) return VELOCE_ERR_NONFINITE;",
         "  }",
@@ -269,7 +274,7 @@ def _wrapper(p: VeloceParams, convention: str, sizes: dict) -> str:
         lines.append(f"  return veloce_status(reach, {out}, {n_out});")
         lines.append("}")
         lines.append("")
-    lines.append(f"static const double veloce_theta_values[VELOCE_N_THETA] = {{")
+    lines.append("static const double veloce_theta_values[VELOCE_N_THETA] = {")
     for (name, unit, _), v in zip(THETA, theta):
         lines.append(f"  {_c_double(v)}, /* {name} [{unit}] */")
     lines.append("};")
@@ -508,13 +513,15 @@ def _readme(p: VeloceParams, convention: str, formulation: str, ninstr: dict, ba
     rows = "\n".join(f"| `{_signature(c, ins, out, n)}` | {doc} |" for c, _, ins, out, n, doc in _API)
     theta_rows = "\n".join(f"| {i} | `{n}` | {u} | {d} |" for i, (n, u, d) in enumerate(THETA))
     instr = "\n".join(f"| `{k}` | {v} |" for k, v in ninstr.items())
+    width = p.friction.coulomb_smoothing_rad_s
+    sign_doc = "exact sign, sign(0) = 0" if width == 0 else f"tanh(qd / {width} rad/s)"
     return f"""# VELOCE generated C code
 
 Generated by `veloce-pin codegen --out DIR` (module `veloce_pin.dynamics.codegen`) from the CasADi SX models
 of `veloce_pin.dynamics.symbolic`, `veloce_pin.dynamics.rods` (Gamma^3) and `veloce_pin.dynamics.regressors`
-(Saied et al., IROS 2018). **Do not edit**: regenerate. `tests/test_codegen.py` checks that this directory equals what the command generates,
-that it compiles with `gcc {' '.join(STRICT_CFLAGS)}`, that it equals the Python models to
-<= 1e-12 (relative) on random reachable inputs, and that it runs clean under
+(Saied et al., IROS 2018). **Do not edit**: regenerate. `tests/test_codegen.py` checks that this directory
+equals what the command generates, that it compiles with `gcc {' '.join(STRICT_CFLAGS)}`, that it equals
+the Python models to <= 1e-12 (relative) on random reachable inputs, and that it runs clean under
 `-fsanitize=address,undefined`. Measured speed: `BENCHMARKS.md` (written by `veloce-pin bench --write-md`).
 
 ## Baked-in parameters
@@ -522,7 +529,7 @@ that it compiles with `gcc {' '.join(STRICT_CFLAGS)}`, that it equals the Python
 The robot parameters are compiled in as constants: parameter set `{p.origin}`, J convention
 `{convention}` (eq. (9): `consistent` = rotor inertia only, `as-published` = 0.0126 kg m^2 which
 counts the rear arm twice), IK formulation `{formulation}`. Coulomb sign of eq. (10):
-{"exact sign, sign(0) = 0" if p.friction.coulomb_smoothing_rad_s == 0 else f"tanh(qd / {p.friction.coulomb_smoothing_rad_s} rad/s)"}.
+{sign_doc}.
 For another robot: `veloce-pin codegen --params my_robot.yaml --convention consistent --out DIR`
 (`veloce-pin params --write FILE` writes a starting file). The regressors do not depend on the
 inertial / friction parameters (only on the geometry); `veloce_theta_default` returns them.
@@ -598,14 +605,15 @@ Base-parameter combinations (tau = Y[:, independent] beta):
 # build and load (tests, benchmarks)
 # ---------------------------------------------------------------------------------------------
 def compiler() -> str:
-    """The C compiler (``$CC`` or gcc); raises RuntimeError when none is found."""
+    """The C compiler (``$CC`` or gcc); raises :class:`CodegenError` when none is found."""
     cc = os.environ.get("CC", "gcc")
     if shutil.which(cc) is None:
-        raise RuntimeError(f"C compiler {cc!r} not found (set CC)")
+        raise CodegenError(f"C compiler {cc!r} not found (set CC)")
     return cc
 
 
-def compile_shared(src_dir: str | os.PathLike, build_dir: str | os.PathLike, *, extra_flags: tuple[str, ...] = ()) -> Path:
+def compile_shared(src_dir: str | os.PathLike, build_dir: str | os.PathLike, *,
+                   extra_flags: tuple[str, ...] = ()) -> Path:
     """Compile the generated sources with :data:`STRICT_CFLAGS` into ``build_dir/libveloce_pin.so``."""
     src, build = Path(src_dir), Path(build_dir)
     build.mkdir(parents=True, exist_ok=True)
@@ -631,7 +639,7 @@ def compile_program(src_dir: str | os.PathLike, main_c: str | os.PathLike, exe: 
 def _run(cmd: list[str]) -> None:
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
-        raise RuntimeError(f"command failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout}{r.stderr}")
+        raise CodegenError(f"command failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout}{r.stderr}")
 
 
 class CLibrary:
@@ -654,14 +662,14 @@ class CLibrary:
         """Call C function ``cname`` (e.g. ``"veloce_gamma2_ff"``) on one sample: (status, output)."""
         spec = {c: (ins, n) for c, _, ins, _, n, _ in _API}
         if cname not in spec:
-            raise ValueError(f"unknown C function {cname!r}; known: {', '.join(spec)}")
+            raise ArgumentError(f"unknown C function {cname!r}; known: {', '.join(spec)}")
         ins, n_out = spec[cname]
         if len(inputs) != len(ins):
-            raise ValueError(f"{cname} takes {len(ins)} inputs ({', '.join(ins)})")
+            raise ArgumentError(f"{cname} takes {len(ins)} inputs ({', '.join(ins)})")
         bufs = [np.ascontiguousarray(a, dtype=float) for a in inputs]
         for b, name in zip(bufs, ins):
             if b.shape != (4,):
-                raise ValueError(f"{cname}: input {name} must have shape (4,), got {b.shape}")
+                raise ArgumentError(f"{cname}: input {name} must have shape (4,), got {b.shape}")
         out = np.empty(n_out)
         dp = ctypes.POINTER(ctypes.c_double)
         rc = getattr(self._lib, cname)(*[b.ctypes.data_as(dp) for b in bufs], out.ctypes.data_as(dp))
