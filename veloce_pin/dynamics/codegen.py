@@ -613,16 +613,18 @@ def compiler() -> str:
 
 
 def compile_shared(src_dir: str | os.PathLike, build_dir: str | os.PathLike, *,
-                   extra_flags: tuple[str, ...] = ()) -> Path:
-    """Compile the generated sources with :data:`STRICT_CFLAGS` into ``build_dir/libveloce_pin.so``."""
+                   extra_flags: tuple[str, ...] = (), sources: tuple[str, ...] = SOURCES,
+                   lib_name: str = "libveloce_pin.so") -> Path:
+    """Compile ``sources`` (default: the generated API, :data:`SOURCES`) of ``src_dir`` with :data:`STRICT_CFLAGS`
+    into ``build_dir/lib_name``; :mod:`veloce_pin.dynamics.reduced` builds its RK4 step with other ``sources``."""
     src, build = Path(src_dir), Path(build_dir)
     build.mkdir(parents=True, exist_ok=True)
     objs = []
-    for s in SOURCES:
+    for s in sources:
         o = build / (Path(s).stem + ".o")
         _run([compiler(), *STRICT_CFLAGS, *extra_flags, "-fPIC", "-c", str(src / s), "-o", str(o)])
         objs.append(str(o))
-    lib = build / "libveloce_pin.so"
+    lib = build / lib_name
     _run([compiler(), "-shared", *extra_flags, "-o", str(lib), *objs, "-lm"])
     return lib
 
