@@ -24,7 +24,8 @@ HAS_CC = shutil.which(os.environ.get("CC", "gcc")) is not None
 
 #: a plant far from the defaults: payload, per-joint rotor inertia / damping, Stribeck, offsets, ripple
 PLANT = {"payload_kg": 0.3,
-         "friction": {"coulomb": [0.3, 0.5, 0.4, 0.2], "viscous": [0.1, 0.05, 0.2, 0.08], "offset": [0.01, -0.02, 0.03, 0.0],
+         "friction": {"coulomb": [0.3, 0.5, 0.4, 0.2], "viscous": [0.1, 0.05, 0.2, 0.08],
+                      "offset": [0.01, -0.02, 0.03, 0.0],
                       "stribeck": {"static": [0.5, 0.6, 0.6, 0.3], "velocity": [0.2, 0.1, 0.3, 0.15]}},
          "actuator": {"rotor_inertia": [0.004, 0.0045, 0.0038, 0.005], "damping": [0.01, 0.02, 0.015, 0.005]},
          "ripple": {"amplitude": [0.05, 0.02, 0.03, 0.04], "period": [0.12, 0.13, 0.2, 0.1]}}

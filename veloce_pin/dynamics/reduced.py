@@ -117,7 +117,7 @@ class DriveTerms:
 
 @dataclass(frozen=True)
 class ReducedModel:
-    """Rigid-body truth ``params`` (incl. payload), forearm rod model (``"uniform-rod"`` / ``"point-mass"``) and drive."""
+    """Rigid-body truth ``params`` (incl. payload), forearm rods (``"uniform-rod"`` / ``"point-mass"``), drive."""
 
     params: VeloceParams
     forearm: str
@@ -221,7 +221,8 @@ def disturbance_expression(drive: DriveTerms, kin_x) -> list:
         fr = level * sgn + float(d.viscous_Nms_rad[i]) * v + float(d.offset_Nm[i])
         t = float(d.damping_Nms_rad[i]) * v + fr
         if float(d.ripple_amplitude_Nm[i]) != 0.0:
-            t = t + float(d.ripple_amplitude_Nm[i]) * ca.sin(2 * np.pi * _q_of(kin_x, i) / float(d.ripple_period_rad[i]))
+            period = float(d.ripple_period_rad[i])
+            t = t + float(d.ripple_amplitude_Nm[i]) * ca.sin(2 * np.pi * _q_of(kin_x, i) / period)
         out.append(t)
     return out
 
