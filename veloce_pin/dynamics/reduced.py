@@ -283,12 +283,14 @@ def step_function(m: ReducedModel, substeps: int, *, formulation: str = "algebra
 # ---------------------------------------------------------------------------------------------
 # the fast path: generated C, compiled once per source, loaded with ctypes
 # ---------------------------------------------------------------------------------------------
-def step_source(m: ReducedModel, substeps: int, *, formulation: str = "algebraic") -> str:
+def step_source(m: ReducedModel, substeps: int, *, formulation: str = "algebraic",
+                function: ca.Function | None = None) -> str:
     """C source of one control period (:func:`step_function`, parameters baked in):
     ``int veloce_reduced_step(const double x[8], const double tau[4], double dt, double x_next[8],
     double joint[8])``, returning 0, or 2 when an output is not finite (unreachable pose, singular A).
-    No malloc, no mutable global state (work arrays on the stack)."""
-    f = step_function(m, substeps, formulation=formulation)
+    No malloc, no mutable global state (work arrays on the stack). ``function``: that step function if
+    already built (it is then not built again)."""
+    f = step_function(m, substeps, formulation=formulation) if function is None else function
     g = ca.Function(_CG_NAME, f.sx_in(), f.call(f.sx_in()), f.name_in(), f.name_out(), {"cse": True})
     with tempfile.TemporaryDirectory(prefix="veloce_reduced_") as tmp:
         cg = ca.CodeGenerator("reduced_step.c", {
@@ -415,7 +417,8 @@ def compiled_step(m: ReducedModel, substeps: int, *, backend: str = "auto", form
         warnings.warn(f"veloce_pin reduced dynamics: {exc}; using the CasADi Function (slower)", RuntimeWarning,
                       stacklevel=2)
         return ReducedStep(f, None)
-    lib = _build_library(step_source(m, substeps, formulation=formulation), None if folder is None else Path(folder))
+    src = step_source(m, substeps, formulation=formulation, function=f)
+    lib = _build_library(src, None if folder is None else Path(folder))
     return ReducedStep(f, lib)
 
 
