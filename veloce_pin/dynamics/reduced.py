@@ -362,7 +362,8 @@ class ReducedStep:
 
     ``backend`` is ``"c"`` (ctypes call of the compiled library, buffers reused between calls: copy the
     outputs if you keep them) or ``"casadi"`` (the ``casadi.Function``). Raises :class:`SimulationError` when
-    the step returns non-finite values (unreachable pose, singular A). Build with :func:`compiled_step`.
+    the step returns non-finite values (unreachable pose, singular A). Build with :func:`compiled_step`; one
+    instance per simulation (the ctypes buffers are its own, so one instance is not for concurrent threads).
     """
 
     def __init__(self, function: ca.Function, library: Path | None):
