@@ -32,7 +32,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 PANDA = HERE.parent.parent / "shared" / "data" / "panda-gaz2019"
-IGNORED_KEYS = ("wall", "elapsed", "seconds_per", "_us", "_ns", "time_s", "duration_wall", "out_dir", "path",
+IGNORED_KEYS = ("wall", "elapsed", "real_time", "runtime", "seconds_per", "_us", "_ns", "time_s", "duration_wall", "out_dir", "path",
                 "log", "figure", "files")
 
 HIDDEN_PLANT = ("payload_kg: 0.3\nripple: {amplitude: [0.0, 0.3, 0.0, 0.0], period: [0.12566, 0.12566, 0.12566, 0.12566]}\n"
@@ -46,9 +46,7 @@ noise: {torque_std: 0.05, seed: 1}
 
 def _cli(root: Path, out: Path, *args: str, stdout: Path | None = None) -> None:
     env = dict(os.environ, PYTHONPATH=str(root), MPLBACKEND="Agg")
-    cmd = [sys.executable, "-c", "import sys
-    from veloce_pin.cli import main
-    sys.exit(main())", *args]
+    cmd = [sys.executable, "-c", "import sys\nfrom veloce_pin.cli import main\nsys.exit(main())", *args]
     t0 = time.perf_counter()
     res = subprocess.run(cmd, cwd=out, env=env, capture_output=True, text=True)
     if res.returncode != 0:

@@ -2,10 +2,15 @@ import numpy as np
 import pytest
 import yaml
 
-from veloce_pin.robot import closed_chain as cc
 from veloce_pin.exceptions import PlantFileError, SimulationError
+from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot.kinematics import home_pose
-from veloce_pin.sim.plant import Plant, joint_disturbance_torque, load_plant_file, plant_config
+from veloce_pin.sim.plant import (
+    Plant,
+    joint_disturbance_torque,
+    load_plant_file,
+    plant_config,
+)
 
 
 def test_default_truth_is_the_toolkit_parameters(params):
@@ -48,16 +53,29 @@ def test_bad_plant_files_name_the_key(tmp_path, raw, words):
 
 
 def test_friction_model_and_regularised_sign():
-    cfg = plant_config({"friction": {"stribeck": {"static": [1.0, 1.0, 1.0, 1.0], "velocity": [0.1] * 4}},
-                        "actuator": {"damping": [0.0] * 4}, "ripple": {"amplitude": [0.5, 0, 0, 0], "period": [0.1] * 4}})
+    """F(v) = [f_c + (f_s - f_c) exp(-(v / v_s)^2)] tanh(v / eps) + f_v v + d, plus the ripple A sin(2 pi q / P),
+    against values worked out by hand (the module doc's law), for f_c = 0.5 N m, f_s = 1 N m, v_s = 0.1 rad/s,
+    eps = 0.01 rad/s, f_v = 0.2 N m s/rad, no damping, d = (0.1, -0.1, 0.05, 0.3) N m, A = 0.5 N m on joint 1
+    with P = 0.1 rad at q_1 = 0.025 rad (a quarter period: sin = 1):
+
+    * v = +0.5 rad/s: tanh(50) = 1 to 1e-43, exp(-25) = 1.3887943864964021e-11, so
+      F = 0.5 + 0.5 exp(-25) + 0.1 + 0.1 (+ 0.5 ripple) = 1.2 + 0.5 exp(-25);
+    * v = -0.5 rad/s: the odd part changes sign, F = -0.5 - 0.5 exp(-25) - 0.1 - 0.1 = -0.7 - 0.5 exp(-25);
+    * v = 1e-6 rad/s: tanh(1e-4) = 1e-4 - 1e-12 / 3 + O(1e-20), exp(-1e-10) = 1 - 1e-10 + O(1e-20), so
+      F = (1 - 5e-11)(1e-4 - 3.33e-13) + 2e-7 + 0.05 = 0.050100199999661666668 (the sign is regularised);
+    * v = 0: only the offset, F = d = 0.3.
+    """
+    cfg = plant_config({"friction": {"coulomb": [0.5] * 4, "viscous": [0.2] * 4, "offset": [0.1, -0.1, 0.05, 0.3],
+                                     "stribeck": {"static": [1.0] * 4, "velocity": [0.1] * 4}, "smoothing_rad_s": 0.01},
+                        "actuator": {"damping": [0.0] * 4},
+                        "ripple": {"amplitude": [0.5, 0, 0, 0], "period": [0.1] * 4}})
     v = np.array([0.5, -0.5, 1e-6, 0.0])
     q = np.array([0.025, 0.0, 0.0, 0.0])
     tau = joint_disturbance_torque(cfg, q, v)
-    fc, fv, d = cfg.coulomb_Nm, cfg.viscous_Nms_rad, cfg.offset_Nm
-    expect = (fc + (1.0 - fc) * np.exp(-(v / 0.1) ** 2)) * np.tanh(v / 0.01) + fv * v + d
-    expect[0] += 0.5 * np.sin(2 * np.pi * 0.025 / 0.1)
+    exp_m25 = 1.3887943864964021e-11  # exp(-25)
+    expect = np.array([1.2 + 0.5 * exp_m25, -0.7 - 0.5 * exp_m25, 0.050100199999661666668, 0.3])
     np.testing.assert_allclose(tau, expect, rtol=1e-14)
-    assert abs(tau[3] - d[3]) < 1e-15  # at rest only the offset
+    assert abs(tau[3] - 0.3) < 1e-15  # at rest only the offset
 
 
 def test_energy_is_conserved_without_friction_and_torque():
@@ -100,3 +118,37 @@ def test_saturation_is_reported():
     s = pl.initial_state(home_pose(pl.cfg.params))
     _, applied, sat = pl.step(s, np.array([500.0, 0, 0, 0]), 1e-3)
     assert sat and applied[0] == pytest.approx(127.0)
+
+
+def test_rotor_inertia_is_built_into_the_robot_per_joint():
+    """The plant's robot is built with its per-joint rotor inertia as armature (closed_chain.load_robot), so nothing
+    writes into a built model; the values are exactly the plant file's."""
+    J = [0.0041, 0.005, 0.0045, 0.0041]
+    plant = Plant(plant_config({"actuator": {"rotor_inertia": J}}))
+    r = plant.robot
+    np.testing.assert_array_equal(r.model.armature[r.actuated_v], J)
+    assert np.all(r.model.armature[r.passive_v] == 0.0)
+    assert r.rotor_inertia_kgm2 == tuple(J)
+
+
+def test_extra_torque_hook_is_added_to_the_applied_torque():
+    """Plant(cfg, extra_torque=f): the dynamics see tau_applied + f(q_a, v_a), bitwise the same as passing that
+    torque directly; f is called with the actuated joint angles and rates."""
+    cfg = plant_config({})
+    seen = []
+
+    def extra(q_a, v_a):
+        seen.append((q_a.copy(), v_a.copy()))
+        return -(np.array([0.01, -0.02, 0.005, 0.0]) * 9.81 * np.cos(q_a))
+
+    hooked, plain = Plant(cfg, extra_torque=extra), Plant(cfg)
+    s = plain.initial_state(home_pose(cfg.params))
+    v = np.zeros(hooked.robot.nv)
+    v[hooked.robot.actuated_v] = [0.3, -0.2, 0.1, 0.4]
+    tau = np.array([0.5, -0.3, 0.2, 0.1])
+    a_hook = hooked.acceleration(s.q, v, tau)
+    q_a = s.q[hooked.robot.actuated_v]
+    np.testing.assert_array_equal(seen[0][0], q_a)
+    np.testing.assert_array_equal(seen[0][1], [0.3, -0.2, 0.1, 0.4])
+    a_plain = plain.acceleration(s.q, v, tau - np.array([0.01, -0.02, 0.005, 0.0]) * 9.81 * np.cos(q_a))
+    np.testing.assert_array_equal(a_hook, a_plain)
