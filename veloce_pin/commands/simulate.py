@@ -5,11 +5,13 @@ from __future__ import annotations
 import json
 
 from veloce_pin.dynamics.settings import CONVENTIONS
+from veloce_pin.sim.settings import DEFAULT_ENGINE, ENGINES
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
 NAME = "simulate"
-HELP = "simulate PD / PDFF / Ex-PDFF I / Ex-PDFF II on the closed-chain plant; print RMSET / RMSER, write the log"
+HELP = ("simulate PD / PDFF / Ex-PDFF I / Ex-PDFF II on the plant (reduced or closed-chain engine); print RMSET / "
+        "RMSER, write the log")
 
 #: the controllers of eqs. (12)-(14) (:func:`veloce_pin.sim.experiment.run`)
 CONTROLLERS = ("pd", "pdff", "ex-pdff-1", "ex-pdff-2")
@@ -28,6 +30,10 @@ def add_arguments(p):
     p.add_argument("--model-convention", choices=CONVENTIONS, default="consistent")
     p.add_argument("--model-order", type=int, choices=(2, 3), default=2,
                    help="3: the feedforward adds the forearm rods' rotary inertia (Ex-PDFF II: Gamma^3); default 2")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="simulation engine: reduced (the 4-DOF exact dynamics, compiled) or closed-chain (the URDF "
+                        f"tree with its loop closures, the reference); default {DEFAULT_ENGINE} "
+                        "(veloce_pin.sim.settings.DEFAULT_ENGINE says why)")
     p.add_argument("--out", metavar="LOG.csv", help="write the log (CSV + LOG.csv.json sidecar with the settings)")
     p.add_argument("--json", action="store_true", help="print a JSON object instead of text")
 
@@ -46,7 +52,7 @@ def run(args) -> int:
     with ProgressBar(label) as bar:
         res = run_experiment(args.controller, scenario=scenario, trajectory=traj, plant=args.plant,
                              model_params=model, convention=args.model_convention, progress=bar,
-                             model_order=args.model_order)
+                             model_order=args.model_order, engine=args.engine)
     if args.out:
         write_log(args.out, res.log)
     out = res.summary()

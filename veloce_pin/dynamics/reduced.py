@@ -16,13 +16,18 @@ gain, saturation and noise):
   joints by virtual work, tau = J_m^-T F_X);
 * J_r q'' + B q': the rotor inertia and damping of eq. (8), per joint;
 * F(q') + ripple(q): friction of eq. (10) with the Stribeck term and the position ripple, THE laws of
-  :mod:`veloce_pin.dynamics.friction` (regularised sign tanh(q'/eps) for the plant's integrator).
+  :mod:`veloce_pin.dynamics.friction` (regularised sign tanh(q'/eps) for the plant's integrator);
+* G_e cos(q): optional gravity torque of a first-moment error delta(m_a r_a) [kg m] per rear arm, G_e =
+  delta(m_a r_a) g [N m] (:attr:`DriveTerms.first_moment_gravity_Nm`, zero by default): the term of eq. (4)'s
+  m_a r_a g cos(q) that a model under diagnosis may carry beyond its rigid-body parameters (the
+  closed-chain plant's ``extra_torque`` hook, :func:`veloce_pin.diagnosis.veloce.replay.first_moment_torque`),
+  baked into the compiled step as a parameter of D, not a callback.
 
 Gamma^3_rigid + J_r q'' is linear in X'' (q'' and w_i'' are), so (R1) reads A(X) X'' + b(X, X') = tau - D with
 
     A = J_m^-T M_tp + diag(I_a + J_r) J_m + A_rod,
     A_rod = mu [J_m^-T sum_i S_i^T W_i - (E'_i^T W_i)_i],   W_i = dw_i/dX = S_i - E'_i J_i,
-    b = Gamma^3_rigid(X, X', 0) + J_r J_m' X',     D = B q' + F(q') + ripple(q),
+    b = Gamma^3_rigid(X, X', 0) + J_r J_m' X',     D = B q' + F(q') + ripple(q) + G_e cos(q),
 
 (mu, S_i, E'_i, w_i of :mod:`veloce_pin.dynamics.rods`), and X'' = A^-1 (tau - D - b)     (R2).
 
@@ -86,7 +91,8 @@ class DriveTerms:
     Rotor inertia J_r [kg m^2] and damping B [N m s/rad] of eq. (8); friction of eq. (10) + Stribeck
     (:func:`veloce_pin.dynamics.friction.friction_torque`): Coulomb level f_c [N m], viscous f_v [N m s/rad],
     offset d [N m], static excess f_x = f_s - f_c [N m], Stribeck velocity v_s [rad/s], sign smoothing
-    eps [rad/s] (scalar; 0 = exact sign); ripple A [N m] of period P [rad].
+    eps [rad/s] (scalar; 0 = exact sign); ripple A [N m] of period P [rad]; ``first_moment_gravity_Nm``
+    G_e = delta(m_a r_a) g [N m] of a rear-arm first-moment error, torque G_e cos(q) (default 0: none).
     """
 
     rotor_inertia_kgm2: np.ndarray
@@ -99,10 +105,14 @@ class DriveTerms:
     smoothing_rad_s: float
     ripple_amplitude_Nm: np.ndarray
     ripple_period_rad: np.ndarray
+    first_moment_gravity_Nm: np.ndarray | None = None
 
     def __post_init__(self):
+        if self.first_moment_gravity_Nm is None:
+            object.__setattr__(self, "first_moment_gravity_Nm", np.zeros(4))
         for name in ("rotor_inertia_kgm2", "damping_Nms_rad", "coulomb_Nm", "viscous_Nms_rad", "offset_Nm",
-                     "stribeck_extra_Nm", "stribeck_velocity_rad_s", "ripple_amplitude_Nm", "ripple_period_rad"):
+                     "stribeck_extra_Nm", "stribeck_velocity_rad_s", "ripple_amplitude_Nm", "ripple_period_rad",
+                     "first_moment_gravity_Nm"):
             a = np.array(getattr(self, name), dtype=float)
             if a.shape != (4,) or not np.all(np.isfinite(a)):
                 raise ArgumentError(f"DriveTerms.{name} must be 4 finite numbers (joints I..IV), got {a!r}")
@@ -137,14 +147,19 @@ def reduced_model(params: VeloceParams, forearm: str, drive: DriveTerms) -> Redu
 # numpy reference
 # ---------------------------------------------------------------------------------------------
 def disturbance_torque(drive: DriveTerms, q, qd) -> np.ndarray:
-    """D = B q' + F(q') + ripple(q) [N m] (..., 4): the torque the drive loses (q [rad], q' [rad/s]).
+    """D = B q' + F(q') + ripple(q) [+ G_e cos(q)] [N m] (..., 4): the torque the drive loses (q [rad],
+    q' [rad/s]).
 
-    Summed in the plant's order: B q' + friction + ripple, with the laws of :mod:`veloce_pin.dynamics.friction`.
+    Summed in the plant's order: B q' + friction + ripple, with the laws of :mod:`veloce_pin.dynamics.friction`;
+    the first-moment term G_e cos(q) only where G_e is not 0.
     """
     d = drive
     fr = friction.friction_torque(qd, d.coulomb_Nm, d.viscous_Nms_rad, d.offset_Nm, d.stribeck_extra_Nm,
                                   d.stribeck_velocity_rad_s, d.smoothing_rad_s)
-    return d.damping_Nms_rad * qd + fr + friction.ripple_torque(q, d.ripple_amplitude_Nm, d.ripple_period_rad)
+    out = d.damping_Nms_rad * qd + fr + friction.ripple_torque(q, d.ripple_amplitude_Nm, d.ripple_period_rad)
+    if np.any(d.first_moment_gravity_Nm != 0.0):
+        out = out + d.first_moment_gravity_Nm * np.cos(q)
+    return out
 
 
 def mass_and_bias(m: ReducedModel, X, Xd):
@@ -204,7 +219,8 @@ def _q_of(kin_x, i: int):
 
 
 def disturbance_expression(drive: DriveTerms, kin_x) -> list:
-    """D_i = B q'_i + F(q'_i) + ripple(q_i) [N m] in SX (twin of :func:`disturbance_torque`), one per joint.
+    """D_i = B q'_i + F(q'_i) + ripple(q_i) [+ G_e,i cos(q_i)] [N m] in SX (twin of :func:`disturbance_torque`),
+    one per joint.
 
     Same law and order as :func:`veloce_pin.dynamics.friction.friction_torque`: [f_c + f_x exp(-(q'/v_s)^2)] sgn
     + f_v q' + d, sgn = tanh(q'/eps) (eps > 0) or (q' > 0) - (q' < 0); the Stribeck and ripple terms are
@@ -223,6 +239,8 @@ def disturbance_expression(drive: DriveTerms, kin_x) -> list:
         if float(d.ripple_amplitude_Nm[i]) != 0.0:
             period = float(d.ripple_period_rad[i])
             t = t + float(d.ripple_amplitude_Nm[i]) * ca.sin(2 * np.pi * _q_of(kin_x, i) / period)
+        if float(d.first_moment_gravity_Nm[i]) != 0.0:
+            t = t + float(d.first_moment_gravity_Nm[i]) * kin_x.cos_q[i]
         out.append(t)
     return out
 

@@ -29,6 +29,7 @@ from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 from veloce_pin.sim.control import CONTROLLERS, PDFeedforward, feedforward_table, joint_reference
 from veloce_pin.sim.plant import Plant, PlantConfig, load_plant_file
+from veloce_pin.sim.reduced import ENGINES, make_plant
 from veloce_pin.sim.trajectories import SCENARIOS, Trajectory, reference_trajectory, scenario_params
 
 __all__ = ["RunResult", "rms_errors", "run"]
@@ -53,7 +54,8 @@ class RunResult:
     settings: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
-        return {"rmset_cm": self.rmset_cm, "rmser_deg": self.rmser_deg, "max_abs_torque_Nm": self.max_abs_torque_Nm,
+        return {"engine": self.settings.get("engine"), "rmset_cm": self.rmset_cm, "rmser_deg": self.rmser_deg,
+                "max_abs_torque_Nm": self.max_abs_torque_Nm,
                 "saturated": self.saturated, "n_saturated_samples": self.n_saturated,
                 "max_closure_gap_m": self.max_closure_gap_m, "max_integrator_drift_m": self.max_drift_m,
                 "wall_s": self.wall_s, "sim_s": self.sim_s, "real_time_factor": self.sim_s / self.wall_s,
@@ -70,7 +72,8 @@ def rms_errors(error: np.ndarray) -> tuple[float, float]:
 def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | None = None,
         plant: PlantConfig | str | None = None, model_params: VeloceParams | None = None,
         convention: str = "consistent", progress: Callable[[float], None] | None = None,
-        plant_factory: Callable[[PlantConfig], Plant] | None = None, model_order: int = 2) -> RunResult:
+        plant_factory: Callable[[PlantConfig], Plant] | None = None, model_order: int = 2,
+        engine: str | None = None) -> RunResult:
     """Simulate ``controller`` (``pd``, ``pdff``, ``ex-pdff-1``, ``ex-pdff-2``) on a scenario's
     reference (or on ``trajectory``, e.g. an exciting one, with no scenario payload).
 
@@ -80,6 +83,10 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
     ``lambda c: Plant(c, extra_torque=f)`` for a model-side joint torque term, as the diagnosis' replay of a
     model does). ``progress`` is e.g. a :class:`veloce_pin.progress.ProgressBar`. ``model_order`` 3: the
     feedforward adds the forearm rods' rotary inertia (Gamma^3, :func:`veloce_pin.sim.control.feedforward_table`).
+    ``engine``: ``"reduced"`` or ``"closed-chain"`` (:data:`veloce_pin.sim.settings.ENGINES`; None:
+    :data:`veloce_pin.sim.settings.DEFAULT_ENGINE`, whose comment gives the reason for the default), the
+    simulated robot when no ``plant_factory`` is given (:func:`veloce_pin.sim.reduced.make_plant`); the
+    result's ``engine`` is the plant's (``plant.engine``).
     """
     if controller not in CONTROLLERS:
         raise ArgumentError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
@@ -100,7 +107,10 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
     ff = feedforward_table(p_ctrl, controller, traj, convention, model_order)
     ctrl = PDFeedforward(p_ctrl.control.kp_Nm_rad, p_ctrl.control.kv_Nms_rad, dt, ref, ff)
 
-    sim = (Plant if plant_factory is None else plant_factory)(cfg)
+    if engine is not None and engine not in ENGINES:
+        raise ArgumentError(f"unknown engine {engine!r}; use one of {', '.join(ENGINES)}")
+    sim = make_plant(cfg, engine) if plant_factory is None else plant_factory(cfg)
+    engine_used = getattr(sim, "engine", "closed-chain")
     state = sim.initial_state(traj.X[0])
     N = len(traj.t_s)
     q_meas = np.empty((N, 4)); tau_cmd = np.empty((N, 4))
@@ -129,7 +139,7 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
                 "kv_Nms_rad": p_ctrl.control.kv_Nms_rad, "control_period_s": dt, "plant": cfg.source,
                 "plant_file": cfg.raw, "model_params": p_ctrl.origin, "forearm": cfg.forearm,
                 "encoder_counts_per_rev": cfg.encoder_counts_per_rev, "substeps": cfg.substeps,
-                "velocity_estimate": "backward difference of encoder readings, unfiltered"}
+                "velocity_estimate": "backward difference of encoder readings, unfiltered", "engine": engine_used}
     if model_order != 2:  # only when set: the default settings (and logs) stay as they were
         settings["model_order"] = model_order
     log = Log(t_s=traj.t_s.copy(), q_rad=q_meas, tau_Nm=tau_cmd, q_ref_rad=ref.q, x_ref=traj.X.copy(),

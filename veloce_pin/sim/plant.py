@@ -59,9 +59,9 @@ from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as K
 
-__all__ = ["FOREARMS", "DEFAULT_FOREARM", "DEFAULT_SMOOTHING_RAD_S", "ExtraTorque", "PlantConfig", "PlantState",
-           "Plant", "default_plant_dict", "plant_config", "load_plant_file", "joint_disturbance_torque",
-           "measured_pose"]
+__all__ = ["FOREARMS", "DEFAULT_FOREARM", "DEFAULT_SMOOTHING_RAD_S", "MAX_JOINT_SPEED_RAD_S", "ExtraTorque",
+           "PlantConfig", "PlantState", "DriveInterface", "Plant", "default_plant_dict", "plant_config",
+           "load_plant_file", "joint_disturbance_torque", "first_moment_torque", "measured_pose"]
 
 _PER_JOINT = {
     ("friction", "coulomb"), ("friction", "viscous"), ("friction", "offset"),
@@ -88,6 +88,8 @@ DEFAULT_SMOOTHING_RAD_S = 0.01
 #: An extra joint torque of :class:`Plant`: f(q_a [rad] (4,), v_a [rad/s] (4,)) -> (4,) [N m], added to the
 #: applied torque.
 ExtraTorque = Callable[[np.ndarray, np.ndarray], np.ndarray]
+#: Joint speed [rad/s] above which a simulation is declared diverged (20x the motor's 550 rpm).
+MAX_JOINT_SPEED_RAD_S = 100.0
 
 
 def default_plant_dict(p: VeloceParams | None = None) -> dict[str, Any]:
@@ -260,6 +262,21 @@ def joint_disturbance_torque(cfg: PlantConfig, q_a: np.ndarray, v_a: np.ndarray)
     return cfg.damping_Nms_rad * v_a + friction + ripple
 
 
+def first_moment_torque(extra_first_moment_kgm, g_m_s2: float) -> ExtraTorque:
+    """The plant's extra joint torque (:class:`Plant` ``extra_torque``) of a first-moment error
+    delta(m_a r_a) [kg m] per rear arm (``model_terms.arm_first_moment_extra_kgm``, no plant-file key has it):
+    gravity's torque -delta(m_a r_a) g cos(q) [N m] on each actuated joint (q [rad], g [m/s^2]). The reduced
+    engine has the same term compiled into its step (:func:`veloce_pin.sim.reduced.drive_terms_from_plant`)."""
+    extra = np.asarray(extra_first_moment_kgm, dtype=float)
+    g = float(g_m_s2)
+
+    def torque(q_a: np.ndarray, v_a: np.ndarray) -> np.ndarray:
+        # the plant adds it to the applied torque: tau - (extra g cos q), bitwise as tau + (-(extra g cos q))
+        return -(extra * g * np.cos(q_a))
+
+    return torque
+
+
 @dataclass
 class PlantState:
     """Full tree state: q (nq,) [rad or m], v (nv,) [rad/s or m/s] at time t_s [s]."""
@@ -267,6 +284,60 @@ class PlantState:
     q: np.ndarray
     v: np.ndarray
     t_s: float = 0.0
+
+
+class DriveInterface:
+    """The plant's command path and sensors, ONE implementation for every engine (the closed-chain
+    :class:`Plant` and :class:`veloce_pin.sim.reduced.ReducedPlant`): what a real drive does to the commanded
+    torque before the dynamics see it, and what its encoders report.
+
+    * :meth:`applied_torque`: non-finite check, saturation at the peak torque, torque gain k_tau, then the
+      torque noise (ONE draw of 4 normals per control period from the plant's generator, seeded by
+      ``noise.seed``, so a run's noise sequence does not depend on the engine);
+    * :meth:`encoder`: the actuated angles quantised to the nearest count (2 pi / counts_per_rev [rad]);
+    * :meth:`check_finite` / :meth:`check_speed`: the divergence checks (non-finite state; a joint speed
+      above :data:`MAX_JOINT_SPEED_RAD_S`).
+
+    One instance per simulation (it owns the noise generator).
+    """
+
+    def __init__(self, cfg: PlantConfig):
+        self.cfg = cfg
+        self.peak_torque_Nm = cfg.params.actuator.peak_torque_Nm
+        self._rng = np.random.default_rng(cfg.seed)
+        self._res = (2 * np.pi / cfg.encoder_counts_per_rev) if cfg.encoder_counts_per_rev > 0 else 0.0
+
+    def applied_torque(self, tau_cmd: np.ndarray, t_s: float) -> tuple[np.ndarray, bool]:
+        """(applied torque [N m] (4,) = k_tau sat(tau_cmd) + noise, saturated flag) for one control period.
+
+        Raises :class:`SimulationError` for a non-finite command (``t_s`` [s] names the time)."""
+        tau_cmd = np.asarray(tau_cmd, dtype=float)
+        if not np.all(np.isfinite(tau_cmd)):
+            raise SimulationError(f"non-finite commanded torque at t = {t_s:.4f} s: {tau_cmd}")
+        sat = bool(np.any(np.abs(tau_cmd) > self.peak_torque_Nm))
+        tau_sat = np.clip(tau_cmd, -self.peak_torque_Nm, self.peak_torque_Nm)
+        tau_app = self.cfg.torque_gain * tau_sat
+        if self.cfg.torque_std_Nm > 0:
+            tau_app = tau_app + self._rng.normal(0.0, self.cfg.torque_std_Nm, 4)
+        return tau_app, sat
+
+    def encoder(self, q_a: np.ndarray) -> np.ndarray:
+        """Encoder reading [rad] of the actuated angles q_a [rad]: quantised to the nearest count (a copy)."""
+        return np.round(q_a / self._res) * self._res if self._res > 0 else np.array(q_a, dtype=float)
+
+    @staticmethod
+    def check_finite(q: np.ndarray, v: np.ndarray, t_s: float) -> None:
+        """Raise :class:`SimulationError` if the state (q, v) is not finite (``t_s`` [s]: start of the period)."""
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise SimulationError(f"simulation diverged (non-finite state) at t = {t_s:.4f} s; "
+                                  f"try more integrator.substeps or check the gains / plant file")
+
+    @staticmethod
+    def check_speed(v_a: np.ndarray, t_s: float) -> None:
+        """Raise :class:`SimulationError` if a joint speed |v_a| [rad/s] exceeds :data:`MAX_JOINT_SPEED_RAD_S`."""
+        if np.max(np.abs(v_a)) > MAX_JOINT_SPEED_RAD_S:
+            raise SimulationError(f"simulation diverged at t = {t_s:.4f} s: joint speed "
+                                  f"{np.max(np.abs(v_a)):.1f} rad/s")
 
 
 class Plant:
@@ -280,6 +351,8 @@ class Plant:
     per simulation.
     """
 
+    engine = "closed-chain"
+
     def __init__(self, cfg: PlantConfig, extra_torque: ExtraTorque | None = None):
         self.cfg = cfg
         self.extra_torque = extra_torque
@@ -291,11 +364,10 @@ class Plant:
         self._ia = np.asarray(self.robot.actuated_v)
         self._ip = np.asarray(self.robot.passive_v)
         self._tau = np.zeros(model.nv)
-        self._rng = np.random.default_rng(cfg.seed)
-        self._res = (2 * np.pi / cfg.encoder_counts_per_rev) if cfg.encoder_counts_per_rev > 0 else 0.0
+        self.io = DriveInterface(cfg)
         self.max_drift_m = 0.0
         self.max_closure_gap_m = 0.0
-        self.peak_torque_Nm = cfg.params.actuator.peak_torque_Nm
+        self.peak_torque_Nm = self.io.peak_torque_Nm
 
     # --- state -----------------------------------------------------------------------------
     def initial_state(self, X0: np.ndarray) -> PlantState:
@@ -313,8 +385,7 @@ class Plant:
 
     def measure(self, s: PlantState) -> np.ndarray:
         """Encoder reading [rad]: the actuated angles quantised to the nearest count."""
-        qa = s.q[self._ia]
-        return np.round(qa / self._res) * self._res if self._res > 0 else qa.copy()
+        return self.io.encoder(s.q[self._ia])
 
     # --- dynamics --------------------------------------------------------------------------
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau_applied: np.ndarray) -> np.ndarray:
@@ -346,14 +417,7 @@ class Plant:
         Returns (new state, applied torque [N m] after saturation/gain/noise, saturated flag).
         Raises :class:`SimulationError` if the state becomes non-finite or diverges.
         """
-        tau_cmd = np.asarray(tau_cmd, dtype=float)
-        if not np.all(np.isfinite(tau_cmd)):
-            raise SimulationError(f"non-finite commanded torque at t = {s.t_s:.4f} s: {tau_cmd}")
-        sat = bool(np.any(np.abs(tau_cmd) > self.peak_torque_Nm))
-        tau_sat = np.clip(tau_cmd, -self.peak_torque_Nm, self.peak_torque_Nm)
-        tau_app = self.cfg.torque_gain * tau_sat
-        if self.cfg.torque_std_Nm > 0:
-            tau_app = tau_app + self._rng.normal(0.0, self.cfg.torque_std_Nm, 4)
+        tau_app, sat = self.io.applied_torque(tau_cmd, s.t_s)
         q, v = s.q, s.v
         h = dt_s / self.cfg.substeps
         for _ in range(self.cfg.substeps):
@@ -363,16 +427,12 @@ class Plant:
             k4q = v + h * k3v; k4v = self.acceleration(q + h * k3q, k4q, tau_app)
             q = q + h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
             v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
-            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
-                raise SimulationError(f"simulation diverged (non-finite state) at t = {s.t_s:.4f} s; "
-                                      f"try more integrator.substeps or check the gains / plant file")
+            self.io.check_finite(q, v, s.t_s)
         q, v, drift = self._project(q, v)
         self.max_drift_m = max(self.max_drift_m, drift)
         gap = cc.closure_gap_m(self.robot, self.ws, q)
         self.max_closure_gap_m = max(self.max_closure_gap_m, gap)
-        if np.max(np.abs(v[self._ia])) > 100.0:  # rad/s, 20x the motor's 550 rpm
-            raise SimulationError(f"simulation diverged at t = {s.t_s:.4f} s: joint speed "
-                                  f"{np.max(np.abs(v[self._ia])):.1f} rad/s")
+        self.io.check_speed(v[self._ia], s.t_s)
         return PlantState(q=q, v=v, t_s=s.t_s + dt_s), tau_app, sat
 
 

@@ -32,7 +32,8 @@ from veloce_pin.params import VeloceParams, defaults_dict
 from veloce_pin.robot import kinematics as K
 from veloce_pin.sim.control import CONTROLLERS
 from veloce_pin.sim.experiment import rms_errors, run
-from veloce_pin.sim.plant import DEFAULT_FOREARM, ExtraTorque, Plant, plant_config
+from veloce_pin.sim.plant import DEFAULT_FOREARM, first_moment_torque, plant_config
+from veloce_pin.sim.reduced import make_plant
 from veloce_pin.sim.trajectories import (
     LOW_SPEED_JOINT_SIGNS,
     SCENARIOS,
@@ -47,20 +48,6 @@ __all__ = ["BIAS_CORRECTION_ITERATIONS", "first_moment_torque", "model_plant_con
 
 #: Fixed-point iterations of :func:`simulation_bias_correction` (one replay of the log on the model each).
 BIAS_CORRECTION_ITERATIONS = 2
-
-
-def first_moment_torque(extra_first_moment_kgm, g_m_s2: float) -> ExtraTorque:
-    """The plant's extra joint torque (:class:`veloce_pin.sim.plant.Plant` ``extra_torque``) of a first-moment
-    error delta(m_a r_a) [kg m] per rear arm (``model_terms.arm_first_moment_extra_kgm``, no plant-file key
-    has it): gravity's torque -delta(m_a r_a) g cos(q) [N m] on each actuated joint (q [rad], g [m/s^2])."""
-    extra = np.asarray(extra_first_moment_kgm, dtype=float)
-    g = float(g_m_s2)
-
-    def torque(q_a: np.ndarray, v_a: np.ndarray) -> np.ndarray:
-        # the plant adds it to the applied torque: tau - (extra g cos q), bitwise as tau + (-(extra g cos q))
-        return -(extra * g * np.cos(q_a))
-
-    return torque
 
 
 def model_plant_config(p: VeloceParams, convention: str = "consistent", encoder_counts_per_rev: int | None = None,
@@ -149,14 +136,17 @@ def _measured_tracking(log, p: VeloceParams):
 
 def replay(log, model_params: VeloceParams, convention: str = "consistent",
            controller_params: VeloceParams | None = None, forearm: str | None = None,
-           progress: Callable[[float], None] | None = None):
+           progress: Callable[[float], None] | None = None, engine: str | None = None):
     """Run the log's controller (``meta['controller']``) on its reference (``meta['scenario']``, the
     trajectory in ``meta['trajectory']``: waypoints of a point-to-point path or the levels of
     :func:`veloce_pin.sim.trajectories.low_speed_trajectory`, or else the log's own ``x_ref``,
     :func:`_log_reference`) with the plant = the MODEL ``model_params`` (:func:`model_plant_config`,
     encoder resolution of the log) and the controller's feedforward model ``controller_params``
     (default ``model_params``); ``forearm``: the model's rods (:func:`model_plant_config`); ``progress(fraction)``:
-    as in :func:`veloce_pin.sim.experiment.run`. Returns (RunResult or None, scenario or
+    as in :func:`veloce_pin.sim.experiment.run`; ``engine``: the simulation engine
+    (:func:`veloce_pin.sim.reduced.make_plant`, default :data:`veloce_pin.sim.settings.DEFAULT_ENGINE`; the
+    model's first-moment extra is the reduced engine's compiled drive term, the closed chain's extra joint
+    torque :func:`first_moment_torque`). Returns (RunResult or None, scenario or
     None, notes, reason if None); a replay that fails numerically (divergence, FK not converging) is a reason, not an
     exception."""
     meta = log.meta or {}
@@ -168,11 +158,12 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
     sc, traj = _log_reference(log, ctrl_p)
     if sc is None and traj is None:
         return None, None, [], "the log's meta has neither a scenario nor a trajectory to rebuild: nothing to replay"
-    cfg, extra, notes = model_plant_config(model_params, convention, meta.get("encoder_counts_per_rev"), forearm)
+    cfg, _extra, notes = model_plant_config(model_params, convention, meta.get("encoder_counts_per_rev"), forearm)
+    extra_kgm = model_params.model_terms.arm_first_moment_extra_kgm
     try:
         rr = run(ctrl, scenario=sc if traj is None else None, trajectory=traj, plant=cfg, model_params=ctrl_p,
                  convention=meta.get("convention", convention), progress=progress,
-                 plant_factory=lambda c: Plant(c, extra_torque=extra))
+                 plant_factory=lambda c: make_plant(c, engine, first_moment_extra_kgm=extra_kgm))
     except (SimulationError, ConvergenceError, SingularityError, UnreachablePoseError) as exc:
         # e.g. a non-physical augmented model whose simulation diverges or leaves the workspace
         return None, sc, notes, f"the replay on the model failed: {type(exc).__name__}: {exc}"

@@ -1,0 +1,28 @@
+"""Names of the simulation engines, in a module that imports nothing.
+
+The single source of these names: :mod:`veloce_pin.sim.reduced` (:func:`~veloce_pin.sim.reduced.make_plant`),
+:func:`veloce_pin.sim.experiment.run` and ``veloce-pin simulate --engine``, whose ``choices`` need them
+without importing NumPy or Pinocchio.
+"""
+
+from __future__ import annotations
+
+__all__ = ["ENGINES", "DEFAULT_ENGINE"]
+
+#: The simulation engines: ``"reduced"`` (:class:`veloce_pin.sim.reduced.ReducedPlant`, the 4-DOF exact
+#: dynamics in the platform coordinates, compiled) and ``"closed-chain"`` (:class:`veloce_pin.sim.plant.Plant`,
+#: the URDF tree with its loop closures through Pinocchio, the reference).
+ENGINES: tuple[str, ...] = ("reduced", "closed-chain")
+
+#: Engine of :func:`veloce_pin.sim.experiment.run`, ``veloce-pin simulate`` and the diagnosis' replays when
+#: none is named: ``"reduced"``. Why: both engines integrate the SAME equations of motion (the closed
+#: chain's constrained dynamics has exactly 4 degrees of freedom; the reduced model's accelerations equal
+#: the closed chain's to rounding for any state and torque, tests/test_reduced.py) with the same RK4 step,
+#: command path and sensors (:class:`veloce_pin.sim.plant.DriveInterface`). Two runs then differ by
+#: rounding only, which the encoder quantisation turns into an occasional count flip: the engines' RMSET /
+#: RMSER differ by no more than a 1e-12 perturbation of the start changes either engine's.
+#: The reduced engine has no closure drift to project away and costs one compiled call per control
+#: period, against four constrained forward dynamics of the 28-coordinate tree per RK4 sub-step plus a
+#: closure projection, so it is the faster. The closed chain stays the reference: the tests of the plant
+#: itself and of the URDF model use it, and so does ``--engine closed-chain``.
+DEFAULT_ENGINE: str = "reduced"
