@@ -1,6 +1,6 @@
 """VELOCE model-discrepancy diagnosis (issue 5) on REAL simulated logs with hidden effects.
 
-Every log is simulated by the plant of the experiments issue (full closed-chain dynamics, uniform
+Every log is simulated by the plant of the experiments issue (the exact closed-chain dynamics, reduced engine; uniform
 forearm rods, Table I friction, encoder quantisation 20000 counts/rev, torque noise 0.03 N m,
 seed 3), controller Ex-PDFF II whose model is the DIAGNOSING model (the one that lacks the effect).
 One log per effect, cached for the session.
@@ -235,14 +235,14 @@ def test_stribeck_bias_is_the_velocity_chatter_within_the_filter_window(cache):
     (measured 0.501 / 0.511 N m), while the same fit with the column on the filtered velocity is lower
     (0.449 / 0.467 N m; the engine's fit-part estimate 0.437 / 0.468)."""
     from veloce_pin.measurement.filtering import smooth
-    from veloce_pin.sim.plant import Plant
+    from veloce_pin.sim.reduced import ReducedPlant
 
     V = []
 
-    class Recording(Plant):
+    class Recording(ReducedPlant):  # the engine of the cached logs (experiment.run's default)
         def step(self, s, tau, dt):
             out = super().step(s, tau, dt)
-            V.append(out[0].v[self.robot.actuated_v].copy())
+            V.append(out[0].v_a.copy())
             return out
 
     plant, _, _, _, _ = CASES["stribeck_friction"]
@@ -513,8 +513,8 @@ def test_forearm_inertia_named_on_point_mass_plant(tmp_path):
 
 
 def test_forearm_column_is_the_closed_chain_difference(params):
-    """Decimated + spline column against the exact per-sample difference of the two closed-chain inverse
-    dynamics, and zero for c = 0 (the model's own point-mass rods reproduce eq. (7))."""
+    """The closed-form column (Gamma^3's rod term) against the exact per-sample difference of the two
+    closed-chain inverse dynamics, and zero for c = 0 (the model's own point-mass rods reproduce eq. (7))."""
     from veloce_pin.diagnosis.effects import Signals
     from veloce_pin.robot import closed_chain as cc
 
@@ -524,7 +524,13 @@ def test_forearm_column_is_the_closed_chain_difference(params):
     sig = Signals(traj.t_s[sl], q, qd, qdd, np.zeros_like(q))
     m = vm.VeloceModel(params)
     col = m.forearm_column(sig)
-    exact = m.forearm_column(sig, decimation=1)
+    ru, rpm = cc.load_robot(params, forearm="uniform-rod"), cc.load_robot(params, forearm="point-mass")
+    wu, wpm = cc.make_workspace(ru), cc.make_workspace(rpm)
+    exact = np.array([(cc.inverse_dynamics(ru, wu, cc.configuration_from_pose(ru, traj.X[sl][i], q[i], wu), qd[i],
+                                           qdd[i])
+                       - cc.inverse_dynamics(rpm, wpm, cc.configuration_from_pose(rpm, traj.X[sl][i], q[i], wpm),
+                                             qd[i], qdd[i])) / params.model_terms.torque_gain
+                      for i in range(len(q))])
     assert np.max(np.abs(exact)) > 0.05  # N m: the rod inertia matters on this path
     assert np.max(np.abs(col - exact)) < 1e-3 * np.max(np.abs(exact))
     rp = cc.load_robot(params, forearm="point-mass")

@@ -46,9 +46,10 @@ of the COMMANDED torque with its physical meaning and units:
 Forearm rods of the nominal model (``VeloceModel(forearm=...)``, default
 :data:`veloce_pin.sim.plant.DEFAULT_FOREARM` = ``"uniform-rod"``, the default plant's rods): Gamma^2 of eq. (11)
 neglects the rods' rotational inertia (assumption 2: point masses at the rod ends); the default nominal adds
-it as the difference of the full closed-chain inverse dynamics with uniform and with point-mass rods at the
-measured motion (:meth:`VeloceModel.forearm_column`, every 10th sample + cubic spline), so that "consistent"
-is the default plant's truth and a default-plant log has nothing to find. The point-mass rods carry more
+it in closed form, the rod term of Gamma^3 (:func:`veloce_pin.dynamics.rods.rod_inertia_torque`, equal to
+the difference of the full closed-chain inverse dynamics with uniform and with point-mass rods) at the
+measured motion (:meth:`VeloceModel.forearm_column`), so that "consistent" is the default plant's truth and
+a default-plant log has nothing to find. The point-mass rods carry more
 transverse inertia about their centre (m L^2 / 4 against the uniform rods' m L^2 / 12): against a
 uniform-rod plant that nominal lets the opt-in ``forearm_inertia`` be named and biases a hidden actuator
 inertia low; ``forearm="point-mass"`` keeps that model.
@@ -62,7 +63,6 @@ import time
 from typing import Sequence
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from veloce_pin.diagnosis.effects import (
     STRIBECK_VS_GRID_RAD_S,
@@ -80,9 +80,9 @@ from veloce_pin.diagnosis.effects import (
 )
 from veloce_pin.dynamics import friction as law
 from veloce_pin.dynamics import models
+from veloce_pin.dynamics.rods import rod_inertia_torque
 from veloce_pin.exceptions import ArgumentError, ModelError
 from veloce_pin.params import VeloceParams, default_params, load_params
-from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as K
 from veloce_pin.sim.plant import DEFAULT_FOREARM, FOREARMS
 from veloce_pin.sim.trajectories import SCENARIOS, scenario_params
@@ -99,10 +99,6 @@ JOINT_NAMES = ("I", "II", "III", "IV")
 MODEL_SPECS = ("consistent", "as-published")
 #: Opt-in model effects (offered only when named in ``include``), see :meth:`VeloceModel.optional_effects`.
 OPTIONAL_EFFECTS = ("forearm_inertia",)
-#: Every FOREARM_DECIMATION-th filtered sample gets the two closed-chain inverse dynamics of the
-#: ``forearm_inertia`` column; the others by a cubic spline in time (the signals are already
-#: low-passed by the 50 ms local-polynomial filter, so 10 samples = 10 ms resolve them).
-FOREARM_DECIMATION = 10
 
 
 class VeloceViscous(ViscousFriction):
@@ -186,7 +182,7 @@ class VeloceModel:
         tau = (H + F + law.ripple_torque(q, mt.ripple_amplitude_Nm, mt.ripple_period_rad)) / k
         p1 = p.with_overrides({"inertia": {"payload_kg": p.inertia.payload_kg + 1.0}}, origin="+1 kg payload (column)")
         dpay = (models.gamma_cartesian(p1, X, Xd, Xdd) - models.gamma_cartesian(p, X, Xd, Xdd)) / k
-        self._key, self._cache = (sig.q_rad, sig.dq_rad_s), (tau, dpay, X)
+        self._key, self._cache = (sig.q_rad, sig.dq_rad_s), (tau, dpay, X, Xd, Xdd)
         return self._cache
 
     def nominal_torque(self, sig: Signals) -> np.ndarray:
@@ -215,36 +211,25 @@ class VeloceModel:
                                lambda sig: (g * np.cos(sig.q_rad) / k)[:, :, None], hyper={"arms": 4})
         return [payload, grav_all, grav]
 
-    def forearm_column(self, sig: Signals, decimation: int = FOREARM_DECIMATION) -> np.ndarray:
+    def forearm_column(self, sig: Signals) -> np.ndarray:
         """(N, 4) column of ``forearm_inertia`` [N m per unit c]: tau_uniform - tau_point-mass of the FULL
-        closed-chain inverse dynamics (:func:`veloce_pin.robot.closed_chain.inverse_dynamics`, no armature) at
-        the filtered measured motion (X = FK(q) of the model), divided by the drive gain k.
+        closed-chain inverse dynamics (no armature) at the filtered measured motion (X, X', X'' =
+        FK of (q, q', q'') of the model), divided by the drive gain k, in closed form: the rod term tau_rod of
+        Gamma^3 (:func:`veloce_pin.dynamics.rods.rod_inertia_torque`, the Lagrange torque of
+        Delta T = -(m / 12) sum_rods |u'|^2, equal to that difference to rounding) on every sample.
 
         Rigid-body dynamics are linear in the inertia parameters and the two rod models differ only in
         the rods' transverse inertia about their centre (m L^2 / 12 vs m L^2 / 4,
         :func:`veloce_pin.robot.urdf.rod_inertia_diag_kgm2`; same mass and centre), so this column times c is
         exactly the torque of a transverse rod inertia I = I_pm + c (I_uniform - I_pm): c = 0 is
-        assumption 2 of the paper (model (7)), c = 1 uniform rods. Evaluated on every
-        ``decimation``-th sample (plus the last) and interpolated by a cubic spline in time."""
-        if self._fkey is not None and self._fkey[0] is sig.q_rad and self._fkey[1] is sig.dq_rad_s \
-                and self._fkey[2] == decimation:
+        assumption 2 of the paper (model (7)), c = 1 uniform rods."""
+        if self._fkey is not None and self._fkey[0] is sig.q_rad and self._fkey[1] is sig.dq_rad_s:
             return self._fcol
         t0 = time.perf_counter()
-        X = self._evaluate(sig)[2]
+        _, _, X, Xd, Xdd = self._evaluate(sig)
         p = self.params
-        ru, rp = cc.load_robot(p, forearm="uniform-rod"), cc.load_robot(p, forearm="point-mass")
-        wu, wp = cc.make_workspace(ru), cc.make_workspace(rp)
-        N = sig.n_samples
-        rows = np.unique(np.r_[np.arange(0, N, max(int(decimation), 1)), N - 1])
-        d = np.zeros((rows.size, 4))
-        for k, i in enumerate(rows):
-            qa, v, a = sig.q_rad[i], sig.dq_rad_s[i], sig.ddq_rad_s2[i]
-            tu = cc.inverse_dynamics(ru, wu, cc.configuration_from_pose(ru, X[i], qa, wu), v, a)
-            tp = cc.inverse_dynamics(rp, wp, cc.configuration_from_pose(rp, X[i], qa, wp), v, a)
-            d[k] = tu - tp
-        col = d if rows.size == N else CubicSpline(sig.t_s[rows], d, axis=0)(sig.t_s)
-        col = col / p.model_terms.torque_gain
-        self._fkey, self._fcol = (sig.q_rad, sig.dq_rad_s, decimation), col
+        col = rod_inertia_torque(p, X, Xd, Xdd, "uniform-rod") / p.model_terms.torque_gain
+        self._fkey, self._fcol = (sig.q_rad, sig.dq_rad_s), col
         self.forearm_column_cost_s = time.perf_counter() - t0
         return col
 
