@@ -1,7 +1,7 @@
 """VELOCE model-discrepancy diagnosis (issue 5) on REAL simulated logs with hidden effects.
 
-Every log is simulated by the plant of the experiments issue (the exact closed-chain dynamics, reduced engine; uniform
-forearm rods, Table I friction, encoder quantisation 20000 counts/rev, torque noise 0.03 N m,
+Every log is simulated by the plant of the experiments issue (the exact closed-chain dynamics, reduced
+engine; uniform forearm rods, Table I friction, encoder quantisation 20000 counts/rev, torque noise 0.03 N m,
 seed 3), controller Ex-PDFF II whose model is the DIAGNOSING model (the one that lacks the effect).
 One log per effect, cached for the session.
 
