@@ -1,4 +1,5 @@
-"""The paper's experiments in simulation (issue 4). Each scenario run is a real closed-chain simulation."""
+"""The paper's experiments in simulation (issue 4). Each scenario run simulates the exact closed-chain dynamics
+(experiment.run's default engine, the reduced one)."""
 
 import numpy as np
 import pytest

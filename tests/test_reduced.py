@@ -186,3 +186,72 @@ def test_benchmark_step_reports_a_time_per_period(model, cfg):
     out = reduced.benchmark_step(step, np.r_[X0, np.zeros(4)], b + reduced.disturbance_torque(model.drive, q, qd),
                                  DT_S, n_periods=20, repeats=1)
     assert out["backend"] == "casadi" and out["us_per_period"] > 0
+
+
+@pytest.mark.skipif(not HAS_CC, reason="no C compiler")
+def test_parametric_step_serves_every_drive_with_one_library(cfg, model, states, tmp_path):
+    """The drive is a runtime input of the compiled step: two drives of the same rigid body share one library,
+    and each equals its own numpy reference step (and the step with the drive baked in)."""
+    other = reduced.DriveTerms(**{**model.drive.__dict__, "coulomb_Nm": model.drive.coulomb_Nm * 1.7,
+                                  "rotor_inertia_kgm2": model.drive.rotor_inertia_kgm2 * 0.6,
+                                  "first_moment_gravity_Nm": np.array([0.05, -0.02, 0.0, 0.03])})
+    m2 = reduced.reduced_model(model.params, model.forearm, other)
+    a = reduced.compiled_step(model, cfg.substeps, backend="c", folder=tmp_path, parametric=True)
+    b = reduced.compiled_step(m2, cfg.substeps, backend="c", folder=tmp_path, parametric=True)
+    baked = reduced.compiled_step(m2, cfg.substeps, backend="c", folder=tmp_path, parametric=False)
+    assert a.parametric and b.parametric and not baked.parametric
+    assert a.library == b.library and baked.library != a.library
+    for mm, step in ((model, a), (m2, b)):
+        x, tau, want = _reference_steps(mm, states, 20, cfg.substeps)
+        got = np.array([step(x[k], tau[k], DT_S)[0].copy() for k in range(len(x))])
+        assert rel_err(got, want) <= TOL_TWIN
+    got_baked = np.array([baked(x[k], tau[k], DT_S)[0].copy() for k in range(len(x))])
+    assert rel_err(got_baked, want) <= TOL_TWIN
+
+
+def test_first_moment_term_equals_the_closed_chain_extra_torque(cfg, states):
+    """The reduced engine's compiled first-moment term G_e cos(q) is the closed-chain plant's extra_torque
+    (first_moment_torque): same accelerations to TOL_CLOSED_CHAIN."""
+    X, Xd, tau = (a[:30] for a in states)
+    extra = np.array([0.012, -0.008, 0.02, 0.005])  # kg m
+    m = reduced_model_from_plant(cfg, first_moment_extra_kgm=extra)
+    assert np.array_equal(m.drive.first_moment_gravity_Nm, extra * cfg.params.inertia.gravity_m_s2)
+    Xdd = reduced.forward_dynamics(m, X, Xd, tau)
+    q, qd, qdd, _, _ = kin.joint_motion(cfg.params, X, Xd, Xdd)
+    plant = P.Plant(cfg, extra_torque=P.first_moment_torque(extra, cfg.params.inertia.gravity_m_s2))
+    qdd_cc = np.empty_like(qdd)
+    for k in range(len(X)):
+        qf = cc.configuration_from_pose(plant.robot, X[k], q[k], plant.ws)
+        vf = np.zeros(plant.robot.model.nv)
+        vf[plant.robot.actuated_v] = qd[k]
+        _, vf, _ = plant._project(qf, vf)  # the passive velocities of the closure, v = G v_a
+        qdd_cc[k] = plant.acceleration(qf, vf, tau[k])[plant.robot.actuated_v]
+    assert rel_err(qdd, qdd_cc) <= TOL_CLOSED_CHAIN
+    m0 = reduced_model_from_plant(cfg)
+    assert rel_err(reduced.forward_dynamics(m0, X, Xd, tau), Xdd) > 1e-6  # the term matters
+
+
+def test_engines_share_the_command_path_and_sensors(cfg):
+    """Both engines: the same DriveInterface (saturation flag, gain, noise draw per period, quantised encoder),
+    the same interface, and the same first steps from rest (same torque sequence) to rounding."""
+    from veloce_pin.sim.reduced import ReducedPlant, make_plant
+
+    noisy = P.plant_config({**PLANT, "forearm": cfg.forearm, "noise": {"torque_std": 0.05, "seed": 4}}, source="n")
+    a, b = make_plant(noisy, "reduced"), make_plant(noisy, "closed-chain")
+    assert isinstance(a, ReducedPlant) and isinstance(b, P.Plant)
+    assert (a.engine, b.engine) == ("reduced", "closed-chain")
+    X0 = kin.home_pose(noisy.params)
+    sa, sb = a.initial_state(X0), b.initial_state(X0)
+    assert np.array_equal(a.measure(sa), b.measure(sb))
+    tau = np.array([3.0, -2.0, 200.0, 1.0])  # joint 3 saturates
+    for k in range(5):
+        sa, ta, sat_a = a.step(sa, tau, DT_S)
+        sb, tb, sat_b = b.step(sb, tau, DT_S)
+        assert np.array_equal(ta, tb) and sat_a and sat_b
+        assert rel_err(a.joint_positions(sa)[None], b.joint_positions(sb)[None]) <= 1e-9
+        assert rel_err(a.platform_pose(sa)[None], b.platform_pose(sb)[None]) <= 1e-9
+    assert a.max_drift_m == 0.0 and a.max_closure_gap_m == 0.0
+    with pytest.raises(ArgumentError, match="engine"):
+        make_plant(noisy, "lagrange")
+    with pytest.raises(ArgumentError, match="extra_torque"):
+        make_plant(noisy, "reduced", extra_torque=lambda q, v: 0 * q)

@@ -26,6 +26,9 @@ def add_arguments(parser):
                         help="C: varying samples per run (%d..%d, default 1024)" % SAMPLES_RANGE)
     parser.add_argument("--variants", action="store_true",
                         help="also build and time gamma2_ff for the trig/algebraic IK with and without CSE")
+    parser.add_argument("--engines", action="store_true",
+                        help="also time the simulation engines (reduced, closed-chain): one control period, and "
+                             "the real-time factor of scenario 1 with Ex-PDFF II on each")
     parser.add_argument("--write-md", metavar="PATH", default=None,
                         help="also write the figures as Markdown (e.g. codegen/BENCHMARKS.md)")
 
@@ -42,7 +45,13 @@ def run(args) -> int:
 
     res = run_benchmarks(resolve_params(args.params), repeats=args.repeats, samples=args.samples,
                          variants=args.variants)
+    text = format_text(res)
+    if args.engines:
+        from veloce_pin.sim.reduced import engine_benchmarks, format_engine_benchmarks
+
+        res["engines"] = engine_benchmarks()
+        text += "\n" + format_engine_benchmarks(res["engines"])
     if args.write_md:
         write_text(args.write_md, format_markdown(res))
-    print(json.dumps(res, indent=2) if args.json else format_text(res))
+    print(json.dumps(res, indent=2) if args.json else text)
     return 0

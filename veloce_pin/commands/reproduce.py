@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from veloce_pin.sim.settings import DEFAULT_ENGINE, ENGINES
+
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
 NAME = "reproduce"
@@ -14,6 +16,8 @@ HELP = ("run the model audit, friction identification and the 2 x 3 experiments;
 def add_arguments(p):
     p.add_argument("--out", metavar="DIR", default="out/reproduce", help="output folder (default out/reproduce)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help=f"simulation engine of the runs (default {DEFAULT_ENGINE}, see veloce_pin.sim.settings)")
 
 
 def run(args) -> int:
@@ -36,7 +40,7 @@ def run(args) -> int:
         if not args.quiet:
             print(msg, file=sys.stderr)
 
-    data = reproduce(args.out, progress=progress, log=log)
+    data = reproduce(args.out, progress=progress, log=log, engine=args.engine)
     print(f"wrote {args.out}/report.md ({data['wall_s']:.0f} s)")
     for sc in (1, 2):
         for c in ("pdff", "ex-pdff-1", "ex-pdff-2"):

@@ -47,7 +47,9 @@ of ``substeps`` sub-steps (the plant's integrator):
 * the fast path :func:`compiled_step`: that function generated as C, compiled with the strict flags of
   :mod:`veloce_pin.dynamics.codegen`, cached per user (:func:`cache_dir`, keyed by the SHA-256 of the
   source and the compiler command) and called through ctypes, ONE call per control period; without a C
-  compiler it falls back to the ``casadi.Function`` (one warning line).
+  compiler it falls back to the ``casadi.Function`` (one warning line). The rigid-body parameters are
+  baked into the source; the drive (:class:`DriveTerms`) is a runtime input vector (:func:`drive_vector`)
+  unless its sign smoothing is 0, so models that differ in their drive only share one compiled library.
 """
 
 from __future__ import annotations
@@ -75,7 +77,8 @@ from veloce_pin.robot.urdf import FOREARM_MODES
 
 __all__ = ["DriveTerms", "ReducedModel", "reduced_model", "disturbance_torque", "mass_and_bias", "forward_dynamics",
            "state_derivative", "rk4_step", "disturbance_expression", "acceleration_expression", "state_function",
-           "step_function", "step_source", "cache_dir", "ReducedStep", "compiled_step", "benchmark_step"]
+           "step_function", "step_source", "cache_dir", "ReducedStep", "compiled_step", "benchmark_step",
+           "DRIVE_FIELDS", "N_DRIVE", "drive_vector"]
 
 C_ENTRY = "veloce_reduced_step"
 _CG_NAME = "vpr_step"
@@ -218,97 +221,143 @@ def _q_of(kin_x, i: int):
     return kin_x.q[i] if kin_x.q is not None else ca.atan2(kin_x.sin_q[i], kin_x.cos_q[i])
 
 
-def disturbance_expression(drive: DriveTerms, kin_x) -> list:
+#: Order of the drive parameters in the runtime vector of the parametric step (:func:`drive_vector`): ten
+#: per-joint arrays of :class:`DriveTerms` (4 each) then the scalar sign smoothing eps [rad/s].
+DRIVE_FIELDS = ("rotor_inertia_kgm2", "damping_Nms_rad", "coulomb_Nm", "viscous_Nms_rad", "offset_Nm",
+                "stribeck_extra_Nm", "stribeck_velocity_rad_s", "ripple_amplitude_Nm", "ripple_period_rad",
+                "first_moment_gravity_Nm")
+N_DRIVE = 4 * len(DRIVE_FIELDS) + 1
+
+
+def drive_vector(drive: DriveTerms) -> np.ndarray:
+    """The drive as the runtime parameter vector (:data:`N_DRIVE`,) of the parametric step (:data:`DRIVE_FIELDS`)."""
+    return np.concatenate([*(getattr(drive, f) for f in DRIVE_FIELDS), [drive.smoothing_rad_s]])
+
+
+class _SymbolicDrive:
+    """The drive's entries as SX slices of a parameter vector ``d`` (:data:`DRIVE_FIELDS` order)."""
+
+    def __init__(self, d: ca.SX):
+        for k, f in enumerate(DRIVE_FIELDS):
+            setattr(self, f, [d[4 * k + i] for i in range(4)])
+        self.smoothing_rad_s = d[4 * len(DRIVE_FIELDS)]
+
+
+def _q_of(kin_x, i: int):
+    return kin_x.q[i] if kin_x.q is not None else ca.atan2(kin_x.sin_q[i], kin_x.cos_q[i])
+
+
+def disturbance_expression(drive, kin_x) -> list:
     """D_i = B q'_i + F(q'_i) + ripple(q_i) [+ G_e,i cos(q_i)] [N m] in SX (twin of :func:`disturbance_torque`),
     one per joint.
 
     Same law and order as :func:`veloce_pin.dynamics.friction.friction_torque`: [f_c + f_x exp(-(q'/v_s)^2)] sgn
-    + f_v q' + d, sgn = tanh(q'/eps) (eps > 0) or (q' > 0) - (q' < 0); the Stribeck and ripple terms are
-    written only where their amplitude is not 0 (they are then exactly 0 in numpy too).
+    + f_v q' + d, sgn = tanh(q'/eps) (eps > 0) or (q' > 0) - (q' < 0). ``drive``: a :class:`DriveTerms` (numbers
+    baked into the expression; the Stribeck, ripple and first-moment terms are written only where their
+    amplitude is not 0, they are then exactly 0 in numpy too) or the symbolic drive of a parametric step
+    (every term written, sgn = tanh(q'/eps): eps must be > 0 at run time).
     """
-    d, eps = drive, drive.smoothing_rad_s
+    d = drive
+    symbolic = not isinstance(d, DriveTerms)
+    val = (lambda a, i: a[i]) if symbolic else (lambda a, i: float(a[i]))
+    eps = d.smoothing_rad_s
     out = []
     for i in range(4):
         v = kin_x.qd[i]
-        sgn = ca.tanh(v / eps) if eps > 0 else (v > 0) - (v < 0)
-        level = float(d.coulomb_Nm[i])
-        if float(d.stribeck_extra_Nm[i]) != 0.0:
-            level = level + float(d.stribeck_extra_Nm[i]) * ca.exp(-(v / float(d.stribeck_velocity_rad_s[i])) ** 2)
-        fr = level * sgn + float(d.viscous_Nms_rad[i]) * v + float(d.offset_Nm[i])
-        t = float(d.damping_Nms_rad[i]) * v + fr
-        if float(d.ripple_amplitude_Nm[i]) != 0.0:
-            period = float(d.ripple_period_rad[i])
-            t = t + float(d.ripple_amplitude_Nm[i]) * ca.sin(2 * np.pi * _q_of(kin_x, i) / period)
-        if float(d.first_moment_gravity_Nm[i]) != 0.0:
-            t = t + float(d.first_moment_gravity_Nm[i]) * kin_x.cos_q[i]
+        sgn = ca.tanh(v / eps) if (symbolic or eps > 0) else (v > 0) - (v < 0)
+        level = val(d.coulomb_Nm, i)
+        if symbolic or float(d.stribeck_extra_Nm[i]) != 0.0:
+            level = level + val(d.stribeck_extra_Nm, i) * ca.exp(-(v / val(d.stribeck_velocity_rad_s, i)) ** 2)
+        fr = level * sgn + val(d.viscous_Nms_rad, i) * v + val(d.offset_Nm, i)
+        t = val(d.damping_Nms_rad, i) * v + fr
+        if symbolic or float(d.ripple_amplitude_Nm[i]) != 0.0:
+            t = t + val(d.ripple_amplitude_Nm, i) * ca.sin(2 * np.pi * _q_of(kin_x, i) / val(d.ripple_period_rad, i))
+        if symbolic or float(d.first_moment_gravity_Nm[i]) != 0.0:
+            t = t + val(d.first_moment_gravity_Nm, i) * kin_x.cos_q[i]
         out.append(t)
     return out
 
 
-def acceleration_expression(m: ReducedModel, X: ca.SX, Xd: ca.SX, tau: ca.SX, *, formulation: str = "algebraic"):
+def acceleration_expression(m: ReducedModel, X: ca.SX, Xd: ca.SX, tau: ca.SX, *, formulation: str = "algebraic",
+                            drive=None):
     """(X'' 4x1 SX [m/s^2, rad/s^2], kin_x) of (R2): A = dGamma/dX'' and b = Gamma|_{X''=0} of the SX twin
     of Gamma^3_rigid + J_r q'' (exact: the expression is linear in X''), X'' = A^-1 (tau - D - b) (:func:`inv4`).
 
     ``formulation``: the IK of :func:`veloce_pin.dynamics.symbolic.kinematic_expressions` (``"algebraic"``:
     sqrt only; ``"trig"``: atan2/acos); ``kin_x`` is returned at X'' (its q', cos q, sin q give the joints).
+    ``drive``: the drive of (R1) (default ``m.drive``, baked in) or a symbolic one (:func:`disturbance_expression`).
     """
-    p, Jr = m.params, m.drive.rotor_inertia_kgm2
+    p = m.params
+    drive = m.drive if drive is None else drive
+    Jr = drive.rotor_inertia_kgm2
     Xdd = ca.SX.sym("Xdd", 4)
     kin_x = kinematic_expressions(p, X, Xd, Xdd, formulation=formulation, with_q=False)
     tau_rigid = gamma_terms(p, kin_x, Xdd, coefficients_from_params(p))["gamma"]
     mu = rods.rod_inertia_coefficient_kg(p, m.forearm)
     if mu != 0.0:
         tau_rigid = tau_rigid + rods.rod_torque_expression(p, kin_x, Xdd, mu)
-    lhs = tau_rigid + ca.vertcat(*[float(Jr[i]) * kin_x.qdd[i] for i in range(4)])
+    jr = (lambda i: Jr[i]) if not isinstance(drive, DriveTerms) else (lambda i: float(Jr[i]))
+    lhs = tau_rigid + ca.vertcat(*[jr(i) * kin_x.qdd[i] for i in range(4)])
     A = ca.jacobian(lhs, Xdd)
     b = ca.substitute(lhs, Xdd, ca.SX.zeros(4))
-    r = tau - ca.vertcat(*disturbance_expression(m.drive, kin_x)) - b
+    r = tau - ca.vertcat(*disturbance_expression(drive, kin_x)) - b
     return ca.mtimes(inv4(A), r), kin_x
 
 
-def state_function(m: ReducedModel, *, formulation: str = "algebraic", cse: bool = True) -> ca.Function:
+def state_function(m: ReducedModel, *, formulation: str = "algebraic", cse: bool = True,
+                   parametric: bool = False) -> ca.Function:
     """``casadi.Function`` "reduced_xdot": (x [X, X'] (8), tau (4) [N m]) -> xdot [X', X''] (8) (twin of
-    :func:`state_derivative`)."""
+    :func:`state_derivative`); ``parametric``: a third input d (:data:`N_DRIVE`) = the drive (:func:`drive_vector`)
+    instead of ``m.drive``'s numbers baked in."""
     x, tau = ca.SX.sym("x", 8), ca.SX.sym("tau", 4)
-    Xdd, _ = acceleration_expression(m, x[:4], x[4:], tau, formulation=formulation)
-    return ca.Function("reduced_xdot", [x, tau], [ca.vertcat(x[4:], Xdd)], ["x", "tau"], ["xdot"], {"cse": bool(cse)})
+    ins, names, drive = [x, tau], ["x", "tau"], None
+    if parametric:
+        d = ca.SX.sym("d", N_DRIVE)
+        ins, names, drive = ins + [d], names + ["d"], _SymbolicDrive(d)
+    Xdd, _ = acceleration_expression(m, x[:4], x[4:], tau, formulation=formulation, drive=drive)
+    return ca.Function("reduced_xdot", ins, [ca.vertcat(x[4:], Xdd)], names, ["xdot"], {"cse": bool(cse)})
 
 
-def step_function(m: ReducedModel, substeps: int, *, formulation: str = "algebraic", cse: bool = True) -> ca.Function:
-    """``casadi.Function`` "reduced_step": (x (8), tau (4) [N m], dt [s]) -> (x_next (8), joint (8)).
+def step_function(m: ReducedModel, substeps: int, *, formulation: str = "algebraic", cse: bool = True,
+                  parametric: bool = False) -> ca.Function:
+    """``casadi.Function`` "reduced_step": (x (8), tau (4) [N m], dt [s][, d]) -> (x_next (8), joint (8)).
 
     One control period of :func:`rk4_step` (RK4, ``substeps`` sub-steps, tau held), unrolled into one SX
     function; ``joint`` = [q (4) [rad], q' (4) [rad/s]] at x_next (closed-form IK, for the encoders).
+    ``parametric``: the drive is the input d (:func:`drive_vector`) and not baked in, so one function (and one
+    compiled library) serves every drive of the same rigid body, rod model and sub-step count.
     """
     if int(substeps) < 1:
         raise ArgumentError(f"substeps must be >= 1, got {substeps}")
-    f = state_function(m, formulation=formulation, cse=False)
+    f = state_function(m, formulation=formulation, cse=False, parametric=parametric)
     x0, tau, dt = ca.SX.sym("x", 8), ca.SX.sym("tau", 4), ca.SX.sym("dt")
+    extra = [ca.SX.sym("d", N_DRIVE)] if parametric else []
     h = dt / int(substeps)
     x = x0
     for _ in range(int(substeps)):
-        k1 = f(x, tau)
-        k2 = f(x + 0.5 * h * k1, tau)
-        k3 = f(x + 0.5 * h * k2, tau)
-        k4 = f(x + h * k3, tau)
+        k1 = f(x, tau, *extra)
+        k2 = f(x + 0.5 * h * k1, tau, *extra)
+        k3 = f(x + 0.5 * h * k2, tau, *extra)
+        k4 = f(x + h * k3, tau, *extra)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     kin_x = kinematic_expressions(m.params, x[:4], x[4:], ca.SX.zeros(4), formulation="trig")
     joint = ca.vertcat(*kin_x.q, *kin_x.qd)
-    return ca.Function("reduced_step", [x0, tau, dt], [x, joint], ["x", "tau", "dt"], ["x_next", "joint"],
-                       {"cse": bool(cse)})
+    return ca.Function("reduced_step", [x0, tau, dt, *extra], [x, joint], ["x", "tau", "dt"] + ["d"] * bool(extra),
+                       ["x_next", "joint"], {"cse": bool(cse)})
 
 
 # ---------------------------------------------------------------------------------------------
 # the fast path: generated C, compiled once per source, loaded with ctypes
 # ---------------------------------------------------------------------------------------------
 def step_source(m: ReducedModel, substeps: int, *, formulation: str = "algebraic",
-                function: ca.Function | None = None) -> str:
-    """C source of one control period (:func:`step_function`, parameters baked in):
-    ``int veloce_reduced_step(const double x[8], const double tau[4], double dt, double x_next[8],
-    double joint[8])``, returning 0, or 2 when an output is not finite (unreachable pose, singular A).
-    No malloc, no mutable global state (work arrays on the stack). ``function``: that step function if
-    already built (it is then not built again)."""
-    f = step_function(m, substeps, formulation=formulation) if function is None else function
+                function: ca.Function | None = None, parametric: bool = False) -> str:
+    """C source of one control period (:func:`step_function`, rigid-body parameters baked in, the drive
+    too unless ``parametric``): ``int veloce_reduced_step(const double x[8], const double tau[4], double dt,
+    const double d[N_DRIVE], double x_next[8], double joint[8])`` (``d``: the drive, :func:`drive_vector`,
+    read only when ``parametric``), returning 0, or 2 when an output is not finite (unreachable pose,
+    singular A). No malloc, no mutable global state (work arrays on the stack). ``function``: that step
+    function if already built (it is then not built again; its inputs must match ``parametric``)."""
+    f = step_function(m, substeps, formulation=formulation, parametric=parametric) if function is None else function
     g = ca.Function(_CG_NAME, f.sx_in(), f.call(f.sx_in()), f.name_in(), f.name_out(), {"cse": True})
     with tempfile.TemporaryDirectory(prefix="veloce_reduced_") as tmp:
         cg = ca.CodeGenerator("reduced_step.c", {
@@ -319,19 +368,23 @@ def step_source(m: ReducedModel, substeps: int, *, formulation: str = "algebraic
         with open(os.path.join(tmp, "reduced_step.c")) as fh:
             src = codegen._patch(fh.read(), 1)
     sz_w, sz_iw = int(g.sz_w()), int(g.sz_iw())
+    sig = (f"int {C_ENTRY}(const double x[8], const double tau[4], double dt, const double d[{N_DRIVE}], "
+           "double x_next[8], double joint[8])")
     wrapper = [
         "",
         f"/* {C_ENTRY}: one control period of the reduced VELOCE dynamics (veloce_pin.dynamics.reduced),",
-        f" * RK4 with {int(substeps)} sub-steps at constant tau. x = [X, X'], joint = [q, q'] at x_next. */",
+        f" * RK4 with {int(substeps)} sub-steps at constant tau. x = [X, X'], joint = [q, q'] at x_next;",
+        " * d = the drive parameters" + (" (veloce_pin.dynamics.reduced.drive_vector). */" if parametric
+                                          else ", unused: this step has them baked in. */"),
         "#include <math.h>",
-        f"int {C_ENTRY}(const double x[8], const double tau[4], double dt, double x_next[8], double joint[8]);",
-        f"int {C_ENTRY}(const double x[8], const double tau[4], double dt, double x_next[8], double joint[8]) {{",
-        f"  const double *arg[{max(int(g.sz_arg()), 3)}];",
+        f"{sig};",
+        f"{sig} {{",
+        f"  const double *arg[{max(int(g.sz_arg()), 4)}];",
         f"  double *res[{max(int(g.sz_res()), 2)}];",
         f"  int iw[{sz_iw}];" if sz_iw > 0 else "  int *iw = 0;",
         f"  double w[{sz_w}];" if sz_w > 0 else "  double *w = 0;",
         "  int i;",
-        "  arg[0] = x; arg[1] = tau; arg[2] = &dt;",
+        "  arg[0] = x; arg[1] = tau; arg[2] = &dt;" + (" arg[3] = d;" if parametric else " (void)d;"),
         "  res[0] = x_next; res[1] = joint;",
         f"  (void){_CG_NAME}(arg, res, iw, w, 0);",
         "  for (i = 0; i < 8; ++i) {",
@@ -379,34 +432,39 @@ class ReducedStep:
     """One control period of the reduced dynamics: ``step(x, tau, dt_s) -> (x_next (8,), joint (8,))``.
 
     ``backend`` is ``"c"`` (ctypes call of the compiled library, buffers reused between calls: copy the
-    outputs if you keep them) or ``"casadi"`` (the ``casadi.Function``). Raises :class:`SimulationError` when
-    the step returns non-finite values (unreachable pose, singular A). Build with :func:`compiled_step`; one
-    instance per simulation (the ctypes buffers are its own, so one instance is not for concurrent threads).
+    outputs if you keep them) or ``"casadi"`` (the ``casadi.Function``). ``drive``: the drive vector
+    (:func:`drive_vector`) passed to a parametric step (None: the function has the drive baked in). Raises
+    :class:`SimulationError` when the step returns non-finite values (unreachable pose, singular A). Build with
+    :func:`compiled_step`; one instance per simulation (the ctypes buffers are its own, so one instance is not
+    for concurrent threads).
     """
 
-    def __init__(self, function: ca.Function, library: Path | None):
+    def __init__(self, function: ca.Function, library: Path | None, drive: np.ndarray | None = None):
         self.function, self.library = function, library
         self.backend = "c" if library is not None else "casadi"
+        self.parametric = drive is not None
         self._x, self._tau = np.zeros(8), np.zeros(4)
+        self._d = np.zeros(N_DRIVE) if drive is None else np.array(drive, dtype=float)
         self._xn, self._joint = np.zeros(8), np.zeros(8)
         if library is not None:
             self._lib = ctypes.CDLL(str(library))
             fn = getattr(self._lib, C_ENTRY)
             dp = ctypes.POINTER(ctypes.c_double)
             fn.restype = ctypes.c_int
-            fn.argtypes = [dp, dp, ctypes.c_double, dp, dp]
+            fn.argtypes = [dp, dp, ctypes.c_double, dp, dp, dp]
             self._fn = fn
-            self._ptrs = [a.ctypes.data_as(dp) for a in (self._x, self._tau, self._xn, self._joint)]
+            self._ptrs = [a.ctypes.data_as(dp) for a in (self._x, self._tau, self._d, self._xn, self._joint)]
 
     def __call__(self, x, tau, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         if self.backend == "c":
             self._x[:] = x
             self._tau[:] = tau
-            px, pt, pxn, pj = self._ptrs
-            rc = self._fn(px, pt, float(dt_s), pxn, pj)
+            px, pt, pd, pxn, pj = self._ptrs
+            rc = self._fn(px, pt, float(dt_s), pd, pxn, pj)
             xn, joint = self._xn, self._joint
         else:
-            xn_dm, j_dm = self.function(np.asarray(x, dtype=float), np.asarray(tau, dtype=float), float(dt_s))
+            args = [np.asarray(x, dtype=float), np.asarray(tau, dtype=float), float(dt_s)]
+            xn_dm, j_dm = self.function(*args, *([self._d] if self.parametric else []))
             xn, joint = np.asarray(xn_dm).ravel(), np.asarray(j_dm).ravel()
             rc = 0 if (np.all(np.isfinite(xn)) and np.all(np.isfinite(joint))) else 2
         if rc != 0:
@@ -415,30 +473,52 @@ class ReducedStep:
         return xn, joint
 
 
+#: In-process memo of the parametric steps' (function, library): key -> (casadi.Function, Path | None).
+_PARAMETRIC_MEMO: dict = {}
+
+
 def compiled_step(m: ReducedModel, substeps: int, *, backend: str = "auto", formulation: str = "algebraic",
-                  folder: str | os.PathLike | None = None) -> ReducedStep:
+                  folder: str | os.PathLike | None = None, parametric: bool | None = None) -> ReducedStep:
     """The fast path of one control period (:class:`ReducedStep`).
 
     ``backend``: ``"auto"`` (generated C; the ``casadi.Function`` with one warning line when no C compiler
     is found), ``"c"`` (C or raise :class:`CodegenError`) or ``"casadi"``. ``folder``: the cache
     (default :func:`cache_dir`); a library is compiled once per source (SHA-256 key) and reused.
+    ``parametric`` (default: when the sign smoothing eps > 0, as in every plant): the drive is a runtime
+    input (:func:`step_function`), so models that differ in their drive only (friction, rotor inertia,
+    damping, ripple, first-moment term: what a diagnosis replay changes) share one library; the function
+    is also kept in memory for the process. With eps = 0 (exact sign) the drive is baked in.
     """
     if backend not in ("auto", "c", "casadi"):
         raise ArgumentError(f"unknown backend {backend!r}; use 'auto', 'c' or 'casadi'")
-    f = step_function(m, substeps, formulation=formulation)
-    if backend == "casadi":
-        return ReducedStep(f, None)
-    try:
-        codegen.compiler()
-    except CodegenError as exc:
-        if backend == "c":
-            raise
-        warnings.warn(f"veloce_pin reduced dynamics: {exc}; using the CasADi Function (slower)", RuntimeWarning,
-                      stacklevel=2)
-        return ReducedStep(f, None)
-    src = step_source(m, substeps, formulation=formulation, function=f)
-    lib = _build_library(src, None if folder is None else Path(folder))
-    return ReducedStep(f, lib)
+    if parametric is None:
+        parametric = m.drive.smoothing_rad_s > 0
+    elif parametric and not m.drive.smoothing_rad_s > 0:
+        raise ArgumentError("a parametric step needs a sign smoothing eps > 0 (tanh(q'/eps)); eps = 0 is baked only")
+    drive = drive_vector(m.drive) if parametric else None
+    key = None
+    if parametric:
+        key = (repr(sorted(m.params.to_dict().items())), m.forearm, int(substeps), formulation, backend,
+               None if folder is None else str(folder), os.environ.get("CC", ""))
+        if key in _PARAMETRIC_MEMO:
+            f, lib = _PARAMETRIC_MEMO[key]
+            return ReducedStep(f, lib, drive)
+    f = step_function(m, substeps, formulation=formulation, parametric=parametric)
+    lib = None
+    if backend != "casadi":
+        try:
+            codegen.compiler()
+        except CodegenError as exc:
+            if backend == "c":
+                raise
+            warnings.warn(f"veloce_pin reduced dynamics: {exc}; using the CasADi Function (slower)", RuntimeWarning,
+                          stacklevel=2)
+        else:
+            src = step_source(m, substeps, formulation=formulation, function=f, parametric=parametric)
+            lib = _build_library(src, None if folder is None else Path(folder))
+    if key is not None and (lib is not None or backend == "casadi"):
+        _PARAMETRIC_MEMO[key] = (f, lib)
+    return ReducedStep(f, lib, drive)
 
 
 def benchmark_step(step: ReducedStep, x0, tau, dt_s: float, n_periods: int = 2000, repeats: int = 5,

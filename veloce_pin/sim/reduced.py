@@ -34,7 +34,7 @@ from veloce_pin.sim.plant import DriveInterface, ExtraTorque, Plant, PlantConfig
 from veloce_pin.sim.settings import DEFAULT_ENGINE, ENGINES
 
 __all__ = ["ENGINES", "DEFAULT_ENGINE", "drive_terms_from_plant", "reduced_model_from_plant", "ReducedState",
-           "ReducedPlant", "make_plant", "benchmark_engines"]
+           "ReducedPlant", "make_plant", "benchmark_engines", "engine_benchmarks", "format_engine_benchmarks"]
 
 
 
@@ -183,3 +183,42 @@ def benchmark_engines(cfg: PlantConfig, X0=None, *, n_reduced: int = 2000, n_clo
                                                "n_periods": int(n_closed_chain), "repeats": int(repeats)},
             "ratio_closed_chain_over_reduced": cc_us / res_r["us_per_period"], "control_period_s": dt,
             "substeps": int(cfg.substeps), "load_average_1min": os.getloadavg()[0], "cpu_count": os.cpu_count()}
+
+
+def engine_benchmarks(cfg: PlantConfig | None = None, *, controller: str = "ex-pdff-2", scenario: int = 1,
+                      repeats: int = 3) -> dict:
+    """The engine figures of ``veloce-pin bench --engines``: per-period step time of both engines
+    (:func:`benchmark_engines`) and, in the same run, the real-time factor sim_s / wall_s of a whole
+    experiment (``controller`` on ``scenario``, :func:`veloce_pin.sim.experiment.run`) on each engine, their
+    RMSET [cm] / RMSER [deg] and the speed ratio. ``cfg``: the plant (default: the built-in truth)."""
+    from veloce_pin.sim.experiment import run
+    from veloce_pin.sim.plant import load_plant_file
+
+    cfg = load_plant_file(None) if cfg is None else cfg
+    out = {"step": benchmark_engines(cfg, repeats=repeats), "experiment": {}}
+    for engine in ENGINES:
+        r = run(controller, scenario=scenario, plant=cfg, engine=engine)
+        out["experiment"][engine] = {"sim_s": r.sim_s, "wall_s": r.wall_s, "real_time_factor": r.sim_s / r.wall_s,
+                                     "rmset_cm": r.rmset_cm, "rmser_deg": r.rmser_deg}
+    e = out["experiment"]
+    out["experiment"]["controller"], out["experiment"]["scenario"] = controller, scenario
+    out["experiment"]["speed_ratio_reduced_over_closed_chain"] = \
+        e["reduced"]["real_time_factor"] / e["closed-chain"]["real_time_factor"]
+    out["load_average_1min"] = os.getloadavg()[0]
+    return out
+
+
+def format_engine_benchmarks(res: dict) -> str:
+    """Text lines of :func:`engine_benchmarks`."""
+    st, ex = res["step"], res["experiment"]
+    lines = [f"simulation engines (load average {res['load_average_1min']:.2f}, {st['cpu_count']} CPUs):",
+             f"  one control period ({st['control_period_s'] * 1e3:g} ms, {st['substeps']} RK4 sub-steps): reduced "
+             f"({st['reduced']['backend']}) {st['reduced']['us_per_period']:.1f} us, closed-chain "
+             f"{st['closed_chain']['us_per_period']:.1f} us (x{st['ratio_closed_chain_over_reduced']:.1f})"]
+    for engine in ENGINES:
+        r = ex[engine]
+        lines.append(f"  scenario {ex['scenario']} {ex['controller']} on {engine}: {r['sim_s']:.2f} s simulated in "
+                     f"{r['wall_s']:.3f} s, real-time factor {r['real_time_factor']:.1f}; RMSET {r['rmset_cm']:.6f} cm,"
+                     f" RMSER {r['rmser_deg']:.5f} deg")
+    lines.append(f"  real-time factor ratio reduced / closed-chain: {ex['speed_ratio_reduced_over_closed_chain']:.1f}")
+    return "\n".join(lines)

@@ -14,15 +14,17 @@ __all__ = ["ENGINES", "DEFAULT_ENGINE"]
 #: the URDF tree with its loop closures through Pinocchio, the reference).
 ENGINES: tuple[str, ...] = ("reduced", "closed-chain")
 
-#: Engine of :func:`veloce_pin.sim.experiment.run`, ``veloce-pin simulate`` and the diagnosis' replays when
-#: none is named: ``"reduced"``. Why: both engines integrate the SAME equations of motion (the closed
-#: chain's constrained dynamics has exactly 4 degrees of freedom; the reduced model's accelerations equal
-#: the closed chain's to rounding for any state and torque, tests/test_reduced.py) with the same RK4 step,
-#: command path and sensors (:class:`veloce_pin.sim.plant.DriveInterface`). Two runs then differ by
-#: rounding only, which the encoder quantisation turns into an occasional count flip: the engines' RMSET /
-#: RMSER differ by no more than a 1e-12 perturbation of the start changes either engine's.
-#: The reduced engine has no closure drift to project away and costs one compiled call per control
-#: period, against four constrained forward dynamics of the 28-coordinate tree per RK4 sub-step plus a
-#: closure projection, so it is the faster. The closed chain stays the reference: the tests of the plant
-#: itself and of the URDF model use it, and so does ``--engine closed-chain``.
+#: Engine of :func:`veloce_pin.sim.experiment.run`, ``veloce-pin simulate`` / ``reproduce`` and the diagnosis'
+#: replays when none is named: ``"reduced"``. Why: both engines integrate the SAME equations of motion (the
+#: closed chain's constrained dynamics has exactly 4 degrees of freedom; the reduced model's accelerations equal
+#: the closed chain's to rounding for any state and torque, tests/test_reduced.py) with the same RK4 step
+#: length, command path and sensors (:class:`veloce_pin.sim.plant.DriveInterface`). Two runs then differ only
+#: by rounding and by RK4's truncation error in two coordinate systems (platform coordinates, or the tree's
+#: with the closure projection); the encoder quantisation turns that into an occasional count flip, and the
+#: engines' RMSET / RMSER differ by less than a change of the RK4 sub-step count changes either engine's, the
+#: spread no simulation of a quantised loop can resolve. The reduced engine has no closure drift to project
+#: away and costs one compiled call per control period, against four constrained forward dynamics of the
+#: 28-coordinate tree per RK4 sub-step plus a closure projection, so it is the faster by far. The closed chain
+#: stays the reference: the tests of the plant itself and of the URDF model use it, and so does
+#: ``--engine closed-chain``.
 DEFAULT_ENGINE: str = "reduced"
