@@ -255,3 +255,25 @@ def test_engines_share_the_command_path_and_sensors(cfg):
         make_plant(noisy, "lagrange")
     with pytest.raises(ArgumentError, match="extra_torque"):
         make_plant(noisy, "reduced", extra_torque=lambda q, v: 0 * q)
+
+
+@pytest.mark.parametrize("engine", ["reduced", "closed-chain"])
+def test_simulate_engine_option_reports_engine_and_real_time_factor(engine, capsys):
+    """``simulate --engine``: the result JSON names the engine and has sim_s, wall_s, real_time_factor; the
+    log's settings say which engine simulated it (no speed assertion: speed is benchmarked, not tested)."""
+    import json
+
+    from veloce_pin.cli import main
+    from veloce_pin.sim import experiment
+    from veloce_pin.sim.trajectories import point_to_point
+
+    traj = point_to_point(np.array([[0.0, 0.0, -0.55, 0.0], [0.02, 0.0, -0.55, 0.0]]), 0.05, DT_S)
+    r = experiment.run("pd", trajectory=traj, engine=engine)
+    assert r.settings["engine"] == engine and r.summary()["engine"] == engine
+    if engine == "reduced":
+        assert main(["simulate", "--scenario", "1", "--controller", "pd", "--engine", engine, "--json"]) == 0
+        out = json.loads(capsys.readouterr().out)
+        assert out["engine"] == engine and out["sim_s"] == pytest.approx(6.0)
+        assert out["real_time_factor"] == pytest.approx(out["sim_s"] / out["wall_s"])
+    with pytest.raises(ArgumentError, match="engine"):
+        experiment.run("pd", trajectory=traj, engine="lagrange")
