@@ -1,4 +1,4 @@
-"""The paper's experiments in simulation (issue 4). Each scenario run simulates the exact closed-chain dynamics
+"""The paper's experiments in simulation. Each scenario run simulates the exact closed-chain dynamics
 (experiment.run's default engine, the reduced one)."""
 
 import numpy as np

@@ -57,7 +57,6 @@ inertia low; ``forearm="point-mass"`` keeps that model.
 
 from __future__ import annotations
 
-import math
 import os
 import time
 from typing import Sequence
@@ -65,7 +64,9 @@ from typing import Sequence
 import numpy as np
 
 from veloce_pin.diagnosis.effects import (
+    COULOMB_EPS_RAD_S,
     STRIBECK_VS_GRID_RAD_S,
+    VELOCE_RIPPLE_PERIODS_PER_REV,
     ActuatorInertia,
     BlockEffect,
     ColumnEffect,
@@ -77,6 +78,7 @@ from veloce_pin.diagnosis.effects import (
     TorqueGain,
     TorqueOffset,
     ViscousFriction,
+    ripple_period_grid_rad,
 )
 from veloce_pin.dynamics import friction as law
 from veloce_pin.dynamics import models
@@ -90,11 +92,8 @@ from veloce_pin.sim.trajectories import SCENARIOS, scenario_params
 __all__ = ["COULOMB_EPS_RAD_S", "RIPPLE_PERIOD_GRID_RAD", "OPTIONAL_EFFECTS", "JOINT_NAMES", "VeloceModel",
            "load_nominal_model", "veloce_joint_effects"]
 
-#: Width [rad/s] of tanh(q'/eps) replacing sign(q') on measured velocities (module doc).
-COULOMB_EPS_RAD_S = 0.02
-#: Ripple periods [rad] tried: 2 pi / N (N = cogging periods per turn).
-RIPPLE_PERIODS_PER_REV = (10, 20, 30, 40, 50, 60, 80, 100)
-RIPPLE_PERIOD_GRID_RAD = tuple(2 * math.pi / n for n in RIPPLE_PERIODS_PER_REV)
+#: Ripple periods [rad] tried: 2 pi / N (N = cogging periods per turn of a direct-drive motor).
+RIPPLE_PERIOD_GRID_RAD = ripple_period_grid_rad(VELOCE_RIPPLE_PERIODS_PER_REV)
 JOINT_NAMES = ("I", "II", "III", "IV")
 MODEL_SPECS = ("consistent", "as-published")
 #: Opt-in model effects (offered only when named in ``include``), see :meth:`VeloceModel.optional_effects`.
