@@ -312,10 +312,12 @@ class DriveInterface:
 
         Raises :class:`SimulationError` for a non-finite command (``t_s`` [s] names the time)."""
         tau_cmd = np.asarray(tau_cmd, dtype=float)
-        if not np.all(np.isfinite(tau_cmd)):
+        if not np.isfinite(tau_cmd).all():
             raise SimulationError(f"non-finite commanded torque at t = {t_s:.4f} s: {tau_cmd}")
-        sat = bool(np.any(np.abs(tau_cmd) > self.peak_torque_Nm))
-        tau_sat = np.clip(tau_cmd, -self.peak_torque_Nm, self.peak_torque_Nm)
+        peak = self.peak_torque_Nm
+        sat = bool((np.abs(tau_cmd) > peak).any())
+        # clipping changes nothing (bitwise) unless a component is out of range: clip only then
+        tau_sat = np.clip(tau_cmd, -peak, peak) if sat else tau_cmd
         tau_app = self.cfg.torque_gain * tau_sat
         if self.cfg.torque_std_Nm > 0:
             tau_app = tau_app + self._rng.normal(0.0, self.cfg.torque_std_Nm, 4)
@@ -328,14 +330,14 @@ class DriveInterface:
     @staticmethod
     def check_finite(q: np.ndarray, v: np.ndarray, t_s: float) -> None:
         """Raise :class:`SimulationError` if the state (q, v) is not finite (``t_s`` [s]: start of the period)."""
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
             raise SimulationError(f"simulation diverged (non-finite state) at t = {t_s:.4f} s; "
                                   f"try more integrator.substeps or check the gains / plant file")
 
     @staticmethod
     def check_speed(v_a: np.ndarray, t_s: float) -> None:
         """Raise :class:`SimulationError` if a joint speed |v_a| [rad/s] exceeds :data:`MAX_JOINT_SPEED_RAD_S`."""
-        if np.max(np.abs(v_a)) > MAX_JOINT_SPEED_RAD_S:
+        if np.abs(v_a).max() > MAX_JOINT_SPEED_RAD_S:
             raise SimulationError(f"simulation diverged at t = {t_s:.4f} s: joint speed "
                                   f"{np.max(np.abs(v_a)):.1f} rad/s")
 
