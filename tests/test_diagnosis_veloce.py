@@ -1,7 +1,7 @@
 """VELOCE model-discrepancy diagnosis on REAL simulated logs with hidden effects.
 
-Every log is simulated by the plant of the experiments issue (the exact closed-chain dynamics, reduced
-engine; uniform forearm rods, Table I friction, encoder quantisation 20000 counts/rev, torque noise 0.03 N m,
+Every log is simulated by the plant of the experiments issue (the closed-chain engine, the reference;
+uniform forearm rods, Table I friction, encoder quantisation 20000 counts/rev, torque noise 0.03 N m,
 seed 3), controller Ex-PDFF II whose model is the DIAGNOSING model (the one that lacks the effect).
 One log per effect, cached for the session.
 
@@ -121,6 +121,10 @@ KNOWN_FAILURES = {
 }
 
 
+#: the engine of the "measured" logs: the reference plant (the thresholds above were set on its runs)
+LOG_ENGINE = "closed-chain"
+
+
 class _Cache:
     def __init__(self):
         self.runs, self.diag = {}, {}
@@ -131,11 +135,13 @@ class _Cache:
             cfg = plant_config({**plant, "noise": NOISE}, source=f"hidden {name}")
             pm = P0.with_overrides(over, origin=f"model lacking {name}") if over else P0
             if traj == "exciting":
-                rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=pm)
+                rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=pm,
+                                    engine=LOG_ENGINE)
             elif traj == "low_speed":
-                rr = experiment.run("ex-pdff-2", trajectory=low_speed_trajectory(P0), plant=cfg, model_params=pm)
+                rr = experiment.run("ex-pdff-2", trajectory=low_speed_trajectory(P0), plant=cfg, model_params=pm,
+                                    engine=LOG_ENGINE)
             else:
-                rr = experiment.run("ex-pdff-2", scenario=traj, plant=cfg, model_params=pm)
+                rr = experiment.run("ex-pdff-2", scenario=traj, plant=cfg, model_params=pm, engine=LOG_ENGINE)
             assert not rr.saturated
             self.runs[name] = (rr, pm)
         return self.runs[name]
@@ -235,14 +241,14 @@ def test_stribeck_bias_is_the_velocity_chatter_within_the_filter_window(cache):
     (measured 0.501 / 0.511 N m), while the same fit with the column on the filtered velocity is lower
     (0.449 / 0.467 N m; the engine's fit-part estimate 0.437 / 0.468)."""
     from veloce_pin.measurement.filtering import smooth
-    from veloce_pin.sim.reduced import ReducedPlant
+    from veloce_pin.sim.plant import Plant
 
     V = []
 
-    class Recording(ReducedPlant):  # the engine of the cached logs (experiment.run's default)
+    class Recording(Plant):  # the engine of the cached logs (LOG_ENGINE)
         def step(self, s, tau, dt):
             out = super().step(s, tau, dt)
-            V.append(out[0].v_a.copy())
+            V.append(out[0].v[self.robot.actuated_v].copy())
             return out
 
     plant, _, _, _, _ = CASES["stribeck_friction"]
@@ -503,7 +509,8 @@ def test_forearm_inertia_named_on_point_mass_plant(tmp_path):
     error is named with c within 10 % of -1 and the hidden I_a of joints 2 and 3 is recovered within 10 %."""
     cfg = plant_config({"forearm": "point-mass", "actuator": {"rotor_inertia": [0.0041, 0.0141, 0.0141, 0.0041]},
                         "noise": NOISE}, source="point-mass rods, hidden actuator inertia")
-    rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=P0)
+    rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=P0,
+                        engine=LOG_ENGINE)
     j = vm.run_diagnosis(rr.log, vm.VeloceModel(P0), simulate=False, include=ALL_WITH_FOREARM).to_json()
     assert _named(j) == set(CASES["actuator_inertia"][3]) | {("forearm_inertia", (1, 2, 3, 4))}
     by = {(e["name"], tuple(e["joints"])): e["parameters"] for e in j["effects"]}

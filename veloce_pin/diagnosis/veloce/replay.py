@@ -34,6 +34,7 @@ from veloce_pin.sim.control import CONTROLLERS
 from veloce_pin.sim.experiment import rms_errors, run
 from veloce_pin.sim.plant import DEFAULT_FOREARM, first_moment_torque, plant_config
 from veloce_pin.sim.reduced import make_plant
+from veloce_pin.sim.settings import REPLAY_ENGINE
 from veloce_pin.sim.trajectories import (
     LOW_SPEED_JOINT_SIGNS,
     SCENARIOS,
@@ -144,7 +145,8 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
     encoder resolution of the log) and the controller's feedforward model ``controller_params``
     (default ``model_params``); ``forearm``: the model's rods (:func:`model_plant_config`); ``progress(fraction)``:
     as in :func:`veloce_pin.sim.experiment.run`; ``engine``: the simulation engine
-    (:func:`veloce_pin.sim.reduced.make_plant`, default :data:`veloce_pin.sim.settings.DEFAULT_ENGINE`; the
+    (:func:`veloce_pin.sim.reduced.make_plant`, default :data:`veloce_pin.sim.settings.REPLAY_ENGINE`, whose
+    comment says why; the
     model's first-moment extra is the reduced engine's compiled drive term, the closed chain's extra joint
     torque :func:`first_moment_torque`). Returns (RunResult or None, scenario or
     None, notes, reason if None); a replay that fails numerically (divergence, FK not converging) is a reason, not an
@@ -163,7 +165,8 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
     try:
         rr = run(ctrl, scenario=sc if traj is None else None, trajectory=traj, plant=cfg, model_params=ctrl_p,
                  convention=meta.get("convention", convention), progress=progress,
-                 plant_factory=lambda c: make_plant(c, engine, first_moment_extra_kgm=extra_kgm))
+                 plant_factory=lambda c: make_plant(c, REPLAY_ENGINE if engine is None else engine,
+                                                    first_moment_extra_kgm=extra_kgm))
     except (SimulationError, ConvergenceError, SingularityError, UnreachablePoseError) as exc:
         # e.g. a non-physical augmented model whose simulation diverges or leaves the workspace
         return None, sc, notes, f"the replay on the model failed: {type(exc).__name__}: {exc}"
