@@ -37,6 +37,12 @@ def cfg(request):
 
 
 @pytest.fixture(scope="module")
+def lib_dir(tmp_path_factory):
+    """One library cache for the tests that need a compiled step (the cache test has its own, empty one)."""
+    return tmp_path_factory.mktemp("reduced_libs")
+
+
+@pytest.fixture(scope="module")
 def model(cfg):
     return reduced_model_from_plant(cfg)
 
@@ -118,10 +124,10 @@ def _reference_steps(model, states, n, substeps):
 
 
 @pytest.mark.skipif(not HAS_CC, reason="no C compiler")
-def test_compiled_step_equals_reference_step(cfg, model, states, tmp_path):
+def test_compiled_step_equals_reference_step(cfg, model, states, lib_dir):
     x, tau, want = _reference_steps(model, states, 40, cfg.substeps)
-    step = reduced.compiled_step(model, cfg.substeps, backend="c", folder=tmp_path)
-    assert step.backend == "c" and step.library.parent.parent == tmp_path
+    step = reduced.compiled_step(model, cfg.substeps, backend="c", folder=lib_dir)
+    assert step.backend == "c" and step.library.parent.parent == lib_dir
     fun = reduced.step_function(model, cfg.substeps)
     got, joint = np.empty_like(want), np.empty_like(want)
     for k in range(len(x)):
@@ -159,10 +165,10 @@ def test_fallback_without_a_c_compiler(cfg, model, states, monkeypatch, tmp_path
 
 
 @pytest.mark.parametrize("backend", ["casadi", "c"])
-def test_step_from_an_unreachable_pose_raises(model, backend, tmp_path):
+def test_step_from_an_unreachable_pose_raises(model, backend, lib_dir):
     if backend == "c" and not HAS_CC:
         pytest.skip("no C compiler")
-    step = reduced.compiled_step(model, 2, backend=backend, folder=tmp_path)
+    step = reduced.compiled_step(model, 2, backend=backend, folder=lib_dir)
     with pytest.raises(SimulationError, match="non-finite"):
         step(np.array([0.0, 0.0, -5.0, 0.0, 0, 0, 0, 0]), np.zeros(4), DT_S)
 
@@ -189,16 +195,16 @@ def test_benchmark_step_reports_a_time_per_period(model, cfg):
 
 
 @pytest.mark.skipif(not HAS_CC, reason="no C compiler")
-def test_parametric_step_serves_every_drive_with_one_library(cfg, model, states, tmp_path):
+def test_parametric_step_serves_every_drive_with_one_library(cfg, model, states, lib_dir):
     """The drive is a runtime input of the compiled step: two drives of the same rigid body share one library,
     and each equals its own numpy reference step (and the step with the drive baked in)."""
     other = reduced.DriveTerms(**{**model.drive.__dict__, "coulomb_Nm": model.drive.coulomb_Nm * 1.7,
                                   "rotor_inertia_kgm2": model.drive.rotor_inertia_kgm2 * 0.6,
                                   "first_moment_gravity_Nm": np.array([0.05, -0.02, 0.0, 0.03])})
     m2 = reduced.reduced_model(model.params, model.forearm, other)
-    a = reduced.compiled_step(model, cfg.substeps, backend="c", folder=tmp_path, parametric=True)
-    b = reduced.compiled_step(m2, cfg.substeps, backend="c", folder=tmp_path, parametric=True)
-    baked = reduced.compiled_step(m2, cfg.substeps, backend="c", folder=tmp_path, parametric=False)
+    a = reduced.compiled_step(model, cfg.substeps, backend="c", folder=lib_dir, parametric=True)
+    b = reduced.compiled_step(m2, cfg.substeps, backend="c", folder=lib_dir, parametric=True)
+    baked = reduced.compiled_step(m2, cfg.substeps, backend="c", folder=lib_dir, parametric=False)
     assert a.parametric and b.parametric and not baked.parametric
     assert a.library == b.library and baked.library != a.library
     for mm, step in ((model, a), (m2, b)):
