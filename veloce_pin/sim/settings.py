@@ -21,12 +21,12 @@ ENGINES: tuple[str, ...] = ("reduced", "closed-chain")
 #: length, command path and sensors (:class:`veloce_pin.sim.plant.DriveInterface`). Two runs then differ only
 #: by rounding and by RK4's truncation error in two coordinate systems (platform coordinates, or the tree's
 #: with the closure projection); the encoder quantisation turns that into an occasional count flip, and the
-#: engines' RMSET / RMSER differ by less than a change of the RK4 sub-step count changes either engine's, the
-#: spread no simulation of a quantised loop can resolve. The reduced engine has no closure drift to project
-#: away and costs one compiled call per control period, against four constrained forward dynamics of the
-#: 28-coordinate tree per RK4 sub-step plus a closure projection, so it is the faster by far. The closed chain
-#: stays the reference: the tests of the plant itself and of the URDF model use it, and so does
-#: ``--engine closed-chain``.
+#: engines' RMSET / RMSER differ by about as much as a change of the RK4 sub-step count (or of the torque
+#: noise seed) changes either engine's: a spread no simulation of a quantised loop can resolve. The reduced
+#: engine has no closure drift to project away and costs one compiled call per control period, against four
+#: constrained forward dynamics of the 28-coordinate tree per RK4 sub-step plus a closure projection, so it is
+#: the faster by far. The closed chain stays the reference: the tests of the plant itself and of the URDF
+#: model use it, and so does ``--engine closed-chain``.
 DEFAULT_ENGINE: str = "reduced"
 
 #: Engine of the diagnosis' replays of a log on a model (:func:`veloce_pin.diagnosis.veloce.replay.replay`: the
