@@ -1,7 +1,7 @@
 """VELOCE model-discrepancy diagnosis on REAL simulated logs with hidden effects.
 
-Every log is simulated by the plant of the experiments issue (full closed-chain dynamics, uniform
-forearm rods, Table I friction, encoder quantisation 20000 counts/rev, torque noise 0.03 N m,
+Every log is simulated by the plant of the experiments issue (the closed-chain engine, the reference;
+uniform forearm rods, Table I friction, encoder quantisation 20000 counts/rev, torque noise 0.03 N m,
 seed 3), controller Ex-PDFF II whose model is the DIAGNOSING model (the one that lacks the effect).
 One log per effect, cached for the session.
 
@@ -121,6 +121,10 @@ KNOWN_FAILURES = {
 }
 
 
+#: the engine of the "measured" logs: the reference plant (the thresholds above were set on its runs)
+LOG_ENGINE = "closed-chain"
+
+
 class _Cache:
     def __init__(self):
         self.runs, self.diag = {}, {}
@@ -131,11 +135,13 @@ class _Cache:
             cfg = plant_config({**plant, "noise": NOISE}, source=f"hidden {name}")
             pm = P0.with_overrides(over, origin=f"model lacking {name}") if over else P0
             if traj == "exciting":
-                rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=pm)
+                rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=pm,
+                                    engine=LOG_ENGINE)
             elif traj == "low_speed":
-                rr = experiment.run("ex-pdff-2", trajectory=low_speed_trajectory(P0), plant=cfg, model_params=pm)
+                rr = experiment.run("ex-pdff-2", trajectory=low_speed_trajectory(P0), plant=cfg, model_params=pm,
+                                    engine=LOG_ENGINE)
             else:
-                rr = experiment.run("ex-pdff-2", scenario=traj, plant=cfg, model_params=pm)
+                rr = experiment.run("ex-pdff-2", scenario=traj, plant=cfg, model_params=pm, engine=LOG_ENGINE)
             assert not rr.saturated
             self.runs[name] = (rr, pm)
         return self.runs[name]
@@ -239,7 +245,7 @@ def test_stribeck_bias_is_the_velocity_chatter_within_the_filter_window(cache):
 
     V = []
 
-    class Recording(Plant):
+    class Recording(Plant):  # the engine of the cached logs (LOG_ENGINE)
         def step(self, s, tau, dt):
             out = super().step(s, tau, dt)
             V.append(out[0].v[self.robot.actuated_v].copy())
@@ -503,7 +509,8 @@ def test_forearm_inertia_named_on_point_mass_plant(tmp_path):
     error is named with c within 10 % of -1 and the hidden I_a of joints 2 and 3 is recovered within 10 %."""
     cfg = plant_config({"forearm": "point-mass", "actuator": {"rotor_inertia": [0.0041, 0.0141, 0.0141, 0.0041]},
                         "noise": NOISE}, source="point-mass rods, hidden actuator inertia")
-    rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=P0)
+    rr = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=P0,
+                        engine=LOG_ENGINE)
     j = vm.run_diagnosis(rr.log, vm.VeloceModel(P0), simulate=False, include=ALL_WITH_FOREARM).to_json()
     assert _named(j) == set(CASES["actuator_inertia"][3]) | {("forearm_inertia", (1, 2, 3, 4))}
     by = {(e["name"], tuple(e["joints"])): e["parameters"] for e in j["effects"]}
@@ -513,8 +520,8 @@ def test_forearm_inertia_named_on_point_mass_plant(tmp_path):
 
 
 def test_forearm_column_is_the_closed_chain_difference(params):
-    """Decimated + spline column against the exact per-sample difference of the two closed-chain inverse
-    dynamics, and zero for c = 0 (the model's own point-mass rods reproduce eq. (7))."""
+    """The closed-form column (Gamma^3's rod term) against the exact per-sample difference of the two
+    closed-chain inverse dynamics, and zero for c = 0 (the model's own point-mass rods reproduce eq. (7))."""
     from veloce_pin.diagnosis.effects import Signals
     from veloce_pin.robot import closed_chain as cc
 
@@ -524,7 +531,13 @@ def test_forearm_column_is_the_closed_chain_difference(params):
     sig = Signals(traj.t_s[sl], q, qd, qdd, np.zeros_like(q))
     m = vm.VeloceModel(params)
     col = m.forearm_column(sig)
-    exact = m.forearm_column(sig, decimation=1)
+    ru, rpm = cc.load_robot(params, forearm="uniform-rod"), cc.load_robot(params, forearm="point-mass")
+    wu, wpm = cc.make_workspace(ru), cc.make_workspace(rpm)
+    exact = np.array([(cc.inverse_dynamics(ru, wu, cc.configuration_from_pose(ru, traj.X[sl][i], q[i], wu), qd[i],
+                                           qdd[i])
+                       - cc.inverse_dynamics(rpm, wpm, cc.configuration_from_pose(rpm, traj.X[sl][i], q[i], wpm),
+                                             qd[i], qdd[i])) / params.model_terms.torque_gain
+                      for i in range(len(q))])
     assert np.max(np.abs(exact)) > 0.05  # N m: the rod inertia matters on this path
     assert np.max(np.abs(col - exact)) < 1e-3 * np.max(np.abs(exact))
     rp = cc.load_robot(params, forearm="point-mass")
