@@ -14,8 +14,12 @@ augmented parameter file ``augmented_params.yaml`` that ``--model FILE`` of ever
 Several logs (``LOG [LOG ...]``) are fitted together, each a segment (filtered on its own, nothing crosses a
 log boundary); ``--validate VLOG ...`` selects and scores on other logs instead of the held-out tail of each LOG
 (the output warns when the held-out motion repeats the fit part's, e.g. the tail of a periodic excitation).
-``--apply FILE`` evaluates a written model on LOG(s) WITHOUT refitting and prints the residual RMS of the
-nominal and of the applied model (``residual_rms_raw_before_Nm`` / ``..._after_Nm``, smoothed ones likewise):
+``--stable`` names an effect only when a block bootstrap over time selects it in most resamples (selection
+frequencies reported); ``--physical`` refits the selected effects under their physical constraints (realisable
+link inertias, friction >= 0, gains > 0; the active constraints reported and written). Both are off by default
+(the plain selection). ``--joints`` scores and fits a subset of the joints (the nominal model still gets every
+joint's state). ``--apply FILE`` evaluates a written model on LOG(s) WITHOUT refitting and prints the residual RMS
+of the nominal and of the applied model (``residual_rms_raw_before_Nm`` / ``..._after_Nm``, smoothed ones likewise):
 ``DIR/augmented_model.yaml`` of a URDF diagnosis (the file names its URDF, hash and locks; ``--urdf`` optional),
 or VELOCE's ``DIR/augmented_params.yaml`` with ``--model`` (the nominal it is compared with).
 
@@ -85,6 +89,13 @@ def add_arguments(p) -> None:
                         "assumption 2 of the paper, model (11) exactly)")
     p.add_argument("--no-bias-correction", action="store_true",
                    help="VELOCE: keep the least-squares Coulomb / Stribeck parameters (no simulation bias correction)")
+    p.add_argument("--stable", action="store_true",
+                   help="URDF: name an effect only if a block bootstrap over time selects it in most resamples "
+                        "(selection frequencies in the output; slower)")
+    p.add_argument("--physical", action="store_true",
+                   help="URDF: refit the selected effects physically consistent (every link's pseudo-inertia "
+                        "positive definite, friction >= 0, gains > 0; active constraints in the output and the "
+                        "written model)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
     p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
     p.add_argument("--force", action="store_true", help="--out: accept a non-empty folder veloce-pin did not create")
@@ -104,6 +115,11 @@ def run(args) -> int:
         raise ArgumentError("give either --urdf FILE or --model, not both")
     if args.apply and args.validate:
         raise ArgumentError("--apply evaluates a written model (no fit): --validate does not apply")
+    if args.apply and (args.stable or args.physical):
+        raise ArgumentError("--apply evaluates a written model (no fit): --stable / --physical are options of the fit "
+                            "(a model written with --physical applies as written)")
+    if (args.stable or args.physical) and not args.urdf:
+        raise ArgumentError("--stable / --physical need --urdf (the VELOCE workflow has its own bias correction)")
     if args.apply and not args.model:
         return _run_apply_urdf(args)
     if args.urdf:
@@ -117,7 +133,8 @@ def run(args) -> int:
     vlogs = [_load(args, p, model.joint_names) for p in args.validate]
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
     res = diagnose(logs[0] if len(logs) == 1 else logs, model, joint_effects=joint_effects,
-                   heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3, validation=vlogs)
+                   heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3, validation=vlogs,
+                   stable=args.stable, physical=args.physical)
     if args.out:
         write_outputs(res, args.out, nominal=urdf_nominal_spec(args.urdf, args.lock), force=args.force)
     res.elapsed_s = time.perf_counter() - t0

@@ -71,7 +71,7 @@ import numpy as np
 from scipy import stats
 
 from veloce_pin.diagnosis.effects import Effect
-from veloce_pin.exceptions import ArgumentError, DataError, ModelError
+from veloce_pin.exceptions import ArgumentError, DataError, InvariantError, ModelError
 from veloce_pin.measurement.checks import check_excitation
 from veloce_pin.measurement.filtering import smoothing_matrix
 from veloce_pin.measurement.signals import Signals
@@ -594,6 +594,24 @@ class DiagnosisResult:
     segments: list | None = None
     heldout_role: str = "tail"
     heldout_overlap: dict | None = None
+    # scored joints (``--joints``): the 1-based number in the model of each column (None: 1..n, every joint) and
+    # the model's joint names (None: ``joint_names``); candidates' joints stay column indices
+    joint_numbers: list[int] | None = None
+    model_joint_names: list[str] | None = None
+    # opt-in refinements (:func:`diagnose` ``stable`` / ``physical``): their JSON keys (``selection_frequency``,
+    # ``bootstrap``, ``active_constraints``, ``physical_refit``, ``active_constraint_lines``,
+    # ``standard_parameters``), added to :meth:`to_json`
+    extra: dict | None = None
+
+    def numbers(self) -> list[int]:
+        """The 1-based model joint number of each column."""
+        return list(self.joint_numbers) if self.joint_numbers else list(range(1, len(self.joint_names) + 1))
+
+    def label(self, cand: Candidate) -> str:
+        """:attr:`Candidate.label` with the model's joint numbers."""
+        nums = self.numbers()
+        j = ",".join(str(nums[k]) for k in cand.joints)
+        return f"{cand.effect.describe()} on joint{'s' if len(cand.joints) > 1 else ''} {j}"
 
     def with_parameters(self, theta: Sequence[np.ndarray], corrections: Sequence[dict | None]) -> "DiagnosisResult":
         """The same result with the selected candidates' parameters replaced by ``theta`` (one array per
@@ -649,10 +667,11 @@ class DiagnosisResult:
         return 1.0 - np.mean(self.sample_mask[idx], axis=0)
 
     def effects_by_joint(self) -> dict[str, list[str]]:
-        out = {str(j + 1): [] for j in range(len(self.joint_names))}
+        nums = self.numbers()
+        out = {str(k): [] for k in nums}
         for c in self.selection.selected:
             for j in c.joints:
-                out[str(j + 1)].append(c.effect.name)
+                out[str(nums[j])].append(c.effect.name)
         return out
 
     def verdict(self) -> str:
@@ -662,7 +681,7 @@ class DiagnosisResult:
                     f"(held-out residual RMS summed over joints {b:.3g} N m).")
         names = []
         for c in self.selection.selected:
-            names.append(c.label)
+            names.append(self.label(c))
         nflag = sum(len(f) for f in self.selection.flags)
         return (f"{len(names)} effect(s) added ({'; '.join(names)}); summed held-out residual RMS "
                 f"{b:.3g} -> {a:.3g} N m ({100 * (1 - a / b):.0f} % lower)"
@@ -713,7 +732,7 @@ class DiagnosisResult:
         for st, cand, th, se, fl, co in zip(sel.steps, sel.selected, sel.theta, sel.stderr, sel.flags, corrs):
             effects.append({
                 "name": cand.effect.name,
-                "joints": [j + 1 for j in cand.joints],
+                "joints": [self.numbers()[j] for j in cand.joints],
                 "meaning": cand.effect.meaning,
                 "hyper": dict(cand.effect.hyper),
                 "parameters": {p: float(v) for p, v in zip(cand.effect.param_names, th)},
@@ -727,9 +746,10 @@ class DiagnosisResult:
                 "correction": co,
             })
         rej = sel.rejected
-        return {
+        out = {
             "model": self.model_name,
             "joints": list(self.joint_names),
+            "scored_joints": self.numbers(),
             "effects": effects,
             "effects_by_joint": self.effects_by_joint(),
             "residual_rms_before_Nm": [float(x) for x in self.rms("before")],
@@ -741,7 +761,7 @@ class DiagnosisResult:
             "simulation_gap_before": None,
             "simulation_gap_after": None,
             "verdict": self.verdict(),
-            "first_rejected": None if rej is None else {"candidate": rej.candidate.label, "reason": rej.reason},
+            "first_rejected": None if rej is None else {"candidate": self.label(rej.candidate), "reason": rej.reason},
             "rest_mask": self._rest_json(),
             "segments": self.segments,
             "heldout_role": self.heldout_role,
@@ -757,15 +777,20 @@ class DiagnosisResult:
                                 "torque = nominal + selected effects evaluated on the filtered q, q', q'' (not "
                                 "smoothed); reported only, the selection uses the smoothed residual_rms_*",
                 "stderr": "from (A^T W A)^-1 scaled by the residual variance and N_rows/N_eff (correlated samples)",
+                "scored_joints": "per-joint lists and 'joints' are of the scored joints (scored_joints: their "
+                                 "numbers in the model; --joints); the nominal model had every joint's state",
             },
             "elapsed_s": self.elapsed_s,
         }
+        if self.extra:
+            out.update(self.extra)
+        return out
 
 
 def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
              heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
              criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
-             validation=()) -> DiagnosisResult:
+             validation=(), stable: bool = False, physical: bool = False, bootstrap=None) -> DiagnosisResult:
     """Run the whole model-discrepancy workflow on ``log`` with any nominal ``model``.
 
     ``log``: one :class:`~veloce_pin.measurement.logs.Log` or a sequence of logs to FIT on;
@@ -787,6 +812,16 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     whatever torque is applied and no function of the velocity predicts it. A joint with fewer than
     10 moving samples in the fit or held-out part is not masked. The masked fraction and the
     at-rest residual are reported (``DiagnosisResult.to_json()['rest_mask']``).
+
+    Scored joints: a log with ``scored_joints`` (``--joints``) is scored and fitted on those joints only (the
+    nominal torque still uses every joint's state); ``to_json()['scored_joints']`` gives their numbers.
+
+    Opt-in refinements (defaults off: the plain selection). ``stable``: stable naming by a block bootstrap
+    (:func:`veloce_pin.diagnosis.stability.select_stable`, settings ``bootstrap``), the JSON gets
+    ``selection_frequency`` and ``bootstrap``. ``physical``: the selected effects refitted under their physical
+    constraints (:func:`veloce_pin.diagnosis.physical.physical_refit`: every link's pseudo-inertia positive definite,
+    friction >= 0, 1 + g > 0; the regularisation weight chosen on the held-out / validation samples), the JSON gets
+    ``active_constraints``, ``physical_refit`` and ``standard_parameters``.
     """
     import time
 
@@ -800,17 +835,60 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)
     effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
     effects += list(extra_effects)
-    sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter, sample_mask=pr.mask)
-    res = DiagnosisResult(model.name, list(model.joint_names), sig, pr.fit, pr.held, r, r - sel.correction_Nm, sel,
+    effects = pr.effects(effects)
+    extra, design = None, None
+    if stable:
+        from veloce_pin.diagnosis.stability import select_stable
+
+        st = select_stable(r, sig, pr.fit, pr.held, effects, crit, pr.column_filter, pr.mask, bootstrap)
+        sel, design = st.selection, st.design
+        extra = {"selection_frequency": st.frequency_json(), "bootstrap": st.method_json()}
+    elif physical:  # the plain selection (the operations of select_effects), keeping its design for the refit
+        design = _Design(r, sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask)
+        n_eff = _effective_samples(design, sig, pr.fit, crit)
+        sel = _final_selection(design, sig, *_forward_select(design, crit, n_eff), n_eff, pr.column_filter)
+    else:
+        sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter,
+                             sample_mask=pr.mask)
+    res = DiagnosisResult(model.name, list(pr.joint_names), sig, pr.fit, pr.held, r, r - sel.correction_Nm, sel,
                           heldout_fraction, sample_mask=pr.mask,
                           rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s),
                           residual_raw_before_Nm=pr.residual_raw,
                           residual_raw_after_Nm=pr.residual_raw - sel.correction_unfiltered_Nm,
                           window_s=float(window_s), degree=int(degree), segments=pr.segments.info(),
                           heldout_role="validation" if pr.validation else "tail",
-                          heldout_overlap=motion_overlap(sig, pr.fit, pr.held))
+                          heldout_overlap=motion_overlap(sig, pr.fit, pr.held),
+                          joint_numbers=None if pr.joints is None else [j + 1 for j in pr.joints],
+                          model_joint_names=None if pr.joints is None else list(model.joint_names))
+    if physical:
+        res = _physical(res, design, model, extra)
+    else:
+        res.extra = extra
     res.elapsed_s = time.perf_counter() - t0
     return res
+
+
+def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None) -> DiagnosisResult:
+    """``res`` with its selected effects refitted under their physical constraints
+    (:func:`veloce_pin.diagnosis.physical.physical_refit` on ``design``: lambda scored on its held-out part, i.e. the
+    validation logs when given); the JSON keys of the refit added to ``extra``."""
+    from veloce_pin.diagnosis.physical import physical_refit
+
+    extra = dict(extra or {})
+    sel = res.selection
+    if not sel.selected:
+        extra.update({"active_constraints": [], "active_constraint_lines": [], "standard_parameters": None})
+        return replace(res, extra=extra)
+    rb_model = model if hasattr(model, "standard_parameters") else None
+    pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model)
+    note = {"method": "physically consistent refit (diagnosis.physical)", "lambda": pf.lambda_chosen}
+    res = res.with_parameters(pf.theta, [dict(note) for _ in sel.selected])
+    extra.update(pf.to_json())
+    extra["active_constraint_lines"] = pf.lines()
+    # the refitted link parameters (Pinocchio's ordering, model.standard_names()): what a written model carries
+    extra["standard_parameters"] = None if pf.standard_parameters is None else {
+        k: float(v) for k, v in zip(model.standard_names(), pf.standard_parameters)}
+    return replace(res, extra=extra)
 
 
 #: Time inserted between two concatenated segments [s] (ASSUMED, any value > the filter window works):
@@ -820,12 +898,78 @@ SEGMENT_GAP_S = 1.0
 
 
 def _as_logs(logs) -> list:
-    """A single log or a sequence of logs, as a list."""
+    """A single log or a sequence of logs, as a list of single-segment logs.
+
+    A log of several segments (:attr:`~veloce_pin.measurement.logs.Log.segments`: runs joined by
+    :func:`~veloce_pin.measurement.logs.concatenate_logs`, a CSV with a time gap) becomes one log per segment
+    (:meth:`~veloce_pin.measurement.logs.Log.slice`), so that it is treated exactly as the same runs given as a
+    list: the one segment mechanism of :class:`_Segments` (filtering, splits and N_eff per segment, never the gap)."""
     if logs is None:
         return []
-    if isinstance(logs, (list, tuple)):
-        return list(logs)
-    return [logs]
+    seq = list(logs) if isinstance(logs, (list, tuple)) else [logs]
+    out = []
+    for lg in seq:
+        segs = getattr(lg, "segments", None)
+        if segs is not None and len(segs) > 1:
+            out.extend(lg.slice(a, b) for a, b in segs)
+        else:
+            out.append(lg)
+    return out
+
+
+def _scored_joints(logs, n: int) -> tuple[int, ...] | None:
+    """The 0-based joints the logs ask to score / fit (``Log.scored_joints``, ``--joints``); None: all ``n``."""
+    sels = {getattr(lg, "scored_joints", None) for lg in logs}
+    if len(sels) > 1:
+        raise ArgumentError(f"the logs score different joints ({sorted(str(s) for s in sels)}); give one --joints")
+    sel = sels.pop() if sels else None
+    if sel is None or tuple(sel) == tuple(range(n)):
+        return None
+    return tuple(int(j) for j in sel)
+
+
+def _restrict_signals(sig: Signals, joints: Sequence[int]) -> Signals:
+    """The signals of the ``joints`` columns only (time, Cartesian motion, settings kept)."""
+    J = list(joints)
+
+    def sub(a):
+        return None if a is None else a[:, J]
+
+    return replace(sig, q_rad=sig.q_rad[:, J], dq_rad_s=sig.dq_rad_s[:, J], ddq_rad_s2=sig.ddq_rad_s2[:, J],
+                   tau_Nm=sig.tau_Nm[:, J], tau_nominal_Nm=sub(sig.tau_nominal_Nm),
+                   near_reversal=sub(sig.near_reversal))
+
+
+class _ScoredRowsBlock(Effect):
+    """A block effect of the nominal model restricted to the rows of the scored joints.
+
+    Its regressor needs every joint's state (e.g. the rigid-body regressor of the URDF rnea), so it is
+    evaluated on the FULL signals (``full_sig``) and only the rows ``joints`` are kept; name, parameters,
+    bounds and flags are the wrapped effect's (a written model names the wrapped effect)."""
+
+    per_joint = False
+
+    def __init__(self, effect: Effect, full_sig: Signals, joints: Sequence[int]):
+        self.effect, self._sig, self._rows = effect, full_sig, list(joints)
+        self.name, self.meaning, self.hyper = effect.name, effect.meaning, effect.hyper
+        self.param_names, self.param_units = effect.param_names, effect.param_units
+        self.lower_bounds, self.velocity_nonlinear = effect.lower_bounds, effect.velocity_nonlinear
+
+    def block(self, sig: Signals) -> np.ndarray:
+        if sig.n_samples != self._sig.n_samples or not np.array_equal(sig.t_s, self._sig.t_s):
+            raise InvariantError("a scored-joints block effect evaluated on other signals than its own")
+        return np.asarray(self.effect.block(self._sig), dtype=float)[:, self._rows, :]
+
+    def bounds(self) -> np.ndarray:
+        return self.effect.bounds()
+
+    def flags(self, values, stderr, joint=None) -> list[str]:
+        return self.effect.flags(values, stderr, joint)
+
+    def __getattr__(self, name):  # e.g. ``base`` (the base-parameter set of the rigid-body effect)
+        if name == "effect":
+            raise AttributeError(name)
+        return getattr(self.effect, name)
 
 
 def _concat_signals(sigs: Sequence[Signals], offsets: Sequence[float]) -> Signals:
@@ -892,6 +1036,10 @@ class _Problem:
     """Filtered signals, nominal residual, fit / held-out split and rest mask of the logs (the common
     set-up of :func:`diagnose` and :func:`refit`).
 
+    Scored joints (``Log.scored_joints``, ``--joints``): the nominal torque is computed on every joint's state,
+    then ``sig``, ``residual``, ``residual_raw`` and ``joint_names`` keep the scored joints only (``joints``, 0-based
+    in the model; ``full_sig`` the signals of every joint); :meth:`effects` restricts the block effects' rows.
+
     ``log``: one log or a sequence of logs to FIT on; ``validation``: logs to select and score on (none:
     the held-out part is the last ``heldout_fraction`` of the duration of every fit log). Each log is a
     segment (:class:`_Segments`); half a window at both ends of every segment is left out of fit and
@@ -921,9 +1069,17 @@ class _Problem:
         sig = replace(sig, method=sig.method + "; parallel filtering: the nominal torque and every effect column are "
                       "passed through the same local-polynomial smoother as the measured torque; half a window "
                       "excluded at both ends", tau_nominal_Nm=tau_nom_raw)
-        self.n, self.sig = n, sig
         self.residual = sig.tau_Nm - tau_nom
         self.residual_raw = seg.tau_raw - tau_nom_raw  # raw measured torque (same samples)
+        self.full_sig, self.joints = sig, _scored_joints(logs + vlogs, n)
+        self.joint_names = list(model.joint_names)
+        if self.joints is not None:  # --joints: score / fit these only (the nominal torque had every joint's state)
+            J = list(self.joints)
+            sig = _restrict_signals(sig, J)
+            self.residual, self.residual_raw = self.residual[:, J], self.residual_raw[:, J]
+            self.joint_names = [self.joint_names[j] for j in J]
+            n = len(J)
+        self.n, self.sig = n, sig
         self.validation = bool(vlogs)
         if len(logs) == 1 and not vlogs:
             self.fit, self.held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
@@ -950,6 +1106,14 @@ class _Problem:
             self.mask = mask
 
 
+    def effects(self, effects: Sequence[Effect]) -> list[Effect]:
+        """The candidate effects on the scored joints: block effects restricted to their rows
+        (:class:`_ScoredRowsBlock`); per-joint effects read the restricted signals' columns as they are."""
+        if self.joints is None:
+            return list(effects)
+        return [e if e.per_joint else _ScoredRowsBlock(e, self.full_sig, self.joints) for e in effects]
+
+
 def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldout_fraction: float = 0.3,
           window_s: float = 0.05, degree: int = 3, rest_speed_rad_s: float | None = None,
           validation=()) -> list[np.ndarray]:
@@ -958,6 +1122,8 @@ def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldou
     (the fit part only, as in :func:`select_effects`). Used to measure an estimator's bias on a
     simulated log whose truth is known."""
     pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s, validation)
+    if pr.joints is not None:
+        raise ArgumentError("refit: the log scores a subset of the joints (--joints); refit scores every joint")
     effects: list[Effect] = []
     for c in selected:
         if not any(c.effect is e for e in effects):

@@ -49,7 +49,7 @@ def text_summary(res: DiagnosisResult) -> str:
             for p, v in e["parameters"].items():
                 L.append(f"    {p} = {v:.5g} +- {e['stderr'][p]:.2g} {e['units'][p]}")
             co = e.get("correction")
-            if co:
+            if co and "least_squares" in co:
                 L.append("    bias-corrected by simulation: least squares " +
                          ", ".join(f"{p} = {v:.5g}" for p, v in co["least_squares"].items()) + f" ({co['method']})")
         else:
@@ -62,7 +62,7 @@ def text_summary(res: DiagnosisResult) -> str:
     L.append("  joint  smoothed: before    after   raw: before    after")
     rb = [np.nan if x is None else x for x in j["residual_rms_raw_before_Nm"]]
     ra = [np.nan if x is None else x for x in j["residual_rms_raw_after_Nm"]]
-    for i, (b, a, b2, a2) in enumerate(zip(j["residual_rms_before_Nm"], j["residual_rms_after_Nm"], rb, ra), 1):
+    for i, b, a, b2, a2 in zip(j["scored_joints"], j["residual_rms_before_Nm"], j["residual_rms_after_Nm"], rb, ra):
         L.append(f"  {i:5d} {b:16.3f} {a:8.3f} {b2:13.3f} {a2:8.3f}")
     L.append(f"  {'sum':>5s} {sum(j['residual_rms_before_Nm']):16.3f} {sum(j['residual_rms_after_Nm']):8.3f} "
              f"{sum(rb):13.3f} {sum(ra):8.3f}")
@@ -71,6 +71,18 @@ def text_summary(res: DiagnosisResult) -> str:
     if j["first_rejected"]:
         rej = j["first_rejected"]
         L.append(f"Stopped: next candidate {rej['candidate']} rejected ({rej['reason']}).")
+    if j.get("selection_frequency") is not None:
+        b = j["bootstrap"]
+        L.append(f"Stable naming: {b['meaning']}. Selection frequency (named: >= {100 * b['threshold']:.0f} %):")
+        for r in j["selection_frequency"]:
+            L.append(f"    {r['effect']} on joint(s) {', '.join(map(str, r['joints']))}: {100 * r['frequency']:.0f} %"
+                     + (" NAMED" if r["named"] else ""))
+    if "active_constraint_lines" in j and "physical_refit" in j:
+        pr = j["physical_refit"]
+        L.append(f"Physically consistent refit (lambda = {pr['lambda']:g}, chosen on {pr['validation']}): "
+                 f"{len(j['active_constraints'])} active constraint(s)")
+        L.extend(f"    {x}" for x in j["active_constraint_lines"])
+        L.extend(f"    note: {x}" for x in pr.get("notes") or [])
     for w in j.get("warnings") or []:
         L.append(w)
     L.append(f"Verdict: {j['verdict']}")
@@ -97,15 +109,24 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
     :func:`urdf_nominal_spec`: URDF path + hash + locks), the signal settings (filter window [s],
     degree, rest speed [rad/s]), the identified effects per joint with their parameters and
     hyper-parameters, and the block effects (the rigid-body base parameters: URDF value, correction,
-    identified value). :func:`load_augmented_model` rebuilds from it exactly the model the diagnosis
-    fitted; :func:`veloce_pin.diagnosis.engine.apply_model` evaluates it on other logs."""
+    identified value; after a physically consistent refit also ``standard_parameters``, every link's
+    refitted [m, h, I] by standard name, and ``physical``, the active constraints). Joints are numbered in
+    the model (``scored_joints``: those the diagnosis scored, ``--joints``). :func:`load_augmented_model`
+    rebuilds from it exactly the model the diagnosis fitted; :func:`veloce_pin.diagnosis.engine.apply_model`
+    evaluates it on other logs."""
+    names = list(res.model_joint_names or res.joint_names)
+    nums = res.numbers()
     out = {"format": MODEL_FILE_FORMAT, "nominal_model": res.model_name,
            "nominal": dict(nominal) if nominal else {"kind": "unspecified", "name": res.model_name},
            "signals": {"preset": "diagnosis", "window_s": float(res.window_s), "degree": int(res.degree),
                        "rest_speed_rad_s": res.rest_speed_rad_s},
-           "joint_names": list(res.joint_names), "joints": {}, "block_effects": []}
-    for jn_i, jn in enumerate(res.joint_names):
-        out["joints"][f"{jn_i + 1}:{jn}"] = []
+           "joint_names": list(names), "scored_joints": nums, "joints": {}, "block_effects": []}
+    for k in nums:
+        out["joints"][f"{k}:{names[k - 1]}"] = []
+    ex = res.extra or {}
+    if "physical_refit" in ex:
+        out["physical"] = {"active_constraints": list(ex.get("active_constraints") or []),
+                           "lambda": ex["physical_refit"]["lambda"], "validation": ex["physical_refit"]["validation"]}
     sel = res.selection
     for cand, th, se, fl in zip(sel.selected, sel.theta, sel.stderr, sel.flags):
         e = cand.effect
@@ -117,8 +138,8 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
         if eps is not None and "eps_rad_s" not in e.hyper:
             item["eps_rad_s"] = float(eps)  # the sign smoothing [rad/s] of a Stribeck column
         if len(cand.joints) == 1 and e.per_joint:
-            j = cand.joints[0]
-            out["joints"][f"{j + 1}:{res.joint_names[j]}"].append(item)
+            k = nums[cand.joints[0]]
+            out["joints"][f"{k}:{names[k - 1]}"].append(item)
         else:
             base = getattr(e, "base", None)
             if base is not None:
@@ -127,7 +148,9 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
                      "identified": float(b0 + d), "unit": u}
                     for n, x, b0, d, s, u in zip(base.names, base.expressions, base.beta_nominal, th, se, base.units)]
                 del item["parameters"]
-            item["joints"] = [j + 1 for j in cand.joints]
+                if e.name == "rigid_body_parameters" and ex.get("standard_parameters"):
+                    item["standard_parameters"] = dict(ex["standard_parameters"])
+            item["joints"] = [nums[j] for j in cand.joints]
             out["block_effects"].append(item)
     return out
 

@@ -234,50 +234,22 @@ def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, e
                     heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
                     criteria: engine.SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
                     validation_logs: Sequence = (), bootstrap: Bootstrap | None = None, physical: bool = True):
-    """:func:`veloce_pin.diagnosis.engine.diagnose` with stable naming (:func:`select_stable`) and the physically
-    consistent refit (:func:`veloce_pin.diagnosis.physical.physical_refit`, lambda chosen on ``validation_logs``
-    when given, else on the held-out part).
+    """:func:`veloce_pin.diagnosis.engine.diagnose` with stable naming (``stable=True``: :func:`select_stable`) and,
+    with ``physical``, the physically consistent refit (:func:`veloce_pin.diagnosis.physical.physical_refit`);
+    ``validation_logs`` are the diagnosis' validation logs (selection, score and the refit's lambda on them).
 
-    Returns (result, extra): ``result`` a :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` of the named
-    effects with the constrained parameters (``corrections`` say so), ``extra`` the JSON keys to add to
-    ``result.to_json()``: ``selection_frequency``, ``bootstrap``, ``active_constraints``, ``physical_refit``,
-    ``active_constraint_lines`` (one text line each) and ``standard_parameters`` (the refitted link inertial
-    parameters by standard name [kg, kg m, kg m^2], None without a rigid-body refit)."""
-    from veloce_pin.diagnosis.effects import default_joint_effects
-    from veloce_pin.diagnosis.physical import physical_refit
-
-    t0 = time.perf_counter()
-    pr = engine._Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
-    crit = criteria or engine.SelectionCriteria(decorrelation_time_s=window_s)
-    effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
-    effects += list(extra_effects)
-    st = select_stable(pr.residual, pr.sig, pr.fit, pr.held, effects, crit, pr.column_filter, pr.mask, bootstrap)
-    sel = st.selection
-    res = engine.DiagnosisResult(model.name, list(model.joint_names), pr.sig, pr.fit, pr.held, pr.residual,
-                                 pr.residual - sel.correction_Nm, sel, heldout_fraction, sample_mask=pr.mask,
-                                 rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s),
-                                 residual_raw_before_Nm=pr.residual_raw,
-                                 residual_raw_after_Nm=pr.residual_raw - sel.correction_unfiltered_Nm,
-                                 window_s=float(window_s), degree=int(degree))
-    extra = {"selection_frequency": st.frequency_json(), "bootstrap": st.method_json()}
-    if physical and sel.selected:
-        vdes = []
-        for vlog in validation_logs:
-            vp = engine._Problem(vlog, model, window_s, degree, heldout_fraction, rest_speed_rad_s)
-            every = np.concatenate([vp.fit, vp.held])
-            vdes.append(engine._Design(vp.residual, vp.sig, every[:0], every, effects, vp.column_filter, vp.mask))
-        rb_model = model if hasattr(model, "standard_parameters") else None
-        pf = physical_refit(st.design, sel.selected, sel.theta, sel.weights, rb_model, vdes)
-        note = {"method": "physically consistent refit (diagnosis.physical)", "lambda": pf.lambda_chosen}
-        res = res.with_parameters(pf.theta, [dict(note) for _ in sel.selected])
-        extra.update(pf.to_json())
-        extra["active_constraint_lines"] = pf.lines()
-        # the refitted link parameters (Pinocchio's ordering, model.standard_names()): what a written model uses
-        extra["standard_parameters"] = None if pf.standard_parameters is None else {
-            k: float(v) for k, v in zip(model.standard_names(), pf.standard_parameters)}
-    else:
+    Returns (result, extra): ``result`` the :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` of the named
+    effects with the constrained parameters (``corrections`` say so), ``extra`` its JSON keys of the refinements
+    (``result.extra``, in ``result.to_json()``): ``selection_frequency``, ``bootstrap``, ``active_constraints``,
+    ``physical_refit`` (with ``physical``), ``active_constraint_lines`` (one text line each) and
+    ``standard_parameters`` (the refitted link inertial parameters by standard name [kg, kg m, kg m^2], None
+    without a rigid-body refit)."""
+    res = engine.diagnose(log, model, joint_effects, extra_effects, heldout_fraction, window_s, degree, criteria,
+                          rest_speed_rad_s, validation=validation_logs, stable=True, physical=physical,
+                          bootstrap=bootstrap)
+    extra = dict(res.extra or {})
+    if not physical:
         extra.update({"active_constraints": [], "active_constraint_lines": []})
-    res.elapsed_s = time.perf_counter() - t0
     return res, extra
 
 
