@@ -269,3 +269,142 @@ def test_apply_cli_on_a_urdf_log(tmp_path, capsys):
     with pytest.raises(ModelError):
         from veloce_pin.diagnosis.report import load_augmented_model
         load_augmented_model(bad, model)
+
+
+def _same_result(a, b, tol=1e-12):
+    """Two diagnoses agree: named effects, parameters, residuals, splits and N_eff (``tol`` absolute)."""
+    ja, jb = a.to_json(), b.to_json()
+    assert [(e["name"], e["joints"]) for e in ja["effects"]] == [(e["name"], e["joints"]) for e in jb["effects"]]
+    for ea, eb in zip(ja["effects"], jb["effects"]):
+        assert all(abs(ea["parameters"][k] - eb["parameters"][k]) <= tol for k in ea["parameters"])
+    assert np.array_equal(a.fit_idx, b.fit_idx) and np.array_equal(a.heldout_idx, b.heldout_idx)
+    for name in ("residual_before_Nm", "residual_after_Nm", "residual_raw_before_Nm", "residual_raw_after_Nm"):
+        assert np.max(np.abs(getattr(a, name) - getattr(b, name))) <= tol, name
+    assert abs(a.selection.n_eff - b.selection.n_eff) <= tol * a.selection.n_eff
+    assert [g["role"] for g in ja["segments"]] == [g["role"] for g in jb["segments"]]
+
+
+@pytest.mark.slow
+def test_a_concatenated_log_is_diagnosed_as_the_list_of_its_runs():
+    """Two runs joined by concatenate_logs (one Log, two segments) give the result of the same runs as a list, to
+    1e-12, with the held-out tail of each run and with a validation log; N_eff never counts the gap."""
+    from veloce_pin.measurement.logs import concatenate_logs
+
+    runs = [_offset_coulomb_log(s, T=6.0) for s in (2, 3)]
+    joined = concatenate_logs(runs, gap_s=30.0)
+    assert joined.n_segments == 2
+    _same_result(diagnose(joined, ZeroModel(3)), diagnose(runs, ZeroModel(3)))
+    val = _offset_coulomb_log(4, T=6.0)
+    res = diagnose(joined, ZeroModel(3), validation=[val])
+    _same_result(res, diagnose(runs, ZeroModel(3), validation=[val]))
+    d = sum(g["duration_s"] for g in res.to_json()["segments"][:2])
+    assert res.selection.n_eff <= 3 * d / 0.05  # the 30 s gap is not counted
+    # a validation log of two segments is the two validation runs
+    _same_result(diagnose(runs[0], ZeroModel(3), validation=[concatenate_logs([runs[1], val])]),
+                 diagnose(runs[0], ZeroModel(3), validation=[runs[1], val]))
+
+
+def _ur5_hidden_log(T=12.0, seed=5):
+    model = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    rng, t, q, dq, ddq = _excitation(6, T=T, seed=seed, amp=0.4)
+    hidden = 0.5 * np.tanh(dq / EPS) * (np.arange(6) == 1) + 0.3 * np.tanh(dq / EPS) * (np.arange(6) == 4)
+    tau = model.rnea(q, dq, ddq) + hidden + rng.normal(0, 0.02, q.shape)
+    return model, Log(t, q, tau, dq_rad_s=dq)
+
+
+@pytest.mark.slow
+def test_joints_subset_scores_and_fits_those_joints_only():
+    """--joints 1-3 on a UR5 log with Coulomb hidden on joints 2 and 5: nothing about joints 4-6 (per-joint figures
+    of the scored joints, effects on them only, joint 5's friction not named), the residual before of joints 1-3
+    equals the full run's (the nominal torque had every joint's state)."""
+    model, log = _ur5_hidden_log()
+    full = diagnose(log, model)
+    sub = diagnose(log.with_scored_joints((0, 1, 2)), model)
+    j = sub.to_json()
+    assert j["scored_joints"] == [1, 2, 3] and j["joints"] == list(model.joint_names[:3])
+    for key in ("residual_rms_before_Nm", "residual_rms_after_Nm", "residual_rms_raw_before_Nm",
+                "residual_rms_raw_after_Nm"):
+        assert len(j[key]) == 3
+    assert set(j["effects_by_joint"]) == {"1", "2", "3"}
+    assert all(set(e["joints"]) <= {1, 2, 3} for e in j["effects"])
+    assert ("coulomb_friction", [2]) in [(e["name"], e["joints"]) for e in j["effects"]]
+    assert np.array_equal(sub.residual_before_Nm, full.residual_before_Nm[:, :3])
+    assert np.array_equal(sub.residual_raw_before_Nm, full.residual_raw_before_Nm[:, :3])
+    assert np.array_equal(sub.rms("before"), full.rms("before")[:3])
+    # non-contiguous subset: the model's joint numbers in the JSON
+    j2 = diagnose(log.with_scored_joints((1, 4)), model).to_json()
+    assert j2["scored_joints"] == [2, 5] and set(j2["effects_by_joint"]) == {"2", "5"}
+    assert {("coulomb_friction", (2,)), ("coulomb_friction", (5,))} <= {(e["name"], tuple(e["joints"]))
+                                                                       for e in j2["effects"]}
+
+
+def _check_physical_model_file(path, model):
+    """A written model file has zero non-physical values: every link's pseudo-inertia PD, friction and actuator
+    inertia >= 0, torque gains 1 + g > 0, no flag."""
+    import yaml
+
+    from veloce_pin.diagnosis.physical import pseudo_inertia
+
+    spec = yaml.safe_load(open(path))
+    n_checked = 0
+    for items in spec["joints"].values():
+        for it in items:
+            assert it["flags"] == [], it
+            p = {k: v["value"] for k, v in it["parameters"].items()}
+            if it["effect"] in ("coulomb_friction", "viscous_friction", "stribeck_friction", "actuator_inertia"):
+                assert all(v >= 0 for v in p.values()), it
+            if it["effect"] == "torque_gain":
+                assert 1 + p["g"] > 0, it
+            n_checked += 1
+    for it in spec["block_effects"]:
+        assert it["flags"] == [], it
+        if it["effect"] == "rigid_body_parameters":
+            names = list(it["standard_parameters"])
+            vals = np.array([it["standard_parameters"][k] for k in names])
+            assert vals.size == 10 * len(model.joint_names) and names == list(model.standard_names())
+            for i in range(vals.size // 10):
+                assert np.linalg.eigvalsh(pseudo_inertia(vals[10 * i:10 * i + 10]))[0] > 0, f"link {i + 1}"
+            n_checked += 1
+    assert "physical" in spec
+    return n_checked
+
+
+@pytest.mark.slow
+def test_cli_stable_and_physical_on_a_urdf_log(tmp_path, capsys):
+    """`diagnose --stable --physical`: selection frequencies and active constraints in the JSON and the text, the
+    written model has no non-physical value, and `--apply` of it reproduces the diagnosis' residuals after."""
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.report import load_augmented_model
+
+    model, log = _ur5_hidden_log()
+    p = tmp_path / "ur5.csv"
+    write_log(p, log)
+    urdf = "ur_description/urdf/ur5_robot.urdf"
+    assert main(["diagnose", str(p), "--urdf", urdf, "--stable", "--physical", "--out", str(tmp_path / "d"),
+                 "--json"]) == 0
+    j = json.loads(capsys.readouterr().out)
+    assert j["selection_frequency"] and all(0 < r["frequency"] <= 1 for r in j["selection_frequency"])
+    named = {(e["name"], tuple(e["joints"])) for e in j["effects"]}
+    assert {(r["effect"], tuple(r["joints"])) for r in j["selection_frequency"] if r["named"]} >= (
+        named - {(n, jj) for n, jj in named if n == "rigid_body_parameters"}) - {("stribeck_friction", (2,))}
+    assert {("coulomb_friction", (2,)), ("coulomb_friction", (5,))} <= named
+    assert "physical_refit" in j and isinstance(j["active_constraints"], list)
+    assert all(e["flags"] == [] for e in j["effects"])
+    _check_physical_model_file(tmp_path / "d" / "augmented_model.yaml", model)
+    text = (tmp_path / "d" / "diagnosis.txt").read_text()
+    assert "Selection frequency" in text and "Physically consistent refit" in text
+    # the written (constrained) model applied to the same log reproduces the diagnosis' residuals after
+    res = diagnose(log, model, stable=True, physical=True)
+    _, effects = load_augmented_model(tmp_path / "d" / "augmented_model.yaml", model)
+    a = apply_model(log, model, effects)
+    assert np.max(np.abs(a.residual_raw_after_Nm - res.residual_raw_after_Nm)) <= 1e-9
+    assert abs(sum(res.to_json()["residual_rms_raw_after_Nm"]) - sum(j["residual_rms_raw_after_Nm"])) <= 1e-9
+    assert main(["diagnose", str(p), "--urdf", urdf, "--apply", str(tmp_path / "d" / "augmented_model.yaml"),
+                 "--physical"]) == 2
+    capsys.readouterr()
+
+
+def test_defaults_unchanged_by_the_opt_in_flags():
+    """Without --stable / --physical the result has no refinement key (the plain selection)."""
+    j = diagnose(_offset_coulomb_log(2), ZeroModel(3)).to_json()
+    assert "selection_frequency" not in j and "active_constraints" not in j and j["scored_joints"] == [1, 2, 3]
