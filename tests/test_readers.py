@@ -397,3 +397,38 @@ def test_prepare_signals_short_segment():
         prepare_signals(ab, "base-identification", min_samples=200)
     sig = prepare_signals(ab, "diagnosis")  # a 40 ms run is shorter than the 2 x 25 ms trimmed: nothing kept
     assert (sig.segment == 1).sum() == 0 and sig.n_samples == prepare_signals(_run(seed=1), "diagnosis").n_samples
+
+
+class _ZeroModel:
+    """No torque predicted (the engine's protocol, no Pinocchio)."""
+
+    name = "zero"
+
+    def __init__(self, n):
+        self.joint_names = [f"j{k + 1}" for k in range(n)]
+
+    def nominal_torque(self, sig):
+        return np.zeros_like(sig.q_rad)
+
+    def model_effects(self):
+        return []
+
+
+def test_csv_with_a_time_gap_is_diagnosed_as_its_two_runs(tmp_path):
+    """A CSV holding two runs with a pause between them (segments detected on reading) gives, to 1e-12, the
+    diagnosis of the two runs as two logs: per-run filtering, per-run held-out tails, N_eff without the pause."""
+    from veloce_pin.diagnosis import diagnose
+
+    a, b = _run(N=4000, seed=1), _run(N=3000, seed=2, q0=0.3)
+    p = tmp_path / "two_runs.csv"
+    write_log(p, concatenate_logs([a, b], gap_s=20.0))
+    log = load_log(p)
+    assert log.n_segments == 2
+    runs = [log.slice(s, e) for s, e in log.segments]  # the runs as read (same float time stamps)
+    one, two = diagnose(log, _ZeroModel(2)), diagnose(runs, _ZeroModel(2))
+    for name in ("residual_before_Nm", "residual_after_Nm", "residual_raw_after_Nm"):
+        assert np.max(np.abs(getattr(one, name) - getattr(two, name))) <= 1e-12
+    assert np.array_equal(one.fit_idx, two.fit_idx) and np.array_equal(one.heldout_idx, two.heldout_idx)
+    assert one.selection.n_eff == two.selection.n_eff
+    assert [g["role"] for g in one.to_json()["segments"]] == ["fit", "fit"]
+    assert one.selection.n_eff <= 2 * log.duration_s / 0.05  # the 20 s pause is not counted
