@@ -338,41 +338,12 @@ def test_joints_subset_scores_and_fits_those_joints_only():
                                                                        for e in j2["effects"]}
 
 
-def _check_physical_model_file(path, model):
-    """A written model file has zero non-physical values: every link's pseudo-inertia PD, friction and actuator
-    inertia >= 0, torque gains 1 + g > 0, no flag."""
-    import yaml
-
-    from veloce_pin.diagnosis.physical import pseudo_inertia
-
-    spec = yaml.safe_load(open(path))
-    n_checked = 0
-    for items in spec["joints"].values():
-        for it in items:
-            assert it["flags"] == [], it
-            p = {k: v["value"] for k, v in it["parameters"].items()}
-            if it["effect"] in ("coulomb_friction", "viscous_friction", "stribeck_friction", "actuator_inertia"):
-                assert all(v >= 0 for v in p.values()), it
-            if it["effect"] == "torque_gain":
-                assert 1 + p["g"] > 0, it
-            n_checked += 1
-    for it in spec["block_effects"]:
-        assert it["flags"] == [], it
-        if it["effect"] == "rigid_body_parameters":
-            names = list(it["standard_parameters"])
-            vals = np.array([it["standard_parameters"][k] for k in names])
-            assert vals.size == 10 * len(model.joint_names) and names == list(model.standard_names())
-            for i in range(vals.size // 10):
-                assert np.linalg.eigvalsh(pseudo_inertia(vals[10 * i:10 * i + 10]))[0] > 0, f"link {i + 1}"
-            n_checked += 1
-    assert "physical" in spec
-    return n_checked
-
-
 @pytest.mark.slow
 def test_cli_stable_and_physical_on_a_urdf_log(tmp_path, capsys):
     """`diagnose --stable --physical`: selection frequencies and active constraints in the JSON and the text, the
     written model has no non-physical value, and `--apply` of it reproduces the diagnosis' residuals after."""
+    from model_checks import check_physical_model_file  # tests/ helper
+
     from veloce_pin.diagnosis.engine import apply_model
     from veloce_pin.diagnosis.report import load_augmented_model
 
@@ -390,7 +361,7 @@ def test_cli_stable_and_physical_on_a_urdf_log(tmp_path, capsys):
     assert {("coulomb_friction", (2,)), ("coulomb_friction", (5,))} <= named
     assert "physical_refit" in j and isinstance(j["active_constraints"], list)
     assert all(e["flags"] == [] for e in j["effects"])
-    _check_physical_model_file(tmp_path / "d" / "augmented_model.yaml", model)
+    check_physical_model_file(tmp_path / "d" / "augmented_model.yaml", model)
     text = (tmp_path / "d" / "diagnosis.txt").read_text()
     assert "Selection frequency" in text and "Physically consistent refit" in text
     # the written (constrained) model applied to the same log reproduces the diagnosis' residuals after

@@ -136,3 +136,51 @@ def test_kuka_multi_log_diagnosis(kuka):
     assert res.heldout_idx.size > 0 and res.heldout_overlap["repeats"]
     assert sum(j["residual_rms_raw_after_Nm"]) < 0.3 * sum(j["residual_rms_raw_before_Nm"])
     print("two runs fitted together: named", res.effects_by_joint(), "N_eff", round(res.selection.n_eff))
+
+
+def test_kuka_concatenated_runs_are_the_two_log_route(kuka):
+    """The two runs joined in ONE log (concatenate_logs: two segments) give the two-log route's result to 1e-12:
+    same N_eff of the F-test (the segments' fit durations, never the gap), same selection, same residuals."""
+    from veloce_pin.diagnosis import diagnose
+    from veloce_pin.measurement.logs import concatenate_logs
+
+    joined = concatenate_logs([kuka[1], kuka[2]])
+    one = diagnose(joined, kuka["model"])
+    two = diagnose([joined.slice(a, b) for a, b in joined.segments], kuka["model"])
+    assert one.selection.n_eff == two.selection.n_eff
+    assert one.effects_by_joint() == two.effects_by_joint()
+    for name in ("residual_before_Nm", "residual_after_Nm", "residual_raw_before_Nm", "residual_raw_after_Nm"):
+        assert np.max(np.abs(getattr(one, name) - getattr(two, name))) <= 1e-12, name
+    # and the runs as loaded (the second run's own time stamps): the same N_eff and selection
+    listed = diagnose([kuka[1], kuka[2]], kuka["model"])
+    assert abs(listed.selection.n_eff - one.selection.n_eff) <= 1e-9 * one.selection.n_eff
+    assert listed.effects_by_joint() == one.effects_by_joint()
+    print("N_eff concatenated", one.selection.n_eff, "two logs", listed.selection.n_eff)
+
+
+def test_kuka_physical_model_file_has_no_non_physical_value(kuka, tmp_path):
+    """`--physical` on run 1: the written model has zero non-physical values (every link's pseudo-inertia PD,
+    friction >= 0, gains > 0, no flag), the active constraints are reported, and applied (no refit) it reproduces
+    the diagnosis on run 1 and beats the URDF by far on run 2."""
+    from model_checks import check_physical_model_file  # tests/ helper
+
+    from veloce_pin.diagnosis import diagnose
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.report import load_augmented_model, urdf_nominal_spec, write_outputs
+
+    m = kuka["model"]
+    plain = diagnose(kuka[1], m)
+    assert sum(len(f) for f in plain.selection.flags) > 0  # the plain LS fit has non-physical values
+    res = diagnose(kuka[1], m, physical=True)
+    j = res.to_json()
+    assert j["active_constraints"] and j["active_constraint_lines"]
+    assert sum(len(f) for f in res.selection.flags) == 0
+    write_outputs(res, tmp_path / "d", nominal=urdf_nominal_spec(m.urdf_path))
+    check_physical_model_file(tmp_path / "d" / "augmented_model.yaml", m)
+    _, effects = load_augmented_model(tmp_path / "d" / "augmented_model.yaml", m)
+    same = apply_model(kuka[1], m, effects)
+    assert np.max(np.abs(same.residual_raw_after_Nm - res.residual_raw_after_Nm)) <= 1e-9
+    a = apply_model(kuka[2], m, effects).to_json()
+    print(f"--physical fit on run 1, applied to run 2: raw summed {a['residual_rms_raw_after_sum_Nm']:.3f} N m; "
+          f"{len(j['active_constraints'])} active constraints")
+    assert a["residual_rms_raw_after_sum_Nm"] <= 0.3 * a["residual_rms_raw_before_sum_Nm"]

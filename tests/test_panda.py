@@ -3,6 +3,7 @@ import os
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 
@@ -80,3 +81,28 @@ def test_panda_raw_heldout_not_worse_than_before_the_multi_log_workflow(result):
     print(f"Panda raw held-out summed RMS {after:.5f} N m; held-out overlap {ov:.3g}")
     assert after <= 3.2413
     assert j["heldout_role"] == "tail" and len(j["segments"]) == 1
+
+
+def test_panda_joints_1_to_4_scored_only(result):
+    """`--joints 1-4`: the engine scores and fits joints 1-4 only (the URDF rnea still gets all 7 joints' state):
+    nothing about joints 5-7 in the result, and the residual of joints 1-4 before equals the full run's."""
+    from veloce_pin.diagnosis import diagnose
+    from veloce_pin.diagnosis.urdf_model import UrdfModel
+    from veloce_pin.measurement.logs import load_log
+
+    full, _ = result
+    model = UrdfModel("panda_description/urdf/panda.urdf", lock=["panda_finger_joint1", "panda_finger_joint2"])
+    log = load_log(_folder(), joints=["1-4"], joint_names=model.joint_names)
+    assert log.scored_joints == (0, 1, 2, 3)
+    sub = diagnose(log, model, heldout_fraction=0.3)
+    j = sub.to_json()
+    assert j["scored_joints"] == [1, 2, 3, 4] and j["joints"] == list(model.joint_names[:4])
+    assert set(j["effects_by_joint"]) == {"1", "2", "3", "4"}
+    assert all(set(e["joints"]) <= {1, 2, 3, 4} for e in j["effects"])
+    for key in ("residual_rms_before_Nm", "residual_rms_after_Nm", "residual_rms_raw_before_Nm",
+                "residual_rms_raw_after_Nm"):
+        assert len(j[key]) == 4
+    assert np.array_equal(sub.residual_before_Nm, full.residual_before_Nm[:, :4])
+    assert np.array_equal(sub.residual_raw_before_Nm, full.residual_raw_before_Nm[:, :4])
+    print("joints 1-4: raw held-out summed", round(sum(j["residual_rms_raw_after_Nm"]), 3), "full run's joints 1-4",
+          round(sum(full.to_json()["residual_rms_raw_after_Nm"][:4]), 3), "named", sub.effects_by_joint())
