@@ -45,13 +45,18 @@ rows of joint j flagged as not used (e.g. |q'_f,j| below a threshold: friction a
 no velocity-based effect predicts it) are left out of joint j's fit AND held-out sums; counts, RMS and
 N_eff (scaled by each joint's used fraction) follow; the at-rest residual is reported separately.
 
-Several logs, roles (:func:`diagnose` ``log=[...]``, ``validation=[...]``). Each log is a SEGMENT: its
+Several logs, roles (:func:`diagnose` ``log=[...]``, ``validation=[...]``). A log of several segments (runs joined
+in one file, a time gap) is first split into one log per segment (:func:`_as_logs`). Each log is a SEGMENT: its
 signals are filtered on their own, the parallel filter is block diagonal (one block per log), half a window
 at both ends of every segment is left out, and the time stamps of segment k > 0 are shifted to start
 :data:`SEGMENT_GAP_S` after segment k - 1 ends, so T_fit (hence N_eff) sums the segments' fit durations and
 never counts a gap. The FIT logs give the fit part; the VALIDATION logs, when given, are the held-out part
 (selection and score), otherwise the last ``heldout_fraction`` of every fit log is. Whether the held-out
 motion repeats the fit part's is measured (:func:`motion_overlap`) and reported with a warning.
+
+Scored joints (``Log.scored_joints``, ``--joints``): the nominal torque is computed on every joint's state, then
+the residual, the signals the per-joint effects read and the rows of the block effects are restricted to the scored
+joints, so the selection, the fit and every per-joint figure concern those joints only.
 
 Applying (:func:`apply_model`): a diagnosed model (nominal + effects with their written parameters, or
 another nominal model such as VELOCE's augmented parameters) evaluated on other logs without refitting:
