@@ -87,6 +87,9 @@ int veloce_gamma3_ff(const double X[4], const double Xd[4], const double Xdd[4],
   int *iw = NULL;
   double w[92];
   double reach[4];
+  if (!veloce_inputs_finite(X, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xd, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
+  if (!veloce_inputs_finite(Xdd, 4, tau, 4)) return VELOCE_ERR_NONFINITE;
   arg[0] = X;
   arg[1] = Xd;
   arg[2] = Xdd;

@@ -35,14 +35,17 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 PANDA = HERE.parent.parent / "shared" / "data" / "panda-gaz2019"
-IGNORED_KEYS = ("wall", "elapsed", "real_time", "runtime", "seconds_per", "_us", "_ns", "time_s", "duration_wall", "out_dir", "path",
+IGNORED_KEYS = ("wall", "elapsed", "real_time", "runtime", "seconds_per", "_us", "_ns", "time_s", "duration_wall",
+                "out_dir", "path",
                 "log", "figure", "files")
 
-HIDDEN_PLANT = ("payload_kg: 0.3\nripple: {amplitude: [0.0, 0.3, 0.0, 0.0], period: [0.12566, 0.12566, 0.12566, 0.12566]}\n"
+HIDDEN_PLANT = ("payload_kg: 0.3\n"
+                "ripple: {amplitude: [0.0, 0.3, 0.0, 0.0], period: [0.12566, 0.12566, 0.12566, 0.12566]}\n"
                 "noise: {torque_std: 0.03, seed: 3}\n")
 HEAVY_PLANT = """payload_kg: 0.15
 parameters: {inertia: {plate_upper_mass_kg: 0.25, plate_lower_mass_kg: 0.25}}
-friction: {coulomb: [0.3925, 1.1543, 0.0759, 0.9235], viscous: [0.1557, 0.2928, 0.3060, 0.4250], offset: [0.2354, -0.7584, 0.4152, -0.7658]}
+friction: {coulomb: [0.3925, 1.1543, 0.0759, 0.9235], viscous: [0.1557, 0.2928, 0.3060, 0.4250],
+           offset: [0.2354, -0.7584, 0.4152, -0.7658]}
 noise: {torque_std: 0.05, seed: 1}
 """
 
@@ -66,7 +69,8 @@ def record(out: Path, root: Path) -> None:
     (out / "heavy_plant.yaml").write_text(HEAVY_PLANT)
     _cli(root, out, "codegen", "--out", "codegen")
     _cli(root, out, "simulate", "--scenario", "1", "--plant", "hidden.yaml", "--out", "hidden_log.csv")
-    _cli(root, out, "diagnose", "hidden_log.csv", "--model", "consistent", "--json", stdout=out / "diagnose_veloce.json")
+    _cli(root, out, "diagnose", "hidden_log.csv", "--model", "consistent", "--json",
+         stdout=out / "diagnose_veloce.json")
     if PANDA.is_dir():
         _cli(root, out, "diagnose", str(PANDA), "--urdf", "panda_description/urdf/panda.urdf", "--lock",
              "panda_finger_joint1", "panda_finger_joint2", "--json", stdout=out / "diagnose_panda.json")
@@ -152,7 +156,8 @@ def compare(base: Path, out: Path, rtol: float, renames: list[tuple[str, str]] =
         head = "; ".join(w[1] for w in worst[:3])
         n_diff = sum(1 for w in worst if w[0] > 0)
         if ok:
-            print(f"  {rel}: equal within rtol {rtol:g} ({n_diff} numbers differ, worst {worst[0][0] if worst else 0:.2e})")
+            top = worst[0][0] if worst else 0
+            print(f"  {rel}: equal within rtol {rtol:g} ({n_diff} numbers differ, worst {top:.2e})")
         else:
             bad += 1
             n_out = sum(1 for w in worst if w[0] > rtol)

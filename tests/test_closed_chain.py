@@ -66,7 +66,8 @@ def test_assembly_closes_loops_and_reproduces_pose(robots, params, states):
         up = data.oMf[r.model.getFrameId("plate_upper", pin.BODY)]
         lo = data.oMf[r.model.getFrameId("plate_lower", pin.BODY)]
         k = params.screw_k_m_rad
-        assert lo.translation[2] - up.translation[2] == pytest.approx(-params.geometry.plate_half_offset_m + k * X[3], abs=1e-12)
+        assert lo.translation[2] - up.translation[2] == pytest.approx(-params.geometry.plate_half_offset_m + k * X[3],
+                                                                      abs=1e-12)
         assert np.allclose(up.rotation, np.eye(3), atol=1e-12) and np.allclose(lo.rotation, np.eye(3), atol=1e-12)
 
 

@@ -156,14 +156,19 @@ static double relerr(const double *a, const double *b, int n) {
 }
 int main(int argc, char **argv) {
   int n, k, i, j, bad = 0;
-  double *in, *ref, err[5] = {0, 0, 0, 0, 0}, tau[3][4], A[12], Y[4 * VELOCE_N_THETA], th[VELOCE_N_THETA], yt[4], fr[4], fd[4];
+  double *in, *ref, err[5] = {0, 0, 0, 0, 0}, tau[3][4], A[12], Y[4 * VELOCE_N_THETA], th[VELOCE_N_THETA];
+  double yt[4], fr[4], fd[4];
   FILE *f;
   if (argc != 4) return 2;
   n = atoi(argv[1]);
   in = malloc(sizeof(double) * 12 * (size_t)n); ref = malloc(sizeof(double) * 12 * (size_t)n);
   if (!in || !ref) return 3;
-  f = fopen(argv[2], "rb"); if (!f || fread(in, sizeof(double), 12 * (size_t)n, f) != 12 * (size_t)n) return 4; fclose(f);
-  f = fopen(argv[3], "rb"); if (!f || fread(ref, sizeof(double), 12 * (size_t)n, f) != 12 * (size_t)n) return 5; fclose(f);
+  f = fopen(argv[2], "rb");
+  if (!f || fread(in, sizeof(double), 12 * (size_t)n, f) != 12 * (size_t)n) return 4;
+  fclose(f);
+  f = fopen(argv[3], "rb");
+  if (!f || fread(ref, sizeof(double), 12 * (size_t)n, f) != 12 * (size_t)n) return 5;
+  fclose(f);
   veloce_theta_default(th);
   for (k = 0; k < n; ++k) {
     const double *X = in + 12 * k, *Xd = X + 4, *Xdd = X + 8;
@@ -195,7 +200,8 @@ def test_sanitizers_on_1e5_inputs(tmp_path, p):
     n = 100_000
     X, Xd, Xdd = R.exciting_samples(p, n, seed=77)
     np.ascontiguousarray(np.hstack([X, Xd, Xdd])).tofile(tmp_path / "in.bin")
-    refs = np.hstack([models.gamma_cartesian(p, X, Xd, Xdd), models.gamma1(p, X, Xd, Xdd), models.gamma2(p, X, Xd, Xdd)])
+    refs = np.hstack([models.gamma_cartesian(p, X, Xd, Xdd), models.gamma1(p, X, Xd, Xdd),
+                      models.gamma2(p, X, Xd, Xdd)])
     np.ascontiguousarray(refs).tofile(tmp_path / "ref.bin")
     (tmp_path / "stress.c").write_text(STRESS_C)
     exe = codegen.compile_program(codegen.committed_dir(), tmp_path / "stress.c", tmp_path / "stress",
@@ -206,7 +212,8 @@ def test_sanitizers_on_1e5_inputs(tmp_path, p):
                        env={"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0", "UBSAN_OPTIONS": "print_stacktrace=1",
                             "PATH": "/usr/bin:/bin"})
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "runtime error" not in r.stderr and "AddressSanitizer" not in r.stderr and "LeakSanitizer" not in r.stderr, r.stderr
+    for word in ("runtime error", "AddressSanitizer", "LeakSanitizer"):
+        assert word not in r.stderr, r.stderr
     fields = r.stdout.split()
     assert fields[0] == "0"
     errs = [float(v) for v in fields[1:]]
@@ -236,7 +243,8 @@ def test_bench_command_json_has_the_required_fields(capsys):
     assert res["n_instructions"]["gamma2_ff"] > 0 and res["n_instructions"]["regressor"] > 0
     if res["pinocchio_full_id_us"] is None:
         pytest.fail(f"full closed-chain ID not benchmarked: {res.get('pinocchio_full_id_error')}")
-    assert res["ratio_full_id_over_c_gamma2_ff"] == pytest.approx(res["pinocchio_full_id_us"] * 1e3 / res["c_gamma2_ff_ns"])
+    ratio = res["pinocchio_full_id_us"] * 1e3 / res["c_gamma2_ff_ns"]
+    assert res["ratio_full_id_over_c_gamma2_ff"] == pytest.approx(ratio)
 
 
 THREADS_C = r"""#define _POSIX_C_SOURCE 200112L
@@ -264,7 +272,8 @@ int main(void) {
   unsigned long long s = 12345;
   for (k = 0; k < NS; ++k) for (j = 0; j < 12; ++j) {
     s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-    in[k][j] = (j < 4 ? home[j] : 0.0) + ((double)(s >> 11) / 4503599627370496.0 - 1.0) * (j < 3 ? 0.05 : j < 4 ? 0.3 : j < 8 ? 1.0 : 10.0);
+    in[k][j] = (j < 4 ? home[j] : 0.0)
+               + ((double)(s >> 11) / 4503599627370496.0 - 1.0) * (j < 3 ? 0.05 : j < 4 ? 0.3 : j < 8 ? 1.0 : 10.0);
   }
   for (k = 0; k < NS; ++k) bad |= veloce_gamma2_ff(in[k], in[k] + 4, in[k] + 8, out_serial[k]);
   for (t = 0; t < NT; ++t) { ids[t] = t; pthread_create(&th[t], NULL, work, &ids[t]); }

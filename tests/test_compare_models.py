@@ -30,8 +30,9 @@ def test_uniform_rod_gap_is_nonzero_and_of_expected_order(params):
     assert all(1e-3 < x < 1.0 for x in pj["rms_abs_err_Nm"])  # N m
     assert all(0.5 < x < 30 for x in pj["max_rel_pct"])
     # rod inertia has no effect at rest: the gap is purely inertial
-    from veloce_pin.robot import closed_chain as cc, kinematics as kin
     from veloce_pin.dynamics import models
+    from veloce_pin.robot import closed_chain as cc
+    from veloce_pin.robot import kinematics as kin
     robot = cc.load_robot(params, forearm="uniform-rod")
     ws = cc.make_workspace(robot)
     X = kin.home_pose(params) + [0.02, -0.03, 0.04, 0.2]
@@ -53,6 +54,7 @@ def test_cli_json(params):
 def test_cli_urdf_writes_committed_files(tmp_path):
     import os
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    subprocess.run([sys.executable, "-m", "veloce_pin.cli", "urdf", "--out", str(tmp_path)], check=True, capture_output=True)
+    subprocess.run([sys.executable, "-m", "veloce_pin.cli", "urdf", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
     for name in ("veloce.urdf", "veloce_closures.yaml"):
         assert (tmp_path / name).read_text() == open(os.path.join(root, "urdf", name)).read()

@@ -83,13 +83,15 @@ CASES = {
         {("stribeck_friction", (1,)): {"F_s": 0.5}, ("stribeck_friction", (2,)): {"F_s": 0.5}},
         [(lambda p: p.friction.stribeck_extra_Nm[0], 0.5), (lambda p: p.friction.stribeck_extra_Nm[1], 0.5)]),
     "stribeck_friction_scenario1": (
-        {"friction": {"stribeck": {"static": [FC[0] + 0.5, FC[1] + 0.5, FC[2], FC[3]], "velocity": [0.1] * 4}}}, None, 1,
+        {"friction": {"stribeck": {"static": [FC[0] + 0.5, FC[1] + 0.5, FC[2], FC[3]], "velocity": [0.1] * 4}}}, None,
+                                    1,
         {("stribeck_friction", (1,)): {"F_s": 0.5}, ("stribeck_friction", (2,)): {"F_s": 0.5}},
         [(lambda p: p.friction.stribeck_extra_Nm[0], 0.5), (lambda p: p.friction.stribeck_extra_Nm[1], 0.5)]),
     "actuator_inertia": (
         {"actuator": {"rotor_inertia": [0.0041, 0.0141, 0.0141, 0.0041]}}, None, "exciting",
         {("actuator_inertia", (2,)): {"I_a": 0.01}, ("actuator_inertia", (3,)): {"I_a": 0.01}},
-        [(lambda p: p.model_terms.arm_inertia_extra_kgm2[1], 0.01), (lambda p: p.model_terms.arm_inertia_extra_kgm2[2], 0.01)]),
+        [(lambda p: p.model_terms.arm_inertia_extra_kgm2[1], 0.01),
+         (lambda p: p.model_terms.arm_inertia_extra_kgm2[2], 0.01)]),
     "payload_mass": (
         {"payload_kg": 0.3}, None, 1,
         {("payload_mass", (1, 2, 3, 4)): {"m": 0.3}},
@@ -103,7 +105,8 @@ CASES = {
         {("position_ripple", (2,)): {"a_sin": 0.4}, ("position_ripple", (4,)): {"a_sin": 0.4}},
         [(lambda p: p.model_terms.ripple_amplitude_Nm[1], 0.4), (lambda p: p.model_terms.ripple_amplitude_Nm[3], 0.4)]),
     "gravity_moment": (
-        # rear arm 0.28 -> 0.18 kg: m_ra r_ra falls by 0.1 kg x 0.15 m on all four arms (inertia about the axis unchanged)
+        # rear arm 0.28 -> 0.18 kg: m_ra r_ra falls by 0.1 kg x 0.15 m on all four arms (inertia about the axis
+        # unchanged)
         {"parameters": {"inertia": {"rear_arm_mass_kg": 0.18}}}, None, "exciting",
         {("gravity_moment", (1, 2, 3, 4)): {"delta_ma_ra": -0.015}},
         [(lambda p, j=j: p.model_terms.arm_first_moment_extra_kgm[j], -0.015) for j in range(4)]),
@@ -174,7 +177,8 @@ def _check_recovery(name, d, tmp_path):
         b, a = np.array(j["residual_rms_before_Nm"]), np.array(j["residual_rms_after_Nm"])
         if len(key[1]) == 1:  # a per-joint effect: its joint
             jj = key[1][0]
-            assert a[jj - 1] <= 0.5 * b[jj - 1], f"{key} joint {jj}: held-out RMS {b[jj - 1]:.3f} -> {a[jj - 1]:.3f} N m"
+            assert a[jj - 1] <= 0.5 * b[jj - 1], (f"{key} joint {jj}: held-out RMS {b[jj - 1]:.3f} -> "
+                                                  f"{a[jj - 1]:.3f} N m")
         else:  # one parameter on all joints (payload, common gravity moment): the RMS over the joints
             rb, ra = np.sqrt(np.mean(b ** 2)), np.sqrt(np.mean(a ** 2))
             assert ra <= 0.5 * rb, f"{key}: held-out RMS over the joints {rb:.3f} -> {ra:.3f} N m ({b} -> {a})"
@@ -378,7 +382,8 @@ def test_cli_model_json_out_and_augmented_file_closes_the_gap(cache, tmp_path, c
               "diagnosis_simulation_gap.png", "diagnosis_before_after.png"):
         assert (out / f).stat().st_size > 0
     # the augmented parameter file loads everywhere (--model FILE) and leaves nothing to find in the same log
-    assert main(["diagnose", str(log_path), "--model", str(out / "augmented_params.yaml"), "--json", "--no-simulate"]) == 0
+    assert main(["diagnose", str(log_path), "--model", str(out / "augmented_params.yaml"), "--json",
+                 "--no-simulate"]) == 0
     j2 = json.loads(capsys.readouterr().out)
     assert j2["effects"] == []
     assert max(j2["residual_rms_before_Nm"]) < 0.12
@@ -403,7 +408,8 @@ def test_cli_forearm_and_bias_correction_flags(cache, tmp_path, capsys):
     keeps least squares."""
     rr, _ = cache.run("none_exciting")
     log = write_log(tmp_path / "log.csv", rr.log)
-    assert main(["diagnose", str(log), "--model", "consistent", "--forearm", "point-mass", "--effects", "forearm_inertia",
+    assert main(["diagnose", str(log), "--model", "consistent", "--forearm", "point-mass", "--effects",
+                 "forearm_inertia",
                  "--json", "--no-simulate", "--no-bias-correction"]) == 0
     j = json.loads(capsys.readouterr().out)
     assert "point-mass forearms" in j["model"] and j["bias_correction"]["applied"] is False
@@ -611,11 +617,13 @@ def print_case_table():
               f"{'applied' if j['bias_correction']['applied'] else 'not applied'})")
         for e in j["effects"]:
             tv = CASES[name][3].get((e["name"], tuple(e["joints"])), {})
-            ps = ", ".join(f"{k} = {v:.4g}" + (f" (truth {tv[k]:.4g}, {100 * (v - tv[k]) / abs(tv[k]):+.1f} %)" if k in tv else "")
+            ps = ", ".join(f"{k} = {v:.4g}"
+                           + (f" (truth {tv[k]:.4g}, {100 * (v - tv[k]) / abs(tv[k]):+.1f} %)" if k in tv else "")
                            for k, v in e["parameters"].items())
             ls = f"; least squares {e['correction']['least_squares']}" if e["correction"] else ""
             print(f"   {e['name']} on joint(s) {e['joints']}: {ps}{ls}")
-        print(f"   held-out RMS [N m] before {np.round(b, 3)} after {np.round(a, 3)}; shrink {np.round(100 * (1 - a / b), 1)} %")
+        print(f"   held-out RMS [N m] before {np.round(b, 3)} after {np.round(a, 3)}; shrink "
+              f"{np.round(100 * (1 - a / b), 1)} %")
 
 
 if __name__ == "__main__":

@@ -11,11 +11,11 @@ import matplotlib.image as mpimg  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+from veloce_pin.cli import main  # noqa: E402
+from veloce_pin.exceptions import UnreachablePoseError  # noqa: E402
 from veloce_pin.robot import closed_chain as cc  # noqa: E402
 from veloce_pin.robot import drawing  # noqa: E402
 from veloce_pin.robot import kinematics as kin  # noqa: E402
-from veloce_pin.cli import main  # noqa: E402
-from veloce_pin.exceptions import UnreachablePoseError  # noqa: E402
 
 POSE = [0.08, -0.05, -0.5, 0.6]
 
@@ -50,7 +50,8 @@ def test_geometry_is_the_model(params, robot):
     np.testing.assert_allclose(np.cross(seg, t), 0.0, atol=1e-12)
     np.testing.assert_allclose(g["actuator_axes"].mean(axis=1), B, atol=1e-12)
     # base circle radius = R; upper half at (x, y, z); lower half screw offset -e0 + k alpha
-    np.testing.assert_allclose(np.linalg.norm(g["base_circle"][:, :2], axis=1), params.geometry.base_radius_m, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(g["base_circle"][:, :2], axis=1), params.geometry.base_radius_m,
+                               atol=1e-12)
     np.testing.assert_allclose(g["frames"]["plate_upper"], X[:3], atol=1e-12)
     dz = -params.geometry.plate_half_offset_m + params.screw_k_m_rad * X[3]
     np.testing.assert_allclose(g["frames"]["plate_lower"], X[:3] + [0, 0, dz], atol=1e-12)

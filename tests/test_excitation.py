@@ -96,7 +96,8 @@ def test_optimisation_improves_conditioning_and_beats_the_paper_path(p, design):
 def test_scaled_condition_number_is_unit_free():
     rng = np.random.default_rng(2)
     W = rng.normal(size=(200, 5))
-    assert E.scaled_condition_number(W * np.array([1e-4, 1, 1e3, 2, 7])) == pytest.approx(E.scaled_condition_number(W), rel=1e-10)
+    assert E.scaled_condition_number(W * np.array([1e-4, 1, 1e3, 2, 7])) == pytest.approx(E.scaled_condition_number(W),
+                                                                                          rel=1e-10)
     W[:, 2] = 0
     assert E.scaled_condition_number(W) == np.inf
 

@@ -4,13 +4,14 @@
 import numpy as np
 import pytest
 
-from veloce_pin.sim import experiment
 from veloce_pin.measurement.logs import read_log, write_log
+from veloce_pin.sim import experiment
 from veloce_pin.sim.plant import plant_config
 
 CONTROLLERS = ("pdff", "ex-pdff-1", "ex-pdff-2")
 EXACT_ENCODERS = {"noise": {"encoder_counts_per_rev": 0}}
-FRICTION_FREE = {"friction": {"coulomb": [0] * 4, "viscous": [0] * 4, "offset": [0] * 4, "stribeck": {"static": [0] * 4}},
+FRICTION_FREE = {"friction": {"coulomb": [0] * 4, "viscous": [0] * 4, "offset": [0] * 4,
+                              "stribeck": {"static": [0] * 4}},
                  **EXACT_ENCODERS}
 
 

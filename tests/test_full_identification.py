@@ -7,15 +7,15 @@ import json
 import numpy as np
 import pytest
 
-from veloce_pin.sim import experiment, plant
 from veloce_pin.dynamics import models
-from veloce_pin.identification import base_parameters as F
+from veloce_pin.dynamics.regressors import base_parameters, exciting_samples, regressor_function
+from veloce_pin.dynamics.symbolic import evaluate
 from veloce_pin.exceptions import VelocePinError
+from veloce_pin.identification import base_parameters as F
 from veloce_pin.identification.excitation import design_exciting_trajectory
 from veloce_pin.measurement.logs import write_log
 from veloce_pin.params import default_params, load_params
-from veloce_pin.dynamics.regressors import base_parameters, exciting_samples, regressor_function
-from veloce_pin.dynamics.symbolic import evaluate
+from veloce_pin.sim import experiment, plant
 
 
 @pytest.fixture(scope="module")
@@ -216,8 +216,10 @@ def test_end_to_end_identified_model_beats_nominal_on_scenario_2(p, base, exciti
     f = p.friction
     cfg = plant.plant_config({"forearm": "uniform-rod", "payload_kg": 0.15, "noise": {"torque_std": 0.1, "seed": 5},
                               "parameters": {"inertia": {"plate_upper_mass_kg": 0.25, "plate_lower_mass_kg": 0.25}},
-                              "friction": {"coulomb": (1.3 * f.coulomb_Nm).tolist(), "viscous": (1.3 * f.viscous_Nms_rad).tolist(),
-                                           "stribeck": {"static": (1.3 * f.coulomb_Nm).tolist(), "velocity": [0.1] * 4}}})
+                              "friction": {"coulomb": (1.3 * f.coulomb_Nm).tolist(),
+                                           "viscous": (1.3 * f.viscous_Nms_rad).tolist(),
+                                           "stribeck": {"static": (1.3 * f.coulomb_Nm).tolist(),
+                                                        "velocity": [0.1] * 4}}})
     log = experiment.run("ex-pdff-2", trajectory=exciting, plant=cfg, model_params=p).log
     est = F.identify(log, p, "physical", base=base)
     p_id = est.as_params(p)

@@ -215,7 +215,7 @@ def test_c_gamma3_ff_reports_unreachable_and_nonfinite(clib):
     rc, tau = clib.call("veloce_gamma3_ff", np.array([0.0, 0.0, -5.0, 0.0]), z, z)
     assert rc == 1 and np.all(np.isnan(tau))
     rc, _ = clib.call("veloce_gamma3_ff", np.array([np.nan, 0.0, -0.55, 0.0]), z, z)
-    assert rc == 1
+    assert rc == 2  # a non-finite input is NONFINITE (checked before the pose), as for the other functions
     rc, _ = clib.call("veloce_gamma3_ff", np.array([0.0, 0.0, -0.55, 0.0]), np.array([np.inf, 0, 0, 0]), z)
     assert rc == 2
 

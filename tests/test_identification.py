@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from veloce_pin.sim import experiment
 from veloce_pin.identification.friction import friction_regressor, identify_friction, least_squares
+from veloce_pin.sim import experiment
 from veloce_pin.sim.plant import plant_config
 from veloce_pin.sim.trajectories import scenario_params
 

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
-
 from conftest import random_states
-from veloce_pin.robot import kinematics as K
+
 from veloce_pin.exceptions import ConvergenceError, UnreachablePoseError
+from veloce_pin.robot import kinematics as K
 
 
 def test_ik_fk_round_trip(params):

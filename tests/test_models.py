@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
-
 from conftest import random_states
-from veloce_pin.robot import kinematics as K
+
 from veloce_pin.dynamics import models as M
+from veloce_pin.robot import kinematics as K
 from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
 
 
@@ -40,7 +40,8 @@ def test_gamma1_gamma2_add_actuator_and_friction(params):
         np.testing.assert_allclose(g1 - g0, J * qdd + 0.0024 * qd, atol=1e-12)
         g2 = M.gamma2(params, X, Xd, Xdd, conv)
         f = params.friction
-        np.testing.assert_allclose(g2 - g1, f.coulomb_Nm * np.sign(qd) + f.viscous_Nms_rad * qd + f.offset_Nm, atol=1e-12)
+        np.testing.assert_allclose(g2 - g1, f.coulomb_Nm * np.sign(qd) + f.viscous_Nms_rad * qd + f.offset_Nm,
+                                   atol=1e-12)
     with pytest.raises(ValueError, match="convention"):
         M.gamma1(params, X, Xd, Xdd, "paper")
 

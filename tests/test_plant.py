@@ -23,7 +23,8 @@ def test_default_truth_is_the_toolkit_parameters(params):
 
 def test_plant_file_and_payload(tmp_path):
     f = tmp_path / "plant.yaml"
-    f.write_text(yaml.safe_dump({"payload_kg": 0.2, "forearm": "point-mass", "friction": {"coulomb": [0.1, 0.2, 0.3, 0.4]},
+    f.write_text(yaml.safe_dump({"payload_kg": 0.2, "forearm": "point-mass",
+                                 "friction": {"coulomb": [0.1, 0.2, 0.3, 0.4]},
                                  "parameters": {"inertia": {"rear_arm_mass_kg": 0.3}}}))
     cfg = load_plant_file(f)
     assert cfg.params.inertia.payload_kg == pytest.approx(0.2)
@@ -82,8 +83,10 @@ def test_energy_is_conserved_without_friction_and_torque():
     """Passive plant (no friction, no damping, zero torque) falling from rest under gravity:
     the Pinocchio energy (incl. rotor armature) stays constant -- an independent check of the
     constrained integration and of the projection."""
-    cfg = plant_config({"friction": {"coulomb": [0] * 4, "viscous": [0] * 4, "offset": [0] * 4, "stribeck": {"static": [0] * 4}},
-                        "actuator": {"damping": [0] * 4}, "noise": {"encoder_counts_per_rev": 0}, "integrator": {"substeps": 4}})
+    cfg = plant_config({"friction": {"coulomb": [0] * 4, "viscous": [0] * 4, "offset": [0] * 4,
+                                     "stribeck": {"static": [0] * 4}},
+                        "actuator": {"damping": [0] * 4}, "noise": {"encoder_counts_per_rev": 0},
+                        "integrator": {"substeps": 4}})
     pl = Plant(cfg)
     s = pl.initial_state(home_pose(cfg.params) + [0.01, -0.02, 0.0, 0.2])
     E0 = cc.kinetic_energy_J(pl.robot, pl.ws, s.q, s.v) + cc.potential_energy_J(pl.robot, pl.ws, s.q)

@@ -3,11 +3,12 @@ the friction regressor of eq. (18), and the base parameters found by QR over exc
 
 import numpy as np
 import pytest
-
-from veloce_pin.robot import kinematics
-from veloce_pin.dynamics import models, regressors as R, symbolic
-from veloce_pin.params import default_params
 from conftest import rel_err
+
+from veloce_pin.dynamics import models, symbolic
+from veloce_pin.dynamics import regressors as R
+from veloce_pin.params import default_params
+from veloce_pin.robot import kinematics
 
 TOL = 1e-12
 
@@ -38,7 +39,8 @@ def test_theta_layout(p):
 
 
 @pytest.mark.parametrize("convention", ["consistent", "as-published"])
-@pytest.mark.parametrize("overrides", [{}, {"inertia": {"payload_kg": 0.2}, "friction": {"coulomb_smoothing_rad_s": 0.02}}])
+@pytest.mark.parametrize("overrides",
+                         [{}, {"inertia": {"payload_kg": 0.2}, "friction": {"coulomb_smoothing_rad_s": 0.02}}])
 def test_Y_theta_reproduces_gamma2(p, samples, convention, overrides):
     p = p.with_overrides(overrides) if overrides else p
     X, Xd, Xdd = samples

@@ -9,13 +9,13 @@ derivative of the IK, q'' against the second derivative of q(X(t)) by AD.
 import casadi as ca
 import numpy as np
 import pytest
+from conftest import rel_err
 
-from veloce_pin.robot import kinematics
 from veloce_pin.dynamics import models, symbolic
+from veloce_pin.dynamics.regressors import exciting_samples
 from veloce_pin.exceptions import UnreachablePoseError
 from veloce_pin.params import default_params
-from veloce_pin.dynamics.regressors import exciting_samples
-from conftest import rel_err
+from veloce_pin.robot import kinematics
 
 TOL = 1e-12
 
@@ -164,7 +164,8 @@ MODEL_TERMS = {"model_terms": {"arm_inertia_extra_kgm2": [0.001, -0.0005, 0.002,
                                "torque_gain": [0.9, 1.0, 1.1, 0.95],
                                "ripple_amplitude_Nm": [0.2, 0.0, 0.1, 0.3],
                                "ripple_period_rad": [0.1, 0.2, 0.15, 0.12566370614359174]},
-               "friction": {"stribeck_extra_Nm": [0.15, 0.0, 0.3, 0.05], "stribeck_velocity_rad_s": [0.1, 0.2, 0.05, 0.3],
+               "friction": {"stribeck_extra_Nm": [0.15, 0.0, 0.3, 0.05],
+                            "stribeck_velocity_rad_s": [0.1, 0.2, 0.05, 0.3],
                             "coulomb_smoothing_rad_s": 0.02}}
 
 
@@ -180,7 +181,8 @@ def test_model_terms_and_stribeck_equal_numpy(p, samples, formulation):
     ref2 = models.gamma2(q, X, Xd, Xdd)
     assert rel_err(tau2, ref2) <= TOL
     # the Stribeck and ripple terms are really there (not silently dropped)
-    plain = q.with_overrides({"model_terms": {"ripple_amplitude_Nm": [0.0] * 4}, "friction": {"stribeck_extra_Nm": [0.0] * 4}})
+    plain = q.with_overrides({"model_terms": {"ripple_amplitude_Nm": [0.0] * 4},
+                              "friction": {"stribeck_extra_Nm": [0.0] * 4}})
     assert np.max(np.abs(ref2 - models.gamma2(plain, X, Xd, Xdd))) > 0.1
     for name, model in (("gamma_ff", "gamma"), ("gamma1_ff", "gamma1"), ("gamma2_ff", "gamma2")):
         tau, _ = symbolic.evaluate(getattr(m, name), X, Xd, Xdd)
@@ -194,7 +196,8 @@ def test_regressor_with_model_terms_is_gamma2_minus_fixed_terms(p, samples):
     X, Xd, Xdd = samples
     Y, _ = symbolic.evaluate(R.regressor_function(q), X, Xd, Xdd)
     qq, qd, _, _, _ = kinematics.joint_motion(q, X, Xd, Xdd)
-    nofric = q.with_overrides({"friction": {"coulomb_Nm": [0.0] * 4, "viscous_Nms_rad": [0.0] * 4, "offset_Nm": [0.0] * 4}})
+    nofric = q.with_overrides({"friction": {"coulomb_Nm": [0.0] * 4, "viscous_Nms_rad": [0.0] * 4,
+                                            "offset_Nm": [0.0] * 4}})
     fixed = models.friction_torque(nofric, qd) + models.ripple_torque(q, qq)
     assert rel_err(np.einsum("nij,j->ni", Y, R.theta_from_params(q)), models.gamma2(q, X, Xd, Xdd) - fixed) <= TOL
 
@@ -204,7 +207,8 @@ def test_regenerated_c_with_model_terms_equals_numpy(tmp_path, p):
     import shutil
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
-    from veloce_pin.dynamics import codegen, regressors as R
+    from veloce_pin.dynamics import codegen
+    from veloce_pin.dynamics import regressors as R
     q = p.with_overrides(MODEL_TERMS)
     codegen.generate(tmp_path / "src", q, include_support=False)
     lib = codegen.CLibrary(codegen.compile_shared(tmp_path / "src", tmp_path / "build"))

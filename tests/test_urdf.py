@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import yaml
 
-from veloce_pin.robot import urdf as U
 from veloce_pin.exceptions import ModelError
+from veloce_pin.robot import urdf as U
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 URDF_PATH = os.path.join(ROOT, "urdf", U.URDF_NAME)
@@ -18,7 +18,8 @@ def test_committed_files_equal_generator(params):
     with open(URDF_PATH) as fh:
         assert fh.read() == U.urdf_text(params), "urdf/veloce.urdf is stale: run `veloce-pin urdf --out urdf`"
     with open(CLOSURES_PATH) as fh:
-        assert fh.read() == U.closures_text(params), "urdf/veloce_closures.yaml is stale: run `veloce-pin urdf --out urdf`"
+        stale = "urdf/veloce_closures.yaml is stale: run `veloce-pin urdf --out urdf`"
+        assert fh.read() == U.closures_text(params), stale
 
 
 def test_write_urdf_deterministic(tmp_path, params):
@@ -46,7 +47,8 @@ def test_closure_file_content(params):
     c = U.closures_dict(params)
     assert len(c["loop_closures"]) == 8
     assert c["helical_joints"][0]["joint"] == "nut"
-    assert c["helical_joints"][0]["pitch_m_rad"] == pytest.approx(-params.geometry.screw_lead_m / (2 * np.pi), rel=1e-14)
+    assert c["helical_joints"][0]["pitch_m_rad"] == pytest.approx(-params.geometry.screw_lead_m / (2 * np.pi),
+                                                                  rel=1e-14)
     assert c["actuated_joints"] == [f"actuator_{i}" for i in range(1, 5)]
     # chains 2 and 4 on the lower half (params), 1 and 3 on the upper half
     halves = {p["name"]: p["frame2"].split("_sphere")[0] for p in c["loop_closures"]}
@@ -70,7 +72,8 @@ def test_loader_tree_structure(params):
     assert m.joints[m.getJointId("nut")].shortname() == "JointModelHZ"
     # total mass: 4 rear arms + 8 rods + plate halves + tool + payload
     i = params.inertia
-    total = 4 * i.rear_arm_mass_kg + 8 * i.forearm_rod_mass_kg + i.plate_upper_mass_kg + i.plate_lower_mass_kg + i.tool_mass_kg + i.payload_kg
+    total = (4 * i.rear_arm_mass_kg + 8 * i.forearm_rod_mass_kg + i.plate_upper_mass_kg + i.plate_lower_mass_kg
+             + i.tool_mass_kg + i.payload_kg)
     assert sum(m.inertias[j].mass for j in range(m.njoints)) == pytest.approx(total, rel=1e-14)
     # the in-memory loader is the same model as the committed files
     r2 = cc.load_robot(params, forearm="uniform-rod")

@@ -57,12 +57,11 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from veloce_pin.exceptions import UnreachablePoseError
-from veloce_pin.robot.kinematics import chain_frames
 from veloce_pin.dynamics.models import CONVENTIONS, actuator_inertia_kgm2
-from veloce_pin.params import VeloceParams
 from veloce_pin.dynamics.settings import FORMULATIONS
-
+from veloce_pin.exceptions import UnreachablePoseError
+from veloce_pin.params import VeloceParams
+from veloce_pin.robot.kinematics import chain_frames
 
 #: Names of the dynamic coefficients the model is linear in (scalars or 4-vectors, one per joint).
 COEFFICIENT_KEYS: tuple[str, ...] = ("m_up", "payload", "m_low", "I_tool",
