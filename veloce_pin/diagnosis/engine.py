@@ -367,8 +367,17 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
         sse_f_cur, sse_h_cur = sse_f, sse_h
         w = 1.0 / np.maximum(sse_f_cur / Nf, 1e-12)
 
-    # Final joint fit with refreshed weights, covariance, flags, correction.
-    N = r.shape[0]
+    return _final_fit(design, sig, selected, steps, rejected, w, n_eff, skipped, column_filter)
+
+
+def _final_fit(design: _Design, sig: Signals, selected: list[Candidate], steps: list[Step], rejected: Step | None,
+               w: np.ndarray, n_eff: float, skipped: list[str], column_filter) -> Selection:
+    """Final joint fit of ``selected`` with refreshed weights, covariance, flags, correction (the end of
+    :func:`select_effects`; also the refit after a post-selection pruning, :mod:`veloce_pin.diagnosis.ambiguity`)."""
+    Nf = design.parts["fit"][3]
+    n = design.n
+    sel_cols = np.concatenate([c.cols for c in selected]) if selected else np.zeros(0, int)
+    N = design.M[0].shape[0]
     theta, stderr, flags = [], [], []
     correction = np.zeros((N, n))
     if selected:
@@ -478,6 +487,8 @@ class DiagnosisResult:
     # per selected candidate: None, or how its parameters were corrected after the LS fit
     # (:meth:`with_parameters`, e.g. the simulation bias correction of the VELOCE workflow)
     corrections: list | None = None
+    # post-selection review (:class:`veloce_pin.diagnosis.ambiguity.Review`): absorbed effects, ambiguity groups
+    review: object | None = None
 
     def with_parameters(self, theta: Sequence[np.ndarray], corrections: Sequence[dict | None]) -> "DiagnosisResult":
         """The same result with the selected candidates' parameters replaced by ``theta`` (one array per
@@ -605,6 +616,8 @@ class DiagnosisResult:
             "verdict": self.verdict(),
             "first_rejected": None if rej is None else {"candidate": rej.candidate.label, "reason": rej.reason},
             "rest_mask": self._rest_json(),
+            "ambiguities": [] if self.review is None else self.review.to_json(),
+            "absorbed_effects": [] if self.review is None else list(self.review.absorbed),
             "method": {
                 "signals": self.signals.method,
                 "heldout": f"last {100 * self.heldout_fraction:.0f} % of the log duration "
@@ -623,7 +636,8 @@ class DiagnosisResult:
 
 def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
              heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
-             criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None) -> DiagnosisResult:
+             criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
+             prune_absorbed: bool = True) -> DiagnosisResult:
     """Run the whole model-discrepancy workflow on ``log`` with any nominal ``model``.
 
     ``model`` must provide ``name`` (str), ``joint_names`` (n names in log order),
@@ -638,6 +652,10 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     whatever torque is applied and no function of the velocity predicts it. A joint with fewer than
     10 moving samples in the fit or held-out part is not masked. The masked fraction and the
     at-rest residual are reported (``DiagnosisResult.to_json()['rest_mask']``).
+
+    After the selection, :func:`veloce_pin.diagnosis.ambiguity.review_selection` drops the effects that only
+    absorb a stronger effect's shape (``prune_absorbed``; JSON ``absorbed_effects``) and groups the candidates
+    the log cannot tell apart (JSON ``ambiguities``).
     """
     import time
 
@@ -650,12 +668,16 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
     effects += list(extra_effects)
     sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter, sample_mask=pr.mask)
+    # post-selection review (diagnosis.ambiguity): absorbed effects dropped, indistinguishable rivals grouped
+    from veloce_pin.diagnosis.ambiguity import review_selection
+    review = review_selection(sel, r, sig, pr.fit, pr.held, crit, pr.column_filter, pr.mask, prune=prune_absorbed)
+    sel = review.selection
     res = DiagnosisResult(model.name, list(model.joint_names), sig, pr.fit, pr.held, r, r - sel.correction_Nm, sel,
                           heldout_fraction, sample_mask=pr.mask,
                           rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s),
                           residual_raw_before_Nm=pr.residual_raw,
                           residual_raw_after_Nm=pr.residual_raw - sel.correction_unfiltered_Nm,
-                          window_s=float(window_s), degree=int(degree))
+                          window_s=float(window_s), degree=int(degree), review=review)
     res.elapsed_s = time.perf_counter() - t0
     return res
 
