@@ -29,13 +29,14 @@ one effect name (e.g. ``viscous_friction`` on joints 1 and 3), or one accepted b
 
        W(B + R) <= (1 + HELDOUT_MARGIN)^2 W(S),
 
-   and reports cos theta_min(U, R | B), theta_min the smallest principal angle between the spans of U's and R's columns after projecting out
-   the columns of B (weighted fit-part inner product <x, y> = sum_j w_j x_j^T y_j; the nominal torque is
-   already subtracted from the residual): the largest canonical correlation. The test is on what is LEFT:
-   the held-out RMS left with the rival is within the margin of the RMS left with the accepted unit, so the
-   log explains the residual (nearly) as well with R. The correlation is the reason and is reported; it is
-   not a second test (two collinear column sets leave the same residual anyway, and a rival of several
-   per-joint columns reaches a high correlation with a one-parameter block effect without fitting better).
+   that is, the held-out RMS left with R is within HELDOUT_MARGIN of the RMS left with U; the group reports
+   cos theta_min(U, R | B), theta_min the smallest principal angle between the spans of U's and R's columns
+   after projecting out the columns of B (weighted fit-part inner product <x, y> = sum_j w_j x_j^T y_j;
+   the nominal torque is already subtracted from the residual): the largest canonical correlation. The test
+   is on what is LEFT: the log explains the residual (nearly) as well with R. The correlation is the
+   reason and is reported; it is not a second test (two collinear column sets leave the same residual
+   anyway, and a rival of several per-joint columns reaches a high correlation with a one-parameter block
+   effect without fitting better).
    The group reports, per candidate, its held-out improvement 1 - sqrt(W(B + X) / W(B)), its fitted
    parameters, and the correlation of each rival with U.
 """
@@ -46,12 +47,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from veloce_pin.diagnosis.engine import Candidate, Selection, SelectionCriteria, _Design, _final_fit, _fit
+from veloce_pin.diagnosis.engine import Selection, SelectionCriteria, _Design, _final_fit, _fit
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.measurement.signals import Signals
 
-__all__ = ["HELDOUT_MARGIN", "COLLINEAR_COS", "ABSORB_TORQUE_RATIO", "ABSORB_ALONE_REL_IMPROVEMENT", "AmbiguityGroup", "Review", "review_selection",
-           "canonical_cosine"]
+__all__ = ["HELDOUT_MARGIN", "COLLINEAR_COS", "ABSORB_TORQUE_RATIO", "ABSORB_ALONE_REL_IMPROVEMENT", "AmbiguityGroup",
+           "Review", "review_selection", "canonical_cosine"]
 
 #: A rival leaving a held-out RMS within this relative margin of the RMS the accepted unit leaves is
 #: indistinguishable on the log (ASSUMED 0.1: a tenth of the unexplained RMS is within what a different noise
