@@ -206,8 +206,19 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
                                max_frequency_hz: float = DEFAULT_MAX_FREQUENCY_HZ, n_grid: int = 150,
                                box=DEFAULT_BOX, reach_margin: float = 0.05, cond_max: float = 20.0,
                                torque_fraction: float = 0.5, seed: int = 0, max_iter: int = 200,
-                               dt_s: float | None = None) -> ExcitationResult:
-    """Optimise the Fourier coefficients (module doc) for a well-conditioned base regressor.
+                               dt_s: float | None = None, objective=None,
+                               objective_name: str = "") -> ExcitationResult:
+    """Optimise the Fourier coefficients (module doc) for a well-conditioned base regressor, or for
+    another criterion.
+
+    ``objective``: None (default) = the D-optimal criterion of the module doc with its exact gradient
+    (the full identification of eq. (11), ``veloce-pin excite``); or a callable ``f(X, X', X'') -> float``
+    [-] of the motion on the optimisation grid (each (n_grid, 4)) to MINIMISE under the same constraints
+    and parametrisation, its gradient taken by forward differences in the Fourier coefficients (step
+    1e-6 m / rad: the coefficients are O(1e-2)), e.g. the distinguishability of two candidate effects'
+    torque signatures (:mod:`veloce_pin.identification.separation`, ``veloce-pin excite --separate``);
+    ``objective_name`` describes it in the result's metadata. Non-finite values (a step out of the
+    workspace) are rejected like the default criterion's.
 
     ``duration_s`` T [s]; H = max(2, round(``max_frequency_hz`` T)) harmonics; ``n_grid`` samples
     of the objective / constraint grid; ``seed`` of the random start (amplitudes ~1 cm / 0.05 rad).
@@ -260,7 +271,7 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
             cache[key] = (Yb, dYb, g, dg)
         return cache[key]
 
-    def objective(z):
+    def logdet_objective(z):
         Yb, dYb, _, _ = evaluate_all(z)
         W = Yb.T.reshape(len(tg), nb, 4).transpose(0, 2, 1).reshape(-1, nb)  # rows (sample, joint)
         A = W.T @ W
@@ -278,6 +289,22 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
         grad = np.einsum("nr,nrz->z", G, D)
         return float(f), grad
 
+    def custom_objective(z):
+        f0 = float(objective(*motion(z)))
+        if not np.isfinite(f0):
+            return 1e3, np.zeros_like(z)
+        grad = np.zeros_like(z)
+        for i in range(z.size):
+            zp = z.copy()
+            zp[i] += 1e-6
+            fi = float(objective(*motion(zp)))
+            grad[i] = (fi - f0) / 1e-6 if np.isfinite(fi) else 0.0
+        return f0, grad
+
+    if objective is None:
+        objective_fn = logdet_objective
+    else:
+        objective_fn = custom_objective
     iterates = []
 
     def cons(z):
@@ -298,7 +325,7 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
     c0 = _cond_on(p, base, X0, Xd0, Xdd0)
     if not cons(z0).min() >= 0:
         raise ConvergenceError("excitation: the random starting point is not feasible (lower the start amplitude)")
-    res = scipy.optimize.minimize(objective, z0, jac=True, method="SLSQP", callback=record,
+    res = scipy.optimize.minimize(objective_fn, z0, jac=True, method="SLSQP", callback=record,
                                   constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
                                   options={"maxiter": max_iter, "ftol": 1e-7})
     iterates.append(res.x.copy())
@@ -329,7 +356,7 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
     scored = []
     for zc in cands:
         s = repaired(zc)
-        scored.append((objective(s * zc)[0], s, zc))
+        scored.append((objective_fn(s * zc)[0] if objective is None else float(objective(*motion(s * zc))), s, zc))
     scored.sort(key=lambda r: r[0])
     for _, shrink, zc in scored:
         z = shrink * zc
@@ -347,7 +374,8 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
     coef = N @ Z  # (2H, 4)
     series = FourierSeries(duration_s=float(duration_s), home=home, a=coef[:H].T.copy(), b=coef[H:].T.copy())
     runtime = time.perf_counter() - t_start
-    traj = series.trajectory(dt, meta={"objective": "max log det of the column-normalised base information matrix",
+    traj = series.trajectory(dt, meta={"objective": objective_name if objective is not None else
+                                       "max log det of the column-normalised base information matrix",
                                        "solver": "scipy SLSQP", "seed": seed})
     # re-check on the fine grid
     q, qd, _, _, _ = K.joint_motion(p, traj.X, traj.Xd, traj.Xdd)
@@ -368,8 +396,12 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
               "box": list(box), "reach_margin": reach_margin, "cond_max_frobenius": cond_max,
               "torque_limit_Nm": torque_fraction * p.actuator.peak_torque_Nm,
               "speed_limit_rad_s": p.actuator.max_speed_rpm * 2 * np.pi / 60}
+    log_det = -float(res.fun) * nb if objective is None else -logdet_objective(z)[0] * nb
+    if objective is not None:
+        solver["objective"] = objective_name
+        solver["objective_value"] = float(objective(*motion(z)))
     return ExcitationResult(series=series, trajectory=traj, condition_number=cond, initial_condition_number=c0,
-                            reference_condition_number=cref, log_det_criterion=-float(res.fun) * nb,
+                            reference_condition_number=cref, log_det_criterion=log_det,
                             max_joint_speed_rad_s=float(np.max(np.abs(qd))), max_torque_Nm=float(np.max(np.abs(tau))),
                             max_jm_condition_number=float(np.max(K.condition_number(p, traj.X))),
                             min_reach_margin=float(np.min(reach)), solver=solver, runtime_s=runtime)
