@@ -28,7 +28,7 @@ import time
 
 from veloce_pin.exceptions import ArgumentError
 
-__all__ = ["NAME", "HELP", "add_arguments", "run"]
+__all__ = ["NAME", "HELP", "add_arguments", "run", "ambiguity_lines"]
 
 NAME = "diagnose"
 HELP = "name the effects a nominal model misses in a measured log, add them, and show the held-out residual shrink"
@@ -58,6 +58,9 @@ def add_arguments(p) -> None:
                         "assumption 2 of the paper, model (11) exactly)")
     p.add_argument("--no-bias-correction", action="store_true",
                    help="VELOCE: keep the least-squares Coulomb / Stribeck parameters (no simulation bias correction)")
+    p.add_argument("--suggest-experiment", metavar="TRAJ.csv", default=None,
+                   help="VELOCE: for the ambiguities found, write the trajectory that separates them (veloce-pin "
+                        "excite --separate for every group at once; run it, then diagnose both logs)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
     p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
 
@@ -73,6 +76,8 @@ def run(args) -> int:
         raise ArgumentError("give either --urdf FILE or --model, not both")
     if args.urdf:
         from veloce_pin.diagnosis.urdf_model import UrdfModel
+        if args.suggest_experiment:
+            raise ArgumentError("--suggest-experiment designs VELOCE trajectories only (use --model)")
         model = UrdfModel(args.urdf, lock=args.lock)
     else:
         if args.lock:
@@ -89,8 +94,42 @@ def run(args) -> int:
         print(json.dumps(res.to_json(), indent=2))
     else:
         print(text_summary(res))
+        for line in ambiguity_lines(res.to_json()):
+            print(line)
         print(f"(wall time {res.elapsed_s:.1f} s{', outputs in ' + args.out if args.out else ''})")
     return 0
+
+
+def ambiguity_lines(j: dict) -> list[str]:
+    """One text line per ambiguity group and per absorbed effect of a diagnosis JSON
+    (:mod:`veloce_pin.diagnosis.ambiguity`)."""
+    from veloce_pin.diagnosis.ambiguity import AmbiguityGroup
+
+    out = [f"absorbed (not named): {a['label']}: {a['reason']}" for a in j.get("absorbed_effects", [])]
+    for g in j.get("ambiguities", []):
+        out.append(AmbiguityGroup(tuple(g["joints"]), g["accepted"], g["candidates"], g["labels"], g["correlation"],
+                                  g["correlations"], g["heldout_improvement"], g["parameters"],
+                                  g["rival_joints"]).line())
+    return out
+
+
+def _suggest_experiment(j: dict, params, path) -> dict:
+    """``--suggest-experiment``: one trajectory separating every ambiguity group of the diagnosis JSON ``j``
+    (:func:`veloce_pin.identification.separation.design_separating_trajectory`), the other accepted effects
+    projected out; written to ``path``."""
+    from veloce_pin.commands.excite import separation_lines
+    from veloce_pin.identification.separation import SeparationPair, design_separating_trajectory
+    from veloce_pin.sim.trajectories import write_trajectory_csv
+
+    groups = j.get("ambiguities", [])
+    if not groups:
+        return {"written": None, "reason": "no ambiguity: nothing to separate"}
+    pairs = [SeparationPair(g["accepted"], r, tuple(g["joints"])) for g in groups for r in g["candidates"][1:]]
+    others = [(e["name"], tuple(e["joints"])) for e in j["effects"]
+              if not any(e["name"] == g["accepted"] and set(e["joints"]) <= set(g["joints"]) for g in groups)]
+    res = design_separating_trajectory(pairs, params, others)
+    write_trajectory_csv(path, res.trajectory)
+    return dict(res.to_dict(), written=str(path), lines=separation_lines(res))
 
 
 def _run_veloce(args, t0) -> int:
@@ -111,10 +150,19 @@ def _run_veloce(args, t0) -> int:
         d.write_outputs(args.out)
     d.elapsed_s = time.perf_counter() - t0
     j = d.to_json()
+    if args.suggest_experiment:
+        j["suggested_experiment"] = _suggest_experiment(j, model.base_params, args.suggest_experiment)
     if args.json:
         print(json.dumps(j, indent=2))
     else:
         print(text_summary(d.result))
+        for line in ambiguity_lines(j):
+            print(line)
+        se = j.get("suggested_experiment")
+        if se:
+            print(f"suggested experiment: {se['written'] or se['reason']}")
+            for line in se.get("lines", []):
+                print(f"  {line}")
         for key in ("simulation_gap_before", "simulation_gap_after"):
             g = j[key]
             if g and g.get("available"):

@@ -1,10 +1,16 @@
 """``veloce-pin excite [--duration S] --out TRAJ.csv``: design an exciting trajectory for the full
-identification of Gamma^2 (eq. (11)), see :mod:`veloce_pin.identification.excitation`."""
+identification of Gamma^2 (eq. (11)), see :mod:`veloce_pin.identification.excitation`.
+
+``veloce-pin excite --separate EFFECT_A EFFECT_B [--joints J ...] [--other NAME:J,J ...] --out TRAJ.csv``: the
+shortest trajectory within the same limits on which the two effects' torque signatures are most distinguishable
+(smallest principal angle between their regressors, :mod:`veloce_pin.identification.separation`), e.g. for an
+ambiguity reported by ``veloce-pin diagnose``."""
 
 from __future__ import annotations
 
 import json
 
+from veloce_pin.exceptions import ArgumentError
 from veloce_pin.identification.settings import EXCITATION_DURATION_S, EXCITATION_MAX_FREQUENCY_HZ
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -24,6 +30,13 @@ def add_arguments(parser):
                         help="parameter file (YAML/TOML) of the model (default: the defaults)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random starting point (default 0)")
     parser.add_argument("--max-iter", type=int, default=200, help="SLSQP iteration limit (default 200)")
+    parser.add_argument("--separate", nargs=2, metavar=("EFFECT_A", "EFFECT_B"), default=None,
+                        help="design the experiment separating two candidate effects (diagnosis effect names, e.g. "
+                             "torque_offset gravity_moment) instead of the identification trajectory")
+    parser.add_argument("--joints", nargs="+", type=int, default=None, metavar="J",
+                        help="--separate: the joints (1-based) of the ambiguity (default all four)")
+    parser.add_argument("--other", nargs="+", default=[], metavar="NAME:J,J",
+                        help="--separate: other accepted effects to project out, e.g. viscous_friction:1,3")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -33,6 +46,10 @@ def run(args) -> int:
     from veloce_pin.sim.trajectories import write_trajectory_csv
 
     p = resolve_params(args.params)
+    if args.separate:
+        return _run_separate(args, p)
+    if args.joints or args.other:
+        raise ArgumentError("--joints / --other need --separate EFFECT_A EFFECT_B")
     res = design_exciting_trajectory(p, args.duration, max_frequency_hz=args.max_frequency, seed=args.seed,
                                      max_iter=args.max_iter)
     write_trajectory_csv(args.out, res.trajectory)
@@ -49,4 +66,52 @@ def run(args) -> int:
           f"min reach margin {res.min_reach_margin:.3f}")
     print(f"solver: {res.solver['method']}, {res.solver['n_iterations']} iterations, {res.solver['message']}; "
           f"{res.runtime_s:.1f} s")
+    return 0
+
+
+def parse_other(specs) -> list[tuple[str, tuple[int, ...]]]:
+    """``NAME:J,J`` -> (name, joints); a bare NAME acts on all four joints."""
+    out = []
+    for spec in specs:
+        name, _, jj = str(spec).partition(":")
+        try:
+            joints = tuple(int(j) for j in jj.split(",")) if jj else (1, 2, 3, 4)
+        except ValueError:
+            raise ArgumentError(f"--other {spec!r}: expected NAME:J,J (e.g. viscous_friction:1,3)") from None
+        out.append((name, joints))
+    return out
+
+
+def separation_lines(res) -> list[str]:
+    """Text lines of a :class:`veloce_pin.identification.separation.SeparationResult` (criterion before / after)."""
+    L = []
+    for k, pr in enumerate(res.pairs):
+        before = "; ".join(f"{name} {v[k]['theta_min_deg']:.2f} deg" for name, v in res.before.items())
+        L.append(f"{pr.a} vs {pr.b} on joint(s) {', '.join(map(str, pr.joints))}: smallest principal angle between "
+                 f"their torque signatures {res.after[k]['theta_min_deg']:.2f} deg on the designed trajectory "
+                 f"(paper's paths: {before})")
+    ex = res.excitation
+    tried = ", ".join(f"{t['duration_s']:g} s" for t in res.tried)
+    L.append(f"trajectory {ex.series.duration_s:g} s ({tried} "
+             f"tried, target {res.target_angle_deg:g} deg), max joint speed {ex.max_joint_speed_rad_s:.2f} rad/s, "
+             f"max |Gamma^2| {ex.max_torque_Nm:.2f} N m, max cond(J_m) {ex.max_jm_condition_number:.2f}, min reach "
+             f"margin {ex.min_reach_margin:.3f}; {res.runtime_s:.1f} s")
+    return L
+
+
+def _run_separate(args, p) -> int:
+    from veloce_pin.identification.separation import SeparationPair, design_separating_trajectory
+    from veloce_pin.sim.trajectories import write_trajectory_csv
+
+    joints = tuple(args.joints) if args.joints else (1, 2, 3, 4)
+    res = design_separating_trajectory([SeparationPair(args.separate[0], args.separate[1], joints)], p,
+                                       parse_other(args.other), seed=args.seed, max_iter=min(args.max_iter, 60),
+                                       max_frequency_hz=args.max_frequency)
+    write_trajectory_csv(args.out, res.trajectory)
+    if args.json:
+        print(json.dumps(dict(res.to_dict(), out=args.out), indent=2))
+        return 0
+    print(f"wrote {args.out}")
+    for line in separation_lines(res):
+        print(line)
     return 0

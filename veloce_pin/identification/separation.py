@@ -39,8 +39,9 @@ from veloce_pin.measurement.signals import Signals
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 
-__all__ = ["DURATIONS_S", "TARGET_ANGLE_DEG", "SeparationPair", "SeparationResult", "effect_names",
-           "effect_regressor", "principal_angles_deg", "distinguishability", "design_separating_trajectory"]
+__all__ = ["DURATIONS_S", "TARGET_ANGLE_DEG", "SEPARATION_BOX", "N_GRID", "SeparationPair", "SeparationResult",
+           "effect_names", "effect_regressor", "principal_angles_deg", "distinguishability",
+           "design_separating_trajectory"]
 
 #: Durations T [s] tried, shortest first (ASSUMED ladder: one to four periods of the slowest motion the
 #: 1.5 Hz harmonic limit allows; the exciting trajectory of the full identification lasts 6 s).
@@ -48,6 +49,13 @@ DURATIONS_S = (2.0, 4.0, 6.0)
 #: Smallest principal angle [deg] at which a duration is accepted (ASSUMED 20 deg: sin 20 deg = 0.34, the
 #: two explanations then differ by a third of the effect's torque, far above the filtered torque noise).
 TARGET_ANGLE_DEG = 20.0
+#: Box |X - home| [m, m, m, rad] of the separating trajectory (ASSUMED, larger than the identification's
+#: :data:`~veloce_pin.identification.excitation.DEFAULT_BOX`: configuration-dependent columns such as g cos(q)
+#: separate from constant ones only over a wide joint range; reach, cond(J_m), speed and torque stay bounded by
+#: the designer's constraints).
+SEPARATION_BOX = (0.2, 0.2, 0.15, 1.0)
+#: Samples of the optimisation grid (the criterion is a smooth function of time: fewer than the identification's 150).
+N_GRID = 60
 
 
 @dataclass(frozen=True)
@@ -73,12 +81,12 @@ def effect_names(p: VeloceParams | None = None) -> list[str]:
     return sorted({e.name for e in effects})
 
 
-def _signals(p: VeloceParams, model, t_s, X, Xd, Xdd) -> Signals:
+def _signals(p: VeloceParams, model, t_s, X, Xd, Xdd, nominal: bool = True) -> Signals:
     q, qd, qdd, _, _ = K.joint_motion(p, X, Xd, Xdd)
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)) and np.all(np.isfinite(qdd))):
         raise UnreachablePoseError("separation: the trajectory leaves the workspace")
     sig = Signals(np.asarray(t_s, dtype=float), q, qd, qdd, np.zeros_like(q), method="trajectory (exact motion)")
-    return sig.with_nominal(model._evaluate(sig)[0])
+    return sig.with_nominal(model._evaluate(sig)[0]) if nominal else sig
 
 
 def effect_regressor(effects, sig: Signals, name: str, joints: Sequence[int]) -> np.ndarray:
@@ -134,7 +142,8 @@ def distinguishability(p: VeloceParams, t_s, X, Xd, Xdd, pairs: Sequence[Separat
     """Per pair: ``theta_min_deg`` (the criterion), all ``angles_deg``, ``sum_cos2`` on the motion
     (X, X', X'') (N, 4) at ``t_s`` (module doc); ``others``: (name, joints) of the other accepted effects."""
     model, effects = _library(p) if _lib is None else _lib
-    sig = _signals(p, model, t_s, X, Xd, Xdd)
+    names = {pr.a for pr in pairs} | {pr.b for pr in pairs} | {nm for nm, _ in others}
+    sig = _signals(p, model, t_s, X, Xd, Xdd, nominal="torque_gain" in names)
     O = [effect_regressor(effects, sig, nm, jj) for nm, jj in others]
     Om = np.hstack(O) if O else None
     out = []
@@ -183,12 +192,14 @@ def design_separating_trajectory(pairs: Sequence[SeparationPair], p: VeloceParam
                                  others: Sequence[tuple[str, Sequence[int]]] = (), *,
                                  durations_s: Sequence[float] = DURATIONS_S,
                                  target_angle_deg: float = TARGET_ANGLE_DEG, seed: int = 0, max_iter: int = 60,
-                                 reference_scenarios: Sequence[int] = (1, 2), **excitation_kw) -> SeparationResult:
+                                 box=SEPARATION_BOX, n_grid: int = N_GRID, reference_scenarios: Sequence[int] = (1, 2),
+                                 **excitation_kw) -> SeparationResult:
     """Design the shortest trajectory within the robot's limits separating every pair (module doc).
 
     ``pairs``: the effects to separate; ``others``: (name, joints 1-based) of the other accepted effects (projected
-    out); ``excitation_kw``: passed to :func:`veloce_pin.identification.excitation.design_exciting_trajectory`
-    (box, reach_margin, cond_max, torque_fraction, max_frequency_hz). ``reference_scenarios``: the paper's
+    out); ``box`` [m, m, m, rad] and ``n_grid``: :data:`SEPARATION_BOX`, :data:`N_GRID`; ``excitation_kw``: passed
+    to :func:`veloce_pin.identification.excitation.design_exciting_trajectory` (reach_margin, cond_max,
+    torque_fraction, max_frequency_hz). ``reference_scenarios``: the paper's
     paths on which the criterion is also reported ("before")."""
     from veloce_pin.sim.trajectories import reference_trajectory, scenario_params
 
@@ -220,10 +231,9 @@ def design_separating_trajectory(pairs: Sequence[SeparationPair], p: VeloceParam
 
     tried, best = [], None
     for T in sorted(float(x) for x in durations_s):
-        n_grid = int(excitation_kw.pop("n_grid", 150)) if "n_grid" in excitation_kw else 150
         t_grid = np.linspace(0.0, T, n_grid + 2)[1:-1]
         try:
-            ex = design_exciting_trajectory(p, T, n_grid=n_grid, seed=seed, max_iter=max_iter,
+            ex = design_exciting_trajectory(p, T, n_grid=n_grid, seed=seed, max_iter=max_iter, box=box,
                                             objective=criterion(t_grid),
                                             objective_name="min sum of squared cosines of the principal angles "
                                                            "between the candidates' torque signatures",
