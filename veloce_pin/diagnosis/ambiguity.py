@@ -27,9 +27,11 @@ one effect name (e.g. ``viscous_friction`` on joints 1 and 3), or one accepted b
    least ``min_heldout_rel_improvement`` on its joint), fitted with B; gain_R = W(B) - W(B + R). R joins
    U's group when
 
-       W(B + R) <= (1 + HELDOUT_MARGIN)^2 W(S),
+       gain_R >= (1 - HELDOUT_MARGIN) gain_U   and   W(B + R) <= (1 + HELDOUT_MARGIN)^2 W(S),
 
-   that is, the held-out RMS left with R is within HELDOUT_MARGIN of the RMS left with U; the group reports
+   that is, R removes nearly as much of the held-out sum of squares as U (within HELDOUT_MARGIN of U's gain: a
+   weak U does not make every weak rival "alike") and the held-out RMS left with R is within HELDOUT_MARGIN of
+   the RMS left with U (a strong U is not matched by a rival that leaves visibly more); the group reports
    cos theta_min(U, R | B), theta_min the smallest principal angle between the spans of U's and R's columns
    after projecting out the columns of B (weighted fit-part inner product <x, y> = sum_j w_j x_j^T y_j;
    the nominal torque is already subtracted from the residual): the largest canonical correlation. The test
@@ -54,9 +56,9 @@ from veloce_pin.measurement.signals import Signals
 __all__ = ["HELDOUT_MARGIN", "COLLINEAR_COS", "ABSORB_TORQUE_RATIO", "ABSORB_ALONE_REL_IMPROVEMENT", "AmbiguityGroup",
            "Review", "review_selection", "canonical_cosine"]
 
-#: A rival leaving a held-out RMS within this relative margin of the RMS the accepted unit leaves is
-#: indistinguishable on the log (ASSUMED 0.1: a tenth of the unexplained RMS is within what a different noise
-#: realisation or a different held-out tail moves it by).
+#: A rival removing nearly as much held-out sum of squares as the accepted unit (within this fraction of its gain)
+#: AND leaving a held-out RMS within this relative margin of the RMS the accepted unit leaves is indistinguishable
+#: on the log (ASSUMED 0.1: a tenth is within what a different noise realisation or held-out tail moves them by).
 HELDOUT_MARGIN = 0.1
 #: Cosine of the smallest principal angle above which the report calls two effects' columns collinear (ASSUMED
 #: 0.99, about 8 degrees: a torque offset and a gravity first moment g cos(q) on a joint that moves by +-0.2 rad
@@ -247,13 +249,14 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
     criterion = {"heldout_margin": HELDOUT_MARGIN, "collinear_cos": COLLINEAR_COS,
                  "absorb_torque_ratio": ABSORB_TORQUE_RATIO,
                  "absorb_alone_rel_improvement": ABSORB_ALONE_REL_IMPROVEMENT,
-                 "meaning": "a rival joins an accepted effect's group if, fitted with the other accepted effects, it "
-                            "leaves a weighted held-out RMS within heldout_margin of the one the accepted effect "
-                            "leaves; correlation = cosine of the smallest principal angle between their columns after "
-                            "projecting out the other accepted effects (collinear above collinear_cos); an accepted "
-                            "effect is absorbed (dropped) if its torque is < absorb_torque_ratio times a stronger "
-                            "co-acting effect's on every shared joint and it gains < absorb_alone_rel_improvement "
-                            "where it acts alone"}
+                 "meaning": "a rival joins an accepted effect's group if, fitted with the other accepted effects, "
+                            "it removes at least (1 - heldout_margin) of the weighted held-out sum of squares the "
+                            "accepted effect removes and leaves a weighted held-out RMS within heldout_margin of the "
+                            "one the accepted effect leaves; correlation = cosine of the smallest principal angle "
+                            "between their columns after projecting out the other accepted effects (collinear above "
+                            "collinear_cos); an accepted effect is absorbed (dropped) if its torque is < "
+                            "absorb_torque_ratio times a stronger co-acting effect's on every shared joint and it "
+                            "gains < absorb_alone_rel_improvement where it acts alone"}
     return Review(sel, absorbed, groups, criterion)
 
 
@@ -316,7 +319,7 @@ def _groups(sc: _Scorer, S: list[int], crit: SelectionCriteria) -> list[Ambiguit
                 continue
             g, R = best
             cos = canonical_cosine(sc.design, sc.w, bcols, ucols, sc.cols(R))
-            if WB - g <= (1.0 + HELDOUT_MARGIN) ** 2 * WS:
+            if g >= (1.0 - HELDOUT_MARGIN) * gain_U and WB - g <= (1.0 + HELDOUT_MARGIN) ** 2 * WS:
                 rivals[rname] = (g, R, cos)
         if not rivals:
             continue

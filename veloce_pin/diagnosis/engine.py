@@ -559,9 +559,12 @@ class DiagnosisResult:
         for c in self.selection.selected:
             names.append(c.label)
         nflag = sum(len(f) for f in self.selection.flags)
+        groups = [] if self.review is None else self.review.groups
+        amb = "".join(f" AMBIGUOUS on joint(s) {','.join(map(str, g.joints))}: {' | '.join(g.candidates)} explain the "
+                      f"residual alike (see ambiguities)." for g in groups)
         return (f"{len(names)} effect(s) added ({'; '.join(names)}); summed held-out residual RMS "
                 f"{b:.3g} -> {a:.3g} N m ({100 * (1 - a / b):.0f} % lower)"
-                + (f"; {nflag} non-physical value(s) flagged." if nflag else "; no non-physical value flagged."))
+                + (f"; {nflag} non-physical value(s) flagged." if nflag else "; no non-physical value flagged.") + amb)
 
     def _rest_json(self) -> dict | None:
         if self.sample_mask is None:
