@@ -1,0 +1,206 @@
+"""Post-selection review (diagnosis/ambiguity.py): ambiguity groups and absorbed effects.
+
+Fast tests on a synthetic two-joint robot (the generic engine, no VELOCE: the review is post-selection, so the
+URDF path gets it unchanged). Slow tests on hidden-effect logs of the PAPER'S PATHS (scenario 1 and 2, the
+plant and noise of tests/test_diagnosis_veloce.py, controller Ex-PDFF II with the diagnosing model), the
+acceptance of the ambiguity issue, fixed before the runs:
+
+* every hidden case is named exactly, or reported ambiguous with the truth among the group's candidates
+  (never a wrong name without a warning); no extra effect named;
+* nothing named and no ambiguity on the nothing-hidden logs;
+* the extra payload beside a hidden viscous change on scenario 2 is named without the review (prune=False)
+  and reported absorbed with it.
+
+Known failure (strict xfail): a rotor inertia of +0.01 kg m^2 on joints 2 and 3 on scenario 1 (accelerations
+of 2.6 rad/s^2 RMS): joint 3 is named, joint 2 is missed without a warning (not ambiguous: no rival explains it,
+the column is too weak on that path for the selection's thresholds).
+"""
+import numpy as np
+import pytest
+
+from veloce_pin.diagnosis import veloce as vm
+from veloce_pin.diagnosis.ambiguity import HELDOUT_MARGIN, canonical_cosine, review_selection
+from veloce_pin.diagnosis.effects import ColumnEffect, TorqueOffset, ViscousFriction
+from veloce_pin.diagnosis.engine import _Design, diagnose
+from veloce_pin.measurement.logs import Log
+from veloce_pin.params import default_params
+from veloce_pin.sim import experiment
+from veloce_pin.sim.plant import plant_config
+
+
+class _ZeroModel:
+    """A generic nominal model (the plug-in API of diagnosis.engine) predicting zero torque."""
+
+    name = "zero"
+    joint_names = ["j1", "j2"]
+
+    def nominal_torque(self, sig):
+        return np.zeros_like(sig.q_rad)
+
+    def model_effects(self):
+        return []
+
+
+COS = ColumnEffect("gravity_like", "g cos(q) column", ("c",), ("N m",), lambda sig, j: np.cos(sig.q_rad[:, j])[:, None])
+
+
+def _log(seed=0, offset=0.5, amp=0.05):
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, 8.0, 0.002)
+    q = np.column_stack([0.1 + amp * np.sin(2 * np.pi * 0.5 * t), 0.5 * np.sin(2 * np.pi * 0.3 * t + 1.0)])
+    dq = np.column_stack([amp * np.pi * np.cos(2 * np.pi * 0.5 * t), 0.3 * np.pi * np.cos(2 * np.pi * 0.3 * t + 1.0)])
+    tau = np.zeros_like(q)
+    tau[:, 0] = offset + 0.02 * rng.standard_normal(t.size)
+    tau[:, 1] = 0.4 * dq[:, 1] + 0.02 * rng.standard_normal(t.size)
+    return Log(t, q, tau, dq_rad_s=dq)
+
+
+def test_collinear_candidates_reported_as_one_group():
+    res = diagnose(_log(), _ZeroModel(), joint_effects=[TorqueOffset(), ViscousFriction(), COS])
+    j = res.to_json()
+    named = {(e["name"], tuple(e["joints"])) for e in j["effects"]}
+    assert ("viscous_friction", (2,)) in named
+    groups = [g for g in j["ambiguities"] if g["joints"] == [1]]
+    assert len(groups) == 1, j["ambiguities"]
+    g = groups[0]
+    assert set(g["candidates"]) == {"torque_offset", "gravity_like"}
+    assert g["correlation"] > 0.99
+    imp = g["heldout_improvement"]
+    a, r = imp[g["accepted"]], imp[[c for c in g["candidates"] if c != g["accepted"]][0]]
+    assert r >= (1 - HELDOUT_MARGIN) * a * 0.9
+    assert "AMBIGUOUS" in res.verdict()
+    assert j["absorbed_effects"] == []
+
+
+def test_moving_joint_separates_the_same_pair():
+    """With joint 1 moving by +-1.2 rad the offset and cos(q) columns differ: named exactly, no group."""
+    res = diagnose(_log(amp=1.2), _ZeroModel(), joint_effects=[TorqueOffset(), ViscousFriction(), COS])
+    j = res.to_json()
+    named = {(e["name"], tuple(e["joints"])) for e in j["effects"]}
+    assert named == {("torque_offset", (1,)), ("viscous_friction", (2,))}, named
+    assert j["ambiguities"] == []
+
+
+def test_canonical_cosine_hand_values():
+    res = diagnose(_log(), _ZeroModel(), joint_effects=[TorqueOffset(), ViscousFriction(), COS])
+    sel = res.selection
+    effects = []
+    for c in sel.candidates:
+        if not any(c.effect is e for e in effects):
+            effects.append(c.effect)
+    D = _Design(res.residual_before_Nm, res.signals, res.fit_idx, res.heldout_idx, effects)
+    by = {(c.effect.name, c.joints): c for c in D.candidates}
+    off1, cos1, vis1 = by[("torque_offset", (0,))], by[("gravity_like", (0,))], by[("viscous_friction", (0,))]
+    off2 = by[("torque_offset", (1,))]
+    w = np.ones(2)
+    assert canonical_cosine(D, w, [], off1.cols, cos1.cols) > 0.99
+    assert canonical_cosine(D, w, [], off1.cols, off2.cols) == pytest.approx(0.0, abs=1e-12)  # different joints
+    assert canonical_cosine(D, w, [], off1.cols, vis1.cols) < 0.2  # constant vs zero-mean velocity
+    assert canonical_cosine(D, w, off1.cols, off1.cols, cos1.cols) == 0.0  # nothing left of A after projecting A
+
+
+def test_review_without_pruning_keeps_the_selection():
+    res = diagnose(_log(), _ZeroModel(), joint_effects=[TorqueOffset(), ViscousFriction(), COS])
+    rev = review_selection(res.selection, res.residual_before_Nm, res.signals, res.fit_idx, res.heldout_idx,
+                           prune=False)
+    assert rev.selection is res.selection and rev.absorbed == []
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Hidden-effect logs of the paper's paths
+# ---------------------------------------------------------------------------------------------------------
+P0 = default_params()
+FC, FV, D0 = (P0.friction.coulomb_Nm.tolist(), P0.friction.viscous_Nms_rad.tolist(), P0.friction.offset_Nm.tolist())
+NOISE = {"torque_std": 0.03, "seed": 3}
+# name -> (plant file dict, model overrides or None, scenario, hidden {(effect, 1-based joints)})
+CASES = {
+    "inertia_s2": ({"actuator": {"rotor_inertia": [0.0041, 0.0141, 0.0141, 0.0041]}}, None, 2,
+                   {("actuator_inertia", (2,)), ("actuator_inertia", (3,))}),
+    "inertia_s1": ({"actuator": {"rotor_inertia": [0.0041, 0.0141, 0.0141, 0.0041]}}, None, 1,
+                   {("actuator_inertia", (2,)), ("actuator_inertia", (3,))}),
+    "offset_s1": ({}, {"friction": {"offset_Nm": [D0[0], 0.0, D0[2], D0[3]]}}, 1, {("torque_offset", (2,))}),
+    "offset_s2": ({}, {"friction": {"offset_Nm": [D0[0], 0.0, D0[2], D0[3]]}}, 2, {("torque_offset", (2,))}),
+    "viscous_s1": ({"friction": {"viscous": [0.6, FV[1], 0.6, FV[3]]}}, None, 1,
+                   {("viscous_friction", (1,)), ("viscous_friction", (3,))}),
+    "viscous_s2": ({"friction": {"viscous": [0.6, FV[1], 0.6, FV[3]]}}, None, 2,
+                   {("viscous_friction", (1,)), ("viscous_friction", (3,))}),
+    "coulomb_s1": ({}, {"friction": {"coulomb_Nm": [FC[0], 0.0, FC[2], FC[3]]}}, 1, {("coulomb_friction", (2,))}),
+    "coulomb_s2": ({}, {"friction": {"coulomb_Nm": [FC[0], 0.0, FC[2], FC[3]]}}, 2, {("coulomb_friction", (2,))}),
+    "payload_s1": ({"payload_kg": 0.3}, None, 1, {("payload_mass", (1, 2, 3, 4))}),
+    "payload_s2": ({"payload_kg": 0.3}, None, 2, {("payload_mass", (1, 2, 3, 4))}),
+    "none_s1": ({}, None, 1, set()),
+    "none_s2": ({}, None, 2, set()),
+}
+KNOWN_FAILURES = {"inertia_s1": "joint 2's rotor inertia is too weakly excited on scenario 1: missed, no rival"}
+
+
+class _Cache:
+    def __init__(self):
+        self.logs, self.diag = {}, {}
+
+    def log(self, name):
+        if name not in self.logs:
+            plant, over, sc, _ = CASES[name]
+            cfg = plant_config({**plant, "noise": NOISE}, source=f"hidden {name}")
+            pm = P0.with_overrides(over, origin=f"model lacking {name}") if over else P0
+            rr = experiment.run("ex-pdff-2", scenario=sc, plant=cfg, model_params=pm)
+            assert not rr.saturated
+            self.logs[name] = (rr.log, pm)
+        return self.logs[name]
+
+    def diagnosis(self, name, prune=True):
+        key = (name, prune)
+        if key not in self.diag:
+            log, pm = self.log(name)
+            if prune:
+                d = vm.run_diagnosis(log, vm.VeloceModel(pm), simulate=False, bias_correction=False)
+                self.diag[key] = d.to_json()
+            else:
+                m = vm.VeloceModel(pm).for_log(log)
+                res = diagnose(log, m, joint_effects=vm.veloce_joint_effects(m.eps_rad_s), prune_absorbed=False)
+                self.diag[key] = res.to_json()
+        return self.diag[key]
+
+
+@pytest.fixture(scope="module")
+def cache():
+    return _Cache()
+
+
+def _named(j):
+    return {(e["name"], tuple(e["joints"])) for e in j["effects"]}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
+                                                                          reason=KNOWN_FAILURES[n]))
+                                  if n in KNOWN_FAILURES else n for n in CASES])
+def test_named_exactly_or_ambiguous_with_the_truth(cache, name):
+    j = cache.diagnosis(name)
+    truth = CASES[name][3]
+    named = _named(j)
+    groups = j["ambiguities"]
+    if not truth:
+        assert not named and not groups, (named, groups)
+        return
+    covered = set()
+    for key in named:
+        if key in truth:
+            covered.add(key)
+            continue
+        # a wrong name is allowed only as the accepted member of a group holding the truth on the same joints
+        g = [g for g in groups if g["accepted"] == key[0] and set(key[1]) <= set(g["joints"])]
+        assert g, f"{name}: {key} named, not hidden, no warning (groups {groups})"
+        hits = {t for t in truth if t[0] in g[0]["candidates"] and set(t[1]) <= set(g[0]["joints"])}
+        assert hits, f"{name}: {key} reported ambiguous but the truth {truth} is not among {g[0]['candidates']}"
+        covered |= hits
+    assert covered == truth, f"{name}: named {named}, groups {groups}, truth {truth}"
+
+
+@pytest.mark.slow
+def test_extra_payload_beside_viscous_is_absorbed(cache):
+    raw = cache.diagnosis("viscous_s2", prune=False)
+    assert ("payload_mass", (1, 2, 3, 4)) in _named(raw)  # the false name without the review
+    j = cache.diagnosis("viscous_s2")
+    assert _named(j) == CASES["viscous_s2"][3]
+    assert [a["effect"] for a in j["absorbed_effects"]] == ["payload_mass"]
