@@ -18,7 +18,7 @@ NOTEBOOK_DIR = Path(__file__).resolve().parent.parent / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 TIMEOUT_S = 120
 EXPECTED = ("01_kinematics_and_urdf", "02_model_validation", "03_extended_models_and_c", "04_paper_experiments",
-            "05_friction_identification", "06_discrepancy_workflow")
+            "05_friction_identification", "06_discrepancy_workflow", "07_ambiguity")
 
 
 def test_all_notebooks_present():
