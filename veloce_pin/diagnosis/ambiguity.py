@@ -12,10 +12,14 @@ one effect name (e.g. ``viscous_friction`` on joints 1 and 3), or one accepted b
 1. **Absorbed effects (pruning).** An accepted candidate c is dropped, and reported as absorbed by the
    stronger accepted effect s, when (a) on every joint where it acts together with another accepted
    effect its fitted torque RMS (held-out part) is below :data:`ABSORB_TORQUE_RATIO` times that of the
-   strongest co-acting effect s, and (b) on the joints where it acts alone, removing it raises the held-out RMS
-   there by less than :data:`ABSORB_ALONE_REL_IMPROVEMENT` (relative) or less than the selection's
-   ``min_heldout_abs_improvement_Nm`` (:class:`~veloce_pin.diagnosis.engine.SelectionCriteria`), and
-   (c) it shares at least one joint with s. Why: every column is evaluated on FILTERED signals, and on a
+   strongest co-acting effect s, and (b) removing it raises the held-out RMS of its joints by less than
+   :data:`ABSORB_MAX_REL_IMPROVEMENT` (relative), and so does it on the joints where it acts alone (or by less
+   than the selection's ``min_heldout_abs_improvement_Nm``, :class:`~veloce_pin.diagnosis.engine.SelectionCriteria`),
+   and
+   (c) it shares at least one joint with s, and s has no more parameters than c (the shape-mismatch
+   argument is about one effect's column: a many-parameter block such as the rigid-body parameters follows
+   its own torque, and per-joint friction beside it is the standard identification model). Why: every
+   column is evaluated on FILTERED signals, and on a
    fast path a strong effect's column matches its true torque only to within a few per cent (attenuation
    of the path's harmonics by the filter, bias of velocity-nonlinear columns); a second effect whose torque
    is a small fraction of it on the same joints can be that mismatch, and where it is alone it does not
@@ -53,7 +57,7 @@ from veloce_pin.diagnosis.engine import Selection, SelectionCriteria, _Design, _
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.measurement.signals import Signals
 
-__all__ = ["HELDOUT_MARGIN", "COLLINEAR_COS", "ABSORB_TORQUE_RATIO", "ABSORB_ALONE_REL_IMPROVEMENT", "AmbiguityGroup",
+__all__ = ["HELDOUT_MARGIN", "COLLINEAR_COS", "ABSORB_TORQUE_RATIO", "ABSORB_MAX_REL_IMPROVEMENT", "AmbiguityGroup",
            "Review", "review_selection", "canonical_cosine"]
 
 #: A rival removing nearly as much held-out sum of squares as the accepted unit (within this fraction of its gain)
@@ -67,10 +71,11 @@ COLLINEAR_COS = 0.99
 #: Torque ratio below which an accepted effect sharing a joint with a stronger one is taken as absorbing that
 #: effect's shape mismatch (ASSUMED 0.2, module doc, item 1).
 ABSORB_TORQUE_RATIO = 0.2
-#: Relative held-out RMS increase on the joints where a weak co-acting effect acts alone below which it is absorbed
-#: (ASSUMED 0.10, 5 x the selection's 2 %: an effect weak where a stronger one acts must show a clear gain of its
-#: own elsewhere to be named).
-ABSORB_ALONE_REL_IMPROVEMENT = 0.10
+#: Relative held-out RMS increase (on all its joints, and on those where it acts alone) below which removing a weak
+#: co-acting effect counts as costing nothing (ASSUMED 0.10, 5 x the selection's 2 %: an effect weak where a stronger
+#: one acts must show a clear gain of its own to be named; a small per-joint friction term beside a large rigid-body
+#: torque that removes most of its joint's residual keeps its name).
+ABSORB_MAX_REL_IMPROVEMENT = 0.10
 
 
 @dataclass
@@ -208,7 +213,8 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
         for a, i in enumerate(S):
             shared, ratio, partner = [], 0.0, None
             for j in C[i].joints:
-                others = [(tq[b][j], S[b]) for b in range(len(S)) if b != a and j in C[S[b]].joints]
+                others = [(tq[b][j], S[b]) for b in range(len(S)) if b != a and j in C[S[b]].joints
+                          and C[S[b]].effect.n_params <= C[i].effect.n_params]
                 if others:
                     t_s, s_i = max(others)
                     shared.append(j)
@@ -218,13 +224,17 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
             if not shared or ratio >= ABSORB_TORQUE_RATIO:
                 continue
             alone = [j for j in C[i].joints if j not in shared]
+            rest = [x for x in S if x != i]
+            sh_with, sh_without = sc.fit(S)[1], sc.fit(rest)[1]
+            J = list(C[i].joints)
+            rel_all = 1.0 - np.sqrt(sh_with[J].sum() / max(sh_without[J].sum(), 1e-300))
+            if rel_all >= ABSORB_MAX_REL_IMPROVEMENT:
+                continue
             if alone:
-                rest = [x for x in S if x != i]
-                sh_with, sh_without = sc.fit(S)[1], sc.fit(rest)[1]
                 rel = 1.0 - np.sqrt(sh_with[alone].sum() / max(sh_without[alone].sum(), 1e-300))
                 abs_gain = float(np.sqrt(np.mean(sh_without[alone] / Nh[alone]))
                                  - np.sqrt(np.mean(sh_with[alone] / Nh[alone])))
-                if rel >= ABSORB_ALONE_REL_IMPROVEMENT and abs_gain >= crit.min_heldout_abs_improvement_Nm:
+                if rel >= ABSORB_MAX_REL_IMPROVEMENT and abs_gain >= crit.min_heldout_abs_improvement_Nm:
                     continue
             if worst is None or ratio < worst[0]:
                 worst = (ratio, i, partner, shared)
@@ -248,7 +258,7 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
     groups = _groups(sc, S, crit)
     criterion = {"heldout_margin": HELDOUT_MARGIN, "collinear_cos": COLLINEAR_COS,
                  "absorb_torque_ratio": ABSORB_TORQUE_RATIO,
-                 "absorb_alone_rel_improvement": ABSORB_ALONE_REL_IMPROVEMENT,
+                 "absorb_max_rel_improvement": ABSORB_MAX_REL_IMPROVEMENT,
                  "meaning": "a rival joins an accepted effect's group if, fitted with the other accepted effects, "
                             "it removes at least (1 - heldout_margin) of the weighted held-out sum of squares the "
                             "accepted effect removes and leaves a weighted held-out RMS within heldout_margin of the "
@@ -256,7 +266,7 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
                             "between their columns after projecting out the other accepted effects (collinear above "
                             "collinear_cos); an accepted effect is absorbed (dropped) if its torque is < "
                             "absorb_torque_ratio times a stronger co-acting effect's on every shared joint and it "
-                            "gains < absorb_alone_rel_improvement where it acts alone"}
+                            "gains < absorb_max_rel_improvement on its joints"}
     return Review(sel, absorbed, groups, criterion)
 
 
