@@ -146,7 +146,9 @@ def resolved():
 KNOWN_FAILURE_S2 = ("the joint diagnosis of the scenario-2 log with the separating log names the offset (tau_0 "
                     "within 1 % of the truth, no ambiguity) plus actuator inertias of about 0.0025 kg m^2 on joints "
                     "1 and 3 (held-out gains 6-8 %): the acceleration-shaped residual of the fast path becomes "
-                    "significant with the stacked data; the separating log alone names exactly the offset")
+                    "significant with the stacked data (it is on the nothing-hidden scenario-2 log too: with relaxed "
+                    "thresholds a payload of +0.03 kg or I_a of 0.0024 kg m^2 on joints 2 and 4, below the default "
+                    "thresholds there); the separating log alone names exactly the offset")
 
 
 @pytest.mark.slow
