@@ -71,6 +71,8 @@ def test_distinguishability_on_paper_paths_is_small():
 def test_bad_effect_name_is_argument_error():
     with pytest.raises(ArgumentError, match="unknown effect"):
         design_separating_trajectory([SeparationPair("torque_ofset", "gravity_moment", (2,))], P0)
+    with pytest.raises(ArgumentError, match="1..4"):
+        design_separating_trajectory([SeparationPair("torque_offset", "gravity_moment", (5,))], P0)
     with pytest.raises(ArgumentError, match="two different"):
         design_separating_trajectory([SeparationPair("torque_offset", "torque_offset", (2,))], P0)
 

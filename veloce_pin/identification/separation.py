@@ -217,8 +217,11 @@ def design_separating_trajectory(pairs: Sequence[SeparationPair], p: VeloceParam
                 raise ArgumentError(f"unknown effect {nm!r}; known: {', '.join(sorted(known))}")
         if pr.a == pr.b:
             raise ArgumentError(f"--separate needs two different effects, got {pr.a!r} twice")
-        if not pr.joints:
-            raise ArgumentError("design_separating_trajectory: a pair needs at least one joint")
+        if not pr.joints or any(not 1 <= j <= 4 for j in pr.joints):
+            raise ArgumentError(f"joints of {pr.a} / {pr.b} must be in 1..4 (at least one), got {list(pr.joints)}")
+    for nm, jj in others:
+        if nm not in known or any(not 1 <= j <= 4 for j in jj):
+            raise ArgumentError(f"other accepted effect {nm!r} on joints {list(jj)}: unknown name or joint not in 1..4")
 
     def criterion(t_grid):
         def f(X, Xd, Xdd):
