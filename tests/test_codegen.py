@@ -7,10 +7,11 @@ import subprocess
 
 import numpy as np
 import pytest
-
-from veloce_pin.dynamics import codegen, models, regressors as R, symbolic
-from veloce_pin.params import default_params
 from conftest import rel_err
+
+from veloce_pin.dynamics import codegen, models, symbolic
+from veloce_pin.dynamics import regressors as R
+from veloce_pin.params import default_params
 
 TOL = 1e-12
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
@@ -108,10 +109,28 @@ def test_c_reports_unreachable_and_nonfinite(lib):
     z = np.zeros(4)
     rc, tau = lib.call("veloce_gamma2_ff", np.array([0.0, 0.0, -5.0, 0.0]), z, z)
     assert rc == 1
-    rc, _ = lib.call("veloce_regressor", np.array([np.nan, 0.0, -0.55, 0.0]), z, z)
-    assert rc == 1
+    rc, Y = lib.call("veloce_regressor", np.array([np.nan, 0.0, -0.55, 0.0]), z, z)
+    assert rc == 2 and np.isnan(Y).all()  # a NaN input is NONFINITE (checked first), not UNREACHABLE
     rc, _ = lib.call("veloce_gamma_ff", np.array([0.0, 0.0, -0.55, 0.0]), np.array([np.inf, 0, 0, 0]), z)
     assert rc == 2
+
+
+@pytest.mark.parametrize("name", ["veloce_gamma_ff", "veloce_gamma1_ff", "veloce_gamma2_ff",
+                                  "veloce_friction_regressor", "veloce_regressor"])
+@pytest.mark.parametrize("which", [0, 1, 2])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_c_nonfinite_input_is_nonfinite(lib, name, which, bad):
+    """Any NaN / infinite input (pose, velocity or acceleration) returns VELOCE_ERR_NONFINITE with NaN outputs."""
+    args = [np.array([0.0, 0.0, -0.55, 0.0]), np.zeros(4), np.zeros(4)]
+    if name == "veloce_friction_regressor":
+        args = args[:2]
+        if which == 2:
+            pytest.skip("the friction regressor takes no acceleration")
+    args[which] = args[which].copy()
+    args[which][which % 4] = bad
+    rc, out = lib.call(name, *args)
+    assert rc == 2
+    assert np.isnan(out).all()
 
 
 def test_makefile_builds_and_example_runs(tmp_path):
@@ -204,6 +223,7 @@ def test_codegen_command_writes_the_sources(tmp_path, generated):
 def test_bench_command_json_has_the_required_fields(capsys):
     """Runs the benchmark quickly (few repeats): checks its fields and sanity, not speed targets."""
     import json
+
     from veloce_pin.cli import main
     assert main(["bench", "--json", "--repeats", "3", "--samples", "64"]) == 0
     res = json.loads(capsys.readouterr().out)

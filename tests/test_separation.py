@@ -6,10 +6,12 @@ and 2), is reported ambiguous with a gravity first-moment error (on those paths 
 The suggested experiment is simulated on the same hidden plant, and the two logs are diagnosed together: the
 selection must name exactly the torque offset on joint 2 and report no ambiguity.
 
-Multi-log diagnosis (``veloce-pin diagnose LOG1 LOG2``) is being built in parallel; until it lands, the joint
-diagnosis here concatenates the two logs' prepared signals, each log filtered, split (fit / held-out) and
-parallel-filtered on its own (never across the seam), and runs the engine's selection and the ambiguity review
-on the stack. The lead switches this test to the CLI after merging.
+Joint diagnosis: scenario 1 and the separating trajectory carry no scenario payload, so one nominal model serves
+both logs and the engine's multi-log ``diagnose([LOG1, LOG2], model)`` runs (each log a segment: filtered, split
+and parallel-filtered on its own). Scenario 2's payload is in its nominal model only, and the VELOCE command
+diagnoses one log at a time (``veloce-pin diagnose`` refuses several VELOCE logs), so for scenario 2 the test
+stacks the two logs' per-log problems itself (same per-log filtering and split) and runs the engine's selection
+and the review on the stack.
 
 Known failure (strict xfail, measured): scenario 2, see KNOWN_FAILURE_S2.
 
@@ -25,7 +27,7 @@ import pytest
 from veloce_pin.cli import main
 from veloce_pin.diagnosis import veloce as vm
 from veloce_pin.diagnosis.ambiguity import review_selection
-from veloce_pin.diagnosis.engine import SelectionCriteria, _Problem, select_effects
+from veloce_pin.diagnosis.engine import SelectionCriteria, _Problem, diagnose, select_effects
 from veloce_pin.diagnosis.veloce.nominal import veloce_joint_effects
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.identification.separation import (
@@ -123,6 +125,12 @@ def _stack_problems(logs, model, window_s=0.05, degree=3, heldout_fraction=0.3):
 
 
 def _joint_selection(logs, model):
+    """The joint diagnosis of ``logs``: the engine's multi-log diagnose (each log a segment) when one nominal model
+    serves every log (same scenario payload), otherwise the stack of per-log problems (_stack_problems)."""
+    m0 = model.for_log(logs[0])
+    if all(model.for_log(lg).params is m0.params for lg in logs):
+        res = diagnose(list(logs), m0, joint_effects=veloce_joint_effects(m0.eps_rad_s))
+        return res.review
     sig, r, fit, held, filt = _stack_problems(logs, model)
     effects = list(model.model_effects()) + veloce_joint_effects(model.eps_rad_s)
     crit = SelectionCriteria(decorrelation_time_s=0.05)

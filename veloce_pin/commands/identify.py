@@ -3,9 +3,8 @@ parameters of Gamma^2 (eq. (11)) from a log, see :mod:`veloce_pin.identification
 
 from __future__ import annotations
 
-import json
-
 from veloce_pin.exceptions import ArgumentError
+from veloce_pin.files import json_text
 from veloce_pin.identification.settings import (
     DEFAULT_DECIMATION,
     DEFAULT_DEGREE,
@@ -56,11 +55,20 @@ def run(args) -> int:
     if args.figure and not args.validate:
         raise ArgumentError("--figure needs --validate LOG2.csv (the figure shows the validation)")
 
+    from veloce_pin.commands._validate import at_least, filter_degree, non_negative, positive
+    from veloce_pin.files import check_output_file
     from veloce_pin.identification.base_parameters import identify, validate
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import resolve_params
     from veloce_pin.sim.trajectories import scenario_params
 
+    positive("--window", args.window, "s")
+    filter_degree("--degree", args.degree)
+    at_least("--decimation", args.decimation, 1)
+    non_negative("--v-min", args.v_min, "rad/s")
+    for opt, path in (("--out", args.out), ("--figure", args.figure)):
+        if path:
+            check_output_file(path, opt)
     log = read_log(args.log)
     p_user = resolve_params(args.model)
     p = scenario_params(p_user, int(log.meta["scenario"])) if log.meta.get("scenario") in (1, 2) else p_user
@@ -80,7 +88,7 @@ def run(args) -> int:
                 p_nom, p_v = (scenario_params(x, int(vlog.meta["scenario"])) for x in (p_user, p_id))
             d["validation"] = validate(vlog, {"nominal": p_nom, "identified": p_v}, figure=args.figure)
     if args.json:
-        print(json.dumps(d, indent=2))
+        print(json_text(d))
         return 0
     print(f"base-parameter identification ({est.method}) of {args.log}: {est.n_rows} rows, "
           f"cond {est.condition_number:.1f}, residual RMS per joint {_joined(est.residual_rms_Nm)} N m")

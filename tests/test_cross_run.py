@@ -1,0 +1,99 @@
+"""Simulated VELOCE cross-trajectory test: a hidden effect diagnosed on the exciting trajectory and applied
+(without refitting, the augmented parameter file) to scenarios 1 and 2.
+
+The plant has Table I friction; the diagnosing model lacks the Coulomb friction of joints 2 and 4 (the
+controller uses that model, as in tests/test_diagnosis_veloce.py). Criterion stated before running: on each
+scenario's held-out samples, the ratio after / before of the residual RMS summed over joints 2 and 4 with the
+model diagnosed on the EXCITING trajectory is at most the ratio of a diagnosis on that scenario's own log
+plus 0.10 (it shrinks the residual as much, within 10 points of the before level).
+"""
+import json
+
+import numpy as np
+import pytest
+
+from veloce_pin.diagnosis import veloce as vm
+from veloce_pin.diagnosis.engine import apply_model
+from veloce_pin.params import default_params
+from veloce_pin.sim import experiment
+from veloce_pin.sim.plant import plant_config
+from veloce_pin.sim.trajectories import exciting_trajectory
+
+P0 = default_params()
+FC = P0.friction.coulomb_Nm.tolist()
+NOISE = {"torque_std": 0.03, "seed": 3}
+HIDDEN_JOINTS = [1, 3]  # 0-based: joints 2 and 4
+TOL = 0.10
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def runs():
+    pm = P0.with_overrides({"friction": {"coulomb_Nm": [FC[0], 0.0, FC[2], 0.0]}}, origin="model lacking Coulomb 2, 4")
+    cfg = plant_config({"noise": NOISE}, source="hidden Coulomb friction on joints 2 and 4")
+    out = {"pm": pm}
+    out["exciting"] = experiment.run("ex-pdff-2", trajectory=exciting_trajectory(P0), plant=cfg, model_params=pm).log
+    for s in (1, 2):
+        out[s] = experiment.run("ex-pdff-2", scenario=s, plant=cfg, model_params=pm).log
+    return out
+
+
+@pytest.fixture(scope="module")
+def exciting_diagnosis(runs, tmp_path_factory):
+    """The diagnosis on the exciting trajectory and its augmented parameter file."""
+    d_exc = vm.run_diagnosis(runs["exciting"], vm.VeloceModel(runs["pm"]), simulate=False)
+    path = tmp_path_factory.mktemp("exciting") / "augmented_params.yaml"
+    d_exc.augmented_params.save(path)
+    return d_exc, path
+
+
+@pytest.mark.parametrize("scenario", [1, 2])
+def test_diagnosed_on_exciting_applied_to_scenario(runs, exciting_diagnosis, scenario):
+    pm = runs["pm"]
+    d_exc, path = exciting_diagnosis
+    named = {(e["name"], tuple(e["joints"])) for e in d_exc.to_json()["effects"]}
+    assert {("coulomb_friction", (2,)), ("coulomb_friction", (4,))} <= named
+    log = runs[scenario]
+    d_own = vm.run_diagnosis(log, vm.VeloceModel(pm), simulate=False)
+    res = d_own.result
+    nominal = vm.VeloceModel(pm).for_log(log)
+    aug = vm.load_nominal_model(path).for_log(log)
+    a = apply_model(log, nominal, after_model=aug, window_s=res.window_s, degree=res.degree)
+    held = res.heldout_idx
+    assert np.allclose(a.residual_before_Nm[held], res.residual_before_Nm[held], atol=1e-9)
+
+    def rms_sum(r):
+        return float(np.sum(np.sqrt(np.mean(r[held][:, HIDDEN_JOINTS] ** 2, axis=0))))
+
+    b = rms_sum(res.residual_before_Nm)
+    ratio_applied = rms_sum(a.residual_after_Nm) / b
+    ratio_own = rms_sum(res.residual_after_Nm) / b
+    print(f"scenario {scenario}: held-out RMS on joints 2+4 {b:.4f} N m; after / before: applied from the exciting "
+          f"trajectory {ratio_applied:.3f}, diagnosed on the scenario itself {ratio_own:.3f}")
+    assert ratio_applied <= ratio_own + TOL
+
+
+def test_apply_through_the_cli(runs, exciting_diagnosis, tmp_path, capsys):
+    """`diagnose LOG --model PARAMS --apply DIR/augmented_params.yaml --json` on scenario 1: the keys, and the same
+    figures as :func:`apply_model` (the log through its CSV)."""
+    from veloce_pin.cli import main
+    from veloce_pin.measurement.logs import write_log
+
+    _, path = exciting_diagnosis
+    model_file = tmp_path / "model_without_coulomb.yaml"
+    runs["pm"].save(model_file)
+    log_path = write_log(tmp_path / "s1.csv", runs[1])
+    assert main(["diagnose", str(log_path), "--model", str(model_file), "--apply", str(path), "--json"]) == 0
+    j = json.loads(capsys.readouterr().out)
+    for key in ("residual_rms_raw_before_Nm", "residual_rms_raw_after_Nm", "residual_rms_before_Nm",
+                "residual_rms_after_Nm"):
+        assert len(j[key]) == 4
+    b, a = np.array(j["residual_rms_before_Nm"]), np.array(j["residual_rms_after_Nm"])
+    print("scenario 1, smoothed RMS per joint before", b.round(4), "after", a.round(4), "; raw before",
+          np.round(j["residual_rms_raw_before_Nm"], 4), "after", np.round(j["residual_rms_raw_after_Nm"], 4))
+    assert np.all(a[HIDDEN_JOINTS] < 0.5 * b[HIDDEN_JOINTS])
+    # the same figures as the library route on the in-memory log
+    nominal = vm.load_nominal_model(model_file).for_log(runs[1])
+    ap = apply_model(runs[1], nominal, after_model=vm.load_nominal_model(path).for_log(runs[1])).to_json()
+    assert np.allclose(ap["residual_rms_after_Nm"], a, rtol=1e-6)
