@@ -9,22 +9,23 @@ left by a joint weighted least-squares fit of the candidate set T on the fit par
 weights w_j = 1 / sigma_j^2 of the final selection). A **unit** U is the set of accepted candidates sharing
 one effect name (e.g. ``viscous_friction`` on joints 1 and 3), or one accepted block effect.
 
-1. **Absorbed effects (pruning).** An accepted candidate c is dropped, and reported as absorbed by the
-   stronger accepted effect s, when (a) on every joint where it acts together with another accepted
-   effect its fitted torque RMS (held-out part) is below :data:`ABSORB_TORQUE_RATIO` times that of the
-   strongest co-acting effect s, and (b) removing it raises the held-out RMS of its joints by less than
-   :data:`ABSORB_MAX_REL_IMPROVEMENT` (relative), and so does it on the joints where it acts alone (or by less
-   than the selection's ``min_heldout_abs_improvement_Nm``, :class:`~veloce_pin.diagnosis.engine.SelectionCriteria`),
-   and
-   (c) it shares at least one joint with s, and s has no more parameters than c (the shape-mismatch
-   argument is about one effect's column: a many-parameter block such as the rigid-body parameters follows
-   its own torque, and per-joint friction beside it is the standard identification model). Why: every
-   column is evaluated on FILTERED signals, and on a
-   fast path a strong effect's column matches its true torque only to within a few per cent (attenuation
-   of the path's harmonics by the filter, bias of velocity-nonlinear columns); a second effect whose torque
-   is a small fraction of it on the same joints can be that mismatch, and where it is alone it does not
-   earn its place. Candidates are removed one at a time (the smallest torque ratio first), refitting after
-   each removal; the remaining set is refitted with the selection's final fit.
+1. **Absorbed effects (pruning).** An accepted BLOCK candidate c (one parameter set acting on several
+   joints, e.g. a payload) is dropped, and reported as absorbed by the stronger accepted effect s, when
+   (a) on every joint where it acts together with another accepted effect its fitted torque RMS (held-out
+   part) is below :data:`ABSORB_TORQUE_RATIO` times that of the strongest co-acting effect s, (b) removing
+   it raises the held-out RMS of its joints by less than :data:`ABSORB_MAX_REL_IMPROVEMENT` (relative), and
+   so does it on the joints where it acts alone (or by less than the selection's
+   ``min_heldout_abs_improvement_Nm``, :class:`~veloce_pin.diagnosis.engine.SelectionCriteria`), and (c) it
+   shares at least one joint with s, and s has no more parameters than c (the shape-mismatch argument is
+   about one effect's column: a many-parameter block such as the rigid-body parameters follows its own
+   torque). Why: every column is evaluated on FILTERED signals, and on a fast path a strong effect's column
+   matches its true torque only to within a few per cent (attenuation of the path's harmonics by the
+   filter, bias of velocity-nonlinear columns); a second effect whose torque is a small fraction of it on
+   the same joints can be that mismatch, and where it is alone it does not earn its place. Only block
+   effects: a block is accepted in a greedy step for its gain summed over all its joints, so it can collect
+   small mismatches of several joints at once; a per-joint candidate had to earn its own joint's
+   improvement beside the effects already there. Candidates are removed one at a time (the smallest torque
+   ratio first), refitting after each removal; the remaining set is refitted with the selection's final fit.
 2. **Ambiguity groups.** For each unit U, base B = S minus U, gain_U = W(B) - W(S). A rival R for U is,
    for each other effect name E (a different physical effect): a block variant of E, or the per-joint
    candidates of E on U's joints added greedily (one variant per joint, each addition lowering W by at
@@ -211,6 +212,8 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
             pos += k
         worst = None
         for a, i in enumerate(S):
+            if C[i].effect.per_joint:
+                continue  # only block effects are reviewed for absorption (module doc, item 1)
             shared, ratio, partner = [], 0.0, None
             for j in C[i].joints:
                 others = [(tq[b][j], S[b]) for b in range(len(S)) if b != a and j in C[S[b]].joints
