@@ -33,11 +33,11 @@ def add_arguments(p) -> None:
 def _text(r: dict) -> str:
     s = r["settings"]
     pj = r["per_joint"]
-    name = "model (7)" if "model" not in s else "Gamma^3 (rigid part)"
+    name, sym = ("model (7)", "tau_7") if "model" not in s else ("Gamma^3 (rigid part)", "tau_G3")
     lines = [f"{name} vs full closed-chain dynamics: forearm {s['forearm']}, scenario {s['scenario']} "
              f"(payload {s['payload_kg']} kg), {s['trajectory_samples']} trajectory + {s['n_random']} "
              "random samples",
-             f"  max |tau_full - tau_7| = {r['max_abs_err_Nm']:.3e} N m, RMS {r['rms_abs_err_Nm']:.3e} N m, "
+             f"  max |tau_full - {sym}| = {r['max_abs_err_Nm']:.3e} N m, RMS {r['rms_abs_err_Nm']:.3e} N m, "
              f"max relative error {r['max_rel_err']:.3e} (of max |tau_full| = {r['max_abs_tau_full_Nm']:.4g} N m)",
              "  joint   max err [N m]   RMS err [N m]   max err [%]   RMS err [%]"]
     for j in range(4):
