@@ -8,8 +8,8 @@ from veloce_pin.files import json_text
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
 NAME = "codegen"
-HELP = ("write C99 code (gamma_ff, gamma1_ff, gamma2_ff, friction and full regressors) with Makefile, README, "
-        "example, bench")
+HELP = ("write C99 code (gamma_ff, gamma1_ff, gamma2_ff, gamma3_ff, friction and full regressors) with Makefile, "
+        "README, example, bench")
 
 
 def add_arguments(parser):

@@ -24,16 +24,20 @@ def add_arguments(p) -> None:
     p.add_argument("--n-random", type=int, default=200, help="random reachable states (default 200)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--stride", type=int, default=1, help="use every STRIDE-th trajectory sample (default 1)")
+    p.add_argument("--model", choices=["gamma", "gamma3"], default="gamma",
+                   help="model held against the full dynamics: gamma (eq. (7), default) or gamma3 (eq. (6) + rod "
+                        "rotary inertia for --forearm, the rigid-body part of Gamma^3)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def _text(r: dict) -> str:
     s = r["settings"]
     pj = r["per_joint"]
-    lines = [f"model (7) vs full closed-chain dynamics: forearm {s['forearm']}, scenario {s['scenario']} "
+    name, sym = ("model (7)", "tau_7") if "model" not in s else ("Gamma^3 (rigid part)", "tau_G3")
+    lines = [f"{name} vs full closed-chain dynamics: forearm {s['forearm']}, scenario {s['scenario']} "
              f"(payload {s['payload_kg']} kg), {s['trajectory_samples']} trajectory + {s['n_random']} "
              "random samples",
-             f"  max |tau_full - tau_7| = {r['max_abs_err_Nm']:.3e} N m, RMS {r['rms_abs_err_Nm']:.3e} N m, "
+             f"  max |tau_full - {sym}| = {r['max_abs_err_Nm']:.3e} N m, RMS {r['rms_abs_err_Nm']:.3e} N m, "
              f"max relative error {r['max_rel_err']:.3e} (of max |tau_full| = {r['max_abs_tau_full_Nm']:.4g} N m)",
              "  joint   max err [N m]   RMS err [N m]   max err [%]   RMS err [%]"]
     for j in range(4):
@@ -56,6 +60,7 @@ def run(args) -> int:
     at_least("--stride", args.stride, 1)
     at_least("--seed", args.seed, 0)
     r = compare_models(resolve_params(args.params), forearm=args.forearm, scenario=args.scenario,
-                       n_random=args.n_random, seed=args.seed, trajectory_stride=args.stride)
+                       n_random=args.n_random, seed=args.seed, trajectory_stride=args.stride,
+                       model=args.model)
     print(json_text(r) if args.json else _text(r))
     return 0

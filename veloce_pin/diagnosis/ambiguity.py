@@ -54,7 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from veloce_pin.diagnosis.engine import Selection, SelectionCriteria, _Design, _final_fit, _fit
+from veloce_pin.diagnosis.engine import Selection, SelectionCriteria, _Design, _final_selection, _fit
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.measurement.signals import Signals
 
@@ -253,8 +253,10 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
     if absorbed:
         kept = {id(selection.candidates[i]) for i in S}
         steps = [st for st in selection.steps if id(st.candidate) in kept]
-        sel = _final_fit(design, sig, [selection.candidates[i] for i in S], steps, selection.rejected,
-                         selection.weights, selection.n_eff, list(selection.skipped), column_filter)
+        kept_c = [selection.candidates[i] for i in S]
+        sel_cols = np.concatenate([c.cols for c in kept_c]) if kept_c else np.zeros(0, int)
+        sel = _final_selection(design, sig, kept_c, steps, list(selection.skipped), selection.rejected, sel_cols,
+                               selection.weights, selection.n_eff, column_filter)
         sc = _Scorer(design, np.asarray(sel.weights, dtype=float))
     else:
         sel = selection

@@ -1,0 +1,340 @@
+"""Physically consistent refit of the selected effects: realisable link inertias, friction >= 0, gain > 0.
+
+The least-squares fit of the selection (:mod:`veloce_pin.diagnosis.engine`) may return values no robot has: a
+negative inertia, a negative friction coefficient, a torque gain 1 + g <= 0. Here the selected effects are refitted
+jointly on the fit part under their physical constraints; a constrained value is reported, never silently kept.
+
+Rigid-body parameters. Each link's standard parameters pi_i = [m, h = m c, I] (Pinocchio's ordering, inertia
+about the joint frame origin, :mod:`veloce_pin.diagnosis.urdf_model`) are realisable iff its pseudo-inertia
+
+    J_i = [[Sigma, h], [h^T, m]],   Sigma = 1/2 tr(I) 1_3 - I   [kg, kg m, kg m^2]
+
+is positive definite (Wensing, Kim, Slotine 2017), a linear matrix inequality in pi_i (J is linear in pi).
+
+Objective (scaled, per fit sample). With the selected columns A, per-joint weights w_j [1/(N m)^2] (the
+selection's), x = [delta_beta = B (pi - pi_URDF), e] (B the base-parameter matrix,
+:class:`veloce_pin.dynamics.base_params.BaseParameters`; e the other effects' parameters),
+
+    f = sum_j w_j ||r_j - A_j x||^2 / N_fit + lambda ||Q_r^T u||^2 + MU_NULL ||Q_n^T u||^2,
+    u = (pi - pi_URDF) / s,
+
+with s a per-parameter scale (:func:`parameter_scale`), Q_r an orthonormal basis of the directions the data
+identify (the row space of B diag(s)) and Q_n of the others (its null space). The first term is the data
+(computed from the Gram matrices, no sample is revisited); the second regularises toward the URDF along the
+identified directions with the weight lambda chosen by validation; the third keeps the non-identifiable
+directions at the URDF (:data:`MU_NULL`). Bounds: each effect's ``bounds()``
+(:mod:`veloce_pin.diagnosis.effects`). f is a convex quadratic and the constraints convex (LMIs and bounds): it is
+solved exactly by a log-barrier interior point method, Newton steps on f - mu (sum_i log det J_i + sum_k
+log(e_k - lo_k)) with mu decreased geometrically (:data:`BARRIER_MU0` to :data:`BARRIER_MU_MIN`), the
+formulation of a conic solver without the dependency.
+
+Validation (choice of lambda). For each lambda of :data:`LAMBDA_GRID` the refit is scored by the weighted sum of
+squares sum_j w_j ||r_j - A_j x||^2 on the validation samples: the validation logs when given, else the held-out
+part of the fitted log; the lambda with the lowest score is kept.
+
+Active constraints. A bound of an effect's parameter is active when the solver ends on it (the value is then set on
+the bound) or when the unconstrained solution violates it; a link's positive definiteness is active when its smallest
+eigenvalue ends at the boundary or the same problem solved WITHOUT the constraints (linear least squares) gives a
+pseudo-inertia with an eigenvalue <= 0 (or when the URDF's own is not positive definite).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+from scipy.linalg import solve_triangular
+
+#: Regularisation weights lambda [-] tried (per fit sample, on scaled parameter deviations u; module doc).
+#: ASSUMPTION: a geometric grid from "no regularisation" to a weight at which a 100 % change of a parameter costs
+#: as much as the residual of every fit sample; validation picks one.
+LAMBDA_GRID = (0.0, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)
+#: Weight [-] keeping the non-identifiable parameter directions at the URDF's values. ASSUMPTION: 1e3 times the
+#: largest lambda, so those directions move only as far as positive definiteness forces them.
+MU_NULL = 1e3
+#: Length scale [m] of a link in the parameter scale (first moments m L, inertias m L^2). ASSUMPTION: 0.1 m, the
+#: order of a robot link's centre-of-mass offset and radius of gyration.
+LINK_LENGTH_SCALE_M = 0.1
+#: Mass floor [kg] of the parameter scale (a link the URDF gives a zero or tiny mass). ASSUMPTION.
+LINK_MASS_FLOOR_KG = 0.1
+#: Barrier weights mu [-] of the interior point method: start and end (divided by 10 in between). The end value
+#: bounds the sub-optimality by mu times the number of constraints, far below the per-sample data term (about 1).
+BARRIER_MU0 = 1e-2
+BARRIER_MU_MIN = 1e-12
+#: Newton iterations per barrier weight (at most).
+BARRIER_MAX_NEWTON = 60
+#: Slack [scaled parameter units] below which a bound is active (the barrier's end slack is ~ mu / multiplier).
+BOUND_ACTIVE_TOL = 1e-6
+#: Smallest-to-largest eigenvalue ratio of a pseudo-inertia below which its positive definiteness is active.
+PD_ACTIVE_TOL = 1e-6
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Pseudo-inertia and the log-Cholesky parametrisation
+# ----------------------------------------------------------------------------------------------------------------
+def pseudo_inertia(pi10: np.ndarray) -> np.ndarray:
+    """(4, 4) pseudo-inertia J [kg, kg m, kg m^2] of pi = [m, mc_x, mc_y, mc_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]."""
+    m, hx, hy, hz, ixx, ixy, iyy, ixz, iyz, izz = np.asarray(pi10, dtype=float)
+    inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    J = np.empty((4, 4))
+    J[:3, :3] = 0.5 * np.trace(inertia) * np.eye(3) - inertia
+    J[:3, 3] = J[3, :3] = (hx, hy, hz)
+    J[3, 3] = m
+    return J
+
+
+def from_pseudo_inertia(J: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`pseudo_inertia`: I = tr(Sigma) 1_3 - Sigma (tr Sigma = 1/2 tr I)."""
+    S = J[:3, :3]
+    inertia = np.trace(S) * np.eye(3) - S
+    return np.array([J[3, 3], J[0, 3], J[1, 3], J[2, 3], inertia[0, 0], inertia[0, 1], inertia[1, 1],
+                     inertia[0, 2], inertia[1, 2], inertia[2, 2]])
+
+
+def nearest_realisable(pi10: np.ndarray, rel_eig: float = 1e-6) -> np.ndarray:
+    """pi with its pseudo-inertia's eigenvalues raised to at least ``rel_eig`` times the largest (a URDF link that
+    is not realisable is moved to the nearest realisable one before the refit)."""
+    J = pseudo_inertia(pi10)
+    ev, V = np.linalg.eigh(J)
+    floor = rel_eig * max(float(ev[-1]), 1e-12)
+    if ev[0] > floor:
+        return np.asarray(pi10, dtype=float)
+    return from_pseudo_inertia((V * np.maximum(ev, floor)) @ V.T)
+
+
+def parameter_scale(pi: np.ndarray) -> np.ndarray:
+    """(10 nb,) scale s of the standard parameters: per link [M, M L x3, M L^2 x6], M = max(m, LINK_MASS_FLOOR_KG),
+    L = LINK_LENGTH_SCALE_M."""
+    out = np.empty_like(np.asarray(pi, dtype=float))
+    L = LINK_LENGTH_SCALE_M
+    for i in range(out.size // 10):
+        M = max(float(pi[10 * i]), LINK_MASS_FLOOR_KG)
+        out[10 * i:10 * i + 10] = [M] + [M * L] * 3 + [M * L * L] * 6
+    return out
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# The refit
+# ----------------------------------------------------------------------------------------------------------------
+# ----------------------------------------------------------------------------------------------------------------
+@dataclass
+class PhysicalFit:
+    """Result of :func:`physical_refit`."""
+
+    theta: list[np.ndarray]  # per selected candidate, the constrained parameters
+    active_constraints: list[dict]  # {effect, joint, parameter, bound}
+    lambda_chosen: float
+    scores: dict  # lambda -> validation weighted sum of squares / samples
+    validation: str  # what the weight was chosen on
+    standard_parameters: np.ndarray | None = None  # (10 nb,) refitted link parameters (None: not selected)
+    notes: list[str] = field(default_factory=list)
+
+    def lines(self) -> list[str]:
+        """One text line per active constraint."""
+        return [f"active constraint: {c['effect']}" + (f" joint {c['joint']}" if c["joint"] is not None else "")
+                + f" {c['parameter']} {c['bound']}" for c in self.active_constraints]
+
+    def to_json(self) -> dict:
+        return {"active_constraints": list(self.active_constraints),
+                "physical_refit": {"lambda": self.lambda_chosen, "validation": self.validation,
+                                   "validation_score_by_lambda": {f"{k:g}": v for k, v in self.scores.items()},
+                                   "notes": list(self.notes),
+                                   "meaning": "selected effects refitted jointly with friction, Stribeck, actuator "
+                                              "inertia >= 0, 1 + g >= MIN_TORQUE_GAIN and every link's "
+                                              "pseudo-inertia positive definite (log-Cholesky), regularised toward "
+                                              "the URDF along the identified directions with the weight of best "
+                                              "validation score"}}
+
+
+def _weighted(design, part: str, cols: np.ndarray, w: np.ndarray):
+    G, b, rr, cnt = design.parts[part]
+    return (np.einsum("j,jab->ab", w, G[:, cols][:, :, cols]), w @ b[:, cols], float(w @ rr), float(np.sum(cnt)))
+
+
+def _unit_pseudo_inertias() -> np.ndarray:
+    """(10, 4, 4) E_a = d J / d pi_a (J is linear in pi)."""
+    return np.array([pseudo_inertia(np.eye(10)[a]) for a in range(10)])
+
+
+def _barrier_newton(H, g, y0, links, lo_idx, lo, mu0=BARRIER_MU0, mu_min=BARRIER_MU_MIN):
+    """min y^T H y - 2 g^T y subject to J_i(y) > 0 (links: (index array of y, J_i at y = 0, (10,4,4) dJ/dy)) and
+    y[lo_idx] > lo, by a log-barrier interior point method: Newton steps on
+    y^T H y - 2 g^T y - mu (sum_i log det J_i + sum_k log(y_k - lo_k)), mu divided by 10 down to ``mu_min``."""
+    y = y0.copy()
+
+    def feasible_terms(y, mu, need_hess):
+        val, grad = 0.0, np.zeros_like(y)
+        hess = np.zeros((y.size, y.size)) if need_hess else None
+        for idx, J0, E in links:
+            J = J0 + np.tensordot(y[idx], E, axes=1)
+            try:
+                C = np.linalg.cholesky(J)
+            except np.linalg.LinAlgError:
+                return None
+            val -= mu * 2 * np.sum(np.log(np.diag(C)))
+            Ci = solve_triangular(C, np.eye(4), lower=True)
+            Ji = Ci.T @ Ci  # J^-1 from its Cholesky factor
+            F = np.einsum("ij,ajk->aik", Ji, E)
+            grad[idx] -= mu * np.einsum("aii->a", F)
+            if need_hess:
+                hess[np.ix_(idx, idx)] += mu * np.einsum("aij,bji->ab", F, F)
+        sl = y[lo_idx] - lo
+        if np.any(sl <= 0):
+            return None
+        val -= mu * np.sum(np.log(sl))
+        grad[lo_idx] -= mu / sl
+        if need_hess:
+            hess[lo_idx, lo_idx] += mu / sl ** 2
+        return val, grad, hess
+
+    mu = mu0
+    while True:
+        for _ in range(BARRIER_MAX_NEWTON):
+            fb = feasible_terms(y, mu, True)
+            val = y @ H @ y - 2 * g @ y + fb[0]
+            grad = 2 * (H @ y - g) + fb[1]
+            Hess = 2 * H + fb[2]
+            try:
+                step = -np.linalg.solve(Hess, grad)
+            except np.linalg.LinAlgError:
+                step = -np.linalg.lstsq(Hess, grad, rcond=None)[0]
+            dec = float(-grad @ step)
+            if dec < 1e-12:
+                break
+            t = 1.0
+            while t > 1e-12:
+                yn = y + t * step
+                fn = feasible_terms(yn, mu, False)
+                if fn is not None and yn @ H @ yn - 2 * g @ yn + fn[0] <= val - 0.25 * t * dec:
+                    break
+                t *= 0.5
+            else:
+                break
+            y = yn
+        if mu <= mu_min:
+            return y
+        mu *= 0.1
+
+
+def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], weights: np.ndarray,
+                   model=None, validation_designs: Sequence = (), lambdas: Sequence[float] = LAMBDA_GRID
+                   ) -> PhysicalFit:
+    """Refit the ``selected`` candidates of ``design`` (the engine's) under their physical constraints (module doc).
+
+    ``theta_ls``: their least-squares parameters (the start of the bounded effects); ``weights`` (n,) the per-joint
+    weights [1/(N m)^2]; ``model``: the :class:`~veloce_pin.diagnosis.urdf_model.UrdfModel` whose
+    ``rigid_body_parameters`` may be among ``selected``; ``validation_designs``: designs of validation logs built
+    with the same effects (their "held" part scores lambda), else the held-out part of ``design`` does."""
+    selected = list(selected)
+    w = np.asarray(weights, dtype=float)
+    cols = np.concatenate([c.cols for c in selected]) if selected else np.zeros(0, int)
+    rb = [k for k, c in enumerate(selected) if c.effect.name == "rigid_body_parameters" and model is not None]
+    G, b, c0, Nfit = _weighted(design, "fit", cols, w)
+    d = np.sqrt(np.clip(np.diag(G), 1e-300, None))
+    Gs, bs = G / np.outer(d, d) / Nfit, b / d / Nfit  # data term per fit sample: xs^T Gs xs - 2 bs^T xs + c0 / N
+    pos = np.cumsum([0] + [c.cols.size for c in selected])
+    eff_slots = [k for k in range(len(selected)) if k not in rb]
+    e_idx = np.concatenate([np.arange(pos[k], pos[k + 1]) for k in eff_slots]) if eff_slots else np.zeros(0, int)
+    lo = np.concatenate([selected[k].effect.bounds() for k in eff_slots]) if eff_slots else np.zeros(0)
+    e_ls = np.concatenate([theta_ls[k] for k in eff_slots]) if eff_slots else np.zeros(0)
+    notes, active = [], []
+    n_u = 0
+    if rb:
+        bp = model.base_parameters()
+        B = bp.beta_matrix
+        pi0 = model.standard_parameters()
+        n_links = pi0.size // 10
+        s = parameter_scale(pi0)
+        n_u = pi0.size
+        _, sv, Vt = np.linalg.svd(B * s, full_matrices=True)
+        rank = int(np.sum(sv > 1e-10 * sv[0]))
+        Qr, Qn = Vt[:rank].T, Vt[rank:].T
+        rb_idx = np.arange(pos[rb[0]], pos[rb[0] + 1])
+        E = _unit_pseudo_inertias()
+        links, u0 = [], np.zeros(n_u)
+        for i in range(n_links):
+            sl = slice(10 * i, 10 * i + 10)
+            start = nearest_realisable(pi0[sl])
+            if not np.allclose(start, pi0[sl]):
+                notes.append(f"URDF link of joint {model.joint_names[i]}: pseudo-inertia not positive definite, "
+                             f"moved to the nearest realisable one")
+                active.append({"effect": "rigid_body_parameters", "joint": i + 1, "parameter": "pseudo_inertia",
+                               "bound": "> 0 (URDF value not realisable)"})
+            u0[sl] = (start - pi0[sl]) / s[sl]
+            links.append((np.arange(10 * i, 10 * i + 10), pseudo_inertia(pi0[sl]), E * s[sl, None, None]))
+    else:
+        links, u0, rb_idx, n_links = [], np.zeros(0), np.zeros(0, int), 0
+    # y = [u, es]: xs[rb] = d[rb] * (B s u), xs[e] = es (the effects' parameters scaled by their column norm)
+    T = np.zeros((cols.size, n_u + e_idx.size))
+    if rb:
+        T[np.ix_(rb_idx, np.arange(n_u))] = d[rb_idx, None] * (B * s)
+    T[e_idx, n_u + np.arange(e_idx.size)] = 1.0
+    H_data, g = T.T @ Gs @ T, T.T @ bs
+    lo_s = lo * d[e_idx]
+    fin = np.isfinite(lo_s)
+    lo_idx = n_u + np.flatnonzero(fin)
+    es0 = e_ls * d[e_idx]
+    margin = 1e-2 * np.maximum(1.0, np.abs(es0))
+    es0 = np.where(fin & (es0 < lo_s + margin), lo_s + margin, es0)
+    y0 = np.concatenate([u0, es0])
+
+    def H_of(lam):
+        H = H_data.copy()
+        if n_u:
+            H[:n_u, :n_u] += lam * (Qr @ Qr.T) + MU_NULL * (Qn @ Qn.T)
+        return H
+
+    def x_of(y):
+        x = T @ y / d
+        return x
+
+    def score(x):
+        out, n_tot = 0.0, 0.0
+        for des in (validation_designs or (design,)):
+            Gv, bv, rrv, Nv = _weighted(des, "held", cols, w)
+            out += rrv - 2 * bv @ x + x @ Gv @ x
+            n_tot += Nv
+        return float(out / max(n_tot, 1.0))
+
+    scores, best = {}, None
+    for lam in (list(lambdas) if n_u else [0.0]):
+        y = _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin])
+        scores[float(lam)] = score(x_of(y))
+        if best is None or scores[float(lam)] < best[0]:
+            best = (scores[float(lam)], float(lam), y)
+    _, lam, y = best
+    # effects on their bound: the barrier leaves them a vanishing slack; they are set on it and reported
+    slack = y[lo_idx] - lo_s[fin]
+    y_unc = np.linalg.lstsq(H_of(lam), g, rcond=None)[0]
+    for m_, k in enumerate(np.flatnonzero(fin)):
+        if slack[m_] <= BOUND_ACTIVE_TOL * max(1.0, abs(lo_s[k])) or y_unc[n_u + k] < lo_s[k]:
+            if slack[m_] <= BOUND_ACTIVE_TOL * max(1.0, abs(lo_s[k])):
+                y[n_u + k] = lo_s[k]
+            col = e_idx[k]
+            owner = int(np.searchsorted(pos, col, side="right") - 1)
+            c = selected[owner]
+            a = col - pos[owner]
+            txt = f">= {lo[k]:g}" if c.effect.name != "torque_gain" else f"1 + g >= {1 + lo[k]:g}"
+            active.append({"effect": c.effect.name, "joint": c.joints[0] + 1 if len(c.joints) == 1 else None,
+                           "parameter": c.effect.param_names[a], "bound": txt})
+    x = x_of(y)
+    pi = None
+    if n_u:
+        pi = pi0 + s * y[:n_u]
+        pi_unc = pi0 + s * y_unc[:n_u]
+        for i in range(n_links):
+            ev_unc = np.linalg.eigvalsh(pseudo_inertia(pi_unc[10 * i:10 * i + 10]))[0]
+            ev = np.linalg.eigvalsh(pseudo_inertia(pi[10 * i:10 * i + 10]))
+            if (ev_unc <= 0 or ev[0] <= PD_ACTIVE_TOL * ev[-1]) and not any(
+                    c["joint"] == i + 1 and c["parameter"] == "pseudo_inertia" for c in active):
+                active.append({"effect": "rigid_body_parameters", "joint": i + 1, "parameter": "pseudo_inertia",
+                               "bound": f"> 0 (link of joint {model.joint_names[i]}; without the constraint: "
+                                        f"smallest eigenvalue {ev_unc:.3g})"})
+    theta = [x[pos[k]:pos[k + 1]].copy() for k in range(len(selected))]
+    where = "the validation log(s)" if validation_designs else "the held-out part of the fitted log"
+    return PhysicalFit(theta, active, lam, scores, where, pi, notes)
+
+
+__all__ = ["PhysicalFit", "physical_refit", "pseudo_inertia", "from_pseudo_inertia", "nearest_realisable",
+           "parameter_scale", "LAMBDA_GRID", "MU_NULL", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]
