@@ -444,7 +444,8 @@ def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[
 
 def _final_selection(design: _Design, sig: Signals, selected, steps, skipped, rejected, sel_cols, w, n_eff,
                      column_filter) -> Selection:
-    """Final joint fit of the ``selected`` candidates with refreshed weights: covariance, flags, correction."""
+    """Final joint fit of the ``selected`` candidates with refreshed weights: covariance, flags, correction
+    (also the refit after the post-selection pruning of :mod:`veloce_pin.diagnosis.ambiguity`)."""
     Nf = design.parts["fit"][3]
     n = design.n
     N = sig.n_samples
@@ -599,6 +600,8 @@ class DiagnosisResult:
     segments: list | None = None
     heldout_role: str = "tail"
     heldout_overlap: dict | None = None
+    # post-selection review (:class:`veloce_pin.diagnosis.ambiguity.Review`): absorbed effects, ambiguity groups
+    review: object | None = None
     # scored joints (``--joints``): the 1-based number in the model of each column (None: 1..n, every joint) and
     # the model's joint names (None: ``joint_names``); candidates' joints stay column indices
     joint_numbers: list[int] | None = None
@@ -688,9 +691,12 @@ class DiagnosisResult:
         for c in self.selection.selected:
             names.append(self.label(c))
         nflag = sum(len(f) for f in self.selection.flags)
+        groups = [] if self.review is None else self.review.groups
+        amb = "".join(f" AMBIGUOUS on joint(s) {','.join(map(str, g.joints))}: {' | '.join(g.candidates)} explain the "
+                      f"residual alike (see ambiguities)." for g in groups)
         return (f"{len(names)} effect(s) added ({'; '.join(names)}); summed held-out residual RMS "
                 f"{b:.3g} -> {a:.3g} N m ({100 * (1 - a / b):.0f} % lower)"
-                + (f"; {nflag} non-physical value(s) flagged." if nflag else "; no non-physical value flagged."))
+                + (f"; {nflag} non-physical value(s) flagged." if nflag else "; no non-physical value flagged.") + amb)
 
     def _heldout_text(self) -> str:
         nseg = len(self.segments) if self.segments else 1
@@ -772,6 +778,8 @@ class DiagnosisResult:
             "heldout_role": self.heldout_role,
             "heldout_overlap": self.heldout_overlap,
             "warnings": self.warnings(),
+            "ambiguities": [] if self.review is None else self.review.to_json(),
+            "absorbed_effects": [] if self.review is None else list(self.review.absorbed),
             "method": {
                 "signals": self.signals.method,
                 "heldout": self._heldout_text(),
@@ -795,7 +803,8 @@ class DiagnosisResult:
 def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
              heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
              criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
-             validation=(), stable: bool = False, physical: bool = False, bootstrap=None) -> DiagnosisResult:
+             validation=(), stable: bool = False, physical: bool = False, bootstrap=None,
+             prune_absorbed: bool = True) -> DiagnosisResult:
     """Run the whole model-discrepancy workflow on ``log`` with any nominal ``model``.
 
     ``log``: one :class:`~veloce_pin.measurement.logs.Log` or a sequence of logs to FIT on;
@@ -827,6 +836,10 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     constraints (:func:`veloce_pin.diagnosis.physical.physical_refit`: every link's pseudo-inertia positive definite,
     friction >= 0, 1 + g > 0; the regularisation weight chosen on the held-out / validation samples), the JSON gets
     ``active_constraints``, ``physical_refit`` and ``standard_parameters``.
+
+    After the selection, :func:`veloce_pin.diagnosis.ambiguity.review_selection` drops the effects that only
+    absorb a stronger effect's shape (``prune_absorbed``; JSON ``absorbed_effects``) and groups the candidates
+    the log cannot tell apart (JSON ``ambiguities``).
     """
     import time
 
@@ -855,6 +868,10 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     else:
         sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter,
                              sample_mask=pr.mask)
+    # post-selection review (diagnosis.ambiguity): absorbed effects dropped, indistinguishable rivals grouped
+    from veloce_pin.diagnosis.ambiguity import review_selection
+    review = review_selection(sel, r, sig, pr.fit, pr.held, crit, pr.column_filter, pr.mask, prune=prune_absorbed)
+    sel = review.selection
     res = DiagnosisResult(model.name, list(pr.joint_names), sig, pr.fit, pr.held, r, r - sel.correction_Nm, sel,
                           heldout_fraction, sample_mask=pr.mask,
                           rest_speed_rad_s=None if rest_speed_rad_s is None else float(rest_speed_rad_s),
@@ -864,7 +881,8 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
                           heldout_role="validation" if pr.validation else "tail",
                           heldout_overlap=motion_overlap(sig, pr.fit, pr.held),
                           joint_numbers=None if pr.joints is None else [j + 1 for j in pr.joints],
-                          model_joint_names=None if pr.joints is None else list(model.joint_names))
+                          model_joint_names=None if pr.joints is None else list(model.joint_names),
+                          review=review)
     if physical:
         res = _physical(res, design, model, extra)
     else:
