@@ -66,8 +66,9 @@ def work(tmp_path_factory):
 
 def test_every_command_is_covered():
     covered = {"bench", "codegen", "compare-models", "diagnose", "draw", "excite", "identify", "identify-friction",
-               "params", "reproduce", "simulate", "urdf"}
-    assert {m.NAME for m in _command_modules()} == covered  # a new command needs its test here
+               "params", "reproduce", "simulate", "torque", "urdf"}
+    # a new command needs its end-to-end test (torque: tests/test_torque_cli.py)
+    assert {m.NAME for m in _command_modules()} == covered
 
 
 # --- one-line error path of every command ---------------------------------------------------------------------
@@ -90,6 +91,7 @@ ERROR_CASES = [
     (["reproduce", "--out", "TMP/a_file", "--quiet"], "a_file"),
     (["simulate", "--plant", "TMP/missing.yaml"], "missing.yaml"),
     (["simulate", "--trajectory", "TMP/missing.csv"], "missing.csv"),
+    (["torque", "--model", "gamma2", "--states", "TMP/missing.csv", "--out", "TMP/tau.csv"], "missing.csv"),
     (["urdf", "--params", "TMP/missing.yaml", "--out", "TMP/u"], "missing.yaml"),
 ]
 

@@ -14,9 +14,7 @@ HELP = "joint torques tau1_Nm..tau4_Nm of a model (gamma, gamma1, gamma2, gamma3
 
 
 def add_arguments(p) -> None:
-    from veloce_pin.dynamics.models import CONVENTIONS
-    from veloce_pin.dynamics.torques import TORQUE_MODELS
-    from veloce_pin.robot.urdf import FOREARM_MODES
+    from veloce_pin.dynamics.settings import CONVENTIONS, FOREARM_MODES, TORQUE_MODELS
 
     p.add_argument("--model", choices=TORQUE_MODELS, required=True,
                    help="gamma (eq. (7)), gamma1 (eq. (9)), gamma2 (eq. (11)), gamma3 (Gamma^2 + rod rotary inertia) "

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from veloce_pin.dynamics import models, rods
+from veloce_pin.dynamics.settings import TORQUE_MODELS
 from veloce_pin.exceptions import ArgumentError, DataError, LogFormatError, UnreachablePoseError
 from veloce_pin.files import write_text
 from veloce_pin.measurement.logs import _read_csv_columns
@@ -35,7 +36,6 @@ from veloce_pin.robot import kinematics as kin
 
 __all__ = ["TORQUE_MODELS", "STATE_COLUMNS", "TORQUE_COLUMNS", "model_torque", "read_states", "write_torques"]
 
-TORQUE_MODELS: tuple[str, ...] = ("gamma", "gamma1", "gamma2", "gamma3", "full")
 #: Columns of a states file: X [m, m, m, rad], X' [m/s, m/s, m/s, rad/s], X'' [m/s^2, m/s^2, m/s^2, rad/s^2].
 STATE_COLUMNS: tuple[str, ...] = ("x_m", "y_m", "z_m", "alpha_rad", "dx_m_s", "dy_m_s", "dz_m_s", "dalpha_rad_s",
                                   "ddx_m_s2", "ddy_m_s2", "ddz_m_s2", "ddalpha_rad_s2")

@@ -48,12 +48,12 @@ from typing import Any
 import numpy as np
 import yaml
 
+from veloce_pin.dynamics.settings import FOREARM_MODES
 from veloce_pin.exceptions import ArgumentError, ModelError
 from veloce_pin.files import write_text
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot.kinematics import chain_frames
 
-FOREARM_MODES: tuple[str, ...] = ("point-mass", "uniform-rod")
 URDF_NAME = "veloce.urdf"
 CLOSURES_NAME = "veloce_closures.yaml"
 ROD_TAGS = ("a", "b")  #: rod a sits at +spacing/2 along t_i, rod b at -spacing/2

@@ -54,6 +54,7 @@ import scipy.linalg as sla
 import yaml
 
 from veloce_pin.dynamics.friction import friction_torque, ripple_torque
+from veloce_pin.dynamics.settings import FOREARM_MODES
 from veloce_pin.exceptions import PlantFileError, SimulationError
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import closed_chain as cc
@@ -79,7 +80,7 @@ _SCHEMA: dict[str, Any] = {
     "integrator": {"substeps": int},
     "parameters": dict,
 }
-FOREARMS = ("uniform-rod", "point-mass")
+FOREARMS = FOREARM_MODES
 #: The built-in truth's forearm rods (ASSUMED: uniform thin rods; the paper's model neglects their
 #: rotational inertia, assumption 2): also the rods of the diagnosis' nominal model (diagnosis.veloce.nominal).
 DEFAULT_FOREARM = "uniform-rod"
