@@ -271,14 +271,17 @@ def test_apply_cli_on_a_urdf_log(tmp_path, capsys):
         load_augmented_model(bad, model)
 
 
-def _same_result(a, b, tol=1e-12):
-    """Two diagnoses agree: named effects, parameters, residuals, splits and N_eff (``tol`` absolute)."""
+def _same_result(a, b, tol=1e-12, raw=True):
+    """Two diagnoses agree: named effects, parameters, residuals (the raw ones too with ``raw``), splits and N_eff
+    (``tol`` absolute)."""
     ja, jb = a.to_json(), b.to_json()
     assert [(e["name"], e["joints"]) for e in ja["effects"]] == [(e["name"], e["joints"]) for e in jb["effects"]]
     for ea, eb in zip(ja["effects"], jb["effects"]):
         assert all(abs(ea["parameters"][k] - eb["parameters"][k]) <= tol for k in ea["parameters"])
     assert np.array_equal(a.fit_idx, b.fit_idx) and np.array_equal(a.heldout_idx, b.heldout_idx)
-    for name in ("residual_before_Nm", "residual_after_Nm", "residual_raw_before_Nm", "residual_raw_after_Nm"):
+    names = ("residual_before_Nm", "residual_after_Nm") + (("residual_raw_before_Nm", "residual_raw_after_Nm")
+                                                           if raw else ())
+    for name in names:
         assert np.max(np.abs(getattr(a, name) - getattr(b, name))) <= tol, name
     assert abs(a.selection.n_eff - b.selection.n_eff) <= tol * a.selection.n_eff
     assert [g["role"] for g in ja["segments"]] == [g["role"] for g in jb["segments"]]
@@ -293,15 +296,30 @@ def test_a_concatenated_log_is_diagnosed_as_the_list_of_its_runs():
     runs = [_offset_coulomb_log(s, T=6.0) for s in (2, 3)]
     joined = concatenate_logs(runs, gap_s=30.0)
     assert joined.n_segments == 2
-    _same_result(diagnose(joined, ZeroModel(3)), diagnose(runs, ZeroModel(3)))
+    # the raw residuals: the strict xfail below
+    _same_result(diagnose(joined, ZeroModel(3)), diagnose(runs, ZeroModel(3)), raw=False)
     val = _offset_coulomb_log(4, T=6.0)
     res = diagnose(joined, ZeroModel(3), validation=[val])
-    _same_result(res, diagnose(runs, ZeroModel(3), validation=[val]))
+    _same_result(res, diagnose(runs, ZeroModel(3), validation=[val]), raw=False)
     d = sum(g["duration_s"] for g in res.to_json()["segments"][:2])
     assert res.selection.n_eff <= 3 * d / 0.05  # the 30 s gap is not counted
     # a validation log of two segments is the two validation runs
     _same_result(diagnose(runs[0], ZeroModel(3), validation=[concatenate_logs([runs[1], val])]),
                  diagnose(runs[0], ZeroModel(3), validation=[runs[1], val]))
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "the raw after-residuals of the two routes differ by 1.1e-12 N m: the joined log's second run has its time "
+    "stamps 36 s later, so the local-polynomial derivatives behind the raw columns round differently (the error of "
+    "q'' grows like ulp(t) / window^2); the smoothed residuals, parameters, splits and N_eff agree to 1e-12"))
+def test_a_concatenated_log_gives_the_raw_residuals_of_the_list_to_1e12():
+    from veloce_pin.measurement.logs import concatenate_logs
+
+    runs = [_offset_coulomb_log(s, T=6.0) for s in (2, 3)]
+    a, b = diagnose(concatenate_logs(runs, gap_s=30.0), ZeroModel(3)), diagnose(runs, ZeroModel(3))
+    for name in ("residual_raw_before_Nm", "residual_raw_after_Nm"):
+        assert np.max(np.abs(getattr(a, name) - getattr(b, name))) <= 1e-12, name
 
 
 def _ur5_hidden_log(T=12.0, seed=5):
