@@ -1,4 +1,33 @@
+format: veloce_pin augmented model 1
 nominal_model: panda
+nominal:
+  kind: urdf
+  urdf: /root/.pyenv/versions/3.11.7/lib/python3.11/site-packages/cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf
+  sha256: 63792d2679f22c4e41cda2c4d9d903644e628970ad0656b9eec8485113941555
+  lock:
+  - panda_finger_joint1
+  - panda_finger_joint2
+signals:
+  preset: diagnosis
+  window_s: 0.05
+  degree: 3
+  rest_speed_rad_s: null
+joint_names:
+- panda_joint1
+- panda_joint2
+- panda_joint3
+- panda_joint4
+- panda_joint5
+- panda_joint6
+- panda_joint7
+scored_joints:
+- 1
+- 2
+- 3
+- 4
+- 5
+- 6
+- 7
 joints:
   1:panda_joint1:
   - effect: viscous_friction
@@ -144,6 +173,7 @@ joints:
         unit: N m
     flags:
     - 'stribeck_friction on joint 7: F_s = -0.09729 N m < 0 is non-physical (significant)'
+    eps_rad_s: 0.02
   - effect: position_ripple
     meaning: position ripple of period 1.571 rad (cogging / transmission)
     hyper:

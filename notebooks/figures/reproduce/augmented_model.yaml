@@ -1,4 +1,23 @@
+format: veloce_pin augmented model 1
 nominal_model: standard PDFF model (no friction), + uniform-rod forearm inertia
+nominal:
+  kind: unspecified
+  name: standard PDFF model (no friction), + uniform-rod forearm inertia
+signals:
+  preset: diagnosis
+  window_s: 0.05
+  degree: 3
+  rest_speed_rad_s: null
+joint_names:
+- I
+- II
+- III
+- IV
+scored_joints:
+- 1
+- 2
+- 3
+- 4
 joints:
   1:I:
   - effect: coulomb_friction
@@ -7,8 +26,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.30210379483689676
-        stderr: 0.012932674060455614
+        value: 0.3021437522023852
+        stderr: 0.012924299345985848
         unit: N m
     flags: []
   - effect: torque_offset
@@ -16,8 +35,8 @@ joints:
     hyper: {}
     parameters:
       tau_0:
-        value: 0.18087256019466902
-        stderr: 0.008164990033683223
+        value: 0.18081698156457754
+        stderr: 0.008158779358462175
         unit: N m
     flags: []
   - effect: viscous_friction
@@ -25,8 +44,8 @@ joints:
     hyper: {}
     parameters:
       F_v:
-        value: 0.1205457974865576
-        stderr: 0.00570149856805889
+        value: 0.12055669496941734
+        stderr: 0.0056975470543476825
         unit: N m s/rad
     flags: []
   2:II:
@@ -36,8 +55,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.8889010205160554
-        stderr: 0.01431465911058975
+        value: 0.8873965301714618
+        stderr: 0.014475132493880277
         unit: N m
     flags: []
   - effect: torque_offset
@@ -45,8 +64,8 @@ joints:
     hyper: {}
     parameters:
       tau_0:
-        value: -0.582061496163569
-        stderr: 0.00919772640383978
+        value: -0.5821408695541198
+        stderr: 0.00929818515079125
         unit: N m
     flags: []
   - effect: viscous_friction
@@ -54,8 +73,8 @@ joints:
     hyper: {}
     parameters:
       F_v:
-        value: 0.22719762915803798
-        stderr: 0.007684526679687424
+        value: 0.22741413996747747
+        stderr: 0.007769751120140797
         unit: N m s/rad
     flags: []
   3:III:
@@ -64,8 +83,8 @@ joints:
     hyper: {}
     parameters:
       F_v:
-        value: 0.23310560607252875
-        stderr: 0.004947006580161329
+        value: 0.23307206866645208
+        stderr: 0.004954601095117312
         unit: N m s/rad
     flags: []
   - effect: torque_offset
@@ -73,8 +92,8 @@ joints:
     hyper: {}
     parameters:
       tau_0:
-        value: 0.3187539769417984
-        stderr: 0.00761156540219512
+        value: 0.31865124985806886
+        stderr: 0.007622564494220986
         unit: N m
     flags: []
   - effect: coulomb_friction
@@ -83,8 +102,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.0576533648347973
-        stderr: 0.012640974286291476
+        value: 0.05824122215369054
+        stderr: 0.012660784423041327
         unit: N m
     flags: []
   4:IV:
@@ -93,8 +112,8 @@ joints:
     hyper: {}
     parameters:
       F_v:
-        value: 0.32778904861844455
-        stderr: 0.005349287301092789
+        value: 0.32750962599536465
+        stderr: 0.00531209599006076
         unit: N m s/rad
     flags: []
   - effect: torque_offset
@@ -102,8 +121,8 @@ joints:
     hyper: {}
     parameters:
       tau_0:
-        value: -0.5870721052007102
-        stderr: 0.008702590782171608
+        value: -0.5867634006305041
+        stderr: 0.008643800877106922
         unit: N m
     flags: []
   - effect: coulomb_friction
@@ -112,8 +131,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.7080487229105838
-        stderr: 0.014329545500607237
+        value: 0.7063869341407422
+        stderr: 0.01422853072260426
         unit: N m
     flags: []
 block_effects: []

@@ -10,7 +10,7 @@ geometry:
   plate_half_offset_m: 0.02  # [m] ASSUMED: not published
   screw_lead_m: 0.05  # [m/turn] ASSUMED: not published
   tool_length_m: 0.05  # [m] ASSUMED: not published
-  lower_half_chains: [2, 4]  # [-] ASSUMED: per veloce-reference.md
+  lower_half_chains: [2, 4]  # [-] ASSUMED: not published (Par4/Heli4-class choice)
 inertia:
   rear_arm_mass_kg: 0.28  # [kg] ASSUMED: consistent with the published 0.0085 kg m^2
   rear_arm_com_m: 0.15  # [m] ASSUMED: not published
@@ -30,9 +30,9 @@ actuator:
   max_speed_rpm: 550.0  # [rpm] published: Sec. V
   encoder_pulses_per_rev: 5000  # [pulses/rev] published: Sec. V
 friction:
-  coulomb_Nm: [0.30210379483689676, 0.8889010205160554, 0.0576533648347973, 0.7080487229105838]  # [N m] published: Table I
-  viscous_Nms_rad: [0.1205457974865576, 0.22719762915803798, 0.23310560607252875, 0.32778904861844455]  # [N m s/rad] published: Table I, except joint III: ASSUMED +0.2354 (Table I's -0.2354 is non-physical)
-  offset_Nm: [0.18087256019466902, -0.582061496163569, 0.3187539769417984, -0.5870721052007102]  # [N m] published: Table I
+  coulomb_Nm: [0.3021437522023852, 0.8873965301714618, 0.05824122215369054, 0.7063869341407422]  # [N m] published: Table I
+  viscous_Nms_rad: [0.12055669496941734, 0.22741413996747747, 0.23307206866645208, 0.32750962599536465]  # [N m s/rad] published: Table I, except joint III: ASSUMED +0.2354 (Table I's -0.2354 is non-physical)
+  offset_Nm: [0.18081698156457754, -0.5821408695541198, 0.31865124985806886, -0.5867634006305041]  # [N m] published: Table I
   coulomb_smoothing_rad_s: 0.0  # [rad/s] ASSUMED: exact sign by default
   stribeck_extra_Nm: [0.0, 0.0, 0.0, 0.0]  # [N m] ASSUMED: 0 (not in eq. (10)); set by diagnosis
   stribeck_velocity_rad_s: [0.1, 0.1, 0.1, 0.1]  # [rad/s] ASSUMED: not published

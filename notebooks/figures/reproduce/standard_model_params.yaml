@@ -10,7 +10,7 @@ geometry:
   plate_half_offset_m: 0.02  # [m] ASSUMED: not published
   screw_lead_m: 0.05  # [m/turn] ASSUMED: not published
   tool_length_m: 0.05  # [m] ASSUMED: not published
-  lower_half_chains: [2, 4]  # [-] ASSUMED: per veloce-reference.md
+  lower_half_chains: [2, 4]  # [-] ASSUMED: not published (Par4/Heli4-class choice)
 inertia:
   rear_arm_mass_kg: 0.28  # [kg] ASSUMED: consistent with the published 0.0085 kg m^2
   rear_arm_com_m: 0.15  # [m] ASSUMED: not published
