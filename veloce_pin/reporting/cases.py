@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from veloce_pin.diagnosis.veloce import VeloceModel, run_diagnosis
+from veloce_pin.files import output_folder
 from veloce_pin.measurement.logs import write_log
 from veloce_pin.params import default_params
 from veloce_pin.sim.experiment import run
@@ -33,8 +34,15 @@ def diagnosis_case_for_report(out_dir, scenario: int | str = "exciting", torque_
     Writes the log, the frictionless parameter file, the diagnosis outputs and figures into
     ``out_dir``; returns the numbers, the figure paths and a markdown snippet (key ``markdown``).
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    with output_folder(out_dir) as stage:  # one set: inside reproduce's own set this writes straight into it
+        res = _diagnosis_case(Path(stage), scenario, torque_std_Nm, seed)
+    if hasattr(stage, "final"):  # the paths the files have once the set is in place
+        for key in ("files", "figures"):
+            res[key] = [str(stage.final(f)) for f in res[key]]
+    return res
+
+
+def _diagnosis_case(out: Path, scenario, torque_std_Nm: float, seed: int) -> dict:
     p0 = default_params()
     no_friction = {"coulomb_Nm": [0.0] * 4, "viscous_Nms_rad": [0.0] * 4, "offset_Nm": [0.0] * 4}
     p_std = p0.with_overrides({"friction": no_friction}, origin="standard PDFF model (no friction)")
