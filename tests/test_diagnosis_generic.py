@@ -143,16 +143,21 @@ def test_ur5_no_hidden_effect_names_nothing():
     assert "No effect" in j["verdict"]
 
 
-def test_ur5_payload_named_as_rigid_body_parameters():
+def ur5_payload_log(seed=5):
+    """A UR5 log whose truth carries a hidden 2 kg payload on the last link (a truth model built for the test)."""
     import pinocchio as pin
 
     m_true = UrdfModel("ur_description/urdf/ur5_robot.urdf")
     last = m_true.model.njoints - 1
     m_true.model.inertias[last] += pin.Inertia(2.0, np.array([0.0, 0.0, 0.05]), np.diag([1e-3, 1e-3, 1e-3]))
     m_true.data = m_true.model.createData()
-    rng, t, q, dq, ddq = _excitation(m_true.n, seed=5)
+    rng, t, q, dq, ddq = _excitation(m_true.n, seed=seed)
     tau = m_true.rnea(q, dq, ddq) + rng.normal(0, 0.05, q.shape)
-    res = diagnose(Log(t, q, tau, dq_rad_s=dq), UrdfModel("ur_description/urdf/ur5_robot.urdf"))
+    return Log(t, q, tau, dq_rad_s=dq)
+
+
+def test_ur5_payload_named_as_rigid_body_parameters():
+    res = diagnose(ur5_payload_log(), UrdfModel("ur_description/urdf/ur5_robot.urdf"))
     j = res.to_json()
     assert [e["name"] for e in j["effects"]] == ["rigid_body_parameters"]
     assert sum(j["residual_rms_after_Nm"]) < 0.2 * sum(j["residual_rms_before_Nm"])

@@ -4,7 +4,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from tests.test_diagnosis_generic import ZeroModel, _excitation
+from tests.test_diagnosis_generic import ZeroModel, _excitation, ur5_payload_log
 from veloce_pin.diagnosis.physical import _barrier_newton, from_pseudo_inertia, nearest_realisable, pseudo_inertia
 from veloce_pin.diagnosis.stability import Bootstrap, diagnose_stable
 from veloce_pin.measurement.logs import Log
@@ -76,14 +76,8 @@ def test_torque_gain_is_kept_above_its_floor():
 def test_ur5_payload_refit_keeps_every_link_realisable():
     from veloce_pin.diagnosis.urdf_model import UrdfModel
 
-    m_true = UrdfModel("ur_description/urdf/ur5_robot.urdf")
-    last = m_true.model.njoints - 1
-    m_true.model.inertias[last] += pin.Inertia(2.0, np.array([0.0, 0.0, 0.05]), np.diag([1e-3, 1e-3, 1e-3]))
-    m_true.data = m_true.model.createData()
-    rng, t, q, dq, ddq = _excitation(m_true.n, seed=5)
-    tau = m_true.rnea(q, dq, ddq) + rng.normal(0, 0.05, q.shape)
     model = UrdfModel("ur_description/urdf/ur5_robot.urdf")
-    res, extra = diagnose_stable(Log(t, q, tau, dq_rad_s=dq), model, bootstrap=FAST)
+    res, extra = diagnose_stable(ur5_payload_log(), model, bootstrap=FAST)
     j = res.to_json()
     assert [e["name"] for e in j["effects"]] == ["rigid_body_parameters"]
     assert sum(j["residual_rms_after_Nm"]) < 0.2 * sum(j["residual_rms_before_Nm"])

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.test_diagnosis_generic import ZeroModel
 from veloce_pin.cli import main
 from veloce_pin.exceptions import ArgumentError, DataError, LogFormatError
 from veloce_pin.measurement.logs import (
@@ -399,21 +400,6 @@ def test_prepare_signals_short_segment():
     assert (sig.segment == 1).sum() == 0 and sig.n_samples == prepare_signals(_run(seed=1), "diagnosis").n_samples
 
 
-class _ZeroModel:
-    """No torque predicted (the engine's protocol, no Pinocchio)."""
-
-    name = "zero"
-
-    def __init__(self, n):
-        self.joint_names = [f"j{k + 1}" for k in range(n)]
-
-    def nominal_torque(self, sig):
-        return np.zeros_like(sig.q_rad)
-
-    def model_effects(self):
-        return []
-
-
 def test_csv_with_a_time_gap_is_diagnosed_as_its_two_runs(tmp_path):
     """A CSV holding two runs with a pause between them (segments detected on reading) gives, to 1e-12, the
     diagnosis of the two runs as two logs: per-run filtering, per-run held-out tails, N_eff without the pause."""
@@ -425,7 +411,7 @@ def test_csv_with_a_time_gap_is_diagnosed_as_its_two_runs(tmp_path):
     log = load_log(p)
     assert log.n_segments == 2
     runs = [log.slice(s, e) for s, e in log.segments]  # the runs as read (same float time stamps)
-    one, two = diagnose(log, _ZeroModel(2)), diagnose(runs, _ZeroModel(2))
+    one, two = diagnose(log, ZeroModel(2)), diagnose(runs, ZeroModel(2))
     for name in ("residual_before_Nm", "residual_after_Nm", "residual_raw_after_Nm"):
         assert np.max(np.abs(getattr(one, name) - getattr(two, name))) <= 1e-12
     assert np.array_equal(one.fit_idx, two.fit_idx) and np.array_equal(one.heldout_idx, two.heldout_idx)
