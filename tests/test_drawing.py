@@ -85,7 +85,6 @@ def test_pose_changes_the_picture_and_frames_add_labels(tmp_path, params, robot)
     ia, ib = mpimg.imread(a), mpimg.imread(b)
     assert ia.shape == ib.shape
     assert np.mean(np.any(np.abs(ia - ib) > 0.1, axis=-1)) > 0.005
-    import matplotlib.pyplot as plt
     fig, ax, _ = drawing.draw_robot(POSE, robot=robot, frames=True)
     names = {t.get_text().strip() for t in ax.texts}
     assert set(drawing.KEY_FRAMES) <= names
@@ -93,8 +92,7 @@ def test_pose_changes_the_picture_and_frames_add_labels(tmp_path, params, robot)
     assert not ax2.texts
     lo, hi = ax2.get_xlim()
     assert hi - lo < 0.5 * (ax.get_xlim()[1] - ax.get_xlim()[0])  # zoomed on the plate
-    plt.close(fig)
-    plt.close(fig2)
+    assert type(fig).__name__ == "Figure" and fig.canvas.manager is None  # not registered with pyplot
 
 
 def test_unreachable_pose_clear_error_nothing_written(tmp_path, params):

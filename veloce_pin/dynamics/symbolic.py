@@ -59,7 +59,7 @@ import numpy as np
 
 from veloce_pin.dynamics.models import CONVENTIONS, actuator_inertia_kgm2
 from veloce_pin.dynamics.settings import FORMULATIONS
-from veloce_pin.exceptions import UnreachablePoseError
+from veloce_pin.exceptions import ArgumentError, UnreachablePoseError
 from veloce_pin.params import VeloceParams
 from veloce_pin.robot.kinematics import chain_frames
 
@@ -78,7 +78,7 @@ def coefficients_from_params(p: VeloceParams, convention: str = "consistent") ->
     ``fc`` [N m], ``fv`` [N m s/rad], ``d`` [N m] (eq. (10)).
     """
     if convention not in CONVENTIONS:
-        raise ValueError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
+        raise ArgumentError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
     m_up, m_low = p.plate_masses_kg
     ones = np.ones(4)
     f = p.friction
@@ -178,7 +178,7 @@ def kinematic_expressions(p: VeloceParams, X: ca.SX, Xd: ca.SX, Xdd: ca.SX, *,
                           formulation: str = "trig", with_q: bool = True) -> KinematicExpressions:
     """Closed-form (q, q', q'', J_m, J_m') of :func:`veloce_pin.robot.kinematics.joint_motion` in SX."""
     if formulation not in FORMULATIONS:
-        raise ValueError(f"unknown formulation {formulation!r}; use one of {FORMULATIONS}")
+        raise ArgumentError(f"unknown formulation {formulation!r}; use one of {FORMULATIONS}")
     u, _, B = chain_frames(p)
     g = p.geometry
     La, Lf, rp, e0 = (float(g.rear_arm_length_m), float(g.forearm_length_m),
@@ -421,12 +421,13 @@ def evaluate(f: ca.Function, *inputs: np.ndarray) -> list[np.ndarray]:
     """
     arrs = [np.asarray(a, dtype=float) for a in inputs]
     if len(arrs) != f.n_in():
-        raise ValueError(f"{f.name()} takes {f.n_in()} inputs ({', '.join(f.name_in())}), got {len(arrs)}")
+        raise ArgumentError(f"{f.name()} takes {f.n_in()} inputs ({', '.join(f.name_in())}), got {len(arrs)}")
     batch = arrs[0].ndim == 2
     for a, name in zip(arrs, f.name_in()):
         if (a.shape[-1] != 4 or a.ndim not in (1, 2) or (a.ndim == 2) != batch
                 or (batch and a.shape[0] != arrs[0].shape[0])):
-            raise ValueError(f"{f.name()}: input {name} must have shape (4,) or (N, 4) like the others, got {a.shape}")
+            raise ArgumentError(f"{f.name()}: input {name} must have shape (4,) or (N, 4) like the others, "
+                                f"got {a.shape}")
     n = arrs[0].shape[0] if batch else 1
     fm = f.map(n) if batch else f
     outs = fm(*[a.T if batch else a for a in arrs])

@@ -168,9 +168,9 @@ def draw_robot(X=None, *, params: VeloceParams | None = None, robot: cc.VeloceRo
     X = kin.home_pose(robot.params) if X is None else X
     g = robot_geometry(robot, X)
     if ax is None:
-        import matplotlib.pyplot as plt  # the caller's backend (inline in a notebook)
+        from matplotlib.figure import Figure  # no pyplot: a notebook shows the returned Figure inline
 
-        fig = plt.figure(figsize=(7, 6))
+        fig = Figure(figsize=(7, 6))
         ax = fig.add_subplot(projection="3d")
     else:
         fig = ax.figure
