@@ -208,6 +208,7 @@ def _offset_coulomb_log(seed, T=15.0, base_hz=0.15):
     return Log(t, q, tau, dq_rad_s=dq)
 
 
+@pytest.mark.slow
 def test_heldout_repeat_warning_fires_on_a_periodic_tail_only():
     """A Fourier excitation of period 1 / 0.15 Hz = 6.7 s over 20 s: its tail replays the fit part (warned);
     the same series with a 50 s period over 20 s never repeats (no warning)."""
@@ -220,6 +221,7 @@ def test_heldout_repeat_warning_fires_on_a_periodic_tail_only():
     assert not jf["heldout_overlap"]["repeats"] and jf["warnings"] == []
 
 
+@pytest.mark.slow
 def test_several_logs_and_validation_logs():
     """Two fit logs (segments) and a validation log of other motions: the same effects named, the validation log
     is the held-out part, nothing filtered across a seam, and the written model applied to the validation log
@@ -248,6 +250,7 @@ def test_several_logs_and_validation_logs():
     assert np.max(np.abs(ap.residual_after_Nm[h] - res.residual_after_Nm[res.heldout_idx])) < 1e-9
 
 
+@pytest.mark.slow
 def test_apply_cli_on_a_urdf_log(tmp_path, capsys):
     """`diagnose LOG --urdf F --out D` writes the complete model; `diagnose LOG --urdf F --apply D/...` reproduces
     the diagnosis' raw residuals after on the same log; a foreign file is refused with one line."""

@@ -142,6 +142,7 @@ def test_physical_iv_equals_iv_when_no_bound_is_active(estimates):
     assert np.allclose(a.joint_weights, b.joint_weights, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_iv_needs_the_reference_in_the_log(p, base, noisy_run):
     _, run = noisy_run
     log = run.log

@@ -123,6 +123,7 @@ def _reference_steps(model, states, n, substeps):
     return x, tau[:n], np.array([reduced.rk4_step(model, x[k], tau[k], DT_S, substeps) for k in range(n)])
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not HAS_CC, reason="no C compiler")
 def test_compiled_step_equals_reference_step(cfg, model, states, lib_dir):
     x, tau, want = _reference_steps(model, states, 40, cfg.substeps)
@@ -142,6 +143,7 @@ def test_compiled_step_equals_reference_step(cfg, model, states, lib_dir):
     assert np.max(np.abs(want[:, 4:] - x[:, 4:])) > 1e-3
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not HAS_CC, reason="no C compiler")
 def test_compiled_library_is_cached_by_source_hash(cfg, model, tmp_path):
     a = reduced.compiled_step(model, cfg.substeps, backend="c", folder=tmp_path)
@@ -194,6 +196,7 @@ def test_benchmark_step_reports_a_time_per_period(model, cfg):
     assert out["backend"] == "casadi" and out["us_per_period"] > 0
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not HAS_CC, reason="no C compiler")
 def test_parametric_step_serves_every_drive_with_one_library(cfg, model, states, lib_dir):
     """The drive is a runtime input of the compiled step: two drives of the same rigid body share one library,

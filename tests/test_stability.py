@@ -20,6 +20,7 @@ def test_blocks_cut_the_time_axis_and_merge_a_short_tail():
     assert np.array_equal(np.concatenate(blocks), np.arange(t.size))
 
 
+@pytest.mark.slow
 def test_hidden_offset_and_friction_named_in_every_resample():
     n = 3
     rng, t, q, dq, ddq = _excitation(n, T=15.0, seed=2)

@@ -50,6 +50,7 @@ def test_cli_writes_the_model_torques_exactly(tmp_path, params, states, model):
     assert np.array_equal(_read_tau(tmp_path / "tau.csv"), ref)  # %.17g round-trips the doubles
 
 
+@pytest.mark.slow
 def test_cli_full_equals_gamma3_with_uniform_rods_and_gamma2_with_point_masses(tmp_path, params, states):
     X, Xd, Xdd = (a[:12] for a in states)
     f = _write_states(tmp_path / "s.csv", X, Xd, Xdd)
@@ -90,6 +91,7 @@ def _bad(tmp_path, text, *extra):
     return r.stderr
 
 
+@pytest.mark.slow
 def test_cli_bad_input_names_file_column_and_row(tmp_path, params, states):
     X, Xd, Xdd = (a[:4] for a in states)
     good = _write_states(tmp_path / "g.csv", X, Xd, Xdd, extra=False).read_text().splitlines()
