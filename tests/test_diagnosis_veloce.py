@@ -119,8 +119,8 @@ CASES = {
     "none_low_speed": ({}, None, "low_speed", {}, []),
 }
 KNOWN_FAILURES = {
-    "stribeck_friction_scenario1": "stiction at rest is no function of the velocity: F_s recovered (+1.9 % / +3.4 % "
-                                   "after the bias correction) but the held-out RMS falls by 41 % / 29.5 % only",
+    "stribeck_friction_scenario1": "stiction at rest is no function of the velocity: F_s recovered (+0.5 % / -0.9 % "
+                                   "after the bias correction) but the held-out RMS falls by 41 % / 30 % only",
 }
 
 
