@@ -64,10 +64,11 @@ def _kuka_log(i):
     return Log(t, z["positions"], z["torques"], dq_rad_s=z["velocities"])
 
 
-@pytest.mark.slow
-@pytest.mark.skipif(not _kuka().is_dir(), reason=f"real KUKA LWR4+ runs not found at {_kuka()} "
-                                                 f"(set VELOCE_PIN_SHARED_DATA)")
-def test_kuka_two_repeats_name_agreeing_sets():
+@pytest.fixture(scope="module")
+def kuka_named_sets():
+    """Named (effect, joints) sets of KUKA runs 1 and 2, diagnosed separately: (bootstrap, one-shot) per run."""
+    if not _kuka().is_dir():
+        pytest.skip(f"real KUKA LWR4+ runs not found at {_kuka()} (set VELOCE_PIN_SHARED_DATA)")
     from veloce_pin.diagnosis.urdf_model import UrdfModel
 
     named, one_shot = [], []
@@ -76,13 +77,30 @@ def test_kuka_two_repeats_name_agreeing_sets():
         named.append({(e["name"], tuple(e["joints"])) for e in res.to_json()["effects"]})
         one_shot.append({(k, tuple(js)) for k, js in extra["bootstrap"]["one_shot_named"]})
         assert all(not e["flags"] for e in res.to_json()["effects"])  # nothing non-physical in the model
+    return named, one_shot
 
-    def agreement(a, b):
-        return sum(1 for j in range(1, 8) if {e for e, js in a if j in js} == {e for e, js in b if j in js})
 
-    before, after = agreement(*one_shot), agreement(*named)
+def _agreement(a, b):
+    """Joints (of 7) whose named effect sets are the same in a and b."""
+    return sum(1 for j in range(1, 8) if {e for e, js in a if j in js} == {e for e, js in b if j in js})
+
+
+@pytest.mark.slow
+def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
+    named, one_shot = kuka_named_sets
+    before, after = _agreement(*one_shot), _agreement(*named)
     print(f"joints whose named sets agree between the two runs: {before}/7 one-shot, {after}/7 bootstrap")
     assert after >= before
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "the named sets of the two KUKA repeats agree on 1 joint of 7 (one-shot and bootstrap alike): the selection "
+    "frequencies sit at 0.4-0.7 because ripple periods, Stribeck velocities and offsets are interchangeable on "
+    "a periodic excitation"))
+def test_kuka_two_repeats_name_the_same_sets_on_every_joint(kuka_named_sets):
+    named, _ = kuka_named_sets
+    assert _agreement(*named) == 7
 
 
 @pytest.mark.slow
