@@ -152,6 +152,18 @@ _CHILD = textwrap.dedent("""
     """)
 
 
+def _kill_when_ready(cmd, env):
+    """Start a writer child, SIGKILL it once it prints "ready" (mid-write), and reap it."""
+    child = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "ready"
+        child.send_signal(signal.SIGKILL)
+        child.wait(timeout=30)
+    finally:
+        if child.poll() is None:
+            child.kill()
+
+
 @pytest.mark.parametrize("previous", [False, True])
 def test_killed_run_leaves_old_set_or_nothing(tmp_path, previous):
     """A child writing a large set is SIGKILLed mid-write: the target holds the old complete set (or does not
@@ -163,15 +175,7 @@ def test_killed_run_leaves_old_set_or_nothing(tmp_path, previous):
                            env=env, capture_output=True, text=True, timeout=120)
         assert r.returncode == 0, r.stderr
         old = {p.name: p.read_bytes() for p in out.iterdir()}
-    child = subprocess.Popen([sys.executable, "-c", _CHILD, str(out), "10", "new"], env=env,
-                             stdout=subprocess.PIPE, text=True)
-    try:
-        assert child.stdout.readline().strip() == "ready"
-        child.send_signal(signal.SIGKILL)
-        child.wait(timeout=30)
-    finally:
-        if child.poll() is None:
-            child.kill()
+    _kill_when_ready([sys.executable, "-c", _CHILD, str(out), "10", "new"], env)
     if previous:
         assert {p.name: p.read_bytes() for p in out.iterdir()} == old
     else:
@@ -207,15 +211,7 @@ def test_killed_log_writer_leaves_old_pair(tmp_path):
                        text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     before = (path.read_bytes(), (tmp_path / "log.csv.json").read_bytes())
-    child = subprocess.Popen([sys.executable, "-c", code, str(path), "200000", "new"], env=env,
-                             stdout=subprocess.PIPE, text=True)
-    try:
-        assert child.stdout.readline().strip() == "ready"
-        child.send_signal(signal.SIGKILL)
-        child.wait(timeout=30)
-    finally:
-        if child.poll() is None:
-            child.kill()
+    _kill_when_ready([sys.executable, "-c", code, str(path), "200000", "new"], env)
     assert (path.read_bytes(), (tmp_path / "log.csv.json").read_bytes()) == before
 
 

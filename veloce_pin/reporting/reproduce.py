@@ -60,11 +60,6 @@ def improvement_pct(base: float, new: float) -> float:
     return 100.0 * (base - new) / base
 
 
-def _figure(**kw) -> Figure:
-    """A matplotlib Figure without pyplot (no backend switch, nothing left open in a notebook)."""
-    return Figure(**kw)
-
-
 def _save(fig: Figure, path: Path) -> Path:
     """Save through :func:`veloce_pin.files.save_figure` (dpi 110) with a tight bounding box."""
     with matplotlib.rc_context({"savefig.bbox": "tight"}):
@@ -75,7 +70,7 @@ def figure_reference_path(out: Path) -> Path:
     """Fig. 4: the desired trajectory in Cartesian space (3-D), coloured by the tool angle."""
     p = default_params()
     tr = reference_trajectory(p, 1)
-    fig = _figure(figsize=(6, 5))
+    fig = Figure(figsize=(6, 5))
     ax = fig.add_subplot(projection="3d")
     sc = ax.scatter(tr.X[:, 0] * 1e3, tr.X[:, 1] * 1e3, tr.X[:, 2] * 1e3, c=np.degrees(tr.X[:, 3]), s=2, cmap="viridis")
     fig.colorbar(sc, ax=ax, label="alpha [deg]", shrink=0.7)
@@ -87,7 +82,7 @@ def figure_reference_path(out: Path) -> Path:
 
 def figure_tracking(runs: dict, scenario: int, out: Path, zoom: tuple[float, float] | None) -> Path:
     """Figs. 5/6 (scenario 1) and 8/9 (scenario 2): translational and rotational tracking errors."""
-    fig = _figure(figsize=(8, 5.5))
+    fig = Figure(figsize=(8, 5.5))
     axs = fig.subplots(2, 1, sharex=True)
     for c in CONTROLLERS:
         r = runs[c]
@@ -106,7 +101,7 @@ def figure_tracking(runs: dict, scenario: int, out: Path, zoom: tuple[float, flo
 
 def figure_torques(runs: dict, scenario: int, out: Path, peak_Nm: float) -> Path:
     """Figs. 7 / 10: control torques of the three controllers against the motor's peak torque."""
-    fig = _figure(figsize=(8, 7))
+    fig = Figure(figsize=(8, 7))
     axs = fig.subplots(4, 1, sharex=True)
     for c in CONTROLLERS:
         r = runs[c]
