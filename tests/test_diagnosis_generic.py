@@ -366,7 +366,7 @@ def test_joints_subset_scores_and_fits_those_joints_only():
 
 @pytest.mark.slow
 def test_cli_stable_and_physical_on_a_urdf_log(tmp_path, capsys):
-    """`diagnose --stable --physical`: selection frequencies and active constraints in the JSON and the text, the
+    """`diagnose --stable` (physically consistent by default on a URDF): selection frequencies and active constraints in the JSON and the text, the
     written model has no non-physical value, and `--apply` of it reproduces the diagnosis' residuals after."""
     from model_checks import check_physical_model_file  # tests/ helper
 
@@ -377,7 +377,7 @@ def test_cli_stable_and_physical_on_a_urdf_log(tmp_path, capsys):
     p = tmp_path / "ur5.csv"
     write_log(p, log)
     urdf = "ur_description/urdf/ur5_robot.urdf"
-    assert main(["diagnose", str(p), "--urdf", urdf, "--stable", "--physical", "--out", str(tmp_path / "d"),
+    assert main(["diagnose", str(p), "--urdf", urdf, "--stable", "--out", str(tmp_path / "d"),
                  "--json"]) == 0
     j = json.loads(capsys.readouterr().out)
     assert j["selection_frequency"] and all(0 < r["frequency"] <= 1 for r in j["selection_frequency"])
@@ -391,17 +391,18 @@ def test_cli_stable_and_physical_on_a_urdf_log(tmp_path, capsys):
     text = (tmp_path / "d" / "diagnosis.txt").read_text()
     assert "Selection frequency" in text and "Physically consistent refit" in text
     # the written (constrained) model applied to the same log reproduces the diagnosis' residuals after
-    res = diagnose(log, model, stable=True, physical=True)
+    res = diagnose(log, model, stable=True)
     _, effects = load_augmented_model(tmp_path / "d" / "augmented_model.yaml", model)
     a = apply_model(log, model, effects)
     assert np.max(np.abs(a.residual_raw_after_Nm - res.residual_raw_after_Nm)) <= 1e-9
     assert abs(sum(res.to_json()["residual_rms_raw_after_Nm"]) - sum(j["residual_rms_raw_after_Nm"])) <= 1e-9
     assert main(["diagnose", str(p), "--urdf", urdf, "--apply", str(tmp_path / "d" / "augmented_model.yaml"),
-                 "--physical"]) == 2
+                 "--least-squares"]) == 2
     capsys.readouterr()
 
 
 def test_defaults_unchanged_by_the_opt_in_flags():
-    """Without --stable / --physical the result has no refinement key (the plain selection)."""
+    """Without --stable, on a nominal without link parameters (physical refit off by default), the result has no
+    refinement key (the plain selection)."""
     j = diagnose(_offset_coulomb_log(2), ZeroModel(3)).to_json()
     assert "selection_frequency" not in j and "active_constraints" not in j and j["scored_joints"] == [1, 2, 3]

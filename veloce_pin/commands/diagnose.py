@@ -15,9 +15,10 @@ Several logs (``LOG [LOG ...]``) are fitted together, each a segment (filtered o
 log boundary); ``--validate VLOG ...`` selects and scores on other logs instead of the held-out tail of each LOG
 (the output warns when the held-out motion repeats the fit part's, e.g. the tail of a periodic excitation).
 ``--stable`` names an effect only when a block bootstrap over time selects it in most resamples (selection
-frequencies reported); ``--physical`` refits the selected effects under their physical constraints (realisable
-link inertias, friction >= 0, gains > 0; the active constraints reported and written). Both are off by default
-(the plain selection). ``--joints`` scores and fits a subset of the joints (the nominal model still gets every
+frequencies reported). A URDF diagnosis refits the selected effects under their physical constraints (realisable
+link inertias, friction >= 0, gains > 0; the active constraints reported and written: the written model has no
+non-physical value); ``--least-squares`` keeps the unconstrained least-squares values instead (non-physical ones
+are then flagged, not constrained). ``--joints`` scores and fits a subset of the joints (the nominal model still gets every
 joint's state). ``--apply FILE`` evaluates a written model on LOG(s) WITHOUT refitting and prints the residual RMS
 of the nominal and of the applied model (``residual_rms_raw_before_Nm`` / ``..._after_Nm``, smoothed ones likewise):
 ``DIR/augmented_model.yaml`` of a URDF diagnosis (the file names its URDF, hash and locks; ``--urdf`` optional),
@@ -95,10 +96,10 @@ def add_arguments(p) -> None:
     p.add_argument("--stable", action="store_true",
                    help="URDF: name an effect only if a block bootstrap over time selects it in most resamples "
                         "(selection frequencies in the output; slower)")
-    p.add_argument("--physical", action="store_true",
-                   help="URDF: refit the selected effects physically consistent (every link's pseudo-inertia "
-                        "positive definite, friction >= 0, gains > 0; active constraints in the output and the "
-                        "written model)")
+    p.add_argument("--least-squares", action="store_true",
+                   help="URDF: keep the unconstrained least-squares values (default: the selected effects refitted "
+                        "physically consistent, every link's pseudo-inertia positive definite, friction >= 0, "
+                        "gains > 0, active constraints in the output; non-physical values are then only flagged)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
     p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
     p.add_argument("--force", action="store_true", help="--out: accept a non-empty folder veloce-pin did not create")
@@ -118,11 +119,11 @@ def run(args) -> int:
         raise ArgumentError("give either --urdf FILE or --model, not both")
     if args.apply and args.validate:
         raise ArgumentError("--apply evaluates a written model (no fit): --validate does not apply")
-    if args.apply and (args.stable or args.physical):
-        raise ArgumentError("--apply evaluates a written model (no fit): --stable / --physical are options of the fit "
-                            "(a model written with --physical applies as written)")
-    if (args.stable or args.physical) and not args.urdf:
-        raise ArgumentError("--stable / --physical need --urdf (the VELOCE workflow has its own bias correction)")
+    if args.apply and (args.stable or args.least_squares):
+        raise ArgumentError("--apply evaluates a written model (no fit): --stable / --least-squares are options of "
+                            "the fit (a written model applies as written)")
+    if (args.stable or args.least_squares) and not args.urdf:
+        raise ArgumentError("--stable / --least-squares need --urdf (the VELOCE workflow has its own bias correction)")
     if args.apply and not args.model:
         return _run_apply_urdf(args)
     if args.urdf:
@@ -139,7 +140,7 @@ def run(args) -> int:
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
     res = diagnose(logs[0] if len(logs) == 1 else logs, model, joint_effects=joint_effects,
                    heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3, validation=vlogs,
-                   stable=args.stable, physical=args.physical)
+                   stable=args.stable, physical=not args.least_squares)
     if args.out:
         write_outputs(res, args.out, nominal=urdf_nominal_spec(args.urdf, args.lock), force=args.force)
     res.elapsed_s = time.perf_counter() - t0

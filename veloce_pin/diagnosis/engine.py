@@ -149,6 +149,7 @@ class _Design:
         filt = column_filter if column_filter is not None else (lambda X: X)
         self.n = n
         self.residual, self.sample_mask = residual, sample_mask  # kept for resampled Grams
+        self.t_s, self.fit_idx, self.held_idx = sig.t_s, np.asarray(fit_idx), np.asarray(held_idx)
         self.candidates: list[Candidate] = []
         per_joint_blocks: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n)]
         k0 = 0
@@ -803,7 +804,7 @@ class DiagnosisResult:
 def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
              heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
              criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
-             validation=(), stable: bool = False, physical: bool = False, bootstrap=None,
+             validation=(), stable: bool = False, physical: bool | None = None, bootstrap=None,
              prune_absorbed: bool = True) -> DiagnosisResult:
     """Run the whole model-discrepancy workflow on ``log`` with any nominal ``model``.
 
@@ -830,12 +831,15 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     Scored joints: a log with ``scored_joints`` (``--joints``) is scored and fitted on those joints only (the
     nominal torque still uses every joint's state); ``to_json()['scored_joints']`` gives their numbers.
 
-    Opt-in refinements (defaults off: the plain selection). ``stable``: stable naming by a block bootstrap
-    (:func:`veloce_pin.diagnosis.stability.select_stable`, settings ``bootstrap``), the JSON gets
-    ``selection_frequency`` and ``bootstrap``. ``physical``: the selected effects refitted under their physical
-    constraints (:func:`veloce_pin.diagnosis.physical.physical_refit`: every link's pseudo-inertia positive definite,
-    friction >= 0, 1 + g > 0; the regularisation weight chosen on the held-out / validation samples), the JSON gets
-    ``active_constraints``, ``physical_refit`` and ``standard_parameters``.
+    ``stable`` (opt-in): stable naming by a block bootstrap (:func:`veloce_pin.diagnosis.stability.select_stable`,
+    settings ``bootstrap``), the JSON gets ``selection_frequency`` and ``bootstrap``. ``physical``: the selected
+    effects refitted under their physical constraints (:func:`veloce_pin.diagnosis.physical.physical_refit`: every
+    link's pseudo-inertia positive definite, friction >= 0, 1 + g > 0; the regularisation weight chosen on the
+    held-out / validation samples), the JSON gets ``active_constraints``, ``physical_refit`` and
+    ``standard_parameters``. Default (None): on for a nominal model with link inertial parameters
+    (``model.standard_parameters``, a URDF robot), whose candidates are then absolute physical quantities (the
+    nominal has no friction, so a friction coefficient < 0 is non-physical); off for a nominal that already models
+    friction and drives (VELOCE's), whose candidates are changes of modelled quantities and may be negative.
 
     After the selection, :func:`veloce_pin.diagnosis.ambiguity.review_selection` drops the effects that only
     absorb a stronger effect's shape (``prune_absorbed``; JSON ``absorbed_effects``) and groups the candidates
@@ -854,6 +858,8 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     effects = list(model.model_effects()) + list(default_joint_effects() if joint_effects is None else joint_effects)
     effects += list(extra_effects)
     effects = pr.effects(effects)
+    if physical is None:
+        physical = hasattr(model, "standard_parameters")
     extra, design = None, None
     if stable:
         from veloce_pin.diagnosis.stability import select_stable
@@ -904,8 +910,19 @@ def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None) 
         return replace(res, extra=extra)
     rb_model = model if hasattr(model, "standard_parameters") else None
     pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model)
+    # an effect the constraints set to zero (every parameter on a zero lower bound, e.g. a Stribeck excess F_s >= 0
+    # whose least-squares value was negative) adds no torque: it is not named. The other parameters are the same
+    # constrained optimum with it removed (its parameters are already fixed at 0), so nothing is refitted.
+    zero = [bool(np.all(c.effect.bounds() == 0) and np.all(t == 0)) for c, t in zip(sel.selected, pf.theta)]
+    extra["constrained_to_zero"] = [res.label(c) for c, z in zip(sel.selected, zero) if z]
+    theta = [t for t, z in zip(pf.theta, zero) if not z]
+    if any(zero):
+        keep = [k for k, z in enumerate(zero) if not z]
+        sel = replace(sel, selected=[sel.selected[k] for k in keep], theta=[sel.theta[k] for k in keep],
+                      stderr=[sel.stderr[k] for k in keep], flags=[sel.flags[k] for k in keep])
+        res = replace(res, selection=sel)
     note = {"method": "physically consistent refit (diagnosis.physical)", "lambda": pf.lambda_chosen}
-    res = res.with_parameters(pf.theta, [dict(note) for _ in sel.selected])
+    res = res.with_parameters(theta, [dict(note) for _ in sel.selected])
     extra.update(pf.to_json())
     extra["active_constraint_lines"] = pf.lines()
     # the refitted link parameters (Pinocchio's ordering, model.standard_names()): what a written model carries

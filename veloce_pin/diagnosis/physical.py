@@ -21,16 +21,25 @@ selection's), x = [delta_beta = B (pi - pi_URDF), e] (B the base-parameter matri
 with s a per-parameter scale (:func:`parameter_scale`), Q_r an orthonormal basis of the directions the data
 identify (the row space of B diag(s)) and Q_n of the others (its null space). The first term is the data
 (computed from the Gram matrices, no sample is revisited); the second regularises toward the URDF along the
-identified directions with the weight lambda chosen by validation; the third keeps the non-identifiable
-directions at the URDF (:data:`MU_NULL`). Bounds: each effect's ``bounds()``
+identified directions with the weight lambda chosen by validation; the third, with a small weight (:data:`MU_NULL`),
+only makes the solution unique: the non-identifiable directions change no torque of any motion (they are the null
+space of the base-parameter map, a property of the kinematic structure, not of the trajectory), so they move freely
+as far as realisability needs and otherwise stay at the URDF. Bounds: each effect's ``bounds()``
 (:mod:`veloce_pin.diagnosis.effects`). f is a convex quadratic and the constraints convex (LMIs and bounds): it is
 solved exactly by a log-barrier interior point method, Newton steps on f - mu (sum_i log det J_i + sum_k
 log(e_k - lo_k)) with mu decreased geometrically (:data:`BARRIER_MU0` to :data:`BARRIER_MU_MIN`), the
 formulation of a conic solver without the dependency.
 
-Validation (choice of lambda). For each lambda of :data:`LAMBDA_GRID` the refit is scored by the weighted sum of
-squares sum_j w_j ||r_j - A_j x||^2 on the validation samples: the validation logs when given, else the held-out
-part of the fitted log; the lambda with the lowest score is kept.
+Validation (choice of lambda, the one-standard-error rule). For each lambda of :data:`LAMBDA_GRID` the refit is
+scored by the weighted sum of squares S(lambda) = sum_j w_j ||r_j - A_j x||^2 / N_val on the validation samples:
+the validation logs when given, else the held-out part of the fitted log. The validation samples are cut into
+blocks of :data:`SCORE_BLOCK_S` (nearly independent, as the bootstrap blocks of
+:mod:`veloce_pin.diagnosis.stability`); with d_b the per-block difference of the sums of squares between lambda and
+the best-scoring lambda*, the standard error of S(lambda) - S(lambda*) is sqrt(B var(d_b)) / N_val (B blocks).
+The LARGEST lambda whose score is within one standard error of the best is kept (Hastie, Tibshirani, Friedman,
+Elements of Statistical Learning, sec. 7.10): among the weights the validation data cannot tell apart, the one
+closest to the URDF, which generalises to other motions at least as well as the best-scoring one on data that
+repeat the fit part's motion.
 
 Active constraints. A bound of an effect's parameter is active when the solver ends on it (the value is then set on
 the bound) or when the unconstrained solution violates it; a link's positive definiteness is active when its smallest
@@ -50,9 +59,13 @@ from scipy.linalg import solve_triangular
 #: ASSUMPTION: a geometric grid from "no regularisation" to a weight at which a 100 % change of a parameter costs
 #: as much as the residual of every fit sample; validation picks one.
 LAMBDA_GRID = (0.0, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)
-#: Weight [-] keeping the non-identifiable parameter directions at the URDF's values. ASSUMPTION: 1e3 times the
-#: largest lambda, so those directions move only as far as positive definiteness forces them.
-MU_NULL = 1e3
+#: Weight [-] of the non-identifiable parameter directions' deviation from the URDF (module doc). ASSUMPTION: 1e-6,
+#: far below every lambda > 0 and the per-sample data term (about 1): it only makes the solution unique, so those
+#: directions, which change no torque, move freely as far as realisability needs.
+MU_NULL = 1e-6
+#: Block length [s] of the validation score's standard error (one-standard-error rule, module doc). ASSUMPTION: 1 s,
+#: as the stable-naming bootstrap's blocks (20 filter windows: nearly independent blocks).
+SCORE_BLOCK_S = 1.0
 #: Length scale [m] of a link in the parameter scale (first moments m L, inertias m L^2). ASSUMPTION: 0.1 m, the
 #: order of a robot link's centre-of-mass offset and radius of gyration.
 LINK_LENGTH_SCALE_M = 0.1
@@ -129,6 +142,8 @@ class PhysicalFit:
     validation: str  # what the weight was chosen on
     standard_parameters: np.ndarray | None = None  # (10 nb,) refitted link parameters (None: not selected)
     notes: list[str] = field(default_factory=list)
+    score_stderr: dict = field(default_factory=dict)  # lambda -> standard error of its score minus the best's
+    lambda_best_score: float = 0.0  # the lambda of lowest validation score (the chosen one is within 1 SE of it)
 
     def lines(self) -> list[str]:
         """One text line per active constraint."""
@@ -139,12 +154,27 @@ class PhysicalFit:
         return {"active_constraints": list(self.active_constraints),
                 "physical_refit": {"lambda": self.lambda_chosen, "validation": self.validation,
                                    "validation_score_by_lambda": {f"{k:g}": v for k, v in self.scores.items()},
+                                   "score_stderr_by_lambda": {f"{k:g}": v for k, v in self.score_stderr.items()},
+                                   "lambda_best_score": self.lambda_best_score,
+                                   "rule": "the largest lambda whose validation score is within one standard error "
+                                           f"({SCORE_BLOCK_S:g} s blocks) of the best",
                                    "notes": list(self.notes),
                                    "meaning": "selected effects refitted jointly with friction, Stribeck, actuator "
                                               "inertia >= 0, 1 + g >= MIN_TORQUE_GAIN and every link's "
-                                              "pseudo-inertia positive definite (log-Cholesky), regularised toward "
-                                              "the URDF along the identified directions with the weight of best "
-                                              "validation score"}}
+                                              "pseudo-inertia positive definite (log-barrier), regularised toward "
+                                              "the URDF along the identified directions with the largest weight "
+                                              "within one standard error of the best validation score"}}
+
+
+def _score_blocks(design) -> tuple[np.ndarray, np.ndarray]:
+    """The held-out (validation) sample indices of ``design`` and their block number (:data:`SCORE_BLOCK_S` blocks,
+    a new block at every time gap of more than one block, so no block spans a segment seam)."""
+    t = design.t_s
+    held = np.asarray(design.held_idx)
+    rel = t[held] - t[held[0]]
+    gap = np.concatenate([[0.0], np.maximum(np.diff(t[held]) - SCORE_BLOCK_S, 0.0)])
+    ids = np.floor((rel - np.cumsum(gap)) / SCORE_BLOCK_S).astype(int)
+    return held, np.unique(ids, return_inverse=True)[1]
 
 
 def _weighted(design, part: str, cols: np.ndarray, w: np.ndarray):
@@ -289,21 +319,39 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         x = T @ y / d
         return x
 
-    def score(x):
-        out, n_tot = 0.0, 0.0
-        for des in (validation_designs or (design,)):
-            Gv, bv, rrv, Nv = _weighted(des, "held", cols, w)
-            out += rrv - 2 * bv @ x + x @ Gv @ x
-            n_tot += Nv
-        return float(out / max(n_tot, 1.0))
+    vdesigns = list(validation_designs or (design,))
+    blocks = [_score_blocks(des) for des in vdesigns]
 
-    scores, best = {}, None
+    lookup = np.full(max(design.K, int(cols.max()) + 1 if cols.size else 0), -1)
+    lookup[cols] = np.arange(cols.size)
+    parts = []  # per validation design, per joint: (held-out columns of the selected effects, x positions, r, weight)
+    for des, (held, _) in zip(vdesigns, blocks):
+        rows = []
+        for j in range(des.n):
+            k = lookup[des.touch[j]]
+            use = np.ones(held.size) if des.sample_mask is None else des.sample_mask[held, j].astype(float)
+            rows.append((des.M[j][held][:, k >= 0], k[k >= 0], des.residual[held, j], w[j] * use))
+        parts.append(rows)
+
+    def block_sums(x):
+        """(B,) per-block weighted sums of squares of the validation residual r - A x (all validation designs)."""
+        out = []
+        for rows, (_, ids) in zip(parts, blocks):
+            sq = sum(wu * (r - M @ x[k]) ** 2 for M, k, r, wu in rows)
+            out.append(np.bincount(ids, weights=sq))
+        return np.concatenate(out)
+
+    n_val = float(sum(_weighted(des, "held", cols, w)[3] for des in vdesigns))
+    sums, fits = {}, {}
     for lam in (list(lambdas) if n_u else [0.0]):
         y = _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin])
-        scores[float(lam)] = score(x_of(y))
-        if best is None or scores[float(lam)] < best[0]:
-            best = (scores[float(lam)], float(lam), y)
-    _, lam, y = best
+        fits[float(lam)] = y
+        sums[float(lam)] = block_sums(x_of(y))
+    scores = {lam: float(np.sum(v) / max(n_val, 1.0)) for lam, v in sums.items()}
+    lam_best = min(scores, key=scores.get)
+    se = {lam: float(np.sqrt(v.size * np.var(v - sums[lam_best])) / max(n_val, 1.0)) for lam, v in sums.items()}
+    lam = max(k for k in scores if scores[k] - scores[lam_best] <= se[k])
+    y = fits[lam]
     # effects on their bound: the barrier leaves them a vanishing slack; they are set on it and reported
     slack = y[lo_idx] - lo_s[fin]
     y_unc = np.linalg.lstsq(H_of(lam), g, rcond=None)[0]
@@ -333,8 +381,8 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
                                         f"smallest eigenvalue {ev_unc:.3g})"})
     theta = [x[pos[k]:pos[k + 1]].copy() for k in range(len(selected))]
     where = "the validation log(s)" if validation_designs else "the held-out part of the fitted log"
-    return PhysicalFit(theta, active, lam, scores, where, pi, notes)
+    return PhysicalFit(theta, active, lam, scores, where, pi, notes, se, lam_best)
 
 
 __all__ = ["PhysicalFit", "physical_refit", "pseudo_inertia", "from_pseudo_inertia", "nearest_realisable",
-           "parameter_scale", "LAMBDA_GRID", "MU_NULL", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]
+           "parameter_scale", "LAMBDA_GRID", "MU_NULL", "SCORE_BLOCK_S", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]

@@ -79,9 +79,10 @@ def text_summary(res: DiagnosisResult) -> str:
                      + (" NAMED" if r["named"] else ""))
     if "active_constraint_lines" in j and "physical_refit" in j:
         pr = j["physical_refit"]
-        L.append(f"Physically consistent refit (lambda = {pr['lambda']:g}, chosen on {pr['validation']}): "
-                 f"{len(j['active_constraints'])} active constraint(s)")
+        L.append(f"Physically consistent refit (lambda = {pr['lambda']:g}, the largest within one standard error of "
+                 f"the best score on {pr['validation']}): {len(j['active_constraints'])} active constraint(s)")
         L.extend(f"    {x}" for x in j["active_constraint_lines"])
+        L.extend(f"    not named (constrained to zero): {x}" for x in j.get("constrained_to_zero") or [])
         L.extend(f"    note: {x}" for x in pr.get("notes") or [])
     for w in j.get("warnings") or []:
         L.append(w)
