@@ -366,7 +366,8 @@ def test_joints_subset_scores_and_fits_those_joints_only():
 
 @pytest.mark.slow
 def test_cli_stable_and_physical_on_a_urdf_log(tmp_path, capsys):
-    """`diagnose --stable` (physically consistent by default on a URDF): selection frequencies and active constraints in the JSON and the text, the
+    """`diagnose --stable` (physically consistent by default on a URDF): selection frequencies and active
+    constraints in the JSON and the text, the
     written model has no non-physical value, and `--apply` of it reproduces the diagnosis' residuals after."""
     from model_checks import check_physical_model_file  # tests/ helper
 

@@ -166,7 +166,8 @@ def test_kuka_concatenated_runs_are_the_two_log_route(kuka):
 
 
 def test_kuka_physical_model_file_has_no_non_physical_value(kuka, tmp_path):
-    """The default (physically consistent) fit on run 1: the written model has zero non-physical values (every link's pseudo-inertia PD,
+    """The default (physically consistent) fit on run 1: the written model has zero non-physical values (every
+    link's pseudo-inertia PD,
     friction >= 0, gains > 0, no flag), the active constraints are reported, and applied (no refit) it reproduces
     the diagnosis on run 1 and beats the URDF by far on run 2."""
     from model_checks import check_physical_model_file  # tests/ helper
@@ -188,6 +189,7 @@ def test_kuka_physical_model_file_has_no_non_physical_value(kuka, tmp_path):
     same = apply_model(kuka[1], m, effects)
     assert np.max(np.abs(same.residual_raw_after_Nm - res.residual_raw_after_Nm)) <= 1e-9
     a = apply_model(kuka[2], m, effects).to_json()
-    print(f"physically consistent fit on run 1, applied to run 2: raw summed {a['residual_rms_raw_after_sum_Nm']:.3f} N m; "
+    print(f"physically consistent fit on run 1, applied to run 2: raw summed "
+          f"{a['residual_rms_raw_after_sum_Nm']:.3f} N m; "
           f"{len(j['active_constraints'])} active constraints")
     assert a["residual_rms_raw_after_sum_Nm"] <= 0.3 * a["residual_rms_raw_before_sum_Nm"]
