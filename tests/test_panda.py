@@ -117,7 +117,7 @@ def test_panda_default_raw_heldout_not_worse_than_before_the_multi_log_workflow(
     values."""
     res, _ = result
     after = _raw_heldout_sum(res)
-    print(f"Panda raw held-out summed RMS {after:.5f} N m; held-out overlap {res.heldout_overlap['median_distance']:.3g}")
+    print(f"Panda raw held-out summed RMS {after:.5f} N m; overlap {res.heldout_overlap['median_distance']:.3g}")
     assert after <= 3.2413
 
 
