@@ -21,8 +21,8 @@ non-physical value); ``--least-squares`` keeps the unconstrained least-squares v
 are then flagged, not constrained). ``--joints`` scores and fits a subset of the joints (the nominal model still
 gets every joint's state). ``--apply FILE`` evaluates a written model on LOG(s) WITHOUT refitting and prints the
 residual RMS of the nominal and of the applied model (``residual_rms_raw_before_Nm`` / ``..._after_Nm``, smoothed
-ones likewise): ``DIR/augmented_model.yaml`` of a URDF diagnosis (the file names its URDF, hash and locks; ``--urdf`` optional),
-or VELOCE's ``DIR/augmented_params.yaml`` with ``--model`` (the nominal it is compared with).
+ones likewise): ``DIR/augmented_model.yaml`` of a URDF diagnosis (the file names its URDF, hash and locks;
+``--urdf`` optional), or VELOCE's ``DIR/augmented_params.yaml`` with ``--model`` (the nominal it is compared with).
 
 Example (fit on run A, validate on run B, apply to run C)::
 
