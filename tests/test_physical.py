@@ -90,3 +90,44 @@ def test_ur5_payload_refit_keeps_every_link_realisable():
     bp = model.base_parameters()
     np.testing.assert_allclose(bp.beta(pi) - bp.beta_nominal, list(j["effects"][0]["parameters"].values()),
                                rtol=1e-9, atol=1e-12)
+
+
+def test_barrier_solver_matches_an_independent_conic_solver():
+    """The log-barrier interior point method (physical.py, no conic-solver dependency) reaches the optimum of the
+    same convex problem as cvxpy with the Clarabel conic solver (an LMI per link, bounds): on the UR5 payload
+    refit, for every regularisation weight tried, the objective y^T H y - 2 g^T y agrees to 1e-6 relative (stated
+    before measuring; measured on the Panda log: 5e-9) and the barrier's solution is feasible."""
+    cp = pytest.importorskip("cvxpy", reason="cvxpy (a test dependency, pyproject [test]) is not installed")
+    import veloce_pin.diagnosis.physical as ph
+    from veloce_pin.diagnosis import diagnose
+    from veloce_pin.diagnosis.urdf_model import UrdfModel
+
+    calls = []
+
+    def spy(H, g, y0, links, lo_idx, lo, **kw):
+        y = _barrier_newton(H, g, y0, links, lo_idx, lo, **kw)
+        calls.append((H, g, links, lo_idx, lo, y))
+        return y
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(ph, "_barrier_newton", spy)
+    try:
+        diagnose(ur5_payload_log(), UrdfModel("ur_description/urdf/ur5_robot.urdf"))
+    finally:
+        mp.undo()
+    assert len(calls) == len(ph.LAMBDA_GRID)
+    for H, g, links, lo_idx, lo, yb in calls:
+        ev, V = np.linalg.eigh(0.5 * (H + H.T))
+        R = (V * np.sqrt(np.clip(ev, 0, None))).T
+        y = cp.Variable(g.size)
+        cons = [0.5 * (J + J.T) >> 0 for J in
+                (J0 + sum(y[idx[a]] * E[a] for a in range(10)) for idx, J0, E in links)]
+        if lo_idx.size:
+            cons.append(y[lo_idx] >= lo)
+        prob = cp.Problem(cp.Minimize(cp.sum_squares(R @ y) - 2 * g @ y), cons)
+        prob.solve(solver="CLARABEL")
+        f_c = float(yb @ H @ yb - 2 * g @ yb)
+        assert abs(f_c - prob.value) <= 1e-6 * abs(prob.value), (f_c, prob.value)
+        for idx, J0, E in links:
+            assert np.linalg.eigvalsh(J0 + np.tensordot(yb[idx], E, axes=1))[0] >= 0
+        assert np.all(yb[lo_idx] >= lo)
