@@ -106,6 +106,34 @@ def test_review_without_pruning_keeps_the_selection():
     assert rev.selection is res.selection and rev.absorbed == []
 
 
+@pytest.mark.slow
+def test_per_log_model_evaluates_each_log_with_its_payload():
+    """Several VELOCE logs of different scenario payloads (the joint diagnosis of an ambiguity): each log's samples
+    of the concatenated signals get the nominal torque of that log's model, to rounding."""
+    from veloce_pin.diagnosis.engine import _Segments, prepare_signals
+    from veloce_pin.diagnosis.veloce.nominal import PerLogModel
+    from veloce_pin.sim.trajectories import SCENARIOS
+
+    logs = []
+    for sc in (2, 1):
+        rr = experiment.run("pd", scenario=sc, model_params=P0)
+        logs.append(rr.log.slice(0, 300))
+    assert SCENARIOS[2]["payload_kg"] > 0 and not SCENARIOS[1]["payload_kg"]
+    nominal = vm.VeloceModel(P0)
+    m = nominal.for_logs(logs)
+    assert isinstance(m, PerLogModel) and nominal.for_logs([logs[1], logs[1]]) is nominal
+    seg = _Segments(logs, 0.05, 3, ["fit", "fit"])
+    tau = m.nominal_torque(seg.sig)
+    a = 0
+    for lg in logs:
+        s, _ = prepare_signals(lg, 0.05, 3, trim=False)
+        np.testing.assert_allclose(tau[a:a + s.n_samples], nominal.for_log(lg).nominal_torque(s), rtol=0, atol=1e-9)
+        a += s.n_samples
+    assert a == seg.sig.n_samples
+    d = vm.run_diagnosis(logs, nominal, simulate=False, bias_correction=False)
+    assert d.to_json()["logs"] == 2 and len(d.result.segments) == 2
+
+
 # ---------------------------------------------------------------------------------------------------------
 # Hidden-effect logs of the paper's paths
 # ---------------------------------------------------------------------------------------------------------

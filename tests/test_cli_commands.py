@@ -74,13 +74,15 @@ def test_every_command_is_covered():
 # --- one-line error path of every command ---------------------------------------------------------------------
 
 #: (arguments, a word the error line must contain); ``TMP/`` is the test's temporary folder, which holds
-#: ``a_file`` (a file, not a folder), ``bad_params.yaml`` (sections missing) and ``log.csv`` (a 1-joint log)
+#: ``a_file`` (a file, not a folder), ``bad_params.yaml`` (sections missing), ``log.csv`` (a 1-joint log) and
+#: ``log4.csv`` (a 4-joint log)
 ERROR_CASES = [
     (["bench", "--repeats", "0"], "--repeats"),
     (["codegen", "--params", "TMP/missing.yaml", "--out", "TMP/cg"], "missing.yaml"),
     (["compare-models", "--params", "TMP/missing.yaml"], "missing.yaml"),
     (["diagnose", "TMP/missing.csv", "--model", "consistent"], "missing.csv"),
     (["diagnose", "TMP/log.csv", "--urdf", "x.urdf", "--model", "consistent"], "--urdf"),
+    (["diagnose", "TMP/log4.csv", "TMP/log.csv", "--model", "consistent", "--no-simulate"], "log.csv"),
     (["draw", "--out", "TMP/robot.jpg"], ".png"),
     (["draw", "--pose", "2", "0", "-0.5", "0", "--out", "TMP/far.png"], "unreachable"),
     (["excite", "--out", "TMP/traj.csv", "--params", "TMP/missing.yaml"], "missing.yaml"),
@@ -101,6 +103,9 @@ def test_bad_input_is_one_stderr_line_and_exit_2(tmp_path, args, word):
     (tmp_path / "a_file").write_text("not a folder\n")
     (tmp_path / "bad_params.yaml").write_text("inertia: {payload_kg: 0.0}\n")
     (tmp_path / "log.csv").write_text("t_s,q1_rad,tau1_Nm\n0,0,0\n0.001,0,0\n")
+    (tmp_path / "log4.csv").write_text("t_s," + ",".join(f"q{j}_rad" for j in range(1, 5)) + ","
+                                       + ",".join(f"tau{j}_Nm" for j in range(1, 5)) + "\n"
+                                       + "".join(f"{0.001 * k}" + ",0" * 8 + "\n" for k in range(3)))
     rc, out, err = run_cli(*(a.replace("TMP/", f"{tmp_path}/") for a in args))
     lines = err.strip().splitlines()
     assert rc == 2, err
@@ -220,6 +225,30 @@ def test_diagnose_map_effects_heldout_window_no_simulate_json_out(work, tmp_path
         assert (out / f).stat().st_size > 0
     written = json.loads((out / "diagnosis.json").read_text())
     assert [(e["name"], e["joints"]) for e in written["effects"]] == [(e["name"], e["joints"]) for e in j["effects"]]
+
+
+@pytest.mark.slow
+def test_diagnose_several_veloce_logs_each_with_its_payload(work, tmp_path):
+    """``diagnose LOG1 LOG2 --model``: a scenario-2 log (its 0.2 kg payload in the nominal model of its samples
+    only) and the 2 s trajectory's log, fitted together: two segments, each log's model named, the plant's Coulomb
+    friction found (nothing but friction named), the simulation gap printed per log."""
+    d, _ = work
+    s2 = tmp_path / "s2.csv"
+    rc, _, err = run_cli("simulate", "--scenario", "2", "--controller", "pdff", "--plant", d / "plant.yaml",
+                         "--model", d / "model.yaml", "--out", s2)
+    assert rc == 0, err
+    j = run_json("diagnose", s2, d / "pdff.csv", "--model", d / "model.yaml", "--effects", "coulomb_friction",
+                 "viscous_friction", "--no-simulate")
+    assert j["logs"] == 2 and [g["role"] for g in j["segments"]] == ["fit", "fit"]
+    assert "log 1:" in j["model"] and "scenario 2 payload" in j["model"].split("log 2:")[0]
+    assert "scenario 2 payload" not in j["model"].split("log 2:")[1]
+    assert {e["name"] for e in j["effects"]} <= {"coulomb_friction", "viscous_friction"}
+    assert "coulomb_friction" in {e["name"] for e in j["effects"]}
+    assert np.all(np.array(j["residual_rms_after_Nm"]) < np.array(j["residual_rms_before_Nm"]))
+    rc, out, err = run_cli("diagnose", s2, d / "pdff.csv", "--model", d / "model.yaml", "--effects",
+                           "coulomb_friction", "viscous_friction")
+    assert rc == 0, err
+    assert "simulation_gap_before (log 2)" in out and "log 1 of 2" in out
 
 
 def test_codegen_params_and_convention(work, tmp_path):

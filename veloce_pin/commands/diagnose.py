@@ -12,7 +12,10 @@ the nominal and on the augmented model; ``--no-simulate`` skips it) and, with ``
 augmented parameter file ``augmented_params.yaml`` that ``--model FILE`` of every command loads.
 
 Several logs (``LOG [LOG ...]``) are fitted together, each a segment (filtered on its own, nothing crosses a
-log boundary); ``--validate VLOG ...`` selects and scores on other logs instead of the held-out tail of each LOG
+log boundary; with ``--model`` each log's nominal torque carries its own scenario payload, the bias correction
+replays every log and the simulation gap is printed per log: e.g. the original log with the simulated run of
+the ``--suggest-experiment`` trajectory); ``--validate VLOG ...`` (``--urdf`` only) selects and scores on
+other logs instead of the held-out tail of each LOG
 (the output warns when the held-out motion repeats the fit part's, e.g. the tail of a periodic excitation).
 ``--stable`` names an effect only when a block bootstrap over time selects it in most resamples (selection
 frequencies reported); ``--physical`` refits the selected effects under their physical constraints (realisable
@@ -28,9 +31,12 @@ Example (fit on run A, validate on run B, apply to run C)::
     veloce-pin diagnose A.csv --urdf robot.urdf --validate B.csv --out out/diag
     veloce-pin diagnose C.csv --urdf robot.urdf --apply out/diag/augmented_model.yaml --json
 
-Example (VELOCE)::
+Example (VELOCE; then the log together with the run of the separating experiment)::
 
     veloce-pin diagnose log.csv --model consistent --json --out out/diag
+    veloce-pin diagnose log.csv --model model.yaml --suggest-experiment sep.csv
+    veloce-pin simulate --trajectory sep.csv --model model.yaml --out sep_log.csv
+    veloce-pin diagnose log.csv sep_log.csv --model model.yaml
 
 Example (the real Panda log)::
 
@@ -242,15 +248,20 @@ def _run_veloce(args, t0) -> int:
     augmented parameter file ``augmented_params.yaml`` in ``--out``."""
     from veloce_pin.diagnosis import veloce as mod
     from veloce_pin.diagnosis.report import text_summary
+    from veloce_pin.exceptions import ModelError
 
     model = mod.load_nominal_model(args.model or "consistent", forearm=args.forearm)
     if args.apply:
         return _run_apply_veloce(args, model)
-    if len(args.log) != 1 or args.validate:
-        raise ArgumentError("the VELOCE workflow diagnoses one LOG (its scenario payload and controller replay are "
-                            "per log); fit on several logs / --validate need --urdf")
-    log = _load(args, args.log[0])
-    d = mod.run_diagnosis(log, model, simulate=not args.no_simulate, include=args.effects,
+    if args.validate:
+        raise ArgumentError("--validate needs --urdf (the VELOCE workflow fits on every LOG given, each with its "
+                            "scenario payload and controller replay)")
+    logs = [_load(args, p) for p in args.log]
+    for p, lg in zip(args.log, logs):
+        if lg.n_joints != 4:
+            raise ModelError(f"{p}: the VELOCE model has 4 joints, this log has {lg.n_joints}")
+    d = mod.run_diagnosis(logs[0] if len(logs) == 1 else logs, model, simulate=not args.no_simulate,
+                          include=args.effects,
                           heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3,
                           bias_correction=not args.no_bias_correction)
     if args.out:
@@ -270,14 +281,18 @@ def _run_veloce(args, t0) -> int:
             print(f"suggested experiment: {se['written'] or se['reason']}")
             for line in se.get("lines", []):
                 print(f"  {line}")
-        for key in ("simulation_gap_before", "simulation_gap_after"):
-            g = j[key]
-            if g and g.get("available"):
-                print(f"{key}: RMSET model {1e4 * g['rmset_cm']:.2f} um vs measured "
-                      f"{1e4 * g['measured_rmset_cm']:.2f} um; commanded-torque RMS gap per joint "
-                      f"{', '.join(f'{x:.3f}' for x in g['torque_rms_gap_Nm'])} N m")
-            elif g:
-                print(f"{key}: not computed ({g.get('reason')})")
+        gaps = [("", j["simulation_gap_before"], j["simulation_gap_after"])]
+        gaps += [(f" (log {o['log']})", o["before"], o["after"]) for o in j.get("simulation_gap_other_logs", [])]
+        if len(gaps) > 1:
+            gaps[0] = (" (log 1)",) + gaps[0][1:]
+        for what, *pair in gaps:
+            for key, g in zip(("simulation_gap_before", "simulation_gap_after"), pair):
+                if g and g.get("available"):
+                    print(f"{key}{what}: RMSET model {1e4 * g['rmset_cm']:.2f} um vs measured "
+                          f"{1e4 * g['measured_rmset_cm']:.2f} um; commanded-torque RMS gap per joint "
+                          f"{', '.join(f'{x:.3f}' for x in g['torque_rms_gap_Nm'])} N m")
+                elif g:
+                    print(f"{key}{what}: not computed ({g.get('reason')})")
         for n in j["augmented_parameters"]["notes"]:
             print(f"note: {n}")
         if j["simulation_gap_before"] and j["simulation_gap_before"].get("available"):

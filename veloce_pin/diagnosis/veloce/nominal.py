@@ -90,7 +90,7 @@ from veloce_pin.sim.plant import DEFAULT_FOREARM, FOREARMS
 from veloce_pin.sim.trajectories import SCENARIOS, scenario_params
 
 __all__ = ["COULOMB_EPS_RAD_S", "RIPPLE_PERIOD_GRID_RAD", "OPTIONAL_EFFECTS", "JOINT_NAMES", "VeloceModel",
-           "load_nominal_model", "veloce_joint_effects"]
+           "PerLogModel", "load_nominal_model", "veloce_joint_effects"]
 
 #: Ripple periods [rad] tried: 2 pi / N (N = cogging periods per turn of a direct-drive motor).
 RIPPLE_PERIOD_GRID_RAD = ripple_period_grid_rad(VELOCE_RIPPLE_PERIODS_PER_REV)
@@ -151,6 +151,26 @@ class VeloceModel:
         self._fkey = None
         self._fcol = None
         self.forearm_column_cost_s = None  # wall time [s] of the last forearm_inertia column
+
+    def for_logs(self, logs) -> "VeloceModel | PerLogModel":
+        """The model of several logs diagnosed together (:func:`veloce_pin.diagnosis.engine.diagnose` with a list:
+        each log a segment): :meth:`for_log` of the first log if every log has the same scenario payload (one
+        model serves all samples), otherwise a :class:`PerLogModel` evaluating each log's samples with the model
+        of that log. ``logs`` as the engine splits them (a log of several segments counts as its segments)."""
+        from veloce_pin.diagnosis.engine import _as_logs
+
+        logs = _as_logs(logs)
+        if not logs:
+            raise ArgumentError("no log to diagnose")
+        keys = [self._payload_key(lg) for lg in logs]
+        if len(set(keys)) == 1:
+            return self.for_log(logs[0])
+        return PerLogModel([self.for_log(lg) for lg in logs], [len(lg.t_s) for lg in logs])
+
+    @staticmethod
+    def _payload_key(log):
+        sc = (log.meta or {}).get("scenario")
+        return sc if sc in SCENARIOS and SCENARIOS[sc]["payload_kg"] else None
 
     def for_log(self, log) -> "VeloceModel":
         """The model with the payload of the log's scenario (``log.meta['scenario']``) added: a
@@ -253,6 +273,71 @@ class VeloceModel:
 
     def describe(self) -> str:
         return self.name
+
+
+class PerLogModel:
+    """The VELOCE nominal model of several logs with different scenario payloads, diagnosed together.
+
+    ``models``: one :class:`VeloceModel` per log (:meth:`VeloceModel.for_log`, the log's payload added);
+    ``n_samples``: the logs' sample counts, in the order the engine concatenates them (each log a segment, filtered
+    on its own and not trimmed: :class:`veloce_pin.diagnosis.engine._Segments`). :meth:`nominal_torque` evaluates
+    each segment's samples with its log's model. The model effects are those of the first model: their columns do
+    not depend on the payload (the payload column is the difference of Gamma for payloads 1 kg apart, exact since
+    Gamma is linear in the payload mass; the gravity-moment and forearm columns do not contain it)."""
+
+    def __init__(self, models: Sequence[VeloceModel], n_samples: Sequence[int]):
+        if len(models) != len(n_samples) or not models:
+            raise ArgumentError("PerLogModel: one model per log is needed")
+        m0 = models[0]
+        for m in models[1:]:
+            if (m.convention, m.forearm, m.eps_rad_s) != (m0.convention, m0.forearm, m0.eps_rad_s):
+                raise ModelError("PerLogModel: the logs' models differ in more than the scenario payload")
+        self.models, self.n_samples = list(models), [int(n) for n in n_samples]
+        self.base_params, self.params, self.convention = m0.base_params, m0.params, m0.convention
+        self.forearm, self.eps_rad_s, self.joint_names = m0.forearm, m0.eps_rad_s, list(m0.joint_names)
+        self.name = "; ".join(f"log {k + 1}: {m.name}" for k, m in enumerate(self.models))
+        self._key = self._tau = None
+
+    def for_logs(self, logs):
+        """The same per-log construction for other logs (e.g. replays of these logs)."""
+        return VeloceModel(self.base_params, self.convention, eps_rad_s=self.eps_rad_s,
+                           forearm=self.forearm).for_logs(logs)
+
+    def nominal_torque(self, sig: Signals) -> np.ndarray:
+        """(N, 4) commanded torque [N m]: each log's samples by its model (:meth:`VeloceModel.nominal_torque`)."""
+        if self._key is not None and self._key[0] is sig.q_rad and self._key[1] is sig.dq_rad_s:
+            return self._tau
+        if sig.n_samples != sum(self.n_samples):
+            raise ModelError(f"PerLogModel: the signals have {sig.n_samples} samples, the logs "
+                             f"{' + '.join(map(str, self.n_samples))}")
+        out, a = [], 0
+        for m, n in zip(self.models, self.n_samples):
+            out.append(m.nominal_torque(_rows(sig, a, a + n)))
+            a += n
+        self._key, self._tau = (sig.q_rad, sig.dq_rad_s), np.concatenate(out)
+        return self._tau
+
+    def model_effects(self) -> list[Effect]:
+        return self.models[0].model_effects()
+
+    def optional_effects(self) -> list[Effect]:
+        return self.models[0].optional_effects()
+
+    def joint_effects(self, include=None) -> list[Effect]:
+        return veloce_joint_effects(self.eps_rad_s, include=include)
+
+    def describe(self) -> str:
+        return self.name
+
+
+def _rows(sig: Signals, a: int, b: int) -> Signals:
+    """Samples a:b of ``sig`` (every per-sample array sliced)."""
+    from dataclasses import fields, replace
+
+    n = sig.n_samples
+    upd = {f.name: getattr(sig, f.name)[a:b] for f in fields(sig)
+           if isinstance(getattr(sig, f.name), np.ndarray) and getattr(sig, f.name).shape[:1] == (n,)}
+    return replace(sig, **upd)
 
 
 def load_nominal_model(spec: str | os.PathLike | VeloceParams | None = "consistent",

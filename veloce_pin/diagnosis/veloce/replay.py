@@ -18,7 +18,7 @@ import numpy as np
 
 from veloce_pin.diagnosis.engine import DiagnosisResult, refit
 from veloce_pin.diagnosis.veloce.augment import augmented_params
-from veloce_pin.diagnosis.veloce.nominal import VeloceModel
+from veloce_pin.diagnosis.veloce.nominal import PerLogModel, VeloceModel
 from veloce_pin.dynamics import models
 from veloce_pin.exceptions import (
     ArgumentError,
@@ -221,7 +221,7 @@ def simulation_gap(log, model_params: VeloceParams, convention: str = "consisten
     }
 
 
-def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log,
+def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel | PerLogModel, log,
                                controller_params: VeloceParams | None = None,
                                iterations: int = BIAS_CORRECTION_ITERATIONS,
                                progress: Callable[[float], None] | None = None) -> tuple[DiagnosisResult, dict]:
@@ -247,6 +247,9 @@ def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log,
     parameter whose simulated log gives the estimate the measured log gave. The other effects keep their
     LS values. Cost: one replay per iteration; ``progress(fraction)`` follows the replays (0 ... 1 over all).
 
+    Several logs diagnosed together (``log`` a list, ``model`` the model of the engine's fit,
+    :meth:`VeloceModel.for_logs`): every log is replayed, and the refit is the joint one on all the replays.
+
     Returns the corrected result (:meth:`DiagnosisResult.with_parameters`, the JSON effect's
     ``correction`` says what changed) and a summary; the input result if nothing is to be corrected or
     the log cannot be replayed (the summary says why)."""
@@ -257,6 +260,7 @@ def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log,
     if int(iterations) < 1:
         raise ArgumentError(f"simulation_bias_correction: iterations must be >= 1, got {iterations}")
     ctrl_p = model.base_params if controller_params is None else controller_params
+    logs = list(log) if isinstance(log, (list, tuple)) else [log]
     theta_hat = [np.array(t, dtype=float) for t in sel.theta]
     theta_k = [t.copy() for t in theta_hat]
     history = []
@@ -266,11 +270,15 @@ def simulation_bias_correction(res: DiagnosisResult, model: VeloceModel, log,
         # augmented_params reads only the selection's parameters: no need to rebuild the residuals here
         aug = augmented_params(replace(res, selection=replace(sel, theta=theta_k)), model)
         step = None if progress is None else (lambda f, it=it: progress((it + f) / n_it))
-        rr, _sc, _notes, why = replay(log, aug.params, model.convention, ctrl_p, model.forearm, step)
-        if rr is None:
-            return res, {"applied": False, "reason": why}
-        th_sim = refit(rr.log, model, sel.selected, sel.weights, res.heldout_fraction, res.window_s, res.degree,
-                       res.rest_speed_rad_s)
+        sims = []
+        for k, lg in enumerate(logs):
+            stp = None if step is None else (lambda f, k=k, step=step: step((k + f) / len(logs)))
+            rr, _sc, _notes, why = replay(lg, aug.params, model.convention, ctrl_p, model.forearm, stp)
+            if rr is None:
+                return res, {"applied": False, "reason": why if len(logs) == 1 else f"log {k + 1}: {why}"}
+            sims.append(rr.log)
+        th_sim = refit(sims[0] if len(sims) == 1 else sims, model, sel.selected, sel.weights, res.heldout_fraction,
+                       res.window_s, res.degree, res.rest_speed_rad_s)
         history.append((theta_k, th_sim))
         theta_k = [tk + (th - ts) if f else th for tk, th, ts, f in zip(theta_k, theta_hat, th_sim, nl)]
     notes = []

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +49,9 @@ class VeloceDiagnosis:
     log: object = None
     elapsed_s: float = 0.0
     bias_correction: dict | None = None  # summary of :func:`simulation_bias_correction`
+    #: several logs diagnosed together: the gaps (before, after) of logs 2, 3, ... (those of log 1 above)
+    other_gaps: list = field(default_factory=list)
+    n_logs: int = 1
 
     @property
     def augmented_params(self) -> VeloceParams:
@@ -69,6 +72,10 @@ class VeloceDiagnosis:
 
         j["simulation_gap_before"] = clean(self.simulation_gap_before)
         j["simulation_gap_after"] = clean(self.simulation_gap_after)
+        j["logs"] = self.n_logs
+        if self.n_logs > 1:
+            j["simulation_gap_other_logs"] = [{"log": k + 2, "before": clean(b), "after": clean(a)}
+                                              for k, (b, a) in enumerate(self.other_gaps)]
         j["augmented_parameters"] = {"changes": self.augmentation.changes, "notes": self.augmentation.notes}
         j["locate"] = self.locate
         j["bias_correction"] = self.bias_correction
@@ -82,7 +89,8 @@ class VeloceDiagnosis:
         if gb and ga and gb.get("available") and ga.get("available"):
             b = float(np.sqrt(np.mean(np.square(gb["torque_rms_gap_Nm"]))))
             a = float(np.sqrt(np.mean(np.square(ga["torque_rms_gap_Nm"]))))
-            v += (f" Simulation gap (replay of the controller on the model vs the log): commanded-torque RMS gap "
+            on = " the log" if self.n_logs == 1 else f" log 1 of {self.n_logs}"
+            v += (f" Simulation gap (replay of the controller on the model vs{on}): commanded-torque RMS gap "
                   f"{b:.3g} -> {a:.3g} N m, RMSET model - measured {1e4 * gb['rmset_gap_cm']:+.2f} -> "
                   f"{1e4 * ga['rmset_gap_cm']:+.2f} um.")
         return v
@@ -114,6 +122,11 @@ def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consiste
                   rest_speed_rad_s: float | None = None, bias_correction: bool = True) -> VeloceDiagnosis:
     """Compare, locate, name, add, show the gap shrink on a VELOCE log.
 
+    ``log``: one log, or a sequence of logs diagnosed together (each a segment of the engine's multi-log fit,
+    e.g. the original log and the run of a separating experiment; each log's scenario payload in its own
+    samples' nominal torque, :meth:`VeloceModel.for_logs`; the bias correction replays every log, the
+    simulation gap is computed per log: log 1 in ``simulation_gap_before`` / ``_after``, the others in
+    ``other_gaps``, JSON ``simulation_gap_other_logs``; the locate figures are of log 1).
     ``model``: a :class:`VeloceModel` or a spec for :func:`load_nominal_model`. The scenario payload
     of the log is added (:meth:`VeloceModel.for_log`). ``include``: effect names to offer (None: the
     default library; ``forearm_inertia`` only when named). ``rest_speed_rad_s`` [rad/s]: mask rest
@@ -124,30 +137,42 @@ def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consiste
     progress bar on stderr when it is a terminal (:class:`veloce_pin.progress.ProgressBar`).
     """
     t0 = time.perf_counter()
-    if log.n_joints != 4:
-        raise ModelError(f"the VELOCE model has 4 joints, the log has {log.n_joints}")
+    logs = list(log) if isinstance(log, (list, tuple)) else [log]
+    if not logs:
+        raise ModelError("no log to diagnose")
+    for k, lg in enumerate(logs):
+        if lg.n_joints != 4:
+            raise ModelError(f"the VELOCE model has 4 joints, the log{f' {k + 1}' if len(logs) > 1 else ''} "
+                             f"has {lg.n_joints}")
     nominal = model if isinstance(model, VeloceModel) else load_nominal_model(model)
-    m = nominal.for_log(log)
+    m = nominal.for_log(logs[0]) if len(logs) == 1 else nominal.for_logs(logs)
     effects = veloce_joint_effects(m.eps_rad_s, include=include)
-    res = diagnose(log, _Restricted(m, include), joint_effects=effects, heldout_fraction=heldout_fraction,
-                   window_s=window_s, degree=degree, criteria=criteria, rest_speed_rad_s=rest_speed_rad_s)
+    res = diagnose(logs[0] if len(logs) == 1 else logs, _Restricted(m, include), joint_effects=effects,
+                   heldout_fraction=heldout_fraction, window_s=window_s, degree=degree, criteria=criteria,
+                   rest_speed_rad_s=rest_speed_rad_s)
     bias = {"applied": False, "reason": "off (bias_correction=False)"}
     if bias_correction:
         replays = any(getattr(c.effect, "velocity_nonlinear", False) for c in res.selection.selected)
         with ProgressBar("replay: bias correction", force=None if replays else False) as bar:
-            res, bias = simulation_bias_correction(res, m, log, controller_params, progress=bar)
+            res, bias = simulation_bias_correction(res, m, logs[0] if len(logs) == 1 else logs, controller_params,
+                                                   progress=bar)
     aug = augmented_params(res, m)
-    gb = ga = None
+    gaps = []
     if simulate:
         ctrl_p = nominal.base_params if controller_params is None else controller_params
-        with ProgressBar("replay: nominal model") as bar:
-            gb = simulation_gap(log, nominal.base_params, m.convention, ctrl_p, window_s, m.forearm, progress=bar)
-        if gb.get("available") and res.selection.selected:
-            with ProgressBar("replay: augmented model") as bar:
-                ga = simulation_gap(log, aug.params, m.convention, ctrl_p, window_s, m.forearm, progress=bar)
-        else:
-            ga = dict(gb)
-    out = VeloceDiagnosis(res, m, aug, gb, ga, locate(res, log), log, bias_correction=bias)
+        for k, lg in enumerate(logs):
+            what = "" if len(logs) == 1 else f" (log {k + 1})"
+            with ProgressBar(f"replay: nominal model{what}") as bar:
+                gb = simulation_gap(lg, nominal.base_params, m.convention, ctrl_p, window_s, m.forearm, progress=bar)
+            if gb.get("available") and res.selection.selected:
+                with ProgressBar(f"replay: augmented model{what}") as bar:
+                    ga = simulation_gap(lg, aug.params, m.convention, ctrl_p, window_s, m.forearm, progress=bar)
+            else:
+                ga = dict(gb)
+            gaps.append((gb, ga))
+    gb, ga = gaps[0] if gaps else (None, None)
+    out = VeloceDiagnosis(res, m, aug, gb, ga, locate(res, logs[0]), logs[0], bias_correction=bias,
+                          other_gaps=gaps[1:], n_logs=len(logs))
     out.elapsed_s = time.perf_counter() - t0
     return out
 
