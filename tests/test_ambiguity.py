@@ -11,9 +11,9 @@ acceptance of the ambiguity issue, fixed before the runs:
 * the extra payload beside a hidden viscous change on scenario 2 is named without the review (prune=False)
   and reported absorbed with it.
 
-Known failure (strict xfail): a rotor inertia of +0.01 kg m^2 on joints 2 and 3 on scenario 1 (accelerations
-of 2.6 rad/s^2 RMS): joint 3 is named, joint 2 is missed without a warning (not ambiguous: no rival explains it,
-the column is too weak on that path for the selection's thresholds).
+A rotor inertia of +0.01 kg m^2 on joints 2 and 3 on scenario 1 (accelerations of 2.6 rad/s^2 RMS): joint 3 is
+named, joint 2 is not (no rival explains it; its F-test on the fit part fails). It must be reported UNDETERMINED
+(ambiguity.py, item 3): absence and the size named on joint 3 both inside the selection's confidence region.
 """
 import numpy as np
 import pytest
@@ -159,7 +159,7 @@ CASES = {
     "none_s1": ({}, None, 1, set()),
     "none_s2": ({}, None, 2, set()),
 }
-KNOWN_FAILURES = {"inertia_s1": "joint 2's rotor inertia is too weakly excited on scenario 1: missed, no rival"}
+KNOWN_FAILURES: dict = {}
 
 
 class _Cache:
@@ -222,7 +222,13 @@ def test_named_exactly_or_ambiguous_with_the_truth(cache, name):
         hits = {t for t in truth if t[0] in g[0]["candidates"] and set(t[1]) <= set(g[0]["joints"])}
         assert hits, f"{name}: {key} reported ambiguous but the truth {truth} is not among {g[0]['candidates']}"
         covered |= hits
+    # a hidden effect not named must be reported: among the candidates of a group on its joints
+    for t in truth - covered:
+        if any(t[0] in g["candidates"] and set(t[1]) <= set(g["joints"]) for g in groups):
+            covered.add(t)
     assert covered == truth, f"{name}: named {named}, groups {groups}, truth {truth}"
+    if named == truth:  # named exactly: no joint left undetermined
+        assert not [g for g in groups if g["kind"] == "undetermined"], groups
 
 
 @pytest.mark.slow

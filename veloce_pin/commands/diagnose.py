@@ -168,7 +168,8 @@ def ambiguity_lines(j: dict) -> list[str]:
     for g in j.get("ambiguities", []):
         out.append(AmbiguityGroup(tuple(g["joints"]), g["accepted"], g["candidates"], g["labels"], g["correlation"],
                                   g["correlations"], g["heldout_improvement"], g["parameters"],
-                                  g["rival_joints"]).line())
+                                  g["rival_joints"], g.get("kind", "rivals"), tuple(g.get("named_joints", ())),
+                                  g.get("test", {})).line())
     return out
 
 
@@ -180,9 +181,11 @@ def _suggest_experiment(j: dict, params, path) -> dict:
     from veloce_pin.identification.separation import SeparationPair, design_separating_trajectory
     from veloce_pin.sim.trajectories import write_trajectory_csv
 
-    groups = j.get("ambiguities", [])
+    groups = [g for g in j.get("ambiguities", []) if g.get("kind", "rivals") == "rivals"]
     if not groups:
-        return {"written": None, "reason": "no ambiguity: nothing to separate"}
+        why = ("only undetermined joints (an effect that may or may not be there too): no rival to separate, a log "
+               "exciting those joints more decides it" if j.get("ambiguities") else "no ambiguity: nothing to separate")
+        return {"written": None, "reason": why}
     pairs = [SeparationPair(g["accepted"], r, tuple(g["joints"])) for g in groups for r in g["candidates"][1:]]
     others = [(e["name"], tuple(e["joints"])) for e in j["effects"]
               if not any(e["name"] == g["accepted"] and set(e["joints"]) <= set(g["joints"]) for g in groups)]

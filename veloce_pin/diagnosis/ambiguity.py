@@ -46,6 +46,21 @@ one effect name (e.g. ``viscous_friction`` on joints 1 and 3), or one accepted b
    effect without fitting better).
    The group reports, per candidate, its held-out improvement 1 - sqrt(W(B + X) / W(B)), its fitted
    parameters, and the correlation of each rival with U.
+3. **Undetermined extent.** When a per-joint effect E is named on some joints, the same effect (the same
+   variant, e.g. the same Stribeck velocity) on each other joint k is tested for whether the log can tell if
+   k has it too. Fitted with S (c_k E's candidate on k, k_p its parameter count, theta_k its estimate, M_k the
+   weighted fit-part normal matrix of c_k after projecting out S's columns, s_F = W_fit(S + c_k) / (N_eff - p)
+   the selection's F-test scale, p the parameter count of S + c_k), the two statistics of the selection's own
+   F-test (:func:`~veloce_pin.diagnosis.engine.select_effects`)
+
+       F_0   = theta_k^T M_k theta_k / (k_p s_F)                       (absence: theta = 0)
+       F_ref = (theta_k - theta_j)^T M_k (theta_k - theta_j) / (k_p s_F)   (the size theta_j named on joint j)
+
+   are compared with F_crit = F^-1(1 - alpha; k_p, N_eff - p), alpha of the selection. Joint k is
+   UNDETERMINED when both F_0 < F_crit and F_ref < F_crit for a named joint j: absence and the named size are
+   both inside the selection's confidence region, so "not named" on k is not "not there". It is reported as a
+   group of kind ``"undetermined"`` on joint k, candidates ``["none", E]`` (no extra constant: the selection's
+   alpha and N_eff). A joint where the named size would have been detected (F_ref >= F_crit) stays silent.
 """
 
 from __future__ import annotations
@@ -53,12 +68,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import stats
 
 from veloce_pin.diagnosis.engine import Selection, SelectionCriteria, _Design, _final_selection, _fit
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.measurement.signals import Signals
 
-__all__ = ["HELDOUT_MARGIN", "COLLINEAR_COS", "ABSORB_TORQUE_RATIO", "ABSORB_MAX_REL_IMPROVEMENT", "AmbiguityGroup",
+__all__ = ["HELDOUT_MARGIN", "COLLINEAR_COS", "ABSORB_TORQUE_RATIO", "ABSORB_MAX_REL_IMPROVEMENT", "NO_EFFECT",
+           "AmbiguityGroup",
            "Review", "review_selection", "canonical_cosine"]
 
 #: A rival removing nearly as much held-out sum of squares as the accepted unit (within this fraction of its gain)
@@ -79,6 +96,10 @@ ABSORB_TORQUE_RATIO = 0.2
 ABSORB_MAX_REL_IMPROVEMENT = 0.10
 
 
+#: Candidate name of "no such effect" in a group of kind ``"undetermined"`` (module doc, item 3).
+NO_EFFECT = "none"
+
+
 @dataclass
 class AmbiguityGroup:
     """Candidates the log cannot tell apart: ``accepted`` (the unit the selection named) and its rivals."""
@@ -89,19 +110,33 @@ class AmbiguityGroup:
     labels: dict  # name -> "effect on joints ..." (the candidate set of each name)
     correlation: float  # smallest cos(theta_min) between the accepted unit and a rival (all rivals are >= it)
     correlations: dict  # rival name -> cos(theta_min) with the accepted unit
-    heldout_improvement: dict  # name -> 1 - sqrt(W(B + X) / W(B)) [-]
+    heldout_improvement: dict  # name -> 1 - sqrt(W(B + X) / W(B)) [-] ("undetermined": on joint k, per joint)
     parameters: dict  # name -> {parameter label: value}
     rival_joints: dict  # name -> 1-based joints of the rival's candidates
+    kind: str = "rivals"  # "rivals" (item 2 of the module doc) or "undetermined" (item 3)
+    named_joints: tuple[int, ...] = ()  # "undetermined": 1-based joints where the effect is named
+    test: dict = field(default_factory=dict)  # "undetermined": F_0, F_ref, F_crit, alpha, reference joint, stderr
 
     def to_json(self) -> dict:
         return {"joints": list(self.joints), "candidates": list(self.candidates), "accepted": self.accepted,
                 "labels": dict(self.labels), "correlation": self.correlation, "correlations": dict(self.correlations),
                 "heldout_improvement": dict(self.heldout_improvement), "parameters": dict(self.parameters),
-                "rival_joints": {k: list(v) for k, v in self.rival_joints.items()}}
+                "rival_joints": {k: list(v) for k, v in self.rival_joints.items()}, "kind": self.kind,
+                "named_joints": list(self.named_joints), "test": dict(self.test)}
 
     def line(self) -> str:
         """The one text line of the group."""
         j = ",".join(map(str, self.joints))
+        if self.kind == "undetermined":
+            e, t = self.candidates[1], self.test
+            nj = ",".join(map(str, self.named_joints))
+            par = ", ".join(f"{k} = {v:.4g}" for k, v in self.parameters[e].items())
+            return (f"UNDETERMINED on joint {j}: {e} is named on joint{'s' if len(self.named_joints) > 1 else ''} "
+                    f"{nj}; the log cannot show whether joint {j} has it too (fitted there {par}, held-out "
+                    f"improvement {100 * self.heldout_improvement[e]:.0f} %; absence F = {t['F_0']:.3g} and the "
+                    f"size named on joint {t['reference_joint']} F = {t['F_ref']:.3g} both below "
+                    f"F_crit = {t['F_crit']:.3g} at alpha = {t['alpha']:g}); a log that excites joint {j} more "
+                    f"(`veloce-pin excite`) decides it")
         imp = ", ".join(f"{n} {100 * self.heldout_improvement[n]:.0f} %" for n in self.candidates)
         return (f"AMBIGUOUS on joint{'s' if len(self.joints) > 1 else ''} {j}: {' | '.join(self.candidates)} explain "
                 f"the residual alike (held-out improvement {imp}; correlation of the torque signatures "
@@ -261,6 +296,7 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
     else:
         sel = selection
     groups = _groups(sc, S, crit)
+    groups += _undetermined(sc, S, crit, float(sel.n_eff))
     criterion = {"heldout_margin": HELDOUT_MARGIN, "collinear_cos": COLLINEAR_COS,
                  "absorb_torque_ratio": ABSORB_TORQUE_RATIO,
                  "absorb_max_rel_improvement": ABSORB_MAX_REL_IMPROVEMENT,
@@ -353,4 +389,68 @@ def _groups(sc: _Scorer, S: list[int], crit: SelectionCriteria) -> list[Ambiguit
             heldout_improvement={name: imp(gain_U), **{k: imp(rivals[k][0]) for k in order}},
             parameters={name: sc.params(U, B), **{k: sc.params(rivals[k][1], B) for k in order}},
             rival_joints={k: tuple(sorted({j + 1 for i in rivals[k][1] for j in C[i].joints})) for k in order}))
+    return out
+
+
+def _undetermined(sc: _Scorer, S: list[int], crit: SelectionCriteria, n_eff: float) -> list[AmbiguityGroup]:
+    """Groups of kind ``"undetermined"`` (module doc, item 3): a per-joint effect named on some joints whose
+    presence on another joint the log can neither confirm nor exclude."""
+    C, w = sc.C, sc.w
+    Gf = sc.design.parts["fit"][0]
+    th_S, _ = sc.fit(S)
+    pos, theta = 0, {}
+    for i in S:
+        k = C[i].cols.size
+        theta[i] = th_S[pos:pos + k]
+        pos += k
+    named: dict = {}
+    for i in S:
+        if C[i].effect.per_joint:
+            named.setdefault(C[i].effect.name, []).append(i)
+    out = []
+    sh_S = sc.fit(S)[1]
+    scols = sc.cols(S)
+    for name, U in named.items():
+        UJ = {C[i].joints[0] for i in U}
+        for ci, c in enumerate(C):
+            if ci in S or c.effect.name != name or c.joints[0] in UJ:
+                continue
+            refs = [i for i in U if C[i].effect is c.effect]  # the same variant (e.g. Stribeck velocity)
+            if not refs:
+                continue
+            th, sse_f, sse_h, _, _ = _fit(sc.design, np.concatenate([scols, c.cols]), w)
+            kp, p = c.cols.size, scols.size + c.cols.size
+            dof = n_eff - p
+            if dof <= 0:
+                continue
+            cols = np.concatenate([scols, c.cols])
+            G = np.einsum("j,jab->ab", w, Gf[:, cols][:, :, cols])
+            m = scols.size
+            M = G[m:, m:] - (G[m:, :m] @ np.linalg.lstsq(G[:m, :m], G[:m, m:], rcond=1e-12)[0] if m else 0.0)
+            if not np.all(np.linalg.eigvalsh(0.5 * (M + M.T)) > 1e-12 * max(np.abs(np.diag(G)).max(), 1e-300)):
+                continue  # not identifiable beside S: another question (the selection skips it as collinear)
+            s_F = float(w @ sse_f) / dof
+            tk = th[m:]
+            f_crit = float(stats.f.isf(crit.alpha, kp, dof))
+            f0 = float(tk @ M @ tk) / (kp * s_F)
+            fr, jref = min((float((tk - theta[i]) @ M @ (tk - theta[i])) / (kp * s_F), i) for i in refs)
+            if not (f0 < f_crit and fr < f_crit):
+                continue
+            jk = c.joints[0] + 1
+            se = np.sqrt(np.clip(np.diag(np.linalg.pinv(M)), 0.0, None) * s_F)
+            jj = c.joints[0]
+            rel = float(1.0 - np.sqrt(sse_h[jj] / max(sh_S[jj], 1e-300)))  # on joint k, as the selection scores it
+            out.append(AmbiguityGroup(
+                joints=(jk,), accepted=NO_EFFECT, candidates=[NO_EFFECT, name],
+                labels={NO_EFFECT: f"no {name} on joint {jk} (the selection)", name: c.label},
+                correlation=canonical_cosine(sc.design, w, np.zeros(0, int), c.cols, scols) if m else 0.0,
+                correlations={name: canonical_cosine(sc.design, w, np.zeros(0, int), c.cols, scols) if m else 0.0},
+                heldout_improvement={NO_EFFECT: 0.0, name: rel},
+                parameters={NO_EFFECT: {}, name: sc.params([ci], S)},
+                rival_joints={name: (jk,)}, kind="undetermined",
+                named_joints=tuple(sorted(j + 1 for j in UJ)),
+                test={"F_0": f0, "F_ref": fr, "F_crit": f_crit, "alpha": float(crit.alpha), "dof": float(dof),
+                      "reference_joint": C[jref].joints[0] + 1,
+                      "reference_parameters": {pn: float(v) for pn, v in zip(c.effect.param_names, theta[jref])},
+                      "stderr": {pn: float(v) for pn, v in zip(c.effect.param_names, se)}}))
     return out
