@@ -6,12 +6,9 @@ and 2), is reported ambiguous with a gravity first-moment error (on those paths 
 The suggested experiment is simulated on the same hidden plant, and the two logs are diagnosed together: the
 selection must name exactly the torque offset on joint 2 and report no ambiguity.
 
-Joint diagnosis: scenario 1 and the separating trajectory carry no scenario payload, so one nominal model serves
-both logs and the engine's multi-log ``diagnose([LOG1, LOG2], model)`` runs (each log a segment: filtered, split
-and parallel-filtered on its own). Scenario 2's payload is in its nominal model only, and the VELOCE command
-diagnoses one log at a time (``veloce-pin diagnose`` refuses several VELOCE logs), so for scenario 2 the test
-stacks the two logs' per-log problems itself (same per-log filtering and split) and runs the engine's selection
-and the review on the stack.
+Joint diagnosis: the VELOCE workflow on both logs (``run_diagnosis([LOG1, LOG2], model)``, the CLI's
+``veloce-pin diagnose LOG1 LOG2 --model``): each log a segment (filtered, split and parallel-filtered on its own),
+each log's nominal torque with its own scenario payload (scenario 2's in its log's samples only).
 
 Known failure (strict xfail, measured): scenario 2, see KNOWN_FAILURE_S2.
 
@@ -26,9 +23,6 @@ import pytest
 
 from veloce_pin.cli import main
 from veloce_pin.diagnosis import veloce as vm
-from veloce_pin.diagnosis.ambiguity import review_selection
-from veloce_pin.diagnosis.engine import SelectionCriteria, _Problem, diagnose, select_effects
-from veloce_pin.diagnosis.veloce.nominal import veloce_joint_effects
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.identification.separation import (
     TARGET_ANGLE_DEG,
@@ -37,7 +31,6 @@ from veloce_pin.identification.separation import (
     distinguishability,
     principal_angles_deg,
 )
-from veloce_pin.measurement.signals import Signals
 from veloce_pin.params import default_params
 from veloce_pin.sim import experiment
 from veloce_pin.sim.plant import plant_config
@@ -100,42 +93,9 @@ def _run(traj_or_scenario, over=LACKS_OFFSET_2):
     return rr.log, pm
 
 
-def _stack_problems(logs, model, window_s=0.05, degree=3, heldout_fraction=0.3):
-    """Per log: filtering, nominal residual, fit / held-out split (engine._Problem); then the samples stacked,
-    the second log's time shifted past the first's end, the column filter block-diagonal (per log)."""
-    probs = [_Problem(log, model.for_log(log), window_s, degree, heldout_fraction, None) for log in logs]
-    t, fit, held, off, t_end = [], [], [], 0, 0.0
-    for pr in probs:
-        ts = pr.sig.t_s - pr.sig.t_s[0] + t_end
-        t.append(ts)
-        fit.append(pr.fit + off)
-        held.append(pr.held + off)
-        off += pr.sig.n_samples
-        t_end = ts[-1] + 1.0
-    cat = {k: np.concatenate([getattr(pr.sig, k) for pr in probs])
-           for k in ("q_rad", "dq_rad_s", "ddq_rad_s2", "tau_Nm", "tau_nominal_Nm")}
-    sig = Signals(np.concatenate(t), method="stacked logs, each filtered on its own", **cat)
-    bounds = np.cumsum([0] + [pr.sig.n_samples for pr in probs])
-
-    def column_filter(X):
-        return np.concatenate([pr.column_filter(X[a:b]) for pr, a, b in zip(probs, bounds[:-1], bounds[1:])])
-
-    r = np.concatenate([pr.residual for pr in probs])
-    return sig, r, np.concatenate(fit), np.concatenate(held), column_filter
-
-
 def _joint_selection(logs, model):
-    """The joint diagnosis of ``logs``: the engine's multi-log diagnose (each log a segment) when one nominal model
-    serves every log (same scenario payload), otherwise the stack of per-log problems (_stack_problems)."""
-    m0 = model.for_log(logs[0])
-    if all(model.for_log(lg).params is m0.params for lg in logs):
-        res = diagnose(list(logs), m0, joint_effects=veloce_joint_effects(m0.eps_rad_s))
-        return res.review
-    sig, r, fit, held, filt = _stack_problems(logs, model)
-    effects = list(model.model_effects()) + veloce_joint_effects(model.eps_rad_s)
-    crit = SelectionCriteria(decorrelation_time_s=0.05)
-    sel = select_effects(r, sig, fit, held, effects, crit, column_filter=filt)
-    return review_selection(sel, r, sig, fit, held, crit, filt)
+    """The joint diagnosis of ``logs`` (module doc): the review of the VELOCE workflow on all of them."""
+    return vm.run_diagnosis(list(logs), model, simulate=False, bias_correction=False).result.review
 
 
 @pytest.fixture(scope="module")
@@ -154,11 +114,13 @@ def resolved():
 
 
 KNOWN_FAILURE_S2 = ("the joint diagnosis of the scenario-2 log with the separating log names the offset (tau_0 "
-                    "within 1 % of the truth, no ambiguity) plus actuator inertias of about 0.0025 kg m^2 on joints "
-                    "1 and 3 (held-out gains 6-8 %): the acceleration-shaped residual of the fast path becomes "
-                    "significant with the stacked data (it is on the nothing-hidden scenario-2 log too: with relaxed "
-                    "thresholds a payload of +0.03 kg or I_a of 0.0024 kg m^2 on joints 2 and 4, below the default "
-                    "thresholds there); the separating log alone names exactly the offset")
+                    "-0.588 N m, truth -0.583) plus actuator inertias of 0.0027 kg m^2 on joint 3 and 0.0025 kg m^2 "
+                    "on joint 1 (held-out gains 7.3 % and 5.5 %, F-test p 3e-4 and 5e-4), and reports the same "
+                    "inertia undetermined on joints 2 and 4 (fitted about 0.002-0.0026 kg m^2 there): per-joint "
+                    "effects on joints the offset does not act on, so the absorbed rule (a stronger co-acting effect) "
+                    "does not apply; the acceleration-shaped residual of the fast path (on the nothing-hidden "
+                    "scenario-2 log too, below the thresholds there) becomes significant with the added data; the "
+                    "separating log alone names exactly the offset")
 
 
 @pytest.mark.slow
