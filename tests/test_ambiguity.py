@@ -11,9 +11,9 @@ acceptance of the ambiguity issue, fixed before the runs:
 * the extra payload beside a hidden viscous change on scenario 2 is named without the review (prune=False)
   and reported absorbed with it.
 
-Known failure (strict xfail): a rotor inertia of +0.01 kg m^2 on joints 2 and 3 on scenario 1 (accelerations
-of 2.6 rad/s^2 RMS): joint 3 is named, joint 2 is missed without a warning (not ambiguous: no rival explains it,
-the column is too weak on that path for the selection's thresholds).
+A rotor inertia of +0.01 kg m^2 on joints 2 and 3 on scenario 1 (accelerations of 2.6 rad/s^2 RMS): joint 3 is
+named, joint 2 is not (no rival explains it; its F-test on the fit part fails). It must be reported UNDETERMINED
+(ambiguity.py, item 3): absence and the size named on joint 3 both inside the selection's confidence region.
 """
 import numpy as np
 import pytest
@@ -106,6 +106,34 @@ def test_review_without_pruning_keeps_the_selection():
     assert rev.selection is res.selection and rev.absorbed == []
 
 
+@pytest.mark.slow
+def test_per_log_model_evaluates_each_log_with_its_payload():
+    """Several VELOCE logs of different scenario payloads (the joint diagnosis of an ambiguity): each log's samples
+    of the concatenated signals get the nominal torque of that log's model, to rounding."""
+    from veloce_pin.diagnosis.engine import _Segments, prepare_signals
+    from veloce_pin.diagnosis.veloce.nominal import PerLogModel
+    from veloce_pin.sim.trajectories import SCENARIOS
+
+    logs = []
+    for sc in (2, 1):
+        rr = experiment.run("pd", scenario=sc, model_params=P0)
+        logs.append(rr.log.slice(0, 300))
+    assert SCENARIOS[2]["payload_kg"] > 0 and not SCENARIOS[1]["payload_kg"]
+    nominal = vm.VeloceModel(P0)
+    m = nominal.for_logs(logs)
+    assert isinstance(m, PerLogModel) and nominal.for_logs([logs[1], logs[1]]) is nominal
+    seg = _Segments(logs, 0.05, 3, ["fit", "fit"])
+    tau = m.nominal_torque(seg.sig)
+    a = 0
+    for lg in logs:
+        s, _ = prepare_signals(lg, 0.05, 3, trim=False)
+        np.testing.assert_allclose(tau[a:a + s.n_samples], nominal.for_log(lg).nominal_torque(s), rtol=0, atol=1e-9)
+        a += s.n_samples
+    assert a == seg.sig.n_samples
+    d = vm.run_diagnosis(logs, nominal, simulate=False, bias_correction=False)
+    assert d.to_json()["logs"] == 2 and len(d.result.segments) == 2
+
+
 # ---------------------------------------------------------------------------------------------------------
 # Hidden-effect logs of the paper's paths
 # ---------------------------------------------------------------------------------------------------------
@@ -131,7 +159,7 @@ CASES = {
     "none_s1": ({}, None, 1, set()),
     "none_s2": ({}, None, 2, set()),
 }
-KNOWN_FAILURES = {"inertia_s1": "joint 2's rotor inertia is too weakly excited on scenario 1: missed, no rival"}
+KNOWN_FAILURES: dict = {}
 
 
 class _Cache:
@@ -194,7 +222,13 @@ def test_named_exactly_or_ambiguous_with_the_truth(cache, name):
         hits = {t for t in truth if t[0] in g[0]["candidates"] and set(t[1]) <= set(g[0]["joints"])}
         assert hits, f"{name}: {key} reported ambiguous but the truth {truth} is not among {g[0]['candidates']}"
         covered |= hits
+    # a hidden effect not named must be reported: among the candidates of a group on its joints
+    for t in truth - covered:
+        if any(t[0] in g["candidates"] and set(t[1]) <= set(g["joints"]) for g in groups):
+            covered.add(t)
     assert covered == truth, f"{name}: named {named}, groups {groups}, truth {truth}"
+    if named == truth:  # named exactly: no joint left undetermined
+        assert not [g for g in groups if g["kind"] == "undetermined"], groups
 
 
 @pytest.mark.slow
