@@ -693,8 +693,11 @@ class DiagnosisResult:
             names.append(self.label(c))
         nflag = sum(len(f) for f in self.selection.flags)
         groups = [] if self.review is None else self.review.groups
-        amb = "".join(f" AMBIGUOUS on joint(s) {','.join(map(str, g.joints))}: {' | '.join(g.candidates)} explain the "
-                      f"residual alike (see ambiguities)." for g in groups)
+        amb = "".join(
+            f" UNDETERMINED on joint(s) {','.join(map(str, g.joints))}: whether {g.candidates[1]} acts there too "
+            f"(see ambiguities)." if g.kind == "undetermined" else
+            f" AMBIGUOUS on joint(s) {','.join(map(str, g.joints))}: {' | '.join(g.candidates)} explain the "
+            f"residual alike (see ambiguities)." for g in groups)
         return (f"{len(names)} effect(s) added ({'; '.join(names)}); summed held-out residual RMS "
                 f"{b:.3g} -> {a:.3g} N m ({100 * (1 - a / b):.0f} % lower)"
                 + (f"; {nflag} non-physical value(s) flagged." if nflag else "; no non-physical value flagged.") + amb)
