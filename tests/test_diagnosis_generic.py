@@ -29,11 +29,12 @@ class ZeroModel:
         return []
 
 
-def _excitation(n, T=20.0, seed=0, base_hz=0.15, amp=0.6):
-    """Fourier-series joint trajectory (5 harmonics) on jittered time stamps (1 ms +- 0.3 ms)."""
+def _excitation(n, T=20.0, seed=0, base_hz=0.15, amp=0.6, dt=1e-3):
+    """Fourier-series joint trajectory (5 harmonics, period 1 / base_hz [s]) on jittered time stamps (dt +- 0.3 dt
+    [s])."""
     rng = np.random.default_rng(seed)
-    N = int(T * 1000)
-    t = np.cumsum(1e-3 + rng.uniform(-3e-4, 3e-4, N))
+    N = int(round(T / dt))
+    t = np.cumsum(dt + rng.uniform(-0.3 * dt, 0.3 * dt, N))
     t -= t[0]
     q, dq, ddq = (np.zeros((N, n)) for _ in range(3))
     for i in range(5):

@@ -91,6 +91,11 @@ class Effect:
         """Non-physical findings for identified ``values`` (empty list if none)."""
         return []
 
+    def not_applicable(self, sig: Signals, joint: int, fit_idx: np.ndarray) -> str | None:
+        """Why this per-joint effect cannot be told from others on joint ``joint`` of the fit samples ``fit_idx``
+        (a reason, the candidate is then not tried), or None (default: always tried)."""
+        return None
+
     def describe(self) -> str:
         h = ", ".join(f"{k}={v:g}" for k, v in self.hyper.items())
         return f"{self.name}" + (f" ({h})" if h else "")
@@ -258,6 +263,17 @@ class PositionRipple(Effect):
     def columns(self, sig, joint):
         return friction.ripple_columns(sig.q_rad[:, joint], self.period_rad)
 
+    def not_applicable(self, sig, joint, fit_idx):
+        """A ripple is tried only on a joint whose fit motion spans at least :data:`MIN_RIPPLE_PERIODS_COVERED`
+        periods: over a shorter range sin / cos(2 pi q / P) are smooth, nearly polynomial functions of q, as
+        collinear with a gravity, offset or rigid-body error as with a ripple, and extrapolate to another motion
+        arbitrarily."""
+        span = float(np.ptp(sig.q_rad[fit_idx, joint])) if len(fit_idx) else 0.0
+        if span < MIN_RIPPLE_PERIODS_COVERED * self.period_rad:
+            return (f"the fit part spans {span:.3g} rad on this joint, less than {MIN_RIPPLE_PERIODS_COVERED:g} "
+                    f"period(s) of {self.period_rad:.4g} rad")
+        return None
+
 
 class ColumnEffect(Effect):
     """A per-joint effect from any function ``fn(sig, joint) -> (N, k)`` (model-specific columns)."""
@@ -299,6 +315,10 @@ class BlockEffect(Effect):
 
 #: Stribeck velocities v_s [rad/s] tried (ASSUMED grid, spanning the low-speed range of a joint).
 STRIBECK_VS_GRID_RAD_S = (0.02, 0.05, 0.1, 0.2, 0.4)
+#: Smallest number of ripple periods [-] the fit motion of a joint must span for a position ripple to be tried there
+#: (:meth:`PositionRipple.not_applicable`). ASSUMPTION: one full period, the least over which sin and cos of the
+#: period are orthogonal to a constant and to a smooth trend in q.
+MIN_RIPPLE_PERIODS_COVERED = 1.0
 #: Ripple periods per revolution n of the generic library (any robot): P = 2 pi / n for n = 1..4, i.e.
 #: eccentricity-type errors of a gear or a link (ASSUMED grid).
 GENERIC_RIPPLE_PERIODS_PER_REV = (1, 2, 3, 4)
@@ -338,6 +358,6 @@ def default_joint_effects(eps_rad_s: float = COULOMB_EPS_RAD_S, stribeck_grid=ST
 __all__ = ["Signals", "Effect", "CoulombFriction", "ViscousFriction", "TorqueOffset", "StribeckFriction",
            "ActuatorInertia", "TorqueGain", "PositionRipple", "ColumnEffect", "BlockEffect",
            "default_joint_effects", "ripple_period_grid_rad", "COULOMB_EPS_RAD_S", "MIN_TORQUE_GAIN",
-           "STRIBECK_VS_GRID_RAD_S", "GENERIC_RIPPLE_PERIODS_PER_REV", "VELOCE_RIPPLE_PERIODS_PER_REV",
+           "STRIBECK_VS_GRID_RAD_S", "GENERIC_RIPPLE_PERIODS_PER_REV", "MIN_RIPPLE_PERIODS_COVERED", "VELOCE_RIPPLE_PERIODS_PER_REV",
            "RIPPLE_PERIOD_GRID_RAD"]
 

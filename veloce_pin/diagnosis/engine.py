@@ -151,11 +151,16 @@ class _Design:
         self.residual, self.sample_mask = residual, sample_mask  # kept for resampled Grams
         self.t_s, self.fit_idx, self.held_idx = sig.t_s, np.asarray(fit_idx), np.asarray(held_idx)
         self.candidates: list[Candidate] = []
+        self.not_tried: list[str] = []  # per-joint candidates the fit motion cannot tell (Effect.not_applicable)
         per_joint_blocks: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n)]
         k0 = 0
         for eff in effects:
             if eff.per_joint:
                 for j in range(n):
+                    why = eff.not_applicable(sig, j, np.asarray(fit_idx))
+                    if why:
+                        self.not_tried.append(f"{eff.describe()} on joint {j + 1}: not tried, {why}")
+                        continue
                     C = np.asarray(eff.columns(sig, j), dtype=float)
                     if C.ndim == 1:
                         C = C[:, None]
@@ -361,7 +366,7 @@ def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[
     _, _, rrh, Nh = design.parts["held"]
     selected: list[Candidate] = []
     steps: list[Step] = []
-    skipped: list[str] = []
+    skipped: list[str] = list(getattr(design, "not_tried", ()))
     sel_cols = np.zeros(0, int)
     sse_f_cur, sse_h_cur = rrf.copy(), rrh.copy()
     w = 1.0 / np.maximum(sse_f_cur / Nf, 1e-12)
