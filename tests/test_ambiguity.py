@@ -238,3 +238,66 @@ def test_extra_payload_beside_viscous_is_absorbed(cache):
     j = cache.diagnosis("viscous_s2")
     assert _named(j) == CASES["viscous_s2"][3]
     assert [a["effect"] for a in j["absorbed_effects"]] == ["payload_mass"]
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Undetermined joints decided by a designed experiment (identification/separation.py, PresenceTest)
+# ---------------------------------------------------------------------------------------------------------
+def test_presence_energy_hand_value_and_prediction():
+    """E = theta^2 * integral over the fit part of q''_k^2 dt for the rotor inertia on joint k with nothing
+    projected out (its column is q''_k); F_joint = F_named (1 + E / E_named); a rival group is refused."""
+    from veloce_pin.exceptions import ArgumentError
+    from veloce_pin.identification.separation import PresenceTest, detectability
+    from veloce_pin.robot import kinematics as K
+    from veloce_pin.sim.trajectories import reference_trajectory
+
+    ref = reference_trajectory(P0, 1)
+    sl = slice(0, None, 10)
+    t, X, Xd, Xdd = ref.t_s[sl], ref.X[sl], ref.Xd[sl], ref.Xdd[sl]
+    pt = PresenceTest("actuator_inertia", 2, (0.01,), f_named=5.0, energy_named_Nm2s=0.003, f_crit=11.0)
+    d = detectability(P0, t, X, Xd, Xdd, [pt], heldout_fraction=0.3)[0]
+    qdd = K.joint_motion(P0, X, Xd, Xdd)[2][:, 1]
+    fit = t <= t[0] + 0.7 * (t[-1] - t[0])
+    e = 0.01 ** 2 * float(np.sum(qdd[fit] ** 2)) * (t[-1] - t[0]) / (t.size - 1)
+    assert d["energy_Nm2s"] == pytest.approx(e, rel=1e-6)
+    assert d["f_predicted"] == pytest.approx(5.0 * (1 + e / 0.003), rel=1e-9)
+    assert d["f_alone"] == pytest.approx(5.0 * e / 0.003, rel=1e-9)
+    assert pt.f_target == pytest.approx((np.sqrt(11.0) + 3.0) ** 2)
+    assert pt.energy_required_Nm2s == pytest.approx((pt.f_target / 5.0 - 1.0) * 0.003)
+    with pytest.raises(ArgumentError, match="undetermined"):
+        PresenceTest.from_group({"kind": "rivals", "candidates": ["a", "b"], "joints": [1], "test": {}})
+
+
+@pytest.mark.slow
+def test_undetermined_inertia_decided_by_the_suggested_experiment(cache):
+    """Scenario 1, rotor inertia +0.01 kg m^2 hidden on joints 2 and 3: joint 3 named, joints 2 and 4
+    undetermined. The experiment designed for the undetermined joints (predicted F of the named size >= F_target),
+    run on the same plant and diagnosed jointly with the original log, names exactly the hidden set (inertia on 2
+    and 3, nothing on 1 and 4) with no group left. Before: the paper's scenario-1 path alone gives F below F_crit
+    on both joints (the log's own verdict)."""
+    import time
+
+    from veloce_pin.identification.separation import PresenceTest, design_separating_trajectory
+
+    t0 = time.perf_counter()
+    log, pm = cache.log("inertia_s1")
+    j = cache.diagnosis("inertia_s1")
+    und = [g for g in j["ambiguities"] if g["kind"] == "undetermined"]
+    assert sorted(g["joints"][0] for g in und) == [2, 4], j["ambiguities"]
+    tests = [PresenceTest.from_group(g) for g in und]
+    sep = design_separating_trajectory([], pm, [(e["name"], tuple(e["joints"])) for e in j["effects"]],
+                                       presence=tests)
+    for x in sep.presence_before["scenario 1"]:
+        assert x["f_alone"] < x["f_crit"], sep.presence_before
+    for x in sep.presence_after:
+        assert x["f_predicted"] >= x["f_target"], sep.presence_after
+    plant, _, sc, truth = CASES["inertia_s1"]
+    cfg = plant_config({**plant, "noise": NOISE}, source="hidden inertia_s1")
+    rr = experiment.run("ex-pdff-2", trajectory=sep.trajectory, plant=cfg, model_params=pm)
+    assert not rr.saturated
+    both = vm.run_diagnosis([log, rr.log], vm.VeloceModel(pm), simulate=False, bias_correction=False).to_json()
+    assert _named(both) == truth, both["effects"]
+    assert not both["ambiguities"], both["ambiguities"]
+    for e in both["effects"]:
+        assert e["parameters"]["I_a"] == pytest.approx(0.01, rel=0.15)
+    print(f"design + run + joint diagnosis: {time.perf_counter() - t0:.1f} s")

@@ -97,8 +97,9 @@ def add_arguments(p) -> None:
     p.add_argument("--no-bias-correction", action="store_true",
                    help="VELOCE: keep the least-squares Coulomb / Stribeck parameters (no simulation bias correction)")
     p.add_argument("--suggest-experiment", metavar="TRAJ.csv", default=None,
-                   help="VELOCE: for the ambiguities found, write the trajectory that separates them (veloce-pin "
-                        "excite --separate for every group at once; run it, then diagnose both logs)")
+                   help="VELOCE: for the ambiguities found, write the trajectory that separates them and decides the "
+                        "undetermined joints (veloce-pin excite --separate for every group at once; run it, then "
+                        "diagnose both logs)")
     p.add_argument("--stable", action="store_true",
                    help="URDF: name an effect only if a block bootstrap over time selects it in most resamples "
                         "(selection frequencies in the output; slower)")
@@ -174,23 +175,24 @@ def ambiguity_lines(j: dict) -> list[str]:
     return out
 
 
-def _suggest_experiment(j: dict, params, path) -> dict:
-    """``--suggest-experiment``: one trajectory separating every ambiguity group of the diagnosis JSON ``j``
-    (:func:`veloce_pin.identification.separation.design_separating_trajectory`), the other accepted effects
-    projected out; written to ``path``."""
+def _suggest_experiment(j: dict, params, path, heldout_fraction: float) -> dict:
+    """``--suggest-experiment``: one trajectory separating every ambiguity group of the diagnosis JSON ``j`` and
+    deciding every undetermined joint (:func:`veloce_pin.identification.separation.design_separating_trajectory`:
+    rivals by the smallest principal angle, undetermined joints by the predicted F statistic of the named size),
+    the other accepted effects projected out; written to ``path``."""
     from veloce_pin.commands.excite import separation_lines
-    from veloce_pin.identification.separation import SeparationPair, design_separating_trajectory
+    from veloce_pin.identification.separation import PresenceTest, SeparationPair, design_separating_trajectory
     from veloce_pin.sim.trajectories import write_trajectory_csv
 
     groups = [g for g in j.get("ambiguities", []) if g.get("kind", "rivals") == "rivals"]
-    if not groups:
-        why = ("only undetermined joints (an effect that may or may not be there too): no rival to separate, a log "
-               "exciting those joints more decides it" if j.get("ambiguities") else "no ambiguity: nothing to separate")
-        return {"written": None, "reason": why}
+    undetermined = [g for g in j.get("ambiguities", []) if g.get("kind") == "undetermined"]
+    if not groups and not undetermined:
+        return {"written": None, "reason": "no ambiguity: nothing to separate"}
     pairs = [SeparationPair(g["accepted"], r, tuple(g["joints"])) for g in groups for r in g["candidates"][1:]]
+    presence = [PresenceTest.from_group(g) for g in undetermined]
     others = [(e["name"], tuple(e["joints"])) for e in j["effects"]
               if not any(e["name"] == g["accepted"] and set(e["joints"]) <= set(g["joints"]) for g in groups)]
-    res = design_separating_trajectory(pairs, params, others)
+    res = design_separating_trajectory(pairs, params, others, presence=presence, heldout_fraction=heldout_fraction)
     write_trajectory_csv(path, res.trajectory)
     return dict(res.to_dict(), written=str(path), lines=separation_lines(res))
 
@@ -273,7 +275,8 @@ def _run_veloce(args, t0) -> int:
     d.elapsed_s = time.perf_counter() - t0
     j = d.to_json()
     if args.suggest_experiment:
-        j["suggested_experiment"] = _suggest_experiment(j, model.base_params, args.suggest_experiment)
+        j["suggested_experiment"] = _suggest_experiment(j, model.base_params, args.suggest_experiment,
+                                                          args.heldout_fraction)
     if args.json:
         print(json.dumps(j, indent=2))
     else:

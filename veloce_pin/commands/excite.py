@@ -95,6 +95,15 @@ def parse_other(specs) -> list[tuple[str, tuple[int, ...]]]:
 def separation_lines(res) -> list[str]:
     """Text lines of a :class:`veloce_pin.identification.separation.SeparationResult` (criterion before / after)."""
     L = []
+    for k, pt in enumerate(res.presence):
+        a = res.presence_after[k]
+        before = "; ".join(f"{name} {v[k]['f_alone']:.3g}" for name, v in res.presence_before.items())
+        th = ", ".join(f"{x:.4g}" for x in pt.theta)
+        L.append(f"{pt.effect} on joint {pt.joint} (named size {th}): F statistic of the named size on the log "
+                 f"{pt.f_named:.3g}, predicted with a run of the designed trajectory {a['f_predicted']:.3g} (that run "
+                 f"alone {a['f_alone']:.3g}; paper's paths alone: {before}; F_crit {pt.f_crit:.3g}, decided from "
+                 f"{pt.f_target:.3g}); energy of its torque signature {a['energy_Nm2s']:.3g} N^2 m^2 s (needed "
+                 f"{pt.energy_required_Nm2s:.3g}, the log's {pt.energy_named_Nm2s:.3g})")
     for k, pr in enumerate(res.pairs):
         before = "; ".join(f"{name} {v[k]['theta_min_deg']:.2f} deg" for name, v in res.before.items())
         L.append(f"{pr.a} vs {pr.b} on joint(s) {', '.join(map(str, pr.joints))}: smallest principal angle between "
@@ -102,8 +111,10 @@ def separation_lines(res) -> list[str]:
                  f"(paper's paths: {before})")
     ex = res.excitation
     tried = ", ".join(f"{t['duration_s']:g} s" for t in res.tried)
+    target = " and ".join(x for x, on in ((f"{res.target_angle_deg:g} deg", res.pairs),
+                                          ("F_joint >= F_target", res.presence)) if on)
     L.append(f"trajectory {ex.series.duration_s:g} s ({tried} "
-             f"tried, target {res.target_angle_deg:g} deg), max joint speed {ex.max_joint_speed_rad_s:.2f} rad/s, "
+             f"tried, target {target}), max joint speed {ex.max_joint_speed_rad_s:.2f} rad/s, "
              f"max |Gamma^2| {ex.max_torque_Nm:.2f} N m, max cond(J_m) {ex.max_jm_condition_number:.2f}, min reach "
              f"margin {ex.min_reach_margin:.3f}; {res.runtime_s:.1f} s")
     return L

@@ -56,11 +56,18 @@ one effect name (e.g. ``viscous_friction`` on joints 1 and 3), or one accepted b
        F_0   = theta_k^T M_k theta_k / (k_p s_F)                       (absence: theta = 0)
        F_ref = (theta_k - theta_j)^T M_k (theta_k - theta_j) / (k_p s_F)   (the size theta_j named on joint j)
 
-   are compared with F_crit = F^-1(1 - alpha; k_p, N_eff - p), alpha of the selection. Joint k is
+   are compared with F_crit = F^-1(1 - alpha; k_p, N_eff - p), alpha of the selection (theta_j the named size
+   closest to theta_k in that metric). Joint k is
    UNDETERMINED when both F_0 < F_crit and F_ref < F_crit for a named joint j: absence and the named size are
    both inside the selection's confidence region, so "not named" on k is not "not there". It is reported as a
    group of kind ``"undetermined"`` on joint k, candidates ``["none", E]`` (no extra constant: the selection's
    alpha and N_eff). A joint where the named size would have been detected (F_ref >= F_crit) stays silent.
+   The group's ``test`` also gives what an experiment must raise to decide it
+   (:class:`veloce_pin.identification.separation.PresenceTest`): F_named = theta_j^T M_k theta_j / (k_p s_F),
+   the F statistic the named size would produce on joint k if it were the truth (its noncentrality / k_p), and
+   E_named = theta_j^T M_k theta_j dt / w_k [N^2 m^2 s], the integral over the fit part of the squared torque of
+   the named size on joint k left after projecting out S's columns (dt the sample period): F_named per unit of
+   E_named is the log's noise scale, so a log adding E_new raises it to F_named (1 + E_new / E_named).
 """
 
 from __future__ import annotations
@@ -135,8 +142,8 @@ class AmbiguityGroup:
                     f"{nj}; the log cannot show whether joint {j} has it too (fitted there {par}, held-out "
                     f"improvement {100 * self.heldout_improvement[e]:.0f} %; absence F = {t['F_0']:.3g} and the "
                     f"size named on joint {t['reference_joint']} F = {t['F_ref']:.3g} both below "
-                    f"F_crit = {t['F_crit']:.3g} at alpha = {t['alpha']:g}); a log that excites joint {j} more "
-                    f"(`veloce-pin excite`) decides it")
+                    f"F_crit = {t['F_crit']:.3g} at alpha = {t['alpha']:g}); a log that excites it more on "
+                    f"joint {j} decides it (`veloce-pin diagnose ... --suggest-experiment TRAJ.csv` designs it)")
         imp = ", ".join(f"{n} {100 * self.heldout_improvement[n]:.0f} %" for n in self.candidates)
         return (f"AMBIGUOUS on joint{'s' if len(self.joints) > 1 else ''} {j}: {' | '.join(self.candidates)} explain "
                 f"the residual alike (held-out improvement {imp}; correlation of the torque signatures "
@@ -436,6 +443,8 @@ def _undetermined(sc: _Scorer, S: list[int], crit: SelectionCriteria, n_eff: flo
             fr, jref = min((float((tk - theta[i]) @ M @ (tk - theta[i])) / (kp * s_F), i) for i in refs)
             if not (f0 < f_crit and fr < f_crit):
                 continue
+            q_named = float(theta[jref] @ M @ theta[jref])
+            dt_s = float(np.median(np.diff(sc.design.t_s)))
             jk = c.joints[0] + 1
             se = np.sqrt(np.clip(np.diag(np.linalg.pinv(M)), 0.0, None) * s_F)
             jj = c.joints[0]
@@ -451,6 +460,8 @@ def _undetermined(sc: _Scorer, S: list[int], crit: SelectionCriteria, n_eff: flo
                 named_joints=tuple(sorted(j + 1 for j in UJ)),
                 test={"F_0": f0, "F_ref": fr, "F_crit": f_crit, "alpha": float(crit.alpha), "dof": float(dof),
                       "reference_joint": C[jref].joints[0] + 1,
+                      "F_named": q_named / (kp * s_F),
+                      "energy_named_Nm2s": q_named / w[c.joints[0]] * dt_s,
                       "reference_parameters": {pn: float(v) for pn, v in zip(c.effect.param_names, theta[jref])},
                       "stderr": {pn: float(v) for pn, v in zip(c.effect.param_names, se)}}))
     return out
