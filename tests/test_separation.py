@@ -120,7 +120,14 @@ KNOWN_FAILURE_S2 = ("the joint diagnosis of the scenario-2 log with the separati
                     "effects on joints the offset does not act on, so the absorbed rule (a stronger co-acting effect) "
                     "does not apply; the acceleration-shaped residual of the fast path (on the nothing-hidden "
                     "scenario-2 log too, below the thresholds there) becomes significant with the added data; the "
-                    "separating log alone names exactly the offset")
+                    "separating log alone names exactly the offset. A replay rule (keep an effect only if the "
+                    "closed-loop replay's commanded-torque gap on its joints does not grow with it, every log) would "
+                    "drop both here (log 1, with / without each: joint 1 0.126 / 0.102, joint 3 0.131 / 0.095 N m; "
+                    "on the separating log the joint-3 inertia lowers it, 0.094 / 0.111; over both logs 0.166 / "
+                    "0.153 and 0.161 / 0.146) but drops a TRUE effect elsewhere: on the scenario-1 rotor-inertia log "
+                    "the true joint-3 inertia (fitted 0.0112, truth 0.01 kg m^2) raises the joint-3 gap 0.099 -> "
+                    "0.103 N m (a torque of about 0.03 N m RMS under a 0.1 N m gap of the feedback's own "
+                    "reaction to noise and quantisation); not implemented (cost 2.4-4.4 s per effect and log)")
 
 
 @pytest.mark.slow
