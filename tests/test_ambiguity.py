@@ -301,3 +301,29 @@ def test_undetermined_inertia_decided_by_the_suggested_experiment(cache):
     for e in both["effects"]:
         assert e["parameters"]["I_a"] == pytest.approx(0.01, rel=0.15)
     print(f"design + run + joint diagnosis: {time.perf_counter() - t0:.1f} s")
+
+
+@pytest.mark.slow
+def test_suggest_experiment_cli_designs_for_undetermined_joints(cache, tmp_path, capsys):
+    """``veloce-pin diagnose LOG --model M --suggest-experiment TRAJ.csv`` on the scenario-1 rotor-inertia log
+    (only undetermined groups): the trajectory is written, one presence criterion per undetermined joint, each
+    predicted to reach its F target."""
+    import json
+
+    from veloce_pin.cli import main
+    from veloce_pin.measurement.logs import write_log
+    from veloce_pin.sim.trajectories import read_trajectory_csv
+
+    log, pm = cache.log("inertia_s1")
+    model_file = tmp_path / "model.yaml"
+    pm.save(model_file)
+    lp = write_log(tmp_path / "s1.csv", log)
+    out = tmp_path / "sep.csv"
+    assert main(["diagnose", str(lp), "--model", str(model_file), "--no-simulate", "--suggest-experiment", str(out),
+                 "--json"]) == 0
+    se = json.loads(capsys.readouterr().out)["suggested_experiment"]
+    assert se["written"] == str(out) and read_trajectory_csv(out).t_s[-1] <= 6.0 + 1e-9
+    decided = [(x["effect"], x["joint"]) for x in se["presence_after"]]
+    assert decided == [("actuator_inertia", 2), ("actuator_inertia", 4)], decided
+    assert all(x["f_predicted"] >= x["f_target"] for x in se["presence_after"]), se["presence_after"]
+    assert not se["pairs"]
