@@ -18,15 +18,38 @@ is re-run on (G*, b*, r^T r*) with the same criteria and the same N_eff (the res
 its identifiability test with one pseudo-inverse per step (``engine._forward_select(fast=True)``).
 
 Frequency. For each (effect name, joints) — the grid variants of an effect (Stribeck velocity, ripple period) count
-as one effect — the selection frequency is the fraction of resamples that select it. Named: frequency
->= :data:`NAMING_THRESHOLD`; for a family of interchangeable laws (:data:`FAMILIES`) the frequency of any member
-counts too and names the canonical member. The named effects (on each, the variant the resamples pick most
-often) are then fitted jointly on all fit samples, ordered greedily by their held-out score
-(:func:`engine._forward_select` with ``force``), so the steps report what each adds.
+as one effect — the selection frequency is the fraction of resamples that select it.
+
+Families of interchangeable laws, decided on the log itself. Two effects on one joint are interchangeable when
+the log cannot tell their columns apart once the shared effects are fitted: with A and B the weighted, stacked
+columns of two candidates on joint j (fit part, the one-shot selection's weights 1 / sigma_j^2) after projecting
+out the columns of the named effects acting on several joints (the shared background, e.g. the rigid-body
+parameters: a torque-gain or actuator-inertia column is judged by what the background leaves of it), their
+first canonical correlation
+
+    rho(A, B) = sigma_max( (A^T A)^-1/2 A^T B (B^T B)^-1/2 )   (the cosine of the smallest angle between spans)
+
+is computed for every pair of variants; two effects are linked when the largest rho over their variants is
+>= :data:`FAMILY_CORRELATION`, and a family is a connected component of the links on a joint (a single effect
+is its own family; an effect acting on several joints is always its own family). A resample selects a family
+when it selects any member. The resamples split their votes between the members of a family (which member a
+resample picks is a coin toss on near-identical columns), so the family's frequency is what decides.
+
+Named: a family whose frequency is significantly above one half, f >= :func:`naming_threshold` (n_resamples) =
+1/2 + z sqrt(1/4 / n_resamples) (z = :data:`NAMING_Z`: the one-sided test against f = 1/2 with the binomial
+standard error of a frequency from n_resamples resamples), names ONE member, the simplest law: the fewest
+parameters, then the first in the candidate list (the library lists the simplest laws first: Coulomb, viscous,
+offset, Stribeck, actuator inertia, torque gain, ripple). The data cannot choose between the members, so the
+choice is made by a rule that does not depend on the noise, and two repeats of one motion name the same law.
+On the named effect, its variant is the one the resamples pick most often (a tie goes to the one-shot
+selection's variant, then to the grid order). The named effects are then fitted jointly on all fit samples,
+ordered greedily by their held-out score (:func:`engine._forward_select` with ``force``), so the steps report
+what each adds.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Sequence
@@ -47,18 +70,25 @@ BOOTSTRAP_BLOCK_S = 1.0
 BOOTSTRAP_RESAMPLES = 30
 #: Seed of the resampling (a fixed seed: the same log gives the same named set).
 BOOTSTRAP_SEED = 0
-#: Smallest selection frequency of a named effect. ASSUMPTION (a majority with a margin): an effect selected in
-#: 50 % of the resamples is as likely absent as present; 0.6 asks for a clear majority while keeping effects a
-#: single resample may miss by chance (with 30 resamples the frequency's standard error is <= 0.09).
-NAMING_THRESHOLD = 0.6
-#: Families of effects that explain the same physics with different laws, so that the resamples split their
-#: votes between the members: a family selected (any member) in a majority names its FIRST member, the canonical
-#: law, on those joints; any member in a majority on its own is named too. Dry friction: a Stribeck term is an
-#: excess over Coulomb friction at low speed (eq. (10) extended,
-#: :class:`~veloce_pin.diagnosis.effects.StribeckFriction`), and with v_s near the joint speeds its column is
-#: nearly the Coulomb one, so data pick either; the canonical representation of dry friction is Coulomb, Stribeck
-#: on top when it is itself in a majority.
-FAMILIES = {"dry_friction": ("coulomb_friction", "stribeck_friction")}
+#: z of the naming test (:func:`naming_threshold`). ASSUMPTION: 1.645, the one-sided 95 % quantile of the normal
+#: law: a family is named when its selection frequency exceeds one half by more than the Monte-Carlo error of a
+#: frequency estimated from the resamples.
+NAMING_Z = 1.645
+#: Smallest first canonical correlation [-] of two effects' columns (after the shared background is projected
+#: out) for them to be one family (module doc). ASSUMPTION: 0.8, i.e. at most sqrt(1 - 0.8^2) = 60 % of one
+#: effect's column is not a multiple of the other's: on the filtered residual of tens of seconds, the resamples
+#: split their votes between laws this close (measured on the KUKA repeats, tests/test_stability.py).
+FAMILY_CORRELATION = 0.8
+
+
+def naming_threshold(n_resamples: int) -> float:
+    """Smallest selection frequency [-] of a named family: 1/2 + :data:`NAMING_Z` sqrt(1/4 / n_resamples) (the
+    frequency is significantly above one half), at most 1."""
+    return min(1.0, 0.5 + NAMING_Z * math.sqrt(0.25 / n_resamples))
+
+
+#: The naming threshold of the default number of resamples (:func:`naming_threshold`).
+NAMING_THRESHOLD = naming_threshold(BOOTSTRAP_RESAMPLES)
 
 
 @dataclass(frozen=True)
@@ -68,7 +98,15 @@ class Bootstrap:
     n_resamples: int = BOOTSTRAP_RESAMPLES
     block_s: float = BOOTSTRAP_BLOCK_S
     seed: int = BOOTSTRAP_SEED
-    threshold: float = NAMING_THRESHOLD
+    threshold: float | None = None  # None: naming_threshold(n_resamples)
+    family_correlation: float = FAMILY_CORRELATION
+
+    @property
+    def naming_threshold(self) -> float:
+        return naming_threshold(self.n_resamples) if self.threshold is None else self.threshold
+
+
+Key = tuple[str, tuple[int, ...]]  # (effect name, 0-based joints)
 
 
 @dataclass
@@ -77,36 +115,50 @@ class StableSelection:
 
     selection: engine.Selection  # the named effects, fitted jointly (least squares)
     one_shot: engine.Selection  # the plain selection on all samples (what select_effects names)
-    frequency: dict[tuple[str, tuple[int, ...]], float]  # (effect name, 0-based joints) -> selection frequency
+    frequency: dict[Key, float]  # (effect name, 0-based joints) -> selection frequency
     named: list[engine.Candidate]
     design: object  # the engine's design (candidate columns and Gram matrices), for refits
     bootstrap: Bootstrap
     n_blocks: tuple[int, int]  # blocks in the fit and held-out parts
     elapsed_s: float = 0.0
     variant_counts: dict[int, int] = field(default_factory=dict)  # candidate index -> resamples selecting it
-    family_frequency: dict[tuple[str, tuple[int, ...]], float] = field(default_factory=dict)  # FAMILIES
+    families: list[tuple[Key, ...]] = field(default_factory=list)  # module doc; members in candidate order
+    family_frequency: dict[tuple[Key, ...], float] = field(default_factory=dict)  # family -> selection frequency
 
     def frequency_json(self) -> list[dict]:
-        """``selection_frequency``: one entry per (effect, joints) selected at least once, most frequent first."""
-        named = {(c.effect.name, c.joints) for c in self.named}
-        rows = [{"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": float(f), "named": k in named}
-                for k, f in self.frequency.items()]
-        rows += [{"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": float(f),
-                  "named": (FAMILIES[k[0]][0], k[1]) in named, "family": list(FAMILIES[k[0]])}
-                 for k, f in self.family_frequency.items()]
-        rows.sort(key=lambda r: (-r["frequency"], r["effect"], r["joints"]))
+        """``selection_frequency``: one entry per (effect, joints) selected at least once or in a named family, most
+        frequent family first: its own ``frequency``, its family (``family``: the members' names on the same
+        joints, itself included) and the family's ``family_frequency``; ``named``: it is the family's named law."""
+        named = {_key(c) for c in self.named}
+        fam_of = {k: f for f in self.families for k in f}
+        rows = []
+        for k in sorted(set(self.frequency) | {k for f in self.families if f in named_families(self) for k in f}):
+            f = fam_of.get(k, (k,))
+            rows.append({"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": float(self.frequency.get(k, 0)),
+                         "named": k in named, "family": [m[0] for m in f],
+                         "family_frequency": float(self.family_frequency.get(f, self.frequency.get(k, 0)))})
+        rows.sort(key=lambda r: (-r["family_frequency"], -r["frequency"], r["effect"], r["joints"]))
         return rows
 
     def method_json(self) -> dict:
         b = self.bootstrap
-        return {"n_resamples": b.n_resamples, "block_s": b.block_s, "seed": b.seed, "threshold": b.threshold,
+        thr = b.naming_threshold
+        return {"n_resamples": b.n_resamples, "block_s": b.block_s, "seed": b.seed, "threshold": thr,
+                "family_correlation": b.family_correlation,
                 "blocks_fit": self.n_blocks[0], "blocks_heldout": self.n_blocks[1],
                 "one_shot_named": sorted([c.effect.name, [j + 1 for j in c.joints]] for c in self.one_shot.selected),
                 "meaning": f"block bootstrap over time ({b.block_s:g} s blocks of the fit and held-out parts, "
                            f"{b.n_resamples} resamples with replacement, seed {b.seed}); the selection is re-run on "
-                           f"each resample and an (effect, joints) is named only if selected in >= "
-                           f"{100 * b.threshold:.0f} % of them",
+                           f"each resample; effects of one joint whose columns have a canonical correlation >= "
+                           f"{b.family_correlation:g} (shared effects projected out) are one family, and a family "
+                           f"selected in >= {100 * thr:.0f} % of the resamples names its simplest law",
                 "elapsed_s": self.elapsed_s}
+
+
+def named_families(st: StableSelection) -> set[tuple[Key, ...]]:
+    """The families of ``st`` whose selection frequency reaches the naming threshold."""
+    thr = st.bootstrap.naming_threshold
+    return {f for f in st.families if st.family_frequency.get(f, 0.0) >= thr}
 
 
 def _blocks(t_s: np.ndarray, idx: np.ndarray, block_s: float) -> list[np.ndarray]:
@@ -158,8 +210,57 @@ class _Resampled:
     candidates: list
 
 
-def _key(c: engine.Candidate) -> tuple[str, tuple[int, ...]]:
+def _key(c: engine.Candidate) -> Key:
     return c.effect.name, tuple(c.joints)
+
+
+def _inv_sqrt(M: np.ndarray) -> np.ndarray:
+    """M^-1/2 of a symmetric positive semi-definite M on its range (eigenvalues below 1e-10 x largest cut)."""
+    ev, V = np.linalg.eigh(0.5 * (M + M.T))
+    keep = ev > 1e-10 * max(ev[-1] if ev.size else 0.0, 1e-300)
+    return (V[:, keep] / np.sqrt(ev[keep])) @ V[:, keep].T
+
+
+def canonical_correlation(G: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """First canonical correlation [-] of the column sets ``a`` and ``b`` of the Gram matrix ``G`` (module doc);
+    0 when either has no column left (zero after the projection)."""
+    Ia, Ib = _inv_sqrt(G[np.ix_(a, a)]), _inv_sqrt(G[np.ix_(b, b)])
+    if not np.any(Ia) or not np.any(Ib):
+        return 0.0
+    return float(min(np.linalg.svd(Ia @ G[np.ix_(a, b)] @ Ib, compute_uv=False)[0], 1.0))
+
+
+def _families(design, w: np.ndarray, background: np.ndarray, rho_min: float) -> list[tuple[Key, ...]]:
+    """The families of the candidates of ``design`` (module doc): fit-part Gram weighted by ``w`` [1/(N m)^2], the
+    ``background`` columns projected out; members in candidate order."""
+    G = np.einsum("j,jab->ab", w, design.parts["fit"][0])
+    if background.size:
+        Gpp = G[np.ix_(background, background)]
+        G = G - G[:, background] @ np.linalg.pinv(Gpp, rcond=1e-10, hermitian=True) @ G[background, :]
+    variants: dict[Key, list[np.ndarray]] = {}
+    for c in design.candidates:
+        variants.setdefault(_key(c), []).append(c.cols)
+    keys = list(variants)
+    parent = {k: k for k in keys}
+
+    def root(k):
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    for i, ka in enumerate(keys):
+        if len(ka[1]) != 1:
+            continue
+        for kb in keys[i + 1:]:
+            if kb[1] != ka[1] or root(ka) == root(kb):
+                continue
+            if max(canonical_correlation(G, ca, cb) for ca in variants[ka] for cb in variants[kb]) >= rho_min:
+                parent[root(kb)] = root(ka)
+    groups: dict[Key, list[Key]] = {}
+    for k in keys:
+        groups.setdefault(root(k), []).append(k)
+    return [tuple(g) for g in groups.values()]
 
 
 def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
@@ -172,8 +273,11 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     selection of the named effects (``selection``), whose ``steps`` order them by the held-out score."""
     t0 = time.perf_counter()
     bs = bootstrap or Bootstrap()
-    if bs.n_resamples < 1 or not bs.block_s > 0 or not 0 < bs.threshold <= 1:
-        raise ArgumentError(f"bootstrap settings: n_resamples >= 1, block_s > 0 s, 0 < threshold <= 1; got {bs}")
+    if (bs.n_resamples < 1 or not bs.block_s > 0 or not 0 < bs.naming_threshold <= 1
+            or not 0 < bs.family_correlation <= 1):
+        raise ArgumentError(f"bootstrap settings: n_resamples >= 1, block_s > 0 s, 0 < threshold <= 1, "
+                            f"0 < family_correlation <= 1; got {bs}")
+    thr = bs.naming_threshold
     crit = criteria or engine.SelectionCriteria()
     fit_idx, heldout_idx = np.asarray(fit_idx), np.asarray(heldout_idx)
     design = engine._Design(np.asarray(residual_Nm, dtype=float), sig, fit_idx, heldout_idx, effects, column_filter,
@@ -184,38 +288,40 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     grams = {p: _BlockGrams(design, _blocks(sig.t_s, idx, bs.block_s))
              for p, idx in (("fit", fit_idx), ("held", heldout_idx))}
     rng = np.random.default_rng(bs.seed)
-    counts_by_key: dict[tuple, int] = {}
-    family_counts: dict[tuple, int] = {}
-    variant_counts: dict[int, int] = {}
     index = {id(c): i for i, c in enumerate(design.candidates)}
+    picks: list[set[Key]] = []
+    variant_counts: dict[int, int] = {}
     for _ in range(bs.n_resamples):
         parts = {}
         for p, g in grams.items():
             c = np.bincount(rng.integers(0, g.n_blocks, g.n_blocks), minlength=g.n_blocks).astype(float)
             parts[p] = g.part(c)
         sel = engine._forward_select(_Resampled(parts, design.candidates), crit, n_eff, fast=True)[0]
+        picks.append({_key(c) for c in sel})
         for c in sel:
-            counts_by_key[_key(c)] = counts_by_key.get(_key(c), 0) + 1
             variant_counts[index[id(c)]] = variant_counts.get(index[id(c)], 0) + 1
-        for fam, members in FAMILIES.items():  # a family counts once per resample and joint set
-            for joints in {tuple(c.joints) for c in sel if c.effect.name in members}:
-                family_counts[(fam, joints)] = family_counts.get((fam, joints), 0) + 1
-    frequency = {k: v / bs.n_resamples for k, v in counts_by_key.items()}
-    family_frequency = {k: v / bs.n_resamples for k, v in family_counts.items()}
+    frequency: dict[Key, float] = {}
+    for ks in picks:
+        for k in ks:
+            frequency[k] = frequency.get(k, 0.0) + 1.0 / bs.n_resamples
+    # the shared background: named effects acting on several joints (each its own family)
+    background = [c.cols for c in design.candidates if len(c.joints) > 1 and frequency.get(_key(c), 0.0) >= thr]
+    families = _families(design, one_shot.weights,
+                         np.concatenate(background) if background else np.zeros(0, int), bs.family_correlation)
+    family_frequency = {f: sum(1 for ks in picks if ks.intersection(f)) / bs.n_resamples for f in families}
+    first = {}
+    for i, c in enumerate(design.candidates):
+        first.setdefault(_key(c), i)
     one_shot_keys = {_key(c): c for c in one_shot.selected}
     allowed = set()
-    for k, f in frequency.items():
-        if f < bs.threshold:
+    for f, ff in family_frequency.items():
+        if ff < thr:
             continue
+        k = min(f, key=lambda m: (design.candidates[first[m]].effect.n_params, first[m]))  # the simplest law
         variants = [i for i, c in enumerate(design.candidates) if _key(c) == k]
         # the variant picked most often; a tie goes to the one-shot selection's variant, then to the grid order
         shot = one_shot_keys.get(k)
         allowed.add(max(variants, key=lambda i: (variant_counts.get(i, 0), design.candidates[i] is shot, -i)))
-    for (fam, joints), f in family_frequency.items():  # a family in a majority: its canonical member is named
-        canon = [i for i, c in enumerate(design.candidates) if _key(c) == (FAMILIES[fam][0], joints)]
-        if f >= bs.threshold and canon and not any(_key(design.candidates[i]) == _key(design.candidates[canon[0]])
-                                                   for i in allowed):
-            allowed.add(canon[0])
     selected, steps, skipped, rejected, sel_cols, w = engine._forward_select(design, crit, n_eff, allowed=allowed,
                                                                              force=True)
     selection = engine._final_selection(design, sig, selected, steps, skipped, None, sel_cols, w, n_eff,
@@ -223,11 +329,12 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     selection.rejected = one_shot.rejected
     return StableSelection(selection, one_shot, frequency, list(selected), design, bs,
                            (grams["fit"].n_blocks, grams["held"].n_blocks), time.perf_counter() - t0, variant_counts,
-                           family_frequency)
+                           families, family_frequency)
 
 
-__all__ = ["Bootstrap", "StableSelection", "select_stable", "BOOTSTRAP_BLOCK_S", "BOOTSTRAP_RESAMPLES",
-           "BOOTSTRAP_SEED", "NAMING_THRESHOLD", "FAMILIES"]
+__all__ = ["Bootstrap", "StableSelection", "select_stable", "naming_threshold", "named_families",
+           "canonical_correlation", "BOOTSTRAP_BLOCK_S", "BOOTSTRAP_RESAMPLES", "BOOTSTRAP_SEED", "NAMING_THRESHOLD",
+           "NAMING_Z", "FAMILY_CORRELATION"]
 
 
 def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
