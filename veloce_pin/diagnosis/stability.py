@@ -75,10 +75,10 @@ BOOTSTRAP_SEED = 0
 #: frequency estimated from the resamples.
 NAMING_Z = 1.645
 #: Smallest first canonical correlation [-] of two effects' columns (after the shared background is projected
-#: out) for them to be one family (module doc). ASSUMPTION: 0.8, i.e. at most sqrt(1 - 0.8^2) = 60 % of one
-#: effect's column is not a multiple of the other's: on the filtered residual of tens of seconds, the resamples
-#: split their votes between laws this close (measured on the KUKA repeats, tests/test_stability.py).
-FAMILY_CORRELATION = 0.8
+#: out) for them to be one family (module doc). ASSUMPTION: 1/sqrt(2) = 0.707, i.e. rho^2 >= 1/2: more than half
+#: of the squared norm of one effect's (unit) column is a multiple of the other's, the two are more alike than
+#: different.
+FAMILY_CORRELATION = math.sqrt(0.5)
 
 
 def naming_threshold(n_resamples: int) -> float:
