@@ -7,7 +7,15 @@ import numpy as np
 import pytest
 
 from tests.test_diagnosis_generic import EPS, ZeroModel, _excitation
-from veloce_pin.diagnosis.stability import NAMING_THRESHOLD, Bootstrap, _blocks, diagnose_stable
+from veloce_pin.diagnosis.stability import (
+    NAMING_THRESHOLD,
+    NAMING_Z,
+    Bootstrap,
+    _blocks,
+    canonical_correlation,
+    diagnose_stable,
+    naming_threshold,
+)
 from veloce_pin.measurement.logs import Log
 
 FAST = Bootstrap(n_resamples=10)
@@ -18,6 +26,27 @@ def test_blocks_cut_the_time_axis_and_merge_a_short_tail():
     blocks = _blocks(t, np.arange(t.size), 1.0)
     assert len(blocks) == 3  # [0, 1), [1, 2), [2, 3.3): the 0.3 s tail is merged into the last block
     assert np.array_equal(np.concatenate(blocks), np.arange(t.size))
+
+
+def test_naming_threshold_is_one_half_plus_z_standard_errors():
+    assert naming_threshold(30) == pytest.approx(0.5 + NAMING_Z * np.sqrt(0.25 / 30))
+    assert naming_threshold(30) > naming_threshold(100) > 0.5 and naming_threshold(1) == 1.0
+    assert Bootstrap(n_resamples=30).naming_threshold == NAMING_THRESHOLD
+    assert Bootstrap(threshold=0.9).naming_threshold == 0.9
+
+
+def test_canonical_correlation_of_column_spans():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(500, 4))
+    X[:, 3] = X[:, 0] + 0.5 * X[:, 1]  # column 3 lies in the span of columns 0 and 1
+    G = X.T @ X
+    assert canonical_correlation(G, np.array([3]), np.array([0, 1])) == pytest.approx(1.0, abs=1e-9)
+    c = canonical_correlation(G, np.array([3]), np.array([0]))
+    assert c == pytest.approx(1 / np.sqrt(1.25), abs=0.05)  # cos of the angle between x0 + x1/2 and x0
+    assert canonical_correlation(G, np.array([2]), np.array([0, 1])) < 0.15  # independent noise columns
+    G0 = G.copy()
+    G0[2, :] = G0[:, 2] = 0.0  # a zero column has no family
+    assert canonical_correlation(G0, np.array([2]), np.array([0])) == 0.0
 
 
 @pytest.mark.slow
@@ -31,10 +60,16 @@ def test_hidden_offset_and_friction_named_in_every_resample():
     res, extra = diagnose_stable(Log(t, q, tau, dq_rad_s=dq), ZeroModel(n), bootstrap=FAST)
     named = {(e["name"], tuple(e["joints"])) for e in res.to_json()["effects"]}
     assert named == {("torque_offset", (1,)), ("coulomb_friction", (3,))}
+    thr = extra["bootstrap"]["threshold"]
+    assert thr == naming_threshold(FAST.n_resamples) > NAMING_THRESHOLD  # fewer resamples, a larger margin
     freq = {(r["effect"], tuple(r["joints"])): r for r in extra["selection_frequency"]}
     for k in named:
-        assert freq[k]["frequency"] >= NAMING_THRESHOLD and freq[k]["named"]
-    assert all(r["frequency"] < NAMING_THRESHOLD for r in extra["selection_frequency"] if not r["named"])
+        assert freq[k]["family_frequency"] >= thr and freq[k]["named"]
+    # not named: its family is below the threshold, or it is a member of a named family other than the named law
+    named_fams = {(tuple(r["family"]), tuple(r["joints"])) for r in extra["selection_frequency"] if r["named"]}
+    for r in extra["selection_frequency"]:
+        if not r["named"]:
+            assert r["family_frequency"] < thr or (tuple(r["family"]), tuple(r["joints"])) in named_fams, r
     assert extra["bootstrap"]["n_resamples"] == FAST.n_resamples
     # seeded: the same log gives the same frequencies
     _, extra2 = diagnose_stable(Log(t, q, tau, dq_rad_s=dq), ZeroModel(n), bootstrap=FAST)
@@ -95,9 +130,10 @@ def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the named sets of the two KUKA repeats agree on 1 joint of 7 (one-shot and bootstrap alike): the selection "
-    "frequencies sit at 0.4-0.7 because ripple periods, Stribeck velocities and offsets are interchangeable on "
-    "a periodic excitation"))
+    "the named sets of the two KUKA repeats agree on 3 joints of 7 (one-shot 1 of 7): families of interchangeable "
+    "laws (rho >= 1/sqrt(2)) lift the family frequencies to 0.7-1.0, but single members sit near the threshold "
+    "0.65 in one run only (joint 1 Stribeck 0.70 and 0.50, joint 7 ripple 0.63 and 0.73) and then decide their "
+    "family's named law"))
 def test_kuka_two_repeats_name_the_same_sets_on_every_joint(kuka_named_sets):
     named, _ = kuka_named_sets
     assert _agreement(*named) == 7

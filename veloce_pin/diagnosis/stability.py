@@ -37,9 +37,12 @@ resample picks is a coin toss on near-identical columns), so the family's freque
 
 Named: a family whose frequency is significantly above one half, f >= :func:`naming_threshold` (n_resamples) =
 1/2 + z sqrt(1/4 / n_resamples) (z = :data:`NAMING_Z`: the one-sided test against f = 1/2 with the binomial
-standard error of a frequency from n_resamples resamples), names ONE member, the simplest law: the fewest
-parameters, then the first in the candidate list (the library lists the simplest laws first: Coulomb, viscous,
-offset, Stribeck, actuator inertia, torque gain, ripple). The data cannot choose between the members, so the
+standard error of a frequency from n_resamples resamples). It names k members, k the number of members the
+resamples select together (the largest k such that >= k members are selected in at least that fraction of the
+resamples; e.g. Coulomb and viscous friction both present): first the members that pass the same test on their
+own (most frequent first), then, when the members split the votes, the simplest laws: the fewest parameters, then
+the first in the candidate list (the library lists the simplest laws first: Coulomb, viscous, offset, Stribeck,
+actuator inertia, torque gain, ripple). Which of near-identical columns a resample picks is a coin toss, so this
 choice is made by a rule that does not depend on the noise, and two repeats of one motion name the same law.
 On the named effect, its variant is the one the resamples pick most often (a tie goes to the one-shot
 selection's variant, then to the grid order). The named effects are then fitted jointly on all fit samples,
@@ -132,7 +135,7 @@ class StableSelection:
         named = {_key(c) for c in self.named}
         fam_of = {k: f for f in self.families for k in f}
         rows = []
-        for k in sorted(set(self.frequency) | {k for f in self.families if f in named_families(self) for k in f}):
+        for k in sorted(set(self.frequency) | named):
             f = fam_of.get(k, (k,))
             rows.append({"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": float(self.frequency.get(k, 0)),
                          "named": k in named, "family": [m[0] for m in f],
@@ -300,10 +303,11 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
         picks.append({_key(c) for c in sel})
         for c in sel:
             variant_counts[index[id(c)]] = variant_counts.get(index[id(c)], 0) + 1
-    frequency: dict[Key, float] = {}
+    n_picked: dict[Key, int] = {}
     for ks in picks:
         for k in ks:
-            frequency[k] = frequency.get(k, 0.0) + 1.0 / bs.n_resamples
+            n_picked[k] = n_picked.get(k, 0) + 1
+    frequency = {k: v / bs.n_resamples for k, v in n_picked.items()}
     # the shared background: named effects acting on several joints (each its own family)
     background = [c.cols for c in design.candidates if len(c.joints) > 1 and frequency.get(_key(c), 0.0) >= thr]
     families = _families(design, one_shot.weights,
@@ -317,11 +321,17 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     for f, ff in family_frequency.items():
         if ff < thr:
             continue
-        k = min(f, key=lambda m: (design.candidates[first[m]].effect.n_params, first[m]))  # the simplest law
-        variants = [i for i, c in enumerate(design.candidates) if _key(c) == k]
-        # the variant picked most often; a tie goes to the one-shot selection's variant, then to the grid order
-        shot = one_shot_keys.get(k)
-        allowed.add(max(variants, key=lambda i: (variant_counts.get(i, 0), design.candidates[i] is shot, -i)))
+        # k: how many members the resamples select together (the largest k selected in >= thr of them)
+        counts = np.array([len(ks.intersection(f)) for ks in picks])
+        k_named = max(k for k in range(1, len(f) + 1) if k == 1 or np.mean(counts >= k) >= thr)
+        decided = sorted((m for m in f if frequency.get(m, 0.0) >= thr), key=lambda m: (-frequency[m], first[m]))
+        simplest = sorted((m for m in f if m not in decided),
+                          key=lambda m: (design.candidates[first[m]].effect.n_params, first[m]))
+        for k in (decided + simplest)[:k_named]:
+            variants = [i for i, c in enumerate(design.candidates) if _key(c) == k]
+            # the variant picked most often; a tie goes to the one-shot selection's variant, then to the grid order
+            shot = one_shot_keys.get(k)
+            allowed.add(max(variants, key=lambda i: (variant_counts.get(i, 0), design.candidates[i] is shot, -i)))
     selected, steps, skipped, rejected, sel_cols, w = engine._forward_select(design, crit, n_eff, allowed=allowed,
                                                                              force=True)
     selection = engine._final_selection(design, sig, selected, steps, skipped, None, sel_cols, w, n_eff,
