@@ -35,8 +35,8 @@ joints:
     hyper: {}
     parameters:
       F_v:
-        value: 0.019359258303387302
-        stderr: 0.06479428858592969
+        value: 0.007982299550401821
+        stderr: 0.06453888015101099
         unit: N m s/rad
     flags: []
   - effect: torque_offset
@@ -44,8 +44,8 @@ joints:
     hyper: {}
     parameters:
       tau_0:
-        value: -0.17241276490973323
-        stderr: 0.023813650044780598
+        value: -0.17079030960707633
+        stderr: 0.02373365179217384
         unit: N m
     flags: []
   - effect: coulomb_friction
@@ -54,8 +54,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.28819844108848836
-        stderr: 0.04896349968145692
+        value: 0.2925304158925596
+        stderr: 0.048774956097441854
         unit: N m
     flags: []
   2:panda_joint2:
@@ -65,8 +65,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.2789154719384863
-        stderr: 0.034415644738153464
+        value: 0.2534792423777735
+        stderr: 0.03365441399501482
         unit: N m
     flags: []
   3:panda_joint3:
@@ -76,8 +76,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.23137454479082484
-        stderr: 0.026567976339344046
+        value: 0.22999529707909583
+        stderr: 0.02627414987183942
         unit: N m
     flags: []
   4:panda_joint4:
@@ -87,8 +87,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.5667275439994134
-        stderr: 0.026916950678619444
+        value: 0.5698106157600165
+        stderr: 0.026758317266896762
         unit: N m
     flags: []
   5:panda_joint5:
@@ -98,22 +98,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.3049349736944659
-        stderr: 0.005715508074213946
-        unit: N m
-    flags: []
-  - effect: position_ripple
-    meaning: position ripple of period 3.142 rad (cogging / transmission)
-    hyper:
-      period_rad: 3.141592653589793
-    parameters:
-      a_sin:
-        value: 0.04909623812774446
-        stderr: 0.01498004029416155
-        unit: N m
-      b_cos:
-        value: -0.06240601491316129
-        stderr: 0.010319061392131009
+        value: 0.2944371551017694
+        stderr: 0.00887540373340743
         unit: N m
     flags: []
   - effect: torque_gain
@@ -121,9 +107,32 @@ joints:
     hyper: {}
     parameters:
       g:
-        value: -0.056226865044706635
-        stderr: 0.008132840171802139
+        value: -0.06850345214350356
+        stderr: 0.007603155649408021
         unit: '1'
+    flags: []
+  - effect: position_ripple
+    meaning: position ripple of period 2.094 rad (cogging / transmission)
+    hyper:
+      period_rad: 2.0943951023931953
+    parameters:
+      a_sin:
+        value: 0.055706419488579045
+        stderr: 0.008298725254639065
+        unit: N m
+      b_cos:
+        value: 0.0013376765757336455
+        stderr: 0.007254484930698462
+        unit: N m
+    flags: []
+  - effect: viscous_friction
+    meaning: 'viscous friction F_v dq (same column as rotor/actuator damping: identified together)'
+    hyper: {}
+    parameters:
+      F_v:
+        value: 0.04949235285938009
+        stderr: 0.011947669616037656
+        unit: N m s/rad
     flags: []
   6:panda_joint6:
   - effect: coulomb_friction
@@ -132,22 +141,17 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.15079777974830175
-        stderr: 0.0030456663305951518
+        value: 0.15369423020524253
+        stderr: 0.0033113059834368524
         unit: N m
     flags: []
-  - effect: position_ripple
-    meaning: position ripple of period 6.283 rad (cogging / transmission)
-    hyper:
-      period_rad: 6.283185307179586
+  - effect: torque_offset
+    meaning: constant torque offset (sensor bias or asymmetric friction)
+    hyper: {}
     parameters:
-      a_sin:
-        value: 0.0657672040062006
-        stderr: 0.004240027862241598
-        unit: N m
-      b_cos:
-        value: -0.08373269837339947
-        stderr: 0.005618806237229575
+      tau_0:
+        value: 0.07545690029908055
+        stderr: 0.00333196634087012
         unit: N m
     flags: []
   7:panda_joint7:
@@ -157,8 +161,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.26724745739851263
-        stderr: 0.0028368456284397696
+        value: 0.26772234247573456
+        stderr: 0.002932913203659629
         unit: N m
     flags: []
   - effect: position_ripple
@@ -167,12 +171,12 @@ joints:
       period_rad: 1.5707963267948966
     parameters:
       a_sin:
-        value: 0.0061529329409639195
-        stderr: 0.0039620164639325535
+        value: 0.007474138654173999
+        stderr: 0.004083031836921789
         unit: N m
       b_cos:
-        value: 0.024978320333405028
-        stderr: 0.0037537024318924734
+        value: 0.02613954741946137
+        stderr: 0.003874718173178663
         unit: N m
     flags: []
 block_effects:
@@ -185,390 +189,390 @@ block_effects:
   - name: beta01:I_zz[panda_joint1]
     expression: I_zz[panda_joint1] + 1 I_yy[panda_joint2]
     urdf: 0.03733744848940618
-    delta: -0.016860952573156056
-    stderr: 0.025088493185702325
-    identified: 0.02047649591625012
+    delta: -0.016883440654307857
+    stderr: 0.024926045133285685
+    identified: 0.02045400783509832
     unit: kg m^2
   - name: beta02:mc_x[panda_joint2]
     expression: mc_x[panda_joint2]
     urdf: -0.002031994566
-    delta: 0.03405285189701557
-    stderr: 0.005753921451851189
-    identified: 0.03202085733101557
+    delta: 0.031944742610929173
+    stderr: 0.005679062316922158
+    identified: 0.029912748044929174
     unit: kg m
   - name: beta03:I_xy[panda_joint2]
     expression: I_xy[panda_joint2]
     urdf: -0.00398335888393552
-    delta: -0.005023184870490752
-    stderr: 0.025083220727695334
-    identified: -0.009006543754426272
+    delta: -0.0012298081747655315
+    stderr: 0.02494285736133798
+    identified: -0.005213167058701051
     unit: kg m^2
   - name: beta04:I_xz[panda_joint2]
     expression: I_xz[panda_joint2]
     urdf: 0.01026110182100817
-    delta: -0.02040974195277172
-    stderr: 0.0296845951788606
-    identified: -0.010148640131763552
+    delta: -0.019777837396204145
+    stderr: 0.029488313482273442
+    identified: -0.009516735575195976
     unit: kg m^2
   - name: beta05:I_yz[panda_joint2]
     expression: I_yz[panda_joint2]
     urdf: 0.0007689361029464
-    delta: -0.011285225965663025
-    stderr: 0.020262246790359616
-    identified: -0.010516289862716625
+    delta: -0.011446915847011975
+    stderr: 0.020093896778411256
+    identified: -0.010677979744065575
     unit: kg m^2
   - name: beta06:I_zz[panda_joint2]
     expression: I_zz[panda_joint2] + 1 I_yy[panda_joint2] - 1 I_xx[panda_joint2]
     urdf: 0.046155764989863596
-    delta: -0.028361702304089756
-    stderr: 0.06589345301638108
-    identified: 0.01779406268577384
+    delta: -0.03159592866292224
+    stderr: 0.06534546443613189
+    identified: 0.014559836326941356
     unit: kg m^2
   - name: beta07:mc_x[panda_joint3]
     expression: mc_x[panda_joint3] + 0.0825 m[panda_joint7] + 0.0825 m[panda_joint5] + 0.0825 m[panda_joint6] + 0.0825 m[panda_joint4]
     urdf: 0.7468579598719999
-    delta: -0.011663981354500362
-    stderr: 0.006853778205280295
-    identified: 0.7351939785174996
+    delta: -0.0121265196165603
+    stderr: 0.006760919249911091
+    identified: 0.7347314402554396
     unit: kg m
   - name: beta08:mc_z[panda_joint3]
     expression: mc_z[panda_joint3] - 1 mc_y[panda_joint2] + 0.316 m[panda_joint7] + 0.316 m[panda_joint5] + 0.316 m[panda_joint6]
       + 0.316 m[panda_joint4] + 0.316 m[panda_joint3]
     urdf: 3.344500043512002
-    delta: -0.18644533634804808
-    stderr: 0.011445718962277128
-    identified: 3.158054707163954
+    delta: -0.193064499645838
+    stderr: 0.011346229653501669
+    identified: 3.151435543866164
     unit: kg m
   - name: beta09:I_xy[panda_joint3]
     expression: I_xy[panda_joint3] + 0.0825 mc_y[panda_joint3]
     urdf: 0.0022068229064842564
-    delta: 0.0065039782675036985
-    stderr: 0.02043478633978383
-    identified: 0.008710801173987955
+    delta: 0.003271904291088605
+    stderr: 0.02027407032612759
+    identified: 0.005478727197572862
     unit: kg m^2
   - name: beta10:I_yy[panda_joint3]
     expression: I_yy[panda_joint3] - 1 I_yy[panda_joint2] + 0.632 mc_y[panda_joint2] - 0.0930497 m[panda_joint7] - 0.0930497
       m[panda_joint5] + 1 I_xx[panda_joint2] - 0.0930497 m[panda_joint6] - 0.0930497 m[panda_joint4] - 0.099856 m[panda_joint3]
     urdf: -1.0430374277361067
-    delta: -0.09313409250751549
-    stderr: 0.061821276323102504
-    identified: -1.1361715202436222
+    delta: -0.06752136259164111
+    stderr: 0.061535146576562144
+    identified: -1.1105587903277478
     unit: kg m^2
   - name: beta11:I_xz[panda_joint3]
     expression: I_xz[panda_joint3]
     urdf: -0.005487648106562255
-    delta: 0.02406324359001881
-    stderr: 0.015569809224377252
-    identified: 0.018575595483456553
+    delta: 0.018418345888311073
+    stderr: 0.01540315777673243
+    identified: 0.012930697781748818
     unit: kg m^2
   - name: beta12:I_yz[panda_joint3]
     expression: I_yz[panda_joint3]
     urdf: -0.0043772571218395825
-    delta: 0.008181551314355513
-    stderr: 0.0167517510603462
-    identified: 0.00380429419251593
+    delta: 0.013982096259576648
+    stderr: 0.016623988226715264
+    identified: 0.009604839137737065
     unit: kg m^2
   - name: beta13:I_zz[panda_joint3]
     expression: I_zz[panda_joint3] + 1 I_yy[panda_joint2] - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3] + 0.106662 m[panda_joint7]
       + 0.106662 m[panda_joint5] - 1 I_xx[panda_joint2] + 0.106662 m[panda_joint6] + 0.106662 m[panda_joint4] + 0.099856 m[panda_joint3]
     urdf: 1.1662422697891621
-    delta: 0.11685554079805288
-    stderr: 0.06234427916463244
-    identified: 1.283097810587215
+    delta: 0.0936363821795477
+    stderr: 0.061971553175529416
+    identified: 1.2598786519687097
     unit: kg m^2
   - name: beta14:mc_x[panda_joint4]
     expression: mc_x[panda_joint4] - 0.0825 m[panda_joint7] - 0.0825 m[panda_joint5] - 0.0825 m[panda_joint6]
     urdf: -0.5527802746499992
-    delta: 0.07913667242331078
-    stderr: 0.006022471536661091
-    identified: -0.47364360222668844
+    delta: 0.07923816458411019
+    stderr: 0.005919015062508012
+    identified: -0.47354211006588903
     unit: kg m
   - name: beta15:mc_z[panda_joint4]
     expression: mc_z[panda_joint4] - 1 mc_y[panda_joint3]
     urdf: -0.028227094878000028
-    delta: 0.03760834200506714
-    stderr: 0.006301535729852829
-    identified: 0.009381247127067109
+    delta: 0.03344991837673226
+    stderr: 0.006241044189841808
+    identified: 0.0052228234987322306
     unit: kg m
   - name: beta16:I_xy[panda_joint4]
     expression: I_xy[panda_joint4] - 0.0825 mc_y[panda_joint4]
     urdf: -0.0031923204867867067
-    delta: -0.009673938225429253
-    stderr: 0.007323199498731055
-    identified: -0.01286625871221596
+    delta: -0.011709601077282432
+    stderr: 0.00727883264683093
+    identified: -0.014901921564069139
     unit: kg m^2
   - name: beta17:I_yy[panda_joint4]
     expression: I_yy[panda_joint4] - 1 I_yy[panda_joint2] + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.0930498 m[panda_joint7]
       - 0.0930497 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.0930497 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856
       m[panda_joint3]
     urdf: -1.0314415636409409
-    delta: -0.12026383201211673
-    stderr: 0.06227362554948542
-    identified: -1.1517053956530576
+    delta: -0.10026571490685174
+    stderr: 0.061910971073836106
+    identified: -1.1317072785477926
     unit: kg m^2
   - name: beta18:I_xz[panda_joint4]
     expression: I_xz[panda_joint4]
     urdf: 0.003905355026276097
-    delta: -0.0052400782048491155
-    stderr: 0.01062281878134656
-    identified: -0.0013347231785730187
+    delta: -0.0051777790533734745
+    stderr: 0.010547840092767597
+    identified: -0.0012724240270973776
     unit: kg m^2
   - name: beta19:I_yz[panda_joint4]
     expression: I_yz[panda_joint4]
     urdf: -0.0016444875773692635
-    delta: -0.013712235212675256
-    stderr: 0.010720509540785439
-    identified: -0.015356722790044519
+    delta: -0.008497513429250094
+    stderr: 0.010634133622830347
+    identified: -0.010142001006619357
     unit: kg m^2
   - name: beta20:I_zz[panda_joint4]
     expression: I_zz[panda_joint4] + 1 I_yy[panda_joint2] - 1 I_xx[panda_joint4] - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3]
       + 0.106662 m[panda_joint7] + 0.106662 m[panda_joint5] - 1 I_xx[panda_joint2] + 0.106662 m[panda_joint6] + 0.099856 m[panda_joint4]
       + 0.099856 m[panda_joint3]
     urdf: 1.1334818359545717
-    delta: 0.08976334197195245
-    stderr: 0.06602892534975381
-    identified: 1.223245177926524
+    delta: 0.06782303749337074
+    stderr: 0.06572095499023609
+    identified: 1.2013048734479426
     unit: kg m^2
   - name: beta21:mc_x[panda_joint5]
     expression: mc_x[panda_joint5]
     urdf: -0.014653732538
-    delta: 0.02033900470426526
-    stderr: 0.0010308849587784422
-    identified: 0.005685272166265262
+    delta: 0.01839090517142345
+    stderr: 0.001105940283403062
+    identified: 0.0037371726334234513
     unit: kg m
   - name: beta22:mc_y[panda_joint5]
     expression: mc_y[panda_joint5] - 1 mc_z[panda_joint6]
     urdf: 0.067870631425
-    delta: 0.02798038071494929
-    stderr: 0.0022324546583764125
-    identified: 0.09585101213994929
+    delta: 0.020323413645878315
+    stderr: 0.0008710631685394665
+    identified: 0.0881940450708783
     unit: kg m
   - name: beta23:mc_z[panda_joint5]
     expression: mc_z[panda_joint5] + 1 mc_y[panda_joint4] + 0.384 m[panda_joint7] + 0.384 m[panda_joint5] + 0.384 m[panda_joint6]
     urdf: 2.0125235536029997
-    delta: -0.2974409942019729
-    stderr: 0.0028925651746836267
-    identified: 1.7150825594010268
+    delta: -0.2997221567895639
+    stderr: 0.002874895363769009
+    identified: 1.712801396813436
     unit: kg m
   - name: beta24:I_xy[panda_joint5]
     expression: I_xy[panda_joint5]
     urdf: -0.0015152444733270301
-    delta: 0.0022759047433730077
-    stderr: 0.0027978485701419735
-    identified: 0.0007606602700459776
+    delta: 0.002644535594480791
+    stderr: 0.0027846160410758465
+    identified: 0.0011292911211537608
     unit: kg m^2
   - name: beta25:I_yy[panda_joint5]
     expression: I_yy[panda_joint5] - 1 I_yy[panda_joint2] - 0.768 mc_y[panda_joint4] + 1 I_xx[panda_joint4] + 0.632 mc_y[panda_joint2]
       + 1 I_xx[panda_joint3] - 0.247312 m[panda_joint7] - 0.247312 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.247312 m[panda_joint6]
       - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]
     urdf: -1.9293365578688608
-    delta: -0.032023999333450924
-    stderr: 0.0636248962242072
-    identified: -1.9613605572023118
+    delta: -0.011394064084172241
+    stderr: 0.06327804605461856
+    identified: -1.9407306219530331
     unit: kg m^2
   - name: beta26:I_xz[panda_joint5]
     expression: I_xz[panda_joint5]
     urdf: -0.004600245517563105
-    delta: 0.00926907651330224
-    stderr: 0.0024434713704390727
-    identified: 0.004668830995739135
+    delta: 0.005109077976435806
+    stderr: 0.002348526669584798
+    identified: 0.000508832458872701
     unit: kg m^2
   - name: beta27:I_yz[panda_joint5]
     expression: I_yz[panda_joint5]
     urdf: 0.0021640520520981297
-    delta: 0.012071508032848819
-    stderr: 0.003459513093065525
-    identified: 0.014235560084946948
+    delta: 0.0143074985961826
+    stderr: 0.003262457372607284
+    identified: 0.01647155064828073
     unit: kg m^2
   - name: beta28:I_zz[panda_joint5]
     expression: I_zz[panda_joint5] + 1 I_yy[panda_joint2] + 0.768 mc_y[panda_joint4] - 1 I_xx[panda_joint5] - 1 I_xx[panda_joint4]
       - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3] + 0.247312 m[panda_joint7] + 0.247312 m[panda_joint5] - 1 I_xx[panda_joint2]
       + 0.247312 m[panda_joint6] + 0.099856 m[panda_joint4] + 0.099856 m[panda_joint3]
     urdf: 1.9322388699989153
-    delta: 0.04381816607629361
-    stderr: 0.06404498531013673
-    identified: 1.9760570360752088
+    delta: 0.013626065289299605
+    stderr: 0.06363739284889125
+    identified: 1.945864935288215
     unit: kg m^2
   - name: beta29:mc_x[panda_joint6]
     expression: mc_x[panda_joint6] + 0.088 m[panda_joint7]
     urdf: 0.23184755269500007
-    delta: -0.05704758792461687
-    stderr: 0.0008086984533412167
-    identified: 0.1747999647703832
+    delta: -0.053604051022362764
+    stderr: 0.0007623590577940035
+    identified: 0.1782435016726373
     unit: kg m
   - name: beta30:I_xx[panda_joint6]
     expression: I_xx[panda_joint6] - 1 I_yy[panda_joint2] - 1 I_zz[panda_joint6] - 0.768 mc_y[panda_joint4] + 1 I_xx[panda_joint5]
       + 1 I_xx[panda_joint4] + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.255056 m[panda_joint7] - 0.247312 m[panda_joint5]
       + 1 I_xx[panda_joint2] - 0.247312 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]
     urdf: -1.9422647814761544
-    delta: -0.033924612056117465
-    stderr: 0.06409320476972002
-    identified: -1.9761893935322719
+    delta: -0.0005435552518748169
+    stderr: 0.06374317236119972
+    identified: -1.9428083367280293
     unit: kg m^2
   - name: beta31:I_xy[panda_joint6]
     expression: I_xy[panda_joint6] + 0.088 mc_y[panda_joint6]
     urdf: -0.0005462437073966804
-    delta: 0.00047649651163465524
-    stderr: 0.0013478256158035511
-    identified: -6.974719576202513e-05
+    delta: -0.002185467722427924
+    stderr: 0.001367804531661193
+    identified: -0.0027317114298246042
     unit: kg m^2
   - name: beta32:I_yy[panda_joint6]
     expression: I_yy[panda_joint6] - 1 I_yy[panda_joint2] - 0.768 mc_y[panda_joint4] + 1 I_xx[panda_joint5] + 1 I_xx[panda_joint4]
       + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.239568 m[panda_joint7] - 0.247312 m[panda_joint5] + 1 I_xx[panda_joint2]
       - 0.247312 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]
     urdf: -1.89922027073498
-    delta: -0.05230638597483659
-    stderr: 0.06413169127088879
-    identified: -1.9515266567098164
+    delta: -0.024078220967213244
+    stderr: 0.06376641280758506
+    identified: -1.9232984917021931
     unit: kg m^2
   - name: beta33:I_xz[panda_joint6]
     expression: I_xz[panda_joint6]
     urdf: -0.00010375891721868492
-    delta: 6.026384817159997e-05
-    stderr: 0.0014309337147657324
-    identified: -4.349506904708495e-05
+    delta: 0.002487651008458508
+    stderr: 0.0015019451762939829
+    identified: 0.0023838920912398233
     unit: kg m^2
   - name: beta34:I_yz[panda_joint6]
     expression: I_yz[panda_joint6]
     urdf: 9.3569097314605e-05
-    delta: 0.001123503615708292
-    stderr: 0.0015831626019883727
-    identified: 0.0012170727130228968
+    delta: 0.0025354960704124002
+    stderr: 0.0016300155193401827
+    identified: 0.0026290651677270053
     unit: kg m^2
   - name: beta35:mc_x[panda_joint7]
     expression: mc_x[panda_joint7]
     urdf: 0.0025736053713382055
-    delta: -0.0014890889036309719
-    stderr: 0.0005098034214828414
-    identified: 0.0010845164677072336
+    delta: -0.0024261198966137178
+    stderr: 0.0005249213494128188
+    identified: 0.00014748547472448774
     unit: kg m
   - name: beta36:mc_y[panda_joint7]
     expression: mc_y[panda_joint7]
     urdf: 0.002034439958661797
-    delta: -0.0012137073873281542
-    stderr: 0.00040893083629507524
-    identified: 0.0008207325713336427
+    delta: -0.00129738543838181
+    stderr: 0.00041770962608891335
+    identified: 0.0007370545202799869
     unit: kg m
   - name: beta37:mc_z[panda_joint7]
     expression: mc_z[panda_joint7] - 1 mc_y[panda_joint6]
     urdf: 0.173804705569
-    delta: -0.11040885592996334
-    stderr: 0.0005602092653658713
-    identified: 0.06339584963903665
+    delta: -0.10720796055073394
+    stderr: 0.0005918221004264474
+    identified: 0.06659674501826605
     unit: kg m
   - name: beta38:I_xx[panda_joint7]
     expression: I_xx[panda_joint7] + 1 I_zz[panda_joint6] + 0.007744 m[panda_joint7]
     urdf: 0.0550092257891886
-    delta: -0.03717836106249221
-    stderr: 0.002083459321183756
-    identified: 0.017830864726696385
+    delta: -0.03937986985048079
+    stderr: 0.0021555665882616068
+    identified: 0.01562935593870781
     unit: kg m^2
   - name: beta39:I_xy[panda_joint7]
     expression: I_xy[panda_joint7]
     urdf: 0.0003913912816842479
-    delta: -0.0017856453031214565
-    stderr: 0.0009444467104683999
-    identified: -0.0013942540214372085
+    delta: -0.0012334224116152094
+    stderr: 0.0009733589137329904
+    identified: -0.0008420311299309615
     unit: kg m^2
   - name: beta40:I_yy[panda_joint7]
     expression: I_yy[panda_joint7] + 1 I_zz[panda_joint6] + 0.007744 m[panda_joint7]
     urdf: 0.05258828201066745
-    delta: -0.033626168201849195
-    stderr: 0.001994548384675274
-    identified: 0.018962113808818258
+    delta: -0.03702454315096475
+    stderr: 0.0019975247002922696
+    identified: 0.015563738859702705
     unit: kg m^2
   - name: beta41:I_xz[panda_joint7]
     expression: I_xz[panda_joint7]
     urdf: -0.000965305169919112
-    delta: -0.0007913070482229289
-    stderr: 0.0010233971930583361
-    identified: -0.001756612218142041
+    delta: -0.0003439016975345428
+    stderr: 0.0010428870117453067
+    identified: -0.0013092068674536547
     unit: kg m^2
   - name: beta42:I_yz[panda_joint7]
     expression: I_yz[panda_joint7]
     urdf: -0.0012555365982728983
-    delta: 6.89779764103781e-05
-    stderr: 0.001104190180859686
-    identified: -0.0011865586218625201
+    delta: -0.0001263860988521338
+    stderr: 0.001127781333585543
+    identified: -0.001381922697125032
     unit: kg m^2
   - name: beta43:I_zz[panda_joint7]
     expression: I_zz[panda_joint7]
     urdf: 0.006684151967360946
-    delta: -0.0036747052006005166
-    stderr: 0.0012202674771214532
-    identified: 0.0030094467667604293
+    delta: -0.00498114752511161
+    stderr: 0.0012753000536490282
+    identified: 0.0017030044422493363
     unit: kg m^2
   standard_parameters:
-    m[panda_joint1]: 4.970687597442717
-    mc_x[panda_joint1]: 3.883257867725448e-05
-    mc_y[panda_joint1]: 7.207475007105224e-05
-    mc_z[panda_joint1]: -0.23670884676156148
-    I_xx[panda_joint1]: 0.7163114858380233
-    I_xy[panda_joint1]: -2.128088911993874e-08
-    I_yy[panda_joint1]: 0.7163114402244585
-    I_xz[panda_joint1]: 7.743110310617397e-05
-    I_yz[panda_joint1]: 0.00019669124482646003
-    I_zz[panda_joint1]: 6.242738680509174e-08
-    m[panda_joint2]: 6.680234710010702
-    mc_x[panda_joint2]: 0.03202085733101557
-    mc_y[panda_joint2]: -0.32193508845943763
-    mc_z[panda_joint2]: 0.03202841129175793
-    I_xx[panda_joint2]: 0.039823108487152585
-    I_xy[panda_joint2]: -0.009006543754426272
-    I_yy[panda_joint2]: 0.020476433488863317
-    I_xz[panda_joint2]: -0.010148640131763552
-    I_yz[panda_joint2]: -0.010516289862716625
-    I_zz[panda_joint2]: 0.03714073768406309
-    m[panda_joint3]: 6.155016909778225
-    mc_x[panda_joint3]: 0.18325078769851505
-    mc_y[panda_joint3]: -0.019823702044844266
-    mc_z[panda_joint3]: -1.222975401134486
-    I_xx[panda_joint3]: 0.26145503120809077
-    I_xy[panda_joint3]: 0.010346256592687607
-    I_yy[panda_joint3]: 0.28508349369101
-    I_xz[panda_joint3]: 0.018575595483456553
-    I_yz[panda_joint3]: 0.00380429419251593
-    I_zz[panda_joint3]: 0.032227201375541054
-    m[panda_joint4]: 1.9714999837194458
-    mc_x[panda_joint4]: -0.08434916006455902
-    mc_y[panda_joint4]: 0.30266191277798005
-    mc_z[panda_joint4]: -0.010442454917777164
-    I_xx[panda_joint4]: 0.08047930102453998
-    I_xy[panda_joint4]: 0.012103349091967433
-    I_yy[panda_joint4]: 0.021513108837674468
-    I_xz[panda_joint4]: -0.0013347231785730196
-    I_yz[panda_joint4]: -0.015356722790044519
-    I_zz[panda_joint4]: 0.0662723915035806
-    m[panda_joint5]: 1.9297743849954787
-    mc_x[panda_joint5]: 0.005685272166265262
-    mc_y[panda_joint5]: 0.07098344663412681
-    mc_z[panda_joint5]: -0.3995680296225054
-    I_xx[panda_joint5]: 0.08713448300546332
-    I_xy[panda_joint5]: 0.0007606602700459776
-    I_yy[panda_joint5]: 0.09174343843403557
-    I_xz[panda_joint5]: 0.004668830995739137
-    I_yz[panda_joint5]: 0.014235560084946947
-    I_zz[panda_joint5]: 0.010087523444323548
-    m[panda_joint6]: 2.7350435560885993
-    mc_x[panda_joint6]: 0.17005653861284306
-    mc_y[panda_joint6]: -0.060359085976868135
-    mc_z[panda_joint6]: -0.024867565505822475
-    I_xx[panda_joint6]: 0.005097468168589253
-    I_xy[panda_joint6]: 0.005241852370202358
-    I_yy[panda_joint6]: 0.014025434419205165
-    I_xz[panda_joint6]: -4.3495069047084954e-05
-    I_yz[panda_joint6]: 0.0012170727130228968
-    I_zz[panda_joint6]: 0.014899927568112918
-    m[panda_joint7]: 0.05390256997204679
-    mc_x[panda_joint7]: 0.0010845164677072336
-    mc_y[panda_joint7]: 0.0008207325713336427
-    mc_z[panda_joint7]: 0.003036763662168568
-    I_xx[panda_joint7]: 0.0025135156567199363
-    I_xy[panda_joint7]: -0.001394254021437208
-    I_yy[panda_joint7]: 0.0036447647388417985
-    I_xz[panda_joint7]: -0.0017566122181420407
-    I_yz[panda_joint7]: -0.0011865586218625201
-    I_zz[panda_joint7]: 0.003009446766760429
+    m[panda_joint1]: 4.970688140531003
+    mc_x[panda_joint1]: 4.512986265628807e-05
+    mc_y[panda_joint1]: 8.372833798551103e-05
+    mc_z[panda_joint1]: -0.23670963042396398
+    I_xx[panda_joint1]: 0.7163117394292392
+    I_xy[panda_joint1]: -2.871644055738639e-08
+    I_yy[panda_joint1]: 0.7163116778797525
+    I_xz[panda_joint1]: 8.994744692079285e-05
+    I_yz[panda_joint1]: 0.00022848195649617653
+    I_zz[panda_joint1]: 8.423825523413975e-08
+    m[panda_joint2]: 8.867734133459084
+    mc_x[panda_joint2]: 0.029912748044929174
+    mc_y[panda_joint2]: -0.4004702547226912
+    mc_z[panda_joint2]: -0.04096784817415801
+    I_xx[panda_joint2]: 0.03726113606826468
+    I_xy[panda_joint2]: -0.005213167058701051
+    I_yy[panda_joint2]: 0.02045392359684309
+    I_xz[panda_joint2]: -0.009516735575195976
+    I_yz[panda_joint2]: -0.010677979744065577
+    I_zz[panda_joint2]: 0.03136704879836293
+    m[panda_joint3]: 4.5005852397037795
+    mc_x[panda_joint3]: 0.11817365353374248
+    mc_y[panda_joint3]: 0.030630203979413267
+    mc_z[panda_joint3]: -1.0328228054399706
+    I_xx[panda_joint3]: 0.24763859141307207
+    I_xy[panda_joint3]: 0.002951735369271267
+    I_yy[panda_joint3]: 0.27054221866939787
+    I_xz[panda_joint3]: 0.012930697781748818
+    I_yz[panda_joint3]: 0.009604839137737065
+    I_zz[panda_joint3]: 0.02468419957555601
+    m[panda_joint4]: 2.844271305244584
+    mc_x[panda_joint4]: -0.09163670602687082
+    mc_y[panda_joint4]: 0.2779153865743106
+    mc_z[panda_joint4]: 0.03585302747814548
+    I_xx[panda_joint4]: 0.047514899701558644
+    I_xy[panda_joint4]: 0.008026097828311523
+    I_yy[panda_joint4]: 0.021113960607602136
+    I_xz[panda_joint4]: -0.0012724240270973776
+    I_yz[panda_joint4]: -0.010142001006619357
+    I_zz[panda_joint4]: 0.03298414232766825
+    m[panda_joint5]: 1.3127848353260643
+    mc_x[panda_joint5]: 0.0037371726334234513
+    mc_y[panda_joint5]: 0.06218227015567791
+    mc_z[panda_joint5]: -0.3427100521970364
+    I_xx[panda_joint5]: 0.09316451664470507
+    I_xy[panda_joint5]: 0.0011292911211537608
+    I_yy[panda_joint5]: 0.09211881819857758
+    I_xz[panda_joint5]: 0.000508832458872701
+    I_yz[panda_joint5]: 0.01647155064828073
+    I_zz[panda_joint5]: 0.0061800117813080886
+    m[panda_joint6]: 3.297597220934123
+    mc_x[panda_joint6]: 0.17659135831524686
+    mc_y[panda_joint6]: -0.06522725019295504
+    mc_z[panda_joint6]: -0.026011774915200406
+    I_xx[panda_joint6]: 0.009459475761196899
+    I_xy[panda_joint6]: 0.0030082865871554256
+    I_yy[panda_joint6]: 0.01624104318926326
+    I_xz[panda_joint6]: 0.0023838920912398237
+    I_yz[panda_joint6]: 0.0026290651677270053
+    I_zz[panda_joint6]: 0.012437500366869572
+    m[panda_joint7]: 0.01877435633398239
+    mc_x[panda_joint7]: 0.00014748547472448774
+    mc_y[panda_joint7]: 0.0007370545202799869
+    mc_z[panda_joint7]: 0.0013694948253110684
+    I_xx[panda_joint7]: 0.0030464669563878763
+    I_xy[panda_joint7]: -0.0008420311299309615
+    I_yy[panda_joint7]: 0.002980849877382768
+    I_xz[panda_joint7]: -0.0013092068674536547
+    I_yz[panda_joint7]: -0.001381922697125032
+    I_zz[panda_joint7]: 0.0017030044422493363
   joints:
   - 1
   - 2
@@ -590,30 +594,30 @@ physical:
   - effect: rigid_body_parameters
     joint: 1
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint1; without the constraint: smallest eigenvalue -0.0176)'
+    bound: '> 0 (link of joint panda_joint1; without the constraint: smallest eigenvalue -0.0109)'
   - effect: rigid_body_parameters
     joint: 2
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint2; without the constraint: smallest eigenvalue -0.108)'
+    bound: '> 0 (link of joint panda_joint2; without the constraint: smallest eigenvalue -0.0661)'
   - effect: rigid_body_parameters
     joint: 3
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint3; without the constraint: smallest eigenvalue -0.0841)'
+    bound: '> 0 (link of joint panda_joint3; without the constraint: smallest eigenvalue -0.0762)'
   - effect: rigid_body_parameters
     joint: 4
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint4; without the constraint: smallest eigenvalue -0.0823)'
+    bound: '> 0 (link of joint panda_joint4; without the constraint: smallest eigenvalue -0.0771)'
   - effect: rigid_body_parameters
     joint: 5
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint5; without the constraint: smallest eigenvalue -0.0083)'
+    bound: '> 0 (link of joint panda_joint5; without the constraint: smallest eigenvalue -0.00573)'
   - effect: rigid_body_parameters
     joint: 6
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint6; without the constraint: smallest eigenvalue -0.0167)'
+    bound: '> 0 (link of joint panda_joint6; without the constraint: smallest eigenvalue -0.0202)'
   - effect: rigid_body_parameters
     joint: 7
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint7; without the constraint: smallest eigenvalue -0.00622)'
-  lambda: 0.0
+    bound: '> 0 (link of joint panda_joint7; without the constraint: smallest eigenvalue -0.00661)'
+  lambda: 1.0e-05
   validation: the held-out part of the fitted log
