@@ -358,6 +358,7 @@ def default_joint_effects(eps_rad_s: float = COULOMB_EPS_RAD_S, stribeck_grid=ST
 __all__ = ["Signals", "Effect", "CoulombFriction", "ViscousFriction", "TorqueOffset", "StribeckFriction",
            "ActuatorInertia", "TorqueGain", "PositionRipple", "ColumnEffect", "BlockEffect",
            "default_joint_effects", "ripple_period_grid_rad", "COULOMB_EPS_RAD_S", "MIN_TORQUE_GAIN",
-           "STRIBECK_VS_GRID_RAD_S", "GENERIC_RIPPLE_PERIODS_PER_REV", "MIN_RIPPLE_PERIODS_COVERED", "VELOCE_RIPPLE_PERIODS_PER_REV",
+           "STRIBECK_VS_GRID_RAD_S", "GENERIC_RIPPLE_PERIODS_PER_REV", "MIN_RIPPLE_PERIODS_COVERED",
+           "VELOCE_RIPPLE_PERIODS_PER_REV",
            "RIPPLE_PERIOD_GRID_RAD"]
 
