@@ -57,7 +57,8 @@ def test_negative_viscous_is_constrained_to_zero_and_reported():
     res, extra = diagnose_stable(Log(t, q, tau, dq_rad_s=dq), ZeroModel(1), bootstrap=FAST)
     j = res.to_json()
     by = {e["name"]: e for e in j["effects"]}
-    assert by["viscous_friction"]["parameters"]["F_v"] == pytest.approx(0.0, abs=1e-9)
+    # constrained to zero, the viscous term adds no torque: reported, not named
+    assert "viscous_friction" not in by and extra["constrained_to_zero"] == ["viscous_friction on joint 1"]
     assert by["coulomb_friction"]["parameters"]["F_c"] >= 0
     active = {"effect": "viscous_friction", "joint": 1, "parameter": "F_v", "bound": ">= 0"}
     assert active in extra["active_constraints"]

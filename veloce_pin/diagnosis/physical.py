@@ -55,6 +55,8 @@ from typing import Sequence
 import numpy as np
 from scipy.linalg import solve_triangular
 
+from veloce_pin.diagnosis import stability
+
 #: Regularisation weights lambda [-] tried (per fit sample, on scaled parameter deviations u; module doc).
 #: ASSUMPTION: a geometric grid from "no regularisation" to a weight at which a 100 % change of a parameter costs
 #: as much as the residual of every fit sample; validation picks one.
@@ -63,9 +65,9 @@ LAMBDA_GRID = (0.0, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 #: far below every lambda > 0 and the per-sample data term (about 1): it only makes the solution unique, so those
 #: directions, which change no torque, move freely as far as realisability needs.
 MU_NULL = 1e-6
-#: Block length [s] of the validation score's standard error (one-standard-error rule, module doc). ASSUMPTION: 1 s,
-#: as the stable-naming bootstrap's blocks (20 filter windows: nearly independent blocks).
-SCORE_BLOCK_S = 1.0
+#: Block length [s] of the validation score's standard error (one-standard-error rule, module doc): the stable-naming
+#: bootstrap's block (:data:`veloce_pin.diagnosis.stability.BOOTSTRAP_BLOCK_S`, its ASSUMPTION).
+SCORE_BLOCK_S = stability.BOOTSTRAP_BLOCK_S
 #: Length scale [m] of a link in the parameter scale (first moments m L, inertias m L^2). ASSUMPTION: 0.1 m, the
 #: order of a robot link's centre-of-mass offset and radius of gyration.
 LINK_LENGTH_SCALE_M = 0.1
@@ -167,14 +169,10 @@ class PhysicalFit:
 
 
 def _score_blocks(design) -> tuple[np.ndarray, np.ndarray]:
-    """The held-out (validation) sample indices of ``design`` and their block number (:data:`SCORE_BLOCK_S` blocks,
-    a new block at every time gap of more than one block, so no block spans a segment seam)."""
-    t = design.t_s
-    held = np.asarray(design.held_idx)
-    rel = t[held] - t[held[0]]
-    gap = np.concatenate([[0.0], np.maximum(np.diff(t[held]) - SCORE_BLOCK_S, 0.0)])
-    ids = np.floor((rel - np.cumsum(gap)) / SCORE_BLOCK_S).astype(int)
-    return held, np.unique(ids, return_inverse=True)[1]
+    """The held-out (validation) sample indices of ``design`` and the block number of each: the blocks of the
+    stable-naming bootstrap (:func:`veloce_pin.diagnosis.stability._blocks`, :data:`SCORE_BLOCK_S` long)."""
+    blocks = stability._blocks(design.t_s, np.asarray(design.held_idx), SCORE_BLOCK_S)
+    return np.concatenate(blocks), np.concatenate([np.full(b.size, k) for k, b in enumerate(blocks)])
 
 
 def _weighted(design, part: str, cols: np.ndarray, w: np.ndarray):
