@@ -57,9 +57,10 @@ def test_negative_viscous_is_constrained_to_zero_and_reported():
     res, extra = diagnose_stable(Log(t, q, tau, dq_rad_s=dq), ZeroModel(1), bootstrap=FAST)
     j = res.to_json()
     by = {e["name"]: e for e in j["effects"]}
-    # constrained to zero, the viscous term adds no torque: reported, not named
-    assert "viscous_friction" not in by and extra["constrained_to_zero"] == ["viscous_friction on joint 1"]
-    assert by["coulomb_friction"]["parameters"]["F_c"] >= 0
+    # constrained to zero, the viscous term adds no torque: reported, not named (and with F_v = 0 the Coulomb
+    # term that only made sense beside a negative viscous one is constrained to zero as well)
+    assert "viscous_friction" not in by and "viscous_friction on joint 1" in extra["constrained_to_zero"]
+    assert all(p >= 0 for e in by.values() for p in e["parameters"].values())
     active = {"effect": "viscous_friction", "joint": 1, "parameter": "F_v", "bound": ">= 0"}
     assert active in extra["active_constraints"]
     assert any("viscous_friction joint 1 F_v >= 0" in line for line in extra["active_constraint_lines"])
