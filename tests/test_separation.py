@@ -10,7 +10,17 @@ Joint diagnosis: the VELOCE workflow on both logs (``run_diagnosis([LOG1, LOG2],
 ``veloce-pin diagnose LOG1 LOG2 --model``): each log a segment (filtered, split and parallel-filtered on its own),
 each log's nominal torque with its own scenario payload (scenario 2's in its log's samples only).
 
-Known failure (strict xfail, measured): scenario 2, see KNOWN_FAILURE_S2.
+Scenario 2 (accelerations of about 30 rad/s^2 RMS, harmonics at 4.4 and 8.9 Hz) needs the VELOCE diagnosis'
+degree-4 filter (diagnosis/veloce/workflow.py, VELOCE_DIAGNOSIS_DEGREE). Measured with the cubic filter (window
+0.05 s): the joint diagnosis of the scenario-2 log with the separating log named the offset (-0.588 N m, truth
+-0.583) plus actuator inertias 0.0027 kg m^2 (joint 3) and 0.0025 kg m^2 (joint 1), and with NOTHING hidden (model
+with the offset, same separating trajectory) the same two, 0.0026 / 0.0025 kg m^2, undetermined on joints 2 and 4;
+on the exact scenario-2 motion and the plant's exact torque (no noise, quantisation or hold) the filtered residual
+is q''-shaped, correlation 0.52-0.78 with q''_f, slope 0.0022-0.0027 kg m^2 per joint, q''_f error 2.4-2.9 of
+30 rad/s^2 RMS; the nominal torque on the exact states equals the plant's (rms difference < 0.001 N m with
+|q'| > 0.05 rad/s, the rest the Coulomb sign's width). With degree 4: slope 0.00012-0.00013 kg m^2, the joint
+diagnosis names exactly the offset (-0.589 N m), nothing on the nothing-hidden pair. The half-period hold of the
+logged command changes the slope by 0.0001-0.0002 kg m^2 only (it is jerk-shaped).
 
 Tolerances, fixed before the runs: before, the smallest principal angle between the two signatures on the
 paper's paths < 2 deg; after, on the designed trajectory >= the target angle (TARGET_ANGLE_DEG); the joint
@@ -63,6 +73,39 @@ def test_distinguishability_on_paper_paths_is_small():
     assert d[0]["theta_min_deg"] < 2.0
 
 
+def _filter_inertia_slope(degree):
+    """Per joint: slope [kg m^2] of the filtered residual (tau_f - nominal) on q''_f, on the EXACT scenario-2 motion
+    with the plant's exact torque (reduced model of the default plant), samples with |q'_f| > 0.05 rad/s."""
+    from veloce_pin.dynamics import reduced
+    from veloce_pin.measurement.logs import Log
+    from veloce_pin.measurement.signals import prepare_signals
+    from veloce_pin.sim.reduced import reduced_model_from_plant
+    from veloce_pin.sim.trajectories import SCENARIOS, scenario_params
+
+    ref = reference_trajectory(scenario_params(P0, 2), 2)
+    m = reduced_model_from_plant(plant_config({}, source="default plant").with_payload(SCENARIOS[2]["payload_kg"]))
+    A, b, q, qd = reduced.mass_and_bias(m, ref.X, ref.Xd)
+    tau = np.einsum("nij,nj->ni", A, ref.Xdd) + b + reduced.disturbance_torque(m.drive, q, qd)
+    log = Log(t_s=ref.t_s.copy(), q_rad=q, tau_Nm=tau, meta={"robot": "VELOCE", "scenario": 2})
+    sig = prepare_signals(log, "diagnosis", window_s=0.05, degree=degree)
+    r = sig.tau_Nm - vm.VeloceModel(P0).for_log(log).nominal_torque(sig)
+    out = []
+    for j in range(4):
+        k = np.abs(sig.dq_rad_s[:, j]) > 0.05
+        a = sig.ddq_rad_s2[k, j]
+        out.append(float(a @ r[k, j] / (a @ a)))
+    return np.array(out)
+
+
+@pytest.mark.slow
+def test_veloce_diagnosis_filter_has_no_apparent_inertia_on_the_fast_path():
+    from veloce_pin.diagnosis.veloce.workflow import VELOCE_DIAGNOSIS_DEGREE
+
+    cubic = _filter_inertia_slope(3)
+    assert np.all(cubic > 0.0015), cubic  # the bias the degree avoids (measured 0.0022-0.0027, module doc)
+    assert np.all(np.abs(_filter_inertia_slope(VELOCE_DIAGNOSIS_DEGREE)) < 0.0005)  # rotor inertia 0.0041 kg m^2
+
+
 def test_bad_effect_name_is_argument_error():
     with pytest.raises(ArgumentError, match="unknown effect"):
         design_separating_trajectory([SeparationPair("torque_ofset", "gravity_moment", (2,))], P0)
@@ -113,26 +156,8 @@ def resolved():
     return out
 
 
-KNOWN_FAILURE_S2 = ("the joint diagnosis of the scenario-2 log with the separating log names the offset (tau_0 "
-                    "-0.588 N m, truth -0.583) plus actuator inertias of 0.0027 kg m^2 on joint 3 and 0.0025 kg m^2 "
-                    "on joint 1 (held-out gains 7.3 % and 5.5 %, F-test p 3e-4 and 5e-4), and reports the same "
-                    "inertia undetermined on joints 2 and 4 (fitted about 0.002-0.0026 kg m^2 there): per-joint "
-                    "effects on joints the offset does not act on, so the absorbed rule (a stronger co-acting effect) "
-                    "does not apply; the acceleration-shaped residual of the fast path (on the nothing-hidden "
-                    "scenario-2 log too, below the thresholds there) becomes significant with the added data; the "
-                    "separating log alone names exactly the offset. A replay rule (keep an effect only if the "
-                    "closed-loop replay's commanded-torque gap on its joints does not grow with it, every log) would "
-                    "drop both here (log 1, with / without each: joint 1 0.126 / 0.102, joint 3 0.131 / 0.095 N m; "
-                    "on the separating log the joint-3 inertia lowers it, 0.094 / 0.111; over both logs 0.166 / "
-                    "0.153 and 0.161 / 0.146) but drops a TRUE effect elsewhere: on the scenario-1 rotor-inertia log "
-                    "the true joint-3 inertia (fitted 0.0112, truth 0.01 kg m^2) raises the joint-3 gap 0.099 -> "
-                    "0.103 N m (a torque of about 0.03 N m RMS under a 0.1 N m gap of the feedback's own "
-                    "reaction to noise and quantisation); not implemented (cost 2.4-4.4 s per effect and log)")
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("scenario", [1, pytest.param(2, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
-                                                                                 reason=KNOWN_FAILURE_S2))])
+@pytest.mark.parametrize("scenario", [1, 2])
 def test_offset_ambiguity_reported_then_resolved(resolved, scenario):
     d, sep, rev = resolved[scenario]
     named = {(e["name"], tuple(e["joints"])) for e in d["effects"]}
