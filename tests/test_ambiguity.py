@@ -18,10 +18,11 @@ A rotor inertia of +0.01 kg m^2 on joints 2 and 3 on scenario 1 (accelerations o
 named, joint 2 is not (no rival explains it; its F-test on the fit part fails). It must be reported UNDETERMINED
 (ambiguity.py, item 3): absence and the size named on joint 3 both inside the selection's confidence region.
 The experiment designed for joints 2 and 4 (identification/separation.py, PresenceTest), run on the same plant and
-diagnosed with the original log, must name exactly the hidden set. Measured: the F statistic of the named size
-4.98 / 6.83 on the log (joints 2 / 4; F_crit 11), 5.12 / 6.99 by the same formula on the scenario-1 path, 493 / 733
-predicted with the designed 2 s run; joint diagnosis I_a = 0.01088 / 0.01099 kg m^2 on joints 2 / 3, nothing on 1
-and 4, no group; design + run + joint diagnosis 16 s.
+diagnosed with the original log, must name exactly the hidden set. Measured (VELOCE degree-4 filter): the F
+statistic of the named size 5.05 / 7.72 on the log (joints 2 / 4; F_crit 11; named on joint 3 I_a = 0.0139 kg m^2),
+4.78 / 7.28 by the same formula on the scenario-1 path, 493 / 801 predicted with the designed 2 s run; joint
+diagnosis I_a = 0.01024 / 0.01021 kg m^2 on joints 2 / 3, nothing on 1 and 4, no group; design + run + joint
+diagnosis 7.4 s. (With the cubic filter: 4.98 / 6.83, 5.12 / 6.99, 493 / 733, I_a = 0.01088 / 0.01099.)
 """
 import numpy as np
 import pytest
