@@ -9,20 +9,16 @@ acceptance of the ambiguity issue, fixed before the runs:
   (never a wrong name without a warning); no extra effect named;
 * nothing named and no ambiguity on the nothing-hidden logs;
 * the extra payload beside a hidden viscous change on scenario 2 is named without the review (prune=False)
-  and reported absorbed with it, on the engine's default cubic filter (measured: m = 0.036 kg, held-out gain
-  5.7 %, a q''-attenuation artefact of the cubic fit); with the VELOCE workflow's degree-4 filter
-  (VELOCE_DIAGNOSIS_DEGREE) it is not named at all (F_v 0.353 / 0.469 N m s/rad on joints 3 / 1, held-out gains
-  80 % / 86 %, against 0.348 / 0.466 and 73 % / 80 % with the cubic one; truth 0.365 / 0.480).
+  and reported absorbed with it.
 
 A rotor inertia of +0.01 kg m^2 on joints 2 and 3 on scenario 1 (accelerations of 2.6 rad/s^2 RMS): joint 3 is
 named, joint 2 is not (no rival explains it; its F-test on the fit part fails). It must be reported UNDETERMINED
 (ambiguity.py, item 3): absence and the size named on joint 3 both inside the selection's confidence region.
 The experiment designed for joints 2 and 4 (identification/separation.py, PresenceTest), run on the same plant and
-diagnosed with the original log, must name exactly the hidden set. Measured (VELOCE degree-4 filter): the F
-statistic of the named size 5.05 / 7.72 on the log (joints 2 / 4; F_crit 11; named on joint 3 I_a = 0.0139 kg m^2),
-4.78 / 7.28 by the same formula on the scenario-1 path, 493 / 801 predicted with the designed 2 s run; joint
-diagnosis I_a = 0.01024 / 0.01021 kg m^2 on joints 2 / 3, nothing on 1 and 4, no group; design + run + joint
-diagnosis 7.4 s. (With the cubic filter: 4.98 / 6.83, 5.12 / 6.99, 493 / 733, I_a = 0.01088 / 0.01099.)
+diagnosed with the original log, must name exactly the hidden set. Measured: the F statistic of the named size
+4.98 / 6.83 on the log (joints 2 / 4; F_crit 11), 5.12 / 6.99 by the same formula on the scenario-1 path, 493 / 733
+predicted with the designed 2 s run; joint diagnosis I_a = 0.01088 / 0.01099 kg m^2 on joints 2 / 3, nothing on 1
+and 4, no group; design + run + joint diagnosis 16 s.
 """
 import numpy as np
 import pytest
@@ -31,7 +27,6 @@ from veloce_pin.diagnosis import veloce as vm
 from veloce_pin.diagnosis.ambiguity import HELDOUT_MARGIN, canonical_cosine, review_selection
 from veloce_pin.diagnosis.effects import ColumnEffect, TorqueOffset, ViscousFriction
 from veloce_pin.diagnosis.engine import _Design, diagnose
-from veloce_pin.diagnosis.veloce.workflow import VELOCE_DIAGNOSIS_DEGREE
 from veloce_pin.measurement.logs import Log
 from veloce_pin.params import default_params
 from veloce_pin.sim import experiment
@@ -243,18 +238,11 @@ def test_named_exactly_or_ambiguous_with_the_truth(cache, name):
 
 @pytest.mark.slow
 def test_extra_payload_beside_viscous_is_absorbed(cache):
-    """The review's absorbed rule on the engine's default cubic filter (its q'' attenuates scenario 2's harmonics and
-    leaves an acceleration-shaped residual a payload takes); the VELOCE workflow's degree names no payload at all."""
-    log, pm = cache.log("viscous_s2")
-    m = vm.VeloceModel(pm).for_log(log)
-    effs = vm.veloce_joint_effects(m.eps_rad_s)
-    raw = cache.diagnosis("viscous_s2", prune=False)  # the engine's default degree, 3
+    raw = cache.diagnosis("viscous_s2", prune=False)
     assert ("payload_mass", (1, 2, 3, 4)) in _named(raw)  # the false name without the review
-    j = diagnose(log, m, joint_effects=effs, degree=3).to_json()
+    j = cache.diagnosis("viscous_s2")
     assert _named(j) == CASES["viscous_s2"][3]
     assert [a["effect"] for a in j["absorbed_effects"]] == ["payload_mass"]
-    w = diagnose(log, m, joint_effects=effs, degree=VELOCE_DIAGNOSIS_DEGREE, prune_absorbed=False).to_json()
-    assert _named(w) == CASES["viscous_s2"][3] and not w["absorbed_effects"]
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -11,13 +11,6 @@ Rest samples (option ``rest_speed_rad_s`` of :func:`run_diagnosis`, default None
 |q'_f| below it leave the fit and the held-out score (:func:`veloce_pin.diagnosis.engine.diagnose`). It is
 not the default: the mask also removes the low-speed samples that carry the Stribeck torque together with
 the stiction at rest, so it does not make a Stribeck term easier to identify.
-
-Filter degree (:data:`VELOCE_DIAGNOSIS_DEGREE`, 4, with the generic engine's 0.05 s window): both sides of
-tau = model(q, q', q'') go through the same local polynomial, but on a symmetric window the second derivative of a
-cubic fit is that of a quadratic one and attenuates the motion's higher harmonics ((omega h)^2 / 80 relative, the
-window h [s]) where the smoothed torque is not attenuated: the missing M q'' is an acceleration-shaped residual,
-i.e. an apparent actuator inertia. Degree 4 removes that bias (the reason the base-parameter identification uses
-it, :mod:`veloce_pin.measurement.signals`).
 """
 
 from __future__ import annotations
@@ -37,16 +30,10 @@ from veloce_pin.diagnosis.veloce.nominal import VeloceModel, load_nominal_model,
 from veloce_pin.diagnosis.veloce.replay import simulation_bias_correction, simulation_gap
 from veloce_pin.exceptions import ModelError
 from veloce_pin.files import output_folder, save_figure, write_json
-from veloce_pin.identification.settings import DEFAULT_DEGREE
 from veloce_pin.params import VeloceParams
 from veloce_pin.progress import ProgressBar
 
-__all__ = ["VELOCE_DIAGNOSIS_DEGREE", "VeloceDiagnosis", "run_diagnosis"]
-
-#: Degree [-] of the local polynomial of the VELOCE diagnosis (module doc; ASSUMPTION: the lowest even degree whose
-#: q'' has no (omega h)^2 attenuation, the base-parameter identification's
-#: :data:`veloce_pin.identification.settings.DEFAULT_DEGREE`).
-VELOCE_DIAGNOSIS_DEGREE = DEFAULT_DEGREE
+__all__ = ["VeloceDiagnosis", "run_diagnosis"]
 
 
 @dataclass
@@ -130,9 +117,8 @@ class VeloceDiagnosis:
 
 
 def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consistent", *, simulate: bool = True,
-                  include=None, heldout_fraction: float = 0.3, window_s: float = 0.05,
-                  degree: int = VELOCE_DIAGNOSIS_DEGREE, criteria: SelectionCriteria | None = None,
-                  controller_params: VeloceParams | None = None,
+                  include=None, heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
+                  criteria: SelectionCriteria | None = None, controller_params: VeloceParams | None = None,
                   rest_speed_rad_s: float | None = None, bias_correction: bool = True) -> VeloceDiagnosis:
     """Compare, locate, name, add, show the gap shrink on a VELOCE log.
 
@@ -142,8 +128,7 @@ def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consiste
     simulation gap is computed per log: log 1 in ``simulation_gap_before`` / ``_after``, the others in
     ``other_gaps``, JSON ``simulation_gap_other_logs``; the locate figures are of log 1).
     ``model``: a :class:`VeloceModel` or a spec for :func:`load_nominal_model`. The scenario payload
-    of the log is added (:meth:`VeloceModel.for_log`). ``window_s`` [s], ``degree`` [-]: the local polynomial
-    (module doc, default :data:`VELOCE_DIAGNOSIS_DEGREE`). ``include``: effect names to offer (None: the
+    of the log is added (:meth:`VeloceModel.for_log`). ``include``: effect names to offer (None: the
     default library; ``forearm_inertia`` only when named). ``rest_speed_rad_s`` [rad/s]: mask rest
     samples out of fit and score (module doc; default None = off). ``simulate``: replay the controller on the
     nominal and on the augmented model (:func:`simulation_gap`). ``bias_correction``:
