@@ -408,3 +408,22 @@ def test_defaults_unchanged_by_the_opt_in_flags():
     refinement key (the plain selection)."""
     j = diagnose(_offset_coulomb_log(2), ZeroModel(3)).to_json()
     assert "selection_frequency" not in j and "active_constraints" not in j and j["scored_joints"] == [1, 2, 3]
+
+
+def test_plain_friction_baseline_reported_on_the_same_heldout_samples():
+    """The baseline every diagnosis reports (a plain per-joint Coulomb + viscous + offset fit on the same fit part):
+    on a log whose torque IS that law plus 0.02 N m white noise, its raw held-out RMS is the noise level per joint
+    (0.02 N m within 10 %, stated before measuring), the diagnosis that names the same law scores the same within
+    5 % and is not warned about; an empty selection is compared with nothing."""
+    rng, t, q, dq, ddq = _excitation(3, T=15.0, seed=4)
+    tau = 0.5 * np.tanh(dq / EPS) + 0.3 * dq + np.array([0.2, -0.1, 0.4]) + rng.normal(0, 0.02, q.shape)
+    res = diagnose(Log(t, q, tau, dq_rad_s=dq), ZeroModel(3), physical=False)
+    j = res.to_json()
+    b = j["baseline_plain_friction"]
+    np.testing.assert_allclose(b["residual_rms_raw_Nm"], 0.02, rtol=0.1)
+    assert len(b["residual_rms_Nm"]) == 3 and b["residual_rms_sum_Nm"] < b["residual_rms_raw_sum_Nm"]
+    after = sum(j["residual_rms_raw_after_Nm"])
+    assert abs(after - b["residual_rms_raw_sum_Nm"]) <= 0.05 * b["residual_rms_raw_sum_Nm"]
+    assert not [w for w in j["warnings"] if "worse than" in w]
+    empty = diagnose(Log(t, q, rng.normal(0, 0.02, q.shape), dq_rad_s=dq), ZeroModel(3)).to_json()
+    assert empty["effects"] == [] and not [w for w in empty["warnings"] if "worse than" in w]

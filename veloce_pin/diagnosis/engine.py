@@ -612,6 +612,8 @@ class DiagnosisResult:
     # the model's joint names (None: ``joint_names``); candidates' joints stay column indices
     joint_numbers: list[int] | None = None
     model_joint_names: list[str] | None = None
+    # the plain per-joint friction baseline (:func:`_plain_friction_baseline`) on the same held-out samples
+    baseline: dict | None = None
     # opt-in refinements (:func:`diagnose` ``stable`` / ``physical``): their JSON keys (``selection_frequency``,
     # ``bootstrap``, ``active_constraints``, ``physical_refit``, ``active_constraint_lines``,
     # ``standard_parameters``), added to :meth:`to_json`
@@ -720,14 +722,22 @@ class DiagnosisResult:
                 f"({self.heldout_idx.size} samples), fit on their first parts ({self.fit_idx.size} samples)")
 
     def warnings(self) -> list[str]:
-        """One line per caveat of the score (a held-out part that repeats the fit part's motion)."""
+        """One line per caveat of the score: a held-out part that repeats the fit part's motion; a diagnosis worse
+        than the plain per-joint friction baseline on the held-out raw torque."""
+        out = []
         ov = self.heldout_overlap
-        if not ov or not ov["repeats"]:
-            return []
-        what = "the validation log(s) repeat" if self.heldout_role == "validation" else "the held-out tail repeats"
-        return [f"WARNING: {what} motion of the fit part (median normalised nearest-neighbour distance "
-                f"{ov['median_distance']:.3g} < {ov['threshold']:g}): the held-out score flatters; validate on a "
-                f"log of a different trajectory (--validate)"]
+        if ov and ov["repeats"]:
+            what = "the validation log(s) repeat" if self.heldout_role == "validation" else "the held-out tail repeats"
+            out.append(f"WARNING: {what} motion of the fit part (median normalised nearest-neighbour distance "
+                       f"{ov['median_distance']:.3g} < {ov['threshold']:g}): the held-out score flatters; validate "
+                       f"on a log of a different trajectory (--validate)")
+        b = self.baseline
+        if b and self.selection.selected:
+            after = float(np.sum(self.rms("after", raw=True)))
+            if after > b["residual_rms_raw_sum_Nm"] * (1 + 1e-9):  # (equal: the same law, to rounding)
+                out.append(f"WARNING: on the held-out raw torque the diagnosed model ({after:.4g} N m summed) is "
+                           f"worse than {b['what']} ({b['residual_rms_raw_sum_Nm']:.4g} N m)")
+        return out
 
     def _rest_json(self) -> dict | None:
         if self.sample_mask is None:
@@ -787,6 +797,7 @@ class DiagnosisResult:
             "heldout_role": self.heldout_role,
             "heldout_overlap": self.heldout_overlap,
             "warnings": self.warnings(),
+            "baseline_plain_friction": self.baseline,
             "ambiguities": [] if self.review is None else self.review.to_json(),
             "absorbed_effects": [] if self.review is None else list(self.review.absorbed),
             "method": {
@@ -897,12 +908,40 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
                           joint_numbers=None if pr.joints is None else [j + 1 for j in pr.joints],
                           model_joint_names=None if pr.joints is None else list(model.joint_names),
                           review=review)
+    res.baseline = _plain_friction_baseline(pr, r)
     if physical:
         res = _physical(res, design, model, extra)
     else:
         res.extra = extra
     res.elapsed_s = time.perf_counter() - t0
     return res
+
+
+def _plain_friction_baseline(pr, residual: np.ndarray) -> dict:
+    """The baseline a diagnosis must beat: a plain per-joint Coulomb + viscous + offset least-squares fit on the same
+    fit part (every joint, no selection, no rigid-body refit), scored on the same held-out samples: per-joint RMS
+    [N m] of the smoothed and of the raw residual."""
+    from veloce_pin.diagnosis.effects import CoulombFriction, TorqueOffset, ViscousFriction
+
+    design = _Design(residual, pr.sig, pr.fit, pr.held, [CoulombFriction(), ViscousFriction(), TorqueOffset()],
+                     pr.column_filter, pr.mask)
+    cands = design.candidates
+    cols = np.concatenate([c.cols for c in cands])
+    th, _, sse_h, _, _ = _fit(design, cols, np.ones(design.n))
+    theta = [th[np.searchsorted(cols, c.cols)] for c in cands]
+    raw = pr.residual_raw - _unfiltered_correction(pr.sig, cands, theta, design.n)
+    Nh = design.parts["held"][3]
+    held = pr.held
+    if pr.mask is None:
+        raw_rms = np.sqrt(np.mean(raw[held] ** 2, axis=0))
+    else:
+        raw_rms = np.array([np.sqrt(np.mean(raw[held[pr.mask[held, j]], j] ** 2)) for j in range(design.n)])
+    smooth = np.sqrt(sse_h / np.maximum(Nh, 1))
+    return {"what": "a plain per-joint Coulomb + viscous + offset least-squares fit",
+            "residual_rms_Nm": [float(x) for x in smooth], "residual_rms_sum_Nm": float(np.sum(smooth)),
+            "residual_rms_raw_Nm": [float(x) for x in raw_rms], "residual_rms_raw_sum_Nm": float(np.sum(raw_rms)),
+            "meaning": "held-out residual RMS of the baseline fitted on the same fit part (no selection, no "
+                       "rigid-body refit), smoothed and raw as residual_rms_* / residual_rms_raw_*"}
 
 
 def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None) -> DiagnosisResult:

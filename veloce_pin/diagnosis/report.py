@@ -66,6 +66,10 @@ def text_summary(res: DiagnosisResult) -> str:
         L.append(f"  {i:5d} {b:16.3f} {a:8.3f} {b2:13.3f} {a2:8.3f}")
     L.append(f"  {'sum':>5s} {sum(j['residual_rms_before_Nm']):16.3f} {sum(j['residual_rms_after_Nm']):8.3f} "
              f"{sum(rb):13.3f} {sum(ra):8.3f}")
+    bl = j.get("baseline_plain_friction")
+    if bl:
+        L.append(f"  baseline, {bl['what']} on the same fit part: {bl['residual_rms_sum_Nm']:.3f} smoothed, "
+                 f"{bl['residual_rms_raw_sum_Nm']:.3f} raw")
     L.append("")
     L.append("Effects per joint: " + "; ".join(f"{k}: {', '.join(v) or '-'}" for k, v in j["effects_by_joint"].items()))
     if j["first_rejected"]:
