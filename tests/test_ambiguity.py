@@ -237,10 +237,20 @@ def test_named_exactly_or_ambiguous_with_the_truth(cache, name):
 
 
 @pytest.mark.slow
-def test_extra_payload_beside_viscous_is_absorbed(cache):
-    raw = cache.diagnosis("viscous_s2", prune=False)
+def test_extra_payload_beside_viscous_is_absorbed(cache, monkeypatch):
+    """The review's absorbed-effect rule on a real false name: with q'' from the CUBIC fit (the diagnosis' earlier
+    setting, whose attenuated q'' on the fast path leaves an apparent inertia), the scenario-2 viscous case names
+    an extra payload without the review and the review absorbs it; with the default degree-4 q'' the false
+    payload is not named at all (the cause gone)."""
+    from veloce_pin.measurement import signals
+
+    assert _named(cache.diagnosis("viscous_s2", prune=False)) == CASES["viscous_s2"][3]  # default: no false name
+    monkeypatch.setitem(signals.PRESETS, "diagnosis", dict(signals.PRESETS["diagnosis"], acceleration_degree=3))
+    log, pm = cache.log("viscous_s2")
+    m = vm.VeloceModel(pm).for_log(log)
+    raw = diagnose(log, m, joint_effects=vm.veloce_joint_effects(m.eps_rad_s), prune_absorbed=False).to_json()
     assert ("payload_mass", (1, 2, 3, 4)) in _named(raw)  # the false name without the review
-    j = cache.diagnosis("viscous_s2")
+    j = vm.run_diagnosis(log, vm.VeloceModel(pm), simulate=False, bias_correction=False).to_json()
     assert _named(j) == CASES["viscous_s2"][3]
     assert [a["effect"] for a in j["absorbed_effects"]] == ["payload_mass"]
 

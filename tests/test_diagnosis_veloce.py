@@ -235,10 +235,6 @@ def test_simulation_bias_correction_of_velocity_nonlinear_friction(cache):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "joint 2's refit of the last replay is 0.0168 N m from the LS value, the first 0.0264 (ratio 0.64 > 0.5), with "
-    "the nominal's rod term in closed form; the exact per-sample closed-chain rod column on the earlier code gave "
-    "0.0129 > 0.5 x 0.0178 as well: the criterion sits inside the refit's replay-to-replay scatter of about 0.01 N m"))
 def test_bias_correction_iteration_halves_the_gap_to_the_fixed_point(cache):
     """The iteration approaches the fixed point: the refit of the last simulated log is at least twice closer to the
     measured log's LS value than the refit of the first, on every corrected joint."""
@@ -248,6 +244,7 @@ def test_bias_correction_iteration_halves_the_gap_to_the_fixed_point(cache):
         co = e["correction"]
         ls = co["least_squares"]["F_s"]
         first, last = (it["refit_on_simulation"]["F_s"] for it in (co["iterations"][0], co["iterations"][-1]))
+        print(f"joint {e['joints']}: |last - LS| {abs(last - ls):.4g}, |first - LS| {abs(first - ls):.4g} N m")
         assert abs(last - ls) < 0.5 * abs(first - ls)  # the iteration moves toward the fixed point
 
 

@@ -10,7 +10,9 @@ Joint diagnosis: the VELOCE workflow on both logs (``run_diagnosis([LOG1, LOG2],
 ``veloce-pin diagnose LOG1 LOG2 --model``): each log a segment (filtered, split and parallel-filtered on its own),
 each log's nominal torque with its own scenario payload (scenario 2's in its log's samples only).
 
-Known failure (strict xfail, measured): scenario 2, see KNOWN_FAILURE_S2.
+Scenario 2 used to name two phantom actuator inertias beside the offset (0.0027 / 0.0025 kg m^2, also with nothing
+hidden): the cubic fit's q'' is attenuated at the fast path's 4.4 / 8.9 Hz harmonics while the smoothed torque is
+not; the diagnosis now takes q'' from a degree-4 fit (test_cubic_filter_apparent_inertia_on_the_fast_path).
 
 Tolerances, fixed before the runs: before, the smallest principal angle between the two signatures on the
 paper's paths < 2 deg; after, on the designed trajectory >= the target angle (TARGET_ANGLE_DEG); the joint
@@ -63,7 +65,7 @@ def test_distinguishability_on_paper_paths_is_small():
     assert d[0]["theta_min_deg"] < 2.0
 
 
-def _filter_inertia_slope(degree):
+def _filter_inertia_slope(acceleration_degree):
     """Per joint: slope [kg m^2] of the filtered residual (tau_f - nominal) on q''_f, on the EXACT scenario-2 motion
     with the plant's exact torque (reduced model of the default plant), samples with |q'_f| > 0.05 rad/s."""
     from veloce_pin.dynamics import reduced
@@ -77,7 +79,7 @@ def _filter_inertia_slope(degree):
     A, b, q, qd = reduced.mass_and_bias(m, ref.X, ref.Xd)
     tau = np.einsum("nij,nj->ni", A, ref.Xdd) + b + reduced.disturbance_torque(m.drive, q, qd)
     log = Log(t_s=ref.t_s.copy(), q_rad=q, tau_Nm=tau, meta={"robot": "VELOCE", "scenario": 2})
-    sig = prepare_signals(log, "diagnosis", window_s=0.05, degree=degree)
+    sig = prepare_signals(log, "diagnosis", window_s=0.05, degree=3, acceleration_degree=acceleration_degree)
     r = sig.tau_Nm - vm.VeloceModel(P0).for_log(log).nominal_torque(sig)
     out = []
     for j in range(4):
@@ -89,11 +91,12 @@ def _filter_inertia_slope(degree):
 
 @pytest.mark.slow
 def test_cubic_filter_apparent_inertia_on_the_fast_path():
-    """The cause of KNOWN_FAILURE_S2: on the exact scenario-2 motion and torque, the diagnosis' cubic filter (window
-    0.05 s) leaves a q''-shaped residual (an apparent actuator inertia on every joint), a quartic one does not."""
+    """Why the diagnosis takes q'' from a degree-4 fit: on the exact scenario-2 motion and torque, the second
+    derivative of the cubic fit (window 0.05 s) leaves a q''-shaped residual (an apparent actuator inertia on every
+    joint), the diagnosis preset's degree-4 q'' does not."""
     cubic = _filter_inertia_slope(3)
-    assert np.all(cubic > 0.0015), cubic  # measured 0.0022-0.0027 kg m^2 (KNOWN_FAILURE_S2)
-    assert np.all(np.abs(_filter_inertia_slope(4)) < 0.0005)  # measured 0.00012-0.00013; rotor inertia 0.0041
+    assert np.all(cubic > 0.0015), cubic  # measured 0.0022-0.0027 kg m^2
+    assert np.all(np.abs(_filter_inertia_slope(None)) < 0.0005)  # the preset's; rotor inertia 0.0041
 
 
 def test_bad_effect_name_is_argument_error():
@@ -146,29 +149,8 @@ def resolved():
     return out
 
 
-KNOWN_FAILURE_S2 = (
-    "the joint diagnosis of the scenario-2 log with the separating log names the offset (tau_0 -0.588 N m, truth "
-    "-0.583) plus actuator inertias 0.0027 kg m^2 (joint 3) and 0.0025 kg m^2 (joint 1), held-out gains 7.3 % / "
-    "5.5 %, and the same inertia undetermined on joints 2 and 4. Cause measured: the diagnosis filter. With NOTHING "
-    "hidden (model with the offset, the same separating trajectory) the joint diagnosis names the same two (0.0026 / "
-    "0.0025 kg m^2; each log alone names nothing). The nominal torque on the exact states equals the plant's (rms "
-    "difference < 0.001 N m where |q'| > 0.05 rad/s), but on the exact scenario-2 motion and exact torque (no noise, "
-    "quantisation or hold) the cubic filter's q'' (on a symmetric window that of a quadratic fit) is attenuated at "
-    "the path's 4.4 / 8.9 Hz harmonics (error 2.4-2.9 of 30 rad/s^2 RMS) while the smoothed torque is not: residual "
-    "slope on q''_f 0.0022-0.0027 kg m^2 per joint (correlation 0.52-0.78); the logs give 0.0025-0.0027. The "
-    "half-period hold of the logged command is jerk-shaped and changes it by 0.0001-0.0002 only. A degree-4 filter "
-    "(same 0.05 s window) leaves 0.00012-0.00013 and the joint diagnosis then names exactly the offset (-0.589 N m; "
-    "nothing on the nothing-hidden pair; the extra payload beside the scenario-2 viscous case of test_ambiguity is "
-    "not named either), but its noisier q'' raises the held-out floor on the slow paths: 5 tests of "
-    "test_diagnosis_veloce fail their residual-halved check (e.g. actuator inertia joint 2 0.212 -> 0.109 N m, "
-    "limit 0.106; torque gain joint 4 0.187 -> 0.100, limit 0.093; gravity moment 0.167 -> 0.093, limit 0.084) "
-    "though every effect is still named and within 10 %; not changed (a filter that matches S[q''] on both "
-    "sides belongs to measurement/signals.py)")
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("scenario", [1, pytest.param(2, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
-                                                                                 reason=KNOWN_FAILURE_S2))])
+@pytest.mark.parametrize("scenario", [1, 2])
 def test_offset_ambiguity_reported_then_resolved(resolved, scenario):
     d, sep, rev = resolved[scenario]
     named = {(e["name"], tuple(e["joints"])) for e in d["effects"]}

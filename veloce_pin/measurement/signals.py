@@ -31,7 +31,10 @@ overridden by a keyword:
   degree 4 does not), 0.1 s, zero-order-hold torque (the simulated and real drives hold the command),
   one window trimmed, decimated by 10, reversal flags;
 * ``"diagnosis"`` (:mod:`veloce_pin.diagnosis.engine`): cubic, 0.05 s, sampled torque (a log of
-  measured torques), measured velocities when the log has them, half a window trimmed.
+  measured torques), measured velocities when the log has them, half a window trimmed; q'' from q is the second
+  derivative of a degree-4 fit (``acceleration_degree``): the cubic's attenuates a fast path's harmonics
+  (by about (omega h)^2 / 80 at half-window h), and the missing M q'' reads as an actuator inertia on every joint,
+  while the cubic torque smoother's error is of higher order.
 
 Segments: a log of several runs (:attr:`veloce_pin.measurement.logs.Log.segments`: a pause, a time
 reset, or logs joined by :func:`veloce_pin.measurement.logs.concatenate_logs`) goes through steps 1-5
@@ -76,7 +79,7 @@ PRESETS: dict[str, dict] = {
                                 use_measured_velocity=False, trim_windows=1.0, decimation=DEFAULT_DECIMATION,
                                 reversal_flags=True, min_samples=30),
     "diagnosis": dict(window_s=0.05, degree=3, torque_timing="sampled", use_measured_velocity=True,
-                      trim_windows=0.5, decimation=1, reversal_flags=False, min_samples=0),
+                      trim_windows=0.5, decimation=1, reversal_flags=False, min_samples=0, acceleration_degree=4),
 }
 
 
@@ -167,7 +170,7 @@ def _near_reversal(t: np.ndarray, dq: np.ndarray, window_s: float) -> np.ndarray
 def prepare_signals(log, preset: str = "diagnosis", *, window_s: float | None = None, degree: int | None = None,
                     torque_timing: str | None = None, use_measured_velocity: bool | None = None,
                     trim_s: float | None = None, decimation: int | None = None, reversal_flags: bool | None = None,
-                    min_samples: int | None = None) -> Signals:
+                    min_samples: int | None = None, acceleration_degree: int | None = None) -> Signals:
     """Signals of ``log`` (a :class:`veloce_pin.measurement.logs.Log`) by the pipeline of the module doc.
 
     ``preset``: a key of :data:`PRESETS`; the keywords override its settings (``None``: the preset's).
@@ -175,14 +178,17 @@ def prepare_signals(log, preset: str = "diagnosis", *, window_s: float | None = 
     ``use_measured_velocity``: smooth the log's measured q' when it has one; ``trim_s`` [s] cut at both
     ends (default: the preset's number of windows); ``decimation`` >= 1; ``reversal_flags``: fill
     ``near_reversal``; ``min_samples``: raise :class:`DataError` if fewer samples are left (over all
-    segments). A log of several segments is processed segment by segment (module doc).
+    segments). ``acceleration_degree``: degree of the local fit of q whose 2nd derivative is q'' when q' and q''
+    come from q (at least ``degree``; the diagnosis preset's 4, module doc). A log of several segments is processed
+    segment by segment (module doc).
     """
     if preset not in PRESETS:
         raise ArgumentError(f"unknown signal preset {preset!r}; use one of {', '.join(PRESETS)}")
     o = dict(PRESETS[preset])
     for k, v in (("window_s", window_s), ("degree", degree), ("torque_timing", torque_timing),
                  ("use_measured_velocity", use_measured_velocity), ("decimation", decimation),
-                 ("reversal_flags", reversal_flags), ("min_samples", min_samples)):
+                 ("reversal_flags", reversal_flags), ("min_samples", min_samples),
+                 ("acceleration_degree", acceleration_degree)):
         if v is not None:
             o[k] = v
     window_s, decimation = o["window_s"], o["decimation"]
@@ -237,6 +243,11 @@ def _prepare_one(log, o: dict, trim: float) -> Signals:
     else:
         dq, ddq = fq.dy, fq.ddy
         src = "velocity and acceleration = 1st and 2nd derivatives of the local fit of q"
+        acc_degree = max(degree, o.get("acceleration_degree") or degree)
+        if acc_degree > degree:
+            ddq = local_polynomial(t, log.q_rad, window_s=window_s, degree=acc_degree).ddy
+            src = (f"velocity = 1st derivative of the local fit of q, acceleration = 2nd derivative of a degree "
+                   f"{acc_degree} local fit (the cubic's attenuates the fast harmonics, an apparent inertia)")
     tau_raw = np.asarray(log.tau_Nm, dtype=float)
     if o["torque_timing"] == "zoh":
         # the command tau_k is held on [t_k, t_k+1): the torque acting around t_k is (tau_k-1 + tau_k) / 2
