@@ -32,11 +32,11 @@ friction is identified on slow steady motions. The scenario-1 log is kept as ``s
 Velocity-nonlinear parameters (Coulomb F_c, Stribeck F_s) are bias-corrected by simulation
 (diagnosis.veloce.replay.simulation_bias_correction, default on). Measured before it: F_s of joint 1 12.5 % low on the
 low-speed log (LS on the 50 ms-filtered velocity while the true velocity chatters by ~0.025 rad/s); after:
-+1.0 % / -1.5 %. The nominal model has the default plant's uniform-rod forearm inertia (``forearm``
+-1.7 % / +0.6 %. The nominal model has the default plant's uniform-rod forearm inertia (``forearm``
 of VeloceModel); with the point-mass nominal of assumption 2, I_a of joint 3 came out 10.3 % low.
 
-Known failure (strict xfail, measured): ``stribeck_friction_scenario1``: F_s is recovered (+1.9 % / +3.4 %)
-but the held-out RMS falls by 41 % / 29.5 % only (< 50 %): part of the residual is stiction at rest, no
+Known failure (strict xfail, measured): ``stribeck_friction_scenario1``: F_s is recovered (+4.0 % / +4.0 %)
+but the held-out RMS falls by 45 % / 31 % only (< 50 %): part of the residual is stiction at rest, no
 function of the velocity. The rest-sample mask (``rest_speed_rad_s``) is an option, measured not to fix it.
 """
 import json
@@ -119,8 +119,8 @@ CASES = {
     "none_low_speed": ({}, None, "low_speed", {}, []),
 }
 KNOWN_FAILURES = {
-    "stribeck_friction_scenario1": "stiction at rest is no function of the velocity: F_s recovered (+0.5 % / -0.9 % "
-                                   "after the bias correction) but the held-out RMS falls by 41 % / 30 % only",
+    "stribeck_friction_scenario1": "stiction at rest is no function of the velocity: F_s recovered (+4.0 % / +4.0 % "
+                                   "after the bias correction) but the held-out RMS falls by 45 % / 31 % only",
 }
 
 
