@@ -3,8 +3,13 @@ held-out part of the log.
 
 Inputs: the per-joint residual r = tau_measured - tau_nominal (N, n) [N m] on consistently filtered
 signals, a split of the samples into a FIT part and a HELD-OUT part, and a list of candidate
-effects (:mod:`veloce_pin.diagnosis.effects`). A per-joint effect becomes one candidate per joint; a
-block effect (e.g. ``rigid_body_parameters``) is one candidate acting on all joints.
+effects (:mod:`veloce_pin.diagnosis.effects`). A per-joint effect becomes one candidate per joint (unless the
+fit motion cannot tell it on that joint, ``Effect.not_applicable``: e.g. a position ripple on a joint moving less
+than one period); a block effect (e.g. ``rigid_body_parameters``) is one candidate acting on all joints.
+
+Baseline. Every result also carries a plain per-joint Coulomb + viscous + offset least-squares fit on the same fit
+part, scored on the same held-out samples (``baseline_plain_friction``): the simplest model a diagnosis has to
+beat; a warning says so when the diagnosed model is worse on the held-out raw torque.
 
 Fitting (weighted least squares, fit part only). With the selected columns A (stacked over the
 joints) and per-joint weights w_j = 1 / sigma_j^2 (sigma_j^2 = the current fit-part residual
