@@ -102,6 +102,9 @@ def test_panda_default_model_has_no_non_physical_value(result, tmp_path):
 
     res, _ = result
     assert sum(len(f) for f in res.selection.flags) == 0 and res.to_json()["active_constraints"]
+    # the Stribeck excess of joint 7 is constrained to zero: not named, and the selection record follows
+    assert res.extra["constrained_to_zero"] == ["stribeck_friction (vs_rad_s=0.2) on joint 7"]
+    assert [id(st.candidate) for st in res.selection.steps] == [id(c) for c in res.selection.selected]
     write_outputs(res, tmp_path / "d", nominal=urdf_nominal_spec(
         "panda_description/urdf/panda.urdf", ["panda_finger_joint1", "panda_finger_joint2"]))
     check_physical_model_file(tmp_path / "d" / "augmented_model.yaml", UrdfModel(

@@ -60,6 +60,7 @@ def test_negative_viscous_is_constrained_to_zero_and_reported():
     # constrained to zero, the viscous term adds no torque: reported, not named (and with F_v = 0 the Coulomb
     # term that only made sense beside a negative viscous one is constrained to zero as well)
     assert "viscous_friction" not in by and "viscous_friction on joint 1" in extra["constrained_to_zero"]
+    assert [id(st.candidate) for st in res.selection.steps] == [id(c) for c in res.selection.selected]
     assert all(p >= 0 for e in by.values() for p in e["parameters"].values())
     active = {"effect": "viscous_friction", "joint": 1, "parameter": "F_v", "bound": ">= 0"}
     assert active in extra["active_constraints"]

@@ -970,8 +970,10 @@ def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None) 
     theta = [t for t, z in zip(pf.theta, zero) if not z]
     if any(zero):
         keep = [k for k, z in enumerate(zero) if not z]
+        kept = {id(sel.selected[k]) for k in keep}
+        steps = [st for st in sel.steps if id(st.candidate) in kept]  # the record of the named effects only
         sel = replace(sel, selected=[sel.selected[k] for k in keep], theta=[sel.theta[k] for k in keep],
-                      stderr=[sel.stderr[k] for k in keep], flags=[sel.flags[k] for k in keep])
+                      stderr=[sel.stderr[k] for k in keep], flags=[sel.flags[k] for k in keep], steps=steps)
         res = replace(res, selection=sel)
     note = {"method": "physically consistent refit (diagnosis.physical)", "lambda": pf.lambda_chosen}
     res = res.with_parameters(theta, [dict(note) for _ in sel.selected])
