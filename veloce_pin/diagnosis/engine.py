@@ -667,17 +667,7 @@ class DiagnosisResult:
                 return np.full(self.residual_before_Nm.shape[1], np.nan)
         else:
             r = self.residual_before_Nm if which == "before" else self.residual_after_Nm
-        idx = self.heldout_idx if part == "held" else self.fit_idx
-        if self.sample_mask is None:
-            if at_rest:
-                return np.full(r.shape[1], np.nan)
-            return np.sqrt(np.mean(r[idx] ** 2, axis=0))
-        out = np.full(r.shape[1], np.nan)
-        for j in range(r.shape[1]):
-            m = self.sample_mask[idx, j] != at_rest
-            if np.any(m):
-                out[j] = np.sqrt(np.mean(r[idx[m], j] ** 2))
-        return out
+        return _used_rms(r, self.heldout_idx if part == "held" else self.fit_idx, self.sample_mask, at_rest)
 
     def masked_fraction(self) -> np.ndarray:
         """(n,) fraction of the fit + held-out samples left out per joint (0 without a mask)."""
@@ -922,6 +912,19 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     return res
 
 
+def _used_rms(r: np.ndarray, idx: np.ndarray, mask: np.ndarray | None, at_rest: bool = False) -> np.ndarray:
+    """(n,) per-joint RMS [N m] of ``r`` on the samples ``idx`` the (N, n) ``mask`` uses (True), or with ``at_rest``
+    on those it leaves out; NaN for a joint without such samples (and, with no mask, for ``at_rest``)."""
+    if mask is None:
+        return np.full(r.shape[1], np.nan) if at_rest else np.sqrt(np.mean(r[idx] ** 2, axis=0))
+    out = np.full(r.shape[1], np.nan)
+    for j in range(r.shape[1]):
+        m = mask[idx, j] != at_rest
+        if np.any(m):
+            out[j] = np.sqrt(np.mean(r[idx[m], j] ** 2))
+    return out
+
+
 def _plain_friction_baseline(pr, residual: np.ndarray) -> dict:
     """The baseline a diagnosis must beat: a plain per-joint Coulomb + viscous + offset least-squares fit on the same
     fit part (every joint, no selection, no rigid-body refit), scored on the same held-out samples: per-joint RMS
@@ -936,11 +939,7 @@ def _plain_friction_baseline(pr, residual: np.ndarray) -> dict:
     theta = [th[np.searchsorted(cols, c.cols)] for c in cands]
     raw = pr.residual_raw - _unfiltered_correction(pr.sig, cands, theta, design.n)
     Nh = design.parts["held"][3]
-    held = pr.held
-    if pr.mask is None:
-        raw_rms = np.sqrt(np.mean(raw[held] ** 2, axis=0))
-    else:
-        raw_rms = np.array([np.sqrt(np.mean(raw[held[pr.mask[held, j]], j] ** 2)) for j in range(design.n)])
+    raw_rms = _used_rms(raw, pr.held, pr.mask)
     smooth = np.sqrt(sse_h / np.maximum(Nh, 1))
     return {"what": "a plain per-joint Coulomb + viscous + offset least-squares fit",
             "residual_rms_Nm": [float(x) for x in smooth], "residual_rms_sum_Nm": float(np.sum(smooth)),

@@ -339,7 +339,7 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
             out.append(np.bincount(ids, weights=sq))
         return np.concatenate(out)
 
-    n_val = float(sum(_weighted(des, "held", cols, w)[3] for des in vdesigns))
+    n_val = float(sum(np.sum(des.parts["held"][3]) for des in vdesigns))  # validation samples (all joints)
     sums, fits = {}, {}
     for lam in (list(lambdas) if n_u else [0.0]):
         y = _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin])

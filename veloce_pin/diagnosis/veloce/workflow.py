@@ -147,15 +147,15 @@ def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consiste
     nominal = model if isinstance(model, VeloceModel) else load_nominal_model(model)
     m = nominal.for_log(logs[0]) if len(logs) == 1 else nominal.for_logs(logs)
     effects = veloce_joint_effects(m.eps_rad_s, include=include)
-    res = diagnose(logs[0] if len(logs) == 1 else logs, _Restricted(m, include), joint_effects=effects,
+    fit_logs = logs[0] if len(logs) == 1 else logs
+    res = diagnose(fit_logs, _Restricted(m, include), joint_effects=effects,
                    heldout_fraction=heldout_fraction, window_s=window_s, degree=degree, criteria=criteria,
                    rest_speed_rad_s=rest_speed_rad_s)
     bias = {"applied": False, "reason": "off (bias_correction=False)"}
     if bias_correction:
         replays = any(getattr(c.effect, "velocity_nonlinear", False) for c in res.selection.selected)
         with ProgressBar("replay: bias correction", force=None if replays else False) as bar:
-            res, bias = simulation_bias_correction(res, m, logs[0] if len(logs) == 1 else logs, controller_params,
-                                                   progress=bar)
+            res, bias = simulation_bias_correction(res, m, fit_logs, controller_params, progress=bar)
     aug = augmented_params(res, m)
     gaps = []
     if simulate:
