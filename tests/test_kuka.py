@@ -56,19 +56,18 @@ def _fit_apply(kuka, fit, other, tmp, validate):
 
 
 _CROSS_RUN_REASON = (
-    "measured: {v} N m > 1.30. Fitted on one run and selected on the other (a repeat of the same motion), "
-    "then applied to it: the default diagnosis is built to transfer to another trajectory, and two of its rules "
-    "cost accuracy on a repeat: the physically consistent refit (the unconstrained least-squares refit's "
-    "link pseudo-inertia eigenvalues go down to -7.8: masses no arm has, fitted to this trajectory) and no "
-    "position ripple on a joint that moves less than one ripple period (joint 7, 2.55 rad of motion, lost a "
-    "2 pi ripple: 0.07 -> 0.21 N m). Without the ripple rule 1.286 / 1.420 N m, without both 1.16 / 1.36 N m")
+    "measured: {v} N m > 1.30. Fitted on run 1 and selected on run 2 (a repeat of the same motion), then applied to "
+    "it; run 2 -> run 1 passes (1.288 N m). With the gravity-direction and position-spring candidates (joint 7: "
+    "k = 0.25 N m/rad on both runs) and the bounded selection, 1.491 -> 1.312 N m; the default physically "
+    "consistent refit still costs accuracy on a repeat (the unconstrained refit's link pseudo-inertia eigenvalues "
+    "go down to -7.8: masses no arm has, fitted to this trajectory). Alternating the refit and the selection of the "
+    "other effects gave 1.105 N m after two rounds but does not converge (1.23 / 1.47 / 1.22 on the tail route)")
 
 
 @pytest.mark.parametrize("fit,other", [
     pytest.param(1, 2, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
-                                               reason=_CROSS_RUN_REASON.format(v="1.491"))),
-    pytest.param(2, 1, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
-                                               reason=_CROSS_RUN_REASON.format(v="1.500")))])
+                                               reason=_CROSS_RUN_REASON.format(v="1.312"))),
+    (2, 1)])
 def test_kuka_fit_on_one_run_applied_to_the_other(kuka, fit, other, tmp_path):
     res, _, a = _fit_apply(kuka, fit, other, tmp_path, validate=True)
     j = a.to_json()
@@ -199,3 +198,24 @@ def test_kuka_physical_model_file_has_no_non_physical_value(kuka, tmp_path):
           f"{a['residual_rms_raw_after_sum_Nm']:.3f} N m; "
           f"{len(j['active_constraints'])} active constraints")
     assert a["residual_rms_raw_after_sum_Nm"] <= 0.3 * a["residual_rms_raw_before_sum_Nm"]
+
+
+def test_kuka_joint7_spring_and_base_tilt_reproduced_on_both_runs(kuka):
+    """Diagnosed separately (each selected on the other run), both runs name the same position spring on joint 7
+    (its stiffness agrees within 3 combined standard errors and is positive) and a gravity direction error of the
+    same sign."""
+    from veloce_pin.diagnosis import diagnose
+
+    found = {}
+    for k in (1, 2):
+        res = diagnose(kuka[k], kuka["model"], validation=[kuka[3 - k]])
+        found[k] = {(c.effect.name, c.joints): (th, se) for c, th, se in
+                    zip(res.selection.selected, res.selection.theta, res.selection.stderr)
+                    if c.effect.name in ("position_spring", "gravity_direction")}
+        print(f"run {k}:", {key: (np.round(v[0], 4).tolist(), np.round(v[1], 4).tolist())
+                            for key, v in found[k].items()})
+    (k1, s1), (k2, s2) = found[1][("position_spring", (6,))], found[2][("position_spring", (6,))]
+    assert k1[0] > 0 and k2[0] > 0 and abs(k1[0] - k2[0]) <= 3 * np.hypot(s1[0], s2[0])
+    g1 = next(v[0] for key, v in found[1].items() if key[0] == "gravity_direction")
+    g2 = next(v[0] for key, v in found[2].items() if key[0] == "gravity_direction")
+    assert np.all(np.sign(g1) == np.sign(g2))

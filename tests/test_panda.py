@@ -102,8 +102,10 @@ def test_panda_default_model_has_no_non_physical_value(result, tmp_path):
 
     res, _ = result
     assert sum(len(f) for f in res.selection.flags) == 0 and res.to_json()["active_constraints"]
-    # the Stribeck excess of joint 7 is constrained to zero: not named, and the selection record follows
-    assert res.extra["constrained_to_zero"] == ["stribeck_friction (vs_rad_s=0.2) on joint 7"]
+    # the selection of this route accepts no candidate fitted below its bound (the joint-7 Stribeck excess, fitted
+    # negative, used to be selected and then constrained to zero): nothing is constrained to zero
+    assert res.extra["constrained_to_zero"] == []
+    assert not any("stribeck_friction" in e for e in res.effects_by_joint()["7"])
     assert [id(st.candidate) for st in res.selection.steps] == [id(c) for c in res.selection.selected]
     write_outputs(res, tmp_path / "d", nominal=urdf_nominal_spec(
         "panda_description/urdf/panda.urdf", ["panda_finger_joint1", "panda_finger_joint2"]))
@@ -112,9 +114,10 @@ def test_panda_default_model_has_no_non_physical_value(result, tmp_path):
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="measured: 3.343 N m > 3.2413 with the default physically consistent refit (the link "
+                   reason="measured: 3.355 N m > 3.2413 with the default physically consistent refit (the link "
                           "pseudo-inertias' positive definiteness is active on all 7 links; the unconstrained "
-                          "least-squares refit's 3.235 uses non-physical values, e.g. I_zz of link 7 < 0)")
+                          "least-squares refit's 3.201 uses non-physical values, e.g. I_zz of link 7 < 0). Without "
+                          "the position-spring candidate (named on joint 6, k = 0.04 N m/rad) 3.327")
 def test_panda_default_raw_heldout_not_worse_than_before_the_multi_log_workflow(result):
     """The issue's criterion on the default route: held-out raw summed RMS <= 3.2413 N m with zero non-physical
     values."""

@@ -275,6 +275,25 @@ class PositionRipple(Effect):
         return None
 
 
+class PositionSpring(Effect):
+    """Position-proportional torque (a spring: cable harness, gravity-compensation or return spring): tau = k q.
+
+    The motor holds the spring, so the measured torque grows with the deflection: k [N m/rad] >= 0. The spring's
+    rest position q_0 adds a constant -k q_0, which is a torque offset (a separate candidate)."""
+
+    name = "position_spring"
+    meaning = "spring torque proportional to the joint position, k q (cable harness, compensation spring)"
+    param_names = ("k",)
+    param_units = ("N m/rad",)
+    lower_bounds = (0.0,)
+
+    def columns(self, sig, joint):
+        return sig.q_rad[:, joint][:, None]
+
+    def flags(self, values, stderr, joint=None):
+        return _neg_flags(self, values, stderr, [0], joint)
+
+
 class ColumnEffect(Effect):
     """A per-joint effect from any function ``fn(sig, joint) -> (N, k)`` (model-specific columns)."""
 
@@ -341,11 +360,13 @@ RIPPLE_PERIOD_GRID_RAD = ripple_period_grid_rad()
 def default_joint_effects(eps_rad_s: float = COULOMB_EPS_RAD_S, stribeck_grid=STRIBECK_VS_GRID_RAD_S,
                           ripple_grid=RIPPLE_PERIOD_GRID_RAD, include=None) -> list[Effect]:
     """The generic per-joint candidates: Coulomb, viscous, offset, Stribeck (grid over v_s),
-    actuator inertia, torque gain, position ripple (grid over the period). ``include``: names to keep."""
+    actuator inertia, torque gain, position ripple (grid over the period), position spring. ``include``: names to
+    keep."""
     effs: list[Effect] = [CoulombFriction(eps_rad_s), ViscousFriction(), TorqueOffset()]
     effs += [StribeckFriction(v, eps_rad_s) for v in stribeck_grid]
     effs += [ActuatorInertia(), TorqueGain()]
     effs += [PositionRipple(p) for p in ripple_grid]
+    effs += [PositionSpring()]
     if include is not None:
         include = set(include)
         unknown = include - {e.name for e in effs}
@@ -356,7 +377,7 @@ def default_joint_effects(eps_rad_s: float = COULOMB_EPS_RAD_S, stribeck_grid=ST
 
 
 __all__ = ["Signals", "Effect", "CoulombFriction", "ViscousFriction", "TorqueOffset", "StribeckFriction",
-           "ActuatorInertia", "TorqueGain", "PositionRipple", "ColumnEffect", "BlockEffect",
+           "ActuatorInertia", "TorqueGain", "PositionRipple", "PositionSpring", "ColumnEffect", "BlockEffect",
            "default_joint_effects", "ripple_period_grid_rad", "COULOMB_EPS_RAD_S", "MIN_TORQUE_GAIN",
            "STRIBECK_VS_GRID_RAD_S", "GENERIC_RIPPLE_PERIODS_PER_REV", "MIN_RIPPLE_PERIODS_COVERED",
            "VELOCE_RIPPLE_PERIODS_PER_REV",

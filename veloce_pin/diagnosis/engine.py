@@ -356,7 +356,7 @@ def _effective_samples(design: _Design, sig: Signals, fit_idx: np.ndarray, crit:
 
 
 def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[int] | None = None,
-                    force: bool = False, fast: bool = False):
+                    force: bool = False, fast: bool = False, bounded: bool = False):
     """The greedy loop of :func:`select_effects` (module doc) on the Gram matrices ``design.parts``.
 
     ``design`` needs only ``parts`` and ``candidates`` (so a resampled design, :mod:`veloce_pin.diagnosis.stability`,
@@ -366,6 +366,10 @@ def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[
     ``fast``: the identifiability test with one pseudo-inverse of the selected block per step
     (:class:`_IdentifiableCache`, the bootstrap's resamples) instead of one least-squares solve per candidate; the
     same test, but not bitwise the same numbers, so the plain selection keeps :func:`_identifiable`.
+    ``bounded`` (the selection of a physically consistent refit): a candidate whose own jointly fitted parameters
+    lie below their physical lower bounds (``Effect.bounds``, e.g. a negative actuator inertia) is not accepted at
+    that step: the refit would set it on its bound, where it adds nothing, and it would have taken the place of a
+    physical effect (it may still be accepted at a later step, fitted with other effects).
     Returns (selected, steps, skipped, rejected, sel_cols, w)."""
     _, _, rrf, Nf = design.parts["fit"]
     _, _, rrh, Nh = design.parts["held"]
@@ -393,13 +397,13 @@ def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[
                 skipped.append(f"{cand.label}: not identifiable (collinear with the selected effects or zero)")
                 continue
             th, sse_f, sse_h, _, _ = _fit(design, cols, w)
-            trials.append((float(w @ sse_h), ci, cand, sse_f, sse_h))
+            trials.append((float(w @ sse_h), ci, cand, sse_f, sse_h, th[sel_cols.size:]))
         if not trials:
             break
         trials.sort(key=lambda x: x[0])
         st = None
         first_fail = None
-        for score, ci, cand, sse_f, sse_h in trials:
+        for score, ci, cand, sse_f, sse_h, th_c in trials:
             J = list(cand.joints)
             if len(J) == 1:
                 rel = 1.0 - np.sqrt(sse_h[J[0]] / max(sse_h_cur[J[0]], 1e-300))
@@ -426,6 +430,10 @@ def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[
                 reasons.append("weighted held-out sum of squares does not fall")
             if pval >= crit.alpha:
                 reasons.append(f"F-test p = {pval:.3g} >= {crit.alpha:g} (N_eff = {n_eff:.0f})")
+            if bounded:
+                lo = cand.effect.bounds()
+                reasons += [f"{pn} = {v:.4g} {u} below its physical bound {b:g}" for pn, u, v, b in zip(
+                    cand.effect.param_names, cand.effect.param_units, th_c, lo) if v < b]
             trial = Step(cand, not reasons, np.sqrt(sse_h_cur / Nh), np.sqrt(sse_h / Nh), float(rel), pval,
                          "; ".join(reasons))
             if not reasons or force:
@@ -437,7 +445,7 @@ def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[
             rejected = first_fail
             break
         cand, sse_f, sse_h = st.candidate, None, None
-        for score, ci, c2, sf, sh in trials:
+        for score, ci, c2, sf, sh, _ in trials:
             if c2 is cand:
                 sse_f, sse_h = sf, sh
                 break
@@ -884,7 +892,8 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     elif physical:  # the plain selection (the operations of select_effects), keeping its design for the refit
         design = _Design(r, sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask)
         n_eff = _effective_samples(design, sig, pr.fit, crit)
-        sel = _final_selection(design, sig, *_forward_select(design, crit, n_eff), n_eff, pr.column_filter)
+        sel = _final_selection(design, sig, *_forward_select(design, crit, n_eff, bounded=True), n_eff,
+                               pr.column_filter)
     else:
         sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter,
                              sample_mask=pr.mask)

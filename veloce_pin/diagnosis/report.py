@@ -169,7 +169,8 @@ def _per_joint_effect(item: dict):
     build = {"coulomb_friction": lambda: fx.CoulombFriction(eps), "viscous_friction": fx.ViscousFriction,
              "torque_offset": fx.TorqueOffset, "actuator_inertia": fx.ActuatorInertia, "torque_gain": fx.TorqueGain,
              "stribeck_friction": lambda: fx.StribeckFriction(float(h["vs_rad_s"]), eps),
-             "position_ripple": lambda: fx.PositionRipple(float(h["period_rad"]))}
+             "position_ripple": lambda: fx.PositionRipple(float(h["period_rad"])),
+             "position_spring": fx.PositionSpring}
     return build[name]() if name in build else None
 
 

@@ -17,6 +17,18 @@ beta are the base parameters (:class:`veloce_pin.dynamics.base_params.BaseParame
 out as its regrouped combination of standard parameters in ``expressions``). The effect
 ``rigid_body_parameters`` has
 the columns Y_b and identifies delta_beta = beta_true - beta_URDF.
+
+Gravity direction (``gravity_direction``, :class:`GravityDirection`). A base that is not level (or a URDF base frame
+rotated from the mounting) turns the gravity vector in the base frame: g' = |g| (u + gamma_1 e_1 + gamma_2 e_2),
+u the URDF's downward unit vector, e_1, e_2 two unit vectors perpendicular to it (the base x and y axes for the usual
+g = (0, 0, -9.81) m/s^2), gamma [rad] the small tilt angles. The gravity torque is linear in the gravity vector, so to
+first order the tilt adds
+
+    delta tau = gamma_1 g(q; |g| e_1) + gamma_2 g(q; |g| e_2),
+
+g(q; a) the generalized gravity of the URDF links under the acceleration field a [N m]. A tilt is not a change of
+inertial parameters: on a joint whose axis is parallel to the URDF's gravity (an arm's first joint) g(q; -|g| u) is
+zero for every q, and g(q; |g| e_k) is not.
 """
 
 from __future__ import annotations
@@ -118,6 +130,7 @@ class UrdfModel:
         self.n = self.model.nv
         self._cache_key = None
         self._cache = None
+        self._tilt_key, self._tilt = None, None
         self._base: BaseParameters | None = None
 
     # -- configuration -------------------------------------------------------------------------
@@ -240,9 +253,36 @@ class UrdfModel:
         """(N, n) rnea torque [N m] on the filtered signals."""
         return self._evaluate(sig)[0]
 
+    def tilt_gravity_torques(self, sig: Signals) -> np.ndarray:
+        """(N, n, 2) generalized gravity torques [N m] of the URDF links under |g| e_1 and |g| e_2, the unit vectors
+        perpendicular to the URDF's gravity (module doc, ``gravity_direction``); computed once per signals."""
+        if self._tilt_key is sig:
+            return self._tilt
+        q = self._check(sig.q_rad)
+        g = np.asarray(self.model.gravity.linear, dtype=float)
+        g_norm = float(np.linalg.norm(g))
+        if g_norm == 0:
+            raise ModelError(f"{self.urdf_path.name}: the model has no gravity; a gravity direction is undefined")
+        u = g / g_norm  # downward unit vector
+        a = np.eye(3)[0] if abs(u[0]) < 0.9 else np.eye(3)[1]
+        e1 = a - (a @ u) * u
+        e1 /= np.linalg.norm(e1)
+        fields = []
+        for e in (e1, np.cross(e1, u)):  # base x, y for g along -z
+            m = pin.Model(self.model)  # a copy: the built model is never written
+            m.gravity.linear = g_norm * e
+            fields.append((m, m.createData()))
+        out = np.empty((q.shape[0], self.n, 2))
+        for i in range(q.shape[0]):
+            qc = self.config(q[i])
+            for k, (m, d) in enumerate(fields):
+                out[i, :, k] = pin.computeGeneralizedGravity(m, d, qc)
+        self._tilt_key, self._tilt = sig, out
+        return out
+
     def model_effects(self) -> list[Effect]:
-        """Model-specific candidate effects: ``rigid_body_parameters``."""
-        return [RigidBodyParameters(self)]
+        """Model-specific candidate effects: ``rigid_body_parameters`` and ``gravity_direction``."""
+        return [RigidBodyParameters(self), GravityDirection(self)]
 
     def describe(self) -> str:
         return f"URDF {self.urdf_path} (Pinocchio rnea), joints {', '.join(self.joint_names)}"
@@ -277,5 +317,24 @@ class RigidBodyParameters(Effect):
         return out
 
 
-__all__ = ["UrdfModel", "RigidBodyParameters", "BaseParameters", "example_robot_data_dir", "resolve_urdf",
-           "PARAM_KINDS", "PARAM_UNITS"]
+class GravityDirection(Effect):
+    """A tilt of the gravity vector in the base frame (module doc): delta tau = sum_k gamma_k g(q; |g| e_k)."""
+
+    name = "gravity_direction"
+    per_joint = False
+    param_names = ("gamma_1", "gamma_2")
+    param_units = ("rad", "rad")
+
+    def __init__(self, model: UrdfModel):
+        self.model = model
+        self.hyper = {}
+        self.meaning = ("gravity direction error (base not level, or the base frame rotated from the mounting): "
+                        "small tilt angles gamma_1, gamma_2 of the gravity vector toward the two axes perpendicular "
+                        "to the URDF's gravity (the base x and y axes for g along -z)")
+
+    def block(self, sig: Signals) -> np.ndarray:
+        return self.model.tilt_gravity_torques(sig)
+
+
+__all__ = ["UrdfModel", "RigidBodyParameters", "GravityDirection", "BaseParameters", "example_robot_data_dir",
+           "resolve_urdf", "PARAM_KINDS", "PARAM_UNITS"]

@@ -30,22 +30,13 @@ scored_joints:
 - 7
 joints:
   1:panda_joint1:
-  - effect: viscous_friction
-    meaning: 'viscous friction F_v dq (same column as rotor/actuator damping: identified together)'
-    hyper: {}
-    parameters:
-      F_v:
-        value: 0.007982299550401821
-        stderr: 0.06453888015101099
-        unit: N m s/rad
-    flags: []
   - effect: torque_offset
     meaning: constant torque offset (sensor bias or asymmetric friction)
     hyper: {}
     parameters:
       tau_0:
-        value: -0.17079030960707633
-        stderr: 0.02373365179217384
+        value: -0.1696243816597563
+        stderr: 0.023699037436883622
         unit: N m
     flags: []
   - effect: coulomb_friction
@@ -54,8 +45,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.2925304158925596
-        stderr: 0.048774956097441854
+        value: 0.2915656280661209
+        stderr: 0.02545197029084792
         unit: N m
     flags: []
   2:panda_joint2:
@@ -65,8 +56,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.2534792423777735
-        stderr: 0.03365441399501482
+        value: 0.24603122108909808
+        stderr: 0.03327841374315301
         unit: N m
     flags: []
   3:panda_joint3:
@@ -76,8 +67,17 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.22999529707909583
-        stderr: 0.02627414987183942
+        value: 0.23748418357525333
+        stderr: 0.025993992441498377
+        unit: N m
+    flags: []
+  - effect: torque_offset
+    meaning: constant torque offset (sensor bias or asymmetric friction)
+    hyper: {}
+    parameters:
+      tau_0:
+        value: 0.07995395882808994
+        stderr: 0.0326433222026338
         unit: N m
     flags: []
   4:panda_joint4:
@@ -87,8 +87,8 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.5698106157600165
-        stderr: 0.026758317266896762
+        value: 0.5714960197639404
+        stderr: 0.02652655141488992
         unit: N m
     flags: []
   5:panda_joint5:
@@ -98,17 +98,26 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.2944371551017694
-        stderr: 0.00887540373340743
+        value: 0.2868045251185436
+        stderr: 0.009042034795502585
         unit: N m
+    flags: []
+  - effect: viscous_friction
+    meaning: 'viscous friction F_v dq (same column as rotor/actuator damping: identified together)'
+    hyper: {}
+    parameters:
+      F_v:
+        value: 0.05601590657479402
+        stderr: 0.01219976256171687
+        unit: N m s/rad
     flags: []
   - effect: torque_gain
     meaning: torque constant / gear-ratio error, residual proportional to the nominal model torque
     hyper: {}
     parameters:
       g:
-        value: -0.06850345214350356
-        stderr: 0.007603155649408021
+        value: -0.060426123834311674
+        stderr: 0.00766062693258595
         unit: '1'
     flags: []
   - effect: position_ripple
@@ -117,22 +126,13 @@ joints:
       period_rad: 2.0943951023931953
     parameters:
       a_sin:
-        value: 0.055706419488579045
-        stderr: 0.008298725254639065
+        value: 0.047927403690356266
+        stderr: 0.008428056077749557
         unit: N m
       b_cos:
-        value: 0.0013376765757336455
-        stderr: 0.007254484930698462
+        value: -0.0005004482242566869
+        stderr: 0.007401400013212414
         unit: N m
-    flags: []
-  - effect: viscous_friction
-    meaning: 'viscous friction F_v dq (same column as rotor/actuator damping: identified together)'
-    hyper: {}
-    parameters:
-      F_v:
-        value: 0.04949235285938009
-        stderr: 0.011947669616037656
-        unit: N m s/rad
     flags: []
   6:panda_joint6:
   - effect: coulomb_friction
@@ -141,18 +141,18 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.15369423020524253
-        stderr: 0.0033113059834368524
+        value: 0.15552145183286575
+        stderr: 0.0029196370588151963
         unit: N m
     flags: []
-  - effect: torque_offset
-    meaning: constant torque offset (sensor bias or asymmetric friction)
+  - effect: position_spring
+    meaning: spring torque proportional to the joint position, k q (cable harness, compensation spring)
     hyper: {}
     parameters:
-      tau_0:
-        value: 0.07545690029908055
-        stderr: 0.00333196634087012
-        unit: N m
+      k:
+        value: 0.04074462851692156
+        stderr: 0.0014711263226227641
+        unit: N m/rad
     flags: []
   7:panda_joint7:
   - effect: coulomb_friction
@@ -161,9 +161,18 @@ joints:
       eps_rad_s: 0.02
     parameters:
       F_c:
-        value: 0.26772234247573456
-        stderr: 0.002932913203659629
+        value: 0.23801956742529232
+        stderr: 0.005411666164438803
         unit: N m
+    flags: []
+  - effect: viscous_friction
+    meaning: 'viscous friction F_v dq (same column as rotor/actuator damping: identified together)'
+    hyper: {}
+    parameters:
+      F_v:
+        value: 0.03846657185424647
+        stderr: 0.006151284331691313
+        unit: N m s/rad
     flags: []
   - effect: position_ripple
     meaning: position ripple of period 1.571 rad (cogging / transmission)
@@ -171,12 +180,12 @@ joints:
       period_rad: 1.5707963267948966
     parameters:
       a_sin:
-        value: 0.007474138654173999
-        stderr: 0.004083031836921789
+        value: 0.007871263052041895
+        stderr: 0.004297689952040302
         unit: N m
       b_cos:
-        value: 0.02613954741946137
-        stderr: 0.003874718173178663
+        value: 0.024834656619009122
+        stderr: 0.004108369818198403
         unit: N m
     flags: []
 block_effects:
@@ -189,390 +198,390 @@ block_effects:
   - name: beta01:I_zz[panda_joint1]
     expression: I_zz[panda_joint1] + 1 I_yy[panda_joint2]
     urdf: 0.03733744848940618
-    delta: -0.016883440654307857
-    stderr: 0.024926045133285685
-    identified: 0.02045400783509832
+    delta: -0.006145656525542865
+    stderr: 0.025175421161468443
+    identified: 0.031191791963863312
     unit: kg m^2
   - name: beta02:mc_x[panda_joint2]
     expression: mc_x[panda_joint2]
     urdf: -0.002031994566
-    delta: 0.031944742610929173
-    stderr: 0.005679062316922158
-    identified: 0.029912748044929174
+    delta: 0.02322813199502627
+    stderr: 0.006434201124236584
+    identified: 0.02119613742902627
     unit: kg m
   - name: beta03:I_xy[panda_joint2]
     expression: I_xy[panda_joint2]
     urdf: -0.00398335888393552
-    delta: -0.0012298081747655315
-    stderr: 0.02494285736133798
-    identified: -0.005213167058701051
+    delta: -1.8890972066987922e-05
+    stderr: 0.024401281870503996
+    identified: -0.004002249856002508
     unit: kg m^2
   - name: beta04:I_xz[panda_joint2]
     expression: I_xz[panda_joint2]
     urdf: 0.01026110182100817
-    delta: -0.019777837396204145
-    stderr: 0.029488313482273442
-    identified: -0.009516735575195976
+    delta: -8.874754228523628e-05
+    stderr: 0.029419548698621515
+    identified: 0.010172354278722933
     unit: kg m^2
   - name: beta05:I_yz[panda_joint2]
     expression: I_yz[panda_joint2]
     urdf: 0.0007689361029464
-    delta: -0.011446915847011975
-    stderr: 0.020093896778411256
-    identified: -0.010677979744065575
+    delta: -0.00017175182506310284
+    stderr: 0.019523918883697918
+    identified: 0.0005971842778832972
     unit: kg m^2
   - name: beta06:I_zz[panda_joint2]
     expression: I_zz[panda_joint2] + 1 I_yy[panda_joint2] - 1 I_xx[panda_joint2]
     urdf: 0.046155764989863596
-    delta: -0.03159592866292224
-    stderr: 0.06534546443613189
-    identified: 0.014559836326941356
+    delta: -0.0002776489424899011
+    stderr: 0.06461021453803655
+    identified: 0.04587811604737369
     unit: kg m^2
   - name: beta07:mc_x[panda_joint3]
     expression: mc_x[panda_joint3] + 0.0825 m[panda_joint7] + 0.0825 m[panda_joint5] + 0.0825 m[panda_joint6] + 0.0825 m[panda_joint4]
-    urdf: 0.7468579598719999
-    delta: -0.0121265196165603
-    stderr: 0.006760919249911091
-    identified: 0.7347314402554396
+    urdf: 0.7468579598719998
+    delta: -0.010436168472509999
+    stderr: 0.007861489589450587
+    identified: 0.7364217913994897
     unit: kg m
   - name: beta08:mc_z[panda_joint3]
     expression: mc_z[panda_joint3] - 1 mc_y[panda_joint2] + 0.316 m[panda_joint7] + 0.316 m[panda_joint5] + 0.316 m[panda_joint6]
       + 0.316 m[panda_joint4] + 0.316 m[panda_joint3]
     urdf: 3.344500043512002
-    delta: -0.193064499645838
-    stderr: 0.011346229653501669
-    identified: 3.151435543866164
+    delta: -0.2169947382188768
+    stderr: 0.011223432066480984
+    identified: 3.127505305293125
     unit: kg m
   - name: beta09:I_xy[panda_joint3]
     expression: I_xy[panda_joint3] + 0.0825 mc_y[panda_joint3]
-    urdf: 0.0022068229064842564
-    delta: 0.003271904291088605
-    stderr: 0.02027407032612759
-    identified: 0.005478727197572862
+    urdf: 0.002206822906484258
+    delta: 0.00035502540452484973
+    stderr: 0.019938815015623862
+    identified: 0.0025618483110091076
     unit: kg m^2
   - name: beta10:I_yy[panda_joint3]
     expression: I_yy[panda_joint3] - 1 I_yy[panda_joint2] + 0.632 mc_y[panda_joint2] - 0.0930497 m[panda_joint7] - 0.0930497
       m[panda_joint5] + 1 I_xx[panda_joint2] - 0.0930497 m[panda_joint6] - 0.0930497 m[panda_joint4] - 0.099856 m[panda_joint3]
     urdf: -1.0430374277361067
-    delta: -0.06752136259164111
-    stderr: 0.061535146576562144
-    identified: -1.1105587903277478
+    delta: 0.0026267236473604904
+    stderr: 0.0601899797264393
+    identified: -1.0404107040887463
     unit: kg m^2
   - name: beta11:I_xz[panda_joint3]
     expression: I_xz[panda_joint3]
     urdf: -0.005487648106562255
-    delta: 0.018418345888311073
-    stderr: 0.01540315777673243
-    identified: 0.012930697781748818
+    delta: 0.006450256161882832
+    stderr: 0.015399229204948236
+    identified: 0.0009626080553205773
     unit: kg m^2
   - name: beta12:I_yz[panda_joint3]
     expression: I_yz[panda_joint3]
     urdf: -0.0043772571218395825
-    delta: 0.013982096259576648
-    stderr: 0.016623988226715264
-    identified: 0.009604839137737065
+    delta: 0.009760964745848531
+    stderr: 0.016833630116133737
+    identified: 0.005383707624008948
     unit: kg m^2
   - name: beta13:I_zz[panda_joint3]
     expression: I_zz[panda_joint3] + 1 I_yy[panda_joint2] - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3] + 0.106662 m[panda_joint7]
       + 0.106662 m[panda_joint5] - 1 I_xx[panda_joint2] + 0.106662 m[panda_joint6] + 0.106662 m[panda_joint4] + 0.099856 m[panda_joint3]
-    urdf: 1.1662422697891621
-    delta: 0.0936363821795477
-    stderr: 0.061971553175529416
-    identified: 1.2598786519687097
+    urdf: 1.1662422697891626
+    delta: -0.003700789856660659
+    stderr: 0.06121047993989408
+    identified: 1.162541479932502
     unit: kg m^2
   - name: beta14:mc_x[panda_joint4]
     expression: mc_x[panda_joint4] - 0.0825 m[panda_joint7] - 0.0825 m[panda_joint5] - 0.0825 m[panda_joint6]
-    urdf: -0.5527802746499992
-    delta: 0.07923816458411019
-    stderr: 0.005919015062508012
-    identified: -0.47354211006588903
+    urdf: -0.5527802746499995
+    delta: 0.07889597749811018
+    stderr: 0.0058876163233461
+    identified: -0.4738842971518893
     unit: kg m
   - name: beta15:mc_z[panda_joint4]
     expression: mc_z[panda_joint4] - 1 mc_y[panda_joint3]
     urdf: -0.028227094878000028
-    delta: 0.03344991837673226
-    stderr: 0.006241044189841808
-    identified: 0.0052228234987322306
+    delta: 0.0232531752582451
+    stderr: 0.007136636466460029
+    identified: -0.004973919619754928
     unit: kg m
   - name: beta16:I_xy[panda_joint4]
     expression: I_xy[panda_joint4] - 0.0825 mc_y[panda_joint4]
-    urdf: -0.0031923204867867067
-    delta: -0.011709601077282432
-    stderr: 0.00727883264683093
-    identified: -0.014901921564069139
+    urdf: -0.003192320486786738
+    delta: -0.00552287926390652
+    stderr: 0.007296394311808317
+    identified: -0.008715199750693257
     unit: kg m^2
   - name: beta17:I_yy[panda_joint4]
     expression: I_yy[panda_joint4] - 1 I_yy[panda_joint2] + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.0930498 m[panda_joint7]
       - 0.0930497 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.0930497 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856
       m[panda_joint3]
-    urdf: -1.0314415636409409
-    delta: -0.10026571490685174
-    stderr: 0.061910971073836106
-    identified: -1.1317072785477926
+    urdf: -1.0314415636409413
+    delta: -0.014600969204581482
+    stderr: 0.06126576718535021
+    identified: -1.0460425328455227
     unit: kg m^2
   - name: beta18:I_xz[panda_joint4]
     expression: I_xz[panda_joint4]
     urdf: 0.003905355026276097
-    delta: -0.0051777790533734745
-    stderr: 0.010547840092767597
-    identified: -0.0012724240270973776
+    delta: -0.002768904324771794
+    stderr: 0.010360122915525538
+    identified: 0.0011364507015043028
     unit: kg m^2
   - name: beta19:I_yz[panda_joint4]
     expression: I_yz[panda_joint4]
     urdf: -0.0016444875773692635
-    delta: -0.008497513429250094
-    stderr: 0.010634133622830347
-    identified: -0.010142001006619357
+    delta: -0.0051678407388877625
+    stderr: 0.010620772687530899
+    identified: -0.006812328316257026
     unit: kg m^2
   - name: beta20:I_zz[panda_joint4]
     expression: I_zz[panda_joint4] + 1 I_yy[panda_joint2] - 1 I_xx[panda_joint4] - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3]
       + 0.106662 m[panda_joint7] + 0.106662 m[panda_joint5] - 1 I_xx[panda_joint2] + 0.106662 m[panda_joint6] + 0.099856 m[panda_joint4]
       + 0.099856 m[panda_joint3]
-    urdf: 1.1334818359545717
-    delta: 0.06782303749337074
-    stderr: 0.06572095499023609
-    identified: 1.2013048734479426
+    urdf: 1.133481835954572
+    delta: -0.018921266231050317
+    stderr: 0.06454203443396903
+    identified: 1.1145605697235217
     unit: kg m^2
   - name: beta21:mc_x[panda_joint5]
     expression: mc_x[panda_joint5]
     urdf: -0.014653732538
-    delta: 0.01839090517142345
-    stderr: 0.001105940283403062
-    identified: 0.0037371726334234513
+    delta: 0.01853051447453153
+    stderr: 0.0011032434005920477
+    identified: 0.0038767819365315304
     unit: kg m
-  - name: beta22:mc_y[panda_joint5]
-    expression: mc_y[panda_joint5] - 1 mc_z[panda_joint6]
-    urdf: 0.067870631425
-    delta: 0.020323413645878315
-    stderr: 0.0008710631685394665
-    identified: 0.0881940450708783
-    unit: kg m
-  - name: beta23:mc_z[panda_joint5]
+  - name: beta22:mc_z[panda_joint5]
     expression: mc_z[panda_joint5] + 1 mc_y[panda_joint4] + 0.384 m[panda_joint7] + 0.384 m[panda_joint5] + 0.384 m[panda_joint6]
-    urdf: 2.0125235536029997
-    delta: -0.2997221567895639
-    stderr: 0.002874895363769009
-    identified: 1.712801396813436
+    urdf: 2.012523553603
+    delta: -0.2981334643169764
+    stderr: 0.0028617839416582515
+    identified: 1.7143900892860238
     unit: kg m
-  - name: beta24:I_xy[panda_joint5]
+  - name: beta23:I_xy[panda_joint5]
     expression: I_xy[panda_joint5]
     urdf: -0.0015152444733270301
-    delta: 0.002644535594480791
-    stderr: 0.0027846160410758465
-    identified: 0.0011292911211537608
+    delta: 0.0020447312769138284
+    stderr: 0.0028027703246465206
+    identified: 0.0005294868035867983
     unit: kg m^2
-  - name: beta25:I_yy[panda_joint5]
+  - name: beta24:I_yy[panda_joint5]
     expression: I_yy[panda_joint5] - 1 I_yy[panda_joint2] - 0.768 mc_y[panda_joint4] + 1 I_xx[panda_joint4] + 0.632 mc_y[panda_joint2]
       + 1 I_xx[panda_joint3] - 0.247312 m[panda_joint7] - 0.247312 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.247312 m[panda_joint6]
       - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]
-    urdf: -1.9293365578688608
-    delta: -0.011394064084172241
-    stderr: 0.06327804605461856
-    identified: -1.9407306219530331
+    urdf: -1.929336557868861
+    delta: 0.07506556870683616
+    stderr: 0.06241592262463398
+    identified: -1.8542709891620248
     unit: kg m^2
-  - name: beta26:I_xz[panda_joint5]
+  - name: beta25:I_xz[panda_joint5]
     expression: I_xz[panda_joint5]
     urdf: -0.004600245517563105
-    delta: 0.005109077976435806
-    stderr: 0.002348526669584798
-    identified: 0.000508832458872701
+    delta: 0.0038290922377571613
+    stderr: 0.0023883808683015342
+    identified: -0.0007711532798059442
     unit: kg m^2
-  - name: beta27:I_yz[panda_joint5]
+  - name: beta26:I_yz[panda_joint5]
     expression: I_yz[panda_joint5]
     urdf: 0.0021640520520981297
-    delta: 0.0143074985961826
-    stderr: 0.003262457372607284
-    identified: 0.01647155064828073
+    delta: 0.006210855353605571
+    stderr: 0.0032904303682683776
+    identified: 0.0083749074057037
     unit: kg m^2
-  - name: beta28:I_zz[panda_joint5]
+  - name: beta27:I_zz[panda_joint5]
     expression: I_zz[panda_joint5] + 1 I_yy[panda_joint2] + 0.768 mc_y[panda_joint4] - 1 I_xx[panda_joint5] - 1 I_xx[panda_joint4]
       - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3] + 0.247312 m[panda_joint7] + 0.247312 m[panda_joint5] - 1 I_xx[panda_joint2]
       + 0.247312 m[panda_joint6] + 0.099856 m[panda_joint4] + 0.099856 m[panda_joint3]
-    urdf: 1.9322388699989153
-    delta: 0.013626065289299605
-    stderr: 0.06363739284889125
-    identified: 1.945864935288215
+    urdf: 1.9322388699989155
+    delta: -0.07587429633809038
+    stderr: 0.0627522217075553
+    identified: 1.8563645736608252
     unit: kg m^2
-  - name: beta29:mc_x[panda_joint6]
+  - name: beta28:mc_x[panda_joint6]
     expression: mc_x[panda_joint6] + 0.088 m[panda_joint7]
-    urdf: 0.23184755269500007
-    delta: -0.053604051022362764
-    stderr: 0.0007623590577940035
-    identified: 0.1782435016726373
+    urdf: 0.23184755269499996
+    delta: -0.05556103156254388
+    stderr: 0.0007017994046654717
+    identified: 0.17628652113245608
+    unit: kg m
+  - name: beta29:mc_z[panda_joint6]
+    expression: mc_z[panda_joint6] - 1 mc_y[panda_joint5]
+    urdf: -0.067870631425
+    delta: -0.020082920665238906
+    stderr: 0.0008875268567991273
+    identified: -0.0879535520902389
     unit: kg m
   - name: beta30:I_xx[panda_joint6]
     expression: I_xx[panda_joint6] - 1 I_yy[panda_joint2] - 1 I_zz[panda_joint6] - 0.768 mc_y[panda_joint4] + 1 I_xx[panda_joint5]
       + 1 I_xx[panda_joint4] + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.255056 m[panda_joint7] - 0.247312 m[panda_joint5]
       + 1 I_xx[panda_joint2] - 0.247312 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]
-    urdf: -1.9422647814761544
-    delta: -0.0005435552518748169
-    stderr: 0.06374317236119972
-    identified: -1.9428083367280293
+    urdf: -1.942264781476155
+    delta: 0.08456990030268331
+    stderr: 0.06285116870019164
+    identified: -1.8576948811734715
     unit: kg m^2
   - name: beta31:I_xy[panda_joint6]
     expression: I_xy[panda_joint6] + 0.088 mc_y[panda_joint6]
-    urdf: -0.0005462437073966804
-    delta: -0.002185467722427924
-    stderr: 0.001367804531661193
-    identified: -0.0027317114298246042
+    urdf: -0.0005462437073966834
+    delta: 0.00039695637336463295
+    stderr: 0.0013228736746199999
+    identified: -0.00014928733403205046
     unit: kg m^2
   - name: beta32:I_yy[panda_joint6]
     expression: I_yy[panda_joint6] - 1 I_yy[panda_joint2] - 0.768 mc_y[panda_joint4] + 1 I_xx[panda_joint5] + 1 I_xx[panda_joint4]
       + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.239568 m[panda_joint7] - 0.247312 m[panda_joint5] + 1 I_xx[panda_joint2]
       - 0.247312 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]
-    urdf: -1.89922027073498
-    delta: -0.024078220967213244
-    stderr: 0.06376641280758506
-    identified: -1.9232984917021931
+    urdf: -1.8992202707349797
+    delta: 0.06644026605220509
+    stderr: 0.06287724003703325
+    identified: -1.8327800046827747
     unit: kg m^2
   - name: beta33:I_xz[panda_joint6]
     expression: I_xz[panda_joint6]
     urdf: -0.00010375891721868492
-    delta: 0.002487651008458508
-    stderr: 0.0015019451762939829
-    identified: 0.0023838920912398233
+    delta: 0.00013012082154287857
+    stderr: 0.0013765254956726958
+    identified: 2.6361904324193655e-05
     unit: kg m^2
   - name: beta34:I_yz[panda_joint6]
     expression: I_yz[panda_joint6]
     urdf: 9.3569097314605e-05
-    delta: 0.0025354960704124002
-    stderr: 0.0016300155193401827
-    identified: 0.0026290651677270053
+    delta: 0.0036290014319276982
+    stderr: 0.0015198463836631941
+    identified: 0.0037225705292423033
     unit: kg m^2
   - name: beta35:mc_x[panda_joint7]
     expression: mc_x[panda_joint7]
     urdf: 0.0025736053713382055
-    delta: -0.0024261198966137178
-    stderr: 0.0005249213494128188
-    identified: 0.00014748547472448774
+    delta: -0.0026747910067453262
+    stderr: 0.000525701238862489
+    identified: -0.00010118563540712075
     unit: kg m
   - name: beta36:mc_y[panda_joint7]
     expression: mc_y[panda_joint7]
     urdf: 0.002034439958661797
-    delta: -0.00129738543838181
-    stderr: 0.00041770962608891335
-    identified: 0.0007370545202799869
+    delta: -0.001293360328825232
+    stderr: 0.0004388046551856427
+    identified: 0.000741079629836565
     unit: kg m
   - name: beta37:mc_z[panda_joint7]
     expression: mc_z[panda_joint7] - 1 mc_y[panda_joint6]
-    urdf: 0.173804705569
-    delta: -0.10720796055073394
-    stderr: 0.0005918221004264474
-    identified: 0.06659674501826605
+    urdf: 0.17380470556900002
+    delta: -0.10849811586533913
+    stderr: 0.0005279797786474158
+    identified: 0.06530658970366089
     unit: kg m
   - name: beta38:I_xx[panda_joint7]
     expression: I_xx[panda_joint7] + 1 I_zz[panda_joint6] + 0.007744 m[panda_joint7]
-    urdf: 0.0550092257891886
-    delta: -0.03937986985048079
-    stderr: 0.0021555665882616068
-    identified: 0.01562935593870781
+    urdf: 0.05500922578918857
+    delta: -0.03552750074673117
+    stderr: 0.002025715483547643
+    identified: 0.019481725042457404
     unit: kg m^2
   - name: beta39:I_xy[panda_joint7]
     expression: I_xy[panda_joint7]
     urdf: 0.0003913912816842479
-    delta: -0.0012334224116152094
-    stderr: 0.0009733589137329904
-    identified: -0.0008420311299309615
+    delta: -0.0011914030066039426
+    stderr: 0.0009444148581109618
+    identified: -0.0008000117249196947
     unit: kg m^2
   - name: beta40:I_yy[panda_joint7]
     expression: I_yy[panda_joint7] + 1 I_zz[panda_joint6] + 0.007744 m[panda_joint7]
     urdf: 0.05258828201066745
-    delta: -0.03702454315096475
-    stderr: 0.0019975247002922696
-    identified: 0.015563738859702705
+    delta: -0.03256397613460252
+    stderr: 0.0018323452639122625
+    identified: 0.020024305876064935
     unit: kg m^2
   - name: beta41:I_xz[panda_joint7]
     expression: I_xz[panda_joint7]
     urdf: -0.000965305169919112
-    delta: -0.0003439016975345428
-    stderr: 0.0010428870117453067
-    identified: -0.0013092068674536547
+    delta: -0.0005832565604714896
+    stderr: 0.0010590496253049992
+    identified: -0.0015485617303906017
     unit: kg m^2
   - name: beta42:I_yz[panda_joint7]
     expression: I_yz[panda_joint7]
     urdf: -0.0012555365982728983
-    delta: -0.0001263860988521338
-    stderr: 0.001127781333585543
-    identified: -0.001381922697125032
+    delta: 0.00010961702988173962
+    stderr: 0.0011860252160635785
+    identified: -0.0011459195683911586
     unit: kg m^2
   - name: beta43:I_zz[panda_joint7]
     expression: I_zz[panda_joint7]
     urdf: 0.006684151967360946
-    delta: -0.00498114752511161
-    stderr: 0.0012753000536490282
-    identified: 0.0017030044422493363
+    delta: -0.004992673774462382
+    stderr: 0.0013354097350306523
+    identified: 0.001691478192898564
     unit: kg m^2
   standard_parameters:
-    m[panda_joint1]: 4.970688140531003
-    mc_x[panda_joint1]: 4.512986265628807e-05
-    mc_y[panda_joint1]: 8.372833798551103e-05
-    mc_z[panda_joint1]: -0.23670963042396398
-    I_xx[panda_joint1]: 0.7163117394292392
-    I_xy[panda_joint1]: -2.871644055738639e-08
-    I_yy[panda_joint1]: 0.7163116778797525
-    I_xz[panda_joint1]: 8.994744692079285e-05
-    I_yz[panda_joint1]: 0.00022848195649617653
-    I_zz[panda_joint1]: 8.423825523413975e-08
-    m[panda_joint2]: 8.867734133459084
-    mc_x[panda_joint2]: 0.029912748044929174
-    mc_y[panda_joint2]: -0.4004702547226912
-    mc_z[panda_joint2]: -0.04096784817415801
-    I_xx[panda_joint2]: 0.03726113606826468
-    I_xy[panda_joint2]: -0.005213167058701051
-    I_yy[panda_joint2]: 0.02045392359684309
-    I_xz[panda_joint2]: -0.009516735575195976
-    I_yz[panda_joint2]: -0.010677979744065577
-    I_zz[panda_joint2]: 0.03136704879836293
-    m[panda_joint3]: 4.5005852397037795
-    mc_x[panda_joint3]: 0.11817365353374248
-    mc_y[panda_joint3]: 0.030630203979413267
-    mc_z[panda_joint3]: -1.0328228054399706
-    I_xx[panda_joint3]: 0.24763859141307207
-    I_xy[panda_joint3]: 0.002951735369271267
-    I_yy[panda_joint3]: 0.27054221866939787
-    I_xz[panda_joint3]: 0.012930697781748818
-    I_yz[panda_joint3]: 0.009604839137737065
-    I_zz[panda_joint3]: 0.02468419957555601
-    m[panda_joint4]: 2.844271305244584
-    mc_x[panda_joint4]: -0.09163670602687082
-    mc_y[panda_joint4]: 0.2779153865743106
-    mc_z[panda_joint4]: 0.03585302747814548
-    I_xx[panda_joint4]: 0.047514899701558644
-    I_xy[panda_joint4]: 0.008026097828311523
-    I_yy[panda_joint4]: 0.021113960607602136
-    I_xz[panda_joint4]: -0.0012724240270973776
-    I_yz[panda_joint4]: -0.010142001006619357
-    I_zz[panda_joint4]: 0.03298414232766825
-    m[panda_joint5]: 1.3127848353260643
-    mc_x[panda_joint5]: 0.0037371726334234513
-    mc_y[panda_joint5]: 0.06218227015567791
-    mc_z[panda_joint5]: -0.3427100521970364
-    I_xx[panda_joint5]: 0.09316451664470507
-    I_xy[panda_joint5]: 0.0011292911211537608
-    I_yy[panda_joint5]: 0.09211881819857758
-    I_xz[panda_joint5]: 0.000508832458872701
-    I_yz[panda_joint5]: 0.01647155064828073
-    I_zz[panda_joint5]: 0.0061800117813080886
-    m[panda_joint6]: 3.297597220934123
-    mc_x[panda_joint6]: 0.17659135831524686
-    mc_y[panda_joint6]: -0.06522725019295504
-    mc_z[panda_joint6]: -0.026011774915200406
-    I_xx[panda_joint6]: 0.009459475761196899
-    I_xy[panda_joint6]: 0.0030082865871554256
-    I_yy[panda_joint6]: 0.01624104318926326
-    I_xz[panda_joint6]: 0.0023838920912398237
-    I_yz[panda_joint6]: 0.0026290651677270053
-    I_zz[panda_joint6]: 0.012437500366869572
-    m[panda_joint7]: 0.01877435633398239
-    mc_x[panda_joint7]: 0.00014748547472448774
-    mc_y[panda_joint7]: 0.0007370545202799869
-    mc_z[panda_joint7]: 0.0013694948253110684
-    I_xx[panda_joint7]: 0.0030464669563878763
-    I_xy[panda_joint7]: -0.0008420311299309615
-    I_yy[panda_joint7]: 0.002980849877382768
-    I_xz[panda_joint7]: -0.0013092068674536547
-    I_yz[panda_joint7]: -0.001381922697125032
-    I_zz[panda_joint7]: 0.0017030044422493363
+    m[panda_joint1]: 4.970691265318979
+    mc_x[panda_joint1]: 0.019259893363050125
+    mc_y[panda_joint1]: 0.010218584937865937
+    mc_z[panda_joint1]: -0.23670738348973652
+    I_xx[panda_joint1]: 0.7150581816424023
+    I_xy[panda_joint1]: -0.00019481262232675108
+    I_yy[panda_joint1]: 0.7175622584734367
+    I_xz[panda_joint1]: 0.00768879118945413
+    I_yz[panda_joint1]: 0.019618473148804147
+    I_zz[panda_joint1]: 0.0035881547353356002
+    m[panda_joint2]: 4.901553676634293
+    mc_x[panda_joint2]: 0.02119613742902627
+    mc_y[panda_joint2]: -0.20622298612790027
+    mc_z[panda_joint2]: -0.03678638437562168
+    I_xx[panda_joint2]: 0.0143893237962737
+    I_xy[panda_joint2]: -0.004002249856002508
+    I_yy[panda_joint2]: 0.027603637228527714
+    I_xz[panda_joint2]: 0.010172354278722933
+    I_yz[panda_joint2]: 0.0005971842778832972
+    I_zz[panda_joint2]: 0.03266380261511969
+    m[panda_joint3]: 2.437581688490914
+    mc_x[panda_joint3]: 0.028442675644607854
+    mc_y[panda_joint3]: -0.012736358904366585
+    mc_z[panda_joint3]: -0.5607680468650909
+    I_xx[panda_joint3]: 0.14762604348501585
+    I_xy[panda_joint3]: 0.0036125979206193502
+    I_yy[panda_joint3]: 0.14505617519214137
+    I_xz[panda_joint3]: 0.0009626080553205773
+    I_yz[panda_joint3]: 0.00538370762400895
+    I_zz[panda_joint3]: 0.007884090037074113
+    m[panda_joint4]: 3.909481829563818
+    mc_x[panda_joint4]: -0.08843743233602278
+    mc_y[panda_joint4]: 0.1799466476571853
+    mc_z[panda_joint4]: -0.017710278524121506
+    I_xx[panda_joint4]: 0.03352164843689692
+    I_xy[panda_joint4]: 0.006130398681024572
+    I_yy[panda_joint4]: 0.018407213652818187
+    I_xz[panda_joint4]: 0.0011364507015043028
+    I_yz[panda_joint4]: -0.006812328316257025
+    I_zz[panda_joint4]: 0.020033738967459754
+    m[panda_joint5]: 2.042845733918696
+    mc_x[panda_joint5]: 0.0038767819365315304
+    mc_y[panda_joint5]: 0.059744293139525034
+    mc_z[panda_joint5]: -0.25963651096865237
+    I_xx[panda_joint5]: 0.03668026619841499
+    I_xy[panda_joint5]: 0.0005294868035867983
+    I_yy[panda_joint5]: 0.03558220244488182
+    I_xz[panda_joint5]: -0.0007711532798059442
+    I_yz[panda_joint5]: 0.0083749074057037
+    I_zz[panda_joint5]: 0.003191648252332542
+    m[panda_joint6]: 2.1831488989551286
+    mc_x[panda_joint6]: 0.13703072635509436
+    mc_y[panda_joint6]: -0.04524353194852214
+    mc_z[panda_joint6]: -0.028209258950713877
+    I_xx[panda_joint6]: 0.011323489634694891
+    I_xy[panda_joint6]: 0.003832143477437894
+    I_yy[panda_joint6]: 0.01693841078530987
+    I_xz[panda_joint6]: 2.6361904324193655e-05
+    I_yz[panda_joint6]: 0.0037225705292423033
+    I_zz[panda_joint6]: 0.012390935459266277
+    m[panda_joint7]: 0.44608857701547433
+    mc_x[panda_joint7]: -0.00010118563540712075
+    mc_y[panda_joint7]: 0.000741079629836565
+    mc_z[panda_joint7]: 0.020063057755138752
+    I_xx[panda_joint7]: 0.003636279642783284
+    I_xy[panda_joint7]: -0.0008000117249196947
+    I_yy[panda_joint7]: 0.004178860476390774
+    I_xz[panda_joint7]: -0.0015485617303906017
+    I_yz[panda_joint7]: -0.0011459195683911586
+    I_zz[panda_joint7]: 0.001691478192898564
   joints:
   - 1
   - 2
@@ -583,41 +592,33 @@ block_effects:
   - 7
 physical:
   active_constraints:
-  - effect: stribeck_friction
-    joint: 7
-    parameter: F_s
-    bound: '>= 0'
-  - effect: viscous_friction
-    joint: 1
-    parameter: F_v
-    bound: '>= 0'
   - effect: rigid_body_parameters
     joint: 1
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint1; without the constraint: smallest eigenvalue -0.0109)'
+    bound: '> 0 (link of joint panda_joint1; without the constraint: smallest eigenvalue -0.000381)'
   - effect: rigid_body_parameters
     joint: 2
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint2; without the constraint: smallest eigenvalue -0.0661)'
+    bound: '> 0 (link of joint panda_joint2; without the constraint: smallest eigenvalue -0.000836)'
   - effect: rigid_body_parameters
     joint: 3
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint3; without the constraint: smallest eigenvalue -0.0762)'
+    bound: '> 0 (link of joint panda_joint3; without the constraint: smallest eigenvalue -0.0135)'
   - effect: rigid_body_parameters
     joint: 4
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint4; without the constraint: smallest eigenvalue -0.0771)'
+    bound: '> 0 (link of joint panda_joint4; without the constraint: smallest eigenvalue -0.0171)'
   - effect: rigid_body_parameters
     joint: 5
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint5; without the constraint: smallest eigenvalue -0.00573)'
+    bound: '> 0 (link of joint panda_joint5; without the constraint: smallest eigenvalue 0.00157)'
   - effect: rigid_body_parameters
     joint: 6
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint6; without the constraint: smallest eigenvalue -0.0202)'
+    bound: '> 0 (link of joint panda_joint6; without the constraint: smallest eigenvalue -0.0145)'
   - effect: rigid_body_parameters
     joint: 7
     parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint7; without the constraint: smallest eigenvalue -0.00661)'
-  lambda: 1.0e-05
+    bound: '> 0 (link of joint panda_joint7; without the constraint: smallest eigenvalue -0.00399)'
+  lambda: 0.01
   validation: the held-out part of the fitted log
