@@ -55,19 +55,7 @@ def _fit_apply(kuka, fit, other, tmp, validate):
     return res, effects, apply_model(kuka[other], m, effects)
 
 
-_CROSS_RUN_REASON = (
-    "measured: {v} N m > 1.30. Fitted on run 1 and selected on run 2 (a repeat of the same motion), then applied to "
-    "it; run 2 -> run 1 passes (1.288 N m). With the gravity-direction and position-spring candidates (joint 7: "
-    "k = 0.25 N m/rad on both runs) and the bounded selection, 1.491 -> 1.312 N m; the default physically "
-    "consistent refit still costs accuracy on a repeat (the unconstrained refit's link pseudo-inertia eigenvalues "
-    "go down to -7.8: masses no arm has, fitted to this trajectory). Alternating the refit and the selection of the "
-    "other effects gave 1.105 N m after two rounds but does not converge (1.23 / 1.47 / 1.22 on the tail route)")
-
-
-@pytest.mark.parametrize("fit,other", [
-    pytest.param(1, 2, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
-                                               reason=_CROSS_RUN_REASON.format(v="1.312"))),
-    (2, 1)])
+@pytest.mark.parametrize("fit,other", [(1, 2), (2, 1)])
 def test_kuka_fit_on_one_run_applied_to_the_other(kuka, fit, other, tmp_path):
     res, _, a = _fit_apply(kuka, fit, other, tmp_path, validate=True)
     j = a.to_json()
@@ -90,6 +78,10 @@ def test_kuka_tail_route_applied_to_the_other_run(kuka, tmp_path):
           f"{j['residual_rms_raw_after_sum_Nm']:.3f} N m")
     assert j["residual_rms_raw_after_sum_Nm"] <= 0.25 * j["residual_rms_raw_before_sum_Nm"]
     jr = res.to_json()
+    # the selection continued on the physically consistent refit's residual names joint 7's spring there (one round
+    # of selection only: 0.30 N m left on joint 7 of run 2, the least-squares rigid-body values had explained it)
+    assert any(e["selection_round"] >= 1 for e in jr["effects"])
+    assert j["residual_rms_raw_after_Nm"][6] <= 0.1
     assert jr["heldout_overlap"]["repeats"] and jr["heldout_role"] == "tail"
     assert any("repeat" in w for w in jr["warnings"])
 

@@ -363,7 +363,7 @@ def _groups(sc: _Scorer, S: list[int], crit: SelectionCriteria) -> list[Ambiguit
                         continue
                     _, sh = sc.fit(B + R + [m])
                     j = C[m].joints[0]
-                    rel = 1.0 - np.sqrt(sh[j] / max(sh_cur[j], 1e-300))
+                    rel = 1.0 - np.sqrt(sh[j] / sh_cur[j]) if sh_cur[j] > 0 else 0.0  # nothing left: no gain
                     Wm = float(sc.w @ sh)
                     if rel >= crit.min_heldout_rel_improvement and Wm < WR and (step is None or Wm < step[0]):
                         step = (Wm, m, sh)

@@ -123,6 +123,9 @@ class Step:
     heldout_rel_improvement: float
     f_pvalue: float
     reason: str = ""
+    #: 0: selected on the nominal residual; k >= 1: selected on the residual of the k-th physically consistent refit
+    #: (:func:`_grow_after_physical_refit`), its figures relative to that residual
+    round: int = 0
 
 
 @dataclass
@@ -776,6 +779,7 @@ class DiagnosisResult:
                 "heldout_rms_after_Nm": [float(x) for x in st.heldout_rms_after_Nm],
                 "heldout_rel_improvement": st.heldout_rel_improvement,
                 "f_test_pvalue": st.f_pvalue,
+                "selection_round": st.round,
                 "correction": co,
             })
         rej = sel.rejected
@@ -894,6 +898,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         n_eff = _effective_samples(design, sig, pr.fit, crit)
         sel = _final_selection(design, sig, *_forward_select(design, crit, n_eff, bounded=True), n_eff,
                                pr.column_filter)
+        sel = _grow_after_physical_refit(design, sig, sel, crit, n_eff, pr.column_filter, model)
     else:
         sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter,
                              sample_mask=pr.mask)
@@ -919,6 +924,48 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         res.extra = extra
     res.elapsed_s = time.perf_counter() - t0
     return res
+
+
+#: Most selection rounds after a physically consistent refit (:func:`_grow_after_physical_refit`). ASSUMPTION: a
+#: bound on the work only; the rounds end when a round accepts nothing (3-4 rounds on the real KUKA runs).
+MAX_PHYSICAL_ROUNDS = 8
+
+
+def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, crit: SelectionCriteria, n_eff: float,
+                               column_filter, model) -> Selection:
+    """The selection continued on the residual of its physically consistent refit, until a round accepts nothing.
+
+    The forward selection scores candidates with least-squares fits, in which the rigid-body parameters may take
+    non-physical values; the written model is the constrained refit (:mod:`veloce_pin.diagnosis.physical`), which
+    cannot explain what those values explained (on the real KUKA runs, a spring-like torque of joint 7). So, with
+    the selected effects fixed at their refitted values (the residual r - A x_phys, obtained from the Gram matrices:
+    b - G x, r'r - 2 b'x + x'G x), the same greedy selection (same tests, same bounded acceptance) is run over the
+    candidates not yet selected; what it accepts joins the selection, the whole selection is refitted, and so on.
+    The set only grows, so the rounds end. The steps of round k >= 1 carry ``round = k``."""
+    from veloce_pin.diagnosis.physical import physical_refit
+    from veloce_pin.diagnosis.stability import _Resampled
+
+    rb_model = model if hasattr(model, "standard_parameters") else None
+    for k in range(1, MAX_PHYSICAL_ROUNDS + 1):
+        if not sel.selected:
+            return sel
+        x = np.concatenate(physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model).theta)
+        cols = np.concatenate([c.cols for c in sel.selected])
+        parts = {}
+        for part, (G, b, rr, cnt) in design.parts.items():
+            Gc = G[:, :, cols]
+            parts[part] = (G, b - Gc @ x, rr - 2 * b[:, cols] @ x + np.einsum("a,jab,b->j", x, Gc[:, cols], x), cnt)
+        allowed = {i for i, c in enumerate(design.candidates) if c.effect.per_joint and not any(
+            c.effect.name == s.effect.name and set(c.joints) & set(s.joints) for s in sel.selected)}
+        new, steps, _, rejected, _, _ = _forward_select(_Resampled(parts, design.candidates), crit, n_eff,
+                                                        allowed=allowed, bounded=True)
+        if not new:
+            return replace(sel, rejected=rejected or sel.rejected)
+        selected = list(sel.selected) + list(new)
+        sel = _final_selection(design, sig, selected, list(sel.steps) + [replace(st, round=k) for st in steps],
+                               list(sel.skipped), rejected, np.concatenate([c.cols for c in selected]), sel.weights,
+                               n_eff, column_filter)
+    return sel
 
 
 def _used_rms(r: np.ndarray, idx: np.ndarray, mask: np.ndarray | None, at_rest: bool = False) -> np.ndarray:

@@ -43,8 +43,10 @@ def text_summary(res: DiagnosisResult) -> str:
         hyper = ", ".join(f"{a}={b:g}" for a, b in e["hyper"].items())
         L.append(f"{k:2d}. {e['name']}{' (' + hyper + ')' if hyper else ''} on joint(s) "
                  f"{', '.join(map(str, e['joints']))}: {e['meaning']}")
+        after = (f" (selected on the residual of physically consistent refit {e['selection_round']})"
+                 if e.get("selection_round") else "")
         L.append(f"    held-out improvement {100 * e['heldout_rel_improvement']:.1f} % on the acted joint(s), "
-                 f"F-test p = {e['f_test_pvalue']:.2g}")
+                 f"F-test p = {e['f_test_pvalue']:.2g}{after}")
         if len(e["parameters"]) <= 4:
             for p, v in e["parameters"].items():
                 L.append(f"    {p} = {v:.5g} +- {e['stderr'][p]:.2g} {e['units'][p]}")
