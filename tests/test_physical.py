@@ -118,7 +118,7 @@ def test_barrier_solver_matches_an_independent_conic_solver():
         diagnose(ur5_payload_log(), UrdfModel("ur_description/urdf/ur5_robot.urdf"))
     finally:
         mp.undo()
-    assert len(calls) == len(ph.LAMBDA_GRID)
+    assert len(calls) >= len(ph.LAMBDA_GRID)  # every weight of the grid, once per refit (selection rounds, final)
     for H, g, links, lo_idx, lo, yb in calls:
         ev, V = np.linalg.eigh(0.5 * (H + H.T))
         R = (V * np.sqrt(np.clip(ev, 0, None))).T

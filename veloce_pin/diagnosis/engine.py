@@ -41,6 +41,13 @@ the best-ranked one that passes all of the following is accepted:
    complement) above ``rank_tol`` = 1e-8 (otherwise it is reported as
    collinear, e.g. actuator inertia of joint 1 with the rigid-body base parameters).
 
+On the physically consistent route (URDF robots, :mod:`veloce_pin.diagnosis.physical`) two rules follow the written
+model rather than the least-squares fit: a candidate whose own fitted parameters lie below their physical bounds
+(``Effect.bounds``) is not accepted at that step, and once the selection stops it continues on the residual of the
+physically consistent refit of what it selected, over the candidates not yet selected, until a round accepts
+nothing (:func:`_grow_after_physical_refit`): the least-squares rigid-body values may explain, non-physically, what
+a physical effect explains.
+
 Selection stops when no candidate passes. Variants of one effect (same ``name``, different
 grid hyper-parameter) are mutually exclusive on a joint. A log without hidden effect names none:
 a column fitted to noise does not lower the held-out error.

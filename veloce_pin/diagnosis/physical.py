@@ -53,7 +53,6 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
-from scipy.linalg import solve_triangular
 
 from veloce_pin.diagnosis import stability
 
@@ -190,23 +189,29 @@ def _barrier_newton(H, g, y0, links, lo_idx, lo, mu0=BARRIER_MU0, mu_min=BARRIER
     y[lo_idx] > lo, by a log-barrier interior point method: Newton steps on
     y^T H y - 2 g^T y - mu (sum_i log det J_i + sum_k log(y_k - lo_k)), mu divided by 10 down to ``mu_min``."""
     y = y0.copy()
+    # the links' parameter blocks are disjoint: stacked, every link is handled in one batched operation
+    if links:
+        idx_all = np.array([idx for idx, _, _ in links], dtype=int)
+        J0_all, E_all = np.array([J0 for _, J0, _ in links]), np.array([E for _, _, E in links])
 
     def feasible_terms(y, mu, need_hess):
         val, grad = 0.0, np.zeros_like(y)
         hess = np.zeros((y.size, y.size)) if need_hess else None
-        for idx, J0, E in links:
-            J = J0 + np.tensordot(y[idx], E, axes=1)
+        if len(links):
+            J = J0_all + np.einsum("la,laij->lij", y[idx_all], E_all)
             try:
                 C = np.linalg.cholesky(J)
             except np.linalg.LinAlgError:
                 return None
-            val -= mu * 2 * np.sum(np.log(np.diag(C)))
-            Ci = solve_triangular(C, np.eye(4), lower=True)
-            Ji = Ci.T @ Ci  # J^-1 from its Cholesky factor
-            F = np.einsum("ij,ajk->aik", Ji, E)
-            grad[idx] -= mu * np.einsum("aii->a", F)
+            val -= mu * 2 * np.sum(np.log(np.diagonal(C, axis1=1, axis2=2)))
+            Ci = np.linalg.inv(C)
+            Ji = np.transpose(Ci, (0, 2, 1)) @ Ci  # J^-1 from its Cholesky factor
+            F = np.einsum("lij,lajk->laik", Ji, E_all)
+            grad[idx_all] -= mu * np.einsum("laii->la", F)
             if need_hess:
-                hess[np.ix_(idx, idx)] += mu * np.einsum("aij,bji->ab", F, F)
+                Hl = mu * np.einsum("laij,lbji->lab", F, F)
+                for i in range(len(links)):
+                    hess[np.ix_(idx_all[i], idx_all[i])] += Hl[i]
         sl = y[lo_idx] - lo
         if np.any(sl <= 0):
             return None
