@@ -132,7 +132,7 @@ class Step:
     reason: str = ""
     #: 0: selected on the nominal residual; k >= 1: selected on the residual of the k-th physically consistent refit
     #: (:func:`_grow_after_physical_refit`), its figures relative to that residual
-    round: int = 0
+    selection_round: int = 0
 
 
 @dataclass
@@ -786,7 +786,7 @@ class DiagnosisResult:
                 "heldout_rms_after_Nm": [float(x) for x in st.heldout_rms_after_Nm],
                 "heldout_rel_improvement": st.heldout_rel_improvement,
                 "f_test_pvalue": st.f_pvalue,
-                "selection_round": st.round,
+                "selection_round": st.selection_round,
                 "correction": co,
             })
         rej = sel.rejected
@@ -948,7 +948,7 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
     the selected effects fixed at their refitted values (the residual r - A x_phys, obtained from the Gram matrices:
     b - G x, r'r - 2 b'x + x'G x), the same greedy selection (same tests, same bounded acceptance) is run over the
     candidates not yet selected; what it accepts joins the selection, the whole selection is refitted, and so on.
-    The set only grows, so the rounds end. The steps of round k >= 1 carry ``round = k``."""
+    The set only grows, so the rounds end. The steps of round k >= 1 carry ``selection_round = k``."""
     from veloce_pin.diagnosis.physical import physical_refit
     from veloce_pin.diagnosis.stability import _Resampled
 
@@ -962,16 +962,16 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
         for part, (G, b, rr, cnt) in design.parts.items():
             Gc = G[:, :, cols]
             parts[part] = (G, b - Gc @ x, rr - 2 * b[:, cols] @ x + np.einsum("a,jab,b->j", x, Gc[:, cols], x), cnt)
-        allowed = {i for i, c in enumerate(design.candidates) if c.effect.per_joint and not any(
+        allowed = {i for i, c in enumerate(design.candidates) if not any(
             c.effect.name == s.effect.name and set(c.joints) & set(s.joints) for s in sel.selected)}
         new, steps, _, rejected, _, _ = _forward_select(_Resampled(parts, design.candidates), crit, n_eff,
                                                         allowed=allowed, bounded=True)
         if not new:
             return replace(sel, rejected=rejected or sel.rejected)
         selected = list(sel.selected) + list(new)
-        sel = _final_selection(design, sig, selected, list(sel.steps) + [replace(st, round=k) for st in steps],
-                               list(sel.skipped), rejected, np.concatenate([c.cols for c in selected]), sel.weights,
-                               n_eff, column_filter)
+        steps = list(sel.steps) + [replace(st, selection_round=k) for st in steps]
+        sel = _final_selection(design, sig, selected, steps, list(sel.skipped), rejected,
+                               np.concatenate([c.cols for c in selected]), sel.weights, n_eff, column_filter)
     return sel
 
 
