@@ -893,7 +893,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     effects = pr.effects(effects)
     if physical is None:
         physical = hasattr(model, "standard_parameters")
-    extra, design = None, None
+    extra, design, grown = None, None, (None, None)
     if stable:
         from veloce_pin.diagnosis.stability import select_stable
 
@@ -905,7 +905,8 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         n_eff = _effective_samples(design, sig, pr.fit, crit)
         sel = _final_selection(design, sig, *_forward_select(design, crit, n_eff, bounded=True), n_eff,
                                pr.column_filter)
-        sel = _grow_after_physical_refit(design, sig, sel, crit, n_eff, pr.column_filter, model)
+        grown = _grow_after_physical_refit(design, sig, sel, crit, n_eff, pr.column_filter, model)
+        sel = grown[0]
     else:
         sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter,
                              sample_mask=pr.mask)
@@ -926,7 +927,8 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
                           review=review)
     res.baseline = _plain_friction_baseline(pr, r)
     if physical:
-        res = _physical(res, design, model, extra)
+        # the last round's refit is that of the final selection unless the review changed it
+        res = _physical(res, design, model, extra, grown[1] if sel is grown[0] else None)
     else:
         res.extra = extra
     res.elapsed_s = time.perf_counter() - t0
@@ -939,8 +941,9 @@ MAX_PHYSICAL_ROUNDS = 8
 
 
 def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, crit: SelectionCriteria, n_eff: float,
-                               column_filter, model) -> Selection:
-    """The selection continued on the residual of its physically consistent refit, until a round accepts nothing.
+                               column_filter, model) -> tuple[Selection, object]:
+    """The selection continued on the residual of its physically consistent refit, until a round accepts nothing:
+    (the selection, the :class:`~veloce_pin.diagnosis.physical.PhysicalFit` of exactly that selection or None).
 
     The forward selection scores candidates with least-squares fits, in which the rigid-body parameters may take
     non-physical values; the written model is the constrained refit (:mod:`veloce_pin.diagnosis.physical`), which
@@ -955,8 +958,9 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
     rb_model = model if hasattr(model, "standard_parameters") else None
     for k in range(1, MAX_PHYSICAL_ROUNDS + 1):
         if not sel.selected:
-            return sel
-        x = np.concatenate(physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model).theta)
+            return sel, None
+        pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model)
+        x = np.concatenate(pf.theta)
         cols = np.concatenate([c.cols for c in sel.selected])
         parts = {}
         for part, (G, b, rr, cnt) in design.parts.items():
@@ -967,12 +971,12 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
         new, steps, _, rejected, _, _ = _forward_select(_Resampled(parts, design.candidates), crit, n_eff,
                                                         allowed=allowed, bounded=True)
         if not new:
-            return replace(sel, rejected=rejected or sel.rejected)
+            return replace(sel, rejected=rejected or sel.rejected), pf
         selected = list(sel.selected) + list(new)
         steps = list(sel.steps) + [replace(st, selection_round=k) for st in steps]
         sel = _final_selection(design, sig, selected, steps, list(sel.skipped), rejected,
                                np.concatenate([c.cols for c in selected]), sel.weights, n_eff, column_filter)
-    return sel
+    return sel, None
 
 
 def _used_rms(r: np.ndarray, idx: np.ndarray, mask: np.ndarray | None, at_rest: bool = False) -> np.ndarray:
@@ -1011,7 +1015,7 @@ def _plain_friction_baseline(pr, residual: np.ndarray) -> dict:
                        "rigid-body refit), smoothed and raw as residual_rms_* / residual_rms_raw_*"}
 
 
-def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None) -> DiagnosisResult:
+def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None, pf=None) -> DiagnosisResult:
     """``res`` with its selected effects refitted under their physical constraints
     (:func:`veloce_pin.diagnosis.physical.physical_refit` on ``design``: lambda scored on its held-out part, i.e. the
     validation logs when given); the JSON keys of the refit added to ``extra``."""
@@ -1023,7 +1027,8 @@ def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None) 
         extra.update({"active_constraints": [], "active_constraint_lines": [], "standard_parameters": None})
         return replace(res, extra=extra)
     rb_model = model if hasattr(model, "standard_parameters") else None
-    pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model)
+    if pf is None:  # else: the refit of this very selection, already computed (_grow_after_physical_refit)
+        pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model)
     # an effect the constraints set to zero (every parameter on a zero lower bound, e.g. a Stribeck excess F_s >= 0
     # whose least-squares value was negative) adds no torque: it is not named. The other parameters are the same
     # constrained optimum with it removed (its parameters are already fixed at 0), so nothing is refitted.

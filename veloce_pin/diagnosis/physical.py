@@ -197,7 +197,7 @@ def _barrier_newton(H, g, y0, links, lo_idx, lo, mu0=BARRIER_MU0, mu_min=BARRIER
     def feasible_terms(y, mu, need_hess):
         val, grad = 0.0, np.zeros_like(y)
         hess = np.zeros((y.size, y.size)) if need_hess else None
-        if len(links):
+        if links:
             J = J0_all + np.einsum("la,laij->lij", y[idx_all], E_all)
             try:
                 C = np.linalg.cholesky(J)
