@@ -131,6 +131,54 @@ def test_barrier_solver_matches_an_independent_conic_solver():
         prob.solve(solver="CLARABEL")
         f_c = float(yb @ H @ yb - 2 * g @ yb)
         assert abs(f_c - prob.value) <= 1e-6 * abs(prob.value), (f_c, prob.value)
-        for idx, J0, E in links:
-            assert np.linalg.eigvalsh(J0 + np.tensordot(yb[idx], E, axes=1))[0] >= 0
+        for idx, J0, E in links:  # feasible: J >= 0 to rounding (recomputed here in another summation order)
+            ev = np.linalg.eigvalsh(J0 + np.tensordot(yb[idx], E, axes=1))
+            assert ev[0] >= -1e-12 * ev[-1]
         assert np.all(yb[lo_idx] >= lo)
+
+
+def test_leave_region_out_score_equals_refits_on_designs_built_from_scratch():
+    """The tail route's lambda score (leave-region-out: the Gram matrices of the fit part minus those of the left-out
+    samples) equals, summed over the folds, the refit on a design BUILT ON the fold's own fit samples and scored on
+    its region. Tolerance fixed before the run: 1e-6 relative (the two solve the same problem with different column
+    scalings in the barrier). The folds partition the fit part and no sample a fold fits on lies within the guard of
+    its region."""
+    import veloce_pin.diagnosis.physical as ph
+    from veloce_pin.diagnosis import engine
+    from veloce_pin.diagnosis.effects import CoulombFriction
+    from veloce_pin.diagnosis.urdf_model import UrdfModel
+
+    model = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    pr = engine._Problem(ur5_payload_log(), model, 0.05, 3, 0.3, None)
+    effects = pr.effects(list(model.model_effects()) + [CoulombFriction()])
+
+    def build(fit, held):
+        des = engine._Design(pr.residual, pr.sig, fit, held, effects, pr.column_filter, pr.mask)
+        cands = [c for c in des.candidates if c.effect.name == "rigid_body_parameters"
+                 or (c.effect.name == "coulomb_friction" and c.joints == (1,))]
+        return des, cands
+
+    design, cands = build(pr.fit, pr.held)
+    theta0 = [np.zeros(c.cols.size) for c in cands]
+    w = np.ones(design.n)
+    folds = ph.region_folds(design)
+    assert len(folds) == ph.LAMBDA_CV_REGIONS
+    inside_all = np.sort(np.concatenate([inside for inside, _ in folds]))
+    np.testing.assert_array_equal(inside_all, np.sort(pr.fit))  # a partition of the fit part
+    t = pr.sig.t_s
+    for inside, left_out in folds:
+        assert np.all(np.isin(inside, left_out))
+        train = np.setdiff1d(pr.fit, left_out)
+        gap = np.min(np.abs(t[train][:, None] - t[inside][None, :]))
+        assert gap > ph.LAMBDA_CV_GUARD_S
+    for lam in (0.0, 1e-2):
+        cv = ph.physical_refit(design, cands, theta0, w, model, lambdas=[lam])
+        assert cv.validation.startswith("leave-region-out")
+        sse = 0.0
+        for inside, left_out in folds:
+            des_k, cands_k = build(np.setdiff1d(pr.fit, left_out), inside)
+            assert [c.cols.tolist() for c in cands_k] == [c.cols.tolist() for c in cands]
+            pf = ph.physical_refit(des_k, cands_k, theta0, w, model, held_is_validation=True, lambdas=[lam])
+            sse += pf.scores[lam] * float(np.sum(des_k.parts["held"][3]))
+        n_fit = float(np.sum(design.parts["fit"][3]))
+        assert cv.scores[lam] == pytest.approx(sse / n_fit, rel=1e-6)

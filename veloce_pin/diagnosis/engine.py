@@ -165,6 +165,7 @@ class _Design:
         self.n = n
         self.residual, self.sample_mask = residual, sample_mask  # kept for resampled Grams
         self.t_s, self.fit_idx, self.held_idx = sig.t_s, np.asarray(fit_idx), np.asarray(held_idx)
+        self.q = sig.q_rad  # (N, n) joint positions [rad or m]: the physical refit's configuration-space regions
         self.candidates: list[Candidate] = []
         self.not_tried: list[str] = []  # per-joint candidates the fit motion cannot tell (Effect.not_applicable)
         per_joint_blocks: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n)]
@@ -905,7 +906,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         n_eff = _effective_samples(design, sig, pr.fit, crit)
         sel = _final_selection(design, sig, *_forward_select(design, crit, n_eff, bounded=True), n_eff,
                                pr.column_filter)
-        grown = _grow_after_physical_refit(design, sig, sel, crit, n_eff, pr.column_filter, model)
+        grown = _grow_after_physical_refit(design, sig, sel, crit, n_eff, pr.column_filter, model, pr.validation)
         sel = grown[0]
     else:
         sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter,
@@ -928,7 +929,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     res.baseline = _plain_friction_baseline(pr, r)
     if physical:
         # the last round's refit is that of the final selection unless the review changed it
-        res = _physical(res, design, model, extra, grown[1] if sel is grown[0] else None)
+        res = _physical(res, design, model, extra, grown[1] if sel is grown[0] else None, pr.validation)
     else:
         res.extra = extra
     res.elapsed_s = time.perf_counter() - t0
@@ -941,7 +942,7 @@ MAX_PHYSICAL_ROUNDS = 8
 
 
 def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, crit: SelectionCriteria, n_eff: float,
-                               column_filter, model) -> tuple[Selection, object]:
+                               column_filter, model, held_is_validation: bool = False) -> tuple[Selection, object]:
     """The selection continued on the residual of its physically consistent refit, until a round accepts nothing:
     (the selection, the :class:`~veloce_pin.diagnosis.physical.PhysicalFit` of exactly that selection or None).
 
@@ -959,7 +960,7 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
     for k in range(1, MAX_PHYSICAL_ROUNDS + 1):
         if not sel.selected:
             return sel, None
-        pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model)
+        pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model, held_is_validation)
         x = np.concatenate(pf.theta)
         cols = np.concatenate([c.cols for c in sel.selected])
         parts = {}
@@ -1015,10 +1016,11 @@ def _plain_friction_baseline(pr, residual: np.ndarray) -> dict:
                        "rigid-body refit), smoothed and raw as residual_rms_* / residual_rms_raw_*"}
 
 
-def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None, pf=None) -> DiagnosisResult:
+def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None, pf=None,
+              held_is_validation: bool = False) -> DiagnosisResult:
     """``res`` with its selected effects refitted under their physical constraints
-    (:func:`veloce_pin.diagnosis.physical.physical_refit` on ``design``: lambda scored on its held-out part, i.e. the
-    validation logs when given); the JSON keys of the refit added to ``extra``."""
+    (:func:`veloce_pin.diagnosis.physical.physical_refit` on ``design``: lambda scored on its held-out part when that
+    is validation logs, else by leave-region-out on its fit part); the JSON keys of the refit added to ``extra``."""
     from veloce_pin.diagnosis.physical import physical_refit
 
     extra = dict(extra or {})
@@ -1028,7 +1030,7 @@ def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None, 
         return replace(res, extra=extra)
     rb_model = model if hasattr(model, "standard_parameters") else None
     if pf is None:  # else: the refit of this very selection, already computed (_grow_after_physical_refit)
-        pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model)
+        pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model, held_is_validation)
     # an effect the constraints set to zero (every parameter on a zero lower bound, e.g. a Stribeck excess F_s >= 0
     # whose least-squares value was negative) adds no torque: it is not named. The other parameters are the same
     # constrained optimum with it removed (its parameters are already fixed at 0), so nothing is refitted.

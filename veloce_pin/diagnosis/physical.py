@@ -31,15 +31,25 @@ log(e_k - lo_k)) with mu decreased geometrically (:data:`BARRIER_MU0` to :data:`
 formulation of a conic solver without the dependency.
 
 Validation (choice of lambda, the one-standard-error rule). For each lambda of :data:`LAMBDA_GRID` the refit is
-scored by the weighted sum of squares S(lambda) = sum_j w_j ||r_j - A_j x||^2 / N_val on the validation samples:
-the validation logs when given, else the held-out part of the fitted log. The validation samples are cut into
-blocks of :data:`SCORE_BLOCK_S` (nearly independent, as the bootstrap blocks of
+scored by the weighted sum of squares S(lambda) = sum_j w_j ||r_j - A_j x||^2 / N_val of residuals it was not fitted
+on:
+
+* with validation logs (another motion of the robot), on their samples, x fitted on the whole fit part;
+* else by leave-region-out cross-validation on the fit part. The fit samples are cut into
+  :data:`LAMBDA_CV_REGIONS` regions of the configuration space (k-means on the joint positions, each joint scaled
+  by its standard deviation over the fit part); for each region, x is fitted on the fit samples outside it that are
+  more than :data:`LAMBDA_CV_GUARD_S` away in time from every sample inside it (the Gram matrices of the fit part
+  minus those of the left-out samples), and scores the samples inside it. Every fit sample is scored once, by a fit
+  that never saw that part of the configuration space. The held-out tail of a periodic excitation replays the fit
+  part's motion, so it cannot tell a weight that fits this trajectory from one that fits the robot; a region the
+  fit has not seen can. (The tail still scores the selection itself, :mod:`veloce_pin.diagnosis.engine`.)
+
+The scored samples are cut into blocks of :data:`SCORE_BLOCK_S` (nearly independent, as the bootstrap blocks of
 :mod:`veloce_pin.diagnosis.stability`); with d_b the per-block difference of the sums of squares between lambda and
 the best-scoring lambda*, the standard error of S(lambda) - S(lambda*) is sqrt(B var(d_b)) / N_val (B blocks).
 The LARGEST lambda whose score is within one standard error of the best is kept (Hastie, Tibshirani, Friedman,
 Elements of Statistical Learning, sec. 7.10): among the weights the validation data cannot tell apart, the one
-closest to the URDF, which generalises to other motions at least as well as the best-scoring one on data that
-repeat the fit part's motion.
+closest to the URDF. The final x is fitted on the whole fit part with that lambda.
 
 Active constraints. A bound of an effect's parameter is active when the solver ends on it (the value is then set on
 the bound) or when the unconstrained solution violates it; a link's positive definiteness is active when its smallest
@@ -64,6 +74,14 @@ LAMBDA_GRID = (0.0, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 #: far below every lambda > 0 and the per-sample data term (about 1): it only makes the solution unique, so those
 #: directions, which change no torque, move freely as far as realisability needs.
 MU_NULL = 1e-6
+#: Configuration-space regions of the leave-region-out choice of lambda (module doc). ASSUMPTION: 4, so each fit
+#: leaves out about a quarter of the visited configurations (a motion the fit has not seen) while keeping three
+#: quarters of the samples, and the refit runs 4 times per weight.
+LAMBDA_CV_REGIONS = 4
+#: Guard [s] between a left-out region and the samples its fit uses (module doc). ASSUMPTION: 0.05 s, the default
+#: decorrelation time of the filtered residual (:class:`veloce_pin.diagnosis.engine.SelectionCriteria`), so the
+#: scored samples share no filtered noise with the fit.
+LAMBDA_CV_GUARD_S = 0.05
 #: Block length [s] of the validation score's standard error (one-standard-error rule, module doc): the stable-naming
 #: bootstrap's block (:data:`veloce_pin.diagnosis.stability.BOOTSTRAP_BLOCK_S`, its ASSUMPTION).
 SCORE_BLOCK_S = stability.BOOTSTRAP_BLOCK_S
@@ -131,7 +149,6 @@ def parameter_scale(pi: np.ndarray) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------------------------
 # The refit
 # ----------------------------------------------------------------------------------------------------------------
-# ----------------------------------------------------------------------------------------------------------------
 @dataclass
 class PhysicalFit:
     """Result of :func:`physical_refit`."""
@@ -167,11 +184,38 @@ class PhysicalFit:
                                               "within one standard error of the best validation score"}}
 
 
-def _score_blocks(design) -> tuple[np.ndarray, np.ndarray]:
-    """The held-out (validation) sample indices of ``design`` and the block number of each: the blocks of the
-    stable-naming bootstrap (:func:`veloce_pin.diagnosis.stability._blocks`, :data:`SCORE_BLOCK_S` long)."""
-    blocks = stability._blocks(design.t_s, np.asarray(design.held_idx), SCORE_BLOCK_S)
-    return np.concatenate(blocks), np.concatenate([np.full(b.size, k) for k, b in enumerate(blocks)])
+def _block_ids(design, idx: np.ndarray) -> np.ndarray:
+    """(N,) block number of each sample of ``idx`` in ``design`` (-1 elsewhere): the blocks of the stable-naming
+    bootstrap (:func:`veloce_pin.diagnosis.stability._blocks`, :data:`SCORE_BLOCK_S` long)."""
+    out = np.full(design.t_s.size, -1)
+    for k, blk in enumerate(stability._blocks(design.t_s, np.asarray(idx), SCORE_BLOCK_S)):
+        out[blk] = k
+    return out
+
+
+def region_folds(design, n_regions: int = LAMBDA_CV_REGIONS, guard_s: float = LAMBDA_CV_GUARD_S, seed: int = 0
+                 ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Leave-region-out folds of the fit part of ``design`` (module doc): per configuration-space region (k-means on
+    the fit samples' joint positions [rad or m], each joint divided by its standard deviation), (the fit samples
+    inside it, the fit samples its fit leaves out: inside it or within ``guard_s`` [s] of a sample inside it)."""
+    from scipy.cluster.vq import kmeans2
+
+    fit = np.asarray(design.fit_idx)
+    q = design.q[fit]
+    z = (q - q.mean(axis=0)) / np.maximum(q.std(axis=0), 1e-12)
+    _, label = kmeans2(z, n_regions, seed=seed, minit="++")
+    t_fit = design.t_s[fit]
+    folds = []
+    for k in range(n_regions):
+        inside = fit[label == k]
+        if inside.size == 0:
+            continue
+        t_in = np.sort(design.t_s[inside])
+        i = np.searchsorted(t_in, t_fit)
+        dist = np.minimum(np.abs(t_fit - t_in[np.clip(i - 1, 0, t_in.size - 1)]),
+                          np.abs(t_in[np.clip(i, 0, t_in.size - 1)] - t_fit))
+        folds.append((inside, fit[dist <= guard_s]))
+    return folds
 
 
 def _weighted(design, part: str, cols: np.ndarray, w: np.ndarray):
@@ -251,14 +295,15 @@ def _barrier_newton(H, g, y0, links, lo_idx, lo, mu0=BARRIER_MU0, mu_min=BARRIER
 
 
 def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], weights: np.ndarray,
-                   model=None, validation_designs: Sequence = (), lambdas: Sequence[float] = LAMBDA_GRID
+                   model=None, held_is_validation: bool = False, lambdas: Sequence[float] = LAMBDA_GRID
                    ) -> PhysicalFit:
     """Refit the ``selected`` candidates of ``design`` (the engine's) under their physical constraints (module doc).
 
     ``theta_ls``: their least-squares parameters (the start of the bounded effects); ``weights`` (n,) the per-joint
     weights [1/(N m)^2]; ``model``: the :class:`~veloce_pin.diagnosis.urdf_model.UrdfModel` whose
-    ``rigid_body_parameters`` may be among ``selected``; ``validation_designs``: designs of validation logs built
-    with the same effects (their "held" part scores lambda), else the held-out part of ``design`` does."""
+    ``rigid_body_parameters`` may be among ``selected``; ``held_is_validation``: the held-out part of ``design`` is
+    validation logs (another motion), which then score lambda; else leave-region-out folds of its fit part do
+    (:func:`region_folds`)."""
     selected = list(selected)
     w = np.asarray(weights, dtype=float)
     cols = np.concatenate([c.cols for c in selected]) if selected else np.zeros(0, int)
@@ -312,49 +357,66 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
     es0 = np.where(fin & (es0 < lo_s + margin), lo_s + margin, es0)
     y0 = np.concatenate([u0, es0])
 
-    def H_of(lam):
-        H = H_data.copy()
+    def H_of(lam, H_base=H_data):
+        H = H_base.copy()
         if n_u:
             H[:n_u, :n_u] += lam * (Qr @ Qr.T) + MU_NULL * (Qn @ Qn.T)
         return H
 
     def x_of(y):
-        x = T @ y / d
-        return x
-
-    vdesigns = list(validation_designs or (design,))
-    blocks = [_score_blocks(des) for des in vdesigns]
+        return T @ y / d
 
     lookup = np.full(max(design.K, int(cols.max()) + 1 if cols.size else 0), -1)
     lookup[cols] = np.arange(cols.size)
-    parts = []  # per validation design, per joint: (held-out columns of the selected effects, x positions, r, weight)
-    for des, (held, _) in zip(vdesigns, blocks):
+
+    def rows_of(des, idx):
+        """Per joint of ``des`` on samples ``idx``: (the selected effects' columns, their x positions, r, weight)."""
         rows = []
         for j in range(des.n):
             k = lookup[des.touch[j]]
-            use = np.ones(held.size) if des.sample_mask is None else des.sample_mask[held, j].astype(float)
-            rows.append((des.M[j][held][:, k >= 0], k[k >= 0], des.residual[held, j], w[j] * use))
-        parts.append(rows)
+            use = np.ones(idx.size) if des.sample_mask is None else des.sample_mask[idx, j].astype(float)
+            rows.append((des.M[j][idx][:, k >= 0], k[k >= 0], des.residual[idx, j], w[j] * use))
+        return rows
 
-    def block_sums(x):
-        """(B,) per-block weighted sums of squares of the validation residual r - A x (all validation designs)."""
-        out = []
-        for rows, (_, ids) in zip(parts, blocks):
-            sq = sum(wu * (r - M @ x[k]) ** 2 for M, k, r, wu in rows)
-            out.append(np.bincount(ids, weights=sq))
-        return np.concatenate(out)
+    def sq_err(rows, x):
+        """Per-sample weighted squared residual r - A x, summed over the joints."""
+        return sum(wu * (r - M @ x[k]) ** 2 for M, k, r, wu in rows)
 
-    n_val = float(sum(np.sum(des.parts["held"][3]) for des in vdesigns))  # validation samples (all joints)
-    sums, fits = {}, {}
-    for lam in (list(lambdas) if n_u else [0.0]):
-        y = _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin])
-        fits[float(lam)] = y
-        sums[float(lam)] = block_sums(x_of(y))
+    lams = [float(lam) for lam in lambdas] if n_u else [0.0]
+    if held_is_validation or not n_u:  # scored on the validation logs (or, with no weight to choose, the tail)
+        held = np.asarray(design.held_idx)
+        rows, ids = rows_of(design, held), _block_ids(design, held)[held]
+        fits = {lam: _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin]) for lam in lams}
+        sums = {lam: np.bincount(ids, weights=sq_err(rows, x_of(fits[lam]))) for lam in lams}
+        n_val = float(np.sum(design.parts["held"][3]))  # held-out samples (all joints)
+        where = "the validation log(s)" if held_is_validation else "the held-out part of the fitted log"
+    else:  # leave-region-out on the fit part
+        ids_all = _block_ids(design, design.fit_idx)
+        sums = {lam: np.zeros(int(ids_all.max()) + 1) for lam in lams}
+        for inside, left_out in region_folds(design):
+            rows_out = rows_of(design, left_out)
+            G_out = np.zeros_like(G)
+            b_out = np.zeros_like(b)
+            for M, k, r, wu in rows_out:
+                Mw = M * wu[:, None]
+                G_out[np.ix_(k, k)] += Mw.T @ M
+                b_out[k] += Mw.T @ r
+            n_in = Nfit - float(sum(np.sum(wu > 0) for *_, wu in rows_out))
+            H_f = T.T @ ((G - G_out) / np.outer(d, d) / n_in) @ T
+            g_f = T.T @ ((b - b_out) / d / n_in)
+            rows_in = rows_of(design, inside)
+            for lam in lams:
+                x = x_of(_barrier_newton(H_of(lam, H_f), g_f, y0, links, lo_idx, lo_s[fin]))
+                sums[lam] += np.bincount(ids_all[inside], weights=sq_err(rows_in, x), minlength=sums[lam].size)
+        n_val = Nfit
+        fits = {}
+        where = (f"leave-region-out on the fit part ({LAMBDA_CV_REGIONS} configuration-space regions, "
+                 f"{LAMBDA_CV_GUARD_S:g} s guard)")
     scores = {lam: float(np.sum(v) / max(n_val, 1.0)) for lam, v in sums.items()}
     lam_best = min(scores, key=scores.get)
     se = {lam: float(np.sqrt(v.size * np.var(v - sums[lam_best])) / max(n_val, 1.0)) for lam, v in sums.items()}
     lam = max(k for k in scores if scores[k] - scores[lam_best] <= se[k])
-    y = fits[lam]
+    y = fits[lam] if lam in fits else _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin])
     # effects on their bound: the barrier leaves them a vanishing slack; they are set on it and reported
     slack = y[lo_idx] - lo_s[fin]
     y_unc = np.linalg.lstsq(H_of(lam), g, rcond=None)[0]
@@ -383,9 +445,9 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
                                "bound": f"> 0 (link of joint {model.joint_names[i]}; without the constraint: "
                                         f"smallest eigenvalue {ev_unc:.3g})"})
     theta = [x[pos[k]:pos[k + 1]].copy() for k in range(len(selected))]
-    where = "the validation log(s)" if validation_designs else "the held-out part of the fitted log"
     return PhysicalFit(theta, active, lam, scores, where, pi, notes, se, lam_best)
 
 
 __all__ = ["PhysicalFit", "physical_refit", "pseudo_inertia", "from_pseudo_inertia", "nearest_realisable",
-           "parameter_scale", "LAMBDA_GRID", "MU_NULL", "SCORE_BLOCK_S", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]
+           "parameter_scale", "region_folds", "LAMBDA_GRID", "LAMBDA_CV_REGIONS", "LAMBDA_CV_GUARD_S", "MU_NULL",
+           "SCORE_BLOCK_S", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]
