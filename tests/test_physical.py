@@ -182,3 +182,18 @@ def test_leave_region_out_score_equals_refits_on_designs_built_from_scratch():
             sse += pf.scores[lam] * float(np.sum(des_k.parts["held"][3]))
         n_fit = float(np.sum(design.parts["fit"][3]))
         assert cv.scores[lam] == pytest.approx(sse / n_fit, rel=1e-6)
+
+
+def test_region_folds_of_a_fit_part_with_too_few_configurations_are_none():
+    """A fit part that visits 3 distinct configurations cannot be cut into 4 regions: no fold (the refit then scores
+    its weight on the held-out part and says why), not a NaN from the clustering."""
+    from types import SimpleNamespace
+
+    import veloce_pin.diagnosis.physical as ph
+
+    t = np.arange(300) * 0.01
+    q = np.repeat(np.array([[0.0, 1.0], [0.5, -1.0], [1.0, 0.0]]), 100, axis=0)
+    design = SimpleNamespace(q=q, t_s=t, fit_idx=np.arange(300))
+    assert ph.region_folds(design, n_regions=4) == []
+    folds = ph.region_folds(design, n_regions=3)
+    assert sorted(inside.size for inside, _ in folds) == [100, 100, 100]

@@ -197,13 +197,21 @@ def region_folds(design, n_regions: int = LAMBDA_CV_REGIONS, guard_s: float = LA
                  ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Leave-region-out folds of the fit part of ``design`` (module doc): per configuration-space region (k-means on
     the fit samples' joint positions [rad or m], each joint divided by its standard deviation), (the fit samples
-    inside it, the fit samples its fit leaves out: inside it or within ``guard_s`` [s] of a sample inside it)."""
+    inside it, the fit samples its fit leaves out: inside it or within ``guard_s`` [s] of a sample inside it).
+    Empty regions are dropped; there is no fold when the fit part visits fewer distinct configurations than
+    ``n_regions``."""
+    import warnings
+
     from scipy.cluster.vq import kmeans2
 
     fit = np.asarray(design.fit_idx)
     q = design.q[fit]
     z = (q - q.mean(axis=0)) / np.maximum(q.std(axis=0), 1e-12)
-    _, label = kmeans2(z, n_regions, seed=seed, minit="++")
+    if np.unique(z, axis=0).shape[0] < n_regions:
+        return []
+    with warnings.catch_warnings():  # a cluster emptied by Lloyd's iterations is dropped below
+        warnings.simplefilter("ignore", UserWarning)
+        _, label = kmeans2(z, n_regions, seed=seed, minit="++")
     t_fit = design.t_s[fit]
     folds = []
     for k in range(n_regions):
@@ -383,25 +391,27 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         return sum(wu * (r - M @ x[k]) ** 2 for M, k, r, wu in rows)
 
     lams = [float(lam) for lam in lambdas] if n_u else [0.0]
-    if held_is_validation or not n_u:  # scored on the validation logs (or, with no weight to choose, the tail)
+    folds = [] if held_is_validation or not n_u else region_folds(design)
+    fold_fit = [Nfit - float(sum(np.sum(wu > 0) for *_, wu in rows_of(design, out))) for _, out in folds]
+    if len(folds) < 2 or min(fold_fit) <= 0:  # validation logs, no weight to choose, or no region to leave out
         held = np.asarray(design.held_idx)
         rows, ids = rows_of(design, held), _block_ids(design, held)[held]
         fits = {lam: _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin]) for lam in lams}
         sums = {lam: np.bincount(ids, weights=sq_err(rows, x_of(fits[lam]))) for lam in lams}
         n_val = float(np.sum(design.parts["held"][3]))  # held-out samples (all joints)
         where = "the validation log(s)" if held_is_validation else "the held-out part of the fitted log"
+        if n_u and not held_is_validation:
+            where += " (the fit part visits too few distinct configurations to leave a region out)"
     else:  # leave-region-out on the fit part
         ids_all = _block_ids(design, design.fit_idx)
         sums = {lam: np.zeros(int(ids_all.max()) + 1) for lam in lams}
-        for inside, left_out in region_folds(design):
-            rows_out = rows_of(design, left_out)
+        for (inside, left_out), n_in in zip(folds, fold_fit):
             G_out = np.zeros_like(G)
             b_out = np.zeros_like(b)
-            for M, k, r, wu in rows_out:
+            for M, k, r, wu in rows_of(design, left_out):
                 Mw = M * wu[:, None]
                 G_out[np.ix_(k, k)] += Mw.T @ M
                 b_out[k] += Mw.T @ r
-            n_in = Nfit - float(sum(np.sum(wu > 0) for *_, wu in rows_out))
             H_f = T.T @ ((G - G_out) / np.outer(d, d) / n_in) @ T
             g_f = T.T @ ((b - b_out) / d / n_in)
             rows_in = rows_of(design, inside)
