@@ -211,3 +211,40 @@ def test_kuka_joint7_spring_and_base_tilt_reproduced_on_both_runs(kuka):
     g1 = next(v[0] for key, v in found[1].items() if key[0] == "gravity_direction")
     g2 = next(v[0] for key, v in found[2].items() if key[0] == "gravity_direction")
     assert np.all(np.sign(g1) == np.sign(g2))
+
+
+def test_kuka_leave_region_out_weight_is_the_best_on_motion_it_never_saw(kuka):
+    """The first half of run 1 alone: its held-out tail is motion the fit part does not visit (not flagged as a
+    repeat). The rigid-body refit's weight chosen by leave-region-out on the fit part, which never sees the tail,
+    scores on the tail within 5 % of the best weight of the grid (criterion fixed before measuring; measured: it is
+    the best, lambda = 1), below the URDF and below the unregularised least-squares refit."""
+    from veloce_pin.diagnosis import engine, physical
+
+    run1 = _load(1)
+    half = run1.slice(0, run1.t_s.size // 2)
+    m = kuka["model"]
+    pr = engine._Problem(half, m, 0.05, 3, 0.3, None)
+    design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, pr.effects(list(m.model_effects())),
+                            pr.column_filter, pr.mask)
+    assert not engine.motion_overlap(pr.sig, pr.fit, pr.held)["repeats"]
+    rb = [c for c in design.candidates if c.effect.name == "rigid_body_parameters"]
+    Gh, bh, rrh, cnt = design.parts["held"]
+    _, _, rrf, cntf = design.parts["fit"]
+    w = cntf / rrf  # 1 / sigma_j^2 of the nominal residual [1/(N m)^2], the selection's first weights
+    cols = rb[0].cols
+
+    def tail_rms_sum(x):
+        sse = rrh - 2 * bh[:, cols] @ x + np.einsum("a,jab,b->j", x, Gh[:, cols][:, :, cols], x)
+        return float(np.sum(np.sqrt(np.maximum(sse, 0) / cnt)))
+
+    ls = engine._fit(design, cols, w)[0]
+    by_lambda = {lam: tail_rms_sum(physical.physical_refit(design, rb, [ls], w, m, lambdas=[lam]).theta[0])
+                 for lam in physical.LAMBDA_GRID}
+    cv = physical.physical_refit(design, rb, [ls], w, m)
+    chosen = tail_rms_sum(cv.theta[0])
+    print("tail summed RMS [N m]: URDF", round(tail_rms_sum(np.zeros(cols.size)), 3), "least squares",
+          round(tail_rms_sum(ls), 3), "by lambda", {k: round(v, 3) for k, v in by_lambda.items()},
+          "chosen", cv.lambda_chosen, round(chosen, 3))
+    assert cv.validation.startswith("leave-region-out")
+    assert chosen <= 1.05 * min(by_lambda.values())
+    assert chosen < tail_rms_sum(np.zeros(cols.size)) and chosen < tail_rms_sum(ls)
