@@ -392,7 +392,8 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
 
     lams = [float(lam) for lam in lambdas] if n_u else [0.0]
     folds = [] if held_is_validation or not n_u else region_folds(design)
-    fold_fit = [Nfit - float(sum(np.sum(wu > 0) for *_, wu in rows_of(design, out))) for _, out in folds]
+    rows_out = [rows_of(design, out) for _, out in folds]
+    fold_fit = [Nfit - float(sum(np.sum(wu > 0) for *_, wu in rows)) for rows in rows_out]  # samples each fold fits
     if len(folds) < 2 or min(fold_fit) <= 0:  # validation logs, no weight to choose, or no region to leave out
         held = np.asarray(design.held_idx)
         rows, ids = rows_of(design, held), _block_ids(design, held)[held]
@@ -405,10 +406,10 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
     else:  # leave-region-out on the fit part
         ids_all = _block_ids(design, design.fit_idx)
         sums = {lam: np.zeros(int(ids_all.max()) + 1) for lam in lams}
-        for (inside, left_out), n_in in zip(folds, fold_fit):
+        for (inside, _), rows, n_in in zip(folds, rows_out, fold_fit):
             G_out = np.zeros_like(G)
             b_out = np.zeros_like(b)
-            for M, k, r, wu in rows_of(design, left_out):
+            for M, k, r, wu in rows:
                 Mw = M * wu[:, None]
                 G_out[np.ix_(k, k)] += Mw.T @ M
                 b_out[k] += Mw.T @ r
