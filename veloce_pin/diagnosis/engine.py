@@ -869,8 +869,8 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     settings ``bootstrap``), the JSON gets ``selection_frequency`` and ``bootstrap``. ``physical``: the selected
     effects refitted under their physical constraints (:func:`veloce_pin.diagnosis.physical.physical_refit`: every
     link's pseudo-inertia positive definite, friction >= 0, 1 + g > 0; the regularisation weight chosen on the
-    validation logs, else by leave-region-out on the fit part), the JSON gets ``active_constraints``, ``physical_refit`` and
-    ``standard_parameters``. Default (None): on for a nominal model with link inertial parameters
+    validation logs, else by leave-region-out on the fit part), the JSON gets ``active_constraints``,
+    ``physical_refit`` and ``standard_parameters``. Default (None): on for a nominal model with link inertial parameters
     (``model.standard_parameters``, a URDF robot), whose candidates are then absolute physical quantities (the
     nominal has no friction, so a friction coefficient < 0 is non-physical); off for a nominal that already models
     friction and drives (VELOCE's), whose candidates are changes of modelled quantities and may be negative.
