@@ -218,8 +218,13 @@ def test_heldout_repeat_warning_fires_on_a_periodic_tail_only():
     jp, jf = periodic.to_json(), fresh.to_json()
     print("median normalised NN distance: periodic", jp["heldout_overlap"]["median_distance"],
           "non-repeating", jf["heldout_overlap"]["median_distance"])
-    assert jp["heldout_overlap"]["repeats"] and len(jp["warnings"]) == 1
-    assert not jf["heldout_overlap"]["repeats"] and jf["warnings"] == []
+    def repeat(j):
+        return [w for w in j["warnings"] if "repeat" in w]
+
+    assert jp["heldout_overlap"]["repeats"] and len(repeat(jp)) == 1
+    assert not jf["heldout_overlap"]["repeats"] and repeat(jf) == []
+    # (the slow series' tail moves joints 2 and 3 one way only: that is another warning, of its own test)
+    assert any("one direction" in w and "joint(s) 2, 3 " in w for w in jf["warnings"])
 
 
 @pytest.mark.slow
@@ -427,3 +432,28 @@ def test_plain_friction_baseline_reported_on_the_same_heldout_samples():
     assert not [w for w in j["warnings"] if "worse than" in w]
     empty = diagnose(Log(t, q, rng.normal(0, 0.02, q.shape), dq_rad_s=dq), ZeroModel(3)).to_json()
     assert empty["effects"] == [] and not [w for w in empty["warnings"] if "worse than" in w]
+
+
+def test_one_direction_held_out_joint_is_warned():
+    """Joint 1 reverses in the fit part but only goes one way in the held-out tail, where its truth
+    tau = 0.5 + 0.5 sign(q') (an offset and a Coulomb friction that cancel when q' < 0) leaves nothing to score:
+    the diagnosis is warned that its held-out part cannot tell Coulomb friction from an offset on joint 1 (and
+    only on joint 1: joint 2 reverses everywhere)."""
+    from veloce_pin.diagnosis.engine import ONE_DIRECTION_SPEED_RAD_S, one_direction_joints
+
+    dt, T = 1e-3, 20.0
+    t = np.arange(int(T / dt)) * dt
+    w = 2 * np.pi * 0.4
+    tail = t >= 0.7 * T - 0.5  # the last 30 % (and a filter window before it)
+    q1 = np.where(tail, np.sin(w * (0.7 * T - 0.5)) - 0.3 * (t - (0.7 * T - 0.5)), np.sin(w * t))
+    dq1 = np.where(tail, -0.3, w * np.cos(w * t))
+    q2, dq2 = 0.5 * np.sin(1.3 * w * t), 0.65 * w * np.cos(1.3 * w * t)
+    q, dq = np.column_stack([q1, q2]), np.column_stack([dq1, dq2])
+    rng = np.random.default_rng(0)
+    tau = np.column_stack([0.5 + 0.5 * np.tanh(dq1 / EPS), 0.3 * np.tanh(dq2 / EPS)]) + rng.normal(0, 0.01, q.shape)
+    res = diagnose(Log(t, q, tau, dq_rad_s=dq), ZeroModel(2))
+    assert one_direction_joints(res.signals, res.heldout_idx) == [0]
+    assert one_direction_joints(res.signals, res.fit_idx) == []
+    warned = [x for x in res.warnings() if "one direction" in x]
+    assert len(warned) == 1 and "joint(s) 1 " in warned[0] and f"{ONE_DIRECTION_SPEED_RAD_S:g} rad/s" in warned[0]
+    assert warned[0] in res.to_json()["warnings"]

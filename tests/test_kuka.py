@@ -227,6 +227,8 @@ def test_kuka_leave_region_out_weight_is_the_best_on_motion_it_never_saw(kuka):
     design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, pr.effects(list(m.model_effects())),
                             pr.column_filter, pr.mask)
     assert not engine.motion_overlap(pr.sig, pr.fit, pr.held)["repeats"]
+    # and that tail moves joint 1 one way only (the diagnosis warns: there it cannot tell Coulomb from an offset)
+    assert 0 in engine.one_direction_joints(pr.sig, pr.held)
     rb = [c for c in design.candidates if c.effect.name == "rigid_body_parameters"]
     Gh, bh, rrh, cnt = design.parts["held"]
     _, _, rrf, cntf = design.parts["fit"]

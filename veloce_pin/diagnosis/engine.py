@@ -593,6 +593,30 @@ def motion_overlap(sig: Signals, fit_idx: np.ndarray, held_idx: np.ndarray,
                        "held-out motion repeats the fit part and its score flatters"}
 
 
+#: A held-out joint counts as MOVING at |q'| above this [rad/s] (ASSUMED: 3 times the Coulomb smoothing width
+#: :data:`veloce_pin.diagnosis.effects.COULOMB_EPS_RAD_S`, where tanh(q'/eps) is within 0.5 % of sign(q')).
+ONE_DIRECTION_SPEED_RAD_S = 0.06
+#: A held-out joint moves in ONE DIRECTION when fewer than this fraction of its moving samples go the other way
+#: (ASSUMED: 5 %, a reversal too short to weigh in a held-out score).
+ONE_DIRECTION_FRACTION = 0.05
+
+
+def one_direction_joints(sig: Signals, held_idx: np.ndarray, speed_rad_s: float = ONE_DIRECTION_SPEED_RAD_S,
+                         fraction: float = ONE_DIRECTION_FRACTION) -> list[int]:
+    """0-based joints that the held-out samples move in one direction only (module constants above).
+
+    On such a joint sign(q') is constant over the held-out part, so Coulomb friction F_c sign(q') and a torque
+    offset tau_0 have the same held-out column: the score cannot tell them apart, and where the two nearly cancel
+    (tau_0 = -F_c in that direction) it can reject both although the fit part shows them."""
+    dq = sig.dq_rad_s[np.asarray(held_idx)]
+    out = []
+    for j in range(dq.shape[1]):
+        moving = dq[:, j][np.abs(dq[:, j]) > speed_rad_s]
+        if moving.size and min(np.mean(moving > 0), np.mean(moving < 0)) < fraction:
+            out.append(j)
+    return out
+
+
 def _num(x) -> float | None:
     """float for JSON, None for NaN / inf."""
     return float(x) if np.isfinite(x) else None
@@ -736,8 +760,9 @@ class DiagnosisResult:
                 f"({self.heldout_idx.size} samples), fit on their first parts ({self.fit_idx.size} samples)")
 
     def warnings(self) -> list[str]:
-        """One line per caveat of the score: a held-out part that repeats the fit part's motion; a diagnosis worse
-        than the plain per-joint friction baseline on the held-out raw torque."""
+        """One line per caveat of the score: a held-out part that repeats the fit part's motion; one that moves a
+        joint in one direction only (:func:`one_direction_joints`); a diagnosis worse than the plain per-joint
+        friction baseline on the held-out raw torque."""
         out = []
         ov = self.heldout_overlap
         if ov and ov["repeats"]:
@@ -745,6 +770,13 @@ class DiagnosisResult:
             out.append(f"WARNING: {what} motion of the fit part (median normalised nearest-neighbour distance "
                        f"{ov['median_distance']:.3g} < {ov['threshold']:g}): the held-out score flatters; validate "
                        f"on a log of a different trajectory (--validate)")
+        one_way = one_direction_joints(self.signals, self.heldout_idx)
+        if one_way:
+            names = ", ".join(str(self.numbers()[j]) for j in one_way)
+            out.append(f"WARNING: the held-out part moves joint(s) {names} in one direction only (fewer than "
+                       f"{100 * ONE_DIRECTION_FRACTION:g} % of the samples faster than {ONE_DIRECTION_SPEED_RAD_S:g} "
+                       f"rad/s go the other way): it cannot tell Coulomb friction from a torque offset there and may "
+                       f"reject both; validate on a log that reverses them (--validate)")
         b = self.baseline
         if b and self.selection.selected:
             after = float(np.sum(self.rms("after", raw=True)))
@@ -1307,7 +1339,8 @@ def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldou
 
 
 __all__ += ["prepare_signals", "split_heldout", "motion_overlap", "DiagnosisResult", "diagnose", "refit",
-            "apply_model", "AppliedModel", "SEGMENT_GAP_S", "REPEAT_DISTANCE_THRESHOLD"]
+            "apply_model", "AppliedModel", "SEGMENT_GAP_S", "REPEAT_DISTANCE_THRESHOLD", "one_direction_joints",
+            "ONE_DIRECTION_SPEED_RAD_S", "ONE_DIRECTION_FRACTION"]
 
 
 # =============================================================================================
