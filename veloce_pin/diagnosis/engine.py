@@ -87,7 +87,7 @@ from typing import Sequence
 import numpy as np
 from scipy import stats
 
-from veloce_pin.diagnosis.effects import Effect
+from veloce_pin.diagnosis.effects import COULOMB_EPS_RAD_S, Effect
 from veloce_pin.exceptions import ArgumentError, DataError, InvariantError, ModelError
 from veloce_pin.measurement.checks import check_excitation
 from veloce_pin.measurement.filtering import smoothing_matrix
@@ -595,7 +595,7 @@ def motion_overlap(sig: Signals, fit_idx: np.ndarray, held_idx: np.ndarray,
 
 #: A held-out joint counts as MOVING at |q'| above this [rad/s] (ASSUMED: 3 times the Coulomb smoothing width
 #: :data:`veloce_pin.diagnosis.effects.COULOMB_EPS_RAD_S`, where tanh(q'/eps) is within 0.5 % of sign(q')).
-ONE_DIRECTION_SPEED_RAD_S = 0.06
+ONE_DIRECTION_SPEED_RAD_S = 3 * COULOMB_EPS_RAD_S
 #: A held-out joint moves in ONE DIRECTION when fewer than this fraction of its moving samples go the other way
 #: (ASSUMED: 5 %, a reversal too short to weigh in a held-out score).
 ONE_DIRECTION_FRACTION = 0.05

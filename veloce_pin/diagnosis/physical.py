@@ -65,6 +65,7 @@ from typing import Sequence
 import numpy as np
 
 from veloce_pin.diagnosis import stability
+from veloce_pin.diagnosis.engine import SelectionCriteria
 
 #: Regularisation weights lambda [-] tried (per fit sample, on scaled parameter deviations u; module doc).
 #: ASSUMPTION: a geometric grid from "no regularisation" to a weight at which a 100 % change of a parameter costs
@@ -78,10 +79,10 @@ MU_NULL = 1e-6
 #: leaves out about a quarter of the visited configurations (a motion the fit has not seen) while keeping three
 #: quarters of the samples, and the refit runs 4 times per weight.
 LAMBDA_CV_REGIONS = 4
-#: Guard [s] between a left-out region and the samples its fit uses (module doc). ASSUMPTION: 0.05 s, the default
-#: decorrelation time of the filtered residual (:class:`veloce_pin.diagnosis.engine.SelectionCriteria`), so the
+#: Guard [s] between a left-out region and the samples its fit uses (module doc): the default decorrelation time of
+#: the filtered residual (:class:`veloce_pin.diagnosis.engine.SelectionCriteria`, its ASSUMPTION, 0.05 s), so the
 #: scored samples share no filtered noise with the fit.
-LAMBDA_CV_GUARD_S = 0.05
+LAMBDA_CV_GUARD_S = SelectionCriteria.decorrelation_time_s
 #: Block length [s] of the validation score's standard error (one-standard-error rule, module doc): the stable-naming
 #: bootstrap's block (:data:`veloce_pin.diagnosis.stability.BOOTSTRAP_BLOCK_S`, its ASSUMPTION).
 SCORE_BLOCK_S = stability.BOOTSTRAP_BLOCK_S
@@ -377,13 +378,13 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
     lookup = np.full(max(design.K, int(cols.max()) + 1 if cols.size else 0), -1)
     lookup[cols] = np.arange(cols.size)
 
-    def rows_of(des, idx):
-        """Per joint of ``des`` on samples ``idx``: (the selected effects' columns, their x positions, r, weight)."""
+    def rows_of(idx):
+        """Per joint on samples ``idx``: (the selected effects' columns, their x positions, r, weight)."""
         rows = []
-        for j in range(des.n):
-            k = lookup[des.touch[j]]
-            use = np.ones(idx.size) if des.sample_mask is None else des.sample_mask[idx, j].astype(float)
-            rows.append((des.M[j][idx][:, k >= 0], k[k >= 0], des.residual[idx, j], w[j] * use))
+        for j in range(design.n):
+            k = lookup[design.touch[j]]
+            use = np.ones(idx.size) if design.sample_mask is None else design.sample_mask[idx, j].astype(float)
+            rows.append((design.M[j][idx][:, k >= 0], k[k >= 0], design.residual[idx, j], w[j] * use))
         return rows
 
     def sq_err(rows, x):
@@ -392,11 +393,11 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
 
     lams = [float(lam) for lam in lambdas] if n_u else [0.0]
     folds = [] if held_is_validation or not n_u else region_folds(design)
-    rows_out = [rows_of(design, out) for _, out in folds]
+    rows_out = [rows_of(out) for _, out in folds]
     fold_fit = [Nfit - float(sum(np.sum(wu > 0) for *_, wu in rows)) for rows in rows_out]  # samples each fold fits
     if len(folds) < 2 or min(fold_fit) <= 0:  # validation logs, no weight to choose, or no region to leave out
         held = np.asarray(design.held_idx)
-        rows, ids = rows_of(design, held), _block_ids(design, held)[held]
+        rows, ids = rows_of(held), _block_ids(design, held)[held]
         fits = {lam: _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin]) for lam in lams}
         sums = {lam: np.bincount(ids, weights=sq_err(rows, x_of(fits[lam]))) for lam in lams}
         n_val = float(np.sum(design.parts["held"][3]))  # held-out samples (all joints)
@@ -415,7 +416,7 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
                 b_out[k] += Mw.T @ r
             H_f = T.T @ ((G - G_out) / np.outer(d, d) / n_in) @ T
             g_f = T.T @ ((b - b_out) / d / n_in)
-            rows_in = rows_of(design, inside)
+            rows_in = rows_of(inside)
             for lam in lams:
                 x = x_of(_barrier_newton(H_of(lam, H_f), g_f, y0, links, lo_idx, lo_s[fin]))
                 sums[lam] += np.bincount(ids_all[inside], weights=sq_err(rows_in, x), minlength=sums[lam].size)
