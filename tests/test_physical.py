@@ -197,3 +197,43 @@ def test_region_folds_of_a_fit_part_with_too_few_configurations_are_none():
     assert ph.region_folds(design, n_regions=4) == []
     folds = ph.region_folds(design, n_regions=3)
     assert sorted(inside.size for inside, _ in folds) == [100, 100, 100]
+
+
+def test_region_scored_selection_score_equals_fits_on_designs_built_from_scratch():
+    """``diagnose(score="regions")``: a trial fit's scored sum of squares (per fold, the fit part's Gram sums minus
+    the left-out samples', scored on the region's) equals, per joint, the sum over the folds of a least-squares fit
+    on a design BUILT ON the fold's own fit samples and scored on its region. Tolerance fixed before the run: 1e-9
+    relative (the same normal equations, summed in another order)."""
+    import veloce_pin.diagnosis.physical as ph
+    from veloce_pin.diagnosis import engine
+    from veloce_pin.diagnosis.effects import CoulombFriction, TorqueOffset
+    from veloce_pin.diagnosis.urdf_model import UrdfModel
+
+    model = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    pr = engine._Problem(ur5_payload_log(), model, 0.05, 3, 0.3, None)
+    effects = pr.effects(list(model.model_effects()) + [CoulombFriction(), TorqueOffset()])
+    design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, regions=True)
+    assert design.folds is not None and len(design.folds) >= 2
+    rr, cnt = engine._scored(design)  # the regions partition the fit part
+    np.testing.assert_allclose(rr, design.parts["fit"][2], rtol=1e-12)
+    np.testing.assert_array_equal(cnt, design.parts["fit"][3])
+    cols = np.concatenate([c.cols for c in design.candidates if c.effect.name != "rigid_body_parameters"][:5])
+    w = np.linspace(1.0, 2.0, design.n)
+    _, _, sse_cv, _, _ = engine._fit(design, cols, w)
+    ref = np.zeros(design.n)
+    for inside, left_out in ph.region_folds(design):
+        des_k = engine._Design(pr.residual, pr.sig, np.setdiff1d(pr.fit, left_out), inside, effects,
+                               pr.column_filter, pr.mask)
+        ref += engine._fit(des_k, cols, w)[2]
+    np.testing.assert_allclose(sse_cv, ref, rtol=1e-9)
+
+
+def test_score_regions_refuses_validation_logs_and_the_bootstrap():
+    from veloce_pin.diagnosis import diagnose
+    from veloce_pin.exceptions import ArgumentError
+
+    log = ur5_payload_log()
+    with pytest.raises(ArgumentError, match="regions"):
+        diagnose(log, ZeroModel(log.n_joints), score="regions", validation=[log])
+    with pytest.raises(ArgumentError, match="score must be"):
+        diagnose(log, ZeroModel(log.n_joints), score="tails")

@@ -17,6 +17,8 @@ replays every log and the simulation gap is printed per log: e.g. the original l
 the ``--suggest-experiment`` trajectory); ``--validate VLOG ...`` (``--urdf`` only) selects and scores on
 other logs instead of the held-out tail of each LOG
 (the output warns when the held-out motion repeats the fit part's, e.g. the tail of a periodic excitation).
+``--score regions`` scores the selection by leave-region-out on the fit part instead (each candidate refitted
+with a configuration-space region left out and scored inside it), for a tail that cannot stand for other motion.
 ``--stable`` names an effect only when a block bootstrap over time selects it in most resamples (selection
 frequencies reported). A URDF diagnosis refits the selected effects under their physical constraints (realisable
 link inertias, friction >= 0, gains > 0; the active constraints reported and written: the written model has no
@@ -103,6 +105,11 @@ def add_arguments(p) -> None:
     p.add_argument("--stable", action="store_true",
                    help="URDF: name an effect only if a block bootstrap over time selects it in most resamples "
                         "(selection frequencies in the output; slower)")
+    p.add_argument("--score", choices=("heldout", "regions"), default="heldout",
+                   help="URDF: what the selection scores candidates on: heldout (default: the --validate logs, else "
+                        "the held-out tail of each LOG) or regions (leave-region-out on the fit part: each candidate "
+                        "refitted with a configuration-space region left out and scored inside it; the tail then "
+                        "only scores the result; not with --validate or --stable)")
     p.add_argument("--least-squares", action="store_true",
                    help="URDF: keep the unconstrained least-squares values (default: the selected effects refitted "
                         "physically consistent, every link's pseudo-inertia positive definite, friction >= 0, "
@@ -129,6 +136,8 @@ def run(args) -> int:
     if args.apply and (args.stable or args.least_squares):
         raise ArgumentError("--apply evaluates a written model (no fit): --stable / --least-squares are options of "
                             "the fit (a written model applies as written)")
+    if args.score != "heldout" and (args.apply or not args.urdf):
+        raise ArgumentError("--score is an option of a URDF fit (--urdf, no --apply)")
     if (args.stable or args.least_squares) and not args.urdf:
         raise ArgumentError("--stable / --least-squares need --urdf (the VELOCE workflow has its own bias correction)")
     if args.apply and not args.model:
@@ -147,7 +156,7 @@ def run(args) -> int:
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
     res = diagnose(logs[0] if len(logs) == 1 else logs, model, joint_effects=joint_effects,
                    heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3, validation=vlogs,
-                   stable=args.stable, physical=not args.least_squares)
+                   stable=args.stable, physical=not args.least_squares, score=args.score)
     if args.out:
         write_outputs(res, args.out, nominal=urdf_nominal_spec(args.urdf, args.lock), force=args.force)
     res.elapsed_s = time.perf_counter() - t0

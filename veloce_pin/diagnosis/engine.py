@@ -48,6 +48,15 @@ physically consistent refit of what it selected, over the candidates not yet sel
 nothing (:func:`_grow_after_physical_refit`): the least-squares rigid-body values may explain, non-physically, what
 a physical effect explains.
 
+Leave-region-out scoring (``diagnose(score="regions")``, no validation logs). The held-out tail of one run may not
+stand for other motion: it may repeat the fit part, move a joint in one direction only, or visit configurations the
+fit part does not. The selection is then scored on the fit part itself: it is cut into configuration-space regions
+(:func:`veloce_pin.diagnosis.physical.region_folds`, the folds of the refit's weight), and every trial fit is
+repeated once per region on the fit samples outside it (beyond a guard in time: the fit part's Gram sums minus the
+left-out samples') and scored inside it. The "held-out" figures of the tests above are those region scores, summed
+over the regions (which together are the fit part); the F-test and the final fit use the whole fit part, and the
+tail scores the result only.
+
 Selection stops when no candidate passes. Variants of one effect (same ``name``, different
 grid hyper-parameter) are mutually exclusive on a joint. A log without hidden effect names none:
 a column fitted to noise does not lower the held-out error.
@@ -159,7 +168,7 @@ class _Design:
     """All candidate columns and their per-joint Gram matrices on the fit and held-out parts."""
 
     def __init__(self, residual, sig: Signals, fit_idx, held_idx, effects: Sequence[Effect], column_filter=None,
-                 sample_mask=None):
+                 sample_mask=None, regions: bool = False):
         N, n = residual.shape
         filt = column_filter if column_filter is not None else (lambda X: X)
         self.n = n
@@ -205,7 +214,6 @@ class _Design:
                 for j in range(n):
                     per_joint_blocks[j].append((cols, B[:, j, :]))
         self.K = k0
-        K = k0
         self.touch = []
         self.M = []
         for j in range(n):
@@ -216,21 +224,33 @@ class _Design:
                 T, M = np.zeros(0, int), np.zeros((N, 0))
             self.touch.append(T)
             self.M.append(M)
-        self.parts = {}
-        for part, idx in (("fit", fit_idx), ("held", held_idx)):
-            G = np.zeros((n, K, K))
-            b = np.zeros((n, K))
-            rr = np.zeros(n)
-            cnt = np.zeros(n)
-            for j in range(n):
-                ij = idx if sample_mask is None else idx[sample_mask[idx, j]]
-                T, Mj = self.touch[j], self.M[j][ij]
-                rj = residual[ij, j]
-                G[j][np.ix_(T, T)] = Mj.T @ Mj
-                b[j, T] = Mj.T @ rj
-                rr[j] = rj @ rj
-                cnt[j] = ij.size
-            self.parts[part] = (G, b, rr, cnt)  # cnt (n,): samples used per joint
+        self.parts = {part: self.gram(idx) for part, idx in (("fit", self.fit_idx), ("held", self.held_idx))}
+        self.folds = None
+        if regions:  # leave-region-out scoring (diagnose score="regions"): per fold (fit sums, region sums)
+            from veloce_pin.diagnosis.physical import region_folds
+
+            fit = self.parts["fit"]
+            folds = region_folds(self)
+            if len(folds) < 2:
+                raise DataError("score 'regions': the fit part visits too few distinct configurations to leave a "
+                                "region out; score on the held-out part (the default)")
+            self.folds = [(tuple(a - c for a, c in zip(fit, self.gram(left))), self.gram(inside))
+                          for inside, left in folds]
+
+    def gram(self, idx: np.ndarray) -> tuple:
+        """(G (n, K, K), b (n, K), r'r (n,), used samples (n,)) per joint on the samples ``idx`` (the rest mask
+        applied): the sums every least-squares fit and score of the selection is computed from."""
+        n, K = self.n, self.K
+        G, b, rr, cnt = np.zeros((n, K, K)), np.zeros((n, K)), np.zeros(n), np.zeros(n)
+        for j in range(n):
+            ij = idx if self.sample_mask is None else idx[self.sample_mask[idx, j]]
+            T, Mj = self.touch[j], self.M[j][ij]
+            rj = self.residual[ij, j]
+            G[j][np.ix_(T, T)] = Mj.T @ Mj
+            b[j, T] = Mj.T @ rj
+            rr[j] = rj @ rj
+            cnt[j] = ij.size
+        return G, b, rr, cnt
 
     def correction(self, cand: Candidate, theta) -> np.ndarray:
         """(N, n) torque of a candidate with parameters theta."""
@@ -244,27 +264,47 @@ class _Design:
         return out
 
 
-def _fit(design: _Design, cols: np.ndarray, w: np.ndarray):
-    """Weighted LS on the fit part; returns theta, per-joint SSE on fit and held-out, the scaled
-    normal matrix and its scaling."""
-    Gf, bf, rrf, _ = design.parts["fit"]
-    Gh, bh, rrh, _ = design.parts["held"]
-    ix = np.ix_(cols, cols)
-    Gfs = Gf[:, cols][:, :, cols]
-    G = np.einsum("j,jab->ab", w, Gfs)
-    b = w @ bf[:, cols]
+def _sse(part: tuple, cols: np.ndarray, th: np.ndarray) -> np.ndarray:
+    """(n,) per-joint sum of squares [N^2 m^2] left on a part (its Gram sums, :meth:`_Design.gram`) by the
+    columns ``cols`` with parameters ``th``."""
+    G, b, rr, _ = part
+    return np.maximum(rr - 2 * b[:, cols] @ th + np.einsum("a,jab,b->j", th, G[:, cols][:, :, cols], th), 0.0)
+
+
+def _wls(part: tuple, cols: np.ndarray, w: np.ndarray):
+    """Weighted least squares of ``cols`` on a part: theta, the unit-diagonal normal matrix and its scaling."""
+    Gp, bp = part[0], part[1]
+    G = np.einsum("j,jab->ab", w, Gp[:, cols][:, :, cols])
+    b = w @ bp[:, cols]
     d = np.sqrt(np.clip(np.diag(G), 1e-300, None))
     Gs = G / np.outer(d, d)
     try:
         ths = np.linalg.solve(Gs, b / d)
     except np.linalg.LinAlgError:
         ths = np.linalg.lstsq(Gs, b / d, rcond=None)[0]
-    th = ths / d
-    sse_f = rrf - 2 * bf[:, cols] @ th + np.einsum("a,jab,b->j", th, Gfs, th)
-    Ghs = Gh[:, cols][:, :, cols]
-    sse_h = rrh - 2 * bh[:, cols] @ th + np.einsum("a,jab,b->j", th, Ghs, th)
-    del ix
-    return th, np.maximum(sse_f, 0.0), np.maximum(sse_h, 0.0), Gs, d
+    return ths / d, Gs, d
+
+
+def _scored(design) -> tuple[np.ndarray, np.ndarray]:
+    """(r'r, used samples), per joint, of what the selection scores on: the held-out part, or with leave-region-out
+    folds (``design.folds``) the regions, which together are the fit part."""
+    folds = getattr(design, "folds", None)
+    if folds:
+        return sum(f[1][2] for f in folds), sum(f[1][3] for f in folds)
+    return design.parts["held"][2], design.parts["held"][3]
+
+
+def _fit(design: _Design, cols: np.ndarray, w: np.ndarray):
+    """Weighted LS on the fit part; returns theta, the per-joint SSE it leaves on the fit part and the scored
+    SSE, the scaled normal matrix and its scaling. The scored SSE is that of the held-out part, or with
+    leave-region-out folds (``design.folds``) the sum over the regions of the SSE each region's fit leaves in it."""
+    th, Gs, d = _wls(design.parts["fit"], cols, w)
+    folds = getattr(design, "folds", None)
+    if folds:
+        sse_h = sum(_sse(inside, cols, _wls(fit_k, cols, w)[0]) for fit_k, inside in folds)
+    else:
+        sse_h = _sse(design.parts["held"], cols, th)
+    return th, _sse(design.parts["fit"], cols, th), sse_h, Gs, d
 
 
 def _identifiable(design: _Design, sel_cols: np.ndarray, cand_cols: np.ndarray, w, tol) -> bool:
@@ -317,7 +357,7 @@ class _IdentifiableCache:
 
 def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
                    effects: Sequence[Effect], criteria: SelectionCriteria | None = None,
-                   column_filter=None, sample_mask: np.ndarray | None = None) -> Selection:
+                   column_filter=None, sample_mask: np.ndarray | None = None, regions: bool = False) -> Selection:
     """Greedy forward selection of ``effects`` explaining ``residual_Nm`` (module doc).
 
     Parameters
@@ -331,6 +371,8 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
     sample_mask : optional (N, n) booleans, True where sample i of joint j is used; joint j's rows
         where it is False are left out of BOTH the fit and the held-out sums (e.g. samples at rest,
         :func:`diagnose` ``rest_speed_rad_s``). Every joint needs >= 10 used samples in each part.
+    regions : score the candidates by leave-region-out on the fit part instead of the held-out part
+        (:func:`diagnose` ``score="regions"``).
     """
     crit = criteria or SelectionCriteria()
     r = np.asarray(residual_Nm, dtype=float)
@@ -351,7 +393,7 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
             few = [j + 1 for j in range(n) if np.count_nonzero(sample_mask[idx, j]) < 10]
             if few:
                 raise DataError(f"sample_mask leaves fewer than 10 {part} samples on joint(s) {few}")
-    design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter, sample_mask)
+    design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter, sample_mask, regions)
     n_eff = _effective_samples(design, sig, fit_idx, crit)
     selected, steps, skipped, rejected, sel_cols, w = _forward_select(design, crit, n_eff)
     return _final_selection(design, sig, selected, steps, skipped, rejected, sel_cols, w, n_eff, column_filter)
@@ -383,7 +425,7 @@ def _forward_select(design, crit: SelectionCriteria, n_eff: float, allowed: set[
     physical effect (it may still be accepted at a later step, fitted with other effects).
     Returns (selected, steps, skipped, rejected, sel_cols, w)."""
     _, _, rrf, Nf = design.parts["fit"]
-    _, _, rrh, Nh = design.parts["held"]
+    rrh, Nh = _scored(design)
     selected: list[Candidate] = []
     steps: list[Step] = []
     skipped: list[str] = list(getattr(design, "not_tried", ()))
@@ -654,6 +696,8 @@ class DiagnosisResult:
     segments: list | None = None
     heldout_role: str = "tail"
     heldout_overlap: dict | None = None
+    # what the selection scored candidates on (:func:`diagnose` ``score``): "heldout" or "regions"
+    selection_score: str = "heldout"
     # post-selection review (:class:`veloce_pin.diagnosis.ambiguity.Review`): absorbed effects, ambiguity groups
     review: object | None = None
     # scored joints (``--joints``): the 1-based number in the model of each column (None: 1..n, every joint) and
@@ -754,10 +798,15 @@ class DiagnosisResult:
             return (f"{nv} validation log(s) ({self.heldout_idx.size} samples), fit on {nseg - nv} other log(s) "
                     f"({self.fit_idx.size} samples)")
         if nseg == 1:
-            return (f"last {100 * self.heldout_fraction:.0f} % of the log duration "
-                    f"({self.heldout_idx.size} samples), fit on the first part ({self.fit_idx.size} samples)")
-        return (f"last {100 * self.heldout_fraction:.0f} % of the duration of each of the {nseg} logs "
-                f"({self.heldout_idx.size} samples), fit on their first parts ({self.fit_idx.size} samples)")
+            txt = (f"last {100 * self.heldout_fraction:.0f} % of the log duration "
+                   f"({self.heldout_idx.size} samples), fit on the first part ({self.fit_idx.size} samples)")
+        else:
+            txt = (f"last {100 * self.heldout_fraction:.0f} % of the duration of each of the {nseg} logs "
+                   f"({self.heldout_idx.size} samples), fit on their first parts ({self.fit_idx.size} samples)")
+        if self.selection_score == "regions":
+            txt += ("; the selection scored by leave-region-out on the fit part (the held-out tail only scores the "
+                    "result)")
+        return txt
 
     def warnings(self) -> list[str]:
         """One line per caveat of the score: a held-out part that repeats the fit part's motion; one that moves a
@@ -769,14 +818,17 @@ class DiagnosisResult:
             what = "the validation log(s) repeat" if self.heldout_role == "validation" else "the held-out tail repeats"
             out.append(f"WARNING: {what} motion of the fit part (median normalised nearest-neighbour distance "
                        f"{ov['median_distance']:.3g} < {ov['threshold']:g}): the held-out score flatters; validate "
-                       f"on a log of a different trajectory (--validate)")
-        one_way = one_direction_joints(self.signals, self.heldout_idx)
+                       f"on a log of a different trajectory (--validate)"
+                       + (" or select by leave-region-out (--score regions)" if self.heldout_role == "tail"
+                          and self.selection_score == "heldout" else ""))
+        one_way = one_direction_joints(self.signals, self.heldout_idx) if self.selection_score == "heldout" else []
         if one_way:
             names = ", ".join(str(self.numbers()[j]) for j in one_way)
             out.append(f"WARNING: the held-out part moves joint(s) {names} in one direction only (fewer than "
                        f"{100 * ONE_DIRECTION_FRACTION:g} % of the samples faster than {ONE_DIRECTION_SPEED_RAD_S:g} "
                        f"rad/s go the other way): it cannot tell Coulomb friction from a torque offset there and may "
-                       f"reject both; validate on a log that reverses them (--validate)")
+                       f"reject both; validate on a log that reverses them (--validate) or select by leave-region-out "
+                       f"(--score regions)")
         b = self.baseline
         if b and self.selection.selected:
             after = float(np.sum(self.rms("after", raw=True)))
@@ -842,6 +894,7 @@ class DiagnosisResult:
             "rest_mask": self._rest_json(),
             "segments": self.segments,
             "heldout_role": self.heldout_role,
+            "selection_score": self.selection_score,
             "heldout_overlap": self.heldout_overlap,
             "warnings": self.warnings(),
             "baseline_plain_friction": self.baseline,
@@ -871,7 +924,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
              heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
              criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
              validation=(), stable: bool = False, physical: bool | None = None, bootstrap=None,
-             prune_absorbed: bool = True) -> DiagnosisResult:
+             prune_absorbed: bool = True, score: str = "heldout") -> DiagnosisResult:
     """Run the whole model-discrepancy workflow on ``log`` with any nominal ``model``.
 
     ``log``: one :class:`~veloce_pin.measurement.logs.Log` or a sequence of logs to FIT on;
@@ -907,6 +960,14 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     nominal has no friction, so a friction coefficient < 0 is non-physical); off for a nominal that already models
     friction and drives (VELOCE's), whose candidates are changes of modelled quantities and may be negative.
 
+    ``score``: what the selection scores candidates on. ``"heldout"`` (default): the held-out part (the validation
+    logs, else the tail). ``"regions"`` (no validation logs, not with ``stable``): leave-region-out on the fit part,
+    the folds of the physical refit's choice of lambda (:func:`veloce_pin.diagnosis.physical.region_folds`): each
+    candidate's trial fit is repeated with every configuration-space region left out and scored inside it
+    (``_Design.folds``), so an effect is named for what it predicts on motion its fit did not see, and the tail is
+    left as a score nothing was chosen on. The tail of one run may move a joint one way only or visit no new
+    configurations; the regions of its fit part may show what the tail cannot.
+
     After the selection, :func:`veloce_pin.diagnosis.ambiguity.review_selection` drops the effects that only
     absorb a stronger effect's shape (``prune_absorbed``; JSON ``absorbed_effects``) and groups the candidates
     the log cannot tell apart (JSON ``ambiguities``).
@@ -918,6 +979,11 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     t0 = time.perf_counter()
     for lg in _as_logs(log) + _as_logs(validation):
         check_excitation(lg, n_joints=len(model.joint_names), window_s=window_s, source="diagnosis: log")
+    if score not in ("heldout", "regions"):
+        raise ArgumentError(f"score must be 'heldout' or 'regions', got {score!r}")
+    if score == "regions" and (_as_logs(validation) or stable):
+        raise ArgumentError("score 'regions' selects on the fit logs' own regions: it takes no validation logs and "
+                            "no stable-naming bootstrap (which resamples the held-out part)")
     pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s, validation)
     sig, r = pr.sig, pr.residual
     crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)
@@ -927,6 +993,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     if physical is None:
         physical = hasattr(model, "standard_parameters")
     extra, design, grown = None, None, (None, None)
+    regions = score == "regions"
     if stable:
         from veloce_pin.diagnosis.stability import select_stable
 
@@ -934,7 +1001,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         sel, design = st.selection, st.design
         extra = {"selection_frequency": st.frequency_json(), "bootstrap": st.method_json()}
     elif physical:  # the plain selection (the operations of select_effects), keeping its design for the refit
-        design = _Design(r, sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask)
+        design = _Design(r, sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, regions)
         n_eff = _effective_samples(design, sig, pr.fit, crit)
         sel = _final_selection(design, sig, *_forward_select(design, crit, n_eff, bounded=True), n_eff,
                                pr.column_filter)
@@ -942,7 +1009,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         sel = grown[0]
     else:
         sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter,
-                             sample_mask=pr.mask)
+                             sample_mask=pr.mask, regions=regions)
     # post-selection review (diagnosis.ambiguity): absorbed effects dropped, indistinguishable rivals grouped
     from veloce_pin.diagnosis.ambiguity import review_selection
     review = review_selection(sel, r, sig, pr.fit, pr.held, crit, pr.column_filter, pr.mask, prune=prune_absorbed)
@@ -953,7 +1020,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
                           residual_raw_before_Nm=pr.residual_raw,
                           residual_raw_after_Nm=pr.residual_raw - sel.correction_unfiltered_Nm,
                           window_s=float(window_s), degree=int(degree), segments=pr.segments.info(),
-                          heldout_role="validation" if pr.validation else "tail",
+                          heldout_role="validation" if pr.validation else "tail", selection_score=score,
                           heldout_overlap=motion_overlap(sig, pr.fit, pr.held),
                           joint_numbers=None if pr.joints is None else [j + 1 for j in pr.joints],
                           model_joint_names=None if pr.joints is None else list(model.joint_names),
@@ -995,13 +1062,17 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
         pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model, held_is_validation)
         x = np.concatenate(pf.theta)
         cols = np.concatenate([c.cols for c in sel.selected])
-        parts = {}
-        for part, (G, b, rr, cnt) in design.parts.items():
+
+        def shifted(part):  # the sums of the residual r - A x
+            G, b, rr, cnt = part
             Gc = G[:, :, cols]
-            parts[part] = (G, b - Gc @ x, rr - 2 * b[:, cols] @ x + np.einsum("a,jab,b->j", x, Gc[:, cols], x), cnt)
+            return G, b - Gc @ x, rr - 2 * b[:, cols] @ x + np.einsum("a,jab,b->j", x, Gc[:, cols], x), cnt
+
+        parts = {p: shifted(v) for p, v in design.parts.items()}
+        folds = design.folds and [(shifted(f), shifted(i)) for f, i in design.folds]
         allowed = {i for i, c in enumerate(design.candidates) if not any(
             c.effect.name == s.effect.name and set(c.joints) & set(s.joints) for s in sel.selected)}
-        new, steps, _, rejected, _, _ = _forward_select(_Resampled(parts, design.candidates), crit, n_eff,
+        new, steps, _, rejected, _, _ = _forward_select(_Resampled(parts, design.candidates, folds), crit, n_eff,
                                                         allowed=allowed, bounded=True)
         if not new:
             return replace(sel, rejected=rejected or sel.rejected), pf

@@ -207,10 +207,11 @@ class _BlockGrams:
 
 @dataclass
 class _Resampled:
-    """The two attributes :func:`engine._forward_select` reads."""
+    """The attributes :func:`engine._forward_select` reads."""
 
     parts: dict
     candidates: list
+    folds: list | None = None
 
 
 def _key(c: engine.Candidate) -> Key:
