@@ -174,14 +174,16 @@ def test_leave_region_out_score_equals_refits_on_designs_built_from_scratch():
     for lam in (0.0, 1e-2):
         cv = ph.physical_refit(design, cands, theta0, w, model, lambdas=[lam])
         assert cv.validation.startswith("leave-region-out")
-        sse = 0.0
+        sse, sse_j = 0.0, np.zeros(design.n)
         for inside, left_out in folds:
             des_k, cands_k = build(np.setdiff1d(pr.fit, left_out), inside)
             assert [c.cols.tolist() for c in cands_k] == [c.cols.tolist() for c in cands]
             pf = ph.physical_refit(des_k, cands_k, theta0, w, model, held_is_validation=True, lambdas=[lam])
             sse += pf.scores[lam] * float(np.sum(des_k.parts["held"][3]))
+            sse_j += pf.scored_sse[lam]
         n_fit = float(np.sum(design.parts["fit"][3]))
         assert cv.scores[lam] == pytest.approx(sse / n_fit, rel=1e-6)
+        np.testing.assert_allclose(cv.scored_sse[lam], sse_j, rtol=1e-6)  # per joint, as the regions route reads it
 
 
 def test_region_folds_of_a_fit_part_with_too_few_configurations_are_none():

@@ -55,7 +55,8 @@ fit part does not. The selection is then scored on the fit part itself: it is cu
 repeated once per region on the fit samples outside it (beyond a guard in time: the fit part's Gram sums minus the
 left-out samples') and scored inside it. The "held-out" figures of the tests above are those region scores, summed
 over the regions (which together are the fit part); the F-test and the final fit use the whole fit part, and the
-tail scores the result only.
+tail scores the result only. On the physically consistent route a rigid-body candidate these tests leave out is
+judged by its regularised refit's region scores instead (:func:`_rigid_body_by_refit`).
 
 Selection stops when no candidate passes. Variants of one effect (same ``name``, different
 grid hyper-parameter) are mutually exclusive on a joint. A log without hidden effect names none:
@@ -1057,9 +1058,10 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
 
     rb_model = model if hasattr(model, "standard_parameters") else None
     for k in range(1, MAX_PHYSICAL_ROUNDS + 1):
+        sel, pf = _rigid_body_by_refit(design, sig, sel, crit, n_eff, column_filter, rb_model)
         if not sel.selected:
             return sel, None
-        pf = physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model, held_is_validation)
+        pf = pf or physical_refit(design, sel.selected, sel.theta, sel.weights, rb_model, held_is_validation)
         x = np.concatenate(pf.theta)
         cols = np.concatenate([c.cols for c in sel.selected])
 
@@ -1081,6 +1083,43 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
         sel = _final_selection(design, sig, selected, steps, list(sel.skipped), rejected,
                                np.concatenate([c.cols for c in selected]), sel.weights, n_eff, column_filter)
     return sel, None
+
+
+def _rigid_body_by_refit(design: _Design, sig: Signals, sel: Selection, crit: SelectionCriteria, n_eff: float,
+                         column_filter, model) -> tuple[Selection, object]:
+    """Leave-region-out scoring (``design.folds``): the rigid-body parameters judged by their physically consistent
+    refit, (the selection, the refit that accepted them, or None).
+
+    A least-squares fit of the inertial parameters on the fit part minus a region predicts that region badly (many
+    parameters, no regularisation), so the regions' step test seldom accepts the rigid-body candidate; its written
+    form is the regularised, realisable refit. So a rigid-body candidate the selection left out is refitted with it
+    (lambda chosen by the same regions, :func:`veloce_pin.diagnosis.physical.physical_refit`) and accepted when the
+    refit's region score at that lambda passes the step's held-out tests against the least-squares region score of
+    the selection without it: the weighted sum of squares falls, by ``min_heldout_rel_improvement`` on the RMS."""
+    from veloce_pin.diagnosis.physical import physical_refit
+
+    rb = [c for c in design.candidates if c.effect.name == "rigid_body_parameters"]
+    if not design.folds or model is None or not rb or rb[0] in sel.selected:
+        return sel, None
+    w, Nf = sel.weights, design.parts["fit"][3]
+    cols0 = np.concatenate([c.cols for c in sel.selected]) if sel.selected else np.zeros(0, int)
+    sse0 = _fit(design, cols0, w)[2] if cols0.size else _scored(design)[0]
+    selected = [rb[0]] + list(sel.selected)
+    cols = np.concatenate([c.cols for c in selected])
+    trial = _final_selection(design, sig, selected, list(sel.steps), list(sel.skipped), sel.rejected, cols, w, n_eff,
+                             column_filter)
+    pf = physical_refit(design, trial.selected, trial.theta, w, model)
+    sse1 = pf.scored_sse[pf.lambda_chosen]
+    rel = 1.0 - np.sqrt(float(w @ sse1) / max(float(w @ sse0), 1e-300))
+    if rel < crit.min_heldout_rel_improvement:
+        return sel, None
+    S0 = float(w @ (_fit(design, cols0, w)[1] if cols0.size else design.parts["fit"][2]))
+    S1 = float(w @ _fit(design, cols, w)[1])
+    kp, dof = rb[0].cols.size, n_eff - cols.size
+    pval = float(stats.f.sf(((S0 - S1) / kp) / (S1 / dof), kp, dof)) if dof > 0 and S0 > S1 > 0 else 1.0
+    step = Step(rb[0], True, np.sqrt(sse0 / Nf), np.sqrt(sse1 / Nf), float(rel), pval,
+                f"accepted on the region scores of its physically consistent refit (lambda = {pf.lambda_chosen:g})")
+    return replace(trial, steps=[step] + list(sel.steps)), pf
 
 
 def _used_rms(r: np.ndarray, idx: np.ndarray, mask: np.ndarray | None, at_rest: bool = False) -> np.ndarray:

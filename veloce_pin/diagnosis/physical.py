@@ -164,6 +164,7 @@ class PhysicalFit:
     notes: list[str] = field(default_factory=list)
     score_stderr: dict = field(default_factory=dict)  # lambda -> standard error of its score minus the best's
     lambda_best_score: float = 0.0  # the lambda of lowest validation score (the chosen one is within 1 SE of it)
+    scored_sse: dict = field(default_factory=dict)  # lambda -> (n,) per-joint sum of squares [N^2 m^2], scored samples
 
     def lines(self) -> list[str]:
         """One text line per active constraint."""
@@ -392,6 +393,10 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         """Per-sample weighted squared residual r - A x, summed over the joints."""
         return sum(wu * (r - M @ x[k]) ** 2 for M, k, r, wu in rows)
 
+    def joint_sse(rows, x):
+        """(n,) per-joint (unweighted) sum of squares of r - A x on the used samples [N^2 m^2]."""
+        return np.array([np.sum((wu > 0) * (r - M @ x[k]) ** 2) for M, k, r, wu in rows])
+
     lams = [float(lam) for lam in lambdas] if n_u else [0.0]
     folds = [] if held_is_validation or not n_u else region_folds(design)
     rows_out = [rows_of(out) for _, out in folds]
@@ -401,6 +406,7 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         rows, ids = rows_of(held), _block_ids(design, held)[held]
         fits = {lam: _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin]) for lam in lams}
         sums = {lam: np.bincount(ids, weights=sq_err(rows, x_of(fits[lam]))) for lam in lams}
+        jsse = {lam: joint_sse(rows, x_of(fits[lam])) for lam in lams}
         n_val = float(np.sum(design.parts["held"][3]))  # held-out samples (all joints)
         where = "the validation log(s)" if held_is_validation else "the held-out part of the fitted log"
         if n_u and not held_is_validation:
@@ -408,6 +414,7 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
     else:  # leave-region-out on the fit part
         ids_all = _block_ids(design, design.fit_idx)
         sums = {lam: np.zeros(int(ids_all.max()) + 1) for lam in lams}
+        jsse = {lam: np.zeros(design.n) for lam in lams}
         for (inside, _), rows, n_in in zip(folds, rows_out, fold_fit):
             G_out = np.zeros_like(G)
             b_out = np.zeros_like(b)
@@ -421,6 +428,7 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
             for lam in lams:
                 x = x_of(_barrier_newton(H_of(lam, H_f), g_f, y0, links, lo_idx, lo_s[fin]))
                 sums[lam] += np.bincount(ids_all[inside], weights=sq_err(rows_in, x), minlength=sums[lam].size)
+                jsse[lam] += joint_sse(rows_in, x)
         n_val = Nfit
         fits = {}
         where = (f"leave-region-out on the fit part ({LAMBDA_CV_REGIONS} configuration-space regions, "
@@ -458,7 +466,7 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
                                "bound": f"> 0 (link of joint {model.joint_names[i]}; without the constraint: "
                                         f"smallest eigenvalue {ev_unc:.3g})"})
     theta = [x[pos[k]:pos[k + 1]].copy() for k in range(len(selected))]
-    return PhysicalFit(theta, active, lam, scores, where, pi, notes, se, lam_best)
+    return PhysicalFit(theta, active, lam, scores, where, pi, notes, se, lam_best, jsse)
 
 
 __all__ = ["PhysicalFit", "physical_refit", "pseudo_inertia", "from_pseudo_inertia", "nearest_realisable",
