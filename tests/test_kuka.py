@@ -252,42 +252,30 @@ def test_kuka_leave_region_out_weight_is_the_best_on_motion_it_never_saw(kuka):
     assert chosen < tail_rms_sum(np.zeros(cols.size)) and chosen < tail_rms_sum(ls)
 
 
-def test_kuka_half_run_scored_by_regions_beats_every_baseline_on_the_other_run(kuka):
+def test_kuka_half_run_pooled_score_beats_every_baseline_on_the_other_run(kuka):
     """The first half of run 1 alone, applied to run 2 without refit. Its tail moves joint 1 one way only, where
-    Coulomb friction and the torque offset cancel: the default selection, scored on that tail, names nothing on
-    joint 1 and loses to the plain friction fit. Scored by leave-region-out on the fit part (``score="regions"``),
-    whose regions move joint 1 both ways, the diagnosis must beat the URDF alone, the plain per-joint friction fit
-    and a friction-only selection (the acceptance criteria of a different trajectory, fixed before measuring).
-    There the regions' least-squares step rejects the rigid-body parameters and their physically consistent refit
-    is accepted on its region scores (``engine._rigid_body_by_refit``); that acceptance must also lower the summed
-    RMS on run 2, which it never saw, against the same route without it."""
+    Coulomb friction and the torque offset cancel: scored on that tail alone (``score="heldout"``), the selection
+    names nothing on joint 1 and loses to the plain friction fit. With the default pooled score (the tail and
+    leave-region-out on the fit part, whose regions move joint 1 both ways), the diagnosis must beat the URDF
+    alone, the plain per-joint friction fit and a friction-only selection (the acceptance criteria of a different
+    trajectory, fixed before measuring), and the tail-only route."""
     from tests.test_generalisation import _effects, _NoRigidBody, _plain_friction
-    from veloce_pin.diagnosis import diagnose, engine
+    from veloce_pin.diagnosis import diagnose
     from veloce_pin.diagnosis.effects import default_joint_effects
     from veloce_pin.diagnosis.engine import apply_model
 
     m = kuka["model"]
     run1 = kuka[1]
     half = run1.slice(0, run1.t_s.size // 2)
-    res = diagnose(half, m, score="regions")
-    assert res.to_json()["selection_score"] == "regions"
-    rb = [st for st in res.selection.steps if st.candidate.effect.name == "rigid_body_parameters"]
-    assert rb and rb[0].reason.startswith("accepted on the region scores"), [st.reason for st in rb]
-    mp = pytest.MonkeyPatch()
-    mp.setattr(engine, "_rigid_body_by_refit", lambda design, sig, sel, *a: (sel, None))
-    try:
-        without = diagnose(half, m, score="regions")
-    finally:
-        mp.undo()
-    assert not any(c.effect.name == "rigid_body_parameters" for c in without.selection.selected)
+    res = diagnose(half, m)
+    assert res.to_json()["selection_score"] == "pooled"
+    tail_only = diagnose(half, m, score="heldout")
     friction_only = diagnose(half, _NoRigidBody(m), joint_effects=default_joint_effects(
-        include=["coulomb_friction", "viscous_friction", "stribeck_friction"]), score="regions")
-    models = {"regions": _effects(res), "regions, rigid body by least squares only": _effects(without),
-              "default": _effects(diagnose(half, m)),
+        include=["coulomb_friction", "viscous_friction", "stribeck_friction"]))
+    models = {"pooled": _effects(res), "tail only": _effects(tail_only),
               "plain friction fit": _plain_friction(half, m), "friction-only selection": _effects(friction_only)}
     rms = {k: apply_model(kuka[2], m, e).to_json()["residual_rms_raw_after_sum_Nm"] for k, e in models.items()}
     rms["URDF alone"] = apply_model(kuka[2], m, []).to_json()["residual_rms_raw_before_sum_Nm"]
     print({k: round(v, 3) for k, v in rms.items()})
-    for base in ("URDF alone", "plain friction fit", "friction-only selection",
-                 "regions, rigid body by least squares only"):
-        assert rms["regions"] < rms[base], (base, rms)
+    for base in ("URDF alone", "plain friction fit", "friction-only selection", "tail only"):
+        assert rms["pooled"] < rms[base], (base, rms)

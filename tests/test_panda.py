@@ -114,10 +114,11 @@ def test_panda_default_model_has_no_non_physical_value(result, tmp_path):
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="measured: 3.355 N m > 3.2413 with the default physically consistent refit (the link "
+                   reason="measured: 3.366 N m > 3.2413 with the default physically consistent refit (the link "
                           "pseudo-inertias' positive definiteness is active on all 7 links; the unconstrained "
-                          "least-squares refit's 3.201 uses non-physical values, e.g. I_zz of link 7 < 0). Without "
-                          "the position-spring candidate (named on joint 6, k = 0.04 N m/rad) 3.327")
+                          "least-squares refit's 3.201 uses non-physical values, e.g. I_zz of link 7 < 0). Scored on "
+                          "the tail alone (score='heldout') 3.355; that route without the position-spring candidate "
+                          "(named on joint 6, k = 0.04 N m/rad) 3.327")
 def test_panda_default_raw_heldout_not_worse_than_before_the_multi_log_workflow(result):
     """The issue's criterion on the default route: held-out raw summed RMS <= 3.2413 N m with zero non-physical
     values."""

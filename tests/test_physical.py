@@ -183,7 +183,7 @@ def test_leave_region_out_score_equals_refits_on_designs_built_from_scratch():
             sse_j += pf.scored_sse[lam]
         n_fit = float(np.sum(design.parts["fit"][3]))
         assert cv.scores[lam] == pytest.approx(sse / n_fit, rel=1e-6)
-        np.testing.assert_allclose(cv.scored_sse[lam], sse_j, rtol=1e-6)  # per joint, as the regions route reads it
+        np.testing.assert_allclose(cv.scored_sse[lam], sse_j, rtol=1e-6)  # per joint, as the pooled score reads it
 
 
 def test_region_folds_of_a_fit_part_with_too_few_configurations_are_none():
@@ -201,11 +201,12 @@ def test_region_folds_of_a_fit_part_with_too_few_configurations_are_none():
     assert sorted(inside.size for inside, _ in folds) == [100, 100, 100]
 
 
-def test_region_scored_selection_score_equals_fits_on_designs_built_from_scratch():
-    """``diagnose(score="regions")``: a trial fit's scored sum of squares (per fold, the fit part's Gram sums minus
-    the left-out samples', scored on the region's) equals, per joint, the sum over the folds of a least-squares fit
-    on a design BUILT ON the fold's own fit samples and scored on its region. Tolerance fixed before the run: 1e-9
-    relative (the same normal equations, summed in another order)."""
+def test_pooled_selection_score_equals_fits_on_designs_built_from_scratch():
+    """``diagnose(score="pooled")``: a trial fit's scored sum of squares (the tail's, fitted on the fit part, plus per
+    region the fit part's Gram sums minus the left-out samples', scored on the region's) equals, per joint, the tail
+    SSE of the plain design plus the sum over the folds of a least-squares fit on a design BUILT ON the fold's own
+    fit samples and scored on its region. Tolerance fixed before the run: 1e-9 relative (the same normal equations,
+    summed in another order)."""
     import veloce_pin.diagnosis.physical as ph
     from veloce_pin.diagnosis import engine
     from veloce_pin.diagnosis.effects import CoulombFriction, TorqueOffset
@@ -214,28 +215,31 @@ def test_region_scored_selection_score_equals_fits_on_designs_built_from_scratch
     model = UrdfModel("ur_description/urdf/ur5_robot.urdf")
     pr = engine._Problem(ur5_payload_log(), model, 0.05, 3, 0.3, None)
     effects = pr.effects(list(model.model_effects()) + [CoulombFriction(), TorqueOffset()])
-    design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, regions=True)
+    design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled=True)
+    plain = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask)
     assert design.folds is not None and len(design.folds) >= 2
-    rr, cnt = engine._scored(design)  # the regions partition the fit part
-    np.testing.assert_allclose(rr, design.parts["fit"][2], rtol=1e-12)
-    np.testing.assert_array_equal(cnt, design.parts["fit"][3])
+    rr, cnt = engine._scored(design)  # the tail and the regions, which partition the fit part
+    np.testing.assert_allclose(rr, plain.parts["fit"][2] + plain.parts["held"][2], rtol=1e-12)
+    np.testing.assert_array_equal(cnt, plain.parts["fit"][3] + plain.parts["held"][3])
     cols = np.concatenate([c.cols for c in design.candidates if c.effect.name != "rigid_body_parameters"][:5])
     w = np.linspace(1.0, 2.0, design.n)
-    _, _, sse_cv, _, _ = engine._fit(design, cols, w)
-    ref = np.zeros(design.n)
+    _, _, sse_pooled, _, _ = engine._fit(design, cols, w)
+    ref = engine._fit(plain, cols, w)[2]
     for inside, left_out in ph.region_folds(design):
         des_k = engine._Design(pr.residual, pr.sig, np.setdiff1d(pr.fit, left_out), inside, effects,
                                pr.column_filter, pr.mask)
         ref += engine._fit(des_k, cols, w)[2]
-    np.testing.assert_allclose(sse_cv, ref, rtol=1e-9)
+    np.testing.assert_allclose(sse_pooled, ref, rtol=1e-9)
 
 
-def test_score_regions_refuses_validation_logs_and_the_bootstrap():
+def test_score_pooled_refuses_validation_logs_and_the_bootstrap():
     from veloce_pin.diagnosis import diagnose
     from veloce_pin.exceptions import ArgumentError
 
     log = ur5_payload_log()
-    with pytest.raises(ArgumentError, match="regions"):
-        diagnose(log, ZeroModel(log.n_joints), score="regions", validation=[log])
+    with pytest.raises(ArgumentError, match="pooled"):
+        diagnose(log, ZeroModel(log.n_joints), score="pooled", validation=[log])
+    with pytest.raises(ArgumentError, match="pooled"):
+        diagnose(log, ZeroModel(log.n_joints), score="pooled", stable=True)
     with pytest.raises(ArgumentError, match="score must be"):
         diagnose(log, ZeroModel(log.n_joints), score="tails")

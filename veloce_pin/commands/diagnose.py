@@ -17,8 +17,9 @@ replays every log and the simulation gap is printed per log: e.g. the original l
 the ``--suggest-experiment`` trajectory); ``--validate VLOG ...`` (``--urdf`` only) selects and scores on
 other logs instead of the held-out tail of each LOG
 (the output warns when the held-out motion repeats the fit part's, e.g. the tail of a periodic excitation).
-``--score regions`` scores the selection by leave-region-out on the fit part instead (each candidate refitted
-with a configuration-space region left out and scored inside it), for a tail that cannot stand for other motion.
+Without ``--validate`` a URDF diagnosis scores the selection on the tail pooled with leave-region-out on the fit
+part (each candidate refitted with a configuration-space region left out and scored inside it), because the tail of
+one run may not stand for other motion; ``--score heldout`` scores on the tail alone.
 ``--stable`` names an effect only when a block bootstrap over time selects it in most resamples (selection
 frequencies reported). A URDF diagnosis refits the selected effects under their physical constraints (realisable
 link inertias, friction >= 0, gains > 0; the active constraints reported and written: the written model has no
@@ -105,11 +106,12 @@ def add_arguments(p) -> None:
     p.add_argument("--stable", action="store_true",
                    help="URDF: name an effect only if a block bootstrap over time selects it in most resamples "
                         "(selection frequencies in the output; slower)")
-    p.add_argument("--score", choices=("heldout", "regions"), default="heldout",
-                   help="URDF: what the selection scores candidates on: heldout (default: the --validate logs, else "
-                        "the held-out tail of each LOG) or regions (leave-region-out on the fit part: each candidate "
-                        "refitted with a configuration-space region left out and scored inside it; the tail then "
-                        "only scores the result; not with --validate or --stable)")
+    p.add_argument("--score", choices=("heldout", "pooled"), default=None,
+                   help="URDF: what the selection scores candidates on: heldout (the --validate logs, else the "
+                        "held-out tail of each LOG) or pooled (the tail and leave-region-out on the fit part: each "
+                        "candidate refitted with a configuration-space region left out and scored inside it; not "
+                        "with --validate or --stable). Default: pooled, but heldout with --validate, --stable or "
+                        "--least-squares")
     p.add_argument("--least-squares", action="store_true",
                    help="URDF: keep the unconstrained least-squares values (default: the selected effects refitted "
                         "physically consistent, every link's pseudo-inertia positive definite, friction >= 0, "
@@ -136,7 +138,7 @@ def run(args) -> int:
     if args.apply and (args.stable or args.least_squares):
         raise ArgumentError("--apply evaluates a written model (no fit): --stable / --least-squares are options of "
                             "the fit (a written model applies as written)")
-    if args.score != "heldout" and (args.apply or not args.urdf):
+    if args.score is not None and (args.apply or not args.urdf):
         raise ArgumentError("--score is an option of a URDF fit (--urdf, no --apply)")
     if (args.stable or args.least_squares) and not args.urdf:
         raise ArgumentError("--stable / --least-squares need --urdf (the VELOCE workflow has its own bias correction)")

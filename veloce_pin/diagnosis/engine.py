@@ -48,15 +48,16 @@ physically consistent refit of what it selected, over the candidates not yet sel
 nothing (:func:`_grow_after_physical_refit`): the least-squares rigid-body values may explain, non-physically, what
 a physical effect explains.
 
-Leave-region-out scoring (``diagnose(score="regions")``, no validation logs). The held-out tail of one run may not
-stand for other motion: it may repeat the fit part, move a joint in one direction only, or visit configurations the
-fit part does not. The selection is then scored on the fit part itself: it is cut into configuration-space regions
-(:func:`veloce_pin.diagnosis.physical.region_folds`, the folds of the refit's weight), and every trial fit is
-repeated once per region on the fit samples outside it (beyond a guard in time: the fit part's Gram sums minus the
-left-out samples') and scored inside it. The "held-out" figures of the tests above are those region scores, summed
-over the regions (which together are the fit part); the F-test and the final fit use the whole fit part, and the
-tail scores the result only. On the physically consistent route a rigid-body candidate these tests leave out is
-judged by its regularised refit's region scores instead (:func:`_rigid_body_by_refit`).
+Pooled out-of-sample score (``diagnose(score="pooled")``, the default of the physically consistent route without
+validation logs). The held-out tail of one run may not stand for other motion: it may repeat the fit part, move a
+joint in one direction only, or visit configurations the fit part does not. So the fit part is scored too, by
+leave-region-out: it is cut into configuration-space regions (:func:`veloce_pin.diagnosis.physical.region_folds`,
+the folds of the refit's weight), and every trial fit is repeated once per region on the fit samples outside it
+(beyond a guard in time: the fit part's Gram sums minus the left-out samples') and scored inside it. The "held-out"
+sums of squares of the tests above are then the tail's (fitted on the whole fit part) plus the regions': every
+sample of the log is scored once by a fit that did not see it. The F-test and the final fit use the whole fit part.
+A rigid-body candidate the step tests leave out (a least-squares fit of many inertial parameters predicts a
+left-out region badly) is judged by its regularised, realisable refit instead (:func:`_rigid_body_by_refit`).
 
 Selection stops when no candidate passes. Variants of one effect (same ``name``, different
 grid hyper-parameter) are mutually exclusive on a joint. A log without hidden effect names none:
@@ -169,7 +170,7 @@ class _Design:
     """All candidate columns and their per-joint Gram matrices on the fit and held-out parts."""
 
     def __init__(self, residual, sig: Signals, fit_idx, held_idx, effects: Sequence[Effect], column_filter=None,
-                 sample_mask=None, regions: bool = False):
+                 sample_mask=None, pooled: bool = False):
         N, n = residual.shape
         filt = column_filter if column_filter is not None else (lambda X: X)
         self.n = n
@@ -227,14 +228,14 @@ class _Design:
             self.M.append(M)
         self.parts = {part: self.gram(idx) for part, idx in (("fit", self.fit_idx), ("held", self.held_idx))}
         self.folds = None
-        if regions:  # leave-region-out scoring (diagnose score="regions"): per fold (fit sums, region sums)
+        if pooled:  # the pooled score (diagnose score="pooled"): per region (fit sums without it, its sums)
             from veloce_pin.diagnosis.physical import region_folds
 
             fit = self.parts["fit"]
             folds = region_folds(self)
             if len(folds) < 2:
-                raise DataError("score 'regions': the fit part visits too few distinct configurations to leave a "
-                                "region out; score on the held-out part (the default)")
+                raise DataError("score 'pooled': the fit part visits too few distinct configurations to leave a "
+                                "region out; score on the held-out part (score 'heldout')")
             self.folds = [(tuple(a - c for a, c in zip(fit, self.gram(left))), self.gram(inside))
                           for inside, left in folds]
 
@@ -287,24 +288,22 @@ def _wls(part: tuple, cols: np.ndarray, w: np.ndarray):
 
 
 def _scored(design) -> tuple[np.ndarray, np.ndarray]:
-    """(r'r, used samples), per joint, of what the selection scores on: the held-out part, or with leave-region-out
-    folds (``design.folds``) the regions, which together are the fit part."""
-    folds = getattr(design, "folds", None)
-    if folds:
-        return sum(f[1][2] for f in folds), sum(f[1][3] for f in folds)
-    return design.parts["held"][2], design.parts["held"][3]
+    """(r'r, used samples), per joint, of what the selection scores on: the held-out part, and with leave-region-out
+    folds (``design.folds``, the pooled score) the regions too, which together are the fit part."""
+    _, _, rr, cnt = design.parts["held"]
+    for _, (_, _, rr_k, cnt_k) in getattr(design, "folds", None) or ():
+        rr, cnt = rr + rr_k, cnt + cnt_k
+    return rr, cnt
 
 
 def _fit(design: _Design, cols: np.ndarray, w: np.ndarray):
     """Weighted LS on the fit part; returns theta, the per-joint SSE it leaves on the fit part and the scored
-    SSE, the scaled normal matrix and its scaling. The scored SSE is that of the held-out part, or with
-    leave-region-out folds (``design.folds``) the sum over the regions of the SSE each region's fit leaves in it."""
+    SSE, the scaled normal matrix and its scaling. The scored SSE is that of the held-out part, plus with
+    leave-region-out folds (``design.folds``, the pooled score) the SSE each region's fit leaves in the region."""
     th, Gs, d = _wls(design.parts["fit"], cols, w)
-    folds = getattr(design, "folds", None)
-    if folds:
-        sse_h = sum(_sse(inside, cols, _wls(fit_k, cols, w)[0]) for fit_k, inside in folds)
-    else:
-        sse_h = _sse(design.parts["held"], cols, th)
+    sse_h = _sse(design.parts["held"], cols, th)
+    for fit_k, inside in getattr(design, "folds", None) or ():
+        sse_h = sse_h + _sse(inside, cols, _wls(fit_k, cols, w)[0])
     return th, _sse(design.parts["fit"], cols, th), sse_h, Gs, d
 
 
@@ -358,7 +357,7 @@ class _IdentifiableCache:
 
 def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
                    effects: Sequence[Effect], criteria: SelectionCriteria | None = None,
-                   column_filter=None, sample_mask: np.ndarray | None = None, regions: bool = False) -> Selection:
+                   column_filter=None, sample_mask: np.ndarray | None = None, pooled: bool = False) -> Selection:
     """Greedy forward selection of ``effects`` explaining ``residual_Nm`` (module doc).
 
     Parameters
@@ -372,8 +371,8 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
     sample_mask : optional (N, n) booleans, True where sample i of joint j is used; joint j's rows
         where it is False are left out of BOTH the fit and the held-out sums (e.g. samples at rest,
         :func:`diagnose` ``rest_speed_rad_s``). Every joint needs >= 10 used samples in each part.
-    regions : score the candidates by leave-region-out on the fit part instead of the held-out part
-        (:func:`diagnose` ``score="regions"``).
+    pooled : score the candidates on the held-out part pooled with leave-region-out on the fit part (module doc,
+        :func:`diagnose` ``score="pooled"``).
     """
     crit = criteria or SelectionCriteria()
     r = np.asarray(residual_Nm, dtype=float)
@@ -394,7 +393,7 @@ def select_effects(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, h
             few = [j + 1 for j in range(n) if np.count_nonzero(sample_mask[idx, j]) < 10]
             if few:
                 raise DataError(f"sample_mask leaves fewer than 10 {part} samples on joint(s) {few}")
-    design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter, sample_mask, regions)
+    design = _Design(r, sig, fit_idx, heldout_idx, effects, column_filter, sample_mask, pooled)
     n_eff = _effective_samples(design, sig, fit_idx, crit)
     selected, steps, skipped, rejected, sel_cols, w = _forward_select(design, crit, n_eff)
     return _final_selection(design, sig, selected, steps, skipped, rejected, sel_cols, w, n_eff, column_filter)
@@ -697,7 +696,7 @@ class DiagnosisResult:
     segments: list | None = None
     heldout_role: str = "tail"
     heldout_overlap: dict | None = None
-    # what the selection scored candidates on (:func:`diagnose` ``score``): "heldout" or "regions"
+    # what the selection scored candidates on (:func:`diagnose` ``score``): "heldout" or "pooled"
     selection_score: str = "heldout"
     # post-selection review (:class:`veloce_pin.diagnosis.ambiguity.Review`): absorbed effects, ambiguity groups
     review: object | None = None
@@ -804,9 +803,8 @@ class DiagnosisResult:
         else:
             txt = (f"last {100 * self.heldout_fraction:.0f} % of the duration of each of the {nseg} logs "
                    f"({self.heldout_idx.size} samples), fit on their first parts ({self.fit_idx.size} samples)")
-        if self.selection_score == "regions":
-            txt += ("; the selection scored by leave-region-out on the fit part (the held-out tail only scores the "
-                    "result)")
+        if self.selection_score == "pooled":
+            txt += "; the selection scored on it pooled with leave-region-out on the fit part"
         return txt
 
     def warnings(self) -> list[str]:
@@ -820,16 +818,15 @@ class DiagnosisResult:
             out.append(f"WARNING: {what} motion of the fit part (median normalised nearest-neighbour distance "
                        f"{ov['median_distance']:.3g} < {ov['threshold']:g}): the held-out score flatters; validate "
                        f"on a log of a different trajectory (--validate)"
-                       + (" or select by leave-region-out (--score regions)" if self.heldout_role == "tail"
-                          and self.selection_score == "heldout" else ""))
-        one_way = one_direction_joints(self.signals, self.heldout_idx) if self.selection_score == "heldout" else []
+                       + (" or pool the selection's score with leave-region-out (--score pooled)"
+                          if self.heldout_role == "tail" and self.selection_score == "heldout" else ""))
+        one_way = one_direction_joints(self.signals, self.heldout_idx)
         if one_way:
             names = ", ".join(str(self.numbers()[j]) for j in one_way)
             out.append(f"WARNING: the held-out part moves joint(s) {names} in one direction only (fewer than "
                        f"{100 * ONE_DIRECTION_FRACTION:g} % of the samples faster than {ONE_DIRECTION_SPEED_RAD_S:g} "
                        f"rad/s go the other way): it cannot tell Coulomb friction from a torque offset there and may "
-                       f"reject both; validate on a log that reverses them (--validate) or select by leave-region-out "
-                       f"(--score regions)")
+                       f"reject both; validate on a log that reverses them (--validate)")
         b = self.baseline
         if b and self.selection.selected:
             after = float(np.sum(self.rms("after", raw=True)))
@@ -921,11 +918,21 @@ class DiagnosisResult:
         return out
 
 
+@dataclass
+class _FitPart:
+    """What :func:`veloce_pin.diagnosis.physical.region_folds` reads of a design: joint positions [rad or m], time
+    stamps [s] and the fit samples."""
+
+    q: np.ndarray
+    t_s: np.ndarray
+    fit_idx: np.ndarray
+
+
 def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
              heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
              criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
              validation=(), stable: bool = False, physical: bool | None = None, bootstrap=None,
-             prune_absorbed: bool = True, score: str = "heldout") -> DiagnosisResult:
+             prune_absorbed: bool = True, score: str | None = None) -> DiagnosisResult:
     """Run the whole model-discrepancy workflow on ``log`` with any nominal ``model``.
 
     ``log``: one :class:`~veloce_pin.measurement.logs.Log` or a sequence of logs to FIT on;
@@ -961,13 +968,13 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     nominal has no friction, so a friction coefficient < 0 is non-physical); off for a nominal that already models
     friction and drives (VELOCE's), whose candidates are changes of modelled quantities and may be negative.
 
-    ``score``: what the selection scores candidates on. ``"heldout"`` (default): the held-out part (the validation
-    logs, else the tail). ``"regions"`` (no validation logs, not with ``stable``): leave-region-out on the fit part,
-    the folds of the physical refit's choice of lambda (:func:`veloce_pin.diagnosis.physical.region_folds`): each
-    candidate's trial fit is repeated with every configuration-space region left out and scored inside it
-    (``_Design.folds``), so an effect is named for what it predicts on motion its fit did not see, and the tail is
-    left as a score nothing was chosen on. The tail of one run may move a joint one way only or visit no new
-    configurations; the regions of its fit part may show what the tail cannot.
+    ``score``: what the selection scores candidates on. ``"heldout"``: the held-out part (the validation logs, else
+    the tail). ``"pooled"`` (no validation logs, not with ``stable``): the tail pooled with leave-region-out on the
+    fit part (module doc; the folds of the refit's choice of lambda,
+    :func:`veloce_pin.diagnosis.physical.region_folds`), so an effect is named for what it predicts on motion its
+    fit did not see, which the tail of one run may not show (a joint moved one way only, a repeat of the fit
+    motion). Default (None): ``"pooled"`` on the physically consistent route without validation logs or ``stable``
+    when the fit part visits enough distinct configurations, else ``"heldout"``.
 
     After the selection, :func:`veloce_pin.diagnosis.ambiguity.review_selection` drops the effects that only
     absorb a stronger effect's shape (``prune_absorbed``; JSON ``absorbed_effects``) and groups the candidates
@@ -980,11 +987,11 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     t0 = time.perf_counter()
     for lg in _as_logs(log) + _as_logs(validation):
         check_excitation(lg, n_joints=len(model.joint_names), window_s=window_s, source="diagnosis: log")
-    if score not in ("heldout", "regions"):
-        raise ArgumentError(f"score must be 'heldout' or 'regions', got {score!r}")
-    if score == "regions" and (_as_logs(validation) or stable):
-        raise ArgumentError("score 'regions' selects on the fit logs' own regions: it takes no validation logs and "
-                            "no stable-naming bootstrap (which resamples the held-out part)")
+    if score not in (None, "heldout", "pooled"):
+        raise ArgumentError(f"score must be 'heldout' or 'pooled', got {score!r}")
+    if score == "pooled" and (_as_logs(validation) or stable):
+        raise ArgumentError("score 'pooled' pools the tail with the fit logs' own regions: it takes no validation logs "
+                            "and no stable-naming bootstrap (which resamples the held-out part)")
     pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s, validation)
     sig, r = pr.sig, pr.residual
     crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)
@@ -994,7 +1001,12 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     if physical is None:
         physical = hasattr(model, "standard_parameters")
     extra, design, grown = None, None, (None, None)
-    regions = score == "regions"
+    if score is None:
+        from veloce_pin.diagnosis.physical import region_folds
+
+        score = "pooled" if (physical and not pr.validation and not stable and len(region_folds(
+            _FitPart(pr.sig.q_rad, pr.sig.t_s, pr.fit))) >= 2) else "heldout"
+    pooled = score == "pooled"
     if stable:
         from veloce_pin.diagnosis.stability import select_stable
 
@@ -1002,7 +1014,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         sel, design = st.selection, st.design
         extra = {"selection_frequency": st.frequency_json(), "bootstrap": st.method_json()}
     elif physical:  # the plain selection (the operations of select_effects), keeping its design for the refit
-        design = _Design(r, sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, regions)
+        design = _Design(r, sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled)
         n_eff = _effective_samples(design, sig, pr.fit, crit)
         sel = _final_selection(design, sig, *_forward_select(design, crit, n_eff, bounded=True), n_eff,
                                pr.column_filter)
@@ -1010,7 +1022,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         sel = grown[0]
     else:
         sel = select_effects(r, sig, pr.fit, pr.held, effects, crit, column_filter=pr.column_filter,
-                             sample_mask=pr.mask, regions=regions)
+                             sample_mask=pr.mask, pooled=pooled)
     # post-selection review (diagnosis.ambiguity): absorbed effects dropped, indistinguishable rivals grouped
     from veloce_pin.diagnosis.ambiguity import review_selection
     review = review_selection(sel, r, sig, pr.fit, pr.held, crit, pr.column_filter, pr.mask, prune=prune_absorbed)
@@ -1087,21 +1099,22 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
 
 def _rigid_body_by_refit(design: _Design, sig: Signals, sel: Selection, crit: SelectionCriteria, n_eff: float,
                          column_filter, model) -> tuple[Selection, object]:
-    """Leave-region-out scoring (``design.folds``): the rigid-body parameters judged by their physically consistent
-    refit, (the selection, the refit that accepted them, or None).
+    """The pooled score (``design.folds``): the rigid-body parameters judged by their physically consistent refit,
+    (the selection, the refit that accepted them, or None).
 
     A least-squares fit of the inertial parameters on the fit part minus a region predicts that region badly (many
-    parameters, no regularisation), so the regions' step test seldom accepts the rigid-body candidate; its written
-    form is the regularised, realisable refit. So a rigid-body candidate the selection left out is refitted with it
-    (lambda chosen by the same regions, :func:`veloce_pin.diagnosis.physical.physical_refit`) and accepted when the
-    refit's region score at that lambda passes the step's held-out tests against the least-squares region score of
-    the selection without it: the weighted sum of squares falls, by ``min_heldout_rel_improvement`` on the RMS."""
+    parameters, no regularisation), so the step tests seldom accept the rigid-body candidate on the pooled score;
+    its written form is the regularised, realisable refit. So a rigid-body candidate the selection left out is
+    refitted with it (lambda chosen on the same regions, :func:`veloce_pin.diagnosis.physical.physical_refit`) and
+    accepted when the refit's pooled score (its region scores at that lambda plus the tail's, fitted on the whole fit
+    part) passes the step's held-out tests against the least-squares pooled score of the selection without it: the
+    weighted sum of squares falls, by ``min_heldout_rel_improvement`` on the RMS."""
     from veloce_pin.diagnosis.physical import physical_refit
 
     rb = [c for c in design.candidates if c.effect.name == "rigid_body_parameters"]
     if not design.folds or model is None or not rb or rb[0] in sel.selected:
         return sel, None
-    w, Nf = sel.weights, design.parts["fit"][3]
+    w, Nh = sel.weights, _scored(design)[1]
     cols0 = np.concatenate([c.cols for c in sel.selected]) if sel.selected else np.zeros(0, int)
     sse0 = _fit(design, cols0, w)[2] if cols0.size else _scored(design)[0]
     selected = [rb[0]] + list(sel.selected)
@@ -1109,7 +1122,7 @@ def _rigid_body_by_refit(design: _Design, sig: Signals, sel: Selection, crit: Se
     trial = _final_selection(design, sig, selected, list(sel.steps), list(sel.skipped), sel.rejected, cols, w, n_eff,
                              column_filter)
     pf = physical_refit(design, trial.selected, trial.theta, w, model)
-    sse1 = pf.scored_sse[pf.lambda_chosen]
+    sse1 = pf.scored_sse[pf.lambda_chosen] + _sse(design.parts["held"], cols, np.concatenate(pf.theta))
     rel = 1.0 - np.sqrt(float(w @ sse1) / max(float(w @ sse0), 1e-300))
     if rel < crit.min_heldout_rel_improvement:
         return sel, None
@@ -1117,8 +1130,8 @@ def _rigid_body_by_refit(design: _Design, sig: Signals, sel: Selection, crit: Se
     S1 = float(w @ _fit(design, cols, w)[1])
     kp, dof = rb[0].cols.size, n_eff - cols.size
     pval = float(stats.f.sf(((S0 - S1) / kp) / (S1 / dof), kp, dof)) if dof > 0 and S0 > S1 > 0 else 1.0
-    step = Step(rb[0], True, np.sqrt(sse0 / Nf), np.sqrt(sse1 / Nf), float(rel), pval,
-                f"accepted on the region scores of its physically consistent refit (lambda = {pf.lambda_chosen:g})")
+    step = Step(rb[0], True, np.sqrt(sse0 / Nh), np.sqrt(sse1 / Nh), float(rel), pval,
+                f"accepted on the pooled score of its physically consistent refit (lambda = {pf.lambda_chosen:g})")
     return replace(trial, steps=[step] + list(sel.steps)), pf
 
 

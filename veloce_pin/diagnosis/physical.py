@@ -42,8 +42,8 @@ on:
   minus those of the left-out samples), and scores the samples inside it. Every fit sample is scored once, by a fit
   that never saw that part of the configuration space. The held-out tail of a periodic excitation replays the fit
   part's motion, so it cannot tell a weight that fits this trajectory from one that fits the robot; a region the
-  fit has not seen can. (The tail still scores the selection itself unless ``diagnose(score="regions")`` scores it
-  on these same folds, :mod:`veloce_pin.diagnosis.engine`.)
+  fit has not seen can. (The selection itself is scored on the tail pooled with these same folds by default,
+  ``diagnose(score="pooled")``, :mod:`veloce_pin.diagnosis.engine`.)
 
 The scored samples are cut into blocks of :data:`SCORE_BLOCK_S` (nearly independent, as the bootstrap blocks of
 :mod:`veloce_pin.diagnosis.stability`); with d_b the per-block difference of the sums of squares between lambda and
