@@ -1114,9 +1114,9 @@ def _rigid_body_by_refit(design: _Design, sig: Signals, sel: Selection, crit: Se
     rb = [c for c in design.candidates if c.effect.name == "rigid_body_parameters"]
     if not design.folds or model is None or not rb or rb[0] in sel.selected:
         return sel, None
-    w, Nh = sel.weights, _scored(design)[1]
+    w, (rr, Nh) = sel.weights, _scored(design)
     cols0 = np.concatenate([c.cols for c in sel.selected]) if sel.selected else np.zeros(0, int)
-    sse0 = _fit(design, cols0, w)[2] if cols0.size else _scored(design)[0]
+    _, sf0, sse0, _, _ = _fit(design, cols0, w) if cols0.size else (None, design.parts["fit"][2], rr, None, None)
     selected = [rb[0]] + list(sel.selected)
     cols = np.concatenate([c.cols for c in selected])
     trial = _final_selection(design, sig, selected, list(sel.steps), list(sel.skipped), sel.rejected, cols, w, n_eff,
@@ -1126,8 +1126,7 @@ def _rigid_body_by_refit(design: _Design, sig: Signals, sel: Selection, crit: Se
     rel = 1.0 - np.sqrt(float(w @ sse1) / max(float(w @ sse0), 1e-300))
     if rel < crit.min_heldout_rel_improvement:
         return sel, None
-    S0 = float(w @ (_fit(design, cols0, w)[1] if cols0.size else design.parts["fit"][2]))
-    S1 = float(w @ _fit(design, cols, w)[1])
+    S0, S1 = float(w @ sf0), float(w @ _fit(design, cols, w)[1])
     kp, dof = rb[0].cols.size, n_eff - cols.size
     pval = float(stats.f.sf(((S0 - S1) / kp) / (S1 / dof), kp, dof)) if dof > 0 and S0 > S1 > 0 else 1.0
     step = Step(rb[0], True, np.sqrt(sse0 / Nh), np.sqrt(sse1 / Nh), float(rel), pval,
