@@ -170,7 +170,7 @@ class _Design:
     """All candidate columns and their per-joint Gram matrices on the fit and held-out parts."""
 
     def __init__(self, residual, sig: Signals, fit_idx, held_idx, effects: Sequence[Effect], column_filter=None,
-                 sample_mask=None, pooled: bool = False):
+                 sample_mask=None, pooled: bool | None = False):
         N, n = residual.shape
         filt = column_filter if column_filter is not None else (lambda X: X)
         self.n = n
@@ -227,17 +227,33 @@ class _Design:
             self.touch.append(T)
             self.M.append(M)
         self.parts = {part: self.gram(idx) for part, idx in (("fit", self.fit_idx), ("held", self.held_idx))}
+        self._regions, self._region_sums = None, None
+        # the pooled score (diagnose score="pooled"; None: when the fit part can be cut into regions): its folds' sums
         self.folds = None
-        if pooled:  # the pooled score (diagnose score="pooled"): per region (fit sums without it, its sums)
-            from veloce_pin.diagnosis.physical import region_folds
-
-            fit = self.parts["fit"]
-            folds = region_folds(self)
-            if len(folds) < 2:
+        if pooled is not False:
+            if len(self.regions()) >= 2:
+                self.folds = self.region_sums()
+            elif pooled:
                 raise DataError("score 'pooled': the fit part visits too few distinct configurations to leave a "
                                 "region out; score on the held-out part (score 'heldout')")
-            self.folds = [(tuple(a - c for a, c in zip(fit, self.gram(left))), self.gram(inside))
-                          for inside, left in folds]
+
+    def regions(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The leave-region-out folds of the fit part (:func:`veloce_pin.diagnosis.physical.region_folds`: per
+        region, its samples and the samples its fit leaves out), computed once."""
+        if self._regions is None:
+            from veloce_pin.diagnosis.physical import region_folds
+
+            self._regions = region_folds(self)
+        return self._regions
+
+    def region_sums(self) -> list[tuple[tuple, tuple]]:
+        """Per fold of :meth:`regions`: (the fit part's sums without the samples the fold leaves out, the region's
+        sums), as :meth:`gram`; computed once (the pooled score and the physical refit's choice of lambda)."""
+        if self._region_sums is None:
+            fit = self.parts["fit"]
+            self._region_sums = [(tuple(a - c for a, c in zip(fit, self.gram(left))), self.gram(inside))
+                                 for inside, left in self.regions()]
+        return self._region_sums
 
     def gram(self, idx: np.ndarray) -> tuple:
         """(G (n, K, K), b (n, K), r'r (n,), used samples (n,)) per joint on the samples ``idx`` (the rest mask
@@ -918,16 +934,6 @@ class DiagnosisResult:
         return out
 
 
-@dataclass
-class _FitPart:
-    """What :func:`veloce_pin.diagnosis.physical.region_folds` reads of a design: joint positions [rad or m], time
-    stamps [s] and the fit samples."""
-
-    q: np.ndarray
-    t_s: np.ndarray
-    fit_idx: np.ndarray
-
-
 def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
              heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
              criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
@@ -1001,12 +1007,9 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     if physical is None:
         physical = hasattr(model, "standard_parameters")
     extra, design, grown = None, None, (None, None)
-    if score is None:
-        from veloce_pin.diagnosis.physical import region_folds
-
-        score = "pooled" if (physical and not pr.validation and not stable and len(region_folds(
-            _FitPart(pr.sig.q_rad, pr.sig.t_s, pr.fit))) >= 2) else "heldout"
-    pooled = score == "pooled"
+    if score is None and (not physical or pr.validation or stable):
+        score = "heldout"
+    pooled = None if score is None else score == "pooled"  # None: pooled if the fit part can be cut into regions
     if stable:
         from veloce_pin.diagnosis.stability import select_stable
 
@@ -1015,6 +1018,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         extra = {"selection_frequency": st.frequency_json(), "bootstrap": st.method_json()}
     elif physical:  # the plain selection (the operations of select_effects), keeping its design for the refit
         design = _Design(r, sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled)
+        score = "pooled" if design.folds else "heldout"
         n_eff = _effective_samples(design, sig, pr.fit, crit)
         sel = _final_selection(design, sig, *_forward_select(design, crit, n_eff, bounded=True), n_eff,
                                pr.column_filter)

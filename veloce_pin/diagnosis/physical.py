@@ -229,8 +229,10 @@ def region_folds(design, n_regions: int = LAMBDA_CV_REGIONS, guard_s: float = LA
     return folds
 
 
-def _weighted(design, part: str, cols: np.ndarray, w: np.ndarray):
-    G, b, rr, cnt = design.parts[part]
+def _weighted(part: tuple, cols: np.ndarray, w: np.ndarray):
+    """A part's sums (the engine's ``_Design.gram``) on the columns ``cols``, weighted by ``w`` (n,) and summed over
+    the joints: (G, b, r'r, used samples)."""
+    G, b, rr, cnt = part
     return (np.einsum("j,jab->ab", w, G[:, cols][:, :, cols]), w @ b[:, cols], float(w @ rr), float(np.sum(cnt)))
 
 
@@ -319,7 +321,7 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
     w = np.asarray(weights, dtype=float)
     cols = np.concatenate([c.cols for c in selected]) if selected else np.zeros(0, int)
     rb = [k for k, c in enumerate(selected) if c.effect.name == "rigid_body_parameters" and model is not None]
-    G, b, c0, Nfit = _weighted(design, "fit", cols, w)
+    G, b, c0, Nfit = _weighted(design.parts["fit"], cols, w)
     d = np.sqrt(np.clip(np.diag(G), 1e-300, None))
     Gs, bs = G / np.outer(d, d) / Nfit, b / d / Nfit  # data term per fit sample: xs^T Gs xs - 2 bs^T xs + c0 / N
     pos = np.cumsum([0] + [c.cols.size for c in selected])
@@ -398,9 +400,9 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         return np.array([np.sum((wu > 0) * (r - M @ x[k]) ** 2) for M, k, r, wu in rows])
 
     lams = [float(lam) for lam in lambdas] if n_u else [0.0]
-    folds = [] if held_is_validation or not n_u else region_folds(design)
-    rows_out = [rows_of(out) for _, out in folds]
-    fold_fit = [Nfit - float(sum(np.sum(wu > 0) for *_, wu in rows)) for rows in rows_out]  # samples each fold fits
+    folds = [] if held_is_validation or not n_u else design.regions()
+    fit_sums = [f for f, _ in design.region_sums()] if folds else []  # the fit part's sums without each fold's
+    fold_fit = [float(np.sum(f[3])) for f in fit_sums]  # samples each fold fits
     if len(folds) < 2 or min(fold_fit) <= 0:  # validation logs, no weight to choose, or no region to leave out
         held = np.asarray(design.held_idx)
         rows, ids = rows_of(held), _block_ids(design, held)[held]
@@ -415,15 +417,10 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         ids_all = _block_ids(design, design.fit_idx)
         sums = {lam: np.zeros(int(ids_all.max()) + 1) for lam in lams}
         jsse = {lam: np.zeros(design.n) for lam in lams}
-        for (inside, _), rows, n_in in zip(folds, rows_out, fold_fit):
-            G_out = np.zeros_like(G)
-            b_out = np.zeros_like(b)
-            for M, k, r, wu in rows:
-                Mw = M * wu[:, None]
-                G_out[np.ix_(k, k)] += Mw.T @ M
-                b_out[k] += Mw.T @ r
-            H_f = T.T @ ((G - G_out) / np.outer(d, d) / n_in) @ T
-            g_f = T.T @ ((b - b_out) / d / n_in)
+        for (inside, _), part, n_in in zip(folds, fit_sums, fold_fit):
+            G_f, b_f, _, _ = _weighted(part, cols, w)
+            H_f = T.T @ (G_f / np.outer(d, d) / n_in) @ T
+            g_f = T.T @ (b_f / d / n_in)
             rows_in = rows_of(inside)
             for lam in lams:
                 x = x_of(_barrier_newton(H_of(lam, H_f), g_f, y0, links, lo_idx, lo_s[fin]))
