@@ -232,14 +232,44 @@ def test_pooled_selection_score_equals_fits_on_designs_built_from_scratch():
     np.testing.assert_allclose(sse_pooled, ref, rtol=1e-9)
 
 
-def test_score_pooled_refuses_validation_logs_and_the_bootstrap():
+def test_resampled_pooled_sums_equal_grams_on_the_resampled_samples():
+    """``diagnose(stable=True)`` on the pooled score: a bootstrap resample's sums (fit, tail, and per region the fit
+    without the left-out samples and the region's) equal the Gram sums of the design on the resample's samples
+    themselves, each block's samples repeated as often as the resample draws it. Tolerance fixed before the run:
+    1e-9 relative (the same products, summed in another order)."""
+    from veloce_pin.diagnosis import engine
+    from veloce_pin.diagnosis.effects import CoulombFriction, TorqueOffset
+    from veloce_pin.diagnosis.stability import _blocks, _Resampler
+
+    log = ur5_payload_log()
+    pr = engine._Problem(log, ZeroModel(log.n_joints), 0.05, 3, 0.3, None)
+    effects = pr.effects([CoulombFriction(), TorqueOffset()])
+    design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled=True)
+    assert design.folds is not None and len(design.folds) >= 2
+    rs = _Resampler(design, design.residual, pr.sig.t_s, 1.0)
+    rng = np.random.default_rng(3)
+    counts = {p: rng.integers(0, 3, n).astype(float) for p, n in zip(("fit", "held"), rs.n_blocks)}
+    got = rs.resampled(counts)
+    samples = {p: np.concatenate([np.repeat(b, int(c)) for b, c in zip(_blocks(pr.sig.t_s, idx, 1.0), counts[p])])
+               for p, idx in (("fit", pr.fit), ("held", pr.held))}
+
+    def close(a, b):
+        for x, y in zip(a, b):
+            np.testing.assert_allclose(x, y, rtol=1e-9, atol=1e-9 * np.max(np.abs(y)))
+
+    for p in ("fit", "held"):
+        close(got.parts[p], design.gram(samples[p]))
+    for (fit_k, inside_k), (inside, left) in zip(got.folds, design.regions()):
+        close(fit_k, design.gram(samples["fit"][~np.isin(samples["fit"], left)]))
+        close(inside_k, design.gram(samples["fit"][np.isin(samples["fit"], inside)]))
+
+
+def test_score_pooled_refuses_validation_logs():
     from veloce_pin.diagnosis import diagnose
     from veloce_pin.exceptions import ArgumentError
 
     log = ur5_payload_log()
     with pytest.raises(ArgumentError, match="pooled"):
         diagnose(log, ZeroModel(log.n_joints), score="pooled", validation=[log])
-    with pytest.raises(ArgumentError, match="pooled"):
-        diagnose(log, ZeroModel(log.n_joints), score="pooled", stable=True)
     with pytest.raises(ArgumentError, match="score must be"):
         diagnose(log, ZeroModel(log.n_joints), score="tails")

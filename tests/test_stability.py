@@ -130,10 +130,10 @@ def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the named sets of the two KUKA repeats agree on 3 joints of 7 (one-shot 2 of 7): families of interchangeable "
-    "laws (rho >= 1/sqrt(2)) lift the family frequencies to 0.7-1.0, but single members sit near the threshold "
-    "0.65 and on opposite sides of it in the two runs (Stribeck on joint 1: 0.70 / 0.57, joint 2: 0.50 / 0.70, "
-    "joint 4: 0.60 / 0.80; ripple on joint 3: 0.57 / 0.73) and then decide their family's named law"))
+    "the named sets of the two KUKA repeats agree on 3 joints of 7 (one-shot 2 of 7; with score='heldout' 4 of 7): "
+    "the rigid body is refitted with lambda 0.1 on run 1 and 1.0 on run 2, and the frequencies of the other effects "
+    "on its residual differ between the runs beyond any tie (position spring on joint 3: 0.10 / 0.80, torque offset "
+    "on joint 4: 0.80 / 0.40, torque gain on joint 1: 0.30 / 0.67, ripple on joint 2: 0.57 / 0.83)"))
 def test_kuka_two_repeats_name_the_same_sets_on_every_joint(kuka_named_sets):
     named, _ = kuka_named_sets
     assert _agreement(*named) == 7

@@ -110,8 +110,8 @@ def add_arguments(p) -> None:
                    help="URDF: what the selection scores candidates on: heldout (the --validate logs, else the "
                         "held-out tail of each LOG) or pooled (the tail and leave-region-out on the fit part: each "
                         "candidate refitted with a configuration-space region left out and scored inside it; not "
-                        "with --validate or --stable). Default: pooled, but heldout with --validate, --stable or "
-                        "--least-squares")
+                        "with --validate; with --stable, every resample's score). Default: pooled, but heldout with "
+                        "--validate or --least-squares")
     p.add_argument("--least-squares", action="store_true",
                    help="URDF: keep the unconstrained least-squares values (default: the selected effects refitted "
                         "physically consistent, every link's pseudo-inertia positive definite, friction >= 0, "

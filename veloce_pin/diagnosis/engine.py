@@ -975,11 +975,12 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     friction and drives (VELOCE's), whose candidates are changes of modelled quantities and may be negative.
 
     ``score``: what the selection scores candidates on. ``"heldout"``: the held-out part (the validation logs, else
-    the tail). ``"pooled"`` (no validation logs, not with ``stable``): the tail pooled with leave-region-out on the
+    the tail). ``"pooled"`` (no validation logs; with ``stable``, every resample's score): the tail pooled with
+    leave-region-out on the
     fit part (module doc; the folds of the refit's choice of lambda,
     :func:`veloce_pin.diagnosis.physical.region_folds`), so an effect is named for what it predicts on motion its
     fit did not see, which the tail of one run may not show (a joint moved one way only, a repeat of the fit
-    motion). Default (None): ``"pooled"`` on the physically consistent route without validation logs or ``stable``
+    motion). Default (None): ``"pooled"`` on the physically consistent route without validation logs
     when the fit part visits enough distinct configurations, else ``"heldout"``.
 
     After the selection, :func:`veloce_pin.diagnosis.ambiguity.review_selection` drops the effects that only
@@ -995,9 +996,8 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         check_excitation(lg, n_joints=len(model.joint_names), window_s=window_s, source="diagnosis: log")
     if score not in (None, "heldout", "pooled"):
         raise ArgumentError(f"score must be 'heldout' or 'pooled', got {score!r}")
-    if score == "pooled" and (_as_logs(validation) or stable):
-        raise ArgumentError("score 'pooled' pools the tail with the fit logs' own regions: it takes no validation logs "
-                            "and no stable-naming bootstrap (which resamples the held-out part)")
+    if score == "pooled" and _as_logs(validation):
+        raise ArgumentError("score 'pooled' pools the tail with the fit logs' own regions: it takes no validation logs")
     pr = _Problem(log, model, window_s, degree, heldout_fraction, rest_speed_rad_s, validation)
     sig, r = pr.sig, pr.residual
     crit = criteria or SelectionCriteria(decorrelation_time_s=window_s)
@@ -1007,14 +1007,16 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     if physical is None:
         physical = hasattr(model, "standard_parameters")
     extra, design, grown = None, None, (None, None)
-    if score is None and (not physical or pr.validation or stable):
+    if score is None and (not physical or pr.validation):
         score = "heldout"
     pooled = None if score is None else score == "pooled"  # None: pooled if the fit part can be cut into regions
     if stable:
         from veloce_pin.diagnosis.stability import select_stable
 
-        st = select_stable(r, sig, pr.fit, pr.held, effects, crit, pr.column_filter, pr.mask, bootstrap)
+        st = select_stable(r, sig, pr.fit, pr.held, effects, crit, pr.column_filter, pr.mask, bootstrap, pooled,
+                           model if physical and hasattr(model, "standard_parameters") else None)
         sel, design = st.selection, st.design
+        score = "pooled" if design.folds else "heldout"
         extra = {"selection_frequency": st.frequency_json(), "bootstrap": st.method_json()}
     elif physical:  # the plain selection (the operations of select_effects), keeping its design for the refit
         design = _Design(r, sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled)

@@ -81,7 +81,8 @@ def text_summary(res: DiagnosisResult) -> str:
         b = j["bootstrap"]
         L.append(f"Stable naming: {b['meaning']}. Selection frequency (named: >= {100 * b['threshold']:.0f} %):")
         for r in j["selection_frequency"]:
-            L.append(f"    {r['effect']} on joint(s) {', '.join(map(str, r['joints']))}: {100 * r['frequency']:.0f} %"
+            how = f"{100 * r['frequency']:.0f} %" if r["frequency"] is not None else f"decided on {r['decided_on']}"
+            L.append(f"    {r['effect']} on joint(s) {', '.join(map(str, r['joints']))}: {how}"
                      + (" NAMED" if r["named"] else ""))
     if "active_constraint_lines" in j and "physical_refit" in j:
         pr = j["physical_refit"]

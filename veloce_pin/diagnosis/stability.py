@@ -17,6 +17,21 @@ so a resample costs no column evaluation: the candidate columns are built once, 
 is re-run on (G*, b*, r^T r*) with the same criteria and the same N_eff (the resample covers the same duration),
 its identifiability test with one pseudo-inverse per step (``engine._forward_select(fast=True)``).
 
+Score of the resamples: that of the diagnosis (``engine.diagnose(score=...)``). On the pooled score (the tail pooled
+with leave-region-out on the fit part, the default of the physically consistent route) every fold's sums are
+resampled the same way: per block b of the fit part (sums F_b) and region k, the sums of b's samples inside the
+region (I_bk) and of those the region's fit leaves out (L_bk), so fold k of a resample is fitted on sum_b c_b (F_b -
+L_bk) and scored on sum_b c_b I_bk. Every sample of the resample is then scored by a fit that did not see it, as in
+the one-shot selection, and a candidate is named for what it predicts over the whole log, not over a tail of a few
+blocks. The rigid-body parameters are not voted on the pooled score: a least-squares fit of tens of inertial
+parameters without one region predicts that region badly, so the step tests would seldom accept them in any
+resample. They are decided on the whole log as the one-shot route decides them
+(``engine._grow_after_physical_refit``: their physically consistent refit's pooled score), and the resamples vote on
+the other candidates on the residual left by their refitted values (JSON: the rigid body comes first in
+``selection_frequency``, named, with no frequency).
+On the physically consistent route the resamples apply the one-shot route's bounded acceptance (a candidate whose
+own fitted value lies below its physical bound is not accepted).
+
 Frequency. For each (effect name, joints) — the grid variants of an effect (Stribeck velocity, ripple period) count
 as one effect — the selection frequency is the fraction of resamples that select it.
 
@@ -39,11 +54,16 @@ Named: a family whose frequency is significantly above one half, f >= :func:`nam
 1/2 + z sqrt(1/4 / n_resamples) (z = :data:`NAMING_Z`: the one-sided test against f = 1/2 with the binomial
 standard error of a frequency from n_resamples resamples). It names k members, k the number of members the
 resamples select together (the largest k such that >= k members are selected in at least that fraction of the
-resamples; e.g. Coulomb and viscous friction both present): first the members that pass the same test on their
-own (most frequent first), then, when the members split the votes, the simplest laws: the fewest parameters, then
-the first in the candidate list (the library lists the simplest laws first: Coulomb, viscous, offset, Stribeck,
-actuator inertia, torque gain, ripple). Which of near-identical columns a resample picks is a coin toss, so this
-choice is made by a rule that does not depend on the noise, and two repeats of one motion name the same law.
+resamples; e.g. Coulomb and viscous friction both present), in the order of :func:`_ranked`: repeatedly, of the
+members left, the simplest law (the fewest parameters, then the first in the candidate list: the library lists
+the simplest laws first, Coulomb, viscous, offset, Stribeck, actuator inertia, torque gain, ripple) among those
+the resamples do not select significantly less often than the most selected one. "Significantly" is a paired
+sign test over the resamples: with a the resamples that select the top member and not m, b those that select m
+and not the top one, m is tied when a - b <= z sqrt(a + b). A member the resamples clearly prefer (a torque gain
+picked in 90 % of them against an actuator inertia in 0 %) is named, and a coin toss between near-identical
+columns goes to the simplest law by a rule that does not depend on the noise, so two repeats of one motion name
+the same law; comparing each member with one half instead, as a threshold on its own frequency, would let two
+members at 0.6 and 0.7 decide differently on two repeats.
 On the named effect, its variant is the one the resamples pick most often (a tie goes to the one-shot
 selection's variant, then to the grid order). The named effects are then fitted jointly on all fit samples,
 ordered greedily by their held-out score (:func:`engine._forward_select` with ``force``), so the steps report
@@ -127,21 +147,28 @@ class StableSelection:
     variant_counts: dict[int, int] = field(default_factory=dict)  # candidate index -> resamples selecting it
     families: list[tuple[Key, ...]] = field(default_factory=list)  # module doc; members in candidate order
     family_frequency: dict[tuple[Key, ...], float] = field(default_factory=dict)  # family -> selection frequency
+    fixed: list[Key] = field(default_factory=list)  # decided on the whole log, not voted (module doc)
 
     def frequency_json(self) -> list[dict]:
         """``selection_frequency``: one entry per (effect, joints) selected at least once or in a named family, most
         frequent family first: its own ``frequency``, its family (``family``: the members' names on the same
-        joints, itself included) and the family's ``family_frequency``; ``named``: it is the family's named law."""
+        joints, itself included) and the family's ``family_frequency``; ``named``: it is the family's named law.
+        An effect decided on the whole log (``fixed``: the rigid body on the pooled score) comes first, named, with
+        no frequency (None) and ``decided_on`` saying how."""
         named = {_key(c) for c in self.named}
         fam_of = {k: f for f in self.families for k in f}
-        rows = []
-        for k in sorted(set(self.frequency) | named):
+        rows = [{"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": None, "named": True, "family": [k[0]],
+                 "family_frequency": None,
+                 "decided_on": "the whole log, by the pooled score of its physically consistent refit"}
+                for k in self.fixed]
+        voted = []
+        for k in sorted((set(self.frequency) | named) - set(self.fixed)):
             f = fam_of.get(k, (k,))
-            rows.append({"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": float(self.frequency.get(k, 0)),
-                         "named": k in named, "family": [m[0] for m in f],
-                         "family_frequency": float(self.family_frequency.get(f, self.frequency.get(k, 0)))})
-        rows.sort(key=lambda r: (-r["family_frequency"], -r["frequency"], r["effect"], r["joints"]))
-        return rows
+            voted.append({"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": float(self.frequency.get(k, 0)),
+                          "named": k in named, "family": [m[0] for m in f],
+                          "family_frequency": float(self.family_frequency.get(f, self.frequency.get(k, 0)))})
+        voted.sort(key=lambda r: (-r["family_frequency"], -r["frequency"], r["effect"], r["joints"]))
+        return rows + voted
 
     def method_json(self) -> dict:
         b = self.bootstrap
@@ -154,7 +181,11 @@ class StableSelection:
                            f"{b.n_resamples} resamples with replacement, seed {b.seed}); the selection is re-run on "
                            f"each resample; effects of one joint whose columns have a canonical correlation >= "
                            f"{b.family_correlation:g} (shared effects projected out) are one family, and a family "
-                           f"selected in >= {100 * thr:.0f} % of the resamples names its simplest law",
+                           f"selected in >= {100 * thr:.0f} % of the resamples names the laws the resamples prefer "
+                           f"(a tie in a paired sign test goes to the simplest law); scored on "
+                           + ("the tail pooled with leave-region-out on the fit part, the rigid body decided on the "
+                              "whole log" if self.design.folds else "the held-out part"),
+                "score": "pooled" if self.design.folds else "heldout",
                 "elapsed_s": self.elapsed_s}
 
 
@@ -179,8 +210,8 @@ def _blocks(t_s: np.ndarray, idx: np.ndarray, block_s: float) -> list[np.ndarray
 class _BlockGrams:
     """Per-block, per-joint Gram matrices of one part of a design (only the columns touching each joint)."""
 
-    def __init__(self, design, blocks: Sequence[np.ndarray]):
-        n, r, mask = design.n, design.residual, design.sample_mask
+    def __init__(self, design, blocks: Sequence[np.ndarray], residual: np.ndarray):
+        n, r, mask = design.n, residual, design.sample_mask
         self.K, self.touch, self.n_blocks = design.K, design.touch, len(blocks)
         self.G, self.b, self.rr, self.cnt = [], [], np.zeros((len(blocks), n)), np.zeros((len(blocks), n))
         for j in range(n):
@@ -212,6 +243,35 @@ class _Resampled:
     parts: dict
     candidates: list
     folds: list | None = None
+
+
+class _Resampler:
+    """The block Gram sums of a design's fit and held-out parts and, with the pooled score (``design.folds``), of its
+    leave-region-out folds (per region, the blocks' samples inside it and those its fit leaves out), on the residual
+    ``residual`` [N m]: a resample's sums, fold sums included, are weighted sums of them (module doc)."""
+
+    def __init__(self, design, residual: np.ndarray, t_s: np.ndarray, block_s: float):
+        self.candidates = design.candidates
+        blocks = {p: _blocks(t_s, idx, block_s) for p, idx in (("fit", design.fit_idx), ("held", design.held_idx))}
+        self.grams = {p: _BlockGrams(design, b, residual) for p, b in blocks.items()}
+        self.folds = [tuple(_BlockGrams(design, [np.intersect1d(b, s) for b in blocks["fit"]], residual)
+                            for s in (left, inside)) for inside, left in design.regions()] if design.folds else []
+
+    @property
+    def n_blocks(self) -> tuple[int, int]:
+        return self.grams["fit"].n_blocks, self.grams["held"].n_blocks
+
+    def resampled(self, counts: dict[str, np.ndarray]) -> _Resampled:
+        """The design of the resample that draws block k of part p ``counts[p][k]`` times."""
+        parts = {p: g.part(counts[p]) for p, g in self.grams.items()}
+        folds = [(tuple(a - c for a, c in zip(parts["fit"], left.part(counts["fit"]))), inside.part(counts["fit"]))
+                 for left, inside in self.folds]
+        return _Resampled(parts, self.candidates, folds or None)
+
+    def draw(self, rng: np.random.Generator) -> _Resampled:
+        """A resample: in each part, as many blocks as it has, drawn uniformly with replacement."""
+        return self.resampled({p: np.bincount(rng.integers(0, g.n_blocks, g.n_blocks),
+                                              minlength=g.n_blocks).astype(float) for p, g in self.grams.items()})
 
 
 def _key(c: engine.Candidate) -> Key:
@@ -267,14 +327,39 @@ def _families(design, w: np.ndarray, background: np.ndarray, rho_min: float) -> 
     return [tuple(g) for g in groups.values()]
 
 
+def _ranked(family, picks, simplicity) -> list:
+    """The members of ``family`` in naming order: repeatedly, of the members left, the simplest one that the
+    resamples do not select significantly less often than the most often selected one (a paired sign test)."""
+    left, order = list(family), []
+    n = {m: sum(1 for ks in picks if m in ks) for m in family}
+    while left:
+        top = max(left, key=lambda m: (n[m], -simplicity(m)[1]))
+
+        def tied(m):
+            a = sum(1 for ks in picks if top in ks and m not in ks)
+            b = sum(1 for ks in picks if m in ks and top not in ks)
+            return a - b <= NAMING_Z * math.sqrt(a + b)
+
+        pick = min((m for m in left if tied(m)), key=simplicity)
+        order.append(pick)
+        left.remove(pick)
+    return order
+
+
 def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
                   effects: Sequence[Effect], criteria: engine.SelectionCriteria | None = None,
                   column_filter=None, sample_mask: np.ndarray | None = None,
-                  bootstrap: Bootstrap | None = None) -> StableSelection:
+                  bootstrap: Bootstrap | None = None, pooled: bool | None = False, model=None) -> StableSelection:
     """:func:`veloce_pin.diagnosis.engine.select_effects` (same arguments) with stable naming (module doc).
 
-    Returns the plain selection (``one_shot``), the selection frequency of every (effect, joints) and the
-    selection of the named effects (``selection``), whose ``steps`` order them by the held-out score."""
+    ``pooled``: the design's score (``engine._Design``: False the held-out part, True / None the pooled score, None
+    when the fit part can be cut into regions). ``model``: the nominal model of a physically consistent route (a URDF
+    robot, ``model.standard_parameters``): bounded acceptance, and on the pooled score the rigid body decided on the
+    whole log (module doc).
+
+    Returns the plain selection (``one_shot``: on the pooled route of a URDF robot, the one-shot route's whole
+    selection, its rounds after the physical refit included), the selection frequency of every (effect, joints) and
+    the selection of the named effects (``selection``), whose ``steps`` order them by the selection's score."""
     t0 = time.perf_counter()
     bs = bootstrap or Bootstrap()
     if (bs.n_resamples < 1 or not bs.block_s > 0 or not 0 < bs.naming_threshold <= 1
@@ -285,22 +370,31 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     crit = criteria or engine.SelectionCriteria()
     fit_idx, heldout_idx = np.asarray(fit_idx), np.asarray(heldout_idx)
     design = engine._Design(np.asarray(residual_Nm, dtype=float), sig, fit_idx, heldout_idx, effects, column_filter,
-                            sample_mask)
+                            sample_mask, pooled)
     n_eff = engine._effective_samples(design, sig, fit_idx, crit)
     # the plain selection, as select_effects makes it (same design, same operations)
-    one_shot = engine._final_selection(design, sig, *engine._forward_select(design, crit, n_eff), n_eff, column_filter)
-    grams = {p: _BlockGrams(design, _blocks(sig.t_s, idx, bs.block_s))
-             for p, idx in (("fit", fit_idx), ("held", heldout_idx))}
+    bounded = model is not None
+    one_shot = engine._final_selection(design, sig, *engine._forward_select(design, crit, n_eff, bounded=bounded),
+                                       n_eff, column_filter)
+    fixed: list[engine.Candidate] = []
+    residual = design.residual
+    if design.folds and model is not None:
+        # the pooled score: the rigid body is decided on the whole log (module doc), then fixed at its refit
+        from veloce_pin.diagnosis.physical import physical_refit
+
+        one_shot, pf = engine._grow_after_physical_refit(design, sig, one_shot, crit, n_eff, column_filter, model)
+        fixed = [c for c in one_shot.selected if c.effect.name == "rigid_body_parameters"]
+        if fixed:
+            pf = pf or physical_refit(design, one_shot.selected, one_shot.theta, one_shot.weights, model)
+            residual = residual - design.correction(fixed[0], pf.theta[one_shot.selected.index(fixed[0])])
+    voted = {i for i, c in enumerate(design.candidates) if not any(c is f for f in fixed)}
+    resampler = _Resampler(design, residual, sig.t_s, bs.block_s)
     rng = np.random.default_rng(bs.seed)
     index = {id(c): i for i, c in enumerate(design.candidates)}
     picks: list[set[Key]] = []
     variant_counts: dict[int, int] = {}
     for _ in range(bs.n_resamples):
-        parts = {}
-        for p, g in grams.items():
-            c = np.bincount(rng.integers(0, g.n_blocks, g.n_blocks), minlength=g.n_blocks).astype(float)
-            parts[p] = g.part(c)
-        sel = engine._forward_select(_Resampled(parts, design.candidates), crit, n_eff, fast=True)[0]
+        sel = engine._forward_select(resampler.draw(rng), crit, n_eff, allowed=voted, fast=True, bounded=bounded)[0]
         picks.append({_key(c) for c in sel})
         for c in sel:
             variant_counts[index[id(c)]] = variant_counts.get(index[id(c)], 0) + 1
@@ -311,6 +405,7 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     frequency = {k: v / bs.n_resamples for k, v in n_picked.items()}
     # the shared background: named effects acting on several joints (each its own family)
     background = [c.cols for c in design.candidates if len(c.joints) > 1 and frequency.get(_key(c), 0.0) >= thr]
+    background += [c.cols for c in fixed]
     families = _families(design, one_shot.weights,
                          np.concatenate(background) if background else np.zeros(0, int), bs.family_correlation)
     family_frequency = {f: sum(1 for ks in picks if ks.intersection(f)) / bs.n_resamples for f in families}
@@ -318,17 +413,15 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     for i, c in enumerate(design.candidates):
         first.setdefault(_key(c), i)
     one_shot_keys = {_key(c): c for c in one_shot.selected}
-    allowed = set()
+    allowed = {index[id(c)] for c in fixed}
     for f, ff in family_frequency.items():
         if ff < thr:
             continue
         # k: how many members the resamples select together (the largest k selected in >= thr of them)
         counts = np.array([len(ks.intersection(f)) for ks in picks])
         k_named = max(k for k in range(1, len(f) + 1) if k == 1 or np.mean(counts >= k) >= thr)
-        decided = sorted((m for m in f if frequency.get(m, 0.0) >= thr), key=lambda m: (-frequency[m], first[m]))
-        simplest = sorted((m for m in f if m not in decided),
-                          key=lambda m: (design.candidates[first[m]].effect.n_params, first[m]))
-        for k in (decided + simplest)[:k_named]:
+        order = _ranked(f, picks, lambda m: (design.candidates[first[m]].effect.n_params, first[m]))
+        for k in order[:k_named]:
             variants = [i for i, c in enumerate(design.candidates) if _key(c) == k]
             # the variant picked most often; a tie goes to the one-shot selection's variant, then to the grid order
             shot = one_shot_keys.get(k)
@@ -339,8 +432,8 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
                                         column_filter)
     selection.rejected = one_shot.rejected
     return StableSelection(selection, one_shot, frequency, list(selected), design, bs,
-                           (grams["fit"].n_blocks, grams["held"].n_blocks), time.perf_counter() - t0, variant_counts,
-                           families, family_frequency)
+                           resampler.n_blocks, time.perf_counter() - t0, variant_counts, families, family_frequency,
+                           [_key(c) for c in fixed])
 
 
 __all__ = ["Bootstrap", "StableSelection", "select_stable", "naming_threshold", "named_families",
