@@ -100,19 +100,28 @@ def _kuka_log(i):
 
 
 @pytest.fixture(scope="module")
-def kuka_named_sets():
-    """Named (effect, joints) sets of KUKA runs 1 and 2, diagnosed separately: (bootstrap, one-shot) per run."""
+def kuka_stable():
+    """KUKA runs 1 and 2 diagnosed separately with stable naming: per run the named (effect, joints) set, the
+    one-shot set and the diagnosed model's effects (for applying it to the other run)."""
     if not _kuka().is_dir():
         pytest.skip(f"real KUKA LWR4+ runs not found at {_kuka()} (set VELOCE_PIN_SHARED_DATA)")
+    from tests.test_generalisation import _effects
     from veloce_pin.diagnosis.urdf_model import UrdfModel
 
-    named, one_shot = [], []
+    out = {"named": [], "one_shot": [], "effects": [], "model": UrdfModel(_kuka() / "kuka_lwr4.urdf")}
     for i in (1, 2):
-        res, extra = diagnose_stable(_kuka_log(i), UrdfModel(_kuka() / "kuka_lwr4.urdf"))
-        named.append({(e["name"], tuple(e["joints"])) for e in res.to_json()["effects"]})
-        one_shot.append({(k, tuple(js)) for k, js in extra["bootstrap"]["one_shot_named"]})
+        res, extra = diagnose_stable(_kuka_log(i), out["model"])
+        out["named"].append({(e["name"], tuple(e["joints"])) for e in res.to_json()["effects"]})
+        out["one_shot"].append({(k, tuple(js)) for k, js in extra["bootstrap"]["one_shot_named"]})
+        out["effects"].append(_effects(res))
         assert all(not e["flags"] for e in res.to_json()["effects"])  # nothing non-physical in the model
-    return named, one_shot
+    return out
+
+
+@pytest.fixture(scope="module")
+def kuka_named_sets(kuka_stable):
+    """Named (effect, joints) sets of KUKA runs 1 and 2, diagnosed separately: (bootstrap, one-shot) per run."""
+    return kuka_stable["named"], kuka_stable["one_shot"]
 
 
 def _agreement(a, b):
@@ -130,7 +139,7 @@ def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the named sets of the two KUKA repeats agree on 3 joints of 7 (one-shot 2 of 7; with score='heldout' 4 of 7): "
+    "the named sets of the two KUKA repeats agree on 3 joints of 7 (one-shot 2 of 7; with score='heldout' 5 of 7, whose model loses to a plain friction fit on a half run): "
     "the rigid body is refitted with lambda 0.1 on run 1 and 1.0 on run 2, and the frequencies of the other effects "
     "on its residual differ between the runs beyond any tie (position spring on joint 3: 0.10 / 0.80, torque offset "
     "on joint 4: 0.80 / 0.40, torque gain on joint 1: 0.30 / 0.67, ripple on joint 2: 0.57 / 0.83)"))
@@ -152,3 +161,23 @@ def test_veloce_simulated_hidden_effects_named_by_the_vote(name):
     res, extra = diagnose_stable(rr.log, m, joint_effects=workflow.veloce_joint_effects(m.eps_rad_s), bootstrap=FAST)
     assert _named(res.to_json()) == set(CASES[name][3])
     assert all(r["frequency"] == 1.0 for r in extra["selection_frequency"] if r["named"])
+
+
+@pytest.mark.slow
+def test_kuka_stable_model_beats_the_urdf_and_a_plain_friction_fit_on_the_other_run(kuka_stable):
+    """The stable route's model, fitted on one KUKA run and applied without refit to the other, must beat the URDF
+    alone and a plain per-joint Coulomb + viscous + offset fit on the same run, in both directions (criteria fixed
+    before measuring)."""
+    from tests.test_generalisation import _plain_friction
+    from veloce_pin.diagnosis.engine import apply_model
+
+    m = kuka_stable["model"]
+    logs = [_kuka_log(1), _kuka_log(2)]
+    for i in (0, 1):
+        other = logs[1 - i]
+        stable = apply_model(other, m, kuka_stable["effects"][i]).to_json()
+        plain = apply_model(other, m, _plain_friction(logs[i], m)).to_json()["residual_rms_raw_after_sum_Nm"]
+        got = stable["residual_rms_raw_after_sum_Nm"]
+        print(f"run {i + 1} -> run {2 - i}: stable {got:.3f} N m, plain friction fit {plain:.3f}, "
+              f"URDF {stable['residual_rms_raw_before_sum_Nm']:.3f}")
+        assert got < plain and got < stable["residual_rms_raw_before_sum_Nm"]

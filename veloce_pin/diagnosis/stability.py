@@ -137,7 +137,7 @@ class StableSelection:
     """Result of :func:`select_stable`."""
 
     selection: engine.Selection  # the named effects, fitted jointly (least squares)
-    one_shot: engine.Selection  # the plain selection on all samples (what select_effects names)
+    one_shot: engine.Selection  # the one-shot selection on all samples (what diagnose names without stable)
     frequency: dict[Key, float]  # (effect name, 0-based joints) -> selection frequency
     named: list[engine.Candidate]
     design: object  # the engine's design (candidate columns and Gram matrices), for refits
@@ -357,8 +357,8 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     robot, ``model.standard_parameters``): bounded acceptance, and on the pooled score the rigid body decided on the
     whole log (module doc).
 
-    Returns the plain selection (``one_shot``: on the pooled route of a URDF robot, the one-shot route's whole
-    selection, its rounds after the physical refit included), the selection frequency of every (effect, joints) and
+    Returns the one-shot selection (``one_shot``: what ``diagnose`` names without ``stable``, on a URDF robot its
+    rounds after the physical refit included), the selection frequency of every (effect, joints) and
     the selection of the named effects (``selection``), whose ``steps`` order them by the selection's score."""
     t0 = time.perf_counter()
     bs = bootstrap or Bootstrap()
@@ -372,21 +372,22 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     design = engine._Design(np.asarray(residual_Nm, dtype=float), sig, fit_idx, heldout_idx, effects, column_filter,
                             sample_mask, pooled)
     n_eff = engine._effective_samples(design, sig, fit_idx, crit)
-    # the plain selection, as select_effects makes it (same design, same operations)
+    # the one-shot selection, as diagnose makes it without stable (same design, same operations)
     bounded = model is not None
     one_shot = engine._final_selection(design, sig, *engine._forward_select(design, crit, n_eff, bounded=bounded),
                                        n_eff, column_filter)
     fixed: list[engine.Candidate] = []
     residual = design.residual
-    if design.folds and model is not None:
-        # the pooled score: the rigid body is decided on the whole log (module doc), then fixed at its refit
-        from veloce_pin.diagnosis.physical import physical_refit
-
+    if model is not None:
         one_shot, pf = engine._grow_after_physical_refit(design, sig, one_shot, crit, n_eff, column_filter, model)
-        fixed = [c for c in one_shot.selected if c.effect.name == "rigid_body_parameters"]
+        if design.folds:  # the pooled score: the rigid body decided on the whole log (module doc), fixed at its refit
+            fixed = [c for c in one_shot.selected if c.effect.name == "rigid_body_parameters"]
         if fixed:
+            from veloce_pin.diagnosis.physical import physical_refit
+
             pf = pf or physical_refit(design, one_shot.selected, one_shot.theta, one_shot.weights, model)
-            residual = residual - design.correction(fixed[0], pf.theta[one_shot.selected.index(fixed[0])])
+            k = next(k for k, c in enumerate(one_shot.selected) if c is fixed[0])
+            residual = residual - design.correction(fixed[0], pf.theta[k])
     voted = {i for i, c in enumerate(design.candidates) if not any(c is f for f in fixed)}
     resampler = _Resampler(design, residual, sig.t_s, bs.block_s)
     rng = np.random.default_rng(bs.seed)
