@@ -976,12 +976,11 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
 
     ``score``: what the selection scores candidates on. ``"heldout"``: the held-out part (the validation logs, else
     the tail). ``"pooled"`` (no validation logs; with ``stable``, every resample's score): the tail pooled with
-    leave-region-out on the
-    fit part (module doc; the folds of the refit's choice of lambda,
+    leave-region-out on the fit part (module doc; the folds of the refit's choice of lambda,
     :func:`veloce_pin.diagnosis.physical.region_folds`), so an effect is named for what it predicts on motion its
     fit did not see, which the tail of one run may not show (a joint moved one way only, a repeat of the fit
-    motion). Default (None): ``"pooled"`` on the physically consistent route without validation logs
-    when the fit part visits enough distinct configurations, else ``"heldout"``.
+    motion). Default (None): ``"pooled"`` on the physically consistent route without validation logs when the fit
+    part visits enough distinct configurations, else ``"heldout"``.
 
     After the selection, :func:`veloce_pin.diagnosis.ambiguity.review_selection` drops the effects that only
     absorb a stronger effect's shape (``prune_absorbed``; JSON ``absorbed_effects``) and groups the candidates

@@ -66,7 +66,7 @@ the same law; comparing each member with one half instead, as a threshold on its
 members at 0.6 and 0.7 decide differently on two repeats.
 On the named effect, its variant is the one the resamples pick most often (a tie goes to the one-shot
 selection's variant, then to the grid order). The named effects are then fitted jointly on all fit samples,
-ordered greedily by their held-out score (:func:`engine._forward_select` with ``force``), so the steps report
+ordered greedily by the selection's score (:func:`engine._forward_select` with ``force``), so the steps report
 what each adds.
 """
 
@@ -333,7 +333,7 @@ def _ranked(family, picks, simplicity) -> list:
     left, order = list(family), []
     n = {m: sum(1 for ks in picks if m in ks) for m in family}
     while left:
-        top = max(left, key=lambda m: (n[m], -simplicity(m)[1]))
+        top = max(left, key=n.get)
 
         def tied(m):
             a = sum(1 for ks in picks if top in ks and m not in ks)
