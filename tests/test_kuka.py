@@ -279,3 +279,30 @@ def test_kuka_half_run_pooled_score_beats_every_baseline_on_the_other_run(kuka):
     print({k: round(v, 3) for k, v in rms.items()})
     for base in ("URDF alone", "plain friction fit", "friction-only selection", "tail only"):
         assert rms["pooled"] < rms[base], (base, rms)
+
+
+def test_kuka_fitted_on_two_first_halves_beats_every_baseline_on_the_second_halves(kuka):
+    """Several logs fitted together (the acceptance's "fitted on the runs you have"): the first halves of runs 1
+    and 2 as two segments, applied without refit to the second halves (motion the fit never saw). The diagnosis must
+    beat, on the mean over the two second halves, the URDF alone, a plain per-joint friction fit on the same halves
+    and a friction-only selection (criteria fixed before measuring)."""
+    from tests.test_generalisation import _effects, _NoRigidBody, _plain_friction
+    from veloce_pin.diagnosis import diagnose
+    from veloce_pin.diagnosis.effects import default_joint_effects
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.measurement.logs import concatenate_logs
+
+    m = kuka["model"]
+    halves = [[r.slice(0, r.t_s.size // 2), r.slice(r.t_s.size // 2, r.t_s.size)] for r in (kuka[1], kuka[2])]
+    fit, other = [h[0] for h in halves], [h[1] for h in halves]
+    res = diagnose(fit, m)
+    assert len(res.to_json()["segments"]) == 2
+    friction_only = diagnose(fit, _NoRigidBody(m), joint_effects=default_joint_effects(
+        include=["coulomb_friction", "viscous_friction", "stribeck_friction"]))
+    models = {"diagnosis": _effects(res), "plain friction fit": _plain_friction(concatenate_logs(fit, gap_s=10.0), m),
+              "friction-only selection": _effects(friction_only), "URDF alone": []}
+    rms = {k: np.mean([apply_model(o, m, e).to_json()["residual_rms_raw_after_sum_Nm"] for o in other])
+           for k, e in models.items()}
+    print({k: round(float(v), 3) for k, v in rms.items()})
+    for base in ("URDF alone", "plain friction fit", "friction-only selection"):
+        assert rms["diagnosis"] < rms[base], (base, rms)
