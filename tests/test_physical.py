@@ -1,5 +1,7 @@
 """Physically consistent refit (diagnosis/physical.py): pseudo-inertia map, the interior point solver, bounded
 effects with their active constraints reported, realisable links after a rigid-body refit."""
+from types import SimpleNamespace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -235,8 +237,9 @@ def test_pooled_selection_score_equals_fits_on_designs_built_from_scratch():
 def test_resampled_pooled_sums_equal_grams_on_the_resampled_samples():
     """``diagnose(stable=True)`` on the pooled score: a bootstrap resample's sums (fit, tail, and per region the fit
     without the left-out samples and the region's) equal the Gram sums of the design on the resample's samples
-    themselves, each block's samples repeated as often as the resample draws it. Tolerance fixed before the run:
-    1e-9 relative (the same products, summed in another order)."""
+    themselves, each block's samples repeated as often as the resample draws it; with a candidate fixed at refitted
+    values, those of a design built on the residual it leaves (each fold's at the fold's own refit). Tolerance fixed
+    before the run: 1e-9 relative (the same products, summed in another order)."""
     from veloce_pin.diagnosis import engine
     from veloce_pin.diagnosis.effects import CoulombFriction, TorqueOffset
     from veloce_pin.diagnosis.stability import _blocks, _Resampler
@@ -246,7 +249,7 @@ def test_resampled_pooled_sums_equal_grams_on_the_resampled_samples():
     effects = pr.effects([CoulombFriction(), TorqueOffset()])
     design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled=True)
     assert design.folds is not None and len(design.folds) >= 2
-    rs = _Resampler(design, design.residual, pr.sig.t_s, 1.0)
+    rs = _Resampler(design, pr.sig.t_s, 1.0)
     rng = np.random.default_rng(3)
     counts = {p: rng.integers(0, 3, n).astype(float) for p, n in zip(("fit", "held"), rs.n_blocks)}
     got = rs.resampled(counts)
@@ -262,6 +265,21 @@ def test_resampled_pooled_sums_equal_grams_on_the_resampled_samples():
     for (fit_k, inside_k), (inside, left) in zip(got.folds, design.regions()):
         close(fit_k, design.gram(samples["fit"][~np.isin(samples["fit"], left)]))
         close(inside_k, design.gram(samples["fit"][np.isin(samples["fit"], inside)]))
+    # a candidate fixed at refitted values: the parts at the whole-fit value, each fold at its own (made-up values)
+    c = design.candidates[0]
+    pf = SimpleNamespace(theta=[np.array([0.3])], fold_theta=[[np.array([0.1 + 0.05 * k])] for k in range(len(
+        design.folds))])
+    got = _Resampler(design, pr.sig.t_s, 1.0, (c.cols, pf, [0])).resampled(counts)
+
+    def gram_of(x, idx):  # the Gram sums of a design built on the residual r - A x itself
+        return engine._Design(pr.residual - design.correction(c, x), pr.sig, pr.fit, pr.held, effects,
+                              pr.column_filter, pr.mask).gram(idx)
+
+    for p in ("fit", "held"):
+        close(got.parts[p], gram_of(pf.theta[0], samples[p]))
+    for (fit_k, inside_k), (inside, left), ft in zip(got.folds, design.regions(), pf.fold_theta):
+        close(fit_k, gram_of(ft[0], samples["fit"][~np.isin(samples["fit"], left)]))
+        close(inside_k, gram_of(ft[0], samples["fit"][np.isin(samples["fit"], inside)]))
 
 
 def test_score_pooled_refuses_validation_logs():

@@ -139,11 +139,10 @@ def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the named sets of the two KUKA repeats agree on 3 joints of 7 (one-shot 2 of 7; with score='heldout' 5 of 7, "
-    "whose model loses to a plain friction fit on a half run): "
-    "the rigid body is refitted with lambda 0.1 on run 1 and 1.0 on run 2, and the frequencies of the other effects "
-    "on its residual differ between the runs beyond any tie (position spring on joint 3: 0.10 / 0.80, torque offset "
-    "on joint 4: 0.80 / 0.40, torque gain on joint 1: 0.30 / 0.67, ripple on joint 2: 0.57 / 0.83)"))
+    "the named sets of the two KUKA repeats agree on 2 joints of 7 (one-shot 0 of 7; with score='heldout' 5 of 7, "
+    "whose model loses to a plain friction fit on a half run): the frequencies differ between the runs beyond any "
+    "tie (torque offset on joint 4: 0.93 / 0.30; joint 2: Coulomb 0.63 / 0.10, Stribeck 0.47 / 1.00; Stribeck on "
+    "joint 5: 0.97 / 0.53)"))
 def test_kuka_two_repeats_name_the_same_sets_on_every_joint(kuka_named_sets):
     named, _ = kuka_named_sets
     assert _agreement(*named) == 7

@@ -1067,9 +1067,11 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
     non-physical values; the written model is the constrained refit (:mod:`veloce_pin.diagnosis.physical`), which
     cannot explain what those values explained (on the real KUKA runs, a spring-like torque of joint 7). So, with
     the selected effects fixed at their refitted values (the residual r - A x_phys, obtained from the Gram matrices:
-    b - G x, r'r - 2 b'x + x'G x), the same greedy selection (same tests, same bounded acceptance) is run over the
-    candidates not yet selected; what it accepts joins the selection, the whole selection is refitted, and so on.
-    The set only grows, so the rounds end. The steps of round k >= 1 carry ``selection_round = k``."""
+    b - G x, r'r - 2 b'x + x'G x; on the pooled score each leave-region-out fold's residual is that of the refit
+    without the fold's samples, :func:`_shifted_folds`), the same greedy selection (same tests, same bounded
+    acceptance) is run over the candidates not yet selected; what it accepts joins the selection, the whole
+    selection is refitted, and so on. The set only grows, so the rounds end. The steps of round k >= 1 carry
+    ``selection_round = k``."""
     from veloce_pin.diagnosis.physical import physical_refit
     from veloce_pin.diagnosis.stability import _Resampled
 
@@ -1082,13 +1084,8 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
         x = np.concatenate(pf.theta)
         cols = np.concatenate([c.cols for c in sel.selected])
 
-        def shifted(part):  # the sums of the residual r - A x
-            G, b, rr, cnt = part
-            Gc = G[:, :, cols]
-            return G, b - Gc @ x, rr - 2 * b[:, cols] @ x + np.einsum("a,jab,b->j", x, Gc[:, cols], x), cnt
-
-        parts = {p: shifted(v) for p, v in design.parts.items()}
-        folds = design.folds and [(shifted(f), shifted(i)) for f, i in design.folds]
+        parts = {p: _shifted(v, cols, x) for p, v in design.parts.items()}
+        folds = design.folds and _shifted_folds(design.folds, cols, pf)
         allowed = {i for i, c in enumerate(design.candidates) if not any(
             c.effect.name == s.effect.name and set(c.joints) & set(s.joints) for s in sel.selected)}
         new, steps, _, rejected, _, _ = _forward_select(_Resampled(parts, design.candidates, folds), crit, n_eff,
@@ -1100,6 +1097,24 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
         sel = _final_selection(design, sig, selected, steps, list(sel.skipped), rejected,
                                np.concatenate([c.cols for c in selected]), sel.weights, n_eff, column_filter)
     return sel, None
+
+
+def _shifted(part: tuple, cols: np.ndarray, x: np.ndarray) -> tuple:
+    """A part's sums (:meth:`_Design.gram`) for the residual r - A x of the columns ``cols`` with parameters ``x``
+    (b - G x, r'r - 2 b'x + x'G x): the residual of effects fixed at refitted values, from the Gram sums."""
+    G, b, rr, cnt = part
+    Gc = G[:, :, cols]
+    return G, b - Gc @ x, rr - 2 * b[:, cols] @ x + np.einsum("a,jab,b->j", x, Gc[:, cols], x), cnt
+
+
+def _shifted_folds(folds: list, cols: np.ndarray, pf, slots: Sequence[int] | None = None) -> list:
+    """The leave-region-out folds' sums (``design.folds``) for the residual of the refit ``pf`` (a
+    :class:`~veloce_pin.diagnosis.physical.PhysicalFit`; ``slots``: which of its candidates, default all, whose
+    columns are ``cols``): each fold shifted by the refit WITHOUT its samples (``pf.fold_theta``), so no region is
+    scored on a residual fitted on it."""
+    slots = range(len(pf.theta)) if slots is None else slots
+    xs = [np.concatenate([ft[k] for k in slots]) for ft in pf.fold_theta or [pf.theta] * len(folds)]
+    return [(_shifted(f, cols, xk), _shifted(i, cols, xk)) for (f, i), xk in zip(folds, xs)]
 
 
 def _rigid_body_by_refit(design: _Design, sig: Signals, sel: Selection, crit: SelectionCriteria, n_eff: float,

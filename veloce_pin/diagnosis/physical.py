@@ -165,6 +165,9 @@ class PhysicalFit:
     score_stderr: dict = field(default_factory=dict)  # lambda -> standard error of its score minus the best's
     lambda_best_score: float = 0.0  # the lambda of lowest validation score (the chosen one is within 1 SE of it)
     scored_sse: dict = field(default_factory=dict)  # lambda -> (n,) per-joint sum of squares [N^2 m^2], scored samples
+    # per leave-region-out fold (the design's regions, in order), the refit at lambda_chosen on the fit part without
+    # the fold's samples, per selected candidate as theta; None on validation logs or without folds
+    fold_theta: list[list[np.ndarray]] | None = None
 
     def lines(self) -> list[str]:
         """One text line per active constraint."""
@@ -399,7 +402,14 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         """(n,) per-joint (unweighted) sum of squares of r - A x on the used samples [N^2 m^2]."""
         return np.array([np.sum((wu > 0) * (r - M @ x[k]) ** 2) for M, k, r, wu in rows])
 
+    def fold_refit(part, n_in, lam):
+        """x of the refit at ``lam`` on a fold's fit sums ``part`` (``n_in`` samples)."""
+        G_f, b_f, _, _ = _weighted(part, cols, w)
+        H_f = T.T @ (G_f / np.outer(d, d) / n_in) @ T
+        return x_of(_barrier_newton(H_of(lam, H_f), T.T @ (b_f / d / n_in), y0, links, lo_idx, lo_s[fin]))
+
     lams = [float(lam) for lam in lambdas] if n_u else [0.0]
+    fold_xs = None
     folds = [] if held_is_validation or not n_u else design.regions()
     fit_sums = [f for f, _ in design.region_sums()] if folds else []  # the fit part's sums without each fold's
     fold_fit = [float(np.sum(f[3])) for f in fit_sums]  # samples each fold fits
@@ -417,13 +427,12 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         ids_all = _block_ids(design, design.fit_idx)
         sums = {lam: np.zeros(int(ids_all.max()) + 1) for lam in lams}
         jsse = {lam: np.zeros(design.n) for lam in lams}
+        fold_xs = {lam: [] for lam in lams}
         for (inside, _), part, n_in in zip(folds, fit_sums, fold_fit):
-            G_f, b_f, _, _ = _weighted(part, cols, w)
-            H_f = T.T @ (G_f / np.outer(d, d) / n_in) @ T
-            g_f = T.T @ (b_f / d / n_in)
             rows_in = rows_of(inside)
             for lam in lams:
-                x = x_of(_barrier_newton(H_of(lam, H_f), g_f, y0, links, lo_idx, lo_s[fin]))
+                x = fold_refit(part, n_in, lam)
+                fold_xs[lam].append(x)
                 sums[lam] += np.bincount(ids_all[inside], weights=sq_err(rows_in, x), minlength=sums[lam].size)
                 jsse[lam] += joint_sse(rows_in, x)
         n_val = Nfit
@@ -463,7 +472,11 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
                                "bound": f"> 0 (link of joint {model.joint_names[i]}; without the constraint: "
                                         f"smallest eigenvalue {ev_unc:.3g})"})
     theta = [x[pos[k]:pos[k + 1]].copy() for k in range(len(selected))]
-    return PhysicalFit(theta, active, lam, scores, where, pi, notes, se, lam_best, jsse)
+    if fold_xs is None and getattr(design, "folds", None) and not held_is_validation:  # the pooled score's folds
+        fold_xs = {lam: [fold_refit(part, max(float(np.sum(part[3])), 1.0), lam) for part, _ in design.folds]}
+    fold_theta = None if fold_xs is None else [[xk[pos[k]:pos[k + 1]].copy() for k in range(len(selected))]
+                                               for xk in fold_xs[lam]]
+    return PhysicalFit(theta, active, lam, scores, where, pi, notes, se, lam_best, jsse, fold_theta)
 
 
 __all__ = ["PhysicalFit", "physical_refit", "pseudo_inertia", "from_pseudo_inertia", "nearest_realisable",

@@ -27,8 +27,8 @@ blocks. The rigid-body parameters are not voted on the pooled score: a least-squ
 parameters without one region predicts that region badly, so the step tests would seldom accept them in any
 resample. They are decided on the whole log as the one-shot route decides them
 (``engine._grow_after_physical_refit``: their physically consistent refit's pooled score), and the resamples vote on
-the other candidates on the residual left by their refitted values (JSON: the rigid body comes first in
-``selection_frequency``, named, with no frequency).
+the other candidates on the residual left by their refitted values, each fold on that of the refit without the
+fold's samples (JSON: the rigid body comes first in ``selection_frequency``, named, with no frequency).
 On the physically consistent route the resamples apply the one-shot route's bounded acceptance (a candidate whose
 own fitted value lies below its physical bound is not accepted).
 
@@ -210,8 +210,8 @@ def _blocks(t_s: np.ndarray, idx: np.ndarray, block_s: float) -> list[np.ndarray
 class _BlockGrams:
     """Per-block, per-joint Gram matrices of one part of a design (only the columns touching each joint)."""
 
-    def __init__(self, design, blocks: Sequence[np.ndarray], residual: np.ndarray):
-        n, r, mask = design.n, residual, design.sample_mask
+    def __init__(self, design, blocks: Sequence[np.ndarray]):
+        n, r, mask = design.n, design.residual, design.sample_mask
         self.K, self.touch, self.n_blocks = design.K, design.touch, len(blocks)
         self.G, self.b, self.rr, self.cnt = [], [], np.zeros((len(blocks), n)), np.zeros((len(blocks), n))
         for j in range(n):
@@ -247,14 +247,17 @@ class _Resampled:
 
 class _Resampler:
     """The block Gram sums of a design's fit and held-out parts and, with the pooled score (``design.folds``), of its
-    leave-region-out folds (per region, the blocks' samples inside it and those its fit leaves out), on the residual
-    ``residual`` [N m]: a resample's sums, fold sums included, are weighted sums of them (module doc)."""
+    leave-region-out folds (per region, the blocks' samples inside it and those its fit leaves out): a resample's
+    sums, fold sums included, are weighted sums of them (module doc). ``shift``: (cols, pf, slots), candidates of the
+    refit ``pf`` (a :class:`~veloce_pin.diagnosis.physical.PhysicalFit`; their slots in it, their columns ``cols``)
+    fixed at their refitted values: the resamples' sums are those of the residual they leave, each fold's that of
+    the refit without the fold's samples (``engine._shifted_folds``)."""
 
-    def __init__(self, design, residual: np.ndarray, t_s: np.ndarray, block_s: float):
-        self.candidates = design.candidates
+    def __init__(self, design, t_s: np.ndarray, block_s: float, shift: tuple | None = None):
+        self.candidates, self.shift = design.candidates, shift
         blocks = {p: _blocks(t_s, idx, block_s) for p, idx in (("fit", design.fit_idx), ("held", design.held_idx))}
-        self.grams = {p: _BlockGrams(design, b, residual) for p, b in blocks.items()}
-        self.folds = [tuple(_BlockGrams(design, [np.intersect1d(b, s) for b in blocks["fit"]], residual)
+        self.grams = {p: _BlockGrams(design, b) for p, b in blocks.items()}
+        self.folds = [tuple(_BlockGrams(design, [np.intersect1d(b, s) for b in blocks["fit"]])
                             for s in (left, inside)) for inside, left in design.regions()] if design.folds else []
 
     @property
@@ -266,6 +269,11 @@ class _Resampler:
         parts = {p: g.part(counts[p]) for p, g in self.grams.items()}
         folds = [(tuple(a - c for a, c in zip(parts["fit"], left.part(counts["fit"]))), inside.part(counts["fit"]))
                  for left, inside in self.folds]
+        if self.shift is not None:
+            cols, pf, slots = self.shift
+            x = np.concatenate([pf.theta[k] for k in slots])
+            parts = {p: engine._shifted(v, cols, x) for p, v in parts.items()}
+            folds = engine._shifted_folds(folds, cols, pf, slots)
         return _Resampled(parts, self.candidates, folds or None)
 
     def draw(self, rng: np.random.Generator) -> _Resampled:
@@ -377,7 +385,7 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     one_shot = engine._final_selection(design, sig, *engine._forward_select(design, crit, n_eff, bounded=bounded),
                                        n_eff, column_filter)
     fixed: list[engine.Candidate] = []
-    residual = design.residual
+    shift = None
     if model is not None:
         one_shot, pf = engine._grow_after_physical_refit(design, sig, one_shot, crit, n_eff, column_filter, model)
         if design.folds:  # the pooled score: the rigid body decided on the whole log (module doc), fixed at its refit
@@ -386,10 +394,9 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
             from veloce_pin.diagnosis.physical import physical_refit
 
             pf = pf or physical_refit(design, one_shot.selected, one_shot.theta, one_shot.weights, model)
-            k = next(k for k, c in enumerate(one_shot.selected) if c is fixed[0])
-            residual = residual - design.correction(fixed[0], pf.theta[k])
+            shift = (fixed[0].cols, pf, [next(k for k, c in enumerate(one_shot.selected) if c is fixed[0])])
     voted = {i for i, c in enumerate(design.candidates) if not any(c is f for f in fixed)}
-    resampler = _Resampler(design, residual, sig.t_s, bs.block_s)
+    resampler = _Resampler(design, sig.t_s, bs.block_s, shift)
     rng = np.random.default_rng(bs.seed)
     index = {id(c): i for i, c in enumerate(design.candidates)}
     picks: list[set[Key]] = []
