@@ -402,11 +402,14 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         """(n,) per-joint (unweighted) sum of squares of r - A x on the used samples [N^2 m^2]."""
         return np.array([np.sum((wu > 0) * (r - M @ x[k]) ** 2) for M, k, r, wu in rows])
 
-    def fold_refit(part, n_in, lam):
-        """x of the refit at ``lam`` on a fold's fit sums ``part`` (``n_in`` samples)."""
+    def fold_problem(part, n_in):
+        """(H, g) of the data term on a fold's fit sums ``part`` (``n_in`` samples)."""
         G_f, b_f, _, _ = _weighted(part, cols, w)
-        H_f = T.T @ (G_f / np.outer(d, d) / n_in) @ T
-        return x_of(_barrier_newton(H_of(lam, H_f), T.T @ (b_f / d / n_in), y0, links, lo_idx, lo_s[fin]))
+        return T.T @ (G_f / np.outer(d, d) / n_in) @ T, T.T @ (b_f / d / n_in)
+
+    def fold_refit(problem, lam):
+        """x of the refit at ``lam`` on a fold's :func:`fold_problem`."""
+        return x_of(_barrier_newton(H_of(lam, problem[0]), problem[1], y0, links, lo_idx, lo_s[fin]))
 
     lams = [float(lam) for lam in lambdas] if n_u else [0.0]
     fold_xs = None
@@ -429,9 +432,9 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         jsse = {lam: np.zeros(design.n) for lam in lams}
         fold_xs = {lam: [] for lam in lams}
         for (inside, _), part, n_in in zip(folds, fit_sums, fold_fit):
-            rows_in = rows_of(inside)
+            rows_in, problem = rows_of(inside), fold_problem(part, n_in)
             for lam in lams:
-                x = fold_refit(part, n_in, lam)
+                x = fold_refit(problem, lam)
                 fold_xs[lam].append(x)
                 sums[lam] += np.bincount(ids_all[inside], weights=sq_err(rows_in, x), minlength=sums[lam].size)
                 jsse[lam] += joint_sse(rows_in, x)
@@ -473,7 +476,8 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
                                         f"smallest eigenvalue {ev_unc:.3g})"})
     theta = [x[pos[k]:pos[k + 1]].copy() for k in range(len(selected))]
     if fold_xs is None and getattr(design, "folds", None) and not held_is_validation:  # the pooled score's folds
-        fold_xs = {lam: [fold_refit(part, max(float(np.sum(part[3])), 1.0), lam) for part, _ in design.folds]}
+        fold_xs = {lam: [fold_refit(fold_problem(part, max(float(np.sum(part[3])), 1.0)), lam)
+                         for part, _ in design.folds]}
     fold_theta = None if fold_xs is None else [[xk[pos[k]:pos[k + 1]].copy() for k in range(len(selected))]
                                                for xk in fold_xs[lam]]
     return PhysicalFit(theta, active, lam, scores, where, pi, notes, se, lam_best, jsse, fold_theta)
