@@ -139,10 +139,10 @@ def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the named sets of the two KUKA repeats agree on 2 joints of 7 (one-shot 0 of 7; with score='heldout' 5 of 7, "
-    "whose model loses to a plain friction fit on a half run): the frequencies differ between the runs beyond any "
-    "tie (torque offset on joint 4: 0.93 / 0.30; joint 2: Coulomb 0.63 / 0.10, Stribeck 0.47 / 1.00; Stribeck on "
-    "joint 5: 0.97 / 0.53)"))
+    "the named sets of the two KUKA repeats agree on 5 joints of 7 (one-shot 0 of 7): on joint 3 the family of "
+    "friction laws and torque gain is selected in every resample of both runs but run 1 names two members (torque "
+    "gain 1.00, Stribeck 0.60) and run 2 one (Coulomb 0.77), a position spring 0.30 / 0.87; on joint 6 the Coulomb "
+    "family 0.70 / 0.50, against a threshold of 0.65"))
 def test_kuka_two_repeats_name_the_same_sets_on_every_joint(kuka_named_sets):
     named, _ = kuka_named_sets
     assert _agreement(*named) == 7

@@ -25,10 +25,14 @@ L_bk) and scored on sum_b c_b I_bk. Every sample of the resample is then scored 
 the one-shot selection, and a candidate is named for what it predicts over the whole log, not over a tail of a few
 blocks. The rigid-body parameters are not voted on the pooled score: a least-squares fit of tens of inertial
 parameters without one region predicts that region badly, so the step tests would seldom accept them in any
-resample. They are decided on the whole log as the one-shot route decides them
-(``engine._grow_after_physical_refit``: their physically consistent refit's pooled score), and the resamples vote on
-the other candidates on the residual left by their refitted values, each fold on that of the refit without the
-fold's samples (JSON: the rigid body comes first in ``selection_frequency``, named, with no frequency).
+resample. Whether they are named is decided on the whole log as the one-shot route decides it
+(``engine._grow_after_physical_refit``: their physically consistent refit's pooled score). Their values are fixed
+at the physically consistent refit of the rigid body with the reference effects :data:`REFERENCE_EFFECTS` on every
+joint (the standard joint-space identification model; weights 1 / sigma_j^2 of that model's own least-squares
+residual), not with the one-shot selection's effects and weights: those are the hard decisions the bootstrap is
+there to average, and a rigid body refitted with them would carry them into every resample. The resamples vote on
+the other candidates on the residual left by those values, each fold on that of the refit without the fold's
+samples (JSON: the rigid body comes first in ``selection_frequency``, named, with no frequency).
 On the physically consistent route the resamples apply the one-shot route's bounded acceptance (a candidate whose
 own fitted value lies below its physical bound is not accepted).
 
@@ -102,6 +106,11 @@ NAMING_Z = 1.645
 #: of the squared norm of one effect's (unit) column is a multiple of the other's, the two are more alike than
 #: different.
 FAMILY_CORRELATION = math.sqrt(0.5)
+#: Effects fitted with the rigid body, on every joint that has them, for the rigid-body values the pooled
+#: resamples are fixed at (module doc). ASSUMPTION: per-joint Coulomb and viscous friction and a torque offset, the
+#: standard model of joint-space dynamic identification: what every joint of a geared arm has, whatever else the
+#: log shows.
+REFERENCE_EFFECTS = ("coulomb_friction", "viscous_friction", "torque_offset")
 
 
 def naming_threshold(n_resamples: int) -> float:
@@ -159,7 +168,8 @@ class StableSelection:
         fam_of = {k: f for f in self.families for k in f}
         rows = [{"effect": k[0], "joints": [j + 1 for j in k[1]], "frequency": None, "named": True, "family": [k[0]],
                  "family_frequency": None,
-                 "decided_on": "the whole log, by the pooled score of its physically consistent refit"}
+                 "decided_on": "the whole log, by the pooled score of its physically consistent refit; its values "
+                               "those of its refit with " + ", ".join(REFERENCE_EFFECTS) + " on every joint"}
                 for k in self.fixed]
         voted = []
         for k in sorted((set(self.frequency) | named) - set(self.fixed)):
@@ -183,8 +193,9 @@ class StableSelection:
                            f"{b.family_correlation:g} (shared effects projected out) are one family, and a family "
                            f"selected in >= {100 * thr:.0f} % of the resamples names the laws the resamples prefer "
                            f"(a tie in a paired sign test goes to the simplest law); scored on "
-                           + ("the tail pooled with leave-region-out on the fit part, the rigid body decided on the "
-                              "whole log" if self.design.folds else "the held-out part"),
+                           + (f"the tail pooled with leave-region-out on the fit part, the rigid body decided on the "
+                              f"whole log and fixed at its refit with {', '.join(REFERENCE_EFFECTS)}"
+                              if self.design.folds else "the held-out part"),
                 "score": "pooled" if self.design.folds else "heldout",
                 "elapsed_s": self.elapsed_s}
 
@@ -387,14 +398,20 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     fixed: list[engine.Candidate] = []
     shift = None
     if model is not None:
-        one_shot, pf = engine._grow_after_physical_refit(design, sig, one_shot, crit, n_eff, column_filter, model)
-        if design.folds:  # the pooled score: the rigid body decided on the whole log (module doc), fixed at its refit
+        one_shot, _ = engine._grow_after_physical_refit(design, sig, one_shot, crit, n_eff, column_filter, model)
+        if design.folds:  # the pooled score: the rigid body decided on the whole log (module doc)
             fixed = [c for c in one_shot.selected if c.effect.name == "rigid_body_parameters"]
-        if fixed:
+        if fixed:  # fixed at its refit with the reference effects (module doc)
             from veloce_pin.diagnosis.physical import physical_refit
 
-            pf = pf or physical_refit(design, one_shot.selected, one_shot.theta, one_shot.weights, model)
-            shift = (fixed[0].cols, pf, [next(k for k, c in enumerate(one_shot.selected) if c is fixed[0])])
+            reference: dict[Key, engine.Candidate] = {}
+            for c in design.candidates:
+                if len(c.joints) == 1 and c.effect.name in REFERENCE_EFFECTS:
+                    reference.setdefault(_key(c), c)
+            ref = fixed + list(reference.values())
+            ref_sel = engine._final_selection(design, sig, ref, [], [], None, np.concatenate([c.cols for c in ref]),
+                                              one_shot.weights, n_eff, column_filter)
+            shift = (fixed[0].cols, physical_refit(design, ref, ref_sel.theta, ref_sel.weights, model), [0])
     voted = {i for i, c in enumerate(design.candidates) if not any(c is f for f in fixed)}
     resampler = _Resampler(design, sig.t_s, bs.block_s, shift)
     rng = np.random.default_rng(bs.seed)
@@ -446,7 +463,7 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
 
 __all__ = ["Bootstrap", "StableSelection", "select_stable", "naming_threshold", "named_families",
            "canonical_correlation", "BOOTSTRAP_BLOCK_S", "BOOTSTRAP_RESAMPLES", "BOOTSTRAP_SEED", "NAMING_THRESHOLD",
-           "NAMING_Z", "FAMILY_CORRELATION"]
+           "NAMING_Z", "FAMILY_CORRELATION", "REFERENCE_EFFECTS"]
 
 
 def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
