@@ -97,6 +97,34 @@ def test_ur5_payload_refit_keeps_every_link_realisable():
                                rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.slow
+def test_stable_route_with_a_joint_at_rest_refits_without_its_friction_columns():
+    """A joint the log never moves (q' = 0 exactly: its Coulomb and viscous columns are zero) on the stable pooled
+    route, whose rigid body is fixed at its refit with the reference friction effects: those columns are left out
+    of that refit (no overflow, no NaN), and the hidden payload is still named."""
+    import warnings
+
+    import pinocchio as pin
+
+    from veloce_pin.diagnosis.urdf_model import UrdfModel
+
+    m_true = UrdfModel("ur_description/urdf/ur5_robot.urdf")
+    last = m_true.model.njoints - 1
+    m_true.model.inertias[last] += pin.Inertia(2.0, np.array([0.0, 0.0, 0.05]), np.diag([1e-3, 1e-3, 1e-3]))
+    m_true.data = m_true.model.createData()
+    rng, t, q, dq, ddq = _excitation(m_true.n, seed=5)
+    q[:, 5], dq[:, 5], ddq[:, 5] = 0.3, 0.0, 0.0  # the wrist's last joint at rest [rad]
+    tau = m_true.rnea(q, dq, ddq) + rng.normal(0, 0.05, q.shape)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        res, _ = diagnose_stable(Log(t, q, tau, dq_rad_s=dq), UrdfModel("ur_description/urdf/ur5_robot.urdf"),
+                                 bootstrap=FAST)
+    j = res.to_json()
+    assert "rigid_body_parameters" in [e["name"] for e in j["effects"]]
+    assert np.all(np.isfinite(j["residual_rms_after_Nm"]))
+    assert sum(j["residual_rms_after_Nm"]) < 0.2 * sum(j["residual_rms_before_Nm"])
+
+
 def test_barrier_solver_matches_an_independent_conic_solver():
     """The log-barrier interior point method (physical.py, no conic-solver dependency) reaches the optimum of the
     same convex problem as cvxpy with the Clarabel conic solver (an LMI per link, bounds): on the UR5 payload

@@ -404,11 +404,10 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
         if fixed:  # fixed at its refit with the reference effects (module doc)
             from veloce_pin.diagnosis.physical import physical_refit
 
-            reference: dict[Key, engine.Candidate] = {}
-            for c in design.candidates:
-                if len(c.joints) == 1 and c.effect.name in REFERENCE_EFFECTS:
-                    reference.setdefault(_key(c), c)
-            ref = fixed + list(reference.values())
+            reference = {i for i, c in enumerate(design.candidates)
+                         if len(c.joints) == 1 and c.effect.name in REFERENCE_EFFECTS}
+            # those the log identifies (a joint at rest has no friction column), none tested, after the rigid body
+            ref = fixed + engine._forward_select(design, crit, n_eff, allowed=reference, force=True)[0]
             ref_sel = engine._final_selection(design, sig, ref, [], [], None, np.concatenate([c.cols for c in ref]),
                                               one_shot.weights, n_eff, column_filter)
             shift = (fixed[0].cols, physical_refit(design, ref, ref_sel.theta, ref_sel.weights, model), [0])
