@@ -78,7 +78,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 import numpy as np
@@ -407,7 +407,8 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
             reference = {i for i, c in enumerate(design.candidates)
                          if len(c.joints) == 1 and c.effect.name in REFERENCE_EFFECTS}
             # those the log identifies (a joint at rest has no friction column), none tested, after the rigid body
-            ref = fixed + engine._forward_select(design, crit, n_eff, allowed=reference, force=True)[0]
+            ref = fixed + engine._forward_select(design, replace(crit, max_steps=len(reference)), n_eff,
+                                                 allowed=reference, force=True)[0]
             ref_sel = engine._final_selection(design, sig, ref, [], [], None, np.concatenate([c.cols for c in ref]),
                                               one_shot.weights, n_eff, column_filter)
             shift = (fixed[0].cols, physical_refit(design, ref, ref_sel.theta, ref_sel.weights, model), [0])
