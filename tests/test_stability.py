@@ -49,6 +49,33 @@ def test_canonical_correlation_of_column_spans():
     assert canonical_correlation(G0, np.array([2]), np.array([0])) == 0.0
 
 
+def test_laws_of_one_phenomenon_are_one_family_whatever_their_correlation():
+    """Coulomb friction and the Stribeck excess of one joint are one family (PHENOMENA) even when their columns are
+    uncorrelated; on another joint, or for another effect, only the canonical correlation links."""
+    from types import SimpleNamespace
+
+    from veloce_pin.diagnosis.stability import PHENOMENA, _families
+
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(400, 5))  # independent columns: no pair reaches the correlation threshold
+    X[:, 4] = X[:, 3] + 0.1 * rng.normal(size=400)  # ... except the two ripples of joint 2
+    G = X.T @ X
+
+    def cand(name, joint, col):
+        return SimpleNamespace(effect=SimpleNamespace(name=name), joints=(joint,), cols=np.array([col]))
+
+    cands = [cand("coulomb_friction", 0, 0), cand("stribeck_friction", 0, 1), cand("torque_offset", 0, 2),
+             cand("stribeck_friction", 1, 3), cand("position_ripple", 1, 4)]
+    design = SimpleNamespace(parts={"fit": (G[None], None, None, None)}, candidates=cands)
+    fam = {frozenset(f) for f in _families(design, np.ones(1), np.zeros(0, int), 0.7)}
+    assert fam == {frozenset({("coulomb_friction", (0,)), ("stribeck_friction", (0,))}),
+                   frozenset({("torque_offset", (0,))}),
+                   frozenset({("stribeck_friction", (1,)), ("position_ripple", (1,))})}
+    alone = {frozenset(f) for f in _families(design, np.ones(1), np.zeros(0, int), 0.7, phenomena=())}
+    assert frozenset({("coulomb_friction", (0,))}) in alone and frozenset({("stribeck_friction", (0,))}) in alone
+    assert ("coulomb_friction", "stribeck_friction") in PHENOMENA
+
+
 @pytest.mark.slow
 def test_hidden_offset_and_friction_named_in_every_resample():
     n = 3
@@ -139,13 +166,47 @@ def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the named sets of the two KUKA repeats agree on 5 joints of 7 (one-shot 0 of 7): on joint 3 the family of "
+    "the named sets of the two KUKA repeats agree on 6 joints of 7 (one-shot 0 of 7): on joint 3 the family of "
     "friction laws and torque gain is selected in every resample of both runs but run 1 names two members (torque "
-    "gain 1.00, Stribeck 0.60) and run 2 one (Coulomb 0.77), a position spring 0.30 / 0.87; on joint 6 the Coulomb "
-    "family 0.70 / 0.50, against a threshold of 0.65"))
+    "gain 1.00, Stribeck 0.60) and run 2 one (Coulomb 0.77), a position spring 0.30 / 0.87, the position ripple's "
+    "family 0.53 / 0.73; the runs' torque difference on joint 3 is explained by those columns beyond its phase-"
+    "randomised surrogates only weakly (p = 0.037, Bonferroni 0.26 over 7 joints)"))
 def test_kuka_two_repeats_name_the_same_sets_on_every_joint(kuka_named_sets):
     named, _ = kuka_named_sets
     assert _agreement(*named) == 7
+
+
+@pytest.mark.slow
+def test_kuka_repeats_torque_difference_is_explained_by_the_effect_columns_only_weakly_on_joint_3():
+    """Model-free check of the two KUKA repeats (the README's figures): the torque difference tau_1 - tau_2, sample
+    by sample (the same motion), regressed per joint on Coulomb, viscous, Stribeck, spring and gain columns of the
+    runs' mean motion (offset removed), against 2000 phase-randomised surrogates of the difference (its spectrum
+    kept, its relation to the motion destroyed; seed 2). Joint 3 is the only joint below p = 0.05, and over seven
+    joints not below it after a Bonferroni correction: weak evidence that joint 3 changed between the runs."""
+    if not _kuka().is_dir():
+        pytest.skip(f"real KUKA LWR4+ runs not found at {_kuka()} (set VELOCE_PIN_SHARED_DATA)")
+    z = [np.load(_kuka() / f"measurements_{i}.npz") for i in (1, 2)]
+    d = z[0]["torques"] - z[1]["torques"]
+    q = 0.5 * (z[0]["positions"] + z[1]["positions"])
+    v = 0.5 * (z[0]["velocities"] + z[1]["velocities"])
+    tau = 0.5 * (z[0]["torques"] + z[1]["torques"])
+    rng, n_s, N = np.random.default_rng(2), 2000, d.shape[0]
+    p = []
+    for j in range(7):
+        X = np.column_stack([np.tanh(v[:, j] / EPS), v[:, j], q[:, j], tau[:, j],
+                             np.exp(-(v[:, j] / 0.1) ** 2) * np.tanh(v[:, j] / EPS)])
+        Q = np.linalg.qr(X - X.mean(axis=0))[0]  # orthonormal basis of the (offset-free) columns
+        y = d[:, j] - d[:, j].mean()
+        amp = np.abs(np.fft.rfft(y))
+        ph = rng.uniform(0, 2 * np.pi, (n_s, amp.size))
+        ph[:, 0] = 0.0
+        ys = np.fft.irfft(amp * np.exp(1j * ph), n=N, axis=1)  # (n_s, N) surrogates
+        r2 = np.sum((Q.T @ y) ** 2) / (y @ y)  # fraction of the difference the columns explain
+        null = np.sum((ys @ Q) ** 2, axis=1) / np.sum(ys ** 2, axis=1)
+        p.append((1 + np.sum(null >= r2)) / (1 + n_s))
+    print("p per joint:", [round(float(x), 3) for x in p])
+    assert int(np.argmin(p)) == 2 and p[2] < 0.05 < 7 * p[2]
+    assert all(x >= 0.05 for k, x in enumerate(p) if k != 2)
 
 
 @pytest.mark.slow

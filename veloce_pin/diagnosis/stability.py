@@ -49,7 +49,9 @@ first canonical correlation
     rho(A, B) = sigma_max( (A^T A)^-1/2 A^T B (B^T B)^-1/2 )   (the cosine of the smallest angle between spans)
 
 is computed for every pair of variants; two effects are linked when the largest rho over their variants is
->= :data:`FAMILY_CORRELATION`, and a family is a connected component of the links on a joint (a single effect
+>= :data:`FAMILY_CORRELATION`, or when both are laws of one phenomenon (:data:`PHENOMENA`: Coulomb friction and the
+Stribeck excess, the high- and low-speed laws of a joint's dry friction, whose columns correlate little on a joint
+that moves fast most of the time), and a family is a connected component of the links on a joint (a single effect
 is its own family; an effect acting on several joints is always its own family). A resample selects a family
 when it selects any member. The resamples split their votes between the members of a family (which member a
 resample picks is a coin toss on near-identical columns), so the family's frequency is what decides.
@@ -111,6 +113,12 @@ FAMILY_CORRELATION = math.sqrt(0.5)
 #: standard model of joint-space dynamic identification: what every joint of a geared arm has, whatever else the
 #: log shows.
 REFERENCE_EFFECTS = ("coulomb_friction", "viscous_friction", "torque_offset")
+#: Effects that are laws of one phenomenon, one family on every joint whatever their columns' correlation (module
+#: doc). ASSUMPTION: Coulomb friction and the Stribeck excess, the two laws of a joint's dry friction. The Stribeck
+#: column is the Coulomb column restricted to low speed (exp(-(dq/v_s)^2) tanh(dq/eps)): a resample that finds dry
+#: friction on a joint fits it with the one law or the other according to where in speed its blocks show it, so the
+#: resamples split their votes between two effects that answer one question, whether the joint has dry friction.
+PHENOMENA = (("coulomb_friction", "stribeck_friction"),)
 
 
 def naming_threshold(n_resamples: int) -> float:
@@ -132,6 +140,7 @@ class Bootstrap:
     seed: int = BOOTSTRAP_SEED
     threshold: float | None = None  # None: naming_threshold(n_resamples)
     family_correlation: float = FAMILY_CORRELATION
+    phenomena: tuple[tuple[str, ...], ...] = PHENOMENA  # effect names always one family on a joint (module doc)
 
     @property
     def naming_threshold(self) -> float:
@@ -184,13 +193,14 @@ class StableSelection:
         b = self.bootstrap
         thr = b.naming_threshold
         return {"n_resamples": b.n_resamples, "block_s": b.block_s, "seed": b.seed, "threshold": thr,
-                "family_correlation": b.family_correlation,
+                "family_correlation": b.family_correlation, "phenomena": [list(p) for p in b.phenomena],
                 "blocks_fit": self.n_blocks[0], "blocks_heldout": self.n_blocks[1],
                 "one_shot_named": sorted([c.effect.name, [j + 1 for j in c.joints]] for c in self.one_shot.selected),
                 "meaning": f"block bootstrap over time ({b.block_s:g} s blocks of the fit and held-out parts, "
                            f"{b.n_resamples} resamples with replacement, seed {b.seed}); the selection is re-run on "
                            f"each resample; effects of one joint whose columns have a canonical correlation >= "
-                           f"{b.family_correlation:g} (shared effects projected out) are one family, and a family "
+                           f"{b.family_correlation:g} (shared effects projected out), or laws of one phenomenon "
+                           f"({'; '.join(', '.join(p) for p in b.phenomena) or 'none'}), are one family, and a family "
                            f"selected in >= {100 * thr:.0f} % of the resamples names the laws the resamples prefer "
                            f"(a tie in a paired sign test goes to the simplest law); scored on "
                            + (f"the tail pooled with leave-region-out on the fit part, the rigid body decided on the "
@@ -313,9 +323,11 @@ def canonical_correlation(G: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return float(min(np.linalg.svd(Ia @ G[np.ix_(a, b)] @ Ib, compute_uv=False)[0], 1.0))
 
 
-def _families(design, w: np.ndarray, background: np.ndarray, rho_min: float) -> list[tuple[Key, ...]]:
+def _families(design, w: np.ndarray, background: np.ndarray, rho_min: float,
+              phenomena: Sequence[Sequence[str]] = PHENOMENA) -> list[tuple[Key, ...]]:
     """The families of the candidates of ``design`` (module doc): fit-part Gram weighted by ``w`` [1/(N m)^2], the
-    ``background`` columns projected out; members in candidate order."""
+    ``background`` columns projected out; two effects of one joint are linked when their first canonical correlation
+    is >= ``rho_min`` or when both names are in one set of ``phenomena``; members in candidate order."""
     G = np.einsum("j,jab->ab", w, design.parts["fit"][0])
     if background.size:
         Gpp = G[np.ix_(background, background)]
@@ -338,7 +350,8 @@ def _families(design, w: np.ndarray, background: np.ndarray, rho_min: float) -> 
         for kb in keys[i + 1:]:
             if kb[1] != ka[1] or root(ka) == root(kb):
                 continue
-            if max(canonical_correlation(G, ca, cb) for ca in variants[ka] for cb in variants[kb]) >= rho_min:
+            if (any({ka[0], kb[0]} <= set(p) for p in phenomena)
+                    or max(canonical_correlation(G, ca, cb) for ca in variants[ka] for cb in variants[kb]) >= rho_min):
                 parent[root(kb)] = root(ka)
     groups: dict[Key, list[Key]] = {}
     for k in keys:
@@ -432,7 +445,8 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     background = [c.cols for c in design.candidates if len(c.joints) > 1 and frequency.get(_key(c), 0.0) >= thr]
     background += [c.cols for c in fixed]
     families = _families(design, one_shot.weights,
-                         np.concatenate(background) if background else np.zeros(0, int), bs.family_correlation)
+                         np.concatenate(background) if background else np.zeros(0, int), bs.family_correlation,
+                         bs.phenomena)
     family_frequency = {f: sum(1 for ks in picks if ks.intersection(f)) / bs.n_resamples for f in families}
     first = {}
     for i, c in enumerate(design.candidates):
@@ -463,7 +477,7 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
 
 __all__ = ["Bootstrap", "StableSelection", "select_stable", "naming_threshold", "named_families",
            "canonical_correlation", "BOOTSTRAP_BLOCK_S", "BOOTSTRAP_RESAMPLES", "BOOTSTRAP_SEED", "NAMING_THRESHOLD",
-           "NAMING_Z", "FAMILY_CORRELATION", "REFERENCE_EFFECTS"]
+           "NAMING_Z", "FAMILY_CORRELATION", "REFERENCE_EFFECTS", "PHENOMENA"]
 
 
 def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
