@@ -65,9 +65,9 @@ def work(tmp_path_factory):
 
 
 def test_every_command_is_covered():
-    covered = {"bench", "codegen", "compare-models", "diagnose", "draw", "excite", "identify", "identify-friction",
-               "params", "reproduce", "simulate", "torque", "urdf"}
-    # a new command needs its end-to-end test (torque: tests/test_torque_cli.py)
+    covered = {"bench", "codegen", "compare-models", "compare-runs", "diagnose", "draw", "excite", "identify",
+               "identify-friction", "params", "reproduce", "simulate", "torque", "urdf"}
+    # a new command needs its end-to-end test (torque: tests/test_torque_cli.py; compare-runs: tests/test_repeats.py)
     assert {m.NAME for m in _command_modules()} == covered
 
 
@@ -78,6 +78,7 @@ def test_every_command_is_covered():
 #: ``log4.csv`` (a 4-joint log)
 ERROR_CASES = [
     (["bench", "--repeats", "0"], "--repeats"),
+    (["compare-runs", "TMP/log.csv", "TMP/log4.csv"], "joint counts"),
     (["codegen", "--params", "TMP/missing.yaml", "--out", "TMP/cg"], "missing.yaml"),
     (["compare-models", "--params", "TMP/missing.yaml"], "missing.yaml"),
     (["diagnose", "TMP/missing.csv", "--model", "consistent"], "missing.csv"),

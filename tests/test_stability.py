@@ -169,44 +169,11 @@ def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
     "the named sets of the two KUKA repeats agree on 6 joints of 7 (one-shot 0 of 7): on joint 3 the family of "
     "friction laws and torque gain is selected in every resample of both runs but run 1 names two members (torque "
     "gain 1.00, Stribeck 0.60) and run 2 one (Coulomb 0.77), a position spring 0.30 / 0.87, the position ripple's "
-    "family 0.53 / 0.73; the runs' torque difference on joint 3 is explained by those columns beyond its phase-"
-    "randomised surrogates only weakly (p = 0.037, Bonferroni 0.26 over 7 joints)"))
+    "family 0.53 / 0.73; the model-free comparison of the runs (tests/test_repeats.py) finds no joint that changed "
+    "(Holm), joint 3's unadjusted p the smallest but one (0.117; 0.033 with a single Stribeck velocity)"))
 def test_kuka_two_repeats_name_the_same_sets_on_every_joint(kuka_named_sets):
     named, _ = kuka_named_sets
     assert _agreement(*named) == 7
-
-
-@pytest.mark.slow
-def test_kuka_repeats_torque_difference_is_explained_by_the_effect_columns_only_weakly_on_joint_3():
-    """Model-free check of the two KUKA repeats (the README's figures): the torque difference tau_1 - tau_2, sample
-    by sample (the same motion), regressed per joint on Coulomb, viscous, Stribeck, spring and gain columns of the
-    runs' mean motion (offset removed), against 2000 phase-randomised surrogates of the difference (its spectrum
-    kept, its relation to the motion destroyed; seed 2). Joint 3 is the only joint below p = 0.05, and over seven
-    joints not below it after a Bonferroni correction: weak evidence that joint 3 changed between the runs."""
-    if not _kuka().is_dir():
-        pytest.skip(f"real KUKA LWR4+ runs not found at {_kuka()} (set VELOCE_PIN_SHARED_DATA)")
-    z = [np.load(_kuka() / f"measurements_{i}.npz") for i in (1, 2)]
-    d = z[0]["torques"] - z[1]["torques"]
-    q = 0.5 * (z[0]["positions"] + z[1]["positions"])
-    v = 0.5 * (z[0]["velocities"] + z[1]["velocities"])
-    tau = 0.5 * (z[0]["torques"] + z[1]["torques"])
-    rng, n_s, N = np.random.default_rng(2), 2000, d.shape[0]
-    p = []
-    for j in range(7):
-        X = np.column_stack([np.tanh(v[:, j] / EPS), v[:, j], q[:, j], tau[:, j],
-                             np.exp(-(v[:, j] / 0.1) ** 2) * np.tanh(v[:, j] / EPS)])
-        Q = np.linalg.qr(X - X.mean(axis=0))[0]  # orthonormal basis of the (offset-free) columns
-        y = d[:, j] - d[:, j].mean()
-        amp = np.abs(np.fft.rfft(y))
-        ph = rng.uniform(0, 2 * np.pi, (n_s, amp.size))
-        ph[:, 0] = 0.0
-        ys = np.fft.irfft(amp * np.exp(1j * ph), n=N, axis=1)  # (n_s, N) surrogates
-        r2 = np.sum((Q.T @ y) ** 2) / (y @ y)  # fraction of the difference the columns explain
-        null = np.sum((ys @ Q) ** 2, axis=1) / np.sum(ys ** 2, axis=1)
-        p.append((1 + np.sum(null >= r2)) / (1 + n_s))
-    print("p per joint:", [round(float(x), 3) for x in p])
-    assert int(np.argmin(p)) == 2 and p[2] < 0.05 < 7 * p[2]
-    assert all(x >= 0.05 for k, x in enumerate(p) if k != 2)
 
 
 @pytest.mark.slow

@@ -7,7 +7,8 @@ Plug-in API (generic, no VELOCE dependency):
 * candidate effects: :mod:`effects` (``Effect``, ``ColumnEffect``, ``BlockEffect``, the library);
 * signals: :class:`veloce_pin.measurement.signals.Signals` (re-exported here and by :mod:`effects`);
 * the workflow :func:`engine.diagnose` and the selection engine :func:`engine.select_effects`;
-* output: :mod:`report` (text, YAML, figures) and ``DiagnosisResult.to_json()``.
+* output: :mod:`report` (text, YAML, figures) and ``DiagnosisResult.to_json()``;
+* two repeats of one motion compared without a model: :func:`repeats.compare_repeats`.
 """
 
 from veloce_pin.diagnosis.effects import BlockEffect, ColumnEffect, Effect, Signals, default_joint_effects

@@ -1,0 +1,55 @@
+"""``veloce-pin compare-runs LOG_A LOG_B``: did the robot change between two repeats of one motion?
+
+Model-free (:mod:`veloce_pin.diagnosis.repeats`): the runs are aligned in time, checked to be repeats (the same
+positions), and per joint the torque difference tau_A - tau_B is regressed on the columns of the per-joint friction
+and transmission laws and tested against phase-randomised surrogates of itself (the same spectrum, no relation to
+the motion), Holm-adjusted over the joints. Use it when two repeats diagnosed separately name different effects:
+a joint listed as changed differed between the runs; on the others the difference is no more than noise.
+
+Example (two runs of one excitation trajectory)::
+
+    veloce-pin compare-runs run1.npz run2.npz --json
+"""
+
+from __future__ import annotations
+
+import json
+
+__all__ = ["NAME", "HELP", "add_arguments", "run"]
+
+NAME = "compare-runs"
+HELP = "compare two repeats of one motion, model-free: which joints' torques differ by more than noise"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("log_a", metavar="LOG_A", help="first run (any log format diagnose reads)")
+    p.add_argument("log_b", metavar="LOG_B", help="second run of the same motion")
+    p.add_argument("--map", metavar="MAP", help="JSON/YAML column mapping for CSVs with other column names")
+    p.add_argument("--topic", metavar="TOPIC", help="ROS bag: the sensor_msgs/JointState topic (when several)")
+    p.add_argument("--effects", nargs="+", metavar="NAME",
+                   help="the per-joint laws whose change is tested (default: coulomb_friction viscous_friction "
+                        "stribeck_friction position_spring torque_gain)")
+    p.add_argument("--surrogates", type=int, default=2000,
+                   help="phase-randomised surrogates per joint (default 2000)")
+    p.add_argument("--alpha", type=float, default=0.05,
+                   help="level of the Holm-adjusted p below which a joint changed (default 0.05)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the surrogates (default 0)")
+    p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
+
+
+def run(args) -> int:
+    from veloce_pin.commands._validate import at_least, fraction
+    from veloce_pin.diagnosis.effects import default_joint_effects
+    from veloce_pin.diagnosis.repeats import compare_repeats
+    from veloce_pin.measurement.logs import load_log
+
+    at_least("--surrogates", args.surrogates, 19)
+    fraction("--alpha", args.alpha)
+    effects = default_joint_effects(include=args.effects) if args.effects else None
+    a, b = (load_log(p, mapping=args.map, topic=args.topic) for p in (args.log_a, args.log_b))
+    r = compare_repeats(a, b, effects=effects, n_surrogates=args.surrogates, alpha=args.alpha, seed=args.seed)
+    if args.json:
+        print(json.dumps(r.to_json(), indent=2))
+    else:
+        print("\n".join(r.lines()))
+    return 0

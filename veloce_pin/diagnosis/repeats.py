@@ -1,0 +1,234 @@
+"""Did the robot change between two repeats of one motion? A model-free comparison of their torques.
+
+Two runs of one trajectory on one robot give the same torque sample by sample, up to noise, unless the robot changed
+between them (a joint warmer, a cable moved, a payload). When their diagnoses name different effects
+(:mod:`veloce_pin.diagnosis.stability`), this comparison tells the two causes apart without any model: the URDF, the
+rigid body and the selection play no part.
+
+Alignment. Both logs are filtered as the diagnosis filters them (:func:`veloce_pin.measurement.signals.prepare_signals`,
+preset ``"diagnosis"``). Run B is interpolated (linearly) onto run A's time stamps shifted by s, relative to each
+run's start, s on a grid of A's median sample period within +-:data:`MAX_SHIFT_S`: the s that minimises the mismatch
+sum_j RMS(q_A,j - q_B,j) / std(q_A,j) over the overlap. A joint moves when std(q_A,j) >= :data:`MIN_MOTION_RAD`;
+the runs are repeats when every moving joint's mismatch RMS / std is <= :data:`REPEAT_TOLERANCE` (else
+:class:`~veloce_pin.exceptions.DataError` naming the joint).
+
+Difference and columns. Per moving joint j, d_j = tau_A,j - tau_B,j (filtered measured torques) on the overlap,
+offset removed: its mean, the offset difference, is reported but not tested (a constant is no function of the motion,
+and slow noise has a mean too). The columns are those of the per-joint laws :data:`COMPARED_EFFECTS` of
+:mod:`veloce_pin.diagnosis.effects` (every variant) on the runs' mean motion, offset removed; the torque gain's column
+is the runs' mean measured torque, which stands for the model torque in a comparison without a model. With Q_j an
+orthonormal basis of those columns, the statistic is the fraction of the difference they explain,
+
+    R_j = ||Q_j^T d_j||^2 / ||d_j||^2.
+
+Null: phase-randomised surrogates (Theiler et al., Physica D 58, 1992): d_j's Fourier amplitudes with independent
+uniform phases (the zero frequency kept at 0). A surrogate has d_j's spectrum, so slow noise stays as slow, and no
+relation to the motion; p_j = (1 + #{surrogates with R >= R_j}) / (1 + S), S = ``n_surrogates``. The test is
+conservative: the surrogates keep the spectrum of a real change too. Holm's step-down correction over the moving
+joints gives the adjusted p; a joint changed when its adjusted p < ``alpha``. For each joint, the law whose columns
+alone explain the largest fraction of d_j is reported, with the joint fit's coefficients of every column (collinear
+laws share a change between them: read them together).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from veloce_pin.diagnosis.effects import Effect, default_joint_effects
+from veloce_pin.exceptions import ArgumentError, DataError
+
+#: Effects whose change between two runs is tested (module doc). ASSUMPTION: the laws of a joint's friction and
+#: transmission that change with its state (temperature, wear, a cable, the torque sensor): Coulomb, viscous,
+#: Stribeck friction, a position spring, a torque gain. A ripple (the gear's geometry) or an actuator inertia (a
+#: mass) does not change between runs; an offset is no function of the motion (its difference is reported).
+COMPARED_EFFECTS = ("coulomb_friction", "viscous_friction", "stribeck_friction", "position_spring", "torque_gain")
+#: Largest time shift [s] between the two runs searched by the alignment. ASSUMPTION: 1 s, a trajectory started by
+#: hand or by a trigger a little late.
+MAX_SHIFT_S = 1.0
+#: Largest position mismatch of a repeat [-], RMS(q_A - q_B) / std(q_A) per moving joint after the alignment.
+#: ASSUMPTION: 0.05: the same trajectory tracked twice by one controller differs by far less (the KUKA LWR4+ repeats:
+#: about 0.001), another trajectory by far more.
+REPEAT_TOLERANCE = 0.05
+#: Smallest position standard deviation [rad or m] of a joint that moves (a joint at rest has no motion to relate a
+#: difference to). ASSUMPTION: 1e-3.
+MIN_MOTION_RAD = 1e-3
+#: Number of phase-randomised surrogates per joint. ASSUMPTION: 2000, so a p-value of 0.05 has a Monte-Carlo
+#: standard error of 0.005.
+N_SURROGATES = 2000
+
+
+@dataclass
+class RepeatComparison:
+    """Result of :func:`compare_repeats`."""
+
+    joint_names: list[str]
+    shift_s: float  # alignment [s]: run A's sample at t is compared with run B's at t + shift_s (< 0: B started later)
+    mismatch: list[float | None]  # per joint RMS(q_A - q_B) / std(q_A) [-] (None: the joint does not move)
+    samples: int  # compared samples (the overlap)
+    joints: list[dict]  # per joint, module doc
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def changed(self) -> list[int]:
+        """1-based numbers of the joints whose difference the laws explain beyond the surrogates (adjusted p)."""
+        return [k + 1 for k, j in enumerate(self.joints) if j["changed"]]
+
+    def to_json(self) -> dict:
+        return {"shift_s": self.shift_s, "samples": self.samples, "position_mismatch": self.mismatch,
+                "changed_joints": self.changed, "joints": self.joints, "settings": self.settings,
+                "meaning": "tau_A - tau_B of two repeats of one motion, per joint, regressed on the columns of "
+                           f"{', '.join(self.settings.get('effects', COMPARED_EFFECTS))} (offset removed) and "
+                           "tested against phase-randomised surrogates of itself (the same spectrum, no relation to "
+                           "the motion); p adjusted over the moving joints by Holm's method"}
+
+    def lines(self) -> list[str]:
+        """A text summary, one line per joint."""
+        out = [f"Repeats compared on {self.samples} samples (run B shifted by {1e3 * self.shift_s:.1f} ms); "
+               f"joints whose torque differs by a change of the robot: "
+               f"{', '.join(map(str, self.changed)) or 'none'}",
+               "  joint  diff RMS [N m]  offset [N m]  explained  p      p (Holm)  largest law"]
+        for k, j in enumerate(self.joints):
+            if j["p"] is None:
+                out.append(f"  {k + 1:5d}  {self.joint_names[k]}: not compared ({j['reason']})")
+                continue
+            out.append(f"  {k + 1:5d}  {j['rms_difference_Nm']:14.3f}  {j['offset_difference_Nm']:+12.3f}  "
+                       f"{j['explained_fraction']:9.3f}  {j['p']:.3f}  {j['p_holm']:.3f}     "
+                       f"{j['largest_effect'] or '-'}{'  CHANGED' if j['changed'] else ''}")
+        return out
+
+
+def _align(ta, qa, tb, qb, moving):
+    """(shift s [s], overlap mask on A's samples, B interpolated at A's samples + s as a function) minimising the
+    scaled position mismatch (module doc)."""
+    dt = float(np.median(np.diff(ta)))
+    sd = qa[:, moving].std(axis=0)
+    best = None
+    k = int(MAX_SHIFT_S // dt)
+    for s in dt * np.arange(-k, k + 1):  # whole sample periods, 0 included
+        tt = ta + s
+        ov = (tt >= tb[0]) & (tt <= tb[-1])
+        if np.count_nonzero(ov) < 0.5 * ta.size:
+            continue
+        qi = np.column_stack([np.interp(tt[ov], tb, qb[:, j]) for j in np.flatnonzero(moving)])
+        cost = float(np.sum(np.sqrt(np.mean((qa[ov][:, moving] - qi) ** 2, axis=0)) / sd))
+        if best is None or cost < best[0]:
+            best = (cost, float(s), ov)
+    if best is None:
+        raise DataError(f"the runs do not overlap over half of run A's duration for any time shift within "
+                        f"+-{MAX_SHIFT_S:g} s: not repeats of one motion")
+    _, s, ov = best
+    return s, ov, (lambda y: np.column_stack([np.interp(ta[ov] + s, tb, y[:, j]) for j in range(y.shape[1])]))
+
+
+def _holm(p: Sequence[float]) -> list[float]:
+    """Holm's step-down adjusted p-values (monotone, at most 1)."""
+    p = np.asarray(p, dtype=float)
+    order = np.argsort(p)
+    adj, run = np.empty_like(p), 0.0
+    for rank, i in enumerate(order):
+        run = max(run, min(1.0, (p.size - rank) * p[i]))
+        adj[i] = run
+    return adj.tolist()
+
+
+def compare_repeats(log_a, log_b, effects: Sequence[Effect] | None = None, n_surrogates: int = N_SURROGATES,
+                    alpha: float = 0.05, seed: int = 0, joint_names: Sequence[str] | None = None
+                    ) -> RepeatComparison:
+    """Compare two repeats ``log_a``, ``log_b`` (:class:`veloce_pin.measurement.logs.Log`) of one motion (module doc).
+
+    ``effects``: the per-joint laws tested (default :data:`COMPARED_EFFECTS` of the generic library);
+    ``n_surrogates`` phase-randomised surrogates per joint (seeded by ``seed``); ``alpha``: the level of the Holm-
+    adjusted p below which a joint changed."""
+    from veloce_pin.measurement.signals import prepare_signals
+
+    if log_a.n_joints != log_b.n_joints:
+        raise DataError(f"the runs have different joint counts ({log_a.n_joints} and {log_b.n_joints})")
+    if n_surrogates < 19 or not 0 < alpha < 1:
+        raise ArgumentError(f"n_surrogates >= 19 and 0 < alpha < 1; got {n_surrogates}, {alpha}")
+    effects = [e for e in (default_joint_effects(include=COMPARED_EFFECTS) if effects is None else effects)
+               if e.per_joint]
+    if not effects:
+        raise ArgumentError("no per-joint effect to compare the runs with")
+    sa, sb = prepare_signals(log_a, "diagnosis"), prepare_signals(log_b, "diagnosis")
+    n = sa.n_joints
+    names = list(joint_names or log_a.joint_names or [f"joint {k + 1}" for k in range(n)])
+    ta, tb = sa.t_s - sa.t_s[0], sb.t_s - sb.t_s[0]
+    moving = sa.q_rad.std(axis=0) >= MIN_MOTION_RAD
+    if not np.any(moving):
+        raise DataError(f"no joint of run A moves (position standard deviation < {MIN_MOTION_RAD:g} rad): nothing to "
+                        f"compare the torques against")
+    shift, ov, at_a = _align(ta, sa.q_rad, tb, sb.q_rad, moving)
+    qb, dqb, ddqb, taub = (at_a(getattr(sb, k)) for k in ("q_rad", "dq_rad_s", "ddq_rad_s2", "tau_Nm"))
+    qa, taua = sa.q_rad[ov], sa.tau_Nm[ov]
+    sd = sa.q_rad.std(axis=0)
+    mismatch = [float(np.sqrt(np.mean((qa[:, j] - qb[:, j]) ** 2)) / sd[j]) if moving[j] else None
+                for j in range(n)]
+    for j in np.flatnonzero(moving):
+        if mismatch[j] > REPEAT_TOLERANCE:
+            raise DataError(f"run B is not a repeat of run A's motion: {names[j]} positions differ by "
+                            f"{mismatch[j] * sd[j]:.3g} rad RMS after the best time shift ({1e3 * shift:.0f} ms), "
+                            f"{100 * mismatch[j]:.1f} % of the joint's motion (a repeat: at most "
+                            f"{100 * REPEAT_TOLERANCE:g} %)")
+    mean = type(sa)(ta[ov], 0.5 * (qa + qb), 0.5 * (sa.dq_rad_s[ov] + dqb), 0.5 * (sa.ddq_rad_s2[ov] + ddqb),
+                    0.5 * (taua + taub)).with_nominal(0.5 * (taua + taub))
+    d = taua - taub
+    rng = np.random.default_rng(seed)
+    rows, p_moving = [], []
+    for j in range(n):
+        if not moving[j]:
+            rows.append({"joint": names[j], "p": None, "reason": "the joint does not move", "changed": False})
+            continue
+        blocks = [(e, e.columns(mean, j)) for e in effects]
+        X = np.column_stack([c for _, c in blocks])
+        X = X - X.mean(axis=0)
+        keep = np.linalg.norm(X, axis=0) > 1e-12 * max(float(np.linalg.norm(X)), 1e-300)
+        y = d[:, j] - d[:, j].mean()
+        yy = float(y @ y)
+        row = {"joint": names[j], "rms_difference_Nm": float(np.sqrt(np.mean(d[:, j] ** 2))),
+               "offset_difference_Nm": float(d[:, j].mean()), "changed": False}
+        if not np.any(keep) or yy <= 1e-24 * max(1.0, float(np.sum(taua[:, j] ** 2))):
+            row.update(p=1.0, explained_fraction=0.0, largest_effect=None, coefficients={},
+                       reason="no difference to explain" if np.any(keep) else "the laws' columns are zero")
+            rows.append(row)
+            p_moving.append(1.0)
+            continue
+        U, sv, _ = np.linalg.svd(X[:, keep], full_matrices=False)
+        Q = U[:, sv > 1e-10 * sv[0]]
+        r2 = float(np.sum((Q.T @ y) ** 2) / yy)
+        amp = np.abs(np.fft.rfft(y))
+        exceed = 0
+        for start in range(0, n_surrogates, 500):  # in batches: (batch, N) surrogates
+            ph = rng.uniform(0.0, 2 * np.pi, (min(500, n_surrogates - start), amp.size))
+            ph[:, 0] = 0.0
+            ys = np.fft.irfft(amp * np.exp(1j * ph), n=y.size, axis=1)
+            exceed += int(np.sum(np.sum((ys @ Q) ** 2, axis=1) >= r2 * np.sum(ys ** 2, axis=1)))
+        alone = {}
+        for e, c in blocks:
+            Xe = c - c.mean(axis=0)
+            if np.linalg.norm(Xe) > 0:
+                alone[e.name] = max(alone.get(e.name, 0.0), float(
+                    np.sum((Xe @ np.linalg.lstsq(Xe, y, rcond=None)[0]) ** 2) / yy))
+        coef = np.linalg.lstsq(X, y, rcond=None)[0]
+        labels = [f"{e.name}{''.join(f' {k}={v:g}' for k, v in e.hyper.items() if k != 'eps_rad_s')}:{pn} [{u}]"
+                  for e, c in blocks for pn, u in zip(e.param_names, e.param_units)]
+        row.update(p=(1 + exceed) / (1 + n_surrogates), explained_fraction=r2,
+                   largest_effect=max(alone, key=alone.get), largest_effect_fraction=max(alone.values()),
+                   coefficients={lab: float(v) for lab, v in zip(labels, coef)})
+        rows.append(row)
+        p_moving.append(row["p"])
+    adj = iter(_holm(p_moving))
+    for row in rows:
+        if row["p"] is not None:
+            row["p_holm"] = next(adj)
+            row["changed"] = row["p_holm"] < alpha
+    return RepeatComparison(names, shift, mismatch, int(np.count_nonzero(ov)), rows,
+                            {"effects": sorted({e.name for e in effects}), "n_surrogates": int(n_surrogates),
+                             "alpha": float(alpha), "seed": int(seed), "max_shift_s": MAX_SHIFT_S,
+                             "repeat_tolerance": REPEAT_TOLERANCE, "signals": sa.method})
+
+
+__all__ = ["RepeatComparison", "compare_repeats", "COMPARED_EFFECTS", "MAX_SHIFT_S", "REPEAT_TOLERANCE",
+           "MIN_MOTION_RAD", "N_SURROGATES"]
