@@ -105,21 +105,23 @@ def _align(ta, qa, tb, qb, moving):
     scaled position mismatch (module doc)."""
     dt = float(np.median(np.diff(ta)))
     sd = qa[:, moving].std(axis=0)
+    sub = np.arange(0, ta.size, max(1, ta.size // 5000))  # the mismatch is evaluated on at most ~5000 samples
     best = None
     k = int(MAX_SHIFT_S // dt)
     for s in dt * np.arange(-k, k + 1):  # whole sample periods, 0 included
-        tt = ta + s
+        tt = ta[sub] + s
         ov = (tt >= tb[0]) & (tt <= tb[-1])
-        if np.count_nonzero(ov) < 0.5 * ta.size:
+        if np.count_nonzero(ov) < 0.5 * sub.size:
             continue
         qi = np.column_stack([np.interp(tt[ov], tb, qb[:, j]) for j in np.flatnonzero(moving)])
-        cost = float(np.sum(np.sqrt(np.mean((qa[ov][:, moving] - qi) ** 2, axis=0)) / sd))
+        cost = float(np.sum(np.sqrt(np.mean((qa[sub][ov][:, moving] - qi) ** 2, axis=0)) / sd))
         if best is None or cost < best[0]:
-            best = (cost, float(s), ov)
+            best = (cost, float(s))
     if best is None:
         raise DataError(f"the runs do not overlap over half of run A's duration for any time shift within "
                         f"+-{MAX_SHIFT_S:g} s: not repeats of one motion")
-    _, s, ov = best
+    s = best[1]
+    ov = (ta + s >= tb[0]) & (ta + s <= tb[-1])
     return s, ov, (lambda y: np.column_stack([np.interp(ta[ov] + s, tb, y[:, j]) for j in range(y.shape[1])]))
 
 
