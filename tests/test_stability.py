@@ -166,7 +166,8 @@ def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the named sets of the two KUKA repeats agree on 6 joints of 7 (one-shot 0 of 7): on joint 3 the family of "
+    "the named sets of the two KUKA repeats agree on 6 joints of 7 (one-shot 0 of 7; bootstrap seeds 1, 2: 5 and 3; "
+    "100 resamples: 4 and 5, joints 1-3 moving with the resampling): on joint 3 the family of "
     "friction laws and torque gain is selected in every resample of both runs but run 1 names two members (torque "
     "gain 1.00, Stribeck 0.60) and run 2 one (Coulomb 0.77), a position spring 0.30 / 0.87, the position ripple's "
     "family 0.53 / 0.73; the model-free comparison of the runs (tests/test_repeats.py) finds no joint that changed "
