@@ -192,7 +192,7 @@ def compare_repeats(log_a, log_b, effects: Sequence[Effect] | None = None, n_sur
         row = {"joint": names[j], "rms_difference_Nm": float(np.sqrt(np.mean(d[:, j] ** 2))),
                "offset_difference_Nm": float(d[:, j].mean()), "changed": False}
         if not np.any(keep) or yy <= 1e-24 * max(1.0, float(np.sum(taua[:, j] ** 2))):
-            row.update(p=1.0, explained_fraction=0.0, largest_effect=None, coefficients={},
+            row.update(p=1.0, explained_fraction=0.0, largest_effect=None, largest_effect_fraction=0.0, coefficients={},
                        reason="no difference to explain" if np.any(keep) else "the laws' columns are zero")
             rows.append(row)
             p_moving.append(1.0)
