@@ -104,8 +104,6 @@ def test_stable_route_with_a_joint_at_rest_refits_without_its_friction_columns()
     of that refit (no overflow, no NaN), and the hidden payload is still named."""
     import warnings
 
-    import pinocchio as pin
-
     from veloce_pin.diagnosis.urdf_model import UrdfModel
 
     m_true = UrdfModel("ur_description/urdf/ur5_robot.urdf")

@@ -58,7 +58,7 @@ def test_laws_of_one_phenomenon_are_one_family_whatever_their_correlation():
 
     rng = np.random.default_rng(0)
     X = rng.normal(size=(400, 5))  # independent columns: no pair reaches the correlation threshold
-    X[:, 4] = X[:, 3] + 0.1 * rng.normal(size=400)  # ... except the two ripples of joint 2
+    X[:, 4] = X[:, 3] + 0.1 * rng.normal(size=400)  # ... except joint 2's Stribeck and ripple columns
     G = X.T @ X
 
     def cand(name, joint, col):

@@ -1085,7 +1085,7 @@ def _grow_after_physical_refit(design: _Design, sig: Signals, sel: Selection, cr
         cols = np.concatenate([c.cols for c in sel.selected])
 
         parts = {p: _shifted(v, cols, x) for p, v in design.parts.items()}
-        folds = design.folds and _shifted_folds(design.folds, cols, pf)
+        folds = design.folds and _shifted_folds(design.folds, cols, _fold_values(pf, len(design.folds)))
         allowed = {i for i, c in enumerate(design.candidates) if not any(
             c.effect.name == s.effect.name and set(c.joints) & set(s.joints) for s in sel.selected)}
         new, steps, _, rejected, _, _ = _forward_select(_Resampled(parts, design.candidates, folds), crit, n_eff,
@@ -1107,13 +1107,18 @@ def _shifted(part: tuple, cols: np.ndarray, x: np.ndarray) -> tuple:
     return G, b - Gc @ x, rr - 2 * b[:, cols] @ x + np.einsum("a,jab,b->j", x, Gc[:, cols], x), cnt
 
 
-def _shifted_folds(folds: list, cols: np.ndarray, pf, slots: Sequence[int] | None = None) -> list:
-    """The leave-region-out folds' sums (``design.folds``) for the residual of the refit ``pf`` (a
-    :class:`~veloce_pin.diagnosis.physical.PhysicalFit`; ``slots``: which of its candidates, default all, whose
-    columns are ``cols``): each fold shifted by the refit WITHOUT its samples (``pf.fold_theta``), so no region is
-    scored on a residual fitted on it."""
+def _fold_values(pf, n_folds: int, slots: Sequence[int] | None = None) -> list[np.ndarray]:
+    """Per leave-region-out fold, the values of the refit ``pf`` (a
+    :class:`~veloce_pin.diagnosis.physical.PhysicalFit`; ``slots``: which of its candidates, default all) fitted
+    WITHOUT the fold's samples (``pf.fold_theta``; its whole-fit values when it has none)."""
     slots = range(len(pf.theta)) if slots is None else slots
-    xs = [np.concatenate([ft[k] for k in slots]) for ft in pf.fold_theta or [pf.theta] * len(folds)]
+    return [np.concatenate([ft[k] for k in slots]) for ft in pf.fold_theta or [pf.theta] * n_folds]
+
+
+def _shifted_folds(folds: list, cols: np.ndarray, xs: Sequence[np.ndarray]) -> list:
+    """The leave-region-out folds' sums (``design.folds``) for the residual of the columns ``cols`` at each fold's
+    own values ``xs`` (:func:`_fold_values`: the refit without the fold's samples), so no region is scored on a
+    residual fitted on it."""
     return [(_shifted(f, cols, xk), _shifted(i, cols, xk)) for (f, i), xk in zip(folds, xs)]
 
 

@@ -100,11 +100,10 @@ class RepeatComparison:
         return out
 
 
-def _align(ta, qa, tb, qb, moving):
+def _align(ta, qa, tb, qb, moving, sd):
     """(shift s [s], overlap mask on A's samples, B interpolated at A's samples + s as a function) minimising the
-    scaled position mismatch (module doc)."""
+    position mismatch scaled by run A's position standard deviations ``sd`` (module doc)."""
     dt = float(np.median(np.diff(ta)))
-    sd = qa[:, moving].std(axis=0)
     sub = np.arange(0, ta.size, max(1, ta.size // 5000))  # the mismatch is evaluated on at most ~5000 samples
     best = None
     k = int(MAX_SHIFT_S // dt)
@@ -114,7 +113,7 @@ def _align(ta, qa, tb, qb, moving):
         if np.count_nonzero(ov) < 0.5 * sub.size:
             continue
         qi = np.column_stack([np.interp(tt[ov], tb, qb[:, j]) for j in np.flatnonzero(moving)])
-        cost = float(np.sum(np.sqrt(np.mean((qa[sub][ov][:, moving] - qi) ** 2, axis=0)) / sd))
+        cost = float(np.sum(np.sqrt(np.mean((qa[sub][ov][:, moving] - qi) ** 2, axis=0)) / sd[moving]))
         if best is None or cost < best[0]:
             best = (cost, float(s))
     if best is None:
@@ -158,14 +157,14 @@ def compare_repeats(log_a, log_b, effects: Sequence[Effect] | None = None, n_sur
     n = sa.n_joints
     names = list(joint_names or log_a.joint_names or [f"joint {k + 1}" for k in range(n)])
     ta, tb = sa.t_s - sa.t_s[0], sb.t_s - sb.t_s[0]
-    moving = sa.q_rad.std(axis=0) >= MIN_MOTION_RAD
+    sd = sa.q_rad.std(axis=0)
+    moving = sd >= MIN_MOTION_RAD
     if not np.any(moving):
         raise DataError(f"no joint of run A moves (position standard deviation < {MIN_MOTION_RAD:g} rad): nothing to "
                         f"compare the torques against")
-    shift, ov, at_a = _align(ta, sa.q_rad, tb, sb.q_rad, moving)
+    shift, ov, at_a = _align(ta, sa.q_rad, tb, sb.q_rad, moving, sd)
     qb, dqb, ddqb, taub = (at_a(getattr(sb, k)) for k in ("q_rad", "dq_rad_s", "ddq_rad_s2", "tau_Nm"))
     qa, taua = sa.q_rad[ov], sa.tau_Nm[ov]
-    sd = sa.q_rad.std(axis=0)
     mismatch = [float(np.sqrt(np.mean((qa[:, j] - qb[:, j]) ** 2)) / sd[j]) if moving[j] else None
                 for j in range(n)]
     for j in np.flatnonzero(moving):

@@ -275,11 +275,16 @@ class _Resampler:
     the refit without the fold's samples (``engine._shifted_folds``)."""
 
     def __init__(self, design, t_s: np.ndarray, block_s: float, shift: tuple | None = None):
-        self.candidates, self.shift = design.candidates, shift
+        self.candidates = design.candidates
         blocks = {p: _blocks(t_s, idx, block_s) for p, idx in (("fit", design.fit_idx), ("held", design.held_idx))}
         self.grams = {p: _BlockGrams(design, b) for p, b in blocks.items()}
         self.folds = [tuple(_BlockGrams(design, [np.intersect1d(b, s) for b in blocks["fit"]])
                             for s in (left, inside)) for inside, left in design.regions()] if design.folds else []
+        self.shift = None  # (cols, the whole-fit values, each fold's values): the same for every resample
+        if shift is not None:
+            cols, pf, slots = shift
+            self.shift = (cols, np.concatenate([pf.theta[k] for k in slots]),
+                          engine._fold_values(pf, len(self.folds), slots))
 
     @property
     def n_blocks(self) -> tuple[int, int]:
@@ -291,10 +296,9 @@ class _Resampler:
         folds = [(tuple(a - c for a, c in zip(parts["fit"], left.part(counts["fit"]))), inside.part(counts["fit"]))
                  for left, inside in self.folds]
         if self.shift is not None:
-            cols, pf, slots = self.shift
-            x = np.concatenate([pf.theta[k] for k in slots])
+            cols, x, xs = self.shift
             parts = {p: engine._shifted(v, cols, x) for p, v in parts.items()}
-            folds = engine._shifted_folds(folds, cols, pf, slots)
+            folds = engine._shifted_folds(folds, cols, xs)
         return _Resampled(parts, self.candidates, folds or None)
 
     def draw(self, rng: np.random.Generator) -> _Resampled:
