@@ -112,6 +112,11 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("diagnose-score-pooled-1-joint", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--score", "pooled"),
      OK, (), ()),
     ("diagnose-urdf-1-joint-log", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf"), OK, (), ()),
+    ("diagnose-apply-bad-fitted-domain", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
+                                          "{d}/baddomain.yaml"), ERROR, ("baddomain.yaml", "fitted_domain", "1:j1"),
+     ()),
+    ("diagnose-apply-no-fitted-domain", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
+                                         "{d}/nodomain.yaml"), OK, (), ()),
     ("diagnose-heldout-one", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "1"), ERROR, ("--heldout-fraction",),
      ()),
     ("diagnose-heldout-nan", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "nan"), ERROR, ("--heldout-fraction",),
@@ -248,6 +253,11 @@ def prepare(d: Path) -> Path:
             <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
         </robot>
         """)
+    model_file = ("format: veloce_pin augmented model 1\nnominal: {{kind: urdf, urdf: {u}}}\njoint_names: [j1]\n"
+                  "joints: {{'1:j1': []}}\nblock_effects: []\n")
+    _write(d / "nodomain.yaml", model_file.format(u=d / "one.urdf"))
+    _write(d / "baddomain.yaml", model_file.format(u=d / "one.urdf")
+           + "fitted_domain: {'1:j1': {q_min_rad: 1.0, q_max_rad: .nan, dq_abs_max_rad_s: 1.0}}\n")
     return d
 
 

@@ -278,6 +278,16 @@ def test_apply_cli_on_a_urdf_log(tmp_path, capsys):
     ja = json.loads(capsys.readouterr().out)
     assert ja["residual_rms_raw_after_sum_Nm"] < ja["residual_rms_raw_before_sum_Nm"]
     assert jd["effects"]
+    # the fitted motion is recorded and reported; a log moving joint 2 further is warned about, that joint only
+    assert list(spec["fitted_domain"]) == [f"{k + 1}:{n}" for k, n in enumerate(model.joint_names)]
+    assert len(ja["outside_fitted_domain"]) == 6
+    q2, dq2 = q.copy(), dq.copy()
+    q2[:, 1], dq2[:, 1] = 1.5 * q[:, 1], 1.5 * dq[:, 1]
+    write_log(tmp_path / "wide.csv", Log(t, q2, tau, dq_rad_s=dq2))
+    assert main(["diagnose", str(tmp_path / "wide.csv"), "--urdf", "ur_description/urdf/ur5_robot.urdf", "--apply",
+                 str(tmp_path / "d" / "augmented_model.yaml")]) == 0
+    warned = [x for x in capsys.readouterr().out.splitlines() if "warning:" in x]
+    assert len(warned) == 1 and model.joint_names[1] in warned[0] and "outside the fitted position range" in warned[0]
     bad = tmp_path / "bad.yaml"
     bad.write_text("nominal: {kind: urdf, urdf: x}\n")
     with pytest.raises(ModelError):
@@ -457,3 +467,49 @@ def test_one_direction_held_out_joint_is_warned():
     warned = [x for x in res.warnings() if "one direction" in x]
     assert len(warned) == 1 and "joint(s) 1 " in warned[0] and f"{ONE_DIRECTION_SPEED_RAD_S:g} rad/s" in warned[0]
     assert warned[0] in res.to_json()["warnings"]
+
+
+def test_the_written_model_records_its_fitted_motion_and_apply_reports_leaving_it(tmp_path):
+    """The model file records each joint's fit-part position range and largest speed; applied to a log whose joint 1
+    moves twice as far and twice as fast (joints 2, 3 unchanged), the report gives the fraction of samples outside
+    the range as counted on the raw positions (within 0.01, the filter's effect, stated before running), joints 2, 3
+    about none; a file without the record reports None, and a broken record is refused naming the key."""
+    import yaml
+
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.report import augmented_model, fitted_domain
+
+    log = _offset_coulomb_log(2)
+    res = diagnose(log, ZeroModel(3))
+    spec = yaml.safe_load(yaml.safe_dump(augmented_model(res)))  # as written and read back
+    dom = fitted_domain(spec, 3, "m.yaml")
+    fit_t = (log.t_s >= res.signals.t_s[res.fit_idx[0]]) & (log.t_s <= res.signals.t_s[res.fit_idx[-1]])
+    for j in range(3):
+        assert abs(dom[j]["q_min_rad"] - log.q_rad[fit_t, j].min()) < 1e-3
+        assert abs(dom[j]["q_max_rad"] - log.q_rad[fit_t, j].max()) < 1e-3
+        assert abs(dom[j]["dq_abs_max_rad_s"] - np.abs(log.dq_rad_s[fit_t, j]).max()) < 2e-2
+    q, dq = log.q_rad.copy(), log.dq_rad_s.copy()
+    q[:, 0] *= 2.0
+    dq[:, 0] *= 2.0
+    wide = Log(log.t_s, q, log.tau_Nm, dq_rad_s=dq)
+    effects = [(c.effect, c.joints, t) for c, t in zip(res.selection.selected, res.selection.theta)]
+    ap = apply_model(wide, ZeroModel(3), effects, domain=dom)
+    rows = ap.to_json()["outside_fitted_domain"]
+    qi = q[ap.idx, 0]
+    expected = np.mean((qi < dom[0]["q_min_rad"]) | (qi > dom[0]["q_max_rad"]))
+    assert expected > 0.2
+    assert abs(rows[0]["outside_q_range_fraction"] - expected) < 0.01
+    assert abs(rows[0]["beyond_q_range_max_rad"] - max(qi.max() - dom[0]["q_max_rad"],
+                                                       dom[0]["q_min_rad"] - qi.min())) < 2e-3
+    assert rows[0]["above_dq_max_fraction"] > 0.05
+    assert all(rows[j]["outside_q_range_fraction"] < 0.01 for j in (1, 2))
+    lines = ap.domain_lines()
+    assert len(lines) == 1 and lines[0].startswith(f"j1: {100 * expected:.0f}") and "extrapolated" in lines[0]
+    assert apply_model(wide, ZeroModel(3), effects).to_json()["outside_fitted_domain"] is None
+    del spec["fitted_domain"]
+    assert fitted_domain(spec, 3, "m.yaml") is None
+    bad = {"fitted_domain": {"2:j2": {"q_min_rad": 1.0, "q_max_rad": 0.0, "dq_abs_max_rad_s": 1.0}}}
+    with pytest.raises(ModelError, match=r"m.yaml: fitted_domain '2:j2'"):
+        fitted_domain(bad, 3, "m.yaml")
+    with pytest.raises(ModelError, match=r"fitted_domain '1:j1': needs"):
+        fitted_domain({"fitted_domain": {"1:j1": {"q_min_rad": 0.0}}}, 3, "m.yaml")

@@ -228,6 +228,8 @@ def _print_applied(a, as_json: bool) -> None:
               f"{j['residual_rms_before_Nm'][i]:18.3f} {j['residual_rms_after_Nm'][i]:8.3f}")
     print(f"  {'sum':>5s} {j['residual_rms_raw_before_sum_Nm']:13.3f} {j['residual_rms_raw_after_sum_Nm']:8.3f} "
           f"{j['residual_rms_before_sum_Nm']:18.3f} {j['residual_rms_after_sum_Nm']:8.3f}")
+    for line in a.domain_lines():
+        print(f"  warning: {line}")
 
 
 def _run_apply_urdf(args) -> int:
@@ -235,7 +237,7 @@ def _run_apply_urdf(args) -> int:
     import yaml
 
     from veloce_pin.diagnosis.engine import apply_model
-    from veloce_pin.diagnosis.report import load_augmented_model
+    from veloce_pin.diagnosis.report import fitted_domain, load_augmented_model
     from veloce_pin.diagnosis.urdf_model import UrdfModel
     from veloce_pin.exceptions import ModelError
 
@@ -254,7 +256,8 @@ def _run_apply_urdf(args) -> int:
     sg = spec.get("signals") or {}
     window_s = float(sg.get("window_s", args.window_ms * 1e-3))
     logs = [_load(args, p, model.joint_names) for p in args.log]
-    a = apply_model(logs, model, effects, window_s=window_s, degree=int(sg.get("degree", 3)), source=str(args.apply))
+    a = apply_model(logs, model, effects, window_s=window_s, degree=int(sg.get("degree", 3)), source=str(args.apply),
+                    domain=fitted_domain(spec, len(model.joint_names), args.apply))
     _print_applied(a, args.json)
     return 0
 

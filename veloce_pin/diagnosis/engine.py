@@ -1487,7 +1487,8 @@ def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldou
 
 __all__ += ["prepare_signals", "split_heldout", "motion_overlap", "DiagnosisResult", "diagnose", "refit",
             "apply_model", "AppliedModel", "SEGMENT_GAP_S", "REPEAT_DISTANCE_THRESHOLD", "one_direction_joints",
-            "ONE_DIRECTION_SPEED_RAD_S", "ONE_DIRECTION_FRACTION"]
+            "ONE_DIRECTION_SPEED_RAD_S", "ONE_DIRECTION_FRACTION", "motion_domain", "domain_excursion",
+            "DOMAIN_WARNING_FRACTION"]
 
 
 # =============================================================================================
@@ -1509,6 +1510,9 @@ class AppliedModel:
     segments: list
     source: str = ""
     effects: list = field(default_factory=list)  # labels of the applied effects
+    # per joint, how far these logs leave the motion the model was fitted on (:func:`domain_excursion`); None
+    # when the model file records no fitted motion
+    outside_fitted_domain: list | None = None
 
     def rms(self, which: str = "before", raw: bool = False) -> np.ndarray:
         """(n,) residual RMS [N m] on the scored samples."""
@@ -1527,12 +1531,58 @@ class AppliedModel:
                 key = f"residual_rms{'_raw' if raw else ''}_{which}"
                 out[key + "_Nm"] = [float(v) for v in x]
                 out[key + "_sum_Nm"] = float(np.sum(x))
+        out["outside_fitted_domain"] = self.outside_fitted_domain
         out["meaning"] = ("the diagnosed model applied WITHOUT refitting: residual RMS per joint of the nominal model "
                           "(before) and of the nominal model + the written effects (after) on these logs, on the RAW "
                           "measured torque (model evaluated on the filtered q, q', q'') and on the smoothed torque "
                           "(parallel filtering, as the diagnosis); every sample but half a filter window at both ends "
                           "of each log")
         return out
+
+    def domain_lines(self) -> list[str]:
+        """One warning line per joint whose motion leaves the fitted one (:attr:`outside_fitted_domain`) for at least
+        :data:`DOMAIN_WARNING_FRACTION` of the samples."""
+        out = []
+        for name, row in zip(self.joint_names, self.outside_fitted_domain or []):
+            if row and max(row["outside_q_range_fraction"], row["above_dq_max_fraction"]) >= DOMAIN_WARNING_FRACTION:
+                out.append(f"{name}: {100 * row['outside_q_range_fraction']:.1f} % of the samples lie outside the "
+                           f"fitted position range (at most {row['beyond_q_range_max_rad']:.3g} rad beyond it), "
+                           f"{100 * row['above_dq_max_fraction']:.1f} % above the fitted largest speed: the effects "
+                           f"there are extrapolated")
+        return out
+
+
+#: Fraction [-] of an applied log's samples outside the fitted position range, or above the fitted largest speed,
+#: from which :meth:`AppliedModel.domain_lines` warns. ASSUMPTION: 1 %, so that the filter's overshoot at a range end
+#: (a few samples) is not warned about, while a motion that leaves the fitted one for a sizeable part is.
+DOMAIN_WARNING_FRACTION = 0.01
+
+
+def motion_domain(sig: Signals, idx: np.ndarray) -> list[dict]:
+    """The motion a model is fitted on, per joint: the range of the filtered positions (``q_min_rad``,
+    ``q_max_rad``) and the largest filtered speed (``dq_abs_max_rad_s``) over the samples ``idx``."""
+    q, dq = sig.q_rad[idx], np.abs(sig.dq_rad_s[idx])
+    return [{"q_min_rad": float(q[:, j].min()), "q_max_rad": float(q[:, j].max()),
+             "dq_abs_max_rad_s": float(dq[:, j].max())} for j in range(q.shape[1])]
+
+
+def domain_excursion(domain: Sequence[dict | None], sig: Signals, idx: np.ndarray) -> list[dict | None]:
+    """Per joint, how far the samples ``idx`` of ``sig`` leave a fitted motion ``domain`` (:func:`motion_domain`;
+    None for a joint it does not record): the fraction of the samples outside the position range
+    (``outside_q_range_fraction``), the largest distance beyond it [rad] (``beyond_q_range_max_rad``) and the
+    fraction above the largest fitted speed (``above_dq_max_fraction``). A position-dependent effect (spring,
+    ripple) or a friction law fitted on that motion is extrapolated there."""
+    out = []
+    for j, d in enumerate(domain):
+        if d is None:
+            out.append(None)
+            continue
+        q, dq = sig.q_rad[idx, j], np.abs(sig.dq_rad_s[idx, j])
+        beyond = np.maximum(d["q_min_rad"] - q, q - d["q_max_rad"])
+        out.append({"outside_q_range_fraction": float(np.mean(beyond > 0)),
+                    "beyond_q_range_max_rad": float(max(beyond.max(), 0.0)),
+                    "above_dq_max_fraction": float(np.mean(dq > d["dq_abs_max_rad_s"]))})
+    return out
 
 
 def _inner_samples(seg: _Segments, window_s: float) -> np.ndarray:
@@ -1545,7 +1595,8 @@ def _inner_samples(seg: _Segments, window_s: float) -> np.ndarray:
 
 
 def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.ndarray]] = (), after_model=None,
-                window_s: float = 0.05, degree: int = 3, source: str = "") -> AppliedModel:
+                window_s: float = 0.05, degree: int = 3, source: str = "",
+                domain: Sequence[dict | None] | None = None) -> AppliedModel:
     """Evaluate a diagnosed model on ``log`` (one log or a sequence, each a segment) without refitting.
 
     The nominal ``model`` (the :func:`diagnose` protocol) gives the "before" torque; the "after" torque
@@ -1554,7 +1605,8 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
     :func:`veloce_pin.diagnosis.report.load_augmented_model`), or the torque of ``after_model`` (e.g.
     the VELOCE model of an augmented parameter file). Signals, window [s] and degree as in
     :func:`diagnose`; with the same log and the written model this reproduces the diagnosis'
-    residuals after (same filtering, same columns, same parameters).
+    residuals after (same filtering, same columns, same parameters). ``domain``: the motion the model was fitted
+    on (:func:`motion_domain`, per joint of the model), reported against these logs' (:func:`domain_excursion`).
     """
     logs = _as_logs(log)
     if not logs:
@@ -1590,5 +1642,8 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
         unf = _unfiltered_correction(sig, cands, theta, n)
         raw_after = raw_before - unf
         after = before - L @ unf
-    return AppliedModel(model.name, list(model.joint_names), sig, _inner_samples(seg, window_s), before, after,
-                        raw_before, raw_after, seg.info(), source, labels)
+    idx = _inner_samples(seg, window_s)
+    if domain is not None and len(domain) != n:
+        raise ArgumentError(f"apply_model: the fitted motion has {len(domain)} joints, the log {n}")
+    return AppliedModel(model.name, list(model.joint_names), sig, idx, before, after, raw_before, raw_after,
+                        seg.info(), source, labels, None if domain is None else domain_excursion(domain, sig, idx))

@@ -118,7 +118,9 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
     degree, rest speed [rad/s]), the identified effects per joint with their parameters and
     hyper-parameters, and the block effects (the rigid-body base parameters: URDF value, correction,
     identified value; after a physically consistent refit also ``standard_parameters``, every link's
-    refitted [m, h, I] by standard name, and ``physical``, the active constraints). Joints are numbered in
+    refitted [m, h, I] by standard name, and ``physical``, the active constraints), and the motion the effects
+    were fitted on (``fitted_domain``: per scored joint the fit part's position range [rad] and largest speed
+    [rad/s], :func:`veloce_pin.diagnosis.engine.motion_domain`). Joints are numbered in
     the model (``scored_joints``: those the diagnosis scored, ``--joints``). :func:`load_augmented_model`
     rebuilds from it exactly the model the diagnosis fitted; :func:`veloce_pin.diagnosis.engine.apply_model`
     evaluates it on other logs."""
@@ -131,6 +133,10 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
            "joint_names": list(names), "scored_joints": nums, "joints": {}, "block_effects": []}
     for k in nums:
         out["joints"][f"{k}:{names[k - 1]}"] = []
+    from veloce_pin.diagnosis.engine import motion_domain
+
+    out["fitted_domain"] = {f"{k}:{names[k - 1]}": d
+                            for k, d in zip(nums, motion_domain(res.signals, res.fit_idx))}
     ex = res.extra or {}
     if "physical_refit" in ex:
         out["physical"] = {"active_constraints": list(ex.get("active_constraints") or []),
@@ -236,6 +242,32 @@ def load_augmented_model(path: str | os.PathLike, model) -> tuple[dict, list]:
     return spec, out
 
 
+def fitted_domain(spec: dict, n_joints: int, path: str | os.PathLike = "") -> list[dict | None] | None:
+    """The fitted motion of a model file (:func:`augmented_model`, ``fitted_domain``) per model joint (None for a
+    joint it does not record; None for a file without one, written before it was recorded), checked: an entry
+    with a missing or non-finite value, or q_min_rad > q_max_rad, is an error naming the file and the key."""
+    dom = spec.get("fitted_domain")
+    if dom is None:
+        return None
+    if not isinstance(dom, dict):
+        raise ModelError(f"{path}: fitted_domain: expected a mapping 'number:joint' -> ranges")
+    out: list[dict | None] = [None] * n_joints
+    keys = ("q_min_rad", "q_max_rad", "dq_abs_max_rad_s")
+    for key, row in dom.items():
+        try:
+            j = int(str(key).split(":", 1)[0]) - 1
+            vals = {k: float(row[k]) for k in keys}
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ModelError(f"{path}: fitted_domain '{key}': needs a joint number and numbers {', '.join(keys)}") \
+                from exc
+        if not 0 <= j < n_joints or not all(np.isfinite(list(vals.values()))) or vals["q_min_rad"] > vals[
+                "q_max_rad"] or vals["dq_abs_max_rad_s"] < 0:
+            raise ModelError(f"{path}: fitted_domain '{key}': a joint 1..{n_joints} with finite q_min_rad <= "
+                             f"q_max_rad and dq_abs_max_rad_s >= 0; got {row}")
+        out[j] = vals
+    return out
+
+
 def before_after_figure(res: DiagnosisResult) -> Figure:
     """Per-joint held-out residual RMS [N m] before/after (bars) and the held-out residual over time [s]."""
     from matplotlib.figure import Figure
@@ -324,5 +356,5 @@ def _write_outputs(res: DiagnosisResult, out: Path, nominal: dict | None) -> lis
     return paths
 
 
-__all__ = ["text_summary", "augmented_model", "load_augmented_model", "urdf_nominal_spec", "MODEL_FILE_FORMAT",
-           "before_after_figure", "locate_figure", "figures", "write_outputs"]
+__all__ = ["text_summary", "augmented_model", "load_augmented_model", "fitted_domain", "urdf_nominal_spec",
+           "MODEL_FILE_FORMAT", "before_after_figure", "locate_figure", "figures", "write_outputs"]
