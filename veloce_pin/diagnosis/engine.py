@@ -1560,7 +1560,8 @@ DOMAIN_WARNING_FRACTION = 0.01
 
 def motion_domain(sig: Signals, idx: np.ndarray) -> list[dict]:
     """The motion a model is fitted on, per joint: the range of the filtered positions (``q_min_rad``,
-    ``q_max_rad``) and the largest filtered speed (``dq_abs_max_rad_s``) over the samples ``idx``."""
+    ``q_max_rad`` [rad, m for a prismatic joint]) and the largest filtered speed (``dq_abs_max_rad_s`` [rad/s, m/s])
+    over the samples ``idx`` (not empty)."""
     q, dq = sig.q_rad[idx], np.abs(sig.dq_rad_s[idx])
     return [{"q_min_rad": float(q[:, j].min()), "q_max_rad": float(q[:, j].max()),
              "dq_abs_max_rad_s": float(dq[:, j].max())} for j in range(q.shape[1])]
@@ -1570,14 +1571,14 @@ def domain_excursion(domain: Sequence[dict | None], sig: Signals, idx: np.ndarra
     """Per joint, how far the samples ``idx`` of ``sig`` leave a fitted motion ``domain`` (:func:`motion_domain`;
     None for a joint it does not record): the fraction of the samples outside the position range
     (``outside_q_range_fraction``), the largest distance beyond it [rad] (``beyond_q_range_max_rad``) and the
-    fraction above the largest fitted speed (``above_dq_max_fraction``). A position-dependent effect (spring,
-    ripple) or a friction law fitted on that motion is extrapolated there."""
+    fraction above the largest fitted speed (``above_dq_max_fraction``); None as well without samples. A
+    position-dependent effect (spring, ripple) or a friction law fitted on that motion is extrapolated there."""
     out = []
     for j, d in enumerate(domain):
-        if d is None:
+        q, dq = sig.q_rad[idx, j], np.abs(sig.dq_rad_s[idx, j])
+        if d is None or q.size == 0:
             out.append(None)
             continue
-        q, dq = sig.q_rad[idx, j], np.abs(sig.dq_rad_s[idx, j])
         beyond = np.maximum(d["q_min_rad"] - q, q - d["q_max_rad"])
         out.append({"outside_q_range_fraction": float(np.mean(beyond > 0)),
                     "beyond_q_range_max_rad": float(max(beyond.max(), 0.0)),

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from veloce_pin import files
-from veloce_pin.diagnosis.engine import DiagnosisResult
+from veloce_pin.diagnosis.engine import DiagnosisResult, motion_domain
 from veloce_pin.exceptions import ModelError
 
 if TYPE_CHECKING:
@@ -119,8 +119,8 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
     hyper-parameters, and the block effects (the rigid-body base parameters: URDF value, correction,
     identified value; after a physically consistent refit also ``standard_parameters``, every link's
     refitted [m, h, I] by standard name, and ``physical``, the active constraints), and the motion the effects
-    were fitted on (``fitted_domain``: per scored joint the fit part's position range [rad] and largest speed
-    [rad/s], :func:`veloce_pin.diagnosis.engine.motion_domain`). Joints are numbered in
+    were fitted on (``fitted_domain``: per scored joint the fit part's position range [rad, m for a prismatic
+    joint] and largest speed [rad/s, m/s], :func:`veloce_pin.diagnosis.engine.motion_domain`). Joints are numbered in
     the model (``scored_joints``: those the diagnosis scored, ``--joints``). :func:`load_augmented_model`
     rebuilds from it exactly the model the diagnosis fitted; :func:`veloce_pin.diagnosis.engine.apply_model`
     evaluates it on other logs."""
@@ -133,8 +133,6 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
            "joint_names": list(names), "scored_joints": nums, "joints": {}, "block_effects": []}
     for k in nums:
         out["joints"][f"{k}:{names[k - 1]}"] = []
-    from veloce_pin.diagnosis.engine import motion_domain
-
     out["fitted_domain"] = {f"{k}:{names[k - 1]}": d
                             for k, d in zip(nums, motion_domain(res.signals, res.fit_idx))}
     ex = res.extra or {}
