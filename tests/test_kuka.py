@@ -84,6 +84,14 @@ def test_kuka_tail_route_applied_to_the_other_run(kuka, tmp_path):
     assert j["residual_rms_raw_after_Nm"][6] <= 0.1
     assert jr["heldout_overlap"]["repeats"] and jr["heldout_role"] == "tail"
     assert any("repeat" in w for w in jr["warnings"])
+    # a repeat stays inside the motion the written model records: nothing warned, at most 1 % of any joint outside
+    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.report import fitted_domain, load_augmented_model
+
+    spec, effects = load_augmented_model(tmp_path / "augmented_model.yaml", kuka["model"])
+    ad = apply_model(kuka[2], kuka["model"], effects, domain=fitted_domain(spec, 7))
+    assert ad.domain_lines() == []
+    assert all(r["outside_q_range_fraction"] < 0.01 for r in ad.outside_fitted_domain)
 
 
 def test_kuka_apply_on_the_same_log_reproduces_the_diagnosis(kuka, tmp_path):
@@ -279,6 +287,16 @@ def test_kuka_half_run_pooled_score_beats_every_baseline_on_the_other_run(kuka):
     print({k: round(v, 3) for k, v in rms.items()})
     for base in ("URDF alone", "plain friction fit", "friction-only selection", "tail only"):
         assert rms["pooled"] < rms[base], (base, rms)
+    # the half run covers less of joints 2 and 5 than run 2 moves: applied there, those joints are warned (a quarter
+    # of the samples or more outside the fitted position range), joints 1, 3, 4, 6 are not (joint 7, 1.1 % above the
+    # fitted speed against the 1 % warning level, is left unasserted)
+    from veloce_pin.diagnosis.engine import motion_domain
+
+    ad = apply_model(kuka[2], m, models["pooled"], domain=motion_domain(res.signals, res.fit_idx))
+    warned = {int(line.split("_")[1]) + 1 for line in ad.domain_lines()}
+    print("warned joints", sorted(warned), [round(r["outside_q_range_fraction"], 3) for r in ad.outside_fitted_domain])
+    assert {2, 5} <= warned and not warned & {1, 3, 4, 6}
+    assert all(ad.outside_fitted_domain[j]["outside_q_range_fraction"] >= 0.25 for j in (1, 4))
 
 
 def test_kuka_fitted_on_two_first_halves_beats_every_baseline_on_the_second_halves(kuka):
