@@ -35,7 +35,9 @@ the best-ranked one that passes all of the following is accepted:
    p all parameters, and N_eff = n * T_fit / tau_c the number of effectively independent residuals
    (T_fit the fit duration [s], tau_c the decorrelation time [s], default the filter window:
    filtered 1 kHz samples are not independent, and counting them all would make any column
-   "significant");
+   "significant"; ASSUMPTION: the residual decorrelates within the window. A real arm's residual can be
+   much slower, unmodelled slow dynamics included, and the test is then anti-conservative: there the
+   held-out tests of 1. are the guard that counts);
 3. identifiability: after scaling the columns to unit norm, the part of the candidate's columns not
    explained by the selected columns keeps a squared relative norm (smallest eigenvalue of the Schur
    complement) above ``rank_tol`` = 1e-8 (otherwise it is reported as
