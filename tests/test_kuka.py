@@ -8,17 +8,15 @@ diagnosis' residuals after to 1e-9 N m; the held-out tail of a run is flagged as
 The .npz is read here with numpy (the CLI reader is :mod:`veloce_pin.measurement.logs`' business).
 """
 import json
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.shared_data import shared_data
+
 
 def _folder():
-    env = os.environ.get("VELOCE_PIN_SHARED_DATA")
-    base = Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
-    return base / "kuka-lwr4-flobaroid"
+    return shared_data("kuka-lwr4-flobaroid")
 
 
 pytestmark = [pytest.mark.slow,

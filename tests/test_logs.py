@@ -1,11 +1,11 @@
 """Log schema: round trip, validation errors naming column/row, mapped CSV, Panda loader."""
 import json
 import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.shared_data import shared_data
 from veloce_pin.exceptions import LogFormatError
 from veloce_pin.measurement.logs import Log, load_any, load_panda_gaz2019, read_csv_mapped, read_log, write_log
 
@@ -89,9 +89,7 @@ def test_mapped_csv(tmp_path):
 
 
 def _shared():
-    env = os.environ.get("VELOCE_PIN_SHARED_DATA")
-    base = Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
-    return base / "panda-gaz2019"
+    return shared_data("panda-gaz2019")
 
 
 @pytest.mark.skipif(not _shared().is_dir(), reason="shared Panda data (../shared/data/panda-gaz2019) absent")

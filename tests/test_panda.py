@@ -1,16 +1,14 @@
 """The real Franka Emika Panda log (Gaz et al. 2019) diagnosed with the example-robot-data URDF."""
-import os
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.shared_data import shared_data
+
 
 def _folder():
-    env = os.environ.get("VELOCE_PIN_SHARED_DATA")
-    base = Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
-    return base / "panda-gaz2019"
+    return shared_data("panda-gaz2019")
 
 
 pytestmark = [pytest.mark.slow,

@@ -1,12 +1,12 @@
 """Logs as they come: format detection by content, robust text, FloBaRoID .npz, ROS 2 bags (sqlite3 and MCAP,
 written here with rosbags), mapping patterns, --joints, segments (gaps, time resets, concatenation) and the
 per-segment signal pipeline."""
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.shared_data import shared_data
 from tests.test_diagnosis_generic import ZeroModel
 from veloce_pin.cli import main
 from veloce_pin.exceptions import ArgumentError, DataError, LogFormatError
@@ -28,9 +28,7 @@ ROWS = ["0,0.1,0.2,1,2", "0.001,0.11,0.21,1.5,2.5", "0.002,0.12,0.22,1.25,2.25"]
 
 
 def _kuka():
-    env = os.environ.get("VELOCE_PIN_SHARED_DATA")
-    base = Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
-    return base / "kuka-lwr4-flobaroid"
+    return shared_data("kuka-lwr4-flobaroid")
 
 
 def _one_line(exc_info):

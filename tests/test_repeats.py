@@ -1,11 +1,10 @@
 """Model-free comparison of two repeats of one motion (diagnosis/repeats.py, ``veloce-pin compare-runs``)."""
 import json
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.shared_data import shared_data
 from tests.test_diagnosis_generic import EPS, _excitation
 from veloce_pin.diagnosis.repeats import compare_repeats
 from veloce_pin.exceptions import DataError
@@ -109,9 +108,7 @@ def test_cli_compare_runs(tmp_path, capsys):
 
 
 def _kuka():
-    env = os.environ.get("VELOCE_PIN_SHARED_DATA")
-    base = Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
-    return base / "kuka-lwr4-flobaroid"
+    return shared_data("kuka-lwr4-flobaroid")
 
 
 @pytest.mark.slow

@@ -1,11 +1,10 @@
 """Stable naming (diagnosis/stability.py): block bootstrap of the forward selection, selection frequencies,
 majority naming; the nothing-hidden case names nothing; two repeats of one real motion (KUKA LWR4+)."""
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.shared_data import shared_data
 from tests.test_diagnosis_generic import EPS, ZeroModel, _excitation
 from veloce_pin.diagnosis.stability import (
     NAMING_THRESHOLD,
@@ -114,9 +113,7 @@ def test_nothing_hidden_names_nothing():
 
 
 def _kuka():
-    env = os.environ.get("VELOCE_PIN_SHARED_DATA")
-    base = Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
-    return base / "kuka-lwr4-flobaroid"
+    return shared_data("kuka-lwr4-flobaroid")
 
 
 def _kuka_log(i):

@@ -1618,6 +1618,8 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
     for m in (model, after_model):
         if m is not None and len(m.joint_names) != n:
             raise ModelError(f"the log has {n} joints but the model '{m.name}' has {len(m.joint_names)}")
+    if domain is not None and len(domain) != n:
+        raise ArgumentError(f"apply_model: the fitted motion has {len(domain)} joints, the log {n}")
     seg = _Segments(logs, window_s, degree, ["apply"] * len(logs))
     sig, L = seg.sig, seg.L
     tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
@@ -1646,7 +1648,5 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
         raw_after = raw_before - unf
         after = before - L @ unf
     idx = _inner_samples(seg, window_s)
-    if domain is not None and len(domain) != n:
-        raise ArgumentError(f"apply_model: the fitted motion has {len(domain)} joints, the log {n}")
     return AppliedModel(model.name, list(model.joint_names), sig, idx, before, after, raw_before, raw_after,
                         seg.info(), source, labels, None if domain is None else domain_excursion(domain, sig, idx))
