@@ -8,6 +8,7 @@ model diagnosed on the EXCITING trajectory is at most the ratio of a diagnosis o
 plus 0.10 (it shrinks the residual as much, within 10 points of the before level).
 """
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -41,11 +42,11 @@ def runs():
 
 @pytest.fixture(scope="module")
 def exciting_diagnosis(runs, tmp_path_factory):
-    """The diagnosis on the exciting trajectory and its augmented parameter file."""
+    """The diagnosis on the exciting trajectory and its augmented parameter file (in the diagnosis' output set)."""
     d_exc = vm.run_diagnosis(runs["exciting"], vm.VeloceModel(runs["pm"]), simulate=False)
-    path = tmp_path_factory.mktemp("exciting") / "augmented_params.yaml"
-    d_exc.augmented_params.save(path)
-    return d_exc, path
+    out = tmp_path_factory.mktemp("exciting") / "diag"
+    d_exc.write_outputs(out)
+    return d_exc, out / "augmented_params.yaml"
 
 
 @pytest.mark.parametrize("scenario", [1, 2])
@@ -90,10 +91,27 @@ def test_apply_through_the_cli(runs, exciting_diagnosis, tmp_path, capsys):
                 "residual_rms_after_Nm"):
         assert len(j[key]) == 4
     b, a = np.array(j["residual_rms_before_Nm"]), np.array(j["residual_rms_after_Nm"])
-    print("scenario 1, smoothed RMS per joint before", b.round(4), "after", a.round(4), "; raw before",
-          np.round(j["residual_rms_raw_before_Nm"], 4), "after", np.round(j["residual_rms_raw_after_Nm"], 4))
+    figures = (f"scenario 1, smoothed RMS per joint before {b.round(4)} after {a.round(4)}; raw before "
+               f"{np.round(j['residual_rms_raw_before_Nm'], 4)} after {np.round(j['residual_rms_raw_after_Nm'], 4)}")
     assert np.all(a[HIDDEN_JOINTS] < 0.5 * b[HIDDEN_JOINTS])
     # the same figures as the library route on the in-memory log
     nominal = vm.load_nominal_model(model_file).for_log(runs[1])
     ap = apply_model(runs[1], nominal, after_model=vm.load_nominal_model(path).for_log(runs[1])).to_json()
     assert np.allclose(ap["residual_rms_after_Nm"], a, rtol=1e-6)
+    # the fitted motion, recorded in the augmented_model.yaml beside the parameter file, is reported per joint; a
+    # parameter file copied away from its output set has none
+    exc_path = write_log(tmp_path / "exciting.csv", runs["exciting"])
+    alone = tmp_path / "alone" / "augmented_params.yaml"
+    alone.parent.mkdir()
+    shutil.copy(path, alone)
+    dom = {}
+    for name, lp, pp in (("scenario 1", log_path, path), ("exciting", exc_path, path), ("alone", log_path, alone)):
+        assert main(["diagnose", str(lp), "--model", str(model_file), "--apply", str(pp), "--json"]) == 0
+        dom[name] = json.loads(capsys.readouterr().out)["outside_fitted_domain"]
+    print(figures)
+    print("outside the exciting trajectory's fitted motion:", dom)
+    assert dom["alone"] is None
+    assert len(dom["scenario 1"]) == 4 and all(row is not None for row in dom["scenario 1"])
+    # the exciting log's own fit part lies inside: only its held-out tail (30 %) can leave the range
+    assert all(row["outside_q_range_fraction"] <= 0.3 and row["above_dq_max_fraction"] <= 0.3
+               for row in dom["exciting"])

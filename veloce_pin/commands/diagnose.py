@@ -29,6 +29,8 @@ gets every joint's state). ``--apply FILE`` evaluates a written model on LOG(s) 
 residual RMS of the nominal and of the applied model (``residual_rms_raw_before_Nm`` / ``..._after_Nm``, smoothed
 ones likewise): ``DIR/augmented_model.yaml`` of a URDF diagnosis (the file names its URDF, hash and locks;
 ``--urdf`` optional), or VELOCE's ``DIR/augmented_params.yaml`` with ``--model`` (the nominal it is compared with).
+Both warn about the joints whose motion in LOG(s) leaves the motion the model was fitted on (VELOCE: as recorded in
+the ``augmented_model.yaml`` beside the parameter file).
 
 Example (fit on run A, validate on run B, apply to run C)::
 
@@ -336,6 +338,27 @@ def _run_apply_veloce(args, nominal) -> int:
         raise ArgumentError("--apply with the VELOCE model: the logs are of different scenarios (payloads); apply one "
                             "log at a time")
     a = apply_model(logs, nominal.for_log(logs[0]), after_model=aug.for_log(logs[0]),
-                    window_s=args.window_ms * 1e-3, source=str(args.apply))
+                    window_s=args.window_ms * 1e-3, source=str(args.apply), domain=_veloce_fitted_domain(args.apply))
     _print_applied(a, args.json)
     return 0
+
+
+def _veloce_fitted_domain(params_path):
+    """The motion a VELOCE augmented parameter file was fitted on: the ``fitted_domain`` of the engine's
+    ``augmented_model.yaml`` that the same diagnosis wrote beside it (one output set,
+    :func:`veloce_pin.files.output_folder`); None without that file (the parameter file itself holds parameters
+    only, so a copied-away file has no recorded motion and none is reported)."""
+    from pathlib import Path
+
+    import yaml
+
+    from veloce_pin.diagnosis.report import fitted_domain
+
+    path = Path(params_path).with_name("augmented_model.yaml")
+    if not path.is_file():
+        return None
+    try:
+        spec = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ArgumentError(f"{path}: cannot read the fitted motion beside --apply {params_path}: {exc}") from exc
+    return fitted_domain(spec if isinstance(spec, dict) else {}, 4, path)
