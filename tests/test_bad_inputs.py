@@ -117,6 +117,9 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ()),
     ("diagnose-apply-no-fitted-domain", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
                                          "{d}/nodomain.yaml"), OK, (), ()),
+    ("diagnose-veloce-apply-bad-fitted-domain", ("diagnose", "{d}/pd.csv", "--model", "{d}/model.yaml", "--apply",
+                                                 "{d}/vdiag/augmented_params.yaml"), ERROR,
+     ("augmented_model.yaml", "fitted_domain", "3:q3"), ()),
     ("diagnose-heldout-one", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "1"), ERROR, ("--heldout-fraction",),
      ()),
     ("diagnose-heldout-nan", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "nan"), ERROR, ("--heldout-fraction",),
@@ -258,6 +261,10 @@ def prepare(d: Path) -> Path:
     _write(d / "nodomain.yaml", model_file.format(u=d / "one.urdf"))
     _write(d / "baddomain.yaml", model_file.format(u=d / "one.urdf")
            + "fitted_domain: {'1:j1': {q_min_rad: 1.0, q_max_rad: .nan, dq_abs_max_rad_s: 1.0}}\n")
+    (d / "vdiag").mkdir()
+    shutil.copy(d / "model.yaml", d / "vdiag" / "augmented_params.yaml")
+    _write(d / "vdiag" / "augmented_model.yaml", "fitted_domain: {'3:q3': {q_min_rad: 1.0, q_max_rad: 0.5, "
+                                                 "dq_abs_max_rad_s: 1.0}}\n")
     return d
 
 
