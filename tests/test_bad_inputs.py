@@ -94,6 +94,10 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("simulate-plant-seed-negative", ("simulate", "--plant", "{d}/seed.yaml"), ERROR, ("seed",), ()),
     ("simulate-payload-100kg", ("simulate", "--plant", "{d}/payload100.yaml", "--controller", "pd"), ERROR,
      ("saturate", "127"), ()),
+    ("simulate-trajectory-binary", ("simulate", "--trajectory", "{d}/binary.yaml", "--controller", "pd"), ERROR,
+     ("binary.yaml", "trajectory"), ()),
+    ("simulate-plant-binary", ("simulate", "--plant", "{d}/binary.yaml", "--controller", "pd"), ERROR,
+     ("binary.yaml", "plant"), ()),
     ("params-pulses-fraction", ("params", "--params", "{d}/pulses.yaml"), ERROR, ("encoder_pulses_per_rev",
                                                                                   "integer"), ()),
     ("params-section-not-mapping", ("params", "--params", "{d}/geom3.yaml"), ERROR, ("geometry", "mapping"), ()),
@@ -120,6 +124,11 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("diagnose-veloce-apply-bad-fitted-domain", ("diagnose", "{d}/pd.csv", "--model", "{d}/model.yaml", "--apply",
                                                  "{d}/vdiag/augmented_params.yaml"), ERROR,
      ("augmented_model.yaml", "fitted_domain", "3:q3"), ()),
+    ("diagnose-veloce-apply-binary-fitted-domain", ("diagnose", "{d}/pd.csv", "--model", "{d}/model.yaml", "--apply",
+                                                    "{d}/vdiagbin/augmented_params.yaml"), ERROR,
+     ("augmented_model.yaml",), ()),
+    ("diagnose-apply-binary-model", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
+                                     "{d}/binary.yaml"), ERROR, ("binary.yaml",), ()),
     ("diagnose-heldout-one", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "1"), ERROR, ("--heldout-fraction",),
      ()),
     ("diagnose-heldout-nan", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "nan"), ERROR, ("--heldout-fraction",),
@@ -265,6 +274,9 @@ def prepare(d: Path) -> Path:
     shutil.copy(d / "model.yaml", d / "vdiag" / "augmented_params.yaml")
     _write(d / "vdiag" / "augmented_model.yaml", "fitted_domain: {'3:q3': {q_min_rad: 1.0, q_max_rad: 0.5, "
                                                  "dq_abs_max_rad_s: 1.0}}\n")
+    (d / "vdiagbin").mkdir()
+    shutil.copy(d / "model.yaml", d / "vdiagbin" / "augmented_params.yaml")
+    shutil.copy(d / "binary.yaml", d / "vdiagbin" / "augmented_model.yaml")
     return d
 
 

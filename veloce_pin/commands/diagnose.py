@@ -236,18 +236,12 @@ def _print_applied(a, as_json: bool) -> None:
 
 def _run_apply_urdf(args) -> int:
     """``--apply DIR/augmented_model.yaml``: the URDF (``--urdf`` or the file's) + the written effects on LOG(s)."""
-    import yaml
-
     from veloce_pin.diagnosis.engine import apply_model
-    from veloce_pin.diagnosis.report import fitted_domain, load_augmented_model
+    from veloce_pin.diagnosis.report import fitted_domain, load_augmented_model, read_model_file
     from veloce_pin.diagnosis.urdf_model import UrdfModel
     from veloce_pin.exceptions import ModelError
 
-    try:
-        with open(args.apply) as fh:
-            head = yaml.safe_load(fh)
-    except (OSError, yaml.YAMLError) as exc:
-        raise ArgumentError(f"--apply {args.apply}: cannot read it: {exc}") from exc
+    head = read_model_file(args.apply)
     nom = (head or {}).get("nominal") or {} if isinstance(head, dict) else {}
     if nom.get("kind") != "urdf":
         raise ModelError(f"--apply {args.apply}: not a URDF robot's model file (a VELOCE augmented_params.yaml "
@@ -350,15 +344,10 @@ def _veloce_fitted_domain(params_path):
     only, so a copied-away file has no recorded motion and none is reported)."""
     from pathlib import Path
 
-    import yaml
-
-    from veloce_pin.diagnosis.report import fitted_domain
+    from veloce_pin.diagnosis.report import fitted_domain, read_model_file
 
     path = Path(params_path).with_name("augmented_model.yaml")
     if not path.is_file():
         return None
-    try:
-        spec = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise ArgumentError(f"{path}: cannot read the fitted motion beside --apply {params_path}: {exc}") from exc
+    spec = read_model_file(path)
     return fitted_domain(spec if isinstance(spec, dict) else {}, 4, path)

@@ -192,19 +192,31 @@ def _model_effect(model, item: dict):
                      f"of the nominal model '{model.name}'")
 
 
+def read_model_file(path: str | os.PathLike):
+    """The YAML document of a model file (:func:`augmented_model`; None when empty), unchecked: a missing or
+    unreadable file, bytes that are not UTF-8 text or a YAML syntax error raise one :class:`ModelError` line naming
+    the file."""
+    import yaml
+
+    p = Path(path)
+    try:
+        return yaml.safe_load(p.read_bytes().decode("utf-8-sig"))
+    except OSError as exc:
+        raise ModelError(f"{p}: cannot read the model file ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ModelError(f"{p}: not a text (UTF-8) model file (byte offset {exc.start})") from None
+    except yaml.YAMLError as exc:
+        raise ModelError(f"{p}: not valid YAML: {' '.join(str(exc).split())}") from None
+
+
 def load_augmented_model(path: str | os.PathLike, model) -> tuple[dict, list]:
     """Read a model file written by :func:`write_outputs` (:func:`augmented_model`) and rebuild its
     effects on the nominal ``model``: (the file's dict, [(effect, 0-based joints, parameters), ...]).
 
     The parameters are the written values (no refit). A URDF model is checked against the file's
     nominal entry (same joints; with a ``sha256``, the same URDF bytes): a different robot is an error."""
-    import yaml
-
     p = Path(path)
-    try:
-        spec = yaml.safe_load(p.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise ModelError(f"{p}: cannot read the model file: {exc}") from exc
+    spec = read_model_file(p)
     if not isinstance(spec, dict) or spec.get("format") != MODEL_FILE_FORMAT:
         raise ModelError(f"{p}: not a diagnosed model file (format '{MODEL_FILE_FORMAT}'); write one with "
                          f"`veloce-pin diagnose ... --out DIR` (DIR/augmented_model.yaml)")
@@ -354,5 +366,5 @@ def _write_outputs(res: DiagnosisResult, out: Path, nominal: dict | None) -> lis
     return paths
 
 
-__all__ = ["text_summary", "augmented_model", "load_augmented_model", "fitted_domain", "urdf_nominal_spec",
-           "MODEL_FILE_FORMAT", "before_after_figure", "locate_figure", "figures", "write_outputs"]
+__all__ = ["text_summary", "augmented_model", "read_model_file", "load_augmented_model", "fitted_domain",
+           "urdf_nominal_spec", "MODEL_FILE_FORMAT", "before_after_figure", "locate_figure", "figures", "write_outputs"]

@@ -248,8 +248,10 @@ def load_plant_file(path: str | os.PathLike | None) -> PlantConfig:
             raw = yaml.safe_load(fh) or {}
     except OSError as exc:
         raise PlantFileError(f"{path}: cannot read plant file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise PlantFileError(f"{path}: not a text (UTF-8) plant file (byte offset {exc.start})") from None
     except yaml.YAMLError as exc:
-        raise PlantFileError(f"{path}: not valid YAML: {exc}") from None
+        raise PlantFileError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
     return plant_config(raw, source=path)
 
 

@@ -278,6 +278,8 @@ def read_trajectory_csv(path) -> Trajectory:
             lines = fh.read().splitlines()
     except OSError as exc:
         raise LogFormatError(f"{path}: cannot read trajectory file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise LogFormatError(f"{path}: not a text (UTF-8) trajectory CSV (byte offset {exc.start})") from None
     body = [ln for ln in lines if ln.strip()]
     if body and body[0].startswith("#"):
         try:
