@@ -129,6 +129,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("augmented_model.yaml",), ()),
     ("diagnose-apply-binary-model", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
                                      "{d}/binary.yaml"), ERROR, ("binary.yaml",), ()),
+    ("diagnose-suggest-experiment-into-folder", ("diagnose", "{d}/pd.csv", "--suggest-experiment", "{d}/adir"),
+     ERROR, ("--suggest-experiment", "adir"), ()),
     ("diagnose-heldout-one", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "1"), ERROR, ("--heldout-fraction",),
      ()),
     ("diagnose-heldout-nan", ("diagnose", "{d}/pd.csv", "--heldout-fraction", "nan"), ERROR, ("--heldout-fraction",),
@@ -343,6 +345,18 @@ def test_corpus_case(case, corpus_dir):
         pytest.skip("root writes into read-only folders")
     ok, why = behaves(case, corpus_dir)
     assert ok, why
+
+
+@pytest.mark.parametrize("urdf", ["empty.yaml", "binary.yaml", "list.yaml"])
+def test_a_file_urdfdom_cannot_parse_gets_one_stderr_line_in_a_real_process(urdf, corpus_dir):
+    """urdfdom writes its parse errors to file descriptor 2 (around ``sys.stderr``, so the in-process corpus does
+    not see them): run as a user does, the process still prints exactly one line, naming the file, and exits 2."""
+    import subprocess
+
+    r = subprocess.run([sys.executable, "-m", "veloce_pin.cli", "diagnose", str(corpus_dir / "one.csv"), "--urdf",
+                        str(corpus_dir / urdf)], capture_output=True, text=True, timeout=120)
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert r.returncode == 2 and len(lines) == 1 and urdf in lines[0], r.stderr
 
 
 def main(argv=None) -> int:  # pragma: no cover - the before/after count of the corpus

@@ -127,12 +127,14 @@ def run(args) -> int:
     from veloce_pin.diagnosis.effects import default_joint_effects
     from veloce_pin.diagnosis.engine import diagnose
     from veloce_pin.diagnosis.report import text_summary, urdf_nominal_spec, write_outputs
-    from veloce_pin.files import check_output_folder
+    from veloce_pin.files import check_output_file, check_output_folder
 
     t0 = time.perf_counter()
     diagnose_args(args)
     if args.out:  # refused before any work (veloce_pin.files.check_output_folder)
         check_output_folder(args.out, force=args.force, what="--out")
+    if args.suggest_experiment:
+        check_output_file(args.suggest_experiment, what="--suggest-experiment")
     if args.urdf and args.model:
         raise ArgumentError("give either --urdf FILE or --model, not both")
     if args.apply and args.validate:

@@ -79,6 +79,35 @@ def resolve_urdf(path: str | os.PathLike) -> Path:
     raise ModelError(f"URDF file '{path}' not found (also looked under the example-robot-data robots folder)")
 
 
+def _build_model(path: Path) -> pin.Model:
+    """``pin.buildModelFromUrdf(path)``. urdfdom writes its parse errors straight to file descriptor 2, around
+    Python's ``sys.stderr``; they are captured: on failure they join the one :class:`ModelError` line, on success
+    (warnings) they are passed on to ``sys.stderr``."""
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryFile() as cap:
+        sys.stderr.flush()
+        saved = os.dup(2)
+        os.dup2(cap.fileno(), 2)
+        try:
+            full, error = pin.buildModelFromUrdf(str(path)), None
+        except Exception as exc:  # urdfdom parse errors
+            full, error = None, exc
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        cap.seek(0)
+        said = cap.read().decode("utf-8", errors="replace")
+    if error is None:
+        sys.stderr.write(said)
+        return full
+    detail = " ".join(ln.strip().removeprefix("Error:").strip() for ln in said.splitlines()
+                      if ln.strip() and not ln.strip().startswith("at line "))
+    raise ModelError(f"{path}: cannot build a Pinocchio model: {' '.join(str(error).split())}"
+                     f"{f' (urdfdom: {detail})' if detail else ''}") from error
+
+
 class UrdfModel:
     """Nominal model of a URDF robot (Pinocchio rnea) with locked joints.
 
@@ -92,10 +121,7 @@ class UrdfModel:
 
     def __init__(self, urdf: str | os.PathLike, lock: Sequence[str] = ()):
         self.urdf_path = resolve_urdf(urdf)
-        try:
-            full = pin.buildModelFromUrdf(str(self.urdf_path))
-        except Exception as exc:  # urdfdom parse errors
-            raise ModelError(f"{self.urdf_path}: cannot build a Pinocchio model: {exc}") from exc
+        full = _build_model(self.urdf_path)
         q0 = pin.neutral(full)
         lock_ids = []
         for item in lock:
