@@ -1,4 +1,5 @@
-"""The one atomic writer: every file the toolkit writes (logs, parameter files, reports, figures, C) goes through it.
+"""The one atomic writer: every file the toolkit writes (logs, parameter files, reports, figures, C) goes through it;
+and the one reader of the toolkit's own YAML inputs (:func:`read_yaml`: plant, closure and model files).
 
 A file is written to a temporary sibling in the same folder (same file system), flushed and synced, then
 renamed over the target with :func:`os.replace`, which is atomic on POSIX: a reader, or a run killed
@@ -33,7 +34,7 @@ from typing import IO, Callable, Iterable, Iterator
 
 from veloce_pin.exceptions import OutputError
 
-__all__ = ["write_atomic", "write_text", "write_texts", "write_json", "save_figure", "check_output_file",
+__all__ = ["read_yaml", "write_atomic", "write_text", "write_texts", "write_json", "save_figure", "check_output_file",
            "check_output_folder", "output_folder", "OutputError", "MARKER_NAME", "finite_json", "json_text"]
 
 #: the file :func:`output_folder` puts into every folder it creates: the toolkit's claim on the folder and the
@@ -166,6 +167,23 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = 110) -> Path:
 # ---------------------------------------------------------------------------------------------
 # output paths: checked before any work is done
 # ---------------------------------------------------------------------------------------------
+def read_yaml(path: str | os.PathLike, what: str, error: type[Exception]):
+    """The YAML document of ``path`` (None when the file is empty). A missing or unreadable file, bytes that are not
+    UTF-8 text or a YAML syntax error raise one ``error`` line naming the file and ``what`` it should be."""
+    import yaml
+
+    p = os.fspath(path)
+    try:
+        with open(p, "rb") as fh:
+            return yaml.safe_load(fh.read().decode("utf-8-sig"))
+    except OSError as exc:
+        raise error(f"{p}: cannot read {what} ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise error(f"{p}: not a text (UTF-8) {what} (byte offset {exc.start})") from None
+    except yaml.YAMLError as exc:
+        raise error(f"{p}: not valid YAML ({what}): {' '.join(str(exc).split())}") from None
+
+
 def _check_parent(path: Path, what: str) -> None:
     anc = path.parent
     while anc != anc.parent and not anc.exists():

@@ -193,20 +193,9 @@ def _model_effect(model, item: dict):
 
 
 def read_model_file(path: str | os.PathLike):
-    """The YAML document of a model file (:func:`augmented_model`; None when empty), unchecked: a missing or
-    unreadable file, bytes that are not UTF-8 text or a YAML syntax error raise one :class:`ModelError` line naming
-    the file."""
-    import yaml
-
-    p = Path(path)
-    try:
-        return yaml.safe_load(p.read_bytes().decode("utf-8-sig"))
-    except OSError as exc:
-        raise ModelError(f"{p}: cannot read the model file ({exc.strerror or exc})") from None
-    except UnicodeDecodeError as exc:
-        raise ModelError(f"{p}: not a text (UTF-8) model file (byte offset {exc.start})") from None
-    except yaml.YAMLError as exc:
-        raise ModelError(f"{p}: not valid YAML: {' '.join(str(exc).split())}") from None
+    """The YAML document of a model file (:func:`augmented_model`; None when empty), unchecked; an unreadable file
+    raises one :class:`ModelError` line naming it (:func:`veloce_pin.files.read_yaml`)."""
+    return files.read_yaml(path, "model file", ModelError)
 
 
 def load_augmented_model(path: str | os.PathLike, model) -> tuple[dict, list]:

@@ -39,9 +39,9 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 import scipy.linalg as sla
-import yaml
 
 from veloce_pin.exceptions import ArgumentError, ConvergenceError, DataError, ModelError, SingularityError
+from veloce_pin.files import read_yaml
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as kin
 from veloce_pin.robot.urdf import CLOSURES_NAME, check_forearm, closures_dict, rod_inertia_diag_kgm2, urdf_text
@@ -395,13 +395,7 @@ def load_robot_files(urdf_path, closures_path=None, params: VeloceParams | None 
         raise ModelError(f"{urdf_path}: cannot read URDF ({exc.strerror})") from None
     except UnicodeDecodeError:
         raise ModelError(f"{urdf_path}: not a text (UTF-8) URDF file") from None
-    try:
-        with open(closures_path) as fh:
-            closures = yaml.safe_load(fh)
-    except OSError as exc:
-        raise ModelError(f"{closures_path}: cannot read closure file ({exc.strerror})") from None
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ModelError(f"{closures_path}: not valid YAML: {exc}") from None
+    closures = read_yaml(closures_path, "closure file", ModelError)
     check_closures(closures, closures_path)
     p = default_params() if params is None else params
     return _make_robot(p, xml, closures, forearm, rotor_inertia_kgm2, urdf_path)

@@ -51,11 +51,11 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 import scipy.linalg as sla
-import yaml
 
 from veloce_pin.dynamics.friction import friction_torque, ripple_torque
 from veloce_pin.dynamics.settings import FOREARM_MODES
 from veloce_pin.exceptions import PlantFileError, SimulationError
+from veloce_pin.files import read_yaml
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as K
@@ -243,16 +243,7 @@ def load_plant_file(path: str | os.PathLike | None) -> PlantConfig:
     if path is None:
         return plant_config({}, source="built-in VELOCE truth")
     path = os.fspath(path)
-    try:
-        with open(path) as fh:
-            raw = yaml.safe_load(fh) or {}
-    except OSError as exc:
-        raise PlantFileError(f"{path}: cannot read plant file ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise PlantFileError(f"{path}: not a text (UTF-8) plant file (byte offset {exc.start})") from None
-    except yaml.YAMLError as exc:
-        raise PlantFileError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
-    return plant_config(raw, source=path)
+    return plant_config(read_yaml(path, "plant file", PlantFileError) or {}, source=path)
 
 
 def joint_disturbance_torque(cfg: PlantConfig, q_a: np.ndarray, v_a: np.ndarray) -> np.ndarray:
