@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from veloce_pin.diagnosis import veloce as vm
-from veloce_pin.diagnosis.engine import apply_model
+from veloce_pin.diagnosis.apply import apply_model
 from veloce_pin.params import default_params
 from veloce_pin.sim import experiment
 from veloce_pin.sim.plant import plant_config

@@ -232,7 +232,7 @@ def test_several_logs_and_validation_logs():
     """Two fit logs (segments) and a validation log of other motions: the same effects named, the validation log
     is the held-out part, nothing filtered across a seam, and the written model applied to the validation log
     (no refit) gives the diagnosis' held-out residuals."""
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
 
     logs = [_offset_coulomb_log(s) for s in (2, 3)]
     val = _offset_coulomb_log(4)
@@ -387,7 +387,7 @@ def test_cli_stable_and_physical_on_a_urdf_log(tmp_path, capsys):
     written model has no non-physical value, and `--apply` of it reproduces the diagnosis' residuals after."""
     from model_checks import check_physical_model_file  # tests/ helper
 
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
     from veloce_pin.diagnosis.report import load_augmented_model
 
     model, log = _ur5_hidden_log()
@@ -476,7 +476,7 @@ def test_the_written_model_records_its_fitted_motion_and_apply_reports_leaving_i
     about none; a file without the record reports None, and a broken record is refused naming the key."""
     import yaml
 
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
     from veloce_pin.diagnosis.report import augmented_model, fitted_domain
 
     log = _offset_coulomb_log(2)

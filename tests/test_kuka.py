@@ -43,7 +43,7 @@ def kuka():
 
 def _fit_apply(kuka, fit, other, tmp, validate):
     from veloce_pin.diagnosis import diagnose
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
     from veloce_pin.diagnosis.report import load_augmented_model, urdf_nominal_spec, write_outputs
 
     m = kuka["model"]
@@ -83,7 +83,7 @@ def test_kuka_tail_route_applied_to_the_other_run(kuka, tmp_path):
     assert jr["heldout_overlap"]["repeats"] and jr["heldout_role"] == "tail"
     assert any("repeat" in w for w in jr["warnings"])
     # a repeat stays inside the motion the written model records: nothing warned, at most 1 % of any joint outside
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
     from veloce_pin.diagnosis.report import fitted_domain, load_augmented_model
 
     spec, effects = load_augmented_model(tmp_path / "augmented_model.yaml", kuka["model"])
@@ -94,7 +94,7 @@ def test_kuka_tail_route_applied_to_the_other_run(kuka, tmp_path):
 
 def test_kuka_apply_on_the_same_log_reproduces_the_diagnosis(kuka, tmp_path):
     res, _, _ = _fit_apply(kuka, 1, 2, tmp_path, validate=False)
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
     from veloce_pin.diagnosis.report import load_augmented_model
 
     _, effects = load_augmented_model(tmp_path / "augmented_model.yaml", kuka["model"])
@@ -176,7 +176,7 @@ def test_kuka_physical_model_file_has_no_non_physical_value(kuka, tmp_path):
     from model_checks import check_physical_model_file  # tests/ helper
 
     from veloce_pin.diagnosis import diagnose
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
     from veloce_pin.diagnosis.report import load_augmented_model, urdf_nominal_spec, write_outputs
 
     m = kuka["model"]
@@ -267,8 +267,8 @@ def test_kuka_half_run_pooled_score_beats_every_baseline_on_the_other_run(kuka):
     trajectory, fixed before measuring), and the tail-only route."""
     from tests.test_generalisation import _effects, _NoRigidBody, _plain_friction
     from veloce_pin.diagnosis import diagnose
+    from veloce_pin.diagnosis.apply import apply_model
     from veloce_pin.diagnosis.effects import default_joint_effects
-    from veloce_pin.diagnosis.engine import apply_model
 
     m = kuka["model"]
     run1 = kuka[1]
@@ -288,7 +288,7 @@ def test_kuka_half_run_pooled_score_beats_every_baseline_on_the_other_run(kuka):
     # the half run covers less of joints 2 and 5 than run 2 moves: applied there, those joints are warned (a quarter
     # of the samples or more outside the fitted position range), joints 1, 3, 4, 6 are not (joint 7, 1.1 % above the
     # fitted speed against the 1 % warning level, is left unasserted)
-    from veloce_pin.diagnosis.engine import motion_domain
+    from veloce_pin.diagnosis.apply import motion_domain
 
     ad = apply_model(kuka[2], m, models["pooled"], domain=motion_domain(res.signals, res.fit_idx))
     warned = {int(line.split("_")[1]) + 1 for line in ad.domain_lines()}
@@ -304,8 +304,8 @@ def test_kuka_fitted_on_two_first_halves_beats_every_baseline_on_the_second_halv
     and a friction-only selection (criteria fixed before measuring)."""
     from tests.test_generalisation import _effects, _NoRigidBody, _plain_friction
     from veloce_pin.diagnosis import diagnose
+    from veloce_pin.diagnosis.apply import apply_model
     from veloce_pin.diagnosis.effects import default_joint_effects
-    from veloce_pin.diagnosis.engine import apply_model
     from veloce_pin.measurement.logs import concatenate_logs
 
     m = kuka["model"]

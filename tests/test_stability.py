@@ -197,7 +197,7 @@ def test_kuka_stable_model_beats_the_urdf_and_a_plain_friction_fit_on_the_other_
     alone and a plain per-joint Coulomb + viscous + offset fit on the same run, in both directions (criteria fixed
     before measuring)."""
     from tests.test_generalisation import _plain_friction
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
 
     m = kuka_stable["model"]
     logs = [_kuka_log(1), _kuka_log(2)]

@@ -238,7 +238,7 @@ def _print_applied(a, as_json: bool) -> None:
 
 def _run_apply_urdf(args) -> int:
     """``--apply DIR/augmented_model.yaml``: the URDF (``--urdf`` or the file's) + the written effects on LOG(s)."""
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
     from veloce_pin.diagnosis.report import fitted_domain, load_augmented_model, read_model_file
     from veloce_pin.diagnosis.urdf_model import UrdfModel
     from veloce_pin.exceptions import ModelError
@@ -325,7 +325,7 @@ def _run_apply_veloce(args, nominal) -> int:
     """``--model SPEC --apply DIR/augmented_params.yaml``: the VELOCE nominal model vs the augmented parameter file
     on LOG(s), each with the scenario payload of its log (:meth:`VeloceModel.for_log`), no refit."""
     from veloce_pin.diagnosis import veloce as mod
-    from veloce_pin.diagnosis.engine import apply_model
+    from veloce_pin.diagnosis.apply import apply_model
 
     aug = mod.load_nominal_model(args.apply, forearm=args.forearm)
     logs = [_load(args, p) for p in args.log]

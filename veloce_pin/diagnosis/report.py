@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from veloce_pin import files
-from veloce_pin.diagnosis.engine import DiagnosisResult, motion_domain
+from veloce_pin.diagnosis.apply import motion_domain
+from veloce_pin.diagnosis.engine import DiagnosisResult
 from veloce_pin.exceptions import ModelError
 
 if TYPE_CHECKING:
@@ -120,9 +121,9 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
     identified value; after a physically consistent refit also ``standard_parameters``, every link's
     refitted [m, h, I] by standard name, and ``physical``, the active constraints), and the motion the effects
     were fitted on (``fitted_domain``: per scored joint the fit part's position range [rad, m for a prismatic
-    joint] and largest speed [rad/s, m/s], :func:`veloce_pin.diagnosis.engine.motion_domain`). Joints are numbered in
+    joint] and largest speed [rad/s, m/s], :func:`veloce_pin.diagnosis.apply.motion_domain`). Joints are numbered in
     the model (``scored_joints``: those the diagnosis scored, ``--joints``). :func:`load_augmented_model`
-    rebuilds from it exactly the model the diagnosis fitted; :func:`veloce_pin.diagnosis.engine.apply_model`
+    rebuilds from it exactly the model the diagnosis fitted; :func:`veloce_pin.diagnosis.apply.apply_model`
     evaluates it on other logs."""
     names = list(res.model_joint_names or res.joint_names)
     nums = res.numbers()

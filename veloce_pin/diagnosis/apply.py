@@ -1,0 +1,184 @@
+"""Applying a diagnosed model to other logs, without refitting, and the motion it was fitted on.
+
+:func:`apply_model` evaluates a diagnosed model on logs it was NOT fitted on: the nominal model (the "before"
+torque) and either the nominal model plus the written effects with their written parameters
+(:func:`veloce_pin.diagnosis.report.load_augmented_model`) or another nominal model (e.g. VELOCE's augmented
+parameters) as the "after" torque. Each log is a segment, filtered on its own with the diagnosis' window and
+degree (:mod:`veloce_pin.diagnosis.engine`); the residual RMS before / after is reported on the raw measured torque
+(model on the filtered q, q', q'') and on the smoothed torque, on every sample but half a filter window at both ends
+of each log (:class:`AppliedModel`).
+
+The fitted motion (:func:`motion_domain`, written with the model) is, per joint, the fit part's position range and
+largest speed; :func:`domain_excursion` measures how far an applied log leaves it, where a position-dependent
+effect or a friction law is extrapolated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Sequence
+
+import numpy as np
+
+from veloce_pin.diagnosis.effects import Effect
+from veloce_pin.diagnosis.engine import Candidate, _as_logs, _Segments, _unfiltered_correction
+from veloce_pin.exceptions import ArgumentError, ModelError
+from veloce_pin.measurement.signals import Signals
+
+__all__ = ["apply_model", "AppliedModel", "motion_domain", "domain_excursion", "DOMAIN_WARNING_FRACTION"]
+
+
+@dataclass
+class AppliedModel:
+    """Residuals of a nominal model and of the augmented model on logs they were NOT fitted on
+    (:func:`apply_model`); scored on ``idx`` (every sample but half a filter window at both ends of each log)."""
+
+    model_name: str
+    joint_names: list[str]
+    signals: Signals
+    idx: np.ndarray
+    residual_before_Nm: np.ndarray  # (N, n) smoothed torque - smoothed nominal torque [N m]
+    residual_after_Nm: np.ndarray  # (N, n) ... - smoothed augmented-model torque [N m]
+    residual_raw_before_Nm: np.ndarray  # (N, n) raw measured torque - nominal torque [N m]
+    residual_raw_after_Nm: np.ndarray  # (N, n) raw measured torque - augmented-model torque [N m]
+    segments: list
+    source: str = ""
+    effects: list = field(default_factory=list)  # labels of the applied effects
+    # per joint, how far these logs leave the motion the model was fitted on (:func:`domain_excursion`); None
+    # when the model file records no fitted motion
+    outside_fitted_domain: list | None = None
+
+    def rms(self, which: str = "before", raw: bool = False) -> np.ndarray:
+        """(n,) residual RMS [N m] on the scored samples."""
+        if raw:
+            r = self.residual_raw_before_Nm if which == "before" else self.residual_raw_after_Nm
+        else:
+            r = self.residual_before_Nm if which == "before" else self.residual_after_Nm
+        return np.sqrt(np.mean(r[self.idx] ** 2, axis=0))
+
+    def to_json(self) -> dict:
+        out = {"model": self.model_name, "joints": list(self.joint_names), "applied": self.source,
+               "effects": list(self.effects), "segments": self.segments, "samples": int(self.idx.size)}
+        for raw in (True, False):
+            for which in ("before", "after"):
+                x = self.rms(which, raw)
+                key = f"residual_rms{'_raw' if raw else ''}_{which}"
+                out[key + "_Nm"] = [float(v) for v in x]
+                out[key + "_sum_Nm"] = float(np.sum(x))
+        out["outside_fitted_domain"] = self.outside_fitted_domain
+        out["meaning"] = ("the diagnosed model applied WITHOUT refitting: residual RMS per joint of the nominal model "
+                          "(before) and of the nominal model + the written effects (after) on these logs, on the RAW "
+                          "measured torque (model evaluated on the filtered q, q', q'') and on the smoothed torque "
+                          "(parallel filtering, as the diagnosis); every sample but half a filter window at both ends "
+                          "of each log")
+        return out
+
+    def domain_lines(self) -> list[str]:
+        """One warning line per joint whose motion leaves the fitted one (:attr:`outside_fitted_domain`) for at least
+        :data:`DOMAIN_WARNING_FRACTION` of the samples."""
+        out = []
+        for name, row in zip(self.joint_names, self.outside_fitted_domain or []):
+            if row and max(row["outside_q_range_fraction"], row["above_dq_max_fraction"]) >= DOMAIN_WARNING_FRACTION:
+                out.append(f"{name}: {100 * row['outside_q_range_fraction']:.1f} % of the samples lie outside the "
+                           f"fitted position range (at most {row['beyond_q_range_max_rad']:.3g} rad beyond it), "
+                           f"{100 * row['above_dq_max_fraction']:.1f} % above the fitted largest speed: the effects "
+                           f"there are extrapolated")
+        return out
+
+
+#: Fraction [-] of an applied log's samples outside the fitted position range, or above the fitted largest speed,
+#: from which :meth:`AppliedModel.domain_lines` warns. ASSUMPTION: 1 %, so that the filter's overshoot at a range end
+#: (a few samples) is not warned about, while a motion that leaves the fitted one for a sizeable part is.
+DOMAIN_WARNING_FRACTION = 0.01
+
+
+def motion_domain(sig: Signals, idx: np.ndarray) -> list[dict]:
+    """The motion a model is fitted on, per joint: the range of the filtered positions (``q_min_rad``,
+    ``q_max_rad`` [rad, m for a prismatic joint]) and the largest filtered speed (``dq_abs_max_rad_s`` [rad/s, m/s])
+    over the samples ``idx`` (not empty)."""
+    q, dq = sig.q_rad[idx], np.abs(sig.dq_rad_s[idx])
+    return [{"q_min_rad": float(q[:, j].min()), "q_max_rad": float(q[:, j].max()),
+             "dq_abs_max_rad_s": float(dq[:, j].max())} for j in range(q.shape[1])]
+
+
+def domain_excursion(domain: Sequence[dict | None], sig: Signals, idx: np.ndarray) -> list[dict | None]:
+    """Per joint, how far the samples ``idx`` of ``sig`` leave a fitted motion ``domain`` (:func:`motion_domain`;
+    None for a joint it does not record): the fraction of the samples outside the position range
+    (``outside_q_range_fraction``), the largest distance beyond it [rad] (``beyond_q_range_max_rad``) and the
+    fraction above the largest fitted speed (``above_dq_max_fraction``); None as well without samples. A
+    position-dependent effect (spring, ripple) or a friction law fitted on that motion is extrapolated there."""
+    out = []
+    for j, d in enumerate(domain):
+        q, dq = sig.q_rad[idx, j], np.abs(sig.dq_rad_s[idx, j])
+        if d is None or q.size == 0:
+            out.append(None)
+            continue
+        beyond = np.maximum(d["q_min_rad"] - q, q - d["q_max_rad"])
+        out.append({"outside_q_range_fraction": float(np.mean(beyond > 0)),
+                    "beyond_q_range_max_rad": float(max(beyond.max(), 0.0)),
+                    "above_dq_max_fraction": float(np.mean(dq > d["dq_abs_max_rad_s"]))})
+    return out
+
+
+def _inner_samples(seg: _Segments, window_s: float) -> np.ndarray:
+    """Indices of every sample but half a window at both ends of each segment."""
+    out = []
+    for a, b, _ in seg.bounds:
+        ts = seg.sig.t_s[a:b]
+        out.append(a + np.flatnonzero((ts >= ts[0] + 0.5 * window_s) & (ts <= ts[-1] - 0.5 * window_s)))
+    return np.concatenate(out)
+
+
+def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.ndarray]] = (), after_model=None,
+                window_s: float = 0.05, degree: int = 3, source: str = "",
+                domain: Sequence[dict | None] | None = None) -> AppliedModel:
+    """Evaluate a diagnosed model on ``log`` (one log or a sequence, each a segment) without refitting.
+
+    The nominal ``model`` (the :func:`diagnose` protocol) gives the "before" torque; the "after" torque
+    is either ``model``'s plus the ``effects`` (tuples (effect, 0-based joints, parameters) as
+    written by :func:`veloce_pin.diagnosis.report.augmented_model` and rebuilt by
+    :func:`veloce_pin.diagnosis.report.load_augmented_model`), or the torque of ``after_model`` (e.g.
+    the VELOCE model of an augmented parameter file). Signals, window [s] and degree as in
+    :func:`diagnose`; with the same log and the written model this reproduces the diagnosis'
+    residuals after (same filtering, same columns, same parameters). ``domain``: the motion the model was fitted
+    on (:func:`motion_domain`, per joint of the model), reported against these logs' (:func:`domain_excursion`).
+    """
+    logs = _as_logs(log)
+    if not logs:
+        raise ArgumentError("no log to apply the model to")
+    n = logs[0].n_joints
+    for m in (model, after_model):
+        if m is not None and len(m.joint_names) != n:
+            raise ModelError(f"the log has {n} joints but the model '{m.name}' has {len(m.joint_names)}")
+    if domain is not None and len(domain) != n:
+        raise ArgumentError(f"apply_model: the fitted motion has {len(domain)} joints, the log {n}")
+    seg = _Segments(logs, window_s, degree, ["apply"] * len(logs))
+    sig, L = seg.sig, seg.L
+    tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
+    sig = replace(sig, tau_nominal_Nm=tau_nom_raw)  # the torque_gain column (as in :func:`diagnose`)
+    raw_before = seg.tau_raw - tau_nom_raw
+    before = sig.tau_Nm - L @ tau_nom_raw
+    labels = []
+    if after_model is not None:
+        if effects:
+            raise ArgumentError("apply_model: give effects or after_model, not both")
+        tau_aft_raw = np.asarray(after_model.nominal_torque(sig), dtype=float)
+        raw_after = seg.tau_raw - tau_aft_raw
+        after = sig.tau_Nm - L @ tau_aft_raw
+        labels.append(f"model {after_model.name}")
+    else:
+        cands, theta = [], []
+        for eff, joints, th in effects:
+            th = np.asarray(th, dtype=float)
+            if th.shape != (eff.n_params,):
+                raise ArgumentError(f"apply_model: {eff.describe()} needs {eff.n_params} parameters, got {th.shape}")
+            c = Candidate(eff, tuple(int(j) for j in joints), np.arange(eff.n_params))
+            cands.append(c)
+            theta.append(th)
+            labels.append(c.label)
+        unf = _unfiltered_correction(sig, cands, theta, n)
+        raw_after = raw_before - unf
+        after = before - L @ unf
+    idx = _inner_samples(seg, window_s)
+    return AppliedModel(model.name, list(model.joint_names), sig, idx, before, after, raw_before, raw_after,
+                        seg.info(), source, labels, None if domain is None else domain_excursion(domain, sig, idx))
