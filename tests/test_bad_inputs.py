@@ -119,6 +119,9 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("diagnose-apply-bad-fitted-domain", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
                                           "{d}/baddomain.yaml"), ERROR, ("baddomain.yaml", "fitted_domain", "1:j1"),
      ()),
+    ("diagnose-apply-bad-fitted-motion", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
+                                          "{d}/badmotion.yaml"), ERROR, ("badmotion.yaml", "fitted_motion", "scale"),
+     ()),
     ("diagnose-apply-no-fitted-domain", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
                                          "{d}/nodomain.yaml"), OK, (), ()),
     ("diagnose-veloce-apply-bad-fitted-domain", ("diagnose", "{d}/pd.csv", "--model", "{d}/model.yaml", "--apply",
@@ -272,6 +275,8 @@ def prepare(d: Path) -> Path:
     _write(d / "nodomain.yaml", model_file.format(u=d / "one.urdf"))
     _write(d / "baddomain.yaml", model_file.format(u=d / "one.urdf")
            + "fitted_domain: {'1:j1': {q_min_rad: 1.0, q_max_rad: .nan, dq_abs_max_rad_s: 1.0}}\n")
+    _write(d / "badmotion.yaml", model_file.format(u=d / "one.urdf")
+           + "fitted_motion: {joints: [1], scale: [1.0, -1.0], points_q_rad_dq_rad_s: [[0.0, 0.0]]}\n")
     (d / "vdiag").mkdir()
     shutil.copy(d / "model.yaml", d / "vdiag" / "augmented_params.yaml")
     _write(d / "vdiag" / "augmented_model.yaml", "fitted_domain: {'3:q3': {q_min_rad: 1.0, q_max_rad: 0.5, "

@@ -104,13 +104,19 @@ def test_apply_through_the_cli(runs, exciting_diagnosis, tmp_path, capsys):
     alone = tmp_path / "alone" / "augmented_params.yaml"
     alone.parent.mkdir()
     shutil.copy(path, alone)
-    dom = {}
+    dom, overlap = {}, {}
     for name, lp, pp in (("scenario 1", log_path, path), ("exciting", exc_path, path), ("alone", log_path, alone)):
         assert main(["diagnose", str(lp), "--model", str(model_file), "--apply", str(pp), "--json"]) == 0
-        dom[name] = json.loads(capsys.readouterr().out)["outside_fitted_domain"]
+        ja = json.loads(capsys.readouterr().out)
+        dom[name], overlap[name] = ja["outside_fitted_domain"], ja["fitted_motion_overlap"]
     print(figures)
     print("outside the exciting trajectory's fitted motion:", dom)
-    assert dom["alone"] is None
+    print("on the exciting trajectory's fitted motion:", {k: v and round(v["fraction_within_threshold"], 3)
+                                                          for k, v in overlap.items()})
+    assert dom["alone"] is None and overlap["alone"] is None
+    # the exciting log contains its own fit part (70 %): most of it repeats the fitted motion; scenario 1, another
+    # trajectory inside the same ranges, does not
+    assert overlap["exciting"]["repeats"] and not overlap["scenario 1"]["repeats"]
     assert len(dom["scenario 1"]) == 4 and all(row is not None for row in dom["scenario 1"])
     # the exciting log's own fit part lies inside: only its held-out tail (30 %) can leave the range
     assert all(row["outside_q_range_fraction"] <= 0.3 and row["above_dq_max_fraction"] <= 0.3

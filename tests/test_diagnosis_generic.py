@@ -286,8 +286,24 @@ def test_apply_cli_on_a_urdf_log(tmp_path, capsys):
     write_log(tmp_path / "wide.csv", Log(t, q2, tau, dq_rad_s=dq2))
     assert main(["diagnose", str(tmp_path / "wide.csv"), "--urdf", "ur_description/urdf/ur5_robot.urdf", "--apply",
                  str(tmp_path / "d" / "augmented_model.yaml")]) == 0
-    warned = [x for x in capsys.readouterr().out.splitlines() if "warning:" in x]
+    out = capsys.readouterr().out.splitlines()
+    warned = [x for x in out if "warning:" in x]
     assert len(warned) == 1 and model.joint_names[1] in warned[0] and "outside the fitted position range" in warned[0]
+    assert any("note: these logs move differently from the fitted motion" in x for x in out)
+    # its own log repeats the fitted motion (the fit part itself, and a tail more than one excitation period on);
+    # another trajectory of the same joint ranges does not (criterion: the threshold of the held-out repeat test)
+    assert ja["fitted_motion_overlap"]["repeats"] and ja["fitted_motion_overlap"]["fraction_within_threshold"] > 0.9
+    assert "*id" not in (tmp_path / "d" / "augmented_model.yaml").read_text()  # no YAML alias
+    rng3, t3, q3, dq3, ddq3 = _excitation(6, T=12.0, seed=6, amp=0.4)
+    tau3 = model.rnea(q3, dq3, ddq3) + 0.5 * np.tanh(dq3 / EPS) * (np.arange(6) == 1) + rng3.normal(0, 0.02, q3.shape)
+    write_log(tmp_path / "other.csv", Log(t3, q3, tau3, dq_rad_s=dq3))
+    assert main(["diagnose", str(tmp_path / "other.csv"), "--urdf", "ur_description/urdf/ur5_robot.urdf", "--apply",
+                 str(tmp_path / "d" / "augmented_model.yaml"), "--json"]) == 0
+    jo = json.loads(capsys.readouterr().out)
+    print("fitted motion overlap: own log", ja["fitted_motion_overlap"], "; another trajectory",
+          jo["fitted_motion_overlap"])
+    assert not jo["fitted_motion_overlap"]["repeats"]
+    assert jo["fitted_motion_overlap"]["median_distance"] > 10 * ja["fitted_motion_overlap"]["median_distance"]
     bad = tmp_path / "bad.yaml"
     bad.write_text("nominal: {kind: urdf, urdf: x}\n")
     with pytest.raises(ModelError):
@@ -476,8 +492,8 @@ def test_the_written_model_records_its_fitted_motion_and_apply_reports_leaving_i
     about none; a file without the record reports None, and a broken record is refused naming the key."""
     import yaml
 
-    from veloce_pin.diagnosis.apply import apply_model
-    from veloce_pin.diagnosis.report import augmented_model, fitted_domain
+    from veloce_pin.diagnosis.apply import FITTED_MOTION_POINTS, apply_model
+    from veloce_pin.diagnosis.report import augmented_model, fitted_domain, fitted_motion
 
     log = _offset_coulomb_log(2)
     res = diagnose(log, ZeroModel(3))
@@ -513,3 +529,22 @@ def test_the_written_model_records_its_fitted_motion_and_apply_reports_leaving_i
         fitted_domain(bad, 3, "m.yaml")
     with pytest.raises(ModelError, match=r"fitted_domain '1:j1': needs"):
         fitted_domain({"fitted_domain": {"1:j1": {"q_min_rad": 0.0}}}, 3, "m.yaml")
+    # the fitted motion's points: the same as the fit part's (q, q') at a stride, the log itself repeats them and
+    # the wide log does not; a file without them reports None; a broken record is refused naming the key
+    fm = fitted_motion(spec, 3, "m.yaml")
+    assert fm.joints == (0, 1, 2) and fm.points.shape == (FITTED_MOTION_POINTS, 6)
+    z_fit = np.hstack([res.signals.q_rad[res.fit_idx], res.signals.dq_rad_s[res.fit_idx]])
+    assert np.allclose(fm.points[0], z_fit[0], rtol=1e-5) and np.allclose(fm.points[-1], z_fit[-1], rtol=1e-5)
+    assert np.allclose(fm.scale, np.std(z_fit, axis=0), rtol=1e-5)
+    own = apply_model(log, ZeroModel(3), effects, motion=fm).to_json()["fitted_motion_overlap"]
+    new = apply_model(wide, ZeroModel(3), effects, motion=fm)
+    assert own["repeats"] and not new.fitted_motion_overlap["repeats"]
+    assert new.motion_line().startswith("note: these logs move differently")
+    del spec["fitted_motion"]
+    assert fitted_motion(spec, 3, "m.yaml") is None
+    good = {"joints": [1], "scale": [1.0, 1.0], "points_q_rad_dq_rad_s": [[0.0, 0.0]]}
+    assert fitted_motion({"fitted_motion": good}, 3, "m.yaml").joints == (0,)
+    for key, value, what in (("scale", [1.0, 0.0], "scale"), ("joints", [4], "joints"),
+                             ("points_q_rad_dq_rad_s", [[0.0, float("nan")]], "points"), ("scale", "x", "needs")):
+        with pytest.raises(ModelError, match=rf"m.yaml: fitted_motion: {what}"):
+            fitted_motion({"fitted_motion": dict(good, **{key: value})}, 3, "m.yaml")

@@ -84,12 +84,15 @@ def test_kuka_tail_route_applied_to_the_other_run(kuka, tmp_path):
     assert any("repeat" in w for w in jr["warnings"])
     # a repeat stays inside the motion the written model records: nothing warned, at most 1 % of any joint outside
     from veloce_pin.diagnosis.apply import apply_model
-    from veloce_pin.diagnosis.report import fitted_domain, load_augmented_model
+    from veloce_pin.diagnosis.report import fitted_domain, fitted_motion, load_augmented_model
 
     spec, effects = load_augmented_model(tmp_path / "augmented_model.yaml", kuka["model"])
-    ad = apply_model(kuka[2], kuka["model"], effects, domain=fitted_domain(spec, 7))
+    ad = apply_model(kuka[2], kuka["model"], effects, domain=fitted_domain(spec, 7), motion=fitted_motion(spec, 7))
     assert ad.domain_lines() == []
     assert all(r["outside_q_range_fraction"] < 0.01 for r in ad.outside_fitted_domain)
+    # ... and the applied log is recognised as a repeat of the fitted motion, as the validation log was
+    print("run 2 against run 1's fitted motion:", ad.fitted_motion_overlap)
+    assert ad.fitted_motion_overlap["repeats"] and "repeat the motion the model was fitted on" in ad.motion_line()
 
 
 def test_kuka_apply_on_the_same_log_reproduces_the_diagnosis(kuka, tmp_path):
@@ -288,13 +291,18 @@ def test_kuka_half_run_pooled_score_beats_every_baseline_on_the_other_run(kuka):
     # the half run covers less of joints 2 and 5 than run 2 moves: applied there, those joints are warned (a quarter
     # of the samples or more outside the fitted position range), joints 1, 3, 4, 6 are not (joint 7, 1.1 % above the
     # fitted speed against the 1 % warning level, is left unasserted)
-    from veloce_pin.diagnosis.apply import motion_domain
+    from veloce_pin.diagnosis.apply import motion_domain, motion_samples
 
-    ad = apply_model(kuka[2], m, models["pooled"], domain=motion_domain(res.signals, res.fit_idx))
+    ad = apply_model(kuka[2], m, models["pooled"], domain=motion_domain(res.signals, res.fit_idx),
+                     motion=motion_samples(res.signals, res.fit_idx, range(7)))
     warned = {int(line.split("_")[1]) + 1 for line in ad.domain_lines()}
     print("warned joints", sorted(warned), [round(r["outside_q_range_fraction"], 3) for r in ad.outside_fitted_domain])
     assert {2, 5} <= warned and not warned & {1, 3, 4, 6}
     assert all(ad.outside_fitted_domain[j]["outside_q_range_fraction"] >= 0.25 for j in (1, 4))
+    # the half run's fit part (8.6 s) is less than one period of the excitation (12.6 s): run 2 is not all a repeat
+    # of it, unlike of the whole run 1 (99 % of the samples on the fitted motion)
+    print("run 2 against the half run's fitted motion:", ad.fitted_motion_overlap)
+    assert ad.fitted_motion_overlap["fraction_within_threshold"] < 0.9
 
 
 def test_kuka_fitted_on_two_first_halves_beats_every_baseline_on_the_second_halves(kuka):

@@ -234,12 +234,14 @@ def _print_applied(a, as_json: bool) -> None:
           f"{j['residual_rms_before_sum_Nm']:18.3f} {j['residual_rms_after_sum_Nm']:8.3f}")
     for line in a.domain_lines():
         print(f"  warning: {line}")
+    if a.motion_line():
+        print(f"  {a.motion_line()}")
 
 
 def _run_apply_urdf(args) -> int:
     """``--apply DIR/augmented_model.yaml``: the URDF (``--urdf`` or the file's) + the written effects on LOG(s)."""
     from veloce_pin.diagnosis.apply import apply_model
-    from veloce_pin.diagnosis.report import fitted_domain, load_augmented_model, read_model_file
+    from veloce_pin.diagnosis.report import fitted_domain, fitted_motion, load_augmented_model, read_model_file
     from veloce_pin.diagnosis.urdf_model import UrdfModel
     from veloce_pin.exceptions import ModelError
 
@@ -255,7 +257,8 @@ def _run_apply_urdf(args) -> int:
     window_s = float(sg.get("window_s", args.window_ms * 1e-3))
     logs = [_load(args, p, model.joint_names) for p in args.log]
     a = apply_model(logs, model, effects, window_s=window_s, degree=int(sg.get("degree", 3)), source=str(args.apply),
-                    domain=fitted_domain(spec, len(model.joint_names), args.apply))
+                    domain=fitted_domain(spec, len(model.joint_names), args.apply),
+                    motion=fitted_motion(spec, len(model.joint_names), args.apply))
     _print_applied(a, args.json)
     return 0
 
@@ -334,22 +337,24 @@ def _run_apply_veloce(args, nominal) -> int:
         raise ArgumentError("--apply with the VELOCE model: the logs are of different scenarios (payloads); apply one "
                             "log at a time")
     a = apply_model(logs, nominal.for_log(logs[0]), after_model=aug.for_log(logs[0]),
-                    window_s=args.window_ms * 1e-3, source=str(args.apply), domain=_veloce_fitted_domain(args.apply))
+                    window_s=args.window_ms * 1e-3, source=str(args.apply), **_veloce_fitted_motion(args.apply))
     _print_applied(a, args.json)
     return 0
 
 
-def _veloce_fitted_domain(params_path):
-    """The motion a VELOCE augmented parameter file was fitted on: the ``fitted_domain`` of the engine's
-    ``augmented_model.yaml`` that the same diagnosis wrote beside it (one output set,
-    :func:`veloce_pin.files.output_folder`); None without that file (the parameter file itself holds parameters
-    only, so a copied-away file has no recorded motion and none is reported)."""
+def _veloce_fitted_motion(params_path) -> dict:
+    """The motion a VELOCE augmented parameter file was fitted on, as :func:`apply_model`'s ``domain`` and
+    ``motion``: the ``fitted_domain`` and ``fitted_motion`` of the engine's ``augmented_model.yaml`` that the same
+    diagnosis wrote beside it (one output set, :func:`veloce_pin.files.output_folder`); none without that file (the
+    parameter file itself holds parameters only, so a copied-away file has no recorded motion and none is
+    reported)."""
     from pathlib import Path
 
-    from veloce_pin.diagnosis.report import fitted_domain, read_model_file
+    from veloce_pin.diagnosis.report import fitted_domain, fitted_motion, read_model_file
 
     path = Path(params_path).with_name("augmented_model.yaml")
     if not path.is_file():
-        return None
+        return {}
     spec = read_model_file(path)
-    return fitted_domain(spec if isinstance(spec, dict) else {}, 4, path)
+    spec = spec if isinstance(spec, dict) else {}
+    return {"domain": fitted_domain(spec, 4, path), "motion": fitted_motion(spec, 4, path)}

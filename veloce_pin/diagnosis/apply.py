@@ -8,9 +8,12 @@ degree (:mod:`veloce_pin.diagnosis.engine`); the residual RMS before / after is 
 (model on the filtered q, q', q'') and on the smoothed torque, on every sample but half a filter window at both ends
 of each log (:class:`AppliedModel`).
 
-The fitted motion (:func:`motion_domain`, written with the model) is, per joint, the fit part's position range and
-largest speed; :func:`domain_excursion` measures how far an applied log leaves it, where a position-dependent
-effect or a friction law is extrapolated.
+The fitted motion is written with the model in two forms. :func:`motion_domain` is, per joint, the fit part's
+position range and largest speed; :func:`domain_excursion` measures how far an applied log leaves it, where a
+position-dependent effect or a friction law is extrapolated. :func:`motion_samples` keeps points of the fit part's
+(q, q') trajectory (:class:`FittedMotion`); against them an applied log's motion is measured as the diagnosis
+measures a held-out part (:func:`veloce_pin.diagnosis.engine.trajectory_overlap`): a log that repeats the fitted
+motion shows how the model holds on a repeat, not on another trajectory.
 """
 
 from __future__ import annotations
@@ -21,11 +24,19 @@ from typing import Sequence
 import numpy as np
 
 from veloce_pin.diagnosis.effects import Effect
-from veloce_pin.diagnosis.engine import Candidate, _as_logs, _Segments, _unfiltered_correction
+from veloce_pin.diagnosis.engine import (
+    Candidate,
+    _as_logs,
+    _Segments,
+    _unfiltered_correction,
+    motion_scale,
+    trajectory_overlap,
+)
 from veloce_pin.exceptions import ArgumentError, ModelError
 from veloce_pin.measurement.signals import Signals
 
-__all__ = ["apply_model", "AppliedModel", "motion_domain", "domain_excursion", "DOMAIN_WARNING_FRACTION"]
+__all__ = ["apply_model", "AppliedModel", "motion_domain", "domain_excursion", "DOMAIN_WARNING_FRACTION",
+           "FittedMotion", "motion_samples", "FITTED_MOTION_POINTS"]
 
 
 @dataclass
@@ -47,6 +58,9 @@ class AppliedModel:
     # per joint, how far these logs leave the motion the model was fitted on (:func:`domain_excursion`); None
     # when the model file records no fitted motion
     outside_fitted_domain: list | None = None
+    # how close these logs' motion lies to the fitted motion's points (:func:`trajectory_overlap`); None when the
+    # model file keeps none
+    fitted_motion_overlap: dict | None = None
 
     def rms(self, which: str = "before", raw: bool = False) -> np.ndarray:
         """(n,) residual RMS [N m] on the scored samples."""
@@ -66,6 +80,7 @@ class AppliedModel:
                 out[key + "_Nm"] = [float(v) for v in x]
                 out[key + "_sum_Nm"] = float(np.sum(x))
         out["outside_fitted_domain"] = self.outside_fitted_domain
+        out["fitted_motion_overlap"] = self.fitted_motion_overlap
         out["meaning"] = ("the diagnosed model applied WITHOUT refitting: residual RMS per joint of the nominal model "
                           "(before) and of the nominal model + the written effects (after) on these logs, on the RAW "
                           "measured torque (model evaluated on the filtered q, q', q'') and on the smoothed torque "
@@ -84,6 +99,21 @@ class AppliedModel:
                            f"{100 * row['above_dq_max_fraction']:.1f} % above the fitted largest speed: the effects "
                            f"there are extrapolated")
         return out
+
+
+    def motion_line(self) -> str | None:
+        """One line on how these logs' motion relates to the fitted one (:attr:`fitted_motion_overlap`; None without a
+        record): a warning when most samples repeat it (the residuals after then show, on those, the model on a
+        repeat of its fit motion), else a note; both give the share of the samples on the fitted motion."""
+        o = self.fitted_motion_overlap
+        if not o:
+            return None
+        share = f"{100 * o['fraction_within_threshold']:.0f} % of the samples"
+        dist = f"median normalised distance {o['median_distance']:.3g}, threshold {o['threshold']:g}"
+        if o["repeats"]:
+            return (f"warning: {share} repeat the motion the model was fitted on ({dist}): there the residuals after "
+                    f"show the model on a repeat, not on another trajectory")
+        return f"note: these logs move differently from the fitted motion ({share} on it, {dist})"
 
 
 #: Fraction [-] of an applied log's samples outside the fitted position range, or above the fitted largest speed,
@@ -120,6 +150,40 @@ def domain_excursion(domain: Sequence[dict | None], sig: Signals, idx: np.ndarra
     return out
 
 
+#: Points of the fit part's (q, q') trajectory a written model keeps (:func:`motion_samples`). ASSUMPTION: 500, a
+#: uniform stride over the fit samples: dense enough that a repeat of the fit motion stays well below
+#: :data:`veloce_pin.diagnosis.engine.REPEAT_DISTANCE_THRESHOLD` (the stride adds at most half the path between
+#: two kept points to the nearest-neighbour distance), small enough for the model file (500 x 2 n numbers).
+FITTED_MOTION_POINTS = 500
+
+
+@dataclass(frozen=True)
+class FittedMotion:
+    """Points of the motion a model was fitted on (:func:`motion_samples`): ``joints`` the 0-based model joints,
+    ``scale`` (2 m,) each coordinate's standard deviation over the fit part [rad, rad/s] (q of the m joints, then q'),
+    ``points`` (K, 2 m) [rad, rad/s]."""
+
+    joints: tuple[int, ...]
+    scale: np.ndarray
+    points: np.ndarray
+
+    def overlap(self, sig: Signals, idx: np.ndarray) -> dict:
+        """:func:`veloce_pin.diagnosis.engine.trajectory_overlap` of the samples ``idx`` of ``sig`` (model joints)
+        against these points."""
+        j = list(self.joints)
+        return trajectory_overlap(self.points, self.scale, np.hstack([sig.q_rad[idx][:, j], sig.dq_rad_s[idx][:, j]]))
+
+
+def motion_samples(sig: Signals, idx: np.ndarray, joints: Sequence[int],
+                   n_points: int = FITTED_MOTION_POINTS) -> FittedMotion:
+    """The fitted motion as points: the filtered (q, q') of the samples ``idx`` (not empty) of ``sig``, whose columns
+    are the model joints ``joints`` (0-based), at a uniform stride to at most ``n_points`` points, with the scale
+    of all of ``idx`` (:func:`veloce_pin.diagnosis.engine.motion_scale`)."""
+    z = np.hstack([sig.q_rad[idx], sig.dq_rad_s[idx]])
+    keep = np.unique(np.linspace(0, len(idx) - 1, min(n_points, len(idx))).round().astype(int))
+    return FittedMotion(tuple(int(j) for j in joints), motion_scale(z), z[keep])
+
+
 def _inner_samples(seg: _Segments, window_s: float) -> np.ndarray:
     """Indices of every sample but half a window at both ends of each segment."""
     out = []
@@ -131,7 +195,7 @@ def _inner_samples(seg: _Segments, window_s: float) -> np.ndarray:
 
 def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.ndarray]] = (), after_model=None,
                 window_s: float = 0.05, degree: int = 3, source: str = "",
-                domain: Sequence[dict | None] | None = None) -> AppliedModel:
+                domain: Sequence[dict | None] | None = None, motion: FittedMotion | None = None) -> AppliedModel:
     """Evaluate a diagnosed model on ``log`` (one log or a sequence, each a segment) without refitting.
 
     The nominal ``model`` (the :func:`diagnose` protocol) gives the "before" torque; the "after" torque
@@ -141,7 +205,9 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
     the VELOCE model of an augmented parameter file). Signals, window [s] and degree as in
     :func:`diagnose`; with the same log and the written model this reproduces the diagnosis'
     residuals after (same filtering, same columns, same parameters). ``domain``: the motion the model was fitted
-    on (:func:`motion_domain`, per joint of the model), reported against these logs' (:func:`domain_excursion`).
+    on (:func:`motion_domain`, per joint of the model), reported against these logs' (:func:`domain_excursion`);
+    ``motion``: its points (:func:`motion_samples`), against which these logs' motion is measured
+    (:meth:`FittedMotion.overlap`).
     """
     logs = _as_logs(log)
     if not logs:
@@ -152,6 +218,9 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
             raise ModelError(f"the log has {n} joints but the model '{m.name}' has {len(m.joint_names)}")
     if domain is not None and len(domain) != n:
         raise ArgumentError(f"apply_model: the fitted motion has {len(domain)} joints, the log {n}")
+    if motion is not None and (not motion.joints or max(motion.joints) >= n or min(motion.joints) < 0):
+        raise ArgumentError(f"apply_model: the fitted motion's joints {[j + 1 for j in motion.joints]} are not "
+                            f"joints 1..{n} of the log")
     seg = _Segments(logs, window_s, degree, ["apply"] * len(logs))
     sig, L = seg.sig, seg.L
     tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
@@ -181,4 +250,5 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
         after = before - L @ unf
     idx = _inner_samples(seg, window_s)
     return AppliedModel(model.name, list(model.joint_names), sig, idx, before, after, raw_before, raw_after,
-                        seg.info(), source, labels, None if domain is None else domain_excursion(domain, sig, idx))
+                        seg.info(), source, labels, None if domain is None else domain_excursion(domain, sig, idx),
+                        None if motion is None else motion.overlap(sig, idx))

@@ -625,31 +625,46 @@ REPEAT_DISTANCE_THRESHOLD = 0.05
 
 def motion_overlap(sig: Signals, fit_idx: np.ndarray, held_idx: np.ndarray,
                    threshold: float = REPEAT_DISTANCE_THRESHOLD, max_points: int = 20000) -> dict:
-    """How much of the held-out motion the fit part has already seen.
+    """How much of the held-out motion the fit part has already seen (:func:`trajectory_overlap` of the held-out
+    samples' (q, q') against the fit part's, scaled by the fit part's :func:`motion_scale`).
 
-    z = (q, q') (2 n coordinates [rad, rad/s]), each divided by its standard deviation over the fit
-    part (dimensionless). For every held-out sample i, d_i = min over fit samples k of
-    ||z_i - z_k|| / sqrt(2 n). ``repeats`` is True when the median d_i is below ``threshold``
-    (:data:`REPEAT_DISTANCE_THRESHOLD`): then the held-out part replays motion of the fit part (e.g.
-    the tail of a periodic excitation) and its score measures interpolation, not generalisation.
-    Both parts are decimated by a uniform stride to at most ``max_points`` samples (a cost cap).
+    ``repeats`` is True when the median distance is below ``threshold`` (:data:`REPEAT_DISTANCE_THRESHOLD`): then
+    the held-out part replays motion of the fit part (e.g. the tail of a periodic excitation) and its score
+    measures interpolation, not generalisation. Both parts are decimated by a uniform stride to at most
+    ``max_points`` samples (a cost cap).
+    """
+    z = np.hstack([sig.q_rad, sig.dq_rad_s])
+    fi = fit_idx[::max(1, fit_idx.size // max_points)]
+    hi = held_idx[::max(1, held_idx.size // max_points)]
+    return trajectory_overlap(z[fi], motion_scale(z[fit_idx]), z[hi], threshold)
+
+
+def motion_scale(z: np.ndarray) -> np.ndarray:
+    """(2 n,) the standard deviation of each coordinate of the motion z = (q, q') (M, 2 n) [rad, rad/s]; 1 for a
+    coordinate that does not move (so it is compared unscaled)."""
+    sd = np.std(z, axis=0)
+    return np.where(sd > 0, sd, 1.0)
+
+
+def trajectory_overlap(z_ref: np.ndarray, scale: np.ndarray, z: np.ndarray,
+                       threshold: float = REPEAT_DISTANCE_THRESHOLD) -> dict:
+    """How close the motion ``z`` (M, 2 n) lies to a reference motion ``z_ref`` (K, 2 n), both (q, q') [rad, rad/s].
+
+    Each coordinate is divided by ``scale`` (:func:`motion_scale` of the reference, dimensionless); for every sample
+    i of ``z``, d_i = min over reference samples k of ||z_i - z_k|| / sqrt(2 n). Reported: the median d_i, the
+    fraction of the samples with d_i below ``threshold`` and ``repeats`` (median below it: the motion replays the
+    reference, and a score on it flatters).
     """
     from scipy.spatial import cKDTree
 
-    z = np.hstack([sig.q_rad, sig.dq_rad_s])
-    zf = z[fit_idx]
-    sd = np.std(zf, axis=0)
-    sd = np.where(sd > 0, sd, 1.0)
-    fi = fit_idx[::max(1, fit_idx.size // max_points)]
-    hi = held_idx[::max(1, held_idx.size // max_points)]
-    tree = cKDTree(z[fi] / sd)
-    d = tree.query(z[hi] / sd, k=1)[0] / np.sqrt(z.shape[1])
+    tree = cKDTree(z_ref / scale)
+    d = tree.query(z / scale, k=1)[0] / np.sqrt(z.shape[1])
     med = float(np.median(d))
     return {"median_distance": med, "fraction_within_threshold": float(np.mean(d < threshold)),
             "threshold": float(threshold), "repeats": bool(med < threshold),
-            "meaning": "nearest-neighbour distance of the held-out (q, q') trajectory to the fit part's, RMS over "
-                       "the coordinates each scaled by its fit-part standard deviation; below the threshold the "
-                       "held-out motion repeats the fit part and its score flatters"}
+            "meaning": "nearest-neighbour distance of the (q, q') trajectory to the reference one (the fit part's), "
+                       "RMS over the coordinates each scaled by the reference's standard deviation; below the "
+                       "threshold the motion repeats the reference and a score on it flatters"}
 
 
 #: A held-out joint counts as MOVING at |q'| above this [rad/s] (ASSUMED: 3 times the Coulomb smoothing width
@@ -1486,6 +1501,6 @@ def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldou
     return out
 
 
-__all__ += ["prepare_signals", "split_heldout", "motion_overlap", "DiagnosisResult", "diagnose", "refit",
-            "SEGMENT_GAP_S", "REPEAT_DISTANCE_THRESHOLD", "one_direction_joints", "ONE_DIRECTION_SPEED_RAD_S",
-            "ONE_DIRECTION_FRACTION"]
+__all__ += ["prepare_signals", "split_heldout", "motion_overlap", "motion_scale", "trajectory_overlap",
+            "DiagnosisResult", "diagnose", "refit", "SEGMENT_GAP_S", "REPEAT_DISTANCE_THRESHOLD",
+            "one_direction_joints", "ONE_DIRECTION_SPEED_RAD_S", "ONE_DIRECTION_FRACTION"]

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from veloce_pin import files
-from veloce_pin.diagnosis.apply import motion_domain
+from veloce_pin.diagnosis.apply import FittedMotion, motion_domain, motion_samples
 from veloce_pin.diagnosis.engine import DiagnosisResult
 from veloce_pin.exceptions import ModelError
 
@@ -121,10 +121,11 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
     identified value; after a physically consistent refit also ``standard_parameters``, every link's
     refitted [m, h, I] by standard name, and ``physical``, the active constraints), and the motion the effects
     were fitted on (``fitted_domain``: per scored joint the fit part's position range [rad, m for a prismatic
-    joint] and largest speed [rad/s, m/s], :func:`veloce_pin.diagnosis.apply.motion_domain`). Joints are numbered in
-    the model (``scored_joints``: those the diagnosis scored, ``--joints``). :func:`load_augmented_model`
-    rebuilds from it exactly the model the diagnosis fitted; :func:`veloce_pin.diagnosis.apply.apply_model`
-    evaluates it on other logs."""
+    joint] and largest speed [rad/s, m/s], :func:`veloce_pin.diagnosis.apply.motion_domain`; ``fitted_motion``: points
+    of the fit part's (q, q') trajectory and their scale, :func:`veloce_pin.diagnosis.apply.motion_samples`). Joints
+    are numbered in the model (``scored_joints``: those the diagnosis scored, ``--joints``).
+    :func:`load_augmented_model` rebuilds from it exactly the model the diagnosis fitted;
+    :func:`veloce_pin.diagnosis.apply.apply_model` evaluates it on other logs."""
     names = list(res.model_joint_names or res.joint_names)
     nums = res.numbers()
     out = {"format": MODEL_FILE_FORMAT, "nominal_model": res.model_name,
@@ -136,6 +137,9 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
         out["joints"][f"{k}:{names[k - 1]}"] = []
     out["fitted_domain"] = {f"{k}:{names[k - 1]}": d
                             for k, d in zip(nums, motion_domain(res.signals, res.fit_idx))}
+    fm = motion_samples(res.signals, res.fit_idx, [k - 1 for k in nums])
+    out["fitted_motion"] = {"joints": list(nums), "scale": _rounded(fm.scale),
+                            "points_q_rad_dq_rad_s": [_rounded(row) for row in fm.points]}
     ex = res.extra or {}
     if "physical_refit" in ex:
         out["physical"] = {"active_constraints": list(ex.get("active_constraints") or []),
@@ -240,6 +244,36 @@ def load_augmented_model(path: str | os.PathLike, model) -> tuple[dict, list]:
             th = [float(item["parameters"][pn]["value"]) for pn in eff.param_names]
         out.append((eff, tuple(int(j) - 1 for j in item["joints"]), np.array(th)))
     return spec, out
+
+
+def _rounded(x) -> list[float]:
+    """Values to 6 significant digits (the fitted motion's points: far finer than the repeat threshold)."""
+    return [float(f"{v:.6g}") for v in x]
+
+
+def fitted_motion(spec: dict, n_joints: int, path: str | os.PathLike = "") -> FittedMotion | None:
+    """The fitted motion's points of a model file (:func:`augmented_model`, ``fitted_motion``; None for a file
+    written before they were kept), checked: joints numbered 1..``n_joints`` without repeats, a positive finite
+    scale and finite points of 2 values per joint, else an error naming the file and the key."""
+    fm = spec.get("fitted_motion")
+    if fm is None:
+        return None
+    try:
+        joints = [int(k) for k in fm["joints"]]
+        scale = np.asarray(fm["scale"], dtype=float)
+        points = np.asarray(fm["points_q_rad_dq_rad_s"], dtype=float)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ModelError(f"{path}: fitted_motion: needs joints, scale and points_q_rad_dq_rad_s (numbers)") from exc
+    m = len(joints)
+    if not joints or len(set(joints)) != m or min(joints) < 1 or max(joints) > n_joints:
+        raise ModelError(f"{path}: fitted_motion: joints must be distinct numbers in 1..{n_joints}, got {joints}")
+    if scale.shape != (2 * m,) or not np.all(np.isfinite(scale)) or np.any(scale <= 0):
+        raise ModelError(f"{path}: fitted_motion: scale must be {2 * m} positive finite numbers (q, then q' of "
+                         f"joints {joints})")
+    if points.ndim != 2 or points.shape[0] == 0 or points.shape[1] != 2 * m or not np.all(np.isfinite(points)):
+        raise ModelError(f"{path}: fitted_motion: points_q_rad_dq_rad_s must be rows of {2 * m} finite numbers, "
+                         f"got shape {points.shape}")
+    return FittedMotion(tuple(j - 1 for j in joints), scale, points)
 
 
 def fitted_domain(spec: dict, n_joints: int, path: str | os.PathLike = "") -> list[dict | None] | None:
@@ -350,11 +384,13 @@ def _write_outputs(res: DiagnosisResult, out: Path, nominal: dict | None) -> lis
     files.write_text(p, text_summary(res) + "\n")
     paths.append(p)
     p = out / "augmented_model.yaml"
-    files.write_text(p, yaml.safe_dump(augmented_model(res, nominal), sort_keys=False, width=120))
+    files.write_text(p, yaml.safe_dump(augmented_model(res, nominal), sort_keys=False, width=120,
+                                       default_flow_style=None))
     paths.append(p)
     paths += figures(res, out)
     return paths
 
 
 __all__ = ["text_summary", "augmented_model", "read_model_file", "load_augmented_model", "fitted_domain",
-           "urdf_nominal_spec", "MODEL_FILE_FORMAT", "before_after_figure", "locate_figure", "figures", "write_outputs"]
+           "fitted_motion", "urdf_nominal_spec", "MODEL_FILE_FORMAT", "before_after_figure", "locate_figure",
+           "figures", "write_outputs"]
