@@ -167,9 +167,11 @@ class FittedMotion:
     scale: np.ndarray
     points: np.ndarray
 
-    def overlap(self, sig: Signals, idx: np.ndarray) -> dict:
+    def overlap(self, sig: Signals, idx: np.ndarray) -> dict | None:
         """:func:`veloce_pin.diagnosis.engine.trajectory_overlap` of the samples ``idx`` of ``sig`` (model joints)
-        against these points."""
+        against these points; None without samples."""
+        if len(idx) == 0:
+            return None
         j = list(self.joints)
         return trajectory_overlap(self.points, self.scale, np.hstack([sig.q_rad[idx][:, j], sig.dq_rad_s[idx][:, j]]))
 
