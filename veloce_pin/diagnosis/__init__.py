@@ -8,6 +8,7 @@ Plug-in API (generic, no VELOCE dependency):
 * signals: :class:`veloce_pin.measurement.signals.Signals` (re-exported here and by :mod:`effects`);
 * the workflow :func:`engine.diagnose` and the selection engine :func:`engine.select_effects`;
 * output: :mod:`report` (text, YAML, figures) and ``DiagnosisResult.to_json()``;
+* a written model on new logs, without refitting, and the motion it was fitted on: :func:`apply.apply_model`;
 * two repeats of one motion compared without a model: :func:`repeats.compare_repeats`.
 """
 
