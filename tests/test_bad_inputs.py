@@ -122,6 +122,10 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("diagnose-apply-bad-fitted-motion", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
                                           "{d}/badmotion.yaml"), ERROR, ("badmotion.yaml", "fitted_motion", "scale"),
      ()),
+    ("diagnose-npz-no-samples", ("diagnose", "{d}/nosamples.npz", "--urdf", "{d}/one.urdf"), ERROR,
+     ("nosamples.npz", "times"), ()),
+    ("diagnose-npz-text-torques", ("diagnose", "{d}/texttau.npz", "--urdf", "{d}/one.urdf"), ERROR,
+     ("texttau.npz", "torques", "numeric"), ()),
     ("diagnose-apply-no-fitted-domain", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
                                          "{d}/nodomain.yaml"), OK, (), ()),
     ("diagnose-veloce-apply-bad-fitted-domain", ("diagnose", "{d}/pd.csv", "--model", "{d}/model.yaml", "--apply",
@@ -277,6 +281,9 @@ def prepare(d: Path) -> Path:
            + "fitted_domain: {'1:j1': {q_min_rad: 1.0, q_max_rad: .nan, dq_abs_max_rad_s: 1.0}}\n")
     _write(d / "badmotion.yaml", model_file.format(u=d / "one.urdf")
            + "fitted_motion: {joints: [1], scale: [1.0, -1.0], points_q_rad_dq_rad_s: [[0.0, 0.0]]}\n")
+    t = np.arange(200) * 1e-3
+    np.savez(d / "nosamples.npz", times=t[:0], positions=np.zeros((0, 1)), torques=np.zeros((0, 1)))
+    np.savez(d / "texttau.npz", times=t, positions=np.sin(t)[:, None], torques=np.full((200, 1), "n/a"))
     (d / "vdiag").mkdir()
     shutil.copy(d / "model.yaml", d / "vdiag" / "augmented_params.yaml")
     _write(d / "vdiag" / "augmented_model.yaml", "fitted_domain: {'3:q3': {q_min_rad: 1.0, q_max_rad: 0.5, "

@@ -142,22 +142,30 @@ def read_flobaroid_npz(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], 
     if missing:
         raise LogFormatError(f"{p}: .npz without key(s) {missing} (FloBaRoID layout: times, positions, velocities, "
                              f"accelerations, torques); keys found: {sorted(arrays)}")
-    t = np.asarray(arrays["times"], dtype=float).ravel()
-    q = np.asarray(arrays["positions"], dtype=float)
+    def floats(key):
+        try:
+            return np.asarray(arrays[key], dtype=float)
+        except (TypeError, ValueError):
+            raise LogFormatError(f"{p}: '{key}' is not numeric (dtype {arrays[key].dtype})") from None
+
+    t = floats("times").ravel()
+    if t.size < 2:
+        raise LogFormatError(f"{p}: 'times' has {t.size} sample(s), at least 2 are needed")
+    q = floats("positions")
     if q.ndim != 2 or q.shape[0] != t.size:
         raise LogFormatError(f"{p}: 'positions' has shape {q.shape}, expected ({t.size}, n) like 'times'")
     n = q.shape[1]
     groups = {"positions": "q{}_rad", "torques": "tau{}_Nm", "velocities": "dq{}_rad_s",
               "target_positions": "qref{}_rad"}
-    cols: dict[str, np.ndarray] = {"t_s": t - t[0] if t.size else t}
+    cols: dict[str, np.ndarray] = {"t_s": t - t[0]}
     for key, fmt in groups.items():
         if key not in arrays:
             continue
-        a = np.asarray(arrays[key], dtype=float)
+        a = floats(key)
         if a.shape != (t.size, n):
-            raise LogFormatError(f"{p}: '{key}' has shape {a.shape}, expected ({t.size}, {n})")
+            raise LogFormatError(f"{p}: '{key}' has shape {a.shape}, expected ({t.size}, {n}) like 'positions'")
         for j in range(n):
             cols[fmt.format(j + 1)] = a[:, j]
-    meta = {"format": "flobaroid-npz", "file": str(p), "t0_unix_s": float(t[0]) if t.size else 0.0,
+    meta = {"format": "flobaroid-npz", "file": str(p), "t0_unix_s": float(t[0]),
             "npz_keys": sorted(arrays)}
     return cols, meta
