@@ -126,6 +126,9 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("nosamples.npz", "times"), ()),
     ("diagnose-npz-text-torques", ("diagnose", "{d}/texttau.npz", "--urdf", "{d}/one.urdf"), ERROR,
      ("texttau.npz", "torques", "numeric"), ()),
+    ("diagnose-one-row-csv", ("diagnose", "{d}/onerow.csv"), ERROR, ("onerow.csv", "1 sample"), ()),
+    ("diagnose-panda-folder-empty-files", ("diagnose", "{d}/gazempty", "--urdf", "{d}/one.urdf"), ERROR,
+     ("gazempty", "0 sample"), ()),
     ("diagnose-apply-no-fitted-domain", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--apply",
                                          "{d}/nodomain.yaml"), OK, (), ()),
     ("diagnose-veloce-apply-bad-fitted-domain", ("diagnose", "{d}/pd.csv", "--model", "{d}/model.yaml", "--apply",
@@ -284,6 +287,10 @@ def prepare(d: Path) -> Path:
     t = np.arange(200) * 1e-3
     np.savez(d / "nosamples.npz", times=t[:0], positions=np.zeros((0, 1)), torques=np.zeros((0, 1)))
     np.savez(d / "texttau.npz", times=t, positions=np.sin(t)[:, None], torques=np.full((200, 1), "n/a"))
+    _write(d / "onerow.csv", "t_s,q1_rad,q2_rad,q3_rad,q4_rad,tau1_Nm,tau2_Nm,tau3_Nm,tau4_Nm\n0,0,0,0,0,0,0,0,0\n")
+    (d / "gazempty").mkdir()
+    for stem in ("time", "positions", "velocity", "torques"):
+        (d / "gazempty" / f"exciting_traj_{stem}.txt").write_text("")
     (d / "vdiag").mkdir()
     shutil.copy(d / "model.yaml", d / "vdiag" / "augmented_params.yaml")
     _write(d / "vdiag" / "augmented_model.yaml", "fitted_domain: {'3:q3': {q_min_rad: 1.0, q_max_rad: 0.5, "

@@ -68,6 +68,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -298,7 +299,9 @@ def concatenate_logs(logs: Sequence[Log], gap_s: float | None = None) -> Log:
 
 def _check_finite_and_time(cols: Mapping[str, np.ndarray], source: str) -> None:
     """Raise LogFormatError naming the column and 1-based data row of the first NaN/inf, and the
-    first row where time does not increase."""
+    first row where time does not increase; fewer than 2 samples are refused too."""
+    if np.size(cols["t_s"]) < 2:
+        raise LogFormatError(f"{source}: {np.size(cols['t_s'])} sample(s), at least 2 are needed")
     for name, a in cols.items():
         bad = ~np.isfinite(a)
         if bad.any():
@@ -565,7 +568,9 @@ def load_panda_gaz2019(folder: str | os.PathLike, n_joints: int = 7) -> Log:
         if p is None:
             raise LogFormatError(f"{folder}: missing file '{stem}.txt[.gz]'")
         try:
-            arrays[key] = np.loadtxt(p, dtype=float).ravel()
+            with warnings.catch_warnings():  # an empty file: refused below with the sample count, not warned
+                warnings.simplefilter("ignore", UserWarning)
+                arrays[key] = np.loadtxt(p, dtype=float).ravel()
         except ValueError as exc:
             raise LogFormatError(f"{p}: not a column of numbers: {exc}") from exc
     N = arrays["t"].size
