@@ -126,6 +126,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("nosamples.npz", "times"), ()),
     ("diagnose-npz-text-torques", ("diagnose", "{d}/texttau.npz", "--urdf", "{d}/one.urdf"), ERROR,
      ("texttau.npz", "torques", "numeric"), ()),
+    ("diagnose-torque-not-recorded", ("diagnose", "{d}/flattau.csv", "--no-simulate"), ERROR,
+     ("tau2", "no torque was recorded"), ()),
     ("diagnose-one-row-csv", ("diagnose", "{d}/onerow.csv"), ERROR, ("onerow.csv", "1 sample"), ()),
     ("diagnose-panda-folder-empty-files", ("diagnose", "{d}/gazempty", "--urdf", "{d}/one.urdf"), ERROR,
      ("gazempty", "0 sample"), ()),
@@ -288,6 +290,10 @@ def prepare(d: Path) -> Path:
     np.savez(d / "nosamples.npz", times=t[:0], positions=np.zeros((0, 1)), torques=np.zeros((0, 1)))
     np.savez(d / "texttau.npz", times=t, positions=np.sin(t)[:, None], torques=np.full((200, 1), "n/a"))
     _write(d / "onerow.csv", "t_s,q1_rad,q2_rad,q3_rad,q4_rad,tau1_Nm,tau2_Nm,tau3_Nm,tau4_Nm\n0,0,0,0,0,0,0,0,0\n")
+    header, *rows = (d / "pd.csv").read_text().splitlines()
+    k = header.split(",").index("tau2_Nm")
+    _write(d / "flattau.csv", "\n".join([header] + [",".join(v if i != k else "0" for i, v in enumerate(r.split(",")))
+                                                     for r in rows]) + "\n")
     (d / "gazempty").mkdir()
     for stem in ("time", "positions", "velocity", "torques"):
         (d / "gazempty" / f"exciting_traj_{stem}.txt").write_text("")

@@ -625,3 +625,25 @@ def print_case_table():
 
 if __name__ == "__main__":
     print_case_table()
+
+
+def test_a_drive_gain_from_one_plus_g_not_positive_is_not_written():
+    """A torque gain with 1 + g <= 0 (the measured torque opposes the model's: no drive gain does that) is flagged by
+    the diagnosis and not written to the augmented parameter file (a note says so), while a physical one on another
+    joint is written as k / (1 + g)."""
+    from types import SimpleNamespace
+
+    from veloce_pin.diagnosis.effects import TorqueGain
+    from veloce_pin.diagnosis.engine import Candidate
+    from veloce_pin.diagnosis.veloce.augment import augmented_params
+
+    model = vm.load_nominal_model("consistent")
+    k0 = np.asarray(model.base_params.model_terms.torque_gain, dtype=float)
+    sel = SimpleNamespace(selected=[Candidate(TorqueGain(), (0,), np.arange(1)), Candidate(TorqueGain(), (2,),
+                                                                                         np.arange(1))],
+                          theta=[np.array([-1.5]), np.array([0.25])], stderr=[np.array([0.01]), np.array([0.01])])
+    aug = augmented_params(SimpleNamespace(selection=sel), model)
+    k = np.asarray(aug.params.model_terms.torque_gain, dtype=float)
+    assert k[0] == k0[0] and math.isclose(k[2], k0[2] / 1.25, rel_tol=1e-12)
+    assert any("joint 1" in n and "not written" in n for n in aug.notes)
+    assert [c["joint"] for c in aug.changes] == [3]

@@ -35,7 +35,8 @@ def augmented_params(res: DiagnosisResult, model: VeloceModel) -> Augmentation:
     Command-side parameters (fitted on tau_cmd) are converted to the Gamma side with the final drive
     gain k_new = k / (1 + g) (1 when ``torque_gain`` is not selected). Non-physical values are kept
     (they are flagged in the diagnosis) except where the parameter file forbids them
-    (``viscous_Nms_rad``, ``coulomb_Nm`` >= 0, ``payload_kg`` >= 0: clipped, with a note).
+    (``viscous_Nms_rad``, ``coulomb_Nm`` >= 0, ``payload_kg`` >= 0: clipped, with a note; a drive gain from
+    1 + g <= 0: not written, with a note).
     """
     base = model.base_params
     d = base.to_dict()
@@ -45,10 +46,16 @@ def augmented_params(res: DiagnosisResult, model: VeloceModel) -> Augmentation:
     sel = res.selection
     k_nom = np.array(mt["torque_gain"], dtype=float)
     k_new = k_nom.copy()
+    unwritten_gain = set()  # joints whose 1 + g <= 0: no drive gain
     for cand, th in zip(sel.selected, sel.theta):
         if cand.effect.name == "torque_gain":
             j = cand.joints[0]
-            k_new[j] = k_nom[j] / (1.0 + th[0])
+            if 1.0 + th[0] > 0:
+                k_new[j] = k_nom[j] / (1.0 + th[0])
+            else:
+                unwritten_gain.add(j)
+                notes.append(f"torque_gain on joint {j + 1}: 1 + g = {1.0 + th[0]:.4g} <= 0 (a drive delivering "
+                             f"torque against its command) cannot be a drive gain; not written")
     for cand, th in zip(sel.selected, sel.theta):
         e, name = cand.effect, cand.effect.name
         if name == "payload_mass":
@@ -102,6 +109,8 @@ def augmented_params(res: DiagnosisResult, model: VeloceModel) -> Augmentation:
             key, delta = "arm_first_moment_extra_kgm", (k_new[j] / k_nom[j]) * th[0]
             mt[key][j] = mt[key][j] + delta
         elif name == "torque_gain":
+            if j in unwritten_gain:
+                continue
             key, delta = "torque_gain", k_new[j] - k_nom[j]
             mt[key][j] = float(k_new[j])
         elif name == "position_ripple":
