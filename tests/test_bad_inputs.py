@@ -128,6 +128,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("texttau.npz", "torques", "numeric"), ()),
     ("diagnose-torque-not-recorded", ("diagnose", "{d}/flattau.csv", "--no-simulate"), ERROR,
      ("tau2", "no torque was recorded"), ()),
+    ("diagnose-torque-not-recorded-unscored", ("diagnose", "{d}/flattau.csv", "--no-simulate", "--joints", "1",
+                                               "3", "4"), OK, (), ()),
     ("diagnose-one-row-csv", ("diagnose", "{d}/onerow.csv"), ERROR, ("onerow.csv", "1 sample"), ()),
     ("diagnose-panda-folder-empty-files", ("diagnose", "{d}/gazempty", "--urdf", "{d}/one.urdf"), ERROR,
      ("gazempty", "0 sample"), ()),

@@ -14,7 +14,9 @@ line naming the joint and the bound (:class:`veloce_pin.exceptions.DataError`):
 * motion: the peak-to-peak position of a joint above :data:`MIN_JOINT_RANGE_RAD` counts it as moving;
   ``require="any"`` (diagnosis: a model can be compared on the joints that move) or ``"all"``
   (identification of per-joint friction: a joint that never moves has no velocity to fit);
-* torque: a moving joint's torque is not the same value at every sample (a channel that recorded nothing).
+* torque: a moving joint's torque is not the same value at every sample (a channel that recorded nothing; only the
+  scored joints, ``Log.scored_joints``, are checked: an unscored joint, e.g. a torso without a torque sensor, may
+  have none).
 """
 
 from __future__ import annotations
@@ -82,7 +84,9 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
     if require == "any" and not moving.any():
         raise DataError(f"{source}: no motion (every joint's peak-to-peak position <= {MIN_JOINT_RANGE_RAD:.2g} "
                         "rad): a log at rest cannot tell any effect from another")
-    flat = moving & (np.ptp(tau, axis=0) == 0)
+    scored = np.zeros(q.shape[1], dtype=bool)
+    scored[list(getattr(log, "scored_joints", None) or range(q.shape[1]))] = True
+    flat = moving & scored & (np.ptp(tau, axis=0) == 0)
     if flat.any():
         j = int(np.argmax(flat))
         raise DataError(f"{source}: tau{j + 1} is {tau[0, j]:.6g} N m at every sample while joint {j + 1} moves: no "
