@@ -130,6 +130,10 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("tau2", "no torque was recorded"), ()),
     ("diagnose-torque-not-recorded-unscored", ("diagnose", "{d}/flattau.csv", "--no-simulate", "--joints", "1",
                                                "3", "4"), OK, (), ()),
+    ("diagnose-at-rest-names-the-file", ("diagnose", "{d}/rest1.csv", "--urdf", "{d}/one.urdf"), ERROR,
+     ("rest1.csv", "no motion"), ()),
+    ("diagnose-apply-to-a-log-at-rest", ("diagnose", "{d}/rest1.csv", "--urdf", "{d}/one.urdf", "--apply",
+                                         "{d}/nodomain.yaml"), OK, (), ()),
     ("diagnose-one-row-csv", ("diagnose", "{d}/onerow.csv"), ERROR, ("onerow.csv", "1 sample"), ()),
     ("diagnose-panda-folder-empty-files", ("diagnose", "{d}/gazempty", "--urdf", "{d}/one.urdf"), ERROR,
      ("gazempty", "0 sample"), ()),
@@ -296,6 +300,8 @@ def prepare(d: Path) -> Path:
     k = header.split(",").index("tau2_Nm")
     _write(d / "flattau.csv", "\n".join([header] + [",".join(v if i != k else "0" for i, v in enumerate(r.split(",")))
                                                      for r in rows]) + "\n")
+    _write(d / "rest1.csv", "t_s,q1_rad,tau1_Nm\n" + "".join(f"{1e-3 * k:.3f},0.5,{0.01 * (k % 5)}\n"
+                                                              for k in range(200)))
     (d / "gazempty").mkdir()
     for stem in ("time", "positions", "velocity", "torques"):
         (d / "gazempty" / f"exciting_traj_{stem}.txt").write_text("")

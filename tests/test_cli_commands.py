@@ -75,7 +75,7 @@ def test_every_command_is_covered():
 
 #: (arguments, a word the error line must contain); ``TMP/`` is the test's temporary folder, which holds
 #: ``a_file`` (a file, not a folder), ``bad_params.yaml`` (sections missing), ``log.csv`` (a 1-joint log) and
-#: ``log4.csv`` (a 4-joint log)
+#: ``log4.csv`` (a 4-joint log of 100 samples, moving)
 ERROR_CASES = [
     (["bench", "--repeats", "0"], "--repeats"),
     (["compare-runs", "TMP/log.csv", "TMP/log4.csv"], "joint counts"),
@@ -106,7 +106,8 @@ def test_bad_input_is_one_stderr_line_and_exit_2(tmp_path, args, word):
     (tmp_path / "log.csv").write_text("t_s,q1_rad,tau1_Nm\n0,0,0\n0.001,0,0\n")
     (tmp_path / "log4.csv").write_text("t_s," + ",".join(f"q{j}_rad" for j in range(1, 5)) + ","
                                        + ",".join(f"tau{j}_Nm" for j in range(1, 5)) + "\n"
-                                       + "".join(f"{0.001 * k}" + ",0" * 8 + "\n" for k in range(3)))
+                                       + "".join(f"{0.001 * k}" + f",{0.01 * k}" * 4 + f",{0.1 * (k % 7)}" * 4 + "\n"
+                                                 for k in range(100)))
     rc, out, err = run_cli(*(a.replace("TMP/", f"{tmp_path}/") for a in args))
     lines = err.strip().splitlines()
     assert rc == 2, err

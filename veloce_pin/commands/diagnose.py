@@ -212,11 +212,18 @@ def _suggest_experiment(j: dict, params, path, heldout_fraction: float) -> dict:
     return dict(res.to_dict(), written=str(path), lines=separation_lines(res))
 
 
-def _load(args, path, joint_names=None):
-    """One log in any known format, with the command's ``--map``, ``--joints`` and ``--topic``."""
+def _load(args, path, joint_names=None, fit: bool = True):
+    """One log in any known format, with the command's ``--map``, ``--joints`` and ``--topic``. A log to ``fit`` on
+    (or to select on) is checked here, the file named in the error
+    (:func:`veloce_pin.measurement.checks.check_excitation`: samples, bounds, motion, recorded torque; the engine
+    checks the joint count and the filter window); a log a written model is applied to may be at rest."""
+    from veloce_pin.measurement.checks import check_excitation
     from veloce_pin.measurement.logs import load_log
 
-    return load_log(path, mapping=args.map, joints=args.joints, topic=args.topic, joint_names=joint_names)
+    log = load_log(path, mapping=args.map, joints=args.joints, topic=args.topic, joint_names=joint_names)
+    if fit:
+        check_excitation(log, source=str(path))
+    return log
 
 
 def _print_applied(a, as_json: bool) -> None:
@@ -255,7 +262,7 @@ def _run_apply_urdf(args) -> int:
     spec, effects = load_augmented_model(args.apply, model)
     sg = spec.get("signals") or {}
     window_s = float(sg.get("window_s", args.window_ms * 1e-3))
-    logs = [_load(args, p, model.joint_names) for p in args.log]
+    logs = [_load(args, p, model.joint_names, fit=False) for p in args.log]
     a = apply_model(logs, model, effects, window_s=window_s, degree=int(sg.get("degree", 3)), source=str(args.apply),
                     domain=fitted_domain(spec, len(model.joint_names), args.apply),
                     motion=fitted_motion(spec, len(model.joint_names), args.apply))
@@ -331,7 +338,7 @@ def _run_apply_veloce(args, nominal) -> int:
     from veloce_pin.diagnosis.apply import apply_model
 
     aug = mod.load_nominal_model(args.apply, forearm=args.forearm)
-    logs = [_load(args, p) for p in args.log]
+    logs = [_load(args, p, fit=False) for p in args.log]
     payloads = {json.dumps(lg.meta.get("scenario"), default=str, sort_keys=True) for lg in logs}
     if len(payloads) > 1:
         raise ArgumentError("--apply with the VELOCE model: the logs are of different scenarios (payloads); apply one "
