@@ -241,8 +241,9 @@ def _print_applied(a, as_json: bool) -> None:
           f"{j['residual_rms_before_sum_Nm']:18.3f} {j['residual_rms_after_sum_Nm']:8.3f}")
     for line in a.domain_lines():
         print(f"  warning: {line}")
-    if a.motion_line():
-        print(f"  {a.motion_line()}")
+    motion = a.motion_line()
+    if motion:
+        print(f"  {motion}")
 
 
 def _run_apply_urdf(args) -> int:
@@ -259,7 +260,7 @@ def _run_apply_urdf(args) -> int:
                          f"applies with --model consistent --apply FILE)")
     lock = args.lock if args.urdf else nom.get("lock", [])
     model = UrdfModel(args.urdf or nom["urdf"], lock=lock)
-    spec, effects = load_augmented_model(args.apply, model)
+    spec, effects = load_augmented_model(args.apply, model, document=head)
     sg = spec.get("signals") or {}
     window_s = float(sg.get("window_s", args.window_ms * 1e-3))
     logs = [_load(args, p, model.joint_names, fit=False) for p in args.log]

@@ -100,7 +100,6 @@ class AppliedModel:
                            f"there are extrapolated")
         return out
 
-
     def motion_line(self) -> str | None:
         """One line on how these logs' motion relates to the fitted one (:attr:`fitted_motion_overlap`; None without a
         record): a warning when most samples repeat it (the residuals after then show, on those, the model on a

@@ -203,14 +203,16 @@ def read_model_file(path: str | os.PathLike):
     return files.read_yaml(path, "model file", ModelError)
 
 
-def load_augmented_model(path: str | os.PathLike, model) -> tuple[dict, list]:
+def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple[dict, list]:
     """Read a model file written by :func:`write_outputs` (:func:`augmented_model`) and rebuild its
     effects on the nominal ``model``: (the file's dict, [(effect, 0-based joints, parameters), ...]).
+    ``document``: the file's YAML document when the caller has already read it (:func:`read_model_file`), so
+    the file is parsed once.
 
     The parameters are the written values (no refit). A URDF model is checked against the file's
     nominal entry (same joints; with a ``sha256``, the same URDF bytes): a different robot is an error."""
     p = Path(path)
-    spec = read_model_file(p)
+    spec = read_model_file(p) if document is None else document
     if not isinstance(spec, dict) or spec.get("format") != MODEL_FILE_FORMAT:
         raise ModelError(f"{p}: not a diagnosed model file (format '{MODEL_FILE_FORMAT}'); write one with "
                          f"`veloce-pin diagnose ... --out DIR` (DIR/augmented_model.yaml)")
