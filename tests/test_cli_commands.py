@@ -220,8 +220,10 @@ def test_diagnose_map_effects_heldout_window_no_simulate_json_out(work, tmp_path
     # the plant's Coulomb friction differs from the model's on every joint: found there, nothing else allowed
     assert j["effects"] and {e["name"] for e in j["effects"]} <= {"coulomb_friction", "viscous_friction"}
     assert "coulomb_friction" in {e["name"] for e in j["effects"]}
-    for e in j["effects"]:
-        assert e["heldout_rms_after_Nm"] < e["heldout_rms_before_Nm"]
+    for e in j["effects"]:  # each step lowers the held-out RMS of the joints it acts on
+        before, after = np.array(e["heldout_rms_before_Nm"]), np.array(e["heldout_rms_after_Nm"])
+        acted = np.array(e["joints"]) - 1
+        assert np.all(after[acted] < before[acted])
     assert np.all(np.array(j["residual_rms_after_Nm"]) <= np.array(j["residual_rms_before_Nm"]))
     for f in ("diagnosis.json", "diagnosis.txt", "augmented_params.yaml", "diagnosis_before_after.png"):
         assert (out / f).stat().st_size > 0

@@ -69,5 +69,10 @@ def unique_names(opt: str, items) -> None:
 def diagnose_args(args) -> None:
     """The domains of ``veloce-pin diagnose``'s numeric options and of ``--lock``."""
     fraction("--heldout-fraction", args.heldout_fraction)
-    positive("--window-ms", args.window_ms, "ms")
+    if args.window_ms not in (None, "auto"):
+        try:
+            args.window_ms = float(args.window_ms)
+        except ValueError:
+            raise ArgumentError(f"--window-ms must be a window [ms] or 'auto', got {args.window_ms!r}") from None
+        positive("--window-ms", args.window_ms, "ms")
     unique_names("--lock", args.lock or ())

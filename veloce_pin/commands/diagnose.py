@@ -57,6 +57,7 @@ import time
 
 from veloce_pin.commands._validate import diagnose_args
 from veloce_pin.exceptions import ArgumentError
+from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
 
 __all__ = ["NAME", "HELP", "add_arguments", "run", "ambiguity_lines"]
 
@@ -89,8 +90,9 @@ def add_arguments(p) -> None:
     p.add_argument("--topic", metavar="TOPIC", help="ROS bag: the sensor_msgs/JointState topic (when several)")
     p.add_argument("--heldout-fraction", type=float, default=0.3,
                    help="held-out part = the LAST fraction of the log duration (default 0.3)")
-    p.add_argument("--window-ms", type=float, default=50.0,
-                   help="local-polynomial filter window [ms] (default 50)")
+    p.add_argument("--window-ms", metavar="MS|auto", default=None,
+                   help="local-polynomial filter window [ms], or auto: chosen by the raw torque the filtered motion "
+                        "explains (URDF; default auto with --urdf, 50 ms with --model; --apply: the model file's)")
     p.add_argument("--effects", nargs="+", metavar="NAME",
                    help="restrict the per-joint candidates to these effect names")
     p.add_argument("--no-simulate", action="store_true",
@@ -121,6 +123,18 @@ def add_arguments(p) -> None:
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
     p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
     p.add_argument("--force", action="store_true", help="--out: accept a non-empty folder veloce-pin did not create")
+
+
+def _window_s(args, default: float | None = DIAGNOSIS_WINDOW_S):
+    """The filter window [s] of ``--window-ms`` (``"auto"`` where the fit chooses it, ``default`` when not given:
+    None lets the URDF fit choose)."""
+    if args.window_ms is None:
+        return default
+    if args.window_ms == "auto":
+        if default is not None:
+            raise ArgumentError("--window-ms auto is chosen by a URDF fit (--urdf, no --apply); give a window [ms]")
+        return "auto"
+    return float(args.window_ms) * 1e-3
 
 
 def run(args) -> int:
@@ -161,7 +175,7 @@ def run(args) -> int:
     vlogs = [_load(args, p, model.joint_names) for p in args.validate]
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
     res = diagnose(logs[0] if len(logs) == 1 else logs, model, joint_effects=joint_effects,
-                   heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3, validation=vlogs,
+                   heldout_fraction=args.heldout_fraction, window_s=_window_s(args, None), validation=vlogs,
                    stable=args.stable, physical=not args.least_squares, score=args.score)
     if args.out:
         write_outputs(res, args.out, nominal=urdf_nominal_spec(args.urdf, args.lock), force=args.force)
@@ -262,7 +276,7 @@ def _run_apply_urdf(args) -> int:
     model = UrdfModel(args.urdf or nom["urdf"], lock=lock)
     spec, effects = load_augmented_model(args.apply, model, document=head)
     sg = spec.get("signals") or {}
-    window_s = float(sg.get("window_s", args.window_ms * 1e-3))
+    window_s = float(sg.get("window_s", _window_s(args)))
     logs = [_load(args, p, model.joint_names, fit=False) for p in args.log]
     a = apply_model(logs, model, effects, window_s=window_s, degree=int(sg.get("degree", 3)), source=str(args.apply),
                     domain=fitted_domain(spec, len(model.joint_names), args.apply),
@@ -291,7 +305,7 @@ def _run_veloce(args, t0) -> int:
             raise ModelError(f"{p}: the VELOCE model has 4 joints, this log has {lg.n_joints}")
     d = mod.run_diagnosis(logs[0] if len(logs) == 1 else logs, model, simulate=not args.no_simulate,
                           include=args.effects,
-                          heldout_fraction=args.heldout_fraction, window_s=args.window_ms * 1e-3,
+                          heldout_fraction=args.heldout_fraction, window_s=_window_s(args),
                           bias_correction=not args.no_bias_correction)
     if args.out:
         d.write_outputs(args.out, force=args.force)
@@ -345,7 +359,7 @@ def _run_apply_veloce(args, nominal) -> int:
         raise ArgumentError("--apply with the VELOCE model: the logs are of different scenarios (payloads); apply one "
                             "log at a time")
     a = apply_model(logs, nominal.for_log(logs[0]), after_model=aug.for_log(logs[0]),
-                    window_s=args.window_ms * 1e-3, source=str(args.apply), **_veloce_fitted_motion(args.apply))
+                    window_s=_window_s(args), source=str(args.apply), **_veloce_fitted_motion(args.apply))
     _print_applied(a, args.json)
     return 0
 

@@ -101,6 +101,7 @@ from scipy import stats
 
 from veloce_pin.diagnosis.effects import COULOMB_EPS_RAD_S, Effect
 from veloce_pin.exceptions import ArgumentError, DataError, InvariantError, ModelError
+from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
 from veloce_pin.measurement.checks import check_excitation
 from veloce_pin.measurement.filtering import smoothing_matrix
 from veloce_pin.measurement.signals import Signals
@@ -178,6 +179,7 @@ class _Design:
         self.residual, self.sample_mask = residual, sample_mask  # kept for resampled Grams
         self.t_s, self.fit_idx, self.held_idx = sig.t_s, np.asarray(fit_idx), np.asarray(held_idx)
         self.q = sig.q_rad  # (N, n) joint positions [rad or m]: the physical refit's configuration-space regions
+        self.window_s = float((sig.settings or {}).get("window_s", 0.0))  # filter window [s] (0: unknown)
         self.candidates: list[Candidate] = []
         self.not_tried: list[str] = []  # per-joint candidates the fit motion cannot tell (Effect.not_applicable)
         per_joint_blocks: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n)]
@@ -738,6 +740,8 @@ class DiagnosisResult:
     model_joint_names: list[str] | None = None
     # the plain per-joint friction baseline (:func:`_plain_friction_baseline`) on the same held-out samples
     baseline: dict | None = None
+    # how the filter window was chosen (:class:`veloce_pin.diagnosis.window.WindowChoice`; None: given)
+    window_choice: object | None = None
     # opt-in refinements (:func:`diagnose` ``stable`` / ``physical``): their JSON keys (``selection_frequency``,
     # ``bootstrap``, ``active_constraints``, ``physical_refit``, ``active_constraint_lines``,
     # ``standard_parameters``), added to :meth:`to_json`
@@ -928,6 +932,7 @@ class DiagnosisResult:
             "heldout_overlap": self.heldout_overlap,
             "warnings": self.warnings(),
             "baseline_plain_friction": self.baseline,
+            "window_choice": None if self.window_choice is None else self.window_choice.to_json(),
             "ambiguities": [] if self.review is None else self.review.to_json(),
             "absorbed_effects": [] if self.review is None else list(self.review.absorbed),
             "method": {
@@ -951,7 +956,7 @@ class DiagnosisResult:
 
 
 def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
-             heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
+             heldout_fraction: float = 0.3, window_s: float | str | None = None, degree: int = 3,
              criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
              validation=(), stable: bool = False, physical: bool | None = None, bootstrap=None,
              prune_absorbed: bool = True, score: str | None = None) -> DiagnosisResult:
@@ -990,6 +995,11 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     nominal has no friction, so a friction coefficient < 0 is non-physical); off for a nominal that already models
     friction and drives (VELOCE's), whose candidates are changes of modelled quantities and may be negative.
 
+    ``window_s`` [s]: the filter window of the signals. ``"auto"``: chosen by the raw measured torque the filtered
+    motion explains (:func:`veloce_pin.diagnosis.window.choose_window`; JSON ``window_choice``). Default (None):
+    ``"auto"`` for a nominal model with link inertial parameters (a URDF robot, whose logs come from any sensor and
+    sampling), :data:`DEFAULT_WINDOW_S` otherwise.
+
     ``score``: what the selection scores candidates on. ``"heldout"``: the held-out part (the validation logs, else
     the tail). ``"pooled"`` (no validation logs; with ``stable``, every resample's score): the tail pooled with
     leave-region-out on the fit part (module doc; the folds of the refit's choice of lambda,
@@ -1007,6 +1017,16 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     from veloce_pin.diagnosis.effects import default_joint_effects
 
     t0 = time.perf_counter()
+    window_choice = None
+    if window_s is None:
+        window_s = "auto" if hasattr(model, "standard_parameters") else DEFAULT_WINDOW_S
+    if isinstance(window_s, str):
+        if window_s != "auto":
+            raise ArgumentError(f"window_s must be a window [s] or 'auto', got {window_s!r}")
+        from veloce_pin.diagnosis.window import choose_window
+
+        window_choice = choose_window(log, model, validation, degree, heldout_fraction)
+        window_s = window_choice.window_s
     for lg in _as_logs(log) + _as_logs(validation):
         check_excitation(lg, n_joints=len(model.joint_names), window_s=window_s, source="diagnosis: log")
     if score not in (None, "heldout", "pooled"):
@@ -1058,7 +1078,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
                           heldout_overlap=motion_overlap(sig, pr.fit, pr.held),
                           joint_numbers=None if pr.joints is None else [j + 1 for j in pr.joints],
                           model_joint_names=None if pr.joints is None else list(model.joint_names),
-                          review=review)
+                          review=review, window_choice=window_choice)
     res.baseline = _plain_friction_baseline(pr, r)
     if physical:
         # the last round's refit is that of the final selection unless the review changed it
@@ -1068,6 +1088,10 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     res.elapsed_s = time.perf_counter() - t0
     return res
 
+
+#: Filter window [s] of a diagnosis whose window is neither given nor chosen (:func:`diagnose` ``window_s``; its
+#: ASSUMPTION at :data:`veloce_pin.identification.settings.DIAGNOSIS_WINDOW_S`).
+DEFAULT_WINDOW_S = DIAGNOSIS_WINDOW_S
 
 #: Most selection rounds after a physically consistent refit (:func:`_grow_after_physical_refit`). ASSUMPTION: a
 #: bound on the work only; the rounds end when a round accepts nothing (3-4 rounds on the real KUKA runs).
@@ -1439,20 +1463,8 @@ class _Problem:
             n = len(J)
         self.n, self.sig = n, sig
         self.validation = bool(vlogs)
-        if len(logs) == 1 and not vlogs:
-            self.fit, self.held = split_heldout(sig.t_s, heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
-        else:
-            fit, held = [], []
-            for a, b, role in seg.bounds:
-                if role == "fit" and not vlogs:
-                    f, h = split_heldout(sig.t_s[a:b], heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
-                else:  # the whole segment, but half a window at both ends
-                    ts = sig.t_s[a:b]
-                    f = h = np.flatnonzero((ts >= ts[0] + 0.5 * window_s) & (ts <= ts[-1] - 0.5 * window_s))
-                (fit if role == "fit" else held).append(f + a)
-                if role == "fit" and not vlogs:
-                    held.append(h + a)
-            self.fit, self.held = np.concatenate(fit), np.concatenate(held)
+        self.heldout_fraction = heldout_fraction
+        self.fit, self.held = self.split(window_s)
         self.mask = None
         if rest_speed_rad_s is not None:
             if not float(rest_speed_rad_s) >= 0:
@@ -1463,6 +1475,24 @@ class _Problem:
                     mask[:, j] = True  # (nearly) never moving: keep all its samples rather than none
             self.mask = mask
 
+
+    def split(self, window_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(fit, held-out) sample indices for a filter window ``window_s`` [s] (class doc): half a window left out at
+        both ends of every segment and, before a held-out tail, a window."""
+        t, vlogs = self.sig.t_s, self.validation
+        if len(self.segments.bounds) == 1 and not vlogs:
+            return split_heldout(t, self.heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
+        fit, held = [], []
+        for a, b, role in self.segments.bounds:
+            if role == "fit" and not vlogs:
+                f, h = split_heldout(t[a:b], self.heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)
+            else:  # the whole segment, but half a window at both ends
+                ts = t[a:b]
+                f = h = np.flatnonzero((ts >= ts[0] + 0.5 * window_s) & (ts <= ts[-1] - 0.5 * window_s))
+            (fit if role == "fit" else held).append(f + a)
+            if role == "fit" and not vlogs:
+                held.append(h + a)
+        return np.concatenate(fit), np.concatenate(held)
 
     def effects(self, effects: Sequence[Effect]) -> list[Effect]:
         """The candidate effects on the scored joints: block effects restricted to their rows

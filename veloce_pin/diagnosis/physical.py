@@ -199,17 +199,30 @@ def _block_ids(design, idx: np.ndarray) -> np.ndarray:
     return out
 
 
+def one_standard_error(block_sums: dict, n_val: float) -> tuple[dict, dict, object]:
+    """The one-standard-error rule's figures (module doc) for choices scored by per-block sums of squares
+    ``block_sums`` {choice: (B,) sums over the same B blocks} on ``n_val`` scored samples: the scores S = sum / n_val,
+    the standard errors sqrt(B var(d_b)) / n_val of S minus the best's (d_b the per-block differences) and the best
+    choice. The caller keeps, among the choices within one standard error of the best, the most conservative one."""
+    scores = {k: float(np.sum(v) / max(n_val, 1.0)) for k, v in block_sums.items()}
+    best = min(scores, key=scores.get)
+    se = {k: float(np.sqrt(v.size * np.var(v - block_sums[best])) / max(n_val, 1.0)) for k, v in block_sums.items()}
+    return scores, se, best
+
+
 def region_folds(design, n_regions: int = LAMBDA_CV_REGIONS, guard_s: float = LAMBDA_CV_GUARD_S, seed: int = 0
                  ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Leave-region-out folds of the fit part of ``design`` (module doc): per configuration-space region (k-means on
     the fit samples' joint positions [rad or m], each joint divided by its standard deviation), (the fit samples
     inside it, the fit samples its fit leaves out: inside it or within ``guard_s`` [s] of a sample inside it).
+    The guard is at least the design's filter window (samples closer than a window share measured samples).
     Empty regions are dropped; there is no fold when the fit part visits fewer distinct configurations than
     ``n_regions``."""
     import warnings
 
     from scipy.cluster.vq import kmeans2
 
+    guard_s = max(float(guard_s), float(getattr(design, "window_s", 0.0)))
     fit = np.asarray(design.fit_idx)
     q = design.q[fit]
     z = (q - q.mean(axis=0)) / np.maximum(q.std(axis=0), 1e-12)
@@ -441,10 +454,8 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         n_val = Nfit
         fits = {}
         where = (f"leave-region-out on the fit part ({LAMBDA_CV_REGIONS} configuration-space regions, "
-                 f"{LAMBDA_CV_GUARD_S:g} s guard)")
-    scores = {lam: float(np.sum(v) / max(n_val, 1.0)) for lam, v in sums.items()}
-    lam_best = min(scores, key=scores.get)
-    se = {lam: float(np.sqrt(v.size * np.var(v - sums[lam_best])) / max(n_val, 1.0)) for lam, v in sums.items()}
+                 f"{max(LAMBDA_CV_GUARD_S, getattr(design, 'window_s', 0.0)):g} s guard)")
+    scores, se, lam_best = one_standard_error(sums, n_val)
     lam = max(k for k in scores if scores[k] - scores[lam_best] <= se[k])
     y = fits[lam] if lam in fits else _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin])
     # effects on their bound: the barrier leaves them a vanishing slack; they are set on it and reported
@@ -484,5 +495,5 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
 
 
 __all__ = ["PhysicalFit", "physical_refit", "pseudo_inertia", "from_pseudo_inertia", "nearest_realisable",
-           "parameter_scale", "region_folds", "LAMBDA_GRID", "LAMBDA_CV_REGIONS", "LAMBDA_CV_GUARD_S", "MU_NULL",
-           "SCORE_BLOCK_S", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]
+           "parameter_scale", "region_folds", "one_standard_error", "LAMBDA_GRID", "LAMBDA_CV_REGIONS",
+           "LAMBDA_CV_GUARD_S", "MU_NULL", "SCORE_BLOCK_S", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]

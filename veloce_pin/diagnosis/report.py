@@ -34,6 +34,8 @@ def text_summary(res: DiagnosisResult) -> str:
     j = res.to_json()
     L = [f"Model-discrepancy diagnosis: {res.model_name}", ""]
     L.append(f"Signals: {j['method']['signals']}.")
+    if res.window_choice is not None:
+        L.append(f"Filter window: {res.window_choice.line()}.")
     L.append(f"Held-out: {j['method']['heldout']}.")
     L.append(f"Selection: {j['method']['selection']}.")
     L.append(f"Standard errors: {j['method']['stderr']}.")

@@ -12,7 +12,7 @@ from __future__ import annotations
 __all__ = [
     "METHODS", "IV_METHODS", "DEFAULT_WINDOW_S", "DEFAULT_DEGREE", "DEFAULT_DECIMATION", "DEFAULT_V_MIN_RAD_S",
     "TORQUE_TIMINGS", "FRICTION_WINDOW_S", "FRICTION_V_MIN_RAD_S", "EXCITATION_DURATION_S",
-    "EXCITATION_MAX_FREQUENCY_HZ",
+    "EXCITATION_MAX_FREQUENCY_HZ", "DIAGNOSIS_WINDOW_S",
 ]
 
 # --- base-parameter identification of Gamma^2, eq. (11) (identification/base_parameters.py) ---
@@ -43,3 +43,8 @@ FRICTION_V_MIN_RAD_S = 0.05
 EXCITATION_DURATION_S = 6.0
 #: highest harmonic [Hz]; H = round(f T) harmonics
 EXCITATION_MAX_FREQUENCY_HZ = 1.5
+
+# --- model-discrepancy diagnosis (diagnosis/engine.py, diagnosis/window.py) ---
+#: filter window [s] where none is given or chosen. ASSUMPTION: 0.05 s, a cubic's -3 dB near 70 Hz; a URDF
+#: diagnosis chooses its window by the raw torque (diagnosis/window.py)
+DIAGNOSIS_WINDOW_S = 0.05

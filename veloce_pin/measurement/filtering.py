@@ -89,9 +89,12 @@ def _window_design(t: np.ndarray, lo: np.ndarray, hi: np.ndarray, t_c: np.ndarra
         w = np.where(valid, np.maximum((1.0 - np.clip(np.abs(tau), 0, 1) ** 3) ** 3, 1e-6), 0.0)
     else:
         raise ArgumentError(f"unknown kernel '{kernel}' (uniform or tricube)")
-    powers = tau[:, :, None] ** np.arange(P)[None, None, :]  # (n, K, P)
+    powers = np.empty(tau.shape + (P,))  # (n, K, P): tau^0 .. tau^(P-1), by products (faster than **)
+    powers[:, :, 0] = 1.0
+    for d in range(1, P):
+        np.multiply(powers[:, :, d - 1], tau, out=powers[:, :, d])
     Wp = powers * w[:, :, None]
-    return idx, valid, Wp, np.einsum("nkp,nkq->npq", Wp, powers)
+    return idx, valid, Wp, np.matmul(Wp.transpose(0, 2, 1), powers)
 
 
 def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, kernel: str,
@@ -123,7 +126,7 @@ def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, ker
     for s0 in range(0, N, chunk):
         s1 = min(N, s0 + chunk)
         idx, _, Wp, A = _window_design(t, lo[s0:s1], hi[s0:s1], t[s0:s1], half, kernel, P)
-        B = np.einsum("nkp,nkm->npm", Wp, Y[idx])  # (n, P, m)
+        B = np.matmul(Wp.transpose(0, 2, 1), Y[idx])  # (n, P, m)
         C = np.linalg.solve(A, B)  # coefficients in scaled time
         fact = 1.0
         for d in range(n_deriv + 1):

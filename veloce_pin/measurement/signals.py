@@ -59,6 +59,7 @@ from veloce_pin.identification.settings import (
     DEFAULT_DECIMATION,
     DEFAULT_DEGREE,
     DEFAULT_WINDOW_S,
+    DIAGNOSIS_WINDOW_S,
     FRICTION_WINDOW_S,
     TORQUE_TIMINGS,
 )
@@ -78,7 +79,7 @@ PRESETS: dict[str, dict] = {
     "base-identification": dict(window_s=DEFAULT_WINDOW_S, degree=DEFAULT_DEGREE, torque_timing="zoh",
                                 use_measured_velocity=False, trim_windows=1.0, decimation=DEFAULT_DECIMATION,
                                 reversal_flags=True, min_samples=30),
-    "diagnosis": dict(window_s=0.05, degree=3, torque_timing="sampled", use_measured_velocity=True,
+    "diagnosis": dict(window_s=DIAGNOSIS_WINDOW_S, degree=3, torque_timing="sampled", use_measured_velocity=True,
                       trim_windows=0.5, decimation=1, reversal_flags=False, min_samples=0, acceleration_degree=4),
 }
 
