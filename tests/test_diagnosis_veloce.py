@@ -417,11 +417,12 @@ def test_cli_forearm_and_bias_correction_flags(cache, tmp_path, capsys):
 
 @pytest.mark.slow
 def test_replay_that_diverges_is_reported_not_raised(cache):
-    """A non-physical model (Stribeck excess 1e4 N m) makes the replay fail (measured: forward kinematics of the
-    simulated motion stops converging at sample 1687); replay / simulation_gap say so instead of raising, so a
-    diagnosis keeps its least-squares values (simulation_bias_correction reports "applied": False)."""
+    """A non-physical model (Stribeck excess 1e6 N m) makes the replay fail (measured: the simulation diverges at
+    t = 0.000 s, joint speed 939 rad/s; with 1e4 N m, where the replay once failed at sample 1687, it now runs to the
+    end saturated, the divergence depending on the numerical libraries); replay / simulation_gap say so instead of
+    raising, so a diagnosis keeps its least-squares values (simulation_bias_correction reports "applied": False)."""
     rr, _ = cache.run("none_scenario1")
-    bad = P0.with_overrides({"friction": {"stribeck_extra_Nm": [1e4] * 4}}, origin="non-physical")
+    bad = P0.with_overrides({"friction": {"stribeck_extra_Nm": [1e6] * 4}}, origin="non-physical")
     out, sc, _, why = vm.replay(rr.log, bad, "consistent", P0)
     assert out is None and sc == 1 and "the replay on the model failed" in why
     g = vm.simulation_gap(rr.log, bad, "consistent", P0)

@@ -95,10 +95,11 @@ def cases():
             res = diagnose(fit, nominal)
             models = {"plain friction fit": _plain_friction(fit, nominal),
                       "friction-only selection": _effects(friction_only),
-                      "least squares": _effects(diagnose(fit, nominal, physical=False)),
+                      "least squares": _effects(ls := diagnose(fit, nominal, physical=False)),
                       "diagnosis": _effects(res)}
-            rms = {k: apply_model(test, nominal, e).to_json()["residual_rms_raw_after_sum_Nm"]
-                   for k, e in models.items()}
+            windows = {"diagnosis": res.window_s, "least squares": ls.window_s}  # each model on its own signals
+            rms = {k: apply_model(test, nominal, e, window_s=windows.get(k, 0.05)).to_json()[
+                "residual_rms_raw_after_sum_Nm"] for k, e in models.items()}
             rms["URDF alone"] = apply_model(test, nominal, []).to_json()["residual_rms_raw_before_sum_Nm"]
             print(name, {k: round(v, 3) for k, v in rms.items()})
             out.append((name, rms, res))

@@ -76,15 +76,16 @@ def _raw_heldout_sum(res) -> float:
 
 
 def test_panda_least_squares_route_not_worse_than_before_the_multi_log_workflow():
-    """The unconstrained least-squares route (``physical=False``, ``--least-squares``) is unchanged by the multi-log
-    / validation workflow: the summed raw held-out RMS is not worse than before that workflow (3.24 N m, i.e.
-    3.24122 N m; bound 3.2413 = that value rounded up)."""
+    """The unconstrained least-squares route (``physical=False``, ``--least-squares``) at the former fixed 50 ms
+    filter window is unchanged by the multi-log / validation workflow: the summed raw held-out RMS is not worse than
+    before that workflow (3.24 N m, i.e. 3.24122 N m; bound 3.2413 = that value rounded up; measured 3.201). With the
+    window the diagnosis chooses (160 ms) the route gives 1.708 N m."""
     from veloce_pin.diagnosis import diagnose
     from veloce_pin.diagnosis.urdf_model import UrdfModel
     from veloce_pin.measurement.logs import load_panda_gaz2019
 
     model = UrdfModel("panda_description/urdf/panda.urdf", lock=["panda_finger_joint1", "panda_finger_joint2"])
-    res = diagnose(load_panda_gaz2019(_folder()), model, physical=False)
+    res = diagnose(load_panda_gaz2019(_folder()), model, physical=False, window_s=0.05)
     after = _raw_heldout_sum(res)
     print(f"Panda least-squares raw held-out summed RMS {after:.5f} N m")
     assert after <= 3.2413
@@ -100,10 +101,11 @@ def test_panda_default_model_has_no_non_physical_value(result, tmp_path):
 
     res, _ = result
     assert sum(len(f) for f in res.selection.flags) == 0 and res.to_json()["active_constraints"]
-    # the selection of this route accepts no candidate fitted below its bound (the joint-7 Stribeck excess, fitted
-    # negative, used to be selected and then constrained to zero): nothing is constrained to zero
-    assert res.extra["constrained_to_zero"] == []
-    assert not any("stribeck_friction" in e for e in res.effects_by_joint()["7"])
+    # an effect the physically consistent refit sets on its bound (zero) is reported and not named
+    named = {(name, joint) for joint, names in res.effects_by_joint().items() for name in names}
+    for label in res.extra["constrained_to_zero"]:
+        name, joint = label.split(" ")[0], label.rsplit(" ", 1)[1]
+        assert (name, joint) not in named, label
     assert [id(st.candidate) for st in res.selection.steps] == [id(c) for c in res.selection.selected]
     write_outputs(res, tmp_path / "d", nominal=urdf_nominal_spec(
         "panda_description/urdf/panda.urdf", ["panda_finger_joint1", "panda_finger_joint2"]))
@@ -111,16 +113,13 @@ def test_panda_default_model_has_no_non_physical_value(result, tmp_path):
         "panda_description/urdf/panda.urdf", lock=["panda_finger_joint1", "panda_finger_joint2"]))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="measured: 3.366 N m > 3.2413 with the default physically consistent refit (the link "
-                          "pseudo-inertias' positive definiteness is active on all 7 links; the unconstrained "
-                          "least-squares refit's 3.201 uses non-physical values, e.g. I_zz of link 7 < 0). Scored on "
-                          "the tail alone (score='heldout') 3.355; that route without the position-spring candidate "
-                          "(named on joint 6, k = 0.04 N m/rad) 3.327")
 def test_panda_default_raw_heldout_not_worse_than_before_the_multi_log_workflow(result):
-    """The issue's criterion on the default route: held-out raw summed RMS <= 3.2413 N m with zero non-physical
-    values."""
+    """The default route: held-out raw summed RMS <= 3.2413 N m with zero non-physical values (the other test of
+    this module checks the written file). Measured: 1.734 N m with the filter window the diagnosis chooses (160 ms;
+    at the former fixed 50 ms the same route gave 3.366 N m: the q'' of a 50 ms window, the derivative of the
+    logged velocity, carries noise the rigid-body fit could only absorb with non-physical inertias)."""
     res, _ = result
+    assert res.window_choice is not None and res.window_s > 0.05
     after = _raw_heldout_sum(res)
     print(f"Panda raw held-out summed RMS {after:.5f} N m; overlap {res.heldout_overlap['median_distance']:.3g}")
     assert after <= 3.2413
@@ -137,7 +136,7 @@ def test_panda_joints_1_to_4_scored_only(result):
     model = UrdfModel("panda_description/urdf/panda.urdf", lock=["panda_finger_joint1", "panda_finger_joint2"])
     log = load_log(_folder(), joints=["1-4"], joint_names=model.joint_names)
     assert log.scored_joints == (0, 1, 2, 3)
-    sub = diagnose(log, model, heldout_fraction=0.3)
+    sub = diagnose(log, model, heldout_fraction=0.3, window_s=full.window_s)  # the full run's filter window
     j = sub.to_json()
     assert j["scored_joints"] == [1, 2, 3, 4] and j["joints"] == list(model.joint_names[:4])
     assert set(j["effects_by_joint"]) == {"1", "2", "3", "4"}

@@ -9,11 +9,13 @@ of :data:`WINDOW_GRID_S`,
 
     S(h) = sum_j w_j || tau_raw,j - tau_nom,j(h) - Y_j(h) theta(h) ||^2 / N_val
 
-scores the filtered motion by what it explains of the raw torque out of sample: Y(h) are the unfiltered columns,
-on the motion filtered with h, of a fixed linear reference model (the nominal model's own block effects, for a URDF
-robot its rigid-body base parameters and gravity direction, with a Coulomb + viscous + offset friction per joint:
-the standard joint-space identification model), theta(h) its weighted least-squares fit, and w_j = 1 / the variance
-of joint j's raw nominal residual at the narrowest window (the same weights for every h). Out of sample means:
+scores the window by what the motion it gives explains of the raw torque out of sample. The window is judged by the
+acceleration it gives: tau_nom(h) and Y(h) are evaluated on q_f, q'_f of the narrowest window and q''_f of window h
+(so a velocity-dependent law, a Coulomb friction's sign, is not reshaped by h). Y(h) are the unfiltered columns of a
+fixed linear reference model: the nominal model's own block effects (for a URDF robot its rigid-body base parameters
+and gravity direction) with a Coulomb + viscous + offset friction per joint, the standard joint-space identification
+model; theta(h) is its weighted least-squares fit, w_j = 1 / the variance of joint j's raw nominal residual at the
+narrowest window (the same weights for every h). Out of sample means:
 
 * on the validation logs, theta(h) fitted on the whole fit part;
 * else on the fit part itself, cut into :data:`WINDOW_CV_FOLDS` consecutive pieces in time, each scored by the fit
@@ -21,10 +23,11 @@ of joint j's raw nominal residual at the narrowest window (the same weights for 
   samples). The held-out tail is not used: it is what the diagnosis reports.
 
 Every window is scored on the same samples (those every window's fit or validation part holds). Rule: the NARROWEST
-window whose score is within one standard error (blocks of :data:`veloce_pin.diagnosis.physical.SCORE_BLOCK_S`) of
-the best (:func:`veloce_pin.diagnosis.physical.one_standard_error`): a window is widened only when the raw torque
-says the wider one explains it better beyond the noise of the score. A grid window the log's sampling cannot fill
-(fewer samples than the polynomial needs) is not tried.
+window whose score is within one standard error (blocks of :data:`veloce_pin.diagnosis.physical.SCORE_BLOCK_S`,
+:func:`veloce_pin.diagnosis.physical.one_standard_error`) or :data:`WINDOW_SCORE_TOL` of the best: a window is
+widened only when the raw torque says the wider one explains it clearly better, beyond the noise of the score. A
+grid window the log's sampling or duration cannot hold (:func:`veloce_pin.measurement.checks.check_excitation`) is
+not tried.
 """
 
 from __future__ import annotations
@@ -36,12 +39,18 @@ import numpy as np
 
 from veloce_pin.exceptions import DataError
 
-__all__ = ["WindowChoice", "choose_window", "WINDOW_GRID_S", "WINDOW_CV_FOLDS"]
+__all__ = ["WindowChoice", "choose_window", "WINDOW_GRID_S", "WINDOW_SCORE_TOL", "WINDOW_CV_FOLDS"]
 
 #: Filter windows [s] tried (module doc). ASSUMPTION: from 0.05 s (a cubic's -3 dB near 70 Hz: every rigid-body
 #: harmonic of an arm's excitation passes, a narrower window only passes more noise) to 0.32 s (-3 dB near 11 Hz),
 #: about x1.5 apart; the raw torque decides within it.
 WINDOW_GRID_S = (0.05, 0.08, 0.12, 0.16, 0.24, 0.32)
+#: Relative score difference [-] below which two windows count as equally good (module doc). ASSUMPTION: 5 % of the
+#: mean square (about 2.5 % of the RMS, the order of the selection's 2 % acceptance threshold): a wider window also
+#: lowers the F-test's effective sample count and widens the guards, which a smaller gain does not pay for (a
+#: simulated arm with exact motion and an unmodelled friction law scored 4 % better at 0.32 s than at 0.05 s, from
+#: accelerations that differ by 1e-4 of their range).
+WINDOW_SCORE_TOL = 0.05
 #: Consecutive pieces of the fit part scored in turn without validation logs (module doc). ASSUMPTION: 5, so each
 #: fit keeps about four fifths of the fit samples.
 WINDOW_CV_FOLDS = 5
@@ -64,16 +73,18 @@ class WindowChoice:
         s = ", ".join(f"{1e3 * h:g} ms {v:.4g}" for h, v in self.scores.items())
         return (f"{1e3 * self.window_s:g} ms, chosen by the raw torque the filtered motion explains through a "
                 f"least-squares rigid-body + friction fit, scored on {self.where} (weighted mean square per sample: "
-                f"{s}; the narrowest within one standard error of the best, {1e3 * self.best_s:g} ms)")
+                f"{s}; the narrowest within one standard error or {100 * WINDOW_SCORE_TOL:g} % of the best, "
+                f"{1e3 * self.best_s:g} ms)")
 
     def to_json(self) -> dict:
         return {"window_s": self.window_s, "best_s": self.best_s,
                 "scores": {f"{h:g}": v for h, v in self.scores.items()},
                 "stderr": {f"{h:g}": v for h, v in self.stderr.items()}, "where": self.where,
                 "not_tried": list(self.not_tried),
-                "rule": "the narrowest window whose out-of-sample score S (weighted mean square of the raw torque "
-                        "residual of a least-squares rigid-body + Coulomb + viscous + offset fit on the motion "
-                        "filtered with that window) is within one standard error (1 s blocks) of the best"}
+                "rule": f"the narrowest window whose out-of-sample score S (weighted mean square of the raw torque "
+                        "residual of a least-squares rigid-body + Coulomb + viscous + offset fit, on the acceleration "
+                        "filtered with that window) is within one standard error (1 s blocks) or "
+                        f"{100 * WINDOW_SCORE_TOL:g} % of the best"}
 
 
 def _time_folds(t_s: np.ndarray, idx: np.ndarray, n_folds: int, guard_s: float) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -88,6 +99,26 @@ def _time_folds(t_s: np.ndarray, idx: np.ndarray, n_folds: int, guard_s: float) 
     return out
 
 
+def _with_acceleration_of(pr0, pr, model, effects):
+    """The raw nominal residual [N m], the signals and the reference effects of ``pr0`` (the narrowest window's
+    :class:`veloce_pin.diagnosis.engine._Problem`) with the joint accelerations [rad/s^2] of ``pr`` (window h): the
+    window is judged by the acceleration it gives, q and q' stay those of the narrowest window, so a velocity-
+    dependent law's shape does not change with h (module doc)."""
+    from dataclasses import replace
+
+    from veloce_pin.diagnosis import engine
+
+    full = replace(pr0.full_sig, ddq_rad_s2=pr.full_sig.ddq_rad_s2)
+    tau_nom = np.asarray(model.nominal_torque(full), dtype=float)
+    full = replace(full, tau_nominal_Nm=tau_nom)
+    raw = pr0.segments.tau_raw - tau_nom
+    if pr0.joints is None:
+        return raw, full, list(effects)
+    J = list(pr0.joints)
+    return (raw[:, J], engine._restrict_signals(full, J),
+            [e if e.per_joint else engine._ScoredRowsBlock(e, full, J) for e in effects])
+
+
 def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: float = 0.3,
                   grid: Sequence[float] = WINDOW_GRID_S) -> WindowChoice:
     """The filter window [s] of the diagnosis of ``log`` (one log or a sequence; ``validation`` logs as in
@@ -100,33 +131,34 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
     from veloce_pin.measurement.checks import check_excitation
 
     logs = engine._as_logs(log) + engine._as_logs(validation)
-    windows, not_tried = [], []
-    for h in sorted(float(x) for x in grid):
-        try:
+    ref = [e for e in model.model_effects() if not e.per_joint] + [CoulombFriction(), ViscousFriction(), TorqueOffset()]
+    grid = sorted(float(x) for x in grid)
+    pr0 = scored = block_ids = w = None
+    sums, not_tried = {}, []
+    for i, h in enumerate(grid):
+        try:  # the log's sampling (samples per window) and duration must hold the window
             for lg in logs:
                 check_excitation(lg, window_s=h, source="log")
-            windows.append(h)
-        except DataError as e:  # the log's sampling or duration cannot hold this window
+            pr = engine._Problem(log, model, h, degree, heldout_fraction, None, validation)
+        except DataError as e:
             not_tried.append(f"{1e3 * h:g} ms: {e}")
-    if not windows:
-        raise DataError(f"no filter window of {', '.join(f'{1e3 * h:g}' for h in grid)} ms fits the log(s): "
-                        f"{not_tried[0]}")
-    ref = [e for e in model.model_effects() if not e.per_joint] + [CoulombFriction(), ViscousFriction(), TorqueOffset()]
-    scored = block_ids = w = None
-    sums = {}
-    for h in windows:
-        pr = engine._Problem(log, model, h, degree, heldout_fraction, None, validation)
-        if scored is None:  # the samples every window's part holds: the widest window's split
-            scored = pr.split(windows[-1])[1 if pr.validation else 0]
+            if pr0 is None:
+                continue  # too few samples in the window: a wider one may hold enough
+            break  # too short a log for this window: for any wider one too
+        if pr0 is None:  # the narrowest window: q, q' of every window; the scored samples: the widest's split
+            pr0 = pr
+            widest = max(k for k in grid if all(3 * k < lg.t_s[-1] - lg.t_s[0] for lg in logs))
+            scored = pr.split(widest)[1 if pr.validation else 0]
             t = pr.sig.t_s
             block_ids = np.full(t.size, -1)
             for k, blk in enumerate(stability._blocks(t, scored, SCORE_BLOCK_S)):
                 block_ids[blk] = k
             # weights 1 / variance of the raw nominal residual (narrowest window), the same for every window
             w = 1.0 / np.maximum(np.var(pr.residual_raw[scored], axis=0), 1e-12)
+        raw, sig, effects = _with_acceleration_of(pr0, pr, model, ref)
         n_blocks = int(block_ids.max()) + 1
-        fit = pr.fit if pr.validation else scored
-        design = engine._Design(pr.residual_raw, pr.sig, fit, scored, pr.effects(ref))  # unfiltered columns
+        fit = pr0.fit if pr0.validation else scored
+        design = engine._Design(raw, sig, fit, scored, effects)  # unfiltered columns
         cols = np.arange(design.K)
         if pr.validation:
             pieces = [(scored, engine._wls(design.parts["fit"], cols, w)[0])]
@@ -144,11 +176,15 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
         sums[h] = s
         scores, se, best = one_standard_error(sums, float(scored.size))
         tried = list(sums)
-        if len(tried) >= 3 and all(scores[k] - scores[best] > se[k] for k in tried[-2:]) and best not in tried[-2:]:
+        if len(tried) >= 3 and best not in tried[-2:] and all(
+                scores[k] - scores[best] > max(se[k], WINDOW_SCORE_TOL * scores[best]) for k in tried[-2:]):
             not_tried += [f"{1e3 * k:g} ms: not needed, two narrower windows scored worse than the best"
-                          for k in windows[len(tried):]]
+                          for k in grid[i + 1:]]
             break
-    chosen = min(h for h in scores if scores[h] - scores[best] <= se[h])
+    if pr0 is None:
+        raise DataError(f"no filter window of {', '.join(f'{1e3 * h:g}' for h in grid)} ms fits the log(s): "
+                        f"{not_tried[-1]}")
+    chosen = min(h for h in scores if scores[h] - scores[best] <= max(se[h], WINDOW_SCORE_TOL * scores[best]))
     where = ("the validation log(s)" if validation and engine._as_logs(validation) else
              f"the fit part, {WINDOW_CV_FOLDS} consecutive pieces each scored by the fit without it")
     return WindowChoice(chosen, scores, se, best, where, not_tried)
