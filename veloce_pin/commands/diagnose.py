@@ -160,6 +160,8 @@ def run(args) -> int:
         raise ArgumentError("--score is an option of a URDF fit (--urdf, no --apply)")
     if (args.stable or args.least_squares) and not args.urdf:
         raise ArgumentError("--stable / --least-squares need --urdf (the VELOCE workflow has its own bias correction)")
+    if args.window_ms == "auto" and (args.apply or not args.urdf):
+        _window_s(args)  # refused: no fit chooses a window there
     if args.apply and not args.model:
         return _run_apply_urdf(args)
     if args.urdf:

@@ -71,8 +71,9 @@ class WindowChoice:
     def line(self) -> str:
         """One line for the text summary."""
         s = ", ".join(f"{1e3 * h:g} ms {v:.4g}" for h, v in self.scores.items())
-        return (f"{1e3 * self.window_s:g} ms, chosen by the raw torque the filtered motion explains through a "
-                f"least-squares rigid-body + friction fit, scored on {self.where} (weighted mean square per sample: "
+        return (f"{1e3 * self.window_s:g} ms, chosen by the raw torque that the acceleration it gives explains "
+                f"through a least-squares rigid-body + friction fit, scored on {self.where} (weighted mean square of "
+                f"the residual per sample: "
                 f"{s}; the narrowest within one standard error or {100 * WINDOW_SCORE_TOL:g} % of the best, "
                 f"{1e3 * self.best_s:g} ms)")
 
@@ -99,16 +100,16 @@ def _time_folds(t_s: np.ndarray, idx: np.ndarray, n_folds: int, guard_s: float) 
     return out
 
 
-def _with_acceleration_of(pr0, pr, model, effects):
+def _with_acceleration(pr0, ddq_rad_s2: np.ndarray, model, effects):
     """The raw nominal residual [N m], the signals and the reference effects of ``pr0`` (the narrowest window's
-    :class:`veloce_pin.diagnosis.engine._Problem`) with the joint accelerations [rad/s^2] of ``pr`` (window h): the
-    window is judged by the acceleration it gives, q and q' stay those of the narrowest window, so a velocity-
+    :class:`veloce_pin.diagnosis.engine._Problem`) with the joint accelerations ``ddq_rad_s2`` (N, n) of window h:
+    the window is judged by the acceleration it gives, q and q' stay those of the narrowest window, so a velocity-
     dependent law's shape does not change with h (module doc)."""
     from dataclasses import replace
 
     from veloce_pin.diagnosis import engine
 
-    full = replace(pr0.full_sig, ddq_rad_s2=pr.full_sig.ddq_rad_s2)
+    full = replace(pr0.full_sig, ddq_rad_s2=ddq_rad_s2)
     tau_nom = np.asarray(model.nominal_torque(full), dtype=float)
     full = replace(full, tau_nominal_Nm=tau_nom)
     raw = pr0.segments.tau_raw - tau_nom
@@ -139,7 +140,12 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
         try:  # the log's sampling (samples per window) and duration must hold the window
             for lg in logs:
                 check_excitation(lg, window_s=h, source="log")
-            pr = engine._Problem(log, model, h, degree, heldout_fraction, None, validation)
+            if pr0 is None:
+                pr = engine._Problem(log, model, h, degree, heldout_fraction, None, validation)
+                ddq = pr.full_sig.ddq_rad_s2
+            else:  # each log filtered on its own, as the problem's segments (engine._Segments)
+                ddq = np.concatenate([engine.prepare_signals(lg, h, degree, trim=False)[0].ddq_rad_s2
+                                      for lg in logs])
         except DataError as e:
             not_tried.append(f"{1e3 * h:g} ms: {e}")
             if pr0 is None:
@@ -155,12 +161,12 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
                 block_ids[blk] = k
             # weights 1 / variance of the raw nominal residual (narrowest window), the same for every window
             w = 1.0 / np.maximum(np.var(pr.residual_raw[scored], axis=0), 1e-12)
-        raw, sig, effects = _with_acceleration_of(pr0, pr, model, ref)
+        raw, sig, effects = _with_acceleration(pr0, ddq, model, ref)
         n_blocks = int(block_ids.max()) + 1
         fit = pr0.fit if pr0.validation else scored
         design = engine._Design(raw, sig, fit, scored, effects)  # unfiltered columns
         cols = np.arange(design.K)
-        if pr.validation:
+        if pr0.validation:
             pieces = [(scored, engine._wls(design.parts["fit"], cols, w)[0])]
         else:
             pieces = [(inside, engine._wls(tuple(a - c for a, c in zip(design.parts["fit"], design.gram(left))),

@@ -4,180 +4,97 @@ nominal:
   kind: urdf
   urdf: /root/.pyenv/versions/3.11.7/lib/python3.11/site-packages/cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf
   sha256: 63792d2679f22c4e41cda2c4d9d903644e628970ad0656b9eec8485113941555
-  lock:
-  - panda_finger_joint1
-  - panda_finger_joint2
-signals:
-  preset: diagnosis
-  window_s: 0.05
-  degree: 3
-  rest_speed_rad_s: null
-joint_names:
-- panda_joint1
-- panda_joint2
-- panda_joint3
-- panda_joint4
-- panda_joint5
-- panda_joint6
-- panda_joint7
-scored_joints:
-- 1
-- 2
-- 3
-- 4
-- 5
-- 6
-- 7
+  lock: [panda_finger_joint1, panda_finger_joint2]
+signals: {preset: diagnosis, window_s: 0.16, degree: 3, rest_speed_rad_s: null}
+joint_names: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7]
+scored_joints: [1, 2, 3, 4, 5, 6, 7]
 joints:
   1:panda_joint1:
   - effect: coulomb_friction
     meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
-    hyper:
-      eps_rad_s: 0.02
+    hyper: {eps_rad_s: 0.02}
     parameters:
-      F_c:
-        value: 0.29206192640905654
-        stderr: 0.025471525555045785
-        unit: N m
+      F_c: {value: 0.29229546453603084, stderr: 0.01395167563380514, unit: N m}
     flags: []
   - effect: torque_offset
     meaning: constant torque offset (sensor bias or asymmetric friction)
     hyper: {}
     parameters:
-      tau_0:
-        value: -0.17011141515189182
-        stderr: 0.02370593194204292
-        unit: N m
+      tau_0: {value: -0.17207138948269304, stderr: 0.01292814842857562, unit: N m}
     flags: []
   2:panda_joint2:
   - effect: coulomb_friction
     meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
-    hyper:
-      eps_rad_s: 0.02
+    hyper: {eps_rad_s: 0.02}
     parameters:
-      F_c:
-        value: 0.25323565842862555
-        stderr: 0.033431879416268705
-        unit: N m
+      F_c: {value: 0.2547730431915299, stderr: 0.01415219090190805, unit: N m}
+    flags: []
+  - effect: torque_offset
+    meaning: constant torque offset (sensor bias or asymmetric friction)
+    hyper: {}
+    parameters:
+      tau_0: {value: -0.18824440967000436, stderr: 0.0524735758984217, unit: N m}
     flags: []
   3:panda_joint3:
   - effect: coulomb_friction
     meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
-    hyper:
-      eps_rad_s: 0.02
+    hyper: {eps_rad_s: 0.02}
     parameters:
-      F_c:
-        value: 0.2343624887753953
-        stderr: 0.0262011539172305
-        unit: N m
+      F_c: {value: 0.25096054431378756, stderr: 0.012176278187092824, unit: N m}
+    flags: []
+  - effect: position_ripple
+    meaning: position ripple of period 3.142 rad (cogging / transmission)
+    hyper: {period_rad: 3.141592653589793}
+    parameters:
+      a_sin: {value: 0.027728477578091514, stderr: 0.022514101636112047, unit: N m}
+      b_cos: {value: 0.10169398694310157, stderr: 0.016152721074100908, unit: N m}
     flags: []
   4:panda_joint4:
   - effect: coulomb_friction
     meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
-    hyper:
-      eps_rad_s: 0.02
+    hyper: {eps_rad_s: 0.02}
     parameters:
-      F_c:
-        value: 0.5709329529958552
-        stderr: 0.026582508723210035
-        unit: N m
-    flags: []
-  5:panda_joint5:
-  - effect: coulomb_friction
-    meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
-    hyper:
-      eps_rad_s: 0.02
-    parameters:
-      F_c:
-        value: 0.2867125551905958
-        stderr: 0.009042416831046137
-        unit: N m
-    flags: []
-  - effect: viscous_friction
-    meaning: 'viscous friction F_v dq (same column as rotor/actuator damping: identified together)'
-    hyper: {}
-    parameters:
-      F_v:
-        value: 0.05582257806714217
-        stderr: 0.012198761080336904
-        unit: N m s/rad
-    flags: []
-  - effect: torque_gain
-    meaning: torque constant / gear-ratio error, residual proportional to the nominal model torque
-    hyper: {}
-    parameters:
-      g:
-        value: -0.060363673099471174
-        stderr: 0.007662428732688009
-        unit: '1'
-    flags: []
-  - effect: position_ripple
-    meaning: position ripple of period 2.094 rad (cogging / transmission)
-    hyper:
-      period_rad: 2.0943951023931953
-    parameters:
-      a_sin:
-        value: 0.047643857389033165
-        stderr: 0.008425488716585255
-        unit: N m
-      b_cos:
-        value: -0.0008052082049623523
-        stderr: 0.007400938421429454
-        unit: N m
-    flags: []
-  6:panda_joint6:
-  - effect: coulomb_friction
-    meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
-    hyper:
-      eps_rad_s: 0.02
-    parameters:
-      F_c:
-        value: 0.1555287536300805
-        stderr: 0.00291989523350307
-        unit: N m
+      F_c: {value: 0.5251354772080657, stderr: 0.017359383190436815, unit: N m}
     flags: []
   - effect: position_spring
     meaning: spring torque proportional to the joint position, k q (cable harness, compensation spring)
     hyper: {}
     parameters:
-      k:
-        value: 0.0407415688763039
-        stderr: 0.0014712449690306327
-        unit: N m/rad
+      k: {value: 0.10334104474292613, stderr: 0.018155246067226134, unit: N m/rad}
+    flags: []
+  5:panda_joint5:
+  - effect: coulomb_friction
+    meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
+    hyper: {eps_rad_s: 0.02}
+    parameters:
+      F_c: {value: 0.2916875274395144, stderr: 0.009350339504785317, unit: N m}
+    flags: []
+  6:panda_joint6:
+  - effect: position_spring
+    meaning: spring torque proportional to the joint position, k q (cable harness, compensation spring)
+    hyper: {}
+    parameters:
+      k: {value: 0.0408564635553443, stderr: 0.0013610674136660687, unit: N m/rad}
+    flags: []
+  - effect: coulomb_friction
+    meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
+    hyper: {eps_rad_s: 0.02}
+    parameters:
+      F_c: {value: 0.15593203682952467, stderr: 0.0038056857660796776, unit: N m}
     flags: []
   7:panda_joint7:
   - effect: coulomb_friction
     meaning: dry friction of the joint/transmission, F_c tanh(dq/0.02 rad/s)
-    hyper:
-      eps_rad_s: 0.02
+    hyper: {eps_rad_s: 0.02}
     parameters:
-      F_c:
-        value: 0.2380499851360763
-        stderr: 0.005409844544815756
-        unit: N m
-    flags: []
-  - effect: viscous_friction
-    meaning: 'viscous friction F_v dq (same column as rotor/actuator damping: identified together)'
-    hyper: {}
-    parameters:
-      F_v:
-        value: 0.03847667201990973
-        stderr: 0.0061492729514609976
-        unit: N m s/rad
+      F_c: {value: 0.26838579007755675, stderr: 0.004918549228572409, unit: N m}
     flags: []
   - effect: position_ripple
     meaning: position ripple of period 1.571 rad (cogging / transmission)
-    hyper:
-      period_rad: 1.5707963267948966
+    hyper: {period_rad: 1.5707963267948966}
     parameters:
-      a_sin:
-        value: 0.00793811908657548
-        stderr: 0.00429638555282046
-        unit: N m
-      b_cos:
-        value: 0.024816460837839876
-        stderr: 0.004107055992363385
-        unit: N m
+      a_sin: {value: 0.0095995496019948, stderr: 0.007264522425458177, unit: N m}
+      b_cos: {value: 0.028464132935200216, stderr: 0.007013924897511332, unit: N m}
     flags: []
 block_effects:
 - effect: rigid_body_parameters
@@ -186,430 +103,1171 @@ block_effects:
   hyper: {}
   flags: []
   base_parameters:
-  - name: beta01:I_zz[panda_joint1]
-    expression: I_zz[panda_joint1] + 1 I_yy[panda_joint2]
-    urdf: 0.03733744848940618
-    delta: -0.00776173531936111
-    stderr: 0.02491435594340463
-    identified: 0.02957571317004507
-    unit: kg m^2
-  - name: beta02:mc_x[panda_joint2]
-    expression: mc_x[panda_joint2]
-    urdf: -0.002031994566
-    delta: 0.029184035966297147
-    stderr: 0.005657590741592496
-    identified: 0.027152041400297148
-    unit: kg m
-  - name: beta03:I_xy[panda_joint2]
-    expression: I_xy[panda_joint2]
-    urdf: -0.00398335888393552
-    delta: 3.199883257050809e-07
-    stderr: 0.02446332429958827
-    identified: -0.003983038895609814
-    unit: kg m^2
-  - name: beta04:I_xz[panda_joint2]
-    expression: I_xz[panda_joint2]
-    urdf: 0.01026110182100817
-    delta: -9.136056436360784e-05
-    stderr: 0.029453816540997817
-    identified: 0.010169741256644561
-    unit: kg m^2
-  - name: beta05:I_yz[panda_joint2]
-    expression: I_yz[panda_joint2]
-    urdf: 0.0007689361029464
-    delta: -0.00015870730849179492
-    stderr: 0.01958742574841396
-    identified: 0.0006102287944546051
-    unit: kg m^2
-  - name: beta06:I_zz[panda_joint2]
-    expression: I_zz[panda_joint2] + 1 I_yy[panda_joint2] - 1 I_xx[panda_joint2]
-    urdf: 0.046155764989863596
-    delta: -0.0002736862650353132
-    stderr: 0.06482149922092029
-    identified: 0.04588207872482828
-    unit: kg m^2
-  - name: beta07:mc_x[panda_joint3]
-    expression: mc_x[panda_joint3] + 0.0825 m[panda_joint7] + 0.0825 m[panda_joint5] + 0.0825 m[panda_joint6] + 0.0825 m[panda_joint4]
-    urdf: 0.7468579598719998
-    delta: -0.018101471772449806
-    stderr: 0.00674996588409261
-    identified: 0.72875648809955
-    unit: kg m
-  - name: beta08:mc_z[panda_joint3]
-    expression: mc_z[panda_joint3] - 1 mc_y[panda_joint2] + 0.316 m[panda_joint7] + 0.316 m[panda_joint5] + 0.316 m[panda_joint6]
-      + 0.316 m[panda_joint4] + 0.316 m[panda_joint3]
-    urdf: 3.344500043512002
-    delta: -0.21581697483328338
-    stderr: 0.011293221715952845
-    identified: 3.128683068678719
-    unit: kg m
-  - name: beta09:I_xy[panda_joint3]
-    expression: I_xy[panda_joint3] + 0.0825 mc_y[panda_joint3]
-    urdf: 0.002206822906484258
-    delta: 0.00032421040026883215
-    stderr: 0.02003312804700355
-    identified: 0.00253103330675309
-    unit: kg m^2
-  - name: beta10:I_yy[panda_joint3]
-    expression: I_yy[panda_joint3] - 1 I_yy[panda_joint2] + 0.632 mc_y[panda_joint2] - 0.0930497 m[panda_joint7] - 0.0930497
-      m[panda_joint5] + 1 I_xx[panda_joint2] - 0.0930497 m[panda_joint6] - 0.0930497 m[panda_joint4] - 0.099856 m[panda_joint3]
-    urdf: -1.0430374277361067
-    delta: 0.002886619352039252
-    stderr: 0.0603391381016846
-    identified: -1.0401508083840676
-    unit: kg m^2
-  - name: beta11:I_xz[panda_joint3]
-    expression: I_xz[panda_joint3]
-    urdf: -0.005487648106562255
-    delta: 0.004356047505527492
-    stderr: 0.015368527417388757
-    identified: -0.0011316006010347627
-    unit: kg m^2
-  - name: beta12:I_yz[panda_joint3]
-    expression: I_yz[panda_joint3]
-    urdf: -0.0043772571218395825
-    delta: 0.007652625009814621
-    stderr: 0.016603043635676412
-    identified: 0.0032753678879750385
-    unit: kg m^2
-  - name: beta13:I_zz[panda_joint3]
-    expression: I_zz[panda_joint3] + 1 I_yy[panda_joint2] - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3] + 0.106662 m[panda_joint7]
-      + 0.106662 m[panda_joint5] - 1 I_xx[panda_joint2] + 0.106662 m[panda_joint6] + 0.106662 m[panda_joint4] + 0.099856 m[panda_joint3]
-    urdf: 1.1662422697891626
-    delta: -0.003510802612281937
-    stderr: 0.06120450326766843
-    identified: 1.1627314671768807
-    unit: kg m^2
-  - name: beta14:mc_x[panda_joint4]
-    expression: mc_x[panda_joint4] - 0.0825 m[panda_joint7] - 0.0825 m[panda_joint5] - 0.0825 m[panda_joint6]
-    urdf: -0.5527802746499995
-    delta: 0.07945186052238175
-    stderr: 0.0058953189515153605
-    identified: -0.4733284141276177
-    unit: kg m
-  - name: beta15:mc_z[panda_joint4]
-    expression: mc_z[panda_joint4] - 1 mc_y[panda_joint3]
-    urdf: -0.028227094878000028
-    delta: 0.03019468460611759
-    stderr: 0.006229017072181796
-    identified: 0.0019675897281175615
-    unit: kg m
-  - name: beta16:I_xy[panda_joint4]
-    expression: I_xy[panda_joint4] - 0.0825 mc_y[panda_joint4]
-    urdf: -0.003192320486786738
-    delta: -0.005452803302489847
-    stderr: 0.007279623573459922
-    identified: -0.008645123789276586
-    unit: kg m^2
-  - name: beta17:I_yy[panda_joint4]
-    expression: I_yy[panda_joint4] - 1 I_yy[panda_joint2] + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.0930498 m[panda_joint7]
-      - 0.0930497 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.0930497 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856
-      m[panda_joint3]
-    urdf: -1.0314415636409413
-    delta: -0.013017915605669315
-    stderr: 0.061416755231475044
-    identified: -1.0444594792466106
-    unit: kg m^2
-  - name: beta18:I_xz[panda_joint4]
-    expression: I_xz[panda_joint4]
-    urdf: 0.003905355026276097
-    delta: -0.0031418904659013982
-    stderr: 0.010389414127409275
-    identified: 0.0007634645603746986
-    unit: kg m^2
-  - name: beta19:I_yz[panda_joint4]
-    expression: I_yz[panda_joint4]
-    urdf: -0.0016444875773692635
-    delta: -0.005816430090088603
-    stderr: 0.01062467506398984
-    identified: -0.007460917667457867
-    unit: kg m^2
-  - name: beta20:I_zz[panda_joint4]
-    expression: I_zz[panda_joint4] + 1 I_yy[panda_joint2] - 1 I_xx[panda_joint4] - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3]
-      + 0.106662 m[panda_joint7] + 0.106662 m[panda_joint5] - 1 I_xx[panda_joint2] + 0.106662 m[panda_joint6] + 0.099856 m[panda_joint4]
-      + 0.099856 m[panda_joint3]
-    urdf: 1.133481835954572
-    delta: -0.020626188390917136
-    stderr: 0.06469673320546133
-    identified: 1.1128556475636548
-    unit: kg m^2
-  - name: beta21:mc_x[panda_joint5]
-    expression: mc_x[panda_joint5]
-    urdf: -0.014653732538
-    delta: 0.018461332918081264
-    stderr: 0.0011030940775460486
-    identified: 0.0038076003800812646
-    unit: kg m
-  - name: beta22:mc_z[panda_joint5]
-    expression: mc_z[panda_joint5] + 1 mc_y[panda_joint4] + 0.384 m[panda_joint7] + 0.384 m[panda_joint5] + 0.384 m[panda_joint6]
-    urdf: 2.012523553603
-    delta: -0.29811663508510283
-    stderr: 0.002864496556530131
-    identified: 1.7144069185178974
-    unit: kg m
-  - name: beta23:I_xy[panda_joint5]
-    expression: I_xy[panda_joint5]
-    urdf: -0.0015152444733270301
-    delta: 0.0019530860980626842
-    stderr: 0.002801171639353369
-    identified: 0.00043784162473565406
-    unit: kg m^2
-  - name: beta24:I_yy[panda_joint5]
-    expression: I_yy[panda_joint5] - 1 I_yy[panda_joint2] - 0.768 mc_y[panda_joint4] + 1 I_xx[panda_joint4] + 0.632 mc_y[panda_joint2]
-      + 1 I_xx[panda_joint3] - 0.247312 m[panda_joint7] - 0.247312 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.247312 m[panda_joint6]
-      - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]
-    urdf: -1.929336557868861
-    delta: 0.07878371580578643
-    stderr: 0.06257189366622183
-    identified: -1.8505528420630746
-    unit: kg m^2
-  - name: beta25:I_xz[panda_joint5]
-    expression: I_xz[panda_joint5]
-    urdf: -0.004600245517563105
-    delta: 0.0037751036184377725
-    stderr: 0.0023896507810887897
-    identified: -0.0008251418991253329
-    unit: kg m^2
-  - name: beta26:I_yz[panda_joint5]
-    expression: I_yz[panda_joint5]
-    urdf: 0.0021640520520981297
-    delta: 0.0061071444470038715
-    stderr: 0.003290091696806584
-    identified: 0.008271196499102
-    unit: kg m^2
-  - name: beta27:I_zz[panda_joint5]
-    expression: I_zz[panda_joint5] + 1 I_yy[panda_joint2] + 0.768 mc_y[panda_joint4] - 1 I_xx[panda_joint5] - 1 I_xx[panda_joint4]
-      - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3] + 0.247312 m[panda_joint7] + 0.247312 m[panda_joint5] - 1 I_xx[panda_joint2]
-      + 0.247312 m[panda_joint6] + 0.099856 m[panda_joint4] + 0.099856 m[panda_joint3]
-    urdf: 1.9322388699989155
-    delta: -0.07912249472400837
-    stderr: 0.06289958367125277
-    identified: 1.8531163752749071
-    unit: kg m^2
-  - name: beta28:mc_x[panda_joint6]
-    expression: mc_x[panda_joint6] + 0.088 m[panda_joint7]
-    urdf: 0.23184755269499996
-    delta: -0.055562002179346294
-    stderr: 0.0007018705375472225
-    identified: 0.17628555051565367
-    unit: kg m
-  - name: beta29:mc_z[panda_joint6]
-    expression: mc_z[panda_joint6] - 1 mc_y[panda_joint5]
-    urdf: -0.067870631425
-    delta: -0.020103315761782186
-    stderr: 0.000887622191375104
-    identified: -0.08797394718678218
-    unit: kg m
-  - name: beta30:I_xx[panda_joint6]
-    expression: I_xx[panda_joint6] - 1 I_yy[panda_joint2] - 1 I_zz[panda_joint6] - 0.768 mc_y[panda_joint4] + 1 I_xx[panda_joint5]
-      + 1 I_xx[panda_joint4] + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.255056 m[panda_joint7] - 0.247312 m[panda_joint5]
-      + 1 I_xx[panda_joint2] - 0.247312 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]
-    urdf: -1.942264781476155
-    delta: 0.08783863325843073
-    stderr: 0.06299806532697637
-    identified: -1.8544261482177242
-    unit: kg m^2
-  - name: beta31:I_xy[panda_joint6]
-    expression: I_xy[panda_joint6] + 0.088 mc_y[panda_joint6]
-    urdf: -0.0005462437073966834
-    delta: 0.0004063169733040645
-    stderr: 0.0013230940977882826
-    identified: -0.0001399267340926189
-    unit: kg m^2
-  - name: beta32:I_yy[panda_joint6]
-    expression: I_yy[panda_joint6] - 1 I_yy[panda_joint2] - 0.768 mc_y[panda_joint4] + 1 I_xx[panda_joint5] + 1 I_xx[panda_joint4]
-      + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.239568 m[panda_joint7] - 0.247312 m[panda_joint5] + 1 I_xx[panda_joint2]
-      - 0.247312 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]
-    urdf: -1.8992202707349797
-    delta: 0.0697060932292976
-    stderr: 0.06302332794696439
-    identified: -1.829514177505682
-    unit: kg m^2
-  - name: beta33:I_xz[panda_joint6]
-    expression: I_xz[panda_joint6]
-    urdf: -0.00010375891721868492
-    delta: 0.00010936527168071126
-    stderr: 0.00137666955663038
-    identified: 5.606354462026341e-06
-    unit: kg m^2
-  - name: beta34:I_yz[panda_joint6]
-    expression: I_yz[panda_joint6]
-    urdf: 9.3569097314605e-05
-    delta: 0.003583651993931671
-    stderr: 0.0015199729289561308
-    identified: 0.003677221091246276
-    unit: kg m^2
-  - name: beta35:mc_x[panda_joint7]
-    expression: mc_x[panda_joint7]
-    urdf: 0.0025736053713382055
-    delta: -0.0026653006570749056
-    stderr: 0.0005256507509724055
-    identified: -9.169528573670007e-05
-    unit: kg m
-  - name: beta36:mc_y[panda_joint7]
-    expression: mc_y[panda_joint7]
-    urdf: 0.002034439958661797
-    delta: -0.0012785910080930344
-    stderr: 0.00043869171117818503
-    identified: 0.0007558489505687625
-    unit: kg m
-  - name: beta37:mc_z[panda_joint7]
-    expression: mc_z[panda_joint7] - 1 mc_y[panda_joint6]
-    urdf: 0.17380470556900002
-    delta: -0.10848830653068037
-    stderr: 0.0005280461895021953
-    identified: 0.06531639903831965
-    unit: kg m
-  - name: beta38:I_xx[panda_joint7]
-    expression: I_xx[panda_joint7] + 1 I_zz[panda_joint6] + 0.007744 m[panda_joint7]
-    urdf: 0.05500922578918857
-    delta: -0.035489380841491294
-    stderr: 0.002025917362066983
-    identified: 0.019519844947697276
-    unit: kg m^2
-  - name: beta39:I_xy[panda_joint7]
-    expression: I_xy[panda_joint7]
-    urdf: 0.0003913912816842479
-    delta: -0.0011817736101290912
-    stderr: 0.0009444918641466252
-    identified: -0.0007903823284448433
-    unit: kg m^2
-  - name: beta40:I_yy[panda_joint7]
-    expression: I_yy[panda_joint7] + 1 I_zz[panda_joint6] + 0.007744 m[panda_joint7]
-    urdf: 0.05258828201066745
-    delta: -0.03254734110821845
-    stderr: 0.0018325934015880959
-    identified: 0.020040940902449005
-    unit: kg m^2
-  - name: beta41:I_xz[panda_joint7]
-    expression: I_xz[panda_joint7]
-    urdf: -0.000965305169919112
-    delta: -0.0005834880372265546
-    stderr: 0.0010589644119423987
-    identified: -0.0015487932071456666
-    unit: kg m^2
-  - name: beta42:I_yz[panda_joint7]
-    expression: I_yz[panda_joint7]
-    urdf: -0.0012555365982728983
-    delta: 9.908601070144938e-05
-    stderr: 0.001185857521895993
-    identified: -0.0011564505875714488
-    unit: kg m^2
-  - name: beta43:I_zz[panda_joint7]
-    expression: I_zz[panda_joint7]
-    urdf: 0.006684151967360946
-    delta: -0.005017881031106112
-    stderr: 0.0013350815011805848
-    identified: 0.0016662709362548342
-    unit: kg m^2
-  standard_parameters:
-    m[panda_joint1]: 4.970699523692737
-    mc_x[panda_joint1]: 0.019258327897460147
-    mc_y[panda_joint1]: 0.009990035781331022
-    mc_z[panda_joint1]: -0.23671356779410124
-    I_xx[panda_joint1]: 0.7158515098731276
-    I_xy[panda_joint1]: -0.00021267601741592753
-    I_yy[panda_joint1]: 0.7167700910838596
-    I_xz[panda_joint1]: 0.00768830026238204
-    I_yz[panda_joint1]: 0.019532657709360916
-    I_zz[panda_joint1]: 0.001990711144369878
-    m[panda_joint2]: 4.320701948469702
-    mc_x[panda_joint2]: 0.027152041400297148
-    mc_y[panda_joint2]: -0.2006740544589317
-    mc_z[panda_joint2]: -0.03616257971819146
-    I_xx[panda_joint2]: 0.015171962836960193
-    I_xy[panda_joint2]: -0.003983038895609814
-    I_yy[panda_joint2]: 0.02758500202567519
-    I_xz[panda_joint2]: 0.010169741256644561
-    I_yz[panda_joint2]: 0.0006102287944546051
-    I_zz[panda_joint2]: 0.0334690395361133
-    m[panda_joint3]: 2.565478379585057
-    mc_x[panda_joint3]: 0.030201650451759314
-    mc_y[panda_joint3]: -0.04983637061500587
-    mc_z[panda_joint3]: -0.5583588652042678
-    I_xx[panda_joint3]: 0.1515578745636701
-    I_xy[panda_joint3]: 0.006642533882491074
-    I_yy[panda_joint3]: 0.1431497090147495
-    I_xz[panda_joint3]: -0.0011316006010347627
-    I_yz[panda_joint3]: 0.0032753678879750376
-    I_zz[panda_joint3]: 0.015727276129847777
-    m[panda_joint4]: 3.8771780904373743
-    mc_x[panda_joint4]: -0.09464076894091089
-    mc_y[panda_joint4]: 0.2020655259495139
-    mc_z[panda_joint4]: -0.047868780886888326
-    I_xx[panda_joint4]: 0.036166089998630246
-    I_xy[panda_joint4]: 0.00802528210155836
-    I_yy[panda_joint4]: 0.013672206966576117
-    I_xz[panda_joint4]: 0.0007634645603746986
-    I_yz[panda_joint4]: -0.007460917667457868
-    I_zz[panda_joint4]: 0.028406589893291825
-    m[panda_joint5]: 1.9542668416759672
-    mc_x[panda_joint5]: 0.003807600380081261
-    mc_y[panda_joint5]: 0.06012067232164937
-    mc_z[panda_joint5]: -0.2502774650279279
-    I_xx[panda_joint5]: 0.035495916360894046
-    I_xy[panda_joint5]: 0.00043784162473565385
-    I_yy[panda_joint5]: 0.03468645012559424
-    I_xz[panda_joint5]: -0.0008251418991253329
-    I_yz[panda_joint5]: 0.008271196499102003
-    I_zz[panda_joint5]: 0.0033729994471313916
-    m[panda_joint6]: 2.1512374936631335
-    mc_x[panda_joint6]: 0.13363644382633993
-    mc_y[panda_joint6]: -0.04353441169492274
-    mc_z[panda_joint6]: -0.02785327486513282
-    I_xx[panda_joint6]: 0.01108051034796127
-    I_xy[panda_joint6]: 0.0036911014950605794
-    I_yy[panda_joint6]: 0.01647607693343385
-    I_xz[panda_joint6]: 5.606354462026341e-06
-    I_yz[panda_joint6]: 0.0036772210912462758
-    I_zz[panda_joint6]: 0.012010161349250327
-    m[panda_joint7]: 0.4846489396512925
-    mc_x[panda_joint7]: -9.169528573669964e-05
-    mc_y[panda_joint7]: 0.0007558489505687625
-    mc_z[panda_joint7]: 0.021781987343396925
-    I_xx[panda_joint7]: 0.0037565622097873244
-    I_xy[panda_joint7]: -0.0007903823284448433
-    I_yy[panda_joint7]: 0.004277658164539018
-    I_xz[panda_joint7]: -0.0015487932071456666
-    I_yz[panda_joint7]: -0.0011564505875714488
-    I_zz[panda_joint7]: 0.0016662709362548342
-  joints:
-  - 1
-  - 2
-  - 3
-  - 4
-  - 5
-  - 6
-  - 7
+  - {name: 'beta01:I_zz[panda_joint1]', expression: 'I_zz[panda_joint1] + 1 I_yy[panda_joint2]', urdf: 0.03733744848940618,
+    delta: -0.011277232049492302, stderr: 0.013059234854753857, identified: 0.026060216439913873, unit: kg m^2}
+  - {name: 'beta02:mc_x[panda_joint2]', expression: 'mc_x[panda_joint2]', urdf: -0.002031994566, delta: 0.011787146400434633,
+    stderr: 0.00686802826245395, identified: 0.009755151834434633, unit: kg m}
+  - {name: 'beta03:I_xy[panda_joint2]', expression: 'I_xy[panda_joint2]', urdf: -0.00398335888393552, delta: 0.0011987355528774704,
+    stderr: 0.013194026044184829, identified: -0.002784623331058049, unit: kg m^2}
+  - {name: 'beta04:I_xz[panda_joint2]', expression: 'I_xz[panda_joint2]', urdf: 0.01026110182100817, delta: -0.001110405930223129,
+    stderr: 0.014963578516351902, identified: 0.00915069589078504, unit: kg m^2}
+  - {name: 'beta05:I_yz[panda_joint2]', expression: 'I_yz[panda_joint2]', urdf: 0.0007689361029464, delta: -0.0010176411124556747,
+    stderr: 0.009616882901358701, identified: -0.00024870500950927466, unit: kg m^2}
+  - {name: 'beta06:I_zz[panda_joint2]', expression: 'I_zz[panda_joint2] + 1 I_yy[panda_joint2] - 1 I_xx[panda_joint2]', urdf: 0.046155764989863596,
+    delta: -0.0019423612712363462, stderr: 0.032671011862091676, identified: 0.044213403718627246, unit: kg m^2}
+  - {name: 'beta07:mc_x[panda_joint3]', expression: 'mc_x[panda_joint3] + 0.0825 m[panda_joint7] + 0.0825 m[panda_joint5]
+      + 0.0825 m[panda_joint6] + 0.0825 m[panda_joint4]', urdf: 0.7468579598719998, delta: -0.05043654823635355, stderr: 0.005773252657781079,
+    identified: 0.6964214116356462, unit: kg m}
+  - {name: 'beta08:mc_z[panda_joint3]', expression: 'mc_z[panda_joint3] - 1 mc_y[panda_joint2] + 0.316 m[panda_joint7] + 0.316
+      m[panda_joint5] + 0.316 m[panda_joint6] + 0.316 m[panda_joint4] + 0.316 m[panda_joint3]', urdf: 3.344500043512002, delta: -0.22100329769487057,
+    stderr: 0.005328033248704576, identified: 3.1234967458171314, unit: kg m}
+  - {name: 'beta09:I_xy[panda_joint3]', expression: 'I_xy[panda_joint3] + 0.0825 mc_y[panda_joint3]', urdf: 0.002206822906484258,
+    delta: 0.002661719929826196, stderr: 0.010506799168637134, identified: 0.004868542836310454, unit: kg m^2}
+  - {name: 'beta10:I_yy[panda_joint3]', expression: 'I_yy[panda_joint3] - 1 I_yy[panda_joint2] + 0.632 mc_y[panda_joint2]
+      - 0.0930497 m[panda_joint7] - 0.0930497 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.0930497 m[panda_joint6] - 0.0930497
+      m[panda_joint4] - 0.099856 m[panda_joint3]', urdf: -1.0430374277361067, delta: 0.04263108513726672, stderr: 0.03136431066915225,
+    identified: -1.00040634259884, unit: kg m^2}
+  - {name: 'beta11:I_xz[panda_joint3]', expression: 'I_xz[panda_joint3]', urdf: -0.005487648106562255, delta: -0.011571174830602186,
+    stderr: 0.007642359716441218, identified: -0.01705882293716444, unit: kg m^2}
+  - {name: 'beta12:I_yz[panda_joint3]', expression: 'I_yz[panda_joint3]', urdf: -0.0043772571218395825, delta: 0.022495392772895858,
+    stderr: 0.008479855802667089, identified: 0.018118135651056275, unit: kg m^2}
+  - {name: 'beta13:I_zz[panda_joint3]', expression: 'I_zz[panda_joint3] + 1 I_yy[panda_joint2] - 0.632 mc_y[panda_joint2]
+      - 1 I_xx[panda_joint3] + 0.106662 m[panda_joint7] + 0.106662 m[panda_joint5] - 1 I_xx[panda_joint2] + 0.106662 m[panda_joint6]
+      + 0.106662 m[panda_joint4] + 0.099856 m[panda_joint3]', urdf: 1.1662422697891626, delta: -0.0434008151752866, stderr: 0.03265124473315352,
+    identified: 1.122841454613876, unit: kg m^2}
+  - {name: 'beta14:mc_x[panda_joint4]', expression: 'mc_x[panda_joint4] - 0.0825 m[panda_joint7] - 0.0825 m[panda_joint5]
+      - 0.0825 m[panda_joint6]', urdf: -0.5527802746499995, delta: 0.07720343291031043, stderr: 0.0037604222999219348, identified: -0.47557684173968906,
+    unit: kg m}
+  - {name: 'beta15:mc_z[panda_joint4]', expression: 'mc_z[panda_joint4] - 1 mc_y[panda_joint3]', urdf: -0.028227094878000028,
+    delta: 0.023995789825262973, stderr: 0.0030692329058525794, identified: -0.0042313050527370555, unit: kg m}
+  - {name: 'beta16:I_xy[panda_joint4]', expression: 'I_xy[panda_joint4] - 0.0825 mc_y[panda_joint4]', urdf: -0.003192320486786738,
+    delta: -0.0035478418931439728, stderr: 0.004488114462341674, identified: -0.006740162379930711, unit: kg m^2}
+  - {name: 'beta17:I_yy[panda_joint4]', expression: 'I_yy[panda_joint4] - 1 I_yy[panda_joint2] + 0.632 mc_y[panda_joint2]
+      + 1 I_xx[panda_joint3] - 0.0930498 m[panda_joint7] - 0.0930497 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.0930497 m[panda_joint6]
+      - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]', urdf: -1.0314415636409413, delta: 0.02042260588563912, stderr: 0.03288182434131137,
+    identified: -1.0110189577553022, unit: kg m^2}
+  - {name: 'beta18:I_xz[panda_joint4]', expression: 'I_xz[panda_joint4]', urdf: 0.003905355026276097, delta: -0.008473916150040228,
+    stderr: 0.006390444333349779, identified: -0.004568561123764131, unit: kg m^2}
+  - {name: 'beta19:I_yz[panda_joint4]', expression: 'I_yz[panda_joint4]', urdf: -0.0016444875773692635, delta: -0.010591738533237345,
+    stderr: 0.006367347437251709, identified: -0.012236226110606608, unit: kg m^2}
+  - {name: 'beta20:I_zz[panda_joint4]', expression: 'I_zz[panda_joint4] + 1 I_yy[panda_joint2] - 1 I_xx[panda_joint4] - 0.632
+      mc_y[panda_joint2] - 1 I_xx[panda_joint3] + 0.106662 m[panda_joint7] + 0.106662 m[panda_joint5] - 1 I_xx[panda_joint2]
+      + 0.106662 m[panda_joint6] + 0.099856 m[panda_joint4] + 0.099856 m[panda_joint3]', urdf: 1.133481835954572, delta: -0.041631474373736196,
+    stderr: 0.034449250356755896, identified: 1.0918503615808357, unit: kg m^2}
+  - {name: 'beta21:mc_x[panda_joint5]', expression: 'mc_x[panda_joint5]', urdf: -0.014653732538, delta: 0.014634563773610054,
+    stderr: 0.0014468146594965139, identified: -1.91687643899454e-05, unit: kg m}
+  - {name: 'beta22:mc_z[panda_joint5]', expression: 'mc_z[panda_joint5] + 1 mc_y[panda_joint4] + 0.384 m[panda_joint7] + 0.384
+      m[panda_joint5] + 0.384 m[panda_joint6]', urdf: 2.012523553603, delta: -0.27486678029143413, stderr: 0.00449541860640737,
+    identified: 1.737656773311566, unit: kg m}
+  - {name: 'beta23:I_xy[panda_joint5]', expression: 'I_xy[panda_joint5]', urdf: -0.0015152444733270301, delta: -0.0011305491141021533,
+    stderr: 0.0027306728545702093, identified: -0.0026457935874291834, unit: kg m^2}
+  - {name: 'beta24:I_yy[panda_joint5]', expression: 'I_yy[panda_joint5] - 1 I_yy[panda_joint2] - 0.768 mc_y[panda_joint4]
+      + 1 I_xx[panda_joint4] + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.247312 m[panda_joint7] - 0.247312 m[panda_joint5]
+      + 1 I_xx[panda_joint2] - 0.247312 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]', urdf: -1.929336557868861,
+    delta: 0.13866117853915827, stderr: 0.033234736739667405, identified: -1.7906753793297028, unit: kg m^2}
+  - {name: 'beta25:I_xz[panda_joint5]', expression: 'I_xz[panda_joint5]', urdf: -0.004600245517563105, delta: 0.000615318290913716,
+    stderr: 0.0027795357871161987, identified: -0.0039849272266493894, unit: kg m^2}
+  - {name: 'beta26:I_yz[panda_joint5]', expression: 'I_yz[panda_joint5]', urdf: 0.0021640520520981297, delta: 0.0022124427014560606,
+    stderr: 0.003930540986702736, identified: 0.00437649475355419, unit: kg m^2}
+  - {name: 'beta27:I_zz[panda_joint5]', expression: 'I_zz[panda_joint5] + 1 I_yy[panda_joint2] + 0.768 mc_y[panda_joint4]
+      - 1 I_xx[panda_joint5] - 1 I_xx[panda_joint4] - 0.632 mc_y[panda_joint2] - 1 I_xx[panda_joint3] + 0.247312 m[panda_joint7]
+      + 0.247312 m[panda_joint5] - 1 I_xx[panda_joint2] + 0.247312 m[panda_joint6] + 0.099856 m[panda_joint4] + 0.099856 m[panda_joint3]',
+    urdf: 1.9322388699989155, delta: -0.13718386208042183, stderr: 0.033832785425370465, identified: 1.7950550079184937, unit: kg
+      m^2}
+  - {name: 'beta28:mc_x[panda_joint6]', expression: 'mc_x[panda_joint6] + 0.088 m[panda_joint7]', urdf: 0.23184755269499996,
+    delta: -0.056087880362760495, stderr: 0.0007310015072534187, identified: 0.17575967233223946, unit: kg m}
+  - {name: 'beta29:mc_z[panda_joint6]', expression: 'mc_z[panda_joint6] - 1 mc_y[panda_joint5]', urdf: -0.067870631425, delta: -0.01696710784551008,
+    stderr: 0.0014166454553739384, identified: -0.08483773927051008, unit: kg m}
+  - {name: 'beta30:I_xx[panda_joint6]', expression: 'I_xx[panda_joint6] - 1 I_yy[panda_joint2] - 1 I_zz[panda_joint6] - 0.768
+      mc_y[panda_joint4] + 1 I_xx[panda_joint5] + 1 I_xx[panda_joint4] + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] -
+      0.255056 m[panda_joint7] - 0.247312 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.247312 m[panda_joint6] - 0.099856 m[panda_joint4]
+      - 0.099856 m[panda_joint3]', urdf: -1.942264781476155, delta: 0.1408308071800884, stderr: 0.033846119832230334, identified: -1.8014339742960666,
+    unit: kg m^2}
+  - {name: 'beta31:I_xy[panda_joint6]', expression: 'I_xy[panda_joint6] + 0.088 mc_y[panda_joint6]', urdf: -0.0005462437073966834,
+    delta: 0.001088779340063866, stderr: 0.0014240194441020684, identified: 0.0005425356326671826, unit: kg m^2}
+  - {name: 'beta32:I_yy[panda_joint6]', expression: 'I_yy[panda_joint6] - 1 I_yy[panda_joint2] - 0.768 mc_y[panda_joint4]
+      + 1 I_xx[panda_joint5] + 1 I_xx[panda_joint4] + 0.632 mc_y[panda_joint2] + 1 I_xx[panda_joint3] - 0.239568 m[panda_joint7]
+      - 0.247312 m[panda_joint5] + 1 I_xx[panda_joint2] - 0.247312 m[panda_joint6] - 0.099856 m[panda_joint4] - 0.099856 m[panda_joint3]',
+    urdf: -1.8992202707349797, delta: 0.12616328167069593, stderr: 0.03391561783890626, identified: -1.7730569890642838, unit: kg
+      m^2}
+  - {name: 'beta33:I_xz[panda_joint6]', expression: 'I_xz[panda_joint6]', urdf: -0.00010375891721868492, delta: -7.632177405976797e-05,
+    stderr: 0.0013174560785261338, identified: -0.00018008069127845288, unit: kg m^2}
+  - {name: 'beta34:I_yz[panda_joint6]', expression: 'I_yz[panda_joint6]', urdf: 9.3569097314605e-05, delta: 0.0005458060968841838,
+    stderr: 0.0015595052771970677, identified: 0.0006393751941987887, unit: kg m^2}
+  - {name: 'beta35:mc_x[panda_joint7]', expression: 'mc_x[panda_joint7]', urdf: 0.0025736053713382055, delta: -0.0028957323776309545,
+    stderr: 0.0006381121738136487, identified: -0.00032212700629274905, unit: kg m}
+  - {name: 'beta36:mc_y[panda_joint7]', expression: 'mc_y[panda_joint7]', urdf: 0.002034439958661797, delta: -0.000757579340810702,
+    stderr: 0.0007115579795210292, identified: 0.0012768606178510948, unit: kg m}
+  - {name: 'beta37:mc_z[panda_joint7]', expression: 'mc_z[panda_joint7] - 1 mc_y[panda_joint6]', urdf: 0.17380470556900002,
+    delta: -0.10811048136856027, stderr: 0.0005313848125287308, identified: 0.06569422420043974, unit: kg m}
+  - {name: 'beta38:I_xx[panda_joint7]', expression: 'I_xx[panda_joint7] + 1 I_zz[panda_joint6] + 0.007744 m[panda_joint7]',
+    urdf: 0.05500922578918857, delta: -0.033718513474712296, stderr: 0.0021778251983174328, identified: 0.021290712314476275,
+    unit: kg m^2}
+  - {name: 'beta39:I_xy[panda_joint7]', expression: 'I_xy[panda_joint7]', urdf: 0.0003913912816842479, delta: -0.0012235773644894792,
+    stderr: 0.0010654290163134843, identified: -0.0008321860828052313, unit: kg m^2}
+  - {name: 'beta40:I_yy[panda_joint7]', expression: 'I_yy[panda_joint7] + 1 I_zz[panda_joint6] + 0.007744 m[panda_joint7]',
+    urdf: 0.05258828201066745, delta: -0.03129424860622763, stderr: 0.0017563929602987221, identified: 0.021294033404439826,
+    unit: kg m^2}
+  - {name: 'beta41:I_xz[panda_joint7]', expression: 'I_xz[panda_joint7]', urdf: -0.000965305169919112, delta: -0.0006049309261525654,
+    stderr: 0.0014151806224983732, identified: -0.0015702360960716776, unit: kg m^2}
+  - {name: 'beta42:I_yz[panda_joint7]', expression: 'I_yz[panda_joint7]', urdf: -0.0012555365982728983, delta: -0.000377235057600018,
+    stderr: 0.0015317103223443111, identified: -0.0016327716558729162, unit: kg m^2}
+  - {name: 'beta43:I_zz[panda_joint7]', expression: 'I_zz[panda_joint7]', urdf: 0.006684151967360946, delta: -0.005014807027294238,
+    stderr: 0.002005885114354177, identified: 0.0016693449400667082, unit: kg m^2}
+  standard_parameters: {'m[panda_joint1]': 4.970684377688126, 'mc_x[panda_joint1]': 1.4547865651477754e-06, 'mc_y[panda_joint1]': 2.7066974679270522e-06,
+    'mc_z[panda_joint1]': -0.23670415445176624, 'I_xx[panda_joint1]': 0.7163099839169885, 'I_xy[panda_joint1]': -3.00279415319394e-11,
+    'I_yy[panda_joint1]': 0.7163099838526173, 'I_xz[panda_joint1]': 2.9084766089218506e-06, 'I_yz[panda_joint1]': 7.388800932681822e-06,
+    'I_zz[panda_joint1]': 8.816300120506604e-11, 'm[panda_joint2]': 7.798496777807257, 'mc_x[panda_joint2]': 0.009755151834434633,
+    'mc_y[panda_joint2]': -0.30266469193324635, 'mc_z[panda_joint2]': -0.03997956421743915, 'I_xx[panda_joint2]': 0.016152999635403145,
+    'I_xy[panda_joint2]': -0.002784623331058049, 'I_yy[panda_joint2]': 0.026060216351750872, 'I_xz[panda_joint2]': 0.00915069589078504,
+    'I_yz[panda_joint2]': -0.00024870500950927444, 'I_zz[panda_joint2]': 0.034306187002279526, 'm[panda_joint3]': 6.210396905376905,
+    'mc_x[panda_joint3]': 0.16159501214195382, 'mc_y[panda_joint3]': 0.001194061016662723, 'mc_z[panda_joint3]': -1.1902005468819694,
+    'I_xx[panda_joint3]': 0.4088422347686411, 'I_xy[panda_joint3]': 0.0047700328024357815, 'I_yy[panda_joint3]': 0.4241480833030981,
+    'I_xz[panda_joint3]': -0.01705882293716444, 'I_yz[panda_joint3]': 0.018118135651056275, 'I_zz[panda_joint3]': 0.018882907564119155,
+    'm[panda_joint4]': 0.9617916147012262, 'mc_x[panda_joint4]': -0.020098250458848416, 'mc_y[panda_joint4]': 0.0026963594942800984,
+    'mc_z[panda_joint4]': -0.0030372440360743463, 'I_xx[panda_joint4]': 0.026276409554165492, 'I_xy[panda_joint4]': -0.006517712721652604,
+    'I_yy[panda_joint4]': 0.011239427555555757, 'I_xz[panda_joint4]': -0.004568561123764131, 'I_yz[panda_joint4]': -0.012236226110606608,
+    'I_zz[panda_joint4]': 0.020714418262804797, 'm[panda_joint5]': 2.9885550118474624, 'mc_x[panda_joint5]': -1.9168764389947135e-05,
+    'mc_y[panda_joint5]': 0.07131393303502209, 'mc_z[panda_joint5]': -0.3850853928717214, 'I_xx[panda_joint5]': 0.06176170334523748,
+    'I_xy[panda_joint5]': -0.0026457935874291834, 'I_yy[panda_joint5]': 0.05905197406784378, 'I_xz[panda_joint5]': -0.0039849272266493894,
+    'I_yz[panda_joint5]': 0.00437649475355419, 'I_zz[panda_joint5]': 0.007089357866183705, 'm[panda_joint6]': 2.0170177315606352,
+    'mc_x[panda_joint6]': 0.1304062430525879, 'mc_y[panda_joint6]': -0.04361604440400582, 'mc_z[panda_joint6]': -0.013523806235487986,
+    'I_xx[panda_joint6]': 0.0030426513294520754, 'I_xy[panda_joint6]': 0.004380747540219692, 'I_yy[panda_joint6]': 0.010917559211416808,
+    'I_xz[panda_joint6]': -0.00018008069127845288, 'I_yz[panda_joint6]': 0.0006393751941987889, 'I_zz[panda_joint6]': 0.012519873796599482,
+    'm[panda_joint7]': 0.5153798781778587, 'mc_x[panda_joint7]': -0.00032212700629274905, 'mc_y[panda_joint7]': 0.0012768606178510948,
+    'mc_z[panda_joint7]': 0.022078179796433922, 'I_xx[panda_joint7]': 0.0047797367412674395, 'I_xy[panda_joint7]': -0.0008321860828052315,
+    'I_yy[panda_joint7]': 0.004783057831230956, 'I_xz[panda_joint7]': -0.0015702360960716776, 'I_yz[panda_joint7]': -0.0016327716558729162,
+    'I_zz[panda_joint7]': 0.0016693449400667082}
+  joints: [1, 2, 3, 4, 5, 6, 7]
+fitted_domain:
+  1:panda_joint1: {q_min_rad: -2.149096647653133, q_max_rad: 0.7738024404586384, dq_abs_max_rad_s: 1.7875067887674196}
+  2:panda_joint2: {q_min_rad: -1.5483855765870551, q_max_rad: 1.1801065030561495, dq_abs_max_rad_s: 1.54310962952049}
+  3:panda_joint3: {q_min_rad: -2.094668508751807, q_max_rad: 1.060473958629085, dq_abs_max_rad_s: 1.8184717353849444}
+  4:panda_joint4: {q_min_rad: -2.667213966744149, q_max_rad: -1.1583160862073878, dq_abs_max_rad_s: 1.2008026751117398}
+  5:panda_joint5: {q_min_rad: -2.5706356612530463, q_max_rad: 0.223899317166098, dq_abs_max_rad_s: 1.5168437268616994}
+  6:panda_joint6: {q_min_rad: 0.5397764499746477, q_max_rad: 3.0659650582940747, dq_abs_max_rad_s: 1.7503817814550937}
+  7:panda_joint7: {q_min_rad: -2.3919447352649805, q_max_rad: 0.31558710982917076, dq_abs_max_rad_s: 1.6719346723036173}
+fitted_motion:
+  joints: [1, 2, 3, 4, 5, 6, 7]
+  scale: [0.657046, 0.640056, 0.945258, 0.373786, 1.00516, 0.732604, 0.740744, 0.769354, 0.750688, 0.820756, 0.655663, 0.694652,
+    0.742362, 0.876517]
+  points_q_rad_dq_rad_s:
+  - [-0.958984, 0.561121, -1.45783, -2.21336, -2.57064, 3.06597, -0.165365, -0.0188478, -0.0355848, -0.00641228, 0.0212275,
+    0.0144936, -0.00438392, -0.0275552]
+  - [-0.960036, 0.559178, -1.45824, -2.21202, -2.5698, 3.06572, -0.166749, -0.0411338, -0.079414, -0.0141487, 0.0516209, 0.0324872,
+    -0.00923211, -0.0586425]
+  - [-0.961939, 0.555662, -1.45898, -2.20959, -2.56829, 3.06528, -0.169253, -0.073263, -0.141284, -0.0267883, 0.0949665, 0.0570147,
+    -0.016855, -0.101333]
+  - [-0.965061, 0.549896, -1.46019, -2.20562, -2.56581, 3.06456, -0.17336, -0.118604, -0.220538, -0.0466293, 0.150052, 0.0901298,
+    -0.0258744, -0.156196]
+  - [-0.969384, 0.541909, -1.46187, -2.20011, -2.56237, 3.06357, -0.179047, -0.166396, -0.306583, -0.0662021, 0.209798, 0.129083,
+    -0.0353013, -0.217307]
+  - [-0.975023, 0.531494, -1.46406, -2.19293, -2.55789, 3.06227, -0.186464, -0.216058, -0.397703, -0.0851862, 0.273287, 0.171235,
+    -0.0482515, -0.285414]
+  - [-0.982185, 0.518264, -1.46685, -2.18381, -2.5522, 3.06062, -0.195887, -0.268529, -0.494688, -0.105049, 0.341431, 0.212473,
+    -0.0606184, -0.355306]
+  - [-0.991158, 0.501689, -1.47034, -2.17239, -2.54507, 3.05855, -0.20769, -0.324054, -0.600275, -0.12548, 0.412231, 0.256336,
+    -0.0738431, -0.427472]
+  - [-1.0012, 0.48314, -1.47424, -2.1596, -2.53708, 3.05624, -0.220901, -0.377768, -0.693185, -0.146996, 0.481021, 0.297064,
+    -0.0862347, -0.495995]
+  - [-1.01278, 0.461745, -1.47875, -2.14486, -2.52788, 3.05357, -0.236137, -0.427499, -0.785038, -0.165351, 0.546912, 0.339504,
+    -0.096673, -0.563129]
+  - [-1.02488, 0.439402, -1.48345, -2.12946, -2.51827, 3.05078, -0.252048, -0.470557, -0.86524, -0.182233, 0.601713, 0.374371,
+    -0.107041, -0.621945]
+  - [-1.03926, 0.412829, -1.48904, -2.11114, -2.50683, 3.04746, -0.270973, -0.512534, -0.947274, -0.20047, 0.65386, 0.408139,
+    -0.1164, -0.676919]
+  - [-1.05467, 0.384373, -1.49504, -2.09153, -2.49459, 3.04391, -0.291238, -0.550018, -1.01767, -0.21472, 0.698368, 0.436861,
+    -0.125463, -0.723586]
+  - [-1.07236, 0.351711, -1.50193, -2.06902, -2.48055, 3.03986, -0.314478, -0.583157, -1.07014, -0.228841, 0.737733, 0.460054,
+    -0.130383, -0.762517]
+  - [-1.08809, 0.322744, -1.50809, -2.04908, -2.46812, 3.03634, -0.335034, -0.600053, -1.10246, -0.236059, 0.761393, 0.475468,
+    -0.132613, -0.783713]
+  - [-1.10453, 0.292324, -1.51445, -2.02809, -2.455, 3.03248, -0.35675, -0.605342, -1.11912, -0.232795, 0.773122, 0.487129,
+    -0.147297, -0.804819]
+  - [-1.1219, 0.25953, -1.52078, -2.0052, -2.44055, 3.02753, -0.38079, -0.590227, -1.12434, -0.208767, 0.786737, 0.503411,
+    -0.184625, -0.83675]
+  - [-1.1381, 0.227629, -1.52586, -1.98249, -2.42592, 3.02121, -0.405376, -0.560166, -1.11938, -0.165459, 0.807939, 0.522211,
+    -0.244477, -0.879223]
+  - [-1.153, 0.196425, -1.52939, -1.95972, -2.41085, 3.01307, -0.430997, -0.520797, -1.10943, -0.109602, 0.823768, 0.542536,
+    -0.312257, -0.930233]
+  - [-1.16699, 0.1649, -1.53136, -1.9362, -2.39487, 3.00278, -0.458549, -0.474243, -1.09732, -0.049927, 0.83552, 0.566379,
+    -0.382611, -0.979774]
+  - [-1.18075, 0.131041, -1.53159, -1.91047, -2.37689, 2.98944, -0.489996, -0.4237, -1.08273, 0.0149448, 0.836932, 0.585062,
+    -0.455846, -1.03137]
+  - [-1.19297, 0.0975138, -1.52973, -1.88458, -2.35825, 2.97381, -0.523097, -0.374173, -1.07046, 0.0792656, 0.834431, 0.601624,
+    -0.528793, -1.08277]
+  - [-1.20288, 0.0666577, -1.52604, -1.86048, -2.34039, 2.95727, -0.555314, -0.327684, -1.06059, 0.142364, 0.8392, 0.615604,
+    -0.594237, -1.126]
+  - [-1.21215, 0.0329291, -1.51972, -1.83395, -2.32011, 2.93678, -0.59248, -0.273013, -1.0482, 0.217832, 0.835751, 0.631605,
+    -0.6646, -1.17415]
+  - [-1.21884, 0.00318789, -1.512, -1.81048, -2.3016, 2.91657, -0.626984, -0.219077, -1.03409, 0.289231, 0.828114, 0.647129,
+    -0.723541, -1.21381]
+  - [-1.22412, -0.0268841, -1.50204, -1.78677, -2.2823, 2.89406, -0.663548, -0.160923, -1.01601, 0.362794, 0.808042, 0.655815,
+    -0.785864, -1.25389]
+  - [-1.2275, -0.0542535, -1.49092, -1.7653, -2.26425, 2.8717, -0.698332, -0.106782, -0.999378, 0.430042, 0.784816, 0.664325,
+    -0.840724, -1.29003]
+  - [-1.2295, -0.0824316, -1.47734, -1.74338, -2.2452, 2.84677, -0.735661, -0.0522846, -0.982041, 0.502239, 0.762011, 0.670075,
+    -0.895508, -1.32472]
+  - [-1.22991, -0.109066, -1.46241, -1.72293, -2.22679, 2.82141, -0.772374, -0.000789519, -0.967084, 0.570327, 0.741344, 0.673476,
+    -0.94531, -1.35453]
+  - [-1.2287, -0.137062, -1.44438, -1.70181, -2.20705, 2.79282, -0.812479, 0.0560797, -0.950596, 0.643032, 0.712611, 0.675511,
+    -0.996407, -1.38328]
+  - [-1.22566, -0.165379, -1.42355, -1.68096, -2.18671, 2.76183, -0.854662, 0.115939, -0.93505, 0.715091, 0.680693, 0.676724,
+    -1.0475, -1.4121]
+  - [-1.22131, -0.190654, -1.40266, -1.66288, -2.16827, 2.73239, -0.893689, 0.172657, -0.919702, 0.782306, 0.648894, 0.674491,
+    -1.09151, -1.43512]
+  - [-1.21436, -0.21948, -1.37602, -1.643, -2.14697, 2.6967, -0.939809, 0.238175, -0.89891, 0.863249, 0.609407, 0.66778, -1.13649,
+    -1.4572]
+  - [-1.20634, -0.244928, -1.34985, -1.62624, -2.12796, 2.66328, -0.981976, 0.296243, -0.87873, 0.934847, 0.570023, 0.659286,
+    -1.19077, -1.47305]
+  - [-1.19659, -0.27006, -1.32144, -1.61054, -2.10906, 2.62845, -1.02496, 0.354151, -0.860821, 1.00609, 0.529612, 0.652009,
+    -1.23403, -1.48804]
+  - [-1.18606, -0.292942, -1.29324, -1.59707, -2.09177, 2.59516, -1.06527, 0.406686, -0.845058, 1.06681, 0.488656, 0.639696,
+    -1.26549, -1.50045]
+  - [-1.17379, -0.315963, -1.2625, -1.58444, -2.07436, 2.56009, -1.10695, 0.461208, -0.830107, 1.13097, 0.444344, 0.62578,
+    -1.28822, -1.51135]
+  - [-1.15984, -0.338848, -1.22951, -1.57289, -2.05708, 2.52365, -1.14951, 0.514013, -0.812192, 1.19406, 0.396879, 0.608319,
+    -1.30511, -1.51773]
+  - [-1.14459, -0.361019, -1.19509, -1.56277, -2.04042, 2.48681, -1.19183, 0.564621, -0.793003, 1.25474, 0.348222, 0.590882,
+    -1.33456, -1.52142]
+  - [-1.12745, -0.383347, -1.15792, -1.55377, -2.02379, 2.44817, -1.23549, 0.613957, -0.77292, 1.31505, 0.296636, 0.574027,
+    -1.35487, -1.52158]
+  - [-1.10948, -0.404482, -1.12025, -1.54646, -2.00823, 2.41012, -1.27783, 0.660233, -0.752809, 1.37003, 0.246145, 0.551951,
+    -1.37276, -1.52158]
+  - [-1.09071, -0.424619, -1.08203, -1.54071, -1.99365, 2.3725, -1.31906, 0.704695, -0.733889, 1.42414, 0.196019, 0.530726,
+    -1.39005, -1.51753]
+  - [-1.0696, -0.445385, -1.04012, -1.53614, -1.97892, 2.3323, -1.3625, 0.748807, -0.715755, 1.47736, 0.141398, 0.502407,
+    -1.40554, -1.51023]
+  - [-1.04804, -0.464952, -0.998228, -1.53319, -1.96539, 2.2931, -1.40428, 0.788783, -0.696109, 1.5206, 0.0885357, 0.477257,
+    -1.41756, -1.50026]
+  - [-1.02544, -0.483975, -0.955139, -1.53171, -1.95263, 2.25372, -1.44569, 0.82741, -0.67646, 1.56622, 0.0378077, 0.451076,
+    -1.42296, -1.48927]
+  - [-1.0031, -0.501542, -0.913203, -1.53167, -1.94127, 2.21621, -1.48462, 0.860248, -0.659924, 1.60112, -0.00815021, 0.424909,
+    -1.42593, -1.47735]
+  - [-0.975967, -0.521463, -0.863016, -1.53328, -1.92895, 2.17233, -1.52958, 0.895803, -0.639891, 1.6424, -0.0620151, 0.391164,
+    -1.4271, -1.45683]
+  - [-0.950646, -0.538858, -0.816776, -1.53627, -1.91879, 2.1328, -1.56955, 0.925069, -0.623826, 1.67993, -0.116257, 0.357336,
+    -1.42774, -1.43768]
+  - [-0.92341, -0.556468, -0.767561, -1.54092, -1.90914, 2.09159, -1.6107, 0.951084, -0.60495, 1.71025, -0.173069, 0.322846,
+    -1.42728, -1.41557]
+  - [-0.897891, -0.572069, -0.721847, -1.5465, -1.90121, 2.05407, -1.64774, 0.972677, -0.587053, 1.73964, -0.224361, 0.291047,
+    -1.42244, -1.39537]
+  - [-0.870374, -0.588026, -0.672904, -1.55377, -1.89379, 2.01465, -1.68619, 0.991697, -0.565776, 1.76085, -0.275582, 0.254827,
+    -1.41316, -1.37161]
+  - [-0.841578, -0.603866, -0.621997, -1.56265, -1.88721, 1.97443, -1.72497, 1.00865, -0.544247, 1.78146, -0.324551, 0.215943,
+    -1.39885, -1.3436]
+  - [-0.811991, -0.619319, -0.569944, -1.57308, -1.88167, 1.9341, -1.76341, 1.02317, -0.524158, 1.79664, -0.375538, 0.177221,
+    -1.38273, -1.31097]
+  - [-0.781883, -0.634277, -0.51716, -1.58497, -1.87725, 1.89396, -1.80121, 1.03302, -0.503019, 1.80733, -0.421325, 0.138354,
+    -1.36566, -1.28257]
+  - [-0.75484, -0.647099, -0.469851, -1.59672, -1.87431, 1.85863, -1.83413, 1.03643, -0.484387, 1.8147, -0.463043, 0.102927,
+    -1.34644, -1.2544]
+  - [-0.724076, -0.661044, -0.416087, -1.61126, -1.87211, 1.81917, -1.8705, 1.03886, -0.463569, 1.81847, -0.506538, 0.0624289,
+    -1.32126, -1.21858]
+  - [-0.695847, -0.673271, -0.366743, -1.62569, -1.87119, 1.78359, -1.90294, 1.03709, -0.444099, 1.81648, -0.543419, 0.0258759,
+    -1.30276, -1.18409]
+  - [-0.666447, -0.685463, -0.315285, -1.6418, -1.87134, 1.7471, -1.93586, 1.03365, -0.421653, 1.80991, -0.579427, -0.0131135,
+    -1.27743, -1.14317]
+  - [-0.639218, -0.696274, -0.267508, -1.65772, -1.87253, 1.71378, -1.96562, 1.02501, -0.401938, 1.80024, -0.608365, -0.0509871,
+    -1.25336, -1.1096]
+  - [-0.61087, -0.707054, -0.217585, -1.67531, -1.87486, 1.67953, -1.99591, 1.01078, -0.379212, 1.78444, -0.638457, -0.0928085,
+    -1.22399, -1.0706]
+  - [-0.582304, -0.717434, -0.167024, -1.69412, -1.87839, 1.64542, -2.02576, 0.993586, -0.357924, 1.76532, -0.664812, -0.134632,
+    -1.1881, -1.03287]
+  - [-0.554941, -0.726927, -0.118284, -1.71315, -1.88293, 1.61309, -2.0538, 0.972405, -0.334971, 1.74393, -0.690771, -0.175139,
+    -1.15398, -0.992702]
+  - [-0.528085, -0.7358, -0.0700714, -1.73286, -1.88859, 1.58163, -2.0808, 0.952314, -0.311117, 1.71583, -0.711025, -0.215497,
+    -1.11537, -0.952343]
+  - [-0.501642, -0.744098, -0.0221532, -1.7533, -1.89539, 1.55089, -2.10695, 0.928193, -0.287586, 1.69213, -0.727578, -0.253408,
+    -1.07743, -0.91187]
+  - [-0.475224, -0.751934, 0.0262525, -1.77479, -1.90351, 1.52035, -2.13269, 0.898122, -0.261634, 1.65949, -0.741247, -0.293092,
+    -1.03498, -0.868879]
+  - [-0.450497, -0.758811, 0.0721776, -1.79598, -1.91249, 1.49189, -2.15645, 0.86672, -0.236769, 1.61999, -0.75067, -0.329811,
+    -0.994088, -0.828325]
+  - [-0.426346, -0.765071, 0.117718, -1.81773, -1.92265, 1.46416, -2.17941, 0.829216, -0.21077, 1.57448, -0.758324, -0.365682,
+    -0.951802, -0.785129]
+  - [-0.404057, -0.770395, 0.16049, -1.83884, -1.93344, 1.43857, -2.20041, 0.792427, -0.184448, 1.52388, -0.760309, -0.400005,
+    -0.910865, -0.743326]
+  - [-0.382731, -0.775017, 0.202244, -1.86009, -1.94524, 1.41404, -2.22039, 0.7516, -0.157706, 1.47828, -0.7583, -0.432777,
+    -0.866864, -0.699549]
+  - [-0.362046, -0.778983, 0.243706, -1.8818, -1.9583, 1.39015, -2.2397, 0.705131, -0.129702, 1.42702, -0.753164, -0.465043,
+    -0.819385, -0.658708]
+  - [-0.344034, -0.781942, 0.280774, -1.90174, -1.97121, 1.36919, -2.25652, 0.663123, -0.103188, 1.37527, -0.745631, -0.493777,
+    -0.773455, -0.620126]
+  - [-0.326466, -0.784274, 0.318045, -1.92228, -1.98551, 1.34854, -2.27299, 0.614925, -0.0767296, 1.31898, -0.734875, -0.521688,
+    -0.725475, -0.579235]
+  - [-0.311534, -0.785715, 0.350836, -1.94077, -1.99931, 1.33075, -2.28709, 0.570875, -0.0516006, 1.2664, -0.718715, -0.547916,
+    -0.681739, -0.540728]
+  - [-0.295741, -0.786544, 0.386976, -1.96159, -2.01598, 1.31159, -2.30221, 0.516743, -0.0207119, 1.20226, -0.697148, -0.574798,
+    -0.630073, -0.495347]
+  - [-0.282603, -0.786492, 0.418612, -1.98019, -2.03202, 1.29524, -2.31504, 0.465657, 0.00713592, 1.14267, -0.674327, -0.594626,
+    -0.581882, -0.45962]
+  - [-0.270237, -0.785572, 0.450245, -1.99914, -2.04962, 1.27934, -2.32747, 0.410863, 0.0381447, 1.07532, -0.647545, -0.613336,
+    -0.533557, -0.418914]
+  - [-0.260232, -0.783914, 0.477784, -2.01591, -2.06643, 1.26592, -2.33794, 0.358353, 0.0680396, 1.01022, -0.619249, -0.631551,
+    -0.489545, -0.383189]
+  - [-0.251015, -0.78125, 0.505573, -2.03307, -2.08505, 1.25284, -2.34812, 0.302346, 0.100723, 0.942598, -0.585285, -0.651524,
+    -0.438655, -0.341044]
+  - [-0.243268, -0.77756, 0.532002, -2.04961, -2.10462, 1.24091, -2.35741, 0.242927, 0.134151, 0.872341, -0.547283, -0.667109,
+    -0.385575, -0.299112]
+  - [-0.237601, -0.773202, 0.554826, -2.06402, -2.12333, 1.2311, -2.36507, 0.187184, 0.166207, 0.805351, -0.509735, -0.67593,
+    -0.335226, -0.263956]
+  - [-0.233334, -0.767728, 0.576603, -2.07784, -2.14315, 1.22228, -2.37199, 0.127728, 0.199718, 0.730776, -0.465338, -0.685216,
+    -0.286339, -0.227921]
+  - [-0.230852, -0.761683, 0.595233, -2.08968, -2.16207, 1.21527, -2.37754, 0.07557, 0.231934, 0.659652, -0.420864, -0.693535,
+    -0.239972, -0.194841]
+  - [-0.229823, -0.753166, 0.615427, -2.10245, -2.1853, 1.20841, -2.38306, 0.0131743, 0.269852, 0.576507, -0.365009, -0.700843,
+    -0.184565, -0.150799]
+  - [-0.230748, -0.744623, 0.63083, -2.11203, -2.20576, 1.20394, -2.38677, -0.0430704, 0.302829, 0.503628, -0.311211, -0.702421,
+    -0.1364, -0.114244]
+  - [-0.233273, -0.735275, 0.643872, -2.11991, -2.22582, 1.20091, -2.38944, -0.101224, 0.334803, 0.431679, -0.257397, -0.698298,
+    -0.0889317, -0.0812981]
+  - [-0.237117, -0.72554, 0.654341, -2.12593, -2.24474, 1.19927, -2.39107, -0.155959, 0.366702, 0.362828, -0.20405, -0.693157,
+    -0.0489789, -0.0508677]
+  - [-0.24274, -0.714213, 0.663503, -2.13075, -2.26474, 1.19881, -2.39189, -0.211037, 0.401006, 0.29305, -0.147156, -0.684124,
+    -0.00377303, -0.0205301]
+  - [-0.249848, -0.70201, 0.670538, -2.13382, -2.2843, 1.19967, -2.39176, -0.263533, 0.435721, 0.223161, -0.0900701, -0.674454,
+    0.0405221, 0.0108003]
+  - [-0.258051, -0.689392, 0.675425, -2.13514, -2.30277, 1.20168, -2.39078, -0.311786, 0.467393, 0.155267, -0.0361003, -0.663462,
+    0.0824598, 0.0405826]
+  - [-0.267974, -0.675326, 0.678594, -2.1348, -2.32156, 1.20499, -2.38888, -0.359093, 0.496336, 0.0880012, 0.0226054, -0.644542,
+    0.12788, 0.0722693]
+  - [-0.278842, -0.660836, 0.679874, -2.13279, -2.33927, 1.20931, -2.38623, -0.401555, 0.527128, 0.0283112, 0.0809765, -0.623904,
+    0.164865, 0.100999]
+  - [-0.292387, -0.643642, 0.679255, -2.12857, -2.35838, 1.21543, -2.38231, -0.446485, 0.561021, -0.0354156, 0.151541, -0.599852,
+    0.207524, 0.133864]
+  - [-0.307246, -0.625499, 0.676558, -2.12227, -2.37658, 1.22281, -2.37745, -0.490062, 0.593526, -0.101024, 0.222996, -0.574182,
+    0.247523, 0.166582]
+  - [-0.321217, -0.60889, 0.672593, -2.1151, -2.39169, 1.23025, -2.37244, -0.524768, 0.620847, -0.159707, 0.281482, -0.550025,
+    0.283479, 0.194089]
+  - [-0.336975, -0.590503, 0.666834, -2.10581, -2.40686, 1.2391, -2.36636, -0.558898, 0.64744, -0.217506, 0.343146, -0.519336,
+    0.319257, 0.222426]
+  - [-0.353741, -0.571204, 0.659471, -2.09471, -2.42118, 1.24898, -2.35946, -0.590269, 0.676613, -0.271798, 0.403222, -0.485516,
+    0.354412, 0.248358]
+  - [-0.371482, -0.55095, 0.650553, -2.08176, -2.4346, 1.25988, -2.3517, -0.618365, 0.703612, -0.323124, 0.463552, -0.450116,
+    0.384781, 0.273918]
+  - [-0.38842, -0.531686, 0.641123, -2.06836, -2.44596, 1.27068, -2.34389, -0.640911, 0.727221, -0.366101, 0.518111, -0.41457,
+    0.412387, 0.299931]
+  - [-0.407488, -0.509997, 0.62958, -2.05215, -2.45722, 1.28326, -2.33464, -0.660345, 0.75156, -0.409903, 0.574812, -0.373696,
+    0.443008, 0.325628]
+  - [-0.428354, -0.486169, 0.615939, -2.03311, -2.46784, 1.29752, -2.32393, -0.676862, 0.777486, -0.451668, 0.632031, -0.328695,
+    0.470446, 0.355]
+  - [-0.44894, -0.462485, 0.601569, -2.01307, -2.47669, 1.31208, -2.31277, -0.690011, 0.806055, -0.491709, 0.684835, -0.2801,
+    0.495593, 0.3806]
+  - [-0.46912, -0.439016, 0.586665, -1.99221, -2.48387, 1.32683, -2.30123, -0.699539, 0.827344, -0.527009, 0.73732, -0.232013,
+    0.516317, 0.404432]
+  - [-0.490097, -0.414283, 0.570375, -1.96927, -2.48981, 1.34268, -2.28854, -0.706038, 0.843435, -0.557308, 0.788703, -0.18108,
+    0.53652, 0.432776]
+  - [-0.511658, -0.388407, 0.552802, -1.9443, -2.49426, 1.35955, -2.2747, -0.706709, 0.855142, -0.583794, 0.837088, -0.127782,
+    0.55856, 0.461659]
+  - [-0.533902, -0.361135, 0.533823, -1.91705, -2.49709, 1.3776, -2.25949, -0.703436, 0.868069, -0.606346, 0.878104, -0.0733916,
+    0.580814, 0.493233]
+  - [-0.553786, -0.336169, 0.516131, -1.89134, -2.49807, 1.39434, -2.24499, -0.696786, 0.883007, -0.626284, 0.912548, -0.0206163,
+    0.59355, 0.518826]
+  - [-0.57484, -0.309014, 0.49663, -1.86262, -2.49739, 1.41276, -2.22858, -0.685783, 0.891737, -0.644156, 0.949696, 0.0372361,
+    0.609126, 0.548005]
+  - [-0.594321, -0.283096, 0.47784, -1.83454, -2.49506, 1.43052, -2.21225, -0.669122, 0.898999, -0.654836, 0.980349, 0.0952884,
+    0.617009, 0.570813]
+  - [-0.612371, -0.25829, 0.459758, -1.80712, -2.4913, 1.44768, -2.196, -0.650844, 0.905607, -0.660809, 1.00608, 0.152297,
+    0.624955, 0.595989]
+  - [-0.630311, -0.232745, 0.441091, -1.77837, -2.48589, 1.46551, -2.1786, -0.629701, 0.909501, -0.663834, 1.02745, 0.209628,
+    0.636709, 0.62355]
+  - [-0.646836, -0.208273, 0.423212, -1.75039, -2.47921, 1.48272, -2.16124, -0.605737, 0.910931, -0.664361, 1.04489, 0.26596,
+    0.642727, 0.65049]
+  - [-0.664639, -0.180683, 0.403116, -1.71838, -2.46989, 1.50228, -2.14082, -0.576752, 0.910038, -0.662429, 1.05944, 0.329499,
+    0.650096, 0.684406]
+  - [-0.681508, -0.153088, 0.383136, -1.68592, -2.45864, 1.52202, -2.11942, -0.544126, 0.905795, -0.656639, 1.07239, 0.392817,
+    0.651945, 0.713965]
+  - [-0.697569, -0.125147, 0.363087, -1.65264, -2.44522, 1.54217, -2.09666, -0.507332, 0.901028, -0.645781, 1.07827, 0.457527,
+    0.65163, 0.746387]
+  - [-0.710704, -0.100741, 0.345767, -1.62329, -2.43179, 1.55992, -2.07581, -0.470069, 0.894527, -0.632711, 1.07941, 0.514576,
+    0.65286, 0.775126]
+  - [-0.723705, -0.07474, 0.327561, -1.59176, -2.41562, 1.57899, -2.0525, -0.428943, 0.884074, -0.615579, 1.07514, 0.57433,
+    0.648214, 0.807032]
+  - [-0.735493, -0.0490085, 0.309838, -1.56034, -2.39765, 1.59805, -2.02819, -0.386422, 0.872147, -0.595534, 1.06586, 0.635028,
+    0.644476, 0.83789]
+  - [-0.745656, -0.0244646, 0.293254, -1.53019, -2.37856, 1.61641, -2.00374, -0.343091, 0.855565, -0.573944, 1.05438, 0.691548,
+    0.642044, 0.869078]
+  - [-0.754779, 0.000363454, 0.276843, -1.49956, -2.35719, 1.63518, -1.9776, -0.295674, 0.839872, -0.549316, 1.03673, 0.74896,
+    0.636086, 0.90147]
+  - [-0.761955, 0.022892, 0.262314, -1.47169, -2.33586, 1.65242, -1.9525, -0.248732, 0.822623, -0.524379, 1.01762, 0.802342,
+    0.631834, 0.931492]
+  - [-0.767962, 0.0453066, 0.248246, -1.44392, -2.31266, 1.66978, -1.92606, -0.200884, 0.80209, -0.497843, 0.994086, 0.853073,
+    0.625148, 0.962222]
+  - [-0.772835, 0.0683141, 0.23426, -1.41541, -2.28659, 1.68786, -1.8972, -0.149193, 0.778416, -0.465453, 0.964871, 0.908418,
+    0.618406, 0.994923]
+  - [-0.776041, 0.0894596, 0.221861, -1.38925, -2.26041, 1.70474, -1.86892, -0.098804, 0.752549, -0.434291, 0.930442, 0.959105,
+    0.609277, 1.02796]
+  - [-0.7779, 0.110939, 0.209777, -1.36275, -2.23138, 1.7222, -1.83819, -0.0471993, 0.724598, -0.401537, 0.893409, 1.0126,
+    0.595806, 1.062]
+  - [-0.778219, 0.12996, 0.199564, -1.3394, -2.20334, 1.73797, -1.80903, 0.000127969, 0.696979, -0.370441, 0.855404, 1.05647,
+    0.582538, 1.09231]
+  - [-0.777048, 0.149735, 0.189503, -1.31528, -2.17154, 1.75475, -1.7764, 0.0531021, 0.666909, -0.335081, 0.812243, 1.10181,
+    0.569581, 1.12747]
+  - [-0.774466, 0.167705, 0.180925, -1.29356, -2.13994, 1.77039, -1.74436, 0.10422, 0.633705, -0.297817, 0.766148, 1.14545,
+    0.556746, 1.1628]
+  - [-0.770283, 0.18543, 0.173073, -1.2724, -2.10584, 1.78626, -1.71008, 0.159015, 0.599842, -0.257524, 0.711465, 1.19006,
+    0.540857, 1.19472]
+  - [-0.764958, 0.201102, 0.166733, -1.25396, -2.07273, 1.80078, -1.67703, 0.21006, 0.564024, -0.219639, 0.661574, 1.23041,
+    0.526394, 1.2245]
+  - [-0.75753, 0.217257, 0.160914, -1.23532, -2.03504, 1.81634, -1.63958, 0.264012, 0.525917, -0.179411, 0.601084, 1.26932,
+    0.512306, 1.25979]
+  - [-0.748763, 0.231857, 0.156407, -1.21891, -1.99715, 1.83106, -1.60205, 0.316608, 0.486187, -0.140115, 0.543221, 1.3055,
+    0.496202, 1.29399]
+  - [-0.7386, 0.245197, 0.153071, -1.20439, -1.95845, 1.84524, -1.56376, 0.365198, 0.446149, -0.101772, 0.477917, 1.33876,
+    0.48098, 1.33038]
+  - [-0.727079, 0.257267, 0.150889, -1.19181, -1.91898, 1.8589, -1.52469, 0.41307, 0.404209, -0.0634487, 0.412282, 1.37109,
+    0.462907, 1.35839]
+  - [-0.714827, 0.267627, 0.149854, -1.1816, -1.88049, 1.87149, -1.48653, 0.456021, 0.361652, -0.0292319, 0.349231, 1.39798,
+    0.447728, 1.3859]
+  - [-0.700149, 0.277597, 0.149873, -1.17253, -1.83775, 1.88472, -1.44401, 0.500592, 0.315451, 0.00826574, 0.274315, 1.42391,
+    0.4336, 1.41648]
+  - [-0.686084, 0.285255, 0.150856, -1.16632, -1.79933, 1.89599, -1.40562, 0.538141, 0.272514, 0.0424567, 0.210215, 1.44573,
+    0.419003, 1.44367]
+  - [-0.67001, 0.292181, 0.152896, -1.16164, -1.75777, 1.90756, -1.36388, 0.57296, 0.228829, 0.0776335, 0.139305, 1.46413,
+    0.40117, 1.47079]
+  - [-0.653848, 0.297547, 0.155735, -1.15907, -1.71797, 1.91808, -1.32364, 0.60687, 0.185142, 0.111885, 0.0768769, 1.47739,
+    0.386437, 1.49634]
+  - [-0.635347, 0.302063, 0.159773, -1.15834, -1.67431, 1.92903, -1.27918, 0.639955, 0.137745, 0.146795, 0.00838829, 1.49075,
+    0.368583, 1.52306]
+  - [-0.616949, 0.305062, 0.164491, -1.15967, -1.63253, 1.93898, -1.23629, 0.668656, 0.0922933, 0.179637, -0.0617939, 1.5017,
+    0.352849, 1.54588]
+  - [-0.597971, 0.306805, 0.16998, -1.16292, -1.59081, 1.94843, -1.19308, 0.69422, 0.0481056, 0.208701, -0.129853, 1.51196,
+    0.336379, 1.56691]
+  - [-0.578343, 0.307311, 0.176235, -1.16811, -1.54887, 1.95747, -1.14923, 0.713468, 0.00455696, 0.234419, -0.202364, 1.51623,
+    0.319071, 1.58446]
+  - [-0.557676, 0.306544, 0.183381, -1.17543, -1.5058, 1.96631, -1.10372, 0.733039, -0.0394538, 0.260781, -0.276232, 1.51566,
+    0.30521, 1.60455]
+  - [-0.535723, 0.304364, 0.19154, -1.18519, -1.46103, 1.97503, -1.05589, 0.747236, -0.0812401, 0.28395, -0.353665, 1.51314,
+    0.290487, 1.62358]
+  - [-0.513666, 0.300867, 0.200258, -1.19691, -1.41686, 1.98323, -1.00812, 0.758489, -0.126711, 0.30499, -0.428621, 1.50899,
+    0.276541, 1.63862]
+  - [-0.49282, 0.296375, 0.208948, -1.20976, -1.37569, 1.99051, -0.963055, 0.7639, -0.170084, 0.321094, -0.492429, 1.50254,
+    0.260492, 1.64944]
+  - [-0.47016, 0.290223, 0.218855, -1.22564, -1.3314, 1.99799, -0.913955, 0.764108, -0.221001, 0.337278, -0.557847, 1.49023,
+    0.245761, 1.6591]
+  - [-0.448295, 0.283034, 0.228848, -1.24287, -1.28896, 2.00483, -0.866273, 0.761127, -0.267625, 0.351987, -0.621032, 1.47751,
+    0.232145, 1.66827]
+  - [-0.425092, 0.274038, 0.239897, -1.26327, -1.24406, 2.01175, -0.815117, 0.754155, -0.310792, 0.36469, -0.686181, 1.4591,
+    0.220811, 1.67016]
+  - [-0.404876, 0.264987, 0.249899, -1.28293, -1.20491, 2.01753, -0.769874, 0.746285, -0.348335, 0.374784, -0.741611, 1.44252,
+    0.211049, 1.67174]
+  - [-0.38384, 0.254301, 0.260678, -1.30538, -1.16398, 2.02335, -0.721898, 0.728604, -0.385024, 0.379235, -0.798423, 1.42034,
+    0.199408, 1.66991]
+  - [-0.364276, 0.243105, 0.271052, -1.32825, -1.12556, 2.02862, -0.676221, 0.708268, -0.42187, 0.379618, -0.848526, 1.39806,
+    0.189487, 1.6678]
+  - [-0.344433, 0.230372, 0.281936, -1.35365, -1.08604, 2.03386, -0.628547, 0.683573, -0.455392, 0.379477, -0.9013, 1.37183,
+    0.179936, 1.665]
+  - [-0.325669, 0.216908, 0.292584, -1.37996, -1.04796, 2.03876, -0.581912, 0.656331, -0.488469, 0.376809, -0.948759, 1.34335,
+    0.172425, 1.65378]
+  - [-0.308159, 0.202873, 0.302871, -1.40688, -1.01152, 2.04333, -0.536617, 0.626988, -0.521517, 0.37221, -0.98918, 1.31585,
+    0.165445, 1.64333]
+  - [-0.291325, 0.187787, 0.313124, -1.43536, -0.975365, 2.04777, -0.490994, 0.590209, -0.549851, 0.364228, -1.02922, 1.28395,
+    0.158558, 1.62665]
+  - [-0.274538, 0.170835, 0.323765, -1.46687, -0.937792, 2.05231, -0.442829, 0.546638, -0.578775, 0.351297, -1.06563, 1.2497,
+    0.152743, 1.6076]
+  - [-0.259807, 0.153972, 0.333522, -1.49777, -0.903082, 2.05645, -0.397626, 0.503998, -0.603534, 0.339462, -1.0997, 1.21297,
+    0.145859, 1.58778]
+  - [-0.246847, 0.137023, 0.342537, -1.52842, -0.870545, 2.06032, -0.354586, 0.458647, -0.625466, 0.324092, -1.12768, 1.17681,
+    0.140674, 1.56308]
+  - [-0.234234, 0.117915, 0.351831, -1.56255, -0.836248, 2.06442, -0.3085, 0.405651, -0.647715, 0.306043, -1.1515, 1.13558,
+    0.135276, 1.53573]
+  - [-0.22308, 0.0977669, 0.360683, -1.59809, -0.802473, 2.06849, -0.262358, 0.347484, -0.666731, 0.285763, -1.17274, 1.09222,
+    0.132677, 1.50096]
+  - [-0.214441, 0.0786758, 0.368206, -1.63136, -0.772467, 2.07219, -0.220707, 0.288379, -0.682552, 0.261087, -1.18346, 1.0524,
+    0.130571, 1.46721]
+  - [-0.207466, 0.0591207, 0.375063, -1.66506, -0.743533, 2.07585, -0.179927, 0.227044, -0.696164, 0.23324, -1.19371, 1.01142,
+    0.128139, 1.43054]
+  - [-0.202358, 0.0396696, 0.381048, -1.69821, -0.716384, 2.07941, -0.141093, 0.163483, -0.705797, 0.205339, -1.20073, 0.969006,
+    0.12817, 1.39205]
+  - [-0.198957, 0.0193195, 0.386414, -1.7325, -0.689581, 2.08309, -0.102189, 0.0980655, -0.714229, 0.176621, -1.20042, 0.924596,
+    0.129856, 1.3504]
+  - [-0.197457, -0.00258593, 0.391189, -1.76898, -0.662374, 2.08704, -0.0621147, 0.0277795, -0.719844, 0.145113, -1.19498,
+    0.876453, 0.131921, 1.29958]
+  - [-0.198188, -0.023768, 0.394791, -1.80382, -0.637584, 2.09089, -0.0250741, -0.0426354, -0.724113, 0.112048, -1.18671,
+    0.830701, 0.131478, 1.24978]
+  - [-0.201186, -0.0453896, 0.397416, -1.83894, -0.613718, 2.09488, 0.0110714, -0.118396, -0.725868, 0.0753465, -1.1723, 0.783745,
+    0.133435, 1.19477]
+  - [-0.205827, -0.0646833, 0.398837, -1.86989, -0.593567, 2.09854, 0.0419549, -0.191378, -0.723988, 0.043631, -1.15705, 0.743374,
+    0.13763, 1.14352]
+  - [-0.213472, -0.0867111, 0.399361, -1.90475, -0.571807, 2.10285, 0.0756646, -0.276339, -0.719707, 0.00603312, -1.13288,
+    0.695757, 0.144265, 1.08113]
+  - [-0.222619, -0.106535, 0.39877, -1.93567, -0.553327, 2.10689, 0.104574, -0.354111, -0.712412, -0.0289127, -1.1044, 0.652719,
+    0.149381, 1.02437]
+  - [-0.237556, -0.131925, 0.396506, -1.97461, -0.531066, 2.11235, 0.139678, -0.450571, -0.700434, -0.0758463, -1.06555, 0.597462,
+    0.15315, 0.946379]
+  - [-0.251738, -0.151414, 0.3935, -2.00395, -0.515047, 2.11681, 0.165075, -0.527255, -0.688531, -0.115705, -1.03, 0.555125,
+    0.159544, 0.883872]
+  - [-0.270266, -0.172857, 0.388834, -2.03562, -0.498448, 2.12205, 0.191425, -0.615298, -0.670428, -0.161577, -0.985094, 0.508785,
+    0.168219, 0.807787]
+  - [-0.289558, -0.191919, 0.38338, -2.06317, -0.484585, 2.12704, 0.213365, -0.694607, -0.65368, -0.202722, -0.941842, 0.466019,
+    0.178927, 0.737496]
+  - [-0.309361, -0.209012, 0.377337, -2.08734, -0.472859, 2.13184, 0.231767, -0.766369, -0.636992, -0.239574, -0.896475, 0.429597,
+    0.185156, 0.671609]
+  - [-0.333288, -0.227198, 0.369596, -2.11244, -0.461111, 2.13734, 0.24993, -0.843816, -0.615804, -0.279043, -0.844308, 0.390921,
+    0.193235, 0.59833]
+  - [-0.35987, -0.244982, 0.360576, -2.13627, -0.450344, 2.14318, 0.266154, -0.920838, -0.593837, -0.317407, -0.786656, 0.351637,
+    0.199829, 0.522536]
+  - [-0.387031, -0.261083, 0.351009, -2.15716, -0.441218, 2.14894, 0.27938, -0.993906, -0.569624, -0.353885, -0.730761, 0.31588,
+    0.206474, 0.449594]
+  - [-0.417635, -0.277204, 0.339896, -2.17728, -0.432687, 2.15526, 0.291038, -1.06875, -0.543127, -0.392, -0.668765, 0.280129,
+    0.219216, 0.372597]
+  - [-0.448595, -0.291755, 0.328375, -2.19467, -0.42551, 2.16151, 0.30003, -1.14038, -0.516789, -0.4271, -0.60839, 0.250739,
+    0.229756, 0.300442]
+  - [-0.483446, -0.306349, 0.315136, -2.2112, -0.418834, 2.16843, 0.307329, -1.21004, -0.485997, -0.462098, -0.540745, 0.219135,
+    0.241385, 0.224476]
+  - [-0.519667, -0.31984, 0.301135, -2.22551, -0.413141, 2.17554, 0.312278, -1.27555, -0.456084, -0.493016, -0.472674, 0.18922,
+    0.250752, 0.14727]
+  - [-0.559923, -0.333117, 0.285343, -2.23844, -0.408011, 2.18337, 0.315089, -1.33923, -0.423756, -0.525781, -0.399128, 0.158769,
+    0.260676, 0.0679568]
+  - [-0.60048, -0.344907, 0.269237, -2.24871, -0.403877, 2.19122, 0.315446, -1.39901, -0.389582, -0.556865, -0.326863, 0.130965,
+    0.270528, -0.00926529]
+  - [-0.639813, -0.355024, 0.253469, -2.25635, -0.400664, 2.19882, 0.313741, -1.45258, -0.360787, -0.584069, -0.259312, 0.110062,
+    0.28274, -0.0810343]
+  - [-0.685241, -0.365279, 0.235117, -2.26263, -0.397751, 2.2076, 0.30954, -1.50604, -0.325233, -0.611628, -0.181333, 0.088958,
+    0.291738, -0.162509]
+  - [-0.730288, -0.374098, 0.216804, -2.26642, -0.395549, 2.21634, 0.303266, -1.55596, -0.288533, -0.633341, -0.106149, 0.0715858,
+    0.303496, -0.239477]
+  - [-0.776554, -0.381901, 0.19791, -2.26802, -0.393862, 2.22537, 0.294852, -1.59834, -0.256357, -0.653625, -0.0345911, 0.0543896,
+    0.314277, -0.31209]
+  - [-0.819564, -0.388124, 0.180294, -2.26759, -0.392713, 2.23382, 0.285403, -1.63459, -0.225883, -0.670315, 0.0288151, 0.0389419,
+    0.325435, -0.377649]
+  - [-0.869197, -0.394182, 0.159931, -2.26497, -0.391788, 2.24365, 0.272709, -1.67058, -0.192479, -0.685822, 0.103192, 0.0264191,
+    0.335737, -0.449153]
+  - [-0.919241, -0.399158, 0.13939, -2.26015, -0.391197, 2.25367, 0.258085, -1.70075, -0.157633, -0.699415, 0.181006, 0.0160262,
+    0.34568, -0.519988]
+  - [-0.96943, -0.403094, 0.118806, -2.25323, -0.39086, 2.26384, 0.241695, -1.73215, -0.122325, -0.710334, 0.258882, 0.0103185,
+    0.352017, -0.584451]
+  - [-1.02197, -0.406174, 0.0973066, -2.24387, -0.390698, 2.27464, 0.222807, -1.75121, -0.0908237, -0.716843, 0.334254, 0.00454877,
+    0.35963, -0.649557]
+  - [-1.07591, -0.408303, 0.0753109, -2.23211, -0.390652, 2.28589, 0.201653, -1.76789, -0.0596853, -0.721176, 0.408344, -5.80941e-05,
+    0.370022, -0.714464]
+  - [-1.12808, -0.409427, 0.0541472, -2.21873, -0.390653, 2.29695, 0.179566, -1.77951, -0.029351, -0.72105, 0.478404, -0.000952967,
+    0.378782, -0.772687]
+  - [-1.18326, -0.409681, 0.0319035, -2.20248, -0.390629, 2.30887, 0.154518, -1.78584, 0.000115344, -0.717345, 0.549879, 3.73628e-05,
+    0.389607, -0.82992]
+  - [-1.23639, -0.409067, 0.0106634, -2.18485, -0.390515, 2.32057, 0.128806, -1.78589, 0.0254365, -0.711173, 0.61468, 0.00346432,
+    0.39648, -0.880274]
+  - [-1.28898, -0.40767, -0.0101587, -2.16546, -0.390248, 2.33238, 0.101825, -1.77797, 0.0500626, -0.701183, 0.67724, 0.00911181,
+    0.401898, -0.928105]
+  - [-1.33903, -0.405648, -0.029758, -2.14524, -0.389795, 2.34386, 0.0747406, -1.76696, 0.0745184, -0.68936, 0.734571, 0.0157704,
+    0.408001, -0.972742]
+  - [-1.39025, -0.402914, -0.0495581, -2.12275, -0.389072, 2.35587, 0.0456115, -1.75056, 0.0989486, -0.674664, 0.792138, 0.0251674,
+    0.412953, -1.01387]
+  - [-1.4369, -0.399865, -0.0673311, -2.10067, -0.388131, 2.36705, 0.0178237, -1.73083, 0.119401, -0.65663, 0.840523, 0.0377864,
+    0.419001, -1.04466]
+  - [-1.487, -0.396017, -0.0860955, -2.07519, -0.386758, 2.37935, -0.0133903, -1.70278, 0.138221, -0.633297, 0.886022, 0.0514594,
+    0.421417, -1.07496]
+  - [-1.53514, -0.391783, -0.103771, -2.04893, -0.385017, 2.39149, -0.0447667, -1.67003, 0.15229, -0.609064, 0.929409, 0.0656752,
+    0.424541, -1.10165]
+  - [-1.58249, -0.387133, -0.120762, -2.02134, -0.382837, 2.40375, -0.0769841, -1.63132, 0.163903, -0.582146, 0.973167, 0.0810017,
+    0.427172, -1.1265]
+  - [-1.62683, -0.382356, -0.136261, -1.99383, -0.380295, 2.41556, -0.10845, -1.5913, 0.174246, -0.554631, 1.01183, 0.0970301,
+    0.428694, -1.14816]
+  - [-1.67045, -0.37728, -0.151062, -1.96508, -0.377252, 2.42752, -0.140688, -1.54921, 0.184989, -0.522185, 1.04435, 0.116355,
+    0.431184, -1.16141]
+  - [-1.71546, -0.371675, -0.165798, -1.93356, -0.373456, 2.44026, -0.175373, -1.49749, 0.192456, -0.485417, 1.07051, 0.134969,
+    0.429087, -1.17203]
+  - [-1.75667, -0.366237, -0.178732, -1.90289, -0.369295, 2.45233, -0.208505, -1.44384, 0.193748, -0.446665, 1.09601, 0.153419,
+    0.428432, -1.17776]
+  - [-1.79513, -0.360919, -0.190228, -1.87253, -0.364712, 2.464, -0.240733, -1.38932, 0.192676, -0.407275, 1.11871, 0.17289,
+    0.427351, -1.17779]
+  - [-1.83307, -0.355471, -0.200937, -1.84078, -0.35942, 2.47595, -0.27388, -1.3327, 0.189917, -0.366682, 1.1368, 0.193693,
+    0.424062, -1.17709]
+  - [-1.87216, -0.349681, -0.21117, -1.80594, -0.353005, 2.48878, -0.309621, -1.26306, 0.188545, -0.320048, 1.15032, 0.218959,
+    0.422207, -1.17]
+  - [-1.90765, -0.344308, -0.219609, -1.77213, -0.346151, 2.50099, -0.343689, -1.19011, 0.182014, -0.272879, 1.1563, 0.241732,
+    0.414734, -1.16031]
+  - [-1.93993, -0.339371, -0.226411, -1.73928, -0.33888, 2.51264, -0.376223, -1.11628, 0.170702, -0.22466, 1.16258, 0.265165,
+    0.409409, -1.14553]
+  - [-1.97036, -0.334729, -0.231871, -1.70613, -0.330903, 2.52421, -0.408491, -1.03957, 0.155874, -0.174555, 1.16442, 0.287256,
+    0.404358, -1.12467]
+  - [-1.99823, -0.330548, -0.235842, -1.67349, -0.322387, 2.53543, -0.439714, -0.96459, 0.139958, -0.124116, 1.15993, 0.308112,
+    0.394524, -1.10139]
+  - [-2.02512, -0.326665, -0.23846, -1.63942, -0.312762, 2.54697, -0.471708, -0.88095, 0.123586, -0.0717444, 1.15063, 0.333278,
+    0.387734, -1.07084]
+  - [-2.0495, -0.323377, -0.239469, -1.60573, -0.302464, 2.55822, -0.502737, -0.79635, 0.104601, -0.01991, 1.13459, 0.356052,
+    0.377444, -1.03842]
+  - [-2.07024, -0.320888, -0.238886, -1.5742, -0.29206, 2.56861, -0.531186, -0.714941, 0.083046, 0.0314053, 1.1186, 0.379628,
+    0.370473, -1.00368]
+  - [-2.08874, -0.319065, -0.236769, -1.54298, -0.28097, 2.57876, -0.558777, -0.629566, 0.0568239, 0.0860021, 1.09994, 0.402694,
+    0.359497, -0.963635]
+  - [-2.10395, -0.31803, -0.23337, -1.51417, -0.26999, 2.58802, -0.583689, -0.548066, 0.0303181, 0.140438, 1.0775, 0.421969,
+    0.346323, -0.924536]
+  - [-2.1189, -0.31773, -0.227687, -1.48151, -0.256589, 2.59839, -0.611241, -0.449275, -0.000483969, 0.202294, 1.04673, 0.443533,
+    0.330901, -0.871829]
+  - [-2.12979, -0.31836, -0.220961, -1.45299, -0.243957, 2.60732, -0.634647, -0.360649, -0.0286774, 0.257891, 1.014, 0.460135,
+    0.316048, -0.823497]
+  - [-2.13853, -0.319976, -0.212357, -1.42432, -0.230287, 2.61618, -0.65748, -0.270333, -0.0625906, 0.31645, 0.975778, 0.477998,
+    0.301312, -0.769531]
+  - [-2.1445, -0.322507, -0.202518, -1.39766, -0.216603, 2.6243, -0.678021, -0.184146, -0.0974916, 0.371093, 0.935473, 0.494474,
+    0.283449, -0.718355]
+  - [-2.14815, -0.326287, -0.190463, -1.37066, -0.201636, 2.6324, -0.69804, -0.0967112, -0.13667, 0.428977, 0.896249, 0.510745,
+    0.268136, -0.659972]
+  - [-2.14908, -0.330859, -0.177766, -1.34677, -0.187316, 2.63944, -0.714996, -0.0121459, -0.176215, 0.480441, 0.858761, 0.524725,
+    0.248893, -0.600386]
+  - [-2.14756, -0.336735, -0.163072, -1.32328, -0.172064, 2.64623, -0.730841, 0.0747312, -0.218564, 0.532337, 0.814551, 0.538401,
+    0.229965, -0.536511]
+  - [-2.14368, -0.343583, -0.147332, -1.30174, -0.156882, 2.65232, -0.744516, 0.161975, -0.260655, 0.582071, 0.764483, 0.551624,
+    0.211435, -0.472158]
+  - [-2.13722, -0.351866, -0.129602, -1.28092, -0.140887, 2.65805, -0.756778, 0.250827, -0.302906, 0.631596, 0.707315, 0.561888,
+    0.191523, -0.405471]
+  - [-2.12825, -0.361464, -0.110314, -1.26156, -0.124541, 2.6632, -0.76713, 0.337207, -0.345249, 0.682426, 0.651485, 0.5692,
+    0.171587, -0.335381]
+  - [-2.11669, -0.372489, -0.0893656, -1.24363, -0.107798, 2.66776, -0.775536, 0.424318, -0.391001, 0.734224, 0.590928, 0.575113,
+    0.149455, -0.264532]
+  - [-2.10371, -0.383997, -0.0685275, -1.22839, -0.0919941, 2.67143, -0.781528, 0.500182, -0.433332, 0.780574, 0.536163, 0.581145,
+    0.127668, -0.197308]
+  - [-2.08774, -0.397454, -0.0452166, -1.21394, -0.0751782, 2.67465, -0.785847, 0.579597, -0.478637, 0.823981, 0.477717, 0.583942,
+    0.104806, -0.125707]
+  - [-2.06933, -0.412402, -0.0203877, -1.20111, -0.0581271, 2.67721, -0.788102, 0.65581, -0.523345, 0.865142, 0.419087, 0.583909,
+    0.0809578, -0.0555435]
+  - [-2.0486, -0.428806, 0.00581146, -1.19002, -0.0409738, 2.67906, -0.788227, 0.726996, -0.569279, 0.904136, 0.357343, 0.581401,
+    0.0539884, 0.0145098]
+  - [-2.0267, -0.44584, 0.0320445, -1.18113, -0.0245687, 2.68012, -0.786313, 0.793449, -0.616338, 0.942623, 0.296316, 0.577521,
+    0.0309125, 0.084298]
+  - [-2.00215, -0.46471, 0.0601367, -1.17376, -0.00776478, 2.68048, -0.782279, 0.859818, -0.662379, 0.977585, 0.233911, 0.573806,
+    0.0053214, 0.159159]
+  - [-1.97416, -0.48606, 0.0908814, -1.16793, 0.00980829, 2.68003, -0.775782, 0.93065, -0.712231, 1.01062, 0.165335, 0.566794,
+    -0.0233407, 0.23693]
+  - [-1.94414, -0.508881, 0.122667, -1.16418, 0.0271303, 2.6787, -0.766958, 0.996955, -0.752968, 1.04063, 0.0978012, 0.55891,
+    -0.0503903, 0.309814]
+  - [-1.91175, -0.533473, 0.155848, -1.16246, 0.0443676, 2.67645, -0.755698, 1.05653, -0.794197, 1.06766, 0.0330648, 0.548262,
+    -0.0815276, 0.382686]
+  - [-1.88102, -0.556844, 0.186477, -1.16269, 0.0595577, 2.67362, -0.743601, 1.10293, -0.832835, 1.09092, -0.0200003, 0.534651,
+    -0.10615, 0.448397]
+  - [-1.84391, -0.585158, 0.222533, -1.16503, 0.0765959, 2.6694, -0.727426, 1.15411, -0.880125, 1.113, -0.084081, 0.515794,
+    -0.136976, 0.519729]
+  - [-1.80927, -0.611712, 0.255408, -1.16898, 0.091364, 2.66476, -0.710972, 1.19599, -0.923091, 1.13228, -0.147351, 0.50048,
+    -0.167042, 0.584873]
+  - [-1.77143, -0.640895, 0.290583, -1.17501, 0.106371, 2.65895, -0.691662, 1.23752, -0.959791, 1.14591, -0.212121, 0.480497,
+    -0.198137, 0.6458]
+  - [-1.73395, -0.669997, 0.324752, -1.18257, 0.12018, 2.65248, -0.671303, 1.27352, -0.993134, 1.154, -0.273137, 0.458745,
+    -0.227643, 0.703957]
+  - [-1.69348, -0.701655, 0.360981, -1.19234, 0.133998, 2.64474, -0.648072, 1.30487, -1.02382, 1.16014, -0.331813, 0.432569,
+    -0.258822, 0.762418]
+  - [-1.65149, -0.734781, 0.397917, -1.20407, 0.147214, 2.6359, -0.622708, 1.33098, -1.05227, 1.16186, -0.389919, 0.407316,
+    -0.289997, 0.81844]
+  - [-1.60946, -0.768227, 0.434273, -1.21731, 0.159356, 2.62625, -0.59614, 1.35122, -1.07684, 1.16108, -0.443147, 0.38024,
+    -0.320896, 0.869578]
+  - [-1.57213, -0.798188, 0.466083, -1.23027, 0.16925, 2.61698, -0.571601, 1.36466, -1.09738, 1.15724, -0.487011, 0.35267,
+    -0.3458, 0.909101]
+  - [-1.53133, -0.831207, 0.500363, -1.24564, 0.179139, 2.60612, -0.543841, 1.37874, -1.11745, 1.15003, -0.531556, 0.322574,
+    -0.372363, 0.948936]
+  - [-1.49344, -0.862129, 0.531769, -1.26098, 0.187475, 2.59535, -0.517228, 1.38397, -1.13363, 1.14085, -0.56785, 0.293972,
+    -0.400436, 0.981701]
+  - [-1.45455, -0.894132, 0.563586, -1.27777, 0.19518, 2.58357, -0.489105, 1.38605, -1.14377, 1.12732, -0.605611, 0.265241,
+    -0.42763, 1.01181]
+  - [-1.4151, -0.926863, 0.59543, -1.29585, 0.202105, 2.57085, -0.45978, 1.38213, -1.15309, 1.11061, -0.642083, 0.232959,
+    -0.453628, 1.0363]
+  - [-1.37452, -0.960812, 0.627747, -1.3155, 0.208292, 2.55695, -0.428815, 1.37702, -1.15842, 1.09305, -0.677275, 0.198966,
+    -0.480766, 1.05825]
+  - [-1.33424, -0.994778, 0.659372, -1.33606, 0.213465, 2.54227, -0.397309, 1.36915, -1.15763, 1.07103, -0.707738, 0.164504,
+    -0.507439, 1.07636]
+  - [-1.29592, -1.02733, 0.689039, -1.35657, 0.217473, 2.52747, -0.366653, 1.35549, -1.15406, 1.04659, -0.734967, 0.130927,
+    -0.53545, 1.09063]
+  - [-1.25391, -1.06328, 0.721071, -1.38013, 0.220795, 2.51022, -0.332304, 1.33599, -1.14644, 1.01354, -0.758185, 0.0921875,
+    -0.561284, 1.10202]
+  - [-1.21832, -1.09392, 0.747788, -1.40094, 0.2227, 2.49474, -0.302633, 1.31849, -1.13852, 0.98393, -0.77907, 0.0588168,
+    -0.582627, 1.10896]
+  - [-1.17727, -1.12948, 0.778109, -1.42595, 0.223801, 2.47581, -0.26777, 1.29483, -1.12332, 0.948476, -0.803804, 0.0228351,
+    -0.608546, 1.10913]
+  - [-1.13895, -1.16284, 0.805902, -1.45027, 0.223711, 2.45701, -0.234646, 1.26916, -1.10418, 0.91327, -0.825562, -0.0112961,
+    -0.633088, 1.10251]
+  - [-1.10465, -1.19281, 0.830319, -1.47285, 0.222648, 2.43919, -0.204552, 1.24011, -1.08152, 0.874238, -0.833716, -0.0455174,
+    -0.655075, 1.09162]
+  - [-1.07058, -1.22264, 0.8541, -1.49605, 0.22061, 2.42047, -0.174282, 1.20871, -1.05666, 0.834675, -0.8341, -0.0819366,
+    -0.677466, 1.07707]
+  - [-1.03682, -1.25222, 0.877158, -1.51981, 0.217542, 2.40083, -0.143939, 1.17433, -1.02894, 0.793932, -0.835726, -0.11803,
+    -0.696494, 1.0593]
+  - [-1.00365, -1.28128, 0.899277, -1.54393, 0.213445, 2.38037, -0.113832, 1.13844, -0.996347, 0.753065, -0.835794, -0.152347,
+    -0.715797, 1.03813]
+  - [-0.972745, -1.30827, 0.919344, -1.56713, 0.208566, 2.36017, -0.0855639, 1.10287, -0.962217, 0.712197, -0.839336, -0.185108,
+    -0.733603, 1.01193]
+  - [-0.944672, -1.33268, 0.937056, -1.58882, 0.203156, 2.34076, -0.0597504, 1.06834, -0.925609, 0.668256, -0.832936, -0.215871,
+    -0.751006, 0.983541]
+  - [-0.917124, -1.35646, 0.953903, -1.6107, 0.196863, 2.32062, -0.0343428, 1.03193, -0.884656, 0.623925, -0.828705, -0.246507,
+    -0.766342, 0.95237]
+  - [-0.886529, -1.38258, 0.971914, -1.63572, 0.188629, 2.29687, -0.00610863, 0.987174, -0.833532, 0.572461, -0.822613, -0.280861,
+    -0.782745, 0.912049]
+  - [-0.858341, -1.40628, 0.987742, -1.65948, 0.179727, 2.27351, 0.0198317, 0.944881, -0.78247, 0.5227, -0.806357, -0.314776,
+    -0.799576, 0.869201]
+  - [-0.83299, -1.42717, 1.00125, -1.68146, 0.170527, 2.25115, 0.0430074, 0.904162, -0.733513, 0.473243, -0.791785, -0.343689,
+    -0.813874, 0.824855]
+  - [-0.806286, -1.44859, 1.0146, -1.70528, 0.159443, 2.22599, 0.0671393, 0.86066, -0.679923, 0.418038, -0.772812, -0.373149,
+    -0.828691, 0.77263]
+  - [-0.783006, -1.46663, 1.02538, -1.72662, 0.148487, 2.20256, 0.087822, 0.816069, -0.62266, 0.36862, -0.75606, -0.399081,
+    -0.839361, 0.721043]
+  - [-0.759978, -1.48371, 1.0351, -1.7483, 0.136272, 2.17776, 0.107793, 0.771991, -0.562978, 0.317171, -0.732312, -0.426221,
+    -0.84938, 0.662642]
+  - [-0.739608, -1.498, 1.04276, -1.76798, 0.124189, 2.15432, 0.12491, 0.729868, -0.502123, 0.266614, -0.711392, -0.44808,
+    -0.860411, 0.605202]
+  - [-0.719037, -1.51142, 1.04944, -1.78835, 0.110583, 2.12898, 0.141478, 0.687097, -0.434491, 0.211544, -0.686891, -0.470066,
+    -0.868183, 0.544197]
+  - [-0.700548, -1.52239, 1.05435, -1.8071, 0.09699, 2.10456, 0.155557, 0.647247, -0.371974, 0.158917, -0.661303, -0.488402,
+    -0.873911, 0.483245]
+  - [-0.682579, -1.53177, 1.05791, -1.82575, 0.0823369, 2.07909, 0.168257, 0.604163, -0.300039, 0.106425, -0.636066, -0.510154,
+    -0.881278, 0.418038]
+  - [-0.66575, -1.53912, 1.05995, -1.84361, 0.0671501, 2.05343, 0.179015, 0.564803, -0.227854, 0.0557403, -0.606917, -0.529166,
+    -0.886202, 0.349485]
+  - [-0.650934, -1.5441, 1.06047, -1.85965, 0.0524156, 2.02917, 0.187293, 0.530794, -0.15889, 0.0093398, -0.578658, -0.544409,
+    -0.890545, 0.283888]
+  - [-0.636964, -1.54721, 1.05964, -1.87505, 0.0371922, 2.00463, 0.193796, 0.494508, -0.0919798, -0.0373522, -0.549767, -0.558243,
+    -0.891338, 0.215863]
+  - [-0.623636, -1.54838, 1.05741, -1.88998, 0.0212937, 1.97949, 0.198505, 0.462241, -0.0259925, -0.0870148, -0.519096, -0.568856,
+    -0.891198, 0.144095]
+  - [-0.610596, -1.54739, 1.05358, -1.90479, 0.00425749, 1.95302, 0.201313, 0.429202, 0.0480182, -0.14028, -0.489271, -0.579384,
+    -0.8931, 0.0716777]
+  - [-0.598463, -1.54407, 1.04821, -1.91871, -0.0130914, 1.92646, 0.201894, 0.398649, 0.127943, -0.194576, -0.456876, -0.586115,
+    -0.892846, -0.00240087]
+  - [-0.588097, -1.53899, 1.04198, -1.93068, -0.0291877, 1.90212, 0.200454, 0.374323, 0.206655, -0.245076, -0.42691, -0.589158,
+    -0.89253, -0.0706641]
+  - [-0.577585, -1.53117, 1.03378, -1.94281, -0.0468558, 1.87566, 0.19669, 0.343702, 0.288966, -0.294353, -0.397444, -0.593418,
+    -0.888171, -0.14959]
+  - [-0.568297, -1.5216, 1.02468, -1.95347, -0.0636669, 1.85067, 0.191035, 0.320556, 0.365231, -0.339392, -0.36828, -0.592941,
+    -0.880777, -0.224219]
+  - [-0.559584, -1.50992, 1.01432, -1.96333, -0.0805007, 1.82577, 0.183354, 0.300814, 0.436243, -0.380554, -0.338881, -0.592863,
+    -0.876135, -0.293955]
+  - [-0.551848, -1.49698, 1.00343, -1.97189, -0.0963184, 1.80244, 0.174259, 0.284405, 0.504448, -0.420788, -0.309751, -0.588874,
+    -0.86958, -0.359881]
+  - [-0.544027, -1.48114, 0.990632, -1.98027, -0.11309, 1.77771, 0.162606, 0.270816, 0.578757, -0.462936, -0.282316, -0.584644,
+    -0.862879, -0.429509]
+  - [-0.536203, -1.46223, 0.975911, -1.98826, -0.130539, 1.75194, 0.14821, 0.256981, 0.650355, -0.503952, -0.255629, -0.579082,
+    -0.855105, -0.501512]
+  - [-0.529576, -1.44371, 0.961903, -1.99464, -0.145706, 1.72945, 0.133748, 0.246928, 0.720508, -0.541229, -0.232269, -0.568853,
+    -0.845195, -0.563243]
+  - [-0.522586, -1.42163, 0.945619, -2.00089, -0.16189, 1.70529, 0.116184, 0.239235, 0.792764, -0.577462, -0.209427, -0.55785,
+    -0.833727, -0.630634]
+  - [-0.516209, -1.39932, 0.929525, -2.00612, -0.176621, 1.6831, 0.0981829, 0.234078, 0.85736, -0.610804, -0.188706, -0.544627,
+    -0.821267, -0.691129]
+  - [-0.509389, -1.37342, 0.91119, -2.01114, -0.1921, 1.6595, 0.0770392, 0.234677, 0.920252, -0.644694, -0.16735, -0.529727,
+    -0.807121, -0.752099]
+  - [-0.503043, -1.34773, 0.893315, -2.0153, -0.206038, 1.63795, 0.0558872, 0.238572, 0.971652, -0.675326, -0.147042, -0.513514,
+    -0.797203, -0.80473]
+  - [-0.495951, -1.31767, 0.872705, -2.01934, -0.220859, 1.61461, 0.0309518, 0.243739, 1.03466, -0.7066, -0.130204, -0.49295,
+    -0.78432, -0.860355]
+  - [-0.489467, -1.28937, 0.853553, -2.02254, -0.233565, 1.59417, 0.00734757, 0.249738, 1.08901, -0.733941, -0.11741, -0.47558,
+    -0.772955, -0.908778]
+  - [-0.482251, -1.2574, 0.832171, -2.02558, -0.246652, 1.5726, -0.0194132, 0.258765, 1.14392, -0.76237, -0.104408, -0.455475,
+    -0.756636, -0.957711]
+  - [-0.474547, -1.22322, 0.809544, -2.02834, -0.259365, 1.55101, -0.0481064, 0.270403, 1.19851, -0.79223, -0.0917685, -0.43202,
+    -0.740344, -1.00458]
+  - [-0.466731, -1.1889, 0.787016, -2.03072, -0.270947, 1.53064, -0.0769752, 0.285398, 1.24747, -0.816762, -0.081364, -0.406554,
+    -0.724167, -1.04611]
+  - [-0.45839, -1.153, 0.763628, -2.03289, -0.281911, 1.51058, -0.107192, 0.301811, 1.29118, -0.839515, -0.0743113, -0.379723,
+    -0.708378, -1.08565]
+  - [-0.44973, -1.11673, 0.740128, -2.03486, -0.29193, 1.4914, -0.13773, 0.320736, 1.33125, -0.860419, -0.0706922, -0.354547,
+    -0.692405, -1.11909]
+  - [-0.439997, -1.07735, 0.714737, -2.03682, -0.301684, 1.4717, -0.17085, 0.344783, 1.36955, -0.880843, -0.0688572, -0.32733,
+    -0.675035, -1.14748]
+  - [-0.430034, -1.03863, 0.689843, -2.03865, -0.310229, 1.45331, -0.203376, 0.365782, 1.40273, -0.901678, -0.0680403, -0.301395,
+    -0.655285, -1.17761]
+  - [-0.419286, -0.998621, 0.664173, -2.04052, -0.31804, 1.43524, -0.236901, 0.388552, 1.43397, -0.919816, -0.0688677, -0.271232,
+    -0.632177, -1.20361]
+  - [-0.408493, -0.960235, 0.639552, -2.04233, -0.324617, 1.4187, -0.268981, 0.411685, 1.45962, -0.93681, -0.0705013, -0.241051,
+    -0.612261, -1.22914]
+  - [-0.396726, -0.92031, 0.61392, -2.0443, -0.330546, 1.40224, -0.302234, 0.439087, 1.48254, -0.952407, -0.0737045, -0.210235,
+    -0.595896, -1.24068]
+  - [-0.383077, -0.8763, 0.585598, -2.04664, -0.336066, 1.3849, -0.338737, 0.472827, 1.50336, -0.967777, -0.0811555, -0.176954,
+    -0.581666, -1.2496]
+  - [-0.369044, -0.833423, 0.557893, -2.04913, -0.340448, 1.36874, -0.374124, 0.505896, 1.51658, -0.981953, -0.0901327, -0.146768,
+    -0.563256, -1.25071]
+  - [-0.353906, -0.789605, 0.529419, -2.05195, -0.343945, 1.35291, -0.410084, 0.538679, 1.52782, -0.996374, -0.102425, -0.111941,
+    -0.543057, -1.25182]
+  - [-0.339015, -0.74873, 0.502669, -2.05488, -0.34633, 1.33872, -0.443422, 0.568163, 1.53646, -1.00881, -0.11392, -0.0794349,
+    -0.526958, -1.24992]
+  - [-0.320973, -0.701843, 0.471708, -2.05866, -0.348052, 1.32307, -0.481395, 0.603274, 1.54219, -1.02219, -0.128471, -0.0438404,
+    -0.506848, -1.23568]
+  - [-0.304339, -0.660962, 0.444416, -2.06237, -0.348661, 1.30992, -0.514238, 0.63405, 1.54094, -1.0325, -0.144618, -0.0141654,
+    -0.489811, -1.2268]
+  - [-0.285029, -0.616009, 0.414028, -2.06695, -0.348385, 1.29597, -0.550045, 0.670109, 1.53433, -1.04252, -0.161969, 0.0166117,
+    -0.469712, -1.21232]
+  - [-0.266255, -0.574634, 0.385649, -2.07168, -0.34725, 1.28356, -0.582685, 0.702777, 1.52555, -1.0503, -0.180425, 0.0461985,
+    -0.452421, -1.20196]
+  - [-0.245254, -0.530774, 0.355071, -2.07729, -0.345126, 1.2708, -0.616929, 0.739034, 1.51207, -1.05938, -0.200992, 0.0807448,
+    -0.436915, -1.17963]
+  - [-0.22225, -0.485416, 0.322819, -2.08381, -0.341903, 1.25803, -0.651909, 0.770774, 1.49637, -1.06981, -0.224603, 0.116501,
+    -0.418733, -1.14954]
+  - [-0.200211, -0.44433, 0.292968, -2.09041, -0.338064, 1.24678, -0.683176, 0.800493, 1.47571, -1.07875, -0.247192, 0.149064,
+    -0.399964, -1.11731]
+  - [-0.176137, -0.401852, 0.261369, -2.098, -0.333148, 1.23546, -0.715041, 0.832245, 1.44991, -1.08827, -0.270555, 0.180758,
+    -0.383413, -1.08226]
+  - [-0.154175, -0.365108, 0.23334, -2.10526, -0.328087, 1.22588, -0.742183, 0.862206, 1.42547, -1.09544, -0.291912, 0.206993,
+    -0.369053, -1.04785]
+  - [-0.127992, -0.323608, 0.200784, -2.11433, -0.321424, 1.21529, -0.772316, 0.897247, 1.39485, -1.10429, -0.315877, 0.235126,
+    -0.35481, -1.00666]
+  - [-0.101521, -0.283978, 0.168676, -2.12392, -0.31408, 1.20536, -0.800514, 0.925305, 1.35935, -1.11279, -0.340919, 0.260912,
+    -0.340594, -0.961826]
+  - [-0.0752305, -0.246748, 0.137464, -2.13386, -0.306258, 1.19617, -0.826432, 0.950704, 1.32191, -1.12054, -0.362572, 0.286864,
+    -0.323091, -0.91662]
+  - [-0.0485716, -0.211021, 0.106397, -2.14434, -0.297846, 1.18745, -0.850712, 0.973356, 1.28161, -1.12821, -0.386893, 0.311818,
+    -0.309125, -0.867883]
+  - [-0.0190668, -0.173686, 0.0725755, -2.1564, -0.288036, 1.17841, -0.875382, 0.998181, 1.23749, -1.13706, -0.413013, 0.337899,
+    -0.296753, -0.811849]
+  - [0.00907703, -0.140094, 0.0407569, -2.16833, -0.278242, 1.17031, -0.896879, 1.01905, 1.19306, -1.14592, -0.436067, 0.359596,
+    -0.287271, -0.758763]
+  - [0.0381504, -0.107335, 0.00823847, -2.18109, -0.267723, 1.16239, -0.917109, 1.04012, 1.14591, -1.15482, -0.460061, 0.380016,
+    -0.275872, -0.69866]
+  - [0.0674263, -0.0762497, -0.0242402, -2.19437, -0.256756, 1.15483, -0.935525, 1.05518, 1.0959, -1.16392, -0.482931, 0.398485,
+    -0.267341, -0.639776]
+  - [0.0970521, -0.0466165, -0.0569312, -2.20824, -0.245313, 1.14753, -0.952264, 1.06706, 1.04316, -1.17304, -0.5041, 0.413194,
+    -0.258281, -0.57961]
+  - [0.130059, -0.0156639, -0.0932532, -2.2242, -0.232192, 1.13975, -0.96874, 1.07755, 0.983669, -1.18217, -0.525753, 0.429465,
+    -0.250662, -0.511061]
+  - [0.162277, 0.0125502, -0.128718, -2.24026, -0.219041, 1.13245, -0.982686, 1.08375, 0.928698, -1.19184, -0.546882, 0.445512,
+    -0.245202, -0.445646]
+  - [0.195552, 0.0396663, -0.165476, -2.25737, -0.205125, 1.12516, -0.994895, 1.08799, 0.871511, -1.20156, -0.566242, 0.459673,
+    -0.236918, -0.375008]
+  - [0.230835, 0.0662605, -0.204735, -2.27608, -0.190033, 1.11764, -1.00546, 1.08758, 0.805888, -1.21479, -0.584685, 0.473381,
+    -0.231648, -0.300477]
+  - [0.265141, 0.0900495, -0.243326, -2.29481, -0.175051, 1.11048, -1.01341, 1.08473, 0.734686, -1.22674, -0.599582, 0.481638,
+    -0.227215, -0.226811]
+  - [0.298726, 0.111384, -0.281657, -2.31368, -0.160108, 1.10354, -1.01895, 1.07871, 0.663093, -1.23959, -0.611854, 0.484526,
+    -0.221619, -0.153021]
+  - [0.330352, 0.129728, -0.31839, -2.33194, -0.1458, 1.09702, -1.02212, 1.06863, 0.60119, -1.24974, -0.622035, 0.485238,
+    -0.220954, -0.0872126]
+  - [0.359324, 0.14507, -0.352697, -2.34907, -0.132506, 1.09102, -1.02328, 1.05692, 0.542113, -1.26051, -0.629173, 0.485633,
+    -0.220384, -0.026637]
+  - [0.389626, 0.159582, -0.389407, -2.36742, -0.118413, 1.08466, -1.02262, 1.03912, 0.482341, -1.27273, -0.635716, 0.486283,
+    -0.220214, 0.0395298]
+  - [0.418547, 0.171969, -0.425369, -2.38536, -0.104792, 1.07846, -1.02015, 1.0204, 0.420704, -1.28371, -0.639936, 0.485098,
+    -0.22005, 0.104543]
+  - [0.447004, 0.182733, -0.461799, -2.40342, -0.0912314, 1.0722, -1.0159, 0.99868, 0.359324, -1.29504, -0.640508, 0.479412,
+    -0.221695, 0.17024]
+  - [0.474787, 0.191825, -0.498556, -2.42146, -0.0778432, 1.06586, -1.0099, 0.974685, 0.302353, -1.30403, -0.637841, 0.471993,
+    -0.225135, 0.231458]
+  - [0.5023, 0.199381, -0.53634, -2.43975, -0.0644404, 1.05931, -1.00199, 0.947011, 0.243148, -1.31597, -0.632433, 0.460853,
+    -0.229628, 0.293097]
+  - [0.528183, 0.205134, -0.573344, -2.45734, -0.0517052, 1.05283, -0.992676, 0.91853, 0.187828, -1.32598, -0.627206, 0.450094,
+    -0.234177, 0.350865]
+  - [0.554549, 0.209557, -0.61277, -2.47569, -0.0386056, 1.04583, -0.98113, 0.882639, 0.128764, -1.33767, -0.616276, 0.438275,
+    -0.235545, 0.409998]
+  - [0.583846, 0.212606, -0.659102, -2.49662, -0.0238982, 1.03746, -0.965542, 0.833964, 0.0638712, -1.34777, -0.601619, 0.418628,
+    -0.244361, 0.477254]
+  - [0.608711, 0.213483, -0.701008, -2.51487, -0.0112887, 1.02971, -0.949696, 0.788359, 0.0137866, -1.35734, -0.585178, 0.401213,
+    -0.251882, 0.532184]
+  - [0.631267, 0.212726, -0.74161, -2.53187, 0.000253586, 1.02203, -0.93287, 0.741069, -0.035272, -1.36828, -0.565323, 0.380689,
+    -0.261878, 0.581478]
+  - [0.655398, 0.210018, -0.788534, -2.55058, 0.0127131, 1.01291, -0.911759, 0.688067, -0.0933591, -1.37951, -0.539032, 0.35504,
+    -0.271746, 0.635487]
+  - [0.672172, 0.206786, -0.823858, -2.56397, 0.0214438, 1.00586, -0.894793, 0.643031, -0.136857, -1.38871, -0.515834, 0.334305,
+    -0.277955, 0.67443]
+  - [0.694614, 0.200326, -0.87577, -2.58245, 0.0332152, 0.995184, -0.86834, 0.577327, -0.192497, -1.39691, -0.48153, 0.302147,
+    -0.290251, 0.726623]
+  - [0.712685, 0.192819, -0.923005, -2.59794, 0.0427722, 0.985113, -0.842839, 0.514614, -0.239671, -1.39998, -0.444647, 0.270759,
+    -0.300246, 0.768635]
+  - [0.726615, 0.185125, -0.964239, -2.61037, 0.0501853, 0.976031, -0.819588, 0.457194, -0.276751, -1.40283, -0.409292, 0.242943,
+    -0.309579, 0.800518]
+  - [0.740302, 0.175221, -1.01106, -2.62317, 0.0575054, 0.965369, -0.792185, 0.389985, -0.31158, -1.40715, -0.369509, 0.206239,
+    -0.321857, 0.834922]
+  - [0.751265, 0.164699, -1.05591, -2.63405, 0.0633851, 0.954792, -0.765061, 0.322523, -0.341819, -1.40983, -0.32881, 0.171791,
+    -0.337491, 0.860987]
+  - [0.759683, 0.15389, -1.09844, -2.64306, 0.0678954, 0.944419, -0.738647, 0.258411, -0.365112, -1.40845, -0.287547, 0.137476,
+    -0.349987, 0.880906]
+  - [0.767045, 0.140438, -1.14792, -2.65187, 0.0718033, 0.931911, -0.707189, 0.182704, -0.389923, -1.4061, -0.233017, 0.095188,
+    -0.361204, 0.901777]
+  - [0.771135, 0.128685, -1.18892, -2.65774, 0.0739092, 0.921179, -0.680629, 0.117363, -0.405476, -1.40394, -0.18608, 0.0601885,
+    -0.371949, 0.914784]
+  - [0.773532, 0.114621, -1.23601, -2.6628, 0.0750018, 0.90842, -0.649666, 0.047364, -0.422898, -1.39788, -0.129373, 0.0210641,
+    -0.385591, 0.923066]
+  - [0.773435, 0.100054, -1.28319, -2.66599, 0.0746216, 0.895156, -0.618258, -0.0218575, -0.432116, -1.38566, -0.0739348,
+    -0.021264, -0.395099, 0.925948]
+  - [0.77148, 0.087913, -1.32168, -2.66713, 0.0731772, 0.883971, -0.592429, -0.082116, -0.435592, -1.37417, -0.0290818, -0.059019,
+    -0.402401, 0.924998]
+  - [0.76701, 0.0735585, -1.36659, -2.66673, 0.0701359, 0.870487, -0.562137, -0.156912, -0.436476, -1.36063, 0.0251308, -0.105663,
+    -0.414246, 0.920887]
+  - [0.760002, 0.0589013, -1.41216, -2.6643, 0.0654791, 0.856309, -0.531311, -0.232593, -0.434001, -1.34671, 0.0854356, -0.151573,
+    -0.422241, 0.912268]
+  - [0.752449, 0.0470331, -1.44913, -2.66078, 0.0604833, 0.844429, -0.506304, -0.291972, -0.426623, -1.33252, 0.13751, -0.19306,
+    -0.43178, 0.900915]
+  - [0.740497, 0.0322939, -1.49552, -2.65423, 0.0525561, 0.829017, -0.475008, -0.366214, -0.414954, -1.30643, 0.20522, -0.243067,
+    -0.440947, 0.881204]
+  - [0.728421, 0.0202838, -1.53405, -2.64692, 0.0444915, 0.815776, -0.44915, -0.425082, -0.396615, -1.28295, 0.261801, -0.28588,
+    -0.447323, 0.862189]
+  - [0.71304, 0.00763117, -1.57579, -2.63696, 0.0341245, 0.800959, -0.42135, -0.487517, -0.376236, -1.25638, 0.323212, -0.331768,
+    -0.451261, 0.836061]
+  - [0.695162, -0.00449176, -1.61746, -2.62471, 0.0219307, 0.785648, -0.393894, -0.551829, -0.348817, -1.22742, 0.383296,
+    -0.37985, -0.455712, 0.804577]
+  - [0.67577, -0.0153673, -1.65695, -2.61084, 0.00852611, 0.770639, -0.368231, -0.611537, -0.322672, -1.19296, 0.443322, -0.425666,
+    -0.457919, 0.773335]
+  - [0.655437, -0.0248274, -1.69372, -2.59577, -0.00572844, 0.756199, -0.344709, -0.667531, -0.290113, -1.15931, 0.499296,
+    -0.472247, -0.458885, 0.738205]
+  - [0.634408, -0.0328923, -1.72786, -2.57972, -0.0206893, 0.742358, -0.323261, -0.712739, -0.258216, -1.12425, 0.551584,
+    -0.512243, -0.458762, 0.702044]
+  - [0.613525, -0.0394657, -1.75869, -2.56338, -0.0357668, 0.729484, -0.304271, -0.759454, -0.222826, -1.08996, 0.59847, -0.55101,
+    -0.459365, 0.66678]
+  - [0.590933, -0.0451769, -1.78919, -2.54532, -0.0523269, 0.716371, -0.285894, -0.804746, -0.185566, -1.05076, 0.644063,
+    -0.590811, -0.456008, 0.628222]
+  - [0.567456, -0.049754, -1.81826, -2.52617, -0.0698143, 0.703503, -0.268815, -0.844566, -0.148294, -1.00913, 0.688675, -0.629208,
+    -0.451589, 0.589264]
+  - [0.542126, -0.0532778, -1.84701, -2.50512, -0.0890092, 0.69038, -0.252407, -0.878832, -0.106185, -0.966126, 0.730111,
+    -0.668867, -0.446944, 0.547116]
+  - [0.51642, -0.0554897, -1.8738, -2.48337, -0.108843, 0.677772, -0.237621, -0.907559, -0.0641132, -0.921679, 0.769255, -0.706108,
+    -0.438527, 0.504016]
+  - [0.490647, -0.0564429, -1.89854, -2.46122, -0.129091, 0.665769, -0.224455, -0.935611, -0.0219711, -0.878342, 0.807351,
+    -0.742373, -0.430342, 0.459562]
+  - [0.462369, -0.0560961, -1.92347, -2.43652, -0.151749, 0.653287, -0.21176, -0.964331, 0.0220457, -0.829847, 0.845125, -0.779753,
+    -0.419236, 0.41226]
+  - [0.436394, -0.0545801, -1.94455, -2.41351, -0.172972, 0.642399, -0.201543, -0.985369, 0.0639903, -0.782582, 0.877239,
+    -0.812504, -0.406941, 0.370805]
+  - [0.406417, -0.0514471, -1.96684, -2.38659, -0.197981, 0.630493, -0.191347, -1.00806, 0.117248, -0.728829, 0.909126, -0.849021,
+    -0.393666, 0.325511]
+  - [0.378748, -0.0472792, -1.98563, -2.3614, -0.221577, 0.620105, -0.183347, -1.02397, 0.167025, -0.676115, 0.934612, -0.880407,
+    -0.377824, 0.283361]
+  - [0.349319, -0.0415209, -2.00382, -2.33428, -0.247243, 0.609679, -0.176243, -1.03795, 0.218199, -0.621192, 0.959693, -0.911014,
+    -0.361614, 0.236515]
+  - [0.319803, -0.0344051, -2.02031, -2.30674, -0.273601, 0.599853, -0.170479, -1.04791, 0.26819, -0.564733, 0.980648, -0.941813,
+    -0.341135, 0.191273]
+  - [0.287991, -0.0252385, -2.0362, -2.2767, -0.302741, 0.58997, -0.16572, -1.05435, 0.320763, -0.504251, 1.00063, -0.974946,
+    -0.318654, 0.142024]
+  - [0.257097, -0.0148272, -2.04978, -2.24718, -0.331821, 0.581096, -0.162501, -1.06095, 0.373107, -0.446261, 1.01594, -1.00542,
+    -0.296342, 0.0953787]
+  - [0.227959, -0.00364218, -2.06097, -2.21903, -0.359997, 0.573388, -0.160678, -1.06048, 0.420663, -0.389464, 1.02742, -1.0307,
+    -0.270471, 0.0563715]
+  - [0.198683, 0.00896537, -2.07063, -2.19048, -0.389096, 0.566323, -0.160012, -1.05832, 0.468929, -0.332156, 1.03395, -1.0584,
+    -0.245715, 0.0155751]
+  - [0.169052, 0.0231204, -2.07882, -2.1613, -0.419389, 0.559878, -0.160475, -1.0516, 0.519666, -0.272014, 1.03907, -1.08604,
+    -0.219969, -0.0226515]
+  - [0.138649, 0.0392172, -2.08548, -2.13107, -0.451466, 0.554081, -0.16218, -1.04269, 0.569072, -0.21122, 1.0403, -1.11213,
+    -0.191049, -0.0668328]
+  - [0.110209, 0.0557336, -2.09012, -2.10255, -0.482435, 0.549438, -0.164865, -1.03112, 0.61586, -0.151292, 1.03817, -1.13399,
+    -0.161497, -0.108238]
+  - [0.0814789, 0.0739149, -2.0932, -2.0735, -0.51475, 0.545572, -0.168649, -1.01614, 0.660231, -0.0910294, 1.03212, -1.15412,
+    -0.127424, -0.145837]
+  - [0.051515, 0.094586, -2.09461, -2.04297, -0.549676, 0.542513, -0.173767, -0.999281, 0.709216, -0.0284835, 1.02191, -1.17881,
+    -0.0898935, -0.184154]
+  - [0.0218497, 0.116861, -2.0941, -2.01251, -0.585603, 0.540553, -0.180019, -0.980175, 0.752205, 0.0334493, 1.00855, -1.20163,
+    -0.0535514, -0.218841]
+  - [-0.00684603, 0.140253, -2.0917, -1.98286, -0.621783, 0.539789, -0.187221, -0.958322, 0.793503, 0.0955677, 0.990394, -1.22333,
+    -0.0151631, -0.251771]
+  - [-0.0362535, 0.166247, -2.08715, -1.9523, -0.660483, 0.540295, -0.195806, -0.930765, 0.83654, 0.162892, 0.96756, -1.24366,
+    0.0290466, -0.284461]
+  - [-0.0633925, 0.192225, -2.08093, -1.92396, -0.697853, 0.542086, -0.204858, -0.899554, 0.880317, 0.226158, 0.941902, -1.26067,
+    0.0715743, -0.313106]
+  - [-0.0908619, 0.220629, -2.07247, -1.89517, -0.737495, 0.545364, -0.215163, -0.867647, 0.922649, 0.290686, 0.909087, -1.27529,
+    0.120108, -0.341345]
+  - [-0.115923, 0.248602, -2.06266, -1.86885, -0.775492, 0.549846, -0.225626, -0.834223, 0.955901, 0.351811, 0.881217, -1.28686,
+    0.167105, -0.362822]
+  - [-0.142206, 0.280294, -2.04998, -1.84124, -0.817508, 0.55633, -0.237753, -0.797286, 0.990296, 0.414023, 0.84546, -1.30308,
+    0.218915, -0.380968]
+  - [-0.163765, 0.308322, -2.0375, -1.81862, -0.853898, 0.563256, -0.248648, -0.762569, 1.01667, 0.465737, 0.808575, -1.31424,
+    0.266127, -0.396256]
+  - [-0.187149, 0.341036, -2.02161, -1.79418, -0.895626, 0.572681, -0.261489, -0.725473, 1.04484, 0.520223, 0.760842, -1.32642,
+    0.316783, -0.412112]
+  - [-0.209021, 0.374125, -2.0042, -1.77148, -0.937158, 0.583646, -0.274547, -0.685984, 1.06826, 0.574966, 0.709758, -1.33565,
+    0.370441, -0.42253]
+  - [-0.2273, 0.403918, -1.98745, -1.7527, -0.974078, 0.59474, -0.286312, -0.651394, 1.08703, 0.621104, 0.669187, -1.34167,
+    0.419872, -0.427825]
+  - [-0.244433, 0.433878, -1.96965, -1.73532, -1.01084, 0.607056, -0.298109, -0.615903, 1.10165, 0.66508, 0.622283, -1.34655,
+    0.467626, -0.432347]
+  - [-0.261453, 0.465888, -1.94962, -1.71836, -1.04981, 0.621495, -0.310635, -0.576822, 1.11511, 0.706223, 0.572352, -1.35267,
+    0.519974, -0.433689]
+  - [-0.279284, 0.502243, -1.92568, -1.70106, -1.09378, 0.639509, -0.324712, -0.532547, 1.12431, 0.752878, 0.513236, -1.35676,
+    0.576021, -0.431168]
+  - [-0.294909, 0.536954, -1.9017, -1.68644, -1.13558, 0.658356, -0.337955, -0.493236, 1.12988, 0.796262, 0.457818, -1.36109,
+    0.631195, -0.425547]
+  - [-0.308359, 0.569435, -1.87827, -1.67443, -1.17463, 0.677499, -0.350128, -0.458093, 1.13204, 0.832339, 0.403206, -1.36221,
+    0.684377, -0.420416]
+  - [-0.321877, 0.605033, -1.85155, -1.66309, -1.21745, 0.700207, -0.363183, -0.417865, 1.13027, 0.863659, 0.340072, -1.36185,
+    0.744176, -0.41182]
+  - [-0.333005, 0.637094, -1.82655, -1.65454, -1.25611, 0.722288, -0.37464, -0.381079, 1.1267, 0.885122, 0.283359, -1.36044,
+    0.795791, -0.401117]
+  - [-0.34356, 0.670383, -1.79967, -1.64733, -1.29645, 0.746933, -0.386192, -0.342748, 1.11976, 0.911279, 0.223634, -1.35652,
+    0.848321, -0.385575]
+  - [-0.352356, 0.70082, -1.77427, -1.64226, -1.33358, 0.771092, -0.396409, -0.30943, 1.10922, 0.931878, 0.16986, -1.35326,
+    0.8988, -0.369302]
+  - [-0.360612, 0.732221, -1.74723, -1.63858, -1.37222, 0.797752, -0.406563, -0.278535, 1.09382, 0.950729, 0.109244, -1.34929,
+    0.950173, -0.349312]
+  - [-0.368549, 0.765806, -1.71736, -1.63646, -1.41404, 0.828382, -0.416933, -0.246563, 1.07362, 0.966192, 0.0491657, -1.34329,
+    1.00655, -0.326533]
+  - [-0.375474, 0.798752, -1.68706, -1.63629, -1.45568, 0.860747, -0.426554, -0.214234, 1.04892, 0.977653, -0.00943908, -1.33602,
+    1.06209, -0.301013]
+  - [-0.381068, 0.828733, -1.65862, -1.63785, -1.49422, 0.892378, -0.434777, -0.184004, 1.02644, 0.983803, -0.0618311, -1.32835,
+    1.10767, -0.275557]
+  - [-0.385883, 0.857902, -1.63011, -1.64104, -1.53244, 0.925369, -0.442229, -0.155461, 1.00083, 0.987947, -0.118454, -1.31925,
+    1.1669, -0.2494]
+  - [-0.390151, 0.887443, -1.60033, -1.64608, -1.57202, 0.961286, -0.44915, -0.131809, 0.970237, 0.98897, -0.182162, -1.3109,
+    1.22085, -0.219213]
+  - [-0.393756, 0.916313, -1.57028, -1.65294, -1.61174, 0.999149, -0.455222, -0.112025, 0.935881, 0.986281, -0.244645, -1.29936,
+    1.27118, -0.189011]
+  - [-0.396409, 0.940912, -1.54388, -1.6604, -1.64655, 1.03385, -0.459782, -0.0960455, 0.900866, 0.977245, -0.29459, -1.28751,
+    1.30726, -0.159439]
+  - [-0.398804, 0.966782, -1.51524, -1.67008, -1.68432, 1.07317, -0.463872, -0.0775318, 0.857922, 0.9641, -0.344925, -1.27511,
+    1.3412, -0.128188]
+  - [-0.40073, 0.991264, -1.48723, -1.68112, -1.72137, 1.11344, -0.466984, -0.0619452, 0.8154, 0.949858, -0.393298, -1.25559,
+    1.39011, -0.0973453]
+  - [-0.402226, 1.01358, -1.46083, -1.69302, -1.75651, 1.15321, -0.469069, -0.0497494, 0.77579, 0.933321, -0.436864, -1.23736,
+    1.42704, -0.0617091]
+  - [-0.403466, 1.03508, -1.43448, -1.7064, -1.79188, 1.19486, -0.470263, -0.0403575, 0.735174, 0.912883, -0.47998, -1.22236,
+    1.46625, -0.0311939]
+  - [-0.404447, 1.05431, -1.41004, -1.72025, -1.82508, 1.23547, -0.470528, -0.0350302, 0.693147, 0.888217, -0.519768, -1.20702,
+    1.49781, -0.00129268]
+  - [-0.405332, 1.07303, -1.38528, -1.73574, -1.85919, 1.27873, -0.469906, -0.0302912, 0.643064, 0.857598, -0.557775, -1.19421,
+    1.53096, 0.0288723]
+  - [-0.406151, 1.09037, -1.36133, -1.75226, -1.8928, 1.32296, -0.468367, -0.0300674, 0.593036, 0.82753, -0.592299, -1.17588,
+    1.56438, 0.0609269]
+  - [-0.406973, 1.10625, -1.33831, -1.76967, -1.9258, 1.36796, -0.465931, -0.0313376, 0.541695, 0.797371, -0.622884, -1.15575,
+    1.59424, 0.0970924]
+  - [-0.407829, 1.12005, -1.31722, -1.7871, -1.95679, 1.4117, -0.462773, -0.0349955, 0.492882, 0.764236, -0.649773, -1.13654,
+    1.62134, 0.125908]
+  - [-0.408892, 1.1333, -1.29571, -1.80651, -1.98935, 1.45924, -0.458522, -0.0404012, 0.438822, 0.728157, -0.677221, -1.11339,
+    1.64648, 0.1574]
+  - [-0.410163, 1.14481, -1.2756, -1.82635, -2.02085, 1.50686, -0.45346, -0.0476013, 0.382719, 0.687058, -0.700703, -1.09127,
+    1.67088, 0.187516]
+  - [-0.41173, 1.15475, -1.25663, -1.84682, -2.05178, 1.55521, -0.447557, -0.0589515, 0.326955, 0.646306, -0.718284, -1.06833,
+    1.69103, 0.216071]
+  - [-0.413633, 1.16298, -1.23911, -1.86753, -2.08168, 1.60356, -0.440938, -0.0714515, 0.270488, 0.604763, -0.733943, -1.04303,
+    1.70892, 0.241653]
+  - [-0.415914, 1.16955, -1.22306, -1.88832, -2.11051, 1.65168, -0.433697, -0.0871047, 0.215408, 0.557758, -0.743852, -1.02039,
+    1.72035, 0.26527]
+  - [-0.418667, 1.17455, -1.20829, -1.9094, -2.13867, 1.70025, -0.425765, -0.103538, 0.160401, 0.509974, -0.752803, -0.995154,
+    1.72856, 0.289051]
+  - [-0.422082, 1.17806, -1.19435, -1.93147, -2.16716, 1.75102, -0.416858, -0.123466, 0.0996958, 0.458226, -0.757684, -0.968802,
+    1.73944, 0.312212]
+  - [-0.426075, 1.17984, -1.18204, -1.95334, -2.19451, 1.80141, -0.407442, -0.145161, 0.0449021, 0.407072, -0.75735, -0.939864,
+    1.74588, 0.33255]
+  - [-0.430676, 1.17995, -1.17131, -1.97493, -2.22077, 1.85139, -0.397591, -0.166787, -0.00857448, 0.358599, -0.753829, -0.907439,
+    1.74885, 0.351005]
+  - [-0.435709, 1.17854, -1.16244, -1.99537, -2.24503, 1.89908, -0.38776, -0.191013, -0.0595836, 0.309902, -0.746579, -0.879549,
+    1.74822, 0.365426]
+  - [-0.442504, 1.175, -1.15371, -2.01916, -2.27265, 1.95525, -0.375695, -0.221928, -0.126967, 0.251351, -0.73624, -0.845919,
+    1.74351, 0.378189]
+  - [-0.449231, 1.17023, -1.14767, -2.03948, -2.29577, 2.00398, -0.364845, -0.249394, -0.187069, 0.198034, -0.723263, -0.815379,
+    1.73522, 0.388388]
+  - [-0.456692, 1.16398, -1.14311, -2.05922, -2.31787, 2.05216, -0.353819, -0.276445, -0.242075, 0.145784, -0.702353, -0.785556,
+    1.72552, 0.396507]
+  - [-0.464926, 1.15627, -1.13997, -2.07837, -2.33905, 2.09993, -0.34264, -0.304823, -0.296529, 0.0941947, -0.681402, -0.752747,
+    1.71374, 0.403043]
+  - [-0.474811, 1.14623, -1.13814, -2.0985, -2.3611, 2.15147, -0.330354, -0.336916, -0.350368, 0.0436805, -0.656048, -0.717125,
+    1.6967, 0.406599]
+  - [-0.484782, 1.1355, -1.13791, -2.11627, -2.38043, 2.19839, -0.319014, -0.367287, -0.403251, -0.00125318, -0.629264, -0.682531,
+    1.68037, 0.405471]
+  - [-0.496814, 1.12199, -1.13927, -2.13498, -2.40071, 2.24965, -0.306521, -0.396969, -0.456727, -0.0538207, -0.598094, -0.644691,
+    1.65587, 0.404241]
+  - [-0.509632, 1.10711, -1.14219, -2.15228, -2.41949, 2.29918, -0.294409, -0.433039, -0.50854, -0.10814, -0.560874, -0.608885,
+    1.6272, 0.398058]
+  - [-0.522415, 1.09194, -1.14628, -2.16729, -2.43586, 2.3443, -0.283402, -0.465211, -0.557942, -0.160522, -0.525514, -0.574597,
+    1.59803, 0.39041]
+  - [-0.537965, 1.07315, -1.15246, -2.18304, -2.45324, 2.39451, -0.271259, -0.499514, -0.610205, -0.211883, -0.479473, -0.534197,
+    1.56168, 0.378348]
+  - [-0.552123, 1.05581, -1.159, -2.19532, -2.46702, 2.43643, -0.261274, -0.529769, -0.653354, -0.255009, -0.440194, -0.496617,
+    1.53045, 0.362891]
+  - [-0.567946, 1.03626, -1.16712, -2.20708, -2.48054, 2.47973, -0.251179, -0.559212, -0.695011, -0.295395, -0.39756, -0.457549,
+    1.49548, 0.344228]
+  - [-0.584446, 1.01571, -1.17631, -2.21743, -2.49285, 2.52147, -0.241732, -0.591047, -0.734466, -0.335428, -0.351281, -0.419094,
+    1.45648, 0.324699]
+  - [-0.602657, 0.992898, -1.18713, -2.22687, -2.50461, 2.56407, -0.232472, -0.6203, -0.774571, -0.374457, -0.299607, -0.378597,
+    1.41116, 0.301843]
+  - [-0.620449, 0.970502, -1.19825, -2.2343, -2.51451, 2.60262, -0.22452, -0.645039, -0.809906, -0.40869, -0.249002, -0.340897,
+    1.36861, 0.27815]
+  - [-0.63917, 0.94684, -1.2104, -2.24041, -2.52344, 2.6403, -0.217242, -0.669953, -0.846184, -0.441103, -0.198086, -0.301026,
+    1.31296, 0.250557]
+  - [-0.658495, 0.922324, -1.22334, -2.24506, -2.53124, 2.67643, -0.21083, -0.693451, -0.87992, -0.469437, -0.148145, -0.262755,
+    1.25746, 0.219011]
+  - [-0.67972, 0.895299, -1.2379, -2.2484, -2.53832, 2.71324, -0.205013, -0.71706, -0.91576, -0.496314, -0.0937132, -0.220849,
+    1.20298, 0.182929]
+  - [-0.700792, 0.868362, -1.25263, -2.25005, -2.54398, 2.74711, -0.200437, -0.73938, -0.945899, -0.519517, -0.0435497, -0.181651,
+    1.14977, 0.146281]
+  - [-0.722058, 0.841068, -1.26769, -2.25016, -2.54844, 2.77885, -0.196988, -0.75528, -0.97192, -0.537356, 0.00661795, -0.14433,
+    1.10167, 0.108021]
+  - [-0.743333, 0.813634, -1.2829, -2.24879, -2.55173, 2.80832, -0.194696, -0.769235, -0.996774, -0.551882, 0.05876, -0.106423,
+    1.04545, 0.0696278]
+  - [-0.767365, 0.782473, -1.30017, -2.24556, -2.55411, 2.83906, -0.193481, -0.784595, -1.02107, -0.566858, 0.117732, -0.0642949,
+    0.978764, 0.0266874]
+  - [-0.789593, 0.753466, -1.31617, -2.24109, -2.55516, 2.86527, -0.193626, -0.796964, -1.04155, -0.574013, 0.172271, -0.0269838,
+    0.918262, -0.014029]
+  - [-0.817026, 0.717377, -1.33588, -2.23367, -2.555, 2.89486, -0.195495, -0.807459, -1.06405, -0.57849, 0.23664, 0.0170339,
+    0.839873, -0.0694343]
+  - [-0.84138, 0.685022, -1.35326, -2.22538, -2.55354, 2.91867, -0.198751, -0.807291, -1.0819, -0.577139, 0.292627, 0.0562479,
+    0.770385, -0.123249]
+  - [-0.867229, 0.650298, -1.37154, -2.21486, -2.55069, 2.94154, -0.203879, -0.811653, -1.09636, -0.572045, 0.351114, 0.100396,
+    0.692155, -0.179557]
+  - [-0.890592, 0.618513, -1.38784, -2.20385, -2.54697, 2.96012, -0.210056, -0.812999, -1.10838, -0.564616, 0.400721, 0.138042,
+    0.621302, -0.232881]
+  - [-0.912808, 0.587872, -1.4031, -2.19203, -2.5424, 2.97596, -0.217359, -0.810086, -1.11863, -0.552915, 0.446139, 0.17547,
+    0.554241, -0.283166]
+  - [-0.936162, 0.555156, -1.41882, -2.17818, -2.53652, 2.99071, -0.226611, -0.797874, -1.12848, -0.535177, 0.49038, 0.214455,
+    0.482987, -0.335092]
+  - [-0.960125, 0.520953, -1.43455, -2.16242, -2.52929, 3.0038, -0.237895, -0.783441, -1.1347, -0.513765, 0.536417, 0.253682,
+    0.408192, -0.391063]
+  - [-0.982647, 0.488126, -1.44889, -2.14613, -2.52136, 3.01417, -0.250276, -0.772158, -1.13824, -0.488447, 0.576558, 0.288961,
+    0.333133, -0.445922]
+  - [-1.00492, 0.454881, -1.46257, -2.12851, -2.51234, 3.02248, -0.264399, -0.754781, -1.14028, -0.460668, 0.616454, 0.321773,
+    0.258605, -0.503607]
+  - [-1.02709, 0.420852, -1.47558, -2.10937, -2.50211, 3.02873, -0.280528, -0.737303, -1.14152, -0.426791, 0.653853, 0.355791,
+    0.183163, -0.564191]
+  - [-1.04986, 0.384783, -1.48821, -2.08795, -2.4902, 3.0329, -0.29947, -0.711314, -1.14105, -0.385393, 0.687803, 0.390345,
+    0.106456, -0.623047]
+  - [-1.07253, 0.347448, -1.49988, -2.06463, -2.47674, 3.03457, -0.321102, -0.681478, -1.13809, -0.340707, 0.723625, 0.424121,
+    0.0252676, -0.685062]
+  - [-1.09164, 0.3146, -1.50885, -2.0432, -2.46394, 3.03376, -0.341911, -0.651039, -1.13439, -0.295374, 0.750125, 0.452783,
+    -0.0494589, -0.738188]
+  - [-1.10961, 0.282283, -1.51638, -2.02133, -2.4505, 3.03087, -0.364024, -0.617778, -1.12895, -0.249432, 0.770378, 0.479656,
+    -0.122781, -0.791553]
+  - [-1.12517, 0.252917, -1.52204, -2.00085, -2.43757, 3.02645, -0.385537, -0.586433, -1.12151, -0.202268, 0.786794, 0.502885,
+    -0.188976, -0.839323]
+  - [-1.14238, 0.218535, -1.52715, -1.97621, -2.42159, 3.01912, -0.412454, -0.546391, -1.11452, -0.145555, 0.804112, 0.529221,
+    -0.263507, -0.893384]
+  - [-1.15632, 0.188767, -1.5301, -1.95434, -2.40701, 3.0108, -0.437342, -0.508513, -1.105, -0.094702, 0.812211, 0.549015,
+    -0.327767, -0.940086]
+  - [-1.17027, 0.15667, -1.53167, -1.93028, -2.39054, 2.99979, -0.465831, -0.462791, -1.09401, -0.0358041, 0.826088, 0.571928,
+    -0.397994, -0.990811]
+  - [-1.18202, 0.127183, -1.53153, -1.90779, -2.37474, 2.98776, -0.493547, -0.419117, -1.08397, 0.0200943, 0.828164, 0.591081,
+    -0.46228, -1.03706]
+  - [-1.19316, 0.0963857, -1.52968, -1.88399, -2.35757, 2.97325, -0.524075, -0.374303, -1.07269, 0.0808468, 0.831663, 0.610721,
+    -0.529016, -1.08409]
+  - [-1.20322, 0.0648443, -1.52582, -1.85935, -2.33928, 2.95623, -0.557095, -0.326037, -1.0625, 0.147395, 0.838224, 0.62758,
+    -0.594404, -1.13197]
+  - [-1.21156, 0.0344433, -1.52011, -1.83543, -2.321, 2.93776, -0.590601, -0.274229, -1.04794, 0.216207, 0.837602, 0.638949,
+    -0.658672, -1.17075]
+  - [-1.21818, 0.00549519, -1.51273, -1.81259, -2.30302, 2.91822, -0.62408, -0.22132, -1.03192, 0.282584, 0.832016, 0.64836,
+    -0.718176, -1.20753]
+  - [-1.22375, -0.0257422, -1.50252, -1.78796, -2.28301, 2.89497, -0.661954, -0.162217, -1.01608, 0.357902, 0.810816, 0.655969,
+    -0.782971, -1.24912]
+  - [-1.22753, -0.0564771, -1.49, -1.76384, -2.26273, 2.86982, -0.701041, -0.104075, -1.00033, 0.433147, 0.783666, 0.666962,
+    -0.842763, -1.28933]
+  - [-1.22949, -0.0868771, -1.47509, -1.74023, -2.24212, 2.8427, -0.741496, -0.0464016, -0.982718, 0.51121, 0.759311, 0.672897,
+    -0.89894, -1.32939]
+  - [-1.22966, -0.114339, -1.45931, -1.7192, -2.22308, 2.81624, -0.779598, 0.00784427, -0.966327, 0.58295, 0.735639, 0.67565,
+    -0.9529, -1.35951]
+  - [-1.22807, -0.14288, -1.44042, -1.69776, -2.20288, 2.78668, -0.820806, 0.066077, -0.949902, 0.655862, 0.706939, 0.675274,
+    -1.0072, -1.39162]
+  - [-1.2248, -0.17015, -1.41989, -1.67778, -2.18322, 2.75647, -0.861718, 0.125561, -0.933954, 0.725752, 0.676741, 0.674765,
+    -1.05763, -1.41652]
+  - [-1.21961, -0.197871, -1.39638, -1.65811, -2.16294, 2.72372, -0.904874, 0.188932, -0.916282, 0.801008, 0.640584, 0.673092,
+    -1.10334, -1.4384]
+  - [-1.21333, -0.222565, -1.3731, -1.64121, -2.14465, 2.69281, -0.944639, 0.246392, -0.895051, 0.8705, 0.60589, 0.665627,
+    -1.14097, -1.45603]
+  - [-1.20545, -0.246973, -1.34774, -1.62522, -2.1264, 2.66056, -0.98522, 0.3032, -0.878819, 0.938774, 0.566728, 0.656544,
+    -1.16809, -1.47134]
+  - [-1.19605, -0.270933, -1.32049, -1.6103, -2.10837, 2.62725, -1.02628, 0.358062, -0.857827, 1.00615, 0.527718, 0.647561,
+    -1.20261, -1.48752]
+  - [-1.18406, -0.296593, -1.28862, -1.59529, -2.08898, 2.58975, -1.0716, 0.416151, -0.833619, 1.07529, 0.47988, 0.63914,
+    -1.23841, -1.50135]
+  - [-1.17143, -0.319782, -1.2573, -1.58271, -2.07145, 2.55419, -1.11376, 0.469782, -0.81426, 1.14073, 0.433871, 0.624928,
+    -1.27779, -1.51278]
+  - [-1.15792, -0.341575, -1.22555, -1.57185, -2.055, 2.51928, -1.15444, 0.519366, -0.798052, 1.20223, 0.388649, 0.607331,
+    -1.30927, -1.51841]
+  - [-1.14243, -0.3638, -1.19076, -1.56185, -2.03831, 2.48217, -1.19698, 0.569522, -0.784724, 1.26204, 0.34051, 0.588822,
+    -1.33146, -1.52099]
+  - [-1.12413, -0.387235, -1.1513, -1.5526, -2.02088, 2.44135, -1.24299, 0.621969, -0.767228, 1.32533, 0.287877, 0.566546,
+    -1.35726, -1.5207]
 physical:
   active_constraints:
-  - effect: rigid_body_parameters
-    joint: 1
-    parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint1; without the constraint: smallest eigenvalue -0.00129)'
-  - effect: rigid_body_parameters
-    joint: 2
-    parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint2; without the constraint: smallest eigenvalue -0.00104)'
-  - effect: rigid_body_parameters
-    joint: 3
-    parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint3; without the constraint: smallest eigenvalue -0.0139)'
-  - effect: rigid_body_parameters
-    joint: 4
-    parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint4; without the constraint: smallest eigenvalue -0.0166)'
-  - effect: rigid_body_parameters
-    joint: 5
-    parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint5; without the constraint: smallest eigenvalue 0.00169)'
-  - effect: rigid_body_parameters
-    joint: 6
-    parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint6; without the constraint: smallest eigenvalue -0.0145)'
-  - effect: rigid_body_parameters
-    joint: 7
-    parameter: pseudo_inertia
-    bound: '> 0 (link of joint panda_joint7; without the constraint: smallest eigenvalue -0.00401)'
+  - {effect: stribeck_friction, joint: 6, parameter: F_s, bound: '>= 0'}
+  - {effect: rigid_body_parameters, joint: 1, parameter: pseudo_inertia, bound: '> 0 (link of joint panda_joint1; without
+      the constraint: smallest eigenvalue -0.0107)'}
+  - {effect: rigid_body_parameters, joint: 2, parameter: pseudo_inertia, bound: '> 0 (link of joint panda_joint2; without
+      the constraint: smallest eigenvalue -0.00125)'}
+  - {effect: rigid_body_parameters, joint: 3, parameter: pseudo_inertia, bound: '> 0 (link of joint panda_joint3; without
+      the constraint: smallest eigenvalue -0.0123)'}
+  - {effect: rigid_body_parameters, joint: 4, parameter: pseudo_inertia, bound: '> 0 (link of joint panda_joint4; without
+      the constraint: smallest eigenvalue -0.0296)'}
+  - {effect: rigid_body_parameters, joint: 5, parameter: pseudo_inertia, bound: '> 0 (link of joint panda_joint5; without
+      the constraint: smallest eigenvalue -0.0037)'}
+  - {effect: rigid_body_parameters, joint: 6, parameter: pseudo_inertia, bound: '> 0 (link of joint panda_joint6; without
+      the constraint: smallest eigenvalue -0.0132)'}
+  - {effect: rigid_body_parameters, joint: 7, parameter: pseudo_inertia, bound: '> 0 (link of joint panda_joint7; without
+      the constraint: smallest eigenvalue -0.00335)'}
   lambda: 0.01
-  validation: leave-region-out on the fit part (4 configuration-space regions, 0.05 s guard)
+  validation: leave-region-out on the fit part (4 configuration-space regions, 0.16 s guard)
