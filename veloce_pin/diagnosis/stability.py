@@ -485,10 +485,10 @@ __all__ = ["Bootstrap", "StableSelection", "select_stable", "naming_threshold", 
 
 
 def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
-                    heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
+                    heldout_fraction: float = 0.3, window_s: float | str | None = None, degree: int = 3,
                     criteria: engine.SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
                     validation_logs: Sequence = (), bootstrap: Bootstrap | None = None, physical: bool = True):
-    """:func:`veloce_pin.diagnosis.engine.diagnose` with stable naming (``stable=True``: :func:`select_stable`) and,
+    """:func:`veloce_pin.diagnosis.engine.diagnose` (its ``window_s`` default) with stable naming (``stable=True``: :func:`select_stable`) and,
     with ``physical``, the physically consistent refit (:func:`veloce_pin.diagnosis.physical.physical_refit`);
     ``validation_logs`` are the diagnosis' validation logs (selection, score and the refit's lambda on them).
 
