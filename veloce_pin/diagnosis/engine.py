@@ -995,8 +995,9 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     nominal has no friction, so a friction coefficient < 0 is non-physical); off for a nominal that already models
     friction and drives (VELOCE's), whose candidates are changes of modelled quantities and may be negative.
 
-    ``window_s`` [s]: the filter window of the signals. ``"auto"``: chosen by the raw measured torque the filtered
-    motion explains (:func:`veloce_pin.diagnosis.window.choose_window`; JSON ``window_choice``). Default (None):
+    ``window_s`` [s]: the filter window of the signals. ``"auto"``: chosen by the raw measured torque that the
+    acceleration filtered with it explains (:func:`veloce_pin.diagnosis.window.choose_window`; JSON
+    ``window_choice``). Default (None):
     ``"auto"`` for a nominal model with link inertial parameters (a URDF robot, whose logs come from any sensor and
     sampling), :data:`DEFAULT_WINDOW_S` otherwise.
 
@@ -1025,6 +1026,8 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
             raise ArgumentError(f"window_s must be a window [s] or 'auto', got {window_s!r}")
         from veloce_pin.diagnosis.window import choose_window
 
+        for lg in _as_logs(log) + _as_logs(validation):  # a log no window can help, refused as it is
+            check_excitation(lg, n_joints=len(model.joint_names), source="diagnosis: log")
         window_choice = choose_window(log, model, validation, degree, heldout_fraction)
         window_s = window_choice.window_s
     for lg in _as_logs(log) + _as_logs(validation):
@@ -1474,7 +1477,6 @@ class _Problem:
                 if np.count_nonzero(mask[self.fit, j]) < 10 or np.count_nonzero(mask[self.held, j]) < 10:
                     mask[:, j] = True  # (nearly) never moving: keep all its samples rather than none
             self.mask = mask
-
 
     def split(self, window_s: float) -> tuple[np.ndarray, np.ndarray]:
         """(fit, held-out) sample indices for a filter window ``window_s`` [s] (class doc): half a window left out at

@@ -35,15 +35,15 @@ scored by the weighted sum of squares S(lambda) = sum_j w_j ||r_j - A_j x||^2 / 
 on:
 
 * with validation logs (another motion of the robot), on their samples, x fitted on the whole fit part;
-* else by leave-region-out cross-validation on the fit part. The fit samples are cut into
-  :data:`LAMBDA_CV_REGIONS` regions of the configuration space (k-means on the joint positions, each joint scaled
-  by its standard deviation over the fit part); for each region, x is fitted on the fit samples outside it that are
-  more than :data:`LAMBDA_CV_GUARD_S` away in time from every sample inside it (the Gram matrices of the fit part
-  minus those of the left-out samples), and scores the samples inside it. Every fit sample is scored once, by a fit
-  that never saw that part of the configuration space. The held-out tail of a periodic excitation replays the fit
-  part's motion, so it cannot tell a weight that fits this trajectory from one that fits the robot; a region the
-  fit has not seen can. (The selection itself is scored on the tail pooled with these same folds by default,
-  ``diagnose(score="pooled")``, :mod:`veloce_pin.diagnosis.engine`.)
+* else by leave-region-out cross-validation on the fit part. The fit samples are cut into :data:`LAMBDA_CV_REGIONS`
+  regions of the configuration space (k-means on the joint positions, each joint scaled by its standard deviation
+  over the fit part); for each region, x is fitted on the fit samples outside it that are more than
+  :data:`LAMBDA_CV_GUARD_S` (at least the filter window) away in time from every sample inside it (the Gram matrices
+  of the fit part minus those of the left-out samples), and scores the samples inside it. Every fit sample is scored
+  once, by a fit that never saw that part of the configuration space. The held-out tail of a periodic excitation
+  replays the fit part's motion, so it cannot tell a weight that fits this trajectory from one that fits the robot;
+  a region the fit has not seen can. (The selection itself is scored on the tail pooled with these same folds by
+  default, ``diagnose(score="pooled")``, :mod:`veloce_pin.diagnosis.engine`.)
 
 The scored samples are cut into blocks of :data:`SCORE_BLOCK_S` (nearly independent, as the bootstrap blocks of
 :mod:`veloce_pin.diagnosis.stability`); with d_b the per-block difference of the sums of squares between lambda and
@@ -210,6 +210,11 @@ def one_standard_error(block_sums: dict, n_val: float) -> tuple[dict, dict, obje
     return scores, se, best
 
 
+def _window_of(design) -> float:
+    """The filter window [s] of the signals of ``design`` (0 where unknown)."""
+    return float(getattr(design, "window_s", 0.0))
+
+
 def region_folds(design, n_regions: int = LAMBDA_CV_REGIONS, guard_s: float = LAMBDA_CV_GUARD_S, seed: int = 0
                  ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Leave-region-out folds of the fit part of ``design`` (module doc): per configuration-space region (k-means on
@@ -222,7 +227,7 @@ def region_folds(design, n_regions: int = LAMBDA_CV_REGIONS, guard_s: float = LA
 
     from scipy.cluster.vq import kmeans2
 
-    guard_s = max(float(guard_s), float(getattr(design, "window_s", 0.0)))
+    guard_s = max(float(guard_s), _window_of(design))
     fit = np.asarray(design.fit_idx)
     q = design.q[fit]
     z = (q - q.mean(axis=0)) / np.maximum(q.std(axis=0), 1e-12)
@@ -454,7 +459,7 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         n_val = Nfit
         fits = {}
         where = (f"leave-region-out on the fit part ({LAMBDA_CV_REGIONS} configuration-space regions, "
-                 f"{max(LAMBDA_CV_GUARD_S, getattr(design, 'window_s', 0.0)):g} s guard)")
+                 f"{max(LAMBDA_CV_GUARD_S, _window_of(design)):g} s guard)")
     scores, se, lam_best = one_standard_error(sums, n_val)
     lam = max(k for k in scores if scores[k] - scores[lam_best] <= se[k])
     y = fits[lam] if lam in fits else _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin])

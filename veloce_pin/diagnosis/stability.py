@@ -488,8 +488,9 @@ def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, e
                     heldout_fraction: float = 0.3, window_s: float | str | None = None, degree: int = 3,
                     criteria: engine.SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
                     validation_logs: Sequence = (), bootstrap: Bootstrap | None = None, physical: bool = True):
-    """:func:`veloce_pin.diagnosis.engine.diagnose` (its ``window_s`` default) with stable naming (``stable=True``: :func:`select_stable`) and,
-    with ``physical``, the physically consistent refit (:func:`veloce_pin.diagnosis.physical.physical_refit`);
+    """:func:`veloce_pin.diagnosis.engine.diagnose` (its ``window_s`` default) with stable naming (``stable=True``:
+    :func:`select_stable`) and, with ``physical``, the physically consistent refit
+    (:func:`veloce_pin.diagnosis.physical.physical_refit`);
     ``validation_logs`` are the diagnosis' validation logs (selection, score and the refit's lambda on them).
 
     Returns (result, extra): ``result`` the :class:`~veloce_pin.diagnosis.engine.DiagnosisResult` of the named
