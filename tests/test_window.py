@@ -99,3 +99,17 @@ def test_cli_window_option(tmp_path, capsys):
         assert main(args) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and what in err, err
+
+
+def test_scored_joints_and_validation_logs():
+    """``--joints`` (the reference model's rows restricted to the scored joints, the nominal torque on every joint's
+    state) and validation logs (scored there, fitted on the fit log): the noisy-velocity log still widens the window,
+    the exact one keeps 50 ms."""
+    from dataclasses import replace
+
+    noisy, m = _log(VELOCITY_NOISE_RAD_S, T=8.0)
+    exact, _ = _log(0.0, T=8.0, seed=4)
+    sub = choose_window(replace(noisy, scored_joints=(1, 3)), m)
+    assert sub.window_s >= 0.12 and sub.scores[0.05] > 2 * sub.scores[sub.window_s]
+    val = choose_window(exact, m, validation=[_log(0.0, T=8.0, seed=5)[0]])
+    assert val.window_s == 0.05 and val.where == "the validation log(s)"
