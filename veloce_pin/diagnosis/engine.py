@@ -1496,12 +1496,14 @@ class _Problem:
                 held.append(h + a)
         return np.concatenate(fit), np.concatenate(held)
 
-    def effects(self, effects: Sequence[Effect]) -> list[Effect]:
+    def effects(self, effects: Sequence[Effect], full_sig: Signals | None = None) -> list[Effect]:
         """The candidate effects on the scored joints: block effects restricted to their rows
-        (:class:`_ScoredRowsBlock`); per-joint effects read the restricted signals' columns as they are."""
+        (:class:`_ScoredRowsBlock`, evaluated on ``full_sig``, default the problem's signals of every joint);
+        per-joint effects read the restricted signals' columns as they are."""
         if self.joints is None:
             return list(effects)
-        return [e if e.per_joint else _ScoredRowsBlock(e, self.full_sig, self.joints) for e in effects]
+        full = self.full_sig if full_sig is None else full_sig
+        return [e if e.per_joint else _ScoredRowsBlock(e, full, self.joints) for e in effects]
 
 
 def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldout_fraction: float = 0.3,

@@ -54,6 +54,9 @@ WINDOW_SCORE_TOL = 0.05
 #: Consecutive pieces of the fit part scored in turn without validation logs (module doc). ASSUMPTION: 5, so each
 #: fit keeps about four fifths of the fit samples.
 WINDOW_CV_FOLDS = 5
+#: The rule, for the reports.
+_RULE = (f"the narrowest window within one standard error (1 s blocks) or {100 * WINDOW_SCORE_TOL:g} % of the best "
+         "score")
 
 
 @dataclass
@@ -73,19 +76,16 @@ class WindowChoice:
         s = ", ".join(f"{1e3 * h:g} ms {v:.4g}" for h, v in self.scores.items())
         return (f"{1e3 * self.window_s:g} ms, chosen by the raw torque that the acceleration it gives explains "
                 f"through a least-squares rigid-body + friction fit, scored on {self.where} (weighted mean square of "
-                f"the residual per sample: "
-                f"{s}; the narrowest within one standard error or {100 * WINDOW_SCORE_TOL:g} % of the best, "
-                f"{1e3 * self.best_s:g} ms)")
+                f"the residual per sample: {s}; {_RULE}, {1e3 * self.best_s:g} ms)")
 
     def to_json(self) -> dict:
         return {"window_s": self.window_s, "best_s": self.best_s,
                 "scores": {f"{h:g}": v for h, v in self.scores.items()},
                 "stderr": {f"{h:g}": v for h, v in self.stderr.items()}, "where": self.where,
                 "not_tried": list(self.not_tried),
-                "rule": f"the narrowest window whose out-of-sample score S (weighted mean square of the raw torque "
-                        "residual of a least-squares rigid-body + Coulomb + viscous + offset fit, on the acceleration "
-                        "filtered with that window) is within one standard error (1 s blocks) or "
-                        f"{100 * WINDOW_SCORE_TOL:g} % of the best"}
+                "rule": _RULE + ", the score S being the out-of-sample weighted mean square of the raw torque "
+                        "residual of a least-squares rigid-body + Coulomb + viscous + offset fit on the acceleration "
+                        "filtered with the window"}
 
 
 def _time_folds(t_s: np.ndarray, idx: np.ndarray, n_folds: int, guard_s: float) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -116,8 +116,7 @@ def _with_acceleration(pr0, ddq_rad_s2: np.ndarray, model, effects):
     if pr0.joints is None:
         return raw, full, list(effects)
     J = list(pr0.joints)
-    return (raw[:, J], engine._restrict_signals(full, J),
-            [e if e.per_joint else engine._ScoredRowsBlock(e, full, J) for e in effects])
+    return raw[:, J], engine._restrict_signals(full, J), pr0.effects(effects, full)
 
 
 def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: float = 0.3,
