@@ -126,15 +126,11 @@ def add_arguments(p) -> None:
 
 
 def _window_s(args, default: float | None = DIAGNOSIS_WINDOW_S):
-    """The filter window [s] of ``--window-ms`` (``"auto"`` where the fit chooses it, ``default`` when not given:
-    None lets the URDF fit choose)."""
+    """The filter window [s] of ``--window-ms``: ``"auto"`` as given (only a URDF fit takes it, :func:`run`),
+    ``default`` when not given (None lets the URDF fit choose)."""
     if args.window_ms is None:
         return default
-    if args.window_ms == "auto":
-        if default is not None:
-            raise ArgumentError("--window-ms auto is chosen by a URDF fit (--urdf, no --apply); give a window [ms]")
-        return "auto"
-    return float(args.window_ms) * 1e-3
+    return "auto" if args.window_ms == "auto" else float(args.window_ms) * 1e-3
 
 
 def run(args) -> int:
@@ -161,7 +157,7 @@ def run(args) -> int:
     if (args.stable or args.least_squares) and not args.urdf:
         raise ArgumentError("--stable / --least-squares need --urdf (the VELOCE workflow has its own bias correction)")
     if args.window_ms == "auto" and (args.apply or not args.urdf):
-        _window_s(args)  # refused: no fit chooses a window there
+        raise ArgumentError("--window-ms auto is chosen by a URDF fit (--urdf, no --apply); give a window [ms]")
     if args.apply and not args.model:
         return _run_apply_urdf(args)
     if args.urdf:

@@ -33,6 +33,7 @@ from veloce_pin.diagnosis.engine import (
     trajectory_overlap,
 )
 from veloce_pin.exceptions import ArgumentError, ModelError
+from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
 from veloce_pin.measurement.signals import Signals
 
 __all__ = ["apply_model", "AppliedModel", "motion_domain", "domain_excursion", "DOMAIN_WARNING_FRACTION",
@@ -195,7 +196,7 @@ def _inner_samples(seg: _Segments, window_s: float) -> np.ndarray:
 
 
 def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.ndarray]] = (), after_model=None,
-                window_s: float = 0.05, degree: int = 3, source: str = "",
+                window_s: float = DIAGNOSIS_WINDOW_S, degree: int = 3, source: str = "",
                 domain: Sequence[dict | None] | None = None, motion: FittedMotion | None = None) -> AppliedModel:
     """Evaluate a diagnosed model on ``log`` (one log or a sequence, each a segment) without refitting.
 

@@ -590,7 +590,8 @@ __all__ = ["SelectionCriteria", "Candidate", "Step", "Selection", "select_effect
 # =============================================================================================
 # The workflow: log -> filtered signals -> nominal residual -> selection -> result
 # =============================================================================================
-def prepare_signals(log, window_s: float = 0.05, degree: int = 3, trim: bool = True) -> tuple[Signals, np.ndarray]:
+def prepare_signals(log, window_s: float = DIAGNOSIS_WINDOW_S, degree: int = 3,
+                    trim: bool = True) -> tuple[Signals, np.ndarray]:
     """The diagnosis' signals of a :class:`veloce_pin.measurement.logs.Log` and the indices of the kept samples.
 
     A thin wrapper of :func:`veloce_pin.measurement.signals.prepare_signals` with the ``"diagnosis"``
@@ -719,7 +720,7 @@ class DiagnosisResult:
     # Reported only; the selection criterion stays the smoothed residual above.
     residual_raw_before_Nm: np.ndarray | None = None
     residual_raw_after_Nm: np.ndarray | None = None
-    window_s: float = 0.05  # filter window [s] and local-polynomial degree of the signals
+    window_s: float = DIAGNOSIS_WINDOW_S  # filter window [s] and local-polynomial degree of the signals
     degree: int = 3
     # per selected candidate: None, or how its parameters were corrected after the LS fit
     # (:meth:`with_parameters`, e.g. the simulation bias correction of the VELOCE workflow)
@@ -999,7 +1000,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     acceleration filtered with it explains (:func:`veloce_pin.diagnosis.window.choose_window`; JSON
     ``window_choice``). Default (None):
     ``"auto"`` for a nominal model with link inertial parameters (a URDF robot, whose logs come from any sensor and
-    sampling), :data:`DEFAULT_WINDOW_S` otherwise.
+    sampling), :data:`veloce_pin.identification.settings.DIAGNOSIS_WINDOW_S` otherwise.
 
     ``score``: what the selection scores candidates on. ``"heldout"``: the held-out part (the validation logs, else
     the tail). ``"pooled"`` (no validation logs; with ``stable``, every resample's score): the tail pooled with
@@ -1020,7 +1021,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     t0 = time.perf_counter()
     window_choice = None
     if window_s is None:
-        window_s = "auto" if hasattr(model, "standard_parameters") else DEFAULT_WINDOW_S
+        window_s = "auto" if hasattr(model, "standard_parameters") else DIAGNOSIS_WINDOW_S
     if isinstance(window_s, str):
         if window_s != "auto":
             raise ArgumentError(f"window_s must be a window [s] or 'auto', got {window_s!r}")
@@ -1091,10 +1092,6 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     res.elapsed_s = time.perf_counter() - t0
     return res
 
-
-#: Filter window [s] of a diagnosis whose window is neither given nor chosen (:func:`diagnose` ``window_s``; its
-#: ASSUMPTION at :data:`veloce_pin.identification.settings.DIAGNOSIS_WINDOW_S`).
-DEFAULT_WINDOW_S = DIAGNOSIS_WINDOW_S
 
 #: Most selection rounds after a physically consistent refit (:func:`_grow_after_physical_refit`). ASSUMPTION: a
 #: bound on the work only; the rounds end when a round accepts nothing (3-4 rounds on the real KUKA runs).
@@ -1507,7 +1504,7 @@ class _Problem:
 
 
 def refit(log, model, selected: Sequence[Candidate], weights: np.ndarray, heldout_fraction: float = 0.3,
-          window_s: float = 0.05, degree: int = 3, rest_speed_rad_s: float | None = None,
+          window_s: float = DIAGNOSIS_WINDOW_S, degree: int = 3, rest_speed_rad_s: float | None = None,
           validation=()) -> list[np.ndarray]:
     """Fit the GIVEN candidates (no selection) on another ``log`` with the same nominal ``model``,
     filtering, split, rest mask and per-joint ``weights`` [1/(N m)^2]; the parameters per candidate

@@ -190,6 +190,6 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
         raise DataError(f"no filter window of {', '.join(f'{1e3 * h:g}' for h in grid)} ms fits the log(s): "
                         f"{not_tried[-1]}")
     chosen = min(h for h in scores if scores[h] - scores[best] <= max(se[h], WINDOW_SCORE_TOL * scores[best]))
-    where = ("the validation log(s)" if validation and engine._as_logs(validation) else
+    where = ("the validation log(s)" if pr0.validation else
              f"the fit part, {WINDOW_CV_FOLDS} consecutive pieces each scored by the fit without it")
     return WindowChoice(chosen, scores, se, best, where, not_tried)

@@ -27,6 +27,7 @@ from veloce_pin.exceptions import (
     SingularityError,
     UnreachablePoseError,
 )
+from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
 from veloce_pin.measurement.filtering import smooth
 from veloce_pin.params import VeloceParams, defaults_dict
 from veloce_pin.robot import kinematics as K
@@ -177,7 +178,7 @@ def replay(log, model_params: VeloceParams, convention: str = "consistent",
 
 
 def simulation_gap(log, model_params: VeloceParams, convention: str = "consistent",
-                   controller_params: VeloceParams | None = None, window_s: float = 0.05,
+                   controller_params: VeloceParams | None = None, window_s: float = DIAGNOSIS_WINDOW_S,
                    forearm: str | None = None, progress: Callable[[float], None] | None = None) -> dict:
     """Replay the log's controller (``meta['controller']``) on its reference (:func:`replay`) with the
     plant = the MODEL ``model_params`` (:func:`model_plant_config`) and compare with the measured log.

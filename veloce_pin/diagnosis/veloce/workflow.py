@@ -30,6 +30,7 @@ from veloce_pin.diagnosis.veloce.nominal import VeloceModel, load_nominal_model,
 from veloce_pin.diagnosis.veloce.replay import simulation_bias_correction, simulation_gap
 from veloce_pin.exceptions import ModelError
 from veloce_pin.files import output_folder, save_figure, write_json
+from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
 from veloce_pin.params import VeloceParams
 from veloce_pin.progress import ProgressBar
 
@@ -117,7 +118,7 @@ class VeloceDiagnosis:
 
 
 def run_diagnosis(log, model: VeloceModel | str | os.PathLike | None = "consistent", *, simulate: bool = True,
-                  include=None, heldout_fraction: float = 0.3, window_s: float = 0.05, degree: int = 3,
+                  include=None, heldout_fraction: float = 0.3, window_s: float = DIAGNOSIS_WINDOW_S, degree: int = 3,
                   criteria: SelectionCriteria | None = None, controller_params: VeloceParams | None = None,
                   rest_speed_rad_s: float | None = None, bias_correction: bool = True) -> VeloceDiagnosis:
     """Compare, locate, name, add, show the gap shrink on a VELOCE log.
