@@ -47,9 +47,8 @@ __all__ = ["WindowChoice", "choose_window", "WINDOW_GRID_S", "WINDOW_SCORE_TOL",
 WINDOW_GRID_S = (0.05, 0.08, 0.12, 0.16, 0.24, 0.32)
 #: Relative score difference [-] below which two windows count as equally good (module doc). ASSUMPTION: 5 % of the
 #: mean square (about 2.5 % of the RMS, the order of the selection's 2 % acceptance threshold): a wider window also
-#: lowers the F-test's effective sample count and widens the guards, which a smaller gain does not pay for (a
-#: simulated arm with exact motion and an unmodelled friction law scored 4 % better at 0.32 s than at 0.05 s, from
-#: accelerations that differ by 1e-4 of their range).
+#: lowers the F-test's effective sample count and widens the guards, which a smaller gain does not pay for. Set
+#: after one simulated case with exact motion (README, "The filter window", gives its figures).
 WINDOW_SCORE_TOL = 0.05
 #: Consecutive pieces of the fit part scored in turn without validation logs (module doc). ASSUMPTION: 5, so each
 #: fit keeps about four fifths of the fit samples.
