@@ -12,8 +12,8 @@ from veloce_pin.dynamics.base_params import BaseParameters
 from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.identification.friction import friction_regressor, joint_derivatives
 from veloce_pin.measurement.filtering import local_polynomial, smooth
-from veloce_pin.measurement.logs import Log
-from veloce_pin.measurement.signals import PRESETS, Signals, prepare_signals
+from veloce_pin.measurement.logs import Log, concatenate_logs
+from veloce_pin.measurement.signals import PRESETS, Signals, prepare_acceleration, prepare_signals
 from veloce_pin.params import default_params
 
 
@@ -65,6 +65,26 @@ def test_diagnosis_preset_uses_measured_velocity_and_half_window_trim():
     full, keep_all = diagnosis_signals(log, trim=False)
     assert keep_all.size == log.t_s.size and "trimmed" not in full.method
     assert PRESETS["diagnosis"]["window_s"] == 0.05
+
+
+@pytest.mark.parametrize("preset", ["diagnosis", "base-identification", "friction-identification"])
+@pytest.mark.parametrize("dq", [False, True])
+def test_acceleration_alone_is_the_pipelines_bit_for_bit(preset, dq):
+    """prepare_acceleration: the q'' of prepare_signals (same samples, same values, same errors) without the other
+    filters, on one run and on two runs joined as segments; the reference is the full pipeline itself."""
+    one = _log(dq=dq)
+    two = concatenate_logs([_log(dq=dq, N=1500, seed=1), _log(dq=dq, N=1800, seed=2)])
+    for log in (one, two):
+        for kw in ({}, {"trim_s": 0.0}, {"window_s": 0.08, "degree": 4}):
+            ref = prepare_signals(log, preset, **kw).ddq_rad_s2
+            got = prepare_acceleration(log, preset, **kw)
+            assert got.shape == ref.shape and np.array_equal(got, ref), (preset, dq, kw)
+    for log in (_log(dq=dq, N=40), concatenate_logs([_log(dq=dq, N=40), _log(dq=dq, N=40, seed=3)])):
+        with pytest.raises(DataError) as full:
+            prepare_signals(log, preset, window_s=0.05, min_samples=100)
+        with pytest.raises(DataError) as alone:
+            prepare_acceleration(log, preset, window_s=0.05, min_samples=100)
+        assert str(alone.value) == str(full.value)
 
 
 def test_signals_take_and_with_fields():

@@ -128,6 +128,7 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
     from veloce_pin.diagnosis.effects import CoulombFriction, TorqueOffset, ViscousFriction
     from veloce_pin.diagnosis.physical import SCORE_BLOCK_S, one_standard_error
     from veloce_pin.measurement.checks import check_excitation
+    from veloce_pin.measurement.signals import prepare_acceleration
 
     logs = engine._as_logs(log) + engine._as_logs(validation)
     ref = [e for e in model.model_effects() if not e.per_joint] + [CoulombFriction(), ViscousFriction(), TorqueOffset()]
@@ -142,7 +143,7 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
                 pr = engine._Problem(log, model, h, degree, heldout_fraction, None, validation)
                 ddq = pr.full_sig.ddq_rad_s2
             else:  # each log filtered on its own, as the problem's segments (engine._Segments)
-                ddq = np.concatenate([engine.prepare_signals(lg, h, degree, trim=False)[0].ddq_rad_s2
+                ddq = np.concatenate([prepare_acceleration(lg, window_s=h, degree=degree, trim_s=0.0)
                                       for lg in logs])
         except DataError as e:
             not_tried.append(f"{1e3 * h:g} ms: {e}")

@@ -65,7 +65,7 @@ from veloce_pin.identification.settings import (
 )
 from veloce_pin.measurement.filtering import describe_local_polynomial, local_polynomial, smooth
 
-__all__ = ["Signals", "PRESETS", "TORQUE_TIMINGS", "prepare_signals"]
+__all__ = ["Signals", "PRESETS", "TORQUE_TIMINGS", "prepare_signals", "prepare_acceleration"]
 
 
 #: Settings of the three estimators (module doc); the identification's numbers are defined in
@@ -183,39 +183,64 @@ def prepare_signals(log, preset: str = "diagnosis", *, window_s: float | None = 
     come from q (at least ``degree``; the diagnosis preset's 4, module doc). A log of several segments is processed
     segment by segment (module doc).
     """
-    if preset not in PRESETS:
-        raise ArgumentError(f"unknown signal preset {preset!r}; use one of {', '.join(PRESETS)}")
-    o = dict(PRESETS[preset])
-    for k, v in (("window_s", window_s), ("degree", degree), ("torque_timing", torque_timing),
-                 ("use_measured_velocity", use_measured_velocity), ("decimation", decimation),
-                 ("reversal_flags", reversal_flags), ("min_samples", min_samples),
-                 ("acceleration_degree", acceleration_degree)):
-        if v is not None:
-            o[k] = v
-    window_s, decimation = o["window_s"], o["decimation"]
-    if decimation < 1:
-        raise ArgumentError(f"decimation must be >= 1, got {decimation}")
-    if o["torque_timing"] not in TORQUE_TIMINGS:
-        raise ArgumentError(f"unknown torque timing {o['torque_timing']!r}; use one of {', '.join(TORQUE_TIMINGS)}")
-    trim = o["trim_windows"] * window_s if trim_s is None else trim_s
+    o, trim = _options(preset, window_s=window_s, degree=degree, torque_timing=torque_timing,
+                       use_measured_velocity=use_measured_velocity, decimation=decimation,
+                       reversal_flags=reversal_flags, min_samples=min_samples, acceleration_degree=acceleration_degree,
+                       trim_s=trim_s)
     segments = getattr(log, "segments", None)
     if segments is not None and len(segments) > 1:
         return _prepare_segments(log, segments, o, trim)
     return _prepare_one(log, o, trim)
 
 
-def _prepare_segments(log, segments, o: dict, trim: float) -> Signals:
-    """Steps 1-5 per segment of ``log``, concatenated with the segment index (module doc)."""
+def prepare_acceleration(log, preset: str = "diagnosis", *, window_s: float | None = None, degree: int | None = None,
+                         use_measured_velocity: bool | None = None, trim_s: float | None = None,
+                         decimation: int | None = None, min_samples: int | None = None,
+                         acceleration_degree: int | None = None) -> np.ndarray:
+    """q''_f (N, n) [rad/s^2] of :func:`prepare_signals` with the same arguments (the same samples, the same
+    values), without filtering q, tau or, when q'' is the derivative of the smoothed measured velocity, q: for a
+    caller that needs the acceleration alone (e.g. a choice of the filter window by the acceleration it gives)."""
+    o, trim = _options(preset, window_s=window_s, degree=degree, use_measured_velocity=use_measured_velocity,
+                       decimation=decimation, min_samples=min_samples, acceleration_degree=acceleration_degree,
+                       trim_s=trim_s)
+    segments = getattr(log, "segments", None)
+    if segments is not None and len(segments) > 1:
+        return np.concatenate(_segment_parts(log, segments, o, trim, _acceleration_one))
+    return _acceleration_one(log, o, trim)
+
+
+def _options(preset: str, trim_s: float | None, **overrides) -> tuple[dict, float]:
+    """The settings of ``preset`` with the keywords that are not None, checked, and the trim [s]."""
+    if preset not in PRESETS:
+        raise ArgumentError(f"unknown signal preset {preset!r}; use one of {', '.join(PRESETS)}")
+    o = dict(PRESETS[preset])
+    o.update({k: v for k, v in overrides.items() if v is not None})
+    if o["decimation"] < 1:
+        raise ArgumentError(f"decimation must be >= 1, got {o['decimation']}")
+    if o["torque_timing"] not in TORQUE_TIMINGS:
+        raise ArgumentError(f"unknown torque timing {o['torque_timing']!r}; use one of {', '.join(TORQUE_TIMINGS)}")
+    return o, o["trim_windows"] * o["window_s"] if trim_s is None else trim_s
+
+
+def _segment_parts(log, segments, o: dict, trim: float, one) -> list:
+    """``one(segment_log, o, trim)`` per segment of ``log`` (a failing segment named in its :class:`DataError`), at
+    least ``o["min_samples"]`` samples kept over all segments."""
     parts = []
     for k, (a, b) in enumerate(segments):
         try:
-            parts.append(_prepare_one(log.slice(a, b), dict(o, min_samples=0), trim))
+            parts.append(one(log.slice(a, b), dict(o, min_samples=0), trim))
         except DataError as exc:
             raise DataError(f"segment {k + 1} (samples {a}..{b - 1}): {exc}") from None
-    n_kept = sum(p.n_samples for p in parts)
+    n_kept = sum(p.n_samples if isinstance(p, Signals) else p.shape[0] for p in parts)
     if n_kept < o["min_samples"]:
         raise DataError(f"log too short: {n_kept} samples left in {len(segments)} segments after trimming {trim} s "
                         f"at each segment's ends and decimating by {o['decimation']}")
+    return parts
+
+
+def _prepare_segments(log, segments, o: dict, trim: float) -> Signals:
+    """Steps 1-5 per segment of ``log``, concatenated with the segment index (module doc)."""
+    parts = _segment_parts(log, segments, o, trim, _prepare_one)
 
     def cat(attr):
         vals = [getattr(p, attr) for p in parts]
@@ -232,32 +257,51 @@ def _prepare_segments(log, segments, o: dict, trim: float) -> Signals:
                    near_reversal=cat("near_reversal"), settings=settings, index=index, segment=segment)
 
 
+def _kept(t: np.ndarray, trim: float, decimation: int, min_samples: int) -> np.ndarray:
+    """Indices of the samples kept by steps 3-4 (trim [s] at both ends, every ``decimation``-th), at least
+    ``min_samples`` of them (else :class:`DataError`)."""
+    keep = np.flatnonzero((t >= t[0] + trim) & (t <= t[-1] - trim))[::decimation]
+    if keep.size < min_samples:
+        raise DataError(f"log too short: {keep.size} samples left after trimming {trim} s and decimating by "
+                        f"{decimation}")
+    return keep
+
+
+def _derivatives(log, o: dict, fq=None, velocity: bool = True):
+    """q'_f [rad/s] (None when not ``velocity`` and not a by-product of q''), q''_f [rad/s^2] of step 1 on the
+    whole single-run ``log`` and a description of their source; ``fq``: the local fit of q when already computed."""
+    t, window_s, degree = log.t_s, o["window_s"], o["degree"]
+    if o["use_measured_velocity"] and log.dq_rad_s is not None:
+        fv = local_polynomial(t, log.dq_rad_s, window_s=window_s, degree=degree, second_derivative=False)
+        return fv.y, fv.dy, "measured velocity smoothed, acceleration = derivative of its local fit"
+    acc_degree = max(degree, o.get("acceleration_degree") or degree)
+    if fq is None and (velocity or acc_degree == degree):
+        fq = local_polynomial(t, log.q_rad, window_s=window_s, degree=degree)
+    dq = None if fq is None else fq.dy
+    if acc_degree == degree:
+        return dq, fq.ddy, "velocity and acceleration = 1st and 2nd derivatives of the local fit of q"
+    return (dq, local_polynomial(t, log.q_rad, window_s=window_s, degree=acc_degree).ddy,
+            f"velocity = 1st derivative of the local fit of q, acceleration = 2nd derivative of a degree "
+            f"{acc_degree} local fit (the cubic's attenuates the fast harmonics, an apparent inertia)")
+
+
+def _acceleration_one(log, o: dict, trim: float) -> np.ndarray:
+    """q''_f of steps 1, 3 and 4 on a single-run ``log`` (:func:`prepare_acceleration`)."""
+    return _derivatives(log, o, velocity=False)[1][_kept(log.t_s, trim, o["decimation"], o["min_samples"])]
+
+
 def _prepare_one(log, o: dict, trim: float) -> Signals:
     """Steps 1-5 of the module doc on a single-run ``log``."""
     window_s, degree, decimation = o["window_s"], o["degree"], o["decimation"]
     t = log.t_s
     fq = local_polynomial(t, log.q_rad, window_s=window_s, degree=degree)
-    if o["use_measured_velocity"] and log.dq_rad_s is not None:
-        fv = local_polynomial(t, log.dq_rad_s, window_s=window_s, degree=degree, second_derivative=False)
-        dq, ddq = fv.y, fv.dy
-        src = "measured velocity smoothed, acceleration = derivative of its local fit"
-    else:
-        dq, ddq = fq.dy, fq.ddy
-        src = "velocity and acceleration = 1st and 2nd derivatives of the local fit of q"
-        acc_degree = max(degree, o.get("acceleration_degree") or degree)
-        if acc_degree > degree:
-            ddq = local_polynomial(t, log.q_rad, window_s=window_s, degree=acc_degree).ddy
-            src = (f"velocity = 1st derivative of the local fit of q, acceleration = 2nd derivative of a degree "
-                   f"{acc_degree} local fit (the cubic's attenuates the fast harmonics, an apparent inertia)")
+    dq, ddq, src = _derivatives(log, o, fq)
     tau_raw = np.asarray(log.tau_Nm, dtype=float)
     if o["torque_timing"] == "zoh":
         # the command tau_k is held on [t_k, t_k+1): the torque acting around t_k is (tau_k-1 + tau_k) / 2
         tau_raw = np.vstack([tau_raw[:1], 0.5 * (tau_raw[1:] + tau_raw[:-1])])
     tau = smooth(t, tau_raw, window_s=window_s, degree=degree)
-    keep = np.flatnonzero((t >= t[0] + trim) & (t <= t[-1] - trim))[::decimation]
-    if keep.size < o["min_samples"]:
-        raise DataError(f"log too short: {keep.size} samples left after trimming {trim} s and decimating by "
-                        f"{decimation}")
+    keep = _kept(t, trim, decimation, o["min_samples"])
     near = _near_reversal(t, dq, window_s)[keep] if o["reversal_flags"] else None
     dt = float(np.median(np.diff(t)))
     settings = {"window_s": window_s, "degree": degree, "decimation": decimation, "trim_s": trim,
