@@ -148,6 +148,13 @@ def test_kuka_multi_log_diagnosis(kuka):
     assert res.selection.n_eff <= 7 * (d1 + d2) / 0.05
     assert res.heldout_idx.size > 0 and res.heldout_overlap["repeats"]
     assert sum(j["residual_rms_raw_after_Nm"]) < 0.3 * sum(j["residual_rms_raw_before_Nm"])
+    # the refit's line says whether a regularisation weight was chosen: only with rigid-body parameters selected
+    from veloce_pin.diagnosis.physical import NO_WEIGHT
+    from veloce_pin.diagnosis.report import text_summary
+
+    rigid = any(e["name"] == "rigid_body_parameters" for e in j["effects"])
+    line = next(x for x in text_summary(res).splitlines() if x.startswith("Physically consistent refit"))
+    assert ("lambda = " in line) == rigid and (NO_WEIGHT in line) != rigid, line
     print("two runs fitted together: named", res.effects_by_joint(), "N_eff", round(res.selection.n_eff))
 
 

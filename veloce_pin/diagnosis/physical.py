@@ -151,6 +151,9 @@ def parameter_scale(pi: np.ndarray) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------------------------
 # The refit
 # ----------------------------------------------------------------------------------------------------------------
+#: ``PhysicalFit.validation`` of a refit without rigid-body parameters: the regularisation weight acts on them only.
+NO_WEIGHT = "no rigid-body parameter in the selection: no regularisation weight to choose"
+
 @dataclass
 class PhysicalFit:
     """Result of :func:`physical_refit`."""
@@ -442,7 +445,9 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         jsse = {lam: joint_sse(rows, x_of(fits[lam])) for lam in lams}
         n_val = float(np.sum(design.parts["held"][3]))  # held-out samples (all joints)
         where = "the validation log(s)" if held_is_validation else "the held-out part of the fitted log"
-        if n_u and not held_is_validation:
+        if not n_u:
+            where = NO_WEIGHT
+        elif not held_is_validation:
             where += " (the fit part visits too few distinct configurations to leave a region out)"
     else:  # leave-region-out on the fit part
         ids_all = _block_ids(design, design.fit_idx)
@@ -501,4 +506,4 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
 
 __all__ = ["PhysicalFit", "physical_refit", "pseudo_inertia", "from_pseudo_inertia", "nearest_realisable",
            "parameter_scale", "region_folds", "one_standard_error", "LAMBDA_GRID", "LAMBDA_CV_REGIONS",
-           "LAMBDA_CV_GUARD_S", "MU_NULL", "SCORE_BLOCK_S", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG"]
+           "LAMBDA_CV_GUARD_S", "MU_NULL", "SCORE_BLOCK_S", "LINK_LENGTH_SCALE_M", "LINK_MASS_FLOOR_KG", "NO_WEIGHT"]

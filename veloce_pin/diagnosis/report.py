@@ -22,6 +22,7 @@ import numpy as np
 from veloce_pin import files
 from veloce_pin.diagnosis.apply import FittedMotion, motion_domain, motion_samples
 from veloce_pin.diagnosis.engine import DiagnosisResult
+from veloce_pin.diagnosis.physical import NO_WEIGHT
 from veloce_pin.exceptions import ModelError
 
 if TYPE_CHECKING:
@@ -89,8 +90,9 @@ def text_summary(res: DiagnosisResult) -> str:
                      + (" NAMED" if r["named"] else ""))
     if "active_constraint_lines" in j and "physical_refit" in j:
         pr = j["physical_refit"]
-        L.append(f"Physically consistent refit (lambda = {pr['lambda']:g}, the largest within one standard error of "
-                 f"the best score on {pr['validation']}): {len(j['active_constraints'])} active constraint(s)")
+        why = (pr["validation"] if pr["validation"] == NO_WEIGHT else f"lambda = {pr['lambda']:g}, the largest within "
+               f"one standard error of the best score on {pr['validation']}")
+        L.append(f"Physically consistent refit ({why}): {len(j['active_constraints'])} active constraint(s)")
         L.extend(f"    {x}" for x in j["active_constraint_lines"])
         L.extend(f"    not named (constrained to zero): {x}" for x in j.get("constrained_to_zero") or [])
         L.extend(f"    note: {x}" for x in pr.get("notes") or [])
