@@ -43,6 +43,9 @@ sample, reversal flags within it), so no filter window and no derivative spans a
 are concatenated in time order and ``Signals.segment`` gives each sample's segment. A single-segment
 log takes exactly the single-run path.
 
+:func:`prepare_acceleration` gives the q''_f of the same pipeline alone (the same samples and values, the same
+errors), without filtering the other signals, for a caller that needs nothing else.
+
 The Cartesian motion X, X', X'' of VELOCE (X = FK(q), needs the robot's kinematics) is not computed
 here: :func:`veloce_pin.identification.base_parameters.prepare_signals` fills it with
 :meth:`Signals.with_cartesian`.
