@@ -270,15 +270,16 @@ def _kept(t: np.ndarray, trim: float, decimation: int, min_samples: int) -> np.n
     return keep
 
 
-def _derivatives(log, o: dict, fq=None, velocity: bool = True):
-    """q'_f [rad/s] (None when not ``velocity`` and not a by-product of q''), q''_f [rad/s^2] of step 1 on the
-    whole single-run ``log`` and a description of their source; ``fq``: the local fit of q when already computed."""
+def _derivatives(log, o: dict, fq=None):
+    """q'_f [rad/s], q''_f [rad/s^2] of step 1 on the whole single-run ``log`` and a description of their source.
+    ``fq``: the local fit of q of step 1 when the caller has it; without it, q' is None unless q'' comes with it (the
+    acceleration alone, :func:`prepare_acceleration`)."""
     t, window_s, degree = log.t_s, o["window_s"], o["degree"]
     if o["use_measured_velocity"] and log.dq_rad_s is not None:
         fv = local_polynomial(t, log.dq_rad_s, window_s=window_s, degree=degree, second_derivative=False)
         return fv.y, fv.dy, "measured velocity smoothed, acceleration = derivative of its local fit"
     acc_degree = max(degree, o.get("acceleration_degree") or degree)
-    if fq is None and (velocity or acc_degree == degree):
+    if fq is None and acc_degree == degree:
         fq = local_polynomial(t, log.q_rad, window_s=window_s, degree=degree)
     dq = None if fq is None else fq.dy
     if acc_degree == degree:
@@ -290,7 +291,7 @@ def _derivatives(log, o: dict, fq=None, velocity: bool = True):
 
 def _acceleration_one(log, o: dict, trim: float) -> np.ndarray:
     """q''_f of steps 1, 3 and 4 on a single-run ``log`` (:func:`prepare_acceleration`)."""
-    return _derivatives(log, o, velocity=False)[1][_kept(log.t_s, trim, o["decimation"], o["min_samples"])]
+    return _derivatives(log, o)[1][_kept(log.t_s, trim, o["decimation"], o["min_samples"])]
 
 
 def _prepare_one(log, o: dict, trim: float) -> Signals:
