@@ -170,7 +170,7 @@ def test_kuka_bootstrap_naming_agrees_no_less_than_one_shot(kuka_named_sets):
     "family 0.53 / 0.73; the model-free comparison of the runs (tests/test_repeats.py) finds no joint that changed "
     "(Holm), joint 3's unadjusted p the smallest but one (0.117; 0.033 with a single Stribeck velocity); each run "
     "stays decided on joint 3's spring under every resampling scheme tried (complementary halves, noise surrogates, "
-    "a common rigid body: run 2 87-100 %, run 1 10-30 %; README)"))
+    "a common rigid body, 0.5-3 s blocks: run 2 87-100 %, run 1 10-43 %; README)"))
 def test_kuka_two_repeats_name_the_same_sets_on_every_joint(kuka_named_sets):
     named, _ = kuka_named_sets
     assert _agreement(*named) == 7

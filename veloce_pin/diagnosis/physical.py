@@ -213,9 +213,10 @@ def one_standard_error(block_sums: dict, n_val: float) -> tuple[dict, dict, obje
     return scores, se, best
 
 
-def _window_of(design) -> float:
-    """The filter window [s] of the signals of ``design`` (0 where unknown)."""
-    return float(getattr(design, "window_s", 0.0))
+def region_guard_s(design, guard_s: float = LAMBDA_CV_GUARD_S) -> float:
+    """The guard [s] of the leave-region-out folds of ``design``: ``guard_s``, at least the filter window of its
+    signals (samples closer than a window share measured samples)."""
+    return max(float(guard_s), float(getattr(design, "window_s", 0.0)))
 
 
 def region_folds(design, n_regions: int = LAMBDA_CV_REGIONS, guard_s: float = LAMBDA_CV_GUARD_S, seed: int = 0
@@ -230,7 +231,7 @@ def region_folds(design, n_regions: int = LAMBDA_CV_REGIONS, guard_s: float = LA
 
     from scipy.cluster.vq import kmeans2
 
-    guard_s = max(float(guard_s), _window_of(design))
+    guard_s = region_guard_s(design, guard_s)
     fit = np.asarray(design.fit_idx)
     q = design.q[fit]
     z = (q - q.mean(axis=0)) / np.maximum(q.std(axis=0), 1e-12)
@@ -464,7 +465,7 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         n_val = Nfit
         fits = {}
         where = (f"leave-region-out on the fit part ({LAMBDA_CV_REGIONS} configuration-space regions, "
-                 f"{max(LAMBDA_CV_GUARD_S, _window_of(design)):g} s guard)")
+                 f"{region_guard_s(design):g} s guard)")
     scores, se, lam_best = one_standard_error(sums, n_val)
     lam = max(k for k in scores if scores[k] - scores[lam_best] <= se[k])
     y = fits[lam] if lam in fits else _barrier_newton(H_of(lam), g, y0, links, lo_idx, lo_s[fin])
