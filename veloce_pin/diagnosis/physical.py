@@ -445,11 +445,13 @@ def physical_refit(design, selected: Sequence, theta_ls: Sequence[np.ndarray], w
         sums = {lam: np.bincount(ids, weights=sq_err(rows, x_of(fits[lam]))) for lam in lams}
         jsse = {lam: joint_sse(rows, x_of(fits[lam])) for lam in lams}
         n_val = float(np.sum(design.parts["held"][3]))  # held-out samples (all joints)
-        where = "the validation log(s)" if held_is_validation else "the held-out part of the fitted log"
         if not n_u:
             where = NO_WEIGHT
-        elif not held_is_validation:
-            where += " (the fit part visits too few distinct configurations to leave a region out)"
+        elif held_is_validation:
+            where = "the validation log(s)"
+        else:
+            where = ("the held-out part of the fitted log (the fit part visits too few distinct configurations to "
+                     "leave a region out)")
     else:  # leave-region-out on the fit part
         ids_all = _block_ids(design, design.fit_idx)
         sums = {lam: np.zeros(int(ids_all.max()) + 1) for lam in lams}
