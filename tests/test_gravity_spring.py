@@ -85,7 +85,9 @@ def test_hidden_spring_named_on_its_joint():
     assert abs(springs[0]["parameters"]["k"] - 2.0) <= 0.05 * 2.0
 
 
-def test_negative_spring_is_not_written_and_no_effect_sits_below_its_bound():
+def test_negative_spring_is_not_written_and_no_effect_sits_below_its_bound(tmp_path):
+    from veloce_pin.diagnosis.report import write_outputs
+
     log, m = _log({"spring": (2, -2.0)})
     res = diagnose(log, m)
     for c, th in zip(res.selection.selected, res.selection.theta):
@@ -93,7 +95,14 @@ def test_negative_spring_is_not_written_and_no_effect_sits_below_its_bound():
     assert sum(len(f) for f in res.selection.flags) == 0
     assert not any(c.effect.name == "position_spring" and c.joints == (2,) and res.selection.theta[k][0] < 0
                    for k, c in enumerate(res.selection.selected))
-    # the least-squares route does fit it, and flags it
-    ls = diagnose(log, m, physical=False).to_json()
+    assert res.model_file_withheld() is None
+    # the least-squares route does fit it, and flags it; its outputs then carry no model file, and say why
+    ls_res = diagnose(log, m, physical=False)
+    ls = ls_res.to_json()
     neg = [e for e in ls["effects"] if e["name"] == "position_spring" and e["joints"] == [3]]
     assert neg and neg[0]["parameters"]["k"] < 0 and neg[0]["flags"]
+    assert "position_spring on joint 3" in ls["model_file_withheld"]
+    written = {p.name for p in write_outputs(ls_res, tmp_path / "ls")}
+    assert "augmented_model.yaml" not in written and {"diagnosis.json", "diagnosis.txt"} <= written
+    assert sorted(p.name for p in (tmp_path / "ls").iterdir() if not p.name.startswith(".")) == sorted(written)
+    assert ls["model_file_withheld"] in (tmp_path / "ls" / "diagnosis.txt").read_text()

@@ -24,7 +24,8 @@ one run may not stand for other motion; ``--score heldout`` scores on the tail a
 frequencies reported). A URDF diagnosis refits the selected effects under their physical constraints (realisable
 link inertias, friction >= 0, gains > 0; the active constraints reported and written: the written model has no
 non-physical value); ``--least-squares`` keeps the unconstrained least-squares values instead (non-physical ones
-are then flagged, not constrained). ``--joints`` scores and fits a subset of the joints (the nominal model still
+are then flagged, not constrained, and no ``augmented_model.yaml`` is written when a value is flagged or rigid-body
+parameters were refitted). ``--joints`` scores and fits a subset of the joints (the nominal model still
 gets every joint's state). ``--apply FILE`` evaluates a written model on LOG(s) WITHOUT refitting and prints the
 residual RMS of the nominal and of the applied model (``residual_rms_raw_before_Nm`` / ``..._after_Nm``, smoothed
 ones likewise): ``DIR/augmented_model.yaml`` of a URDF diagnosis (the file names its URDF, hash and locks;
@@ -119,7 +120,8 @@ def add_arguments(p) -> None:
     p.add_argument("--least-squares", action="store_true",
                    help="URDF: keep the unconstrained least-squares values (default: the selected effects refitted "
                         "physically consistent, every link's pseudo-inertia positive definite, friction >= 0, "
-                        "gains > 0, active constraints in the output; non-physical values are then only flagged)")
+                        "gains > 0, active constraints in the output; non-physical values are then only flagged, and "
+                        "--out writes no model file when one is flagged or the rigid-body parameters were refitted)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
     p.add_argument("--out", metavar="DIR", help="write diagnosis.json, diagnosis.txt, augmented_model.yaml and figures")
     p.add_argument("--force", action="store_true", help="--out: accept a non-empty folder veloce-pin did not create")

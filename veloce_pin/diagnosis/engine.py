@@ -747,6 +747,28 @@ class DiagnosisResult:
     # ``bootstrap``, ``active_constraints``, ``physical_refit``, ``active_constraint_lines``,
     # ``standard_parameters``), added to :meth:`to_json`
     extra: dict | None = None
+    # the selected effects refitted under their physical constraints (True), left at their least-squares values
+    # although the nominal has link inertial parameters to constrain them (False: ``diagnose(physical=False)``), or
+    # None (a nominal whose candidates are changes of modelled quantities, VELOCE's): :func:`diagnose` ``physical``
+    physical: bool | None = None
+
+    def model_file_withheld(self) -> str | None:
+        """Why no model file (``augmented_model.yaml``, :func:`veloce_pin.diagnosis.report.write_outputs`) is
+        written for this result, or None (one is). A written model has no non-physical value: a result left at
+        least squares although its nominal has link inertial parameters to constrain (:attr:`physical` False) gets
+        none when a value is flagged non-physical or when it carries rigid-body base parameters (no refit checked
+        that realisable link inertias produce them)."""
+        if self.physical is not False:
+            return None
+        flags = [f for fl in self.selection.flags for f in fl]
+        if flags:
+            why = f"{len(flags)} non-physical value(s) flagged (first: {flags[0]})"
+        elif any(c.effect.name == "rigid_body_parameters" for c in self.selection.selected):
+            why = "rigid-body base parameters no refit checked realisable"
+        else:
+            return None
+        return (f"augmented_model.yaml not written: the least-squares model has {why}; the physically consistent "
+                "refit (without --least-squares) writes one")
 
     def numbers(self) -> list[int]:
         """The 1-based model joint number of each column."""
@@ -936,6 +958,7 @@ class DiagnosisResult:
             "window_choice": None if self.window_choice is None else self.window_choice.to_json(),
             "ambiguities": [] if self.review is None else self.review.to_json(),
             "absorbed_effects": [] if self.review is None else list(self.review.absorbed),
+            "model_file_withheld": self.model_file_withheld(),
             "method": {
                 "signals": self.signals.method,
                 "heldout": self._heldout_text(),
@@ -1089,6 +1112,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
         res = _physical(res, design, model, extra, grown[1] if sel is grown[0] else None, pr.validation)
     else:
         res.extra = extra
+    res.physical = True if physical else (False if hasattr(model, "standard_parameters") else None)
     res.elapsed_s = time.perf_counter() - t0
     return res
 

@@ -98,6 +98,8 @@ def text_summary(res: DiagnosisResult) -> str:
         L.extend(f"    note: {x}" for x in pr.get("notes") or [])
     for w in j.get("warnings") or []:
         L.append(w)
+    if j["model_file_withheld"]:
+        L.append(j["model_file_withheld"] + ".")
     L.append(f"Verdict: {j['verdict']}")
     return "\n".join(L)
 
@@ -372,9 +374,10 @@ def figures(res: DiagnosisResult, out_dir: str | os.PathLike) -> list[Path]:
 def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike, nominal: dict | None = None, *,
                   force: bool = False) -> list[Path]:
     """JSON, text summary, augmented-model YAML (the complete model, :func:`augmented_model` with the
-    ``nominal`` entry) and figures in ``out_dir``, written as one set (:func:`veloce_pin.files.output_folder`:
-    all new files or the previous set; ``force`` accepts a non-empty folder veloce-pin did not create, keeping
-    its other files). Returns the final paths."""
+    ``nominal`` entry; not for a least-squares result with non-physical or unchecked values,
+    :meth:`DiagnosisResult.model_file_withheld`) and figures in ``out_dir``, written as one set
+    (:func:`veloce_pin.files.output_folder`: all new files or the previous set; ``force`` accepts a non-empty folder
+    veloce-pin did not create, keeping its other files). Returns the final paths."""
     with files.output_folder(out_dir, force=force) as out:
         return [out.final(x) if hasattr(out, "final") else x for x in _write_outputs(res, Path(out), nominal)]
 
@@ -389,10 +392,11 @@ def _write_outputs(res: DiagnosisResult, out: Path, nominal: dict | None) -> lis
     p = out / "diagnosis.txt"
     files.write_text(p, text_summary(res) + "\n")
     paths.append(p)
-    p = out / "augmented_model.yaml"
-    files.write_text(p, yaml.safe_dump(augmented_model(res, nominal), sort_keys=False, width=120,
-                                       default_flow_style=None))
-    paths.append(p)
+    if res.model_file_withheld() is None:
+        p = out / "augmented_model.yaml"
+        files.write_text(p, yaml.safe_dump(augmented_model(res, nominal), sort_keys=False, width=120,
+                                           default_flow_style=None))
+        paths.append(p)
     paths += figures(res, out)
     return paths
 
