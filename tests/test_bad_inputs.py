@@ -192,6 +192,48 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("simulate-log-missing", ("identify-friction", "{d}/missing.csv"), ERROR, ("missing.csv",), ()),
     ("identify-log-is-folder", ("identify", "{d}/adir"), ERROR, ("adir",), ()),
     ("identify-friction-log-binary", ("identify-friction", "{d}/binary.yaml"), EITHER, ("binary.yaml",), ()),
+    # --- model files applied, options of a fit with --apply, parts too short, joints at rest -------------------
+    ("diagnose-apply-param-not-a-number", ("diagnose", "{d}/one.csv", "--apply", "{d}/badparam.yaml"), ERROR,
+     ("badparam.yaml", "f_v", "not a finite number"), ()),
+    ("diagnose-apply-no-parameters", ("diagnose", "{d}/one.csv", "--apply", "{d}/noparams.yaml"), ERROR,
+     ("noparams.yaml", "parameters"), ()),
+    ("diagnose-apply-effects-not-a-list", ("diagnose", "{d}/one.csv", "--apply", "{d}/notlist.yaml"), ERROR,
+     ("notlist.yaml", "1:j1", "list"), ()),
+    ("diagnose-apply-joint-not-in-model", ("diagnose", "{d}/one.csv", "--apply", "{d}/badjoint.yaml"), ERROR,
+     ("badjoint.yaml", "9:j9"), ()),
+    ("diagnose-apply-window-not-a-number", ("diagnose", "{d}/one.csv", "--apply", "{d}/autowindow.yaml"), ERROR,
+     ("autowindow.yaml", "signals.window_s"), ()),
+    ("diagnose-apply-absurd-parameter", ("diagnose", "{d}/one.csv", "--apply", "{d}/hugeoffset.yaml"), ERROR,
+     ("hugeoffset.yaml", "joint 1", "credible"), ()),
+    ("diagnose-apply-with-out", ("diagnose", "{d}/one.csv", "--apply", "{d}/nodomain.yaml", "--out", "{d}/aout"),
+     ERROR, ("--apply", "--out"), ("aout",)),
+    ("diagnose-apply-with-effects-and-lock", ("diagnose", "{d}/one.csv", "--apply", "{d}/nodomain.yaml", "--effects",
+                                              "viscous_friction", "--lock", "j1"), ERROR, ("--effects", "--lock"), ()),
+    ("diagnose-apply-to-zero-torques", ("diagnose", "{d}/zerotau.csv", "--apply", "{d}/vdiag/augmented_params.yaml",
+                                        "--model", "{d}/model.yaml"), ERROR, ("zerotau.csv", "no torque"), ()),
+    ("diagnose-out-empty", ("diagnose", "{d}/pd.csv", "--out", ""), ERROR, ("--out", "empty"), ()),
+    ("diagnose-heldout-part-too-short", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--heldout-fraction",
+                                         "0.001"), ERROR, ("held-out part", "0.001", "windows"), ()),
+    ("diagnose-fit-part-too-short", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--heldout-fraction",
+                                     "0.999"), ERROR, ("fit part", "0.999", "windows"), ()),
+    ("diagnose-scored-joint-at-rest", ("diagnose", "{d}/still2.csv", "--no-simulate"), ERROR,
+     ("still2.csv", "joint(s) 2", "--joints"), ()),
+    ("diagnose-joint-count-names-the-file", ("diagnose", "{d}/seven.csv", "--urdf", "{d}/one.urdf"), ERROR,
+     ("seven.csv", "7 joints"), ()),
+    ("compare-runs-zero-torques", ("compare-runs", "{d}/pd.csv", "{d}/zerotau.csv"), ERROR,
+     ("zerotau.csv", "no torque"), ()),
+    ("identify-names-the-file", ("identify", "{d}/rest.csv"), ERROR, ("rest.csv", "motion"), ()),
+    ("diagnose-lock-nan", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--lock", "j1=nan"), ERROR,
+     ("j1", "finite"), ()),
+    ("diagnose-velocity-not-recorded", ("diagnose", "{d}/onedq0.csv", "--urdf", "{d}/one.urdf"), ERROR,
+     ("onedq0.csv", "dq1", "no velocity"), ()),
+    ("diagnose-short-segment", ("diagnose", "{d}/onegap.csv", "--urdf", "{d}/one.urdf"), ERROR,
+     ("onegap.csv", "segment 2 of 2", "3 samples"), ()),
+    ("diagnose-panda-damaged-gz", ("diagnose", "{d}/gazbadgz", "--urdf", "{d}/one.urdf"), ERROR,
+     ("exciting_traj_torques.txt.gz", "cannot read"), ()),
+    ("diagnose-panda-folder-partial", ("diagnose", "{d}/gazpartial", "--urdf", "{d}/one.urdf"), ERROR,
+     ("gazpartial", "missing file", "exciting_traj_time"), ()),
+    ("identify-friction-names-the-file", ("identify-friction", "{d}/ten.csv"), ERROR, ("ten.csv", "samples"), ()),
 ]
 
 #: the slow cases (a full run before the check would refuse): only run with --runslow equivalents
@@ -276,17 +318,17 @@ def prepare(d: Path) -> Path:
     (d / "empty.yaml").write_text("")
     (d / "list.yaml").write_text("- 1\n- 2\n")
     shutil.copy(Path(__file__).resolve().parents[1] / "urdf" / "veloce.urdf", d / "veloce.urdf")
-    _write(d / "one.urdf", """\
-        <robot name="one">
-          <link name="base"/>
-          <link name="arm"><inertial><mass value="1"/><origin xyz="0.1 0 0"/>
-            <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
-          <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
-            <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
-        </robot>
-        """)
+    from cli_checks import ONE_JOINT_URDF  # tests/ helper
+
+    (d / "one.urdf").write_text(ONE_JOINT_URDF)
     model_file = ("format: veloce_pin augmented model 1\nnominal: {{kind: urdf, urdf: {u}}}\njoint_names: [j1]\n"
-                  "joints: {{'1:j1': []}}\nblock_effects: []\n")
+                  "signals: {{window_s: 0.05, degree: 3}}\njoints: {{'1:j1': []}}\nblock_effects: []\n")
+    for name, joints in (("badparam", "[{effect: viscous_friction, parameters: {F_v: {value: abc}}}]"),
+                         ("noparams", "[{effect: viscous_friction}]"), ("notlist", "viscous_friction"),
+                         ("hugeoffset", "[{effect: torque_offset, parameters: {tau_0: {value: 1.0e+300}}}]")):
+        _write(d / f"{name}.yaml", model_file.format(u=d / "one.urdf").replace("[]}", joints + "}", 1))
+    _write(d / "badjoint.yaml", model_file.format(u=d / "one.urdf").replace("'1:j1'", "'9:j9'"))
+    _write(d / "autowindow.yaml", model_file.format(u=d / "one.urdf").replace("window_s: 0.05", "window_s: auto"))
     _write(d / "nodomain.yaml", model_file.format(u=d / "one.urdf"))
     _write(d / "baddomain.yaml", model_file.format(u=d / "one.urdf")
            + "fitted_domain: {'1:j1': {q_min_rad: 1.0, q_max_rad: .nan, dq_abs_max_rad_s: 1.0}}\n")
@@ -297,14 +339,28 @@ def prepare(d: Path) -> Path:
     np.savez(d / "texttau.npz", times=t, positions=np.sin(t)[:, None], torques=np.full((200, 1), "n/a"))
     _write(d / "onerow.csv", "t_s,q1_rad,q2_rad,q3_rad,q4_rad,tau1_Nm,tau2_Nm,tau3_Nm,tau4_Nm\n0,0,0,0,0,0,0,0,0\n")
     header, *rows = (d / "pd.csv").read_text().splitlines()
-    k = header.split(",").index("tau2_Nm")
-    _write(d / "flattau.csv", "\n".join([header] + [",".join(v if i != k else "0" for i, v in enumerate(r.split(",")))
-                                                     for r in rows]) + "\n")
+
+    def replaced(name, columns, value):  # pd.csv with the given columns set to one value (no sidecar)
+        _write(d / name, "\n".join([header] + [",".join(value if c in columns else v for c, v in
+                                                         zip(header.split(","), r.split(","))) for r in rows]) + "\n")
+
+    replaced("flattau.csv", {"tau2_Nm"}, "0")
+    replaced("still2.csv", {"q2_rad"}, "0.1")
+    replaced("zerotau.csv", {f"tau{j}_Nm" for j in range(1, 5)}, "0")
     _write(d / "rest1.csv", "t_s,q1_rad,tau1_Nm\n" + "".join(f"{1e-3 * k:.3f},0.5,{0.01 * (k % 5)}\n"
                                                               for k in range(200)))
     (d / "gazempty").mkdir()
     for stem in ("time", "positions", "velocity", "torques"):
         (d / "gazempty" / f"exciting_traj_{stem}.txt").write_text("")
+    shutil.copytree(d / "gazempty", d / "gazbadgz")
+    (d / "gazbadgz" / "exciting_traj_torques.txt").unlink()
+    (d / "gazbadgz" / "exciting_traj_torques.txt.gz").write_bytes(b"not gzip")
+    (d / "gazpartial").mkdir()
+    shutil.copy(d / "gazempty" / "exciting_traj_positions.txt", d / "gazpartial")
+    one = (d / "one.csv").read_text().splitlines()
+    _write(d / "onedq0.csv", "\n".join([one[0] + ",dq1_rad_s"] + [r + ",0" for r in one[1:]]) + "\n")
+    tail = [f"{float(r.split(',')[0]) + 100.0!r}," + r.split(",", 1)[1] for r in one[-3:]]
+    _write(d / "onegap.csv", "\n".join(one[:-3] + tail) + "\n")
     (d / "vdiag").mkdir()
     shutil.copy(d / "model.yaml", d / "vdiag" / "augmented_params.yaml")
     _write(d / "vdiag" / "augmented_model.yaml", "fitted_domain: {'3:q3': {q_min_rad: 1.0, q_max_rad: 0.5, "
@@ -390,6 +446,24 @@ def test_a_file_urdfdom_cannot_parse_gets_one_stderr_line_in_a_real_process(urdf
                         str(corpus_dir / urdf)], capture_output=True, text=True, timeout=120)
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert r.returncode == 2 and len(lines) == 1 and urdf in lines[0], r.stderr
+
+
+@pytest.mark.parametrize("sig, code", [("SIGTERM", 143), ("SIGINT", 130)])
+def test_an_interrupted_run_prints_one_line_and_leaves_no_partial_output(sig, code, tmp_path):
+    """SIGTERM or Ctrl-C during `reproduce --out DIR` (a run of about a minute): one stderr line, exit 128 + the
+    signal, neither DIR nor a staging folder beside it left behind."""
+    import signal
+    import subprocess
+
+    p = subprocess.Popen([sys.executable, "-m", "veloce_pin.cli", "reproduce", "--out", str(tmp_path / "r"),
+                          "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    time.sleep(6.0)  # past the imports, into the work
+    assert p.poll() is None, "the run ended before the signal"
+    p.send_signal(getattr(signal, sig))
+    err = p.communicate(timeout=120)[1]
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert p.returncode == code and len(lines) == 1 and "interrupted" in lines[0], err
+    assert sorted(x.name for x in tmp_path.iterdir()) == []
 
 
 def main(argv=None) -> int:  # pragma: no cover - the before/after count of the corpus

@@ -17,7 +17,9 @@ Errors:
   stderr, exit code 2;
 * any other exception is a bug: one line ``veloce-pin COMMAND: internal error: ...`` on stderr, exit code 1;
 * ``veloce-pin --debug COMMAND ...`` re-raises both instead (full traceback);
-* argparse's own usage errors exit with code 2 (usage, then one error line).
+* argparse's own usage errors exit with code 2 (usage, then one error line);
+* Ctrl-C (SIGINT) or SIGTERM: one line ``veloce-pin COMMAND: interrupted ...``, exit code 130 / 143; the output
+  being written is removed on the way out (:func:`veloce_pin.files.output_folder`), so none is left half-written.
 """
 
 from __future__ import annotations
@@ -26,7 +28,9 @@ import argparse
 import importlib
 import os
 import pkgutil
+import signal
 import sys
+import threading
 
 from veloce_pin import commands as _commands_pkg
 from veloce_pin.exceptions import VelocePinError
@@ -66,11 +70,27 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised as an interrupt so that the writers' cleanup runs as on Ctrl-C."""
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    on_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _raise_terminated) if on_main_thread else None
     try:
         return int(args._run(args) or 0)
+    except KeyboardInterrupt as exc:
+        if args.debug:
+            raise
+        how = "SIGTERM" if isinstance(exc, _Terminated) else "SIGINT"
+        print(f"veloce-pin {args.command}: interrupted ({how}); no partial output left", file=sys.stderr)
+        return 143 if how == "SIGTERM" else 130
     except BrokenPipeError:  # output piped into `head` and closed: not an error
         try:
             sys.stdout = open(os.devnull, "w")
@@ -88,6 +108,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"veloce-pin {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
               "(run with --debug for the traceback)", file=sys.stderr)
         return 1
+    finally:
+        if on_main_thread:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

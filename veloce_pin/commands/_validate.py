@@ -7,11 +7,12 @@ NaN is never inside a domain (every comparison with NaN is false, so each check 
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 
-from veloce_pin.exceptions import ArgumentError
+from veloce_pin.exceptions import ArgumentError, DataError
 
 __all__ = ["MAX_FILTER_DEGREE", "filter_degree", "positive", "non_negative", "at_least", "fraction", "finite",
-           "unique_names", "diagnose_args"]
+           "unique_names", "diagnose_args", "naming_file"]
 
 
 #: highest degree of the local-polynomial filter a command accepts [-]. ASSUMED bound: the noise gain of the
@@ -76,3 +77,13 @@ def diagnose_args(args) -> None:
             raise ArgumentError(f"--window-ms must be a window [ms] or 'auto', got {args.window_ms!r}") from None
         positive("--window-ms", args.window_ms, "ms")
     unique_names("--lock", args.lock or ())
+
+
+@contextmanager
+def naming_file(path):
+    """A :class:`DataError` raised inside names the log file ``path`` it is about (the library functions see a
+    ``Log``, not its file)."""
+    try:
+        yield
+    except DataError as exc:
+        raise DataError(f"{path}: {exc}") from None

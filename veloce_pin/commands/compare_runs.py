@@ -47,7 +47,8 @@ def run(args) -> int:
     fraction("--alpha", args.alpha)
     effects = default_joint_effects(include=args.effects) if args.effects else None
     a, b = (load_log(p, mapping=args.map, topic=args.topic) for p in (args.log_a, args.log_b))
-    r = compare_repeats(a, b, effects=effects, n_surrogates=args.surrogates, alpha=args.alpha, seed=args.seed)
+    r = compare_repeats(a, b, effects=effects, n_surrogates=args.surrogates, alpha=args.alpha, seed=args.seed,
+                        sources=(str(args.log_a), str(args.log_b)))
     if args.json:
         print(json.dumps(r.to_json(), indent=2))
     else:

@@ -127,6 +127,14 @@ def add_arguments(p) -> None:
     p.add_argument("--force", action="store_true", help="--out: accept a non-empty folder veloce-pin did not create")
 
 
+#: Options of a fit, refused with ``--apply``: (argparse dest, flag, default).
+_FIT_ONLY = (("validate", "--validate", []), ("stable", "--stable", False),
+             ("least_squares", "--least-squares", False), ("score", "--score", None), ("effects", "--effects", None),
+             ("heldout_fraction", "--heldout-fraction", 0.3), ("suggest_experiment", "--suggest-experiment", None),
+             ("out", "--out", None), ("force", "--force", False),
+             ("no_bias_correction", "--no-bias-correction", False), ("no_simulate", "--no-simulate", False))
+
+
 def _window_s(args, default: float | None = DIAGNOSIS_WINDOW_S):
     """The filter window [s] of ``--window-ms``: ``"auto"`` as given (only a URDF fit takes it, :func:`run`),
     ``default`` when not given (None lets the URDF fit choose)."""
@@ -143,17 +151,20 @@ def run(args) -> int:
 
     t0 = time.perf_counter()
     diagnose_args(args)
-    if args.out:  # refused before any work (veloce_pin.files.check_output_folder)
+    if args.apply:
+        fit_only = [flag for dest, flag, default in _FIT_ONLY if getattr(args, dest) != default]
+        fit_only += ["--window-ms (the model file's window applies)"] if args.window_ms is not None and args.urdf \
+            else []
+        fit_only += ["--lock without --urdf (the model file's locks apply)"] if args.lock and not args.urdf else []
+        if fit_only:
+            raise ArgumentError(f"--apply evaluates a written model (no fit, no output files): "
+                                f"{', '.join(fit_only)} do(es) not apply")
+    if args.out is not None:  # refused before any work (veloce_pin.files.check_output_folder)
         check_output_folder(args.out, force=args.force, what="--out")
-    if args.suggest_experiment:
+    if args.suggest_experiment is not None:
         check_output_file(args.suggest_experiment, what="--suggest-experiment")
     if args.urdf and args.model:
         raise ArgumentError("give either --urdf FILE or --model, not both")
-    if args.apply and args.validate:
-        raise ArgumentError("--apply evaluates a written model (no fit): --validate does not apply")
-    if args.apply and (args.stable or args.least_squares):
-        raise ArgumentError("--apply evaluates a written model (no fit): --stable / --least-squares are options of "
-                            "the fit (a written model applies as written)")
     if args.score is not None and (args.apply or not args.urdf):
         raise ArgumentError("--score is an option of a URDF fit (--urdf, no --apply)")
     if (args.stable or args.least_squares) and not args.urdf:
@@ -229,14 +240,15 @@ def _suggest_experiment(j: dict, params, path, heldout_fraction: float) -> dict:
 def _load(args, path, joint_names=None, fit: bool = True):
     """One log in any known format, with the command's ``--map``, ``--joints`` and ``--topic``. A log to ``fit`` on
     (or to select on) is checked here, the file named in the error
-    (:func:`veloce_pin.measurement.checks.check_excitation`: samples, bounds, motion, recorded torque; the engine
-    checks the joint count and the filter window); a log a written model is applied to may be at rest."""
+    (:func:`veloce_pin.measurement.checks.check_excitation`: joint count, samples, bounds, motion of every scored
+    joint, recorded torque; the engine checks the filter window); a log a written model is applied to may be at rest,
+    but must have recorded a torque."""
     from veloce_pin.measurement.checks import check_excitation
     from veloce_pin.measurement.logs import load_log
 
     log = load_log(path, mapping=args.map, joints=args.joints, topic=args.topic, joint_names=joint_names)
-    if fit:
-        check_excitation(log, source=str(path))
+    check_excitation(log, n_joints=None if joint_names is None else len(joint_names),
+                     require="scored" if fit else "none", source=str(path))
     return log
 
 
@@ -263,7 +275,13 @@ def _print_applied(a, as_json: bool) -> None:
 def _run_apply_urdf(args) -> int:
     """``--apply DIR/augmented_model.yaml``: the URDF (``--urdf`` or the file's) + the written effects on LOG(s)."""
     from veloce_pin.diagnosis.apply import apply_model
-    from veloce_pin.diagnosis.report import fitted_domain, fitted_motion, load_augmented_model, read_model_file
+    from veloce_pin.diagnosis.report import (
+        fitted_domain,
+        fitted_motion,
+        load_augmented_model,
+        read_model_file,
+        signal_settings,
+    )
     from veloce_pin.diagnosis.urdf_model import UrdfModel
     from veloce_pin.exceptions import ModelError
 
@@ -275,10 +293,9 @@ def _run_apply_urdf(args) -> int:
     lock = args.lock if args.urdf else nom.get("lock", [])
     model = UrdfModel(args.urdf or nom["urdf"], lock=lock)
     spec, effects = load_augmented_model(args.apply, model, document=head)
-    sg = spec.get("signals") or {}
-    window_s = float(sg.get("window_s", _window_s(args)))
+    window_s, degree = signal_settings(spec, args.apply)
     logs = [_load(args, p, model.joint_names, fit=False) for p in args.log]
-    a = apply_model(logs, model, effects, window_s=window_s, degree=int(sg.get("degree", 3)), source=str(args.apply),
+    a = apply_model(logs, model, effects, window_s=window_s, degree=degree, source=str(args.apply),
                     domain=fitted_domain(spec, len(model.joint_names), args.apply),
                     motion=fitted_motion(spec, len(model.joint_names), args.apply))
     _print_applied(a, args.json)

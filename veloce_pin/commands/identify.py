@@ -55,7 +55,7 @@ def run(args) -> int:
     if args.figure and not args.validate:
         raise ArgumentError("--figure needs --validate LOG2.csv (the figure shows the validation)")
 
-    from veloce_pin.commands._validate import at_least, filter_degree, non_negative, positive
+    from veloce_pin.commands._validate import at_least, filter_degree, naming_file, non_negative, positive
     from veloce_pin.files import check_output_file
     from veloce_pin.identification.base_parameters import identify, validate
     from veloce_pin.measurement.logs import read_log
@@ -72,8 +72,9 @@ def run(args) -> int:
     log = read_log(args.log)
     p_user = resolve_params(args.model)
     p = scenario_params(p_user, int(log.meta["scenario"])) if log.meta.get("scenario") in (1, 2) else p_user
-    est = identify(log, p, args.method, window_s=args.window, degree=args.degree, decimation=args.decimation,
-                   v_min_rad_s=args.v_min, torque_timing=args.torque_timing)
+    with naming_file(args.log):
+        est = identify(log, p, args.method, window_s=args.window, degree=args.degree, decimation=args.decimation,
+                       v_min_rad_s=args.v_min, torque_timing=args.torque_timing)
     d = est.to_dict()
     if args.out or args.validate:
         # NonPhysicalEstimateError (a ParameterError) ends the command with exit code 2 (veloce_pin.cli)
@@ -86,7 +87,8 @@ def run(args) -> int:
             p_nom, p_v = p_user, p_id
             if vlog.meta.get("scenario") in (1, 2):
                 p_nom, p_v = (scenario_params(x, int(vlog.meta["scenario"])) for x in (p_user, p_id))
-            d["validation"] = validate(vlog, {"nominal": p_nom, "identified": p_v}, figure=args.figure)
+            with naming_file(args.validate):
+                d["validation"] = validate(vlog, {"nominal": p_nom, "identified": p_v}, figure=args.figure)
     if args.json:
         print(json_text(d))
         return 0

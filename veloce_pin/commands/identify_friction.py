@@ -25,7 +25,7 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from veloce_pin.commands._validate import non_negative, positive
+    from veloce_pin.commands._validate import naming_file, non_negative, positive
     from veloce_pin.identification.friction import identify_friction
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import default_params, load_params
@@ -37,7 +37,8 @@ def run(args) -> int:
     p = load_params(args.model) if args.model else default_params()
     if log.meta.get("scenario") in (1, 2):
         p = scenario_params(p, int(log.meta["scenario"]))
-    est = identify_friction(log, p, args.model_convention, window_s=args.window, v_min_rad_s=args.v_min)
+    with naming_file(args.log):
+        est = identify_friction(log, p, args.model_convention, window_s=args.window, v_min_rad_s=args.v_min)
     d = est.to_dict()
     if args.json:
         print(json_text(d))

@@ -69,7 +69,7 @@ def check_holding_torque(plant, traj, scenario, model_params=None) -> None:
 def run(args) -> int:
     from veloce_pin.files import check_output_file
     from veloce_pin.measurement.logs import write_log
-    from veloce_pin.params import load_params
+    from veloce_pin.params import default_params, load_params
     from veloce_pin.progress import ProgressBar
     from veloce_pin.sim.experiment import run as run_experiment
     from veloce_pin.sim.trajectories import MIN_TRAJECTORY_SAMPLES, read_trajectory_csv
@@ -78,7 +78,8 @@ def run(args) -> int:
         check_output_file(args.out, "--out")
         check_output_file(str(args.out) + ".json", "--out sidecar")
     model = load_params(args.model) if args.model else None
-    traj = read_trajectory_csv(args.trajectory) if args.trajectory else None
+    # sampled at the control period and reachable, checked by row (the simulator steps one period per sample)
+    traj = read_trajectory_csv(args.trajectory, model or default_params()) if args.trajectory else None
     if traj is not None and len(traj.t_s) < MIN_TRAJECTORY_SAMPLES:
         raise DataError(f"{args.trajectory}: only {len(traj.t_s)} samples ({traj.duration_s:.4g} s); a simulated "
                         f"trajectory needs at least {MIN_TRAJECTORY_SAMPLES} samples at the control period")

@@ -28,13 +28,39 @@ def add_arguments(p) -> None:
     p.add_argument("--out", metavar="TAU.csv", required=True, help="output CSV (tau1_Nm..tau4_Nm, one row per state)")
 
 
+def checked_torques(args, p, X, Xd, Xdd):
+    """The torques (N, 4) [N m] of ``args.model`` on the states; a state whose torque is not finite (a velocity or
+    acceleration so large that the joint motion overflows, a singular pose) raises one DataError naming the states
+    file and its data row. numpy's floating-point warnings are not printed: the non-finite rows are reported."""
+    import numpy as np
+
+    from veloce_pin.dynamics.torques import model_torque
+    from veloce_pin.exceptions import DataError
+    from veloce_pin.robot.kinematics import joint_motion
+
+    with np.errstate(all="ignore"):
+        try:
+            tau = model_torque(p, args.model, X, Xd, Xdd, args.convention, args.forearm)
+        except DataError:  # the full model stops at the first state whose q', q'' is not finite: find it there
+            tau = np.hstack(joint_motion(p, X, Xd, Xdd)[1:3])
+            if np.isfinite(tau).all():
+                raise
+    bad = np.flatnonzero(~np.isfinite(tau).all(axis=1))
+    if bad.size:
+        raise DataError(f"{args.states}: data row {bad[0] + 1}: the {args.model} torque is not finite (velocity or "
+                        "acceleration too large for the joint motion, or a singular pose)")
+    return tau
+
+
 def run(args) -> int:
-    from veloce_pin.dynamics.torques import model_torque, read_states, write_torques
+    from veloce_pin.dynamics.torques import read_states, write_torques
+    from veloce_pin.files import check_output_file
     from veloce_pin.params import resolve_params
 
+    check_output_file(args.out, "--out")
     p = resolve_params(args.params)
     X, Xd, Xdd = read_states(args.states, p)
-    tau = model_torque(p, args.model, X, Xd, Xdd, args.convention, args.forearm)
+    tau = checked_torques(args, p, X, Xd, Xdd)
     write_torques(args.out, tau)
     print(f"wrote {len(tau)} rows of {args.model} torques to {args.out}")
     return 0

@@ -13,14 +13,20 @@ def add_arguments(p) -> None:
     p.add_argument("--params", metavar="FILE", help="parameter file (YAML/TOML); default: the toolkit's defaults")
     p.add_argument("--forearm", choices=["uniform-rod", "point-mass"], default="uniform-rod",
                    help="rod inertias written in the URDF (default uniform-rod; the loader can switch)")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty folder veloce-pin did not create (its veloce.urdf and "
+                        "veloce_closures.yaml are replaced, its other files kept)")
 
 
 def run(args) -> int:
-    from veloce_pin.files import check_output_folder
+    from veloce_pin.files import check_output_folder, output_folder
     from veloce_pin.params import resolve_params
     from veloce_pin.robot.urdf import write_urdf
 
-    check_output_folder(args.out, force=True, what="--out")  # two named files: the folder's others are kept
-    for path in write_urdf(resolve_params(args.params), args.out, forearm=args.forearm):
-        print(path)
+    check_output_folder(args.out, force=args.force, what="--out")
+    p = resolve_params(args.params)
+    with output_folder(args.out, force=args.force) as out:
+        paths = write_urdf(p, out, forearm=args.forearm)
+    for path in paths:
+        print(out.final(path))
     return 0

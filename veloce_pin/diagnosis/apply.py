@@ -32,8 +32,9 @@ from veloce_pin.diagnosis.engine import (
     motion_scale,
     trajectory_overlap,
 )
-from veloce_pin.exceptions import ArgumentError, ModelError
+from veloce_pin.exceptions import ArgumentError, DataError, ModelError
 from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
+from veloce_pin.measurement.checks import MAX_ABS_TORQUE_NM
 from veloce_pin.measurement.signals import Signals
 
 __all__ = ["apply_model", "AppliedModel", "motion_domain", "domain_excursion", "DOMAIN_WARNING_FRACTION",
@@ -247,9 +248,15 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
             cands.append(c)
             theta.append(th)
             labels.append(c.label)
-        unf = _unfiltered_correction(sig, cands, theta, n)
+        with np.errstate(all="ignore"):  # a non-finite or absurd torque is refused below, naming the joint
+            unf = _unfiltered_correction(sig, cands, theta, n)
         raw_after = raw_before - unf
         after = before - L @ unf
+    bad = ~(np.abs(seg.tau_raw - raw_after) <= MAX_ABS_TORQUE_NM)  # the applied model's torque; NaN counts as bad
+    if bad.any():
+        j = int(np.argwhere(bad)[0][1])
+        raise DataError(f"{source or 'apply_model'}: the applied model's torque on joint {j + 1} is not finite or "
+                        f"above the credible {MAX_ABS_TORQUE_NM:.0e} N m (a parameter value out of range)")
     idx = _inner_samples(seg, window_s)
     return AppliedModel(model.name, list(model.joint_names), sig, idx, before, after, raw_before, raw_after,
                         seg.info(), source, labels, None if domain is None else domain_excursion(domain, sig, idx),

@@ -1045,17 +1045,23 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     window_choice = None
     if window_s is None:
         window_s = "auto" if hasattr(model, "standard_parameters") else DIAGNOSIS_WINDOW_S
+    every = [(f"log {k}", lg) for k, lg in enumerate(_as_logs(log), 1)]
+    every += [(f"validation log {k}", lg) for k, lg in enumerate(_as_logs(validation), 1)]
+
+    def check(window):  # every scored joint of every log must move (checks.check_excitation)
+        for name, lg in every:
+            check_excitation(lg, n_joints=len(model.joint_names), window_s=window, require="scored",
+                             source=f"diagnosis: {name if len(every) > 1 else 'log'}")
+
     if isinstance(window_s, str):
         if window_s != "auto":
             raise ArgumentError(f"window_s must be a window [s] or 'auto', got {window_s!r}")
         from veloce_pin.diagnosis.window import choose_window
 
-        for lg in _as_logs(log) + _as_logs(validation):  # a log no window can help, refused as it is
-            check_excitation(lg, n_joints=len(model.joint_names), source="diagnosis: log")
+        check(None)  # a log no window can help, refused as it is
         window_choice = choose_window(log, model, validation, degree, heldout_fraction)
         window_s = window_choice.window_s
-    for lg in _as_logs(log) + _as_logs(validation):
-        check_excitation(lg, n_joints=len(model.joint_names), window_s=window_s, source="diagnosis: log")
+    check(window_s)
     if score not in (None, "heldout", "pooled"):
         raise ArgumentError(f"score must be 'heldout' or 'pooled', got {score!r}")
     if score == "pooled" and _as_logs(validation):
@@ -1297,6 +1303,11 @@ def _physical(res: DiagnosisResult, design: _Design, model, extra: dict | None, 
     return replace(res, extra=extra)
 
 
+#: Shortest fit or held-out part, in filter windows [-] (:meth:`_Problem.split`). ASSUMPTION: 3 windows, as a log
+#: must last (:func:`veloce_pin.measurement.checks.check_excitation`): the filtered residual of a part then holds a
+#: few independent values per joint (neighbours within a window share data).
+MIN_PART_WINDOWS = 3
+
 #: Time inserted between two concatenated segments [s] (ASSUMED, any value > the filter window works):
 #: each log's time stamps are shifted to start this long after the previous log's end, so the concatenated
 #: time axis stays increasing; no filter, derivative, split or duration ever spans the seam (module doc).
@@ -1501,7 +1512,21 @@ class _Problem:
 
     def split(self, window_s: float) -> tuple[np.ndarray, np.ndarray]:
         """(fit, held-out) sample indices for a filter window ``window_s`` [s] (class doc): half a window left out at
-        both ends of every segment and, before a held-out tail, a window."""
+        both ends of every segment and, before a held-out tail, a window. Each part must last
+        :data:`MIN_PART_WINDOWS` windows (summed over the segments), else a :class:`DataError`."""
+        fit, held = self._split(window_s)
+        t = self.sig.t_s
+        for name, idx in (("fit", fit), ("held-out", held)):
+            consecutive = np.diff(idx) == 1
+            d = float(np.sum(t[idx[1:][consecutive]] - t[idx[:-1][consecutive]])) if idx.size > 1 else 0.0
+            if d < MIN_PART_WINDOWS * window_s:
+                how = ("the validation log(s)" if name == "held-out" and self.validation else
+                       f"held-out fraction {self.heldout_fraction:g}")
+                raise DataError(f"the {name} part ({how}) lasts {d:.3g} s, less than {MIN_PART_WINDOWS} filter "
+                                f"windows of {1e3 * window_s:g} ms: too short to fit or score on")
+        return fit, held
+
+    def _split(self, window_s: float) -> tuple[np.ndarray, np.ndarray]:
         t, vlogs = self.sig.t_s, self.validation
         if len(self.segments.bounds) == 1 and not vlogs:
             return split_heldout(t, self.heldout_fraction, gap_s=window_s, edge_s=0.5 * window_s)

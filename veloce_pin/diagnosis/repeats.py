@@ -136,17 +136,21 @@ def _holm(p: Sequence[float]) -> list[float]:
 
 
 def compare_repeats(log_a, log_b, effects: Sequence[Effect] | None = None, n_surrogates: int = N_SURROGATES,
-                    alpha: float = 0.05, seed: int = 0, joint_names: Sequence[str] | None = None
-                    ) -> RepeatComparison:
+                    alpha: float = 0.05, seed: int = 0, joint_names: Sequence[str] | None = None,
+                    sources: tuple[str, str] = ("run A", "run B")) -> RepeatComparison:
     """Compare two repeats ``log_a``, ``log_b`` (:class:`veloce_pin.measurement.logs.Log`) of one motion (module doc).
 
     ``effects``: the per-joint laws tested (default :data:`COMPARED_EFFECTS` of the generic library);
     ``n_surrogates`` phase-randomised surrogates per joint (seeded by ``seed``); ``alpha``: the level of the Holm-
-    adjusted p below which a joint changed."""
+    adjusted p below which a joint changed; ``sources``: the runs' names in the errors of their checks (e.g. the
+    files; :func:`veloce_pin.measurement.checks.check_excitation`: samples, bounds, motion, recorded torque)."""
+    from veloce_pin.measurement.checks import check_excitation
     from veloce_pin.measurement.signals import prepare_signals
 
     if log_a.n_joints != log_b.n_joints:
         raise DataError(f"the runs have different joint counts ({log_a.n_joints} and {log_b.n_joints})")
+    for name, lg in zip(sources, (log_a, log_b)):
+        check_excitation(lg, require="any", source=name)
     if n_surrogates < 19 or not 0 < alpha < 1:
         raise ArgumentError(f"n_surrogates >= 19 and 0 < alpha < 1; got {n_surrogates}, {alpha}")
     effects = [e for e in (default_joint_effects(include=COMPARED_EFFECTS) if effects is None else effects)

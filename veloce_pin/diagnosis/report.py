@@ -178,29 +178,93 @@ def augmented_model(res: DiagnosisResult, nominal: dict | None = None) -> dict:
     return out
 
 
-def _per_joint_effect(item: dict):
-    """The library effect of a per-joint model-file item (name + hyper-parameters)."""
+def _number(x, where: str, path, *, positive: bool = False) -> float:
+    """A model-file value as a finite float (``positive``: also > 0), else one :class:`ModelError` naming ``path``
+    and the key ``where`` (a bool, a string or a null is not a number)."""
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not np.isfinite(x) or (positive and x <= 0):
+        raise ModelError(f"{path}: {where}: {x!r} is not a {'positive ' if positive else ''}finite number")
+    return float(x)
+
+
+def _per_joint_effect(item: dict, where: str, path):
+    """The library effect of a per-joint model-file item (name + hyper-parameters), or None (not a library name)."""
     from veloce_pin.diagnosis import effects as fx
 
     h, name = item.get("hyper") or {}, item["effect"]
-    eps = float(h.get("eps_rad_s", item.get("eps_rad_s", fx.COULOMB_EPS_RAD_S)))
+    if not isinstance(h, dict):
+        raise ModelError(f"{path}: {where}.hyper: expected a mapping of hyper-parameters")
+    eps = _number(h.get("eps_rad_s", item.get("eps_rad_s", fx.COULOMB_EPS_RAD_S)), f"{where} eps_rad_s", path,
+                  positive=True)
+
+    def hyper(key):
+        if key not in h:
+            raise ModelError(f"{path}: {where}.hyper: effect '{name}' needs '{key}'")
+        return _number(h[key], f"{where}.hyper.{key}", path, positive=True)
+
     build = {"coulomb_friction": lambda: fx.CoulombFriction(eps), "viscous_friction": fx.ViscousFriction,
              "torque_offset": fx.TorqueOffset, "actuator_inertia": fx.ActuatorInertia, "torque_gain": fx.TorqueGain,
-             "stribeck_friction": lambda: fx.StribeckFriction(float(h["vs_rad_s"]), eps),
-             "position_ripple": lambda: fx.PositionRipple(float(h["period_rad"])),
+             "stribeck_friction": lambda: fx.StribeckFriction(hyper("vs_rad_s"), eps),
+             "position_ripple": lambda: fx.PositionRipple(hyper("period_rad")),
              "position_spring": fx.PositionSpring}
     return build[name]() if name in build else None
 
 
-def _model_effect(model, item: dict):
+def _model_effect(model, item: dict, where: str, path):
     """The nominal model's own effect (``model_effects()`` / ``optional_effects()``) of a model-file item."""
     pool = list(model.model_effects()) + list(getattr(model, "optional_effects", lambda: [])())
-    h = {k: float(v) for k, v in (item.get("hyper") or {}).items()}
+    hy = item.get("hyper") or {}
+    if not isinstance(hy, dict):
+        raise ModelError(f"{path}: {where}.hyper: expected a mapping of hyper-parameters")
+    h = {k: _number(v, f"{where}.hyper.{k}", path) for k, v in hy.items()}
     for e in pool:
         if e.name == item["effect"] and {k: float(v) for k, v in e.hyper.items()} == h:
             return e
-    raise ModelError(f"model file: effect '{item['effect']}' {h or ''} is neither in the effect library nor an effect "
-                     f"of the nominal model '{model.name}'")
+    raise ModelError(f"{path}: {where}: effect '{item['effect']}' {h or ''} is neither in the effect library nor an "
+                     f"effect of the nominal model '{model.name}'")
+
+
+def _item(item, where: str, path) -> dict:
+    """A model-file effect entry, checked to be a mapping with an effect name."""
+    if not isinstance(item, dict) or not isinstance(item.get("effect"), str):
+        raise ModelError(f"{path}: {where}: expected a mapping with an 'effect' name, got {item!r:.60}")
+    return item
+
+
+def _parameters(item: dict, eff, where: str, path) -> np.ndarray:
+    """The written values of ``eff``'s parameters in a model-file item, each a finite number."""
+    pars = item.get("parameters")
+    if not isinstance(pars, dict):
+        raise ModelError(f"{path}: {where}: effect '{eff.name}' has no 'parameters' mapping")
+    out = []
+    for pn in eff.param_names:
+        v = pars.get(pn)
+        if not isinstance(v, dict) or "value" not in v:
+            raise ModelError(f"{path}: {where}: effect '{eff.name}' needs parameter '{pn}' with a 'value' "
+                             f"(it has {sorted(pars)})")
+        out.append(_number(v["value"], f"{where}.parameters.{pn}.value", path))
+    return np.array(out)
+
+
+def _joint_key(key, names, where: str, path) -> int:
+    """The 0-based joint of a model-file key ``'number:name'`` (number 1..n, the name the model's)."""
+    num, _, name = str(key).partition(":")
+    if not num.strip().isdigit() or not 1 <= int(num) <= len(names) or (name and name != names[int(num) - 1]):
+        raise ModelError(f"{path}: {where}: '{key}' is not 'number:name' of a joint of the model (1..{len(names)}: "
+                         f"{', '.join(f'{k}:{n}' for k, n in enumerate(names, 1))})")
+    return int(num) - 1
+
+
+def signal_settings(spec: dict, path) -> tuple[float, int]:
+    """(filter window [s], local-polynomial degree) of a model file's ``signals``, checked: a positive finite window
+    and an integer degree 1..5 (the values the diagnosis wrote), else one :class:`ModelError` naming the file."""
+    sg = spec.get("signals")
+    if not isinstance(sg, dict) or "window_s" not in sg:
+        raise ModelError(f"{path}: signals: expected a mapping with window_s [s] and degree")
+    window_s = _number(sg["window_s"], "signals.window_s", path, positive=True)
+    deg = sg.get("degree", 3)
+    if isinstance(deg, bool) or not isinstance(deg, int) or not 1 <= deg <= 5:
+        raise ModelError(f"{path}: signals.degree: {deg!r} is not an integer 1..5")
+    return window_s, deg
 
 
 def read_model_file(path: str | os.PathLike):
@@ -233,24 +297,42 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
         if h != nom["sha256"]:
             raise ModelError(f"{p}: written for the URDF {nom.get('urdf')} (sha256 {nom['sha256'][:12]}...), "
                              f"but {upath} differs (sha256 {h[:12]}...)")
+    names = list(model.joint_names)
+    sj = spec.get("scored_joints", list(range(1, len(names) + 1)))
+    if (not isinstance(sj, list) or not sj or len(set(map(str, sj))) != len(sj)
+            or not all(isinstance(x, int) and not isinstance(x, bool) and 1 <= x <= len(names) for x in sj)):
+        raise ModelError(f"{p}: scored_joints: {sj!r} is not a list of distinct joint numbers 1..{len(names)}")
     out = []
-    for key, items in (spec.get("joints") or {}).items():
-        j = int(str(key).split(":", 1)[0]) - 1
-        for item in items:
-            eff = _per_joint_effect(item) or _model_effect(model, item)
-            th = [float(item["parameters"][pn]["value"]) for pn in eff.param_names]
-            out.append((eff, (j,), np.array(th)))
-    for item in spec.get("block_effects") or []:
-        eff = _model_effect(model, item)
+    joints, blocks = spec.get("joints") or {}, spec.get("block_effects") or []
+    if not isinstance(joints, dict) or not isinstance(blocks, list):
+        raise ModelError(f"{p}: joints must map 'number:joint' to lists of effects, block_effects be a list")
+    for key, items in joints.items():
+        j = _joint_key(key, names, "joints", p)
+        if not isinstance(items, list):
+            raise ModelError(f"{p}: joints.{key}: expected a list of effects")
+        for k, item in enumerate(items):
+            where = f"joints.{key}[{k}]"
+            item = _item(item, where, p)
+            eff = _per_joint_effect(item, where, p) or _model_effect(model, item, where, p)
+            out.append((eff, (j,), _parameters(item, eff, where, p)))
+    for k, item in enumerate(blocks):
+        where = f"block_effects[{k}]"
+        eff = _model_effect(model, _item(item, where, p), where, p)
+        js = item.get("joints")
+        if (not isinstance(js, list) or not js or any(isinstance(x, bool) or not isinstance(x, int) for x in js)
+                or not all(1 <= x <= len(names) for x in js)):
+            raise ModelError(f"{p}: {where}.joints: {js!r} is not a list of joint numbers 1..{len(names)}")
         if "base_parameters" in item:
-            names = [b["name"] for b in item["base_parameters"]]
-            if names != list(eff.param_names):
-                raise ModelError(f"{p}: the written base parameters differ from the model's ({len(names)} vs "
+            bp = item["base_parameters"]
+            if not isinstance(bp, list) or not all(isinstance(b, dict) and "name" in b and "delta" in b for b in bp):
+                raise ModelError(f"{p}: {where}.base_parameters: expected a list of entries with name and delta")
+            if [b["name"] for b in bp] != list(eff.param_names):
+                raise ModelError(f"{p}: the written base parameters differ from the model's ({len(bp)} vs "
                                  f"{len(eff.param_names)}): another URDF or other locks")
-            th = [float(b["delta"]) for b in item["base_parameters"]]
+            th = np.array([_number(b["delta"], f"{where}.base_parameters.{b['name']}.delta", p) for b in bp])
         else:
-            th = [float(item["parameters"][pn]["value"]) for pn in eff.param_names]
-        out.append((eff, tuple(int(j) - 1 for j in item["joints"]), np.array(th)))
+            th = _parameters(item, eff, where, p)
+        out.append((eff, tuple(x - 1 for x in js), th))
     return spec, out
 
 
@@ -401,6 +483,6 @@ def _write_outputs(res: DiagnosisResult, out: Path, nominal: dict | None) -> lis
     return paths
 
 
-__all__ = ["text_summary", "augmented_model", "read_model_file", "load_augmented_model", "fitted_domain",
-           "fitted_motion", "urdf_nominal_spec", "MODEL_FILE_FORMAT", "before_after_figure", "locate_figure",
-           "figures", "write_outputs"]
+__all__ = ["text_summary", "augmented_model", "read_model_file", "load_augmented_model", "signal_settings",
+           "fitted_domain", "fitted_motion", "urdf_nominal_spec", "MODEL_FILE_FORMAT", "before_after_figure",
+           "locate_figure", "figures", "write_outputs"]

@@ -34,6 +34,7 @@ zero for every q, and g(q; |g| e_k) is not.
 from __future__ import annotations
 
 import os
+import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Sequence
 
@@ -79,13 +80,86 @@ def resolve_urdf(path: str | os.PathLike) -> Path:
     raise ModelError(f"URDF file '{path}' not found (also looked under the example-robot-data robots folder)")
 
 
+def _finite(text: str | None, n: int) -> np.ndarray | None:
+    """The ``n`` numbers of a URDF attribute, or None if it is anything but ``n`` finite numbers (missing, words,
+    NaN, inf, another count)."""
+    try:
+        v = np.array((text or "").split(), dtype=float)
+    except ValueError:
+        return None
+    return v if v.shape == (n,) and np.isfinite(v).all() else None
+
+
+def _shown(text: str | None) -> str:
+    return "(missing)" if text is None else f"'{text}'"
+
+
+def check_urdf(path: Path) -> None:
+    """Refuse, before urdfdom reads it, a URDF whose dynamics would be wrong: urdfdom drops an ``<inertial>`` it
+    cannot parse (the link then massless) and accepts a negative mass or moment of inertia or a zero joint axis.
+    One :class:`ModelError` line names the file, the link or joint and the attribute. Checked: every ``<link>``'s
+    ``<inertial>`` has a ``<mass value>`` that is a finite number >= 0 [kg] and an ``<inertia>`` of six finite
+    entries [kg m^2] whose moments ixx, iyy, izz are >= 0 up to round-off (an indefinite matrix of non-negative
+    moments is accepted: published URDFs have them, e.g. example-robot-data's TIAGo and Romeo, and the physically
+    consistent refit constrains every written link to a realisable one); every ``<origin>`` (of a joint, of a
+    link's inertial, visual and collision) has a finite ``xyz`` [m] and ``rpy`` [rad]; every revolute, continuous
+    and prismatic joint's ``<axis xyz>`` is finite and not zero."""
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise ModelError(f"{path}: not a URDF: not valid XML ({exc})") from None
+
+    def origin(el, what: str) -> None:
+        o = el.find("origin")
+        for attr, unit in (("xyz", "m"), ("rpy", "rad")):
+            text = None if o is None else o.get(attr)
+            if text is not None and _finite(text, 3) is None:
+                raise ModelError(f"{what} {attr} '{text}' is not 3 finite numbers [{unit}]")
+
+    for link in root.findall("link"):
+        where = f"{path}: link '{link.get('name')}'"
+        for part in link:
+            origin(part, f"{where}: {part.tag} origin")
+        ine = link.find("inertial")
+        if ine is None:
+            continue
+        mel = ine.find("mass")
+        text = None if mel is None else mel.get("value")
+        m = _finite(text, 1)
+        if m is None or m[0] < 0:
+            raise ModelError(f"{where}: mass {_shown(text)} is not a finite number >= 0 [kg]")
+        iel = ine.find("inertia")
+        if iel is None:
+            raise ModelError(f"{where}: <inertial> without <inertia>")
+        vals = {}
+        for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+            v = _finite(iel.get(key), 1)
+            if v is None:
+                raise ModelError(f"{where}: inertia {key} {_shown(iel.get(key))} is not a finite number [kg m^2]")
+            vals[key] = v[0]
+        tol = 1e-12 * max(1.0, vals["ixx"] + vals["iyy"] + vals["izz"])  # [kg m^2] round-off of a zero moment
+        neg = [k for k in ("ixx", "iyy", "izz") if vals[k] < -tol]
+        if neg:
+            raise ModelError(f"{where}: inertia {neg[0]} = {vals[neg[0]]:g} kg m^2 < 0 (a moment of inertia is >= 0)")
+    for j in root.findall("joint"):
+        where = f"{path}: joint '{j.get('name')}'"
+        origin(j, f"{where}: origin")
+        if j.get("type") in ("revolute", "continuous", "prismatic"):
+            ax = j.find("axis")
+            text = "1 0 0" if ax is None else ax.get("xyz")  # urdfdom's default axis
+            a = _finite(text, 3)
+            if a is None or not a.any():
+                raise ModelError(f"{where}: axis xyz {_shown(text)} is not 3 finite numbers, not all zero")
+
+
 def _build_model(path: Path) -> pin.Model:
-    """``pin.buildModelFromUrdf(path)``. urdfdom writes its parse errors straight to file descriptor 2, around
-    Python's ``sys.stderr``; they are captured: on failure they join the one :class:`ModelError` line, on success
-    (warnings) they are passed on to ``sys.stderr``."""
+    """``pin.buildModelFromUrdf(path)``, after :func:`check_urdf`. urdfdom writes its parse errors straight to file
+    descriptor 2, around Python's ``sys.stderr``; they are captured: on failure they join the one :class:`ModelError`
+    line, on success (warnings) they are passed on to ``sys.stderr``."""
     import sys
     import tempfile
 
+    check_urdf(path)
     with tempfile.TemporaryFile() as cap:
         sys.stderr.flush()
         saved = os.dup(2)
@@ -135,7 +209,9 @@ class UrdfModel:
                 try:
                     v = float(val)
                 except ValueError:
-                    raise ModelError(f"lock value of joint '{name}' is not a number: '{val}'") from None
+                    v = float("nan")
+                if not np.isfinite(v):
+                    raise ModelError(f"lock value of joint '{name}' is not a finite number [rad or m]: '{val}'")
                 j = full.joints[jid]
                 if j.nq != 1:
                     raise ModelError(f"joint '{name}' has {j.nq} configuration coordinates; only 1-dof joints can be "
@@ -153,6 +229,9 @@ class UrdfModel:
                 raise ModelError(f"{self.urdf_path}: joint '{self.model.names[jid]}' is not a 1-dof joint "
                                  f"(nq={j.nq}, nv={j.nv}); lock it or use a serial/tree robot of 1-dof joints")
             self._qmap.append((j.idx_q, j.nq))
+        if not self._qmap:
+            raise ModelError(f"{self.urdf_path}: no movable joint (revolute, continuous or prismatic) "
+                             f"{'left after locking' if lock_ids else 'in the URDF'}")
         self.n = self.model.nv
         self._cache_key = None
         self._cache = None
@@ -363,4 +442,4 @@ class GravityDirection(Effect):
 
 
 __all__ = ["UrdfModel", "RigidBodyParameters", "GravityDirection", "BaseParameters", "example_robot_data_dir",
-           "resolve_urdf", "PARAM_KINDS", "PARAM_UNITS"]
+           "resolve_urdf", "check_urdf", "PARAM_KINDS", "PARAM_UNITS"]

@@ -118,6 +118,18 @@ def _with_acceleration(pr0, ddq_rad_s2: np.ndarray, model, effects):
     return raw[:, J], engine._restrict_signals(full, J), pr0.effects(effects, full)
 
 
+def _widest_split(pr, grid, logs, built_s: float) -> tuple[float, tuple[np.ndarray, np.ndarray]]:
+    """The widest window [s] of ``grid`` the logs' durations and fit / held-out parts hold, and its (fit, held-out)
+    split (the samples every window is scored on; ``built_s``, the window ``pr`` was built with, holds)."""
+    for h in sorted(grid, reverse=True):
+        if all(3 * h < lg.t_s[-1] - lg.t_s[0] for lg in logs):
+            try:
+                return h, pr.split(h)
+            except DataError:
+                continue
+    return built_s, pr.split(built_s)
+
+
 def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: float = 0.3,
                   grid: Sequence[float] = WINDOW_GRID_S) -> WindowChoice:
     """The filter window [s] of the diagnosis of ``log`` (one log or a sequence; ``validation`` logs as in
@@ -133,9 +145,13 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
     logs = engine._as_logs(log) + engine._as_logs(validation)
     ref = [e for e in model.model_effects() if not e.per_joint] + [CoulombFriction(), ViscousFriction(), TorqueOffset()]
     grid = sorted(float(x) for x in grid)
-    pr0 = scored = block_ids = w = None
+    pr0 = scored = block_ids = w = widest = None
     sums, not_tried = {}, []
     for i, h in enumerate(grid):
+        if pr0 is not None and h > widest:  # its fit or held-out part too short: for any wider one too
+            not_tried.append(f"{1e3 * h:g} ms: the fit or held-out part lasts less than {engine.MIN_PART_WINDOWS} "
+                             "windows")
+            break
         try:  # the log's sampling (samples per window) and duration must hold the window
             for lg in logs:
                 check_excitation(lg, window_s=h, source="log")
@@ -152,8 +168,8 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
             break  # too short a log for this window: for any wider one too
         if pr0 is None:  # the narrowest window: q, q' of every window; the scored samples: the widest's split
             pr0 = pr
-            widest = max(k for k in grid if all(3 * k < lg.t_s[-1] - lg.t_s[0] for lg in logs))
-            scored = pr.split(widest)[1 if pr.validation else 0]
+            widest, parts = _widest_split(pr, grid, logs, h)
+            scored = parts[1 if pr.validation else 0]
             t = pr.sig.t_s
             block_ids = np.full(t.size, -1)
             for k, blk in enumerate(stability._blocks(t, scored, SCORE_BLOCK_S)):

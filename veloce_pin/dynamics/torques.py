@@ -27,7 +27,7 @@ import numpy as np
 
 from veloce_pin.dynamics import models, rods
 from veloce_pin.dynamics.settings import TORQUE_MODELS
-from veloce_pin.exceptions import ArgumentError, DataError, LogFormatError, UnreachablePoseError
+from veloce_pin.exceptions import ArgumentError, DataError, LogFormatError
 from veloce_pin.files import write_text
 from veloce_pin.measurement.logs import _read_csv_columns
 from veloce_pin.params import VeloceParams
@@ -90,15 +90,7 @@ def read_states(path: str | os.PathLike, p: VeloceParams | None = None):
     A = np.column_stack([cols[n] for n in STATE_COLUMNS])
     X, Xd, Xdd = A[:, 0:4], A[:, 4:8], A[:, 8:12]
     if p is not None:
-        try:
-            kin.inverse_kinematics(p, X)
-        except UnreachablePoseError:
-            for k in range(len(X)):
-                try:
-                    kin.inverse_kinematics(p, X[k])
-                except UnreachablePoseError as exc:
-                    raise UnreachablePoseError(f"{path}: data row {k + 1} (columns x_m..alpha_rad): {exc}") from None
-            raise
+        kin.reachable_rows(p, X, str(path))
     return X, Xd, Xdd
 
 

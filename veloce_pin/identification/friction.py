@@ -129,7 +129,7 @@ def identify_friction(log: Log, model_params: VeloceParams | None = None, conven
     p = default_params() if model_params is None else model_params
     if log.n_joints != 4:
         raise ArgumentError(f"friction identification needs a 4-joint VELOCE log, got {log.n_joints} joints")
-    check_excitation(log, n_joints=4, window_s=window_s, require="all", source="friction identification: log")
+    check_excitation(log, n_joints=4, window_s=window_s, require="all", source="friction identification")
     q, qd, qdd, tau = joint_derivatives(log, window_s)
     X0 = None if log.x_ref is None else log.x_ref[0]
     H = rigid_and_actuator_torque(p, q, qd, qdd, convention, X0)

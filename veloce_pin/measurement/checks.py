@@ -6,24 +6,27 @@ gravity column is constant, so the least squares fit the noise). These checks re
 line naming the joint and the bound (:class:`veloce_pin.exceptions.DataError`):
 
 * the joint count must match the model's (:data:`n_joints` argument);
-* at least :data:`MIN_SAMPLES` samples, and more than one filter window (a local-polynomial filter of window
-  ``window_s`` needs ``degree + 1`` samples in a window and samples outside the trimmed ends);
+* at least :data:`MIN_SAMPLES` samples in every segment (a run between time gaps), and more than one filter
+  window (a local-polynomial filter of window ``window_s`` needs ``degree + 1`` samples in a window and samples
+  outside the trimmed ends);
 * every torque within :data:`MAX_ABS_TORQUE_NM` and every position within :data:`MAX_ABS_POSITION`: beyond
   them the values are a unit or scaling error, and their squares overflow double precision in the normal
   equations (|tau|^2 > 1e308 for |tau| > 1e154);
 * motion: the peak-to-peak position of a joint above :data:`MIN_JOINT_RANGE_RAD` counts it as moving;
-  ``require="any"`` (diagnosis: a model can be compared on the joints that move) or ``"all"``
-  (identification of per-joint friction: a joint that never moves has no velocity to fit);
+  ``require="any"`` (a model can be compared on the joints that move), ``"scored"`` (diagnosis: every scored joint,
+  ``Log.scored_joints``, moves: an effect cannot be told from another on a joint at rest, which ``--joints`` leaves
+  out), ``"all"`` (identification of per-joint friction: a joint that never moves has no velocity to fit) or
+  ``"none"`` (a written model applied to a log, which may be at rest);
 * torque: a moving joint's torque is not the same value at every sample (a channel that recorded nothing; only the
   scored joints, ``Log.scored_joints``, are checked: an unscored joint, e.g. a torso without a torque sensor, may
-  have none).
+  have none), and not every torque of the log is zero; a measured velocity likewise varies on a moving joint.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from veloce_pin.exceptions import DataError
+from veloce_pin.exceptions import ArgumentError, DataError
 
 __all__ = ["MIN_SAMPLES", "MAX_ABS_TORQUE_NM", "MAX_ABS_POSITION", "MIN_JOINT_RANGE_RAD", "check_excitation"]
 
@@ -50,8 +53,11 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
 
     ``log``: a :class:`veloce_pin.measurement.logs.Log` (``t_s`` [s], ``q_rad`` (N, n), ``tau_Nm`` (N, n)).
     ``n_joints``: the model's joint count (None: not checked). ``window_s`` [s]: the filter window the
-    caller uses (None: not checked). ``require``: ``"any"`` or ``"all"`` joints must move.
+    caller uses (None: not checked). ``require``: ``"any"``, ``"scored"``, ``"all"`` or ``"none"`` of the joints
+    must move (module doc).
     """
+    if require not in ("any", "scored", "all", "none"):
+        raise ArgumentError(f"check_excitation: require must be any, scored, all or none, got {require!r}")
     t = np.asarray(log.t_s, dtype=float)
     q = np.asarray(log.q_rad, dtype=float)
     tau = np.asarray(log.tau_Nm, dtype=float)
@@ -60,6 +66,12 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
     n = t.size
     if n < MIN_SAMPLES:
         raise DataError(f"{source}: only {n} samples; at least {MIN_SAMPLES} are needed (filter, fit, held-out part)")
+    segments = getattr(log, "segments", None) or [(0, n)]
+    for k, (a, b) in enumerate(segments, 1):  # each segment (a run between time gaps) is filtered on its own
+        if b - a < MIN_SAMPLES:
+            raise DataError(f"{source}: segment {k} of {len(segments)} (data rows {a + 1}-{b}, t = {t[a]:.6g}-"
+                            f"{t[b - 1]:.6g} s, split from the others by a time gap) has only {b - a} samples; at "
+                            f"least {MIN_SAMPLES} are needed (drop it or close the gap)")
     if window_s is not None:
         duration = float(t[-1] - t[0])
         if not np.isfinite(window_s) or window_s <= 0:
@@ -76,16 +88,28 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
             j = int(np.argmax(peak > bound))
             raise DataError(f"{source}: |{name}{j + 1}| reaches {peak[j]:.3g} {unit}, above the credible bound "
                             f"{bound:.0e} {unit} (a unit or scaling error)")
+    if not np.any(tau):
+        raise DataError(f"{source}: every torque sample is 0: no torque was recorded")
     moving = np.ptp(q, axis=0) > MIN_JOINT_RANGE_RAD
-    if require == "all" and not moving.all():
-        still = ", ".join(str(j + 1) for j in np.flatnonzero(~moving))
+    scored = np.zeros(q.shape[1], dtype=bool)
+    scored[list(getattr(log, "scored_joints", None) or range(q.shape[1]))] = True
+    if require in ("all", "scored") and not moving[scored if require == "scored" else slice(None)].all():
+        still = ", ".join(str(j + 1) for j in np.flatnonzero(~moving & (scored if require == "scored" else True)))
+        fix = ("" if require != "scored" or not moving.any() else
+               "; leave it out with --joints" if getattr(log, "scored_joints", None) is None else
+               "; score joints that move (--joints)")
         raise DataError(f"{source}: no motion of joint(s) {still} (peak-to-peak position <= "
-                        f"{MIN_JOINT_RANGE_RAD:.2g} rad); the log does not excite what is identified")
+                        f"{MIN_JOINT_RANGE_RAD:.2g} rad); the log does not excite what is identified{fix}")
     if require == "any" and not moving.any():
         raise DataError(f"{source}: no motion (every joint's peak-to-peak position <= {MIN_JOINT_RANGE_RAD:.2g} "
                         "rad): a log at rest cannot tell any effect from another")
-    scored = np.zeros(q.shape[1], dtype=bool)
-    scored[list(getattr(log, "scored_joints", None) or range(q.shape[1]))] = True
+    dq = getattr(log, "dq_rad_s", None)
+    if dq is not None:  # a measured velocity that keeps one value while its joint moves recorded nothing
+        still_v = moving & (np.ptp(np.asarray(dq, dtype=float), axis=0) == 0)
+        if still_v.any():
+            j = int(np.argmax(still_v))
+            raise DataError(f"{source}: the measured velocity dq{j + 1} is {float(dq[0, j]):.6g} rad/s at every sample "
+                            f"while joint {j + 1} moves: no velocity was recorded on it (drop the velocity column)")
     flat = moving & scored & (np.ptp(tau, axis=0) == 0)
     if flat.any():
         j = int(np.argmax(flat))

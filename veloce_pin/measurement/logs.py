@@ -516,18 +516,20 @@ def read_csv_mapped(path: str | os.PathLike, mapping: Mapping[str, Any] | str | 
     """
     path = Path(path)
     m = load_mapping(mapping)
+    by = "column mapping" if isinstance(mapping, Mapping) else str(mapping)
     raw = _read_csv_columns(path)
     cols: dict[str, np.ndarray] = {}
     taken = set()
-    for target, src, scale, offset in expand_mapping(m, list(raw), source=str(path)):
-        cols[target] = scale * raw[src] + offset
+    for target, src, scale, offset in expand_mapping(m, list(raw), source=str(path), map_source=by):
+        with np.errstate(over="ignore", invalid="ignore"):  # a non-finite result is refused by name and row
+            cols[target] = scale * raw[src] + offset
         taken.add(src)
     for name, a in raw.items():
         if name not in cols and name not in taken:
             cols[name] = a
     meta = _read_sidecar(path)
     meta.setdefault("column_mapping", {k: v for k, v in m.items()})
-    return _log_from_columns(cols, f"{path} (mapped)", meta, time_resets=time_resets)
+    return _log_from_columns(cols, f"{path} (mapped by {by})", meta, time_resets=time_resets)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -573,6 +575,8 @@ def load_panda_gaz2019(folder: str | os.PathLike, n_joints: int = 7) -> Log:
                 arrays[key] = np.loadtxt(p, dtype=float).ravel()
         except ValueError as exc:
             raise LogFormatError(f"{p}: not a column of numbers: {exc}") from exc
+        except (OSError, EOFError) as exc:  # a damaged .gz (gzip.BadGzipFile is an OSError) or an unreadable file
+            raise LogFormatError(f"{p}: cannot read ({' '.join(str(exc).split()) or type(exc).__name__})") from None
     N = arrays["t"].size
     for key in ("q", "dq", "tau"):
         a = arrays[key]

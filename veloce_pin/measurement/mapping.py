@@ -7,13 +7,14 @@ A mapping takes schema columns (``t_s``, ``qK_rad``, ``tauK_Nm``, ``dqK_rad_s``,
   offset: 0.0}``;
 * a pattern over the joints: a key holding ``{i}`` (the joint number, from 1), a column holding ``{i}``
   or ``{i-1}`` / ``{i+2}`` (any integer shift), e.g. ``q{i}: "pos_{i-1}"`` or
-  ``tau{i}_Nm: {column: "effort_{i}", scale: -1.0}``. ``scale`` and ``offset`` are numbers or lists
-  with one number per joint. The pattern expands for i = 1, 2, ... as long as the column exists in the
-  CSV, or exactly up to the top-level ``n_joints: N`` when given (then a missing column is an error).
+  ``tau{i}_Nm: {column: "effort_{i}", scale: -1.0}``. ``scale`` (finite, not zero) and ``offset`` (finite) are
+  numbers or lists with one number per joint. The pattern expands for i = 1, 2, ... as long as the column
+  exists in the CSV, or exactly up to the top-level ``n_joints: N`` when given (then a missing column is an
+  error).
 
 Short keys are accepted: ``t`` (``t_s``), ``qK`` (``qK_rad``), ``dqK`` (``dqK_rad_s``), ``tauK``
 (``tauK_Nm``), ``qrefK`` (``qrefK_rad``). A per-column entry wins over a pattern for the same schema
-column.
+column. A key that is not a schema column is an error (it would be read into nothing).
 
 A joint selection (``--joints 1-6``, ``--joints 1 2 4``, ``--joints a1 a2`` with joint names) is
 resolved by :func:`parse_joint_selection` to 0-based joint indices.
@@ -22,6 +23,8 @@ resolved by :func:`parse_joint_selection` to 0-based joint indices.
 from __future__ import annotations
 
 import json
+import math
+import numbers
 import os
 import re
 from pathlib import Path
@@ -74,63 +77,92 @@ def _canonical(key: str) -> str:
     return key
 
 
-def _spec(target: str, spec: Any) -> tuple[str, Any, Any]:
+def _check_target(where: str, key: str, target: str) -> None:
+    """LogFormatError unless ``target`` (the canonical ``key``, ``{i}`` for a pattern) is a column of the log
+    schema."""
+    from veloce_pin.measurement.logs import _GROUP_FMT, _GROUPS, X_REF_COLUMNS
+
+    col = target.replace("{i}", "1")
+    if col == "t_s" or col in X_REF_COLUMNS or any(pat.match(col) for pat in _GROUPS.values()):
+        return
+    valid = ", ".join(["t_s", *(f.format("K") for f in _GROUP_FMT.values()), *X_REF_COLUMNS])
+    read = "" if target == str(key).strip() else f" (read as '{target}')"
+    raise LogFormatError(f"{where}: not a column of the log schema{read}; valid: {valid} (K = 1, 2, ... or {{i}} "
+                         f"for a pattern; short keys t, qK, dqK, tauK, qrefK)")
+
+
+def _spec(where: str, spec: Any) -> tuple[str, Any, Any]:
     if isinstance(spec, str):
         return spec, 1.0, 0.0
-    if isinstance(spec, Mapping) and "column" in spec and isinstance(spec["column"], str):
+    if (isinstance(spec, Mapping) and isinstance(spec.get("column"), str)
+            and set(spec) <= {"column", "scale", "offset"}):
         return spec["column"], spec.get("scale", 1.0), spec.get("offset", 0.0)
-    raise LogFormatError(f"mapping entry '{target}': expected a column name or {{column, scale, offset}}")
+    raise LogFormatError(f"{where}: expected a column name or {{column, scale, offset}}, got {spec!r}")
 
 
-def _number(target: str, what: str, v: Any, j: int | None) -> float:
+def _number(where: str, what: str, v: Any, j: int | None) -> float:
+    at = ""
     if isinstance(v, (list, tuple)):
         if j is None:
-            raise LogFormatError(f"mapping entry '{target}': a list of {what}s needs a pattern over the joints")
+            raise LogFormatError(f"{where}: a list of {what}s needs a pattern over the joints")
         if j - 1 >= len(v):
-            raise LogFormatError(f"mapping entry '{target}': {len(v)} {what}s for joint {j}")
-        v = v[j - 1]
-    try:
-        return float(v)
-    except (TypeError, ValueError):
-        raise LogFormatError(f"mapping entry '{target}': scale/offset must be numbers") from None
+            raise LogFormatError(f"{where}: {len(v)} {what}s for joint {j}")
+        v, at = v[j - 1], f" (joint {j})"
+    if isinstance(v, str):  # YAML 1.1 (PyYAML) reads 1e-3 as text
+        try:
+            v = float(v)
+        except ValueError:
+            pass
+    if (not isinstance(v, numbers.Real) or isinstance(v, bool) or not math.isfinite(v)
+            or (what == "scale" and v == 0)):
+        rule = "a finite non-zero number" if what == "scale" else "a finite number"
+        raise LogFormatError(f"{where}: {what} {v!r}{at} is not {rule}")
+    return float(v)
 
 
 def _fill(template: str, i: int) -> str:
     return _SHIFT.sub(lambda m: str(i + int(m.group(1).replace(" ", "") if m.group(1) else 0)), template)
 
 
-def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: str = "log") -> list[MappedColumn]:
+def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: str = "log",
+                   map_source: str = "column mapping") -> list[MappedColumn]:
     """The mapping's entries as (schema column, your column, scale, offset), patterns expanded over
-    the joints against the CSV's ``columns`` (module doc). Missing columns raise LogFormatError."""
+    the joints against the CSV's ``columns`` (module doc). A key that is not a schema column, a scale or offset
+    that is not a finite number (or a zero scale) and a missing column raise LogFormatError naming ``map_source``
+    (the mapping file) and the entry."""
     have = set(columns)
     n_fixed = mapping.get("n_joints")
     if n_fixed is not None and (not isinstance(n_fixed, int) or isinstance(n_fixed, bool) or n_fixed < 1):
-        raise LogFormatError(f"mapping entry 'n_joints': expected a positive integer, got {n_fixed!r}")
+        raise LogFormatError(f"{map_source}: mapping entry 'n_joints': expected a positive integer, got {n_fixed!r}")
     explicit: dict[str, MappedColumn] = {}
     patterned: dict[str, MappedColumn] = {}
     for key, spec in mapping.items():
         if key == "n_joints":
             continue
+        where = f"{map_source}: mapping entry '{key}'"
         target = _canonical(key)
-        src, scale, offset = _spec(key, spec)
+        _check_target(where, key, target)
+        src, scale, offset = _spec(where, spec)
         if "{i" not in target:
             if _SHIFT.search(src):
-                raise LogFormatError(f"mapping entry '{key}': the column '{src}' has {{i}} but the key has not")
+                raise LogFormatError(f"{where}: the column '{src}' has {{i}} but the key has not")
             if src not in have:
-                raise LogFormatError(f"{source}: missing column '{src}' (mapped to '{target}')")
-            explicit[target] = (target, src, _number(key, "scale", scale, None), _number(key, "offset", offset, None))
+                raise LogFormatError(f"{source}: missing column '{src}' (mapped to '{target}' by {map_source})")
+            explicit[target] = (target, src, _number(where, "scale", scale, None),
+                                _number(where, "offset", offset, None))
             continue
         if not _SHIFT.search(src):
-            raise LogFormatError(f"mapping entry '{key}': a pattern key needs {{i}} (or {{i-1}}...) in its column")
+            raise LogFormatError(f"{where}: a pattern key needs {{i}} (or {{i-1}}...) in its column")
         i = 1
         while n_fixed is None or i <= n_fixed:
             col = _fill(src, i)
             if col not in have:
                 if n_fixed is not None or i == 1:
-                    raise LogFormatError(f"{source}: missing column '{col}' (pattern '{key}: {src}', joint {i})")
+                    raise LogFormatError(f"{source}: missing column '{col}' (pattern '{key}: {src}', joint {i}) "
+                                         f"named by {map_source}")
                 break
             tgt = _fill(target, i)
-            patterned[tgt] = (tgt, col, _number(key, "scale", scale, i), _number(key, "offset", offset, i))
+            patterned[tgt] = (tgt, col, _number(where, "scale", scale, i), _number(where, "offset", offset, i))
             i += 1
     patterned.update(explicit)
     return list(patterned.values())

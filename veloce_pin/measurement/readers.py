@@ -70,6 +70,8 @@ def detect_format(path: str | os.PathLike) -> str:
             return "rosbag2"
         if is_panda_gaz2019_folder(p):
             return "panda-gaz2019"
+        if any(p.glob("exciting_traj_*.txt*")):  # some of the Panda files: name the ones missing
+            return "panda-gaz2019"
         raise unknown_format_error(p, "a folder that is neither a ROS 2 bag (metadata.yaml, .db3/.mcap) nor a "
                                       "Panda gaz2019 folder (exciting_traj_{time,positions,velocity,torques}.txt)")
     if not p.is_file():
@@ -128,44 +130,56 @@ def read_text_table(path: str | os.PathLike) -> tuple[list[str], list[list[str]]
     return [h.strip() for h in header], rows, sep
 
 
+#: FloBaRoID ``.npz`` arrays (N, n) read, and the schema columns they give (besides ``times`` -> ``t_s``)
+_NPZ_GROUPS = {"positions": "q{}_rad", "torques": "tau{}_Nm", "velocities": "dq{}_rad_s",
+               "target_positions": "qref{}_rad"}
+
+
+def _npz_floats(z, key: str, p: Path) -> np.ndarray:
+    """Array ``key`` of the open ``.npz`` ``z`` as floats; LogFormatError naming the file and the key unless it holds
+    real numbers (integer or floating point: not bool, complex, text or objects)."""
+    try:
+        a = np.asarray(z[key])
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:  # an object array, a damaged member
+        raise LogFormatError(f"{p}: '{key}' is not a readable numeric array ({exc})") from None
+    if a.dtype.kind not in "iuf":
+        raise LogFormatError(f"{p}: '{key}' is not numeric (dtype {a.dtype}): integer or floating-point values "
+                             f"expected")
+    return a.astype(float)
+
+
 def read_flobaroid_npz(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict]:
     """Schema columns (``t_s``, ``qK_rad``, ``dqK_rad_s``, ``tauK_Nm``, ``qrefK_rad``) and meta of a
-    FloBaRoID ``.npz`` (module doc), read with ``numpy.load(allow_pickle=False)``."""
+    FloBaRoID ``.npz`` (module doc), read with ``numpy.load(allow_pickle=False)``; the arrays used must hold
+    real numbers (integer or floating point)."""
     p = Path(path)
     try:
-        with np.load(p, allow_pickle=False) as z:
-            arrays = {k: np.asarray(z[k]) for k in z.files}
-    except (ValueError, OSError, zipfile.BadZipFile) as exc:
+        z = np.load(p, allow_pickle=False)
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
         raise unknown_format_error(p, f"a zip archive but not a readable numpy .npz ({exc})") from None
-    need = ("times", "positions", "torques")
-    missing = [k for k in need if k not in arrays]
-    if missing:
-        raise LogFormatError(f"{p}: .npz without key(s) {missing} (FloBaRoID layout: times, positions, velocities, "
-                             f"accelerations, torques); keys found: {sorted(arrays)}")
-    def floats(key):
-        try:
-            return np.asarray(arrays[key], dtype=float)
-        except (TypeError, ValueError):
-            raise LogFormatError(f"{p}: '{key}' is not numeric (dtype {arrays[key].dtype})") from None
-
-    t = floats("times").ravel()
+    with z:
+        keys = sorted(z.files)
+        need = ("times", "positions", "torques")
+        missing = [k for k in need if k not in keys]
+        if missing:
+            raise LogFormatError(f"{p}: .npz without key(s) {missing} (FloBaRoID layout: times, positions, "
+                                 f"velocities, accelerations, torques); keys found: {keys}")
+        arrays = {k: _npz_floats(z, k, p) for k in ("times", *_NPZ_GROUPS) if k in keys}
+    t = arrays["times"].ravel()
     if t.size < 2:
         raise LogFormatError(f"{p}: 'times' has {t.size} sample(s), at least 2 are needed")
-    q = floats("positions")
+    q = arrays["positions"]
     if q.ndim != 2 or q.shape[0] != t.size:
         raise LogFormatError(f"{p}: 'positions' has shape {q.shape}, expected ({t.size}, n) like 'times'")
     n = q.shape[1]
-    groups = {"positions": "q{}_rad", "torques": "tau{}_Nm", "velocities": "dq{}_rad_s",
-              "target_positions": "qref{}_rad"}
     cols: dict[str, np.ndarray] = {"t_s": t - t[0]}
-    for key, fmt in groups.items():
+    for key, fmt in _NPZ_GROUPS.items():
         if key not in arrays:
             continue
-        a = floats(key)
+        a = arrays[key]
         if a.shape != (t.size, n):
             raise LogFormatError(f"{p}: '{key}' has shape {a.shape}, expected ({t.size}, {n}) like 'positions'")
         for j in range(n):
             cols[fmt.format(j + 1)] = a[:, j]
-    meta = {"format": "flobaroid-npz", "file": str(p), "t0_unix_s": float(t[0]),
-            "npz_keys": sorted(arrays)}
+    meta = {"format": "flobaroid-npz", "file": str(p), "t0_unix_s": float(t[0]), "npz_keys": keys}
     return cols, meta

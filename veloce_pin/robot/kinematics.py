@@ -25,7 +25,8 @@ from veloce_pin.params import VeloceParams
 
 __all__ = ["chain_frames", "attachment_points", "elbow_points", "inverse_kinematics", "inverse_jacobian",
            "joint_motion", "forward_kinematics", "home_pose", "condition_number", "is_near_singular",
-           "forward_kinematics_batch", "forward_kinematics_path", "cartesian_motion", "random_reachable_states"]
+           "forward_kinematics_batch", "forward_kinematics_path", "cartesian_motion", "random_reachable_states",
+           "reachable_rows"]
 
 E_Z = np.array([0.0, 0.0, 1.0])
 
@@ -112,6 +113,20 @@ def inverse_kinematics(p: VeloceParams, X: np.ndarray) -> np.ndarray:
             f"for chain {chain}: the forearm (L_f = {g.forearm_length_m} m) cannot reach the plate "
             f"(|K|/rho = {abs(ratio[tuple(idx)]):.4f} > 1)")
     return np.arctan2(b, a) + np.arccos(ratio)
+
+
+def reachable_rows(p: VeloceParams, X: np.ndarray, source: str) -> np.ndarray:
+    """:func:`inverse_kinematics` of the rows X (N, 4) of a file ``source``: q [rad] (N, 4), or an
+    :class:`UnreachablePoseError` naming the file and the first unreachable data row (1-based)."""
+    try:
+        return inverse_kinematics(p, X)
+    except UnreachablePoseError:
+        for k, x in enumerate(np.asarray(X, dtype=float), start=1):
+            try:
+                inverse_kinematics(p, x)
+            except UnreachablePoseError as exc:
+                raise UnreachablePoseError(f"{source}: data row {k} (columns x_m..alpha_rad): {exc}") from None
+        raise
 
 
 def inverse_jacobian(p: VeloceParams, X: np.ndarray, q: np.ndarray | None = None) -> np.ndarray:

@@ -30,6 +30,7 @@ import numpy as np
 
 from veloce_pin.exceptions import ArgumentError, LogFormatError, UnreachablePoseError
 from veloce_pin.files import write_atomic
+from veloce_pin.measurement.readers import _sniff_separator
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 from veloce_pin.robot.kinematics import home_pose
@@ -38,7 +39,7 @@ __all__ = ["SCENARIOS", "MIN_TRAJECTORY_SAMPLES", "Trajectory", "reference_waypo
            "reference_trajectory", "scenario_params", "EXCITING_OFFSETS", "exciting_trajectory",
            "LOW_SPEED_LEVELS_RAD_S",
            "LOW_SPEED_JOINT_SIGNS", "low_speed_trajectory", "TRAJECTORY_COLUMNS", "write_trajectory_csv",
-           "read_trajectory_csv"]
+           "MAX_TIME_STEP_DEVIATION", "read_trajectory_csv"]
 
 #: Translational length of every segment [m] (ASSUMED from the published T / acceleration pairs).
 SEGMENT_LENGTH_M = 0.0519
@@ -268,13 +269,24 @@ def write_trajectory_csv(path, traj: Trajectory) -> None:
     write_atomic(path, write)
 
 
-def read_trajectory_csv(path) -> Trajectory:
-    """Read a trajectory CSV (:func:`write_trajectory_csv`). Errors name the file, column and row:
-    missing columns, NaN / inf values, non-increasing time."""
+#: largest deviation of a trajectory file's time step from its sampling period, as a fraction of the period [-].
+#: ASSUMED: times printed with 17 significant digits differ from a uniform grid by rounding only (about 1e-11 of a
+#: 1 ms step at 100 s); more is a gap or a jitter, which the simulator (one control period per sample) would replay
+#: as if it were uniform
+MAX_TIME_STEP_DEVIATION = 1e-6
+
+
+def read_trajectory_csv(path, p: VeloceParams | None = None) -> Trajectory:
+    """Read a trajectory CSV (:func:`write_trajectory_csv`; a UTF-8 byte-order mark is stripped and the separator
+    ``,`` / ``;`` / tab is sniffed from the header, as for logs). Errors name the file, column and row: missing
+    columns, NaN / inf values, a time that does not increase or a time step that differs from the first one by
+    more than :data:`MAX_TIME_STEP_DEVIATION` of it (a gap). With ``p`` (the simulation's parameters), every time
+    step must be the control period ``p.control.period_s`` [s] and every pose reachable (the first row that is not
+    is named)."""
     path = os.fspath(path)
     meta: dict = {}
     try:
-        with open(path) as fh:
+        with open(path, encoding="utf-8-sig") as fh:
             lines = fh.read().splitlines()
     except OSError as exc:
         raise LogFormatError(f"{path}: cannot read trajectory file ({exc.strerror})") from None
@@ -289,15 +301,16 @@ def read_trajectory_csv(path) -> Trajectory:
         body = body[1:]
     if not body:
         raise LogFormatError(f"{path}: empty trajectory file")
-    header = [h.strip() for h in body[0].split(",")]
+    sep = _sniff_separator(body[0]) or ","
+    header = [h.strip() for h in body[0].split(sep)]
     missing = [c for c in TRAJECTORY_COLUMNS if c not in header]
     if missing:
         raise LogFormatError(f"{path}: missing column(s) {', '.join(missing)} "
-                             f"(expected {', '.join(TRAJECTORY_COLUMNS)})")
+                             f"(expected {', '.join(TRAJECTORY_COLUMNS)}, separated by {sep!r})")
     idx = [header.index(c) for c in TRAJECTORY_COLUMNS]
     rows = []
     for r, ln in enumerate(body[1:], start=1):
-        parts = ln.split(",")
+        parts = ln.split(sep)
         if len(parts) != len(header):
             raise LogFormatError(f"{path}: data row {r} has {len(parts)} fields, the header has {len(header)}")
         try:
@@ -311,8 +324,22 @@ def read_trajectory_csv(path) -> Trajectory:
     if len(rows) < 2:
         raise LogFormatError(f"{path}: needs at least 2 samples")
     a = np.array(rows)
-    bad = np.nonzero(np.diff(a[:, 0]) <= 0)[0]
+    t = a[:, 0]
+    with np.errstate(over="ignore", invalid="ignore"):  # a step that overflows (inf) is reported below, not warned
+        dt = np.diff(t)
+        period = dt[0] if p is None else p.control.period_s
+        off = ~(np.abs(dt - period) <= MAX_TIME_STEP_DEVIATION * period)
+    bad = np.nonzero(dt <= 0)[0]
     if bad.size:
         raise LogFormatError(f"{path}: column 't_s' is not increasing at data row {int(bad[0]) + 2}")
+    bad = np.flatnonzero(off)
+    if bad.size:
+        k = int(bad[0])
+        raise LogFormatError(f"{path}: column 't_s', data row {k + 2}: time step {dt[k]:.9g} s (t = {t[k + 1]:.9g} s "
+                             f"after {t[k]:.9g} s); a trajectory needs "
+                             + (f"one sample per control period, {period:.9g} s" if p is not None else
+                                f"a uniform sampling (its first step is {period:.9g} s)"))
+    if p is not None:
+        K.reachable_rows(p, a[:, 1:5], path)
     meta.setdefault("source", path)
-    return Trajectory(a[:, 0], a[:, 1:5], a[:, 5:9], a[:, 9:13], meta=meta)
+    return Trajectory(t, a[:, 1:5], a[:, 5:9], a[:, 9:13], meta=meta)
