@@ -122,7 +122,7 @@ def test_per_log_model_evaluates_each_log_with_its_payload():
     logs = []
     for sc in (2, 1):
         rr = experiment.run("pd", scenario=sc, model_params=P0)
-        logs.append(rr.log.slice(0, 300))
+        logs.append(rr.log.slice(0, 600))  # 0.6 s: held-out parts of 3 filter windows and more (engine.split)
     assert SCENARIOS[2]["payload_kg"] > 0 and not SCENARIOS[1]["payload_kg"]
     nominal = vm.VeloceModel(P0)
     m = nominal.for_logs(logs)

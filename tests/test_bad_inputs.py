@@ -216,8 +216,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
                                          "0.001"), ERROR, ("held-out part", "0.001", "windows"), ()),
     ("diagnose-fit-part-too-short", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--heldout-fraction",
                                      "0.999"), ERROR, ("fit part", "0.999", "windows"), ()),
-    ("diagnose-scored-joint-at-rest", ("diagnose", "{d}/still2.csv", "--no-simulate"), ERROR,
-     ("still2.csv", "joint(s) 2", "--joints"), ()),
+    ("diagnose-scored-joint-at-rest", ("diagnose", "{d}/still2.csv", "--no-simulate", "--joints", "2"), ERROR,
+     ("still2.csv", "scored joint(s) 2", "--joints"), ()),
     ("diagnose-joint-count-names-the-file", ("diagnose", "{d}/seven.csv", "--urdf", "{d}/one.urdf"), ERROR,
      ("seven.csv", "7 joints"), ()),
     ("compare-runs-zero-torques", ("compare-runs", "{d}/pd.csv", "{d}/zerotau.csv"), ERROR,
@@ -455,8 +455,10 @@ def test_an_interrupted_run_prints_one_line_and_leaves_no_partial_output(sig, co
     import signal
     import subprocess
 
+    # SIGINT at its default in the child: a pytest-xdist worker may ignore it, and an ignored SIGINT is inherited
     p = subprocess.Popen([sys.executable, "-m", "veloce_pin.cli", "reproduce", "--out", str(tmp_path / "r"),
-                          "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                          "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(6.0)  # past the imports, into the work
     assert p.poll() is None, "the run ended before the signal"
     p.send_signal(getattr(signal, sig))

@@ -1520,8 +1520,8 @@ class _Problem:
             consecutive = np.diff(idx) == 1
             d = float(np.sum(t[idx[1:][consecutive]] - t[idx[:-1][consecutive]])) if idx.size > 1 else 0.0
             if d < MIN_PART_WINDOWS * window_s:
-                how = ("the validation log(s)" if name == "held-out" and self.validation else
-                       f"held-out fraction {self.heldout_fraction:g}")
+                how = (f"held-out fraction {self.heldout_fraction:g}" if not self.validation else
+                       "the validation log(s)" if name == "held-out" else "the fit log(s)")
                 raise DataError(f"the {name} part ({how}) lasts {d:.3g} s, less than {MIN_PART_WINDOWS} filter "
                                 f"windows of {1e3 * window_s:g} ms: too short to fit or score on")
         return fit, held

@@ -13,10 +13,10 @@ line naming the joint and the bound (:class:`veloce_pin.exceptions.DataError`):
   them the values are a unit or scaling error, and their squares overflow double precision in the normal
   equations (|tau|^2 > 1e308 for |tau| > 1e154);
 * motion: the peak-to-peak position of a joint above :data:`MIN_JOINT_RANGE_RAD` counts it as moving;
-  ``require="any"`` (a model can be compared on the joints that move), ``"scored"`` (diagnosis: every scored joint,
-  ``Log.scored_joints``, moves: an effect cannot be told from another on a joint at rest, which ``--joints`` leaves
-  out), ``"all"`` (identification of per-joint friction: a joint that never moves has no velocity to fit) or
-  ``"none"`` (a written model applied to a log, which may be at rest);
+  ``require="any"`` (a model can be compared on the joints that move), ``"scored"`` (diagnosis: one of the
+  scored joints, ``Log.scored_joints``, moves, else there is nothing to tell effects apart on; a scored joint at rest
+  among moving ones is handled by the diagnosis), ``"all"`` (identification of per-joint friction: a joint that never
+  moves has no velocity to fit) or ``"none"`` (a written model applied to a log, which may be at rest);
 * torque: a moving joint's torque is not the same value at every sample (a channel that recorded nothing; only the
   scored joints, ``Log.scored_joints``, are checked: an unscored joint, e.g. a torso without a torque sensor, may
   have none), and not every torque of the log is zero; a measured velocity likewise varies on a moving joint.
@@ -93,14 +93,16 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
     moving = np.ptp(q, axis=0) > MIN_JOINT_RANGE_RAD
     scored = np.zeros(q.shape[1], dtype=bool)
     scored[list(getattr(log, "scored_joints", None) or range(q.shape[1]))] = True
-    if require in ("all", "scored") and not moving[scored if require == "scored" else slice(None)].all():
-        still = ", ".join(str(j + 1) for j in np.flatnonzero(~moving & (scored if require == "scored" else True)))
-        fix = ("" if require != "scored" or not moving.any() else
-               "; leave it out with --joints" if getattr(log, "scored_joints", None) is None else
-               "; score joints that move (--joints)")
+    if require == "all" and not moving.all():
+        still = ", ".join(str(j + 1) for j in np.flatnonzero(~moving))
         raise DataError(f"{source}: no motion of joint(s) {still} (peak-to-peak position <= "
-                        f"{MIN_JOINT_RANGE_RAD:.2g} rad); the log does not excite what is identified{fix}")
-    if require == "any" and not moving.any():
+                        f"{MIN_JOINT_RANGE_RAD:.2g} rad); the log does not excite what is identified")
+    if require == "scored" and moving.any() and not moving[scored].any():
+        still = ", ".join(str(j + 1) for j in np.flatnonzero(scored))
+        raise DataError(f"{source}: no motion of the scored joint(s) {still} (peak-to-peak position <= "
+                        f"{MIN_JOINT_RANGE_RAD:.2g} rad): nothing to tell effects apart on; score joints that move "
+                        f"(--joints)")
+    if require in ("any", "scored") and not moving.any():
         raise DataError(f"{source}: no motion (every joint's peak-to-peak position <= {MIN_JOINT_RANGE_RAD:.2g} "
                         "rad): a log at rest cannot tell any effect from another")
     dq = getattr(log, "dq_rad_s", None)
