@@ -38,8 +38,8 @@ import numpy as np
 
 from veloce_pin.exceptions import LogFormatError
 
-__all__ = ["KNOWN_FORMATS", "detect_format", "read_text", "read_text_table", "read_flobaroid_npz",
-           "unknown_format_error"]
+__all__ = ["KNOWN_FORMATS", "detect_format", "read_text", "read_text_table", "sniff_separator",
+           "read_flobaroid_npz", "unknown_format_error"]
 
 #: The formats :func:`veloce_pin.measurement.logs.load_log` reads, for the one-line error message.
 KNOWN_FORMATS = ("project CSV (t_s, q1_rad, ..., tau1_Nm, ...), mapped CSV (--map), FloBaRoID .npz, "
@@ -97,7 +97,8 @@ def read_text(path: str | os.PathLike, what: str = "log") -> str:
         raise unknown_format_error(p, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
 
 
-def _sniff_separator(header_line: str) -> str:
+def sniff_separator(header_line: str) -> str:
+    """The separator of a header line among ``,`` ``;`` and tab: the most frequent one, "" when none occurs."""
     counts = {s: header_line.count(s) for s in _SEPARATORS}
     best = max(counts, key=lambda s: counts[s])
     return best if counts[best] > 0 else ""
@@ -115,7 +116,7 @@ def read_text_table(path: str | os.PathLike) -> tuple[list[str], list[list[str]]
     first = next((ln for ln in lines if ln.strip()), None)
     if first is None:
         raise LogFormatError(f"{p}: empty file (no header row)")
-    sep = _sniff_separator(first)
+    sep = sniff_separator(first)
     if not sep:
         if len(first.split()) > 1:
             raise LogFormatError(f"{p}: the header row is separated by blanks; expected the separator ',' "

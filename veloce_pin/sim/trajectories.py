@@ -30,7 +30,7 @@ import numpy as np
 
 from veloce_pin.exceptions import ArgumentError, LogFormatError, UnreachablePoseError
 from veloce_pin.files import write_atomic
-from veloce_pin.measurement.readers import _sniff_separator
+from veloce_pin.measurement.readers import sniff_separator
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 from veloce_pin.robot.kinematics import home_pose
@@ -301,7 +301,7 @@ def read_trajectory_csv(path, p: VeloceParams | None = None) -> Trajectory:
         body = body[1:]
     if not body:
         raise LogFormatError(f"{path}: empty trajectory file")
-    sep = _sniff_separator(body[0]) or ","
+    sep = sniff_separator(body[0]) or ","
     header = [h.strip() for h in body[0].split(sep)]
     missing = [c for c in TRAJECTORY_COLUMNS if c not in header]
     if missing:
