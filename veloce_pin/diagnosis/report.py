@@ -191,8 +191,6 @@ def _per_joint_effect(item: dict, where: str, path):
     from veloce_pin.diagnosis import effects as fx
 
     h, name = item.get("hyper") or {}, item["effect"]
-    if not isinstance(h, dict):
-        raise ModelError(f"{path}: {where}.hyper: expected a mapping of hyper-parameters")
     eps = _number(h.get("eps_rad_s", item.get("eps_rad_s", fx.COULOMB_EPS_RAD_S)), f"{where} eps_rad_s", path,
                   positive=True)
 
@@ -212,10 +210,7 @@ def _per_joint_effect(item: dict, where: str, path):
 def _model_effect(model, item: dict, where: str, path):
     """The nominal model's own effect (``model_effects()`` / ``optional_effects()``) of a model-file item."""
     pool = list(model.model_effects()) + list(getattr(model, "optional_effects", lambda: [])())
-    hy = item.get("hyper") or {}
-    if not isinstance(hy, dict):
-        raise ModelError(f"{path}: {where}.hyper: expected a mapping of hyper-parameters")
-    h = {k: _number(v, f"{where}.hyper.{k}", path) for k, v in hy.items()}
+    h = {k: _number(v, f"{where}.hyper.{k}", path) for k, v in (item.get("hyper") or {}).items()}
     for e in pool:
         if e.name == item["effect"] and {k: float(v) for k, v in e.hyper.items()} == h:
             return e
@@ -224,10 +219,22 @@ def _model_effect(model, item: dict, where: str, path):
 
 
 def _item(item, where: str, path) -> dict:
-    """A model-file effect entry, checked to be a mapping with an effect name."""
+    """A model-file effect entry, checked to be a mapping with an effect name and, if any, a mapping of
+    hyper-parameters."""
     if not isinstance(item, dict) or not isinstance(item.get("effect"), str):
         raise ModelError(f"{path}: {where}: expected a mapping with an 'effect' name, got {item!r:.60}")
+    if not isinstance(item.get("hyper") or {}, dict):
+        raise ModelError(f"{path}: {where}.hyper: expected a mapping of hyper-parameters")
     return item
+
+
+def _joint_numbers(x, n: int, where: str, path, *, distinct: bool = False) -> list[int]:
+    """A model-file list of joint numbers 1..``n`` (``distinct``: each once), else one :class:`ModelError`."""
+    if (not isinstance(x, list) or not x or not all(isinstance(k, int) and not isinstance(k, bool) and 1 <= k <= n
+                                                     for k in x) or (distinct and len(set(x)) != len(x))):
+        raise ModelError(f"{path}: {where}: {x!r} is not a list of {'distinct ' if distinct else ''}joint numbers "
+                         f"1..{n}")
+    return x
 
 
 def _parameters(item: dict, eff, where: str, path) -> np.ndarray:
@@ -298,10 +305,8 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
             raise ModelError(f"{p}: written for the URDF {nom.get('urdf')} (sha256 {nom['sha256'][:12]}...), "
                              f"but {upath} differs (sha256 {h[:12]}...)")
     names = list(model.joint_names)
-    sj = spec.get("scored_joints", list(range(1, len(names) + 1)))
-    if (not isinstance(sj, list) or not sj or len(set(map(str, sj))) != len(sj)
-            or not all(isinstance(x, int) and not isinstance(x, bool) and 1 <= x <= len(names) for x in sj)):
-        raise ModelError(f"{p}: scored_joints: {sj!r} is not a list of distinct joint numbers 1..{len(names)}")
+    _joint_numbers(spec.get("scored_joints", list(range(1, len(names) + 1))), len(names), "scored_joints", p,
+                   distinct=True)
     out = []
     joints, blocks = spec.get("joints") or {}, spec.get("block_effects") or []
     if not isinstance(joints, dict) or not isinstance(blocks, list):
@@ -318,10 +323,7 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
     for k, item in enumerate(blocks):
         where = f"block_effects[{k}]"
         eff = _model_effect(model, _item(item, where, p), where, p)
-        js = item.get("joints")
-        if (not isinstance(js, list) or not js or any(isinstance(x, bool) or not isinstance(x, int) for x in js)
-                or not all(1 <= x <= len(names) for x in js)):
-            raise ModelError(f"{p}: {where}.joints: {js!r} is not a list of joint numbers 1..{len(names)}")
+        js = _joint_numbers(item.get("joints"), len(names), f"{where}.joints", p)
         if "base_parameters" in item:
             bp = item["base_parameters"]
             if not isinstance(bp, list) or not all(isinstance(b, dict) and "name" in b and "delta" in b for b in bp):

@@ -105,15 +105,16 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
     if require in ("any", "scored") and not moving.any():
         raise DataError(f"{source}: no motion (every joint's peak-to-peak position <= {MIN_JOINT_RANGE_RAD:.2g} "
                         "rad): a log at rest cannot tell any effect from another")
+    # a channel that keeps one value while its joint moves recorded nothing: a measured velocity (every joint), a
+    # torque (the scored joints)
     dq = getattr(log, "dq_rad_s", None)
-    if dq is not None:  # a measured velocity that keeps one value while its joint moves recorded nothing
-        still_v = moving & (np.ptp(np.asarray(dq, dtype=float), axis=0) == 0)
-        if still_v.any():
-            j = int(np.argmax(still_v))
-            raise DataError(f"{source}: the measured velocity dq{j + 1} is {float(dq[0, j]):.6g} rad/s at every sample "
-                            f"while joint {j + 1} moves: no velocity was recorded on it (drop the velocity column)")
-    flat = moving & scored & (np.ptp(tau, axis=0) == 0)
-    if flat.any():
-        j = int(np.argmax(flat))
-        raise DataError(f"{source}: tau{j + 1} is {tau[0, j]:.6g} N m at every sample while joint {j + 1} moves: no "
-                        f"torque was recorded on it (a moving joint's torque varies with its inertia and friction)")
+    channels = [] if dq is None else [("the measured velocity dq", np.asarray(dq, dtype=float), moving, "rad/s",
+                                       "velocity", " (drop the velocity column)")]
+    channels.append(("tau", tau, moving & scored, "N m", "torque",
+                     " (a moving joint's torque varies with its inertia and friction)"))
+    for label, a, rows, unit, what, why in channels:
+        flat = rows & (np.ptp(a, axis=0) == 0)
+        if flat.any():
+            j = int(np.argmax(flat))
+            raise DataError(f"{source}: {label}{j + 1} is {float(a[0, j]):.6g} {unit} at every sample while joint "
+                            f"{j + 1} moves: no {what} was recorded on it{why}")
