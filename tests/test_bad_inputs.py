@@ -159,6 +159,17 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("--urdf",), ()),
     ("diagnose-map-missing", ("diagnose", "{d}/pd.csv", "--map", "{d}/nomap.yaml"), ERROR, ("nomap.yaml",), ()),
     ("diagnose-map-list", ("diagnose", "{d}/pd.csv", "--map", "{d}/list.yaml"), ERROR, ("mapping",), ()),
+    # a key given twice: the parsers would keep the last value silently
+    ("params-key-twice", ("params", "--params", "{d}/twice.yaml"), ERROR,
+     ("twice.yaml", "line 3", "rear_arm_length_m", "twice"), ()),
+    ("diagnose-map-key-twice", ("diagnose", "{d}/pd.csv", "--map", "{d}/maptwice.yaml"), ERROR,
+     ("maptwice.yaml", "line 2", "q{i}", "twice"), ()),
+    ("diagnose-map-json-key-twice", ("diagnose", "{d}/pd.csv", "--map", "{d}/maptwice.json"), ERROR,
+     ("maptwice.json", "'t'", "twice"), ()),
+    ("diagnose-sidecar-key-twice", ("diagnose", "{d}/sidetwice.csv"), ERROR,
+     ("sidetwice.csv.json", "'controller'", "twice"), ()),
+    ("diagnose-apply-key-twice", ("diagnose", "{d}/one.csv", "--apply", "{d}/modeltwice.yaml"), ERROR,
+     ("modeltwice.yaml", "joint_names", "twice"), ()),
     ("compare-n-random-negative", ("compare-models", "--n-random", "-1"), ERROR, ("--n-random",), ()),
     ("compare-runs-joint-counts", ("compare-runs", "{d}/one.csv", "{d}/pd.csv"), ERROR, ("joint counts",), ()),
     ("compare-runs-surrogates", ("compare-runs", "{d}/pd.csv", "{d}/pd.csv", "--surrogates", "3"), ERROR,
@@ -274,6 +285,7 @@ def prepare(d: Path) -> Path:
             huge[:, k] *= 1e300
     save("huge.csv", huge)
     save("ten.csv", a[:10])
+    save("sidetwice.csv", a, meta=side.rstrip().removesuffix("}").rstrip() + ', "controller": "pd"}\n')
     save("one.csv", a[:, [cols.index("t_s"), cols.index("q1_rad"), cols.index("tau1_Nm")]],
          ["t_s", "q1_rad", "tau1_Nm"], "{}")
     n7 = ["t_s"] + [f"q{j}_rad" for j in range(1, 8)] + [f"tau{j}_Nm" for j in range(1, 8)]
@@ -317,6 +329,9 @@ def prepare(d: Path) -> Path:
     (d / "binary.yaml").write_bytes(b"\x89PNG\r\n\x1a\n\x00\xff\xfe binary")
     (d / "empty.yaml").write_text("")
     (d / "list.yaml").write_text("- 1\n- 2\n")
+    (d / "twice.yaml").write_text("geometry:\n  rear_arm_length_m: 0.3\n  rear_arm_length_m: 0.4\n")
+    (d / "maptwice.yaml").write_text('q{i}: "q{i}_rad"\nq{i}: "tau{i}_Nm"\n')
+    (d / "maptwice.json").write_text('{"t": "t_s", "t": "q1_rad"}\n')
     shutil.copy(Path(__file__).resolve().parents[1] / "urdf" / "veloce.urdf", d / "veloce.urdf")
     from cli_checks import ONE_JOINT_URDF  # tests/ helper
 
@@ -328,6 +343,7 @@ def prepare(d: Path) -> Path:
                          ("hugeoffset", "[{effect: torque_offset, parameters: {tau_0: {value: 1.0e+300}}}]")):
         _write(d / f"{name}.yaml", model_file.format(u=d / "one.urdf").replace("[]}", joints + "}", 1))
     _write(d / "badjoint.yaml", model_file.format(u=d / "one.urdf").replace("'1:j1'", "'9:j9'"))
+    _write(d / "modeltwice.yaml", model_file.format(u=d / "one.urdf") + "joint_names: [j2]\n")
     _write(d / "autowindow.yaml", model_file.format(u=d / "one.urdf").replace("window_s: 0.05", "window_s: auto"))
     _write(d / "nodomain.yaml", model_file.format(u=d / "one.urdf"))
     _write(d / "baddomain.yaml", model_file.format(u=d / "one.urdf")

@@ -101,6 +101,31 @@ def test_valid_urdfs_pass_the_check(kuka_text, tmp_path):
     check_urdf(tmp_path / "indefinite.urdf")
 
 
+@pytest.mark.parametrize("attr, value, words", [("mass", "abc", ("mass 'abc'", "finite number >= 0")),
+                                                 ("izz", "-0.5", ("izz = -0.5", "< 0"))])
+def test_veloce_urdf_loader_applies_the_same_rules(tmp_path, attr, value, words):
+    """VELOCE's own URDF loader (closed_chain.load_robot_files) refuses what the generic one refuses, naming the file
+    and the link (it used to raise a bare ValueError on a word for a mass)."""
+    import re
+    import shutil
+    from pathlib import Path
+
+    from veloce_pin.exceptions import ModelError
+    from veloce_pin.robot.closed_chain import load_robot_files
+
+    urdf = Path(__file__).resolve().parents[1] / "urdf"
+    text = (urdf / "veloce.urdf").read_text()
+    pattern = r'<mass value="[^"]*"' if attr == "mass" else r'izz="[^"]*"'
+    bad = re.sub(pattern, (f'<mass value="{value}"' if attr == "mass" else f'izz="{value}"'), text, count=1)
+    assert bad != text
+    (tmp_path / "veloce.urdf").write_text(bad)
+    shutil.copy(urdf / "veloce_closures.yaml", tmp_path)
+    with pytest.raises(ModelError) as err:
+        load_robot_files(tmp_path / "veloce.urdf")
+    msg = str(err.value)
+    assert str(tmp_path / "veloce.urdf") in msg and "link '" in msg and all(w in msg for w in words), msg
+
+
 # ------------------------------------------------------------------------------------------------- FloBaRoID .npz
 NPZ_CASES = [  # (key, array of N samples of 1 joint)
     ("torques", np.full((N, 1), 1 + 2j)),

@@ -1,5 +1,6 @@
 """The one atomic writer: every file the toolkit writes (logs, parameter files, reports, figures, C) goes through it;
-and the one reader of the toolkit's own YAML inputs (:func:`read_yaml`: plant, closure and model files).
+and the one reader of the toolkit's own structured inputs (:func:`read_document`: YAML, JSON or TOML parameter,
+plant, closure, model and column-mapping files).
 
 A file is written to a temporary sibling in the same folder (same file system), flushed and synced, then
 renamed over the target with :func:`os.replace`, which is atomic on POSIX: a reader, or a run killed
@@ -34,8 +35,9 @@ from typing import IO, Callable, Iterable, Iterator
 
 from veloce_pin.exceptions import OutputError
 
-__all__ = ["read_yaml", "write_atomic", "write_text", "write_texts", "write_json", "save_figure", "check_output_file",
-           "check_output_folder", "output_folder", "OutputError", "MARKER_NAME", "finite_json", "json_text"]
+__all__ = ["read_document", "write_atomic", "write_text", "write_texts", "write_json", "save_figure",
+           "check_output_file", "check_output_folder", "output_folder", "OutputError", "MARKER_NAME", "finite_json",
+           "json_text"]
 
 #: the file :func:`output_folder` puts into every folder it creates: the toolkit's claim on the folder and the
 #: list of the files of its set (so a later run replaces exactly those and keeps the user's own files)
@@ -167,21 +169,75 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = 110) -> Path:
 # ---------------------------------------------------------------------------------------------
 # output paths: checked before any work is done
 # ---------------------------------------------------------------------------------------------
-def read_yaml(path: str | os.PathLike, what: str, error: type[Exception]):
-    """The YAML document of ``path`` (None when the file is empty). A missing or unreadable file, bytes that are not
-    UTF-8 text or a YAML syntax error raise one ``error`` line naming the file and ``what`` it should be."""
+class _DuplicateKey(ValueError):
+    """A mapping key given twice in one YAML or JSON document (the parsers would keep the last value silently)."""
+
+
+def _unique_pairs(pairs):
+    """``object_pairs_hook`` of :func:`json.loads` refusing a key given twice."""
+    out = {}
+    for k, v in pairs:
+        if k in out:
+            raise _DuplicateKey(f"key '{k}' given twice in one mapping (one value per key)")
+        out[k] = v
+    return out
+
+
+def _unique_key_loader():
+    """PyYAML's safe loader, refusing a mapping key given twice (``yaml.safe_load`` keeps the last one silently);
+    merge keys (``<<``) keep their meaning."""
+    import yaml
+
+    class UniqueKeyLoader(yaml.SafeLoader):
+        def construct_mapping(self, node, deep=False):
+            if isinstance(node, yaml.MappingNode):
+                seen: dict = {}
+                for key_node, _ in node.value:
+                    if key_node.tag == "tag:yaml.org,2002:merge":
+                        continue
+                    key = self.construct_object(key_node, deep=True)
+                    line = key_node.start_mark.line + 1
+                    try:
+                        first = seen.get(key)
+                    except TypeError:  # an unhashable key: PyYAML's own error follows
+                        continue
+                    seen[key] = line
+                    if first is not None:
+                        raise _DuplicateKey(f"line {line}: key '{key}' given twice in one mapping (first on line "
+                                            f"{first}; one value per key)")
+            return super().construct_mapping(node, deep)
+
+    return UniqueKeyLoader
+
+
+def read_document(path: str | os.PathLike, what: str, error: type[Exception]):
+    """The data of a YAML file, or of a JSON (``.json``) or TOML (``.toml``) one by its suffix; None when a YAML
+    file is empty. A missing or unreadable file, bytes that are not UTF-8 text, a syntax error or a mapping key
+    given twice (which the parsers would resolve silently to the last value) raise one ``error`` line naming the
+    file and ``what`` it should be."""
+    import tomllib
     import yaml
 
     p = os.fspath(path)
     try:
         with open(p, "rb") as fh:
-            return yaml.safe_load(fh.read().decode("utf-8-sig"))
+            text = fh.read().decode("utf-8-sig")
     except OSError as exc:
         raise error(f"{p}: cannot read {what} ({exc.strerror or exc})") from None
     except UnicodeDecodeError as exc:
         raise error(f"{p}: not a text (UTF-8) {what} (byte offset {exc.start})") from None
-    except yaml.YAMLError as exc:
-        raise error(f"{p}: not valid YAML ({what}): {' '.join(str(exc).split())}") from None
+    suffix = Path(p).suffix.lower()
+    kind = {".json": "JSON", ".toml": "TOML"}.get(suffix, "YAML")
+    try:
+        if kind == "JSON":
+            return json.loads(text, object_pairs_hook=_unique_pairs)
+        if kind == "TOML":
+            return tomllib.loads(text)
+        return yaml.load(text, Loader=_unique_key_loader())  # noqa: S506 - a SafeLoader subclass
+    except _DuplicateKey as exc:
+        raise error(f"{p}: {exc} ({what})") from None
+    except (yaml.YAMLError, json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise error(f"{p}: not valid {kind} ({what}): {' '.join(str(exc).split())}") from None
 
 
 def _check_parent(path: Path, what: str) -> None:

@@ -30,11 +30,10 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
-import tomllib
 import yaml
 
 from veloce_pin.exceptions import ParameterError
-from veloce_pin.files import write_text
+from veloce_pin.files import read_document, write_text
 
 PUBLISHED = "published"
 ASSUMED = "ASSUMED"
@@ -344,18 +343,7 @@ def load_params(path: str | os.PathLike) -> VeloceParams:
     shapes or non-physical values.
     """
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read()
-    except OSError as exc:
-        raise ParameterError(f"{path}: cannot read parameter file ({exc.strerror})") from None
-    try:
-        if path.endswith(".toml"):
-            raw = tomllib.loads(data.decode())
-        else:
-            raw = yaml.safe_load(data)
-    except (yaml.YAMLError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError(f"{path}: not valid YAML/TOML: {exc}") from None
+    raw = read_document(path, "parameter file", ParameterError)
     if not isinstance(raw, dict):
         raise ParameterError(f"{path}: top level must be a mapping of sections ({', '.join(SPEC)})")
     return VeloceParams(raw, origin=path)

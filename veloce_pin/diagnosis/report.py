@@ -276,8 +276,8 @@ def signal_settings(spec: dict, path) -> tuple[float, int]:
 
 def read_model_file(path: str | os.PathLike):
     """The YAML document of a model file (:func:`augmented_model`; None when empty), unchecked; an unreadable file
-    raises one :class:`ModelError` line naming it (:func:`veloce_pin.files.read_yaml`)."""
-    return files.read_yaml(path, "model file", ModelError)
+    raises one :class:`ModelError` line naming it (:func:`veloce_pin.files.read_document`)."""
+    return files.read_document(path, "model file", ModelError)
 
 
 def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple[dict, list]:

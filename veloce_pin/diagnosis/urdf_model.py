@@ -46,6 +46,7 @@ from veloce_pin.diagnosis.effects import Effect
 from veloce_pin.dynamics.base_params import BaseParameters
 from veloce_pin.exceptions import ModelError
 from veloce_pin.measurement.signals import Signals
+from veloce_pin.robot.urdf_check import check_urdf_tree
 
 PARAM_KINDS = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
 PARAM_UNITS = ("kg", "kg m", "kg m", "kg m", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2")
@@ -80,76 +81,14 @@ def resolve_urdf(path: str | os.PathLike) -> Path:
     raise ModelError(f"URDF file '{path}' not found (also looked under the example-robot-data robots folder)")
 
 
-def _finite(text: str | None, n: int) -> np.ndarray | None:
-    """The ``n`` numbers of a URDF attribute, or None if it is anything but ``n`` finite numbers (missing, words,
-    NaN, inf, another count)."""
-    try:
-        v = np.array((text or "").split(), dtype=float)
-    except ValueError:
-        return None
-    return v if v.shape == (n,) and np.isfinite(v).all() else None
-
-
-def _shown(text: str | None) -> str:
-    return "(missing)" if text is None else f"'{text}'"
-
-
 def check_urdf(path: Path) -> None:
-    """Refuse, before urdfdom reads it, a URDF whose dynamics would be wrong: urdfdom drops an ``<inertial>`` it
-    cannot parse (the link then massless) and accepts a negative mass or moment of inertia or a zero joint axis.
-    One :class:`ModelError` line names the file, the link or joint and the attribute. Checked: every ``<link>``'s
-    ``<inertial>`` has a ``<mass value>`` that is a finite number >= 0 [kg] and an ``<inertia>`` of six finite
-    entries [kg m^2] whose moments ixx, iyy, izz are >= 0 up to round-off (an indefinite matrix of non-negative
-    moments is accepted: published URDFs have them, e.g. example-robot-data's TIAGo and Romeo, and the physically
-    consistent refit constrains every written link to a realisable one); every ``<origin>`` (of a joint, of a
-    link's inertial, visual and collision) has a finite ``xyz`` [m] and ``rpy`` [rad]; every revolute, continuous
-    and prismatic joint's ``<axis xyz>`` is finite and not zero."""
+    """Refuse, before urdfdom reads it, a URDF file whose dynamics would be wrong
+    (:func:`veloce_pin.robot.urdf_check.check_urdf_tree`): one :class:`ModelError` line naming the file."""
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError) as exc:
         raise ModelError(f"{path}: not a URDF: not valid XML ({exc})") from None
-
-    def origin(el, what: str) -> None:
-        o = el.find("origin")
-        for attr, unit in (("xyz", "m"), ("rpy", "rad")):
-            text = None if o is None else o.get(attr)
-            if text is not None and _finite(text, 3) is None:
-                raise ModelError(f"{what} {attr} '{text}' is not 3 finite numbers [{unit}]")
-
-    for link in root.findall("link"):
-        where = f"{path}: link '{link.get('name')}'"
-        for part in link:
-            origin(part, f"{where}: {part.tag} origin")
-        ine = link.find("inertial")
-        if ine is None:
-            continue
-        mel = ine.find("mass")
-        text = None if mel is None else mel.get("value")
-        m = _finite(text, 1)
-        if m is None or m[0] < 0:
-            raise ModelError(f"{where}: mass {_shown(text)} is not a finite number >= 0 [kg]")
-        iel = ine.find("inertia")
-        if iel is None:
-            raise ModelError(f"{where}: <inertial> without <inertia>")
-        vals = {}
-        for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-            v = _finite(iel.get(key), 1)
-            if v is None:
-                raise ModelError(f"{where}: inertia {key} {_shown(iel.get(key))} is not a finite number [kg m^2]")
-            vals[key] = v[0]
-        tol = 1e-12 * max(1.0, vals["ixx"] + vals["iyy"] + vals["izz"])  # [kg m^2] round-off of a zero moment
-        neg = [k for k in ("ixx", "iyy", "izz") if vals[k] < -tol]
-        if neg:
-            raise ModelError(f"{where}: inertia {neg[0]} = {vals[neg[0]]:g} kg m^2 < 0 (a moment of inertia is >= 0)")
-    for j in root.findall("joint"):
-        where = f"{path}: joint '{j.get('name')}'"
-        origin(j, f"{where}: origin")
-        if j.get("type") in ("revolute", "continuous", "prismatic"):
-            ax = j.find("axis")
-            text = "1 0 0" if ax is None else ax.get("xyz")  # urdfdom's default axis
-            a = _finite(text, 3)
-            if a is None or not a.any():
-                raise ModelError(f"{where}: axis xyz {_shown(text)} is not 3 finite numbers, not all zero")
+    check_urdf_tree(root, str(path))
 
 
 def _build_model(path: Path) -> pin.Model:

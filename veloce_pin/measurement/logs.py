@@ -78,7 +78,7 @@ import numpy as np
 from veloce_pin import files
 from veloce_pin.exceptions import ArgumentError, LogFormatError
 from veloce_pin.measurement.mapping import expand_mapping, load_mapping, parse_joint_selection
-from veloce_pin.measurement.readers import detect_format, read_flobaroid_npz, read_text, read_text_table
+from veloce_pin.measurement.readers import detect_format, read_flobaroid_npz, read_text_table
 
 X_REF_COLUMNS = ("x_ref_m", "y_ref_m", "z_ref_m", "alpha_ref_rad")
 
@@ -485,10 +485,7 @@ def _read_sidecar(path: Path) -> dict:
     sc = sidecar_path(path)
     if not sc.is_file():
         return {}
-    try:
-        meta = json.loads(read_text(sc, what="JSON sidecar"))
-    except json.JSONDecodeError as exc:
-        raise LogFormatError(f"{sc}: invalid JSON sidecar: {exc}") from exc
+    meta = files.read_document(sc, "JSON sidecar", LogFormatError)
     if not isinstance(meta, dict):
         raise LogFormatError(f"{sc}: the sidecar must hold a JSON object, got {type(meta).__name__}")
     return meta

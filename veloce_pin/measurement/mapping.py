@@ -22,7 +22,6 @@ resolved by :func:`parse_joint_selection` to 0-based joint indices.
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
 import os
@@ -30,6 +29,7 @@ import re
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from veloce_pin import files
 from veloce_pin.exceptions import ArgumentError, LogFormatError
 
 __all__ = ["load_mapping", "expand_mapping", "parse_joint_selection", "MappedColumn"]
@@ -49,18 +49,7 @@ def load_mapping(mapping: Mapping[str, Any] | str | os.PathLike) -> dict[str, An
     p = Path(mapping)
     if not p.is_file():
         raise LogFormatError(f"{p}: no such mapping file")
-    from veloce_pin.measurement.readers import read_text
-
-    text = read_text(p, what="column mapping")
-    try:
-        if p.suffix.lower() == ".json":
-            m = json.loads(text)
-        else:
-            import yaml
-            m = yaml.safe_load(text)
-    except Exception as exc:  # JSON or YAML syntax error
-        msg = " ".join(str(exc).split())
-        raise LogFormatError(f"{p}: cannot parse the column mapping: {msg}") from exc
+    m = files.read_document(p, "column mapping", LogFormatError)
     if not isinstance(m, dict):
         raise LogFormatError(f"{p}: the column mapping must be a mapping of schema column -> your column")
     return m

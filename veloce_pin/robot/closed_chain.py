@@ -41,10 +41,11 @@ import pinocchio as pin
 import scipy.linalg as sla
 
 from veloce_pin.exceptions import ArgumentError, ConvergenceError, DataError, ModelError, SingularityError
-from veloce_pin.files import read_yaml
+from veloce_pin.files import read_document
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as kin
 from veloce_pin.robot.urdf import CLOSURES_NAME, check_forearm, closures_dict, rod_inertia_diag_kgm2, urdf_text
+from veloce_pin.robot.urdf_check import check_urdf_tree
 
 __all__ = ["FD_METHODS", "VeloceRobot", "Workspace", "check_closures", "build_model", "load_robot", "load_robot_files",
            "make_workspace",
@@ -87,19 +88,12 @@ def _link_inertia(link, what: str) -> pin.Inertia:
     if ine is None:
         return pin.Inertia.Zero()
     M = _origin(ine, what)
-    mel = ine.find("mass")
-    if mel is None:
-        raise ModelError(f"{what}: <inertial> without <mass>")
-    mass = float(mel.get("value"))
+    mass = float(ine.find("mass").get("value"))  # numbers checked by check_urdf_tree
     iel = ine.find("inertia")
-    if iel is None:
-        raise ModelError(f"{what}: <inertial> without <inertia>")
     I = np.zeros((3, 3))
     for (r, c), key in zip([(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)],
                            ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]):
-        I[r, c] = I[c, r] = float(iel.get(key, "0"))
-    if mass < 0 or not math.isfinite(mass):
-        raise ModelError(f"{what}: negative or non-finite mass {mass}")
+        I[r, c] = I[c, r] = float(iel.get(key))
     # inertia about the com, expressed in the inertial frame -> link frame
     return M.act(pin.Inertia(mass, np.zeros(3), I))
 
@@ -186,6 +180,7 @@ def build_model(urdf_xml: str, closures: dict, source: str = "<urdf>") -> pin.Mo
         root = ET.fromstring(urdf_xml)
     except ET.ParseError as exc:
         raise ModelError(f"{source}: not valid XML: {exc}") from None
+    check_urdf_tree(root, source)
     links = {el.get("name"): el for el in root.findall("link")}
     joints = root.findall("joint")
     children: dict[str, list] = {}
@@ -395,7 +390,7 @@ def load_robot_files(urdf_path, closures_path=None, params: VeloceParams | None 
         raise ModelError(f"{urdf_path}: cannot read URDF ({exc.strerror})") from None
     except UnicodeDecodeError:
         raise ModelError(f"{urdf_path}: not a text (UTF-8) URDF file") from None
-    closures = read_yaml(closures_path, "closure file", ModelError)
+    closures = read_document(closures_path, "closure file", ModelError)
     check_closures(closures, closures_path)
     p = default_params() if params is None else params
     return _make_robot(p, xml, closures, forearm, rotor_inertia_kgm2, urdf_path)

@@ -55,7 +55,7 @@ import scipy.linalg as sla
 from veloce_pin.dynamics.friction import friction_torque, ripple_torque
 from veloce_pin.dynamics.settings import FOREARM_MODES
 from veloce_pin.exceptions import PlantFileError, SimulationError
-from veloce_pin.files import read_yaml
+from veloce_pin.files import read_document
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as K
@@ -243,7 +243,7 @@ def load_plant_file(path: str | os.PathLike | None) -> PlantConfig:
     if path is None:
         return plant_config({}, source="built-in VELOCE truth")
     path = os.fspath(path)
-    return plant_config(read_yaml(path, "plant file", PlantFileError) or {}, source=path)
+    return plant_config(read_document(path, "plant file", PlantFileError) or {}, source=path)
 
 
 def joint_disturbance_torque(cfg: PlantConfig, q_a: np.ndarray, v_a: np.ndarray) -> np.ndarray:
