@@ -548,3 +548,30 @@ def test_the_written_model_records_its_fitted_motion_and_apply_reports_leaving_i
                              ("points_q_rad_dq_rad_s", [[0.0, float("nan")]], "points"), ("scale", "x", "needs")):
         with pytest.raises(ModelError, match=rf"m.yaml: fitted_motion: {what}"):
             fitted_motion({"fitted_motion": dict(good, **{key: value})}, 3, "m.yaml")
+
+
+def test_a_model_written_with_any_accepted_degree_loads_and_a_degree_beyond_it_is_refused(tmp_path, capsys):
+    """The filter degree has one bound (identification.settings.MAX_FILTER_DEGREE): a model the library writes with
+    the highest accepted degree is applied by the CLI; diagnose refuses a degree above it before any work."""
+    from cli_checks import ONE_JOINT_URDF  # tests/ helper
+
+    from veloce_pin.diagnosis.report import urdf_nominal_spec, write_outputs
+    from veloce_pin.exceptions import ArgumentError
+    from veloce_pin.identification.settings import MAX_FILTER_DEGREE
+
+    urdf = tmp_path / "one.urdf"
+    urdf.write_text(ONE_JOINT_URDF)
+    model = UrdfModel(urdf)
+    rng, t, q, dq, ddq = _excitation(1, T=8.0, seed=3, amp=0.8)
+    tau = model.rnea(q, dq, ddq) + 0.3 * np.tanh(dq / EPS) + rng.normal(0, 0.01, q.shape)
+    log = Log(t, q, tau, dq_rad_s=dq)
+    write_log(tmp_path / "one.csv", log)
+    res = diagnose(log, model, window_s=0.08, degree=MAX_FILTER_DEGREE, physical=False, score="heldout")
+    write_outputs(res, tmp_path / "d", urdf_nominal_spec(urdf))
+    assert main(["diagnose", str(tmp_path / "one.csv"), "--urdf", str(urdf), "--apply",
+                 str(tmp_path / "d" / "augmented_model.yaml"), "--json"]) == 0
+    ja = json.loads(capsys.readouterr().out)
+    assert ja["residual_rms_raw_after_sum_Nm"] < ja["residual_rms_raw_before_sum_Nm"]
+    for bad in (MAX_FILTER_DEGREE + 1, 0, 3.0, True):
+        with pytest.raises(ArgumentError, match="degree must be an integer"):
+            diagnose(log, model, degree=bad)

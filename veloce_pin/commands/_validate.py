@@ -10,14 +10,10 @@ import math
 from contextlib import contextmanager
 
 from veloce_pin.exceptions import ArgumentError, DataError
+from veloce_pin.identification.settings import MAX_FILTER_DEGREE
 
 __all__ = ["MAX_FILTER_DEGREE", "filter_degree", "positive", "non_negative", "at_least", "fraction", "finite",
            "unique_names", "diagnose_args", "naming_file"]
-
-
-#: highest degree of the local-polynomial filter a command accepts [-]. ASSUMED bound: the noise gain of the
-#: filter's derivatives grows with the degree; above 7 the second derivative of a 1 kHz encoder signal is noise
-MAX_FILTER_DEGREE = 7
 
 
 def filter_degree(opt: str, value: int) -> int:

@@ -263,14 +263,17 @@ def _joint_key(key, names, where: str, path) -> int:
 
 def signal_settings(spec: dict, path) -> tuple[float, int]:
     """(filter window [s], local-polynomial degree) of a model file's ``signals``, checked: a positive finite window
-    and an integer degree 1..5 (the values the diagnosis wrote), else one :class:`ModelError` naming the file."""
+    and an integer degree 1.. :data:`veloce_pin.identification.settings.MAX_FILTER_DEGREE` (the filter's one bound,
+    which every written model respects), else one :class:`ModelError` naming the file."""
+    from veloce_pin.identification.settings import MAX_FILTER_DEGREE
+
     sg = spec.get("signals")
     if not isinstance(sg, dict) or "window_s" not in sg:
         raise ModelError(f"{path}: signals: expected a mapping with window_s [s] and degree")
     window_s = _number(sg["window_s"], "signals.window_s", path, positive=True)
     deg = sg.get("degree", 3)
-    if isinstance(deg, bool) or not isinstance(deg, int) or not 1 <= deg <= 5:
-        raise ModelError(f"{path}: signals.degree: {deg!r} is not an integer 1..5")
+    if isinstance(deg, bool) or not isinstance(deg, int) or not 1 <= deg <= MAX_FILTER_DEGREE:
+        raise ModelError(f"{path}: signals.degree: {deg!r} is not an integer 1..{MAX_FILTER_DEGREE}")
     return window_s, deg
 
 
