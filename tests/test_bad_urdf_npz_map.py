@@ -172,6 +172,11 @@ MAP_CASES = [  # (id, map file text, words of the line besides the map file)
     ("n-joints", "n_joints: 0\nt: time\nq{i}: pos_{i-1}\ntau{i}: eff_{i-1}\n", ("'n_joints'",)),
     ("missing-column", "t: time\nq{i}: position_{i}\ntau{i}: eff_{i-1}\n", ("mine.csv", "position_1")),
     ("no-time", "q{i}: pos_{i-1}\ntau{i}: eff_{i-1}\n", ("mine.csv", "t_s")),
+    # a short key and its long form are one schema column: the later entry would replace the earlier silently
+    ("alias-twice", "t: time\nq1: pos_0\nq1_rad: eff_0\ntau1: eff_0\n", ("'q1'", "'q1_rad'", "both map")),
+    ("pattern-alias-twice", "t: time\nq{i}: pos_{i-1}\nq{i}_rad: eff_{i-1}\ntau{i}: eff_{i-1}\n",
+     ("'q{i}'", "'q{i}_rad'", "both map")),
+    ("key-twice", "t: time\nq{i}: pos_{i-1}\ntau{i}: eff_{i-1}\nt: eff_0\n", ("line 4", "'t'", "twice")),
 ]
 
 

@@ -14,7 +14,8 @@ A mapping takes schema columns (``t_s``, ``qK_rad``, ``tauK_Nm``, ``dqK_rad_s``,
 
 Short keys are accepted: ``t`` (``t_s``), ``qK`` (``qK_rad``), ``dqK`` (``dqK_rad_s``), ``tauK``
 (``tauK_Nm``), ``qrefK`` (``qrefK_rad``). A per-column entry wins over a pattern for the same schema
-column. A key that is not a schema column is an error (it would be read into nothing).
+column; two per-column entries (or two patterns) of one schema column, e.g. ``q1`` and ``q1_rad``, are an error.
+A key that is not a schema column is an error (it would be read into nothing).
 
 A joint selection (``--joints 1-6``, ``--joints 1 2 4``, ``--joints a1 a2`` with joint names) is
 resolved by :func:`parse_joint_selection` to 0-based joint indices.
@@ -125,6 +126,14 @@ def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: s
         raise LogFormatError(f"{map_source}: mapping entry 'n_joints': expected a positive integer, got {n_fixed!r}")
     explicit: dict[str, MappedColumn] = {}
     patterned: dict[str, MappedColumn] = {}
+    owner: dict[tuple[bool, str], str] = {}  # (pattern?, schema column or pattern) -> the key that maps it
+
+    def claim(key: str, target: str, pattern: bool) -> None:  # two keys of one kind must not map one column
+        first = owner.setdefault((pattern, target), key)
+        if first != key:
+            raise LogFormatError(f"{map_source}: mapping entries '{first}' and '{key}' both map the schema column "
+                                 f"'{target}' (one entry per column)")
+
     for key, spec in mapping.items():
         if key == "n_joints":
             continue
@@ -132,6 +141,7 @@ def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: s
         target = _canonical(key)
         _check_target(where, key, target)
         src, scale, offset = _spec(where, spec)
+        claim(key, target, "{i" in target)
         if "{i" not in target:
             if _SHIFT.search(src):
                 raise LogFormatError(f"{where}: the column '{src}' has {{i}} but the key has not")
