@@ -167,7 +167,7 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = 110) -> Path:
 
 
 # ---------------------------------------------------------------------------------------------
-# output paths: checked before any work is done
+# structured inputs: the one reader
 # ---------------------------------------------------------------------------------------------
 class _DuplicateKey(ValueError):
     """A mapping key given twice in one YAML or JSON document (the parsers would keep the last value silently)."""
@@ -240,6 +240,9 @@ def read_document(path: str | os.PathLike, what: str, error: type[Exception]):
         raise error(f"{p}: not valid {kind} ({what}): {' '.join(str(exc).split())}") from None
 
 
+# ---------------------------------------------------------------------------------------------
+# output paths: checked before any work is done
+# ---------------------------------------------------------------------------------------------
 def _check_parent(path: Path, what: str) -> None:
     anc = path.parent
     while anc != anc.parent and not anc.exists():

@@ -126,14 +126,7 @@ def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: s
         raise LogFormatError(f"{map_source}: mapping entry 'n_joints': expected a positive integer, got {n_fixed!r}")
     explicit: dict[str, MappedColumn] = {}
     patterned: dict[str, MappedColumn] = {}
-    owner: dict[tuple[bool, str], str] = {}  # (pattern?, schema column or pattern) -> the key that maps it
-
-    def claim(key: str, target: str, pattern: bool) -> None:  # two keys of one kind must not map one column
-        first = owner.setdefault((pattern, target), key)
-        if first != key:
-            raise LogFormatError(f"{map_source}: mapping entries '{first}' and '{key}' both map the schema column "
-                                 f"'{target}' (one entry per column)")
-
+    owner: dict[str, str] = {}  # schema column (or pattern) -> the one key that maps it
     for key, spec in mapping.items():
         if key == "n_joints":
             continue
@@ -141,7 +134,10 @@ def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: s
         target = _canonical(key)
         _check_target(where, key, target)
         src, scale, offset = _spec(where, spec)
-        claim(key, target, "{i" in target)
+        first = owner.setdefault(target, key)
+        if first != key:  # a short key and its long form: the later entry would replace the earlier silently
+            raise LogFormatError(f"{map_source}: mapping entries '{first}' and '{key}' both map the schema column "
+                                 f"'{target}' (one entry per column)")
         if "{i" not in target:
             if _SHIFT.search(src):
                 raise LogFormatError(f"{where}: the column '{src}' has {{i}} but the key has not")
