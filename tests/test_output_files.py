@@ -49,6 +49,36 @@ def test_check_output_file(tmp_path):
     assert not list(tmp_path.glob("sub"))  # the check creates nothing
 
 
+def test_a_device_fifo_or_socket_is_never_replaced_and_a_symlink_is_written_through(tmp_path, capsys):
+    """Renaming over a device (``--out /dev/null``), a FIFO or a socket would replace the special file itself: refused
+    before any work, by the check and by the writer; a symlink's target is written (the link stays a link)."""
+    import socket
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    sock_path = tmp_path / "sock"
+    sock = socket.socket(socket.AF_UNIX)
+    sock.bind(str(sock_path))
+    try:
+        for special in (fifo, sock_path):
+            with pytest.raises(OutputError, match="not a regular file"):
+                files.check_output_file(special)
+            with pytest.raises(OutputError, match="not a regular file"):
+                files.write_text(special, "x")
+            with pytest.raises(OutputError, match="not a regular file"):
+                files.write_texts([(tmp_path / "other.txt", "y"), (special, "x")])
+            assert not (tmp_path / "other.txt").exists()  # the group is refused whole, before writing
+        assert main(["params", "--write", str(fifo)]) == 2
+        assert "not a regular file" in capsys.readouterr().err
+        assert fifo.is_fifo() and sock_path.is_socket()
+    finally:
+        sock.close()
+    (tmp_path / "target.yaml").write_text("old\n")
+    (tmp_path / "link.yaml").symlink_to("target.yaml")
+    assert main(["params", "--write", str(tmp_path / "link.yaml")]) == 0
+    assert (tmp_path / "link.yaml").is_symlink() and "geometry" in (tmp_path / "target.yaml").read_text()
+
+
 def test_check_output_folder(tmp_path):
     (tmp_path / "f").write_text("x")
     (tmp_path / "user").mkdir()

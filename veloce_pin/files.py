@@ -50,13 +50,28 @@ def _umask() -> int:
     return mask
 
 
+def _file_target(path: str | os.PathLike) -> Path:
+    """The file a write to ``path`` replaces: a symlink's target (the link stays, as with ``open(path, "w")``).
+    An existing target that is not a regular file is refused (:class:`OutputError`): renaming over a device
+    (``/dev/null``), a FIFO or a socket would replace the device itself, and a folder is no file."""
+    p = Path(path)
+    target = Path(os.path.realpath(p)) if p.is_symlink() else p
+    if target.is_dir():
+        raise OutputError(f"{path}: is an existing folder; give a file name")
+    if target.exists() and not target.is_file():
+        raise OutputError(f"{path}: is not a regular file (a device, FIFO or socket); give the name of a file")
+    return target
+
+
 def write_atomic(path: str | os.PathLike, write: Callable[[IO], None], *, binary: bool = False) -> Path:
-    """Write ``path`` atomically: ``write(fh)`` fills a temporary sibling, which then replaces ``path``.
+    """Write ``path`` atomically: ``write(fh)`` fills a temporary sibling, which then replaces ``path`` (a symlink's
+    target; not a device, FIFO or socket: :func:`_file_target`).
 
     Parent folders are created. ``binary``: the file handle is opened in ``"wb"`` mode, else text mode
     with ``newline=""`` (the bytes written are exactly the characters given, ``\\n`` stays ``\\n``).
+    Returns ``path`` as given.
     """
-    path = Path(path)
+    given, path = Path(path), _file_target(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent))
     try:
@@ -72,7 +87,7 @@ def write_atomic(path: str | os.PathLike, write: Callable[[IO], None], *, binary
         except OSError:
             pass
         raise
-    return path
+    return given
 
 
 def write_texts(items: list[tuple[str | os.PathLike, str]]) -> list[Path]:
@@ -84,9 +99,9 @@ def write_texts(items: list[tuple[str | os.PathLike, str]]) -> list[Path]:
     last one (the CSV) appears only when the others are in place, so a new CSV always has its sidecar.
     """
     tmps: list[tuple[str, Path]] = []
+    targets = [_file_target(path) for path, _ in items]
     try:
-        for path, text in items:
-            path = Path(path)
+        for path, (_, text) in zip(targets, items):
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent))
             tmps.append((tmp, path))
@@ -104,7 +119,7 @@ def write_texts(items: list[tuple[str | os.PathLike, str]]) -> list[Path]:
             except OSError:
                 pass
         raise
-    return [path for _, path in tmps]
+    return [Path(path) for path, _ in items]
 
 
 def write_text(path: str | os.PathLike, text: str) -> Path:
@@ -256,20 +271,23 @@ def _check_parent(path: Path, what: str) -> None:
 def check_output_file(path: str | os.PathLike, what: str = "output file") -> Path:
     """Check that ``path`` can be written as a FILE; raise :class:`OutputError` (one line, naming it) if not.
 
-    Refused: an empty name, an existing folder, a parent that is a file, a read-only (or missing and not
-    creatable) parent folder, an existing file that is not writable. Creates nothing.
+    Refused: an empty name, an existing folder, a device, FIFO or socket (:func:`_file_target`; a symlink is
+    checked as its target), a parent that is a file, a read-only (or missing and not creatable) parent folder, an
+    existing file that is not writable. Creates nothing. Returns ``path`` as given.
     """
     if path is None or os.fspath(path) == "":
         raise OutputError(f"{what}: empty path")
-    p = Path(path)
-    if p.is_dir():
-        raise OutputError(f"{what} {p}: is an existing folder; give a file name")
-    if os.fspath(path).endswith(os.sep):
-        raise OutputError(f"{what} {p}: ends with '{os.sep}' (a folder); give a file name")
+    given = Path(path)
+    if os.fspath(path).endswith(os.sep) and not given.is_dir():
+        raise OutputError(f"{what} {given}: ends with '{os.sep}' (a folder); give a file name")
+    try:
+        p = _file_target(given)
+    except OutputError as exc:
+        raise OutputError(f"{what} {exc}") from None
     _check_parent(p, what)
     if p.exists() and not os.access(p, os.W_OK):
-        raise OutputError(f"{what} {p}: the existing file is not writable")
-    return p
+        raise OutputError(f"{what} {given}: the existing file is not writable")
+    return given
 
 
 def check_output_folder(path: str | os.PathLike, *, force: bool = False, what: str = "output folder") -> Path:
