@@ -219,6 +219,14 @@ def test_ros2_bag_joint_state(tmp_path, storage):
         load_log(bag, joint_names=["j1", "torso"])
 
 
+def test_ros2_bag_naming_a_joint_twice_is_refused(tmp_path):
+    """A JointState message naming one joint twice: which of its two columns is the joint's cannot be told."""
+    bag = tmp_path / "twice"
+    _write_bag(bag, "sqlite3", names=("j1", "j2", "j1"), shuffle=False)
+    with pytest.raises(LogFormatError, match=r"message 1 on /joint_states names joint\(s\) \['j1'\] twice"):
+        load_log(bag)
+
+
 def test_ros2_bag_several_topics(tmp_path):
     bag = tmp_path / "two"
     _write_bag(bag, "sqlite3", topics=("/arm/joint_states", "/gripper/joint_states"))

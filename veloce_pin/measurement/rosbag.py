@@ -75,6 +75,10 @@ def read_joint_state_bag(path: str | os.PathLike, topic: str | None = None,
         for k, (conn, t_ns, raw) in enumerate(reader.messages(connections=sel)):
             msg = reader.deserialize(raw, conn.msgtype)
             names = list(msg.name)
+            twice = sorted({nm for nm in names if names.count(nm) > 1})
+            if twice:  # which of the two columns is the joint's? Neither can be told
+                raise LogFormatError(f"{path}: message {k + 1} on {topic} names joint(s) {twice} twice "
+                                     f"(it has {', '.join(names)})")
             if order is None:
                 order = names
             where = {nm: i for i, nm in enumerate(names)}
