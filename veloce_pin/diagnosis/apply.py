@@ -34,7 +34,7 @@ from veloce_pin.diagnosis.engine import (
 )
 from veloce_pin.exceptions import ArgumentError, DataError, ModelError
 from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
-from veloce_pin.measurement.checks import MAX_ABS_TORQUE_NM
+from veloce_pin.measurement.checks import MAX_ABS_TORQUE_NM, check_excitation
 from veloce_pin.measurement.signals import Signals
 
 __all__ = ["apply_model", "AppliedModel", "motion_domain", "domain_excursion", "DOMAIN_WARNING_FRACTION",
@@ -224,6 +224,9 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
     if motion is not None and (not motion.joints or max(motion.joints) >= n or min(motion.joints) < 0):
         raise ArgumentError(f"apply_model: the fitted motion's joints {[j + 1 for j in motion.joints]} are not "
                             f"joints 1..{n} of the log")
+    for k, lg in enumerate(logs, 1):  # the model's filter window must leave samples in every log
+        check_excitation(lg, window_s=window_s, require="none",
+                         source=f"{source or 'apply_model'}: log {k}" if len(logs) > 1 else (source or "apply_model"))
     seg = _Segments(logs, window_s, degree, ["apply"] * len(logs))
     sig, L = seg.sig, seg.L
     tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
