@@ -170,6 +170,10 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("sidetwice.csv.json", "'controller'", "twice"), ()),
     ("diagnose-apply-window-longer-than-the-log", ("diagnose", "{d}/one.csv", "--apply", "{d}/hugewindow.yaml",
                                                    "--json"), ERROR, ("hugewindow.yaml", "filter window 100 s"), ()),
+    ("diagnose-apply-sha256-a-number", ("diagnose", "{d}/one.csv", "--apply", "{d}/shaint.yaml"), ERROR,
+     ("shaint.yaml", "nominal.sha256", "64 hexadecimal"), ()),
+    ("diagnose-apply-signals-preset", ("diagnose", "{d}/one.csv", "--apply", "{d}/badpreset.yaml"), ERROR,
+     ("badpreset.yaml", "signals.preset", "'raw'"), ()),
     ("diagnose-apply-key-twice", ("diagnose", "{d}/one.csv", "--apply", "{d}/modeltwice.yaml"), ERROR,
      ("modeltwice.yaml", "joint_names", "twice"), ()),
     ("compare-n-random-negative", ("compare-models", "--n-random", "-1"), ERROR, ("--n-random",), ()),
@@ -346,6 +350,9 @@ def prepare(d: Path) -> Path:
         _write(d / f"{name}.yaml", model_file.format(u=d / "one.urdf").replace("[]}", joints + "}", 1))
     _write(d / "badjoint.yaml", model_file.format(u=d / "one.urdf").replace("'1:j1'", "'9:j9'"))
     _write(d / "modeltwice.yaml", model_file.format(u=d / "one.urdf") + "joint_names: [j2]\n")
+    _write(d / "shaint.yaml", model_file.format(u=d / "one.urdf").replace("}\njoint_names",
+                                                                          ", sha256: " + "1" * 64 + "}\njoint_names"))
+    _write(d / "badpreset.yaml", model_file.format(u=d / "one.urdf").replace("{window_s:", "{preset: raw, window_s:"))
     _write(d / "hugewindow.yaml", model_file.format(u=d / "one.urdf").replace("window_s: 0.05", "window_s: 100.0"))
     _write(d / "autowindow.yaml", model_file.format(u=d / "one.urdf").replace("window_s: 0.05", "window_s: auto"))
     _write(d / "nodomain.yaml", model_file.format(u=d / "one.urdf"))

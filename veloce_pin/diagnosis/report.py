@@ -271,6 +271,12 @@ def signal_settings(spec: dict, path) -> tuple[float, int]:
     if not isinstance(sg, dict) or "window_s" not in sg:
         raise ModelError(f"{path}: signals: expected a mapping with window_s [s] and degree")
     window_s = _number(sg["window_s"], "signals.window_s", path, positive=True)
+    if sg.get("preset", "diagnosis") != "diagnosis":
+        raise ModelError(f"{path}: signals.preset: {sg['preset']!r} is not 'diagnosis' (the signals of every "
+                         "diagnosed model)")
+    if sg.get("rest_speed_rad_s") is not None and _number(sg["rest_speed_rad_s"], "signals.rest_speed_rad_s",
+                                                          path) < 0:
+        raise ModelError(f"{path}: signals.rest_speed_rad_s: {sg['rest_speed_rad_s']!r} is below 0 rad/s")
     deg = sg.get("degree", 3)
     if isinstance(deg, bool) or not isinstance(deg, int) or not 1 <= deg <= MAX_FILTER_DEGREE:
         raise ModelError(f"{path}: signals.degree: {deg!r} is not an integer 1..{MAX_FILTER_DEGREE}")
@@ -299,12 +305,18 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
     if list(spec.get("joint_names", [])) != list(model.joint_names):
         raise ModelError(f"{p}: written for joints {spec.get('joint_names')}, the model has {list(model.joint_names)}")
     nom = spec.get("nominal") or {}
+    if not isinstance(nom, dict):
+        raise ModelError(f"{p}: nominal: expected a mapping (kind, urdf, sha256, ...), got {nom!r}")
+    sha = nom.get("sha256")
+    if sha is not None and not (isinstance(sha, str) and len(sha) == 64
+                                and all(c in "0123456789abcdef" for c in sha.lower())):
+        raise ModelError(f"{p}: nominal.sha256: {sha!r} is not a SHA-256 digest (64 hexadecimal digits, quoted)")
     upath = getattr(model, "urdf_path", None)
-    if nom.get("sha256") and upath is not None:
+    if sha is not None and upath is not None:
         import hashlib
 
         h = hashlib.sha256(Path(upath).read_bytes()).hexdigest()
-        if h != nom["sha256"]:
+        if h != sha.lower():
             raise ModelError(f"{p}: written for the URDF {nom.get('urdf')} (sha256 {nom['sha256'][:12]}...), "
                              f"but {upath} differs (sha256 {h[:12]}...)")
     names = list(model.joint_names)
