@@ -135,6 +135,11 @@ _FIT_ONLY = (("validate", "--validate", []), ("stable", "--stable", False),
              ("no_bias_correction", "--no-bias-correction", False), ("no_simulate", "--no-simulate", False))
 
 
+#: Options of the VELOCE model (``--model``), refused with a URDF robot: (argparse dest, flag, default).
+_VELOCE_ONLY = (("forearm", "--forearm", None), ("no_bias_correction", "--no-bias-correction", False),
+                ("no_simulate", "--no-simulate", False), ("suggest_experiment", "--suggest-experiment", None))
+
+
 def _window_s(args, default: float | None = DIAGNOSIS_WINDOW_S):
     """The filter window [s] of ``--window-ms``: ``"auto"`` as given (only a URDF fit takes it, :func:`run`),
     ``default`` when not given (None lets the URDF fit choose)."""
@@ -153,8 +158,9 @@ def run(args) -> int:
     diagnose_args(args)
     if args.apply:
         fit_only = [flag for dest, flag, default in _FIT_ONLY if getattr(args, dest) != default]
-        fit_only += ["--window-ms (the model file's window applies)"] if args.window_ms is not None and args.urdf \
+        fit_only += ["--window-ms (the model file's window applies)"] if args.window_ms is not None and not args.model \
             else []
+        fit_only += ["--joints (every joint of the model is applied and scored)"] if args.joints else []
         fit_only += ["--lock without --urdf (the model file's locks apply)"] if args.lock and not args.urdf else []
         if fit_only:
             raise ArgumentError(f"--apply evaluates a written model (no fit, no output files): "
@@ -165,6 +171,9 @@ def run(args) -> int:
         check_output_file(args.suggest_experiment, what="--suggest-experiment")
     if args.urdf and args.model:
         raise ArgumentError("give either --urdf FILE or --model, not both")
+    veloce_only = [flag for dest, flag, default in _VELOCE_ONLY if getattr(args, dest) != default]
+    if veloce_only and not args.model and (args.urdf or args.apply):
+        raise ArgumentError(f"{', '.join(veloce_only)}: option(s) of the VELOCE model (--model), not of a URDF robot")
     if args.score is not None and (args.apply or not args.urdf):
         raise ArgumentError("--score is an option of a URDF fit (--urdf, no --apply)")
     if (args.stable or args.least_squares) and not args.urdf:
@@ -175,8 +184,6 @@ def run(args) -> int:
         return _run_apply_urdf(args)
     if args.urdf:
         from veloce_pin.diagnosis.urdf_model import UrdfModel
-        if args.suggest_experiment:
-            raise ArgumentError("--suggest-experiment designs VELOCE trajectories only (use --model)")
         model = UrdfModel(args.urdf, lock=args.lock)
     else:
         if args.lock:
