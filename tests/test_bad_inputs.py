@@ -66,6 +66,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("identify-friction-7-joints", ("identify-friction", "{d}/seven.csv"), ERROR, ("4", "7 joints"), ()),
     ("identify-friction-at-rest", ("identify-friction", "{d}/rest.csv"), ERROR, ("motion",), ()),
     ("identify-friction-10-rows", ("identify-friction", "{d}/ten.csv"), ERROR, ("samples",), ()),
+    ("identify-friction-one-way", ("identify-friction", "{d}/oneway.csv"), ERROR,
+     ("oneway.csv", "joint 4", "0 backward", "both ways"), ()),
     ("identify-friction-huge", ("identify-friction", "{d}/huge.csv"), ERROR, ("tau", "n m"), ()),
     ("identify-huge-torque", ("identify", "{d}/huge.csv"), ERROR, ("tau", "n m"), ()),
     ("identify-at-rest", ("identify", "{d}/rest.csv"), ERROR, ("motion",), ()),
@@ -182,6 +184,10 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("--surrogates",), ()),
     ("compare-runs-alpha-nan", ("compare-runs", "{d}/pd.csv", "{d}/pd.csv", "--alpha", "nan"), ERROR, ("--alpha",),
      ()),
+    ("compare-runs-two-rates", ("compare-runs", "{d}/pd.csv", "{d}/pdhalfrate.csv"), ERROR,
+     ("pd.csv", "pdhalfrate.csv", "every 2 ms", "one rate"), ()),
+    ("compare-runs-offset-not-tested", ("compare-runs", "{d}/pd.csv", "{d}/pd.csv", "--effects", "torque_offset"),
+     ERROR, ("torque_offset", "not tested"), ()),
     ("compare-runs-same-log", ("compare-runs", "{d}/pd.csv", "{d}/pd.csv"), OK, (), ()),
     ("compare-stride-zero", ("compare-models", "--stride", "0"), ERROR, ("--stride",), ()),
     ("draw-pose-nan", ("draw", "--out", "{d}/n.png", "--pose", "nan", "0", "-0.55", "0"), ERROR, ("pose",),
@@ -299,6 +305,10 @@ def prepare(d: Path) -> Path:
             huge[:, k] *= 1e300
     save("huge.csv", huge)
     save("ten.csv", a[:10])
+    oneway = a.copy()  # joint 4 turning one way only at 0.1 rad/s: Coulomb friction and offset share one column
+    oneway[:, cols.index("q4_rad")] = a[0, cols.index("q4_rad")] + 0.1 * (a[:, 0] - a[0, 0])
+    save("oneway.csv", oneway)
+    save("pdhalfrate.csv", a[::2])  # the same run logged at half the rate
     save("sidetwice.csv", a, meta=side.rstrip().removesuffix("}").rstrip() + ', "controller": "pd"}\n')
     save("one.csv", a[:, [cols.index("t_s"), cols.index("q1_rad"), cols.index("tau1_Nm")]],
          ["t_s", "q1_rad", "tau1_Nm"], "{}")

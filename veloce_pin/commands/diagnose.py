@@ -248,13 +248,15 @@ def _load(args, path, joint_names=None, fit: bool = True):
     """One log in any known format, with the command's ``--map``, ``--joints`` and ``--topic``. A log to ``fit`` on
     (or to select on) is checked here, the file named in the error
     (:func:`veloce_pin.measurement.checks.check_excitation`: joint count, samples, bounds, motion of every scored
-    joint, recorded torque; the engine checks the filter window); a log a written model is applied to may be at rest,
-    but must have recorded a torque."""
+    joint, recorded torque, a ``--window-ms`` window; the engine checks the window it chooses); a log a written model
+    is applied to may be at rest, but must have recorded a torque."""
     from veloce_pin.measurement.checks import check_excitation
     from veloce_pin.measurement.logs import load_log
 
     log = load_log(path, mapping=args.map, joints=args.joints, topic=args.topic, joint_names=joint_names)
+    window_s = _window_s(args, None) if fit else None  # a window given in ms is checked here, naming the file
     check_excitation(log, n_joints=None if joint_names is None else len(joint_names),
+                     window_s=window_s if isinstance(window_s, float) else None,
                      require="scored" if fit else "none", source=str(path))
     return log
 

@@ -225,7 +225,7 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
         raise ArgumentError(f"apply_model: the fitted motion's joints {[j + 1 for j in motion.joints]} are not "
                             f"joints 1..{n} of the log")
     for k, lg in enumerate(logs, 1):  # the model's filter window must leave samples in every log
-        check_excitation(lg, window_s=window_s, require="none",
+        check_excitation(lg, window_s=window_s, degree=degree, require="none",
                          source=f"{source or 'apply_model'}: log {k}" if len(logs) > 1 else (source or "apply_model"))
     seg = _Segments(logs, window_s, degree, ["apply"] * len(logs))
     sig, L = seg.sig, seg.L

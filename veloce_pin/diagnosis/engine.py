@@ -1053,7 +1053,7 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
 
     def check(window):  # every scored joint of every log must move (checks.check_excitation)
         for name, lg in every:
-            check_excitation(lg, n_joints=len(model.joint_names), window_s=window, require="scored",
+            check_excitation(lg, n_joints=len(model.joint_names), window_s=window, degree=degree, require="scored",
                              source=f"diagnosis: {name if len(every) > 1 else 'log'}")
 
     if isinstance(window_s, str):

@@ -39,6 +39,7 @@ import numpy as np
 
 from veloce_pin.diagnosis.effects import Effect, default_joint_effects
 from veloce_pin.exceptions import ArgumentError, DataError
+from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
 
 #: Effects whose change between two runs is tested (module doc). ASSUMPTION: the laws of a joint's friction and
 #: transmission that change with its state (temperature, wear, a cable, the torque sensor): Coulomb, viscous,
@@ -55,6 +56,10 @@ REPEAT_TOLERANCE = 0.05
 #: Smallest position standard deviation [rad or m] of a joint that moves (a joint at rest has no motion to relate a
 #: difference to). ASSUMPTION: 1e-3.
 MIN_MOTION_RAD = 1e-3
+#: Largest relative difference of the two runs' median sample periods [-]. ASSUMPTION: 1 %: two runs of one
+#: controller log at one nominal rate; at different rates the filtered torques differ by the sampling itself (run B
+#: is interpolated onto run A's time stamps), which the laws' columns partly explain.
+SAME_RATE_TOLERANCE = 0.01
 #: Number of phase-randomised surrogates per joint. ASSUMPTION: 2000, so a p-value of 0.05 has a Monte-Carlo
 #: standard error of 0.005.
 N_SURROGATES = 2000
@@ -86,7 +91,10 @@ class RepeatComparison:
 
     def lines(self) -> list[str]:
         """A text summary, one line per joint."""
-        out = [f"Repeats compared on {self.samples} samples (run B shifted by {1e3 * self.shift_s:.1f} ms); "
+        st = self.settings
+        span = (f"{st['overlap_s']:.4g} s of run A's {st['duration_a_s']:.4g} s and run B's "
+                f"{st['duration_b_s']:.4g} s, " if "overlap_s" in st else "")
+        out = [f"Repeats compared on {self.samples} samples ({span}run B shifted by {1e3 * self.shift_s:.1f} ms); "
                f"joints whose torque differs by a change of the robot: "
                f"{', '.join(map(str, self.changed)) or 'none'}",
                "  joint  diff RMS [N m]  offset [N m]  explained  p      p (Holm)  largest law"]
@@ -149,14 +157,21 @@ def compare_repeats(log_a, log_b, effects: Sequence[Effect] | None = None, n_sur
 
     if log_a.n_joints != log_b.n_joints:
         raise DataError(f"the runs have different joint counts ({log_a.n_joints} and {log_b.n_joints})")
-    for name, lg in zip(sources, (log_a, log_b)):
-        check_excitation(lg, require="any", source=name)
+    for name, lg in zip(sources, (log_a, log_b)):  # the signals are the diagnosis preset's (window, degree 3)
+        check_excitation(lg, require="any", window_s=DIAGNOSIS_WINDOW_S, source=name)
+    dt = [float(np.median(np.diff(lg.t_s))) for lg in (log_a, log_b)]
+    if abs(dt[0] - dt[1]) > SAME_RATE_TOLERANCE * max(dt):
+        raise DataError(f"{sources[0]} is sampled every {1e3 * dt[0]:.4g} ms, {sources[1]} every {1e3 * dt[1]:.4g} "
+                        f"ms: repeats are compared sample by sample at one rate (resample one run to the other's)")
     if n_surrogates < 19 or not 0 < alpha < 1:
         raise ArgumentError(f"n_surrogates >= 19 and 0 < alpha < 1; got {n_surrogates}, {alpha}")
     effects = [e for e in (default_joint_effects(include=COMPARED_EFFECTS) if effects is None else effects)
                if e.per_joint]
     if not effects:
         raise ArgumentError("no per-joint effect to compare the runs with")
+    if any(e.name == "torque_offset" for e in effects):
+        raise ArgumentError("torque_offset is not tested: a constant is no function of the motion, so the offset is "
+                            "removed from the runs' difference first and reported (offset_difference_Nm)")
     sa, sb = prepare_signals(log_a, "diagnosis"), prepare_signals(log_b, "diagnosis")
     n = sa.n_joints
     names = list(joint_names or log_a.joint_names or [f"joint {k + 1}" for k in range(n)])
@@ -232,8 +247,10 @@ def compare_repeats(log_a, log_b, effects: Sequence[Effect] | None = None, n_sur
     return RepeatComparison(names, shift, mismatch, int(np.count_nonzero(ov)), rows,
                             {"effects": sorted({e.name for e in effects}), "n_surrogates": int(n_surrogates),
                              "alpha": float(alpha), "seed": int(seed), "max_shift_s": MAX_SHIFT_S,
-                             "repeat_tolerance": REPEAT_TOLERANCE, "signals": sa.method})
+                             "repeat_tolerance": REPEAT_TOLERANCE, "signals": sa.method,
+                             "duration_a_s": float(ta[-1]), "duration_b_s": float(tb[-1]),
+                             "overlap_s": float(np.ptp(ta[ov]))})
 
 
 __all__ = ["RepeatComparison", "compare_repeats", "COMPARED_EFFECTS", "MAX_SHIFT_S", "REPEAT_TOLERANCE",
-           "MIN_MOTION_RAD", "N_SURROGATES"]
+           "MIN_MOTION_RAD", "N_SURROGATES", "SAME_RATE_TOLERANCE"]

@@ -356,7 +356,7 @@ def identify(log: Log, model_params: VeloceParams | None = None, method: str = "
     if method not in METHODS:
         raise ArgumentError(f"unknown identification method {method!r}; use one of {', '.join(METHODS)}")
     p = default_params() if model_params is None else model_params
-    check_excitation(log, n_joints=4, window_s=window_s, source="identify")
+    check_excitation(log, n_joints=4, window_s=window_s, degree=degree, source="identify")
     base = base_parameters(p) if base is None else base
     sig = (prepare_signals(log, p, window_s=window_s, degree=degree, decimation=decimation, torque_timing=torque_timing)
            if signals is None else signals)

@@ -38,8 +38,12 @@ from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot.kinematics import cartesian_motion
 
 __all__ = ["DEFAULT_WINDOW_S", "DEFAULT_V_MIN_RAD_S", "FrictionEstimate", "params_with_friction", "joint_derivatives",
-           "rigid_and_actuator_torque", "friction_regressor", "least_squares", "identify_friction"]
+           "rigid_and_actuator_torque", "friction_regressor", "least_squares", "identify_friction",
+           "MIN_SAMPLES_PER_DIRECTION"]
 
+#: fewest kept samples per direction of motion of a joint [-]: with the joint moving one way only, sign(q') is
+#: constant and the Coulomb column of eq. (18) equals the offset's (f_c and d then trade freely). ASSUMED: 10
+MIN_SAMPLES_PER_DIRECTION = 10
 
 
 @dataclass(frozen=True)
@@ -140,9 +144,14 @@ def identify_friction(log: Log, model_params: VeloceParams | None = None, conven
     flags = []
     for i in range(4):
         m = keep_t & (np.abs(qd[:, i]) >= v_min_rad_s)
-        if m.sum() < 10:
+        if m.sum() < MIN_SAMPLES_PER_DIRECTION:
             raise DataError(f"joint {i + 1}: only {int(m.sum())} samples with |q'| >= {v_min_rad_s} rad/s; "
                             "the trajectory does not move it")
+        up, down = int(np.sum(qd[m, i] > 0)), int(np.sum(qd[m, i] < 0))
+        if min(up, down) < MIN_SAMPLES_PER_DIRECTION:  # sign(q') constant: f_c and d share one column of (18)
+            raise DataError(f"joint {i + 1}: {up} samples move it forward and {down} backward with |q'| >= "
+                            f"{v_min_rad_s} rad/s; at least {MIN_SAMPLES_PER_DIRECTION} each way are needed to tell "
+                            "the Coulomb friction f_c from the offset d (eq. (18)): move the joint both ways")
         est[i], se[i], cond[i], rms[i] = least_squares(friction_regressor(qd[m, i]), Y[m, i])
         n[i] = int(m.sum())
         f = []

@@ -7,11 +7,12 @@ line naming the joint and the bound (:class:`veloce_pin.exceptions.DataError`):
 
 * the joint count must match the model's (:data:`n_joints` argument);
 * at least :data:`MIN_SAMPLES` samples in every segment (a run between time gaps), and more than one filter
-  window (a local-polynomial filter of window ``window_s`` needs ``degree + 1`` samples in a window and samples
-  outside the trimmed ends);
+  window (a local-polynomial filter of window ``window_s`` needs ``degree + 1`` samples in every window,
+  :func:`veloce_pin.measurement.filtering.window_bounds`, and samples outside the trimmed ends);
 * every torque within :data:`MAX_ABS_TORQUE_NM` and every position within :data:`MAX_ABS_POSITION`: beyond
   them the values are a unit or scaling error, and their squares overflow double precision in the normal
-  equations (|tau|^2 > 1e308 for |tau| > 1e154);
+  equations (|tau|^2 > 1e308 for |tau| > 1e154); no position jumps between two samples of a segment faster than
+  :data:`MAX_JOINT_SPEED_RAD_S` (a glitch, a wrapped or reset encoder: it would pass for an enormous acceleration);
 * motion: the peak-to-peak position of a joint above :data:`MIN_JOINT_RANGE_RAD` counts it as moving;
   ``require="any"`` (a model can be compared on the joints that move), ``"scored"`` (diagnosis: one of the
   scored joints, ``Log.scored_joints``, moves, else there is nothing to tell effects apart on; a scored joint at rest
@@ -27,8 +28,10 @@ from __future__ import annotations
 import numpy as np
 
 from veloce_pin.exceptions import ArgumentError, DataError
+from veloce_pin.measurement.filtering import window_bounds
 
-__all__ = ["MIN_SAMPLES", "MAX_ABS_TORQUE_NM", "MAX_ABS_POSITION", "MIN_JOINT_RANGE_RAD", "check_excitation"]
+__all__ = ["MIN_SAMPLES", "MAX_ABS_TORQUE_NM", "MAX_ABS_POSITION", "MAX_JOINT_SPEED_RAD_S", "MIN_JOINT_RANGE_RAD",
+           "check_excitation"]
 
 #: fewest samples of a log [-]: a 3rd-degree local polynomial per joint plus held-out data needs a few tens
 MIN_SAMPLES = 50
@@ -42,19 +45,24 @@ MAX_ABS_TORQUE_NM = 1e6
 #: position is an unwrapped counter in the wrong unit
 MAX_ABS_POSITION = 1e4
 
+#: largest credible joint speed between two samples [rad/s or m/s]. ASSUMED bound: ~1900 rpm at a joint's output;
+#: no joint of the robots this toolkit models comes near it (VELOCE's direct drives and serial arms stay below
+#: ~10 rad/s); a faster jump is a glitch (one sample of another channel), an encoder wrap or reset, not motion
+MAX_JOINT_SPEED_RAD_S = 200.0
+
 #: smallest peak-to-peak joint motion that counts as motion [rad]. ASSUMED bound: 10 counts of VELOCE's encoder
 #: (5000 pulses/rev x 4 = 20000 counts/rev, 3.1e-4 rad a count); below it the joint is at rest up to quantisation
 MIN_JOINT_RANGE_RAD = 10 * 2 * np.pi / 20000
 
 
-def check_excitation(log, *, n_joints: int | None = None, window_s: float | None = None,
+def check_excitation(log, *, n_joints: int | None = None, window_s: float | None = None, degree: int = 3,
                      require: str = "any", source: str = "log") -> None:
     """Raise :class:`DataError` if ``log`` cannot support a fit (module doc); return None if it can.
 
     ``log``: a :class:`veloce_pin.measurement.logs.Log` (``t_s`` [s], ``q_rad`` (N, n), ``tau_Nm`` (N, n)).
     ``n_joints``: the model's joint count (None: not checked). ``window_s`` [s]: the filter window the
-    caller uses (None: not checked). ``require``: ``"any"``, ``"scored"``, ``"all"`` or ``"none"`` of the joints
-    must move (module doc).
+    caller uses (None: not checked) with its local-polynomial ``degree``. ``require``: ``"any"``, ``"scored"``,
+    ``"all"`` or ``"none"`` of the joints must move (module doc).
     """
     if require not in ("any", "scored", "all", "none"):
         raise ArgumentError(f"check_excitation: require must be any, scored, all or none, got {require!r}")
@@ -79,6 +87,8 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
         if 3 * window_s >= duration:
             raise DataError(f"{source}: the log lasts {duration:.4g} s, too few samples for the filter window "
                             f"{window_s:.4g} s (needs a duration above 3 windows: both trimmed ends and one inside)")
+        for k, (a, b) in enumerate(segments, 1):  # every window must hold the polynomial's samples
+            window_bounds(t[a:b], window_s, degree, source if len(segments) == 1 else f"{source}: segment {k}")
     for name, a, bound, unit in (("tau", tau, MAX_ABS_TORQUE_NM, "N m"), ("q", q, MAX_ABS_POSITION, "rad")):
         if not np.isfinite(a).all():
             j = int(np.argwhere(~np.isfinite(a))[0][1])
@@ -88,6 +98,15 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
             j = int(np.argmax(peak > bound))
             raise DataError(f"{source}: |{name}{j + 1}| reaches {peak[j]:.3g} {unit}, above the credible bound "
                             f"{bound:.0e} {unit} (a unit or scaling error)")
+    for k, (a, b) in enumerate(segments):  # a jump no joint can make between two samples of one segment
+        with np.errstate(divide="ignore", invalid="ignore"):
+            speed = np.abs(np.diff(q[a:b], axis=0)) / np.diff(t[a:b])[:, None]
+        if (speed > MAX_JOINT_SPEED_RAD_S).any():
+            i, j = (int(x) for x in np.argwhere(speed > MAX_JOINT_SPEED_RAD_S)[0])
+            i += a
+            raise DataError(f"{source}: q{j + 1} jumps by {q[i + 1, j] - q[i, j]:.4g} rad between data rows {i + 1} "
+                            f"and {i + 2} (t = {t[i]:.6g} s): {speed[i - a, j]:.3g} rad/s, above the credible "
+                            f"{MAX_JOINT_SPEED_RAD_S:g} rad/s: a glitch, an encoder wrap or reset, not motion")
     if not np.any(tau):
         raise DataError(f"{source}: every torque sample is 0: no torque was recorded")
     moving = np.ptp(q, axis=0) > MIN_JOINT_RANGE_RAD

@@ -97,6 +97,23 @@ def _window_design(t: np.ndarray, lo: np.ndarray, hi: np.ndarray, t_c: np.ndarra
     return idx, valid, Wp, np.matmul(Wp.transpose(0, 2, 1), powers)
 
 
+def window_bounds(t_s: np.ndarray, window_s: float, degree: int, source: str = "") -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi): sample i's window [t_i - window_s / 2, t_i + window_s / 2] holds samples lo[i]..hi[i] - 1 of the
+    sorted time stamps ``t_s`` [s]. A window holding fewer than ``degree + 1`` samples (the local polynomial's
+    fit) raises one :class:`DataError` line, prefixed by ``source`` (the log) when given, naming the time."""
+    t = np.asarray(t_s, dtype=float)
+    half = 0.5 * window_s
+    lo = np.searchsorted(t, t - half, side="left")
+    hi = np.searchsorted(t, t + half, side="right")  # exclusive
+    count = hi - lo
+    if count.size and count.min() < degree + 1:
+        i = int(np.argmin(count))
+        raise DataError(f"{source + ': ' if source else ''}the {window_s:g} s filter window holds only {count[i]} "
+                        f"sample(s) around t = {t[i]:.6g} s; a degree-{degree} local polynomial needs >= {degree + 1}: "
+                        f"widen the window or log faster")
+    return lo, hi
+
+
 def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, kernel: str,
                n_deriv: int) -> list[np.ndarray]:
     t, Y, squeeze = _as_channels(t_s, y)
@@ -111,14 +128,7 @@ def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, ker
         raise ArgumentError(f"window_s must be > 0 s, got {window_s}")
     half = 0.5 * window_s
     N = t.size
-    lo = np.searchsorted(t, t - half, side="left")
-    hi = np.searchsorted(t, t + half, side="right")  # exclusive
-    count = hi - lo
-    if count.min() < degree + 1:
-        i = int(np.argmin(count))
-        raise DataError(
-            f"window of {window_s} s holds only {count[i]} samples around t = {t[i]:.6g} s; a degree-{degree} "
-            f"fit needs >= {degree + 1}: widen the window")
+    lo, hi = window_bounds(t, window_s, degree)
     P = degree + 1
     m = Y.shape[1]
     derivs = [np.empty((N, m)) for _ in range(n_deriv + 1)]
@@ -152,10 +162,7 @@ def smoothing_matrix(t_s, window_s: float = 0.05, degree: int = 3, kernel: str =
         raise ArgumentError(f"polynomial degree {degree} cannot give derivative order {deriv}")
     half = 0.5 * window_s
     N = t.size
-    lo = np.searchsorted(t, t - half, side="left")
-    hi = np.searchsorted(t, t + half, side="right")
-    if (hi - lo).min() < degree + 1:
-        raise DataError(f"window of {window_s} s holds fewer than {degree + 1} samples somewhere: widen it")
+    lo, hi = window_bounds(t, window_s, degree)
     P = degree + 1
     idx, valid, Wp, A = _window_design(t, lo, hi, t, half, kernel, P)
     K = idx.shape[1]
@@ -224,5 +231,5 @@ def describe_local_polynomial(window_s: float, degree: int, kernel: str = "unifo
             f"polynomial coefficients; zero-phase in the interior, one-sided (truncated window) at the ends")
 
 
-__all__ = ["smoothing_matrix", "LocalPolyResult", "local_polynomial", "smooth", "butterworth_zero_phase",
-           "describe_local_polynomial"]
+__all__ = ["window_bounds", "smoothing_matrix", "LocalPolyResult", "local_polynomial", "smooth",
+           "butterworth_zero_phase", "describe_local_polynomial"]
