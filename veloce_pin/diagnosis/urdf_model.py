@@ -138,24 +138,31 @@ class UrdfModel:
         q0 = pin.neutral(full)
         lock_ids = []
         for item in lock:
-            name, _, val = str(item).partition("=")
+            name, eq, val = str(item).partition("=")
             name = name.strip()
             if not full.existJointName(name):
                 known = [n for n in full.names[1:]]
                 raise ModelError(f"{self.urdf_path}: no joint named '{name}' to lock (joints: {', '.join(known)})")
             jid = full.getJointId(name)
-            if val:
+            j = full.joints[jid]
+            if eq:
                 try:
                     v = float(val)
                 except ValueError:
                     v = float("nan")
                 if not np.isfinite(v):
                     raise ModelError(f"lock value of joint '{name}' is not a finite number [rad or m]: '{val}'")
-                j = full.joints[jid]
                 if j.nq != 1:
                     raise ModelError(f"joint '{name}' has {j.nq} configuration coordinates; only 1-dof joints can be "
                                      f"locked at a value")
                 q0[j.idx_q] = v
+            if j.nq == 1:  # the locked value must be a configuration of the joint (URDF <limit>, when it gives one)
+                lo, hi = float(full.lowerPositionLimit[j.idx_q]), float(full.upperPositionLimit[j.idx_q])
+                tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+                if lo < hi and not lo - tol <= q0[j.idx_q] <= hi + tol:
+                    raise ModelError(f"{self.urdf_path}: lock value {q0[j.idx_q]:g}{'' if eq else ' (the default)'} "
+                                     f"of joint '{name}' is outside its limits [{lo:g}, {hi:g}] (URDF <limit>, rad or "
+                                     f"m): give {name}=VALUE within them")
             lock_ids.append(jid)
         self.model = pin.buildReducedModel(full, lock_ids, q0) if lock_ids else full
         self.data = self.model.createData()
