@@ -168,6 +168,8 @@ MAP_CASES = [  # (id, map file text, words of the line besides the map file)
     ("scale-zero", "t: time\nq{i}: pos_{i-1}\ntau{i}: {column: 'eff_{i-1}', scale: 0}\n", ("'tau{i}'", "non-zero")),
     ("offset-nan", "t: {column: time, offset: .nan}\nq{i}: pos_{i-1}\ntau{i}: eff_{i-1}\n", ("'t'", "offset")),
     ("spec-typo", "t: time\nq1: {column: pos_0, scal: 2}\ntau1: eff_0\n", ("'q1'", "scal")),
+    ("list-long", "t: time\nq{i}: {column: 'pos_{i-1}', offset: [0.0, 1.0]}\ntau{i}: eff_{i-1}\n",
+     ("'q{i}'", "2 offsets", "1 joint(s)")),
     ("list-short", "t: time\nq{i}: {column: 'pos_{i-1}', scale: []}\ntau{i}: eff_{i-1}\n", ("'q{i}'", "joint 1")),
     ("n-joints", "n_joints: 0\nt: time\nq{i}: pos_{i-1}\ntau{i}: eff_{i-1}\n", ("'n_joints'",)),
     ("missing-column", "t: time\nq{i}: position_{i}\ntau{i}: eff_{i-1}\n", ("mine.csv", "position_1")),

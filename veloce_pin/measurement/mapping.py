@@ -159,6 +159,10 @@ def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: s
             tgt = _fill(target, i)
             patterned[tgt] = (tgt, col, _number(where, "scale", scale, i), _number(where, "offset", offset, i))
             i += 1
+        for what, v in (("scale", scale), ("offset", offset)):  # one value per joint, no more
+            if isinstance(v, (list, tuple)) and len(v) != i - 1:
+                raise LogFormatError(f"{where}: {len(v)} {what}s for the {i - 1} joint(s) the pattern expands to "
+                                     f"(one per joint)")
     patterned.update(explicit)
     return list(patterned.values())
 
