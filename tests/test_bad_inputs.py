@@ -205,6 +205,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("integer",), ("p.png",)),
     ("identify-validate-missing", ("identify", "{d}/pd.csv", "--validate", "{d}/missing.csv"), ERROR,
      ("missing.csv",), ()),
+    ("identify-validate-wrong-joint-count", ("identify", "{d}/pd.csv", "--validate", "{d}/one.csv", "--out",
+                                             "{d}/idv.yaml"), ERROR, ("one.csv", "4 joints"), ("idv.yaml",)),
     ("identify-figure-without-validate", ("identify", "{d}/pd.csv", "--figure", "{d}/f.png"), ERROR, ("--validate",),
      ("f.png",)),
     ("simulate-sidecar-is-dir", ("simulate", "--out", "{d}/side.csv"), ERROR, ("side.csv.json", "folder"),

@@ -58,6 +58,7 @@ def run(args) -> int:
     from veloce_pin.commands._validate import at_least, filter_degree, naming_file, non_negative, positive
     from veloce_pin.files import check_output_file
     from veloce_pin.identification.base_parameters import identify, validate
+    from veloce_pin.measurement.checks import check_excitation
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import resolve_params
     from veloce_pin.sim.trajectories import scenario_params
@@ -70,6 +71,12 @@ def run(args) -> int:
         if path:
             check_output_file(path, opt)
     log = read_log(args.log)
+    vlog = None
+    if args.validate:  # checked before the fit: a bad validation log leaves no --out file behind
+        vlog = read_log(args.validate)
+        with naming_file(args.validate):
+            check_excitation(vlog, n_joints=4, window_s=args.window, degree=args.degree, require="all",
+                             source="validation log")
     p_user = resolve_params(args.model)
     p = scenario_params(p_user, int(log.meta["scenario"])) if log.meta.get("scenario") in (1, 2) else p_user
     with naming_file(args.log):
@@ -79,16 +86,15 @@ def run(args) -> int:
     if args.out or args.validate:
         # NonPhysicalEstimateError (a ParameterError) ends the command with exit code 2 (veloce_pin.cli)
         p_id = est.as_params(p_user)  # the log's known scenario payload is taken out (file keeps the model's)
-        if args.out:
-            p_id.save(args.out)
-            d["out"] = args.out
-        if args.validate:
-            vlog = read_log(args.validate)
+        if vlog is not None:
             p_nom, p_v = p_user, p_id
             if vlog.meta.get("scenario") in (1, 2):
                 p_nom, p_v = (scenario_params(x, int(vlog.meta["scenario"])) for x in (p_user, p_id))
             with naming_file(args.validate):
                 d["validation"] = validate(vlog, {"nominal": p_nom, "identified": p_v}, figure=args.figure)
+        if args.out:  # last: a run that fails writes no parameter file
+            p_id.save(args.out)
+            d["out"] = args.out
     if args.json:
         print(json_text(d))
         return 0
