@@ -18,6 +18,7 @@ Tolerances, fixed before the runs: before, the smallest principal angle between 
 paper's paths < 2 deg; after, on the designed trajectory >= the target angle (TARGET_ANGLE_DEG); the joint
 diagnosis names exactly {torque_offset on joint 2}, no ambiguity group, tau_0 within 10 % of the truth.
 """
+import json
 import math
 
 import numpy as np
@@ -106,6 +107,14 @@ def test_bad_effect_name_is_argument_error():
         design_separating_trajectory([SeparationPair("torque_offset", "gravity_moment", (5,))], P0)
     with pytest.raises(ArgumentError, match="two different"):
         design_separating_trajectory([SeparationPair("torque_offset", "torque_offset", (2,))], P0)
+    with pytest.raises(ArgumentError, match="distinct"):
+        design_separating_trajectory([SeparationPair("torque_offset", "gravity_moment", (2, 2))], P0)
+    # projecting out one of the two effects leaves nothing of it to separate (the angle came out 90 deg)
+    with pytest.raises(ArgumentError, match="one of the effects to separate"):
+        design_separating_trajectory([SeparationPair("torque_offset", "gravity_moment", (2,))], P0,
+                                     [("gravity_moment", (1, 2))])
+    with pytest.raises(ArgumentError, match="durations_s"):
+        design_separating_trajectory([SeparationPair("torque_offset", "gravity_moment", (2,))], P0, durations_s=())
 
 
 @pytest.mark.slow
@@ -116,6 +125,12 @@ def test_excite_separate_cli(tmp_path, capsys):
     assert "smallest principal angle" in text
     tr = read_trajectory_csv(out)
     assert tr.t_s[-1] <= 6.0 + 1e-9
+    # a --duration given is the duration designed (it used to be ignored for the 2-4-6 s ladder)
+    assert main(["excite", "--separate", "torque_offset", "gravity_moment", "--joints", "2", "--duration", "4",
+                 "--max-iter", "5", "--json", "--out", str(out)]) == 0
+    j = json.loads(capsys.readouterr().out)
+    assert [t["duration_s"] for t in j["tried"]] == [4.0]
+    assert read_trajectory_csv(out).t_s[-1] == pytest.approx(4.0, abs=0.01)
 
 
 def _run(traj_or_scenario, over=LACKS_OFFSET_2):

@@ -21,8 +21,9 @@ HELP = "optimise a Fourier-series Cartesian trajectory so that the stacked base 
 def add_arguments(parser):
     parser.add_argument("--out", required=True, metavar="TRAJ.csv",
                         help="trajectory CSV to write (veloce-pin simulate --trajectory)")
-    parser.add_argument("--duration", type=float, default=EXCITATION_DURATION_S,
-                        help=f"duration T [s] (default {EXCITATION_DURATION_S})")
+    parser.add_argument("--duration", type=float, default=None,
+                        help=f"duration T [s] (default {EXCITATION_DURATION_S}; with --separate the shortest of "
+                             f"2, 4, 6 s that separates, or exactly T when given)")
     parser.add_argument("--max-frequency", type=float, default=EXCITATION_MAX_FREQUENCY_HZ,
                         help=f"highest harmonic [Hz] (default {EXCITATION_MAX_FREQUENCY_HZ}); H = round(f T) harmonics")
     parser.add_argument("--params", default=None,
@@ -46,11 +47,12 @@ def run(args) -> int:
     from veloce_pin.params import resolve_params
     from veloce_pin.sim.trajectories import write_trajectory_csv
 
-    positive("--duration", args.duration, "s")
+    duration = EXCITATION_DURATION_S if args.duration is None else args.duration
+    positive("--duration", duration, "s")
     positive("--max-frequency", args.max_frequency, "Hz")
-    if round(args.max_frequency * args.duration) < 1:
-        raise ArgumentError(f"--max-frequency {args.max_frequency} Hz x --duration {args.duration} s gives "
-                            f"H = round(f T) = {round(args.max_frequency * args.duration)} harmonics; "
+    if round(args.max_frequency * duration) < 1:
+        raise ArgumentError(f"--max-frequency {args.max_frequency} Hz x --duration {duration} s gives "
+                            f"H = round(f T) = {round(args.max_frequency * duration)} harmonics; "
                             "at least 1 is needed")
     at_least("--max-iter", args.max_iter, 1)
     at_least("--seed", args.seed, 0)
@@ -60,7 +62,7 @@ def run(args) -> int:
         return _run_separate(args, p)
     if args.joints or args.other:
         raise ArgumentError("--joints / --other need --separate EFFECT_A EFFECT_B")
-    res = design_exciting_trajectory(p, args.duration, max_frequency_hz=args.max_frequency, seed=args.seed,
+    res = design_exciting_trajectory(p, duration, max_frequency_hz=args.max_frequency, seed=args.seed,
                                      max_iter=args.max_iter)
     write_trajectory_csv(args.out, res.trajectory)
     d = dict(res.to_dict(), out=args.out)
@@ -125,9 +127,10 @@ def _run_separate(args, p) -> int:
     from veloce_pin.sim.trajectories import write_trajectory_csv
 
     joints = tuple(args.joints) if args.joints else (1, 2, 3, 4)
+    durations = {} if args.duration is None else {"durations_s": (args.duration,)}
     res = design_separating_trajectory([SeparationPair(args.separate[0], args.separate[1], joints)], p,
                                        parse_other(args.other), seed=args.seed, max_iter=min(args.max_iter, 60),
-                                       max_frequency_hz=args.max_frequency)
+                                       max_frequency_hz=args.max_frequency, **durations)
     write_trajectory_csv(args.out, res.trajectory)
     if args.json:
         print(json_text(dict(res.to_dict(), out=args.out)))

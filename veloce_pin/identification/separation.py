@@ -331,8 +331,9 @@ def design_separating_trajectory(pairs: Sequence[SeparationPair], p: VeloceParam
                 raise ArgumentError(f"unknown effect {nm!r}; known: {', '.join(sorted(known))}")
         if pr.a == pr.b:
             raise ArgumentError(f"--separate needs two different effects, got {pr.a!r} twice")
-        if not pr.joints or any(not 1 <= j <= 4 for j in pr.joints):
-            raise ArgumentError(f"joints of {pr.a} / {pr.b} must be in 1..4 (at least one), got {list(pr.joints)}")
+        if not pr.joints or any(not 1 <= j <= 4 for j in pr.joints) or len(set(pr.joints)) != len(pr.joints):
+            raise ArgumentError(f"joints of {pr.a} / {pr.b} must be distinct joints in 1..4 (at least one), got "
+                                f"{list(pr.joints)}")
     for pt in presence:
         if pt.effect not in known or not 1 <= pt.joint <= 4:
             raise ArgumentError(f"presence test {pt.effect!r} on joint {pt.joint}: unknown name or joint not in 1..4")
@@ -342,6 +343,12 @@ def design_separating_trajectory(pairs: Sequence[SeparationPair], p: VeloceParam
     for nm, jj in others:
         if nm not in known or any(not 1 <= j <= 4 for j in jj):
             raise ArgumentError(f"other accepted effect {nm!r} on joint {list(jj)}: unknown name or joint not in 1..4")
+        for pr in pairs:  # projected out, it would leave nothing of itself to separate
+            if nm in (pr.a, pr.b) and set(jj) & set(pr.joints):
+                raise ArgumentError(f"other accepted effect {nm!r} on joint(s) {sorted(set(jj) & set(pr.joints))} is "
+                                    f"one of the effects to separate ({pr.a} vs {pr.b}) there")
+    if not durations_s or any(not (np.isfinite(T) and T > 0) for T in durations_s):
+        raise ArgumentError(f"durations_s must be positive durations [s], got {list(durations_s)}")
     need = [pt.energy_required_Nm2s for pt in presence]
 
     def criterion(t_grid):
