@@ -167,7 +167,8 @@ def test_kuka_flobaroid_logs(tmp_path):
 
 
 # ------------------------------------------------------------------------------------------------- ROS 2 bags
-def _write_bag(path, storage, topics=("/joint_states",), names=("j1", "j2", "j3"), N=60, shuffle=True):
+def _write_bag(path, storage, topics=("/joint_states",), names=("j1", "j2", "j3"), N=60, shuffle=True,
+               extra_velocity=False):
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -188,7 +189,7 @@ def _write_bag(path, storage, topics=("/joint_states",), names=("j1", "j2", "j3"
                 tau = {nm: float(j + 1) + 0.01 * k for j, nm in enumerate(names)}
                 msg = JointState(header=Header(stamp=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id=""),
                                  name=order, position=np.array([q[nm] for nm in order]),
-                                 velocity=np.array([dq[nm] for nm in order]),
+                                 velocity=np.array([dq[nm] for nm in order] + [0.0] * extra_velocity),
                                  effort=np.array([tau[nm] for nm in order]))
                 w.write(conn, t_ns, ts.serialize_cdr(msg, JointState.__msgtype__))
                 truth.setdefault(topic, []).append((t_ns, q, dq, tau))
@@ -224,6 +225,10 @@ def test_ros2_bag_naming_a_joint_twice_is_refused(tmp_path):
     bag = tmp_path / "twice"
     _write_bag(bag, "sqlite3", names=("j1", "j2", "j1"), shuffle=False)
     with pytest.raises(LogFormatError, match=r"message 1 on /joint_states names joint\(s\) \['j1'\] twice"):
+        load_log(bag)
+    bag = tmp_path / "velocities"  # one velocity more than names: which is whose cannot be told either
+    _write_bag(bag, "sqlite3", extra_velocity=True)
+    with pytest.raises(LogFormatError, match="has 3 names but 4 velocities"):
         load_log(bag)
 
 

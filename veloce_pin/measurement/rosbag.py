@@ -91,6 +91,9 @@ def read_joint_state_bag(path: str | os.PathLike, topic: str | None = None,
             if position.size != len(names) or effort.size != len(names):
                 raise LogFormatError(f"{path}: message {k + 1} on {topic} has {len(names)} names but "
                                      f"{position.size} positions and {effort.size} efforts (efforts are required)")
+            if velocity.size not in (0, len(names)):  # none is allowed (then estimated from q), a partial set not
+                raise LogFormatError(f"{path}: message {k + 1} on {topic} has {len(names)} names but "
+                                     f"{velocity.size} velocities (all of them or none)")
             has_vel = has_vel and velocity.size == len(names)
             stamp = msg.header.stamp
             stamps.append(int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec) if (stamp.sec or stamp.nanosec)
