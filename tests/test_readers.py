@@ -54,6 +54,19 @@ def test_bom_semicolon_and_tab_csv_read_like_the_plain_one(tmp_path):
             np.testing.assert_array_equal(getattr(log, a), getattr(ref, a))
 
 
+@pytest.mark.parametrize("field", ["1_0", "\u0661\u0662", "\uff11"])
+def test_numbers_float_takes_but_no_log_holds_are_refused(tmp_path, field):
+    """float() reads '1_0' as 10 and Arabic-Indic or full-width digits as numbers; a log field never is one."""
+    rows = list(ROWS)
+    parts = rows[1].split(",")
+    parts[1] = field
+    rows[1] = ",".join(parts)
+    p = tmp_path / "odd.csv"
+    p.write_text(HEAD + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
+    with pytest.raises(LogFormatError, match=f"data row 2: '{field}' is not a number"):
+        load_log(p)
+
+
 def test_blank_separated_and_decimal_comma_say_separator(tmp_path):
     p = tmp_path / "blank.csv"
     p.write_text(HEAD.replace(",", " ") + "\n" + "\n".join(r.replace(",", " ") for r in ROWS) + "\n")

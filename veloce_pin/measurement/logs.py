@@ -78,7 +78,7 @@ import numpy as np
 from veloce_pin import files
 from veloce_pin.exceptions import ArgumentError, LogFormatError
 from veloce_pin.measurement.mapping import expand_mapping, load_mapping, parse_joint_selection
-from veloce_pin.measurement.readers import detect_format, read_flobaroid_npz, read_text_table
+from veloce_pin.measurement.readers import detect_format, parse_number, read_flobaroid_npz, read_text_table
 
 X_REF_COLUMNS = ("x_ref_m", "y_ref_m", "z_ref_m", "alpha_ref_rad")
 
@@ -395,7 +395,7 @@ def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
         for i, r in enumerate(rows):
             s = r[c].strip()
             try:
-                vals[i] = float(s)
+                vals[i] = parse_number(s)
             except ValueError:
                 hint = ""
                 if sep == ";" and "," in s:

@@ -38,7 +38,7 @@ import numpy as np
 
 from veloce_pin.exceptions import LogFormatError
 
-__all__ = ["KNOWN_FORMATS", "detect_format", "read_text", "read_text_table", "sniff_separator",
+__all__ = ["KNOWN_FORMATS", "detect_format", "read_text", "read_text_table", "sniff_separator", "parse_number",
            "read_flobaroid_npz", "unknown_format_error"]
 
 #: The formats :func:`veloce_pin.measurement.logs.load_log` reads, for the one-line error message.
@@ -95,6 +95,15 @@ def read_text(path: str | os.PathLike, what: str = "log") -> str:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise unknown_format_error(p, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+
+
+def parse_number(text: str) -> float:
+    """One field of a text table as a float: :func:`float` for plain ASCII notation (``-1.5e-3``, ``nan``, ``inf``:
+    the callers refuse non-finite values by name), ValueError for what ``float`` also takes but no log holds, digit-
+    group underscores (``1_0`` is 10) and non-ASCII digits (Arabic-Indic, full-width)."""
+    if not text.isascii() or "_" in text:
+        raise ValueError(f"not a plain number: {text!r}")
+    return float(text)
 
 
 def sniff_separator(header_line: str) -> str:

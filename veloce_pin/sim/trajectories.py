@@ -30,7 +30,7 @@ import numpy as np
 
 from veloce_pin.exceptions import ArgumentError, LogFormatError, UnreachablePoseError
 from veloce_pin.files import write_atomic
-from veloce_pin.measurement.readers import sniff_separator
+from veloce_pin.measurement.readers import parse_number, sniff_separator
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 from veloce_pin.robot.kinematics import home_pose
@@ -314,7 +314,7 @@ def read_trajectory_csv(path, p: VeloceParams | None = None) -> Trajectory:
         if len(parts) != len(header):
             raise LogFormatError(f"{path}: data row {r} has {len(parts)} fields, the header has {len(header)}")
         try:
-            vals = [float(parts[i]) for i in idx]
+            vals = [parse_number(parts[i].strip()) for i in idx]
         except ValueError:
             raise LogFormatError(f"{path}: data row {r}: a value is not a number") from None
         for c, v in zip(TRAJECTORY_COLUMNS, vals):
