@@ -209,6 +209,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
                                              "{d}/idv.yaml"), ERROR, ("one.csv", "4 joints"), ("idv.yaml",)),
     ("identify-figure-without-validate", ("identify", "{d}/pd.csv", "--figure", "{d}/f.png"), ERROR, ("--validate",),
      ("f.png",)),
+    ("simulate-pd-model-order", ("simulate", "--controller", "pd", "--model-order", "3"), ERROR,
+     ("--model-order", "pd"), ()),
     ("simulate-sidecar-is-dir", ("simulate", "--out", "{d}/side.csv"), ERROR, ("side.csv.json", "folder"),
      ("side.csv",)),
     ("params-write-empty", ("params", "--write", ""), ERROR, ("empty",), ()),

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from veloce_pin.dynamics.settings import CONVENTIONS
-from veloce_pin.exceptions import DataError
+from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.files import json_text
 from veloce_pin.sim.settings import DEFAULT_ENGINE, ENGINES
 
@@ -74,6 +74,11 @@ def run(args) -> int:
     from veloce_pin.sim.experiment import run as run_experiment
     from veloce_pin.sim.trajectories import MIN_TRAJECTORY_SAMPLES, read_trajectory_csv
 
+    if args.controller == "pd":  # no feedforward: these would change nothing
+        unused = [f for f, on in (("--model-order", args.model_order != 2),
+                                  ("--model-convention", args.model_convention != "consistent")) if on]
+        if unused:
+            raise ArgumentError(f"{', '.join(unused)}: option(s) of the feedforward; the pd controller has none")
     if args.out:
         check_output_file(args.out, "--out")
         check_output_file(str(args.out) + ".json", "--out sidecar")
