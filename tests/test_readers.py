@@ -67,6 +67,16 @@ def test_numbers_float_takes_but_no_log_holds_are_refused(tmp_path, field):
         load_log(p)
 
 
+def test_leading_blank_lines_are_skipped_and_a_comment_line_is_named(tmp_path):
+    p = tmp_path / "blank.csv"
+    p.write_text("\n\n" + HEAD + "\n" + "\n".join(ROWS) + "\n")
+    assert load_log(p).n_samples == len(ROWS)
+    p = tmp_path / "comment.csv"
+    p.write_text("# recorded on the test bench\n" + HEAD + "\n" + "\n".join(ROWS) + "\n")
+    with pytest.raises(LogFormatError, match="first line is a '#' comment"):
+        load_log(p)
+
+
 def test_blank_separated_and_decimal_comma_say_separator(tmp_path):
     p = tmp_path / "blank.csv"
     p.write_text(HEAD.replace(",", " ") + "\n" + "\n".join(r.replace(",", " ") for r in ROWS) + "\n")

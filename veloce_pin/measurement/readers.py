@@ -125,6 +125,9 @@ def read_text_table(path: str | os.PathLike) -> tuple[list[str], list[list[str]]
     first = next((ln for ln in lines if ln.strip()), None)
     if first is None:
         raise LogFormatError(f"{p}: empty file (no header row)")
+    if first.lstrip().startswith("#"):
+        raise LogFormatError(f"{p}: the first line is a '#' comment; a log's first line is its header (the column "
+                             f"names), and comment lines are not read")
     sep = sniff_separator(first)
     if not sep:
         if len(first.split()) > 1:
@@ -132,11 +135,7 @@ def read_text_table(path: str | os.PathLike) -> tuple[list[str], list[list[str]]
                                  f"(';' and tab are also accepted)")
         sep = ","
     reader = csv.reader(io.StringIO(text, newline=""), delimiter=sep)
-    try:
-        header = next(reader)
-    except StopIteration:
-        raise LogFormatError(f"{p}: empty file (no header row)") from None
-    rows = [r for r in reader if r and any(c.strip() for c in r)]
+    header, *rows = [r for r in reader if r and any(c.strip() for c in r)]  # the header: the first non-blank row
     return [h.strip() for h in header], rows, sep
 
 
