@@ -24,12 +24,14 @@ def test_published_values_match_paper(params):
     assert TABLE_I["viscous_Nms_rad"][2] < 0 < params.friction.viscous_Nms_rad[2]
 
 
-@pytest.mark.parametrize("suffix", [".yaml", ".toml"])
+@pytest.mark.parametrize("suffix", [".yaml", ".toml", ".json", ".txt"])
 def test_round_trip_and_user_file(tmp_path, params, suffix):
+    """save writes the format its suffix names (YAML by default), the one load_params reads back; a TOML file written
+    by hand loads too."""
     path = tmp_path / f"p{suffix}"
-    if suffix == ".yaml":
-        params.save(path)
-    else:
+    params.save(path)
+    assert load_params(path) == params
+    if suffix == ".toml":
         lines = []
         for sec, vals in params.to_dict().items():
             lines.append(f"[{sec}]")

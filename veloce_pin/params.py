@@ -233,15 +233,24 @@ class VeloceParams:
         return VeloceParams(raw, origin=f"{self.origin} + {origin}")
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write as YAML with a comment per entry (unit and source); atomic."""
+        """Write in the format of the file's suffix, the one :func:`load_params` reads back: YAML (default) or TOML
+        (``.toml``) with a comment per entry (unit and source), JSON (``.json``, no comments); atomic."""
+        import json
+
+        suffix = os.path.splitext(os.fspath(path))[1].lower()
+        if suffix == ".json":
+            write_text(path, json.dumps(self._raw, indent=2) + "\n")
+            return
+        toml = suffix == ".toml"
         lines = ["# VELOCE parameter file for veloce_pin. Units in the key names; source after '#'.",
                  "# ASSUMED = not published in Saied et al. (IROS 2018); replace with your robot's values."]
         for sec, entries in SPEC.items():
-            lines.append(f"{sec}:")
+            lines.append(f"[{sec}]" if toml else f"{sec}:")
             for key, e in entries.items():
-                val = self._raw[sec][key]
-                flow = yaml.safe_dump(val, default_flow_style=True).strip().removesuffix('...').strip()
-                lines.append(f"  {key}: {flow}  # [{e.unit}] {e.source}")
+                val = self._raw[sec][key]  # numbers and lists of numbers: JSON's notation is TOML's
+                flow = (json.dumps(val) if toml else
+                        yaml.safe_dump(val, default_flow_style=True).strip().removesuffix('...').strip())
+                lines.append(f"{'' if toml else '  '}{key}{' =' if toml else ':'} {flow}  # [{e.unit}] {e.source}")
         write_text(path, "\n".join(lines) + "\n")
 
     def __eq__(self, other):
