@@ -207,6 +207,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("missing.csv",), ()),
     ("identify-validate-wrong-joint-count", ("identify", "{d}/pd.csv", "--validate", "{d}/one.csv", "--out",
                                              "{d}/idv.yaml"), ERROR, ("one.csv", "4 joints"), ("idv.yaml",)),
+    ("identify-figure-format", ("identify", "{d}/pd.csv", "--validate", "{d}/pd.csv", "--figure", "{d}/f.jpg"),
+     ERROR, ("--figure", "f.jpg", ".svg"), ("f.jpg",)),
     ("identify-figure-without-validate", ("identify", "{d}/pd.csv", "--figure", "{d}/f.png"), ERROR, ("--validate",),
      ("f.png",)),
     ("simulate-pd-model-order", ("simulate", "--controller", "pd", "--model-order", "3"), ERROR,

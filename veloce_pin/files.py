@@ -36,8 +36,8 @@ from typing import IO, Callable, Iterable, Iterator
 from veloce_pin.exceptions import OutputError
 
 __all__ = ["read_document", "write_atomic", "write_text", "write_texts", "write_json", "save_figure",
-           "check_output_file", "check_output_folder", "output_folder", "OutputError", "MARKER_NAME", "finite_json",
-           "json_text"]
+           "check_output_file", "check_figure_file", "FIGURE_FORMATS", "check_output_folder", "output_folder",
+           "OutputError", "MARKER_NAME", "finite_json", "json_text"]
 
 #: the file :func:`output_folder` puts into every folder it creates: the toolkit's claim on the folder and the
 #: list of the files of its set (so a later run replaces exactly those and keeps the user's own files)
@@ -288,6 +288,19 @@ def check_output_file(path: str | os.PathLike, what: str = "output file") -> Pat
     if p.exists() and not os.access(p, os.W_OK):
         raise OutputError(f"{what} {given}: the existing file is not writable")
     return given
+
+
+#: the formats a figure file is written in (:func:`save_figure` by the suffix; :func:`check_figure_file`)
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+
+def check_figure_file(path: str | os.PathLike, what: str = "figure", formats: tuple[str, ...] = FIGURE_FORMATS) -> Path:
+    """:func:`check_output_file` for a figure, whose format is its suffix: one of ``formats``, else one
+    :class:`OutputError` line naming it (before any work: matplotlib would fail on it after the computation)."""
+    if Path(path).suffix.lower().lstrip(".") not in formats:
+        raise OutputError(f"{what} {path}: a figure is written as {' or '.join(f.upper() for f in formats)}; give a "
+                          f"file name ending in {' or '.join('.' + f for f in formats)}")
+    return check_output_file(path, what)
 
 
 def check_output_folder(path: str | os.PathLike, *, force: bool = False, what: str = "output folder") -> Path:

@@ -37,13 +37,10 @@ def run(args) -> int:
         raise ArgumentError(f"--dpi must be in {DPI_RANGE[0]}..{DPI_RANGE[1]} dots per inch, got {args.dpi}")
     if args.pose is not None and not all(math.isfinite(v) for v in args.pose):
         raise ArgumentError(f"--pose must be 4 finite numbers (x, y, z [m], alpha [rad]), got {args.pose}")
-    if not args.out.lower().endswith(".png"):
-        raise ArgumentError(f"--out {args.out}: the drawing is written as PNG; give a file name ending in .png")
-
-    from veloce_pin.files import check_output_file
+    from veloce_pin.files import check_figure_file
     from veloce_pin.params import resolve_params
     from veloce_pin.robot.drawing import save_drawing
 
-    check_output_file(args.out, "--out")
+    check_figure_file(args.out, "--out", formats=("png",))
     print(save_drawing(args.out, args.pose, params=resolve_params(args.params), frames=args.frames, dpi=args.dpi))
     return 0

@@ -43,7 +43,8 @@ def add_arguments(parser):
                         help="zoh: commanded torque held over the period (default)")
     parser.add_argument("--validate", metavar="LOG2.csv", default=None,
                         help="another log to validate on (nominal vs identified)")
-    parser.add_argument("--figure", metavar="FIG.png", default=None, help="validation figure (with --validate)")
+    parser.add_argument("--figure", metavar="FIG.png", default=None,
+                        help="validation figure (with --validate): .png, .pdf or .svg")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -56,7 +57,7 @@ def run(args) -> int:
         raise ArgumentError("--figure needs --validate LOG2.csv (the figure shows the validation)")
 
     from veloce_pin.commands._validate import at_least, filter_degree, naming_file, non_negative, positive
-    from veloce_pin.files import check_output_file
+    from veloce_pin.files import check_figure_file, check_output_file
     from veloce_pin.identification.base_parameters import identify, validate
     from veloce_pin.measurement.checks import check_excitation
     from veloce_pin.measurement.logs import read_log
@@ -67,9 +68,10 @@ def run(args) -> int:
     filter_degree("--degree", args.degree)
     at_least("--decimation", args.decimation, 1)
     non_negative("--v-min", args.v_min, "rad/s")
-    for opt, path in (("--out", args.out), ("--figure", args.figure)):
-        if path:
-            check_output_file(path, opt)
+    if args.out:
+        check_output_file(args.out, "--out")
+    if args.figure:
+        check_figure_file(args.figure, "--figure")
     log = read_log(args.log)
     vlog = None
     if args.validate:  # checked before the fit: a bad validation log leaves no --out file behind
