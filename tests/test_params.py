@@ -61,6 +61,12 @@ def _bad(tmp_path, mutate):
     (lambda d: d["friction"].update(viscous_Nms_rad=[0.1, -0.2, 0.1, 0.1]), ["viscous_Nms_rad", "joint 2"]),
     (lambda d: d["inertia"].update(rear_arm_inertia_kgm2=0.001), ["rear_arm_inertia_kgm2", "positive definite"]),
     (lambda d: d.pop("control"), ["missing section 'control'"]),
+    # beyond any robot: 1e300 kg gave inf / NaN torques; coinciding chains a singular kinematics
+    (lambda d: d["inertia"].update(plate_upper_mass_kg=1e300), ["plate_upper_mass_kg", "credible magnitude"]),
+    (lambda d: d["geometry"].update(actuator_azimuth_deg=[0.0, 0.0, 180.0, 270.0]),
+     ["actuator_azimuth_deg", "joints 1 and 2", "singular"]),
+    (lambda d: d["geometry"].update(actuator_azimuth_deg=[0.0, 90.0, 180.0, 359.5]),
+     ["actuator_azimuth_deg", "joints 1 and 4", "0.5 deg"]),
 ])
 def test_bad_files_name_the_key(tmp_path, mutate, words):
     f = _bad(tmp_path, mutate)

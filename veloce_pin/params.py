@@ -373,6 +373,15 @@ def describe() -> list[dict[str, Any]]:
             for s, entries in SPEC.items() for k, e in entries.items()]
 
 
+#: Largest magnitude of any parameter value in its SI unit [-]. ASSUMED bound: no entry of :data:`SPEC` (lengths in
+#: m, masses in kg, inertias in kg m^2, gains, torques, encoder counts) of a robot comes near it; a larger value is a
+#: unit or typing error, and its products overflow the dynamics (1e300 kg gave inf and NaN torques).
+MAX_PARAMETER_MAGNITUDE = 1e9
+#: Smallest angle [deg] between two actuators' azimuths. ASSUMED bound: two chains closer than that nearly
+#: coincide, the kinematics is singular (all four at 0 deg made the forward kinematics' Jacobian singular).
+MIN_AZIMUTH_GAP_DEG = 1.0
+
+
 def _validate(raw: Mapping[str, Any], origin: str) -> None:
     for sec in raw:
         if sec not in SPEC:
@@ -413,6 +422,16 @@ def _validate(raw: Mapping[str, Any], origin: str) -> None:
                     raise ParameterError(f"{origin}: {where} must be > 0 [{e.unit}], got {v} (non-physical)")
                 if e.nonnegative and v < 0:
                     raise ParameterError(f"{origin}: {where} must be >= 0 [{e.unit}], got {v} (non-physical)")
+                if abs(v) > MAX_PARAMETER_MAGNITUDE:
+                    raise ParameterError(f"{origin}: {where} = {v:g} [{e.unit}] is beyond the credible magnitude "
+                                         f"{MAX_PARAMETER_MAGNITUDE:g} (a unit or typing error)")
+    az = np.asarray(raw["geometry"]["actuator_azimuth_deg"], dtype=float)
+    gap = np.abs((az[:, None] - az[None, :] + 180.0) % 360.0 - 180.0) + 360.0 * np.eye(N_CHAINS)
+    if gap.min() < MIN_AZIMUTH_GAP_DEG:
+        a, b = np.unravel_index(int(np.argmin(gap)), gap.shape)
+        raise ParameterError(f"{origin}: 'geometry.actuator_azimuth_deg' joints {a + 1} and {b + 1} are "
+                             f"{gap[a, b]:.3g} deg apart (< {MIN_AZIMUTH_GAP_DEG:g} deg): coinciding chains make the "
+                             "mechanism singular")
     i = raw["inertia"]
     # A rigid rear arm: inertia about the axis >= m r_com^2 (the inertia about its centre of mass is >= 0).
     i_com = i["rear_arm_inertia_kgm2"] - i["rear_arm_mass_kg"] * i["rear_arm_com_m"] ** 2
