@@ -264,6 +264,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("j1", "finite"), ()),
     ("diagnose-lock-empty-value", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--lock", "j1="), ERROR,
      ("j1", "finite", "''"), ()),
+    ("diagnose-lock-a-joint-named-like-a-link", ("diagnose", "{d}/pd.csv", "--urdf", "{d}/veloce.urdf", "--lock",
+                                                 "tool"), ERROR, ("veloce.urdf", "lock tool", "share a name"), ()),
     ("diagnose-lock-outside-the-limits", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--lock", "j1=5"),
      ERROR, ("one.urdf", "j1", "outside its limits [-3, 3]"), ()),
     ("diagnose-velocity-not-recorded", ("diagnose", "{d}/onedq0.csv", "--urdf", "{d}/one.urdf"), ERROR,

@@ -164,7 +164,11 @@ class UrdfModel:
                                      f"of joint '{name}' is outside its limits [{lo:g}, {hi:g}] (URDF <limit>, rad or "
                                      f"m): give {name}=VALUE within them")
             lock_ids.append(jid)
-        self.model = pin.buildReducedModel(full, lock_ids, q0) if lock_ids else full
+        try:
+            self.model = pin.buildReducedModel(full, lock_ids, q0) if lock_ids else full
+        except ValueError as exc:  # pin 4.1: a joint and a link of one name ("Several frames match the filter")
+            raise ModelError(f"{self.urdf_path}: Pinocchio cannot lock {', '.join(map(str, lock))} in this URDF ("
+                             f"{' '.join(str(exc).split())}): a link and a joint share a name; rename one") from None
         self.data = self.model.createData()
         self.joint_names = list(self.model.names[1:])
         self.name = self.model.name or self.urdf_path.stem
