@@ -113,7 +113,11 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("j1", "twice"), ()),
     ("diagnose-urdf-1-joint", ("diagnose", "{d}/pd.csv", "--urdf", "{d}/one.urdf"), ERROR, ("joint",), ()),
     ("diagnose-score-pooled-validate", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--score", "pooled",
-                                         "--validate", "{d}/one.csv"), ERROR, ("pooled", "validation"), ()),
+                                         "--validate", "{d}/one_b.csv"), ERROR, ("pooled", "validation"), ()),
+    ("diagnose-log-given-twice", ("diagnose", "{d}/one.csv", "{d}/one.csv", "--urdf", "{d}/one.urdf"), ERROR,
+     ("one.csv", "given twice"), ()),
+    ("diagnose-fit-log-as-validation", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--validate",
+                                        "{d}/./one.csv"), ERROR, ("one.csv", "given twice"), ()),
     ("diagnose-score-pooled-veloce", ("diagnose", "{d}/pd.csv", "--score", "pooled"), ERROR, ("--score",), ()),
     ("diagnose-score-pooled-1-joint", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--score", "pooled"),
      OK, (), ()),
@@ -324,6 +328,7 @@ def prepare(d: Path) -> Path:
     save("sidetwice.csv", a, meta=side.rstrip().removesuffix("}").rstrip() + ', "controller": "pd"}\n')
     save("one.csv", a[:, [cols.index("t_s"), cols.index("q1_rad"), cols.index("tau1_Nm")]],
          ["t_s", "q1_rad", "tau1_Nm"], "{}")
+    shutil.copy(d / "one.csv", d / "one_b.csv")  # another file of the same run
     n7 = ["t_s"] + [f"q{j}_rad" for j in range(1, 8)] + [f"tau{j}_Nm" for j in range(1, 8)]
     q = np.column_stack([a[:, 1:5], a[:, 1:4]])
     t = np.column_stack([a[:, 5:9], a[:, 5:8]])

@@ -54,6 +54,7 @@ Example (the real Panda log)::
 from __future__ import annotations
 
 import json
+import os
 import time
 
 from veloce_pin.commands._validate import diagnose_args
@@ -171,6 +172,12 @@ def run(args) -> int:
         check_output_file(args.suggest_experiment, what="--suggest-experiment")
     if args.urdf and args.model:
         raise ArgumentError("give either --urdf FILE or --model, not both")
+    seen: dict[str, str] = {}  # one file, one role: fitted twice it doubles N_eff; fitted and scored it flatters
+    for path in [*args.log, *args.validate]:
+        first = seen.setdefault(os.path.realpath(path), path)
+        if first is not path:
+            raise ArgumentError(f"the log {path} is given twice (as {first} and {path}): each log is fitted or scored "
+                                f"once (twice it would count its samples twice, or score the fit on its own data)")
     veloce_only = [flag for dest, flag, default in _VELOCE_ONLY if getattr(args, dest) != default]
     if veloce_only and not args.model and (args.urdf or args.apply):
         raise ArgumentError(f"{', '.join(veloce_only)}: option(s) of the VELOCE model (--model), not of a URDF robot")
