@@ -91,6 +91,22 @@ def test_different_joint_counts_are_refused():
         compare_repeats(a, b2)
 
 
+def test_joints_are_paired_by_name_when_both_runs_name_them():
+    """Run B with its joint columns in another order (a bag's JointState order) is the same run once paired by name: a
+    Coulomb change of joint 2 is found on joint 2; runs naming other joints are refused."""
+    from dataclasses import replace
+
+    a, b = _runs(d_coulomb_Nm=0.3, seed=3)
+    names = ("j1", "j2", "j3")
+    a = replace(a, joint_names=names)
+    b = replace(b, joint_names=names).with_joint_order(("j3", "j1", "j2"))
+    assert np.array_equal(b.q_rad[:, 0], a.q_rad[:, 2])  # the columns did move
+    r = compare_repeats(a, b, n_surrogates=199)
+    assert r.changed == [2] and r.joint_names == list(names)
+    with pytest.raises(DataError, match="not one robot's"):
+        compare_repeats(a, replace(b, joint_names=("j3", "j1", "elbow")), n_surrogates=199)
+
+
 def test_cli_compare_runs(tmp_path, capsys):
     from veloce_pin.cli import main
 

@@ -157,6 +157,11 @@ def compare_repeats(log_a, log_b, effects: Sequence[Effect] | None = None, n_sur
 
     if log_a.n_joints != log_b.n_joints:
         raise DataError(f"the runs have different joint counts ({log_a.n_joints} and {log_b.n_joints})")
+    na, nb = log_a.joint_names, log_b.joint_names
+    if na and nb and tuple(na) != tuple(nb):  # both name their joints: paired by name, not by column
+        if sorted(na) != sorted(nb):
+            raise DataError(f"{sources[0]} has the joints {list(na)}, {sources[1]} {list(nb)}: not one robot's")
+        log_b = log_b.with_joint_order(na)
     for name, lg in zip(sources, (log_a, log_b)):  # the signals are the diagnosis preset's (window, degree 3)
         check_excitation(lg, require="any", window_s=DIAGNOSIS_WINDOW_S, source=name)
     dt = [float(np.median(np.diff(lg.t_s))) for lg in (log_a, log_b)]

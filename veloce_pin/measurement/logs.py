@@ -201,6 +201,17 @@ class Log:
         """The same log with ``scored_joints`` = ``joints`` (0-based indices; None: all)."""
         return replace(self, scored_joints=None if joints is None else tuple(joints))
 
+    def with_joint_order(self, names: Sequence[str]) -> "Log":
+        """The same log with its joints in the order of ``names`` (a permutation of ``joint_names``: the columns,
+        the names and the scored joints follow); a log without names, or with other names, raises LogFormatError."""
+        if self.joint_names is None or sorted(names) != sorted(self.joint_names):
+            raise LogFormatError(f"the log's joints {list(self.joint_names or [])} are not the joints {list(names)}")
+        idx = [self.joint_names.index(nm) for nm in names]
+        cols = {a: None if getattr(self, a) is None else np.asarray(getattr(self, a))[:, idx]
+                for a in ("q_rad", "tau_Nm", "dq_rad_s", "q_ref_rad")}
+        scored = None if self.scored_joints is None else tuple(sorted(idx.index(j) for j in self.scored_joints))
+        return replace(self, **cols, joint_names=tuple(names), scored_joints=scored)
+
     def _columns(self) -> dict[str, np.ndarray]:
         """Schema column name -> (N,) array, in the canonical CSV order."""
         cols: dict[str, np.ndarray] = {"t_s": self.t_s}
