@@ -132,6 +132,25 @@ def test_output_folder_creates_replaces_and_keeps_user_files(tmp_path):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no stage left
 
 
+def test_a_set_of_another_command_is_not_replaced_without_force(tmp_path, capsys):
+    """The marker names the command whose set the folder holds: another command's run into it is refused before any
+    work (it deleted the generated C of `codegen --out` without a word), and with --force the other set is kept."""
+    out = tmp_path / "out"
+    with files.output_folder(out, kind="codegen") as stage:
+        files.write_text(Path(stage) / "veloce_pin.c", "/* C */")
+    assert json.loads((out / files.MARKER_NAME).read_text())["set"] == "codegen"
+    with pytest.raises(OutputError, match="holds the output of `veloce-pin codegen`"):
+        files.check_output_folder(out, kind="diagnose")
+    assert main(["urdf", "--out", str(out)]) == 2
+    assert "holds the output of `veloce-pin codegen`" in capsys.readouterr().err
+    with files.output_folder(out, kind="diagnose", force=True) as stage:
+        files.write_text(Path(stage) / "diagnosis.json", "{}")
+    assert _names(out) == {"veloce_pin.c", "diagnosis.json", files.MARKER_NAME}
+    with files.output_folder(out, kind="diagnose") as stage:  # the same kind replaces its own set, keeps the rest
+        files.write_text(Path(stage) / "diagnosis.txt", "")
+    assert _names(out) == {"veloce_pin.c", "diagnosis.txt", files.MARKER_NAME}
+
+
 def test_output_folder_failure_leaves_old_set(tmp_path):
     out = tmp_path / "out"
     with files.output_folder(out) as stage:

@@ -303,13 +303,16 @@ def check_figure_file(path: str | os.PathLike, what: str = "figure", formats: tu
     return check_output_file(path, what)
 
 
-def check_output_folder(path: str | os.PathLike, *, force: bool = False, what: str = "output folder") -> Path:
-    """Check that ``path`` can receive an output set (:func:`output_folder`); raise :class:`OutputError` if not.
+def check_output_folder(path: str | os.PathLike, *, force: bool = False, what: str = "output folder",
+                        kind: str | None = None) -> Path:
+    """Check that ``path`` can receive an output set (:func:`output_folder`) of ``kind`` (the command writing it,
+    e.g. ``"codegen"``); raise :class:`OutputError` if not.
 
     Refused: an empty name, an existing file, a parent that is a file, a read-only parent (the set is
     built in a sibling folder and renamed, so the PARENT must be writable), and, unless ``force``, a
-    non-empty folder that the toolkit did not create (no :data:`MARKER_NAME` in it): the user's own files
-    are not the toolkit's to replace. Creates nothing.
+    non-empty folder that the toolkit did not create (no :data:`MARKER_NAME` in it) or that holds the set of
+    another kind (its marker names it): the user's own files, and another command's, are not this run's to replace
+    (with ``force`` they are kept). Creates nothing.
     """
     if path is None or os.fspath(path) == "":
         raise OutputError(f"{what}: empty path")
@@ -326,6 +329,10 @@ def check_output_folder(path: str | os.PathLike, *, force: bool = False, what: s
             raise OutputError(f"{what} {p}: the folder is not empty and was not written by veloce-pin "
                               f"(no {MARKER_NAME}); choose an empty or new folder, or pass --force "
                               "(the folder's other files are kept)")
+        other = _marker_kind(p)
+        if not force and kind is not None and other not in (None, kind):
+            raise OutputError(f"{what} {p}: the folder holds the output of `veloce-pin {other}` (its {MARKER_NAME}), "
+                              f"not of {kind}; choose another folder, or pass --force (its files are then kept)")
     return p
 
 
@@ -363,12 +370,31 @@ def _exchange(a: Path, b: Path) -> bool:
     raise OSError(err, os.strerror(err), str(b))
 
 
-def _marker_files(folder: Path) -> set[str] | None:
+def _marker(folder: Path) -> dict | None:
     try:
         d = json.loads((folder / MARKER_NAME).read_text(encoding="utf-8"))
-        return set(d.get("files", []))
-    except (OSError, ValueError, AttributeError, TypeError):
+    except (OSError, ValueError):
         return None
+    return d if isinstance(d, dict) else None
+
+
+def _marker_files(folder: Path, kind: str | None = None) -> set[str] | None:
+    """The files of the set in ``folder`` (its marker), None without a readable marker; a set of another ``kind``
+    than the new one has no files to replace (they are kept as the folder's other files)."""
+    d = _marker(folder)
+    if d is None or (kind is not None and d.get("set") not in (None, kind)):
+        return None
+    try:
+        return set(d.get("files", []))
+    except TypeError:
+        return None
+
+
+def _marker_kind(folder: Path) -> str | None:
+    """The kind of the set in ``folder`` (its marker's ``set``; None: no marker, or one written without a kind)."""
+    d = _marker(folder)
+    kind = None if d is None else d.get("set")
+    return kind if isinstance(kind, str) else None
 
 
 def _copy_entry(src: Path, dst: Path) -> None:
@@ -423,7 +449,7 @@ class OutputFolder(os.PathLike):
 
 @contextlib.contextmanager
 def output_folder(path: str | os.PathLike, *, force: bool = False, keep_existing: Iterable[str] = (),
-                  relocate: Iterable[str] = ()) -> Iterator[Path]:
+                  relocate: Iterable[str] = (), kind: str | None = None) -> Iterator[Path]:
     """Write a SET of files atomically: yield a temporary sibling folder, swap it with ``path`` at the end.
 
     Guarantees: while the run goes and if it is killed, ``path`` holds the previous complete set
@@ -442,13 +468,15 @@ def output_folder(path: str | os.PathLike, *, force: bool = False, keep_existing
     replaced by the final path (writers that record the paths of their files). Nested use on the
     stage itself (a writer called by a writer) yields the path unchanged.
 
-    The marker lists the files of the set (sorted, deterministic: regenerating gives the same bytes).
+    The marker lists the files of the set (sorted, deterministic: regenerating gives the same bytes) and its
+    ``kind`` (the command that writes it): a folder holding another kind's set is refused unless ``force``
+    (:func:`check_output_folder`), and then its files are kept like the user's.
     """
     target = Path(path)
     if _is_active_stage(target):
         yield target
         return
-    check_output_folder(target, force=force)
+    check_output_folder(target, force=force, kind=kind)
     # a symlink to a folder: the set replaces the folder it points to (the link stays)
     target = Path(os.path.realpath(target) if target.is_symlink() else os.path.abspath(target))
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -465,13 +493,14 @@ def output_folder(path: str | os.PathLike, *, force: bool = False, keep_existing
         finally:
             with _ACTIVE_LOCK:
                 _ACTIVE.discard(real)
-        _commit(stage, target, Path(path), rel_stage, tuple(keep_existing), tuple(relocate))
+        _commit(stage, target, Path(path), rel_stage, tuple(keep_existing), tuple(relocate), kind)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
 
 
-def _commit(stage: Path, target: Path, given: Path, rel_stage: Path, keep_existing: tuple, relocate: tuple) -> None:
+def _commit(stage: Path, target: Path, given: Path, rel_stage: Path, keep_existing: tuple, relocate: tuple,
+            kind: str | None) -> None:
     produced = sorted(e.name for e in stage.iterdir() if e.name != MARKER_NAME)
     if relocate:
         pairs = [(os.fspath(stage), os.fspath(target))]
@@ -486,7 +515,7 @@ def _commit(stage: Path, target: Path, given: Path, rel_stage: Path, keep_existi
                 if new != text:
                     write_text(f, new)
     if target.is_dir():
-        previous = _marker_files(target) or set()
+        previous = _marker_files(target, kind) or set()
         for e in target.iterdir():
             if e.name == MARKER_NAME or e.name in previous:
                 continue
@@ -498,7 +527,7 @@ def _commit(stage: Path, target: Path, given: Path, rel_stage: Path, keep_existi
                     _copy_entry(e, dst)
                 continue
             _copy_entry(e, dst)
-    write_json(stage / MARKER_NAME, {"written_by": "veloce-pin", "files": produced})
+    write_json(stage / MARKER_NAME, {"written_by": "veloce-pin", **({"set": kind} if kind else {}), "files": produced})
     os.chmod(stage, 0o777 & ~_umask())
     if not target.exists():
         os.rename(stage, target)

@@ -32,7 +32,7 @@ def run(args) -> int:
     from veloce_pin.files import check_output_folder
     from veloce_pin.params import resolve_params
 
-    check_output_folder(args.out, force=args.force)
+    check_output_folder(args.out, force=args.force, kind="codegen")
     p = resolve_params(args.params)
     res = generate(args.out, p, convention=args.convention, formulation=args.formulation, cse=not args.no_cse,
                    force=args.force)

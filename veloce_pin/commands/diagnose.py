@@ -167,7 +167,7 @@ def run(args) -> int:
             raise ArgumentError(f"--apply evaluates a written model (no fit, no output files): "
                                 f"{', '.join(fit_only)} do(es) not apply")
     if args.out is not None:  # refused before any work (veloce_pin.files.check_output_folder)
-        check_output_folder(args.out, force=args.force, what="--out")
+        check_output_folder(args.out, force=args.force, what="--out", kind="diagnose")
     if args.suggest_experiment is not None:
         check_output_file(args.suggest_experiment, what="--suggest-experiment")
     if args.urdf and args.model:

@@ -27,7 +27,7 @@ def run(args) -> int:
     from veloce_pin.progress import ProgressBar
     from veloce_pin.reporting.reproduce import reproduce
 
-    check_output_folder(args.out, force=args.force, what="--out")
+    check_output_folder(args.out, force=args.force, what="--out", kind="reproduce")
     bars: dict = {}
 
     def progress(label, f):

@@ -23,9 +23,9 @@ def run(args) -> int:
     from veloce_pin.params import resolve_params
     from veloce_pin.robot.urdf import write_urdf
 
-    check_output_folder(args.out, force=args.force, what="--out")
+    check_output_folder(args.out, force=args.force, what="--out", kind="urdf")
     p = resolve_params(args.params)
-    with output_folder(args.out, force=args.force) as out:
+    with output_folder(args.out, force=args.force, kind="urdf") as out:
         paths = write_urdf(p, out, forearm=args.forearm)
     for path in paths:
         print(out.final(path))

@@ -477,7 +477,7 @@ def write_outputs(res: DiagnosisResult, out_dir: str | os.PathLike, nominal: dic
     :meth:`DiagnosisResult.model_file_withheld`) and figures in ``out_dir``, written as one set
     (:func:`veloce_pin.files.output_folder`: all new files or the previous set; ``force`` accepts a non-empty folder
     veloce-pin did not create, keeping its other files). Returns the final paths."""
-    with files.output_folder(out_dir, force=force) as out:
+    with files.output_folder(out_dir, force=force, kind="diagnose") as out:
         return [out.final(x) if hasattr(out, "final") else x for x in _write_outputs(res, Path(out), nominal)]
 
 

@@ -139,7 +139,7 @@ def generate(out_dir: str | os.PathLike, p: VeloceParams | None = None, *, conve
     if formulation not in FORMULATIONS:
         raise ArgumentError(f"unknown formulation {formulation!r}; use one of {FORMULATIONS}")
     out = Path(out_dir)
-    files.check_output_folder(out, force=force)
+    files.check_output_folder(out, force=force, kind="codegen")
     funcs = casadi_functions(p, convention, formulation, cse)
     texts: dict[str, str] = {}
     with tempfile.TemporaryDirectory(prefix="veloce_cg_") as tmp:
@@ -168,7 +168,7 @@ def generate(out_dir: str | os.PathLike, p: VeloceParams | None = None, *, conve
         texts["example.c"] = _EXAMPLE_C
         texts["bench.c"] = _BENCH_C
         texts[".gitignore"] = "# build products of the Makefile\n*.o\n*.a\n*.so\nexample\nexample_asan\nbench\n"
-    with files.output_folder(out, force=force, keep_existing=USER_FILES) as stage:
+    with files.output_folder(out, force=force, keep_existing=USER_FILES, kind="codegen") as stage:
         for name, text in texts.items():
             files.write_text(Path(stage) / name, text)
     return GeneratedCode(out_dir=out, files=tuple(sorted(texts)), n_instructions=ninstr, work_sizes=sizes)

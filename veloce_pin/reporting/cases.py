@@ -34,7 +34,8 @@ def diagnosis_case_for_report(out_dir, scenario: int | str = "exciting", torque_
     Writes the log, the frictionless parameter file, the diagnosis outputs and figures into
     ``out_dir``; returns the numbers, the figure paths and a markdown snippet (key ``markdown``).
     """
-    with output_folder(out_dir) as stage:  # one set: inside reproduce's own set this writes straight into it
+    # one set: inside reproduce's own set this writes straight into it
+    with output_folder(out_dir, kind="reproduce") as stage:
         res = _diagnosis_case(Path(stage), scenario, torque_std_Nm, seed)
     if hasattr(stage, "final"):  # the paths the files have once the set is in place
         for key in ("files", "figures"):

@@ -151,7 +151,7 @@ def reproduce(out_dir: str | os.PathLike, progress: Callable[[str, float], None]
     previous complete report or nothing new; ``force`` accepts a non-empty folder that veloce-pin did not
     create (its other files are kept). The paths recorded in the JSON / Markdown files name ``out_dir``.
     """
-    with output_folder(out_dir, force=force, relocate=(".json", ".md")) as out:
+    with output_folder(out_dir, force=force, relocate=(".json", ".md"), kind="reproduce") as out:
         data = _reproduce_into(Path(out), progress, log, engine)
     return _relocate(data, os.fspath(out), os.fspath(out.target))
 

@@ -100,7 +100,7 @@ class VeloceDiagnosis:
         """diagnosis.json (this schema), diagnosis.txt, augmented_model.yaml (engine report),
         augmented_params.yaml (a parameter file every command loads), the figures (written through
         :mod:`veloce_pin.files` as one set, :func:`veloce_pin.files.output_folder`; returns the final paths)."""
-        with output_folder(out_dir, force=force) as out:
+        with output_folder(out_dir, force=force, kind="diagnose") as out:
             return [out.final(x) if hasattr(out, "final") else x for x in self._write_outputs(Path(out))]
 
     def _write_outputs(self, out: Path) -> list[Path]:
