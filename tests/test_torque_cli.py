@@ -58,10 +58,12 @@ def test_cli_full_equals_gamma3_with_uniform_rods_and_gamma2_with_point_masses(t
     for model in ("full", "gamma3", "gamma2"):
         for forearm in ("uniform-rod", "point-mass"):
             o = tmp_path / f"{model}_{forearm}.csv"
-            r = _cli("--model", model, "--forearm", forearm, "--convention", "as-published", "--states", str(f),
-                     "--out", str(o))
+            rods = ("--forearm", forearm) if model != "gamma2" else ()  # gamma2 has no rods: --forearm is refused
+            r = _cli("--model", model, *rods, "--convention", "as-published", "--states", str(f), "--out", str(o))
             assert r.returncode == 0, r.stderr
             out[model, forearm] = _read_tau(o)
+    r = _cli("--model", "gamma2", "--forearm", "point-mass", "--states", str(f), "--out", str(tmp_path / "x.csv"))
+    assert r.returncode == 2 and "--forearm: no option of the gamma2 model" in r.stderr
     scale = np.max(np.abs(out["full", "uniform-rod"]))
     assert np.max(np.abs(out["full", "uniform-rod"] - out["gamma3", "uniform-rod"])) <= 1e-9 * scale
     assert np.max(np.abs(out["full", "point-mass"] - out["gamma2", "point-mass"])) <= 1e-9 * scale

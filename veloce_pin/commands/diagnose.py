@@ -64,6 +64,8 @@ from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
 __all__ = ["NAME", "HELP", "add_arguments", "run", "ambiguity_lines"]
 
 NAME = "diagnose"
+#: the default held-out part of each LOG without --validate [-] (the engine's default)
+HELDOUT_FRACTION = 0.3
 HELP = "name the effects a nominal model misses in a measured log, add them, and show the held-out residual shrink"
 
 
@@ -90,8 +92,9 @@ def add_arguments(p) -> None:
                    help="score / fit only these joints (numbers from 1, ranges 1-6, or joint names); the model "
                         "still gets every joint's state")
     p.add_argument("--topic", metavar="TOPIC", help="ROS bag: the sensor_msgs/JointState topic (when several)")
-    p.add_argument("--heldout-fraction", type=float, default=0.3,
-                   help="held-out part = the LAST fraction of the log duration (default 0.3)")
+    p.add_argument("--heldout-fraction", type=float, default=HELDOUT_FRACTION,
+                   help=f"held-out part = the LAST fraction of each LOG's duration (default {HELDOUT_FRACTION}; "
+                        "not with --validate)")
     p.add_argument("--window-ms", metavar="MS|auto", default=None,
                    help="local-polynomial filter window [ms], or auto: chosen by the raw torque the filtered motion "
                         "explains (URDF; default auto with --urdf, 50 ms with --model; --apply: the model file's)")
@@ -131,7 +134,8 @@ def add_arguments(p) -> None:
 #: Options of a fit, refused with ``--apply``: (argparse dest, flag, default).
 _FIT_ONLY = (("validate", "--validate", []), ("stable", "--stable", False),
              ("least_squares", "--least-squares", False), ("score", "--score", None), ("effects", "--effects", None),
-             ("heldout_fraction", "--heldout-fraction", 0.3), ("suggest_experiment", "--suggest-experiment", None),
+             ("heldout_fraction", "--heldout-fraction", HELDOUT_FRACTION),
+             ("suggest_experiment", "--suggest-experiment", None),
              ("out", "--out", None), ("force", "--force", False),
              ("no_bias_correction", "--no-bias-correction", False), ("no_simulate", "--no-simulate", False))
 
@@ -181,6 +185,9 @@ def run(args) -> int:
     veloce_only = [flag for dest, flag, default in _VELOCE_ONLY if getattr(args, dest) != default]
     if veloce_only and not args.model and (args.urdf or args.apply):
         raise ArgumentError(f"{', '.join(veloce_only)}: option(s) of the VELOCE model (--model), not of a URDF robot")
+    if args.validate and args.heldout_fraction != HELDOUT_FRACTION:
+        raise ArgumentError("--heldout-fraction splits each LOG when no --validate logs are given; with --validate the "
+                            "validation logs are the held-out part")
     if args.score is not None and (args.apply or not args.urdf):
         raise ArgumentError("--score is an option of a URDF fit (--urdf, no --apply)")
     if (args.stable or args.least_squares) and not args.urdf:

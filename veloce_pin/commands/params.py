@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from veloce_pin.exceptions import ArgumentError
 from veloce_pin.files import json_text
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -12,7 +13,8 @@ HELP = "list the VELOCE parameters with units and sources, or write them as a YA
 
 def add_arguments(p):
     p.add_argument("--write", metavar="FILE.yaml",
-                   help="write the parameters (default or --params) as an editable YAML file")
+                   help="write the parameters (default or --params) as an editable file: YAML, or TOML / JSON by "
+                        "the suffix .toml / .json")
     p.add_argument("--params", metavar="FILE", help="a parameter file to validate and show instead of the defaults")
     p.add_argument("--json", action="store_true")
 
@@ -22,6 +24,9 @@ def run(args) -> int:
     from veloce_pin.params import SPEC, default_params, load_params
 
     if args.write is not None:
+        if args.json:
+            raise ArgumentError("--json prints the parameter list; --write writes a file (the format by its suffix): "
+                                "give one of them")
         check_output_file(args.write, "--write")
     p = load_params(args.params) if args.params else default_params()
     if args.write:

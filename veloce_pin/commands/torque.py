@@ -7,6 +7,10 @@ exit code 2.
 
 from __future__ import annotations
 
+import os
+
+from veloce_pin.exceptions import ArgumentError
+
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
 NAME = "torque"
@@ -19,9 +23,10 @@ def add_arguments(p) -> None:
     p.add_argument("--model", choices=TORQUE_MODELS, required=True,
                    help="gamma (eq. (7)), gamma1 (eq. (9)), gamma2 (eq. (11)), gamma3 (Gamma^2 + rod rotary inertia) "
                         "or full (closed-chain Pinocchio ID + the drive terms of Gamma^2)")
-    p.add_argument("--forearm", choices=FOREARM_MODES, default="uniform-rod",
+    p.add_argument("--forearm", choices=FOREARM_MODES, default=None,
                    help="rod model of gamma3 and full (default uniform-rod; point-mass: gamma3 = gamma2)")
-    p.add_argument("--convention", choices=CONVENTIONS, default="consistent", help="J of eq. (9) (default consistent)")
+    p.add_argument("--convention", choices=CONVENTIONS, default=None,
+                   help="J of eq. (9), for gamma1, gamma2, gamma3 and full (default consistent)")
     p.add_argument("--params", metavar="FILE", help="parameter file (YAML/TOML); default: the toolkit's defaults")
     p.add_argument("--states", metavar="STATES.csv", required=True,
                    help="CSV with columns x_m, y_m, z_m, alpha_rad, dx_m_s, ..., ddalpha_rad_s2")
@@ -40,7 +45,8 @@ def checked_torques(args, p, X, Xd, Xdd):
 
     with np.errstate(all="ignore"):
         try:
-            tau = model_torque(p, args.model, X, Xd, Xdd, args.convention, args.forearm)
+            tau = model_torque(p, args.model, X, Xd, Xdd, args.convention or "consistent",
+                               args.forearm or "uniform-rod")
         except DataError:  # the full model stops at the first state whose q', q'' is not finite: find it there
             tau = np.hstack(joint_motion(p, X, Xd, Xdd)[1:3])
             if np.isfinite(tau).all():
@@ -57,6 +63,13 @@ def run(args) -> int:
     from veloce_pin.files import check_output_file
     from veloce_pin.params import resolve_params
 
+    unused = [opt for opt, given, models in (("--forearm", args.forearm, ("gamma3", "full")),
+                                             ("--convention", args.convention, ("gamma1", "gamma2", "gamma3", "full")))
+              if given is not None and args.model not in models]
+    if unused:
+        raise ArgumentError(f"{', '.join(unused)}: no option of the {args.model} model (it would change nothing)")
+    if os.path.realpath(args.out) == os.path.realpath(args.states):
+        raise ArgumentError(f"--out {args.out} is the --states file: the torques would overwrite the states")
     check_output_file(args.out, "--out")
     p = resolve_params(args.params)
     X, Xd, Xdd = read_states(args.states, p)
