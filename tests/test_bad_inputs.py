@@ -107,6 +107,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("params-binary", ("params", "--params", "{d}/binary.yaml"), ERROR, ("binary.yaml",), ()),
     ("params-chains-strings", ("params", "--params", "{d}/chains.yaml"), ERROR, ("lower_half_chains",), ()),
     ("params-empty", ("params", "--params", "{d}/empty.yaml"), EITHER, (), ()),
+    ("simulate-plant-empty", ("simulate", "--controller", "pd", "--plant", "{d}/empty.yaml"), ERROR,
+     ("empty.yaml", "empty plant file"), ()),
     ("params-list-top", ("params", "--params", "{d}/list.yaml"), ERROR, ("mapping",), ()),
     ("params-nan-value", ("params", "--params", "{d}/nanval.yaml"), ERROR, ("rear_arm_length_m",), ()),
     ("diagnose-lock-duplicate", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--lock", "j1", "j1"), ERROR,

@@ -243,7 +243,10 @@ def load_plant_file(path: str | os.PathLike | None) -> PlantConfig:
     if path is None:
         return plant_config({}, source="built-in VELOCE truth")
     path = os.fspath(path)
-    return plant_config(read_document(path, "plant file", PlantFileError) or {}, source=path)
+    raw = read_document(path, "plant file", PlantFileError)
+    if raw is None:  # an empty file is a mistake more often than a choice
+        raise PlantFileError(f"{path}: empty plant file; write {{}} for the built-in VELOCE truth")
+    return plant_config(raw, source=path)
 
 
 def joint_disturbance_torque(cfg: PlantConfig, q_a: np.ndarray, v_a: np.ndarray) -> np.ndarray:
