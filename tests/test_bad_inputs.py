@@ -107,6 +107,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("params-binary", ("params", "--params", "{d}/binary.yaml"), ERROR, ("binary.yaml",), ()),
     ("params-chains-strings", ("params", "--params", "{d}/chains.yaml"), ERROR, ("lower_half_chains",), ()),
     ("params-empty", ("params", "--params", "{d}/empty.yaml"), EITHER, (), ()),
+    ("identify-sidecar-scenario-3", ("identify", "{d}/scenario3.csv"), ERROR,
+     ("scenario3.csv.json", "'scenario' is 3"), ()),
     ("simulate-plant-empty", ("simulate", "--controller", "pd", "--plant", "{d}/empty.yaml"), ERROR,
      ("empty.yaml", "empty plant file"), ()),
     ("params-list-top", ("params", "--params", "{d}/list.yaml"), ERROR, ("mapping",), ()),
@@ -337,6 +339,7 @@ def prepare(d: Path) -> Path:
     oneway[:, cols.index("q4_rad")] = a[0, cols.index("q4_rad")] + 0.1 * (a[:, 0] - a[0, 0])
     save("oneway.csv", oneway)
     save("pdhalfrate.csv", a[::2])  # the same run logged at half the rate
+    save("scenario3.csv", a, meta=json.dumps(dict(json.loads(side), scenario=3)))
     save("sidetwice.csv", a, meta=side.rstrip().removesuffix("}").rstrip() + ', "controller": "pd"}\n')
     save("one.csv", a[:, [cols.index("t_s"), cols.index("q1_rad"), cols.index("tau1_Nm")]],
          ["t_s", "q1_rad", "tau1_Nm"], "{}")

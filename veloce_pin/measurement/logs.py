@@ -499,6 +499,10 @@ def _read_sidecar(path: Path) -> dict:
     meta = files.read_document(sc, "JSON sidecar", LogFormatError)
     if not isinstance(meta, dict):
         raise LogFormatError(f"{sc}: the sidecar must hold a JSON object, got {type(meta).__name__}")
+    scenario = meta.get("scenario")  # the payload of the run follows from it: not guessed from a wrong value
+    if scenario is not None and (isinstance(scenario, bool) or scenario not in (1, 2)):
+        raise LogFormatError(f"{sc}: 'scenario' is {scenario!r}; a run of the paper's scenarios is 1 or 2 (a number), "
+                             "any other run has none (null)")
     return meta
 
 
