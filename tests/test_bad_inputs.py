@@ -78,6 +78,7 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("--v-min",), ()),
     ("identify-friction-window-zero", ("identify-friction", "{d}/pd.csv", "--window", "0"), ERROR, ("--window",), ()),
     ("identify-window-negative", ("identify", "{d}/pd.csv", "--window", "-0.01"), ERROR, ("--window",), ()),
+    ("identify-degree-1", ("identify", "{d}/pd.csv", "--degree", "1"), ERROR, ("--degree", "2..7"), ()),
     ("identify-degree-50", ("identify", "{d}/pd.csv", "--degree", "50"), ERROR, ("--degree",), ()),
     ("identify-decimation-zero", ("identify", "{d}/pd.csv", "--decimation", "0"), ERROR, ("--decimation",), ()),
     ("identify-vmin-nan", ("identify", "{d}/pd.csv", "--v-min", "nan"), ERROR, ("--v-min",), ()),

@@ -572,6 +572,6 @@ def test_a_model_written_with_any_accepted_degree_loads_and_a_degree_beyond_it_i
                  str(tmp_path / "d" / "augmented_model.yaml"), "--json"]) == 0
     ja = json.loads(capsys.readouterr().out)
     assert ja["residual_rms_raw_after_sum_Nm"] < ja["residual_rms_raw_before_sum_Nm"]
-    for bad in (MAX_FILTER_DEGREE + 1, 0, 3.0, True):
+    for bad in (MAX_FILTER_DEGREE + 1, 1, 3.0, True):  # 1: q'' needs degree 2
         with pytest.raises(ArgumentError, match="degree must be an integer"):
             diagnose(log, model, degree=bad)

@@ -10,15 +10,16 @@ import math
 from contextlib import contextmanager
 
 from veloce_pin.exceptions import ArgumentError, DataError
-from veloce_pin.identification.settings import MAX_FILTER_DEGREE
+from veloce_pin.identification.settings import MAX_FILTER_DEGREE, MIN_FILTER_DEGREE
 
 __all__ = ["MAX_FILTER_DEGREE", "filter_degree", "positive", "non_negative", "at_least", "fraction", "finite",
            "unique_names", "diagnose_args", "naming_file"]
 
 
 def filter_degree(opt: str, value: int) -> int:
-    if not 1 <= value <= MAX_FILTER_DEGREE:
-        raise ArgumentError(f"{opt} must be in 1..{MAX_FILTER_DEGREE} (local polynomial degree), got {value}")
+    if not MIN_FILTER_DEGREE <= value <= MAX_FILTER_DEGREE:
+        raise ArgumentError(f"{opt} must be in {MIN_FILTER_DEGREE}..{MAX_FILTER_DEGREE} (local polynomial degree; "
+                            f"q'' needs {MIN_FILTER_DEGREE}), got {value}")
     return value
 
 

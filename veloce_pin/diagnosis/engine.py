@@ -101,7 +101,7 @@ from scipy import stats
 
 from veloce_pin.diagnosis.effects import COULOMB_EPS_RAD_S, Effect
 from veloce_pin.exceptions import ArgumentError, DataError, InvariantError, ModelError
-from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S, MAX_FILTER_DEGREE
+from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S, MAX_FILTER_DEGREE, MIN_FILTER_DEGREE
 from veloce_pin.measurement.checks import check_excitation
 from veloce_pin.measurement.filtering import smoothing_matrix
 from veloce_pin.measurement.signals import Signals
@@ -1042,9 +1042,10 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     from veloce_pin.diagnosis.effects import default_joint_effects
 
     t0 = time.perf_counter()
-    if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or not 1 <= degree <= MAX_FILTER_DEGREE:
-        raise ArgumentError(f"degree must be an integer 1..{MAX_FILTER_DEGREE} (local polynomial degree), "
-                            f"got {degree!r}")
+    if (isinstance(degree, bool) or not isinstance(degree, (int, np.integer))
+            or not MIN_FILTER_DEGREE <= degree <= MAX_FILTER_DEGREE):
+        raise ArgumentError(f"degree must be an integer {MIN_FILTER_DEGREE}..{MAX_FILTER_DEGREE} (local polynomial "
+                            f"degree), got {degree!r}")
     window_choice = None
     if window_s is None:
         window_s = "auto" if hasattr(model, "standard_parameters") else DIAGNOSIS_WINDOW_S

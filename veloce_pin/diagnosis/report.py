@@ -263,9 +263,10 @@ def _joint_key(key, names, where: str, path) -> int:
 
 def signal_settings(spec: dict, path) -> tuple[float, int]:
     """(filter window [s], local-polynomial degree) of a model file's ``signals``, checked: a positive finite window
-    and an integer degree 1.. :data:`veloce_pin.identification.settings.MAX_FILTER_DEGREE` (the filter's one bound,
-    which every written model respects), else one :class:`ModelError` naming the file."""
-    from veloce_pin.identification.settings import MAX_FILTER_DEGREE
+    and an integer degree within :data:`veloce_pin.identification.settings.MIN_FILTER_DEGREE` ..
+    :data:`~veloce_pin.identification.settings.MAX_FILTER_DEGREE` (the filter's one range, which every written model
+    respects), else one :class:`ModelError` naming the file."""
+    from veloce_pin.identification.settings import MAX_FILTER_DEGREE, MIN_FILTER_DEGREE
 
     sg = spec.get("signals")
     if not isinstance(sg, dict) or "window_s" not in sg:
@@ -278,8 +279,8 @@ def signal_settings(spec: dict, path) -> tuple[float, int]:
                                                           path) < 0:
         raise ModelError(f"{path}: signals.rest_speed_rad_s: {sg['rest_speed_rad_s']!r} is below 0 rad/s")
     deg = sg.get("degree", 3)
-    if isinstance(deg, bool) or not isinstance(deg, int) or not 1 <= deg <= MAX_FILTER_DEGREE:
-        raise ModelError(f"{path}: signals.degree: {deg!r} is not an integer 1..{MAX_FILTER_DEGREE}")
+    if isinstance(deg, bool) or not isinstance(deg, int) or not MIN_FILTER_DEGREE <= deg <= MAX_FILTER_DEGREE:
+        raise ModelError(f"{path}: signals.degree: {deg!r} is not an integer {MIN_FILTER_DEGREE}..{MAX_FILTER_DEGREE}")
     return window_s, deg
 
 

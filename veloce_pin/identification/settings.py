@@ -12,7 +12,7 @@ from __future__ import annotations
 __all__ = [
     "METHODS", "IV_METHODS", "DEFAULT_WINDOW_S", "DEFAULT_DEGREE", "DEFAULT_DECIMATION", "DEFAULT_V_MIN_RAD_S",
     "TORQUE_TIMINGS", "FRICTION_WINDOW_S", "FRICTION_V_MIN_RAD_S", "EXCITATION_DURATION_S",
-    "EXCITATION_MAX_FREQUENCY_HZ", "DIAGNOSIS_WINDOW_S", "MAX_FILTER_DEGREE",
+    "EXCITATION_MAX_FREQUENCY_HZ", "DIAGNOSIS_WINDOW_S", "MIN_FILTER_DEGREE", "MAX_FILTER_DEGREE",
 ]
 
 # --- base-parameter identification of Gamma^2, eq. (11) (identification/base_parameters.py) ---
@@ -24,9 +24,11 @@ IV_METHODS: tuple[str, ...] = ("iv", "physical-iv")
 DEFAULT_WINDOW_S = 0.1
 #: local-polynomial degree [-]
 DEFAULT_DEGREE = 4
-#: highest local-polynomial degree the toolkit accepts [-] (the commands' ``--degree``, a model file's
-#: ``signals.degree``). ASSUMED bound: the noise gain of the filter's derivatives grows with the degree; above 7
-#: the second derivative of a 1 kHz encoder signal is noise
+#: lowest and highest local-polynomial degree the toolkit accepts [-] (the commands' ``--degree``, a model file's
+#: ``signals.degree``, the diagnosis): every pipeline takes the second derivative q'', which needs degree >= 2;
+#: ASSUMED upper bound: the noise gain of the filter's derivatives grows with the degree; above 7 the second
+#: derivative of a 1 kHz encoder signal is noise
+MIN_FILTER_DEGREE = 2
 MAX_FILTER_DEGREE = 7
 #: keep every n-th sample [-] (1 kHz -> 100 Hz)
 DEFAULT_DECIMATION = 10
