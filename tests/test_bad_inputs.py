@@ -92,6 +92,9 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ("t0.csv",)),
     ("simulate-traj-10ms", ("simulate", "--trajectory", "{d}/traj10ms.csv", "--controller", "pd"), ERROR,
      ("0.01", "period"), ()),
+    ("simulate-traj-velocity-not-the-derivative", ("simulate", "--trajectory", "{d}/trajzerov.csv", "--controller",
+                                                   "ex-pdff-2"), ERROR, ("trajzerov.csv", "not the time derivative"),
+     ()),
     ("simulate-traj-2-samples", ("simulate", "--trajectory", "{d}/traj2.csv", "--controller", "pd"), ERROR,
      ("samples",), ()),
     ("simulate-plant-seed-negative", ("simulate", "--plant", "{d}/seed.yaml"), ERROR, ("seed",), ()),
@@ -363,6 +366,8 @@ def prepare(d: Path) -> Path:
     lines = (d / "traj.csv").read_text().splitlines()
     (d / "traj10ms.csv").write_text("\n".join(lines[:2] + lines[2::10]) + "\n")
     (d / "traj2.csv").write_text("\n".join(lines[:4]) + "\n")
+    zero_v = [",".join(f[:5] + ["0"] * 4 + f[9:]) for f in (ln.split(",") for ln in lines[2:])]
+    (d / "trajzerov.csv").write_text("\n".join(lines[:2] + zero_v) + "\n")  # velocities 0 while x moves
     _write(d / "seed.yaml", "noise: {seed: -1}\n")
     _write(d / "payload100.yaml", "payload_kg: 100.0\n")
     import yaml

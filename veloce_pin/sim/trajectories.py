@@ -274,6 +274,12 @@ def write_trajectory_csv(path, traj: Trajectory) -> None:
 #: 1 ms step at 100 s); more is a gap or a jitter, which the simulator (one control period per sample) would replay
 #: as if it were uniform
 MAX_TIME_STEP_DEVIATION = 1e-6
+#: Largest mismatch [-] between a trajectory file's velocity (acceleration) column and the finite-difference
+#: derivative of its position (velocity) column, relative to the column's peak. ASSUMED: 10 %; finite differences
+#: at the control period follow a path closely (the fastest, scenario 2's 0.15 s segments, within a few % of the
+#: peak acceleration where the jerk is largest), a column that is not the derivative (zeros, another unit, another
+#: path) misses by far more.
+MAX_DERIVATIVE_MISMATCH = 0.10
 
 
 def read_trajectory_csv(path, p: VeloceParams | None = None) -> Trajectory:
@@ -339,7 +345,31 @@ def read_trajectory_csv(path, p: VeloceParams | None = None) -> Trajectory:
                              f"after {t[k]:.9g} s); a trajectory needs "
                              + (f"one sample per control period, {period:.9g} s" if p is not None else
                                 f"a uniform sampling (its first step is {period:.9g} s)"))
+    _check_derivatives(path, t, a[:, 1:13])
     if p is not None:
         K.reachable_rows(p, a[:, 1:5], path)
     meta.setdefault("source", path)
     return Trajectory(t, a[:, 1:5], a[:, 5:9], a[:, 9:13], meta=meta)
+
+
+def _check_derivatives(path, t: np.ndarray, cols: np.ndarray) -> None:
+    """The velocity and acceleration columns must be the derivatives of the positions (the controllers feed them
+    forward as such): on the interior samples, |X' - dX/dt| within :data:`MAX_DERIVATIVE_MISMATCH` of the column's
+    peak, likewise X'' against dX'/dt, dX/dt being the central difference or, where the path's derivative jumps (the
+    acceleration at a segment's junction), one of the one-sided ones; else one LogFormatError names the file, the
+    column and the data row."""
+    if t.size < 5:
+        return
+    with np.errstate(all="ignore"):
+        for k in range(8):  # X' against X, X'' against X'
+            x, given = cols[:, k], cols[1:-1, 4 + k]
+            fd = np.gradient(x, t)[1:-1]
+            back, fwd = np.diff(x)[:-1] / np.diff(t)[:-1], np.diff(x)[1:] / np.diff(t)[1:]
+            scale = max(float(np.max(np.abs(given))), float(np.max(np.abs(fd))), 1e-9)
+            err = np.minimum(np.abs(given - fd), np.minimum(np.abs(given - back), np.abs(given - fwd)))
+            if not float(np.max(err)) <= MAX_DERIVATIVE_MISMATCH * scale:
+                i = int(np.argmax(err))
+                name, of = TRAJECTORY_COLUMNS[5 + k], TRAJECTORY_COLUMNS[1 + k]
+                raise LogFormatError(f"{path}: column '{name}', data row {i + 2}: {given[i]:.6g} is not the time "
+                                     f"derivative of '{of}' ({fd[i]:.6g} by finite differences; the columns must be "
+                                     f"consistent within {100 * MAX_DERIVATIVE_MISMATCH:g} % of the peak)")
