@@ -225,6 +225,8 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("simulate-model-bad-section", ("simulate", "--model", "{d}/geom3.yaml"), ERROR, ("geometry",), ()),
     ("draw-params-fraction", ("draw", "--out", "{d}/p.png", "--params", "{d}/pulses.yaml"), ERROR,
      ("integer",), ("p.png",)),
+    ("identify-validate-on-the-fit-log", ("identify", "{d}/pd.csv", "--validate", "{d}/pd.csv"), ERROR,
+     ("--validate", "fitted on"), ()),
     ("identify-validate-missing", ("identify", "{d}/pd.csv", "--validate", "{d}/missing.csv"), ERROR,
      ("missing.csv",), ()),
     ("identify-validate-wrong-joint-count", ("identify", "{d}/pd.csv", "--validate", "{d}/one.csv", "--out",

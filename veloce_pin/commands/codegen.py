@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import shlex
+
 from veloce_pin.dynamics.settings import CONVENTIONS, FORMULATIONS
 from veloce_pin.files import json_text
 
@@ -43,5 +45,5 @@ def run(args) -> int:
         print(f"wrote {len(res.files)} files to {res.out_dir}: {', '.join(res.files)}")
         for k, v in res.n_instructions.items():
             print(f"  {k}: {v} CasADi instructions")
-        print(f"build: make -C {res.out_dir}")
+        print(f"build: make -C {shlex.quote(str(res.out_dir))}")  # a shell command the user can paste
     return 0

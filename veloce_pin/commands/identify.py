@@ -3,6 +3,8 @@ parameters of Gamma^2 (eq. (11)) from a log, see :mod:`veloce_pin.identification
 
 from __future__ import annotations
 
+import os
+
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.files import json_text
 from veloce_pin.identification.settings import (
@@ -74,6 +76,9 @@ def run(args) -> int:
         check_figure_file(args.figure, "--figure")
     log = read_log(args.log)
     vlog = None
+    if args.validate and os.path.realpath(args.validate) == os.path.realpath(args.log):
+        raise ArgumentError(f"--validate {args.validate} is the log fitted on: a validation scores the model on "
+                            "another run")
     if args.validate:  # checked before the fit: a bad validation log leaves no --out file behind
         vlog = read_log(args.validate)
         with naming_file(args.validate):
