@@ -58,6 +58,9 @@ URDF_CASES = [  # (id, element, old, new, words of the line)
     ("axis-zero", JOINT1, '<axis xyz="0 -1 0"/>', '<axis xyz="0 0 0"/>', ("lwr_1_joint", "axis xyz '0 0 0'")),
     ("axis-nan", JOINT1, '<axis xyz="0 -1 0"/>', '<axis xyz="0 nan 0"/>', ("lwr_1_joint", "axis xyz")),
     ("joint-origin-nan", JOINT1, 'xyz="0 0 0.2005"', 'xyz="0 0 nan"', ("lwr_1_joint", "origin xyz")),
+    ("limits-swapped", JOINT1, 'lower="-2.09439510239" upper="2.09439510239"',
+     'lower="2.09439510239" upper="-2.09439510239"', ("lwr_1_joint", "limit lower 2.0944 rad is above upper")),
+    ("limit-word", JOINT1, 'upper="2.09439510239"', 'upper="max"', ("lwr_1_joint", "limit upper 'max'")),
     ("inertial-origin-short", LINK2, 'rpy="0 0 0"', 'rpy="0 0"', ("lwr_2_link", "inertial origin rpy")),
 ]
 

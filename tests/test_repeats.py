@@ -91,6 +91,14 @@ def test_different_joint_counts_are_refused():
         compare_repeats(a, b2)
 
 
+def test_runs_too_coarse_for_the_fixed_window_say_log_faster():
+    """compare-runs has no window option: the remedy it names is the one its user has."""
+    a, b = (Log(lg.t_s[::20], lg.q_rad[::20], lg.tau_Nm[::20], dq_rad_s=lg.dq_rad_s[::20]) for lg in _runs(0.0, 0))
+    with pytest.raises(DataError, match=r"holds only \d sample.*: log faster \(compare-runs") as e:
+        compare_repeats(a, b)
+    assert "widen" not in str(e.value)
+
+
 def test_joints_are_paired_by_name_when_both_runs_name_them():
     """Run B with its joint columns in another order (a bag's JointState order) is the same run once paired by name: a
     Coulomb change of joint 2 is found on joint 2; runs naming other joints are refused."""

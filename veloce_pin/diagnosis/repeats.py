@@ -163,7 +163,8 @@ def compare_repeats(log_a, log_b, effects: Sequence[Effect] | None = None, n_sur
             raise DataError(f"{sources[0]} has the joints {list(na)}, {sources[1]} {list(nb)}: not one robot's")
         log_b = log_b.with_joint_order(na)
     for name, lg in zip(sources, (log_a, log_b)):  # the signals are the diagnosis preset's (window, degree 3)
-        check_excitation(lg, require="any", window_s=DIAGNOSIS_WINDOW_S, source=name)
+        check_excitation(lg, require="any", window_s=DIAGNOSIS_WINDOW_S, source=name,
+                         remedy="log faster (compare-runs filters with the diagnosis preset's fixed window)")
     dt = [float(np.median(np.diff(lg.t_s))) for lg in (log_a, log_b)]
     if abs(dt[0] - dt[1]) > SAME_RATE_TOLERANCE * max(dt):
         raise DataError(f"{sources[0]} is sampled every {1e3 * dt[0]:.4g} ms, {sources[1]} every {1e3 * dt[1]:.4g} "

@@ -56,13 +56,15 @@ MIN_JOINT_RANGE_RAD = 10 * 2 * np.pi / 20000
 
 
 def check_excitation(log, *, n_joints: int | None = None, window_s: float | None = None, degree: int = 3,
-                     require: str = "any", source: str = "log") -> None:
+                     require: str = "any", source: str = "log",
+                     remedy: str = "widen the window or log faster") -> None:
     """Raise :class:`DataError` if ``log`` cannot support a fit (module doc); return None if it can.
 
     ``log``: a :class:`veloce_pin.measurement.logs.Log` (``t_s`` [s], ``q_rad`` (N, n), ``tau_Nm`` (N, n)).
     ``n_joints``: the model's joint count (None: not checked). ``window_s`` [s]: the filter window the
-    caller uses (None: not checked) with its local-polynomial ``degree``. ``require``: ``"any"``, ``"scored"``,
-    ``"all"`` or ``"none"`` of the joints must move (module doc).
+    caller uses (None: not checked) with its local-polynomial ``degree``; ``remedy`` ends the message of a
+    window holding too few samples (what the caller's user can change: a command without a window option says
+    so). ``require``: ``"any"``, ``"scored"``, ``"all"`` or ``"none"`` of the joints must move (module doc).
     """
     if require not in ("any", "scored", "all", "none"):
         raise ArgumentError(f"check_excitation: require must be any, scored, all or none, got {require!r}")
@@ -88,7 +90,8 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
             raise DataError(f"{source}: the log lasts {duration:.4g} s, too few samples for the filter window "
                             f"{window_s:.4g} s (needs a duration above 3 windows: both trimmed ends and one inside)")
         for k, (a, b) in enumerate(segments, 1):  # every window must hold the polynomial's samples
-            window_bounds(t[a:b], window_s, degree, source if len(segments) == 1 else f"{source}: segment {k}")
+            window_bounds(t[a:b], window_s, degree, source if len(segments) == 1 else f"{source}: segment {k}",
+                          remedy)
     for name, a, bound, unit in (("tau", tau, MAX_ABS_TORQUE_NM, "N m"), ("q", q, MAX_ABS_POSITION, "rad")):
         if not np.isfinite(a).all():
             j = int(np.argwhere(~np.isfinite(a))[0][1])

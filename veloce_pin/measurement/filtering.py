@@ -97,10 +97,12 @@ def _window_design(t: np.ndarray, lo: np.ndarray, hi: np.ndarray, t_c: np.ndarra
     return idx, valid, Wp, np.matmul(Wp.transpose(0, 2, 1), powers)
 
 
-def window_bounds(t_s: np.ndarray, window_s: float, degree: int, source: str = "") -> tuple[np.ndarray, np.ndarray]:
+def window_bounds(t_s: np.ndarray, window_s: float, degree: int, source: str = "",
+                  remedy: str = "widen the window or log faster") -> tuple[np.ndarray, np.ndarray]:
     """(lo, hi): sample i's window [t_i - window_s / 2, t_i + window_s / 2] holds samples lo[i]..hi[i] - 1 of the
     sorted time stamps ``t_s`` [s]. A window holding fewer than ``degree + 1`` samples (the local polynomial's
-    fit) raises one :class:`DataError` line, prefixed by ``source`` (the log) when given, naming the time."""
+    fit) raises one :class:`DataError` line, prefixed by ``source`` (the log) when given, naming the time and
+    ending with ``remedy`` (what the caller's user can change)."""
     t = np.asarray(t_s, dtype=float)
     half = 0.5 * window_s
     lo = np.searchsorted(t, t - half, side="left")
@@ -110,7 +112,7 @@ def window_bounds(t_s: np.ndarray, window_s: float, degree: int, source: str = "
         i = int(np.argmin(count))
         raise DataError(f"{source + ': ' if source else ''}the {window_s:g} s filter window holds only {count[i]} "
                         f"sample(s) around t = {t[i]:.6g} s; a degree-{degree} local polynomial needs >= {degree + 1}: "
-                        f"widen the window or log faster")
+                        f"{remedy}")
     return lo, hi
 
 

@@ -40,7 +40,8 @@ def check_urdf_tree(root: ET.Element, source: str) -> None:
     moments is accepted: published URDFs have them, e.g. example-robot-data's TIAGo and Romeo, and the physically
     consistent refit constrains every written link to a realisable one); every ``<origin>`` (of a joint, of a
     link's inertial, visual and collision) has a finite ``xyz`` [m] and ``rpy`` [rad]; every revolute, continuous
-    and prismatic joint's ``<axis xyz>`` is finite and not zero."""
+    and prismatic joint's ``<axis xyz>`` is finite and not zero; a revolute or prismatic joint's ``<limit>`` has
+    finite ``lower`` <= ``upper`` [rad or m]."""
 
     def origin(el, what: str) -> None:
         o = el.find("origin")
@@ -83,3 +84,14 @@ def check_urdf_tree(root: ET.Element, source: str) -> None:
             a = _finite(text, 3)
             if a is None or not a.any():
                 raise ModelError(f"{where}: axis xyz {_shown(text)} is not 3 finite numbers, not all zero")
+        if j.get("type") in ("revolute", "prismatic") and (lim := j.find("limit")) is not None:
+            unit = "rad" if j.get("type") == "revolute" else "m"
+            bounds = []
+            for attr in ("lower", "upper"):  # urdfdom's default 0 when absent
+                text = lim.get(attr, "0")
+                v = _finite(text, 1)
+                if v is None:
+                    raise ModelError(f"{where}: limit {attr} '{text}' is not a finite number [{unit}]")
+                bounds.append(v[0])
+            if bounds[0] > bounds[1]:
+                raise ModelError(f"{where}: limit lower {bounds[0]:g} {unit} is above upper {bounds[1]:g} {unit}")
