@@ -125,8 +125,10 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
     ("diagnose-heldout-fraction-with-validate", ("diagnose", "{d}/one.csv", "--urdf", "{d}/one.urdf", "--validate",
                                                  "{d}/one_b.csv", "--heldout-fraction", "0.5"), ERROR,
      ("--heldout-fraction", "--validate"), ()),
-    ("torque-out-is-the-states", ("torque", "--model", "gamma", "--states", "{d}/st.csv", "--out", "{d}/st.csv"),
-     ERROR, ("--out", "st.csv", "overwrite"), ()),
+    ("torque-out-is-the-states", ("torque", "--model", "gamma", "--states", "{d}/pd.csv", "--out", "{d}/pd.csv"),
+     ERROR, ("--out", "pd.csv", "is the input --states"), ()),
+    ("identify-out-is-the-log-sidecar", ("identify", "{d}/pd.csv", "--out", "{d}/pd.csv.json"),
+     ERROR, ("--out", "pd.csv.json", "is the input log's sidecar"), ()),
     ("torque-convention-of-gamma", ("torque", "--model", "gamma", "--convention", "as-published", "--states",
                                     "{d}/st.csv", "--out", "{d}/tau.csv"), ERROR, ("--convention", "gamma"),
      ("tau.csv",)),
@@ -208,9 +210,10 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ()),
     ("compare-runs-two-rates", ("compare-runs", "{d}/pd.csv", "{d}/pdhalfrate.csv"), ERROR,
      ("pd.csv", "pdhalfrate.csv", "every 2 ms", "one rate"), ()),
-    ("compare-runs-offset-not-tested", ("compare-runs", "{d}/pd.csv", "{d}/pd.csv", "--effects", "torque_offset"),
-     ERROR, ("torque_offset", "not tested"), ()),
-    ("compare-runs-same-log", ("compare-runs", "{d}/pd.csv", "{d}/pd.csv"), OK, (), ()),
+    ("compare-runs-offset-not-tested", ("compare-runs", "{d}/pd.csv", "{d}/pd_copy.csv", "--effects",
+                                        "torque_offset"), ERROR, ("torque_offset", "not tested"), ()),
+    ("compare-runs-same-log", ("compare-runs", "{d}/pd.csv", "{d}/pd.csv"), ERROR, ("given twice",), ()),
+    ("compare-runs-copied-log", ("compare-runs", "{d}/pd.csv", "{d}/pd_copy.csv"), OK, (), ()),
     ("compare-stride-zero", ("compare-models", "--stride", "0"), ERROR, ("--stride",), ()),
     ("draw-pose-nan", ("draw", "--out", "{d}/n.png", "--pose", "nan", "0", "-0.55", "0"), ERROR, ("pose",),
      ("n.png",)),
@@ -320,6 +323,8 @@ def prepare(d: Path) -> Path:
     if not (d / "pd.csv").exists():
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
             assert main(["simulate", "--controller", "pd", "--out", str(d / "pd.csv")]) == 0
+    for name in ("pd.csv", "pd.csv.json"):  # a second file of the same run (a copy: another name, another file)
+        shutil.copyfile(d / name, d / name.replace("pd", "pd_copy"))
     header, *rows = (d / "pd.csv").read_text().splitlines()
     cols = header.split(",")
     a = np.array([[float(x) for x in r.split(",")] for r in rows])
@@ -490,8 +495,8 @@ def behaves(case, d: Path) -> tuple[bool, str]:
         return False, f"exit {rc}: {last[:200]}"
     if "internal error" in last or "traceback" in err.lower():
         return False, f"internal error: {last[:200]}"
-    # argparse prints usage then one error line; the package prints exactly one line
-    if len(lines) != 1 and not (lines and lines[0].startswith("usage:")):
+    # the package and its argparse usage errors print exactly one line
+    if len(lines) != 1:
         return False, f"{len(lines)} stderr lines"
     if outcome == OK:
         return False, f"exit 2: {last[:200]}"

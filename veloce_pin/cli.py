@@ -17,7 +17,11 @@ Errors:
   stderr, exit code 2;
 * any other exception is a bug: one line ``veloce-pin COMMAND: internal error: ...`` on stderr, exit code 1;
 * ``veloce-pin --debug COMMAND ...`` re-raises both instead (full traceback);
-* argparse's own usage errors exit with code 2 (usage, then one error line);
+* argparse's own usage errors (an unknown option, a word for a number) are one line too, pointing to ``--help``
+  instead of printing the usage block, exit code 2;
+* an output file that is one of the command's input files (or an input log's sidecar) is refused before the
+  command runs (:func:`veloce_pin.files.check_outputs_are_not_inputs`): the options named in
+  :data:`OUTPUT_OPTIONS` are outputs, every other option or argument naming an existing file is an input;
 * Ctrl-C (SIGINT) or SIGTERM: one line ``veloce-pin COMMAND: interrupted ...``, exit code 130 / 143; the output
   being written is removed on the way out (:func:`veloce_pin.files.output_folder`), so none is left half-written.
 """
@@ -35,7 +39,10 @@ import threading
 from veloce_pin import commands as _commands_pkg
 from veloce_pin.exceptions import VelocePinError
 
-__all__ = ["build_parser", "main"]
+__all__ = ["build_parser", "main", "OUTPUT_OPTIONS"]
+
+#: the argparse destinations that name a file a command writes, in every command (module doc)
+OUTPUT_OPTIONS = ("out", "figure", "write", "write_md", "suggest_experiment")
 
 
 def _command_modules():
@@ -49,8 +56,15 @@ def _command_modules():
     return mods
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line usage error (module doc); its sub-command parsers are of this class too."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="veloce-pin",
         description="Dynamics, identification and model-based control of the VELOCE parallel robot.",
     )
@@ -78,12 +92,32 @@ def _raise_terminated(signum, frame):
     raise _Terminated()
 
 
+def _paths(value) -> list[str]:
+    """The path-like strings of an argparse value (a string, a path or a list of them)."""
+    items = value if isinstance(value, (list, tuple)) else [value]
+    return [os.fspath(v) for v in items if isinstance(v, (str, os.PathLike)) and os.fspath(v)]
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    from veloce_pin.files import check_outputs_are_not_inputs
+
+    outputs, inputs = {}, {}
+    for dest, value in vars(args).items():
+        if dest.startswith("_") or dest == "command":
+            continue
+        label = dest.upper() if dest in ("log", "log_a", "log_b") else f"--{dest.replace('_', '-')}"
+        for k, path in enumerate(_paths(value)):
+            (outputs if dest in OUTPUT_OPTIONS else inputs)[label if k == 0 else f"{label} #{k + 1}"] = path
+    check_outputs_are_not_inputs(outputs, inputs)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     on_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _raise_terminated) if on_main_thread else None
     try:
+        _check_outputs(args)
         return int(args._run(args) or 0)
     except KeyboardInterrupt as exc:
         if args.debug:

@@ -37,7 +37,7 @@ from veloce_pin.exceptions import OutputError
 
 __all__ = ["read_document", "write_atomic", "write_text", "write_texts", "write_json", "save_figure",
            "check_output_file", "check_figure_file", "FIGURE_FORMATS", "check_output_folder", "output_folder",
-           "OutputError", "MARKER_NAME", "finite_json", "json_text"]
+           "OutputError", "MARKER_NAME", "finite_json", "json_text", "check_outputs_are_not_inputs"]
 
 #: the file :func:`output_folder` puts into every folder it creates: the toolkit's claim on the folder and the
 #: list of the files of its set (so a later run replaces exactly those and keeps the user's own files)
@@ -225,11 +225,31 @@ def _unique_key_loader():
     return UniqueKeyLoader
 
 
+#: deepest nesting of lists and mappings accepted in a structured input [levels]. ASSUMPTION: the toolkit's own
+#: documents nest at most a handful of levels (model file: effects > parameters > entry); 32 leaves room for any
+#: hand-written file, and refuses the thousand-level ones that exhaust the parsers' (and the readers') recursion
+MAX_DOCUMENT_DEPTH = 32
+
+
+def _depth(data) -> int:
+    """Nesting depth of lists / mappings in ``data`` (a scalar: 0), computed without recursion."""
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        node, d = stack.pop()
+        children = node.values() if isinstance(node, dict) else node if isinstance(node, list) else None
+        if children is None:
+            continue
+        deepest = max(deepest, d)
+        if d <= MAX_DOCUMENT_DEPTH:
+            stack.extend((c, d + 1) for c in children)
+    return deepest
+
+
 def read_document(path: str | os.PathLike, what: str, error: type[Exception]):
     """The data of a YAML file, or of a JSON (``.json``) or TOML (``.toml``) one by its suffix; None when a YAML
-    file is empty. A missing or unreadable file, bytes that are not UTF-8 text, a syntax error or a mapping key
-    given twice (which the parsers would resolve silently to the last value) raise one ``error`` line naming the
-    file and ``what`` it should be."""
+    file is empty. A missing or unreadable file, bytes that are not UTF-8 text, a syntax error, a mapping key
+    given twice (which the parsers would resolve silently to the last value) or lists and mappings nested deeper
+    than :data:`MAX_DOCUMENT_DEPTH` raise one ``error`` line naming the file and ``what`` it should be."""
     import tomllib
     import yaml
 
@@ -243,16 +263,23 @@ def read_document(path: str | os.PathLike, what: str, error: type[Exception]):
         raise error(f"{p}: not a text (UTF-8) {what} (byte offset {exc.start})") from None
     suffix = Path(p).suffix.lower()
     kind = {".json": "JSON", ".toml": "TOML"}.get(suffix, "YAML")
+    too_deep = f"{p}: lists or mappings nested deeper than {MAX_DOCUMENT_DEPTH} levels: not a {what}"
     try:
         if kind == "JSON":
-            return json.loads(text, object_pairs_hook=_unique_pairs)
-        if kind == "TOML":
-            return tomllib.loads(text)
-        return yaml.load(text, Loader=_unique_key_loader())  # noqa: S506 - a SafeLoader subclass
+            data = json.loads(text, object_pairs_hook=_unique_pairs)
+        elif kind == "TOML":
+            data = tomllib.loads(text)
+        else:
+            data = yaml.load(text, Loader=_unique_key_loader())  # noqa: S506 - a SafeLoader subclass
     except _DuplicateKey as exc:
         raise error(f"{p}: {exc} ({what})") from None
     except (yaml.YAMLError, json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
         raise error(f"{p}: not valid {kind} ({what}): {' '.join(str(exc).split())}") from None
+    except RecursionError:
+        raise error(too_deep) from None
+    if _depth(data) > MAX_DOCUMENT_DEPTH:
+        raise error(too_deep)
+    return data
 
 
 # ---------------------------------------------------------------------------------------------
@@ -288,6 +315,27 @@ def check_output_file(path: str | os.PathLike, what: str = "output file") -> Pat
     if p.exists() and not os.access(p, os.W_OK):
         raise OutputError(f"{what} {given}: the existing file is not writable")
     return given
+
+
+def check_outputs_are_not_inputs(outputs: dict[str, str | os.PathLike],
+                                 inputs: dict[str, str | os.PathLike]) -> None:
+    """Refuse an output file that is one of the command's input files, or the JSON sidecar of one
+    (``LOG.csv.json``, read with ``LOG.csv``): one :class:`OutputError` line naming both. ``outputs`` and
+    ``inputs`` map an option label (``"--out"``, ``"LOG"``) to a path; a path that is not an existing file is
+    skipped (a new output cannot be an input; an input that is a word, e.g. ``--model consistent``, is none).
+    Files are compared by identity (:func:`os.path.samefile`: hard links and symlinks included)."""
+    files = []
+    for label, path in inputs.items():
+        files.append((label, Path(path)))
+        files.append((f"{label}'s sidecar", Path(str(path) + ".json")))
+    for out_label, out in outputs.items():
+        o = Path(out)
+        if not o.is_file():
+            continue
+        for label, inp in files:
+            if inp.is_file() and os.path.samefile(o, inp):
+                raise OutputError(f"{out_label} {out} is the input {label} {inp}: writing it would destroy the "
+                                  f"input; give another output path")
 
 
 #: the formats a figure file is written in (:func:`save_figure` by the suffix; :func:`check_figure_file`)

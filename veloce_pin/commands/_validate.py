@@ -13,7 +13,7 @@ from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.identification.settings import MAX_FILTER_DEGREE, MIN_FILTER_DEGREE
 
 __all__ = ["MAX_FILTER_DEGREE", "filter_degree", "positive", "non_negative", "at_least", "fraction", "finite",
-           "unique_names", "diagnose_args", "naming_file"]
+           "unique_names", "distinct_logs", "diagnose_args", "naming_file"]
 
 
 def filter_degree(opt: str, value: int) -> int:
@@ -41,9 +41,12 @@ def non_negative(opt: str, value: float, unit: str = "") -> float:
     return value
 
 
-def at_least(opt: str, value: int, lo: int) -> int:
+def at_least(opt: str, value: int, lo: int, hi: int | None = None, why: str = "") -> int:
+    """``lo <= value`` (and ``<= hi`` when given; ``why`` says what bounds it)."""
     if not value >= lo:
         raise ArgumentError(f"{opt} must be >= {lo}, got {value}")
+    if hi is not None and not value <= hi:
+        raise ArgumentError(f"{opt} must be <= {hi}{f' ({why})' if why else ''}, got {value}")
     return value
 
 
@@ -62,6 +65,19 @@ def unique_names(opt: str, items) -> None:
         if name in seen:
             raise ArgumentError(f"{opt}: joint {name!r} is given twice")
         seen.add(name)
+
+
+def distinct_logs(paths, why: str) -> None:
+    """Each log file given once among ``paths`` (the same file by another name, e.g. ``./a.csv`` or a symlink,
+    counts as the same): one :class:`ArgumentError` line naming it and ``why`` once matters."""
+    import os
+
+    seen: dict[str, str] = {}
+    for path in paths:
+        key = os.path.realpath(path)
+        if key in seen:
+            raise ArgumentError(f"the log {path} is given twice (as {seen[key]} and {path}): {why}")
+        seen[key] = path
 
 
 def diagnose_args(args) -> None:

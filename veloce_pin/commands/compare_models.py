@@ -51,12 +51,17 @@ def _text(r: dict) -> str:
     return "\n".join(lines)
 
 
+#: most random states compared [-]. ASSUMPTION: 1e6 (tens of MB per (n, 4) array; the comparison's statistics
+#: settle within a few hundred states)
+MAX_RANDOM_STATES = 1_000_000
+
+
 def run(args) -> int:
     from veloce_pin.commands._validate import at_least
     from veloce_pin.params import resolve_params
     from veloce_pin.reporting.audit import compare_models
 
-    at_least("--n-random", args.n_random, 0)
+    at_least("--n-random", args.n_random, 0, MAX_RANDOM_STATES, "memory: several (n, 4) arrays per model")
     at_least("--stride", args.stride, 1)
     at_least("--seed", args.seed, 0)
     r = compare_models(resolve_params(args.params), forearm=args.forearm, scenario=args.scenario,

@@ -37,14 +37,21 @@ def add_arguments(p) -> None:
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the text summary")
 
 
+#: most surrogates per joint [-]. ASSUMPTION: 1e5 resolves a p-value to 1e-5, far below any Holm-adjusted level
+#: of a 7-joint arm; more costs time and memory (one spectrum per surrogate) for nothing
+MAX_SURROGATES = 100_000
+
+
 def run(args) -> int:
-    from veloce_pin.commands._validate import at_least, fraction
+    from veloce_pin.commands._validate import at_least, distinct_logs, fraction
     from veloce_pin.diagnosis.effects import default_joint_effects
     from veloce_pin.diagnosis.repeats import compare_repeats
     from veloce_pin.measurement.logs import load_log
 
-    at_least("--surrogates", args.surrogates, 19)
+    at_least("--surrogates", args.surrogates, 19, MAX_SURROGATES, "the p-value's resolution gains nothing beyond")
+    at_least("--seed", args.seed, 0)
     fraction("--alpha", args.alpha)
+    distinct_logs([args.log_a, args.log_b], "a run compared with itself shows no change whatever the robot")
     effects = default_joint_effects(include=args.effects) if args.effects else None
     a, b = (load_log(p, mapping=args.map, topic=args.topic) for p in (args.log_a, args.log_b))
     r = compare_repeats(a, b, effects=effects, n_surrogates=args.surrogates, alpha=args.alpha, seed=args.seed,

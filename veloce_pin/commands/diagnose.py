@@ -54,10 +54,9 @@ Example (the real Panda log)::
 from __future__ import annotations
 
 import json
-import os
 import time
 
-from veloce_pin.commands._validate import diagnose_args
+from veloce_pin.commands._validate import diagnose_args, distinct_logs
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
 
@@ -176,12 +175,8 @@ def run(args) -> int:
         check_output_file(args.suggest_experiment, what="--suggest-experiment")
     if args.urdf and args.model:
         raise ArgumentError("give either --urdf FILE or --model, not both")
-    seen: dict[str, str] = {}  # one file, one role: fitted twice it doubles N_eff; fitted and scored it flatters
-    for path in [*args.log, *args.validate]:
-        first = seen.setdefault(os.path.realpath(path), path)
-        if first is not path:
-            raise ArgumentError(f"the log {path} is given twice (as {first} and {path}): each log is fitted or scored "
-                                f"once (twice it would count its samples twice, or score the fit on its own data)")
+    distinct_logs([*args.log, *args.validate], "each log is fitted or scored once (twice it would count its samples "
+                  "twice, or score the fit on its own data)")
     veloce_only = [flag for dest, flag, default in _VELOCE_ONLY if getattr(args, dest) != default]
     if veloce_only and not args.model and (args.urdf or args.apply):
         raise ArgumentError(f"{', '.join(veloce_only)}: option(s) of the VELOCE model (--model), not of a URDF robot")
@@ -203,8 +198,8 @@ def run(args) -> int:
         if args.lock:
             raise ArgumentError("--lock needs --urdf")
         return _run_veloce(args, t0)
-    logs = [_load(args, p, model.joint_names) for p in args.log]
-    vlogs = [_load(args, p, model.joint_names) for p in args.validate]
+    logs = [_load(args, p, model) for p in args.log]
+    vlogs = [_load(args, p, model) for p in args.validate]
     joint_effects = default_joint_effects(include=args.effects) if args.effects else None
     res = diagnose(logs[0] if len(logs) == 1 else logs, model, joint_effects=joint_effects,
                    heldout_fraction=args.heldout_fraction, window_s=_window_s(args, None), validation=vlogs,
@@ -258,20 +253,25 @@ def _suggest_experiment(j: dict, params, path, heldout_fraction: float) -> dict:
     return dict(res.to_dict(), written=str(path), lines=separation_lines(res))
 
 
-def _load(args, path, joint_names=None, fit: bool = True):
+def _load(args, path, model=None, fit: bool = True):
     """One log in any known format, with the command's ``--map``, ``--joints`` and ``--topic``. A log to ``fit`` on
     (or to select on) is checked here, the file named in the error
     (:func:`veloce_pin.measurement.checks.check_excitation`: joint count, samples, bounds, motion of every scored
-    joint, recorded torque, a ``--window-ms`` window; the engine checks the window it chooses); a log a written model
-    is applied to may be at rest, but must have recorded a torque."""
+    joint, recorded torque, measured velocity on the positions' scale, a ``--window-ms`` window; the engine checks the
+    window it chooses); a log a written model is applied to may be at rest, but must have recorded a torque. With a
+    URDF ``model``, its joints name the log's and its limits bound the positions and torques
+    (:meth:`veloce_pin.diagnosis.urdf_model.UrdfModel.check_log`)."""
     from veloce_pin.measurement.checks import check_excitation
     from veloce_pin.measurement.logs import load_log
 
+    joint_names = None if model is None else model.joint_names
     log = load_log(path, mapping=args.map, joints=args.joints, topic=args.topic, joint_names=joint_names)
     window_s = _window_s(args, None) if fit else None  # a window given in ms is checked here, naming the file
     check_excitation(log, n_joints=None if joint_names is None else len(joint_names),
                      window_s=window_s if isinstance(window_s, float) else None,
                      require="scored" if fit else "none", source=str(path))
+    if model is not None:
+        model.check_log(log, source=str(path))
     return log
 
 
@@ -302,6 +302,7 @@ def _run_apply_urdf(args) -> int:
         fitted_domain,
         fitted_motion,
         load_augmented_model,
+        nominal_lock,
         read_model_file,
         signal_settings,
     )
@@ -313,11 +314,11 @@ def _run_apply_urdf(args) -> int:
     if nom.get("kind") != "urdf":
         raise ModelError(f"--apply {args.apply}: not a URDF robot's model file (a VELOCE augmented_params.yaml "
                          f"applies with --model consistent --apply FILE)")
-    lock = args.lock if args.urdf else nom.get("lock", [])
+    lock = args.lock if args.urdf else nominal_lock(head, args.apply)
     model = UrdfModel(args.urdf or nom["urdf"], lock=lock)
     spec, effects = load_augmented_model(args.apply, model, document=head)
     window_s, degree = signal_settings(spec, args.apply)
-    logs = [_load(args, p, model.joint_names, fit=False) for p in args.log]
+    logs = [_load(args, p, model, fit=False) for p in args.log]
     a = apply_model(logs, model, effects, window_s=window_s, degree=degree, source=str(args.apply),
                     domain=fitted_domain(spec, len(model.joint_names), args.apply),
                     motion=fitted_motion(spec, len(model.joint_names), args.apply))

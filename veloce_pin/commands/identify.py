@@ -3,8 +3,6 @@ parameters of Gamma^2 (eq. (11)) from a log, see :mod:`veloce_pin.identification
 
 from __future__ import annotations
 
-import os
-
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.files import json_text
 from veloce_pin.identification.settings import (
@@ -58,7 +56,14 @@ def run(args) -> int:
     if args.figure and not args.validate:
         raise ArgumentError("--figure needs --validate LOG2.csv (the figure shows the validation)")
 
-    from veloce_pin.commands._validate import at_least, filter_degree, naming_file, non_negative, positive
+    from veloce_pin.commands._validate import (
+        at_least,
+        distinct_logs,
+        filter_degree,
+        naming_file,
+        non_negative,
+        positive,
+    )
     from veloce_pin.files import check_figure_file, check_output_file
     from veloce_pin.identification.base_parameters import identify, validate
     from veloce_pin.measurement.checks import check_excitation
@@ -76,9 +81,9 @@ def run(args) -> int:
         check_figure_file(args.figure, "--figure")
     log = read_log(args.log)
     vlog = None
-    if args.validate and os.path.realpath(args.validate) == os.path.realpath(args.log):
-        raise ArgumentError(f"--validate {args.validate} is the log fitted on: a validation scores the model on "
-                            "another run")
+    if args.validate:
+        distinct_logs([args.log, args.validate], "--validate is the log fitted on: a validation scores the model "
+                      "on another run")
     if args.validate:  # checked before the fit: a bad validation log leaves no --out file behind
         vlog = read_log(args.validate)
         with naming_file(args.validate):

@@ -7,8 +7,6 @@ exit code 2.
 
 from __future__ import annotations
 
-import os
-
 from veloce_pin.exceptions import ArgumentError
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
@@ -35,12 +33,14 @@ def add_arguments(p) -> None:
 
 def checked_torques(args, p, X, Xd, Xdd):
     """The torques (N, 4) [N m] of ``args.model`` on the states; a state whose torque is not finite (a velocity or
-    acceleration so large that the joint motion overflows, a singular pose) raises one DataError naming the states
-    file and its data row. numpy's floating-point warnings are not printed: the non-finite rows are reported."""
+    acceleration so large that the joint motion overflows, a singular pose) or above the credible
+    :data:`veloce_pin.measurement.checks.MAX_ABS_TORQUE_NM` raises one DataError naming the states file and its
+    data row. numpy's floating-point warnings are not printed: the non-finite rows are reported."""
     import numpy as np
 
     from veloce_pin.dynamics.torques import model_torque
     from veloce_pin.exceptions import DataError
+    from veloce_pin.measurement.checks import MAX_ABS_TORQUE_NM
     from veloce_pin.robot.kinematics import joint_motion
 
     with np.errstate(all="ignore"):
@@ -51,10 +51,11 @@ def checked_torques(args, p, X, Xd, Xdd):
             tau = np.hstack(joint_motion(p, X, Xd, Xdd)[1:3])
             if np.isfinite(tau).all():
                 raise
-    bad = np.flatnonzero(~np.isfinite(tau).all(axis=1))
+    bad = np.flatnonzero(~(np.abs(tau) <= MAX_ABS_TORQUE_NM).all(axis=1))  # NaN counts as bad
     if bad.size:
-        raise DataError(f"{args.states}: data row {bad[0] + 1}: the {args.model} torque is not finite (velocity or "
-                        "acceleration too large for the joint motion, or a singular pose)")
+        raise DataError(f"{args.states}: data row {bad[0] + 1}: the {args.model} torque is not finite or above the "
+                        f"credible {MAX_ABS_TORQUE_NM:.0e} N m (velocity or acceleration too large for the joint "
+                        "motion, or a singular pose)")
     return tau
 
 
@@ -68,8 +69,6 @@ def run(args) -> int:
               if given is not None and args.model not in models]
     if unused:
         raise ArgumentError(f"{', '.join(unused)}: no option of the {args.model} model (it would change nothing)")
-    if os.path.realpath(args.out) == os.path.realpath(args.states):
-        raise ArgumentError(f"--out {args.out} is the --states file: the torques would overwrite the states")
     check_output_file(args.out, "--out")
     p = resolve_params(args.params)
     X, Xd, Xdd = read_states(args.states, p)

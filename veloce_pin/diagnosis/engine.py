@@ -102,7 +102,7 @@ from scipy import stats
 from veloce_pin.diagnosis.effects import COULOMB_EPS_RAD_S, Effect
 from veloce_pin.exceptions import ArgumentError, DataError, InvariantError, ModelError
 from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S, MAX_FILTER_DEGREE, MIN_FILTER_DEGREE
-from veloce_pin.measurement.checks import check_excitation
+from veloce_pin.measurement.checks import MAX_ABS_TORQUE_NM, check_excitation
 from veloce_pin.measurement.filtering import smoothing_matrix
 from veloce_pin.measurement.signals import Signals
 from veloce_pin.measurement.signals import prepare_signals as _prepare_signals
@@ -550,7 +550,12 @@ def _final_selection(design: _Design, sig: Signals, selected, steps, skipped, re
         p = sel_cols.size
         s2 = float(w @ sse_f) / max(float(np.sum(Nf)) - p, 1)
         inflate = float(np.sum(Nf)) / n_eff
-        cov = np.linalg.pinv(Gs) / np.outer(d, d) * s2 * inflate
+        # a column that is zero on every scored joint (a base parameter of links the scored joints do not carry) has
+        # a zero row in the unit-diagonal Gs and no variance to estimate: its parameter stays 0 with stderr 0; the
+        # covariance is that of the other columns (dividing pinv's round-off in that row by d^2 ~ 1e-300 overflowed)
+        live = np.diag(Gs) > 0
+        cov = np.zeros((p, p))
+        cov[np.ix_(live, live)] = np.linalg.pinv(Gs[np.ix_(live, live)]) / np.outer(d[live], d[live]) * s2 * inflate
         se_all = np.sqrt(np.clip(np.diag(cov), 0, None))
         pos = 0
         for cand in selected:
@@ -1054,8 +1059,11 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
 
     def check(window):  # every scored joint of every log must move (checks.check_excitation)
         for name, lg in every:
+            source = f"diagnosis: {name if len(every) > 1 else 'log'}"
             check_excitation(lg, n_joints=len(model.joint_names), window_s=window, degree=degree, require="scored",
-                             source=f"diagnosis: {name if len(every) > 1 else 'log'}")
+                             source=source)
+            if hasattr(model, "check_log"):  # a URDF's position and effort limits (UrdfModel.check_log)
+                model.check_log(lg, source=source)
 
     if isinstance(window_s, str):
         if window_s != "auto":
@@ -1486,6 +1494,11 @@ class _Problem:
         if tau_nom_raw.shape != sig.q_rad.shape or not np.all(np.isfinite(tau_nom_raw)):
             raise ModelError(f"the nominal model '{model.name}' returned a torque of shape {tau_nom_raw.shape} "
                              f"or with NaN/inf; expected finite ({sig.n_samples}, {n})")
+        if (big := np.abs(tau_nom_raw) > MAX_ABS_TORQUE_NM).any():
+            i, j = (int(v) for v in np.argwhere(big)[0])
+            raise ModelError(f"the nominal model '{model.name}' gives joint {j + 1} a torque of "
+                             f"{tau_nom_raw[i, j]:.3g} N m on this log, above the credible {MAX_ABS_TORQUE_NM:.0e} N m "
+                             f"(a mass or inertia out of range, or a unit error, in the model)")
         tau_nom = self.column_filter(tau_nom_raw)
         sig = replace(sig, method=sig.method + "; parallel filtering: the nominal torque and every effect column are "
                       "passed through the same local-polynomial smoother as the measured torque; half a window "

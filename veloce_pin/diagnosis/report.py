@@ -106,6 +106,18 @@ def text_summary(res: DiagnosisResult) -> str:
 
 #: ``format`` key of the written model file (:func:`augmented_model`, :func:`load_augmented_model`).
 MODEL_FILE_FORMAT = "veloce_pin augmented model 1"
+#: The keys a model file may hold (:func:`augmented_model` writes them; :func:`load_augmented_model` refuses any
+#: other, a typing error that would be ignored): at the top, in ``nominal`` (a URDF's ``kind, urdf, sha256, lock``,
+#: another model's ``kind, name``), in ``signals``, in an effect entry (a per-joint one; a block effect adds its
+#: ``joints`` and base parameters), in a parameter entry and in a base-parameter entry.
+MODEL_FILE_KEYS = ("format", "nominal_model", "nominal", "signals", "joint_names", "scored_joints", "joints",
+                   "block_effects", "fitted_domain", "fitted_motion", "physical")
+NOMINAL_KEYS = ("kind", "urdf", "sha256", "lock", "name")
+SIGNALS_KEYS = ("preset", "window_s", "degree", "rest_speed_rad_s")
+EFFECT_KEYS = ("effect", "meaning", "hyper", "parameters", "flags", "eps_rad_s")
+BLOCK_EFFECT_KEYS = EFFECT_KEYS + ("joints", "base_parameters", "standard_parameters")
+PARAMETER_KEYS = ("value", "stderr", "unit")
+BASE_PARAMETER_KEYS = ("name", "expression", "urdf", "delta", "stderr", "identified", "unit")
 
 
 def urdf_nominal_spec(urdf, lock=()) -> dict:
@@ -186,6 +198,37 @@ def _number(x, where: str, path, *, positive: bool = False) -> float:
     return float(x)
 
 
+def _known_keys(mapping: dict, known, where: str, path) -> None:
+    """Refuse a key of the model-file mapping ``mapping`` (at ``where``; '' for the top) that is not in ``known``:
+    one :class:`ModelError` naming ``path``, the key and the known keys (a misspelt key would be ignored)."""
+    for key in mapping:
+        if key not in known:
+            at = f"{where}: " if where else ""
+            raise ModelError(f"{path}: {at}unknown key '{key}' (known: {', '.join(known) or 'none'})")
+
+
+def _stderr_and_unit(entry: dict, unit: str, where: str, path) -> None:
+    """A written parameter entry's informational fields, as :func:`augmented_model` writes them: ``stderr`` (if
+    given) a finite number >= 0, ``unit`` (if given) the unit ``unit`` the value is read in (a value written in
+    another unit would be read as if in ``unit``); else one :class:`ModelError` naming ``path`` and the key."""
+    if "stderr" in entry and _number(entry["stderr"], f"{where}.stderr", path) < 0:
+        raise ModelError(f"{path}: {where}.stderr: {entry['stderr']!r} is below 0 (a standard error)")
+    if "unit" in entry and (isinstance(entry["unit"], bool) or str(entry["unit"]) != unit):
+        raise ModelError(f"{path}: {where}.unit: {entry['unit']!r} is not '{unit}', the unit the value is read in "
+                         f"(convert the value to {unit})")
+
+
+def nominal_lock(spec, path) -> list[str]:
+    """The locked joints of a model file's ``nominal`` entry (``lock``; none when absent), checked to be a list of
+    joint names, else one :class:`ModelError` naming ``path`` and the key (a string would be read letter by
+    letter)."""
+    nom = spec.get("nominal") if isinstance(spec, dict) else None
+    lock = nom.get("lock", []) if isinstance(nom, dict) else []
+    if not isinstance(lock, list) or not all(isinstance(x, str) for x in lock):
+        raise ModelError(f"{path}: nominal.lock must be a list of joint names, got {lock!r:.60}")
+    return list(lock)
+
+
 def _per_joint_effect(item: dict, where: str, path):
     """The library effect of a per-joint model-file item (name + hyper-parameters), or None (not a library name)."""
     from veloce_pin.diagnosis import effects as fx
@@ -218,14 +261,27 @@ def _model_effect(model, item: dict, where: str, path):
                      f"effect of the nominal model '{model.name}'")
 
 
-def _item(item, where: str, path) -> dict:
-    """A model-file effect entry, checked to be a mapping with an effect name and, if any, a mapping of
-    hyper-parameters."""
+def _item(item, where: str, path, known=EFFECT_KEYS) -> dict:
+    """A model-file effect entry, checked to be a mapping with an effect name, no key but ``known`` and, if any, a
+    mapping of hyper-parameters."""
     if not isinstance(item, dict) or not isinstance(item.get("effect"), str):
         raise ModelError(f"{path}: {where}: expected a mapping with an 'effect' name, got {item!r:.60}")
+    _known_keys(item, known, where, path)
     if not isinstance(item.get("hyper") or {}, dict):
         raise ModelError(f"{path}: {where}.hyper: expected a mapping of hyper-parameters")
     return item
+
+
+def _once(seen: dict, eff, joints: tuple[int, ...], names, where: str, path) -> None:
+    """Refuse an effect listed twice on the same joint(s) of a model file (same name and hyper-parameters: the same
+    column, its torque added twice); ``seen`` maps each effect already read to its ``where``."""
+    key = (eff.name, tuple(sorted((k, float(v)) for k, v in eff.hyper.items())), getattr(eff, "eps_rad_s", None),
+           joints)
+    if key in seen:
+        on = ", ".join(f"{j + 1}:{names[j]}" for j in joints)
+        raise ModelError(f"{path}: {where}: effect '{eff.describe()}' on joint {on} is listed twice (also at "
+                         f"{seen[key]}); a model has each effect once per joint")
+    seen[key] = where
 
 
 def _joint_numbers(x, n: int, where: str, path, *, distinct: bool = False) -> list[int]:
@@ -242,12 +298,15 @@ def _parameters(item: dict, eff, where: str, path) -> np.ndarray:
     pars = item.get("parameters")
     if not isinstance(pars, dict):
         raise ModelError(f"{path}: {where}: effect '{eff.name}' has no 'parameters' mapping")
+    _known_keys(pars, eff.param_names, f"{where}.parameters", path)
     out = []
-    for pn in eff.param_names:
+    for pn, unit in zip(eff.param_names, eff.param_units):
         v = pars.get(pn)
         if not isinstance(v, dict) or "value" not in v:
             raise ModelError(f"{path}: {where}: effect '{eff.name}' needs parameter '{pn}' with a 'value' "
                              f"(it has {sorted(pars)})")
+        _known_keys(v, PARAMETER_KEYS, f"{where}.parameters.{pn}", path)
+        _stderr_and_unit(v, unit, f"{where}.parameters.{pn}", path)
         out.append(_number(v["value"], f"{where}.parameters.{pn}.value", path))
     return np.array(out)
 
@@ -271,6 +330,7 @@ def signal_settings(spec: dict, path) -> tuple[float, int]:
     sg = spec.get("signals")
     if not isinstance(sg, dict) or "window_s" not in sg:
         raise ModelError(f"{path}: signals: expected a mapping with window_s [s] and degree")
+    _known_keys(sg, SIGNALS_KEYS, "signals", path)
     window_s = _number(sg["window_s"], "signals.window_s", path, positive=True)
     if sg.get("preset", "diagnosis") != "diagnosis":
         raise ModelError(f"{path}: signals.preset: {sg['preset']!r} is not 'diagnosis' (the signals of every "
@@ -303,11 +363,14 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
     if not isinstance(spec, dict) or spec.get("format") != MODEL_FILE_FORMAT:
         raise ModelError(f"{p}: not a diagnosed model file (format '{MODEL_FILE_FORMAT}'); write one with "
                          f"`veloce-pin diagnose ... --out DIR` (DIR/augmented_model.yaml)")
+    _known_keys(spec, MODEL_FILE_KEYS, "", p)
     if list(spec.get("joint_names", [])) != list(model.joint_names):
         raise ModelError(f"{p}: written for joints {spec.get('joint_names')}, the model has {list(model.joint_names)}")
     nom = spec.get("nominal") or {}
     if not isinstance(nom, dict):
         raise ModelError(f"{p}: nominal: expected a mapping (kind, urdf, sha256, ...), got {nom!r}")
+    _known_keys(nom, NOMINAL_KEYS, "nominal", p)
+    nominal_lock(spec, p)
     sha = nom.get("sha256")
     if sha is not None and not (isinstance(sha, str) and len(sha) == 64
                                 and all(c in "0123456789abcdef" for c in sha.lower())):
@@ -327,6 +390,7 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
     joints, blocks = spec.get("joints") or {}, spec.get("block_effects") or []
     if not isinstance(joints, dict) or not isinstance(blocks, list):
         raise ModelError(f"{p}: joints must map 'number:joint' to lists of effects, block_effects be a list")
+    seen: dict = {}
     for key, items in joints.items():
         j = _joint_key(key, names, "joints", p)
         if not isinstance(items, list):
@@ -335,11 +399,13 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
             where = f"joints.{key}[{k}]"
             item = _item(item, where, p)
             eff = _per_joint_effect(item, where, p) or _model_effect(model, item, where, p)
+            _once(seen, eff, (j,), names, where, p)
             out.append((eff, (j,), _parameters(item, eff, where, p)))
     for k, item in enumerate(blocks):
         where = f"block_effects[{k}]"
-        eff = _model_effect(model, _item(item, where, p), where, p)
+        eff = _model_effect(model, _item(item, where, p, BLOCK_EFFECT_KEYS), where, p)
         js = _joint_numbers(item.get("joints"), len(names), f"{where}.joints", p)
+        _once(seen, eff, tuple(x - 1 for x in js), names, where, p)
         if "base_parameters" in item:
             bp = item["base_parameters"]
             if not isinstance(bp, list) or not all(isinstance(b, dict) and "name" in b and "delta" in b for b in bp):
@@ -347,6 +413,9 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
             if [b["name"] for b in bp] != list(eff.param_names):
                 raise ModelError(f"{p}: the written base parameters differ from the model's ({len(bp)} vs "
                                  f"{len(eff.param_names)}): another URDF or other locks")
+            for b, unit in zip(bp, eff.param_units):
+                _known_keys(b, BASE_PARAMETER_KEYS, f"{where}.base_parameters.{b['name']}", p)
+                _stderr_and_unit(b, unit, f"{where}.base_parameters.{b['name']}", p)
             th = np.array([_number(b["delta"], f"{where}.base_parameters.{b['name']}.delta", p) for b in bp])
         else:
             th = _parameters(item, eff, where, p)
@@ -502,5 +571,5 @@ def _write_outputs(res: DiagnosisResult, out: Path, nominal: dict | None) -> lis
 
 
 __all__ = ["text_summary", "augmented_model", "read_model_file", "load_augmented_model", "signal_settings",
-           "fitted_domain", "fitted_motion", "urdf_nominal_spec", "MODEL_FILE_FORMAT", "before_after_figure",
-           "locate_figure", "figures", "write_outputs"]
+           "nominal_lock", "fitted_domain", "fitted_motion", "urdf_nominal_spec", "MODEL_FILE_FORMAT",
+           "before_after_figure", "locate_figure", "figures", "write_outputs"]

@@ -29,6 +29,12 @@ first order the tilt adds
 g(q; a) the generalized gravity of the URDF links under the acceleration field a [N m]. A tilt is not a change of
 inertial parameters: on a joint whose axis is parallel to the URDF's gravity (an arm's first joint) g(q; -|g| u) is
 zero for every q, and g(q; |g| e_k) is not.
+
+Plausible logs (:meth:`UrdfModel.check_log`). A log whose positions leave a joint's URDF ``<limit lower upper>`` by
+more than :data:`POSITION_LIMIT_MARGIN_FRACTION` of the range plus :data:`POSITION_LIMIT_MARGIN` (degrees given as
+rad), or whose torque exceeds :data:`EFFORT_LIMIT_FACTOR` times the joint's ``<limit effort>`` (mN m given as N m), is
+in another unit than the model: refused with one :class:`~veloce_pin.exceptions.DataError` line naming the log and the
+joint. A joint without limits (lower >= upper, continuous) or without an effort (0) is not checked.
 """
 
 from __future__ import annotations
@@ -44,13 +50,26 @@ from scipy.linalg import qr
 
 from veloce_pin.diagnosis.effects import Effect
 from veloce_pin.dynamics.base_params import BaseParameters
-from veloce_pin.exceptions import ModelError
+from veloce_pin.exceptions import DataError, ModelError
 from veloce_pin.measurement.signals import Signals
 from veloce_pin.robot.urdf_check import check_urdf_tree
 
 PARAM_KINDS = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
 PARAM_UNITS = ("kg", "kg m", "kg m", "kg m", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2")
 _POSITIVE_KINDS = {"m", "I_xx", "I_yy", "I_zz"}
+
+#: margin beyond a joint's URDF position limits, as a fraction of the range [-] plus :data:`POSITION_LIMIT_MARGIN`
+#: [rad or m], within which a logged position is still credible (module doc). ASSUMPTION: 10 % + 0.1 rad: a real
+#: log stays inside the limits (KUKA LWR4+ FloBaRoID runs and Franka Panda Gaz 2019: at least 5.6 % of the range
+#: inside the nearest limit), an encoder offset or a URDF with slightly narrow limits moves it by less; degrees given
+#: as rad leave a +-170 degree joint by 57 times its range
+POSITION_LIMIT_MARGIN_FRACTION = 0.10
+POSITION_LIMIT_MARGIN = 0.1
+#: largest credible |tau| / URDF ``<limit effort>`` [-] of a logged torque (module doc). ASSUMPTION: 3: a URDF's
+#: effort is the rated (continuous or peak) actuator torque, a real log stays below it (KUKA and Panda logs: at most
+#: 0.44 of it), a collision or a peak rating below the motor's short-time torque adds less than a factor 3; mN m
+#: given as N m is a factor 1000
+EFFORT_LIMIT_FACTOR = 3.0
 
 
 def example_robot_data_dir() -> Path:
@@ -205,6 +224,32 @@ class UrdfModel:
             raise ModelError(f"{self.urdf_path.name}: the log has {q.shape[1]} joints, the model has {self.n} "
                              f"({', '.join(self.joint_names)}); lock the extra joints with --lock")
         return q
+
+    def check_log(self, log, source: str = "log") -> None:
+        """Raise :class:`DataError` if the log's positions ``q_rad`` (N, n) [rad or m] leave a joint's URDF limits by
+        more than the margin or its torques ``tau_Nm`` (N, n) [N m or N] exceed :data:`EFFORT_LIMIT_FACTOR` times the
+        joint's effort (module doc); ``source`` names the log in the line. The log's joint k is the model's k-th."""
+        q, tau = self._check(log.q_rad), np.atleast_2d(np.asarray(log.tau_Nm, dtype=float))
+        for k, (iq, nq) in enumerate(self._qmap):
+            jid = k + 1
+            name = self.joint_names[k]
+            unit, force = ("m", "N") if self.model.joints[jid].shortname().startswith("JointModelP") else ("rad", "N m")
+            lo, hi = float(self.model.lowerPositionLimit[iq]), float(self.model.upperPositionLimit[iq])
+            if nq == 1 and np.isfinite(lo) and np.isfinite(hi) and lo < hi:
+                margin = POSITION_LIMIT_MARGIN_FRACTION * (hi - lo) + POSITION_LIMIT_MARGIN
+                i = int(np.argmax(np.maximum(lo - q[:, k], q[:, k] - hi)))
+                if not lo - margin <= q[i, k] <= hi + margin:
+                    raise DataError(f"{source}: joint {k + 1} ('{name}') reaches q{k + 1} = {q[i, k]:.4g} {unit} (data "
+                                    f"row {i + 1}), outside its URDF limits [{lo:.4g}, {hi:.4g}] {unit} by more than "
+                                    f"{margin:.3g} {unit}: positions in another unit (degrees given as rad?)")
+            effort = float(self.model.effortLimit[self.model.joints[jid].idx_v])
+            if np.isfinite(effort) and effort > 0:
+                i = int(np.argmax(np.abs(tau[:, k])))
+                if abs(tau[i, k]) > EFFORT_LIMIT_FACTOR * effort:
+                    raise DataError(f"{source}: joint {k + 1} ('{name}') reaches tau{k + 1} = {tau[i, k]:.4g} {force} "
+                                    f"(data row {i + 1}), {abs(tau[i, k]) / effort:.3g} times its URDF effort limit "
+                                    f"{effort:g} {force} (credible: {EFFORT_LIMIT_FACTOR:g} times): torques in another "
+                                    f"unit (mN m given as N m?)")
 
     # -- dynamics ------------------------------------------------------------------------------
     def rnea(self, q_rad, dq_rad_s, ddq_rad_s2) -> np.ndarray:
@@ -392,4 +437,5 @@ class GravityDirection(Effect):
 
 
 __all__ = ["UrdfModel", "RigidBodyParameters", "GravityDirection", "BaseParameters", "example_robot_data_dir",
-           "resolve_urdf", "check_urdf", "PARAM_KINDS", "PARAM_UNITS"]
+           "resolve_urdf", "check_urdf", "PARAM_KINDS", "PARAM_UNITS", "POSITION_LIMIT_MARGIN_FRACTION",
+           "POSITION_LIMIT_MARGIN", "EFFORT_LIMIT_FACTOR"]

@@ -63,6 +63,14 @@ __all__ = ["DEFAULT_DURATION_S", "DEFAULT_MAX_FREQUENCY_HZ", "DEFAULT_BOX", "CON
            "design_exciting_trajectory"]
 
 DEFAULT_BOX = (0.10, 0.10, 0.10, 1.0)  # |X - home| [m, m, m, rad]
+#: fewest samples of the optimisation grid per period of the highest harmonic [-]. ASSUMPTION: 4 (twice Nyquist:
+#: a constraint peak between two samples is missed by at most 1 - cos(45 deg) = 29 % of its harmonic's
+#: amplitude); a coarser grid leaves the motion between its samples unconstrained
+GRID_SAMPLES_PER_PERIOD = 4
+#: most harmonics of an exciting trajectory [-]. ASSUMPTION: 100 (e.g. 1.5 Hz over 67 s); the optimisation's cost
+#: grows with the square of the coefficient count (4 x 2H), and its null space of the rest conditions is a dense
+#: 2H x 2H factorisation
+MAX_HARMONICS = 100
 
 
 @dataclass(frozen=True)
@@ -203,7 +211,7 @@ class ExcitationResult:
 
 
 def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float = DEFAULT_DURATION_S, *,
-                               max_frequency_hz: float = DEFAULT_MAX_FREQUENCY_HZ, n_grid: int = 150,
+                               max_frequency_hz: float = DEFAULT_MAX_FREQUENCY_HZ, n_grid: int | None = None,
                                box=DEFAULT_BOX, reach_margin: float = 0.05, cond_max: float = 20.0,
                                torque_fraction: float = 0.5, seed: int = 0, max_iter: int = 200,
                                dt_s: float | None = None, objective=None,
@@ -220,8 +228,10 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
     ``objective_name`` describes it in the result's metadata. Non-finite values (a step out of the
     workspace) are rejected like the default criterion's.
 
-    ``duration_s`` T [s]; H = max(2, round(``max_frequency_hz`` T)) harmonics; ``n_grid`` samples
-    of the objective / constraint grid; ``seed`` of the random start (amplitudes ~1 cm / 0.05 rad).
+    ``duration_s`` T [s]; H = max(2, round(``max_frequency_hz`` T)) harmonics, at most
+    :data:`MAX_HARMONICS`; ``n_grid`` samples of the objective / constraint grid (None: the larger of 150 and
+    :data:`GRID_SAMPLES_PER_PERIOD` H; fewer than that is refused); ``seed`` of the random start (amplitudes
+    ~1 cm / 0.05 rad).
 
     The random start draws the free Fourier coefficients z ~ N(0, (0.01 m)^2) per translation and
     N(0, (0.05 rad)^2) for alpha, not states with
@@ -233,8 +243,19 @@ def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float 
     p = default_params() if p is None else p
     if not duration_s > 0:
         raise ArgumentError(f"duration_s must be > 0 s, got {duration_s}")
+    if not (math.isfinite(max_frequency_hz) and max_frequency_hz > 0):
+        raise ArgumentError(f"max_frequency_hz must be a positive finite number [Hz], got {max_frequency_hz}")
     dt = p.control.period_s if dt_s is None else dt_s
     H = max(2, int(round(max_frequency_hz * duration_s)))
+    if H > MAX_HARMONICS:
+        raise ArgumentError(f"{H} harmonics (max frequency {max_frequency_hz:g} Hz x duration {duration_s:g} s): at "
+                            f"most {MAX_HARMONICS}; lower the frequency or the duration")
+    n_grid = max(150, GRID_SAMPLES_PER_PERIOD * H) if n_grid is None else n_grid
+    if GRID_SAMPLES_PER_PERIOD * H > n_grid:
+        raise ArgumentError(f"{H} harmonics (max frequency {max_frequency_hz:g} Hz x duration {duration_s:g} s) need "
+                            f">= {GRID_SAMPLES_PER_PERIOD * H} samples of the optimisation grid, which has {n_grid}: "
+                            f"between its samples the constraints would go unchecked; lower the frequency or the "
+                            f"duration (f T <= {n_grid // GRID_SAMPLES_PER_PERIOD})")
     N = rest_null_space(H)  # (2H, m)
     m = N.shape[1]
     home = K.home_pose(p)

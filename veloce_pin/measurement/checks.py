@@ -20,7 +20,13 @@ line naming the joint and the bound (:class:`veloce_pin.exceptions.DataError`):
   moves has no velocity to fit) or ``"none"`` (a written model applied to a log, which may be at rest);
 * torque: a moving joint's torque is not the same value at every sample (a channel that recorded nothing; only the
   scored joints, ``Log.scored_joints``, are checked: an unscored joint, e.g. a torso without a torque sensor, may
-  have none), and not every torque of the log is zero; a measured velocity likewise varies on a moving joint.
+  have none), and not every torque of the log is zero; a measured velocity likewise varies on a moving joint;
+* a measured velocity is on the scale of the positions' time derivative: per moving joint, the scale
+  s = sum(v^2) / sum(v d) of the logged velocity v against the finite difference d of the positions (central, within
+  each segment; s is the inverse of the least-squares slope of d on v, so the noise the differencing adds to d
+  averages out) lies in [:data:`MIN_VELOCITY_SCALE`, :data:`MAX_VELOCITY_SCALE`]. A scale check, not a sample by
+  sample one: a filtered or slightly delayed velocity keeps s near 1, a velocity in another unit (deg/s against rad,
+  rad/s against degrees), another joint's channel or a wrong sign does not.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.measurement.filtering import window_bounds
 
 __all__ = ["MIN_SAMPLES", "MAX_ABS_TORQUE_NM", "MAX_ABS_POSITION", "MAX_JOINT_SPEED_RAD_S", "MIN_JOINT_RANGE_RAD",
-           "check_excitation"]
+           "MIN_VELOCITY_SCALE", "MAX_VELOCITY_SCALE", "velocity_scale", "check_excitation"]
 
 #: fewest samples of a log [-]: a 3rd-degree local polynomial per joint plus held-out data needs a few tens
 MIN_SAMPLES = 50
@@ -53,6 +59,25 @@ MAX_JOINT_SPEED_RAD_S = 200.0
 #: smallest peak-to-peak joint motion that counts as motion [rad]. ASSUMED bound: 10 counts of VELOCE's encoder
 #: (5000 pulses/rev x 4 = 20000 counts/rev, 3.1e-4 rad a count); below it the joint is at rest up to quantisation
 MIN_JOINT_RANGE_RAD = 10 * 2 * np.pi / 20000
+
+#: band [-] of the scale s of a logged velocity against the finite-difference derivative of the logged positions
+#: (module doc). ASSUMPTION: [0.5, 2]: the real logs' velocities (KUKA LWR4+ FloBaRoID runs, Franka Panda Gaz 2019)
+#: give s = 1.001-1.004, and a filter or a delay lowers <v, d> by cos(omega delay) only (s = 2 at a phase lag of
+#: 60 degrees); a unit error is a factor 57 (deg against rad), 1000 (mrad) or 2 pi (rev), a sign error negative
+MIN_VELOCITY_SCALE = 0.5
+MAX_VELOCITY_SCALE = 2.0
+
+
+def velocity_scale(t_s, q, dq, segments=None) -> np.ndarray:
+    """(n,) scale s = sum(v^2) / sum(v d) [-] of the logged velocities ``dq`` (N, n) [rad/s] against the central
+    finite difference d = dq/dt of the positions ``q`` (N, n) [rad] at the time stamps ``t_s`` (N,) [s], each segment
+    (``segments``: (start, stop) sample ranges, None: one) differenced on its own (module doc). 1 for a velocity
+    that is the positions' derivative; inf or negative where sum(v d) <= 0."""
+    t, q, dq = np.asarray(t_s, dtype=float), np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
+    d = np.vstack([np.gradient(q[a:b], t[a:b], axis=0) for a, b in (segments or [(0, t.size)])])
+    vv, vd = np.sum(dq * dq, axis=0), np.sum(dq * d, axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(vd > 0, vv / np.where(vd > 0, vd, 1.0), -np.inf)
 
 
 def check_excitation(log, *, n_joints: int | None = None, window_s: float | None = None, degree: int = 3,
@@ -140,3 +165,14 @@ def check_excitation(log, *, n_joints: int | None = None, window_s: float | None
             j = int(np.argmax(flat))
             raise DataError(f"{source}: {label}{j + 1} is {float(a[0, j]):.6g} {unit} at every sample while joint "
                             f"{j + 1} moves: no {what} was recorded on it{why}")
+    if dq is not None and moving.any():  # the measured velocity's scale against the positions' derivative
+        s = velocity_scale(t, q, dq, segments)
+        off = moving & ~((s >= MIN_VELOCITY_SCALE) & (s <= MAX_VELOCITY_SCALE))
+        if off.any():
+            j = int(np.argmax(off))
+            what = (f"is {s[j]:.3g} times the time derivative of q{j + 1}" if np.isfinite(s[j]) else
+                    f"does not follow the time derivative of q{j + 1} (opposite sign or unrelated)")
+            raise DataError(f"{source}: the measured velocity dq{j + 1} {what} (s = sum(v^2)/sum(v d) over the log, "
+                            f"d the positions' finite-difference derivative; credible {MIN_VELOCITY_SCALE:g}.."
+                            f"{MAX_VELOCITY_SCALE:g}): velocities in another unit than the positions, or another "
+                            f"joint's channel")

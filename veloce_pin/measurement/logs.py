@@ -492,6 +492,63 @@ def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | 
                joint_names=None if joint_names is None else tuple(joint_names))
 
 
+#: Longest control period [s] a log sidecar's ``control_period_s`` may give. ASSUMPTION: 0.1 s; a joint-torque
+#: control loop runs at 10 Hz or faster (VELOCE at 1 kHz, industrial arms at 125 Hz .. 8 kHz, and the simulator
+#: with the published gains diverges from 0.01 s on), so a larger value is a period in ms written as s.
+MAX_CONTROL_PERIOD_S = 0.1
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _in_range(high: float):
+    """A test: a number (not a bool) > 0 and <= ``high`` (NaN and infinities fail)."""
+    return lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v <= high
+
+
+def _check_sidecar(meta: dict, sc: Path) -> None:
+    """The settings a log sidecar gives (the keys :func:`veloce_pin.sim.experiment.run` writes), checked key by key
+    when present: one :class:`LogFormatError` naming the sidecar and the key. The scenario (its payload), the
+    encoder resolution and the model convention are read by the diagnosis' replay; the gains, the control period,
+    the sub-steps, the engine, the rods and the plant file describe the run and must be values it could have had
+    (the plant file by the plant file's own rules, :func:`veloce_pin.sim.plant.plant_config`). Other keys (notes,
+    a trajectory, a column mapping) are the user's."""
+    from veloce_pin.dynamics.settings import CONVENTIONS, FOREARM_MODES
+    from veloce_pin.params import MAX_PARAMETER_MAGNITUDE
+    from veloce_pin.sim.settings import ENGINES
+
+    rules = {  # key: (test, what a valid value is)
+        "scenario": (lambda v: v is None or (not isinstance(v, bool) and v in (1, 2)),
+                     "a run of the paper's scenarios is 1 or 2 (a number), any other run has none (null)"),
+        "encoder_counts_per_rev": (lambda v: v is None or (_is_int(v) and v >= 0),
+                                   "the run's encoder resolution is an integer >= 0 counts per revolution (0: exact "
+                                   "encoders, as a plant file's noise.encoder_counts_per_rev) or null (the model's)"),
+        "kp_Nm_rad": (_in_range(MAX_PARAMETER_MAGNITUDE),
+                      f"the run's proportional gain is a number > 0 and <= {MAX_PARAMETER_MAGNITUDE:g} N m/rad"),
+        "kv_Nms_rad": (_in_range(MAX_PARAMETER_MAGNITUDE),
+                       f"the run's derivative gain is a number > 0 and <= {MAX_PARAMETER_MAGNITUDE:g} N m s/rad"),
+        "control_period_s": (_in_range(MAX_CONTROL_PERIOD_S),
+                             f"the run's control period is a number > 0 and <= {MAX_CONTROL_PERIOD_S:g} s (in "
+                             "seconds, not ms)"),
+        "substeps": (lambda v: _is_int(v) and v >= 1, "the integrator's sub-steps per control period are an "
+                                                       "integer >= 1"),
+        "convention": (lambda v: isinstance(v, str) and v in CONVENTIONS,
+                       f"the model convention is one of {', '.join(CONVENTIONS)}"),
+        "engine": (lambda v: isinstance(v, str) and v in ENGINES, f"the engine is one of {', '.join(ENGINES)}"),
+        "forearm": (lambda v: isinstance(v, str) and v in FOREARM_MODES,
+                    f"the forearm rods are one of {', '.join(FOREARM_MODES)}"),
+        "plant_file": (lambda v: isinstance(v, dict), "the run's plant file is a JSON object (plant-file keys)"),
+    }
+    for key, (ok, what) in rules.items():
+        if key in meta and not ok(meta[key]):
+            raise LogFormatError(f"{sc}: '{key}' is {meta[key]!r:.60}; {what}")
+    if "plant_file" in meta:
+        from veloce_pin.sim.plant import plant_config
+
+        plant_config(meta["plant_file"], source=f"{sc}: 'plant_file'")
+
+
 def _read_sidecar(path: Path) -> dict:
     sc = sidecar_path(path)
     if not sc.is_file():
@@ -499,10 +556,7 @@ def _read_sidecar(path: Path) -> dict:
     meta = files.read_document(sc, "JSON sidecar", LogFormatError)
     if not isinstance(meta, dict):
         raise LogFormatError(f"{sc}: the sidecar must hold a JSON object, got {type(meta).__name__}")
-    scenario = meta.get("scenario")  # the payload of the run follows from it: not guessed from a wrong value
-    if scenario is not None and (isinstance(scenario, bool) or scenario not in (1, 2)):
-        raise LogFormatError(f"{sc}: 'scenario' is {scenario!r}; a run of the paper's scenarios is 1 or 2 (a number), "
-                             "any other run has none (null)")
+    _check_sidecar(meta, sc)
     return meta
 
 

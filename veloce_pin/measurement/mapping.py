@@ -15,7 +15,9 @@ A mapping takes schema columns (``t_s``, ``qK_rad``, ``tauK_Nm``, ``dqK_rad_s``,
 Short keys are accepted: ``t`` (``t_s``), ``qK`` (``qK_rad``), ``dqK`` (``dqK_rad_s``), ``tauK``
 (``tauK_Nm``), ``qrefK`` (``qrefK_rad``). A per-column entry wins over a pattern for the same schema
 column; two per-column entries (or two patterns) of one schema column, e.g. ``q1`` and ``q1_rad``, are an error.
-A key that is not a schema column is an error (it would be read into nothing).
+A key that is not a schema column is an error (it would be read into nothing). One column of your CSV read into two
+schema columns (``q{i}: "pos_{i-1}"`` and ``tau{i}: "pos_{i-1}"``, a copy-paste slip: the torques would be the
+angles) is an error naming both entries.
 
 A joint selection (``--joints 1-6``, ``--joints 1 2 4``, ``--joints a1 a2`` with joint names) is
 resolved by :func:`parse_joint_selection` to 0-based joint indices.
@@ -127,6 +129,7 @@ def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: s
     explicit: dict[str, MappedColumn] = {}
     patterned: dict[str, MappedColumn] = {}
     owner: dict[str, str] = {}  # schema column (or pattern) -> the one key that maps it
+    entry: dict[str, str] = {}  # expanded schema column -> the key that maps it
     for key, spec in mapping.items():
         if key == "n_joints":
             continue
@@ -145,6 +148,7 @@ def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: s
                 raise LogFormatError(f"{source}: missing column '{src}' (mapped to '{target}' by {map_source})")
             explicit[target] = (target, src, _number(where, "scale", scale, None),
                                 _number(where, "offset", offset, None))
+            entry[target] = key
             continue
         if not _SHIFT.search(src):
             raise LogFormatError(f"{where}: a pattern key needs {{i}} (or {{i-1}}...) in its column")
@@ -158,12 +162,20 @@ def expand_mapping(mapping: Mapping[str, Any], columns: Sequence[str], source: s
                 break
             tgt = _fill(target, i)
             patterned[tgt] = (tgt, col, _number(where, "scale", scale, i), _number(where, "offset", offset, i))
+            entry.setdefault(tgt, key)  # a per-column entry wins over a pattern (module doc)
             i += 1
         for what, v in (("scale", scale), ("offset", offset)):  # one value per joint, no more
             if isinstance(v, (list, tuple)) and len(v) != i - 1:
                 raise LogFormatError(f"{where}: {len(v)} {what}s for the {i - 1} joint(s) the pattern expands to "
                                      f"(one per joint)")
     patterned.update(explicit)
+    reader: dict[str, str] = {}  # your column -> the schema column that reads it
+    for tgt, src, _, _ in patterned.values():  # one column of yours is one quantity (module doc)
+        first = reader.setdefault(src, tgt)
+        if first != tgt:
+            a, b = (f"'{entry[c]}'" + ("" if entry[c] == c else f" ({c})") for c in (first, tgt))
+            raise LogFormatError(f"{map_source}: mapping entries {a} and {b} both read the column '{src}' of "
+                                 f"{source}: one column is one quantity (a copy-paste slip?)")
     return list(patterned.values())
 
 

@@ -14,15 +14,16 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from veloce_pin.exceptions import ModelError
+from veloce_pin.measurement.readers import parse_number
 
 __all__ = ["check_urdf_tree"]
 
 
 def _finite(text: str | None, n: int) -> np.ndarray | None:
     """The ``n`` numbers of a URDF attribute, or None if it is anything but ``n`` finite numbers (missing, words,
-    NaN, inf, another count)."""
+    NaN, inf, another count, or what urdfdom does not read as a number: ``1_0``, non-ASCII digits)."""
     try:
-        v = np.array((text or "").split(), dtype=float)
+        v = np.array([parse_number(w) for w in (text or "").split()], dtype=float)
     except ValueError:
         return None
     return v if v.shape == (n,) and np.isfinite(v).all() else None

@@ -345,9 +345,9 @@ def read_trajectory_csv(path, p: VeloceParams | None = None) -> Trajectory:
                              f"after {t[k]:.9g} s); a trajectory needs "
                              + (f"one sample per control period, {period:.9g} s" if p is not None else
                                 f"a uniform sampling (its first step is {period:.9g} s)"))
-    _check_derivatives(path, t, a[:, 1:13])
-    if p is not None:
+    if p is not None:  # an unreachable pose is named before a derivative that does not fit it
         K.reachable_rows(p, a[:, 1:5], path)
+    _check_derivatives(path, t, a[:, 1:13])
     meta.setdefault("source", path)
     return Trajectory(t, a[:, 1:5], a[:, 5:9], a[:, 9:13], meta=meta)
 
@@ -356,8 +356,11 @@ def _check_derivatives(path, t: np.ndarray, cols: np.ndarray) -> None:
     """The velocity and acceleration columns must be the derivatives of the positions (the controllers feed them
     forward as such): on the interior samples, |X' - dX/dt| within :data:`MAX_DERIVATIVE_MISMATCH` of the column's
     peak, likewise X'' against dX'/dt, dX/dt being the central difference or, where the path's derivative jumps (the
-    acceleration at a segment's junction), one of the one-sided ones; else one LogFormatError names the file, the
-    column and the data row."""
+    acceleration at a segment's junction), one of the one-sided ones; and every one-sided difference (the slope
+    between two samples) within the same bound of the column at one of its two samples: a one-sided difference is
+    allowed for a derivative that jumps, not for a position that does (a step of X between two samples, under a
+    derivative column of zeros, matches the flat side of it at every sample). Else one LogFormatError names the file,
+    the column and the data row. An all-zero derivative column is a value, not "not given": it must fit too."""
     if t.size < 5:
         return
     with np.errstate(all="ignore"):
@@ -367,9 +370,20 @@ def _check_derivatives(path, t: np.ndarray, cols: np.ndarray) -> None:
             back, fwd = np.diff(x)[:-1] / np.diff(t)[:-1], np.diff(x)[1:] / np.diff(t)[1:]
             scale = max(float(np.max(np.abs(given))), float(np.max(np.abs(fd))), 1e-9)
             err = np.minimum(np.abs(given - fd), np.minimum(np.abs(given - back), np.abs(given - fwd)))
-            if not float(np.max(err)) <= MAX_DERIVATIVE_MISMATCH * scale:
+            # the slope between samples i and i + 1 (i = 0 .. N-2) against the column at either sample
+            slope, col = np.diff(x) / np.diff(t), cols[:, 4 + k]
+            step_err = np.minimum(np.abs(col[:-1] - slope), np.abs(col[1:] - slope))
+            bound = MAX_DERIVATIVE_MISMATCH * scale
+            if not float(np.max(err)) <= bound:
                 i = int(np.argmax(err))
-                name, of = TRAJECTORY_COLUMNS[5 + k], TRAJECTORY_COLUMNS[1 + k]
-                raise LogFormatError(f"{path}: column '{name}', data row {i + 2}: {given[i]:.6g} is not the time "
-                                     f"derivative of '{of}' ({fd[i]:.6g} by finite differences; the columns must be "
-                                     f"consistent within {100 * MAX_DERIVATIVE_MISMATCH:g} % of the peak)")
+                value, diff_i, row = given[i], fd[i], i + 2
+            elif not float(np.max(step_err)) <= bound:
+                i = int(np.argmax(step_err))
+                row = i + 1 if abs(col[i] - slope[i]) > abs(col[i + 1] - slope[i]) else i + 2
+                value, diff_i = col[row - 1], slope[i]
+            else:
+                continue
+            name, of = TRAJECTORY_COLUMNS[5 + k], TRAJECTORY_COLUMNS[1 + k]
+            raise LogFormatError(f"{path}: column '{name}', data row {row}: {value:.6g} is not the time "
+                                 f"derivative of '{of}' ({diff_i:.6g} by finite differences; the columns must be "
+                                 f"consistent within {100 * MAX_DERIVATIVE_MISMATCH:g} % of the peak)")

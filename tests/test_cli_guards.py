@@ -1,0 +1,144 @@
+"""Command-line guards common to every sub-command: an output file that is one of the inputs is refused before any
+work (the input is left byte for byte), a usage error is one line, structured inputs nested absurdly deep, option
+values whose cost or meaning is absurd, a run compared with itself, URDF numbers urdfdom does not read and model
+torques beyond the credible bound each get one line, exit 2. Each test writes its own inputs into ``tmp_path``."""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+import pytest
+from cli_checks import ONE_JOINT_URDF, fails  # tests/ helper
+
+from veloce_pin.cli import main
+from veloce_pin.files import MAX_DOCUMENT_DEPTH, read_document
+from veloce_pin.measurement.logs import Log, write_log
+
+
+def _digest(path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _one_joint_log(path, n=600, dt_s=5e-3):
+    """A one-joint log (its sidecar written too): q = 0.8 sin(2 pi 0.5 t) [rad], tau = 0.2 sin q + friction [N m]."""
+    t = np.arange(n) * dt_s
+    q = 0.8 * np.sin(2 * np.pi * 0.5 * t)[:, None]
+    dq = (0.8 * 2 * np.pi * 0.5 * np.cos(2 * np.pi * 0.5 * t))[:, None]
+    write_log(path, Log(t, q, 0.2 * np.sin(q) + 0.05 * np.tanh(dq / 0.01), dq_rad_s=dq))
+    return path
+
+
+@pytest.fixture
+def one(tmp_path):
+    urdf = tmp_path / "one.urdf"
+    urdf.write_text(ONE_JOINT_URDF)
+    return _one_joint_log(tmp_path / "log.csv"), urdf
+
+
+@pytest.mark.parametrize("target", ["log", "sidecar", "urdf"])
+def test_an_output_naming_an_input_is_refused_and_the_input_kept(one, target, capsys):
+    log, urdf = one
+    victim = {"log": log, "sidecar": log.with_name(log.name + ".json"), "urdf": urdf}[target]
+    before = _digest(victim)
+    if target == "urdf":  # checked before the command runs: whatever the command, nothing is read or written
+        line = fails(capsys, "diagnose", log, "--urdf", urdf, "--suggest-experiment", urdf)
+    else:
+        line = fails(capsys, "identify", log, "--out", victim)
+    assert str(victim) in line and "is the input" in line, line
+    assert _digest(victim) == before
+
+
+def test_simulate_onto_its_own_trajectory_is_refused(tmp_path, capsys):
+    traj = tmp_path / "traj.csv"
+    assert main(["excite", "--out", str(traj), "--duration", "2", "--max-iter", "3"]) == 0
+    capsys.readouterr()
+    before = _digest(traj)
+    line = fails(capsys, "simulate", "--trajectory", traj, "--out", traj)
+    assert "--out" in line and "--trajectory" in line and "is the input" in line, line
+    assert _digest(traj) == before
+
+
+def test_params_written_onto_the_file_read_is_refused(tmp_path, capsys):
+    p = tmp_path / "p.yaml"
+    assert main(["params", "--write", str(p)]) == 0
+    capsys.readouterr()
+    before = _digest(p)
+    line = fails(capsys, "excite", "--params", p, "--out", p, "--duration", "2", "--max-iter", "2")
+    assert "--params" in line and "is the input" in line, line
+    assert _digest(p) == before
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["identify", "x.csv", "--degree", "2.5"], ("argument --degree", "invalid int value", "--help")),
+    (["diagnose"], ("required", "LOG")),
+    (["no-such-command"], ("invalid choice",)),
+])
+def test_a_usage_error_is_one_line(argv, words, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and len(err.splitlines()) == 1, err
+    assert all(w in err for w in words), err
+
+
+@pytest.mark.parametrize("suffix", [".yaml", ".json"])
+def test_a_document_nested_thousands_deep_is_one_line(suffix, tmp_path, capsys):
+    p = tmp_path / f"deep{suffix}"
+    p.write_text("[" * 5000 + "]" * 5000)
+    line = fails(capsys, "params", "--params", p)
+    assert str(p) in line and f"deeper than {MAX_DOCUMENT_DEPTH}" in line, line
+    ok = tmp_path / f"ok{suffix}"  # at the limit: read
+    ok.write_text("[" * MAX_DOCUMENT_DEPTH + "]" * MAX_DOCUMENT_DEPTH)
+    assert read_document(ok, "test", ValueError) is not None
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["compare-models", "--n-random", "1000000000"], ("--n-random", "<= 1000000")),
+    (["excite", "--out", "{d}/t.csv", "--duration", "1e6"], ("harmonics", "at most 100")),
+    (["excite", "--out", "{d}/t.csv", "--max-frequency", "inf"], ("--max-frequency", "finite")),
+    (["compare-runs", "{log}", "{log2}", "--seed", "-1"], ("--seed", ">= 0")),
+    (["compare-runs", "{log}", "{log2}", "--surrogates", "1000000000"], ("--surrogates", "<= 100000")),
+    (["compare-runs", "{log}", "{log}"], ("given twice", "compared with itself")),
+])
+def test_absurd_option_values_are_one_line(argv, words, one, tmp_path, capsys):
+    log, _ = one
+    log2 = _one_joint_log(tmp_path / "log2.csv")
+    args = [a.format(d=tmp_path, log=log, log2=log2) for a in argv]
+    line = fails(capsys, *args)
+    assert all(w in line for w in words), line
+    assert not (tmp_path / "t.csv").exists()
+
+
+def test_an_excitation_grid_too_coarse_for_its_harmonics_is_refused():
+    from veloce_pin.exceptions import ArgumentError
+    from veloce_pin.identification.excitation import GRID_SAMPLES_PER_PERIOD, design_exciting_trajectory
+
+    with pytest.raises(ArgumentError, match=f"need >= {GRID_SAMPLES_PER_PERIOD * 9} samples"):
+        design_exciting_trajectory(None, 6.0, n_grid=GRID_SAMPLES_PER_PERIOD * 9 - 1, max_iter=1)
+
+
+@pytest.mark.parametrize("mass, words", [("1_0", ("link 'arm'", "mass '1_0'")),
+                                         ("3e10", ("joint 1", "above the credible"))])
+def test_urdf_numbers_urdfdom_misreads_or_absurd_torques_are_one_line(mass, words, one, tmp_path, capfd):
+    log, _ = one
+    urdf = tmp_path / "bad.urdf"
+    urdf.write_text(ONE_JOINT_URDF.replace('<mass value="1"/>', f'<mass value="{mass}"/>'))
+    line = fails(capfd, "diagnose", log, "--urdf", urdf, "--out", tmp_path / "d")
+    assert all(w in line for w in words), line
+    assert not (tmp_path / "d").exists()
+
+
+def test_torque_above_the_credible_bound_names_the_row(tmp_path, capsys):
+    states = tmp_path / "states.csv"
+    cols = ["x_m", "y_m", "z_m", "alpha_rad", "dx_m_s", "dy_m_s", "dz_m_s", "dalpha_rad_s",
+            "ddx_m_s2", "ddy_m_s2", "ddz_m_s2", "ddalpha_rad_s2"]
+    from veloce_pin.params import default_params
+    from veloce_pin.robot.kinematics import home_pose
+
+    home = home_pose(default_params())
+    rows = [list(home) + [0.0] * 8, list(home) + [1e8, 0, 0, 0] + [0.0] * 4]
+    states.write_text(",".join(cols) + "\n" + "\n".join(",".join(f"{v:.9g}" for v in r) for r in rows) + "\n")
+    line = fails(capsys, "torque", "--model", "gamma2", "--states", states, "--out", tmp_path / "tau.csv")
+    assert "data row 2" in line and "credible" in line, line
+    assert not (tmp_path / "tau.csv").exists()
