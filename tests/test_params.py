@@ -67,6 +67,10 @@ def _bad(tmp_path, mutate):
      ["actuator_azimuth_deg", "joints 1 and 2", "singular"]),
     (lambda d: d["geometry"].update(actuator_azimuth_deg=[0.0, 90.0, 180.0, 359.5]),
      ["actuator_azimuth_deg", "joints 1 and 4", "0.5 deg"]),
+    # a length in mm written as m, azimuths written in radians (chains 1.6 deg apart): no usable home pose
+    (lambda d: d["geometry"].update(base_radius_m=200.0), ["'geometry'", "cannot reach its own home pose", "chain"]),
+    (lambda d: d["geometry"].update(actuator_azimuth_deg=[0.0, 1.5708, 3.1416, 4.7124]),
+     ["'geometry'", "near-singular at its home pose", "> 100"]),
 ])
 def test_bad_files_name_the_key(tmp_path, mutate, words):
     f = _bad(tmp_path, mutate)

@@ -206,6 +206,7 @@ class VeloceParams:
         self.origin = origin
         for sec in SPEC:
             object.__setattr__(self, sec, _Section(sec, raw[sec]))
+        _check_home_pose(self, origin)
 
     def cached(self, name: str, build):
         """Memoise a quantity derived from these (immutable) parameters, e.g. kinematic frames."""
@@ -380,6 +381,30 @@ MAX_PARAMETER_MAGNITUDE = 1e9
 #: Smallest angle [deg] between two actuators' azimuths. ASSUMED bound: two chains closer than that nearly
 #: coincide, the kinematics is singular (all four at 0 deg made the forward kinematics' Jacobian singular).
 MIN_AZIMUTH_GAP_DEG = 1.0
+#: Largest condition number [-] of J_m at the home pose (:func:`veloce_pin.robot.kinematics.condition_number`,
+#: alpha as the screw height). ASSUMED bound: 100; the published geometry gives 2.6 and the random geometries of the
+#: tests stay near it, while azimuths written in radians (chains 1.6 deg apart) give ~6000: a mechanism that
+#: ill-conditioned at the middle of its workspace is a unit or typing error in the geometry.
+MAX_HOME_CONDITION_NUMBER = 100.0
+
+
+def _check_home_pose(p: "VeloceParams", origin: str) -> None:
+    """The home pose (:func:`veloce_pin.robot.kinematics.home_pose`) must be reachable by every chain and J_m
+    well-conditioned there (:data:`MAX_HOME_CONDITION_NUMBER`); else one :class:`ParameterError` naming ``origin``
+    and the geometry (a length in mm written as m, azimuths in radians)."""
+    from veloce_pin.exceptions import UnreachablePoseError
+    from veloce_pin.robot import kinematics as K
+
+    home = K.home_pose(p)
+    try:
+        cond = float(K.condition_number(p, home))
+    except UnreachablePoseError as exc:
+        raise ParameterError(f"{origin}: 'geometry' cannot reach its own home pose: {exc} (a length in another "
+                             "unit?)") from None
+    if not cond <= MAX_HOME_CONDITION_NUMBER:
+        raise ParameterError(f"{origin}: 'geometry' is near-singular at its home pose (condition number of J_m "
+                             f"{cond:.3g} > {MAX_HOME_CONDITION_NUMBER:g}: azimuths in radians, or a length in "
+                             "another unit?)")
 
 
 def _validate(raw: Mapping[str, Any], origin: str) -> None:
