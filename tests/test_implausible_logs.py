@@ -56,17 +56,21 @@ def kuka_logs():
 def test_positions_in_degrees_are_refused_naming_log_and_joint(tmp_path, capfd):
     log = npz_log(tmp_path / "deg.npz", q_scale=180 / np.pi)
     line = fails(capfd, "diagnose", log, "--urdf", one_joint_urdf(tmp_path))
-    for w in ("deg.npz", "joint 1 ('j1')", "85.94", "[-3, 3] rad", "degrees"):
+    for w in ("deg.npz", "joint 1 ('j1')", "moves over 90.27 rad", "[-3, 3] rad", "degrees"):
         assert w in line, line
 
 
-def test_a_position_just_beyond_a_limit_passes(tmp_path):
-    """Within the margin (10 % of the range + 0.1 rad = 0.7 rad beyond +-3 rad) an encoder offset is no unit error."""
+def test_a_span_just_wider_than_the_range_passes_and_an_offset_is_no_unit_error(tmp_path):
+    """Within the margin (10 % of the range + 0.1 rad: a span up to 6.7 rad on +-3 rad) the span is credible; a
+    motion shifted off the limits (an encoder zero that is not the URDF's, a whole turn) keeps its span and passes."""
     model = UrdfModel(one_joint_urdf(tmp_path))
-    log = load_log(npz_log(tmp_path / "near.npz", q_scale=3.6 / 1.5))
-    model.check_log(log, source="near")
-    with pytest.raises(DataError, match="near: joint 1"):
-        model.check_log(load_log(npz_log(tmp_path / "far.npz", q_scale=3.8 / 1.5)), source="near")
+    span = float(np.ptp(load_log(npz_log(tmp_path / "base.npz")).q_rad))  # of the unscaled log [rad]
+    model.check_log(load_log(npz_log(tmp_path / "near.npz", q_scale=6.6 / span)), source="near")
+    with pytest.raises(DataError, match=r"near: joint 1 .* moves over 6\.8 rad"):
+        model.check_log(load_log(npz_log(tmp_path / "far.npz", q_scale=6.8 / span)), source="near")
+    shifted = load_log(npz_log(tmp_path / "turn.npz"))
+    shifted = Log(shifted.t_s, shifted.q_rad + 2 * np.pi, shifted.tau_Nm, dq_rad_s=shifted.dq_rad_s)
+    model.check_log(shifted, source="turn")
 
 
 def test_torques_in_mNm_are_refused_naming_log_joint_and_effort(tmp_path, capfd):

@@ -30,11 +30,14 @@ g(q; a) the generalized gravity of the URDF links under the acceleration field a
 inertial parameters: on a joint whose axis is parallel to the URDF's gravity (an arm's first joint) g(q; -|g| u) is
 zero for every q, and g(q; |g| e_k) is not.
 
-Plausible logs (:meth:`UrdfModel.check_log`). A log whose positions leave a joint's URDF ``<limit lower upper>`` by
-more than :data:`POSITION_LIMIT_MARGIN_FRACTION` of the range plus :data:`POSITION_LIMIT_MARGIN` (degrees given as
-rad), or whose torque exceeds :data:`EFFORT_LIMIT_FACTOR` times the joint's ``<limit effort>`` (mN m given as N m), is
-in another unit than the model: refused with one :class:`~veloce_pin.exceptions.DataError` line naming the log and the
-joint. A joint without limits (lower >= upper, continuous) or without an effort (0) is not checked.
+Plausible logs (:meth:`UrdfModel.check_log`). A log whose joint moves over a wider span (max - min) than its URDF
+``<limit lower upper>`` allows, by more than :data:`POSITION_LIMIT_MARGIN_FRACTION` of the range plus
+:data:`POSITION_LIMIT_MARGIN` (degrees given as rad: 57 times the span), or whose torque exceeds
+:data:`EFFORT_LIMIT_FACTOR` times the joint's ``<limit effort>`` (mN m given as N m), is in another unit than the
+model: refused with one :class:`~veloce_pin.exceptions.DataError` line naming the log and the joint. The span, not
+the positions themselves, is compared: a log whose encoder zero differs from the URDF's (a calibration offset, a
+revolute joint unwrapped by whole turns, a simulated motion around zero) keeps its span. A joint without limits
+(lower >= upper, continuous) or without an effort (0) is not checked.
 """
 
 from __future__ import annotations
@@ -58,11 +61,11 @@ PARAM_KINDS = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_y
 PARAM_UNITS = ("kg", "kg m", "kg m", "kg m", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2")
 _POSITIVE_KINDS = {"m", "I_xx", "I_yy", "I_zz"}
 
-#: margin beyond a joint's URDF position limits, as a fraction of the range [-] plus :data:`POSITION_LIMIT_MARGIN`
-#: [rad or m], within which a logged position is still credible (module doc). ASSUMPTION: 10 % + 0.1 rad: a real
-#: log stays inside the limits (KUKA LWR4+ FloBaRoID runs and Franka Panda Gaz 2019: at least 5.6 % of the range
-#: inside the nearest limit), an encoder offset or a URDF with slightly narrow limits moves it by less; degrees given
-#: as rad leave a +-170 degree joint by 57 times its range
+#: margin by which a logged joint's span (max - min) may exceed its URDF range (upper - lower), as a fraction of the
+#: range [-] plus :data:`POSITION_LIMIT_MARGIN` [rad or m] (module doc). ASSUMPTION: 10 % + 0.1 rad: a real log
+#: spans at most the range (KUKA LWR4+ FloBaRoID runs: 0.88 of it, Franka Panda Gaz 2019: 0.77), a URDF with
+#: slightly narrow limits by less than the margin more; degrees given as rad multiply the span by 57, so any motion
+#: over more than 1/52 of the range is caught
 POSITION_LIMIT_MARGIN_FRACTION = 0.10
 POSITION_LIMIT_MARGIN = 0.1
 #: largest credible |tau| / URDF ``<limit effort>`` [-] of a logged torque (module doc). ASSUMPTION: 3: a URDF's
@@ -226,9 +229,10 @@ class UrdfModel:
         return q
 
     def check_log(self, log, source: str = "log") -> None:
-        """Raise :class:`DataError` if the log's positions ``q_rad`` (N, n) [rad or m] leave a joint's URDF limits by
-        more than the margin or its torques ``tau_Nm`` (N, n) [N m or N] exceed :data:`EFFORT_LIMIT_FACTOR` times the
-        joint's effort (module doc); ``source`` names the log in the line. The log's joint k is the model's k-th."""
+        """Raise :class:`DataError` if the log's positions ``q_rad`` (N, n) [rad or m] span more of a joint than its
+        URDF range allows (beyond the margin) or its torques ``tau_Nm`` (N, n) [N m or N] exceed
+        :data:`EFFORT_LIMIT_FACTOR` times the joint's effort (module doc); ``source`` names the log in the line. The
+        log's joint k is the model's k-th."""
         q, tau = self._check(log.q_rad), np.atleast_2d(np.asarray(log.tau_Nm, dtype=float))
         for k, (iq, nq) in enumerate(self._qmap):
             jid = k + 1
@@ -236,12 +240,14 @@ class UrdfModel:
             unit, force = ("m", "N") if self.model.joints[jid].shortname().startswith("JointModelP") else ("rad", "N m")
             lo, hi = float(self.model.lowerPositionLimit[iq]), float(self.model.upperPositionLimit[iq])
             if nq == 1 and np.isfinite(lo) and np.isfinite(hi) and lo < hi:
-                margin = POSITION_LIMIT_MARGIN_FRACTION * (hi - lo) + POSITION_LIMIT_MARGIN
-                i = int(np.argmax(np.maximum(lo - q[:, k], q[:, k] - hi)))
-                if not lo - margin <= q[i, k] <= hi + margin:
-                    raise DataError(f"{source}: joint {k + 1} ('{name}') reaches q{k + 1} = {q[i, k]:.4g} {unit} (data "
-                                    f"row {i + 1}), outside its URDF limits [{lo:.4g}, {hi:.4g}] {unit} by more than "
-                                    f"{margin:.3g} {unit}: positions in another unit (degrees given as rad?)")
+                span_max = (1 + POSITION_LIMIT_MARGIN_FRACTION) * (hi - lo) + POSITION_LIMIT_MARGIN
+                i_lo, i_hi = int(np.argmin(q[:, k])), int(np.argmax(q[:, k]))
+                if not q[i_hi, k] - q[i_lo, k] <= span_max:
+                    raise DataError(f"{source}: joint {k + 1} ('{name}') moves over {q[i_hi, k] - q[i_lo, k]:.4g} "
+                                    f"{unit} (q{k + 1} from {q[i_lo, k]:.4g} at data row {i_lo + 1} to "
+                                    f"{q[i_hi, k]:.4g} at row {i_hi + 1}), wider than its URDF limits [{lo:.4g}, "
+                                    f"{hi:.4g}] {unit} allow ({span_max:.3g} {unit} with the margin): positions in "
+                                    f"another unit (degrees given as rad?)")
             effort = float(self.model.effortLimit[self.model.joints[jid].idx_v])
             if np.isfinite(effort) and effort > 0:
                 i = int(np.argmax(np.abs(tau[:, k])))
