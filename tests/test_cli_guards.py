@@ -142,3 +142,32 @@ def test_torque_above_the_credible_bound_names_the_row(tmp_path, capsys):
     line = fails(capsys, "torque", "--model", "gamma2", "--states", states, "--out", tmp_path / "tau.csv")
     assert "data row 2" in line and "credible" in line, line
     assert not (tmp_path / "tau.csv").exists()
+
+
+@pytest.mark.parametrize("signum, code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_an_interrupt_lost_in_a_weakref_callback_still_ends_the_run_and_writes_nothing(signum, code, tmp_path):
+    """Python only prints an exception a signal handler raises while a weakref callback or a finaliser runs
+    ("Exception ignored in ...") and the run goes on: the recorded signal stops the writer before it commits, one
+    line, exit 128 + signal. The signal is raised inside a real weakref callback of a real process."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "p.yaml"
+    code_text = f"""
+import gc, signal, sys, weakref
+from veloce_pin import cli
+from veloce_pin.commands import params
+real_run = params.run
+def run(args):
+    class Obj: pass
+    obj = Obj()
+    ref = weakref.ref(obj, lambda r: signal.raise_signal(signal.{signum}))
+    del obj; gc.collect()
+    return real_run(args)
+params.run = run
+sys.exit(cli.main(["params", "--write", {str(out)!r}]))
+"""
+    r = subprocess.run([sys.executable, "-c", code_text], capture_output=True, text=True, timeout=120)
+    assert r.returncode == code and r.stderr.splitlines() == [
+        f"veloce-pin params: interrupted ({signum}); no partial output left"], r.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -24,6 +24,10 @@ Errors:
   :data:`OUTPUT_OPTIONS` are outputs, every other option or argument naming an existing file is an input;
 * Ctrl-C (SIGINT) or SIGTERM: one line ``veloce-pin COMMAND: interrupted ...``, exit code 130 / 143; the output
   being written is removed on the way out (:func:`veloce_pin.files.output_folder`), so none is left half-written.
+  The handlers also record the signal (:func:`veloce_pin.files.note_interrupt`): Python only prints an exception
+  raised while it runs a finaliser or a weakref callback ("Exception ignored in ...") and goes on, so the writers
+  check the record before committing anything and the run ends as interrupted all the same (that printed
+  traceback is suppressed: the one line says it).
 """
 
 from __future__ import annotations
@@ -89,7 +93,17 @@ class _Terminated(KeyboardInterrupt):
 
 
 def _raise_terminated(signum, frame):
+    from veloce_pin.files import note_interrupt
+
+    note_interrupt(signum)
     raise _Terminated()
+
+
+def _raise_interrupt(signum, frame):
+    from veloce_pin.files import note_interrupt
+
+    note_interrupt(signum)
+    raise KeyboardInterrupt
 
 
 def _paths(value) -> list[str]:
@@ -114,17 +128,38 @@ def _check_outputs(args: argparse.Namespace) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    from veloce_pin.files import interrupt_signal, note_interrupt
+
+    note_interrupt(None)
     on_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _raise_terminated) if on_main_thread else None
+    # Ctrl-C recorded too (unless ignored, e.g. in the background): an interrupt raised inside a finaliser is lost
+    own_sigint = on_main_thread and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    if own_sigint:
+        signal.signal(signal.SIGINT, _raise_interrupt)
+    unraisable = sys.unraisablehook
+
+    def quiet_lost_interrupt(info):  # the lost interrupt is reported by the one line below, not as a traceback
+        if not (issubclass(info.exc_type, KeyboardInterrupt) and interrupt_signal() is not None):
+            unraisable(info)
+
+    sys.unraisablehook = quiet_lost_interrupt
+
+    def interrupted(terminated: bool) -> int:
+        how = "SIGTERM" if terminated else "SIGINT"
+        print(f"veloce-pin {args.command}: interrupted ({how}); no partial output left", file=sys.stderr)
+        return 143 if how == "SIGTERM" else 130
+
     try:
         _check_outputs(args)
-        return int(args._run(args) or 0)
+        code = int(args._run(args) or 0)
+        if interrupt_signal() is not None:  # its exception was swallowed (module doc): the run still ends as one
+            return interrupted(interrupt_signal() == signal.SIGTERM)
+        return code
     except KeyboardInterrupt as exc:
         if args.debug:
             raise
-        how = "SIGTERM" if isinstance(exc, _Terminated) else "SIGINT"
-        print(f"veloce-pin {args.command}: interrupted ({how}); no partial output left", file=sys.stderr)
-        return 143 if how == "SIGTERM" else 130
+        return interrupted(isinstance(exc, _Terminated) or interrupt_signal() == signal.SIGTERM)
     except BrokenPipeError:  # output piped into `head` and closed: not an error
         try:
             sys.stdout = open(os.devnull, "w")
@@ -145,6 +180,9 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if on_main_thread:
             signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+        if own_sigint:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+        sys.unraisablehook = unraisable
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -37,11 +37,38 @@ from veloce_pin.exceptions import OutputError
 
 __all__ = ["read_document", "write_atomic", "write_text", "write_texts", "write_json", "save_figure",
            "check_output_file", "check_figure_file", "FIGURE_FORMATS", "check_output_folder", "output_folder",
-           "OutputError", "MARKER_NAME", "finite_json", "json_text", "check_outputs_are_not_inputs"]
+           "OutputError", "MARKER_NAME", "finite_json", "json_text", "check_outputs_are_not_inputs", "note_interrupt",
+           "interrupt_signal", "raise_if_interrupted"]
 
 #: the file :func:`output_folder` puts into every folder it creates: the toolkit's claim on the folder and the
 #: list of the files of its set (so a later run replaces exactly those and keeps the user's own files)
 MARKER_NAME = ".veloce-pin-output.json"
+
+
+#: the signal numbers (SIGINT, SIGTERM) the command line's handlers received during this run (:func:`note_interrupt`)
+_INTERRUPTS: list[int] = []
+
+
+def note_interrupt(signum: int | None) -> None:
+    """Record that the run was interrupted by ``signum`` (None: forget earlier interrupts, at the start of a run).
+    Called by the command line's signal handlers before they raise the interrupt."""
+    if signum is None:
+        _INTERRUPTS.clear()
+    else:
+        _INTERRUPTS.append(int(signum))
+
+
+def interrupt_signal() -> int | None:
+    """The first signal number recorded by :func:`note_interrupt` in this run, or None."""
+    return _INTERRUPTS[0] if _INTERRUPTS else None
+
+
+def raise_if_interrupted() -> None:
+    """Raise :class:`KeyboardInterrupt` if the run was interrupted (:func:`note_interrupt`). Called before a file or
+    a set is committed: a signal handler's exception raised while Python runs a finaliser or a weakref callback is
+    only printed ("Exception ignored in ...") and the run goes on; the output must still not appear."""
+    if _INTERRUPTS:
+        raise KeyboardInterrupt
 
 
 def _umask() -> int:
@@ -80,6 +107,7 @@ def write_atomic(path: str | os.PathLike, write: Callable[[IO], None], *, binary
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())
+        raise_if_interrupted()
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -541,6 +569,7 @@ def output_folder(path: str | os.PathLike, *, force: bool = False, keep_existing
         finally:
             with _ACTIVE_LOCK:
                 _ACTIVE.discard(real)
+        raise_if_interrupted()
         _commit(stage, target, Path(path), rel_stage, tuple(keep_existing), tuple(relocate), kind)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
