@@ -149,6 +149,7 @@ def test_an_interrupt_lost_in_a_weakref_callback_still_ends_the_run_and_writes_n
     """Python only prints an exception a signal handler raises while a weakref callback or a finaliser runs
     ("Exception ignored in ...") and the run goes on: the recorded signal stops the writer before it commits, one
     line, exit 128 + signal. The signal is raised inside a real weakref callback of a real process."""
+    import signal
     import subprocess
     import sys
 
@@ -167,7 +168,9 @@ def run(args):
 params.run = run
 sys.exit(cli.main(["params", "--write", {str(out)!r}]))
 """
-    r = subprocess.run([sys.executable, "-c", code_text], capture_output=True, text=True, timeout=120)
+    # SIGINT at its default in the child: a pytest-xdist worker may ignore it, and an ignored SIGINT is inherited
+    r = subprocess.run([sys.executable, "-c", code_text], capture_output=True, text=True, timeout=120,
+                       preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert r.returncode == code and r.stderr.splitlines() == [
         f"veloce-pin params: interrupted ({signum}); no partial output left"], r.stderr
     assert list(tmp_path.iterdir()) == []
