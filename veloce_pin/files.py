@@ -138,6 +138,7 @@ def write_texts(items: list[tuple[str | os.PathLike, str]]) -> list[Path]:
                 fh.write(text)
                 fh.flush()
                 os.fsync(fh.fileno())
+        raise_if_interrupted()
         for tmp, path in tmps:
             os.replace(tmp, path)
     except BaseException:

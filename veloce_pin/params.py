@@ -382,9 +382,9 @@ MAX_PARAMETER_MAGNITUDE = 1e9
 #: coincide, the kinematics is singular (all four at 0 deg made the forward kinematics' Jacobian singular).
 MIN_AZIMUTH_GAP_DEG = 1.0
 #: Largest condition number [-] of J_m at the home pose (:func:`veloce_pin.robot.kinematics.condition_number`,
-#: alpha as the screw height). ASSUMED bound: 100; the published geometry gives 2.6 and the random geometries of the
-#: tests stay near it, while azimuths written in radians (chains 1.6 deg apart) give ~6000: a mechanism that
-#: ill-conditioned at the middle of its workspace is a unit or typing error in the geometry.
+#: alpha as the screw height). ASSUMED bound: 100, tens of times the published geometry's (README), while azimuths
+#: written in radians put the chains 1.6 deg apart, thousands: a mechanism that ill-conditioned at the middle of its
+#: workspace is a unit or typing error in the geometry.
 MAX_HOME_CONDITION_NUMBER = 100.0
 
 

@@ -63,14 +63,14 @@ _POSITIVE_KINDS = {"m", "I_xx", "I_yy", "I_zz"}
 
 #: margin by which a logged joint's span (max - min) may exceed its URDF range (upper - lower), as a fraction of the
 #: range [-] plus :data:`POSITION_LIMIT_MARGIN` [rad or m] (module doc). ASSUMPTION: 10 % + 0.1 rad: a real log
-#: spans at most the range (KUKA LWR4+ FloBaRoID runs: 0.88 of it, Franka Panda Gaz 2019: 0.77), a URDF with
-#: slightly narrow limits by less than the margin more; degrees given as rad multiply the span by 57, so any motion
+#: spans at most the range (the shared real KUKA and Panda logs: README, tests/test_implausible_logs.py), a URDF
+#: with slightly narrow limits by less than the margin more; degrees given as rad multiply the span by 57, so any motion
 #: over more than 1/52 of the range is caught
 POSITION_LIMIT_MARGIN_FRACTION = 0.10
 POSITION_LIMIT_MARGIN = 0.1
 #: largest credible |tau| / URDF ``<limit effort>`` [-] of a logged torque (module doc). ASSUMPTION: 3: a URDF's
-#: effort is the rated (continuous or peak) actuator torque, a real log stays below it (KUKA and Panda logs: at most
-#: 0.44 of it), a collision or a peak rating below the motor's short-time torque adds less than a factor 3; mN m
+#: effort is the rated (continuous or peak) actuator torque, a real log stays below it (the shared KUKA and Panda
+#: logs: README), a collision or a peak rating below the motor's short-time torque adds less than a factor 3; mN m
 #: given as N m is a factor 1000
 EFFORT_LIMIT_FACTOR = 3.0
 

@@ -61,8 +61,8 @@ MAX_JOINT_SPEED_RAD_S = 200.0
 MIN_JOINT_RANGE_RAD = 10 * 2 * np.pi / 20000
 
 #: band [-] of the scale s of a logged velocity against the finite-difference derivative of the logged positions
-#: (module doc). ASSUMPTION: [0.5, 2]: the real logs' velocities (KUKA LWR4+ FloBaRoID runs, Franka Panda Gaz 2019)
-#: give s = 1.001-1.004, and a filter or a delay lowers <v, d> by cos(omega delay) only (s = 2 at a phase lag of
+#: (module doc). ASSUMPTION: [0.5, 2]: a measured velocity gives s near 1 (the shared real KUKA and Panda logs:
+#: README), and a filter or a delay lowers <v, d> by cos(omega delay) only (s = 2 at a phase lag of
 #: 60 degrees); a unit error is a factor 57 (deg against rad), 1000 (mrad) or 2 pi (rev), a sign error negative
 MIN_VELOCITY_SCALE = 0.5
 MAX_VELOCITY_SCALE = 2.0
