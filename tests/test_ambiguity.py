@@ -26,7 +26,8 @@ import pytest
 from veloce_pin.diagnosis import veloce as vm
 from veloce_pin.diagnosis.ambiguity import HELDOUT_MARGIN, canonical_cosine, review_selection
 from veloce_pin.diagnosis.effects import ColumnEffect, TorqueOffset, ViscousFriction
-from veloce_pin.diagnosis.engine import _Design, diagnose
+from veloce_pin.diagnosis.engine import diagnose
+from veloce_pin.diagnosis.selection import Design
 from veloce_pin.measurement.logs import Log
 from veloce_pin.params import default_params
 from veloce_pin.sim import experiment
@@ -93,7 +94,7 @@ def test_canonical_cosine_hand_values():
     for c in sel.candidates:
         if not any(c.effect is e for e in effects):
             effects.append(c.effect)
-    D = _Design(res.residual_before_Nm, res.signals, res.fit_idx, res.heldout_idx, effects)
+    D = Design(res.residual_before_Nm, res.signals, res.fit_idx, res.heldout_idx, effects)
     by = {(c.effect.name, c.joints): c for c in D.candidates}
     off1, cos1, vis1 = by[("torque_offset", (0,))], by[("gravity_like", (0,))], by[("viscous_friction", (0,))]
     off2 = by[("torque_offset", (1,))]
@@ -115,7 +116,7 @@ def test_review_without_pruning_keeps_the_selection():
 def test_per_log_model_evaluates_each_log_with_its_payload():
     """Several VELOCE logs of different scenario payloads (the joint diagnosis of an ambiguity): each log's samples
     of the concatenated signals get the nominal torque of that log's model, to rounding."""
-    from veloce_pin.diagnosis.engine import _Segments, prepare_signals
+    from veloce_pin.diagnosis.engine import Segments, prepare_signals
     from veloce_pin.diagnosis.veloce.nominal import PerLogModel
     from veloce_pin.sim.trajectories import SCENARIOS
 
@@ -127,7 +128,7 @@ def test_per_log_model_evaluates_each_log_with_its_payload():
     nominal = vm.VeloceModel(P0)
     m = nominal.for_logs(logs)
     assert isinstance(m, PerLogModel) and nominal.for_logs([logs[1], logs[1]]) is nominal
-    seg = _Segments(logs, 0.05, 3, ["fit", "fit"])
+    seg = Segments(logs, 0.05, 3, ["fit", "fit"])
     tau = m.nominal_torque(seg.sig)
     a = 0
     for lg in logs:

@@ -635,13 +635,13 @@ def test_a_drive_gain_from_one_plus_g_not_positive_is_not_written():
     from types import SimpleNamespace
 
     from veloce_pin.diagnosis.effects import TorqueGain
-    from veloce_pin.diagnosis.engine import Candidate
+    from veloce_pin.diagnosis.selection import Candidate
     from veloce_pin.diagnosis.veloce.augment import augmented_params
 
     model = vm.load_nominal_model("consistent")
     k0 = np.asarray(model.base_params.model_terms.torque_gain, dtype=float)
     sel = SimpleNamespace(selected=[Candidate(TorqueGain(), (0,), np.arange(1)), Candidate(TorqueGain(), (2,),
-                                                                                         np.arange(1))],
+                                                                                           np.arange(1))],
                           theta=[np.array([-1.5]), np.array([0.25])], stderr=[np.array([0.01]), np.array([0.01])])
     aug = augmented_params(SimpleNamespace(selection=sel), model)
     k = np.asarray(aug.params.model_terms.torque_gain, dtype=float)

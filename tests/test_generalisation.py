@@ -22,7 +22,8 @@ from tests.test_diagnosis_generic import _excitation
 from veloce_pin.diagnosis import diagnose
 from veloce_pin.diagnosis.apply import apply_model
 from veloce_pin.diagnosis.effects import CoulombFriction, TorqueOffset, ViscousFriction, default_joint_effects
-from veloce_pin.diagnosis.engine import Candidate, refit
+from veloce_pin.diagnosis.engine import refit
+from veloce_pin.diagnosis.selection import Candidate
 from veloce_pin.diagnosis.urdf_model import UrdfModel
 from veloce_pin.measurement.logs import Log
 

@@ -234,14 +234,14 @@ def test_kuka_leave_region_out_weight_is_the_best_on_motion_it_never_saw(kuka):
     repeat). The rigid-body refit's weight chosen by leave-region-out on the fit part, which never sees the tail,
     scores on the tail within 5 % of the best weight of the grid (criterion fixed before measuring; measured: it is
     the best, lambda = 1), below the URDF and below the unregularised least-squares refit."""
-    from veloce_pin.diagnosis import engine, physical
+    from veloce_pin.diagnosis import engine, physical, selection
 
     run1 = _load(1)
     half = run1.slice(0, run1.t_s.size // 2)
     m = kuka["model"]
-    pr = engine._Problem(half, m, 0.05, 3, 0.3, None)
-    design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, pr.effects(list(m.model_effects())),
-                            pr.column_filter, pr.mask)
+    pr = engine.Problem(half, m, 0.05, 3, 0.3, None)
+    design = selection.Design(pr.residual, pr.sig, pr.fit, pr.held, pr.effects(list(m.model_effects())),
+                              pr.column_filter, pr.mask)
     assert not engine.motion_overlap(pr.sig, pr.fit, pr.held)["repeats"]
     # and that tail moves joint 1 one way only (the diagnosis warns: there it cannot tell Coulomb from an offset)
     assert 0 in engine.one_direction_joints(pr.sig, pr.held)
@@ -255,7 +255,7 @@ def test_kuka_leave_region_out_weight_is_the_best_on_motion_it_never_saw(kuka):
         sse = rrh - 2 * bh[:, cols] @ x + np.einsum("a,jab,b->j", x, Gh[:, cols][:, :, cols], x)
         return float(np.sum(np.sqrt(np.maximum(sse, 0) / cnt)))
 
-    ls = engine._fit(design, cols, w)[0]
+    ls = selection.fit_columns(design, cols, w)[0]
     by_lambda = {lam: tail_rms_sum(physical.physical_refit(design, rb, [ls], w, m, lambdas=[lam]).theta[0])
                  for lam in physical.LAMBDA_GRID}
     cv = physical.physical_refit(design, rb, [ls], w, m)

@@ -172,16 +172,16 @@ def test_leave_region_out_score_equals_refits_on_designs_built_from_scratch():
     scalings in the barrier). The folds partition the fit part and no sample a fold fits on lies within the guard of
     its region."""
     import veloce_pin.diagnosis.physical as ph
-    from veloce_pin.diagnosis import engine
+    from veloce_pin.diagnosis import engine, selection
     from veloce_pin.diagnosis.effects import CoulombFriction
     from veloce_pin.diagnosis.urdf_model import UrdfModel
 
     model = UrdfModel("ur_description/urdf/ur5_robot.urdf")
-    pr = engine._Problem(ur5_payload_log(), model, 0.05, 3, 0.3, None)
+    pr = engine.Problem(ur5_payload_log(), model, 0.05, 3, 0.3, None)
     effects = pr.effects(list(model.model_effects()) + [CoulombFriction()])
 
     def build(fit, held):
-        des = engine._Design(pr.residual, pr.sig, fit, held, effects, pr.column_filter, pr.mask)
+        des = selection.Design(pr.residual, pr.sig, fit, held, effects, pr.column_filter, pr.mask)
         cands = [c for c in des.candidates if c.effect.name == "rigid_body_parameters"
                  or (c.effect.name == "coulomb_friction" and c.joints == (1,))]
         return des, cands
@@ -236,27 +236,27 @@ def test_pooled_selection_score_equals_fits_on_designs_built_from_scratch():
     fit samples and scored on its region. Tolerance fixed before the run: 1e-9 relative (the same normal equations,
     summed in another order)."""
     import veloce_pin.diagnosis.physical as ph
-    from veloce_pin.diagnosis import engine
+    from veloce_pin.diagnosis import engine, selection
     from veloce_pin.diagnosis.effects import CoulombFriction, TorqueOffset
     from veloce_pin.diagnosis.urdf_model import UrdfModel
 
     model = UrdfModel("ur_description/urdf/ur5_robot.urdf")
-    pr = engine._Problem(ur5_payload_log(), model, 0.05, 3, 0.3, None)
+    pr = engine.Problem(ur5_payload_log(), model, 0.05, 3, 0.3, None)
     effects = pr.effects(list(model.model_effects()) + [CoulombFriction(), TorqueOffset()])
-    design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled=True)
-    plain = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask)
+    design = selection.Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled=True)
+    plain = selection.Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask)
     assert design.folds is not None and len(design.folds) >= 2
-    rr, cnt = engine._scored(design)  # the tail and the regions, which partition the fit part
+    rr, cnt = selection.scored_sums(design)  # the tail and the regions, which partition the fit part
     np.testing.assert_allclose(rr, plain.parts["fit"][2] + plain.parts["held"][2], rtol=1e-12)
     np.testing.assert_array_equal(cnt, plain.parts["fit"][3] + plain.parts["held"][3])
     cols = np.concatenate([c.cols for c in design.candidates if c.effect.name != "rigid_body_parameters"][:5])
     w = np.linspace(1.0, 2.0, design.n)
-    _, _, sse_pooled, _, _ = engine._fit(design, cols, w)
-    ref = engine._fit(plain, cols, w)[2]
+    _, _, sse_pooled, _, _ = selection.fit_columns(design, cols, w)
+    ref = selection.fit_columns(plain, cols, w)[2]
     for inside, left_out in ph.region_folds(design):
-        des_k = engine._Design(pr.residual, pr.sig, np.setdiff1d(pr.fit, left_out), inside, effects,
-                               pr.column_filter, pr.mask)
-        ref += engine._fit(des_k, cols, w)[2]
+        des_k = selection.Design(pr.residual, pr.sig, np.setdiff1d(pr.fit, left_out), inside, effects,
+                                 pr.column_filter, pr.mask)
+        ref += selection.fit_columns(des_k, cols, w)[2]
     np.testing.assert_allclose(sse_pooled, ref, rtol=1e-9)
 
 
@@ -266,20 +266,20 @@ def test_resampled_pooled_sums_equal_grams_on_the_resampled_samples():
     themselves, each block's samples repeated as often as the resample draws it; with a candidate fixed at refitted
     values, those of a design built on the residual it leaves (each fold's at the fold's own refit). Tolerance fixed
     before the run: 1e-9 relative (the same products, summed in another order)."""
-    from veloce_pin.diagnosis import engine
+    from veloce_pin.diagnosis import engine, selection
     from veloce_pin.diagnosis.effects import CoulombFriction, TorqueOffset
-    from veloce_pin.diagnosis.stability import _blocks, _Resampler
+    from veloce_pin.diagnosis.stability import _Resampler, time_blocks
 
     log = ur5_payload_log()
-    pr = engine._Problem(log, ZeroModel(log.n_joints), 0.05, 3, 0.3, None)
+    pr = engine.Problem(log, ZeroModel(log.n_joints), 0.05, 3, 0.3, None)
     effects = pr.effects([CoulombFriction(), TorqueOffset()])
-    design = engine._Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled=True)
+    design = selection.Design(pr.residual, pr.sig, pr.fit, pr.held, effects, pr.column_filter, pr.mask, pooled=True)
     assert design.folds is not None and len(design.folds) >= 2
     rs = _Resampler(design, pr.sig.t_s, 1.0)
     rng = np.random.default_rng(3)
     counts = {p: rng.integers(0, 3, n).astype(float) for p, n in zip(("fit", "held"), rs.n_blocks)}
     got = rs.resampled(counts)
-    samples = {p: np.concatenate([np.repeat(b, int(c)) for b, c in zip(_blocks(pr.sig.t_s, idx, 1.0), counts[p])])
+    samples = {p: np.concatenate([np.repeat(b, int(c)) for b, c in zip(time_blocks(pr.sig.t_s, idx, 1.0), counts[p])])
                for p, idx in (("fit", pr.fit), ("held", pr.held))}
 
     def close(a, b):
@@ -298,8 +298,8 @@ def test_resampled_pooled_sums_equal_grams_on_the_resampled_samples():
     got = _Resampler(design, pr.sig.t_s, 1.0, (c.cols, pf, [0])).resampled(counts)
 
     def gram_of(x, idx):  # the Gram sums of a design built on the residual r - A x itself
-        return engine._Design(pr.residual - design.correction(c, x), pr.sig, pr.fit, pr.held, effects,
-                              pr.column_filter, pr.mask).gram(idx)
+        return selection.Design(pr.residual - design.correction(c, x), pr.sig, pr.fit, pr.held, effects,
+                                pr.column_filter, pr.mask).gram(idx)
 
     for p in ("fit", "held"):
         close(got.parts[p], gram_of(pf.theta[0], samples[p]))

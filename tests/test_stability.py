@@ -10,10 +10,10 @@ from veloce_pin.diagnosis.stability import (
     NAMING_THRESHOLD,
     NAMING_Z,
     Bootstrap,
-    _blocks,
     canonical_correlation,
     diagnose_stable,
     naming_threshold,
+    time_blocks,
 )
 from veloce_pin.measurement.logs import Log
 
@@ -22,7 +22,7 @@ FAST = Bootstrap(n_resamples=10)
 
 def test_blocks_cut_the_time_axis_and_merge_a_short_tail():
     t = np.arange(0, 3.3, 0.01)
-    blocks = _blocks(t, np.arange(t.size), 1.0)
+    blocks = time_blocks(t, np.arange(t.size), 1.0)
     assert len(blocks) == 3  # [0, 1), [1, 2), [2, 3.3): the 0.3 s tail is merged into the last block
     assert np.array_equal(np.concatenate(blocks), np.arange(t.size))
 

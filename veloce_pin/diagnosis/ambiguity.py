@@ -1,7 +1,7 @@
 """Post-selection review of a diagnosis: effects that only absorb another one's shape, and the groups of
 candidates the log cannot tell apart.
 
-Runs on the result of :func:`veloce_pin.diagnosis.engine.select_effects` (any nominal model, VELOCE or URDF)
+Runs on the result of :func:`veloce_pin.diagnosis.selection.select_effects` (any nominal model, VELOCE or URDF)
 and the candidate columns; it composes with whatever selection produced the accepted set.
 
 Notation: S the accepted candidates, W(T) = sum_j w_j SSE_held,j(T) the weighted held-out sum of squares
@@ -15,7 +15,7 @@ one effect name (e.g. ``viscous_friction`` on joints 1 and 3), or one accepted b
    part) is below :data:`ABSORB_TORQUE_RATIO` times that of the strongest co-acting effect s, (b) removing
    it raises the held-out RMS of its joints by less than :data:`ABSORB_MAX_REL_IMPROVEMENT` (relative), and
    so does it on the joints where it acts alone (or by less than the selection's
-   ``min_heldout_abs_improvement_Nm``, :class:`~veloce_pin.diagnosis.engine.SelectionCriteria`), and (c) it
+   ``min_heldout_abs_improvement_Nm``, :class:`~veloce_pin.diagnosis.selection.SelectionCriteria`), and (c) it
    shares at least one joint with s, and s has no more parameters than c (the shape-mismatch argument is
    about one effect's column: a many-parameter block such as the rigid-body parameters follows its own
    torque). Why: every column is evaluated on FILTERED signals, and on a fast path a strong effect's column
@@ -51,7 +51,7 @@ one effect name (e.g. ``viscous_friction`` on joints 1 and 3), or one accepted b
    k has it too. Fitted with S (c_k E's candidate on k, k_p its parameter count, theta_k its estimate, M_k the
    weighted fit-part normal matrix of c_k after projecting out S's columns, s_F = W_fit(S + c_k) / (N_eff - p)
    the selection's F-test scale, p the parameter count of S + c_k), the two statistics of the selection's own
-   F-test (:func:`~veloce_pin.diagnosis.engine.select_effects`)
+   F-test (:func:`~veloce_pin.diagnosis.selection.select_effects`)
 
        F_0   = theta_k^T M_k theta_k / (k_p s_F)                       (absence: theta = 0)
        F_ref = (theta_k - theta_j)^T M_k (theta_k - theta_j) / (k_p s_F)   (the size theta_j named on joint j)
@@ -77,7 +77,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import stats
 
-from veloce_pin.diagnosis.engine import Selection, SelectionCriteria, _Design, _final_selection, _fit
+from veloce_pin.diagnosis.selection import Design, Selection, SelectionCriteria, final_selection, fit_columns
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.measurement.signals import Signals
 
@@ -164,7 +164,7 @@ class Review:
         return [g.to_json() for g in self.groups]
 
 
-def canonical_cosine(design: _Design, w: np.ndarray, other_cols, a_cols, b_cols) -> float:
+def canonical_cosine(design: Design, w: np.ndarray, other_cols, a_cols, b_cols) -> float:
     """cos of the smallest principal angle between span(A) and span(B) after projecting out span(O) in the
     weighted fit-part inner product (module doc); 0 if either part vanishes after the projection."""
     Gf = design.parts["fit"][0]
@@ -191,7 +191,7 @@ def canonical_cosine(design: _Design, w: np.ndarray, other_cols, a_cols, b_cols)
 
 
 class _Scorer:
-    def __init__(self, design: _Design, w: np.ndarray):
+    def __init__(self, design: Design, w: np.ndarray):
         self.design, self.w = design, w
         self.C = design.candidates
 
@@ -202,7 +202,7 @@ class _Scorer:
         """(theta, per-joint held-out SSE) of the candidate indices ``ii``."""
         if not len(ii):
             return np.zeros(0), self.design.parts["held"][2].copy()
-        th, _, sh, _, _ = _fit(self.design, self.cols(ii), self.w)
+        th, _, sh, _, _ = fit_columns(self.design, self.cols(ii), self.w)
         return th, sh
 
     def W(self, ii) -> float:
@@ -226,7 +226,7 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
                      sample_mask: np.ndarray | None = None, prune: bool = True) -> Review:
     """Prune absorbed effects and report the ambiguity groups of ``selection`` (module doc).
 
-    The arguments are those :func:`veloce_pin.diagnosis.engine.select_effects` was called with (the candidate
+    The arguments are those :func:`veloce_pin.diagnosis.selection.select_effects` was called with (the candidate
     columns are rebuilt from ``selection.candidates``' effects, in the same order). ``prune``: drop absorbed
     effects (item 1; False reports the groups of the selection as it is).
     """
@@ -235,8 +235,8 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
     for c in selection.candidates:
         if not any(c.effect is e for e in effects):
             effects.append(c.effect)
-    design = _Design(np.asarray(residual_Nm, dtype=float), sig, np.asarray(fit_idx), np.asarray(heldout_idx),
-                     effects, column_filter, sample_mask)
+    design = Design(np.asarray(residual_Nm, dtype=float), sig, np.asarray(fit_idx), np.asarray(heldout_idx),
+                    effects, column_filter, sample_mask)
     if len(design.candidates) != len(selection.candidates):
         raise ArgumentError("review_selection: the candidates do not match the selection's")
     index = {id(c): i for i, c in enumerate(selection.candidates)}
@@ -297,8 +297,8 @@ def review_selection(selection: Selection, residual_Nm: np.ndarray, sig: Signals
         steps = [st for st in selection.steps if id(st.candidate) in kept]
         kept_c = [selection.candidates[i] for i in S]
         sel_cols = np.concatenate([c.cols for c in kept_c]) if kept_c else np.zeros(0, int)
-        sel = _final_selection(design, sig, kept_c, steps, list(selection.skipped), selection.rejected, sel_cols,
-                               selection.weights, selection.n_eff, column_filter)
+        sel = final_selection(design, sig, kept_c, steps, list(selection.skipped), selection.rejected, sel_cols,
+                              selection.weights, selection.n_eff, column_filter)
         sc = _Scorer(design, np.asarray(sel.weights, dtype=float))
     else:
         sel = selection
@@ -425,7 +425,7 @@ def _undetermined(sc: _Scorer, S: list[int], crit: SelectionCriteria, n_eff: flo
             refs = [i for i in U if C[i].effect is c.effect]  # the same variant (e.g. Stribeck velocity)
             if not refs:
                 continue
-            th, sse_f, sse_h, _, _ = _fit(sc.design, np.concatenate([scols, c.cols]), w)
+            th, sse_f, sse_h, _, _ = fit_columns(sc.design, np.concatenate([scols, c.cols]), w)
             kp, p = c.cols.size, scols.size + c.cols.size
             dof = n_eff - p
             if dof <= 0:

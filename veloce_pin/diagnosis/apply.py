@@ -24,14 +24,8 @@ from typing import Sequence
 import numpy as np
 
 from veloce_pin.diagnosis.effects import Effect
-from veloce_pin.diagnosis.engine import (
-    Candidate,
-    _as_logs,
-    _Segments,
-    _unfiltered_correction,
-    motion_scale,
-    trajectory_overlap,
-)
+from veloce_pin.diagnosis.engine import Segments, as_logs, motion_scale, trajectory_overlap
+from veloce_pin.diagnosis.selection import Candidate, unfiltered_correction
 from veloce_pin.exceptions import ArgumentError, DataError, ModelError
 from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
 from veloce_pin.measurement.checks import MAX_ABS_TORQUE_NM, check_excitation
@@ -187,7 +181,7 @@ def motion_samples(sig: Signals, idx: np.ndarray, joints: Sequence[int],
     return FittedMotion(tuple(int(j) for j in joints), motion_scale(z), z[keep])
 
 
-def _inner_samples(seg: _Segments, window_s: float) -> np.ndarray:
+def _inner_samples(seg: Segments, window_s: float) -> np.ndarray:
     """Indices of every sample but half a window at both ends of each segment."""
     out = []
     for a, b, _ in seg.bounds:
@@ -212,7 +206,7 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
     ``motion``: its points (:func:`motion_samples`), against which these logs' motion is measured
     (:meth:`FittedMotion.overlap`).
     """
-    logs = _as_logs(log)
+    logs = as_logs(log)
     if not logs:
         raise ArgumentError("no log to apply the model to")
     n = logs[0].n_joints
@@ -227,7 +221,7 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
     for k, lg in enumerate(logs, 1):  # the model's filter window must leave samples in every log
         check_excitation(lg, window_s=window_s, degree=degree, require="none",
                          source=f"{source or 'apply_model'}: log {k}" if len(logs) > 1 else (source or "apply_model"))
-    seg = _Segments(logs, window_s, degree, ["apply"] * len(logs))
+    seg = Segments(logs, window_s, degree, ["apply"] * len(logs))
     sig, L = seg.sig, seg.L
     tau_nom_raw = np.asarray(model.nominal_torque(sig), dtype=float)
     sig = replace(sig, tau_nominal_Nm=tau_nom_raw)  # the torque_gain column (as in :func:`diagnose`)
@@ -252,7 +246,7 @@ def apply_model(log, model, effects: Sequence[tuple[Effect, Sequence[int], np.nd
             theta.append(th)
             labels.append(c.label)
         with np.errstate(all="ignore"):  # a non-finite or absurd torque is refused below, naming the joint
-            unf = _unfiltered_correction(sig, cands, theta, n)
+            unf = unfiltered_correction(sig, cands, theta, n)
         raw_after = raw_before - unf
         after = before - L @ unf
     bad = ~(np.abs(seg.tau_raw - raw_after) <= MAX_ABS_TORQUE_NM)  # the applied model's torque; NaN counts as bad

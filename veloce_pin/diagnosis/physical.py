@@ -66,7 +66,7 @@ from typing import Sequence
 import numpy as np
 
 from veloce_pin.diagnosis import stability
-from veloce_pin.diagnosis.engine import SelectionCriteria
+from veloce_pin.diagnosis.selection import SelectionCriteria
 
 #: Regularisation weights lambda [-] tried (per fit sample, on scaled parameter deviations u; module doc).
 #: ASSUMPTION: a geometric grid from "no regularisation" to a weight at which a 100 % change of a parameter costs
@@ -81,7 +81,7 @@ MU_NULL = 1e-6
 #: quarters of the samples, and the refit runs 4 times per weight.
 LAMBDA_CV_REGIONS = 4
 #: Guard [s] between a left-out region and the samples its fit uses (module doc): the default decorrelation time of
-#: the filtered residual (:class:`veloce_pin.diagnosis.engine.SelectionCriteria`, its ASSUMPTION, 0.05 s), so the
+#: the filtered residual (:class:`veloce_pin.diagnosis.selection.SelectionCriteria`, its ASSUMPTION, 0.05 s), so the
 #: scored samples share no filtered noise with the fit.
 LAMBDA_CV_GUARD_S = SelectionCriteria.decorrelation_time_s
 #: Block length [s] of the validation score's standard error (one-standard-error rule, module doc): the stable-naming
@@ -195,9 +195,9 @@ class PhysicalFit:
 
 def _block_ids(design, idx: np.ndarray) -> np.ndarray:
     """(N,) block number of each sample of ``idx`` in ``design`` (-1 elsewhere): the blocks of the stable-naming
-    bootstrap (:func:`veloce_pin.diagnosis.stability._blocks`, :data:`SCORE_BLOCK_S` long)."""
+    bootstrap (:func:`veloce_pin.diagnosis.stability.time_blocks`, :data:`SCORE_BLOCK_S` long)."""
     out = np.full(design.t_s.size, -1)
-    for k, blk in enumerate(stability._blocks(design.t_s, np.asarray(idx), SCORE_BLOCK_S)):
+    for k, blk in enumerate(stability.time_blocks(design.t_s, np.asarray(idx), SCORE_BLOCK_S)):
         out[blk] = k
     return out
 
@@ -255,7 +255,7 @@ def region_folds(design, n_regions: int = LAMBDA_CV_REGIONS, guard_s: float = LA
 
 
 def _weighted(part: tuple, cols: np.ndarray, w: np.ndarray):
-    """A part's sums (the engine's ``_Design.gram``) on the columns ``cols``, weighted by ``w`` (n,) and summed over
+    """A part's sums (the engine's ``Design.gram``) on the columns ``cols``, weighted by ``w`` (n,) and summed over
     the joints: (G, b, r'r, used samples)."""
     G, b, rr, cnt = part
     return (np.einsum("j,jab->ab", w, G[:, cols][:, :, cols]), w @ b[:, cols], float(w @ rr), float(np.sum(cnt)))

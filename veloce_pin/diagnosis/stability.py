@@ -1,6 +1,6 @@
 """Stable naming of effects: a block bootstrap over time of the forward selection.
 
-One forward selection (:func:`veloce_pin.diagnosis.engine.select_effects`) is a sequence of hard decisions on one
+One forward selection (:func:`veloce_pin.diagnosis.selection.select_effects`) is a sequence of hard decisions on one
 realisation of the noise and of the unmodelled dynamics: two repeats of one motion can name different effects when
 several candidates explain nearly the same part of the residual. An effect is therefore named only if the selection
 picks it on most resamples of the log.
@@ -15,7 +15,7 @@ per-joint Gram matrices,
 
 so a resample costs no column evaluation: the candidate columns are built once, and the greedy selection alone
 is re-run on (G*, b*, r^T r*) with the same criteria and the same N_eff (the resample covers the same duration),
-its identifiability test with one pseudo-inverse per step (``engine._forward_select(fast=True)``).
+its identifiability test with one pseudo-inverse per step (``selection.forward_select(fast=True)``).
 
 Score of the resamples: that of the diagnosis (``engine.diagnose(score=...)``). On the pooled score (the tail pooled
 with leave-region-out on the fit part, the default of the physically consistent route) every fold's sums are
@@ -26,7 +26,7 @@ the one-shot selection, and a candidate is named for what it predicts over the w
 blocks. The rigid-body parameters are not voted on the pooled score: a least-squares fit of tens of inertial
 parameters without one region predicts that region badly, so the step tests would seldom accept them in any
 resample. Whether they are named is decided on the whole log as the one-shot route decides it
-(``engine._grow_after_physical_refit``: their physically consistent refit's pooled score). Their values are fixed
+(``selection.grow_after_physical_refit``: their physically consistent refit's pooled score). Their values are fixed
 at the physically consistent refit of the rigid body with the reference effects :data:`REFERENCE_EFFECTS` on every
 joint (the standard joint-space identification model; weights 1 / sigma_j^2 of that model's own least-squares
 residual), not with the one-shot selection's effects and weights: those are the hard decisions the bootstrap is
@@ -72,7 +72,7 @@ the same law; comparing each member with one half instead, as a threshold on its
 members at 0.6 and 0.7 decide differently on two repeats.
 On the named effect, its variant is the one the resamples pick most often (a tie goes to the one-shot
 selection's variant, then to the grid order). The named effects are then fitted jointly on all fit samples,
-ordered greedily by the selection's score (:func:`engine._forward_select` with ``force``), so the steps report
+ordered greedily by the selection's score (:func:`selection.forward_select` with ``force``), so the steps report
 what each adds.
 """
 
@@ -87,6 +87,20 @@ import numpy as np
 
 from veloce_pin.diagnosis import engine
 from veloce_pin.diagnosis.effects import Effect
+from veloce_pin.diagnosis.selection import (
+    Candidate,
+    Design,
+    Selection,
+    SelectionCriteria,
+    Sums,
+    effective_samples,
+    final_selection,
+    fold_values,
+    forward_select,
+    grow_after_physical_refit,
+    shifted_folds,
+    shifted_sums,
+)
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.measurement.signals import Signals
 
@@ -154,10 +168,10 @@ Key = tuple[str, tuple[int, ...]]  # (effect name, 0-based joints)
 class StableSelection:
     """Result of :func:`select_stable`."""
 
-    selection: engine.Selection  # the named effects, fitted jointly (least squares)
-    one_shot: engine.Selection  # the one-shot selection on all samples (what diagnose names without stable)
+    selection: Selection  # the named effects, fitted jointly (least squares)
+    one_shot: Selection  # the one-shot selection on all samples (what diagnose names without stable)
     frequency: dict[Key, float]  # (effect name, 0-based joints) -> selection frequency
-    named: list[engine.Candidate]
+    named: list[Candidate]
     design: object  # the engine's design (candidate columns and Gram matrices), for refits
     bootstrap: Bootstrap
     n_blocks: tuple[int, int]  # blocks in the fit and held-out parts
@@ -216,7 +230,7 @@ def named_families(st: StableSelection) -> set[tuple[Key, ...]]:
     return {f for f in st.families if st.family_frequency.get(f, 0.0) >= thr}
 
 
-def _blocks(t_s: np.ndarray, idx: np.ndarray, block_s: float) -> list[np.ndarray]:
+def time_blocks(t_s: np.ndarray, idx: np.ndarray, block_s: float) -> list[np.ndarray]:
     """``idx`` cut into consecutive blocks of ``block_s`` [s] (a last block shorter than half is merged)."""
     if idx.size == 0:
         return []
@@ -257,26 +271,17 @@ class _BlockGrams:
         return G, b, counts @ self.rr, counts @ self.cnt
 
 
-@dataclass
-class _Resampled:
-    """The attributes :func:`engine._forward_select` reads."""
-
-    parts: dict
-    candidates: list
-    folds: list | None = None
-
-
 class _Resampler:
     """The block Gram sums of a design's fit and held-out parts and, with the pooled score (``design.folds``), of its
     leave-region-out folds (per region, the blocks' samples inside it and those its fit leaves out): a resample's
     sums, fold sums included, are weighted sums of them (module doc). ``shift``: (cols, pf, slots), candidates of the
     refit ``pf`` (a :class:`~veloce_pin.diagnosis.physical.PhysicalFit`; their slots in it, their columns ``cols``)
     fixed at their refitted values: the resamples' sums are those of the residual they leave, each fold's that of
-    the refit without the fold's samples (``engine._shifted_folds``)."""
+    the refit without the fold's samples (``selection.shifted_folds``)."""
 
     def __init__(self, design, t_s: np.ndarray, block_s: float, shift: tuple | None = None):
         self.candidates = design.candidates
-        blocks = {p: _blocks(t_s, idx, block_s) for p, idx in (("fit", design.fit_idx), ("held", design.held_idx))}
+        blocks = {p: time_blocks(t_s, idx, block_s) for p, idx in (("fit", design.fit_idx), ("held", design.held_idx))}
         self.grams = {p: _BlockGrams(design, b) for p, b in blocks.items()}
         self.folds = [tuple(_BlockGrams(design, [np.intersect1d(b, s) for b in blocks["fit"]])
                             for s in (left, inside)) for inside, left in design.regions()] if design.folds else []
@@ -284,30 +289,30 @@ class _Resampler:
         if shift is not None:
             cols, pf, slots = shift
             self.shift = (cols, np.concatenate([pf.theta[k] for k in slots]),
-                          engine._fold_values(pf, len(self.folds), slots))
+                          fold_values(pf, len(self.folds), slots))
 
     @property
     def n_blocks(self) -> tuple[int, int]:
         return self.grams["fit"].n_blocks, self.grams["held"].n_blocks
 
-    def resampled(self, counts: dict[str, np.ndarray]) -> _Resampled:
+    def resampled(self, counts: dict[str, np.ndarray]) -> Sums:
         """The design of the resample that draws block k of part p ``counts[p][k]`` times."""
         parts = {p: g.part(counts[p]) for p, g in self.grams.items()}
         folds = [(tuple(a - c for a, c in zip(parts["fit"], left.part(counts["fit"]))), inside.part(counts["fit"]))
                  for left, inside in self.folds]
         if self.shift is not None:
             cols, x, xs = self.shift
-            parts = {p: engine._shifted(v, cols, x) for p, v in parts.items()}
-            folds = engine._shifted_folds(folds, cols, xs)
-        return _Resampled(parts, self.candidates, folds or None)
+            parts = {p: shifted_sums(v, cols, x) for p, v in parts.items()}
+            folds = shifted_folds(folds, cols, xs)
+        return Sums(parts, self.candidates, folds or None)
 
-    def draw(self, rng: np.random.Generator) -> _Resampled:
+    def draw(self, rng: np.random.Generator) -> Sums:
         """A resample: in each part, as many blocks as it has, drawn uniformly with replacement."""
         return self.resampled({p: np.bincount(rng.integers(0, g.n_blocks, g.n_blocks),
                                               minlength=g.n_blocks).astype(float) for p, g in self.grams.items()})
 
 
-def _key(c: engine.Candidate) -> Key:
+def _key(c: Candidate) -> Key:
     return c.effect.name, tuple(c.joints)
 
 
@@ -383,12 +388,12 @@ def _ranked(family, picks, simplicity) -> list:
 
 
 def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, heldout_idx: np.ndarray,
-                  effects: Sequence[Effect], criteria: engine.SelectionCriteria | None = None,
+                  effects: Sequence[Effect], criteria: SelectionCriteria | None = None,
                   column_filter=None, sample_mask: np.ndarray | None = None,
                   bootstrap: Bootstrap | None = None, pooled: bool | None = False, model=None) -> StableSelection:
-    """:func:`veloce_pin.diagnosis.engine.select_effects` (same arguments) with stable naming (module doc).
+    """:func:`veloce_pin.diagnosis.selection.select_effects` (same arguments) with stable naming (module doc).
 
-    ``pooled``: the design's score (``engine._Design``: False the held-out part, True / None the pooled score, None
+    ``pooled``: the design's score (``selection.Design``: False the held-out part, True / None the pooled score, None
     when the fit part can be cut into regions). ``model``: the nominal model of a physically consistent route (a URDF
     robot, ``model.standard_parameters``): bounded acceptance, and on the pooled score the rigid body decided on the
     whole log (module doc).
@@ -403,19 +408,19 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
         raise ArgumentError(f"bootstrap settings: n_resamples >= 1, block_s > 0 s, 0 < threshold <= 1, "
                             f"0 < family_correlation <= 1; got {bs}")
     thr = bs.naming_threshold
-    crit = criteria or engine.SelectionCriteria()
+    crit = criteria or SelectionCriteria()
     fit_idx, heldout_idx = np.asarray(fit_idx), np.asarray(heldout_idx)
-    design = engine._Design(np.asarray(residual_Nm, dtype=float), sig, fit_idx, heldout_idx, effects, column_filter,
-                            sample_mask, pooled)
-    n_eff = engine._effective_samples(design, sig, fit_idx, crit)
+    design = Design(np.asarray(residual_Nm, dtype=float), sig, fit_idx, heldout_idx, effects, column_filter,
+                    sample_mask, pooled)
+    n_eff = effective_samples(design, sig, fit_idx, crit)
     # the one-shot selection, as diagnose makes it without stable (same design, same operations)
     bounded = model is not None
-    one_shot = engine._final_selection(design, sig, *engine._forward_select(design, crit, n_eff, bounded=bounded),
-                                       n_eff, column_filter)
-    fixed: list[engine.Candidate] = []
+    one_shot = final_selection(design, sig, *forward_select(design, crit, n_eff, bounded=bounded),
+                               n_eff, column_filter)
+    fixed: list[Candidate] = []
     shift = None
     if model is not None:
-        one_shot, _ = engine._grow_after_physical_refit(design, sig, one_shot, crit, n_eff, column_filter, model)
+        one_shot, _ = grow_after_physical_refit(design, sig, one_shot, crit, n_eff, column_filter, model)
         if design.folds:  # the pooled score: the rigid body decided on the whole log (module doc)
             fixed = [c for c in one_shot.selected if c.effect.name == "rigid_body_parameters"]
         if fixed:  # fixed at its refit with the reference effects (module doc)
@@ -424,10 +429,10 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
             reference = {i for i, c in enumerate(design.candidates)
                          if len(c.joints) == 1 and c.effect.name in REFERENCE_EFFECTS}
             # those the log identifies (a joint at rest has no friction column), none tested, after the rigid body
-            ref = fixed + engine._forward_select(design, replace(crit, max_steps=len(reference)), n_eff,
-                                                 allowed=reference, force=True)[0]
-            ref_sel = engine._final_selection(design, sig, ref, [], [], None, np.concatenate([c.cols for c in ref]),
-                                              one_shot.weights, n_eff, column_filter)
+            ref = fixed + forward_select(design, replace(crit, max_steps=len(reference)), n_eff,
+                                         allowed=reference, force=True)[0]
+            ref_sel = final_selection(design, sig, ref, [], [], None, np.concatenate([c.cols for c in ref]),
+                                      one_shot.weights, n_eff, column_filter)
             shift = (fixed[0].cols, physical_refit(design, ref, ref_sel.theta, ref_sel.weights, model), [0])
     voted = {i for i, c in enumerate(design.candidates) if not any(c is f for f in fixed)}
     resampler = _Resampler(design, sig.t_s, bs.block_s, shift)
@@ -436,7 +441,7 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
     picks: list[set[Key]] = []
     variant_counts: dict[int, int] = {}
     for _ in range(bs.n_resamples):
-        sel = engine._forward_select(resampler.draw(rng), crit, n_eff, allowed=voted, fast=True, bounded=bounded)[0]
+        sel = forward_select(resampler.draw(rng), crit, n_eff, allowed=voted, fast=True, bounded=bounded)[0]
         picks.append({_key(c) for c in sel})
         for c in sel:
             variant_counts[index[id(c)]] = variant_counts.get(index[id(c)], 0) + 1
@@ -469,12 +474,10 @@ def select_stable(residual_Nm: np.ndarray, sig: Signals, fit_idx: np.ndarray, he
             # the variant picked most often; a tie goes to the one-shot selection's variant, then to the grid order
             shot = one_shot_keys.get(k)
             allowed.add(max(variants, key=lambda i: (variant_counts.get(i, 0), design.candidates[i] is shot, -i)))
-    selected, steps, skipped, rejected, sel_cols, w = engine._forward_select(design, crit, n_eff, allowed=allowed,
-                                                                             force=True)
-    selection = engine._final_selection(design, sig, selected, steps, skipped, None, sel_cols, w, n_eff,
-                                        column_filter)
-    selection.rejected = one_shot.rejected
-    return StableSelection(selection, one_shot, frequency, list(selected), design, bs,
+    selected, steps, skipped, _, sel_cols, w = forward_select(design, crit, n_eff, allowed=allowed, force=True)
+    named = final_selection(design, sig, selected, steps, skipped, None, sel_cols, w, n_eff, column_filter)
+    named.rejected = one_shot.rejected
+    return StableSelection(named, one_shot, frequency, list(selected), design, bs,
                            resampler.n_blocks, time.perf_counter() - t0, variant_counts, families, family_frequency,
                            [_key(c) for c in fixed])
 
@@ -486,7 +489,7 @@ __all__ = ["Bootstrap", "StableSelection", "select_stable", "naming_threshold", 
 
 def diagnose_stable(log, model, joint_effects: Sequence[Effect] | None = None, extra_effects: Sequence[Effect] = (),
                     heldout_fraction: float = 0.3, window_s: float | str | None = None, degree: int = 3,
-                    criteria: engine.SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
+                    criteria: SelectionCriteria | None = None, rest_speed_rad_s: float | None = None,
                     validation_logs: Sequence = (), bootstrap: Bootstrap | None = None, physical: bool = True):
     """:func:`veloce_pin.diagnosis.engine.diagnose` (its ``window_s`` default) with stable naming (``stable=True``:
     :func:`select_stable`) and, with ``physical``, the physically consistent refit

@@ -37,6 +37,7 @@ from typing import Sequence
 
 import numpy as np
 
+from veloce_pin.diagnosis.selection import Design, wls
 from veloce_pin.exceptions import DataError
 
 __all__ = ["WindowChoice", "choose_window", "WINDOW_GRID_S", "WINDOW_SCORE_TOL", "WINDOW_CV_FOLDS"]
@@ -101,7 +102,7 @@ def _time_folds(t_s: np.ndarray, idx: np.ndarray, n_folds: int, guard_s: float) 
 
 def _with_acceleration(pr0, ddq_rad_s2: np.ndarray, model, effects):
     """The raw nominal residual [N m], the signals and the reference effects of ``pr0`` (the narrowest window's
-    :class:`veloce_pin.diagnosis.engine._Problem`) with the joint accelerations ``ddq_rad_s2`` (N, n) of window h:
+    :class:`veloce_pin.diagnosis.engine.Problem`) with the joint accelerations ``ddq_rad_s2`` (N, n) of window h:
     the window is judged by the acceleration it gives, q and q' stay those of the narrowest window, so a velocity-
     dependent law's shape does not change with h (module doc)."""
     from dataclasses import replace
@@ -115,7 +116,7 @@ def _with_acceleration(pr0, ddq_rad_s2: np.ndarray, model, effects):
     if pr0.joints is None:
         return raw, full, list(effects)
     J = list(pr0.joints)
-    return raw[:, J], engine._restrict_signals(full, J), pr0.effects(effects, full)
+    return raw[:, J], engine.restrict_signals(full, J), pr0.effects(effects, full)
 
 
 def _widest_split(pr, grid, logs, built_s: float) -> tuple[float, tuple[np.ndarray, np.ndarray]]:
@@ -142,7 +143,7 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
     from veloce_pin.measurement.checks import check_excitation
     from veloce_pin.measurement.signals import prepare_acceleration
 
-    logs = engine._as_logs(log) + engine._as_logs(validation)
+    logs = engine.as_logs(log) + engine.as_logs(validation)
     ref = [e for e in model.model_effects() if not e.per_joint] + [CoulombFriction(), ViscousFriction(), TorqueOffset()]
     grid = sorted(float(x) for x in grid)
     pr0 = scored = block_ids = w = widest = None
@@ -156,9 +157,9 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
             for lg in logs:
                 check_excitation(lg, window_s=h, source="log")
             if pr0 is None:
-                pr = engine._Problem(log, model, h, degree, heldout_fraction, None, validation)
+                pr = engine.Problem(log, model, h, degree, heldout_fraction, None, validation)
                 ddq = pr.full_sig.ddq_rad_s2
-            else:  # each log filtered on its own, as the problem's segments (engine._Segments)
+            else:  # each log filtered on its own, as the problem's segments (engine.Segments)
                 ddq = np.concatenate([prepare_acceleration(lg, window_s=h, degree=degree, trim_s=0.0)
                                       for lg in logs])
         except DataError as e:
@@ -172,20 +173,20 @@ def choose_window(log, model, validation=(), degree: int = 3, heldout_fraction: 
             scored = parts[1 if pr.validation else 0]
             t = pr.sig.t_s
             block_ids = np.full(t.size, -1)
-            for k, blk in enumerate(stability._blocks(t, scored, SCORE_BLOCK_S)):
+            for k, blk in enumerate(stability.time_blocks(t, scored, SCORE_BLOCK_S)):
                 block_ids[blk] = k
             # weights 1 / variance of the raw nominal residual (narrowest window), the same for every window
             w = 1.0 / np.maximum(np.var(pr.residual_raw[scored], axis=0), 1e-12)
         raw, sig, effects = _with_acceleration(pr0, ddq, model, ref)
         n_blocks = int(block_ids.max()) + 1
         fit = pr0.fit if pr0.validation else scored
-        design = engine._Design(raw, sig, fit, scored, effects)  # unfiltered columns
+        design = Design(raw, sig, fit, scored, effects)  # unfiltered columns
         cols = np.arange(design.K)
         if pr0.validation:
-            pieces = [(scored, engine._wls(design.parts["fit"], cols, w)[0])]
+            pieces = [(scored, wls(design.parts["fit"], cols, w)[0])]
         else:
-            pieces = [(inside, engine._wls(tuple(a - c for a, c in zip(design.parts["fit"], design.gram(left))),
-                                           cols, w)[0])
+            pieces = [(inside, wls(tuple(a - c for a, c in zip(design.parts["fit"], design.gram(left))),
+                                   cols, w)[0])
                       for inside, left in _time_folds(t, scored, WINDOW_CV_FOLDS, h)]
         s = np.zeros(n_blocks)
         for inside, th in pieces:

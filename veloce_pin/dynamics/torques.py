@@ -29,7 +29,7 @@ from veloce_pin.dynamics import models, rods
 from veloce_pin.dynamics.settings import TORQUE_MODELS
 from veloce_pin.exceptions import ArgumentError, DataError, LogFormatError
 from veloce_pin.files import write_text
-from veloce_pin.measurement.logs import _read_csv_columns
+from veloce_pin.measurement.logs import read_csv_columns
 from veloce_pin.params import VeloceParams
 from veloce_pin.robot import closed_chain as cc
 from veloce_pin.robot import kinematics as kin
@@ -79,7 +79,7 @@ def read_states(path: str | os.PathLike, p: VeloceParams | None = None):
     path = Path(path)
     if not path.is_file():
         raise LogFormatError(f"{path}: no such states file")
-    cols = _read_csv_columns(path)
+    cols = read_csv_columns(path)
     for name in STATE_COLUMNS:
         if name not in cols:
             raise LogFormatError(f"{path}: missing column '{name}' (a states file needs {', '.join(STATE_COLUMNS)})")

@@ -82,14 +82,14 @@ from veloce_pin.measurement.readers import detect_format, parse_number, read_flo
 
 X_REF_COLUMNS = ("x_ref_m", "y_ref_m", "z_ref_m", "alpha_ref_rad")
 
-# Joint-indexed column groups: regex -> Log attribute.
-_GROUPS = {
+# Joint-indexed column groups: Log attribute -> the regex of its columns (and their name format, below).
+JOINT_COLUMN_PATTERNS = {
     "q_rad": re.compile(r"^q(\d+)_rad$"),
     "tau_Nm": re.compile(r"^tau(\d+)_Nm$"),
     "dq_rad_s": re.compile(r"^dq(\d+)_rad_s$"),
     "q_ref_rad": re.compile(r"^qref(\d+)_rad$"),
 }
-_GROUP_FMT = {"q_rad": "q{}_rad", "tau_Nm": "tau{}_Nm", "dq_rad_s": "dq{}_rad_s", "q_ref_rad": "qref{}_rad"}
+JOINT_COLUMN_FORMATS = {"q_rad": "q{}_rad", "tau_Nm": "tau{}_Nm", "dq_rad_s": "dq{}_rad_s", "q_ref_rad": "qref{}_rad"}
 
 
 @dataclass(frozen=True)
@@ -220,7 +220,7 @@ class Log:
             if a is None:
                 continue
             for j in range(a.shape[1]):
-                cols[_GROUP_FMT[attr].format(j + 1)] = a[:, j]
+                cols[JOINT_COLUMN_FORMATS[attr].format(j + 1)] = a[:, j]
         if self.x_ref is not None:
             for k, name in enumerate(X_REF_COLUMNS):
                 cols[name] = self.x_ref[:, k]
@@ -382,7 +382,7 @@ def _json_default(o: Any):
     raise TypeError(f"{type(o).__name__} is not JSON-serialisable")
 
 
-def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
+def read_csv_columns(path: Path) -> dict[str, np.ndarray]:
     """Read a headed CSV into name -> float column; errors name the column and 1-based data row.
 
     The text is decoded and split by :func:`veloce_pin.measurement.readers.read_text_table` (byte-order
@@ -418,7 +418,7 @@ def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
 
 
 def _joint_group(cols: Mapping[str, np.ndarray], attr: str, source: str) -> dict[int, np.ndarray]:
-    pat = _GROUPS[attr]
+    pat = JOINT_COLUMN_PATTERNS[attr]
     found = {}
     for name, a in cols.items():
         m = pat.match(name)
@@ -430,7 +430,7 @@ def _joint_group(cols: Mapping[str, np.ndarray], attr: str, source: str) -> dict
         if idx != expect:
             missing = sorted(set(range(1, max(idx) + 1)) - set(idx))
             extra = [i for i in idx if i < 1]
-            what = (f"missing column(s) {[_GROUP_FMT[attr].format(i) for i in missing]}" if missing
+            what = (f"missing column(s) {[JOINT_COLUMN_FORMATS[attr].format(i) for i in missing]}" if missing
                     else f"bad joint number(s) {extra}")
             raise LogFormatError(f"{source}: inconsistent joint numbering in the {attr} columns: {what}")
     return found
@@ -440,7 +440,7 @@ def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | 
                       joint_names: Sequence[str] | None = None, time_resets: str = "error") -> Log:
     if "t_s" not in cols:
         raise LogFormatError(f"{source}: missing column 't_s'")
-    groups = {a: _joint_group(cols, a, source) for a in _GROUPS}
+    groups = {a: _joint_group(cols, a, source) for a in JOINT_COLUMN_PATTERNS}
     if not groups["q_rad"]:
         raise LogFormatError(f"{source}: missing column 'q1_rad' (no joint position columns qK_rad)")
     n = len(groups["q_rad"])
@@ -449,7 +449,7 @@ def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | 
         if attr == "tau_Nm" and not g:
             raise LogFormatError(f"{source}: missing column 'tau1_Nm' (no joint torque columns tauK_Nm)")
         if g and len(g) != n:
-            fmt = _GROUP_FMT[attr]
+            fmt = JOINT_COLUMN_FORMATS[attr]
             if len(g) < n:
                 raise LogFormatError(f"{source}: missing column '{fmt.format(len(g) + 1)}' "
                                      f"({n} position columns but {len(g)} {attr} columns)")
@@ -463,7 +463,7 @@ def _log_from_columns(cols: Mapping[str, np.ndarray], source: str, meta: dict | 
     used = {"t_s": cols["t_s"]}
     for attr, g in groups.items():
         for j in sorted(g):
-            used[_GROUP_FMT[attr].format(j)] = g[j]
+            used[JOINT_COLUMN_FORMATS[attr].format(j)] = g[j]
     for c in present:
         used[c] = cols[c]
     t_s, starts = cols["t_s"], None
@@ -567,7 +567,7 @@ def read_log(path: str | os.PathLike, time_resets: str = "error") -> Log:
     and the 1-based data row), non-increasing time (naming the row), inconsistent joint numbering.
     """
     path = Path(path)
-    cols = _read_csv_columns(path)
+    cols = read_csv_columns(path)
     return _log_from_columns(cols, str(path), _read_sidecar(path), time_resets=time_resets)
 
 
@@ -583,7 +583,7 @@ def read_csv_mapped(path: str | os.PathLike, mapping: Mapping[str, Any] | str | 
     path = Path(path)
     m = load_mapping(mapping)
     by = "column mapping" if isinstance(mapping, Mapping) else str(mapping)
-    raw = _read_csv_columns(path)
+    raw = read_csv_columns(path)
     cols: dict[str, np.ndarray] = {}
     taken = set()
     for target, src, scale, offset in expand_mapping(m, list(raw), source=str(path), map_source=by):

@@ -72,12 +72,12 @@ def _canonical(key: str) -> str:
 def _check_target(where: str, key: str, target: str) -> None:
     """LogFormatError unless ``target`` (the canonical ``key``, ``{i}`` for a pattern) is a column of the log
     schema."""
-    from veloce_pin.measurement.logs import _GROUP_FMT, _GROUPS, X_REF_COLUMNS
+    from veloce_pin.measurement.logs import JOINT_COLUMN_FORMATS, JOINT_COLUMN_PATTERNS, X_REF_COLUMNS
 
     col = target.replace("{i}", "1")
-    if col == "t_s" or col in X_REF_COLUMNS or any(pat.match(col) for pat in _GROUPS.values()):
+    if col == "t_s" or col in X_REF_COLUMNS or any(pat.match(col) for pat in JOINT_COLUMN_PATTERNS.values()):
         return
-    valid = ", ".join(["t_s", *(f.format("K") for f in _GROUP_FMT.values()), *X_REF_COLUMNS])
+    valid = ", ".join(["t_s", *(f.format("K") for f in JOINT_COLUMN_FORMATS.values()), *X_REF_COLUMNS])
     read = "" if target == str(key).strip() else f" (read as '{target}')"
     raise LogFormatError(f"{where}: not a column of the log schema{read}; valid: {valid} (K = 1, 2, ... or {{i}} "
                          f"for a pattern; short keys t, qK, dqK, tauK, qrefK)")

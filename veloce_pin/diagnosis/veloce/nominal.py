@@ -157,9 +157,9 @@ class VeloceModel:
         each log a segment): :meth:`for_log` of the first log if every log has the same scenario payload (one
         model serves all samples), otherwise a :class:`PerLogModel` evaluating each log's samples with the model
         of that log. ``logs`` as the engine splits them (a log of several segments counts as its segments)."""
-        from veloce_pin.diagnosis.engine import _as_logs
+        from veloce_pin.diagnosis.engine import as_logs
 
-        logs = _as_logs(logs)
+        logs = as_logs(logs)
         if not logs:
             raise ArgumentError("no log to diagnose")
         keys = [self._payload_key(lg) for lg in logs]
@@ -280,7 +280,7 @@ class PerLogModel:
 
     ``models``: one :class:`VeloceModel` per log (:meth:`VeloceModel.for_log`, the log's payload added);
     ``n_samples``: the logs' sample counts, in the order the engine concatenates them (each log a segment, filtered
-    on its own and not trimmed: :class:`veloce_pin.diagnosis.engine._Segments`). :meth:`nominal_torque` evaluates
+    on its own and not trimmed: :class:`veloce_pin.diagnosis.engine.Segments`). :meth:`nominal_torque` evaluates
     each segment's samples with its log's model. The model effects are those of the first model: their columns do
     not depend on the payload (the payload column is the difference of Gamma for payloads 1 kg apart, exact since
     Gamma is linear in the payload mass; the gravity-moment and forearm columns do not contain it)."""

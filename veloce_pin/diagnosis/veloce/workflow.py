@@ -22,8 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from veloce_pin.diagnosis.engine import DiagnosisResult, SelectionCriteria, diagnose
+from veloce_pin.diagnosis.engine import DiagnosisResult, diagnose
 from veloce_pin.diagnosis.report import write_outputs
+from veloce_pin.diagnosis.selection import SelectionCriteria
 from veloce_pin.diagnosis.veloce.augment import Augmentation, augmented_params
 from veloce_pin.diagnosis.veloce.locate import GAP_FIGURE_NAME, LOCATE_FIGURE_NAME, gap_figure, locate, locate_figure
 from veloce_pin.diagnosis.veloce.nominal import VeloceModel, load_nominal_model, veloce_joint_effects
