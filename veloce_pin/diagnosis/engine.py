@@ -525,12 +525,12 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
     every = [(f"log {k}", lg) for k, lg in enumerate(as_logs(log), 1)]
     every += [(f"validation log {k}", lg) for k, lg in enumerate(as_logs(validation), 1)]
 
-    def check(window):  # every scored joint of every log must move (checks.check_excitation)
+    def check(window, limits: bool):  # every scored joint of every log must move (checks.check_excitation)
         for name, lg in every:
             source = f"diagnosis: {name if len(every) > 1 else 'log'}"
             check_excitation(lg, n_joints=len(model.joint_names), window_s=window, degree=degree, require="scored",
                              source=source)
-            if hasattr(model, "check_log"):  # a URDF's position and effort limits (UrdfModel.check_log)
+            if limits and hasattr(model, "check_log"):  # a URDF's position and effort limits (UrdfModel.check_log)
                 model.check_log(lg, source=source)
 
     if isinstance(window_s, str):
@@ -538,10 +538,12 @@ def diagnose(log, model, joint_effects: Sequence[Effect] | None = None, extra_ef
             raise ArgumentError(f"window_s must be a window [s] or 'auto', got {window_s!r}")
         from veloce_pin.diagnosis.window import choose_window
 
-        check(None)  # a log no window can help, refused as it is
+        check(None, limits=True)  # a log no window can help, refused as it is
         window_choice = choose_window(log, model, validation, degree, heldout_fraction)
         window_s = window_choice.window_s
-    check(window_s)
+        check(window_s, limits=False)  # the limits do not depend on the window
+    else:
+        check(window_s, limits=True)
     if score not in (None, "heldout", "pooled"):
         raise ArgumentError(f"score must be 'heldout' or 'pooled', got {score!r}")
     if score == "pooled" and as_logs(validation):

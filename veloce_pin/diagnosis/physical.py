@@ -1,6 +1,6 @@
 """Physically consistent refit of the selected effects: realisable link inertias, friction >= 0, gain > 0.
 
-The least-squares fit of the selection (:mod:`veloce_pin.diagnosis.engine`) may return values no robot has: a
+The least-squares fit of the selection (:mod:`veloce_pin.diagnosis.selection`) may return values no robot has: a
 negative inertia, a negative friction coefficient, a torque gain 1 + g <= 0. Here the selected effects are refitted
 jointly on the fit part under their physical constraints; a constrained value is reported, never silently kept.
 
@@ -43,7 +43,7 @@ on:
   once, by a fit that never saw that part of the configuration space. The held-out tail of a periodic excitation
   replays the fit part's motion, so it cannot tell a weight that fits this trajectory from one that fits the robot;
   a region the fit has not seen can. (The selection itself is scored on the tail pooled with these same folds by
-  default, ``diagnose(score="pooled")``, :mod:`veloce_pin.diagnosis.engine`.)
+  default, ``diagnose(score="pooled")``, :mod:`veloce_pin.diagnosis.selection`.)
 
 The scored samples are cut into blocks of :data:`SCORE_BLOCK_S` (nearly independent, as the bootstrap blocks of
 :mod:`veloce_pin.diagnosis.stability`); with d_b the per-block difference of the sums of squares between lambda and
