@@ -210,10 +210,12 @@ CORPUS: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]]
      ()),
     ("compare-runs-two-rates", ("compare-runs", "{d}/pd.csv", "{d}/pdhalfrate.csv"), ERROR,
      ("pd.csv", "pdhalfrate.csv", "every 2 ms", "one rate"), ()),
-    ("compare-runs-offset-not-tested", ("compare-runs", "{d}/pd.csv", "{d}/pd_copy.csv", "--effects",
+    ("compare-runs-offset-not-tested", ("compare-runs", "{d}/pd.csv", "{d}/pd_repeat.csv", "--effects",
                                         "torque_offset"), ERROR, ("torque_offset", "not tested"), ()),
     ("compare-runs-same-log", ("compare-runs", "{d}/pd.csv", "{d}/pd.csv"), ERROR, ("given twice",), ()),
-    ("compare-runs-copied-log", ("compare-runs", "{d}/pd.csv", "{d}/pd_copy.csv"), OK, (), ()),
+    ("compare-runs-copied-log", ("compare-runs", "{d}/pd.csv", "{d}/pd_copy.csv"), ERROR,
+     ("pd.csv", "pd_copy.csv", "copies of one file"), ()),
+    ("compare-runs-repeat", ("compare-runs", "{d}/pd.csv", "{d}/pd_repeat.csv"), OK, (), ()),
     ("compare-stride-zero", ("compare-models", "--stride", "0"), ERROR, ("--stride",), ()),
     ("draw-pose-nan", ("draw", "--out", "{d}/n.png", "--pose", "nan", "0", "-0.55", "0"), ERROR, ("pose",),
      ("n.png",)),
@@ -323,7 +325,7 @@ def prepare(d: Path) -> Path:
     if not (d / "pd.csv").exists():
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
             assert main(["simulate", "--controller", "pd", "--out", str(d / "pd.csv")]) == 0
-    for name in ("pd.csv", "pd.csv.json"):  # a second file of the same run (a copy: another name, another file)
+    for name in ("pd.csv", "pd.csv.json"):  # a byte-identical copy of the run: the same log by another name
         shutil.copyfile(d / name, d / name.replace("pd", "pd_copy"))
     header, *rows = (d / "pd.csv").read_text().splitlines()
     cols = header.split(",")
@@ -335,6 +337,11 @@ def prepare(d: Path) -> Path:
                               + "\n")
         (d / (name + ".json")).write_text(meta)
 
+    repeat = a.copy()  # a second run of the same motion: its torques 0.1 mN m apart
+    for k, c in enumerate(cols):
+        if c.startswith("tau"):
+            repeat[:, k] += 1e-4 * np.sin(37.0 * a[:, 0] + k)
+    save("pd_repeat.csv", repeat)
     rest = a.copy()
     for k, c in enumerate(cols):
         if c != "t_s":
@@ -354,7 +361,9 @@ def prepare(d: Path) -> Path:
     save("sidetwice.csv", a, meta=side.rstrip().removesuffix("}").rstrip() + ', "controller": "pd"}\n')
     save("one.csv", a[:, [cols.index("t_s"), cols.index("q1_rad"), cols.index("tau1_Nm")]],
          ["t_s", "q1_rad", "tau1_Nm"], "{}")
-    shutil.copy(d / "one.csv", d / "one_b.csv")  # another file of the same run
+    one_b = a[:, [cols.index("t_s"), cols.index("q1_rad"), cols.index("tau1_Nm")]]  # a second run of the motion
+    save("one_b.csv", np.column_stack([one_b[:, :2], one_b[:, 2] + 1e-4 * np.sin(37.0 * one_b[:, 0])]),
+         ["t_s", "q1_rad", "tau1_Nm"], "{}")
     n7 = ["t_s"] + [f"q{j}_rad" for j in range(1, 8)] + [f"tau{j}_Nm" for j in range(1, 8)]
     q = np.column_stack([a[:, 1:5], a[:, 1:4]])
     t = np.column_stack([a[:, 5:9], a[:, 5:8]])

@@ -1,7 +1,8 @@
 """Command-line guards common to every sub-command: an output file that is one of the inputs is refused before any
-work (the input is left byte for byte), a usage error is one line, structured inputs nested absurdly deep, option
-values whose cost or meaning is absurd, a run compared with itself, URDF numbers urdfdom does not read and model
-torques beyond the credible bound each get one line, exit 2. Each test writes its own inputs into ``tmp_path``."""
+work (the input is left byte for byte), a usage error is one line, structured inputs nested absurdly deep or
+expanding without end, option values whose cost or meaning is absurd, a run compared with itself (or with its copy),
+an input inside the output folder that replaces it, URDF numbers urdfdom does not read and model torques beyond the
+credible bound each get one line, exit 2. Each test writes its own inputs into ``tmp_path``."""
 
 from __future__ import annotations
 
@@ -67,6 +68,87 @@ def test_params_written_onto_the_file_read_is_refused(tmp_path, capsys):
     line = fails(capsys, "excite", "--params", p, "--out", p, "--duration", "2", "--max-iter", "2")
     assert "--params" in line and "is the input" in line, line
     assert _digest(p) == before
+
+
+def test_an_input_inside_the_output_folder_it_replaces_is_refused(tmp_path, capsys):
+    """``--model DIR/augmented_params.yaml --out DIR``: the run replaces DIR's set of files (its marker lists the
+    parameter file), so the input would be lost: refused before any work, the folder byte for byte as it was."""
+    from veloce_pin.files import output_folder
+
+    out = tmp_path / "d"
+    with output_folder(out, kind="diagnose") as stage:  # a set the toolkit wrote
+        assert main(["params", "--write", str(stage / "augmented_params.yaml")]) == 0
+    capsys.readouterr()
+    before = _digest(out / "augmented_params.yaml")
+    log = _one_joint_log(tmp_path / "log.csv")
+    line = fails(capsys, "diagnose", log, "--model", out / "augmented_params.yaml", "--out", out)
+    assert "--model" in line and "inside the output folder --out" in line, line
+    assert _digest(out / "augmented_params.yaml") == before
+
+
+def test_an_output_inside_another_outputs_folder_or_an_empty_output_path_is_refused(one, tmp_path, capsys):
+    log, urdf = one
+    line = fails(capsys, "diagnose", log, "--urdf", urdf, "--out", tmp_path / "d",
+                 "--suggest-experiment", tmp_path / "d" / "augmented_model.yaml")
+    assert "--suggest-experiment" in line and "inside the output folder --out" in line, line
+    assert not (tmp_path / "d").exists()
+    for argv in (["simulate", "--scenario", "1", "--out", ""], ["identify", log, "--out", ""],
+                 ["bench", "--repeats", "1", "--samples", "1", "--write-md", ""]):
+        line = fails(capsys, *argv)
+        assert "empty path" in line, line
+
+
+def test_a_hard_link_or_a_copy_of_a_log_counts_as_the_same_log(one, tmp_path, capsys):
+    import os
+    import shutil
+
+    log, urdf = one
+    link, copy = tmp_path / "link.csv", tmp_path / "copy.csv"
+    os.link(log, link)
+    shutil.copy(log, copy)
+    line = fails(capsys, "compare-runs", log, link)
+    assert "given twice" in line and str(link) in line, line
+    line = fails(capsys, "diagnose", log, "--urdf", urdf, "--validate", copy)
+    assert "copies of one file" in line and str(copy) in line, line
+
+
+def test_the_root_of_the_kinematic_tree_cannot_be_locked(one, capsys):
+    log, urdf = one
+    line = fails(capsys, "diagnose", log, "--urdf", urdf, "--lock", "universe=0.5")
+    assert "no joint named 'universe'" in line, line
+
+
+def test_a_system_refusal_to_write_names_the_path_given_not_a_temporary_one(tmp_path, monkeypatch):
+    import tempfile
+
+    from veloce_pin.exceptions import OutputError
+    from veloce_pin.files import output_folder, write_text, write_texts
+
+    def refuse(*args, dir=None, **kwargs):
+        raise PermissionError(13, "Permission denied", f"{dir}/.x.tmp")
+
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    monkeypatch.setattr(tempfile, "mkdtemp", refuse)
+    for write, path in ((lambda p: write_text(p, "x"), tmp_path / "a.yaml"),
+                        (lambda p: write_texts([(p, "x")]), tmp_path / "b.csv"),
+                        (lambda p: output_folder(p).__enter__(), tmp_path / "c")):
+        with pytest.raises(OutputError) as e:
+            write(path)
+        assert str(e.value) == f"{path}: cannot be written (Permission denied)"
+        assert not path.exists()
+
+
+def test_a_yaml_alias_bomb_is_refused_by_its_size(tmp_path):
+    from veloce_pin.files import MAX_DOCUMENT_NODES
+
+    lines = ["a: &a [x, x, x, x, x, x, x, x, x, x]"]
+    for k in "bcdefgh":  # each level 10 aliases of the previous one: 10^8 values from a few hundred bytes
+        prev = chr(ord(k) - 1)
+        lines.append(f"{k}: &{k} [{', '.join(['*' + prev] * 10)}]")
+    p = tmp_path / "bomb.yaml"
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=f"more than {MAX_DOCUMENT_NODES:,} lists, mappings and values"):
+        read_document(p, "model file", ValueError)
 
 
 @pytest.mark.parametrize("argv, words", [

@@ -338,9 +338,12 @@ def test_joint_selection():
     assert parse_joint_selection(["2-7"], 7) == (1, 2, 3, 4, 5, 6)
     assert parse_joint_selection(["1,3", "5"], 7) == (0, 2, 4)
     assert parse_joint_selection(["a2", "1"], 3, ["a1", "a2", "a3"]) == (0, 1)
-    for bad, match in ((["0"], "outside"), (["8"], "outside"), (["torso"], "neither"), ([","], "empty")):
+    for bad, match in ((["0"], "outside"), (["8"], "outside"), (["torso"], "neither"), ([","], "empty"),
+                       (["1", "1"], "joint 1 is selected twice"), (["1-3", "2"], "joint 2 is selected twice")):
         with pytest.raises(ArgumentError, match=match):
             parse_joint_selection(bad, 7)
+    with pytest.raises(ArgumentError, match="joint 1 is selected twice \\('1' and 'a1'\\)"):
+        parse_joint_selection(["1", "a1"], 3, ["a1", "a2", "a3"])
 
 
 def test_load_log_joints_keeps_the_full_state(tmp_path):

@@ -19,9 +19,10 @@ Errors:
 * ``veloce-pin --debug COMMAND ...`` re-raises both instead (full traceback);
 * argparse's own usage errors (an unknown option, a word for a number) are one line too, pointing to ``--help``
   instead of printing the usage block, exit code 2;
-* an output file that is one of the command's input files (or an input log's sidecar) is refused before the
-  command runs (:func:`veloce_pin.files.check_outputs_are_not_inputs`): the options named in
-  :data:`OUTPUT_OPTIONS` are outputs, every other option or argument naming an existing file is an input;
+* an output file that is one of the command's input files (or an input log's sidecar), an input inside an output
+  folder, an output inside another output's folder, or an empty output path is refused before the command runs
+  (:func:`veloce_pin.files.check_outputs_are_not_inputs`): the options named in :data:`OUTPUT_OPTIONS` are outputs,
+  every other option or argument naming an existing file is an input;
 * Ctrl-C (SIGINT) or SIGTERM: one line ``veloce-pin COMMAND: interrupted ...``, exit code 130 / 143; the output
   being written is removed on the way out (:func:`veloce_pin.files.output_folder`), so none is left half-written.
   The handlers also record the signal (:func:`veloce_pin.files.note_interrupt`): Python only prints an exception
@@ -113,6 +114,7 @@ def _paths(value) -> list[str]:
 
 
 def _check_outputs(args: argparse.Namespace) -> None:
+    from veloce_pin.exceptions import OutputError
     from veloce_pin.files import check_outputs_are_not_inputs
 
     outputs, inputs = {}, {}
@@ -120,6 +122,8 @@ def _check_outputs(args: argparse.Namespace) -> None:
         if dest.startswith("_") or dest == "command":
             continue
         label = dest.upper() if dest in ("log", "log_a", "log_b") else f"--{dest.replace('_', '-')}"
+        if dest in OUTPUT_OPTIONS and isinstance(value, str) and not value.strip():
+            raise OutputError(f"{label}: empty path; give a file or folder name")
         for k, path in enumerate(_paths(value)):
             (outputs if dest in OUTPUT_OPTIONS else inputs)[label if k == 0 else f"{label} #{k + 1}"] = path
     check_outputs_are_not_inputs(outputs, inputs)

@@ -90,6 +90,14 @@ def _file_target(path: str | os.PathLike) -> Path:
     return target
 
 
+def _unwritable(given: str | os.PathLike, exc: OSError) -> OSError:
+    """The error of an output ``given`` that the system refuses to write (read-only or missing folder, full disk),
+    naming the path given rather than the temporary sibling the system call saw; an :class:`OutputError` as it is."""
+    if isinstance(exc, OutputError):
+        return exc
+    return OutputError(f"{given}: cannot be written ({exc.strerror or exc})")
+
+
 def write_atomic(path: str | os.PathLike, write: Callable[[IO], None], *, binary: bool = False) -> Path:
     """Write ``path`` atomically: ``write(fh)`` fills a temporary sibling, which then replaces ``path`` (a symlink's
     target; not a device, FIFO or socket: :func:`_file_target`).
@@ -99,8 +107,11 @@ def write_atomic(path: str | os.PathLike, write: Callable[[IO], None], *, binary
     Returns ``path`` as given.
     """
     given, path = Path(path), _file_target(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent))
+    except OSError as exc:
+        raise _unwritable(given, exc) from exc
     try:
         os.chmod(tmp, 0o666 & ~_umask())
         with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="")) as fh:
@@ -109,11 +120,13 @@ def write_atomic(path: str | os.PathLike, write: Callable[[IO], None], *, binary
             os.fsync(fh.fileno())
         raise_if_interrupted()
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError):
+            raise _unwritable(given, exc) from exc
         raise
     return given
 
@@ -128,8 +141,9 @@ def write_texts(items: list[tuple[str | os.PathLike, str]]) -> list[Path]:
     """
     tmps: list[tuple[str, Path]] = []
     targets = [_file_target(path) for path, _ in items]
+    given = None
     try:
-        for path, (_, text) in zip(targets, items):
+        for path, (given, text) in zip(targets, items):
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent))
             tmps.append((tmp, path))
@@ -139,14 +153,16 @@ def write_texts(items: list[tuple[str | os.PathLike, str]]) -> list[Path]:
                 fh.flush()
                 os.fsync(fh.fileno())
         raise_if_interrupted()
-        for tmp, path in tmps:
+        for (tmp, path), (given, _) in zip(tmps, items):
             os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         for tmp, _ in tmps:
             try:
                 os.unlink(tmp)
             except OSError:
                 pass
+        if isinstance(exc, OSError):
+            raise _unwritable(given, exc) from exc
         raise
     return [Path(path) for path, _ in items]
 
@@ -260,25 +276,35 @@ def _unique_key_loader():
 MAX_DOCUMENT_DEPTH = 32
 
 
-def _depth(data) -> int:
-    """Nesting depth of lists / mappings in ``data`` (a scalar: 0), computed without recursion."""
-    deepest, stack = 0, [(data, 1)]
-    while stack:
+#: most lists, mappings and values in a structured input [-]. ASSUMPTION: the toolkit's documents hold hundreds (a
+#: model file of a 7-joint arm: about a thousand); a YAML alias bomb (a few hundred bytes whose aliases expand to
+#: 10^8 values) is refused after this many instead of being walked for minutes
+MAX_DOCUMENT_NODES = 1_000_000
+
+
+def _shape(data) -> tuple[int, int]:
+    """(nesting depth of lists / mappings in ``data``, a scalar: 0; the count of nodes walked), computed without
+    recursion; the walk stops past :data:`MAX_DOCUMENT_DEPTH` levels or :data:`MAX_DOCUMENT_NODES` nodes (an
+    aliased node counts each time it is reached, as every reader of the data reaches it)."""
+    deepest, count, stack = 0, 0, [(data, 1)]
+    while stack and count <= MAX_DOCUMENT_NODES:
         node, d = stack.pop()
+        count += 1
         children = node.values() if isinstance(node, dict) else node if isinstance(node, list) else None
         if children is None:
             continue
         deepest = max(deepest, d)
         if d <= MAX_DOCUMENT_DEPTH:
             stack.extend((c, d + 1) for c in children)
-    return deepest
+    return deepest, count
 
 
 def read_document(path: str | os.PathLike, what: str, error: type[Exception]):
     """The data of a YAML file, or of a JSON (``.json``) or TOML (``.toml``) one by its suffix; None when a YAML
     file is empty. A missing or unreadable file, bytes that are not UTF-8 text, a syntax error, a mapping key
-    given twice (which the parsers would resolve silently to the last value) or lists and mappings nested deeper
-    than :data:`MAX_DOCUMENT_DEPTH` raise one ``error`` line naming the file and ``what`` it should be."""
+    given twice (which the parsers would resolve silently to the last value), lists and mappings nested deeper
+    than :data:`MAX_DOCUMENT_DEPTH` or more than :data:`MAX_DOCUMENT_NODES` of them raise one ``error`` line naming
+    the file and ``what`` it should be."""
     import tomllib
     import yaml
 
@@ -306,8 +332,12 @@ def read_document(path: str | os.PathLike, what: str, error: type[Exception]):
         raise error(f"{p}: not valid {kind} ({what}): {' '.join(str(exc).split())}") from None
     except RecursionError:
         raise error(too_deep) from None
-    if _depth(data) > MAX_DOCUMENT_DEPTH:
+    depth, nodes = _shape(data)
+    if depth > MAX_DOCUMENT_DEPTH:
         raise error(too_deep)
+    if nodes > MAX_DOCUMENT_NODES:
+        raise error(f"{p}: more than {MAX_DOCUMENT_NODES:,} lists, mappings and values (YAML aliases expanding "
+                    f"without end?): not a {what}")
     return data
 
 
@@ -346,19 +376,37 @@ def check_output_file(path: str | os.PathLike, what: str = "output file") -> Pat
     return given
 
 
+def _inside(path: Path, folder: Path) -> bool:
+    """``path`` lies strictly inside ``folder`` (both resolved: symlinks, ``..``; neither need exist)."""
+    p, f = os.path.realpath(path), os.path.realpath(folder)
+    return p != f and os.path.commonpath([p, f]) == f
+
+
 def check_outputs_are_not_inputs(outputs: dict[str, str | os.PathLike],
                                  inputs: dict[str, str | os.PathLike]) -> None:
-    """Refuse an output file that is one of the command's input files, or the JSON sidecar of one
-    (``LOG.csv.json``, read with ``LOG.csv``): one :class:`OutputError` line naming both. ``outputs`` and
-    ``inputs`` map an option label (``"--out"``, ``"LOG"``) to a path; a path that is not an existing file is
-    skipped (a new output cannot be an input; an input that is a word, e.g. ``--model consistent``, is none).
-    Files are compared by identity (:func:`os.path.samefile`: hard links and symlinks included)."""
+    """Refuse, in one :class:`OutputError` line naming both paths, an output that would destroy an input or another
+    output: an output file that is one of the command's input files, or the JSON sidecar of one (``LOG.csv.json``,
+    read with ``LOG.csv``); an input inside an output folder that holds a set the toolkit wrote (its
+    :data:`MARKER_NAME`: the run replaces that set, e.g. ``--model DIR/augmented_params.yaml --out DIR``; the user's
+    own files in a folder given with ``force`` are carried over, :func:`output_folder`); an output inside another
+    output's folder (the folder is written as one set: a file written into it separately could replace one of the
+    set's). ``outputs`` and ``inputs`` map an option label (``"--out"``, ``"LOG"``) to a path; an input that is not
+    an existing file or folder is skipped (a word, e.g. ``--model consistent``, is none). Files are compared by
+    identity (:func:`os.path.samefile`: hard links and symlinks included)."""
     files = []
     for label, path in inputs.items():
         files.append((label, Path(path)))
         files.append((f"{label}'s sidecar", Path(str(path) + ".json")))
     for out_label, out in outputs.items():
         o = Path(out)
+        for label, inp in files:
+            if inp.exists() and _inside(inp, o) and o.is_dir() and _marker(o) is not None:
+                raise OutputError(f"{label} {inp} is inside the output folder {out_label} {out}, whose set of files "
+                                  f"the run replaces: copy it elsewhere or write to another folder")
+        for other_label, other in outputs.items():
+            if other_label != out_label and _inside(Path(other), o):
+                raise OutputError(f"{other_label} {other} is inside the output folder {out_label} {out}, which is "
+                                  f"written as one set of files: give a path outside it")
         if not o.is_file():
             continue
         for label, inp in files:
@@ -556,9 +604,12 @@ def output_folder(path: str | os.PathLike, *, force: bool = False, keep_existing
     check_output_folder(target, force=force, kind=kind)
     # a symlink to a folder: the set replaces the folder it points to (the link stays)
     target = Path(os.path.realpath(target) if target.is_symlink() else os.path.abspath(target))
-    target.parent.mkdir(parents=True, exist_ok=True)
-    _remove_stale_stages(target)
-    stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.stage-{os.getpid()}-", dir=str(target.parent)))
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        _remove_stale_stages(target)
+        stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.stage-{os.getpid()}-", dir=str(target.parent)))
+    except OSError as exc:
+        raise _unwritable(path, exc) from exc
     real = os.path.realpath(stage)
     with _ACTIVE_LOCK:
         _ACTIVE.add(real)

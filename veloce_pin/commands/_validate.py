@@ -68,16 +68,22 @@ def unique_names(opt: str, items) -> None:
 
 
 def distinct_logs(paths, why: str) -> None:
-    """Each log file given once among ``paths`` (the same file by another name, e.g. ``./a.csv`` or a symlink,
-    counts as the same): one :class:`ArgumentError` line naming it and ``why`` once matters."""
+    """Each log given once among ``paths``: the same file by another name (``./a.csv``, a symlink, a hard link) or a
+    byte-identical copy counts as the same (a copy holds the same samples: compared, fitted or scored twice it gives
+    confident numbers about nothing). One :class:`ArgumentError` line naming both and ``why`` once matters.
+    Folders (a bag, a set of text files) are compared by identity only."""
+    import filecmp
     import os
 
-    seen: dict[str, str] = {}
+    seen: list[tuple[str, str]] = []  # (path given, its resolved path)
     for path in paths:
-        key = os.path.realpath(path)
-        if key in seen:
-            raise ArgumentError(f"the log {path} is given twice (as {seen[key]} and {path}): {why}")
-        seen[key] = path
+        real = os.path.realpath(path)
+        for other, oreal in seen:
+            if real == oreal or (os.path.exists(real) and os.path.exists(oreal) and os.path.samefile(real, oreal)):
+                raise ArgumentError(f"the log {path} is given twice (as {other} and {path}): {why}")
+            if os.path.isfile(real) and os.path.isfile(oreal) and filecmp.cmp(real, oreal, shallow=False):
+                raise ArgumentError(f"the logs {other} and {path} are copies of one file (the same bytes): {why}")
+        seen.append((path, real))
 
 
 def diagnose_args(args) -> None:

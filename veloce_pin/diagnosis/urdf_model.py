@@ -162,7 +162,7 @@ class UrdfModel:
         for item in lock:
             name, eq, val = str(item).partition("=")
             name = name.strip()
-            if not full.existJointName(name):
+            if not full.existJointName(name) or full.getJointId(name) == 0:  # 0: Pinocchio's root "universe"
                 known = [n for n in full.names[1:]]
                 raise ModelError(f"{self.urdf_path}: no joint named '{name}' to lock (joints: {', '.join(known)})")
             jid = full.getJointId(name)

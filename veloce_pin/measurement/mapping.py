@@ -185,19 +185,27 @@ def parse_joint_selection(specs: Sequence[str] | str | None, n_joints: int,
 
     Each item is a 1-based joint number (``3``), a range (``1-6``), a comma list (``1,2,4``) or a joint
     name from ``joint_names`` (the URDF's, or the log's). An unknown name, a number out of 1..n_joints
-    or an empty selection raises ArgumentError.
+    or an empty selection raises ArgumentError, and so does a joint selected twice (``1 1``, ``1-3 2``, a number
+    and its name): a repeated joint is a typing error, not a weight.
     """
     if specs is None:
         return None
     items = [specs] if isinstance(specs, str) else list(specs)
     names = list(joint_names) if joint_names is not None else []
-    out: set[int] = set()
+    out: dict[int, str] = {}  # 0-based joint -> the token that selected it
+
+    def add(js, tok):
+        for j in js:
+            if j in out:
+                raise ArgumentError(f"--joints: joint {j + 1} is selected twice ('{out[j]}' and '{tok}')")
+            out[j] = tok
+
     for item in items:
         for tok in (x.strip() for x in str(item).split(",")):
             if not tok:
                 continue
             if tok in names:
-                out.add(names.index(tok))
+                add([names.index(tok)], tok)
                 continue
             m = re.fullmatch(r"(\d+)(?:-(\d+))?", tok)
             if not m:
@@ -207,7 +215,7 @@ def parse_joint_selection(specs: Sequence[str] | str | None, n_joints: int,
             a, b = int(m.group(1)), int(m.group(2) or m.group(1))
             if not 1 <= a <= b <= n_joints:
                 raise ArgumentError(f"--joints: '{tok}' is outside the joints 1..{n_joints}")
-            out.update(range(a - 1, b))
+            add(range(a - 1, b), tok)
     if not out:
         raise ArgumentError("--joints: empty joint selection")
     return tuple(sorted(out))
