@@ -2,7 +2,8 @@
 joint's limits (degrees given as rad), a torque far above its effort limit (mN m given as N m), a logged velocity
 that is not on the scale of the positions' derivative, a trajectory whose position steps under all-zero derivative
 columns, one CSV column read by two ``--map`` entries. Each is refused with one line naming the file and the joint,
-column or entry; the real KUKA LWR4+ and Franka Panda logs (shared data, skipped where absent) pass every check."""
+column or entry, and so is a log of another robot (its robot or joint names); the real KUKA LWR4+ and Franka Panda
+logs (shared data, skipped where absent) pass every check."""
 
 from __future__ import annotations
 
@@ -167,6 +168,28 @@ def test_real_kuka_and_panda_logs_pass_the_plausibility_checks():
         s = velocity_scale(lg.t_s, lg.q_rad, lg.dq_rad_s, lg.segments)
         assert np.all((0.99 < s) & (s < 1.01)), s  # far inside the band
         assert MIN_VELOCITY_SCALE < 0.99 and MAX_VELOCITY_SCALE > 1.01
+
+
+def test_a_log_of_another_robot_is_refused_by_its_robot_or_joint_names(tmp_path):
+    """A log naming its robot must share a word with the URDF's robot or file name, a log naming its joints must name
+    the URDF's; the real Panda log with the KUKA URDF (seven joints each) is refused, with the Panda URDF it passes
+    (the test above)."""
+    model = UrdfModel(one_joint_urdf(tmp_path))  # <robot name="one">, joint 'j1'
+    t = np.arange(N) * DT
+    q = 1.5 * np.sin(2 * t)[:, None]
+    base = dict(t_s=t, q_rad=q, tau_Nm=0.1 * q)
+    for meta in ({"robot": "one"}, {"robot": "One arm"}, {}, {"robot": ""}):
+        model.check_log(Log(**base, meta=meta), source="ok")
+    model.check_log(Log(**base, joint_names=("j1",)), source="ok")
+    with pytest.raises(DataError, match="a log of the robot 'franka_emika_panda', and the URDF one.urdf is 'one'"):
+        model.check_log(Log(**base, meta={"robot": "franka_emika_panda"}), source="x")
+    with pytest.raises(DataError, match="the log's joints are panda_joint1, the URDF's one.urdf j1"):
+        model.check_log(Log(**base, joint_names=("panda_joint1",)), source="x")
+    if not (KUKA.is_dir() and PANDA.is_dir()):
+        pytest.skip("shared KUKA or Panda data not found (set VELOCE_PIN_SHARED_DATA)")
+    kuka = UrdfModel(KUKA / "kuka_lwr4.urdf")
+    with pytest.raises(DataError, match="'franka_emika_panda', and the URDF kuka_lwr4.urdf is 'kuka-lwr'"):
+        kuka.check_log(load_log(PANDA, joint_names=kuka.joint_names), source="panda")
 
 
 def test_one_scored_joint_of_a_real_log_prints_no_numpy_warning(tmp_path, capfd):

@@ -37,12 +37,16 @@ Plausible logs (:meth:`UrdfModel.check_log`). A log whose joint moves over a wid
 model: refused with one :class:`~veloce_pin.exceptions.DataError` line naming the log and the joint. The span, not
 the positions themselves, is compared: a log whose encoder zero differs from the URDF's (a calibration offset, a
 revolute joint unwrapped by whole turns, a simulated motion around zero) keeps its span. A joint without limits
-(lower >= upper, continuous) or without an effort (0) is not checked.
+(lower >= upper, continuous) or without an effort (0) is not checked. A log that names its joints must name the
+URDF's, and one that names its robot (the Panda reader's ``franka_emika_panda``, a simulated log's ``VELOCE``)
+must share a word with the URDF's ``<robot name>`` or file name: a log of another arm with as many joints is
+refused, not fitted.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Sequence
@@ -228,11 +232,29 @@ class UrdfModel:
                              f"({', '.join(self.joint_names)}); lock the extra joints with --lock")
         return q
 
+    def _check_identity(self, log, source: str) -> None:
+        """:meth:`check_log`'s joint names and robot name (a log of another robot with as many joints)."""
+        names = getattr(log, "joint_names", None)
+        if names is not None and sorted(names) != sorted(self.joint_names):
+            raise DataError(f"{source}: the log's joints are {', '.join(names)}, the URDF's {self.urdf_path.name} "
+                            f"{', '.join(self.joint_names)}: a log of another robot?")
+        robot = (getattr(log, "meta", None) or {}).get("robot")
+        if isinstance(robot, str) and robot.strip():
+            def words(text):
+                return {w for w in re.split(r"[^a-z0-9]+", text.lower()) if w}
+
+            if not words(robot) & (words(self.name) | words(self.urdf_path.stem)):
+                raise DataError(f"{source}: a log of the robot '{robot}', and the URDF {self.urdf_path.name} is "
+                                f"'{self.name}': give the robot's own URDF")
+
     def check_log(self, log, source: str = "log") -> None:
         """Raise :class:`DataError` if the log's positions ``q_rad`` (N, n) [rad or m] span more of a joint than its
         URDF range allows (beyond the margin) or its torques ``tau_Nm`` (N, n) [N m or N] exceed
         :data:`EFFORT_LIMIT_FACTOR` times the joint's effort (module doc); ``source`` names the log in the line. The
-        log's joint k is the model's k-th."""
+        log's joint k is the model's k-th. A log that names its joints (a bag's JointState names) must name the
+        model's; one that names its robot (``meta["robot"]``, e.g. the Panda reader's) must share a word with the
+        URDF's ``<robot name>`` or file name (module doc)."""
+        self._check_identity(log, source)
         q, tau = self._check(log.q_rad), np.atleast_2d(np.asarray(log.tau_Nm, dtype=float))
         for k, (iq, nq) in enumerate(self._qmap):
             jid = k + 1
