@@ -304,6 +304,15 @@ def test_apply_cli_on_a_urdf_log(tmp_path, capsys):
           jo["fitted_motion_overlap"])
     assert not jo["fitted_motion_overlap"]["repeats"]
     assert jo["fitted_motion_overlap"]["median_distance"] > 10 * ja["fitted_motion_overlap"]["median_distance"]
+    # a log at rest at a pose the fit passed through has no motion to compare: said so, not counted as a repeat
+    n_rest = 600
+    write_log(tmp_path / "rest.csv", Log(t[:n_rest], np.repeat(q[:1], n_rest, 0),
+                                         np.repeat(tau[:1], n_rest, 0) + rng3.normal(0, 0.02, (n_rest, 6)),
+                                         dq_rad_s=np.zeros((n_rest, 6))))
+    assert main(["diagnose", str(tmp_path / "rest.csv"), "--urdf", "ur_description/urdf/ur5_robot.urdf", "--apply",
+                 str(tmp_path / "d" / "augmented_model.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "note: no joint of these logs moves" in out and "repeat the motion" not in out, out
     bad = tmp_path / "bad.yaml"
     bad.write_text("nominal: {kind: urdf, urdf: x}\n")
     with pytest.raises(ModelError):

@@ -24,7 +24,13 @@ from typing import Sequence
 import numpy as np
 
 from veloce_pin.diagnosis.effects import Effect
-from veloce_pin.diagnosis.engine import Segments, as_logs, motion_scale, trajectory_overlap
+from veloce_pin.diagnosis.engine import (
+    ONE_DIRECTION_SPEED_RAD_S,
+    Segments,
+    as_logs,
+    motion_scale,
+    trajectory_overlap,
+)
 from veloce_pin.diagnosis.selection import Candidate, unfiltered_correction
 from veloce_pin.exceptions import ArgumentError, DataError, ModelError
 from veloce_pin.identification.settings import DIAGNOSIS_WINDOW_S
@@ -103,6 +109,8 @@ class AppliedModel:
         o = self.fitted_motion_overlap
         if not o:
             return None
+        if o.get("at_rest"):
+            return f"note: {o['meaning']}"
         share = f"{100 * o['fraction_within_threshold']:.0f} % of the samples"
         dist = f"median normalised distance {o['median_distance']:.3g}, threshold {o['threshold']:g}"
         if o["repeats"]:
@@ -164,11 +172,19 @@ class FittedMotion:
 
     def overlap(self, sig: Signals, idx: np.ndarray) -> dict | None:
         """:func:`veloce_pin.diagnosis.engine.trajectory_overlap` of the samples ``idx`` of ``sig`` (model joints)
-        against these points; None without samples."""
+        against these points; None without samples. Logs at rest (no joint above
+        :data:`~veloce_pin.diagnosis.engine.ONE_DIRECTION_SPEED_RAD_S` on any sample) have no motion to compare: a
+        record saying so (``at_rest``, ``repeats`` False), not a distance (a pose the fit passed through is near
+        the fitted points, yet no repeat of their motion)."""
         if len(idx) == 0:
             return None
         j = list(self.joints)
-        return trajectory_overlap(self.points, self.scale, np.hstack([sig.q_rad[idx][:, j], sig.dq_rad_s[idx][:, j]]))
+        dq = sig.dq_rad_s[idx][:, j]
+        if not np.any(np.abs(dq) > ONE_DIRECTION_SPEED_RAD_S):
+            return {"at_rest": True, "repeats": False,
+                    "meaning": f"no joint of these logs moves faster than {ONE_DIRECTION_SPEED_RAD_S:g} rad/s: "
+                               "no motion to compare with the fitted one"}
+        return trajectory_overlap(self.points, self.scale, np.hstack([sig.q_rad[idx][:, j], dq]))
 
 
 def motion_samples(sig: Signals, idx: np.ndarray, joints: Sequence[int],
