@@ -10,7 +10,12 @@ from __future__ import annotations
 
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.files import json_text
-from veloce_pin.identification.settings import EXCITATION_DURATION_S, EXCITATION_MAX_FREQUENCY_HZ
+from veloce_pin.identification.settings import (
+    EXCITATION_DURATION_S,
+    EXCITATION_MAX_FREQUENCY_HZ,
+    EXCITATION_MAX_ITER,
+    SEPARATION_MAX_ITER,
+)
 
 __all__ = ["NAME", "HELP", "add_arguments", "run"]
 
@@ -29,7 +34,9 @@ def add_arguments(parser):
     parser.add_argument("--params", default=None,
                         help="parameter file (YAML/TOML) of the model (default: the defaults)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random starting point (default 0)")
-    parser.add_argument("--max-iter", type=int, default=200, help="SLSQP iteration limit (default 200)")
+    parser.add_argument("--max-iter", type=int, default=None,
+                        help=f"SLSQP iteration limit (default {EXCITATION_MAX_ITER}; with --separate "
+                             f"{SEPARATION_MAX_ITER} per candidate duration)")
     parser.add_argument("--separate", nargs=2, metavar=("EFFECT_A", "EFFECT_B"), default=None,
                         help="design the experiment separating two candidate effects (diagnosis effect names, e.g. "
                              "torque_offset gravity_moment) instead of the identification trajectory")
@@ -54,7 +61,8 @@ def run(args) -> int:
         raise ArgumentError(f"--max-frequency {args.max_frequency} Hz x --duration {duration} s gives "
                             f"H = round(f T) = {round(args.max_frequency * duration)} harmonics; "
                             "at least 1 is needed")
-    at_least("--max-iter", args.max_iter, 1)
+    if args.max_iter is not None:
+        at_least("--max-iter", args.max_iter, 1)
     at_least("--seed", args.seed, 0)
     check_output_file(args.out, "--out")
     p = resolve_params(args.params)
@@ -63,7 +71,7 @@ def run(args) -> int:
     if args.joints or args.other:
         raise ArgumentError("--joints / --other need --separate EFFECT_A EFFECT_B")
     res = design_exciting_trajectory(p, duration, max_frequency_hz=args.max_frequency, seed=args.seed,
-                                     max_iter=args.max_iter)
+                                     max_iter=EXCITATION_MAX_ITER if args.max_iter is None else args.max_iter)
     write_trajectory_csv(args.out, res.trajectory)
     d = dict(res.to_dict(), out=args.out)
     if args.json:
@@ -128,8 +136,9 @@ def _run_separate(args, p) -> int:
 
     joints = tuple(args.joints) if args.joints else (1, 2, 3, 4)
     durations = {} if args.duration is None else {"durations_s": (args.duration,)}
+    max_iter = SEPARATION_MAX_ITER if args.max_iter is None else args.max_iter
     res = design_separating_trajectory([SeparationPair(args.separate[0], args.separate[1], joints)], p,
-                                       parse_other(args.other), seed=args.seed, max_iter=min(args.max_iter, 60),
+                                       parse_other(args.other), seed=args.seed, max_iter=max_iter,
                                        max_frequency_hz=args.max_frequency, **durations)
     write_trajectory_csv(args.out, res.trajectory)
     if args.json:

@@ -54,6 +54,7 @@ from veloce_pin.dynamics.symbolic import (
 from veloce_pin.exceptions import ArgumentError, ConvergenceError
 from veloce_pin.identification.settings import EXCITATION_DURATION_S as DEFAULT_DURATION_S
 from veloce_pin.identification.settings import EXCITATION_MAX_FREQUENCY_HZ as DEFAULT_MAX_FREQUENCY_HZ
+from veloce_pin.identification.settings import EXCITATION_MAX_ITER
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 from veloce_pin.sim.trajectories import Trajectory, reference_trajectory
@@ -213,7 +214,7 @@ class ExcitationResult:
 def design_exciting_trajectory(p: VeloceParams | None = None, duration_s: float = DEFAULT_DURATION_S, *,
                                max_frequency_hz: float = DEFAULT_MAX_FREQUENCY_HZ, n_grid: int | None = None,
                                box=DEFAULT_BOX, reach_margin: float = 0.05, cond_max: float = 20.0,
-                               torque_fraction: float = 0.5, seed: int = 0, max_iter: int = 200,
+                               torque_fraction: float = 0.5, seed: int = 0, max_iter: int = EXCITATION_MAX_ITER,
                                dt_s: float | None = None, objective=None,
                                objective_name: str = "") -> ExcitationResult:
     """Optimise the Fourier coefficients (module doc) for a well-conditioned base regressor, or for

@@ -57,6 +57,7 @@ import numpy as np
 
 from veloce_pin.exceptions import ArgumentError, ConvergenceError, UnreachablePoseError
 from veloce_pin.identification.excitation import ExcitationResult, design_exciting_trajectory
+from veloce_pin.identification.settings import SEPARATION_MAX_ITER
 from veloce_pin.measurement.signals import Signals
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
@@ -299,7 +300,8 @@ def design_separating_trajectory(pairs: Sequence[SeparationPair], p: VeloceParam
                                  others: Sequence[tuple[str, Sequence[int]]] = (), *,
                                  presence: Sequence[PresenceTest] = (), heldout_fraction: float = HELDOUT_FRACTION,
                                  durations_s: Sequence[float] = DURATIONS_S,
-                                 target_angle_deg: float = TARGET_ANGLE_DEG, seed: int = 0, max_iter: int = 60,
+                                 target_angle_deg: float = TARGET_ANGLE_DEG, seed: int = 0,
+                                 max_iter: int = SEPARATION_MAX_ITER,
                                  box=SEPARATION_BOX, n_grid: int = N_GRID, reference_scenarios: Sequence[int] = (1, 2),
                                  **excitation_kw) -> SeparationResult:
     """Design the shortest trajectory within the robot's limits separating every pair and deciding every presence

@@ -49,6 +49,11 @@ FRICTION_V_MIN_RAD_S = 0.05
 EXCITATION_DURATION_S = 6.0
 #: highest harmonic [Hz]; H = round(f T) harmonics
 EXCITATION_MAX_FREQUENCY_HZ = 1.5
+#: SLSQP iteration limit of the design [-] (ASSUMED: the optimum's condition number stops improving well before)
+EXCITATION_MAX_ITER = 200
+#: SLSQP iteration limit of a separating trajectory's design, per candidate duration [-] (identification/separation.py;
+#: ASSUMED: up to three durations are tried, each a full design, so fewer iterations each)
+SEPARATION_MAX_ITER = 60
 
 # --- model-discrepancy diagnosis (diagnosis/engine.py, diagnosis/window.py) ---
 #: filter window [s] where none is given or chosen. ASSUMPTION: 0.05 s, a cubic's -3 dB near 70 Hz; a URDF
