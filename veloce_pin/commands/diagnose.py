@@ -303,19 +303,16 @@ def _run_apply_urdf(args) -> int:
         fitted_motion,
         load_augmented_model,
         nominal_lock,
+        nominal_urdf,
         read_model_file,
         signal_settings,
     )
     from veloce_pin.diagnosis.urdf_model import UrdfModel
-    from veloce_pin.exceptions import ModelError
 
     head = read_model_file(args.apply)
-    nom = (head or {}).get("nominal") or {} if isinstance(head, dict) else {}
-    if nom.get("kind") != "urdf":
-        raise ModelError(f"--apply {args.apply}: not a URDF robot's model file (a VELOCE augmented_params.yaml "
-                         f"applies with --model consistent --apply FILE)")
+    urdf = nominal_urdf(head, args.apply)  # the nominal entry checked before it is used
     lock = args.lock if args.urdf else nominal_lock(head, args.apply)
-    model = UrdfModel(args.urdf or nom["urdf"], lock=lock)
+    model = UrdfModel(args.urdf or urdf, lock=lock)
     spec, effects = load_augmented_model(args.apply, model, document=head)
     window_s, degree = signal_settings(spec, args.apply)
     logs = [_load(args, p, model, fit=False) for p in args.log]

@@ -118,6 +118,22 @@ EFFECT_KEYS = ("effect", "meaning", "hyper", "parameters", "flags", "eps_rad_s")
 BLOCK_EFFECT_KEYS = EFFECT_KEYS + ("joints", "base_parameters", "standard_parameters")
 PARAMETER_KEYS = ("value", "stderr", "unit")
 BASE_PARAMETER_KEYS = ("name", "expression", "urdf", "delta", "stderr", "identified", "unit")
+FITTED_DOMAIN_KEYS = ("q_min_rad", "q_max_rad", "dq_abs_max_rad_s")
+FITTED_MOTION_KEYS = ("joints", "scale", "points_q_rad_dq_rad_s")
+#: Relative tolerance [-] of the written rigid-body values against each other (``urdf``, ``identified`` and
+#: ``standard_parameters`` against the URDF and ``delta``), relative to the sum of the magnitudes of the terms of the
+#: base parameter's combination. ASSUMED: the values are written with 17 significant digits, so a written file
+#: agrees to about 1e-15; 1e-6 is far above that rounding and far below any edit that changes a torque visibly.
+RIGID_BODY_REL_TOL = 1e-6
+#: Smallest eigenvalue of a link's pseudo-inertia, relative to its largest [-], of a realisable link in a model file.
+#: ASSUMED: -1e-9; the physically consistent refit ends links ON the boundary of realisability (eigenvalues about
+#: 1e-14 of the largest), where rounding may give a tiny negative value; a non-realisable edit is far below.
+PSEUDO_INERTIA_REL_TOL = 1e-9
+#: Generic joint states [-] on which a block effect's acted joints are found (:func:`_acted_joints`). ASSUMED: 8
+#: random states (seed 0), as the base parameters' rank is found on random states: a joint a block effect acts on
+#: has a non-zero row at generic states; a row below :data:`ACTED_ROW_REL_TOL` of the largest is rounding.
+ACTED_JOINT_STATES = 8
+ACTED_ROW_REL_TOL = 1e-9
 
 
 def urdf_nominal_spec(urdf, lock=()) -> dict:
@@ -229,6 +245,37 @@ def nominal_lock(spec, path) -> list[str]:
     return list(lock)
 
 
+def nominal_urdf(spec, path) -> str:
+    """The URDF path of a URDF robot's model file (``nominal.urdf``), its ``nominal`` entry checked first: a mapping
+    whose ``kind`` is 'urdf' and whose ``urdf`` is a non-empty string, else one :class:`ModelError` naming ``path``
+    and the key (read before the file is loaded, to build the nominal model)."""
+    if not isinstance(spec, dict) or spec.get("format") != MODEL_FILE_FORMAT:
+        raise ModelError(f"{path}: not a diagnosed model file (format '{MODEL_FILE_FORMAT}', written by `veloce-pin "
+                         f"diagnose ... --urdf URDF --out DIR`); a VELOCE augmented_params.yaml applies with --model "
+                         f"consistent --apply FILE")
+    nom = _nominal(spec, path)
+    if nom.get("kind") != "urdf":
+        raise ModelError(f"{path}: nominal.kind: {nom.get('kind')!r} is not 'urdf': not a URDF robot's model file (a "
+                         f"VELOCE augmented_params.yaml applies with --model consistent --apply FILE)")
+    urdf = nom.get("urdf")
+    if not isinstance(urdf, str) or not urdf.strip():
+        raise ModelError(f"{path}: nominal.urdf: {urdf!r:.60} is not the URDF's path (a non-empty string)")
+    return urdf
+
+
+def _nominal(spec: dict, path) -> dict:
+    """A model file's ``nominal`` entry (empty when absent), checked: a mapping of the known keys whose ``kind`` (if
+    given) is a string, else one :class:`ModelError` naming ``path`` and the key."""
+    nom = spec.get("nominal")
+    nom = {} if nom is None else nom
+    if not isinstance(nom, dict):
+        raise ModelError(f"{path}: nominal: expected a mapping (kind, urdf, sha256, ...), got {nom!r:.60}")
+    _known_keys(nom, NOMINAL_KEYS, "nominal", path)
+    if "kind" in nom and not isinstance(nom["kind"], str):
+        raise ModelError(f"{path}: nominal.kind: {nom['kind']!r:.60} is not a string ('urdf' for a URDF robot)")
+    return nom
+
+
 def _per_joint_effect(item: dict, where: str, path):
     """The library effect of a per-joint model-file item (name + hyper-parameters), or None (not a library name)."""
     from veloce_pin.diagnosis import effects as fx
@@ -247,7 +294,14 @@ def _per_joint_effect(item: dict, where: str, path):
              "stribeck_friction": lambda: fx.StribeckFriction(hyper("vs_rad_s"), eps),
              "position_ripple": lambda: fx.PositionRipple(hyper("period_rad")),
              "position_spring": fx.PositionSpring}
-    return build[name]() if name in build else None
+    if name not in build:
+        return None
+    eff = build[name]()
+    _known_keys(h, tuple(eff.hyper), f"{where}.hyper", path)  # a misspelt or foreign hyper-parameter is not read
+    if "eps_rad_s" in item and not (hasattr(eff, "eps_rad_s") and "eps_rad_s" not in eff.hyper):
+        raise ModelError(f"{path}: {where}: eps_rad_s beside hyper is the sign smoothing of a Stribeck column; effect "
+                         f"'{name}' has none{' (it is in its hyper)' if 'eps_rad_s' in eff.hyper else ''}")
+    return eff
 
 
 def _model_effect(model, item: dict, where: str, path):
@@ -308,13 +362,37 @@ def _parameters(item: dict, eff, where: str, path) -> np.ndarray:
         _known_keys(v, PARAMETER_KEYS, f"{where}.parameters.{pn}", path)
         _stderr_and_unit(v, unit, f"{where}.parameters.{pn}", path)
         out.append(_number(v["value"], f"{where}.parameters.{pn}.value", path))
-    return np.array(out)
+    th = np.array(out)
+    _physical_values(eff, th, [f"{where}.parameters.{pn}.value" for pn in eff.param_names], path)
+    return th
+
+
+def _physical_values(eff, th: np.ndarray, keys, path) -> None:
+    """Refuse a written parameter value the diagnosis flags as non-physical, so never writes: one below its effect's
+    physical lower bound (``eff.bounds()``: friction, Stribeck excess, actuator inertia >= 0), a torque gain with
+    1 + g <= 0 (the least-squares route writes any 1 + g > 0; the physically consistent refit keeps 1 + g >=
+    :data:`~veloce_pin.diagnosis.effects.MIN_TORQUE_GAIN`) and a gravity tilt beyond :data:`MAX_GRAVITY_TILT_RAD`:
+    one :class:`ModelError` naming ``path``, the key of ``keys``, the value and the bound."""
+    from veloce_pin.diagnosis.effects import TorqueGain
+    from veloce_pin.diagnosis.urdf_model import MAX_GRAVITY_TILT_RAD
+
+    for key, v, lo, unit in zip(keys, th, eff.bounds(), eff.param_units):
+        gain = isinstance(eff, TorqueGain)
+        if (1 + v <= 0) if gain else (v < lo):
+            bound = "1 + g > 0" if gain else f">= {lo:g} {unit}"
+            raise ModelError(f"{path}: {key}: {v:g} is below the physical bound of {eff.name} ({bound}); a "
+                             f"diagnosis never writes it")
+        if eff.name == "gravity_direction" and not abs(v) <= MAX_GRAVITY_TILT_RAD:
+            raise ModelError(f"{path}: {key}: a tilt of {v:g} rad is beyond the small angles (|gamma| <= "
+                             f"{MAX_GRAVITY_TILT_RAD:g} rad) of the first-order gravity_direction model")
 
 
 def _joint_key(key, names, where: str, path) -> int:
     """The 0-based joint of a model-file key ``'number:name'`` (number 1..n, the name the model's)."""
     num, _, name = str(key).partition(":")
-    if not num.strip().isdigit() or not 1 <= int(num) <= len(names) or (name and name != names[int(num) - 1]):
+    num = num.strip()
+    if (not (num.isascii() and num.isdigit()) or not 1 <= int(num) <= len(names)
+            or (name and name != names[int(num) - 1])):
         raise ModelError(f"{path}: {where}: '{key}' is not 'number:name' of a joint of the model (1..{len(names)}: "
                          f"{', '.join(f'{k}:{n}' for k, n in enumerate(names, 1))})")
     return int(num) - 1
@@ -364,12 +442,14 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
         raise ModelError(f"{p}: not a diagnosed model file (format '{MODEL_FILE_FORMAT}'); write one with "
                          f"`veloce-pin diagnose ... --out DIR` (DIR/augmented_model.yaml)")
     _known_keys(spec, MODEL_FILE_KEYS, "", p)
-    if list(spec.get("joint_names", [])) != list(model.joint_names):
-        raise ModelError(f"{p}: written for joints {spec.get('joint_names')}, the model has {list(model.joint_names)}")
-    nom = spec.get("nominal") or {}
-    if not isinstance(nom, dict):
-        raise ModelError(f"{p}: nominal: expected a mapping (kind, urdf, sha256, ...), got {nom!r}")
-    _known_keys(nom, NOMINAL_KEYS, "nominal", p)
+    jn = spec.get("joint_names")
+    if not isinstance(jn, list) or not all(isinstance(x, str) for x in jn):
+        raise ModelError(f"{p}: joint_names: {jn!r:.60} is not a list of joint names")
+    if jn != list(model.joint_names):
+        raise ModelError(f"{p}: written for joints {jn}, the model has {list(model.joint_names)}")
+    nom = _nominal(spec, p)
+    if nom.get("kind") == "urdf":
+        nominal_urdf(spec, p)
     nominal_lock(spec, p)
     sha = nom.get("sha256")
     if sha is not None and not (isinstance(sha, str) and len(sha) == 64
@@ -384,8 +464,8 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
             raise ModelError(f"{p}: written for the URDF {nom.get('urdf')} (sha256 {nom['sha256'][:12]}...), "
                              f"but {upath} differs (sha256 {h[:12]}...)")
     names = list(model.joint_names)
-    _joint_numbers(spec.get("scored_joints", list(range(1, len(names) + 1))), len(names), "scored_joints", p,
-                   distinct=True)
+    scored = _joint_numbers(spec.get("scored_joints", list(range(1, len(names) + 1))), len(names), "scored_joints",
+                            p, distinct=True)
     out = []
     joints, blocks = spec.get("joints") or {}, spec.get("block_effects") or []
     if not isinstance(joints, dict) or not isinstance(blocks, list):
@@ -399,28 +479,121 @@ def load_augmented_model(path: str | os.PathLike, model, document=None) -> tuple
             where = f"joints.{key}[{k}]"
             item = _item(item, where, p)
             eff = _per_joint_effect(item, where, p) or _model_effect(model, item, where, p)
+            if not eff.per_joint:
+                raise ModelError(f"{p}: {where}: '{eff.name}' acts on the whole robot, not on joint {key}: it belongs "
+                                 f"in block_effects")
             _once(seen, eff, (j,), names, where, p)
             out.append((eff, (j,), _parameters(item, eff, where, p)))
     for k, item in enumerate(blocks):
         where = f"block_effects[{k}]"
         eff = _model_effect(model, _item(item, where, p, BLOCK_EFFECT_KEYS), where, p)
-        js = _joint_numbers(item.get("joints"), len(names), f"{where}.joints", p)
+        if eff.per_joint:
+            raise ModelError(f"{p}: {where}: '{eff.name}' is a per-joint effect: list it under joints.K:name")
+        js = _joint_numbers(item.get("joints"), len(names), f"{where}.joints", p, distinct=True)
         _once(seen, eff, tuple(x - 1 for x in js), names, where, p)
         if "base_parameters" in item:
-            bp = item["base_parameters"]
-            if not isinstance(bp, list) or not all(isinstance(b, dict) and "name" in b and "delta" in b for b in bp):
-                raise ModelError(f"{p}: {where}.base_parameters: expected a list of entries with name and delta")
-            if [b["name"] for b in bp] != list(eff.param_names):
-                raise ModelError(f"{p}: the written base parameters differ from the model's ({len(bp)} vs "
-                                 f"{len(eff.param_names)}): another URDF or other locks")
-            for b, unit in zip(bp, eff.param_units):
-                _known_keys(b, BASE_PARAMETER_KEYS, f"{where}.base_parameters.{b['name']}", p)
-                _stderr_and_unit(b, unit, f"{where}.base_parameters.{b['name']}", p)
-            th = np.array([_number(b["delta"], f"{where}.base_parameters.{b['name']}.delta", p) for b in bp])
+            th = _base_parameters(model, eff, item, where, p)
         else:
+            if "standard_parameters" in item:
+                raise ModelError(f"{p}: {where}.standard_parameters: only rigid_body_parameters (with "
+                                 f"base_parameters) has standard parameters")
             th = _parameters(item, eff, where, p)
+        _acted_joints(model, eff, js, scored, f"{where}.joints", p)
         out.append((eff, tuple(x - 1 for x in js), th))
     return spec, out
+
+
+def _acted_joints(model, eff, js: list[int], scored: list[int], where: str, path) -> None:
+    """Refuse a block effect's written ``joints`` (1-based) that are not the joints it acts on: those of the scored
+    joints ``scored`` whose rows of ``eff.block`` are non-zero at :data:`ACTED_JOINT_STATES` generic joint states (all
+    of ``scored`` when none is), as the diagnosis records them. The effect's torque is added on every joint it acts
+    on, whatever the list says, so a list that differs would not be honoured. A row below
+    :data:`ACTED_ROW_REL_TOL` of the largest may be counted either way (rounding of a zero)."""
+    from veloce_pin.measurement.signals import Signals
+
+    n = len(model.joint_names)
+    rng = np.random.default_rng(0)
+    N = ACTED_JOINT_STATES
+    sig = Signals(np.arange(N) * 1e-3, rng.uniform(-np.pi, np.pi, (N, n)), rng.normal(0.0, 2.0, (N, n)),
+                  rng.normal(0.0, 5.0, (N, n)), np.zeros((N, n)))
+    rows = np.max(np.abs(np.asarray(eff.block(sig), dtype=float)), axis=(0, 2))
+    acts = [k for k in scored if rows[k - 1] > ACTED_ROW_REL_TOL * np.max(rows, initial=0.0)]
+    maybe = [k for k in scored if rows[k - 1] > 0] or list(scored)
+    if not set(acts) <= set(js) <= set(maybe):
+        raise ModelError(f"{path}: {where}: {js} are not the joints '{eff.name}' acts on ({acts or scored}): its "
+                         f"torque is added on all of them")
+
+
+def _base_parameters(model, eff, item: dict, where: str, path) -> np.ndarray:
+    """The written corrections delta [the base parameters' units] of a rigid-body block, checked against the model
+    and against each other: the names, URDF values and expressions the model's (:class:`veloce_pin.dynamics.
+    base_params.BaseParameters`), ``identified`` = ``urdf`` + ``delta``, and the refitted link parameters
+    ``standard_parameters`` (when written) realisable links whose base parameters are the identified ones; without
+    them no base parameter that is a positive combination of masses and diagonal inertias may be <= 0
+    (``eff.flags``). All to :data:`RIGID_BODY_REL_TOL`; else one :class:`ModelError` naming ``path`` and the key."""
+    bp = item["base_parameters"]
+    if not isinstance(bp, list) or not all(isinstance(b, dict) and isinstance(b.get("name"), str) and "delta" in b
+                                           for b in bp):
+        raise ModelError(f"{path}: {where}.base_parameters: expected a list of entries with name and delta")
+    if [b["name"] for b in bp] != list(eff.param_names):
+        raise ModelError(f"{path}: the written base parameters differ from the model's ({len(bp)} vs "
+                         f"{len(eff.param_names)}): another URDF or other locks")
+    base = eff.base
+    pi0 = model.standard_parameters()
+    scale0 = np.abs(base.beta_matrix) @ np.abs(pi0)
+    th = []
+    for a, (b, unit) in enumerate(zip(bp, eff.param_units)):
+        at = f"{where}.base_parameters.{b['name']}"
+        _known_keys(b, BASE_PARAMETER_KEYS, at, path)
+        _stderr_and_unit(b, unit, at, path)
+        d = _number(b["delta"], f"{at}.delta", path)
+        b0 = float(base.beta_nominal[a])
+        tol = RIGID_BODY_REL_TOL * max(scale0[a], abs(d), np.finfo(float).tiny)
+        if "expression" in b and b["expression"] != base.expressions[a]:
+            raise ModelError(f"{path}: {at}.expression: {b['expression']!r:.60} is not the model's "
+                             f"'{base.expressions[a]}'")
+        if "urdf" in b and not abs(_number(b["urdf"], f"{at}.urdf", path) - b0) <= tol:
+            raise ModelError(f"{path}: {at}.urdf: {b['urdf']!r} is not the URDF's value {b0!r}")
+        if "identified" in b and not abs(_number(b["identified"], f"{at}.identified", path) - (b0 + d)) <= tol:
+            raise ModelError(f"{path}: {at}.identified: {b['identified']!r} is not urdf + delta = {b0 + d!r} (delta "
+                             f"is the value applied)")
+        th.append(d)
+    th = np.array(th)
+    if "standard_parameters" in item:
+        _standard_parameters(model, base, item["standard_parameters"], th, f"{where}.standard_parameters", path)
+    else:
+        flags = eff.flags(th, np.zeros_like(th))
+        if flags:
+            raise ModelError(f"{path}: {where}.base_parameters: not realisable, a diagnosis never writes it: "
+                             f"{flags[0]}")
+    return th
+
+
+def _standard_parameters(model, base, sp, delta: np.ndarray, where: str, path) -> None:
+    """Refuse written link parameters ``sp`` (``standard_parameters``: the model's standard names -> numbers) with a
+    link whose pseudo-inertia is not positive definite (:func:`veloce_pin.diagnosis.physical.pseudo_inertia`, to
+    :data:`PSEUDO_INERTIA_REL_TOL`) or whose base parameters differ from the URDF's plus ``delta`` (to
+    :data:`RIGID_BODY_REL_TOL`): one :class:`ModelError` naming ``path``, ``where`` and the parameter or link."""
+    from veloce_pin.diagnosis.physical import pseudo_inertia
+
+    std = list(model.standard_names())
+    if not isinstance(sp, dict) or set(sp) != set(std):
+        extra = sorted(set(sp) - set(std)) if isinstance(sp, dict) else []
+        raise ModelError(f"{path}: {where}: expected a mapping of the model's {len(std)} link parameters "
+                         f"({std[0]}, ...) to numbers, got {(extra[0] if extra else sp)!r:.60}")
+    pi = np.array([_number(sp[k], f"{where}.{k}", path) for k in std])
+    for i, jn in enumerate(model.joint_names):
+        ev = np.linalg.eigvalsh(pseudo_inertia(pi[10 * i:10 * i + 10]))
+        if not ev[0] >= -PSEUDO_INERTIA_REL_TOL * max(abs(ev[-1]), np.finfo(float).tiny) or ev[-1] <= 0:
+            raise ModelError(f"{path}: {where}: the link of joint {jn} (m[{jn}] = {pi[10 * i]:g} kg) is not "
+                             f"physically realisable (pseudo-inertia eigenvalue {ev[0]:.3g}); a diagnosis never "
+                             f"writes it")
+    beta = base.beta_matrix @ pi
+    want = base.beta_nominal + delta
+    scale = np.abs(base.beta_matrix) @ np.abs(pi)
+    for a in np.flatnonzero(~(np.abs(beta - want) <= RIGID_BODY_REL_TOL * np.maximum(scale, np.finfo(float).tiny))):
+        raise ModelError(f"{path}: {where}: gives {base.names[a]} = {beta[a]:.6g} {base.units[a]}, but urdf + delta "
+                         f"= {want[a]:.6g}: the link parameters and the base parameters disagree")
 
 
 def _rounded(x) -> list[float]:
@@ -435,6 +608,13 @@ def fitted_motion(spec: dict, n_joints: int, path: str | os.PathLike = "") -> Fi
     fm = spec.get("fitted_motion")
     if fm is None:
         return None
+    if not isinstance(fm, dict):
+        raise ModelError(f"{path}: fitted_motion: needs joints, scale and points_q_rad_dq_rad_s, got {fm!r:.60}")
+    _known_keys(fm, FITTED_MOTION_KEYS, "fitted_motion", path)
+    raw = fm.get("joints")
+    if isinstance(raw, list) and not all(isinstance(k, int) and not isinstance(k, bool) for k in raw):
+        raise ModelError(f"{path}: fitted_motion: joints must be distinct joint numbers (integers) in 1..{n_joints}, "
+                         f"got {raw!r:.60}")
     try:
         joints = [int(k) for k in fm["joints"]]
         scale = np.asarray(fm["scale"], dtype=float)
@@ -463,10 +643,19 @@ def fitted_domain(spec: dict, n_joints: int, path: str | os.PathLike = "") -> li
     if not isinstance(dom, dict):
         raise ModelError(f"{path}: fitted_domain: expected a mapping 'number:joint' -> ranges")
     out: list[dict | None] = [None] * n_joints
-    keys = ("q_min_rad", "q_max_rad", "dq_abs_max_rad_s")
+    keys = FITTED_DOMAIN_KEYS
+    names = spec.get("joint_names")
     for key, row in dom.items():
+        if isinstance(names, list) and len(names) == n_joints:  # the keys 'number:name' of the model's joints
+            j = _joint_key(key, names, "fitted_domain", path)
+        else:
+            num = str(key).split(":", 1)[0].strip()
+            j = int(num) - 1 if num.isascii() and num.isdigit() else -1
+        if isinstance(row, dict):
+            _known_keys(row, keys, f"fitted_domain.{key}", path)
+        if 0 <= j < n_joints and out[j] is not None:
+            raise ModelError(f"{path}: fitted_domain '{key}': joint {j + 1} is recorded twice")
         try:
-            j = int(str(key).split(":", 1)[0]) - 1
             vals = {k: float(row[k]) for k in keys}
         except (KeyError, TypeError, ValueError) as exc:
             raise ModelError(f"{path}: fitted_domain '{key}': needs a joint number and numbers {', '.join(keys)}") \
@@ -571,5 +760,5 @@ def _write_outputs(res: DiagnosisResult, out: Path, nominal: dict | None) -> lis
 
 
 __all__ = ["text_summary", "augmented_model", "read_model_file", "load_augmented_model", "signal_settings",
-           "nominal_lock", "fitted_domain", "fitted_motion", "urdf_nominal_spec", "MODEL_FILE_FORMAT",
+           "nominal_lock", "nominal_urdf", "fitted_domain", "fitted_motion", "urdf_nominal_spec", "MODEL_FILE_FORMAT",
            "before_after_figure", "locate_figure", "figures", "write_outputs"]

@@ -445,6 +445,13 @@ class RigidBodyParameters(Effect):
         return out
 
 
+#: Largest |gamma| [rad] of a :class:`GravityDirection` tilt angle. ASSUMED: the effect is the first-order
+#: (small-angle) expansion of a turned gravity vector, whose neglected terms are about gamma^2 / 2 of the gravity
+#: torque: 2 % at 0.2 rad (11.5 deg), while a robot base is mounted level within a few degrees; beyond it the linear
+#: model is no tilt any more (a larger fitted value is flagged, so no model file holds it).
+MAX_GRAVITY_TILT_RAD = 0.2
+
+
 class GravityDirection(Effect):
     """A tilt of the gravity vector in the base frame (module doc): delta tau = sum_k gamma_k g(q; |g| e_k)."""
 
@@ -463,7 +470,13 @@ class GravityDirection(Effect):
     def block(self, sig: Signals) -> np.ndarray:
         return self.model.tilt_gravity_torques(sig)
 
+    def flags(self, values, stderr, joint=None) -> list[str]:
+        return [f"gravity_direction: {name} = {v:.4g} rad is beyond the small angles of the first-order tilt model "
+                f"(|gamma| <= {MAX_GRAVITY_TILT_RAD:g} rad)"
+                for name, v in zip(self.param_names, np.asarray(values, dtype=float))
+                if not abs(v) <= MAX_GRAVITY_TILT_RAD]
+
 
 __all__ = ["UrdfModel", "RigidBodyParameters", "GravityDirection", "BaseParameters", "example_robot_data_dir",
            "resolve_urdf", "check_urdf", "PARAM_KINDS", "PARAM_UNITS", "POSITION_LIMIT_MARGIN_FRACTION",
-           "POSITION_LIMIT_MARGIN", "EFFORT_LIMIT_FACTOR"]
+           "POSITION_LIMIT_MARGIN", "EFFORT_LIMIT_FACTOR", "MAX_GRAVITY_TILT_RAD"]
