@@ -71,17 +71,122 @@ def test_another_motion_is_refused_naming_the_joint():
         compare_repeats(*_runs(0.0, 0, other_motion=True))
 
 
-def test_identical_runs_and_a_joint_at_rest_give_no_nan():
-    a, _ = _runs(0.0, 0)
-    q = a.q_rad.copy()
-    q[:, 2] = 0.3  # joint 3 at rest
-    a = Log(a.t_s, q, a.tau_Nm, dq_rad_s=np.where(np.arange(3) == 2, 0.0, a.dq_rad_s))
-    r = compare_repeats(a, a)
+def _at_rest(lg, j):
+    """``lg`` with joint ``j`` (0-based) held at its first position."""
+    q, dq = lg.q_rad.copy(), lg.dq_rad_s.copy()
+    q[:, j], dq[:, j] = q[0, j], 0.0
+    return Log(lg.t_s, q, lg.tau_Nm, dq_rad_s=dq)
+
+
+def _cut(lg, t0, t1):
+    """The samples of ``lg`` in [t0, t1) [s], on a clock from their start."""
+    i = (lg.t_s >= t0) & (lg.t_s < t1)
+    return Log(lg.t_s[i] - lg.t_s[i][0], lg.q_rad[i], lg.tau_Nm[i], dq_rad_s=lg.dq_rad_s[i])
+
+
+def _regular(lg):
+    """``lg`` on a regular clock of period DT (a window of a jittered clock has another median period)."""
+    return Log(DT * np.arange(lg.t_s.size), lg.q_rad, lg.tau_Nm, dq_rad_s=lg.dq_rad_s)
+
+
+def _one_error_line(capsys, *argv):
+    from veloce_pin.cli import main
+
+    assert main(["compare-runs", *map(str, argv), "--surrogates", "199"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "Traceback" not in err[0], err
+    return err[0]
+
+
+def test_a_joint_at_rest_in_both_runs_gives_no_nan():
+    a, b = (_at_rest(lg, 2) for lg in _runs(0.0, 0))
+    r = compare_repeats(a, b, n_surrogates=199)
     j = r.to_json()
     assert r.changed == [] and j["position_mismatch"][2] is None
     assert j["joints"][2]["p"] is None and "does not move" in j["joints"][2]["reason"]
-    assert all(jj["p"] == 1.0 and jj["explained_fraction"] == 0.0 for jj in j["joints"][:2])
     assert "NaN" not in json.dumps(j)
+
+
+def test_one_recording_given_as_two_runs_is_refused(tmp_path, capsys):
+    """a copy, a time window of the run (10 s of its 25 s, 2 s in) and the run with its torques changed by 1e-15
+    (relative, below float resolution) are one recording, refused; the two simulated repeats are not."""
+    a = _regular(_runs(0.0, 0)[0])
+    window = _cut(a, 2.0, 12.0)
+    tiny = Log(a.t_s, a.q_rad, a.tau_Nm * (1 + 1e-15), dq_rad_s=a.dq_rad_s)
+    assert not np.array_equal(tiny.tau_Nm, a.tau_Nm)
+    for b in (Log(a.t_s.copy(), a.q_rad.copy(), a.tau_Nm.copy(), dq_rad_s=a.dq_rad_s.copy()), window, tiny):
+        for x, y in ((a, b), (b, a)):
+            with pytest.raises(DataError, match=r"repeats run A's samples exactly.*the same recording, not a repeat"):
+                compare_repeats(x, y, n_surrogates=199)
+    pa, pw = write_log(tmp_path / "a.csv", a), write_log(tmp_path / "w.csv", window)
+    line = _one_error_line(capsys, pa, pw)
+    assert "the same recording" in line and "w.csv" in line and "a.csv" in line
+
+
+def test_a_joint_at_rest_in_one_run_only_is_refused_naming_the_run(tmp_path, capsys):
+    """joint 3 held still in one run and moving in the other: not repeats, whichever run is A."""
+    a, b = _runs(0.0, 0)
+    with pytest.raises(DataError, match=r"joint 3 is at rest in run A and moves in run B.*not repeats"):
+        compare_repeats(_at_rest(a, 2), b, n_surrogates=199)
+    with pytest.raises(DataError, match=r"joint 3 is at rest in run B and moves in run A.*not repeats"):
+        compare_repeats(a, _at_rest(b, 2), n_surrogates=199)
+    pa, pb = write_log(tmp_path / "still3.csv", _at_rest(a, 2)), write_log(tmp_path / "b.csv", b)
+    line = _one_error_line(capsys, pb, pa)
+    assert "joint 3 is at rest in run B" in line and "still3.csv" in line
+
+
+def test_a_short_overlap_is_refused_whichever_run_is_short(tmp_path, capsys):
+    """3 s of a run against the other's 25 s is refused in either order (less than half of the long run); two 4-s runs
+    overlap over half of each but less than MIN_OVERLAP_S = 5 s, refused; two 8-s runs are compared with the warning
+    of an overlap under CALIBRATED_OVERLAP_S = 15 s, two 20-s runs without it."""
+    from veloce_pin.diagnosis.repeats import CALIBRATED_OVERLAP_S, MIN_OVERLAP_S
+
+    assert (MIN_OVERLAP_S, CALIBRATED_OVERLAP_S) == (5.0, 15.0)
+    a, b = (_regular(lg) for lg in _runs(0.0, 0))
+    short = _cut(a, 0.0, 3.0)
+    with pytest.raises(DataError, match=r"less than half of the 2\d\.\d+ s of run B: not repeats"):
+        compare_repeats(short, b, n_surrogates=199)
+    with pytest.raises(DataError, match=r"less than half of the 2\d\.\d+ s of run A: not repeats"):
+        compare_repeats(b, short, n_surrogates=199)
+    with pytest.raises(DataError, match=r"overlap over 3\.\d+ s only, less than 5 s"):
+        compare_repeats(_cut(a, 0.0, 4.0), _cut(b, 0.0, 4.0), n_surrogates=199)
+    mid = compare_repeats(_cut(a, 0.0, 8.0), _cut(b, 0.0, 8.0), n_surrogates=199)
+    assert len(mid.warnings) == 1 and "less than 15 s" in mid.warnings[0] and mid.warnings[0] in mid.lines()
+    assert mid.to_json()["warnings"] == mid.warnings
+    long = compare_repeats(_cut(a, 0.0, 20.0), _cut(b, 0.0, 20.0), n_surrogates=199)
+    assert long.warnings == [] and long.samples > 3900
+    pa, pb = write_log(tmp_path / "short.csv", short), write_log(tmp_path / "b.csv", b)
+    line = _one_error_line(capsys, pa, pb)
+    assert "less than half" in line and "b.csv" in line
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_significant_difference_below_the_resolution_floor_is_no_change(seed, capsys):
+    """run B is run A plus a Coulomb-friction difference on joint 2 and independent white noise a tenth of it, on
+    every joint. The test is scale-free (the same p at any size), so joint 2 is significant both times; at 1e-4 of
+    joint 2's RMS torque (a tenth of the 0.1 % floor) it is reported below the resolution floor, not changed; at 1e-2
+    (ten times the floor) it changed. The white noise may make another joint significant (Holm's 5 %: joint 3 on
+    seed 1): below the floor too in the small case."""
+    from veloce_pin.diagnosis.repeats import RESOLUTION_FLOOR
+
+    a, _ = _runs(0.0, seed)
+    rng = np.random.default_rng(10 + seed)
+    rms2 = float(np.sqrt(np.mean(a.tau_Nm[:, 1] ** 2)))
+    coulomb = np.tanh(a.dq_rad_s[:, 1] / EPS)
+    out = {}
+    for size in (0.1 * RESOLUTION_FLOOR, 10 * RESOLUTION_FLOOR):
+        tau = a.tau_Nm + 0.1 * size * rms2 * rng.normal(size=a.tau_Nm.shape)
+        tau[:, 1] += size * rms2 * coulomb
+        r = compare_repeats(a, Log(a.t_s, a.q_rad, tau, dq_rad_s=a.dq_rad_s), n_surrogates=199, seed=seed)
+        assert r.joints[1]["significant"]
+        out[size] = r
+    low, high = out[0.1 * RESOLUTION_FLOOR], out[10 * RESOLUTION_FLOOR]
+    assert low.changed == [] and 2 in low.below_floor and 2 in high.changed and 2 not in high.below_floor
+    j2 = low.to_json()["joints"][1]
+    assert j2["below_resolution_floor"] and j2["explained_rms_Nm"] < j2["resolution_floor_Nm"]
+    text = "\n".join(low.lines())
+    assert "CHANGED" not in text and "below the resolution floor" in text.splitlines()[3]
+    assert "CHANGED" in "\n".join(high.lines()).splitlines()[3]
 
 
 def test_different_joint_counts_are_refused():

@@ -4,7 +4,10 @@ Model-free (:mod:`veloce_pin.diagnosis.repeats`): the runs are aligned in time, 
 positions), and per joint the torque difference tau_A - tau_B is regressed on the columns of the per-joint friction
 and transmission laws and tested against phase-randomised surrogates of itself (the same spectrum, no relation to
 the motion), Holm-adjusted over the joints. Use it when two repeats diagnosed separately name different effects:
-a joint listed as changed differed between the runs; on the others the difference is no more than noise.
+a joint listed as changed differed between the runs; on the others the difference is no more than noise, or (said
+so) a significant difference below the resolution floor (0.1 % of the joint's RMS torque). One recording given as
+two runs, a joint moving in one run only, or an overlap under half of either run or under 5 s is refused in one
+line; an overlap under 15 s is compared with a warning (the false-alarm rate is above alpha there).
 
 Example (two runs of one excitation trajectory)::
 
