@@ -419,6 +419,21 @@ def check_outputs_are_not_inputs(outputs: dict[str, str | os.PathLike],
 FIGURE_FORMATS = ("png", "pdf", "svg")
 
 
+#: the suffixes a structured document (parameter file) is written with, each read back by :func:`read_document`
+DOCUMENT_SUFFIXES = (".yaml", ".yml", ".toml", ".json")
+
+
+def check_document_file(path: str | os.PathLike, what: str = "output file") -> Path:
+    """:func:`check_output_file` for a structured document written in the format of its suffix (YAML, TOML, JSON:
+    :data:`DOCUMENT_SUFFIXES`): another suffix (``.csv``, none) is one :class:`OutputError` line naming it, before
+    any work (a YAML file under a ``.csv`` name would be read as a log)."""
+    p = check_output_file(path, what)
+    if Path(path).suffix.lower() not in DOCUMENT_SUFFIXES:
+        raise OutputError(f"{what} {path}: a parameter file is written as YAML, TOML or JSON by its suffix; give a "
+                          f"file name ending in {', '.join(DOCUMENT_SUFFIXES)}")
+    return p
+
+
 def check_figure_file(path: str | os.PathLike, what: str = "figure", formats: tuple[str, ...] = FIGURE_FORMATS) -> Path:
     """:func:`check_output_file` for a figure, whose format is its suffix: one of ``formats``, else one
     :class:`OutputError` line naming it (before any work: matplotlib would fail on it after the computation)."""

@@ -64,7 +64,7 @@ def run(args) -> int:
         non_negative,
         positive,
     )
-    from veloce_pin.files import check_figure_file, check_output_file
+    from veloce_pin.files import check_document_file, check_figure_file
     from veloce_pin.identification.base_parameters import identify, validate
     from veloce_pin.measurement.checks import check_excitation
     from veloce_pin.measurement.logs import read_log
@@ -76,7 +76,7 @@ def run(args) -> int:
     at_least("--decimation", args.decimation, 1)
     non_negative("--v-min", args.v_min, "rad/s")
     if args.out:
-        check_output_file(args.out, "--out")
+        check_document_file(args.out, "--out")
     if args.figure:
         check_figure_file(args.figure, "--figure")
     log = read_log(args.log)

@@ -20,14 +20,14 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from veloce_pin.files import check_output_file
+    from veloce_pin.files import check_document_file
     from veloce_pin.params import SPEC, default_params, load_params
 
     if args.write is not None:
         if args.json:
             raise ArgumentError("--json prints the parameter list; --write writes a file (the format by its suffix): "
                                 "give one of them")
-        check_output_file(args.write, "--write")
+        check_document_file(args.write, "--write")
     p = load_params(args.params) if args.params else default_params()
     if args.write:
         p.save(args.write)

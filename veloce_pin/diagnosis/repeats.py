@@ -359,5 +359,4 @@ def compare_repeats(log_a, log_b, effects: Sequence[Effect] | None = None, n_sur
 
 __all__ = ["RepeatComparison", "compare_repeats", "COMPARED_EFFECTS", "MAX_SHIFT_S", "REPEAT_TOLERANCE",
            "MIN_MOTION_RAD", "N_SURROGATES", "SAME_RATE_TOLERANCE", "MIN_OVERLAP_S", "CALIBRATED_OVERLAP_S",
-           "RESOLUTION_FLOOR",
-           "FLOAT_RESOLUTION"]
+           "RESOLUTION_FLOOR", "FLOAT_RESOLUTION"]
