@@ -138,6 +138,19 @@ def test_a_system_refusal_to_write_names_the_path_given_not_a_temporary_one(tmp_
         assert not path.exists()
 
 
+def test_yaml_numbers_with_an_exponent_are_numbers_as_in_yaml_1_2(tmp_path, capsys):
+    """PyYAML (YAML 1.1) reads 1e6, 24e-4 and 1.0e6 as strings (its floats need a dot and a signed exponent): read as
+    the numbers every user means, in every structured input; ints and quoted strings stay as they were."""
+    p = tmp_path / "n.yaml"
+    p.write_text("a: 1e6\nb: -24e-4\nc: 1.0E6\nd: .5e3\ne: 2.4e-3\nf: 12\ng: '1e6'\nh: 1e\n")
+    assert read_document(p, "test", ValueError) == {"a": 1e6, "b": -24e-4, "c": 1e6, "d": 500.0, "e": 2.4e-3, "f": 12,
+                                                   "g": "1e6", "h": "1e"}
+    plant = tmp_path / "plant.yaml"
+    plant.write_text("payload_kg: 1e-1\n")
+    assert main(["simulate", "--plant", str(plant), "--out", str(tmp_path / "s.csv")]) == 0
+    assert "payload" in (tmp_path / "s.csv.json").read_text()
+
+
 def test_a_yaml_alias_bomb_is_refused_by_its_size(tmp_path):
     from veloce_pin.files import MAX_DOCUMENT_NODES
 

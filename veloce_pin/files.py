@@ -27,6 +27,7 @@ import errno
 import json
 import math
 import os
+import re
 import shutil
 import tempfile
 import threading
@@ -267,7 +268,14 @@ def _unique_key_loader():
                                             f"{first}; one value per key)")
             return super().construct_mapping(node, deep)
 
+    # YAML 1.2 floats that YAML 1.1 (PyYAML) reads as strings: an exponent without a dot or without a sign (1e6,
+    # 24e-4, 1.0e6); the 1.1 forms (2.4e-3, 1.0e+6) and every int are resolved as before
+    UniqueKeyLoader.add_implicit_resolver("tag:yaml.org,2002:float", _EXPONENT_FLOAT, list("-+0123456789."))
     return UniqueKeyLoader
+
+
+#: a decimal number with an exponent (``1e6``, ``-24e-4``, ``1.0E6``, ``.5e3``): a float in YAML 1.2 and JSON
+_EXPONENT_FLOAT = re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$")
 
 
 #: deepest nesting of lists and mappings accepted in a structured input [levels]. ASSUMPTION: the toolkit's own

@@ -61,7 +61,6 @@ def run(args) -> int:
         distinct_logs,
         filter_degree,
         naming_file,
-        non_negative,
         positive,
     )
     from veloce_pin.files import check_document_file, check_figure_file
@@ -74,7 +73,7 @@ def run(args) -> int:
     positive("--window", args.window, "s")
     filter_degree("--degree", args.degree)
     at_least("--decimation", args.decimation, 1)
-    non_negative("--v-min", args.v_min, "rad/s")
+    positive("--v-min", args.v_min, "rad/s")  # 0 keeps the rows at rest, where the sign of q' is noise
     if args.out:
         check_document_file(args.out, "--out")
     if args.figure:

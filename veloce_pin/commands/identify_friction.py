@@ -25,14 +25,14 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from veloce_pin.commands._validate import naming_file, non_negative, positive
+    from veloce_pin.commands._validate import naming_file, positive
     from veloce_pin.identification.friction import identify_friction
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import default_params, load_params
     from veloce_pin.sim.trajectories import scenario_params
 
     positive("--window", args.window, "s")
-    non_negative("--v-min", args.v_min, "rad/s")
+    positive("--v-min", args.v_min, "rad/s")  # 0 keeps the samples at rest, where friction is static (Sec. V-B)
     log = read_log(args.log)
     p = load_params(args.model) if args.model else default_params()
     if log.meta.get("scenario") in (1, 2):

@@ -96,6 +96,12 @@ def error_stats(tau_full: np.ndarray, tau_7: np.ndarray) -> dict:
     }
 
 
+#: fewest samples a model comparison uses [-]. ASSUMPTION: 10, as a simulated trajectory must have
+#: (:data:`veloce_pin.sim.trajectories.MIN_TRAJECTORY_SAMPLES`): one state at rest compares gravity only and its
+#: "agreement to 1e-15" says nothing on the inertia and Coriolis terms
+MIN_COMPARED_SAMPLES = 10
+
+
 def compare_models(params: VeloceParams | None = None, forearm: str = "point-mass", scenario: int = 1,
                    n_random: int = 200, seed: int = 0, trajectory_stride: int = 1, model: str = "gamma") -> dict:
     """Compare Gamma of eq. (7) with the full closed-chain inverse dynamics; returns a JSON-able dict.
@@ -123,6 +129,13 @@ def compare_models(params: VeloceParams | None = None, forearm: str = "point-mas
     sets = {"trajectory": (traj.X[sl], traj.Xd[sl], traj.Xdd[sl])}
     if n_random:
         sets["random"] = random_reachable_states(p, n_random, seed)
+    n = sum(len(X) for X, _, _ in sets.values())
+    moving = any(np.any(np.abs(Xd) > 0) and np.any(np.abs(Xdd) > 0) for _, Xd, Xdd in sets.values())
+    if n < MIN_COMPARED_SAMPLES or not moving:
+        raise ArgumentError(f"the comparison would use {n} sample(s){'' if moving else ', none of them moving'}: at "
+                            f"least {MIN_COMPARED_SAMPLES}, some with velocity and acceleration, are needed to test "
+                            f"the inertia and Coriolis terms, not gravity alone (a smaller trajectory stride or more "
+                            f"random states)")
     results, fulls, sevens, costs = {}, [], [], []
     for name, (X, Xd, Xdd) in sets.items():
         tf, cost = full_inverse_dynamics(robot, X, Xd, Xdd, ws)
