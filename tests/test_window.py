@@ -91,7 +91,7 @@ def test_cli_window_option(tmp_path, capsys):
     j = json.loads(capsys.readouterr().out)
     assert j["window_choice"] is None and "window 80 ms" in j["method"]["signals"]
     for bad, what in ((["--window-ms", "fast"], "--window-ms must be a window [ms] or 'auto'"),
-                      (["--window-ms", "-5"], "--window-ms must be a positive finite number"),
+                      (["--window-ms", "-5"], "--window-ms must be a finite number > 0"),
                       (["--window-ms", "auto", "--model", "consistent"], "--window-ms auto is chosen by a URDF fit")):
         args = ["diagnose", str(p)] + bad
         if "--model" not in bad:

@@ -6,9 +6,9 @@ NaN is never inside a domain (every comparison with NaN is false, so each check 
 
 from __future__ import annotations
 
-import math
 from contextlib import contextmanager
 
+from veloce_pin.arguments import finite, non_negative, positive  # noqa: F401 - the commands' option checks
 from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.identification.settings import MAX_FILTER_DEGREE, MIN_FILTER_DEGREE
 
@@ -20,24 +20,6 @@ def filter_degree(opt: str, value: int) -> int:
     if not MIN_FILTER_DEGREE <= value <= MAX_FILTER_DEGREE:
         raise ArgumentError(f"{opt} must be in {MIN_FILTER_DEGREE}..{MAX_FILTER_DEGREE} (local polynomial degree; "
                             f"q'' needs {MIN_FILTER_DEGREE}), got {value}")
-    return value
-
-
-def finite(opt: str, value: float) -> float:
-    if not math.isfinite(value):
-        raise ArgumentError(f"{opt} must be a finite number, got {value}")
-    return value
-
-
-def positive(opt: str, value: float, unit: str = "") -> float:
-    if not (math.isfinite(value) and value > 0):
-        raise ArgumentError(f"{opt} must be a positive finite number{' [' + unit + ']' if unit else ''}, got {value}")
-    return value
-
-
-def non_negative(opt: str, value: float, unit: str = "") -> float:
-    if not (math.isfinite(value) and value >= 0):
-        raise ArgumentError(f"{opt} must be >= 0 and finite{' [' + unit + ']' if unit else ''}, got {value}")
     return value
 
 

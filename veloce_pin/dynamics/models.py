@@ -31,7 +31,7 @@ import numpy as np
 
 from veloce_pin.dynamics import friction
 from veloce_pin.dynamics.settings import CONVENTIONS
-from veloce_pin.exceptions import ArgumentError
+from veloce_pin.exceptions import ArgumentError, SingularityError
 from veloce_pin.params import VeloceParams
 from veloce_pin.robot.kinematics import joint_motion
 
@@ -74,15 +74,23 @@ def ripple_torque(p: VeloceParams, q: np.ndarray) -> np.ndarray:
     return friction.ripple_torque(q, t.ripple_amplitude_Nm, t.ripple_period_rad)
 
 
+def _jacobian_inverse(J: np.ndarray) -> np.ndarray:
+    """J_m^-1 (..., 4, 4); a singular J_m (a singular pose of eq. (1)) is a :class:`SingularityError`."""
+    try:
+        return np.linalg.inv(J)
+    except np.linalg.LinAlgError:
+        raise SingularityError("J_m of eq. (1) is singular: a singular pose, where model (7) is not defined") from None
+
+
 def mass_matrix(p: VeloceParams, J: np.ndarray) -> np.ndarray:
     """M(q) of eq. (7) [kg m^2] from J_m (..., 4, 4): I_a + J_m^-T M_tp J_m^-1."""
-    Jinv = np.linalg.inv(J)
+    Jinv = _jacobian_inverse(J)
     return np.diag(p.arm_inertia_kgm2) + np.swapaxes(Jinv, -1, -2) @ p.plate_mass_matrix @ Jinv
 
 
 def coriolis_matrix(p: VeloceParams, J: np.ndarray, Jd: np.ndarray) -> np.ndarray:
     """C(q, q') of eq. (7) [kg m^2/s]: -J_m^-T M_tp J_m^-1 J_m' J_m^-1."""
-    Jinv = np.linalg.inv(J)
+    Jinv = _jacobian_inverse(J)
     return -np.swapaxes(Jinv, -1, -2) @ p.plate_mass_matrix @ Jinv @ Jd @ Jinv
 
 
@@ -90,7 +98,11 @@ def gravity_vector(p: VeloceParams, q: np.ndarray, J: np.ndarray) -> np.ndarray:
     """G(q) of eq. (7) [N m]: Gamma_Gtp of eq. (2) + Gamma_Ga of eq. (4)."""
     g = p.inertia.gravity_m_s2
     wrench = p.plate_mass_matrix @ np.array([0.0, 0.0, g, 0.0])
-    G_tp = np.linalg.solve(np.swapaxes(J, -1, -2), np.broadcast_to(wrench, np.shape(q))[..., None])[..., 0]
+    try:
+        G_tp = np.linalg.solve(np.swapaxes(J, -1, -2), np.broadcast_to(wrench, np.shape(q))[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        _jacobian_inverse(J)  # raises the SingularityError
+        raise
     return G_tp + p.arm_first_moment_kgm * g * np.cos(q)
 
 

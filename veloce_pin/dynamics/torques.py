@@ -54,7 +54,10 @@ def model_torque(p: VeloceParams, model: str, X, Xd, Xdd, convention: models.Con
         raise ArgumentError(f"unknown model convention {convention!r}; use one of {models.CONVENTIONS}")
     if forearm not in rods.FOREARM_MODES:
         raise ArgumentError(f"unknown forearm mode {forearm!r}; use one of {rods.FOREARM_MODES}")
-    X, Xd, Xdd = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (X, Xd, Xdd))
+    X = np.atleast_2d(kin.as_states("X", X, finite=False))  # a non-finite pose: the IK's UnreachablePoseError
+    Xd, Xdd = np.atleast_2d(kin.as_states("Xd", Xd)), np.atleast_2d(kin.as_states("Xdd", Xdd))
+    if not X.shape == Xd.shape == Xdd.shape or X.ndim != 2 or len(X) == 0:
+        raise ArgumentError(f"X, Xd, Xdd must be (N, 4) of one N >= 1, got {X.shape}, {Xd.shape}, {Xdd.shape}")
     if model == "gamma":
         return models.gamma_cartesian(p, X, Xd, Xdd)
     if model == "gamma1":

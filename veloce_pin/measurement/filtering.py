@@ -37,11 +37,47 @@ number of samples in a window), the normal equations (N, p+1, p+1) are solved in
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
+from veloce_pin.arguments import positive, real_array
 from veloce_pin.exceptions import ArgumentError, DataError
+from veloce_pin.identification.settings import MAX_FILTER_DEGREE
+
+#: Highest Butterworth order :func:`butterworth_zero_phase` accepts [-]. ASSUMED: 10; the forward-backward pass
+#: doubles it (a 20th-order magnitude response), beyond which the response rings for many periods and the edge
+#: padding of ``sosfiltfilt`` (3 (2 ceil(order / 2) + 1) samples) eats the ends of a short log.
+MAX_BUTTERWORTH_ORDER = 10
+
+#: Largest ratio of the uniform grid of :func:`butterworth_zero_phase` (the time span at the median step) to the
+#: number of samples given [-]. ASSUMED: 10; jitter or a few lost samples give about 1, while a larger ratio means
+#: a pause in the stamps (filter each run separately) or a median step far below the typical one, and the grid
+#: then needs memory out of proportion to the data (stamps 1 ns apart followed by a 10 s gap: 10^10 samples).
+MAX_RESAMPLING_RATIO = 10.0
+
+#: Local-polynomial working memory per chunk of windows [float64 values] (the (chunk, K, degree + 1) design):
+#: ASSUMED 2^21 (16 MB); at most 4096 windows per chunk, and a wide window (K samples each) gets proportionally
+#: fewer, so a window spanning the whole log does not allocate (4096, N, degree + 1) at once.
+_CHUNK_VALUES = 1 << 21
+
+
+def check_window_s(window_s, name: str = "window_s") -> float:
+    """``window_s`` as a float: a finite real number > 0 [s], else one :class:`ArgumentError` naming ``name``.
+    The one window rule of the filters and of every pipeline built on them (NaN and inf fail it)."""
+    if not isinstance(window_s, numbers.Real):  # one window, not an array of them
+        raise ArgumentError(f"{name} must be a finite number > 0 [s] (the filter window width), got {window_s!r}")
+    return positive(name, window_s, "s")
+
+
+def check_degree(degree, low: int = 0, name: str = "degree") -> int:
+    """``degree`` as an int: an integer ``low``..:data:`~veloce_pin.identification.settings.MAX_FILTER_DEGREE`
+    (the local polynomial's degree [-]), else one :class:`ArgumentError` naming ``name``."""
+    if isinstance(degree, bool) or not isinstance(degree, numbers.Integral) or not low <= degree <= MAX_FILTER_DEGREE:
+        raise ArgumentError(f"{name} must be an integer {low}..{MAX_FILTER_DEGREE} (local polynomial degree [-]), "
+                            f"got {degree!r}")
+    return int(degree)
 
 
 @dataclass(frozen=True)
@@ -65,11 +101,19 @@ def _check_time(t: np.ndarray) -> None:
 
 
 def _as_channels(t_s, y) -> tuple[np.ndarray, np.ndarray, bool]:
-    """(t (N,), Y (N, m), squeeze): checked time stamps and the signal as columns (squeeze: y was 1-D)."""
-    t = np.asarray(t_s, dtype=float)
+    """(t (N,), Y (N, m), squeeze): checked time stamps [s] and the signal as columns (squeeze: y was 1-D); the
+    signal must have one finite row per time stamp (else :class:`ArgumentError` / :class:`DataError`)."""
+    t = real_array("t_s", t_s)
     _check_time(t)
-    Y = np.asarray(y, dtype=float)
+    Y = real_array("y", y)
     squeeze = Y.ndim == 1
+    if Y.ndim not in (1, 2):
+        raise ArgumentError(f"y must be a (N,) or (N, m) signal, got shape {Y.shape}")
+    if Y.shape[0] != t.size:
+        raise ArgumentError(f"y has {Y.shape[0]} samples but t_s has {t.size} time stamps")
+    if not np.all(np.isfinite(Y)):
+        r, c = np.argwhere(~np.isfinite(Y.reshape(t.size, -1)))[0]
+        raise DataError(f"signal y has a non-finite value at sample {r}, channel {c}")
     return t, (Y[:, None] if squeeze else Y), squeeze
 
 
@@ -103,6 +147,8 @@ def window_bounds(t_s: np.ndarray, window_s: float, degree: int, source: str = "
     sorted time stamps ``t_s`` [s]. A window holding fewer than ``degree + 1`` samples (the local polynomial's
     fit) raises one :class:`DataError` line, prefixed by ``source`` (the log) when given, naming the time and
     ending with ``remedy`` (what the caller's user can change)."""
+    window_s = check_window_s(window_s)
+    degree = check_degree(degree)
     t = np.asarray(t_s, dtype=float)
     half = 0.5 * window_s
     lo = np.searchsorted(t, t - half, side="left")
@@ -118,23 +164,16 @@ def window_bounds(t_s: np.ndarray, window_s: float, degree: int, source: str = "
 
 def _local_fit(t_s: np.ndarray, y: np.ndarray, window_s: float, degree: int, kernel: str,
                n_deriv: int) -> list[np.ndarray]:
+    window_s = check_window_s(window_s)
+    degree = check_degree(degree, low=n_deriv)
     t, Y, squeeze = _as_channels(t_s, y)
-    if Y.shape[0] != t.size:
-        raise ArgumentError(f"signal has {Y.shape[0]} samples but there are {t.size} time stamps")
-    if not np.all(np.isfinite(Y)):
-        r, c = np.argwhere(~np.isfinite(Y))[0]
-        raise DataError(f"signal has a non-finite value at sample {r}, channel {c}")
-    if degree < n_deriv or degree < 0:
-        raise ArgumentError(f"polynomial degree {degree} cannot give derivative order {n_deriv}")
-    if not window_s > 0:
-        raise ArgumentError(f"window_s must be > 0 s, got {window_s}")
     half = 0.5 * window_s
     N = t.size
     lo, hi = window_bounds(t, window_s, degree)
     P = degree + 1
     m = Y.shape[1]
     derivs = [np.empty((N, m)) for _ in range(n_deriv + 1)]
-    chunk = 4096  # bounds the (chunk, K, m) gather to a few tens of MB
+    chunk = min(4096, max(1, _CHUNK_VALUES // (int((hi - lo).max()) * max(P, m))))  # bounds (chunk, K, P | m)
     for s0 in range(0, N, chunk):
         s1 = min(N, s0 + chunk)
         idx, _, Wp, A = _window_design(t, lo[s0:s1], hi[s0:s1], t[s0:s1], half, kernel, P)
@@ -158,10 +197,14 @@ def smoothing_matrix(t_s, window_s: float = 0.05, degree: int = 3, kernel: str =
     """
     from scipy.sparse import csr_matrix
 
-    t = np.asarray(t_s, dtype=float)
+    window_s = check_window_s(window_s)
+    degree = check_degree(degree)
+    if isinstance(deriv, bool) or not isinstance(deriv, numbers.Integral) or not 0 <= deriv <= degree:
+        raise ArgumentError(f"deriv must be a derivative order 0..{degree} (at most the degree {degree}), "
+                            f"got {deriv!r}")
+    deriv = int(deriv)
+    t = real_array("t_s", t_s)
     _check_time(t)
-    if degree < deriv:
-        raise ArgumentError(f"polynomial degree {degree} cannot give derivative order {deriv}")
     half = 0.5 * window_s
     N = t.size
     lo, hi = window_bounds(t, window_s, degree)
@@ -209,18 +252,39 @@ def butterworth_zero_phase(t_s, y, cutoff_hz: float, order: int = 4) -> np.ndarr
     Method: linear interpolation onto a uniform grid with the median step dt_med, forward-backward
     ``scipy.signal.sosfiltfilt`` (order ``order``, cutoff ``cutoff_hz`` [Hz]; the forward-backward
     pass doubles the order and gives zero phase), linear interpolation back to the given stamps.
+
+    ``order``: an integer 1..:data:`MAX_BUTTERWORTH_ORDER`; ``cutoff_hz`` below the Nyquist frequency of dt_med.
+    The signal must be finite, one row per stamp, and longer than the filter's edge padding; the uniform grid may
+    hold at most :data:`MAX_RESAMPLING_RATIO` times the samples given (a pause in the stamps: filter each run
+    separately). Each violation is one :class:`ArgumentError` or :class:`DataError` line.
     """
     from scipy.signal import butter, sosfiltfilt
 
+    if isinstance(order, bool) or not isinstance(order, numbers.Integral) or not 1 <= order <= MAX_BUTTERWORTH_ORDER:
+        raise ArgumentError(f"order must be an integer 1..{MAX_BUTTERWORTH_ORDER} (Butterworth order [-]), "
+                            f"got {order!r}")
+    if isinstance(cutoff_hz, bool) or not isinstance(cutoff_hz, numbers.Real):
+        raise ArgumentError(f"cutoff_hz must be a number [Hz], got {cutoff_hz!r}")
     t, Y, squeeze = _as_channels(t_s, y)
     dt = float(np.median(np.diff(t)))
     fs = 1.0 / dt
     if not 0 < cutoff_hz < 0.5 * fs:
-        raise ArgumentError(f"cutoff {cutoff_hz} Hz must be in (0, Nyquist = {0.5 * fs:.4g} Hz)")
-    n = int(np.floor((t[-1] - t[0]) / dt)) + 1
+        raise ArgumentError(f"cutoff_hz = {cutoff_hz} Hz must be in (0, Nyquist = {0.5 * fs:.4g} Hz)")
+    span = (t[-1] - t[0]) / dt
+    if not span <= MAX_RESAMPLING_RATIO * t.size:
+        raise DataError(f"the time stamps span {t[-1] - t[0]:.6g} s, {span:.3g} median steps of {dt:.3g} s for "
+                        f"{t.size} samples (more than {MAX_RESAMPLING_RATIO:g} x): the uniform resampling would "
+                        "need too much memory; the stamps have a pause or a burst of tiny steps (filter each run "
+                        "separately, or use local_polynomial on the stamps)")
+    n = int(np.floor(span)) + 1
+    sos = butter(int(order), cutoff_hz, btype="low", fs=fs, output="sos")
+    # sosfiltfilt's default edge padding (scipy.signal.sosfiltfilt): 3 (2 sections + 1 - trailing zeros) samples
+    n_taps = 2 * sos.shape[0] + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
+    if n <= 3 * n_taps:
+        raise DataError(f"a zero-phase Butterworth of order {order} needs more than {3 * n_taps} samples at the "
+                        f"median step {dt:.3g} s, got {n}: give a longer signal or a lower order")
     tu = t[0] + dt * np.arange(n)
     Yu = np.column_stack([np.interp(tu, t, Y[:, k]) for k in range(Y.shape[1])])
-    sos = butter(order, cutoff_hz, btype="low", fs=fs, output="sos")
     Fu = sosfiltfilt(sos, Yu, axis=0)
     F = np.column_stack([np.interp(t, tu, Fu[:, k]) for k in range(Y.shape[1])])
     return F[:, 0] if squeeze else F
@@ -233,5 +297,6 @@ def describe_local_polynomial(window_s: float, degree: int, kernel: str = "unifo
             f"polynomial coefficients; zero-phase in the interior, one-sided (truncated window) at the ends")
 
 
-__all__ = ["window_bounds", "smoothing_matrix", "LocalPolyResult", "local_polynomial", "smooth",
-           "butterworth_zero_phase", "describe_local_polynomial"]
+__all__ = ["check_window_s", "check_degree", "MAX_BUTTERWORTH_ORDER", "MAX_RESAMPLING_RATIO", "window_bounds",
+           "smoothing_matrix", "LocalPolyResult", "local_polynomial", "smooth", "butterworth_zero_phase",
+           "describe_local_polynomial"]

@@ -66,6 +66,7 @@ of Gaz et al. (2019): ``exciting_traj_{time,positions,velocity,torques}.txt[.gz]
 from __future__ import annotations
 
 import json
+import numbers
 import os
 import re
 import warnings
@@ -76,6 +77,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from veloce_pin import files
+from veloce_pin.arguments import real_array
 from veloce_pin.exceptions import ArgumentError, LogFormatError
 from veloce_pin.measurement.mapping import expand_mapping, load_mapping, parse_joint_selection
 from veloce_pin.measurement.readers import detect_format, parse_number, read_flobaroid_npz, read_text_table
@@ -90,6 +92,30 @@ JOINT_COLUMN_PATTERNS = {
     "q_ref_rad": re.compile(r"^qref(\d+)_rad$"),
 }
 JOINT_COLUMN_FORMATS = {"q_rad": "q{}_rad", "tau_Nm": "tau{}_Nm", "dq_rad_s": "dq{}_rad_s", "q_ref_rad": "qref{}_rad"}
+
+
+#: Units of the Log's array fields (for the messages of :func:`_log_array`).
+_LOG_UNITS = {"t_s": "s", "q_rad": "rad", "tau_Nm": "N m", "dq_rad_s": "rad/s", "q_ref_rad": "rad",
+              "x_ref": "m, m, m, rad"}
+
+
+def _log_array(name: str, value) -> np.ndarray:
+    """The Log field ``name`` as a float array (:func:`veloce_pin.arrays.real_array`): text, complex or other
+    non-numeric values raise one :class:`LogFormatError` naming the field and its unit."""
+    return real_array(name, value, LogFormatError, _LOG_UNITS[name])
+
+
+def _log_indices(name: str, values) -> tuple[int, ...]:
+    """``values`` (a sequence of integers) as a tuple of ints; anything else raises one :class:`LogFormatError`."""
+    try:
+        items = tuple(values)
+    except TypeError:
+        raise LogFormatError(f"{name} must be a sequence of integer sample / joint indices, got "
+                             f"{values!r:.60}") from None
+    bad = [v for v in items if isinstance(v, bool) or not isinstance(v, numbers.Integral)]
+    if bad:
+        raise LogFormatError(f"{name} must hold integer indices, got {bad[0]!r:.40} in {values!r:.60}")
+    return tuple(int(v) for v in items)
 
 
 @dataclass(frozen=True)
@@ -123,12 +149,12 @@ class Log:
     scored_joints: tuple[int, ...] | None = None
 
     def __post_init__(self):
-        t = np.asarray(self.t_s, dtype=float)
+        t = _log_array("t_s", self.t_s)
         if t.ndim != 1 or t.size < 2:
             raise LogFormatError(f"t_s must be a 1-D array of at least 2 samples, got shape {t.shape}")
         object.__setattr__(self, "t_s", t)
         N = t.size
-        q = np.asarray(self.q_rad, dtype=float)
+        q = _log_array("q_rad", self.q_rad)
         if q.ndim != 2 or q.shape[0] != N:
             raise LogFormatError(f"q_rad must have shape (N={N}, n), got {q.shape}")
         n = q.shape[1]
@@ -139,13 +165,17 @@ class Log:
                 if name == "tau_Nm":
                     raise LogFormatError("tau_Nm is required")
                 continue
-            a = np.asarray(val, dtype=float)
+            a = _log_array(name, val)
             if a.shape != (N, width):
                 raise LogFormatError(f"{name} must have shape ({N}, {width}), got {a.shape}")
             object.__setattr__(self, name, a)
+        if self.meta is not None and not isinstance(self.meta, Mapping):
+            raise LogFormatError(f"meta must be a mapping of the run's settings (a JSON object), got "
+                                 f"{type(self.meta).__name__} {self.meta!r:.60}")
         object.__setattr__(self, "meta", dict(self.meta or {}))
         _check_finite_and_time(self._columns(), source="log")
-        starts = detect_segments(t) if self.segment_starts is None else tuple(int(k) for k in self.segment_starts)
+        starts = detect_segments(t) if self.segment_starts is None else _log_indices("segment_starts",
+                                                                                     self.segment_starts)
         if not starts or starts[0] != 0 or any(b <= a for a, b in zip(starts, starts[1:])) or starts[-1] >= N:
             raise LogFormatError(f"segment_starts must start at 0 and increase strictly below N={N}, got {starts}")
         object.__setattr__(self, "segment_starts", starts)
@@ -155,7 +185,7 @@ class Log:
                 raise LogFormatError(f"joint_names must name the {n} joints, got {len(names)}: {names}")
             object.__setattr__(self, "joint_names", names)
         if self.scored_joints is not None:
-            sel = tuple(sorted({int(j) for j in self.scored_joints}))
+            sel = tuple(sorted(set(_log_indices("scored_joints", self.scored_joints))))
             if not sel or sel[0] < 0 or sel[-1] >= n:
                 raise LogFormatError(f"scored_joints must be 0-based indices in 0..{n - 1}, got {self.scored_joints}")
             object.__setattr__(self, "scored_joints", sel)
@@ -676,6 +706,11 @@ def load_log(path: str | os.PathLike, mapping: Mapping[str, Any] | str | os.Path
     each with its own clock: every backward jump starts a segment, module doc).
     Every failure is one LogFormatError (or ArgumentError for a bad option) line.
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ArgumentError(f"load_log: path must be the path of a log file or folder (str or os.PathLike), got "
+                            f"{type(path).__name__} {path!r:.60}")
+    if topic is not None and not isinstance(topic, str):
+        raise ArgumentError(f"topic must be a ROS topic name (str) or None, got {type(topic).__name__} {topic!r:.60}")
     p = Path(path)
     fmt = detect_format(p)
     if mapping is not None and fmt != "text":

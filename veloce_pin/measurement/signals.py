@@ -53,10 +53,12 @@ here: :func:`veloce_pin.identification.base_parameters.prepare_signals` fills it
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from veloce_pin.arguments import non_negative
 from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.identification.settings import (
     DEFAULT_DECIMATION,
@@ -64,9 +66,16 @@ from veloce_pin.identification.settings import (
     DEFAULT_WINDOW_S,
     DIAGNOSIS_WINDOW_S,
     FRICTION_WINDOW_S,
+    MIN_FILTER_DEGREE,
     TORQUE_TIMINGS,
 )
-from veloce_pin.measurement.filtering import describe_local_polynomial, local_polynomial, smooth
+from veloce_pin.measurement.filtering import (
+    check_degree,
+    check_window_s,
+    describe_local_polynomial,
+    local_polynomial,
+    smooth,
+)
 
 __all__ = ["Signals", "PRESETS", "TORQUE_TIMINGS", "prepare_signals", "prepare_acceleration"]
 
@@ -190,6 +199,7 @@ def prepare_signals(log, preset: str = "diagnosis", *, window_s: float | None = 
                        use_measured_velocity=use_measured_velocity, decimation=decimation,
                        reversal_flags=reversal_flags, min_samples=min_samples, acceleration_degree=acceleration_degree,
                        trim_s=trim_s)
+    _check_log(log)
     segments = getattr(log, "segments", None)
     if segments is not None and len(segments) > 1:
         return _prepare_segments(log, segments, o, trim)
@@ -206,23 +216,48 @@ def prepare_acceleration(log, preset: str = "diagnosis", *, window_s: float | No
     o, trim = _options(preset, window_s=window_s, degree=degree, use_measured_velocity=use_measured_velocity,
                        decimation=decimation, min_samples=min_samples, acceleration_degree=acceleration_degree,
                        trim_s=trim_s)
+    _check_log(log)
     segments = getattr(log, "segments", None)
     if segments is not None and len(segments) > 1:
         return np.concatenate(_segment_parts(log, segments, o, trim, _acceleration_one))
     return _acceleration_one(log, o, trim)
 
 
+def _is_int(value) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
 def _options(preset: str, trim_s: float | None, **overrides) -> tuple[dict, float]:
-    """The settings of ``preset`` with the keywords that are not None, checked, and the trim [s]."""
-    if preset not in PRESETS:
+    """The settings of ``preset`` with the keywords that are not None, checked (one :class:`ArgumentError` line
+    naming the keyword, its value and its domain), and the trim [s]."""
+    if not isinstance(preset, str) or preset not in PRESETS:
         raise ArgumentError(f"unknown signal preset {preset!r}; use one of {', '.join(PRESETS)}")
     o = dict(PRESETS[preset])
     o.update({k: v for k, v in overrides.items() if v is not None})
-    if o["decimation"] < 1:
-        raise ArgumentError(f"decimation must be >= 1, got {o['decimation']}")
+    o["window_s"] = check_window_s(o["window_s"])
+    o["degree"] = check_degree(o["degree"], low=MIN_FILTER_DEGREE)  # every pipeline takes q''
+    if o.get("acceleration_degree") is not None:
+        o["acceleration_degree"] = check_degree(o["acceleration_degree"], low=MIN_FILTER_DEGREE,
+                                                name="acceleration_degree")
+    if not _is_int(o["decimation"]) or o["decimation"] < 1:
+        raise ArgumentError(f"decimation must be an integer >= 1 (keep every n-th sample [-]), got {o['decimation']!r}")
+    if not _is_int(o["min_samples"]) or o["min_samples"] < 0:
+        raise ArgumentError(f"min_samples must be an integer >= 0 [samples], got {o['min_samples']!r}")
     if o["torque_timing"] not in TORQUE_TIMINGS:
         raise ArgumentError(f"unknown torque timing {o['torque_timing']!r}; use one of {', '.join(TORQUE_TIMINGS)}")
-    return o, o["trim_windows"] * o["window_s"] if trim_s is None else trim_s
+    if trim_s is None:
+        return o, o["trim_windows"] * o["window_s"]
+    if not isinstance(trim_s, numbers.Real):  # one duration, not an array
+        raise ArgumentError(f"trim_s must be a finite number >= 0 [s] (cut at both ends), got {trim_s!r}")
+    return o, non_negative("trim_s", trim_s, "s")
+
+
+def _check_log(log) -> None:
+    """``log`` has the time stamps, positions and torques of a :class:`~veloce_pin.measurement.logs.Log` (else one
+    :class:`ArgumentError` line)."""
+    if not all(hasattr(log, a) for a in ("t_s", "q_rad", "tau_Nm")):
+        raise ArgumentError(f"log must be a veloce_pin Log (veloce_pin.load_log(path) reads one), got "
+                            f"{type(log).__name__}")
 
 
 def _segment_parts(log, segments, o: dict, trim: float, one) -> list:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from veloce_pin.arguments import real_array
 from veloce_pin.exceptions import ArgumentError, ConvergenceError, UnreachablePoseError
 from veloce_pin.params import VeloceParams
 
@@ -83,6 +84,20 @@ def _elbow_derivs(p: VeloceParams, q: np.ndarray):
     return La * (-s * u + c * E_Z), -La * (c * u + s * E_Z)
 
 
+def as_states(name: str, a, like: np.ndarray | None = None, finite: bool = True) -> np.ndarray:
+    """``a`` as a float array (..., 4) of 4-component states named ``name`` (X [m, m, m, rad], q [rad] and their
+    rates), of the shape of ``like`` when given, finite when ``finite``: else one :class:`ArgumentError` naming it
+    (numpy's own errors on a string, a mapping, a scalar or a mismatched shape name no argument)."""
+    arr = real_array(name, a, unit="m, m, m, rad or rad, and their rates")
+    if arr.ndim == 0 or arr.shape[-1] != 4:
+        raise ArgumentError(f"{name} must have 4 components per state, shape (..., 4), got shape {arr.shape}")
+    if like is not None and arr.shape != like.shape:
+        raise ArgumentError(f"{name} has shape {arr.shape}, the states it goes with {like.shape}")
+    if finite and not np.all(np.isfinite(arr)):
+        raise ArgumentError(f"{name} contains NaN or inf: states must be finite")
+    return arr
+
+
 def inverse_kinematics(p: VeloceParams, X: np.ndarray) -> np.ndarray:
     """Closed-form IK: q [rad] (..., 4) for X = [x, y, z, alpha] (..., 4) (elbows out).
 
@@ -91,9 +106,7 @@ def inverse_kinematics(p: VeloceParams, X: np.ndarray) -> np.ndarray:
     so q = atan2(b, a) + acos(K / sqrt(a^2 + b^2)).
     Raises :class:`UnreachablePoseError` naming the chain when |K| > sqrt(a^2 + b^2).
     """
-    X = np.asarray(X, dtype=float)
-    if X.shape[-1] != 4:
-        raise ArgumentError(f"X must have 4 components [x, y, z, alpha], got shape {X.shape}")
+    X = as_states("X", X, finite=False)
     if not np.all(np.isfinite(X)):
         raise UnreachablePoseError("pose X contains NaN or inf")
     u, t, B = chain_frames(p)
@@ -134,7 +147,7 @@ def inverse_jacobian(p: VeloceParams, X: np.ndarray, q: np.ndarray | None = None
 
     Row i: J_i = w_i^T S_i / (w_i . E'_i), with w_i = P_i - E_i and S_i = dP_i/dX.
     """
-    q = inverse_kinematics(p, X) if q is None else q
+    q = inverse_kinematics(p, X) if q is None else as_states("q", q)
     w = attachment_points(p, X) - elbow_points(p, q)
     dE, _ = _elbow_derivs(p, q)
     s = np.sum(w * dE, axis=-1)  # (..., 4)
@@ -150,7 +163,8 @@ def joint_motion(p: VeloceParams, X, Xd, Xdd):
     with w'_i = P'_i - E'_i q'_i; and J_m' row i = (w'^T S_i - J_i s'_i) / s_i, s'_i = w'_i.E'_i + w_i.E''_i q'_i.
     Units: q [rad], q' [rad/s], q'' [rad/s^2]; J_m' [rad/(m s)] and [1/s].
     """
-    X, Xd, Xdd = (np.asarray(a, dtype=float) for a in (X, Xd, Xdd))
+    X = as_states("X", X, finite=False)  # a non-finite pose: inverse_kinematics' UnreachablePoseError
+    Xd, Xdd = as_states("Xd", Xd, X), as_states("Xdd", Xdd, X)
     q = inverse_kinematics(p, X)
     S = _selector(p)
     w = attachment_points(p, X) - elbow_points(p, q)
@@ -176,10 +190,12 @@ def forward_kinematics(p: VeloceParams, q: np.ndarray, X0: np.ndarray | None = N
     the reference home pose); raises :class:`ConvergenceError` when |f| does not fall below
     ``tol_m`` [m^2 ... scaled as m] within ``max_iter`` iterations or the Jacobian is singular.
     """
-    q = np.asarray(q, dtype=float)
-    if q.shape != (4,) or not np.all(np.isfinite(q)):
+    q = as_states("q", q)
+    if q.shape != (4,):
         raise ArgumentError(f"q must be 4 finite joint angles [rad], got {q!r}")
-    X = home_pose(p) if X0 is None else np.array(X0, dtype=float)
+    X = home_pose(p) if X0 is None else np.array(as_states("X0", X0, q), dtype=float)
+    if not max_iter >= 1:
+        raise ArgumentError(f"max_iter must be >= 1, got {max_iter}")
     E = elbow_points(p, q)
     S = _selector(p)
     Lf = p.geometry.forearm_length_m
@@ -240,7 +256,12 @@ def forward_kinematics_batch(p: VeloceParams, q: np.ndarray, X0: np.ndarray, *, 
     reference pose of a tracking run). Raises :class:`ConvergenceError` naming the first sample
     that did not converge.
     """
-    q = np.atleast_2d(np.asarray(q, dtype=float))
+    q = np.atleast_2d(as_states("q", q))
+    X0 = as_states("X0", X0)
+    if X0.shape not in (q.shape, (4,)):
+        raise ArgumentError(f"X0 has shape {X0.shape}: one guess (4,) or one per sample {q.shape}")
+    if not max_iter >= 1:
+        raise ArgumentError(f"max_iter must be >= 1, got {max_iter}")
     X = np.array(np.broadcast_to(X0, q.shape), dtype=float)
     E = elbow_points(p, q)
     S = _selector(p)
@@ -282,7 +303,10 @@ def cartesian_motion(p: VeloceParams, q, qd, qdd, X0: np.ndarray | None = None):
 
     The inverse of :func:`joint_motion` (used to evaluate the Cartesian-form models on measured data).
     """
-    q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (q, qd, qdd))
+    q = np.atleast_2d(as_states("q", q))
+    qd, qdd = np.atleast_2d(as_states("qd", qd)), np.atleast_2d(as_states("qdd", qdd))
+    if not qd.shape == qdd.shape == q.shape:
+        raise ArgumentError(f"q, qd, qdd must have one shape (N, 4), got {q.shape}, {qd.shape}, {qdd.shape}")
     X = forward_kinematics_path(p, q, X0)
     J = inverse_jacobian(p, X, q)
     Xd = np.linalg.solve(J, qd[..., None])[..., 0]
@@ -302,6 +326,15 @@ def random_reachable_states(p: VeloceParams, n: int, seed: int = 0, *, box_m: fl
     ``acc_m_s2`` [m/s^2] / ``alpha_acc_rad_s2`` [rad/s^2]. Used by the tests, the model comparison
     and the identification (the one sampler of the package).
     """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ArgumentError(f"n must be a count of states (an integer >= 0), got {n!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ArgumentError(f"seed must be an integer >= 0, got {seed!r}")
+    spreads = {"box_m": box_m, "alpha_rad": alpha_rad, "speed_m_s": speed_m_s, "alpha_rate_rad_s": alpha_rate_rad_s,
+               "acc_m_s2": acc_m_s2, "alpha_acc_rad_s2": alpha_acc_rad_s2, "cond_max": cond_max}
+    for name, v in spreads.items():
+        if not (isinstance(v, (int, float, np.floating, np.integer)) and np.isfinite(v) and v >= 0):
+            raise ArgumentError(f"{name} must be a finite number >= 0, got {v!r}")
     rng = np.random.default_rng(seed)
     half = np.array([box_m, box_m, box_m, alpha_rad])
     keep = np.empty((0, 4))

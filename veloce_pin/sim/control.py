@@ -25,14 +25,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from veloce_pin.arguments import positive
 from veloce_pin.dynamics import models, rods
+from veloce_pin.dynamics.settings import CONVENTIONS
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.params import VeloceParams
 from veloce_pin.robot.kinematics import joint_motion
 from veloce_pin.sim.trajectories import Trajectory
 
-__all__ = ["CONTROLLERS", "MODEL_ORDERS", "LABELS", "JointReference", "joint_reference", "feedforward_table",
-           "PDFeedforward"]
+__all__ = ["CONTROLLERS", "MODEL_ORDERS", "LABELS", "JointReference", "joint_reference", "check_convention",
+           "feedforward_table", "PDFeedforward"]
 
 #: controller name -> feedforward model of :func:`veloce_pin.dynamics.models.feedforward` (None: no feedforward).
 CONTROLLERS: dict[str, str | None] = {"pd": None, "pdff": "gamma", "ex-pdff-1": "gamma1", "ex-pdff-2": "gamma2"}
@@ -56,6 +58,14 @@ def joint_reference(p: VeloceParams, traj: Trajectory) -> JointReference:
     return JointReference(traj.t_s, q, qd, qdd)
 
 
+def check_convention(convention: str) -> str:
+    """``convention`` if it is one of :data:`veloce_pin.dynamics.settings.CONVENTIONS`, else one
+    :class:`ArgumentError` (checked for every controller: PD and PDFF do not use it, a run records it)."""
+    if convention not in CONVENTIONS:
+        raise ArgumentError(f"unknown model convention {convention!r}; use one of {', '.join(CONVENTIONS)}")
+    return convention
+
+
 def feedforward_table(p: VeloceParams, controller: str, traj: Trajectory, convention: str = "consistent",
                       model_order: int = 2) -> np.ndarray:
     """Gamma_ff [N m] (N, 4) along the reference for ``controller`` (zeros for ``"pd"``).
@@ -68,6 +78,7 @@ def feedforward_table(p: VeloceParams, controller: str, traj: Trajectory, conven
         raise ArgumentError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
     if model_order not in MODEL_ORDERS:
         raise ArgumentError(f"unknown model order {model_order!r}; use one of {MODEL_ORDERS}")
+    check_convention(convention)
     model = CONTROLLERS[controller]
     if model is None:
         return np.zeros((len(traj.t_s), 4))
@@ -78,11 +89,17 @@ def feedforward_table(p: VeloceParams, controller: str, traj: Trajectory, conven
 
 
 class PDFeedforward:
-    """The discrete controller of eqs. (12)-(14); one instance per run (holds the last reading)."""
+    """The discrete controller of eqs. (12)-(14); one instance per run (holds the last reading).
+
+    ``period_s`` [s]: the control period T_s of the rate error, finite and > 0; ``ff_Nm`` (N, 4): one feedforward
+    row per sample of ``ref``; else :class:`ArgumentError`."""
 
     def __init__(self, kp_Nm_rad: float, kv_Nms_rad: float, period_s: float, ref: JointReference, ff_Nm: np.ndarray):
-        self.kp, self.kv, self.T = float(kp_Nm_rad), float(kv_Nms_rad), float(period_s)
+        self.kp, self.kv, self.T = float(kp_Nm_rad), float(kv_Nms_rad), positive("period_s", period_s, "s")
         self.ref, self.ff = ref, np.asarray(ff_Nm, dtype=float)
+        if self.ff.shape != np.shape(ref.q):
+            raise ArgumentError(f"ff_Nm has shape {self.ff.shape}; expected {np.shape(ref.q)}, one row per sample "
+                                "of the joint reference")
         self._e_prev: np.ndarray | None = None
 
     def __call__(self, k: int, q_meas: np.ndarray) -> np.ndarray:

@@ -17,20 +17,21 @@ summed over the N time samples (the text's "i = 1..4 actuators" is a slip, see t
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
-from veloce_pin.exceptions import ArgumentError, SimulationError
+from veloce_pin.exceptions import ArgumentError, DataError, SimulationError
 from veloce_pin.measurement.logs import Log
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
-from veloce_pin.sim.control import CONTROLLERS, PDFeedforward, feedforward_table, joint_reference
+from veloce_pin.sim.control import CONTROLLERS, PDFeedforward, check_convention, feedforward_table, joint_reference
 from veloce_pin.sim.plant import Plant, PlantConfig, load_plant_file
 from veloce_pin.sim.reduced import ENGINES, make_plant
-from veloce_pin.sim.trajectories import SCENARIOS, Trajectory, reference_trajectory, scenario_params
+from veloce_pin.sim.trajectories import SCENARIOS, Trajectory, check_trajectory, reference_trajectory, scenario_params
 
 __all__ = ["RunResult", "rms_errors", "run"]
 
@@ -63,7 +64,15 @@ class RunResult:
 
 
 def rms_errors(error: np.ndarray) -> tuple[float, float]:
-    """(RMSET [cm], RMSER [deg]) of eqs. (15)-(16) from e = X_d - X_meas (N, 4) [m, rad]."""
+    """(RMSET [cm], RMSER [deg]) of eqs. (15)-(16) from e = X_d - X_meas (N, 4) [m, rad], N >= 1."""
+    error = np.asarray(error, dtype=float)
+    if error.ndim != 2 or error.shape[1] != 4:
+        raise ArgumentError(f"error must have shape (N, 4) [m, m, m, rad], got {error.shape}")
+    if error.shape[0] == 0:
+        raise DataError("error has 0 samples; RMSET / RMSER need at least one")
+    if not np.isfinite(error).all():
+        raise DataError(f"error has a non-finite value at sample {int(np.flatnonzero(~np.isfinite(error).all(1))[0])}"
+                        "; RMSET / RMSER need finite pose errors")
     rmset = math.sqrt(float(np.mean(np.sum(error[:, :3] ** 2, axis=1))))
     rmser = math.sqrt(float(np.mean(error[:, 3] ** 2)))
     return 100.0 * rmset, math.degrees(rmser)
@@ -77,8 +86,12 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
     """Simulate ``controller`` (``pd``, ``pdff``, ``ex-pdff-1``, ``ex-pdff-2``) on a scenario's
     reference (or on ``trajectory``, e.g. an exciting one, with no scenario payload).
 
-    ``model_params``: the controller's model (e.g. with identified friction); ``plant``: a plant
-    file path or config (default: built-in truth). ``progress(fraction)`` is called now and then.
+    ``model_params``: the controller's model, a :class:`VeloceParams` (e.g. with identified friction; a file:
+    :func:`veloce_pin.params.load_params`); ``plant``: a plant file path or a :class:`PlantConfig` (a dict:
+    :func:`veloce_pin.sim.plant.plant_config`) (default: built-in truth). ``trajectory``: sampled at the control
+    period, at least :data:`~veloce_pin.sim.trajectories.MIN_TRAJECTORY_SAMPLES` samples
+    (:func:`~veloce_pin.sim.trajectories.check_trajectory`). ``convention``: one of
+    :data:`veloce_pin.dynamics.settings.CONVENTIONS`. ``progress(fraction)`` is called now and then.
     ``plant_factory(cfg)`` builds the simulated robot (default :class:`Plant`; e.g.
     ``lambda c: Plant(c, extra_torque=f)`` for a model-side joint torque term, as the diagnosis' replay of a
     model does). ``progress`` is e.g. a :class:`veloce_pin.progress.ProgressBar`. ``model_order`` 3: the
@@ -90,6 +103,15 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
     """
     if controller not in CONTROLLERS:
         raise ArgumentError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
+    if model_params is not None and not isinstance(model_params, VeloceParams):
+        raise ArgumentError(f"model_params must be a VeloceParams or None, got {type(model_params).__name__} "
+                            f"{model_params!r:.60}; read a parameter file with veloce_pin.params.load_params")
+    if plant is not None and not isinstance(plant, (PlantConfig, str, os.PathLike)):
+        raise ArgumentError(f"plant must be a PlantConfig, a plant file path or None, got {type(plant).__name__} "
+                            f"{plant!r:.60}; build a PlantConfig from a dict with veloce_pin.sim.plant.plant_config")
+    check_convention(convention)
+    if engine is not None and engine not in ENGINES:
+        raise ArgumentError(f"unknown engine {engine!r}; use one of {', '.join(ENGINES)}")
     base = default_params() if model_params is None else model_params
     cfg = plant if isinstance(plant, PlantConfig) else load_plant_file(plant)
     if trajectory is None:
@@ -101,14 +123,11 @@ def run(controller: str, *, scenario: int | None = 1, trajectory: Trajectory | N
     else:
         p_ctrl, traj = base, trajectory
     dt = p_ctrl.control.period_s
-    if abs((traj.t_s[1] - traj.t_s[0]) - dt) > 1e-12:
-        raise ArgumentError(f"trajectory sampled every {traj.t_s[1] - traj.t_s[0]} s but the control period is {dt} s")
+    check_trajectory(traj, dt)
     ref = joint_reference(p_ctrl, traj)
     ff = feedforward_table(p_ctrl, controller, traj, convention, model_order)
     ctrl = PDFeedforward(p_ctrl.control.kp_Nm_rad, p_ctrl.control.kv_Nms_rad, dt, ref, ff)
 
-    if engine is not None and engine not in ENGINES:
-        raise ArgumentError(f"unknown engine {engine!r}; use one of {', '.join(ENGINES)}")
     sim = make_plant(cfg, engine) if plant_factory is None else plant_factory(cfg)
     engine_used = getattr(sim, "engine", "closed-chain")
     state = sim.initial_state(traj.X[0])

@@ -52,9 +52,10 @@ from typing import Any, Callable, Mapping
 import numpy as np
 import scipy.linalg as sla
 
+from veloce_pin.arguments import positive
 from veloce_pin.dynamics.friction import friction_torque, ripple_torque
 from veloce_pin.dynamics.settings import FOREARM_MODES
-from veloce_pin.exceptions import PlantFileError, SimulationError
+from veloce_pin.exceptions import ArgumentError, PlantFileError, SimulationError
 from veloce_pin.files import read_document
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import closed_chain as cc
@@ -309,8 +310,12 @@ class DriveInterface:
     def applied_torque(self, tau_cmd: np.ndarray, t_s: float) -> tuple[np.ndarray, bool]:
         """(applied torque [N m] (4,) = k_tau sat(tau_cmd) + noise, saturated flag) for one control period.
 
-        Raises :class:`SimulationError` for a non-finite command (``t_s`` [s] names the time)."""
+        Raises :class:`ArgumentError` for a command not of shape (4,), :class:`SimulationError` for a non-finite
+        one (``t_s`` [s] names the time)."""
         tau_cmd = np.asarray(tau_cmd, dtype=float)
+        if tau_cmd.shape != (4,):
+            raise ArgumentError(f"tau_cmd must have shape (4,) [N m], one torque per actuated joint, got "
+                                f"{tau_cmd.shape}")
         if not np.isfinite(tau_cmd).all():
             raise SimulationError(f"non-finite commanded torque at t = {t_s:.4f} s: {tau_cmd}")
         peak = self.peak_torque_Nm
@@ -416,8 +421,10 @@ class Plant:
         """Advance one control period with the commanded torque held (ZOH).
 
         Returns (new state, applied torque [N m] after saturation/gain/noise, saturated flag).
-        Raises :class:`SimulationError` if the state becomes non-finite or diverges.
+        Raises :class:`ArgumentError` unless ``dt_s`` [s] is finite and > 0, :class:`SimulationError` if the state
+        becomes non-finite or diverges.
         """
+        positive("dt_s", dt_s, "s")
         tau_app, sat = self.io.applied_torque(tau_cmd, s.t_s)
         q, v = s.q, s.v
         h = dt_s / self.cfg.substeps

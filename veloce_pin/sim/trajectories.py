@@ -28,18 +28,20 @@ from typing import Sequence
 
 import numpy as np
 
-from veloce_pin.exceptions import ArgumentError, LogFormatError, UnreachablePoseError
+from veloce_pin.arguments import finite, non_negative, positive
+from veloce_pin.exceptions import ArgumentError, DataError, LogFormatError, UnreachablePoseError
 from veloce_pin.files import write_atomic
 from veloce_pin.measurement.readers import parse_number, sniff_separator
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
 from veloce_pin.robot.kinematics import home_pose
 
-__all__ = ["SCENARIOS", "MIN_TRAJECTORY_SAMPLES", "Trajectory", "reference_waypoints", "quintic", "point_to_point",
+__all__ = ["SCENARIOS", "MIN_TRAJECTORY_SAMPLES", "MAX_TRAJECTORY_SAMPLES", "check_trajectory",
+           "Trajectory", "reference_waypoints", "quintic", "point_to_point",
            "reference_trajectory", "scenario_params", "EXCITING_OFFSETS", "exciting_trajectory",
            "LOW_SPEED_LEVELS_RAD_S",
            "LOW_SPEED_JOINT_SIGNS", "low_speed_trajectory", "TRAJECTORY_COLUMNS", "write_trajectory_csv",
-           "MAX_TIME_STEP_DEVIATION", "read_trajectory_csv"]
+           "MAX_TIME_STEP_DEVIATION", "first_off_step", "read_trajectory_csv"]
 
 #: Translational length of every segment [m] (ASSUMED from the published T / acceleration pairs).
 SEGMENT_LENGTH_M = 0.0519
@@ -58,6 +60,28 @@ SCENARIOS = {
 #: fewest samples of a trajectory a simulation accepts [-]. ASSUMED: 10 control periods; a shorter reference
 #: gives an RMSE over a few samples of the start transient, not a tracking figure
 MIN_TRAJECTORY_SAMPLES = 10
+#: most samples a trajectory builder produces [-]. ASSUMED: 1e7 samples = 2.8 h at the 1 kHz control period (about
+#: 1 GB for the 13 float columns, more than any run of the toolkit); a larger count is a slip of unit (a dt_s or a
+#: duration in ms instead of s), refused before tens of GiB are allocated
+MAX_TRAJECTORY_SAMPLES = 10_000_000
+
+
+def _sample_count(where: str, total_s: float, dt_s: float) -> int:
+    """Samples of a trajectory of ``total_s`` [s] sampled every ``dt_s`` [s] (both checked), at most
+    :data:`MAX_TRAJECTORY_SAMPLES`."""
+    n = total_s / dt_s + 1
+    if not n <= MAX_TRAJECTORY_SAMPLES:
+        raise ArgumentError(f"{where}: {total_s:.6g} s sampled every dt_s = {dt_s:.6g} s is {n:.4g} samples, more "
+                            f"than {MAX_TRAJECTORY_SAMPLES:.0e} (MAX_TRAJECTORY_SAMPLES); is dt_s in seconds?")
+    return int(round(total_s / dt_s)) + 1
+
+
+def first_off_step(dt_s: np.ndarray, period_s: float) -> int | None:
+    """Index of the first time step of ``dt_s`` [s] that is not ``period_s`` [s] within
+    :data:`MAX_TIME_STEP_DEVIATION` of it (NaN is off), or None: the one rule of a uniform sampling."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        off = np.flatnonzero(~(np.abs(dt_s - period_s) <= MAX_TIME_STEP_DEVIATION * period_s))
+    return int(off[0]) if off.size else None
 
 
 @dataclass(frozen=True)
@@ -78,6 +102,43 @@ class Trajectory:
         return float(np.max(np.linalg.norm(self.Xdd[:, :3], axis=1)))
 
 
+def check_trajectory(traj, period_s: float, name: str = "trajectory") -> None:
+    """Refuse a trajectory a simulation stepping one control period ``period_s`` [s] per sample cannot replay: not a
+    :class:`Trajectory`, ``X`` / ``Xd`` / ``Xdd`` not (N, 4) for the N time stamps of ``t_s``
+    (:class:`ArgumentError`); fewer than :data:`MIN_TRAJECTORY_SAMPLES` samples, a non-finite value, a time step
+    that is not ``period_s`` within :data:`MAX_TIME_STEP_DEVIATION` (a gap, a jitter, another period)
+    (:class:`DataError`). One message naming ``name``'s field, the sample and what is expected. Vectorised: O(N)."""
+    if not isinstance(traj, Trajectory):
+        raise ArgumentError(f"{name} must be a veloce_pin.sim.trajectories.Trajectory, got {type(traj).__name__}")
+    t = np.asarray(traj.t_s)
+    if t.ndim != 1:
+        raise ArgumentError(f"{name}.t_s must be 1-D (N,) [s], got shape {t.shape}")
+    n = t.size
+    for field_name in ("X", "Xd", "Xdd"):
+        shape = np.shape(getattr(traj, field_name))
+        if shape != (n, 4):
+            raise ArgumentError(f"{name}.{field_name} has shape {shape}; expected ({n}, 4), one row of "
+                                f"[x, y, z, alpha] per time stamp of {name}.t_s")
+    if n < MIN_TRAJECTORY_SAMPLES:
+        raise DataError(f"{name} has {n} samples; a simulated trajectory needs at least {MIN_TRAJECTORY_SAMPLES} "
+                        f"(MIN_TRAJECTORY_SAMPLES) at the control period {period_s:g} s")
+    for field_name in ("t_s", "X", "Xd", "Xdd"):
+        try:
+            a = np.asarray(getattr(traj, field_name), dtype=float)
+        except (TypeError, ValueError):
+            raise ArgumentError(f"{name}.{field_name} must hold numbers, "
+                                f"got {getattr(traj, field_name)!r:.60}") from None
+        bad = np.flatnonzero(~np.isfinite(a.reshape(n, -1)).all(axis=1))
+        if bad.size:
+            raise DataError(f"{name}.{field_name} has a non-finite value at sample {int(bad[0])}; "
+                            "a trajectory must be finite")
+    k = first_off_step(np.diff(np.asarray(t, dtype=float)), period_s)
+    if k is not None:
+        raise DataError(f"{name}.t_s: time step {t[k + 1] - t[k]:.9g} s between samples {k} and {k + 1} "
+                        f"(t = {t[k]:.9g} s -> {t[k + 1]:.9g} s); the simulation steps one control period per "
+                        f"sample, so every step must be {period_s:.9g} s (within {MAX_TIME_STEP_DEVIATION:g} of it)")
+
+
 def reference_waypoints(p: VeloceParams, D: float = SEGMENT_LENGTH_M,
                         rot: float = ROTATION_AMPLITUDE_RAD) -> np.ndarray:
     """Waypoints W_0..W_12 (13, 4) of the pick-and-place pattern around :func:`home_pose` (ASSUMED path).
@@ -86,6 +147,8 @@ def reference_waypoints(p: VeloceParams, D: float = SEGMENT_LENGTH_M,
     down (place), up, across +y while turning to -rot, down, up, across -x back to 0, down, up,
     across -y, down: it returns to the start. Every segment moves exactly D in translation.
     """
+    D = positive("D", D, "m")
+    rot = finite("rot", rot, "rad")
     o = home_pose(p)
     pattern = [
         (0, 0, 0, 0), (0, 0, 1, 0), (1, 0, 1, 1), (1, 0, 0, 1), (1, 0, 1, 1), (1, 1, 1, -1), (1, 1, 0, -1),
@@ -97,6 +160,7 @@ def reference_waypoints(p: VeloceParams, D: float = SEGMENT_LENGTH_M,
 
 def quintic(t: np.ndarray, T: float):
     """(s, s', s'') of the rest-to-rest quintic on [0, T] (clamped outside), s' in 1/s, s'' in 1/s^2."""
+    T = positive("T", T, "s")
     tau = np.clip(np.asarray(t, dtype=float) / T, 0.0, 1.0)
     inside = (np.asarray(t) >= 0) & (np.asarray(t) <= T)
     s = tau ** 3 * (10 - 15 * tau + 6 * tau ** 2)
@@ -108,12 +172,22 @@ def quintic(t: np.ndarray, T: float):
 def point_to_point(waypoints: np.ndarray, segment_duration_s: float, dt_s: float = 0.001,
                    rest_s: float = 0.0) -> Trajectory:
     """Quintic segments through ``waypoints`` (K, 4), each of ``segment_duration_s``, sampled every
-    ``dt_s``; ``rest_s`` of rest at the start and the end."""
-    W = np.asarray(waypoints, dtype=float)
-    T = float(segment_duration_s)
+    ``dt_s``; ``rest_s`` of rest at the start and the end. Durations [s] finite, ``segment_duration_s`` and
+    ``dt_s`` > 0, ``rest_s`` >= 0; at most :data:`MAX_TRAJECTORY_SAMPLES` samples; else :class:`ArgumentError`."""
+    try:
+        W = np.asarray(waypoints, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentError("waypoints must be a (K, 4) array of poses [m, m, m, rad]") from None
+    if W.ndim != 2 or W.shape[1] != 4 or W.shape[0] < 2:
+        raise ArgumentError(f"waypoints must have shape (K, 4) with K >= 2 poses [m, m, m, rad], got {W.shape}")
+    if not np.isfinite(W).all():
+        raise ArgumentError(f"waypoints: row {int(np.flatnonzero(~np.isfinite(W).all(axis=1))[0])} is not finite")
+    T = positive("segment_duration_s", segment_duration_s, "s")
+    dt_s = positive("dt_s", dt_s, "s")
+    rest_s = non_negative("rest_s", rest_s, "s")
     n_seg = len(W) - 1
     total = 2 * rest_s + n_seg * T
-    n = int(round(total / dt_s)) + 1
+    n = _sample_count("point_to_point", total, dt_s)
     t = np.arange(n) * dt_s
     X = np.empty((n, 4)); Xd = np.zeros((n, 4)); Xdd = np.zeros((n, 4))
     tm = t - rest_s
@@ -214,17 +288,21 @@ def low_speed_trajectory(p: VeloceParams | None = None, levels_rad_s: Sequence[f
     Default: 12.8 s, 0 <= +-(q - q_home) <= 0.23 rad, condition number of J_m <= 2.8.
     """
     p = default_params() if p is None else p
-    dt = p.control.period_s if dt_s is None else float(dt_s)
+    dt = p.control.period_s if dt_s is None else positive("dt_s", dt_s, "s")
+    try:
+        levels_rad_s = list(levels_rad_s)
+    except TypeError:
+        raise ArgumentError(f"levels_rad_s must be a sequence of speeds [rad/s], got {levels_rad_s!r}") from None
+    if not levels_rad_s:
+        raise ArgumentError("levels_rad_s is empty; give at least one speed level [rad/s]")
     segs = []  # (duration [s], v_start, v_end) of one joint's unit-sign schedule
     for v in levels_rad_s:
-        v = float(v)
-        if not v > 0:
-            raise ArgumentError(f"low_speed_trajectory: speed levels must be > 0 rad/s, got {v}")
+        v = positive("levels_rad_s: a speed level", v, "rad/s")
         h = float(np.clip(LOW_SPEED_TRAVEL_RAD / v, *LOW_SPEED_HOLD_S))
         segs += [(LOW_SPEED_RAMP_S, 0.0, v), (h, v, v), (LOW_SPEED_RAMP_S, v, -v), (h, -v, -v),
                  (LOW_SPEED_RAMP_S, -v, 0.0)]
     total = sum(s[0] for s in segs)
-    n = int(round(total / dt)) + 1
+    n = _sample_count("low_speed_trajectory", total, dt)
     t = np.arange(n) * dt
     pos, vel, acc = np.zeros(n), np.zeros(n), np.zeros(n)
     t0, q0 = 0.0, 0.0
@@ -333,14 +411,12 @@ def read_trajectory_csv(path, p: VeloceParams | None = None) -> Trajectory:
     t = a[:, 0]
     with np.errstate(over="ignore", invalid="ignore"):  # a step that overflows (inf) is reported below, not warned
         dt = np.diff(t)
-        period = dt[0] if p is None else p.control.period_s
-        off = ~(np.abs(dt - period) <= MAX_TIME_STEP_DEVIATION * period)
+    period = dt[0] if p is None else p.control.period_s
     bad = np.nonzero(dt <= 0)[0]
     if bad.size:
         raise LogFormatError(f"{path}: column 't_s' is not increasing at data row {int(bad[0]) + 2}")
-    bad = np.flatnonzero(off)
-    if bad.size:
-        k = int(bad[0])
+    k = first_off_step(dt, period)
+    if k is not None:
         raise LogFormatError(f"{path}: column 't_s', data row {k + 2}: time step {dt[k]:.9g} s (t = {t[k + 1]:.9g} s "
                              f"after {t[k]:.9g} s); a trajectory needs "
                              + (f"one sample per control period, {period:.9g} s" if p is not None else
