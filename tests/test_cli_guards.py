@@ -269,3 +269,16 @@ sys.exit(cli.main(["params", "--write", {str(out)!r}]))
     assert r.returncode == code and r.stderr.splitlines() == [
         f"veloce-pin params: interrupted ({signum}); no partial output left"], r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_friction_identification_on_every_sample_is_warned_about(tmp_path, capsys):
+    """--v-min 0 (eq. (18) on every sample, the paper's case) runs, with a warning that the samples at rest bias
+    f_c and f_v; the default threshold gives none."""
+    log = tmp_path / "s.csv"
+    assert main(["simulate", "--scenario", "1", "--out", str(log)]) == 0
+    capsys.readouterr()
+    assert main(["identify-friction", str(log), "--v-min", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "warning: --v-min 0 keeps the samples at rest" in out and "biased" in out, out
+    assert main(["identify-friction", str(log)]) == 0
+    assert "warning" not in capsys.readouterr().out

@@ -149,8 +149,7 @@ def test_identify_friction_refuses_a_path_as_parameters(log):
 
 
 @pytest.mark.parametrize("kw, match", [(dict(window_s=math.inf), r"window_s must be a finite number > 0"),
-                                       (dict(v_min_rad_s=NAN), r"v_min_rad_s must be a finite number > 0 \[rad/s\]"),
-                                       (dict(v_min_rad_s=0.0), r"v_min_rad_s must be a finite number > 0 \[rad/s\]"),
+                                       (dict(v_min_rad_s=NAN), r"v_min_rad_s must be a finite number >= 0 \[rad/s\]"),
                                        (dict(trim_s=-1.0), r"trim_s must be a finite number >= 0 \[s\]")])
 def test_identify_friction_refuses_bad_numbers(log, kw, match):
     _raises(ArgumentError, match, lambda: identify_friction(log, **kw))

@@ -61,6 +61,7 @@ def run(args) -> int:
         distinct_logs,
         filter_degree,
         naming_file,
+        non_negative,
         positive,
     )
     from veloce_pin.files import check_document_file, check_figure_file
@@ -73,7 +74,7 @@ def run(args) -> int:
     positive("--window", args.window, "s")
     filter_degree("--degree", args.degree)
     at_least("--decimation", args.decimation, 1)
-    positive("--v-min", args.v_min, "rad/s")  # 0 keeps the rows at rest, where the sign of q' is noise
+    non_negative("--v-min", args.v_min, "rad/s")
     if args.out:
         check_document_file(args.out, "--out")
     if args.figure:

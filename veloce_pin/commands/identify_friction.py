@@ -25,14 +25,14 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from veloce_pin.commands._validate import naming_file, positive
+    from veloce_pin.commands._validate import naming_file, non_negative, positive
     from veloce_pin.identification.friction import identify_friction
     from veloce_pin.measurement.logs import read_log
     from veloce_pin.params import default_params, load_params
     from veloce_pin.sim.trajectories import scenario_params
 
     positive("--window", args.window, "s")
-    positive("--v-min", args.v_min, "rad/s")  # 0 keeps the samples at rest, where friction is static (Sec. V-B)
+    non_negative("--v-min", args.v_min, "rad/s")
     log = read_log(args.log)
     p = load_params(args.model) if args.model else default_params()
     if log.meta.get("scenario") in (1, 2):
@@ -40,6 +40,9 @@ def run(args) -> int:
     with naming_file(args.log):
         est = identify_friction(log, p, args.model_convention, window_s=args.window, v_min_rad_s=args.v_min)
     d = est.to_dict()
+    if args.v_min == 0:  # eq. (18) on every sample: the paper's case, whose at-rest samples bias f_c and f_v
+        d["warnings"] = ["--v-min 0 keeps the samples at rest, where the friction is static and the sign of q' is "
+                         "noise: f_c and f_v are biased (eq. (18) on all samples; the default leaves them out)"]
     if args.json:
         print(json_text(d))
         return 0
@@ -51,4 +54,6 @@ def run(args) -> int:
               f"{j['d']:>9.4f} ± {se['d']:<6.4f} {j['condition_number']:>7.2f}  {', '.join(j['non_physical']) or '-'}")
     s = d["settings"]
     print(f"settings: {s['derivatives']}; samples with |q'| < {s['v_min_rad_s']} rad/s left out")
+    for w in d.get("warnings", []):
+        print(f"warning: {w}")
     return 0

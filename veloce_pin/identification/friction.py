@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from veloce_pin.arguments import non_negative, positive
+from veloce_pin.arguments import non_negative
 from veloce_pin.dynamics import friction, models
 from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.identification.settings import FRICTION_V_MIN_RAD_S as DEFAULT_V_MIN_RAD_S
@@ -130,7 +130,7 @@ def identify_friction(log: Log, model_params: VeloceParams | None = None, conven
 
     ``model_params`` is the model used for H (default: the toolkit's parameters; for a scenario
     with payload pass the scenario's parameters). ``trim_s`` (default: one window) is cut at both
-    ends, where the filter is one-sided. ``v_min_rad_s`` > 0 [rad/s] and ``trim_s`` >= 0 [s] finite.
+    ends, where the filter is one-sided. ``v_min_rad_s`` >= 0 [rad/s] and ``trim_s`` >= 0 [s] finite.
     """
     if not isinstance(log, Log):
         raise ArgumentError(f"log must be a veloce_pin Log (veloce_pin.load_log(path) reads one), got "
@@ -139,7 +139,7 @@ def identify_friction(log: Log, model_params: VeloceParams | None = None, conven
         raise ArgumentError(f"model_params must be VeloceParams or None (veloce_pin.load_params(path) reads a "
                             f"parameter file), got {type(model_params).__name__} {model_params!r:.60}")
     window_s = check_window_s(window_s)
-    positive("v_min_rad_s", v_min_rad_s, "rad/s")  # 0 keeps the samples at rest (sign(q') noise, static friction)
+    non_negative("v_min_rad_s", v_min_rad_s, "rad/s")  # 0: eq. (18) on all samples, the paper's biased case
     if trim_s is not None:
         non_negative("trim_s", trim_s, "s")
     p = default_params() if model_params is None else model_params
