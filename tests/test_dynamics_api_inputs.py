@@ -1,14 +1,13 @@
 """The kinematics and dynamics API refuses bad arguments with the package's own exception naming the argument: states
 that are not numbers, not (..., 4), of mismatched shapes or not finite (a NaN velocity gave NaN torques), a singular
-J_m, a zero Stribeck velocity or ripple period (NaN torques), bad counts for the random-state sampler; valid calls
-still give the published model's numbers."""
+J_m, bad counts for the random-state sampler; valid calls still give the published model's numbers."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from veloce_pin.dynamics import friction, models
+from veloce_pin.dynamics import models
 from veloce_pin.dynamics.torques import model_torque
 from veloce_pin.exceptions import ArgumentError, SingularityError, UnreachablePoseError
 from veloce_pin.params import default_params
@@ -59,19 +58,11 @@ def test_the_random_state_sampler_refuses_bad_counts_and_spreads(kw, match):
         K.random_reachable_states(P, **kw)
 
 
-def test_a_singular_jacobian_and_zero_law_parameters_are_named():
+def test_a_singular_jacobian_is_named():
     with pytest.raises(SingularityError, match="J_m of eq. \\(1\\) is singular"):
         models.mass_matrix(P, np.zeros((4, 4)))
     with pytest.raises(SingularityError, match="singular"):
         models.gravity_vector(P, np.zeros(4), np.zeros((4, 4)))
-    qd = np.linspace(-1.0, 1.0, 5)
-    with pytest.raises(ArgumentError, match=r"stribeck velocity v_s must be a finite number > 0 \[rad/s\]"):
-        friction.friction_torque(qd, 0.3, 0.1, 0.0, 0.1, 0.0)
-    with pytest.raises(ArgumentError, match=r"ripple period P must be a finite number > 0 \[rad\]"):
-        friction.ripple_torque(qd, 0.01, 0.0)
-    with pytest.raises(ArgumentError, match=r"smoothing_rad_s must be a finite number > 0 \[rad/s\]"):
-        friction.coulomb_sign(qd, np.nan)
-    assert np.all(np.isfinite(friction.friction_torque(qd, 0.3, 0.1, 0.0, 0.1, 0.1)))
 
 
 def test_model_torque_refuses_mismatched_or_empty_states():

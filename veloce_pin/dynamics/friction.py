@@ -13,6 +13,9 @@ and period P [rad]: A sin(phi), phi = 2 pi q / P (:func:`ripple_phase`); the lin
 a sin(phi) + b cos(phi) has the columns of :func:`ripple_columns`. The eq. (18) regressor of one joint is
 A_i = [sgn(q'), q', 1] (:func:`friction_columns`).
 
+v_s > 0, P > 0 and the smoothing width >= 0 are checked where they are set (the parameter file's SPEC, the plant
+file, the diagnosis effects' constructors), not in these functions: the plant evaluates them every integration step.
+
 Who uses which ``smoothing_rad_s`` and why (the setting is the caller's, the law is this one):
 
 * 0 (the exact sign) in the paper's models (7)-(11) and the generated C (``friction.coulomb_smoothing_rad_s``
@@ -30,16 +33,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from veloce_pin.arguments import positive
-
 __all__ = ["coulomb_sign", "stribeck_shape", "friction_torque", "friction_columns", "ripple_phase", "ripple_torque",
            "ripple_columns"]
 
 
 def coulomb_sign(qd, smoothing_rad_s: float = 0.0) -> np.ndarray:
     """sgn(q') of eq. (10): ``np.sign`` (sign(0) = 0) when ``smoothing_rad_s`` is 0, else tanh(q' / smoothing_rad_s)."""
-    if smoothing_rad_s != 0:
-        positive("smoothing_rad_s", smoothing_rad_s, "rad/s")
     if smoothing_rad_s == 0:
         return np.sign(qd)
     return np.tanh(np.asarray(qd) / smoothing_rad_s)
@@ -47,7 +46,6 @@ def coulomb_sign(qd, smoothing_rad_s: float = 0.0) -> np.ndarray:
 
 def stribeck_shape(qd, velocity_rad_s) -> np.ndarray:
     """exp(-(q' / v_s)^2) [-], the decay of the static-friction excess with speed (v_s [rad/s])."""
-    positive("stribeck velocity v_s", velocity_rad_s, "rad/s")
     return np.exp(-(np.asarray(qd) / velocity_rad_s) ** 2)
 
 
@@ -67,7 +65,6 @@ def friction_columns(qd, smoothing_rad_s: float = 0.0) -> np.ndarray:
 
 def ripple_phase(q, period_rad) -> np.ndarray:
     """Ripple phase phi = 2 pi q / P [rad] of a joint angle q [rad] for the period P [rad]."""
-    positive("ripple period P", period_rad, "rad")
     return 2 * np.pi * np.asarray(q) / period_rad
 
 
