@@ -34,6 +34,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from veloce_pin.arguments import non_negative, positive
 from veloce_pin.dynamics import friction
 from veloce_pin.exceptions import ArgumentError, DataError
 from veloce_pin.measurement.signals import Signals
@@ -126,7 +127,7 @@ class CoulombFriction(Effect):
     velocity_nonlinear = True
 
     def __init__(self, eps_rad_s: float = COULOMB_EPS_RAD_S):
-        self.eps_rad_s = float(eps_rad_s)
+        self.eps_rad_s = non_negative("eps_rad_s (the sign smoothing)", eps_rad_s, "rad/s")
         self.hyper = {"eps_rad_s": self.eps_rad_s}
         self.meaning = f"dry friction of the joint/transmission, F_c tanh(dq/{self.eps_rad_s:g} rad/s)"
 
@@ -185,8 +186,8 @@ class StribeckFriction(Effect):
     velocity_nonlinear = True
 
     def __init__(self, vs_rad_s: float, eps_rad_s: float = COULOMB_EPS_RAD_S):
-        self.vs_rad_s = float(vs_rad_s)
-        self.eps_rad_s = float(eps_rad_s)
+        self.vs_rad_s = positive("vs_rad_s (the Stribeck velocity)", vs_rad_s, "rad/s")
+        self.eps_rad_s = non_negative("eps_rad_s (the sign smoothing)", eps_rad_s, "rad/s")
         self.hyper = {"vs_rad_s": self.vs_rad_s}
         self.meaning = f"Stribeck (static friction excess) F_s exp(-(dq/{self.vs_rad_s:g} rad/s)^2) sign(dq)"
 
@@ -256,7 +257,7 @@ class PositionRipple(Effect):
     param_units = ("N m", "N m")
 
     def __init__(self, period_rad: float):
-        self.period_rad = float(period_rad)
+        self.period_rad = positive("period_rad (the ripple period)", period_rad, "rad")
         self.hyper = {"period_rad": self.period_rad}
         self.meaning = f"position ripple of period {self.period_rad:.4g} rad (cogging / transmission)"
 
