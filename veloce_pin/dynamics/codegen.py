@@ -35,7 +35,7 @@ import casadi as ca
 import numpy as np
 
 from veloce_pin import files
-from veloce_pin.dynamics.models import CONVENTIONS
+from veloce_pin.dynamics.models import check_convention
 from veloce_pin.dynamics.regressors import (
     N_THETA,
     THETA,
@@ -134,8 +134,7 @@ def generate(out_dir: str | os.PathLike, p: VeloceParams | None = None, *, conve
     example.c and bench.c. Returns the file names and the CasADi sizes.
     """
     p = default_params() if p is None else p
-    if convention not in CONVENTIONS:
-        raise ArgumentError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
+    check_convention(convention)
     if formulation not in FORMULATIONS:
         raise ArgumentError(f"unknown formulation {formulation!r}; use one of {FORMULATIONS}")
     out = Path(out_dir)

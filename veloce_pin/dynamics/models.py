@@ -35,20 +35,25 @@ from veloce_pin.exceptions import ArgumentError, SingularityError
 from veloce_pin.params import VeloceParams
 from veloce_pin.robot.kinematics import joint_motion
 
-__all__ = ["Convention", "CONVENTIONS", "actuator_inertia_kgm2", "sign_coulomb", "friction_torque", "ripple_torque",
-           "mass_matrix", "coriolis_matrix", "gravity_vector", "mcg", "gamma", "gamma_cartesian", "gamma1", "gamma2",
-           "feedforward"]
+__all__ = ["Convention", "CONVENTIONS", "check_convention", "actuator_inertia_kgm2", "sign_coulomb", "friction_torque",
+           "ripple_torque", "mass_matrix", "coriolis_matrix", "gravity_vector", "mcg", "gamma", "gamma_cartesian",
+           "gamma1", "gamma2", "feedforward"]
 
 Convention = Literal["consistent", "as-published"]
 
 
+def check_convention(convention) -> str:
+    """``convention`` if it is one of :data:`CONVENTIONS` (J of eqs. (8)-(9)), else one :class:`ArgumentError`."""
+    if convention not in CONVENTIONS:
+        raise ArgumentError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
+    return convention
+
+
 def actuator_inertia_kgm2(p: VeloceParams, convention: Convention) -> float:
     """J of eqs. (8)-(9) in the chosen convention [kg m^2] (see module docstring)."""
-    if convention == "consistent":
+    if check_convention(convention) == "consistent":
         return p.actuator.rotor_inertia_kgm2
-    if convention == "as-published":
-        return p.actuator.total_inertia_as_published_kgm2
-    raise ArgumentError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
+    return p.actuator.total_inertia_as_published_kgm2
 
 
 def sign_coulomb(p: VeloceParams, qd: np.ndarray) -> np.ndarray:

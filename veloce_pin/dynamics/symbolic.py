@@ -57,7 +57,7 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from veloce_pin.dynamics.models import CONVENTIONS, actuator_inertia_kgm2
+from veloce_pin.dynamics.models import actuator_inertia_kgm2, check_convention
 from veloce_pin.dynamics.settings import FORMULATIONS
 from veloce_pin.exceptions import ArgumentError, UnreachablePoseError
 from veloce_pin.params import VeloceParams
@@ -77,8 +77,7 @@ def coefficients_from_params(p: VeloceParams, convention: str = "consistent") ->
     (eq. (8), per ``convention``), ``mra`` = m_a r_a [kg m] (eq. (4)), ``B`` [N m s/rad],
     ``fc`` [N m], ``fv`` [N m s/rad], ``d`` [N m] (eq. (10)).
     """
-    if convention not in CONVENTIONS:
-        raise ArgumentError(f"unknown model convention {convention!r}; use one of {CONVENTIONS}")
+    check_convention(convention)
     m_up, m_low = p.plate_masses_kg
     ones = np.ones(4)
     f = p.friction

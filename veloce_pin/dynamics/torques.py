@@ -50,8 +50,7 @@ def model_torque(p: VeloceParams, model: str, X, Xd, Xdd, convention: models.Con
     """
     if model not in TORQUE_MODELS:
         raise ArgumentError(f"unknown model {model!r}; use one of {TORQUE_MODELS}")
-    if convention not in models.CONVENTIONS:
-        raise ArgumentError(f"unknown model convention {convention!r}; use one of {models.CONVENTIONS}")
+    models.check_convention(convention)
     if forearm not in rods.FOREARM_MODES:
         raise ArgumentError(f"unknown forearm mode {forearm!r}; use one of {rods.FOREARM_MODES}")
     X = np.atleast_2d(kin.as_states("X", X, finite=False))  # a non-finite pose: the IK's UnreachablePoseError

@@ -27,13 +27,12 @@ import numpy as np
 
 from veloce_pin.arguments import positive
 from veloce_pin.dynamics import models, rods
-from veloce_pin.dynamics.settings import CONVENTIONS
 from veloce_pin.exceptions import ArgumentError
 from veloce_pin.params import VeloceParams
 from veloce_pin.robot.kinematics import joint_motion
 from veloce_pin.sim.trajectories import Trajectory
 
-__all__ = ["CONTROLLERS", "MODEL_ORDERS", "LABELS", "JointReference", "joint_reference", "check_convention",
+__all__ = ["CONTROLLERS", "MODEL_ORDERS", "LABELS", "JointReference", "joint_reference",
            "feedforward_table", "PDFeedforward"]
 
 #: controller name -> feedforward model of :func:`veloce_pin.dynamics.models.feedforward` (None: no feedforward).
@@ -58,14 +57,6 @@ def joint_reference(p: VeloceParams, traj: Trajectory) -> JointReference:
     return JointReference(traj.t_s, q, qd, qdd)
 
 
-def check_convention(convention: str) -> str:
-    """``convention`` if it is one of :data:`veloce_pin.dynamics.settings.CONVENTIONS`, else one
-    :class:`ArgumentError` (checked for every controller: PD and PDFF do not use it, a run records it)."""
-    if convention not in CONVENTIONS:
-        raise ArgumentError(f"unknown model convention {convention!r}; use one of {', '.join(CONVENTIONS)}")
-    return convention
-
-
 def feedforward_table(p: VeloceParams, controller: str, traj: Trajectory, convention: str = "consistent",
                       model_order: int = 2) -> np.ndarray:
     """Gamma_ff [N m] (N, 4) along the reference for ``controller`` (zeros for ``"pd"``).
@@ -78,7 +69,7 @@ def feedforward_table(p: VeloceParams, controller: str, traj: Trajectory, conven
         raise ArgumentError(f"unknown controller {controller!r}; use one of {', '.join(CONTROLLERS)}")
     if model_order not in MODEL_ORDERS:
         raise ArgumentError(f"unknown model order {model_order!r}; use one of {MODEL_ORDERS}")
-    check_convention(convention)
+    models.check_convention(convention)
     model = CONTROLLERS[controller]
     if model is None:
         return np.zeros((len(traj.t_s), 4))

@@ -24,11 +24,12 @@ from typing import Callable
 
 import numpy as np
 
+from veloce_pin.dynamics.models import check_convention
 from veloce_pin.exceptions import ArgumentError, DataError, SimulationError
 from veloce_pin.measurement.logs import Log
 from veloce_pin.params import VeloceParams, default_params
 from veloce_pin.robot import kinematics as K
-from veloce_pin.sim.control import CONTROLLERS, PDFeedforward, check_convention, feedforward_table, joint_reference
+from veloce_pin.sim.control import CONTROLLERS, PDFeedforward, feedforward_table, joint_reference
 from veloce_pin.sim.plant import Plant, PlantConfig, load_plant_file
 from veloce_pin.sim.reduced import ENGINES, make_plant
 from veloce_pin.sim.trajectories import SCENARIOS, Trajectory, check_trajectory, reference_trajectory, scenario_params

@@ -28,7 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
-from veloce_pin.arguments import finite, non_negative, positive
+from veloce_pin.arguments import finite, non_negative, positive, real_array
 from veloce_pin.exceptions import ArgumentError, DataError, LogFormatError, UnreachablePoseError
 from veloce_pin.files import write_atomic
 from veloce_pin.measurement.readers import parse_number, sniff_separator
@@ -123,11 +123,7 @@ def check_trajectory(traj, period_s: float, name: str = "trajectory") -> None:
         raise DataError(f"{name} has {n} samples; a simulated trajectory needs at least {MIN_TRAJECTORY_SAMPLES} "
                         f"(MIN_TRAJECTORY_SAMPLES) at the control period {period_s:g} s")
     for field_name in ("t_s", "X", "Xd", "Xdd"):
-        try:
-            a = np.asarray(getattr(traj, field_name), dtype=float)
-        except (TypeError, ValueError):
-            raise ArgumentError(f"{name}.{field_name} must hold numbers, "
-                                f"got {getattr(traj, field_name)!r:.60}") from None
+        a = real_array(f"{name}.{field_name}", getattr(traj, field_name))
         bad = np.flatnonzero(~np.isfinite(a.reshape(n, -1)).all(axis=1))
         if bad.size:
             raise DataError(f"{name}.{field_name} has a non-finite value at sample {int(bad[0])}; "
@@ -174,10 +170,7 @@ def point_to_point(waypoints: np.ndarray, segment_duration_s: float, dt_s: float
     """Quintic segments through ``waypoints`` (K, 4), each of ``segment_duration_s``, sampled every
     ``dt_s``; ``rest_s`` of rest at the start and the end. Durations [s] finite, ``segment_duration_s`` and
     ``dt_s`` > 0, ``rest_s`` >= 0; at most :data:`MAX_TRAJECTORY_SAMPLES` samples; else :class:`ArgumentError`."""
-    try:
-        W = np.asarray(waypoints, dtype=float)
-    except (TypeError, ValueError):
-        raise ArgumentError("waypoints must be a (K, 4) array of poses [m, m, m, rad]") from None
+    W = real_array("waypoints", waypoints, unit="m, m, m, rad")
     if W.ndim != 2 or W.shape[1] != 4 or W.shape[0] < 2:
         raise ArgumentError(f"waypoints must have shape (K, 4) with K >= 2 poses [m, m, m, rad], got {W.shape}")
     if not np.isfinite(W).all():
